@@ -1,0 +1,85 @@
+# vdbvox — sparse voxel toolkit: mesh/procedural -> voxels -> backends -> renderers.
+#
+# One target per folder, explicit source lists, one arrow direction:
+#   tools -> (vdb_backend, octree_backend, cuda) -> core
+cmake_minimum_required(VERSION 3.22)
+
+project(vdbvox VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Sparse voxel toolkit with OpenVDB, MX octree and dense backends")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(VdbvoxHelpers)
+
+option(VDBVOX_BUILD_TESTS "Build the GoogleTest suite (ctest)" ON)
+option(VDBVOX_BUILD_BENCHMARKS "Build the benchmark suite (ctest -L benchmark)" ON)
+
+# CUDA is optional: the project builds and passes its tests without it.
+include(CheckLanguage)
+if(NOT DEFINED CMAKE_CUDA_COMPILER AND NOT DEFINED ENV{CUDACXX}
+   AND EXISTS /usr/local/cuda/bin/nvcc)
+  set(CMAKE_CUDA_COMPILER /usr/local/cuda/bin/nvcc CACHE FILEPATH "CUDA compiler")
+endif()
+check_language(CUDA)
+if(CMAKE_CUDA_COMPILER)
+  set(_vdbvox_cuda_default ON)
+else()
+  set(_vdbvox_cuda_default OFF)
+endif()
+option(VDBVOX_WITH_CUDA "Build the CUDA renderer (needs nvcc, not a GPU)" ${_vdbvox_cuda_default})
+
+if(VDBVOX_WITH_CUDA)
+  # Must be set before enable_language(CUDA): CMake 3.25's own default predates
+  # CUDA 13, which dropped every architecture below sm_75.  90 = H100/H200
+  # machine code; 75-virtual = PTX that any newer GPU can JIT.
+  set(CMAKE_CUDA_ARCHITECTURES "90-real;75-virtual" CACHE STRING "CUDA architectures")
+  if(NOT CMAKE_CUDA_HOST_COMPILER)
+    set(CMAKE_CUDA_HOST_COMPILER "${CMAKE_CXX_COMPILER}" CACHE FILEPATH "CUDA host compiler")
+  endif()
+  enable_language(CUDA)
+  set(CMAKE_CUDA_STANDARD 17)
+  set(CMAKE_CUDA_STANDARD_REQUIRED ON)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# --- third-party packages (all Debian 12) ------------------------------------
+find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
+find_package(glm REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+# OpenImageIO's CMake config hard-codes OpenCV paths; pkg-config works.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# OpenVDB ships only a Find module, outside CMake's default search path.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED COMPONENTS openvdb nanovdb)
+
+vdbvox_warnings_target(vdbvox_warnings)
+
+add_subdirectory(core)
+add_subdirectory(vdb_backend)
+add_subdirectory(octree_backend)
+if(VDBVOX_WITH_CUDA)
+  add_subdirectory(cuda)
+endif()
+add_subdirectory(tools)
+
+if(VDBVOX_BUILD_TESTS OR VDBVOX_BUILD_BENCHMARKS)
+  enable_testing()
+endif()
+if(VDBVOX_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(VDBVOX_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+message(STATUS "vdbvox ${PROJECT_VERSION}: CUDA=${VDBVOX_WITH_CUDA} tests=${VDBVOX_BUILD_TESTS} "
+               "benchmarks=${VDBVOX_BUILD_BENCHMARKS} type=${CMAKE_BUILD_TYPE}")

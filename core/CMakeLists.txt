@@ -1,0 +1,22 @@
+# vdbvox_core — core types, the volume interface, the dense backend, procedural
+# shapes, image I/O and the CPU renderer.  Depends only on GLM, TBB and
+# OpenImageIO (the latter privately, in image.cpp).
+add_library(vdbvox_core STATIC
+  src/binary_io.cpp
+  src/camera.cpp
+  src/cpu_renderer.cpp
+  src/dense_volume.cpp
+  src/image.cpp
+  src/procedural.cpp
+  src/registry.cpp
+  src/render_settings.cpp
+  src/statistics.cpp
+  src/system.cpp
+  src/transform.cpp
+  src/volume.cpp
+)
+target_include_directories(vdbvox_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(vdbvox_core
+  PUBLIC glm::glm TBB::tbb Threads::Threads
+  PRIVATE PkgConfig::OIIO vdbvox_warnings)
+target_compile_features(vdbvox_core PUBLIC cxx_std_17)

@@ -1,0 +1,32 @@
+// platform.h — compiler and host/device portability macros.
+//
+// Runs on: host and device (header-only, no dependencies).
+// VDBVOX_HOSTDEV marks functions callable from both CPU code and CUDA kernels;
+// it is the only place in the project that spells __host__ __device__.
+#pragma once
+
+#if defined(__CUDACC__)
+#define VDBVOX_HOSTDEV __host__ __device__
+#define VDBVOX_DEVICE_CODE 1
+#else
+#define VDBVOX_HOSTDEV
+#define VDBVOX_DEVICE_CODE 0
+#endif
+
+#if defined(__CUDACC__)
+#define VDBVOX_FORCEINLINE __forceinline__
+#elif defined(_MSC_VER)
+#define VDBVOX_FORCEINLINE __forceinline
+#elif defined(__GNUC__) || defined(__clang__)
+#define VDBVOX_FORCEINLINE inline __attribute__((always_inline))
+#else
+#define VDBVOX_FORCEINLINE inline
+#endif
+
+// Debug-only check usable on the device: compiled out in release builds.
+#if !defined(NDEBUG) && !defined(__CUDA_ARCH__)
+#include <cassert>
+#define VDBVOX_DCHECK(cond) assert(cond)
+#else
+#define VDBVOX_DCHECK(cond) ((void)0)
+#endif

@@ -1,0 +1,229 @@
+// render_kernel.h — the one ray-cast / ray-trace body, templated over a view.
+//
+// Runs on: host and device.  The CPU renderer (src/cpu_renderer.cpp) and the
+// CUDA renderer (cuda/) instantiate shadePixel<View> for every alternative of
+// VolumeView; there is no second copy of traversal or shading anywhere.
+// Everything here is in index space: makeFrameParams() (host) converts the
+// camera and lights once per frame.
+//
+// View concept (see views/dense_view.h):
+//   CoordBBox bounds() const;                          tight active bounds
+//   template <class V> uint32_t march(const Ray&, V&)  spans nearest first,
+//                                                      returns traversal steps
+#pragma once
+
+#include "vdbvox/camera.h"
+#include "vdbvox/light.h"
+#include "vdbvox/math.h"
+#include "vdbvox/platform.h"
+#include "vdbvox/ray.h"
+#include "vdbvox/render_settings.h"
+#include "vdbvox/views/span.h"
+
+#include <cstdint>
+#include <type_traits>
+
+namespace vdbvox {
+
+class Transform;
+
+/// Most point lights one frame may use (FrameParams stays a fixed-size value).
+constexpr int kMaxLights = 8;
+
+/// Everything a kernel needs for one frame; trivially copyable, index space.
+struct FrameParams {
+    RayGenerator rays;
+    int32_t width = 0;
+    int32_t height = 0;
+    RenderMode mode = RenderMode::First;
+    bool shadows = false;
+    int32_t lightCount = 0;
+    PointLight lights[kMaxLights];
+    Vec3 ambient{0.0f};
+    Vec4 background{0.0f};
+    float opacityThreshold = 0.99f;
+};
+static_assert(std::is_trivially_copyable_v<FrameParams>);
+
+/// Converts world-space settings into a frame in the index space of `xform`.
+/// Throws vdbvox::Error for more than kMaxLights lights or an empty image.
+FrameParams makeFrameParams(const RenderSettings& settings, const Transform& xform);
+
+struct PixelResult {
+    Vec4 colour{0.0f};
+    uint32_t steps = 0;
+};
+
+namespace detail {
+
+/// Keeps the first span (first-hit mode).
+struct FirstHitVisitor {
+    bool hit = false;
+    Span span;
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        hit = true;
+        span = s;
+        return false;
+    }
+};
+
+/// Any span at all blocks a shadow ray (binary occlusion).
+struct OcclusionVisitor {
+    bool occluded = false;
+    VDBVOX_HOSTDEV bool operator()(const Span&)
+    {
+        occluded = true;
+        return false;
+    }
+};
+
+/// Front-to-back compositing: C = sum a_i C_i prod_{j<i} (1 - a_j).  A voxel's
+/// alpha is its opacity per voxel length, so a span of length L has opacity
+/// 1 - (1 - a)^L, which makes a uniform node and its voxels composite alike.
+struct AccumulateVisitor {
+    Vec3 colour{0.0f};
+    float transmittance = 1.0f;
+    float stopAtOpacity = 0.99f;
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        const float a = s.value.af();
+        const float len = s.t1 - s.t0;
+        const float opacity = a >= 1.0f ? 1.0f : 1.0f - powf(1.0f - a, len);
+        colour += transmittance * opacity * Vec3(s.value.rf(), s.value.gf(), s.value.bf());
+        transmittance *= 1.0f - opacity;
+        return 1.0f - transmittance < stopAtOpacity;
+    }
+};
+
+/// Path-length-weighted sums for the X-ray (average) mode.
+struct AverageVisitor {
+    Vec3 weightedColour{0.0f};
+    float weightedAlpha = 0.0f;
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        const float w = (s.t1 - s.t0) * s.value.af();
+        weightedColour += w * Vec3(s.value.rf(), s.value.gf(), s.value.bf());
+        weightedAlpha += w;
+        return true;
+    }
+};
+
+/// Maximum intensity projection: the sample of largest luminance.
+struct MaxVisitor {
+    float best = -1.0f;
+    Rgba8 value;
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        const float lum = (0.2126f * s.value.rf() + 0.7152f * s.value.gf() + 0.0722f * s.value.bf()) *
+                          s.value.af();
+        if (lum > best) {
+            best = lum;
+            value = s.value;
+        }
+        return true;
+    }
+};
+
+/// The thesis's cube-face normal: the face of the voxel the ray entered.
+VDBVOX_HOSTDEV inline Vec3 cubeFaceNormal(const Span& s, const Vec3& dir)
+{
+    if (s.enteredAxis < 0) return -dir;
+    Vec3 n(0.0f);
+    const float d = axisOf(dir, s.enteredAxis);
+    const float sgn = d > 0.0f ? -1.0f : 1.0f;
+    if (s.enteredAxis == 0) n.x = sgn;
+    else if (s.enteredAxis == 1) n.y = sgn;
+    else n.z = sgn;
+    return n;
+}
+
+template <class View>
+VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const Ray& ray, const Span& s,
+                                 uint32_t& steps)
+{
+    const Vec3 albedo(s.value.rf(), s.value.gf(), s.value.bf());
+    const Vec3 n = cubeFaceNormal(s, ray.dir);
+    const Vec3 p = ray.at(s.t0);
+    Vec3 light = fp.ambient;
+    for (int i = 0; i < fp.lightCount; ++i) {
+        const PointLight& L = fp.lights[i];
+        Vec3 toLight = L.position - p;
+        const float dist = glm::length(toLight);
+        if (dist <= 0.0f) continue;
+        toLight /= dist;
+        const float ndotl = glm::dot(n, toLight);
+        if (ndotl <= 0.0f) continue;
+        const float falloff = L.falloff(dist);
+        if (falloff <= 0.0f) continue;
+        if (fp.shadows) {
+            // Start just outside the hit face so the ray does not find its own voxel.
+            Ray shadow;
+            shadow.origin = p + n * 1e-3f;
+            shadow.dir = toLight;
+            shadow.tmin = 0.0f;
+            shadow.tmax = dist;
+            OcclusionVisitor occ;
+            steps += view.march(shadow, occ);
+            if (occ.occluded) continue;
+        }
+        light += L.colour * (L.intensity * falloff * ndotl);
+    }
+    return albedo * light;
+}
+
+} // namespace detail
+
+/// Colour of pixel (x, y), composited over fp.background, and its traversal cost.
+template <class View>
+VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, int x, int y)
+{
+    PixelResult out;
+    const Ray ray = fp.rays.ray(x, y);
+    const Vec4& bg = fp.background;
+    switch (fp.mode) {
+    case RenderMode::First: {
+        detail::FirstHitVisitor v;
+        out.steps = view.march(ray, v);
+        if (v.hit) {
+            out.colour = Vec4(detail::shadeSurface(view, fp, ray, v.span, out.steps), 1.0f);
+        } else {
+            out.colour = bg;
+        }
+        break;
+    }
+    case RenderMode::Accumulate: {
+        detail::AccumulateVisitor v;
+        v.stopAtOpacity = fp.opacityThreshold;
+        out.steps = view.march(ray, v);
+        const float t = v.transmittance;
+        out.colour = Vec4(v.colour + t * Vec3(bg), (1.0f - t) + t * bg.w);
+        break;
+    }
+    case RenderMode::Average: {
+        detail::AverageVisitor v;
+        out.steps = view.march(ray, v);
+        Vec3 lo, hi;
+        indexBoxCorners(view.bounds(), lo, hi);
+        float t0 = 0.0f, t1 = 0.0f;
+        const float length = clipRayToBox(ray, lo, hi, t0, t1) ? t1 - t0 : 0.0f;
+        if (length > 0.0f && v.weightedAlpha > 0.0f) {
+            const Vec3 c = v.weightedColour / length;
+            const float a = v.weightedAlpha / length;
+            out.colour = Vec4(c + (1.0f - a) * Vec3(bg), a + (1.0f - a) * bg.w);
+        } else {
+            out.colour = bg;
+        }
+        break;
+    }
+    case RenderMode::Max: {
+        detail::MaxVisitor v;
+        out.steps = view.march(ray, v);
+        out.colour = v.best >= 0.0f ? Vec4(v.value.rf(), v.value.gf(), v.value.bf(), 1.0f) : bg;
+        break;
+    }
+    }
+    return out;
+}
+
+} // namespace vdbvox

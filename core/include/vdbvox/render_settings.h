@@ -1,0 +1,56 @@
+// render_settings.h — what the user asks a renderer for, and what it returns.
+//
+// Runs on: host.  Shared by the CPU and CUDA renderers; FrameParams
+// (render_kernel.h) is the device-side digest of these settings.
+#pragma once
+
+#include "vdbvox/camera.h"
+#include "vdbvox/image.h"
+#include "vdbvox/light.h"
+#include "vdbvox/statistics.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vdbvox {
+
+/// How samples along a ray are composited (thesis 1.6.1.1).
+enum class RenderMode : uint8_t {
+    First,      ///< first non-empty voxel, Lambert-shaded (surface image)
+    Average,    ///< path-length-weighted mean colour over the volume's bounds (X-ray)
+    Max,        ///< maximum intensity projection, by luminance
+    Accumulate, ///< front-to-back alpha compositing with early termination
+};
+/// Parses "first", "average", "mip"/"max", "accumulate"; throws UsageError.
+RenderMode parseRenderMode(const std::string& name);
+const char* renderModeName(RenderMode mode);
+
+struct RenderSettings {
+    Camera camera;
+    std::vector<PointLight> lights; ///< world space
+    RenderMode mode = RenderMode::First;
+    bool shadows = false;
+    Vec3 ambient{0.15f, 0.15f, 0.15f};
+    Vec4 background{0.0f, 0.0f, 0.0f, 0.0f};
+    float opacityThreshold = 0.99f; ///< accumulate: stop once opacity reaches it
+    int threads = 0;                ///< 0: all hardware threads
+    int tileSize = 16;              ///< CPU tile edge in pixels
+    bool keepStepImage = false;     ///< fill RenderResult::steps (for heatmaps)
+};
+
+struct RenderResult {
+    Image image;
+    std::vector<uint32_t> steps; ///< per-pixel traversal steps (if requested)
+    double renderMilliseconds = 0.0;
+    uint64_t rays = 0;
+    uint64_t totalSteps = 0;
+    uint32_t maxSteps = 0;
+    int threads = 0;
+    std::string device = "cpu";
+
+    /// render_ms, rays, rays_per_second, mean_steps, max_steps, threads, device.
+    Statistics statistics() const;
+};
+
+} // namespace vdbvox

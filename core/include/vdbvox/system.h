@@ -1,0 +1,33 @@
+// system.h — the few facts about the machine the tool needs, behind one file
+// (src/system.cpp holds the only platform-specific calls of the project).
+//
+// Runs on: host.  Thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace vdbvox {
+
+/// Installed physical memory in bytes (0 if it cannot be determined).
+uint64_t physicalMemoryBytes();
+/// Hardware threads available to this process (at least 1).
+int hardwareThreads();
+/// CPU model name, e.g. "AMD EPYC 9654" ("unknown" if not available).
+std::string cpuModelName();
+
+/// Parses "512M", "8G", "1.5GiB", "1000000" (bytes) into bytes; throws UsageError.
+uint64_t parseByteSize(const std::string& text);
+/// "1.50 GiB", "12.0 MiB", "512 B".
+std::string formatBytes(uint64_t bytes);
+
+/// The memory budget large allocations are checked against (default: half of
+/// physical memory; 4 GiB when that is unknown).
+struct MemoryBudget {
+    uint64_t limitBytes = 0;
+    static MemoryBudget defaultBudget();
+    /// Throws vdbvox::Error "<what> would need X, more than the --max-memory limit Y" when over.
+    void require(uint64_t bytes, const std::string& what) const;
+};
+
+} // namespace vdbvox

@@ -1,0 +1,96 @@
+// views/span.h — what a view's march() reports, and the voxel DDA they share.
+//
+// Runs on: host and device.
+// A Span is a stretch [t0, t1) of a ray inside one uniform non-empty region: a
+// single voxel for the dense view, possibly a whole uniform node for a
+// hierarchical one.  `enteredAxis` is the axis of the cube face through which
+// the ray entered the region (-1 when the ray starts inside it): the thesis's
+// cube-face normal is -sign(dir[axis]) along that axis.
+#pragma once
+
+#include "vdbvox/coord.h"
+#include "vdbvox/ray.h"
+#include "vdbvox/voxel.h"
+
+#include <cfloat>
+#include <cstdint>
+
+namespace vdbvox {
+
+struct Span {
+    float t0 = 0.0f;
+    float t1 = 0.0f;
+    Rgba8 value;
+    int8_t enteredAxis = -1;
+    Coord voxel; ///< the first voxel of the span (for normals and shadows)
+};
+
+/// Incremental voxel walk (Amanatides & Woo 1987).  Index-space voxel c covers [c, c+1).
+struct DdaState {
+    int32_t c[3] = {0, 0, 0};
+    int32_t step[3] = {0, 0, 0};
+    float tMax[3] = {FLT_MAX, FLT_MAX, FLT_MAX}; ///< t at which the ray crosses the next boundary per axis
+    float tDelta[3] = {FLT_MAX, FLT_MAX, FLT_MAX};
+    float t = 0.0f;
+    int8_t enteredAxis = -1;
+
+    /// Starts at parameter t0 (the ray's entry into `box`); the first voxel is
+    /// clamped into the box so rounding at the entry face cannot skip it.
+    VDBVOX_HOSTDEV void start(const Ray& ray, float t0, const CoordBBox& box)
+    {
+        t = t0;
+        const Vec3 p = ray.at(t0);
+        float bestEntry = -FLT_MAX;
+        for (int a = 0; a < 3; ++a) {
+            const float o = axisOf(ray.origin, a), d = axisOf(ray.dir, a), pa = axisOf(p, a);
+            int32_t ci = int32_t(floorf(pa));
+            const int32_t lo = box.min[a], hi = box.max[a];
+            ci = ci < lo ? lo : (ci > hi ? hi : ci);
+            c[a] = ci;
+            if (d > 0.0f) {
+                step[a] = 1;
+                tDelta[a] = 1.0f / d;
+                tMax[a] = (float(ci + 1) - o) / d;
+            } else if (d < 0.0f) {
+                step[a] = -1;
+                tDelta[a] = -1.0f / d;
+                tMax[a] = (float(ci) - o) / d;
+            } else {
+                step[a] = 0;
+                tDelta[a] = FLT_MAX;
+                tMax[a] = FLT_MAX;
+            }
+            // The face the ray entered the box through is the axis whose slab
+            // entry is latest; if t0 is the ray start (inside), there is none.
+            if (d != 0.0f) {
+                const float entry = ((d > 0.0f ? float(lo) : float(hi) + 1.0f) - o) / d;
+                if (entry > bestEntry) {
+                    bestEntry = entry;
+                    enteredAxis = int8_t(a);
+                }
+            }
+        }
+        if (bestEntry < ray.tmin) enteredAxis = -1;
+    }
+
+    VDBVOX_HOSTDEV float nextT() const
+    {
+        const float m = tMax[0] < tMax[1] ? tMax[0] : tMax[1];
+        return m < tMax[2] ? m : tMax[2];
+    }
+
+    /// Moves to the next voxel; false when it leaves `box`.
+    VDBVOX_HOSTDEV bool advance(const CoordBBox& box)
+    {
+        int a = 0;
+        if (tMax[1] < tMax[a]) a = 1;
+        if (tMax[2] < tMax[a]) a = 2;
+        t = tMax[a];
+        c[a] += step[a];
+        tMax[a] += tDelta[a];
+        enteredAxis = int8_t(a);
+        return c[a] >= box.min[a] && c[a] <= box.max[a];
+    }
+};
+
+} // namespace vdbvox

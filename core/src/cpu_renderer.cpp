@@ -1,0 +1,115 @@
+// cpu_renderer.cpp — the CPU renderer: shadePixel<View> over TBB tiles (host).
+#include "vdbvox/cpu_renderer.h"
+#include "vdbvox/error.h"
+#include "vdbvox/render_kernel.h"
+#include "vdbvox/system.h"
+#include "vdbvox/volume.h"
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace vdbvox {
+
+namespace {
+
+struct StepTotals {
+    uint64_t sum = 0;
+    uint32_t max = 0;
+};
+
+template <class View>
+void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& settings, RenderResult& out)
+{
+    const int tile = std::max(1, settings.tileSize);
+    const int tilesX = (fp.width + tile - 1) / tile, tilesY = (fp.height + tile - 1) / tile;
+    tbb::combinable<StepTotals> totals;
+    uint32_t* stepImage = settings.keepStepImage ? out.steps.data() : nullptr;
+    Vec4* pixels = out.image.pixels().data();
+    // One task per tile (grain 1): tiles over empty space finish fast, so
+    // dynamic scheduling balances the load better than static strips.
+    tbb::parallel_for(
+        tbb::blocked_range2d<int>(0, tilesY, 1, 0, tilesX, 1),
+        [&](const tbb::blocked_range2d<int>& r) {
+            StepTotals& t = totals.local();
+            for (int ty = r.rows().begin(); ty != r.rows().end(); ++ty)
+                for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
+                    const int x1 = std::min(fp.width, (tx + 1) * tile), y1 = std::min(fp.height, (ty + 1) * tile);
+                    for (int y = ty * tile; y < y1; ++y)
+                        for (int x = tx * tile; x < x1; ++x) {
+                            const PixelResult p = shadePixel(view, fp, x, y);
+                            const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
+                            pixels[i] = p.colour;
+                            if (stepImage) stepImage[i] = p.steps;
+                            t.sum += p.steps;
+                            t.max = std::max(t.max, p.steps);
+                        }
+                }
+        },
+        tbb::simple_partitioner());
+    totals.combine_each([&](const StepTotals& t) {
+        out.totalSteps += t.sum;
+        out.maxSteps = std::max(out.maxSteps, t.max);
+    });
+}
+
+} // namespace
+
+RenderResult CpuRenderer::render(const Volume& volume, const RenderSettings& settings) const
+{
+    const FrameParams fp = makeFrameParams(settings, volume.transform());
+    VDBVOX_CHECK(settings.threads >= 0, "thread count must be positive, got ", settings.threads);
+    RenderResult out;
+    out.image = Image(fp.width, fp.height, settings.background);
+    if (settings.keepStepImage) out.steps.assign(size_t(fp.width) * size_t(fp.height), 0u);
+    out.threads = settings.threads > 0 ? settings.threads : hardwareThreads();
+    out.rays = uint64_t(fp.width) * uint64_t(fp.height);
+
+    const VolumeView view = volume.view();
+    tbb::task_arena arena(out.threads);
+    const auto start = std::chrono::steady_clock::now();
+    arena.execute([&] { std::visit([&](const auto& v) { renderTiles(v, fp, settings, out); }, view); });
+    out.renderMilliseconds =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return out;
+}
+
+Camera autoFrameCamera(const Volume& volume, int width, int height, double hfovDegrees)
+{
+    Camera cam(width, height, hfovDegrees);
+    cam.setResolution(width, height);
+    cam.setHorizontalFov(hfovDegrees);
+    CoordBBox b = volume.bounds();
+    if (b.empty()) b = volume.extent();
+    DVec3 lo, hi;
+    volume.transform().worldBounds(b, lo, hi);
+    const DVec3 centre = (lo + hi) * 0.5;
+    const double radius = std::max(1e-9, 0.5 * glm::length(hi - lo));
+    const double halfFov = 0.5 * std::min(cam.horizontalFov(), cam.verticalFov()) * 3.14159265358979323846 / 180.0;
+    const double distance = radius / std::sin(halfFov) * 1.02;
+    const DVec3 dir = glm::normalize(DVec3(0.55, 0.45, 1.0));
+    cam.lookAt(centre + dir * distance, centre);
+    return cam;
+}
+
+PointLight autoLight(const Volume& volume, const Camera& camera)
+{
+    CoordBBox b = volume.bounds();
+    if (b.empty()) b = volume.extent();
+    DVec3 lo, hi;
+    volume.transform().worldBounds(b, lo, hi);
+    const double radius = 0.5 * glm::length(hi - lo);
+    PointLight l;
+    l.position = Vec3(camera.position() + camera.up() * (1.5 * radius) - camera.right() * (1.0 * radius));
+    l.colour = Vec3(1.0f);
+    l.intensity = 0.9f;
+    l.radius = 0.0f;
+    return l;
+}
+
+} // namespace vdbvox

@@ -1,0 +1,72 @@
+// render_settings.cpp — mode names, frame set-up and render statistics (host).
+#include "vdbvox/render_settings.h"
+#include "vdbvox/error.h"
+#include "vdbvox/render_kernel.h"
+#include "vdbvox/transform.h"
+
+namespace vdbvox {
+
+RenderMode parseRenderMode(const std::string& name)
+{
+    if (name == "first") return RenderMode::First;
+    if (name == "average") return RenderMode::Average;
+    if (name == "mip" || name == "max") return RenderMode::Max;
+    if (name == "accumulate") return RenderMode::Accumulate;
+    throw UsageError("unknown render mode '" + name + "' (known: first, average, mip, accumulate)");
+}
+
+const char* renderModeName(RenderMode mode)
+{
+    switch (mode) {
+    case RenderMode::First: return "first";
+    case RenderMode::Average: return "average";
+    case RenderMode::Max: return "mip";
+    case RenderMode::Accumulate: return "accumulate";
+    }
+    return "unknown";
+}
+
+FrameParams makeFrameParams(const RenderSettings& settings, const Transform& xform)
+{
+    const Camera& cam = settings.camera;
+    VDBVOX_CHECK(cam.width() > 0 && cam.height() > 0, "image size must be positive, got ", cam.width(), "x",
+                 cam.height());
+    VDBVOX_CHECK(settings.lights.size() <= size_t(kMaxLights), settings.lights.size(),
+                 " lights given, but at most ", kMaxLights, " are supported");
+    VDBVOX_CHECK(settings.opacityThreshold > 0.0f && settings.opacityThreshold <= 1.0f,
+                 "opacity threshold must be in (0, 1], got ", settings.opacityThreshold);
+    FrameParams fp;
+    fp.rays = cam.rayGenerator(xform);
+    fp.width = cam.width();
+    fp.height = cam.height();
+    fp.mode = settings.mode;
+    fp.shadows = settings.shadows;
+    fp.ambient = settings.ambient;
+    fp.background = settings.background;
+    fp.opacityThreshold = settings.opacityThreshold;
+    fp.lightCount = int32_t(settings.lights.size());
+    const float toIndex = float(1.0 / xform.voxelSize());
+    for (size_t i = 0; i < settings.lights.size(); ++i) {
+        PointLight l = settings.lights[i];
+        l.position = Vec3(xform.worldToIndex(DVec3(l.position)));
+        l.radius *= toIndex;
+        fp.lights[i] = l;
+    }
+    return fp;
+}
+
+Statistics RenderResult::statistics() const
+{
+    Statistics s;
+    s.add("device", device);
+    s.add("image", detail::concat(image.width(), "x", image.height()));
+    s.add("render_ms", renderMilliseconds);
+    s.add("rays", rays);
+    s.add("rays_per_second", renderMilliseconds > 0.0 ? double(rays) / (renderMilliseconds * 1e-3) : 0.0);
+    s.add("mean_steps_per_ray", rays ? double(totalSteps) / double(rays) : 0.0);
+    s.add("max_steps_per_ray", int64_t(maxSteps));
+    s.add("threads", threads);
+    return s;
+}
+
+} // namespace vdbvox

@@ -1,0 +1,48 @@
+// cli_util.h — parsing of the tool's value syntaxes and its shared output steps.
+//
+// Runs on: host, in the vdbvox executable only.
+#pragma once
+
+#include "vdbvox/light.h"
+#include "vdbvox/math.h"
+#include "vdbvox/registry.h"
+#include "vdbvox/statistics.h"
+#include "vdbvox/system.h"
+#include "vdbvox/voxel.h"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json_fwd.hpp>
+
+#include <string>
+#include <vector>
+
+namespace vdbvox::cli {
+
+/// "x,y,z" -> vector; `what` names the flag in the error.
+DVec3 parseVec3(const std::string& text, const std::string& what);
+/// "WxH" -> width, height (each 1..32768).
+void parseImageSize(const std::string& text, int& width, int& height);
+/// "r,g,b[,a]" with components 0..255.
+Rgba8 parseColour8(const std::string& text, const std::string& what);
+/// "r,g,b[,a]" with components 0..1 (linear).
+Vec4 parseColourF(const std::string& text, const std::string& what);
+/// "x,y,z[,r,g,b[,intensity[,radius]]]" (colour 0..1).
+PointLight parseLight(const std::string& text);
+
+/// The backend named by --backend, else the one the file extension implies.
+const BackendEntry& chooseBackend(const std::string& flag, const std::string& path);
+/// --max-memory text ("" = default budget).
+MemoryBudget memoryBudget(const std::string& text);
+
+/// Prints statistics as aligned "key: value" lines under a heading.
+void printStatistics(const std::string& heading, const Statistics& stats);
+nlohmann::json toJson(const Statistics& stats);
+/// Machine description for reports: CPU model, hardware threads.
+nlohmann::json machineJson();
+/// Writes JSON atomically (temp file + rename).
+void writeJsonFile(const std::string& path, const nlohmann::json& j);
+
+/// Adds the --max-memory option shared by every command that allocates.
+void addMemoryOption(CLI::App& cmd, std::string& target);
+
+} // namespace vdbvox::cli

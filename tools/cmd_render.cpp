@@ -1,0 +1,95 @@
+// cmd_render.cpp — `vdbvox render`: load a voxel file, optionally move it into
+// another backend, ray-cast it and write the image.  Runs on: host.
+#include "cli_util.h"
+#include "commands.h"
+#include "render_options.h"
+
+#include "vdbvox/binary_io.h"
+#include "vdbvox/cpu_renderer.h"
+#include "vdbvox/error.h"
+#include "vdbvox/image.h"
+#include "vdbvox/stopwatch.h"
+
+#include <nlohmann/json.hpp>
+
+#include <memory>
+
+namespace vdbvox::cli {
+
+namespace {
+
+struct RenderOptions {
+    std::string input;
+    std::string output;
+    std::string backend;
+    std::string device = "cpu";
+    std::string statsJson;
+    ViewOptions view;
+};
+
+void runRender(const RenderOptions& o)
+{
+    Stopwatch total;
+    if (o.device != "cpu") {
+        if (o.device == "cuda")
+            throw Error("--device cuda: this build has no CUDA renderer yet; use --device cpu");
+        throw UsageError("unknown --device '" + o.device + "' (known: cpu, cuda)");
+    }
+    // Validate everything cheap before the expensive load.
+    Image::checkWritablePath(o.output);
+    const BackendEntry* target = o.backend.empty() ? nullptr : &BackendRegistry::global().require(o.backend);
+    if (!o.statsJson.empty()) checkWritable(o.statsJson);
+
+    Stopwatch sw;
+    std::unique_ptr<Volume> volume = BackendRegistry::global().open(o.input);
+    Statistics stages;
+    stages.add("load_ms", sw.milliseconds());
+    if (target && target->name != volume->backendName()) {
+        sw.restart();
+        volume = convertVolume(*volume, *target);
+        stages.add("build_ms", sw.milliseconds());
+    }
+
+    Statistics notes;
+    const RenderSettings settings = makeRenderSettings(o.view, *volume, notes);
+    notes.add("mode", renderModeName(settings.mode));
+    notes.add("shadows", settings.shadows ? "on" : "off");
+    notes.add("lights", int(settings.lights.size()));
+    if (volume->activeVoxelCount() == 0) notes.add("warning", "the volume is empty: the image is background only");
+
+    const RenderResult result = CpuRenderer().render(*volume, settings);
+    stages.add("render_ms", result.renderMilliseconds);
+    sw.restart();
+    result.image.write(o.output);
+    stages.add("write_ms", sw.milliseconds());
+    stages.add("total_ms", total.milliseconds());
+
+    Statistics renderStats = result.statistics();
+    renderStats.append(notes);
+    printStatistics("volume " + o.input, volume->statistics());
+    printStatistics("render -> " + o.output, renderStats);
+    printStatistics("timing", stages);
+    if (!o.statsJson.empty()) {
+        nlohmann::json j{{"command", "render"}, {"input", o.input}, {"output", o.output},
+                         {"volume", toJson(volume->statistics())}, {"render", toJson(renderStats)},
+                         {"stages", toJson(stages)}, {"machine", machineJson()}};
+        writeJsonFile(o.statsJson, j);
+    }
+}
+
+} // namespace
+
+void addRenderCommand(CLI::App& app)
+{
+    auto o = std::make_shared<RenderOptions>();
+    CLI::App* cmd = app.add_subcommand("render", "ray-cast a voxel file into an image (PNG, EXR, TIFF, JPEG)");
+    cmd->add_option("input", o->input, "voxel file (.vxd)")->required();
+    cmd->add_option("-o,--output", o->output, "image file; the extension picks the format")->required();
+    cmd->add_option("--backend", o->backend, "render from this backend (the file is converted into it if needed)");
+    cmd->add_option("--device", o->device, "cpu or cuda (default cpu)");
+    cmd->add_option("--stats-json", o->statsJson, "write timings, memory and ray statistics as JSON");
+    addViewOptions(*cmd, o->view);
+    cmd->callback([o] { runRender(*o); });
+}
+
+} // namespace vdbvox::cli

@@ -1,0 +1,19 @@
+// commands.h — the vdbvox subcommands; one file each (cmd_*.cpp).
+//
+// Runs on: host.  Each add*Command registers its CLI11 subcommand; the
+// callback throws vdbvox::Error (exit 1) or vdbvox::UsageError (exit 2).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace vdbvox::cli {
+
+void addGenerateCommand(CLI::App& app);
+void addRenderCommand(CLI::App& app);
+void addInfoCommand(CLI::App& app);
+void addDemoCommand(CLI::App& app);
+
+/// Registers every backend this executable links into the global registry.
+void registerBackends();
+
+} // namespace vdbvox::cli

@@ -1,0 +1,82 @@
+// render_options.cpp — shared camera/light/mode flags (host).
+#include "render_options.h"
+#include "cli_util.h"
+
+#include "vdbvox/cpu_renderer.h"
+#include "vdbvox/error.h"
+#include "vdbvox/render_kernel.h"
+#include "vdbvox/volume.h"
+
+namespace vdbvox::cli {
+
+void addViewOptions(CLI::App& cmd, ViewOptions& o)
+{
+    cmd.add_option("--size", o.size, "image size WIDTHxHEIGHT (default 1280x720)");
+    cmd.add_option("--fov", o.fov, "horizontal field of view in degrees (default 45)");
+    cmd.add_option("--camera", o.camera, "camera position x,y,z in world units (default: frame the volume)");
+    cmd.add_option("--look-at", o.lookAt, "point the camera looks at (default: centre of the voxels)");
+    cmd.add_option("--up", o.up, "camera up vector for --look-at (default 0,1,0)");
+    cmd.add_option("--rotation", o.rotation,
+                   "camera orientation yaw,pitch,roll in degrees instead of --look-at (0,0,0 looks down -Z)");
+    cmd.add_option("--light", o.lights,
+                   "point light x,y,z[,r,g,b[,intensity[,radius]]] (repeatable; default: one above the camera)");
+    cmd.add_flag("--shadows", o.shadows, "trace shadow rays to every light");
+    cmd.add_option("--mode", o.mode, "compositing: first, average, mip, accumulate (default first)");
+    cmd.add_option("--ambient", o.ambient, "ambient light level 0..1 (default 0.15)");
+    cmd.add_option("--background", o.background, "background colour r,g,b[,a] in 0..1 (default transparent)");
+    cmd.add_option("--opacity-threshold", o.opacityThreshold,
+                   "accumulate: stop a ray once its opacity reaches this (default 0.99)");
+    cmd.add_option("--threads", o.threads, "render threads (default: all)");
+}
+
+RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, Statistics& notes)
+{
+    RenderSettings s;
+    int width = 0, height = 0;
+    parseImageSize(o.size, width, height);
+    if (!(o.fov > 0.0 && o.fov < 180.0)) throw UsageError(detail::concat("--fov must be in (0, 180), got ", o.fov));
+    if (o.threads < 0) throw UsageError("--threads must be >= 0");
+    if (!(o.ambient >= 0.0 && o.ambient <= 1.0)) throw UsageError("--ambient must be in 0..1");
+    if (!(o.opacityThreshold > 0.0 && o.opacityThreshold <= 1.0))
+        throw UsageError("--opacity-threshold must be in (0, 1]");
+    if (!o.rotation.empty() && !o.lookAt.empty()) throw UsageError("give --rotation or --look-at, not both");
+    if (o.lights.size() > size_t(kMaxLights))
+        throw UsageError(detail::concat(o.lights.size(), " lights given, at most ", kMaxLights, " are supported"));
+    s.mode = parseRenderMode(o.mode);
+    s.shadows = o.shadows;
+    s.threads = o.threads;
+    s.ambient = Vec3(float(o.ambient));
+    s.background = parseColourF(o.background, "--background");
+    s.opacityThreshold = float(o.opacityThreshold);
+
+    if (o.camera.empty() && o.lookAt.empty() && o.rotation.empty()) {
+        s.camera = autoFrameCamera(volume, width, height, o.fov);
+        notes.add("camera", "auto-framed");
+    } else {
+        Camera cam(width, height, o.fov);
+        cam.setResolution(width, height);
+        cam.setHorizontalFov(o.fov);
+        const Camera framed = autoFrameCamera(volume, width, height, o.fov);
+        const DVec3 eye = o.camera.empty() ? framed.position() : parseVec3(o.camera, "--camera");
+        if (!o.rotation.empty()) {
+            const DVec3 r = parseVec3(o.rotation, "--rotation");
+            cam.setPosition(eye);
+            cam.setRotation(r.x, r.y, r.z);
+        } else {
+            CoordBBox b = volume.bounds();
+            if (b.empty()) b = volume.extent();
+            DVec3 lo, hi;
+            volume.transform().worldBounds(b, lo, hi);
+            const DVec3 target = o.lookAt.empty() ? (lo + hi) * 0.5 : parseVec3(o.lookAt, "--look-at");
+            if (target == eye) throw UsageError("--camera and --look-at are the same point");
+            cam.lookAt(eye, target, parseVec3(o.up, "--up"));
+        }
+        s.camera = cam;
+        notes.add("camera", "user");
+    }
+    for (const auto& l : o.lights) s.lights.push_back(parseLight(l));
+    if (s.lights.empty()) s.lights.push_back(autoLight(volume, s.camera));
+    return s;
+}
+
+} // namespace vdbvox::cli

@@ -1,0 +1,38 @@
+// render_options.h — the camera, light and mode flags shared by `render` and
+// `demo`, and their translation into RenderSettings.  Runs on: host.
+#pragma once
+
+#include "vdbvox/render_settings.h"
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+namespace vdbvox {
+class Volume;
+}
+
+namespace vdbvox::cli {
+
+struct ViewOptions {
+    std::string size = "1280x720";
+    double fov = 45.0;
+    std::string camera;   ///< x,y,z world position; empty: auto-frame
+    std::string lookAt;   ///< x,y,z; default: centre of the volume's bounds
+    std::string up = "0,1,0";
+    std::string rotation; ///< yaw,pitch,roll degrees (instead of --look-at)
+    std::vector<std::string> lights;
+    bool shadows = false;
+    std::string mode = "first";
+    double ambient = 0.15;
+    std::string background = "0,0,0,0";
+    double opacityThreshold = 0.99;
+    int threads = 0;
+};
+
+void addViewOptions(CLI::App& cmd, ViewOptions& o);
+/// Settings for rendering `volume`; statistics notes (e.g. auto-framing) go to `notes`.
+RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, Statistics& notes);
+
+} // namespace vdbvox::cli
