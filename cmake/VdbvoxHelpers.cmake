@@ -10,7 +10,7 @@ function(vdbvox_warnings_target name)
   else()
     target_compile_options(${name} INTERFACE
       $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                                -Woverloaded-virtual -Wcast-align -Wnull-dereference>)
+                                -Woverloaded-virtual -Wcast-align>)
   endif()
 endfunction()
 

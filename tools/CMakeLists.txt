@@ -1,6 +1,10 @@
-# The vdbvox executable: one file per subcommand, on top of every backend.
+# vdbvox_backends: the registration of every linked backend (shared with the
+# tests and benchmarks).  vdbvox: the executable, one file per subcommand.
+add_library(vdbvox_backends STATIC backends.cpp)
+target_include_directories(vdbvox_backends PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vdbvox_backends PUBLIC vdbvox_core PRIVATE vdbvox_warnings)
+
 add_executable(vdbvox
-  backends.cpp
   cli_util.cpp
   cmd_demo.cpp
   cmd_generate.cpp
@@ -9,5 +13,5 @@ add_executable(vdbvox
   main.cpp
   render_options.cpp
 )
-target_link_libraries(vdbvox PRIVATE vdbvox_core CLI11::CLI11 nlohmann_json::nlohmann_json vdbvox_warnings)
+target_link_libraries(vdbvox PRIVATE vdbvox_backends CLI11::CLI11 nlohmann_json::nlohmann_json vdbvox_warnings)
 set_target_properties(vdbvox PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,14 +1,14 @@
-// backends.cpp — the backends this executable links, registered at start-up.
+// backends.cpp — the backends this build links, registered in one place.
 // Dense is built into core's registry; each further backend adds one line here.
-#include "commands.h"
+#include "backends.h"
 
 #include "vdbvox/registry.h"
 
-namespace vdbvox::cli {
+namespace vdbvox {
 
-void registerBackends()
+void registerAllBackends()
 {
-    BackendRegistry::global(); // dense
+    BackendRegistry::global(); // dense registers itself
 }
 
-} // namespace vdbvox::cli
+} // namespace vdbvox

@@ -13,7 +13,4 @@ void addRenderCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 
-/// Registers every backend this executable links into the global registry.
-void registerBackends();
-
 } // namespace vdbvox::cli

@@ -1,22 +1,38 @@
 // main.cpp — the vdbvox command-line tool: parses, dispatches, maps errors to
 // exit codes (0 success, 1 failed work, 2 bad usage).  Runs on: host.
+#include "backends.h"
 #include "commands.h"
 
 #include "vdbvox/error.h"
 
 #include <cstdio>
 #include <exception>
+#include <string>
 
 int main(int argc, char** argv)
 {
     CLI::App app{"vdbvox — sparse voxel toolkit: generate, convert, inspect and render voxel volumes"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "vdbvox 0.1.0");
-    vdbvox::cli::registerBackends();
+    vdbvox::registerAllBackends();
     vdbvox::cli::addGenerateCommand(app);
     vdbvox::cli::addRenderCommand(app);
     vdbvox::cli::addInfoCommand(app);
     vdbvox::cli::addDemoCommand(app);
+
+    // CLI11 reports an unknown first word as a missing subcommand; name it instead.
+    if (argc > 1 && argv[1][0] != '-') {
+        bool known = false;
+        std::string names;
+        for (const CLI::App* sub : app.get_subcommands({})) {
+            known = known || sub->get_name() == argv[1];
+            names += (names.empty() ? "" : ", ") + sub->get_name();
+        }
+        if (!known) {
+            std::fprintf(stderr, "vdbvox: unknown command '%s' (known: %s)\n", argv[1], names.c_str());
+            return 2;
+        }
+    }
 
     try {
         app.parse(argc, argv);

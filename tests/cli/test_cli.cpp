@@ -1,0 +1,159 @@
+// test_cli.cpp — the vdbvox executable end to end: exit codes, messages, and
+// that failed runs leave no output behind.  Runs the real binary (VDBVOX_EXE).
+#include "../test_util.h"
+
+#include "vdbvox/dense_volume.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#if !defined(_WIN32)
+#include <sys/wait.h>
+#endif
+
+namespace {
+
+struct RunResult {
+    int exitCode = -1;
+    std::string output; ///< stdout and stderr together
+};
+
+RunResult runTool(const std::string& args, const vdbvox::test::TempDir& dir)
+{
+    const std::string log = dir.file("log.txt");
+    const std::string cmd = "cd \"" + dir.path().string() + "\" && \"" VDBVOX_EXE "\" " + args + " > \"" + log +
+                            "\" 2>&1";
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+#if defined(_WIN32)
+    r.exitCode = status;
+#else
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+#endif
+    std::ifstream in(log);
+    r.output.assign(std::istreambuf_iterator<char>(in), {});
+    std::filesystem::remove(log);
+    return r;
+}
+
+struct BadCase {
+    const char* name;
+    const char* args;
+    int exitCode;
+    const char* message; ///< a fragment of the expected message
+};
+
+// {{VXD}} is replaced by a valid small .vxd, {{BAD}} by a corrupted one.
+const BadCase kBadCases[] = {
+    {"NoSubcommand", "", 2, "subcommand"},
+    {"UnknownSubcommand", "frobnicate", 2, "frobnicate"},
+    {"UnknownFlag", "render {{VXD}} -o a.png --frobnicate", 2, "frobnicate"},
+    {"MissingInput", "render missing.vxd -o a.png", 1, "missing.vxd: no such file"},
+    {"MissingOutputFlag", "render {{VXD}}", 2, "--output"},
+    {"OutputFolderMissing", "render {{VXD}} -o nowhere/a.png", 1, "does not exist"},
+    {"OutputFormatUnknown", "render {{VXD}} -o a.xyz", 1, "cannot write"},
+    {"CorruptedInput", "render {{BAD}} -o a.png", 1, "checksum mismatch"},
+    {"ZeroSize", "render {{VXD}} -o a.png --size 0x0", 2, "--size"},
+    {"BadSize", "render {{VXD}} -o a.png --size big", 2, "WIDTHxHEIGHT"},
+    {"UnknownMode", "render {{VXD}} -o a.png --mode sketch", 2, "unknown render mode"},
+    {"BadLight", "render {{VXD}} -o a.png --light 1,2", 2, "--light"},
+    {"CudaWithoutCuda", "render {{VXD}} -o a.png --device cuda", 1, "cuda"},
+    {"UnknownDevice", "render {{VXD}} -o a.png --device tpu", 2, "unknown --device"},
+    {"UnknownBackend", "render {{VXD}} -o a.png --backend magic", 2, "unknown backend"},
+    {"ZeroResolution", "generate sphere -o s.vxd --res 0", 2, "--res must be"},
+    {"AbsurdResolution", "generate box -o s.vxd --res 60000", 1, "would need"},
+    {"OverMemoryLimit", "generate sphere -o s.vxd --res 128 --max-memory 1M", 1, "would need 8.00 MiB"},
+    {"BadMemoryLimit", "generate sphere -o s.vxd --max-memory lots", 2, "not a size"},
+    {"UnknownShape", "generate teapot -o s.vxd", 2, "unknown shape 'teapot'"},
+    {"UnknownParameter", "generate sphere -o s.vxd --param height=1", 2, "valid: center, radius"},
+    {"NoBackendForExtension", "generate sphere -o s.unknown", 2, "--backend"},
+    {"GenerateFolderMissing", "generate sphere -o nowhere/s.vxd --res 8", 1, "does not exist"},
+    {"InfoNotAVoxelFile", "info log-free.txt", 1, "not a voxel file"},
+};
+
+// Readable test names in ctest output instead of gtest's byte dump.
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+class CliBadInput : public ::testing::TestWithParam<BadCase> {};
+
+} // namespace
+
+TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
+{
+    const BadCase& c = GetParam();
+    vdbvox::test::TempDir dir;
+    vdbvox::DenseVolume v(vdbvox::CoordBBox::fromDim(8, 8, 8), vdbvox::Transform(0.25, vdbvox::DVec3(-1.0)));
+    v.setVoxel(vdbvox::Coord(4, 4, 4), vdbvox::Rgba8(255, 0, 0, 255));
+    v.save(dir.file("good.vxd"));
+    v.save(dir.file("bad.vxd"));
+    {
+        std::fstream f(dir.file("bad.vxd"), std::ios::in | std::ios::out | std::ios::binary);
+        f.seekp(-2, std::ios::end);
+        f.put('\x7f');
+    }
+    std::ofstream(dir.file("log-free.txt")) << "plain text";
+    const size_t before = dir.entryCount();
+
+    std::string args = c.args;
+    for (auto [key, file] : {std::pair{"{{VXD}}", "good.vxd"}, std::pair{"{{BAD}}", "bad.vxd"}}) {
+        const auto pos = args.find(key);
+        if (pos != std::string::npos) args.replace(pos, std::string(key).size(), file);
+    }
+    const RunResult r = runTool(args, dir);
+    EXPECT_EQ(r.exitCode, c.exitCode) << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << "expected '" << c.message << "' in:\n" << r.output;
+    EXPECT_EQ(dir.entryCount(), before) << "a failed run must leave no file behind";
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalogue, CliBadInput, ::testing::ValuesIn(kBadCases),
+                         [](const ::testing::TestParamInfo<BadCase>& p) { return std::string(p.param.name); });
+
+TEST(Cli, HelpForEveryCommandSucceeds)
+{
+    vdbvox::test::TempDir dir;
+    for (const char* cmd : {"--help", "generate --help", "render --help", "info --help", "demo --help"}) {
+        const RunResult r = runTool(cmd, dir);
+        EXPECT_EQ(r.exitCode, 0) << cmd << "\n" << r.output;
+        EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
+    }
+    const RunResult gen = runTool("generate --help", dir);
+    EXPECT_NE(gen.output.find("major="), std::string::npos) << "shape parameters are documented";
+}
+
+TEST(Cli, GenerateInfoRenderPipelineWritesStatistics)
+{
+    vdbvox::test::TempDir dir;
+    RunResult r = runTool("generate torus --res 48 -o t.vxd --stats-json gen.json", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    r = runTool("info t.vxd --json", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const auto info = nlohmann::json::parse(r.output);
+    const int64_t voxels = info["volume"]["active_voxels"].get<int64_t>();
+    EXPECT_GT(voxels, 1000);
+
+    r = runTool("render t.vxd -o t.png --size 64x48 --shadows --threads 2 --stats-json render.json", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_TRUE(std::filesystem::exists(dir.file("t.png")));
+    std::ifstream in(dir.file("render.json"));
+    const auto stats = nlohmann::json::parse(in);
+    EXPECT_EQ(stats["volume"]["active_voxels"].get<int64_t>(), voxels);
+    EXPECT_EQ(stats["render"]["rays"].get<int64_t>(), 64 * 48);
+    EXPECT_EQ(stats["render"]["threads"].get<int64_t>(), 2);
+    EXPECT_GT(stats["render"]["rays_per_second"].get<double>(), 0.0);
+    EXPECT_GT(stats["volume"]["memory_bytes"].get<int64_t>(), 48 * 48 * 48 * 3);
+    for (const char* stage : {"load_ms", "render_ms", "write_ms"}) EXPECT_TRUE(stats["stages"].contains(stage)) << stage;
+}
+
+TEST(Cli, DemoProducesImageVolumeAndStatistics)
+{
+    vdbvox::test::TempDir dir;
+    const RunResult r = runTool("demo --res 48 --size 96x54", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    for (const char* f : {"out/demo.png", "out/demo.vxd", "out/demo-stats.json"})
+        EXPECT_TRUE(std::filesystem::exists(dir.path() / f)) << f;
+    EXPECT_NE(r.output.find("rays_per_second"), std::string::npos) << r.output;
+}

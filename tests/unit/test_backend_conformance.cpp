@@ -1,0 +1,128 @@
+// test_backend_conformance.cpp — every backend, the same voxels in, the same
+// answers out.  A new backend joins with one line in INSTANTIATE_TEST_SUITE_P.
+#include "../test_util.h"
+
+#include "vdbvox/cpu_renderer.h"
+#include "vdbvox/dense_volume.h"
+#include "vdbvox/error.h"
+#include "vdbvox/procedural.h"
+#include "vdbvox/registry.h"
+
+#include <map>
+#include <random>
+
+using namespace vdbvox;
+
+namespace {
+
+class BackendConformance : public ::testing::TestWithParam<std::string> {
+protected:
+    const BackendEntry& backend() const { return BackendRegistry::global().require(GetParam()); }
+    std::unique_ptr<Volume> make(int res = 64) const
+    {
+        return backend().create(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0)));
+    }
+};
+
+/// Random voxels with a fixed seed, some overwritten and some erased again.
+std::map<Coord, Rgba8> randomEdits(Volume& v, uint32_t seed, int count, int res)
+{
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> pos(0, res - 1);
+    std::uniform_int_distribution<int> byte(0, 255);
+    std::map<Coord, Rgba8> truth;
+    for (int i = 0; i < count; ++i) {
+        const Coord c(pos(rng), pos(rng), pos(rng));
+        Rgba8 value(uint8_t(byte(rng)), uint8_t(byte(rng)), uint8_t(byte(rng)), uint8_t(byte(rng)));
+        if (i % 7 == 0) value = Rgba8(); // erase
+        v.setVoxel(c, value);
+        if (value.isEmpty()) truth.erase(c);
+        else truth[c] = value;
+    }
+    return truth;
+}
+
+} // namespace
+
+TEST_P(BackendConformance, RandomEditsMatchAReferenceMap)
+{
+    const int res = 64;
+    auto v = make(res);
+    const auto truth = randomEdits(*v, 1234, 5000, res);
+    EXPECT_EQ(v->activeVoxelCount(), truth.size());
+    CoordBBox expectedBounds;
+    for (const auto& [c, value] : truth) {
+        EXPECT_EQ(v->getVoxel(c), value);
+        expectedBounds.expand(c);
+    }
+    EXPECT_EQ(v->bounds(), expectedBounds);
+    // forEachActive: every voxel once, in ascending order.
+    auto it = truth.begin();
+    size_t visited = 0;
+    v->forEachActive([&](const Coord& c, Rgba8 value) {
+        ASSERT_NE(it, truth.end());
+        EXPECT_EQ(c, it->first);
+        EXPECT_EQ(value, it->second);
+        ++it;
+        ++visited;
+    });
+    EXPECT_EQ(visited, truth.size());
+    EXPECT_EQ(v->getVoxel(Coord(-5, 0, 0)), Rgba8()) << "outside the extent reads empty";
+}
+
+TEST_P(BackendConformance, ErasingEverythingLeavesAnEmptyVolume)
+{
+    auto v = make(16);
+    v->setVoxel(Coord(1, 1, 1), Rgba8(1, 2, 3, 4));
+    v->setVoxel(Coord(15, 15, 15), Rgba8(1, 2, 3, 4));
+    v->setVoxel(Coord(15, 15, 15), Rgba8(9, 9, 9, 0)); // alpha 0 erases
+    EXPECT_EQ(v->bounds(), CoordBBox(Coord(1, 1, 1), Coord(1, 1, 1)));
+    v->setVoxel(Coord(1, 1, 1), Rgba8());
+    EXPECT_EQ(v->activeVoxelCount(), 0u);
+    EXPECT_TRUE(v->bounds().empty());
+}
+
+TEST_P(BackendConformance, SaveLoadRoundTrip)
+{
+    test::TempDir dir;
+    auto v = make(32);
+    const auto truth = randomEdits(*v, 99, 800, 32);
+    const std::string path = dir.file("v" + backend().extensions.front());
+    v->save(path);
+    const auto w = BackendRegistry::global().open(path);
+    EXPECT_STREQ(w->backendName(), v->backendName());
+    EXPECT_EQ(w->transform(), v->transform());
+    EXPECT_EQ(w->activeVoxelCount(), truth.size());
+    for (const auto& [c, value] : truth) EXPECT_EQ(w->getVoxel(c), value);
+}
+
+TEST_P(BackendConformance, FirstHitRenderMatchesDense)
+{
+    auto v = make(48);
+    const auto torus = makeShape("torus", {});
+    generateInto(*v, *torus, Rgba8(220, 120, 40, 255));
+    DenseVolume reference(v->extent(), v->transform());
+    generateInto(reference, *torus, Rgba8(220, 120, 40, 255));
+    ASSERT_EQ(v->activeVoxelCount(), reference.activeVoxelCount());
+
+    RenderSettings s;
+    s.camera = Camera(80, 60, 50.0);
+    s.camera.lookAt(DVec3(1.4, 1.1, 2.2), DVec3(0, 0, 0));
+    s.lights = {autoLight(reference, s.camera)};
+    s.shadows = true;
+    s.threads = 2;
+    const RenderResult a = CpuRenderer().render(*v, s);
+    const RenderResult b = CpuRenderer().render(reference, s);
+    // Exact: the same voxels give the same first hit and the same face normal.
+    EXPECT_EQ(a.image.pixels(), b.image.pixels());
+}
+
+TEST_P(BackendConformance, WritesOutsideTheExtentAreRefused)
+{
+    auto v = make(8);
+    EXPECT_THROW(v->setVoxel(Coord(8, 0, 0), Rgba8(1, 1, 1, 1)), Error);
+    EXPECT_THROW(v->setVoxel(Coord(0, -1, 0), Rgba8(1, 1, 1, 1)), Error);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllBackends, BackendConformance, ::testing::Values(std::string("dense")),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });

@@ -1,0 +1,164 @@
+// test_render.cpp — the CPU renderer against analytic expectations.
+#include "vdbvox/cpu_renderer.h"
+#include "vdbvox/dense_volume.h"
+#include "vdbvox/error.h"
+#include "vdbvox/procedural.h"
+#include "vdbvox/render_kernel.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace vdbvox;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+DenseVolume grid(int res) { return DenseVolume(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0))); }
+
+RenderSettings settingsFor(int w, int h, double fov, const DVec3& eye, const DVec3& target)
+{
+    RenderSettings s;
+    s.camera = Camera(w, h, fov);
+    s.camera.lookAt(eye, target);
+    s.threads = 2;
+    s.background = Vec4(0.0f);
+    return s;
+}
+
+size_t coveredPixels(const Image& img)
+{
+    size_t n = 0;
+    for (const Vec4& p : img.pixels()) n += p.w > 0.5f ? 1 : 0;
+    return n;
+}
+} // namespace
+
+// A ball of radius R seen from distance D subtends asin(R/D); on the image
+// plane its silhouette is a disc of radius f * tan(asin(R/D)) pixels.  The
+// voxelised ball's outline deviates from the sphere by under one voxel, so the
+// silhouette's effective radius sqrt(area/pi) must be within one projected
+// voxel width of the analytic radius.
+TEST(CpuRenderer, SphereSilhouetteAreaMatchesProjection)
+{
+    const int res = 128, w = 256, h = 256;
+    const double R = 0.5, D = 4.0, fov = 30.0;
+    DenseVolume vol = grid(res);
+    generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.5")), Rgba8(200, 200, 200, 255));
+    RenderSettings s = settingsFor(w, h, fov, DVec3(0, 0, D), DVec3(0, 0, 0));
+    const RenderResult r = CpuRenderer().render(vol, s);
+
+    const double f = (w / 2.0) / std::tan(fov / 2.0 * kPi / 180.0);
+    const double expectedRadius = f * std::tan(std::asin(R / D));
+    const double voxelPixels = f * (2.0 / res) / (D - R);
+    const double effectiveRadius = std::sqrt(double(coveredPixels(r.image)) / kPi);
+    EXPECT_NEAR(effectiveRadius, expectedRadius, voxelPixels)
+        << "area " << coveredPixels(r.image) << " vs " << kPi * expectedRadius * expectedRadius;
+    EXPECT_EQ(r.rays, uint64_t(w * h));
+    EXPECT_GT(r.totalSteps, 0u);
+}
+
+// Lambert shading with the cube-face normal: lit from the camera's side every
+// visible face turns towards the light; lit from behind, none does and only
+// the ambient term remains.
+TEST(CpuRenderer, LambertShadingFollowsTheLight)
+{
+    DenseVolume vol = grid(64);
+    generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.6")), Rgba8(255, 255, 255, 255));
+    RenderSettings s = settingsFor(64, 64, 40.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
+    PointLight light;
+    light.position = Vec3(0.0f, 0.0f, 6.0f);
+    s.lights = {light};
+    const RenderResult front = CpuRenderer().render(vol, s);
+    light.position = Vec3(0.0f, 0.0f, -6.0f);
+    s.lights = {light};
+    const RenderResult behind = CpuRenderer().render(vol, s);
+    size_t covered = 0;
+    for (size_t i = 0; i < front.image.pixels().size(); ++i) {
+        const Vec4& f = front.image.pixels()[i];
+        const Vec4& b = behind.image.pixels()[i];
+        ASSERT_EQ(f.w, b.w) << "the silhouette does not depend on the light";
+        if (f.w == 0.0f) continue;
+        ++covered;
+        EXPECT_GT(f.x, 0.5f);
+        EXPECT_NEAR(b.x, s.ambient.x, 1e-6f);
+    }
+    EXPECT_GT(covered, 400u);
+}
+
+TEST(CpuRenderer, ShadowRaysDarkenTheFloorBehindABlocker)
+{
+    DenseVolume vol = grid(64);
+    generateInto(vol, *makeShape("box", parseShapeParams("center=0;-0.8;0,half_size=1;0.1;1")), Rgba8(255, 255, 255, 255));
+    generateInto(vol, *makeShape("box", parseShapeParams("center=0;0.4;0,half_size=0.3;0.05;0.3")),
+                 Rgba8(255, 0, 0, 255));
+    // Camera low on +Z, under the blocker's edge, looking at the floor below it.
+    RenderSettings s = settingsFor(33, 33, 20.0, DVec3(0, -0.45, 3.0), DVec3(0, -0.7, 0));
+    PointLight light;
+    light.position = Vec3(0.0f, 3.0f, 0.0f);
+    s.lights = {light};
+    const RenderResult lit = CpuRenderer().render(vol, s);
+    s.shadows = true;
+    const RenderResult shadowed = CpuRenderer().render(vol, s);
+    const float centreLit = lit.image.at(16, 16).x, centreShadow = shadowed.image.at(16, 16).x;
+    EXPECT_GT(centreLit, 0.5f);
+    EXPECT_NEAR(centreShadow, s.ambient.x, 1e-5f) << "only ambient light under the blocker";
+    EXPECT_GT(shadowed.totalSteps, lit.totalSteps) << "shadow rays are counted as traversal steps";
+}
+
+// Front-to-back compositing through a slab n voxels thick of per-voxel alpha a
+// leaves transmittance (1 - a)^n.
+TEST(CpuRenderer, AccumulateThroughASlabMatchesTransmittance)
+{
+    const int res = 32;
+    DenseVolume vol(CoordBBox::fromDim(res, res, res), Transform(1.0, DVec3(0.0)));
+    const int thickness = 4;
+    const uint8_t alpha = 64;
+    for (int x = 0; x < res; ++x)
+        for (int y = 0; y < res; ++y)
+            for (int z = 10; z < 10 + thickness; ++z) vol.setVoxel(Coord(x, y, z), Rgba8(255, 128, 0, alpha));
+    RenderSettings s = settingsFor(9, 9, 10.0, DVec3(16, 16, 40), DVec3(16, 16, 0));
+    s.mode = RenderMode::Accumulate;
+    s.opacityThreshold = 1.0f;
+    const RenderResult r = CpuRenderer().render(vol, s);
+    const double a = alpha / 255.0;
+    const double transmittance = std::pow(1.0 - a, thickness);
+    const Vec4 p = r.image.at(4, 4);
+    EXPECT_NEAR(p.w, 1.0 - transmittance, 1e-4);
+    EXPECT_NEAR(p.x, 1.0 - transmittance, 1e-4); // red 1.0 accumulates like alpha
+    EXPECT_NEAR(p.y, (128.0 / 255.0) * (1.0 - transmittance), 1e-4);
+}
+
+TEST(CpuRenderer, EmptyVolumeRendersBackground)
+{
+    DenseVolume vol = grid(16);
+    RenderSettings s = settingsFor(8, 8, 60.0, DVec3(0, 0, 3), DVec3(0, 0, 0));
+    s.background = Vec4(0.2f, 0.3f, 0.4f, 1.0f);
+    const RenderResult r = CpuRenderer().render(vol, s);
+    for (const Vec4& p : r.image.pixels()) EXPECT_EQ(p, s.background);
+    EXPECT_EQ(r.totalSteps, 0u);
+}
+
+TEST(CpuRenderer, TooManyLightsRefused)
+{
+    DenseVolume vol = grid(8);
+    RenderSettings s = settingsFor(8, 8, 60.0, DVec3(0, 0, 3), DVec3(0, 0, 0));
+    s.lights.resize(size_t(kMaxLights) + 1);
+    EXPECT_THROW(CpuRenderer().render(vol, s), Error);
+}
+
+TEST(CpuRenderer, ThreadCountDoesNotChangeTheImage)
+{
+    DenseVolume vol = grid(48);
+    generateInto(vol, *makeShape("torus", {}), Rgba8(100, 200, 50, 255));
+    RenderSettings s = settingsFor(64, 48, 50.0, DVec3(1.5, 1.2, 2.0), DVec3(0, 0, 0));
+    s.shadows = true;
+    s.lights = {autoLight(vol, s.camera)};
+    s.threads = 1;
+    const RenderResult one = CpuRenderer().render(vol, s);
+    s.threads = 2;
+    s.tileSize = 7;
+    const RenderResult two = CpuRenderer().render(vol, s);
+    EXPECT_EQ(one.image.pixels(), two.image.pixels());
+    EXPECT_EQ(one.totalSteps, two.totalSteps);
+}
