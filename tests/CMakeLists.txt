@@ -26,3 +26,11 @@ vdbvox_add_test(vdbvox_cli_tests
   LABELS cli)
 target_compile_definitions(vdbvox_cli_tests PRIVATE VDBVOX_EXE="$<TARGET_FILE:vdbvox>")
 add_dependencies(vdbvox_cli_tests vdbvox)
+
+# GPU tests: their own binary and label; they skip without a CUDA device.
+if(VDBVOX_WITH_CUDA)
+  vdbvox_add_test(vdbvox_gpu_tests
+    SOURCES gpu/test_cuda_render.cpp
+    LIBS vdbvox_cuda vdbvox_core
+    LABELS gpu)
+endif()

@@ -15,3 +15,6 @@ add_executable(vdbvox
 )
 target_link_libraries(vdbvox PRIVATE vdbvox_backends CLI11::CLI11 nlohmann_json::nlohmann_json vdbvox_warnings)
 set_target_properties(vdbvox PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+if(VDBVOX_WITH_CUDA)
+  target_link_libraries(vdbvox PRIVATE vdbvox_cuda)
+endif()

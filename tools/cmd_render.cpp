@@ -12,6 +12,10 @@
 
 #include <nlohmann/json.hpp>
 
+#if defined(VDBVOX_HAVE_CUDA)
+#include "vdbvox/cuda_renderer.h"
+#endif
+
 #include <memory>
 
 namespace vdbvox::cli {
@@ -27,14 +31,33 @@ struct RenderOptions {
     ViewOptions view;
 };
 
+/// Fails with one sentence when --device cuda cannot run here (never a silent CPU fallback).
+void requireCudaDevice()
+{
+#if defined(VDBVOX_HAVE_CUDA)
+    std::string reason;
+    if (!CudaRenderer::deviceAvailable(&reason)) throw Error("--device cuda: " + reason);
+#else
+    throw Error("--device cuda: this build has no CUDA renderer (configure with nvcc present "
+                "and -DVDBVOX_WITH_CUDA=ON)");
+#endif
+}
+
+RenderResult renderOn(const std::string& device, const Volume& volume, const RenderSettings& settings)
+{
+#if defined(VDBVOX_HAVE_CUDA)
+    if (device == "cuda") return CudaRenderer().render(volume, settings);
+#endif
+    (void)device;
+    return CpuRenderer().render(volume, settings);
+}
+
 void runRender(const RenderOptions& o)
 {
     Stopwatch total;
-    if (o.device != "cpu") {
-        if (o.device == "cuda")
-            throw Error("--device cuda: this build has no CUDA renderer yet; use --device cpu");
+    if (o.device != "cpu" && o.device != "cuda")
         throw UsageError("unknown --device '" + o.device + "' (known: cpu, cuda)");
-    }
+    if (o.device == "cuda") requireCudaDevice();
     // Validate everything cheap before the expensive load.
     Image::checkWritablePath(o.output);
     const BackendEntry* target = o.backend.empty() ? nullptr : &BackendRegistry::global().require(o.backend);
@@ -57,7 +80,7 @@ void runRender(const RenderOptions& o)
     notes.add("lights", int(settings.lights.size()));
     if (volume->activeVoxelCount() == 0) notes.add("warning", "the volume is empty: the image is background only");
 
-    const RenderResult result = CpuRenderer().render(*volume, settings);
+    const RenderResult result = renderOn(o.device, *volume, settings);
     stages.add("render_ms", result.renderMilliseconds);
     sw.restart();
     result.image.write(o.output);

@@ -36,6 +36,8 @@ struct RenderSettings {
     float opacityThreshold = 0.99f; ///< accumulate: stop once opacity reaches it
     int threads = 0;                ///< 0: all hardware threads
     int tileSize = 16;              ///< CPU tile edge in pixels
+    int blockWidth = 16;            ///< CUDA thread-block shape in pixels
+    int blockHeight = 8;
     bool keepStepImage = false;     ///< fill RenderResult::steps (for heatmaps)
 };
 
@@ -48,8 +50,12 @@ struct RenderResult {
     uint32_t maxSteps = 0;
     int threads = 0;
     std::string device = "cpu";
+    // GPU runs only: bytes of device memory the frame used, and the upload
+    // time (reported apart from the render time, which excludes it).
+    uint64_t deviceBytes = 0;
+    double uploadMilliseconds = 0.0;
 
-    /// render_ms, rays, rays_per_second, mean_steps, max_steps, threads, device.
+    /// render_ms, rays, rays_per_second, mean/max steps, threads, device (+ GPU memory).
     Statistics statistics() const;
 };
 

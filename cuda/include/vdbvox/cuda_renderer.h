@@ -1,0 +1,29 @@
+// cuda_renderer.h — the CUDA renderer: the shared kernel body, one thread per pixel.
+//
+// Runs on: host API; the work runs on the GPU.  This header includes no CUDA
+// headers, so code that uses the renderer compiles with the plain C++ compiler.
+// Not thread-safe: use one CudaRenderer per host thread.
+#pragma once
+
+#include "vdbvox/render_settings.h"
+
+#include <string>
+
+namespace vdbvox {
+
+class Volume;
+
+class CudaRenderer {
+public:
+    /// True when a CUDA device can be used; otherwise `reason` says why in one sentence.
+    static bool deviceAvailable(std::string* reason = nullptr);
+    /// Name of device 0, e.g. "NVIDIA H100 80GB HBM3" ("" without a device).
+    static std::string deviceName();
+
+    /// Uploads the volume's view, renders one warm-up frame and one timed frame
+    /// (CUDA events), downloads the image.  Throws vdbvox::Error on any CUDA
+    /// failure (with file and line) or when no device is present.
+    RenderResult render(const Volume& volume, const RenderSettings& settings) const;
+};
+
+} // namespace vdbvox

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# scripts/test.sh — the README's test command: set up and build (idempotent),
+# then run every ctest test except the benchmark suite.
+set -euo pipefail
+repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+"$repo_root/scripts/setup.sh"
+build_dir="${VDBVOX_BUILD_DIR:-$repo_root/build}"
+jobs="${VDBVOX_JOBS:-$(nproc 2>/dev/null || echo 2)}"
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -LE benchmark "$@"
