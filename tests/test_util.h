@@ -42,6 +42,28 @@ private:
     std::filesystem::path mPath;
 };
 
+/// Pixels that differ between two images of the same size, with the first
+/// difference described in `first` (for a readable failure message).
+template <class Img>
+size_t countDifferentPixels(const Img& a, const Img& b, std::string* first = nullptr)
+{
+    size_t n = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x) {
+            const auto& p = a.at(x, y);
+            const auto& q = b.at(x, y);
+            if (p == q) continue;
+            if (n == 0 && first) {
+                *first = "pixel (" + std::to_string(x) + "," + std::to_string(y) + "): (" + std::to_string(p.x) + "," +
+                         std::to_string(p.y) + "," + std::to_string(p.z) + "," + std::to_string(p.w) + ") vs (" +
+                         std::to_string(q.x) + "," + std::to_string(q.y) + "," + std::to_string(q.z) + "," +
+                         std::to_string(q.w) + ")";
+            }
+            ++n;
+        }
+    return n;
+}
+
 /// Path of a file under ../shared/data, or "" when the folder is absent.
 inline std::string sharedData(const std::string& relative)
 {

@@ -2,13 +2,15 @@
 // Dense is built into core's registry; each further backend adds one line here.
 #include "backends.h"
 
+#include "vdbvox/octree_volume.h"
 #include "vdbvox/registry.h"
 
 namespace vdbvox {
 
 void registerAllBackends()
 {
-    BackendRegistry::global(); // dense registers itself
+    BackendRegistry& registry = BackendRegistry::global(); // dense registers itself
+    registerOctreeBackend(registry);
 }
 
 } // namespace vdbvox

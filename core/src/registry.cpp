@@ -120,8 +120,7 @@ std::unique_ptr<Volume> convertVolume(const Volume& source, const BackendEntry& 
 {
     VDBVOX_CHECK(target.create, "backend '", target.name, "' cannot create volumes");
     auto out = target.create(source.extent(), source.transform());
-    // forEachActive visits in ascending Coord order, which is the batch order;
-    // stream in bounded batches so a large volume is not staged twice.
+    // Stream in bounded batches so a large volume is not staged twice.
     constexpr size_t kBatch = size_t(1) << 16;
     std::vector<VoxelRecord> batch;
     batch.reserve(kBatch);

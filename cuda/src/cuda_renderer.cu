@@ -81,6 +81,19 @@ struct DeviceView<DenseView> {
     size_t bytes() const { return voxels.bytes(); }
 };
 
+template <>
+struct DeviceView<OctreeView> {
+    OctreeView view;
+    DeviceBuffer nodes;
+    // The node buffer is pointer-free: uploading it is one copy.
+    explicit DeviceView(const OctreeView& host) : nodes(size_t(host.header.bufferBytes))
+    {
+        VDBVOX_CUDA_CHECK(cudaMemcpy(nodes.get(), host.base, nodes.bytes(), cudaMemcpyHostToDevice));
+        view = host.withData(static_cast<const uint8_t*>(nodes.get()));
+    }
+    size_t bytes() const { return nodes.bytes(); }
+};
+
 template <class View>
 void renderOnDevice(const View& hostView, const FrameParams& fp, const RenderSettings& settings, RenderResult& out)
 {

@@ -56,17 +56,15 @@ TEST_P(BackendConformance, RandomEditsMatchAReferenceMap)
         expectedBounds.expand(c);
     }
     EXPECT_EQ(v->bounds(), expectedBounds);
-    // forEachActive: every voxel once, in ascending order.
-    auto it = truth.begin();
+    // forEachActive: every voxel exactly once (in the backend's own order).
+    std::map<Coord, Rgba8> seen;
     size_t visited = 0;
     v->forEachActive([&](const Coord& c, Rgba8 value) {
-        ASSERT_NE(it, truth.end());
-        EXPECT_EQ(c, it->first);
-        EXPECT_EQ(value, it->second);
-        ++it;
+        EXPECT_TRUE(seen.emplace(c, value).second) << "visited twice";
         ++visited;
     });
     EXPECT_EQ(visited, truth.size());
+    EXPECT_EQ(seen, truth);
     EXPECT_EQ(v->getVoxel(Coord(-5, 0, 0)), Rgba8()) << "outside the extent reads empty";
 }
 
@@ -114,7 +112,8 @@ TEST_P(BackendConformance, FirstHitRenderMatchesDense)
     const RenderResult a = CpuRenderer().render(*v, s);
     const RenderResult b = CpuRenderer().render(reference, s);
     // Exact: the same voxels give the same first hit and the same face normal.
-    EXPECT_EQ(a.image.pixels(), b.image.pixels());
+    std::string first;
+    EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u) << first;
 }
 
 TEST_P(BackendConformance, WritesOutsideTheExtentAreRefused)
@@ -124,5 +123,5 @@ TEST_P(BackendConformance, WritesOutsideTheExtentAreRefused)
     EXPECT_THROW(v->setVoxel(Coord(0, -1, 0), Rgba8(1, 1, 1, 1)), Error);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllBackends, BackendConformance, ::testing::Values(std::string("dense")),
+INSTANTIATE_TEST_SUITE_P(AllBackends, BackendConformance, ::testing::Values(std::string("dense"), std::string("octree")),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });

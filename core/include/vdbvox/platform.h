@@ -30,3 +30,21 @@
 #else
 #define VDBVOX_DCHECK(cond) ((void)0)
 #endif
+
+#include <cstdint>
+
+namespace vdbvox {
+
+/// Number of set bits, on host and device.
+VDBVOX_HOSTDEV VDBVOX_FORCEINLINE int popcount64(uint64_t v)
+{
+#if defined(__CUDA_ARCH__)
+    return __popcll(v);
+#elif defined(_MSC_VER)
+    return int(__popcnt64(v));
+#else
+    return __builtin_popcountll(v);
+#endif
+}
+
+} // namespace vdbvox

@@ -125,15 +125,35 @@ struct MaxVisitor {
     }
 };
 
-/// The thesis's cube-face normal: the face of the voxel the ray entered.
-VDBVOX_HOSTDEV inline Vec3 cubeFaceNormal(const Span& s, const Vec3& dir)
+/// Where the ray enters voxel `c` and through which face (-1: it starts inside).
+/// Computed from the voxel's own box, so every backend that reports the same
+/// voxel shades the same point bit for bit, however it reached the voxel.
+VDBVOX_HOSTDEV inline float voxelEntry(const Ray& ray, const Coord& c, int& axis)
 {
-    if (s.enteredAxis < 0) return -dir;
+    float tEntry = ray.tmin;
+    axis = -1;
+    for (int a = 0; a < 3; ++a) {
+        const float d = axisOf(ray.dir, a);
+        if (d == 0.0f) continue;
+        const float lo = float(c[a]);
+        const float face = d > 0.0f ? lo : lo + 1.0f;
+        const float t = (face - axisOf(ray.origin, a)) / d;
+        if (t > tEntry) {
+            tEntry = t;
+            axis = a;
+        }
+    }
+    return tEntry;
+}
+
+/// The thesis's cube-face normal: the outward normal of the entered face.
+VDBVOX_HOSTDEV inline Vec3 cubeFaceNormal(int axis, const Vec3& dir)
+{
+    if (axis < 0) return -dir;
     Vec3 n(0.0f);
-    const float d = axisOf(dir, s.enteredAxis);
-    const float sgn = d > 0.0f ? -1.0f : 1.0f;
-    if (s.enteredAxis == 0) n.x = sgn;
-    else if (s.enteredAxis == 1) n.y = sgn;
+    const float sgn = axisOf(dir, axis) > 0.0f ? -1.0f : 1.0f;
+    if (axis == 0) n.x = sgn;
+    else if (axis == 1) n.y = sgn;
     else n.z = sgn;
     return n;
 }
@@ -143,8 +163,9 @@ VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const 
                                  uint32_t& steps)
 {
     const Vec3 albedo(s.value.rf(), s.value.gf(), s.value.bf());
-    const Vec3 n = cubeFaceNormal(s, ray.dir);
-    const Vec3 p = ray.at(s.t0);
+    int axis = -1;
+    const Vec3 p = ray.at(voxelEntry(ray, s.voxel, axis));
+    const Vec3 n = cubeFaceNormal(axis, ray.dir);
     Vec3 light = fp.ambient;
     for (int i = 0; i < fp.lightCount; ++i) {
         const PointLight& L = fp.lights[i];

@@ -8,7 +8,8 @@
 // Semantics every backend shares (checked by the conformance suite):
 //  - a voxel is active iff its alpha is non-zero; setVoxel with alpha 0 erases;
 //  - bounds() is the tight inclusive box of the active voxels (empty box if none);
-//  - forEachActive visits every active voxel exactly once, in ascending Coord order;
+//  - forEachActive visits every active voxel exactly once, in the backend's own
+//    order (dense: ascending Coord; octree: Morton order);
 //  - extent() is the index box the structure can hold; writes outside it throw.
 #pragma once
 
@@ -25,7 +26,8 @@
 
 namespace vdbvox {
 
-/// One voxel of a batch.  Batches handed to insertBatch are sorted by coord.
+/// One voxel of a batch.  insertBatch accepts any order (later records win);
+/// each backend orders them as its build needs.
 struct VoxelRecord {
     Coord coord;
     Rgba8 value;
@@ -48,8 +50,8 @@ public:
     virtual uint64_t activeVoxelCount() const = 0;
     virtual Rgba8 getVoxel(const Coord& c) const = 0;
     virtual void setVoxel(const Coord& c, Rgba8 value) = 0;
-    /// Inserts voxels sorted ascending by coord.  The default calls setVoxel;
-    /// backends override it with a bulk build.
+    /// Inserts voxels (any order; a later record for the same voxel wins).  The
+    /// default calls setVoxel; backends override it with a bulk build.
     virtual void insertBatch(const VoxelRecord* voxels, size_t count);
     virtual void forEachActive(const std::function<void(const Coord&, Rgba8)>& fn) const = 0;
 

@@ -7,11 +7,12 @@
 #pragma once
 
 #include "vdbvox/views/dense_view.h"
+#include "vdbvox/views/octree_view.h"
 
 #include <variant>
 
 namespace vdbvox {
 
-using VolumeView = std::variant<DenseView>;
+using VolumeView = std::variant<DenseView, OctreeView>;
 
 } // namespace vdbvox

@@ -1,0 +1,239 @@
+// octree_builder.cpp — bottom-up MX octree construction and cell walk (host).
+#include "octree_builder.h"
+
+#include "vdbvox/error.h"
+#include "vdbvox/morton.h"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+
+namespace vdbvox::octree {
+
+namespace {
+
+uint32_t averageColour(const uint32_t sum[4], uint32_t count)
+{
+    if (count == 0) return 0;
+    auto ch = [&](int i) { return uint32_t((sum[i] + count / 2) / count); };
+    uint32_t a = ch(3);
+    if (a == 0) a = 1; // a present child is never empty, nor is its average
+    return (ch(0) << 24) | (ch(1) << 16) | (ch(2) << 8) | a;
+}
+
+void accumulate(uint32_t sum[4], uint32_t colour)
+{
+    sum[0] += colour >> 24;
+    sum[1] += (colour >> 16) & 0xffu;
+    sum[2] += (colour >> 8) & 0xffu;
+    sum[3] += colour & 0xffu;
+}
+
+size_t alignUp(size_t n, size_t a) { return (n + a - 1) / a * a; }
+
+} // namespace
+
+Builder::Builder(int depth, const Coord& origin) : mDepth(depth), mOrigin(origin)
+{
+    VDBVOX_CHECK(depth >= 1 && depth <= kOctreeMaxDepth, "octree depth ", depth, " is outside 1..",
+                 kOctreeMaxDepth);
+    mOpen.resize(size_t(depth) + 1);
+    mLevels.resize(size_t(depth) + 1);
+    for (int a = 0; a < 3; ++a) {
+        mMin[a] = std::numeric_limits<int32_t>::max();
+        mMax[a] = std::numeric_limits<int32_t>::min();
+    }
+}
+
+void Builder::add(uint64_t key, int level, uint32_t colour)
+{
+    if ((colour & 0xffu) == 0) return;
+    VDBVOX_DCHECK(level >= 0 && level <= mDepth);
+    VDBVOX_DCHECK(key >= mLastKeyEnd); // sorted, disjoint
+    const uint64_t span = uint64_t(1) << (3 * level);
+    mLastKeyEnd = key + span;
+    mVoxels += span;
+    uint32_t x, y, z;
+    mortonDecode(key, x, y, z);
+    const int32_t size = int32_t(1) << level;
+    const int32_t lo[3] = {int32_t(x), int32_t(y), int32_t(z)};
+    for (int a = 0; a < 3; ++a) {
+        mMin[a] = std::min(mMin[a], lo[a]);
+        mMax[a] = std::max(mMax[a], lo[a] + size - 1);
+    }
+    if (level == mDepth) { // the whole cube
+        mHasRoot = true;
+        mRootIsLeaf = true;
+        mRootColour = colour;
+        return;
+    }
+    // Close, bottom-up, every open node that cannot contain this cell.
+    for (int L = 1; L <= mDepth; ++L) {
+        const OpenNode& n = mOpen[size_t(L)];
+        if (n.open && (L <= level || n.prefix != key >> (3 * L))) close(L);
+    }
+    addChild(level + 1, key >> (3 * level), true, colour);
+}
+
+void Builder::addChild(int level, uint64_t childPrefix, bool isLeaf, uint32_t colour)
+{
+    OpenNode& n = mOpen[size_t(level)];
+    const uint64_t prefix = childPrefix >> 3;
+    if (!n.open) {
+        n = OpenNode();
+        n.open = true;
+        n.prefix = prefix;
+    }
+    VDBVOX_DCHECK(n.prefix == prefix);
+    const int c = int(childPrefix & 7u);
+    if (isLeaf) {
+        n.leafMask |= uint8_t(1u << c);
+        n.leafColours[c] = colour;
+    } else {
+        n.internalMask |= uint8_t(1u << c);
+    }
+    accumulate(n.sum, colour);
+    ++n.children;
+}
+
+void Builder::close(int level)
+{
+    OpenNode& n = mOpen[size_t(level)];
+    n.open = false;
+    bool uniform = n.leafMask == 0xffu && n.internalMask == 0;
+    for (int c = 1; uniform && c < 8; ++c) uniform = n.leafColours[c] == n.leafColours[0];
+    if (uniform) {
+        if (level == mDepth) {
+            mHasRoot = true;
+            mRootIsLeaf = true;
+            mRootColour = n.leafColours[0];
+        } else {
+            addChild(level + 1, n.prefix, true, n.leafColours[0]);
+        }
+        return;
+    }
+    LevelOut& out = mLevels[size_t(level)];
+    const uint32_t aggregated = averageColour(n.sum, n.children);
+    out.internalMasks.push_back(n.internalMask);
+    out.leafMasks.push_back(n.leafMask);
+    out.nodeColours.push_back(aggregated);
+    for (int c = 0; c < 8; ++c)
+        if (n.leafMask & (1u << c)) out.leafColours.push_back(n.leafColours[c]);
+    if (level == mDepth) {
+        mHasRoot = true;
+        mRootIsLeaf = false;
+    } else {
+        addChild(level + 1, n.prefix, false, aggregated);
+    }
+}
+
+std::vector<uint64_t> emptyBuffer(int depth, const Coord& origin)
+{
+    Builder b(depth, origin);
+    return b.finish();
+}
+
+std::vector<uint64_t> Builder::finish()
+{
+    if (!mRootIsLeaf)
+        for (int L = 1; L <= mDepth; ++L)
+            if (mOpen[size_t(L)].open) close(L);
+
+    OctreeHeader h{};
+    h.depth = uint32_t(mDepth);
+    h.origin[0] = mOrigin.x;
+    h.origin[1] = mOrigin.y;
+    h.origin[2] = mOrigin.z;
+    h.activeVoxels = mVoxels;
+    if (!mHasRoot) {
+        h.flags = kOctreeEmpty;
+    } else {
+        if (mRootIsLeaf) {
+            h.flags = kOctreeRootIsLeaf;
+            h.rootColour = mRootColour;
+        }
+        for (int a = 0; a < 3; ++a) {
+            h.boundsMin[a] = mMin[a] + mOrigin[a];
+            h.boundsMax[a] = mMax[a] + mOrigin[a];
+        }
+    }
+
+    // Lay the levels out after the header: groups, node colours, leaf colours,
+    // each 8-byte aligned.
+    size_t offset = alignUp(sizeof(OctreeHeader), 8);
+    if (mHasRoot && !mRootIsLeaf) {
+        for (int L = mDepth; L >= 1; --L) {
+            const LevelOut& lv = mLevels[size_t(L)];
+            OctreeLevel& hl = h.levels[L];
+            hl.nodeCount = uint32_t(lv.internalMasks.size());
+            hl.leafCount = uint32_t(lv.leafColours.size());
+            hl.groupsOffset = offset;
+            offset += alignUp(size_t((hl.nodeCount + 7) / 8) * sizeof(OctreeGroup), 8);
+            hl.coloursOffset = offset;
+            offset += alignUp(size_t(hl.nodeCount) * 4, 8);
+            hl.leavesOffset = offset;
+            offset += alignUp(size_t(hl.leafCount) * 4, 8);
+        }
+    }
+    h.bufferBytes = offset;
+    std::vector<uint64_t> buffer(offset / 8, 0);
+    auto* bytes = reinterpret_cast<uint8_t*>(buffer.data());
+    std::memcpy(bytes, &h, sizeof h);
+    if (!mHasRoot || mRootIsLeaf) return buffer;
+
+    for (int L = mDepth; L >= 1; --L) {
+        const LevelOut& lv = mLevels[size_t(L)];
+        const OctreeLevel& hl = h.levels[L];
+        auto* groups = reinterpret_cast<OctreeGroup*>(bytes + hl.groupsOffset);
+        uint32_t internalSeen = 0, leafSeen = 0;
+        for (uint32_t i = 0; i < hl.nodeCount; ++i) {
+            OctreeGroup& g = groups[i >> 3];
+            if ((i & 7u) == 0) {
+                g.internalBase = internalSeen;
+                g.leafBase = leafSeen;
+            }
+            const int shift = int(i & 7u) * 8;
+            g.internalMasks |= uint64_t(lv.internalMasks[i]) << shift;
+            g.leafMasks |= uint64_t(lv.leafMasks[i]) << shift;
+            internalSeen += uint32_t(popcount64(lv.internalMasks[i]));
+            leafSeen += uint32_t(popcount64(lv.leafMasks[i]));
+        }
+        std::memcpy(bytes + hl.coloursOffset, lv.nodeColours.data(), lv.nodeColours.size() * 4);
+        std::memcpy(bytes + hl.leavesOffset, lv.leafColours.data(), lv.leafColours.size() * 4);
+    }
+    return buffer;
+}
+
+namespace {
+
+void walk(const OctreeView& v, int level, uint32_t node, uint64_t prefix, int minLevel,
+          const std::function<void(const Cell&)>& fn)
+{
+    if (level <= minLevel) {
+        fn(Cell{prefix << (3 * level), uint32_t(level), v.nodeColour(level, node)});
+        return;
+    }
+    for (int c = 0; c < 8; ++c) {
+        const OctreeView::ChildRef ch = v.child(level, node, c);
+        const uint64_t childPrefix = (prefix << 3) | uint64_t(c);
+        if (ch.kind == OctreeView::Child::Leaf)
+            fn(Cell{childPrefix << (3 * (level - 1)), uint32_t(level - 1), v.leafColour(level, ch.index)});
+        else if (ch.kind == OctreeView::Child::Node)
+            walk(v, level - 1, ch.index, childPrefix, minLevel, fn);
+    }
+}
+
+} // namespace
+
+void forEachCell(const OctreeView& view, const std::function<void(const Cell&)>& fn, int minLevel)
+{
+    const OctreeHeader& h = view.header;
+    if (h.flags & kOctreeEmpty) return;
+    if (h.flags & kOctreeRootIsLeaf) {
+        fn(Cell{0, h.depth, h.rootColour});
+        return;
+    }
+    walk(view, int(h.depth), 0, 0, std::max(minLevel, 0), fn);
+}
+
+} // namespace vdbvox::octree

@@ -1,0 +1,250 @@
+// octree_format.cpp — .mxo read/write and buffer validation (host).
+#include "octree_format.h"
+
+#include "octree_builder.h"
+
+#include "vdbvox/binary_io.h"
+#include "vdbvox/error.h"
+#include "vdbvox/morton.h"
+
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+#include <fstream>
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+
+namespace vdbvox::octree {
+
+namespace {
+
+constexpr char kMagic[8] = {'V', 'X', 'M', 'X', 'O', '\r', '\n', '\x1a'};
+constexpr uint32_t kEndianMark = 0x01020304u;
+
+#pragma pack(push, 1)
+struct FileHeader {
+    char magic[8];
+    uint32_t version;
+    uint32_t endianMark;
+    uint32_t headerBytes;
+    uint32_t flags;
+    double voxelSize;
+    double origin[3];
+    uint64_t payloadBytes;
+    uint64_t payloadChecksum;
+    uint64_t headerChecksum; ///< over every byte before this field
+};
+#pragma pack(pop)
+static_assert(sizeof(FileHeader) == kFileHeaderBytes);
+
+size_t alignUp(size_t n, size_t a) { return (n + a - 1) / a * a; }
+
+std::string at(size_t offset, const std::string& what) { return detail::concat("byte ", offset, ": ", what); }
+
+} // namespace
+
+std::string validateBuffer(const uint8_t* data, size_t size)
+{
+    if (size < sizeof(OctreeHeader)) return at(0, "octree buffer shorter than its header");
+    if (size % 8 != 0) return at(size, "octree buffer size is not a multiple of 8");
+    OctreeHeader h;
+    std::memcpy(&h, data, sizeof h);
+    if (h.bufferBytes != size)
+        return at(offsetof(OctreeHeader, bufferBytes),
+                  detail::concat("buffer size field says ", h.bufferBytes, " but the payload has ", size));
+    if (h.depth < 1 || h.depth > uint32_t(kOctreeMaxDepth))
+        return at(offsetof(OctreeHeader, depth),
+                  detail::concat("depth ", h.depth, " is outside 1..", kOctreeMaxDepth));
+    const int depth = int(h.depth);
+    if ((h.flags & ~uint32_t(kOctreeEmpty | kOctreeRootIsLeaf)) != 0 ||
+        (h.flags & kOctreeEmpty && h.flags & kOctreeRootIsLeaf))
+        return at(offsetof(OctreeHeader, flags), detail::concat("unknown flags 0x", std::hex, h.flags));
+    const int64_t edge = int64_t(1) << depth;
+    for (int a = 0; a < 3; ++a)
+        if (int64_t(h.origin[a]) + edge - 1 > std::numeric_limits<int32_t>::max())
+            return at(offsetof(OctreeHeader, origin), "the cube overflows 32-bit coordinates");
+    const size_t headerEnd = alignUp(sizeof(OctreeHeader), 8);
+    auto levelsUnused = [&]() {
+        for (int L = 0; L <= kOctreeMaxDepth; ++L) {
+            const OctreeLevel& l = h.levels[L];
+            if (l.nodeCount || l.leafCount || l.groupsOffset || l.coloursOffset || l.leavesOffset) return false;
+        }
+        return true;
+    };
+    if (h.flags & (kOctreeEmpty | kOctreeRootIsLeaf)) {
+        if (size != headerEnd || !levelsUnused())
+            return at(offsetof(OctreeHeader, levels), "a trivial tree carries node levels");
+        if (h.flags & kOctreeEmpty) {
+            if (h.activeVoxels != 0) return at(offsetof(OctreeHeader, activeVoxels), "an empty tree claims voxels");
+            return {};
+        }
+        if ((h.rootColour & 0xffu) == 0) return at(offsetof(OctreeHeader, rootColour), "root colour is empty");
+        if (h.activeVoxels != uint64_t(1) << (3 * depth))
+            return at(offsetof(OctreeHeader, activeVoxels), "a full tree's voxel count is wrong");
+        for (int a = 0; a < 3; ++a)
+            if (h.boundsMin[a] != h.origin[a] || int64_t(h.boundsMax[a]) != int64_t(h.origin[a]) + edge - 1)
+                return at(offsetof(OctreeHeader, boundsMin), "bounds of a full tree are not its cube");
+        return {};
+    }
+    for (int L = depth + 1; L <= kOctreeMaxDepth; ++L) {
+        const OctreeLevel& l = h.levels[L];
+        if (l.nodeCount || l.leafCount || l.groupsOffset || l.coloursOffset || l.leavesOffset)
+            return at(offsetof(OctreeHeader, levels) + sizeof(OctreeLevel) * size_t(L), "level beyond the depth is used");
+    }
+    if (h.levels[0].nodeCount || h.levels[0].leafCount || h.levels[0].groupsOffset)
+        return at(offsetof(OctreeHeader, levels), "level 0 (voxels) cannot hold nodes");
+
+    // The layout is canonical: levels from the root down, each with its
+    // groups, node colours and leaf colours, packed and 8-byte aligned.  Check
+    // every count against the bytes left before trusting any offset.
+    size_t offset = headerEnd;
+    uint64_t expectedNodes = 1; // the root
+    uint64_t voxels = 0;
+    for (int L = depth; L >= 1; --L) {
+        const OctreeLevel& l = h.levels[L];
+        const size_t field = offsetof(OctreeHeader, levels) + sizeof(OctreeLevel) * size_t(L);
+        if (l.nodeCount != expectedNodes)
+            return at(field, detail::concat("level ", L, " has ", l.nodeCount, " nodes but its parents have ",
+                                            expectedNodes, " node children"));
+        const uint64_t groupBytes = alignUp(size_t((uint64_t(l.nodeCount) + 7) / 8 * sizeof(OctreeGroup)), 8);
+        const uint64_t colourBytes = alignUp(size_t(l.nodeCount) * 4, 8);
+        if (uint64_t(l.leafCount) > size / 4) return at(field, detail::concat("level ", L, " leaf count too large"));
+        const uint64_t leafBytes = alignUp(size_t(l.leafCount) * 4, 8);
+        if (l.groupsOffset != offset || l.coloursOffset != offset + groupBytes ||
+            l.leavesOffset != offset + groupBytes + colourBytes)
+            return at(field, detail::concat("level ", L, " arrays are not where the layout puts them"));
+        if (groupBytes + colourBytes + leafBytes > size - offset)
+            return at(field, detail::concat("level ", L, " arrays run past the end of the buffer"));
+
+        const auto* groups = reinterpret_cast<const OctreeGroup*>(data + l.groupsOffset);
+        const auto* nodeColours = reinterpret_cast<const uint32_t*>(data + l.coloursOffset);
+        const auto* leafColours = reinterpret_cast<const uint32_t*>(data + l.leavesOffset);
+        uint64_t internalSeen = 0, leafSeen = 0;
+        const uint32_t groupCount = (l.nodeCount + 7) / 8;
+        for (uint32_t g = 0; g < groupCount; ++g) {
+            const OctreeGroup& gr = groups[g];
+            const size_t gOff = l.groupsOffset + size_t(g) * sizeof(OctreeGroup);
+            if (gr.internalBase != internalSeen || gr.leafBase != leafSeen)
+                return at(gOff, detail::concat("level ", L, " group ", g, " prefix counts are wrong"));
+            for (int j = 0; j < 8; ++j) {
+                const uint32_t node = g * 8 + uint32_t(j);
+                const uint8_t im = uint8_t(gr.internalMasks >> (8 * j)), lm = uint8_t(gr.leafMasks >> (8 * j));
+                if (node >= l.nodeCount) {
+                    if (im || lm) return at(gOff, "padding after the last node has children");
+                    continue;
+                }
+                if (im & lm) return at(gOff, detail::concat("node ", node, " of level ", L, " has a child both leaf and node"));
+                if ((im | lm) == 0) return at(gOff, detail::concat("node ", node, " of level ", L, " has no children"));
+                if (L == 1 && im) return at(gOff, "a level-1 node has node children (its children are voxels)");
+                if ((nodeColours[node] & 0xffu) == 0)
+                    return at(l.coloursOffset + 4 * size_t(node), "a node's aggregated colour is empty");
+                const uint64_t leafStart = leafSeen;
+                internalSeen += uint64_t(popcount64(im));
+                leafSeen += uint64_t(popcount64(lm));
+                if (leafSeen > l.leafCount)
+                    return at(field, detail::concat("level ", L, " leaf masks need more colours than its ", l.leafCount));
+                if (lm == 0xffu) {
+                    bool same = true;
+                    for (int c = 1; c < 8; ++c) same = same && leafColours[leafStart + c] == leafColours[leafStart];
+                    if (same) return at(gOff, detail::concat("node ", node, " of level ", L,
+                                                             " has eight identical leaves: the tree is not minimal"));
+                }
+            }
+        }
+        if (leafSeen != l.leafCount)
+            return at(field, detail::concat("level ", L, " stores ", l.leafCount, " leaf colours but its masks use ", leafSeen));
+        for (uint32_t i = 0; i < l.leafCount; ++i)
+            if ((leafColours[i] & 0xffu) == 0) return at(l.leavesOffset + 4 * size_t(i), "a leaf colour is empty");
+        voxels += uint64_t(l.leafCount) << (3 * (L - 1));
+        expectedNodes = internalSeen;
+        offset += groupBytes + colourBytes + leafBytes;
+    }
+    if (expectedNodes != 0) return at(offsetof(OctreeHeader, levels), "level-1 nodes point to deeper nodes");
+    if (offset != size) return at(offset, "bytes after the last level");
+    if (voxels != h.activeVoxels)
+        return at(offsetof(OctreeHeader, activeVoxels),
+                  detail::concat("header says ", h.activeVoxels, " voxels, the tree holds ", voxels));
+
+    // Bounds: recompute from the cells (the structure is now known to be sound).
+    OctreeView v;
+    v.base = data;
+    v.header = h;
+    int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
+    forEachCell(v, [&](const Cell& c) {
+        uint32_t x, y, z;
+        mortonDecode(c.key, x, y, z);
+        const int64_t p[3] = {x, y, z}, s = int64_t(1) << c.level;
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], p[a] + h.origin[a]);
+            hi[a] = std::max(hi[a], p[a] + s - 1 + h.origin[a]);
+        }
+    });
+    for (int a = 0; a < 3; ++a)
+        if (lo[a] != h.boundsMin[a] || hi[a] != h.boundsMax[a])
+            return at(offsetof(OctreeHeader, boundsMin), "bounds do not match the voxels");
+    return {};
+}
+
+void writeFile(const std::string& path, const std::vector<uint64_t>& buffer, const Transform& xform)
+{
+    FileHeader fh{};
+    std::memcpy(fh.magic, kMagic, sizeof kMagic);
+    fh.version = kFileVersion;
+    fh.endianMark = kEndianMark;
+    fh.headerBytes = uint32_t(kFileHeaderBytes);
+    fh.voxelSize = xform.voxelSize();
+    fh.origin[0] = xform.origin().x;
+    fh.origin[1] = xform.origin().y;
+    fh.origin[2] = xform.origin().z;
+    fh.payloadBytes = buffer.size() * sizeof(uint64_t);
+    fh.payloadChecksum = checksum64(buffer.data(), size_t(fh.payloadBytes));
+    fh.headerChecksum = checksum64(&fh, offsetof(FileHeader, headerChecksum));
+    AtomicFileWriter out(path);
+    out.writePod(fh);
+    out.write(buffer.data(), size_t(fh.payloadBytes));
+    out.commit();
+}
+
+bool hasMagic(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    char magic[sizeof kMagic] = {};
+    return in.read(magic, sizeof magic) && std::memcmp(magic, kMagic, sizeof kMagic) == 0;
+}
+
+std::vector<uint64_t> readFile(const std::string& path, Transform& xform)
+{
+    BinaryReader in(path);
+    const FileHeader fh = in.readPod<FileHeader>("the .mxo header");
+    if (std::memcmp(fh.magic, kMagic, sizeof kMagic) != 0) in.fail(0, "not a vdbvox octree file (.mxo): wrong magic number");
+    if (fh.endianMark != kEndianMark)
+        in.fail(offsetof(FileHeader, endianMark), "written on a machine of the other byte order, which this build does not read");
+    if (fh.version != kFileVersion)
+        in.fail(offsetof(FileHeader, version), detail::concat("format version ", fh.version,
+                                                              " is not supported (this build reads version ", kFileVersion, ")"));
+    if (fh.headerBytes != kFileHeaderBytes)
+        in.fail(offsetof(FileHeader, headerBytes), detail::concat("header size ", fh.headerBytes, " is not ", kFileHeaderBytes));
+    if (checksum64(&fh, offsetof(FileHeader, headerChecksum)) != fh.headerChecksum)
+        in.fail(offsetof(FileHeader, headerChecksum), "header checksum mismatch: the header is corrupted");
+    if (!(fh.voxelSize > 0.0) || !std::isfinite(fh.voxelSize))
+        in.fail(offsetof(FileHeader, voxelSize), detail::concat("voxel size ", fh.voxelSize, " is not positive"));
+    for (int a = 0; a < 3; ++a)
+        if (!std::isfinite(fh.origin[a])) in.fail(offsetof(FileHeader, origin) + 8 * size_t(a), "origin is not finite");
+    if (fh.payloadBytes != in.remaining())
+        in.fail(offsetof(FileHeader, payloadBytes),
+                detail::concat("header announces ", fh.payloadBytes, " payload bytes but ", in.remaining(),
+                               " follow (file truncated or corrupted)"));
+    const uint8_t* payload = in.data() + in.offset();
+    if (checksum64(payload, in.remaining()) != fh.payloadChecksum)
+        in.fail(kFileHeaderBytes, "octree data checksum mismatch: the file is corrupted");
+    if (fh.payloadBytes % 8 != 0) in.fail(kFileHeaderBytes, "octree payload size is not a multiple of 8");
+    std::vector<uint64_t> buffer(size_t(fh.payloadBytes / 8));
+    std::memcpy(buffer.data(), payload, size_t(fh.payloadBytes));
+    const std::string problem = validateBuffer(reinterpret_cast<const uint8_t*>(buffer.data()), size_t(fh.payloadBytes));
+    if (!problem.empty()) throw Error(path + ": octree payload " + problem);
+    xform = Transform(fh.voxelSize, DVec3(fh.origin[0], fh.origin[1], fh.origin[2]));
+    return buffer;
+}
+
+} // namespace vdbvox::octree

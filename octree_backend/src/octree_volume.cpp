@@ -1,0 +1,361 @@
+// octree_volume.cpp — OctreeVolume: buffered edits merged into a minimal MX
+// octree in linear passes (host).
+#include "vdbvox/octree_volume.h"
+
+#include "octree_builder.h"
+#include "octree_format.h"
+
+#include "vdbvox/error.h"
+#include "vdbvox/morton.h"
+#include "vdbvox/registry.h"
+
+#include <algorithm>
+#include <array>
+
+namespace vdbvox {
+
+using octree::Cell;
+
+/// A pending voxel edit: Morton key and colour (0 erases).
+struct OctreeVolume::Edit {
+    uint64_t key;
+    uint32_t colour;
+    uint32_t unused;
+};
+
+namespace {
+
+/// Stable LSD radix sort by key, 8 bits a pass, skipping passes whose digit is
+/// the same for every edit (the high bits of small trees).  Stability keeps
+/// later edits of one voxel after earlier ones, so "last wins" is a scan.
+template <class T>
+void radixSortByKey(std::vector<T>& items, int keyBits)
+{
+    if (items.size() < 2) return;
+    if (std::is_sorted(items.begin(), items.end(), [](const T& a, const T& b) { return a.key < b.key; })) return;
+    std::vector<T> scratch(items.size());
+    for (int shift = 0; shift < keyBits; shift += 8) {
+        std::array<size_t, 257> count{};
+        for (const T& e : items) ++count[((e.key >> shift) & 0xffu) + 1];
+        if (std::any_of(count.begin() + 1, count.end(), [&](size_t c) { return c == items.size(); })) continue;
+        for (size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
+        for (const T& e : items) scratch[count[(e.key >> shift) & 0xffu]++] = e;
+        items.swap(scratch);
+    }
+}
+
+uint64_t cellSpan(int level) { return uint64_t(1) << (3 * level); }
+
+/// Emits `cell` into `b` with the sorted, de-duplicated edits in [first, last)
+/// (all inside the cell) applied, splitting the cell only where edits fall.
+template <class EditIt>
+void splitApply(octree::Builder& b, uint64_t key, int level, uint32_t colour, EditIt first, EditIt last)
+{
+    if (first == last) {
+        b.add(key, level, colour);
+        return;
+    }
+    if (level == 0) {
+        b.add(key, 0, first->colour);
+        return;
+    }
+    const uint64_t childSpan = cellSpan(level - 1);
+    for (int c = 0; c < 8; ++c) {
+        const uint64_t ck = key + uint64_t(c) * childSpan;
+        EditIt end = std::lower_bound(first, last, ck + childSpan,
+                                      [](const auto& e, uint64_t k) { return e.key < k; });
+        splitApply(b, ck, level - 1, colour, first, end);
+        first = end;
+    }
+}
+
+} // namespace
+
+OctreeVolume::OctreeVolume(const CoordBBox& extent, const Transform& xform) : mOrigin(extent.min)
+{
+    VDBVOX_CHECK(!extent.empty(), "an octree needs a non-empty extent");
+    int64_t longest = std::max({extent.dim(0), extent.dim(1), extent.dim(2)});
+    int depth = 1;
+    while ((int64_t(1) << depth) < longest) ++depth;
+    VDBVOX_CHECK(depth <= kOctreeMaxDepth, "an octree of ", longest, " voxels per axis needs depth ", depth,
+                 ", beyond the layout's limit of ", kOctreeMaxDepth, " (", (1 << kOctreeMaxDepth),
+                 " voxels per axis)");
+    mDepth = depth;
+    setTransform(xform);
+    mBuffer = octree::emptyBuffer(mDepth, mOrigin);
+}
+
+OctreeVolume::~OctreeVolume() = default;
+
+CoordBBox OctreeVolume::extent() const
+{
+    const int32_t size = int32_t(1) << mDepth;
+    return CoordBBox(mOrigin, Coord(mOrigin.x + size - 1, mOrigin.y + size - 1, mOrigin.z + size - 1));
+}
+
+void OctreeVolume::requireInside(const Coord& c) const
+{
+    const CoordBBox e = extent();
+    VDBVOX_CHECK(e.contains(c), "voxel (", c.x, ",", c.y, ",", c.z, ") is outside the octree cube [", e.min.x, ",",
+                 e.min.y, ",", e.min.z, "]..[", e.max.x, ",", e.max.y, ",", e.max.z, "]");
+}
+
+void OctreeVolume::setVoxel(const Coord& c, Rgba8 value)
+{
+    requireInside(c);
+    const Coord r = c - mOrigin;
+    std::lock_guard<std::mutex> lock(mMutex);
+    mPending.push_back({mortonEncode(uint32_t(r.x), uint32_t(r.y), uint32_t(r.z)), value.normalized().packed(), 0});
+}
+
+void OctreeVolume::insertBatch(const VoxelRecord* voxels, size_t count)
+{
+    const CoordBBox e = extent();
+    for (size_t i = 0; i < count; ++i) // refuse the whole batch before changing anything
+        if (!e.contains(voxels[i].coord)) requireInside(voxels[i].coord);
+    std::lock_guard<std::mutex> lock(mMutex);
+    mPending.reserve(mPending.size() + count);
+    for (size_t i = 0; i < count; ++i) {
+        const Coord r = voxels[i].coord - mOrigin;
+        mPending.push_back({mortonEncode(uint32_t(r.x), uint32_t(r.y), uint32_t(r.z)),
+                            voxels[i].value.normalized().packed(), 0});
+    }
+}
+
+void OctreeVolume::flush() const
+{
+    // Caller holds mMutex.
+    if (mPending.empty()) return;
+    radixSortByKey(mPending, 3 * mDepth);
+    // Last edit of each voxel wins.
+    size_t out = 0;
+    for (size_t i = 0; i < mPending.size(); ++i) {
+        if (out > 0 && mPending[out - 1].key == mPending[i].key) mPending[out - 1] = mPending[i];
+        else mPending[out++] = mPending[i];
+    }
+    mPending.resize(out);
+
+    octree::Builder b(mDepth, mOrigin);
+    auto next = mPending.begin();
+    const auto end = mPending.end();
+    auto emitEditsBefore = [&](uint64_t key) {
+        for (; next != end && next->key < key; ++next) b.add(next->key, 0, next->colour);
+    };
+    octree::forEachCell(octree::viewOf(mBuffer), [&](const Cell& cell) {
+        emitEditsBefore(cell.key);
+        const uint64_t cellEnd = cell.key + cellSpan(int(cell.level));
+        auto last = std::lower_bound(next, end, cellEnd, [](const Edit& e, uint64_t k) { return e.key < k; });
+        splitApply(b, cell.key, int(cell.level), cell.colour, next, last);
+        next = last;
+    });
+    emitEditsBefore(~uint64_t(0));
+    mBuffer = b.finish();
+    mPending.clear();
+    mPending.shrink_to_fit();
+}
+
+void OctreeVolume::insert(const Coord& c, int nodeDepth, Rgba8 value)
+{
+    requireInside(c);
+    VDBVOX_CHECK(nodeDepth >= 0 && nodeDepth <= mDepth, "insert depth ", nodeDepth, " is outside 0..", mDepth);
+    std::lock_guard<std::mutex> lock(mMutex);
+    flush();
+    const int level = mDepth - nodeDepth;
+    const Coord r = c - mOrigin;
+    const uint64_t span = cellSpan(level);
+    const uint64_t regionKey = mortonEncode(uint32_t(r.x), uint32_t(r.y), uint32_t(r.z)) & ~(span - 1);
+    const uint32_t colour = value.normalized().packed();
+
+    octree::Builder b(mDepth, mOrigin);
+    bool emitted = false;
+    auto emitRegion = [&] {
+        if (!emitted) b.add(regionKey, level, colour);
+        emitted = true;
+    };
+    // Splits a cell that strictly contains the region down to the region's level.
+    std::function<void(uint64_t, int, uint32_t)> around = [&](uint64_t key, int lvl, uint32_t col) {
+        if (lvl == level) {
+            emitRegion();
+            return;
+        }
+        const uint64_t childSpan = cellSpan(lvl - 1);
+        for (int ci = 0; ci < 8; ++ci) {
+            const uint64_t ck = key + uint64_t(ci) * childSpan;
+            if (regionKey >= ck && regionKey < ck + childSpan) around(ck, lvl - 1, col);
+            else b.add(ck, lvl - 1, col);
+        }
+    };
+    octree::forEachCell(octree::viewOf(mBuffer), [&](const Cell& cell) {
+        const uint64_t cellEnd = cell.key + cellSpan(int(cell.level));
+        if (cell.key >= regionKey && cellEnd <= regionKey + span) return; // replaced by the region
+        if (int(cell.level) > level && regionKey >= cell.key && regionKey < cellEnd) {
+            around(cell.key, int(cell.level), cell.colour);
+            return;
+        }
+        if (cell.key >= regionKey + span) emitRegion();
+        b.add(cell.key, int(cell.level), cell.colour);
+    });
+    emitRegion();
+    mBuffer = b.finish();
+}
+
+void OctreeVolume::truncate(int nodeDepth)
+{
+    VDBVOX_CHECK(nodeDepth >= 0 && nodeDepth <= mDepth, "truncate depth ", nodeDepth, " is outside 0..", mDepth);
+    std::lock_guard<std::mutex> lock(mMutex);
+    flush();
+    const int minLevel = mDepth - nodeDepth;
+    if (minLevel == 0) return;
+    octree::Builder b(mDepth, mOrigin);
+    octree::forEachCell(octree::viewOf(mBuffer),
+                        [&](const Cell& cell) { b.add(cell.key, int(cell.level), cell.colour); }, minLevel);
+    mBuffer = b.finish();
+}
+
+CoordBBox OctreeVolume::bounds() const
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    flush();
+    return octree::viewOf(mBuffer).bounds();
+}
+
+uint64_t OctreeVolume::activeVoxelCount() const
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    flush();
+    return octree::headerOf(mBuffer).activeVoxels;
+}
+
+Rgba8 OctreeVolume::getVoxel(const Coord& c) const
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    flush();
+    return octree::viewOf(mBuffer).value(c);
+}
+
+void OctreeVolume::forEachActive(const std::function<void(const Coord&, Rgba8)>& fn) const
+{
+    std::vector<uint64_t> snapshot;
+    {
+        std::lock_guard<std::mutex> lock(mMutex);
+        flush();
+        snapshot = mBuffer; // callbacks may call back into this volume
+    }
+    octree::forEachCell(octree::viewOf(snapshot), [&](const Cell& cell) {
+        const uint64_t n = cellSpan(int(cell.level));
+        for (uint64_t k = cell.key; k < cell.key + n; ++k) {
+            uint32_t x, y, z;
+            mortonDecode(k, x, y, z);
+            fn(Coord(int32_t(x) + mOrigin.x, int32_t(y) + mOrigin.y, int32_t(z) + mOrigin.z), Rgba8(cell.colour));
+        }
+    });
+}
+
+size_t OctreeVolume::memoryBytes() const
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    flush();
+    return mBuffer.size() * sizeof(uint64_t);
+}
+
+const std::vector<uint64_t>& OctreeVolume::buffer() const
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    flush();
+    return mBuffer;
+}
+
+std::vector<uint32_t> OctreeVolume::nodeCounts() const
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    flush();
+    const OctreeHeader& h = octree::headerOf(mBuffer);
+    std::vector<uint32_t> counts(size_t(mDepth) + 1, 0);
+    if (!(h.flags & (kOctreeEmpty | kOctreeRootIsLeaf)))
+        for (int L = 1; L <= mDepth; ++L) counts[size_t(L)] = h.levels[L].nodeCount;
+    return counts;
+}
+
+uint64_t OctreeVolume::nodeCount() const
+{
+    uint64_t n = 0;
+    for (uint32_t c : nodeCounts()) n += c;
+    return n;
+}
+
+OctreeView OctreeVolume::octreeView(int lodLevel) const
+{
+    VDBVOX_CHECK(lodLevel >= 0 && lodLevel <= mDepth, "level of detail ", lodLevel, " is outside 0..", mDepth);
+    std::lock_guard<std::mutex> lock(mMutex);
+    flush();
+    return octree::viewOf(mBuffer, lodLevel);
+}
+
+VolumeView OctreeVolume::view() const { return octreeView(0); }
+
+Statistics OctreeVolume::statistics() const
+{
+    Statistics s = Volume::statistics();
+    const std::vector<uint32_t> counts = nodeCounts();
+    s.add("depth", mDepth);
+    s.add("cube", detail::concat(1 << mDepth, "^3"));
+    uint64_t total = 0, leaves = 0;
+    std::string perLevel;
+    const OctreeHeader& h = octree::headerOf(buffer());
+    for (int L = mDepth; L >= 1; --L) {
+        total += counts[size_t(L)];
+        if (!(h.flags & (kOctreeEmpty | kOctreeRootIsLeaf))) leaves += h.levels[L].leafCount;
+        perLevel += (perLevel.empty() ? "" : ",") + std::to_string(counts[size_t(L)]);
+    }
+    s.add("nodes", total);
+    s.add("leaf_cells", leaves);
+    s.add("nodes_per_level_root_first", perLevel);
+    return s;
+}
+
+uint64_t OctreeVolume::estimateBytes(const CoordBBox&, uint64_t expectedVoxels)
+{
+    // Worst case: pending edits (16 B/voxel) plus the builder's staging and
+    // the finished buffer (under 8 B/voxel each).
+    return 32 * expectedVoxels + 4096;
+}
+
+void OctreeVolume::save(const std::string& path) const
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    flush();
+    octree::writeFile(path, mBuffer, transform());
+}
+
+bool OctreeVolume::isOctreeFile(const std::string& path) { return octree::hasMagic(path); }
+
+std::unique_ptr<OctreeVolume> OctreeVolume::load(const std::string& path)
+{
+    Transform xform;
+    std::vector<uint64_t> buffer = octree::readFile(path, xform);
+    const OctreeHeader& h = octree::headerOf(buffer);
+    const int32_t size = int32_t(1) << h.depth;
+    auto vol = std::make_unique<OctreeVolume>(
+        CoordBBox(Coord(h.origin[0], h.origin[1], h.origin[2]),
+                  Coord(h.origin[0] + size - 1, h.origin[1] + size - 1, h.origin[2] + size - 1)),
+        xform);
+    vol->mBuffer = std::move(buffer);
+    return vol;
+}
+
+void registerOctreeBackend(BackendRegistry& registry)
+{
+    BackendEntry e;
+    e.name = OctreeVolume::kName;
+    e.description = "hand-written MX octree: minimal, pointer-free, popcount-indexed";
+    e.extensions = {OctreeVolume::kExtension};
+    e.canRead = &OctreeVolume::isOctreeFile;
+    e.create = [](const CoordBBox& extent, const Transform& xform) -> std::unique_ptr<Volume> {
+        return std::make_unique<OctreeVolume>(extent, xform);
+    };
+    e.open = [](const std::string& path) -> std::unique_ptr<Volume> { return OctreeVolume::load(path); };
+    e.estimateBytes = &OctreeVolume::estimateBytes;
+    registry.add(std::move(e));
+}
+
+} // namespace vdbvox
