@@ -18,7 +18,8 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/test_render.cpp
     unit/test_voxel.cpp
     unit/test_main_backends.cpp
-  LIBS vdbvox_core vdbvox_backends)
+    unit/test_octree.cpp
+  LIBS vdbvox_core vdbvox_backends vdbvox_octree)
 
 vdbvox_add_test(vdbvox_cli_tests
   SOURCES cli/test_cli.cpp

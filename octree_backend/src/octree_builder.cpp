@@ -67,6 +67,12 @@ void Builder::add(uint64_t key, int level, uint32_t colour)
         mRootColour = colour;
         return;
     }
+    // Fast path for the common case: a voxel whose level-1 parent is open.
+    const OpenNode& parent = mOpen[size_t(level) + 1];
+    if (parent.open && parent.prefix == key >> (3 * (level + 1)) && (level == 0 || !mOpen[size_t(level)].open)) {
+        addChild(level + 1, key >> (3 * level), true, colour);
+        return;
+    }
     // Close, bottom-up, every open node that cannot contain this cell.
     for (int L = 1; L <= mDepth; ++L) {
         const OpenNode& n = mOpen[size_t(L)];

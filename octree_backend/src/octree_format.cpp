@@ -44,26 +44,26 @@ std::string at(size_t offset, const std::string& what) { return detail::concat("
 
 } // namespace
 
-std::string validateBuffer(const uint8_t* data, size_t size)
+std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
 {
-    if (size < sizeof(OctreeHeader)) return at(0, "octree buffer shorter than its header");
-    if (size % 8 != 0) return at(size, "octree buffer size is not a multiple of 8");
+    if (size < sizeof(OctreeHeader)) return at(fileOffset + 0, "octree buffer shorter than its header");
+    if (size % 8 != 0) return at(fileOffset + size, "octree buffer size is not a multiple of 8");
     OctreeHeader h;
     std::memcpy(&h, data, sizeof h);
     if (h.bufferBytes != size)
-        return at(offsetof(OctreeHeader, bufferBytes),
+        return at(fileOffset + offsetof(OctreeHeader, bufferBytes),
                   detail::concat("buffer size field says ", h.bufferBytes, " but the payload has ", size));
     if (h.depth < 1 || h.depth > uint32_t(kOctreeMaxDepth))
-        return at(offsetof(OctreeHeader, depth),
+        return at(fileOffset + offsetof(OctreeHeader, depth),
                   detail::concat("depth ", h.depth, " is outside 1..", kOctreeMaxDepth));
     const int depth = int(h.depth);
     if ((h.flags & ~uint32_t(kOctreeEmpty | kOctreeRootIsLeaf)) != 0 ||
         (h.flags & kOctreeEmpty && h.flags & kOctreeRootIsLeaf))
-        return at(offsetof(OctreeHeader, flags), detail::concat("unknown flags 0x", std::hex, h.flags));
+        return at(fileOffset + offsetof(OctreeHeader, flags), detail::concat("unknown flags 0x", std::hex, h.flags));
     const int64_t edge = int64_t(1) << depth;
     for (int a = 0; a < 3; ++a)
         if (int64_t(h.origin[a]) + edge - 1 > std::numeric_limits<int32_t>::max())
-            return at(offsetof(OctreeHeader, origin), "the cube overflows 32-bit coordinates");
+            return at(fileOffset + offsetof(OctreeHeader, origin), "the cube overflows 32-bit coordinates");
     const size_t headerEnd = alignUp(sizeof(OctreeHeader), 8);
     auto levelsUnused = [&]() {
         for (int L = 0; L <= kOctreeMaxDepth; ++L) {
@@ -74,26 +74,26 @@ std::string validateBuffer(const uint8_t* data, size_t size)
     };
     if (h.flags & (kOctreeEmpty | kOctreeRootIsLeaf)) {
         if (size != headerEnd || !levelsUnused())
-            return at(offsetof(OctreeHeader, levels), "a trivial tree carries node levels");
+            return at(fileOffset + offsetof(OctreeHeader, levels), "a trivial tree carries node levels");
         if (h.flags & kOctreeEmpty) {
-            if (h.activeVoxels != 0) return at(offsetof(OctreeHeader, activeVoxels), "an empty tree claims voxels");
+            if (h.activeVoxels != 0) return at(fileOffset + offsetof(OctreeHeader, activeVoxels), "an empty tree claims voxels");
             return {};
         }
-        if ((h.rootColour & 0xffu) == 0) return at(offsetof(OctreeHeader, rootColour), "root colour is empty");
+        if ((h.rootColour & 0xffu) == 0) return at(fileOffset + offsetof(OctreeHeader, rootColour), "root colour is empty");
         if (h.activeVoxels != uint64_t(1) << (3 * depth))
-            return at(offsetof(OctreeHeader, activeVoxels), "a full tree's voxel count is wrong");
+            return at(fileOffset + offsetof(OctreeHeader, activeVoxels), "a full tree's voxel count is wrong");
         for (int a = 0; a < 3; ++a)
             if (h.boundsMin[a] != h.origin[a] || int64_t(h.boundsMax[a]) != int64_t(h.origin[a]) + edge - 1)
-                return at(offsetof(OctreeHeader, boundsMin), "bounds of a full tree are not its cube");
+                return at(fileOffset + offsetof(OctreeHeader, boundsMin), "bounds of a full tree are not its cube");
         return {};
     }
     for (int L = depth + 1; L <= kOctreeMaxDepth; ++L) {
         const OctreeLevel& l = h.levels[L];
         if (l.nodeCount || l.leafCount || l.groupsOffset || l.coloursOffset || l.leavesOffset)
-            return at(offsetof(OctreeHeader, levels) + sizeof(OctreeLevel) * size_t(L), "level beyond the depth is used");
+            return at(fileOffset + offsetof(OctreeHeader, levels) + sizeof(OctreeLevel) * size_t(L), "level beyond the depth is used");
     }
     if (h.levels[0].nodeCount || h.levels[0].leafCount || h.levels[0].groupsOffset)
-        return at(offsetof(OctreeHeader, levels), "level 0 (voxels) cannot hold nodes");
+        return at(fileOffset + offsetof(OctreeHeader, levels), "level 0 (voxels) cannot hold nodes");
 
     // The layout is canonical: levels from the root down, each with its
     // groups, node colours and leaf colours, packed and 8-byte aligned.  Check
@@ -105,17 +105,17 @@ std::string validateBuffer(const uint8_t* data, size_t size)
         const OctreeLevel& l = h.levels[L];
         const size_t field = offsetof(OctreeHeader, levels) + sizeof(OctreeLevel) * size_t(L);
         if (l.nodeCount != expectedNodes)
-            return at(field, detail::concat("level ", L, " has ", l.nodeCount, " nodes but its parents have ",
+            return at(fileOffset + field, detail::concat("level ", L, " has ", l.nodeCount, " nodes but its parents have ",
                                             expectedNodes, " node children"));
         const uint64_t groupBytes = alignUp(size_t((uint64_t(l.nodeCount) + 7) / 8 * sizeof(OctreeGroup)), 8);
         const uint64_t colourBytes = alignUp(size_t(l.nodeCount) * 4, 8);
-        if (uint64_t(l.leafCount) > size / 4) return at(field, detail::concat("level ", L, " leaf count too large"));
+        if (uint64_t(l.leafCount) > size / 4) return at(fileOffset + field, detail::concat("level ", L, " leaf count too large"));
         const uint64_t leafBytes = alignUp(size_t(l.leafCount) * 4, 8);
         if (l.groupsOffset != offset || l.coloursOffset != offset + groupBytes ||
             l.leavesOffset != offset + groupBytes + colourBytes)
-            return at(field, detail::concat("level ", L, " arrays are not where the layout puts them"));
+            return at(fileOffset + field, detail::concat("level ", L, " arrays are not where the layout puts them"));
         if (groupBytes + colourBytes + leafBytes > size - offset)
-            return at(field, detail::concat("level ", L, " arrays run past the end of the buffer"));
+            return at(fileOffset + field, detail::concat("level ", L, " arrays run past the end of the buffer"));
 
         const auto* groups = reinterpret_cast<const OctreeGroup*>(data + l.groupsOffset);
         const auto* nodeColours = reinterpret_cast<const uint32_t*>(data + l.coloursOffset);
@@ -126,44 +126,44 @@ std::string validateBuffer(const uint8_t* data, size_t size)
             const OctreeGroup& gr = groups[g];
             const size_t gOff = l.groupsOffset + size_t(g) * sizeof(OctreeGroup);
             if (gr.internalBase != internalSeen || gr.leafBase != leafSeen)
-                return at(gOff, detail::concat("level ", L, " group ", g, " prefix counts are wrong"));
+                return at(fileOffset + gOff, detail::concat("level ", L, " group ", g, " prefix counts are wrong"));
             for (int j = 0; j < 8; ++j) {
                 const uint32_t node = g * 8 + uint32_t(j);
                 const uint8_t im = uint8_t(gr.internalMasks >> (8 * j)), lm = uint8_t(gr.leafMasks >> (8 * j));
                 if (node >= l.nodeCount) {
-                    if (im || lm) return at(gOff, "padding after the last node has children");
+                    if (im || lm) return at(fileOffset + gOff, "padding after the last node has children");
                     continue;
                 }
-                if (im & lm) return at(gOff, detail::concat("node ", node, " of level ", L, " has a child both leaf and node"));
-                if ((im | lm) == 0) return at(gOff, detail::concat("node ", node, " of level ", L, " has no children"));
-                if (L == 1 && im) return at(gOff, "a level-1 node has node children (its children are voxels)");
+                if (im & lm) return at(fileOffset + gOff, detail::concat("node ", node, " of level ", L, " has a child both leaf and node"));
+                if ((im | lm) == 0) return at(fileOffset + gOff, detail::concat("node ", node, " of level ", L, " has no children"));
+                if (L == 1 && im) return at(fileOffset + gOff, "a level-1 node has node children (its children are voxels)");
                 if ((nodeColours[node] & 0xffu) == 0)
-                    return at(l.coloursOffset + 4 * size_t(node), "a node's aggregated colour is empty");
+                    return at(fileOffset + l.coloursOffset + 4 * size_t(node), "a node's aggregated colour is empty");
                 const uint64_t leafStart = leafSeen;
                 internalSeen += uint64_t(popcount64(im));
                 leafSeen += uint64_t(popcount64(lm));
                 if (leafSeen > l.leafCount)
-                    return at(field, detail::concat("level ", L, " leaf masks need more colours than its ", l.leafCount));
+                    return at(fileOffset + field, detail::concat("level ", L, " leaf masks need more colours than its ", l.leafCount));
                 if (lm == 0xffu) {
                     bool same = true;
                     for (int c = 1; c < 8; ++c) same = same && leafColours[leafStart + c] == leafColours[leafStart];
-                    if (same) return at(gOff, detail::concat("node ", node, " of level ", L,
+                    if (same) return at(fileOffset + gOff, detail::concat("node ", node, " of level ", L,
                                                              " has eight identical leaves: the tree is not minimal"));
                 }
             }
         }
         if (leafSeen != l.leafCount)
-            return at(field, detail::concat("level ", L, " stores ", l.leafCount, " leaf colours but its masks use ", leafSeen));
+            return at(fileOffset + field, detail::concat("level ", L, " stores ", l.leafCount, " leaf colours but its masks use ", leafSeen));
         for (uint32_t i = 0; i < l.leafCount; ++i)
-            if ((leafColours[i] & 0xffu) == 0) return at(l.leavesOffset + 4 * size_t(i), "a leaf colour is empty");
+            if ((leafColours[i] & 0xffu) == 0) return at(fileOffset + l.leavesOffset + 4 * size_t(i), "a leaf colour is empty");
         voxels += uint64_t(l.leafCount) << (3 * (L - 1));
         expectedNodes = internalSeen;
         offset += groupBytes + colourBytes + leafBytes;
     }
-    if (expectedNodes != 0) return at(offsetof(OctreeHeader, levels), "level-1 nodes point to deeper nodes");
-    if (offset != size) return at(offset, "bytes after the last level");
+    if (expectedNodes != 0) return at(fileOffset + offsetof(OctreeHeader, levels), "level-1 nodes point to deeper nodes");
+    if (offset != size) return at(fileOffset + offset, "bytes after the last level");
     if (voxels != h.activeVoxels)
-        return at(offsetof(OctreeHeader, activeVoxels),
+        return at(fileOffset + offsetof(OctreeHeader, activeVoxels),
                   detail::concat("header says ", h.activeVoxels, " voxels, the tree holds ", voxels));
 
     // Bounds: recompute from the cells (the structure is now known to be sound).
@@ -182,7 +182,7 @@ std::string validateBuffer(const uint8_t* data, size_t size)
     });
     for (int a = 0; a < 3; ++a)
         if (lo[a] != h.boundsMin[a] || hi[a] != h.boundsMax[a])
-            return at(offsetof(OctreeHeader, boundsMin), "bounds do not match the voxels");
+            return at(fileOffset + offsetof(OctreeHeader, boundsMin), "bounds do not match the voxels");
     return {};
 }
 
@@ -241,8 +241,9 @@ std::vector<uint64_t> readFile(const std::string& path, Transform& xform)
     if (fh.payloadBytes % 8 != 0) in.fail(kFileHeaderBytes, "octree payload size is not a multiple of 8");
     std::vector<uint64_t> buffer(size_t(fh.payloadBytes / 8));
     std::memcpy(buffer.data(), payload, size_t(fh.payloadBytes));
-    const std::string problem = validateBuffer(reinterpret_cast<const uint8_t*>(buffer.data()), size_t(fh.payloadBytes));
-    if (!problem.empty()) throw Error(path + ": octree payload " + problem);
+    const std::string problem =
+        validateBuffer(reinterpret_cast<const uint8_t*>(buffer.data()), size_t(fh.payloadBytes), kFileHeaderBytes);
+    if (!problem.empty()) throw Error(path + ": " + problem);
     xform = Transform(fh.voxelSize, DVec3(fh.origin[0], fh.origin[1], fh.origin[2]));
     return buffer;
 }

@@ -23,7 +23,8 @@ bool hasMagic(const std::string& path);
 
 /// Checks every count, offset, mask and colour of a buffer against its size
 /// and the layout's invariants (see views/octree_view.h).  Returns "" when
-/// valid, else a sentence with the byte offset (within the buffer) at fault.
-std::string validateBuffer(const uint8_t* data, size_t size);
+/// valid, else a sentence with the byte offset at fault (buffer offset +
+/// fileOffset, so messages name the byte in the file).
+std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset = 0);
 
 } // namespace vdbvox::octree

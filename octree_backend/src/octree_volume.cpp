@@ -25,21 +25,35 @@ struct OctreeVolume::Edit {
 
 namespace {
 
-/// Stable LSD radix sort by key, 8 bits a pass, skipping passes whose digit is
-/// the same for every edit (the high bits of small trees).  Stability keeps
-/// later edits of one voxel after earlier ones, so "last wins" is a scan.
+/// Stable LSD radix sort by key with 11-bit digits (a 2048-entry histogram
+/// stays in L1): 3 passes cover the 30-bit keys of a 1024^3 tree.  All digit
+/// histograms come from one read pass; a digit that is the same for every
+/// item skips its pass.  Stability keeps later edits of a voxel after earlier
+/// ones, so "last wins" is a linear scan afterwards.
 template <class T>
 void radixSortByKey(std::vector<T>& items, int keyBits)
 {
     if (items.size() < 2) return;
     if (std::is_sorted(items.begin(), items.end(), [](const T& a, const T& b) { return a.key < b.key; })) return;
+    constexpr int kDigitBits = 11;
+    constexpr size_t kBuckets = size_t(1) << kDigitBits;
+    const int passes = (keyBits + kDigitBits - 1) / kDigitBits;
+    std::vector<std::array<size_t, kBuckets>> counts(static_cast<size_t>(passes));
+    for (auto& c : counts) c.fill(0);
+    for (const T& e : items)
+        for (int p = 0; p < passes; ++p) ++counts[size_t(p)][(e.key >> (p * kDigitBits)) & (kBuckets - 1)];
     std::vector<T> scratch(items.size());
-    for (int shift = 0; shift < keyBits; shift += 8) {
-        std::array<size_t, 257> count{};
-        for (const T& e : items) ++count[((e.key >> shift) & 0xffu) + 1];
-        if (std::any_of(count.begin() + 1, count.end(), [&](size_t c) { return c == items.size(); })) continue;
-        for (size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
-        for (const T& e : items) scratch[count[(e.key >> shift) & 0xffu]++] = e;
+    for (int p = 0; p < passes; ++p) {
+        auto& count = counts[size_t(p)];
+        if (std::any_of(count.begin(), count.end(), [&](size_t c) { return c == items.size(); })) continue;
+        size_t sum = 0;
+        for (size_t& c : count) {
+            const size_t n = c;
+            c = sum;
+            sum += n;
+        }
+        const int shift = p * kDigitBits;
+        for (const T& e : items) scratch[count[(e.key >> shift) & (kBuckets - 1)]++] = e;
         items.swap(scratch);
     }
 }
@@ -114,7 +128,9 @@ void OctreeVolume::insertBatch(const VoxelRecord* voxels, size_t count)
     for (size_t i = 0; i < count; ++i) // refuse the whole batch before changing anything
         if (!e.contains(voxels[i].coord)) requireInside(voxels[i].coord);
     std::lock_guard<std::mutex> lock(mMutex);
-    mPending.reserve(mPending.size() + count);
+    // Grow geometrically: reserving the exact size per batch would copy the
+    // whole list on every call.
+    if (mPending.capacity() < mPending.size() + count) mPending.reserve(std::max(mPending.size() + count, 2 * mPending.capacity()));
     for (size_t i = 0; i < count; ++i) {
         const Coord r = voxels[i].coord - mOrigin;
         mPending.push_back({mortonEncode(uint32_t(r.x), uint32_t(r.y), uint32_t(r.z)),
