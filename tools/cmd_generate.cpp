@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <memory>
 
 namespace vdbvox::cli {
@@ -62,6 +63,12 @@ void runGenerate(const GenerateOptions& o)
 
     Stopwatch sw;
     auto volume = backend.create(extent, xform);
+    if (!(volume->extent() == extent)) {
+        const CoordBBox e = volume->extent();
+        std::printf("note: the %s backend holds %lldx%lldx%lld voxels; --res %d was rounded up to that cube\n",
+                    backend.name.c_str(), static_cast<long long>(e.dim(0)), static_cast<long long>(e.dim(1)),
+                    static_cast<long long>(e.dim(2)), o.res);
+    }
     const GenerateStats gen = generateInto(*volume, *shape, colour, o.threads);
     const double generateMs = sw.milliseconds();
     sw.restart();
@@ -90,7 +97,7 @@ void addGenerateCommand(CLI::App& app)
     auto o = std::make_shared<GenerateOptions>();
     CLI::App* cmd = app.add_subcommand("generate", "voxelize a procedural shape into a backend and save it");
     cmd->add_option("shape", o->shape, shapeHelp())->required();
-    cmd->add_option("-o,--output", o->output, "output file; its extension picks the backend (.vxd = dense)")
+    cmd->add_option("-o,--output", o->output, "output file; its extension picks the backend (.vxd dense, .mxo octree)")
         ->required();
     cmd->add_option("--res", o->res, "grid resolution per axis (default 256)");
     cmd->add_option("--param", o->params, "shape parameters, e.g. radius=0.5,center=0;0.2;0");

@@ -8,6 +8,7 @@
 #include "vdbvox/cpu_renderer.h"
 #include "vdbvox/error.h"
 #include "vdbvox/image.h"
+#include "vdbvox/octree_volume.h"
 #include "vdbvox/stopwatch.h"
 
 #include <nlohmann/json.hpp>
@@ -28,6 +29,7 @@ struct RenderOptions {
     std::string backend;
     std::string device = "cpu";
     std::string statsJson;
+    int lod = -1;
     ViewOptions view;
 };
 
@@ -43,13 +45,26 @@ void requireCudaDevice()
 #endif
 }
 
-RenderResult renderOn(const std::string& device, const Volume& volume, const RenderSettings& settings)
+/// The view to render: the volume's own, or an octree level of detail.
+VolumeView chooseView(const Volume& volume, int lod, Statistics& notes)
+{
+    if (lod < 0) return volume.view();
+    const auto* tree = dynamic_cast<const OctreeVolume*>(&volume);
+    if (!tree) throw UsageError("--lod needs the octree backend (add --backend octree)");
+    if (lod > tree->depth())
+        throw UsageError(detail::concat("--lod ", lod, " is deeper than the tree (depth ", tree->depth(), ")"));
+    notes.add("lod_depth", lod);
+    return tree->octreeView(tree->depth() - lod);
+}
+
+RenderResult renderOn(const std::string& device, const VolumeView& view, const Transform& xform,
+                      const RenderSettings& settings)
 {
 #if defined(VDBVOX_HAVE_CUDA)
-    if (device == "cuda") return CudaRenderer().render(volume, settings);
+    if (device == "cuda") return CudaRenderer().render(view, xform, settings);
 #endif
     (void)device;
-    return CpuRenderer().render(volume, settings);
+    return CpuRenderer().render(view, xform, settings);
 }
 
 void runRender(const RenderOptions& o)
@@ -80,7 +95,7 @@ void runRender(const RenderOptions& o)
     notes.add("lights", int(settings.lights.size()));
     if (volume->activeVoxelCount() == 0) notes.add("warning", "the volume is empty: the image is background only");
 
-    const RenderResult result = renderOn(o.device, *volume, settings);
+    const RenderResult result = renderOn(o.device, chooseView(*volume, o.lod, notes), volume->transform(), settings);
     stages.add("render_ms", result.renderMilliseconds);
     sw.restart();
     result.image.write(o.output);
@@ -106,11 +121,14 @@ void addRenderCommand(CLI::App& app)
 {
     auto o = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand("render", "ray-cast a voxel file into an image (PNG, EXR, TIFF, JPEG)");
-    cmd->add_option("input", o->input, "voxel file (.vxd)")->required();
+    cmd->add_option("input", o->input, "voxel file (.vxd dense, .mxo octree)")->required();
     cmd->add_option("-o,--output", o->output, "image file; the extension picks the format")->required();
     cmd->add_option("--backend", o->backend, "render from this backend (the file is converted into it if needed)");
     cmd->add_option("--device", o->device, "cpu or cuda (default cpu)");
     cmd->add_option("--stats-json", o->statsJson, "write timings, memory and ray statistics as JSON");
+    cmd->add_option("--lod", o->lod,
+                    "octree only: render at this tree depth (0 = root cell) without rebuilding; cells below it "
+                    "show their children's average colour");
     addViewOptions(*cmd, o->view);
     cmd->callback([o] { runRender(*o); });
 }

@@ -62,7 +62,12 @@ void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& 
 
 RenderResult CpuRenderer::render(const Volume& volume, const RenderSettings& settings) const
 {
-    const FrameParams fp = makeFrameParams(settings, volume.transform());
+    return render(volume.view(), volume.transform(), settings);
+}
+
+RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const
+{
+    const FrameParams fp = makeFrameParams(settings, xform);
     VDBVOX_CHECK(settings.threads >= 0, "thread count must be positive, got ", settings.threads);
     RenderResult out;
     out.image = Image(fp.width, fp.height, settings.background);
@@ -70,7 +75,6 @@ RenderResult CpuRenderer::render(const Volume& volume, const RenderSettings& set
     out.threads = settings.threads > 0 ? settings.threads : hardwareThreads();
     out.rays = uint64_t(fp.width) * uint64_t(fp.height);
 
-    const VolumeView view = volume.view();
     tbb::task_arena arena(out.threads);
     const auto start = std::chrono::steady_clock::now();
     arena.execute([&] { std::visit([&](const auto& v) { renderTiles(v, fp, settings, out); }, view); });

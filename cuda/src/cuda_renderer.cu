@@ -167,15 +167,19 @@ std::string CudaRenderer::deviceName()
 
 RenderResult CudaRenderer::render(const Volume& volume, const RenderSettings& settings) const
 {
+    return render(volume.view(), volume.transform(), settings);
+}
+
+RenderResult CudaRenderer::render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const
+{
     std::string reason;
     if (!deviceAvailable(&reason)) throw Error("--device cuda: " + reason);
-    const FrameParams fp = makeFrameParams(settings, volume.transform());
+    const FrameParams fp = makeFrameParams(settings, xform);
     RenderResult out;
     out.device = "cuda:" + deviceName();
     out.threads = 0;
     out.image = Image(fp.width, fp.height, settings.background);
     out.rays = uint64_t(fp.width) * uint64_t(fp.height);
-    const VolumeView view = volume.view();
     std::visit([&](const auto& v) { renderOnDevice(v, fp, settings, out); }, view);
     return out;
 }

@@ -73,6 +73,8 @@ const BadCase kBadCases[] = {
     {"NoBackendForExtension", "generate sphere -o s.unknown", 2, "--backend"},
     {"GenerateFolderMissing", "generate sphere -o nowhere/s.vxd --res 8", 1, "does not exist"},
     {"InfoNotAVoxelFile", "info log-free.txt", 1, "not a voxel file"},
+    {"LodNeedsOctree", "render {{VXD}} -o a.png --lod 2", 2, "--lod needs the octree backend"},
+    {"LodTooDeep", "render {{VXD}} -o a.png --backend octree --lod 9", 2, "deeper than the tree"},
 };
 
 // Readable test names in ctest output instead of gtest's byte dump.
@@ -146,6 +148,31 @@ TEST(Cli, GenerateInfoRenderPipelineWritesStatistics)
     EXPECT_GT(stats["render"]["rays_per_second"].get<double>(), 0.0);
     EXPECT_GT(stats["volume"]["memory_bytes"].get<int64_t>(), 48 * 48 * 48 * 3);
     for (const char* stage : {"load_ms", "render_ms", "write_ms"}) EXPECT_TRUE(stats["stages"].contains(stage)) << stage;
+}
+
+TEST(Cli, OctreeBackendFromExtensionConversionAndLod)
+{
+    vdbvox::test::TempDir dir;
+    RunResult r = runTool("generate sphere --res 48 -o s.mxo", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("rounded up to that cube"), std::string::npos) << r.output;
+    r = runTool("info s.mxo --json", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const auto info = nlohmann::json::parse(r.output);
+    EXPECT_EQ(info["volume"]["backend"], "octree");
+    EXPECT_EQ(info["volume"]["depth"], 6);
+    r = runTool("generate sphere --res 48 -o s.vxd", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    // The same sphere, dense, rendered through the octree backend and at a coarse LOD.
+    r = runTool("render s.vxd -o full.png --backend octree --size 48x32 --stats-json full.json", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    r = runTool("render s.mxo -o coarse.png --lod 2 --size 48x32 --stats-json coarse.json", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    std::ifstream full(dir.file("full.json")), coarse(dir.file("coarse.json"));
+    const auto f = nlohmann::json::parse(full), c = nlohmann::json::parse(coarse);
+    EXPECT_EQ(f["volume"]["active_voxels"], info["volume"]["active_voxels"]) << "conversion keeps every voxel";
+    EXPECT_EQ(c["render"]["lod_depth"], 2);
+    EXPECT_LT(c["render"]["mean_steps_per_ray"].get<double>(), f["render"]["mean_steps_per_ray"].get<double>());
 }
 
 TEST(Cli, DemoProducesImageVolumeAndStatistics)

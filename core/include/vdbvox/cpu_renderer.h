@@ -6,15 +6,20 @@
 #pragma once
 
 #include "vdbvox/render_settings.h"
+#include "vdbvox/views/volume_view.h"
 
 namespace vdbvox {
 
+class Transform;
 class Volume;
 
 class CpuRenderer {
 public:
     /// Renders `volume` through its view.  Throws vdbvox::Error on bad settings.
     RenderResult render(const Volume& volume, const RenderSettings& settings) const;
+    /// Renders a given view (e.g. an octree view at a level of detail) whose
+    /// index space `xform` maps to the world.
+    RenderResult render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const;
 };
 
 /// A camera framing `volume`'s active bounds: looking at their centre from the

@@ -6,11 +6,13 @@
 #pragma once
 
 #include "vdbvox/render_settings.h"
+#include "vdbvox/views/volume_view.h"
 
 #include <string>
 
 namespace vdbvox {
 
+class Transform;
 class Volume;
 
 class CudaRenderer {
@@ -24,6 +26,8 @@ public:
     /// (CUDA events), downloads the image.  Throws vdbvox::Error on any CUDA
     /// failure (with file and line) or when no device is present.
     RenderResult render(const Volume& volume, const RenderSettings& settings) const;
+    /// Renders a given view whose index space `xform` maps to the world.
+    RenderResult render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const;
 };
 
 } // namespace vdbvox
