@@ -1,1 +1,10 @@
-#
+# The benchmark suite: `ctest -L benchmark` (full sizes), `ctest -L bench-quick`
+# (the --quick preset, small sizes; part of the default test run so the
+# benchmarks never rot).  Figures: docs/BENCHMARKS.md.
+add_executable(bench_backends bench_backends.cpp)
+target_link_libraries(bench_backends PRIVATE vdbvox_backends vdbvox_warnings)
+
+add_test(NAME bench_backends COMMAND bench_backends --threads 2)
+set_tests_properties(bench_backends PROPERTIES LABELS benchmark TIMEOUT 1800)
+add_test(NAME bench_backends_quick COMMAND bench_backends --quick --threads 2)
+set_tests_properties(bench_backends_quick PROPERTIES LABELS bench-quick TIMEOUT 300)

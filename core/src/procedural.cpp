@@ -254,8 +254,7 @@ GenerateStats generateInto(Volume& volume, const Shape& shape, Rgba8 colour, int
     GenerateStats stats;
     const CoordBBox box = candidateBox(shape, volume.transform(), volume.extent());
     if (box.empty()) return stats;
-    colour = colour.normalized();
-    VDBVOX_CHECK(!colour.isEmpty(), "the shape colour has alpha 0, which would set no voxel");
+    colour = colour.normalized(); // alpha 0 carves: the shape's voxels are erased
     const Transform xform = volume.transform();
 
     // Slabs of constant x, evaluated in parallel a chunk at a time and

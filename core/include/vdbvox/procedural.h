@@ -64,8 +64,9 @@ struct GenerateStats {
     double milliseconds = 0.0;
 };
 
-/// Sets every voxel of `volume.extent()` whose centre is inside `shape` to `colour`.
-/// Only voxels inside the shape's world bounds are evaluated.
+/// Sets every voxel of `volume.extent()` whose centre is inside `shape` to
+/// `colour` (alpha 0 erases them: CSG difference).  Only voxels inside the
+/// shape's world bounds are evaluated.
 GenerateStats generateInto(Volume& volume, const Shape& shape, Rgba8 colour, int threads = 0);
 
 /// Upper estimate of the voxels `shape` sets in a grid with `xform` (its bounding box).

@@ -168,17 +168,16 @@ struct OctreeView {
         float t, tEnd;
         if (!clipRayToBox(ray, lo, hi, t, tEnd)) return 0;
 
-        const float ox = ray.origin.x - float(header.origin[0]);
-        const float oy = ray.origin.y - float(header.origin[1]);
-        const float oz = ray.origin.z - float(header.origin[2]);
-        const float o[3] = {ox, oy, oz};
+        // Floats are in absolute index space and crossings use faceCrossing(),
+        // exactly as the dense DDA does, so both pick the same voxel at every
+        // tie; integer coordinates are relative to the cube for the bit tricks.
+        const float o[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
         const float d[3] = {ray.dir.x, ray.dir.y, ray.dir.z};
+        const int32_t org[3] = {header.origin[0], header.origin[1], header.origin[2]};
         float inv[3];
-        for (int a = 0; a < 3; ++a) inv[a] = d[a] != 0.0f ? 1.0f / d[a] : FLT_MAX;
-        const int32_t amin[3] = {active.min.x - header.origin[0], active.min.y - header.origin[1],
-                                 active.min.z - header.origin[2]};
-        const int32_t amax[3] = {active.max.x - header.origin[0], active.max.y - header.origin[1],
-                                 active.max.z - header.origin[2]};
+        for (int a = 0; a < 3; ++a) inv[a] = d[a] != 0.0f ? 1.0f / d[a] : 0.0f;
+        const int32_t amin[3] = {active.min.x - org[0], active.min.y - org[1], active.min.z - org[2]};
+        const int32_t amax[3] = {active.max.x - org[0], active.max.y - org[1], active.max.z - org[2]};
 
         // Entry voxel, clamped into the active box against rounding at its faces.
         int32_t p[3];
@@ -186,11 +185,11 @@ struct OctreeView {
         {
             float bestEntry = -FLT_MAX;
             for (int a = 0; a < 3; ++a) {
-                int32_t v = int32_t(floorf(o[a] + d[a] * t));
+                const int32_t v = int32_t(floorf(o[a] + d[a] * t)) - org[a];
                 p[a] = v < amin[a] ? amin[a] : (v > amax[a] ? amax[a] : v);
                 if (d[a] != 0.0f) {
-                    const float face = d[a] > 0.0f ? float(amin[a]) : float(amax[a] + 1);
-                    const float entry = (face - o[a]) * inv[a];
+                    const float face = d[a] > 0.0f ? float(amin[a] + org[a]) : float(amax[a] + org[a] + 1);
+                    const float entry = faceCrossing(face, o[a], inv[a]);
                     if (entry > bestEntry) {
                         bestEntry = entry;
                         enteredAxis = int8_t(a);
@@ -238,7 +237,8 @@ struct OctreeView {
                     break;
                 }
             }
-            // Exit of the cell [cell, cell + size) along the ray.
+            // Exit of the cell [cell, cell + size) along the ray; ties go to
+            // the lowest axis, as in the DDA.
             const int32_t size = int32_t(1) << cellLevel;
             int32_t cell[3];
             float tExit = FLT_MAX;
@@ -246,8 +246,8 @@ struct OctreeView {
             for (int a = 0; a < 3; ++a) {
                 cell[a] = p[a] & ~(size - 1);
                 if (d[a] == 0.0f) continue;
-                const float face = d[a] > 0.0f ? float(cell[a] + size) : float(cell[a]);
-                const float ta = (face - o[a]) * inv[a];
+                const float face = float((d[a] > 0.0f ? cell[a] + size : cell[a]) + org[a]);
+                const float ta = faceCrossing(face, o[a], inv[a]);
                 if (ta < tExit) {
                     tExit = ta;
                     exitAxis = a;
@@ -255,23 +255,38 @@ struct OctreeView {
             }
             const float t1 = tExit < tEnd ? tExit : tEnd;
             if (colour != 0u && t1 >= t) {
-                Span s{t, t1, Rgba8(colour), enteredAxis,
-                       Coord(p[0] + header.origin[0], p[1] + header.origin[1], p[2] + header.origin[2])};
+                Span s{t, t1, Rgba8(colour), enteredAxis, Coord(p[0] + org[0], p[1] + org[1], p[2] + org[2])};
                 if (!visit(s)) break;
             }
             if (tExit >= tEnd) break;
-            // Step into the neighbour across the exit face.  The other axes come
-            // from the exit point, kept inside the cell's span so a corner
-            // crossing resolves one axis at a time.
+            // Step into the neighbour across the exit face.  On the other axes,
+            // find the voxel the DDA would be in when it crosses that face: it
+            // has crossed every face of axis a earlier than tExit, and those at
+            // tExit exactly when a < exitAxis (lower axes win ties).
             int32_t q[3];
             for (int a = 0; a < 3; ++a) {
                 if (a == exitAxis) {
                     q[a] = d[a] > 0.0f ? cell[a] + size : cell[a] - 1;
-                } else {
-                    int32_t v = int32_t(floorf(o[a] + d[a] * tExit));
-                    v = v < cell[a] ? cell[a] : (v > cell[a] + size - 1 ? cell[a] + size - 1 : v);
-                    q[a] = v;
+                    continue;
                 }
+                const int32_t lo = cell[a], hiv = cell[a] + size - 1;
+                int32_t g = p[a];
+                if (d[a] != 0.0f) {
+                    g = int32_t(floorf(o[a] + d[a] * tExit)) - org[a];
+                    g = g < lo ? lo : (g > hiv ? hiv : g);
+                    auto crossed = [&](int32_t face) {
+                        const float tf = faceCrossing(float(face + org[a]), o[a], inv[a]);
+                        return tf < tExit || (tf == tExit && a < exitAxis);
+                    };
+                    if (d[a] > 0.0f) {
+                        while (g > lo && !crossed(g)) --g;
+                        while (g < hiv && crossed(g + 1)) ++g;
+                    } else {
+                        while (g < hiv && !crossed(g + 1)) ++g;
+                        while (g > lo && crossed(g)) --g;
+                    }
+                }
+                q[a] = g;
             }
             if (q[exitAxis] < amin[exitAxis] || q[exitAxis] > amax[exitAxis]) break;
             // Pop to the lowest common ancestor of p and q.

@@ -25,12 +25,23 @@ struct Span {
     Coord voxel; ///< the first voxel of the span (for normals and shadows)
 };
 
-/// Incremental voxel walk (Amanatides & Woo 1987).  Index-space voxel c covers [c, c+1).
+/// Time at which a ray crosses the plane `face` of one axis.  Every traversal
+/// in the project computes crossings with exactly this expression (never by
+/// accumulating increments), so two views walking the same voxels make the
+/// same decisions bit for bit, ties included.
+VDBVOX_HOSTDEV VDBVOX_FORCEINLINE float faceCrossing(float face, float origin, float invDir)
+{
+    return (face - origin) * invDir;
+}
+
+/// Voxel walk (Amanatides & Woo 1987).  Index-space voxel c covers [c, c+1).
+/// Ties between axes go to the lowest axis index.
 struct DdaState {
     int32_t c[3] = {0, 0, 0};
     int32_t step[3] = {0, 0, 0};
+    float o[3] = {0.0f, 0.0f, 0.0f};
+    float inv[3] = {0.0f, 0.0f, 0.0f};
     float tMax[3] = {FLT_MAX, FLT_MAX, FLT_MAX}; ///< t at which the ray crosses the next boundary per axis
-    float tDelta[3] = {FLT_MAX, FLT_MAX, FLT_MAX};
     float t = 0.0f;
     int8_t enteredAxis = -1;
 
@@ -39,35 +50,29 @@ struct DdaState {
     VDBVOX_HOSTDEV void start(const Ray& ray, float t0, const CoordBBox& box)
     {
         t = t0;
-        const Vec3 p = ray.at(t0);
         float bestEntry = -FLT_MAX;
         for (int a = 0; a < 3; ++a) {
-            const float o = axisOf(ray.origin, a), d = axisOf(ray.dir, a), pa = axisOf(p, a);
-            int32_t ci = int32_t(floorf(pa));
+            const float d = axisOf(ray.dir, a);
+            o[a] = axisOf(ray.origin, a);
+            int32_t ci = int32_t(floorf(o[a] + d * t0));
             const int32_t lo = box.min[a], hi = box.max[a];
             ci = ci < lo ? lo : (ci > hi ? hi : ci);
             c[a] = ci;
-            if (d > 0.0f) {
-                step[a] = 1;
-                tDelta[a] = 1.0f / d;
-                tMax[a] = (float(ci + 1) - o) / d;
-            } else if (d < 0.0f) {
-                step[a] = -1;
-                tDelta[a] = -1.0f / d;
-                tMax[a] = (float(ci) - o) / d;
-            } else {
-                step[a] = 0;
-                tDelta[a] = FLT_MAX;
-                tMax[a] = FLT_MAX;
-            }
-            // The face the ray entered the box through is the axis whose slab
-            // entry is latest; if t0 is the ray start (inside), there is none.
             if (d != 0.0f) {
-                const float entry = ((d > 0.0f ? float(lo) : float(hi) + 1.0f) - o) / d;
+                inv[a] = 1.0f / d;
+                step[a] = d > 0.0f ? 1 : -1;
+                tMax[a] = faceCrossing(float(d > 0.0f ? ci + 1 : ci), o[a], inv[a]);
+                // The face the ray entered the box through is the axis whose
+                // slab entry is latest; if t0 is the ray start (inside), none.
+                const float entry = faceCrossing(d > 0.0f ? float(lo) : float(hi) + 1.0f, o[a], inv[a]);
                 if (entry > bestEntry) {
                     bestEntry = entry;
                     enteredAxis = int8_t(a);
                 }
+            } else {
+                inv[a] = 0.0f;
+                step[a] = 0;
+                tMax[a] = FLT_MAX;
             }
         }
         if (bestEntry < ray.tmin) enteredAxis = -1;
@@ -87,7 +92,7 @@ struct DdaState {
         if (tMax[2] < tMax[a]) a = 2;
         t = tMax[a];
         c[a] += step[a];
-        tMax[a] += tDelta[a];
+        tMax[a] = faceCrossing(float(step[a] > 0 ? c[a] + 1 : c[a]), o[a], inv[a]);
         enteredAxis = int8_t(a);
         return c[a] >= box.min[a] && c[a] <= box.max[a];
     }

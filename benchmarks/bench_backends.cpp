@@ -1,0 +1,82 @@
+// bench_backends.cpp — per-backend build time, memory and first-hit render
+// time of the same procedural voxels (a torus shell around a ball), side by
+// side.  The images of all backends must be identical (checked before any
+// figure is printed).  Runs on: host (CPU renderer).
+//
+// Usage: bench_backends [--quick] [--threads N]
+#include "bench_util.h"
+
+#include "backends.h"
+
+#include "vdbvox/cpu_renderer.h"
+#include "vdbvox/dense_volume.h"
+#include "vdbvox/procedural.h"
+#include "vdbvox/registry.h"
+
+#include <cstdio>
+#include <memory>
+
+using namespace vdbvox;
+
+int main(int argc, char** argv)
+{
+    registerAllBackends();
+    const bool quick = bench::quickPreset(argc, argv);
+    int threads = 2;
+    for (int i = 1; i + 1 < argc; ++i)
+        if (std::string(argv[i]) == "--threads") threads = std::atoi(argv[i + 1]);
+    const std::vector<int> resolutions = quick ? std::vector<int>{64, 128} : std::vector<int>{128, 256, 512};
+    const int width = quick ? 320 : 1920, height = quick ? 180 : 1080;
+    const int reps = quick ? 3 : 5;
+    bench::printMachine();
+    std::printf("scene: torus (major 0.6, minor 0.25) with a 0.3 ball inside, hollow shells one voxel thick\n");
+    std::printf("render: first hit + 1 point light, %dx%d, %d threads; median of %d after 1 warm-up\n\n", width,
+                height, threads, reps);
+    std::printf("%-6s %-8s %12s %12s %10s %12s %12s %10s\n", "res", "backend", "voxels", "memory", "B/voxel",
+                "build ms", "render ms", "Mrays/s");
+
+    for (int res : resolutions) {
+        const Transform xform(2.0 / res, DVec3(-1.0));
+        const CoordBBox extent = CoordBBox::fromDim(res, res, res);
+        // A shell: the torus minus a slightly thinner torus, so the voxels form
+        // surfaces like a voxelized mesh rather than solids.
+        DenseVolume staging(extent, xform);
+        generateInto(staging, *makeShape("torus", parseShapeParams("major=0.6,minor=0.25")), Rgba8(230, 140, 60, 255));
+        const double inner = 0.25 - 1.5 * (2.0 / res);
+        generateInto(staging, *makeShape("torus", parseShapeParams("major=0.6,minor=" + std::to_string(inner))),
+                     Rgba8(0, 0, 0, 0));
+        generateInto(staging, *makeShape("sphere", parseShapeParams("radius=0.3")), Rgba8(70, 130, 220, 255));
+        std::vector<VoxelRecord> voxels;
+        staging.forEachActive([&](const Coord& c, Rgba8 v) { voxels.push_back({c, v}); });
+
+        RenderSettings settings;
+        settings.camera = autoFrameCamera(staging, width, height, 45.0);
+        settings.lights = {autoLight(staging, settings.camera)};
+        settings.threads = threads;
+
+        std::vector<Vec4> referenceImage;
+        for (const std::string& name : BackendRegistry::global().names()) {
+            const BackendEntry& backend = BackendRegistry::global().require(name);
+            std::unique_ptr<Volume> volume;
+            const bench::Timing build = bench::measure(
+                [&] {
+                    volume = backend.create(extent, xform);
+                    volume->insertBatch(voxels.data(), voxels.size());
+                    volume->activeVoxelCount(); // completes any deferred build
+                },
+                1, reps);
+            bench::require(volume->activeVoxelCount() == voxels.size(), name + " lost voxels");
+            RenderResult result;
+            const bench::Timing render =
+                bench::measure([&] { result = CpuRenderer().render(*volume, settings); }, 1, reps);
+            if (referenceImage.empty()) referenceImage = result.image.pixels();
+            bench::require(result.image.pixels() == referenceImage, name + " image differs from the first backend's");
+            const double mrays = double(result.rays) / (render.medianMs * 1e-3) * 1e-6;
+            std::printf("%-6d %-8s %12zu %12s %10.2f %12.1f %12.1f %10.1f\n", res, name.c_str(), voxels.size(),
+                        formatBytes(volume->memoryBytes()).c_str(), double(volume->memoryBytes()) / double(voxels.size()),
+                        build.medianMs, render.medianMs, mrays);
+        }
+    }
+    std::printf("\nchecks passed: every backend holds every voxel and renders the identical image\n");
+    return 0;
+}

@@ -1,0 +1,69 @@
+// bench_util.h — the benchmark suite's measuring conventions: warm-up, N
+// repetitions, median and spread, the machine, and a checksum of the result
+// verified before any time is reported.  Runs on: host.
+#pragma once
+
+#include "vdbvox/stopwatch.h"
+#include "vdbvox/system.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace vdbvox::bench {
+
+struct Timing {
+    double medianMs = 0.0;
+    double minMs = 0.0;
+    double maxMs = 0.0;
+    int repetitions = 0;
+};
+
+/// Runs fn `warmup` times untimed, then `reps` times timed.
+inline Timing measure(const std::function<void()>& fn, int warmup, int reps)
+{
+    for (int i = 0; i < warmup; ++i) fn();
+    std::vector<double> ms;
+    for (int i = 0; i < reps; ++i) {
+        Stopwatch sw;
+        fn();
+        ms.push_back(sw.milliseconds());
+    }
+    std::sort(ms.begin(), ms.end());
+    Timing t;
+    t.repetitions = reps;
+    t.medianMs = ms[ms.size() / 2];
+    t.minMs = ms.front();
+    t.maxMs = ms.back();
+    return t;
+}
+
+/// True when the command line asks for the quick preset (small sizes, for CI).
+inline bool quickPreset(int argc, char** argv)
+{
+    for (int i = 1; i < argc; ++i)
+        if (std::strcmp(argv[i], "--quick") == 0) return true;
+    const char* env = std::getenv("VDBVOX_BENCH_QUICK");
+    return env && std::strcmp(env, "1") == 0;
+}
+
+inline void printMachine()
+{
+    std::printf("machine: %s, %d hardware threads, %s memory\n", cpuModelName().c_str(), hardwareThreads(),
+                formatBytes(physicalMemoryBytes()).c_str());
+}
+
+/// Fails the benchmark (non-zero exit) when a result check does not hold.
+inline void require(bool ok, const std::string& what)
+{
+    if (!ok) {
+        std::fprintf(stderr, "benchmark check failed: %s\n", what.c_str());
+        std::exit(1);
+    }
+}
+
+} // namespace vdbvox::bench
