@@ -26,6 +26,7 @@
 #include "vdbvox/coord.h"
 #include "vdbvox/platform.h"
 #include "vdbvox/ray.h"
+#include "vdbvox/views/cell_march.h"
 #include "vdbvox/views/span.h"
 #include "vdbvox/voxel.h"
 
@@ -150,157 +151,68 @@ struct OctreeView {
         return Rgba8(); // unreachable: level-1 children are leaves
     }
 
+    /// Finds cells for marchCells(): descends from the deepest node on the
+    /// current path that still contains the new point.  That node is the
+    /// lowest common ancestor of the previous and the new voxel, the level of
+    /// their highest differing coordinate bit, so walking to a neighbour never
+    /// restarts from the root.
+    struct Walker {
+        const OctreeView& tree;
+        uint32_t stack[kOctreeMaxDepth + 1];
+        int level;      ///< stack[level] contains `last`
+        int32_t last[3]; ///< previous voxel, relative to the cube
+
+        VDBVOX_HOSTDEV explicit Walker(const OctreeView& t) : tree(t), level(int(t.header.depth))
+        {
+            stack[level] = 0;
+            last[0] = last[1] = last[2] = 0;
+        }
+
+        VDBVOX_HOSTDEV uint32_t cellAt(const int32_t pAbs[3], int& log2Size)
+        {
+            const OctreeHeader& h = tree.header;
+            const int depth = int(h.depth);
+            if (h.flags & kOctreeRootIsLeaf) {
+                log2Size = depth;
+                return h.rootColour;
+            }
+            const int32_t p[3] = {pAbs[0] - h.origin[0], pAbs[1] - h.origin[1], pAbs[2] - h.origin[2]};
+            const uint32_t diff = uint32_t((p[0] ^ last[0]) | (p[1] ^ last[1]) | (p[2] ^ last[2]));
+            int top = 0;
+            for (uint32_t v = diff; v != 0u; v >>= 1) ++top; // highest differing bit + 1
+            if (top > level) level = top;
+            last[0] = p[0];
+            last[1] = p[1];
+            last[2] = p[2];
+            while (true) {
+                if (level <= tree.lodLevel) {
+                    log2Size = level;
+                    return tree.nodeColour(level, stack[level]);
+                }
+                const int b = level - 1;
+                const int ci = ((p[0] >> b) & 1) | (((p[1] >> b) & 1) << 1) | (((p[2] >> b) & 1) << 2);
+                const ChildRef ch = tree.child(level, stack[level], ci);
+                if (ch.kind == Child::Node) {
+                    stack[level - 1] = ch.index;
+                    --level;
+                    continue;
+                }
+                log2Size = b;
+                return ch.kind == Child::Leaf ? tree.leafColour(level, ch.index) : 0u;
+            }
+        }
+    };
+
     /// Visits the non-empty cells along the ray, nearest first; each uniform
     /// cell (however large) is one span.  Returns the number of cells visited.
-    ///
-    /// Traversal: descend to the cell containing the current point, report or
-    /// skip it whole, step to the neighbouring cell across the exit face, then
-    /// pop only to the common ancestor of the two cells — found from the
-    /// highest differing coordinate bit — so empty space of any size costs one
-    /// step and no descent restarts from the root.
     template <class Visitor>
     VDBVOX_HOSTDEV uint32_t march(const Ray& ray, Visitor& visit) const
     {
         if (header.flags & kOctreeEmpty) return 0;
-        const CoordBBox active = bounds();
-        Vec3 lo, hi;
-        indexBoxCorners(active, lo, hi);
-        float t, tEnd;
-        if (!clipRayToBox(ray, lo, hi, t, tEnd)) return 0;
-
-        // Floats are in absolute index space and crossings use faceCrossing(),
-        // exactly as the dense DDA does, so both pick the same voxel at every
-        // tie; integer coordinates are relative to the cube for the bit tricks.
-        const float o[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
-        const float d[3] = {ray.dir.x, ray.dir.y, ray.dir.z};
-        const int32_t org[3] = {header.origin[0], header.origin[1], header.origin[2]};
-        float inv[3];
-        for (int a = 0; a < 3; ++a) inv[a] = d[a] != 0.0f ? 1.0f / d[a] : 0.0f;
-        const int32_t amin[3] = {active.min.x - org[0], active.min.y - org[1], active.min.z - org[2]};
-        const int32_t amax[3] = {active.max.x - org[0], active.max.y - org[1], active.max.z - org[2]};
-
-        // Entry voxel, clamped into the active box against rounding at its faces.
-        int32_t p[3];
-        int8_t enteredAxis = -1;
-        {
-            float bestEntry = -FLT_MAX;
-            for (int a = 0; a < 3; ++a) {
-                const int32_t v = int32_t(floorf(o[a] + d[a] * t)) - org[a];
-                p[a] = v < amin[a] ? amin[a] : (v > amax[a] ? amax[a] : v);
-                if (d[a] != 0.0f) {
-                    const float face = d[a] > 0.0f ? float(amin[a] + org[a]) : float(amax[a] + org[a] + 1);
-                    const float entry = faceCrossing(face, o[a], inv[a]);
-                    if (entry > bestEntry) {
-                        bestEntry = entry;
-                        enteredAxis = int8_t(a);
-                    }
-                }
-            }
-            if (bestEntry < ray.tmin) enteredAxis = -1;
-        }
-
-        const int depth = int(header.depth);
-        const bool rootLeaf = (header.flags & kOctreeRootIsLeaf) != 0;
-        uint32_t stack[kOctreeMaxDepth + 1];
-        stack[depth] = 0;
-        int level = depth; // the node at stack[level] contains p
-        uint32_t steps = 0;
-        // Every step moves at least one voxel along the ray's direction on one
-        // axis, so 3 * 2^depth steps bound any ray; the guard only protects
-        // against a malformed buffer.
-        const uint32_t maxSteps = 3u * (uint32_t(1) << depth) + 8u;
-        while (steps < maxSteps) {
-            ++steps;
-            // Descend to the cell containing p: `cellLevel` is its size exponent.
-            int cellLevel = 0;
-            uint32_t colour = 0;
-            if (rootLeaf) {
-                cellLevel = depth;
-                colour = header.rootColour;
-            } else {
-                while (true) {
-                    if (level <= lodLevel) {
-                        cellLevel = level;
-                        colour = nodeColour(level, stack[level]);
-                        break;
-                    }
-                    const int b = level - 1;
-                    const int ci = ((p[0] >> b) & 1) | (((p[1] >> b) & 1) << 1) | (((p[2] >> b) & 1) << 2);
-                    const ChildRef ch = child(level, stack[level], ci);
-                    if (ch.kind == Child::Node) {
-                        stack[level - 1] = ch.index;
-                        --level;
-                        continue;
-                    }
-                    cellLevel = b;
-                    colour = ch.kind == Child::Leaf ? leafColour(level, ch.index) : 0u;
-                    break;
-                }
-            }
-            // Exit of the cell [cell, cell + size) along the ray; ties go to
-            // the lowest axis, as in the DDA.
-            const int32_t size = int32_t(1) << cellLevel;
-            int32_t cell[3];
-            float tExit = FLT_MAX;
-            int exitAxis = 0;
-            for (int a = 0; a < 3; ++a) {
-                cell[a] = p[a] & ~(size - 1);
-                if (d[a] == 0.0f) continue;
-                const float face = float((d[a] > 0.0f ? cell[a] + size : cell[a]) + org[a]);
-                const float ta = faceCrossing(face, o[a], inv[a]);
-                if (ta < tExit) {
-                    tExit = ta;
-                    exitAxis = a;
-                }
-            }
-            const float t1 = tExit < tEnd ? tExit : tEnd;
-            if (colour != 0u && t1 >= t) {
-                Span s{t, t1, Rgba8(colour), enteredAxis, Coord(p[0] + org[0], p[1] + org[1], p[2] + org[2])};
-                if (!visit(s)) break;
-            }
-            if (tExit >= tEnd) break;
-            // Step into the neighbour across the exit face.  On the other axes,
-            // find the voxel the DDA would be in when it crosses that face: it
-            // has crossed every face of axis a earlier than tExit, and those at
-            // tExit exactly when a < exitAxis (lower axes win ties).
-            int32_t q[3];
-            for (int a = 0; a < 3; ++a) {
-                if (a == exitAxis) {
-                    q[a] = d[a] > 0.0f ? cell[a] + size : cell[a] - 1;
-                    continue;
-                }
-                const int32_t lo = cell[a], hiv = cell[a] + size - 1;
-                int32_t g = p[a];
-                if (d[a] != 0.0f) {
-                    g = int32_t(floorf(o[a] + d[a] * tExit)) - org[a];
-                    g = g < lo ? lo : (g > hiv ? hiv : g);
-                    auto crossed = [&](int32_t face) {
-                        const float tf = faceCrossing(float(face + org[a]), o[a], inv[a]);
-                        return tf < tExit || (tf == tExit && a < exitAxis);
-                    };
-                    if (d[a] > 0.0f) {
-                        while (g > lo && !crossed(g)) --g;
-                        while (g < hiv && crossed(g + 1)) ++g;
-                    } else {
-                        while (g < hiv && !crossed(g + 1)) ++g;
-                        while (g > lo && crossed(g)) --g;
-                    }
-                }
-                q[a] = g;
-            }
-            if (q[exitAxis] < amin[exitAxis] || q[exitAxis] > amax[exitAxis]) break;
-            // Pop to the lowest common ancestor of p and q.
-            const uint32_t diff = uint32_t((p[0] ^ q[0]) | (p[1] ^ q[1]) | (p[2] ^ q[2]));
-            int top = 0;
-            for (uint32_t v = diff; v != 0u; v >>= 1) ++top; // highest differing bit + 1
-            if (top > level) level = top;
-            p[0] = q[0];
-            p[1] = q[1];
-            p[2] = q[2];
-            t = tExit;
-            enteredAxis = int8_t(exitAxis);
-        }
-        return steps;
+        Walker walker(*this);
+        // Every step moves at least one voxel along one axis in the ray's
+        // direction: 3 * 2^depth steps bound any ray (a guard against bad data).
+        return marchCells(ray, bounds(), walker, visit, 3u * (uint32_t(1) << header.depth) + 8u);
     }
 };
 static_assert(std::is_trivially_copyable_v<OctreeView>);

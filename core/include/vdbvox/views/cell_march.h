@@ -1,0 +1,124 @@
+// views/cell_march.h — the hierarchical ray walk shared by every sparse view.
+//
+// Runs on: host and device.  A view supplies a Walker that names the uniform
+// cell (a power-of-two cube, aligned to its size) containing a voxel:
+//     uint32_t cellAt(const int32_t p[3], int& log2Size);   // packed colour, 0 = empty
+// marchCells() reports each non-empty cell as one span (nearest first), skips
+// each empty cell in one step, and steps across exit faces with the same
+// crossing arithmetic and tie rule as the dense DDA (span.h), so all views
+// visit the same voxels bit for bit.
+#pragma once
+
+#include "vdbvox/ray.h"
+#include "vdbvox/views/span.h"
+
+#include <cfloat>
+#include <cstdint>
+
+namespace vdbvox {
+
+template <class Walker, class Visitor>
+VDBVOX_HOSTDEV uint32_t marchCells(const Ray& ray, const CoordBBox& active, Walker& walker, Visitor& visit,
+                                   uint32_t maxSteps)
+{
+    if (active.empty()) return 0;
+    Vec3 lo, hi;
+    indexBoxCorners(active, lo, hi);
+    float t, tEnd;
+    if (!clipRayToBox(ray, lo, hi, t, tEnd)) return 0;
+
+    const float o[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
+    const float d[3] = {ray.dir.x, ray.dir.y, ray.dir.z};
+    float inv[3];
+    for (int a = 0; a < 3; ++a) inv[a] = d[a] != 0.0f ? 1.0f / d[a] : 0.0f;
+    const int32_t amin[3] = {active.min.x, active.min.y, active.min.z};
+    const int32_t amax[3] = {active.max.x, active.max.y, active.max.z};
+
+    // Entry voxel, clamped into the active box against rounding at its faces.
+    int32_t p[3];
+    int8_t enteredAxis = -1;
+    {
+        float bestEntry = -FLT_MAX;
+        for (int a = 0; a < 3; ++a) {
+            const int32_t v = int32_t(floorf(o[a] + d[a] * t));
+            p[a] = v < amin[a] ? amin[a] : (v > amax[a] ? amax[a] : v);
+            if (d[a] != 0.0f) {
+                const float face = d[a] > 0.0f ? float(amin[a]) : float(amax[a] + 1);
+                const float entry = faceCrossing(face, o[a], inv[a]);
+                if (entry > bestEntry) {
+                    bestEntry = entry;
+                    enteredAxis = int8_t(a);
+                }
+            }
+        }
+        if (bestEntry < ray.tmin) enteredAxis = -1;
+    }
+
+    uint32_t steps = 0;
+    while (steps < maxSteps) {
+        ++steps;
+        int log2Size = 0;
+        const uint32_t colour = walker.cellAt(p, log2Size);
+        // Exit of the cell [cell, cell + size); ties go to the lowest axis.
+        const int32_t size = int32_t(1) << log2Size;
+        int32_t cell[3];
+        float tExit = FLT_MAX;
+        int exitAxis = 0;
+        for (int a = 0; a < 3; ++a) {
+            cell[a] = p[a] & ~(size - 1);
+            if (d[a] == 0.0f) continue;
+            const float face = float(d[a] > 0.0f ? cell[a] + size : cell[a]);
+            const float ta = faceCrossing(face, o[a], inv[a]);
+            if (ta < tExit) {
+                tExit = ta;
+                exitAxis = a;
+            }
+        }
+        const float t1 = tExit < tEnd ? tExit : tEnd;
+        if ((colour & 0xffu) != 0u && t1 >= t) {
+            Span s{t, t1, Rgba8(colour), enteredAxis, Coord(p[0], p[1], p[2])};
+            if (!visit(s)) break;
+        }
+        if (tExit >= tEnd) break;
+        // Step into the neighbour across the exit face.  On the other axes,
+        // find the voxel the DDA would be in when it crosses that face: it has
+        // crossed every face of axis a earlier than tExit, and those at tExit
+        // exactly when a < exitAxis (lower axes win ties).
+        int32_t q[3];
+        for (int a = 0; a < 3; ++a) {
+            if (a == exitAxis) {
+                q[a] = d[a] > 0.0f ? cell[a] + size : cell[a] - 1;
+                continue;
+            }
+            const int32_t clo = cell[a], chi = cell[a] + size - 1;
+            int32_t g = p[a];
+            if (d[a] != 0.0f) {
+                g = int32_t(floorf(o[a] + d[a] * tExit));
+                g = g < clo ? clo : (g > chi ? chi : g);
+                const float oa = o[a], ia = inv[a];
+                const bool lowerAxis = a < exitAxis;
+                auto crossed = [&](int32_t face) {
+                    const float tf = faceCrossing(float(face), oa, ia);
+                    return tf < tExit || (tf == tExit && lowerAxis);
+                };
+                if (d[a] > 0.0f) {
+                    while (g > clo && !crossed(g)) --g;
+                    while (g < chi && crossed(g + 1)) ++g;
+                } else {
+                    while (g < chi && !crossed(g + 1)) ++g;
+                    while (g > clo && crossed(g)) --g;
+                }
+            }
+            q[a] = g;
+        }
+        if (q[exitAxis] < amin[exitAxis] || q[exitAxis] > amax[exitAxis]) break;
+        p[0] = q[0];
+        p[1] = q[1];
+        p[2] = q[2];
+        t = tExit;
+        enteredAxis = int8_t(exitAxis);
+    }
+    return steps;
+}
+
+} // namespace vdbvox
