@@ -17,6 +17,6 @@ add_library(vdbvox_core STATIC
 )
 target_include_directories(vdbvox_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(vdbvox_core
-  PUBLIC glm::glm TBB::tbb Threads::Threads
+  PUBLIC glm::glm TBB::tbb Threads::Threads OpenVDB::nanovdb
   PRIVATE PkgConfig::OIIO vdbvox_warnings)
 target_compile_features(vdbvox_core PUBLIC cxx_std_17)

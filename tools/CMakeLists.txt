@@ -2,7 +2,7 @@
 # tests and benchmarks).  vdbvox: the executable, one file per subcommand.
 add_library(vdbvox_backends STATIC backends.cpp)
 target_include_directories(vdbvox_backends PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(vdbvox_backends PUBLIC vdbvox_core vdbvox_octree PRIVATE vdbvox_warnings)
+target_link_libraries(vdbvox_backends PUBLIC vdbvox_core vdbvox_octree vdbvox_vdb PRIVATE vdbvox_warnings)
 
 add_executable(vdbvox
   cli_util.cpp

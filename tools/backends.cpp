@@ -4,6 +4,7 @@
 
 #include "vdbvox/octree_volume.h"
 #include "vdbvox/registry.h"
+#include "vdbvox/vdb_volume.h"
 
 namespace vdbvox {
 
@@ -11,6 +12,7 @@ void registerAllBackends()
 {
     BackendRegistry& registry = BackendRegistry::global(); // dense registers itself
     registerOctreeBackend(registry);
+    registerVdbBackend(registry);
 }
 
 } // namespace vdbvox

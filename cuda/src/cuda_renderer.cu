@@ -94,6 +94,19 @@ struct DeviceView<OctreeView> {
     size_t bytes() const { return nodes.bytes(); }
 };
 
+template <>
+struct DeviceView<NanoVdbView> {
+    NanoVdbView view;
+    DeviceBuffer grid;
+    // A NanoVDB grid is one pointer-free buffer: one copy.
+    explicit DeviceView(const NanoVdbView& host) : grid(size_t(host.gridBytes))
+    {
+        VDBVOX_CUDA_CHECK(cudaMemcpy(grid.get(), host.grid, grid.bytes(), cudaMemcpyHostToDevice));
+        view = host.withData(grid.get());
+    }
+    size_t bytes() const { return grid.bytes(); }
+};
+
 template <class View>
 void renderOnDevice(const View& hostView, const FrameParams& fp, const RenderSettings& settings, RenderResult& out)
 {

@@ -123,5 +123,5 @@ TEST_P(BackendConformance, WritesOutsideTheExtentAreRefused)
     EXPECT_THROW(v->setVoxel(Coord(0, -1, 0), Rgba8(1, 1, 1, 1)), Error);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllBackends, BackendConformance, ::testing::Values(std::string("dense"), std::string("octree")),
+INSTANTIATE_TEST_SUITE_P(AllBackends, BackendConformance, ::testing::Values(std::string("dense"), std::string("octree"), std::string("vdb")),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });

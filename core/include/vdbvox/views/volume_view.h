@@ -7,12 +7,13 @@
 #pragma once
 
 #include "vdbvox/views/dense_view.h"
+#include "vdbvox/views/nanovdb_view.h"
 #include "vdbvox/views/octree_view.h"
 
 #include <variant>
 
 namespace vdbvox {
 
-using VolumeView = std::variant<DenseView, OctreeView>;
+using VolumeView = std::variant<DenseView, OctreeView, NanoVdbView>;
 
 } // namespace vdbvox

@@ -1,0 +1,52 @@
+// vdb_impl.h — VdbVolume's private state (OpenVDB grid, NanoVDB copy).
+// Runs on: host.  Included only by vdb_backend's sources: it pulls in OpenVDB.
+#pragma once
+
+#include "vdbvox/vdb_volume.h"
+
+#include <openvdb/openvdb.h>
+#include <nanovdb/util/GridHandle.h>
+#include <nanovdb/util/HostBuffer.h>
+
+#include <mutex>
+#include <string>
+
+namespace vdbvox {
+
+/// Metadata key and value that mark a grid as ours (packed RGBA8 in int32).
+constexpr const char* kEncodingKey = "vdbvox_encoding";
+constexpr const char* kEncodingValue = "rgba8 packed in int32: red most significant byte, alpha least; 0 = empty";
+constexpr const char* kColourGridName = "colour";
+constexpr const char* kDensityGridName = "density";
+
+struct VdbVolume::Impl {
+    openvdb::Int32Grid::Ptr grid;
+    CoordBBox extent;
+    mutable std::mutex mutex;
+    mutable nanovdb::GridHandle<nanovdb::HostBuffer> nano;
+    mutable bool nanoStale = true;
+    mutable CoordBBox bounds;
+    mutable bool boundsStale = true;
+    double lastBuildMs = 0.0;
+    std::string importNote; ///< how a foreign grid was turned into voxels
+
+    void touched()
+    {
+        nanoStale = true;
+        boundsStale = true;
+    }
+};
+
+/// Calls openvdb::initialize() once per process.
+void initializeOpenVdb();
+/// OpenVDB transform for our index space (voxel (i,j,k) spans [i,i+1)^3, so
+/// OpenVDB's voxel centre at integer ijk sits at origin + (ijk + 0.5) * size).
+openvdb::math::Transform::Ptr toOpenVdbTransform(const Transform& xform);
+/// Our transform from an OpenVDB one; throws for non-linear or non-uniform maps.
+Transform fromOpenVdbTransform(const openvdb::math::Transform& t, const std::string& where);
+
+/// Voxels from a foreign grid (fog volume or level set) under `options`.
+openvdb::Int32Grid::Ptr importForeignGrid(const openvdb::GridBase::Ptr& grid, const VdbImportOptions& options,
+                                          const std::string& where, std::string& note);
+
+} // namespace vdbvox

@@ -1,0 +1,406 @@
+// vdb_volume.cpp — VdbVolume on an openvdb::Int32Grid; the NanoVDB view;
+// .vdb/.nvdb files (host).
+#include "vdb_impl.h"
+
+#include "vdbvox/binary_io.h"
+#include "vdbvox/error.h"
+#include "vdbvox/registry.h"
+#include "vdbvox/stopwatch.h"
+#include "vdbvox/views/nanovdb_view.h"
+
+#include <openvdb/io/File.h>
+#include <openvdb/tools/Prune.h>
+#include <nanovdb/util/IO.h>
+#include <nanovdb/util/OpenToNanoVDB.h>
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+namespace vdbvox {
+
+namespace {
+
+openvdb::Coord toVdb(const Coord& c) { return openvdb::Coord(c.x, c.y, c.z); }
+
+void requireInside(const CoordBBox& extent, const Coord& c)
+{
+    VDBVOX_CHECK(extent.contains(c), "voxel (", c.x, ",", c.y, ",", c.z, ") is outside the volume extent [",
+                 extent.min.x, ",", extent.min.y, ",", extent.min.z, "]..[", extent.max.x, ",", extent.max.y, ",",
+                 extent.max.z, "]");
+}
+
+openvdb::Int32Grid::Ptr makeColourGrid(const Transform& xform)
+{
+    auto grid = openvdb::Int32Grid::create(0);
+    grid->setName(kColourGridName);
+    grid->setTransform(toOpenVdbTransform(xform));
+    grid->setGridClass(openvdb::GRID_UNKNOWN);
+    grid->insertMeta(kEncodingKey, openvdb::StringMetadata(kEncodingValue));
+    return grid;
+}
+
+} // namespace
+
+void initializeOpenVdb()
+{
+    static std::once_flag once;
+    std::call_once(once, [] { openvdb::initialize(); });
+}
+
+openvdb::math::Transform::Ptr toOpenVdbTransform(const Transform& xform)
+{
+    auto t = openvdb::math::Transform::createLinearTransform(xform.voxelSize());
+    const DVec3 centre0 = xform.origin() + DVec3(0.5 * xform.voxelSize());
+    t->postTranslate(openvdb::Vec3d(centre0.x, centre0.y, centre0.z));
+    return t;
+}
+
+Transform fromOpenVdbTransform(const openvdb::math::Transform& t, const std::string& where)
+{
+    VDBVOX_CHECK(t.isLinear(), where, ": the grid's transform is not linear (e.g. a frustum), which vdbvox cannot "
+                                      "voxelize");
+    VDBVOX_CHECK(t.hasUniformScale(), where, ": the grid's voxels are not cubes (non-uniform voxel size ",
+                 t.voxelSize().x(), " x ", t.voxelSize().y(), " x ", t.voxelSize().z(), "); resample it first");
+    const openvdb::Vec3d size = t.voxelSize();
+    const openvdb::Vec3d centre0 = t.indexToWorld(openvdb::Vec3d(0.0));
+    // A rotated grid would need resampling; refuse instead of drawing it wrongly.
+    const openvdb::Vec3d x1 = t.indexToWorld(openvdb::Vec3d(1, 0, 0)) - centre0;
+    VDBVOX_CHECK(std::abs(x1.y()) < 1e-9 * size.x() && std::abs(x1.z()) < 1e-9 * size.x(), where,
+                 ": the grid is rotated relative to the world axes; vdbvox needs axis-aligned voxels");
+    return Transform(size.x(), DVec3(centre0.x(), centre0.y(), centre0.z()) - DVec3(0.5 * size.x()));
+}
+
+VdbVolume::VdbVolume(const CoordBBox& extent, const Transform& xform) : mImpl(std::make_unique<Impl>())
+{
+    VDBVOX_CHECK(!extent.empty(), "a vdb volume needs a non-empty extent");
+    initializeOpenVdb();
+    setTransform(xform);
+    mImpl->extent = extent;
+    mImpl->grid = makeColourGrid(xform);
+}
+
+VdbVolume::VdbVolume(std::unique_ptr<Impl> impl) : mImpl(std::move(impl)) {}
+
+VdbVolume::~VdbVolume() = default;
+
+CoordBBox VdbVolume::extent() const { return mImpl->extent; }
+
+CoordBBox VdbVolume::bounds() const
+{
+    std::lock_guard<std::mutex> lock(mImpl->mutex);
+    if (mImpl->boundsStale) {
+        const openvdb::CoordBBox b = mImpl->grid->evalActiveVoxelBoundingBox();
+        mImpl->bounds = b.empty() ? CoordBBox()
+                                  : CoordBBox(Coord(b.min().x(), b.min().y(), b.min().z()),
+                                              Coord(b.max().x(), b.max().y(), b.max().z()));
+        mImpl->boundsStale = false;
+    }
+    return mImpl->bounds;
+}
+
+uint64_t VdbVolume::activeVoxelCount() const { return mImpl->grid->activeVoxelCount(); }
+
+Rgba8 VdbVolume::getVoxel(const Coord& c) const
+{
+    return Rgba8(uint32_t(mImpl->grid->tree().getValue(toVdb(c))));
+}
+
+void VdbVolume::setVoxel(const Coord& c, Rgba8 value)
+{
+    requireInside(mImpl->extent, c);
+    value = value.normalized();
+    auto& tree = mImpl->grid->tree();
+    if (value.isEmpty()) tree.setValueOff(toVdb(c), 0);
+    else tree.setValueOn(toVdb(c), int32_t(value.packed()));
+    std::lock_guard<std::mutex> lock(mImpl->mutex);
+    mImpl->touched();
+}
+
+void VdbVolume::insertBatch(const VoxelRecord* voxels, size_t count)
+{
+    Stopwatch sw;
+    for (size_t i = 0; i < count; ++i) requireInside(mImpl->extent, voxels[i].coord);
+    const bool anyErase = std::any_of(voxels, voxels + count, [](const VoxelRecord& r) { return r.value.isEmpty(); });
+    using Tree = openvdb::Int32Tree;
+    constexpr size_t kSerialBelow = size_t(1) << 15;
+    if (anyErase || count < kSerialBelow) {
+        // Erasures must apply in order; small batches are not worth threads.
+        openvdb::Int32Grid::Accessor acc = mImpl->grid->getAccessor();
+        for (size_t i = 0; i < count; ++i) {
+            const Rgba8 v = voxels[i].value.normalized();
+            if (v.isEmpty()) acc.setValueOff(toVdb(voxels[i].coord), 0);
+            else acc.setValueOn(toVdb(voxels[i].coord), int32_t(v.packed()));
+        }
+    } else {
+        // Per-chunk trees built in parallel, then merged from the last chunk
+        // back: OpenVDB's merge keeps the destination's value where both are
+        // active, so later records win, as the interface promises.  The old
+        // tree merges in last, filling only voxels the batch does not set.
+        const size_t chunks = std::min<size_t>(64, (count + kSerialBelow - 1) / kSerialBelow);
+        std::vector<std::unique_ptr<Tree>> trees(chunks);
+        tbb::parallel_for(size_t(0), chunks, [&](size_t k) {
+            trees[k] = std::make_unique<Tree>(0);
+            openvdb::tree::ValueAccessor<Tree> acc(*trees[k]);
+            const size_t begin = count * k / chunks, end = count * (k + 1) / chunks;
+            for (size_t i = begin; i < end; ++i)
+                acc.setValueOn(toVdb(voxels[i].coord), int32_t(voxels[i].value.normalized().packed()));
+        });
+        for (size_t k = chunks - 1; k > 0; --k) trees[k]->merge(*trees[k - 1], openvdb::MERGE_ACTIVE_STATES);
+        Tree& merged = *trees[chunks - 1];
+        if (!mImpl->grid->tree().empty()) merged.merge(mImpl->grid->tree(), openvdb::MERGE_ACTIVE_STATES);
+        mImpl->grid->setTree(openvdb::Int32Tree::Ptr(trees[chunks - 1].release()));
+    }
+    std::lock_guard<std::mutex> lock(mImpl->mutex);
+    mImpl->touched();
+    mImpl->lastBuildMs = sw.milliseconds();
+}
+
+void VdbVolume::forEachActive(const std::function<void(const Coord&, Rgba8)>& fn) const
+{
+    for (auto it = mImpl->grid->cbeginValueOn(); it; ++it) {
+        if (it.isVoxelValue()) {
+            const openvdb::Coord c = it.getCoord();
+            fn(Coord(c.x(), c.y(), c.z()), Rgba8(uint32_t(*it)));
+        } else {
+            // An active tile: every voxel it covers.
+            openvdb::CoordBBox box;
+            it.getBoundingBox(box);
+            for (auto c = box.beginXYZ(); c; ++c) fn(Coord((*c).x(), (*c).y(), (*c).z()), Rgba8(uint32_t(*it)));
+        }
+    }
+}
+
+size_t VdbVolume::memoryBytes() const { return size_t(mImpl->grid->memUsage()); }
+
+namespace {
+
+/// Builds the NanoVDB copy if an edit made it stale.  Caller holds the mutex.
+void refreshNano(const VdbVolume::Impl& impl)
+{
+    if (!impl.nanoStale) return;
+    impl.nano = nanovdb::openToNanoVDB(*impl.grid, nanovdb::StatsMode::BBox, nanovdb::ChecksumMode::Disable);
+    VDBVOX_CHECK(impl.nano.grid<int32_t>(), "internal: OpenToNanoVDB produced no int32 grid");
+    impl.nanoStale = false;
+}
+
+} // namespace
+
+VolumeView VdbVolume::view() const
+{
+    const CoordBBox b = bounds();
+    std::lock_guard<std::mutex> lock(mImpl->mutex);
+    refreshNano(*mImpl);
+    NanoVdbView v;
+    v.grid = mImpl->nano.grid<int32_t>();
+    v.gridBytes = mImpl->nano.size();
+    v.activeBounds = b;
+    return v;
+}
+
+size_t VdbVolume::nanoVdbBytes() const
+{
+    std::lock_guard<std::mutex> lock(mImpl->mutex);
+    refreshNano(*mImpl);
+    return size_t(mImpl->nano.size());
+}
+
+std::vector<uint64_t> VdbVolume::nodeCounts() const
+{
+    const std::vector<openvdb::Index32> counts = mImpl->grid->tree().nodeCount();
+    // OpenVDB lists root-first is not guaranteed across versions: nodeCount()
+    // returns leaf first (index 0) up to the root (last).
+    return std::vector<uint64_t>(counts.begin(), counts.end());
+}
+
+Statistics VdbVolume::statistics() const
+{
+    Statistics s = Volume::statistics();
+    const std::vector<uint64_t> counts = nodeCounts();
+    std::string perLevel;
+    for (size_t i = 0; i < counts.size(); ++i) perLevel += (i ? "," : "") + std::to_string(counts[i]);
+    s.add("nodes_per_level_leaf_first", perLevel);
+    s.add("openvdb_memory_bytes", uint64_t(mImpl->grid->memUsage()));
+    s.add("nanovdb_bytes", uint64_t(nanoVdbBytes()));
+    const uint64_t n = activeVoxelCount();
+    s.add("nanovdb_bytes_per_active_voxel", n ? double(nanoVdbBytes()) / double(n) : 0.0);
+    if (mImpl->lastBuildMs > 0.0) s.add("build_ms", mImpl->lastBuildMs);
+    if (!mImpl->importNote.empty()) s.add("import", mImpl->importNote);
+    return s;
+}
+
+void VdbVolume::save(const std::string& path) const
+{
+    checkWritable(path);
+    openvdb::Int32Grid::Ptr colour = mImpl->grid->deepCopy();
+    openvdb::tools::pruneInactive(colour->tree());
+    colour->setName(kColourGridName);
+    colour->insertMeta(kEncodingKey, openvdb::StringMetadata(kEncodingValue));
+    colour->insertMeta("vdbvox_extent_min", openvdb::Vec3IMetadata(openvdb::Vec3i(mImpl->extent.min.x,
+                                                                                   mImpl->extent.min.y,
+                                                                                   mImpl->extent.min.z)));
+    colour->insertMeta("vdbvox_extent_max", openvdb::Vec3IMetadata(openvdb::Vec3i(mImpl->extent.max.x,
+                                                                                   mImpl->extent.max.y,
+                                                                                   mImpl->extent.max.z)));
+    colour->setSaveFloatAsHalf(false);
+    // Density (alpha in 0..1) on the same topology, so Houdini and Blender show a fog.
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setTree(openvdb::FloatTree::Ptr(new openvdb::FloatTree(colour->tree(), 0.0f, openvdb::TopologyCopy())));
+    density->setName(kDensityGridName);
+    density->setTransform(colour->transform().copy());
+    density->setGridClass(openvdb::GRID_FOG_VOLUME);
+    {
+        openvdb::FloatGrid::Accessor acc = density->getAccessor();
+        for (auto it = colour->cbeginValueOn(); it; ++it) {
+            const float alpha = float(uint32_t(*it) & 0xffu) / 255.0f;
+            if (it.isVoxelValue()) acc.setValueOn(it.getCoord(), alpha);
+            else density->tree().addTile(it.getLevel(), it.getCoord(), alpha, true);
+        }
+    }
+    const std::string temp = temporarySiblingPath(path);
+    try {
+        openvdb::io::File file(temp);
+        file.setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
+        openvdb::GridPtrVec grids{colour, density};
+        openvdb::MetaMap meta;
+        meta.insertMeta("creator", openvdb::StringMetadata("vdbvox"));
+        file.write(grids, meta);
+        file.close();
+    } catch (const std::exception& e) {
+        std::error_code ec;
+        std::filesystem::remove(temp, ec);
+        throw Error(path + ": writing the .vdb failed (" + e.what() + ")");
+    }
+    replaceFile(temp, path);
+}
+
+void VdbVolume::saveNanoVdb(const std::string& path) const
+{
+    checkWritable(path);
+    std::lock_guard<std::mutex> lock(mImpl->mutex);
+    refreshNano(*mImpl);
+    const std::string temp = temporarySiblingPath(path);
+    try {
+        nanovdb::io::writeGrid(temp, mImpl->nano, nanovdb::io::Codec::NONE);
+    } catch (const std::exception& e) {
+        std::error_code ec;
+        std::filesystem::remove(temp, ec);
+        throw Error(path + ": writing the .nvdb failed (" + e.what() + ")");
+    }
+    replaceFile(temp, path);
+}
+
+bool VdbVolume::isVdbFile(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    int64_t magic = 0;
+    return in.read(reinterpret_cast<char*>(&magic), sizeof magic) && magic == int64_t(openvdb::OPENVDB_MAGIC);
+}
+
+uint64_t VdbVolume::estimateBytes(const CoordBBox&, uint64_t expectedVoxels)
+{
+    // Leaf nodes of 8^3 int32 values dominate; a thin surface fills maybe 1/8
+    // of each leaf it touches, so budget 40 bytes per voxel plus the NanoVDB copy.
+    return 64 * expectedVoxels + (uint64_t(1) << 20);
+}
+
+std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImportOptions& options)
+{
+    initializeOpenVdb();
+    std::error_code ec;
+    VDBVOX_CHECK(std::filesystem::exists(path, ec), path, ": no such file");
+    VDBVOX_CHECK(isVdbFile(path), path, ": not an OpenVDB file (the first 8 bytes are not the VDB magic number)");
+    openvdb::GridPtrVecPtr grids;
+    try {
+        openvdb::io::File file(path);
+        file.open();
+        grids = file.getGrids();
+        file.close();
+    } catch (const std::exception& e) {
+        throw Error(path + ": cannot read the .vdb (" + e.what() + "); the file may be truncated or corrupted");
+    }
+    VDBVOX_CHECK(grids && !grids->empty(), path, ": the file holds no grids");
+
+    std::string names;
+    for (size_t i = 0; i < grids->size(); ++i)
+        names += (i ? ", " : "") + std::string("#") + std::to_string(i) + " '" + (*grids)[i]->getName() + "' (" +
+                 (*grids)[i]->valueType() + ")";
+    openvdb::GridBase::Ptr chosen;
+    if (options.gridName.empty()) {
+        // Ours first (the colour grid), else the first grid vdbvox can read.
+        for (const auto& g : *grids)
+            if (g->isType<openvdb::Int32Grid>() && g->getName() == kColourGridName) chosen = g;
+        if (!chosen)
+            for (const auto& g : *grids)
+                if (g->isType<openvdb::FloatGrid>() || g->isType<openvdb::DoubleGrid>() || g->isType<openvdb::Int32Grid>()) {
+                    chosen = g;
+                    break;
+                }
+        if (!chosen) chosen = grids->front(); // gives the precise refusal below
+    } else if (options.gridName[0] == '#') {
+        char* end = nullptr;
+        const long index = std::strtol(options.gridName.c_str() + 1, &end, 10);
+        VDBVOX_CHECK(end && *end == '\0' && index >= 0 && size_t(index) < grids->size(), path, ": no grid ",
+                     options.gridName, " (the file holds ", names, ")");
+        chosen = (*grids)[size_t(index)];
+    } else {
+        for (const auto& g : *grids)
+            if (g->getName() == options.gridName) {
+                chosen = g;
+                break;
+            }
+        VDBVOX_CHECK(chosen, path, ": no grid named '", options.gridName, "' (the file holds ", names, ")");
+    }
+    const std::string where = path + ": grid '" + chosen->getName() + "'";
+
+    auto impl = std::make_unique<Impl>();
+    const Transform xform = fromOpenVdbTransform(chosen->transform(), where);
+    const bool ours = chosen->isType<openvdb::Int32Grid>() && chosen->getMetadata<openvdb::StringMetadata>(kEncodingKey);
+    if (ours) {
+        impl->grid = openvdb::gridPtrCast<openvdb::Int32Grid>(chosen);
+        // Values with alpha 0 are not voxels: drop them from the active set.
+        for (auto it = impl->grid->beginValueOn(); it; ++it)
+            if ((uint32_t(*it) & 0xffu) == 0) it.setValueOff();
+    } else {
+        impl->grid = importForeignGrid(chosen, options, where, impl->importNote);
+        impl->grid->setTransform(toOpenVdbTransform(xform));
+    }
+    impl->grid->setName(kColourGridName);
+    impl->grid->insertMeta(kEncodingKey, openvdb::StringMetadata(kEncodingValue));
+
+    const auto emin = chosen->getMetadata<openvdb::Vec3IMetadata>("vdbvox_extent_min");
+    const auto emax = chosen->getMetadata<openvdb::Vec3IMetadata>("vdbvox_extent_max");
+    if (ours && emin && emax) {
+        impl->extent = CoordBBox(Coord(emin->value().x(), emin->value().y(), emin->value().z()),
+                                 Coord(emax->value().x(), emax->value().y(), emax->value().z()));
+    } else {
+        const openvdb::CoordBBox b = impl->grid->evalActiveVoxelBoundingBox();
+        VDBVOX_CHECK(!b.empty(), where, " has no active voxels: nothing to load");
+        impl->extent = CoordBBox(Coord(b.min().x(), b.min().y(), b.min().z()), Coord(b.max().x(), b.max().y(), b.max().z()));
+    }
+    std::unique_ptr<VdbVolume> vol(new VdbVolume(std::move(impl)));
+    vol->setTransform(xform);
+    return vol;
+}
+
+void registerVdbBackend(BackendRegistry& registry)
+{
+    BackendEntry e;
+    e.name = VdbVolume::kName;
+    e.description = "OpenVDB tree (.vdb, with a density grid), rendered through NanoVDB";
+    e.extensions = {VdbVolume::kExtension};
+    e.canRead = &VdbVolume::isVdbFile;
+    e.create = [](const CoordBBox& extent, const Transform& xform) -> std::unique_ptr<Volume> {
+        return std::make_unique<VdbVolume>(extent, xform);
+    };
+    e.open = [](const std::string& path) -> std::unique_ptr<Volume> { return VdbVolume::load(path); };
+    e.estimateBytes = &VdbVolume::estimateBytes;
+    registry.add(std::move(e));
+}
+
+} // namespace vdbvox
