@@ -19,7 +19,8 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/test_voxel.cpp
     unit/test_main_backends.cpp
     unit/test_octree.cpp
-  LIBS vdbvox_core vdbvox_backends vdbvox_octree)
+    unit/test_vdb.cpp
+  LIBS vdbvox_core vdbvox_backends vdbvox_octree vdbvox_vdb)
 
 vdbvox_add_test(vdbvox_cli_tests
   SOURCES cli/test_cli.cpp

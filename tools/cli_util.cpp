@@ -128,6 +128,15 @@ void addMemoryOption(CLI::App& cmd, std::string& target)
                    "refuse work whose estimated memory exceeds this (e.g. 8G; default: half of physical memory)");
 }
 
+void addInputOptions(CLI::App& cmd, OpenOptions& target)
+{
+    cmd.add_option("--grid", target.gridName,
+                   ".vdb input: the grid to read, by name or as #N (default: vdbvox's colour grid, else the first "
+                   "float grid)");
+    cmd.add_flag("--levelset-interior", target.levelSetInterior,
+                 ".vdb level sets: fill the inside (default: only voxels on the surface)");
+}
+
 void printStatistics(const std::string& heading, const Statistics& stats)
 {
     size_t width = 0;

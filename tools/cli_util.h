@@ -42,6 +42,9 @@ nlohmann::json machineJson();
 /// Writes JSON atomically (temp file + rename).
 void writeJsonFile(const std::string& path, const nlohmann::json& j);
 
+/// Adds --grid and --levelset-interior (how foreign .vdb files are read).
+void addInputOptions(CLI::App& cmd, OpenOptions& target);
+
 /// Adds the --max-memory option shared by every command that allocates.
 void addMemoryOption(CLI::App& cmd, std::string& target);
 

@@ -16,12 +16,13 @@ namespace {
 struct InfoOptions {
     std::string input;
     bool json = false;
+    OpenOptions openOptions;
 };
 
 void runInfo(const InfoOptions& o)
 {
     Stopwatch sw;
-    auto volume = BackendRegistry::global().open(o.input);
+    auto volume = BackendRegistry::global().open(o.input, o.openOptions);
     const double loadMs = sw.milliseconds();
     Statistics s = volume->statistics();
     const DVec3 origin = volume->transform().origin();
@@ -42,6 +43,7 @@ void addInfoCommand(CLI::App& app)
     CLI::App* cmd = app.add_subcommand("info", "print voxel count, memory, bounds and backend statistics of a file");
     cmd->add_option("input", o->input, "voxel file")->required();
     cmd->add_flag("--json", o->json, "print JSON instead of text");
+    addInputOptions(*cmd, o->openOptions);
     cmd->callback([o] { runInfo(*o); });
 }
 

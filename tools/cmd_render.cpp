@@ -30,6 +30,7 @@ struct RenderOptions {
     std::string device = "cpu";
     std::string statsJson;
     int lod = -1;
+    OpenOptions openOptions;
     ViewOptions view;
 };
 
@@ -79,7 +80,7 @@ void runRender(const RenderOptions& o)
     if (!o.statsJson.empty()) checkWritable(o.statsJson);
 
     Stopwatch sw;
-    std::unique_ptr<Volume> volume = BackendRegistry::global().open(o.input);
+    std::unique_ptr<Volume> volume = BackendRegistry::global().open(o.input, o.openOptions);
     Statistics stages;
     stages.add("load_ms", sw.milliseconds());
     if (target && target->name != volume->backendName()) {
@@ -121,7 +122,7 @@ void addRenderCommand(CLI::App& app)
 {
     auto o = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand("render", "ray-cast a voxel file into an image (PNG, EXR, TIFF, JPEG)");
-    cmd->add_option("input", o->input, "voxel file (.vxd dense, .mxo octree)")->required();
+    cmd->add_option("input", o->input, "voxel file (.vxd dense, .mxo octree, .vdb OpenVDB)")->required();
     cmd->add_option("-o,--output", o->output, "image file; the extension picks the format")->required();
     cmd->add_option("--backend", o->backend, "render from this backend (the file is converted into it if needed)");
     cmd->add_option("--device", o->device, "cpu or cuda (default cpu)");
@@ -130,6 +131,7 @@ void addRenderCommand(CLI::App& app)
                     "octree only: render at this tree depth (0 = root cell) without rebuilding; cells below it "
                     "show their children's average colour");
     addViewOptions(*cmd, o->view);
+    addInputOptions(*cmd, o->openOptions);
     cmd->callback([o] { runRender(*o); });
 }
 

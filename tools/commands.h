@@ -11,6 +11,7 @@ namespace vdbvox::cli {
 void addGenerateCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
+void addConvertCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 
 } // namespace vdbvox::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv)
     vdbvox::cli::addGenerateCommand(app);
     vdbvox::cli::addRenderCommand(app);
     vdbvox::cli::addInfoCommand(app);
+    vdbvox::cli::addConvertCommand(app);
     vdbvox::cli::addDemoCommand(app);
 
     // CLI11 reports an unknown first word as a missing subcommand; name it instead.

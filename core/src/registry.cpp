@@ -27,7 +27,9 @@ BackendEntry denseEntry()
     e.create = [](const CoordBBox& extent, const Transform& xform) -> std::unique_ptr<Volume> {
         return std::make_unique<DenseVolume>(extent, xform);
     };
-    e.open = [](const std::string& path) -> std::unique_ptr<Volume> { return DenseVolume::load(path); };
+    e.open = [](const std::string& path, const OpenOptions&) -> std::unique_ptr<Volume> {
+        return DenseVolume::load(path);
+    };
     e.estimateBytes = [](const CoordBBox& extent, uint64_t) { return DenseVolume::estimateBytes(extent); };
     return e;
 }
@@ -102,7 +104,7 @@ const BackendEntry& BackendRegistry::require(const std::string& name) const
     return *e;
 }
 
-std::unique_ptr<Volume> BackendRegistry::open(const std::string& path) const
+std::unique_ptr<Volume> BackendRegistry::open(const std::string& path, const OpenOptions& options) const
 {
     std::error_code ec;
     VDBVOX_CHECK(std::filesystem::exists(path, ec), path, ": no such file");
@@ -113,7 +115,7 @@ std::unique_ptr<Volume> BackendRegistry::open(const std::string& path) const
             for (const auto& x : entry.extensions) exts += (exts.empty() ? "" : ", ") + x;
         throw Error(path + ": not a voxel file any backend reads (known formats: " + exts + ")");
     }
-    return e->open(path);
+    return e->open(path, options);
 }
 
 std::unique_ptr<Volume> convertVolume(const Volume& source, const BackendEntry& target)

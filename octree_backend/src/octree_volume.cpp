@@ -369,7 +369,9 @@ void registerOctreeBackend(BackendRegistry& registry)
     e.create = [](const CoordBBox& extent, const Transform& xform) -> std::unique_ptr<Volume> {
         return std::make_unique<OctreeVolume>(extent, xform);
     };
-    e.open = [](const std::string& path) -> std::unique_ptr<Volume> { return OctreeVolume::load(path); };
+    e.open = [](const std::string& path, const OpenOptions&) -> std::unique_ptr<Volume> {
+        return OctreeVolume::load(path);
+    };
     e.estimateBytes = &OctreeVolume::estimateBytes;
     registry.add(std::move(e));
 }

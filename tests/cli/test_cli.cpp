@@ -73,6 +73,10 @@ const BadCase kBadCases[] = {
     {"NoBackendForExtension", "generate sphere -o s.unknown", 2, "--backend"},
     {"GenerateFolderMissing", "generate sphere -o nowhere/s.vxd --res 8", 1, "does not exist"},
     {"InfoNotAVoxelFile", "info log-free.txt", 1, "not a voxel file"},
+    {"ConvertNvdbNeedsVdb", "convert {{VXD}} x.nvdb --backend octree", 2, ".nvdb files hold NanoVDB"},
+    {"ConvertSameFile", "convert {{VXD}} ./good.vxd", 2, "same file"},
+    {"ConvertExtensionMismatch", "convert {{VXD}} x.mxo --backend vdb", 2, "belongs to the 'octree' backend"},
+    {"ConvertMissingInput", "convert nothing.vdb x.mxo", 1, "nothing.vdb: no such file"},
     {"LodNeedsOctree", "render {{VXD}} -o a.png --lod 2", 2, "--lod needs the octree backend"},
     {"LodTooDeep", "render {{VXD}} -o a.png --backend octree --lod 9", 2, "deeper than the tree"},
 };
@@ -173,6 +177,37 @@ TEST(Cli, OctreeBackendFromExtensionConversionAndLod)
     EXPECT_EQ(f["volume"]["active_voxels"], info["volume"]["active_voxels"]) << "conversion keeps every voxel";
     EXPECT_EQ(c["render"]["lod_depth"], 2);
     EXPECT_LT(c["render"]["mean_steps_per_ray"].get<double>(), f["render"]["mean_steps_per_ray"].get<double>());
+}
+
+TEST(Cli, ConvertBetweenEveryBackendKeepsTheVoxels)
+{
+    vdbvox::test::TempDir dir;
+    ASSERT_EQ(runTool("generate torus --res 40 -o t.vxd", dir).exitCode, 0);
+    ASSERT_EQ(runTool("convert t.vxd t.vdb", dir).exitCode, 0);
+    ASSERT_EQ(runTool("convert t.vdb t.mxo", dir).exitCode, 0);
+    ASSERT_EQ(runTool("convert t.mxo back.vxd", dir).exitCode, 0);
+    const RunResult nano = runTool("convert t.mxo t.nvdb", dir);
+    ASSERT_EQ(nano.exitCode, 0) << nano.output;
+    EXPECT_TRUE(std::filesystem::exists(dir.file("t.nvdb")));
+    auto voxels = [&](const char* file) {
+        const RunResult r = runTool(std::string("info ") + file + " --json", dir);
+        EXPECT_EQ(r.exitCode, 0) << r.output;
+        return nlohmann::json::parse(r.output)["volume"]["active_voxels"].get<int64_t>();
+    };
+    const int64_t n = voxels("t.vxd");
+    EXPECT_GT(n, 1000);
+    EXPECT_EQ(voxels("t.vdb"), n);
+    EXPECT_EQ(voxels("t.mxo"), n);
+    EXPECT_EQ(voxels("back.vxd"), n);
+    // Rendering through each backend gives the same picture file.
+    for (const char* f : {"t.vxd", "t.vdb", "t.mxo"})
+        ASSERT_EQ(runTool(std::string("render ") + f + " -o " + f + ".png --size 40x30", dir).exitCode, 0);
+    auto bytes = [&](const std::string& f) {
+        std::ifstream in(dir.file(f), std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    EXPECT_EQ(bytes("t.vxd.png"), bytes("t.vdb.png"));
+    EXPECT_EQ(bytes("t.vxd.png"), bytes("t.mxo.png"));
 }
 
 TEST(Cli, DemoProducesImageVolumeAndStatistics)

@@ -68,6 +68,27 @@ TEST_P(BackendConformance, RandomEditsMatchAReferenceMap)
     EXPECT_EQ(v->getVoxel(Coord(-5, 0, 0)), Rgba8()) << "outside the extent reads empty";
 }
 
+// Large enough for every backend's parallel bulk path; duplicates with
+// different colours check that the later record wins.
+TEST_P(BackendConformance, LargeBatchWithDuplicatesLaterWins)
+{
+    const int res = 128;
+    auto v = make(res);
+    std::mt19937 rng(42);
+    std::uniform_int_distribution<int> pos(0, res - 1);
+    std::vector<VoxelRecord> records;
+    std::map<Coord, Rgba8> truth;
+    for (int i = 0; i < 300000; ++i) {
+        const Coord c(pos(rng), pos(rng) / 2, pos(rng) / 2); // a denser quarter: many duplicates
+        const Rgba8 value(uint8_t(i), uint8_t(i >> 8), uint8_t(i >> 16), uint8_t(1 + i % 255));
+        records.push_back({c, value});
+        truth[c] = value;
+    }
+    v->insertBatch(records.data(), records.size());
+    ASSERT_EQ(v->activeVoxelCount(), truth.size());
+    for (const auto& [c, value] : truth) ASSERT_EQ(v->getVoxel(c), value);
+}
+
 TEST_P(BackendConformance, ErasingEverythingLeavesAnEmptyVolume)
 {
     auto v = make(16);

@@ -151,8 +151,8 @@ void VdbVolume::insertBatch(const VoxelRecord* voxels, size_t count)
             for (size_t i = begin; i < end; ++i)
                 acc.setValueOn(toVdb(voxels[i].coord), int32_t(voxels[i].value.normalized().packed()));
         });
-        for (size_t k = chunks - 1; k > 0; --k) trees[k]->merge(*trees[k - 1], openvdb::MERGE_ACTIVE_STATES);
         Tree& merged = *trees[chunks - 1];
+        for (size_t k = chunks - 1; k-- > 0;) merged.merge(*trees[k], openvdb::MERGE_ACTIVE_STATES);
         if (!mImpl->grid->tree().empty()) merged.merge(mImpl->grid->tree(), openvdb::MERGE_ACTIVE_STATES);
         mImpl->grid->setTree(openvdb::Int32Tree::Ptr(trees[chunks - 1].release()));
     }
@@ -398,7 +398,12 @@ void registerVdbBackend(BackendRegistry& registry)
     e.create = [](const CoordBBox& extent, const Transform& xform) -> std::unique_ptr<Volume> {
         return std::make_unique<VdbVolume>(extent, xform);
     };
-    e.open = [](const std::string& path) -> std::unique_ptr<Volume> { return VdbVolume::load(path); };
+    e.open = [](const std::string& path, const OpenOptions& o) -> std::unique_ptr<Volume> {
+        VdbImportOptions options;
+        options.gridName = o.gridName;
+        options.levelSetInterior = o.levelSetInterior;
+        return VdbVolume::load(path, options);
+    };
     e.estimateBytes = &VdbVolume::estimateBytes;
     registry.add(std::move(e));
 }

@@ -17,6 +17,12 @@
 
 namespace vdbvox {
 
+/// Options for reading foreign files (ignored by formats that do not need them).
+struct OpenOptions {
+    std::string gridName;          ///< .vdb: grid to read ("" = first usable; "#N" = N-th)
+    bool levelSetInterior = false; ///< .vdb level sets: fill the inside instead of the surface
+};
+
 struct BackendEntry {
     std::string name;                    ///< "--backend" value
     std::string description;             ///< one line for --help
@@ -26,7 +32,7 @@ struct BackendEntry {
     /// An empty volume able to hold `extent`.
     std::function<std::unique_ptr<Volume>(const CoordBBox& extent, const Transform& xform)> create;
     /// Loads a file of this backend's format; throws vdbvox::Error.
-    std::function<std::unique_ptr<Volume>(const std::string& path)> open;
+    std::function<std::unique_ptr<Volume>(const std::string& path, const OpenOptions& options)> open;
     /// Upper estimate of the bytes create() + filling `expectedVoxels` will allocate.
     std::function<uint64_t(const CoordBBox& extent, uint64_t expectedVoxels)> estimateBytes;
 };
@@ -48,7 +54,7 @@ public:
     std::vector<std::string> names() const;
 
     /// Opens `path` with the backend that reads it; throws with the list of formats otherwise.
-    std::unique_ptr<Volume> open(const std::string& path) const;
+    std::unique_ptr<Volume> open(const std::string& path, const OpenOptions& options = {}) const;
 
 private:
     std::vector<BackendEntry> mEntries;

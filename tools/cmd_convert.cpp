@@ -1,0 +1,99 @@
+// cmd_convert.cpp — `vdbvox convert IN OUT`: move voxels between backends and
+// file formats (.vxd, .mxo, .vdb, and .nvdb for the NanoVDB grid).  Runs on: host.
+#include "cli_util.h"
+#include "commands.h"
+
+#include "vdbvox/binary_io.h"
+#include "vdbvox/error.h"
+#include "vdbvox/stopwatch.h"
+#include "vdbvox/vdb_volume.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <memory>
+
+namespace vdbvox::cli {
+
+namespace {
+
+struct ConvertOptions {
+    std::string input;
+    std::string output;
+    std::string backend;
+    std::string statsJson;
+    std::string maxMemory;
+    OpenOptions openOptions;
+};
+
+std::string lowerExtension(const std::string& path)
+{
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+void runConvert(const ConvertOptions& o)
+{
+    Stopwatch total;
+    const bool toNano = lowerExtension(o.output) == ".nvdb";
+    // .nvdb is the NanoVDB grid of the vdb backend.
+    const BackendEntry& target = toNano ? BackendRegistry::global().require(o.backend.empty() ? "vdb" : o.backend)
+                                        : chooseBackend(o.backend, o.output);
+    if (toNano && target.name != VdbVolume::kName)
+        throw UsageError(".nvdb files hold NanoVDB grids: use --backend vdb (or leave it out)");
+    if (!toNano && !o.backend.empty() && BackendRegistry::global().byExtension(o.output) &&
+        BackendRegistry::global().byExtension(o.output)->name != target.name)
+        throw UsageError(o.output + ": the extension belongs to the '" + BackendRegistry::global().byExtension(o.output)->name +
+                         "' backend, not '" + target.name + "'");
+    checkWritable(o.output);
+    std::error_code ec;
+    if (!std::filesystem::exists(o.input, ec)) throw Error(o.input + ": no such file");
+    if (std::filesystem::exists(o.output, ec) && std::filesystem::equivalent(o.input, o.output, ec))
+        throw UsageError("input and output are the same file");
+
+    Stopwatch sw;
+    std::unique_ptr<Volume> volume = BackendRegistry::global().open(o.input, o.openOptions);
+    Statistics stages;
+    stages.add("load_ms", sw.milliseconds());
+    if (target.name != volume->backendName()) {
+        memoryBudget(o.maxMemory).require(target.estimateBytes(volume->extent(), volume->activeVoxelCount()),
+                                          "converting to the " + target.name + " backend");
+        sw.restart();
+        volume = convertVolume(*volume, target);
+        volume->activeVoxelCount(); // completes deferred builds inside the timing
+        stages.add("build_ms", sw.milliseconds());
+    }
+    sw.restart();
+    if (toNano) static_cast<const VdbVolume&>(*volume).saveNanoVdb(o.output);
+    else volume->save(o.output);
+    stages.add("save_ms", sw.milliseconds());
+    stages.add("total_ms", total.milliseconds());
+    printStatistics("converted " + o.input + " -> " + o.output, volume->statistics());
+    printStatistics("timing", stages);
+    if (!o.statsJson.empty())
+        writeJsonFile(o.statsJson, nlohmann::json{{"command", "convert"}, {"input", o.input}, {"output", o.output},
+                                                  {"volume", toJson(volume->statistics())},
+                                                  {"stages", toJson(stages)}, {"machine", machineJson()}});
+}
+
+} // namespace
+
+void addConvertCommand(CLI::App& app)
+{
+    auto o = std::make_shared<ConvertOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "convert", "convert a voxel file between backends and formats (.vxd, .mxo, .vdb, .nvdb)");
+    cmd->add_option("input", o->input, "voxel file to read")->required();
+    cmd->add_option("output", o->output, "file to write; its extension picks the backend unless --backend is given")
+        ->required();
+    cmd->add_option("--backend", o->backend, "target backend (dense, octree, vdb)");
+    cmd->add_option("--stats-json", o->statsJson, "write timings and statistics as JSON");
+    addInputOptions(*cmd, o->openOptions);
+    addMemoryOption(*cmd, o->maxMemory);
+    cmd->callback([o] { runConvert(*o); });
+}
+
+} // namespace vdbvox::cli
