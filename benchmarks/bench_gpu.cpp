@@ -1,0 +1,89 @@
+// bench_gpu.cpp — CPU vs CUDA render time per view (dense, octree, NanoVDB)
+// across the thesis's pixel counts (SPEC.md Table 4.8), after checking that
+// both devices produce the same image.  Without a CUDA device it says so and
+// exits 0 (the table needs a GPU; scripts/device-check.sh runs it on one).
+// Runs on: host + GPU.
+//
+// Usage: bench_gpu [--quick] [--threads N] [--res R]
+#include "bench_util.h"
+
+#include "backends.h"
+
+#include "vdbvox/cpu_renderer.h"
+#include "vdbvox/cuda_renderer.h"
+#include "vdbvox/dense_volume.h"
+#include "vdbvox/procedural.h"
+#include "vdbvox/registry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+using namespace vdbvox;
+
+int main(int argc, char** argv)
+{
+    registerAllBackends();
+    std::string reason;
+    if (!CudaRenderer::deviceAvailable(&reason)) {
+        std::printf("bench_gpu: skipped: %s\n", reason.c_str());
+        return 0;
+    }
+    const bool quick = bench::quickPreset(argc, argv);
+    int threads = hardwareThreads(), res = quick ? 128 : 512;
+    for (int i = 1; i + 1 < argc; ++i) {
+        if (std::string(argv[i]) == "--threads") threads = std::atoi(argv[i + 1]);
+        if (std::string(argv[i]) == "--res") res = std::atoi(argv[i + 1]);
+    }
+    bench::printMachine();
+    std::printf("gpu: %s\n", CudaRenderer::deviceName().c_str());
+
+    const Transform xform(2.0 / res, DVec3(-1.0));
+    const CoordBBox extent = CoordBBox::fromDim(res, res, res);
+    DenseVolume staging(extent, xform);
+    generateInto(staging, *makeShape("torus", {}), Rgba8(230, 140, 60, 255));
+    generateInto(staging, *makeShape("torus", parseShapeParams("minor=" + std::to_string(0.25 - 1.5 * 2.0 / res))),
+                 Rgba8(0, 0, 0, 0));
+    generateInto(staging, *makeShape("sphere", parseShapeParams("radius=0.3")), Rgba8(70, 130, 220, 255));
+    std::printf("scene: torus shell + ball at %d^3, %llu voxels; first hit, 1 light; CPU %d threads\n\n", res,
+                static_cast<unsigned long long>(staging.activeVoxelCount()), threads);
+
+    const int sizes[][2] = {{320, 240}, {640, 480}, {800, 600}, {1024, 768}, {1600, 1200}, {1920, 1080}, {3840, 2160}};
+    std::printf("%-8s %10s %12s %12s %10s %12s %10s\n", "backend", "pixels", "cpu ms", "cuda ms", "speed-up",
+                "Grays/s", "upload ms");
+    for (const std::string& name : BackendRegistry::global().names()) {
+        std::unique_ptr<Volume> volume = convertVolume(staging, BackendRegistry::global().require(name));
+        for (const auto& wh : sizes) {
+            if (quick && wh[0] > 800) break;
+            RenderSettings s;
+            s.camera = autoFrameCamera(staging, wh[0], wh[1], 45.0);
+            s.lights = {autoLight(staging, s.camera)};
+            s.threads = threads;
+            RenderResult cpu, gpu;
+            const bench::Timing cpuT = bench::measure([&] { cpu = CpuRenderer().render(*volume, s); }, 1, quick ? 2 : 3);
+            // CudaRenderer times its own frame with CUDA events after a warm-up frame.
+            std::vector<double> gpuMs;
+            for (int r = 0; r < (quick ? 3 : 7); ++r) {
+                gpu = CudaRenderer().render(*volume, s);
+                gpuMs.push_back(gpu.renderMilliseconds);
+            }
+            std::sort(gpuMs.begin(), gpuMs.end());
+            size_t coverage = 0;
+            double maxDiff = 0.0;
+            for (size_t i = 0; i < cpu.image.pixels().size(); ++i) {
+                const Vec4 a = cpu.image.pixels()[i], b = gpu.image.pixels()[i];
+                if (a.w != b.w) ++coverage;
+                else
+                    for (int c = 0; c < 3; ++c) maxDiff = std::max(maxDiff, double(std::abs(a[c] - b[c])));
+            }
+            bench::require(coverage <= cpu.image.pixels().size() / 1000 && maxDiff < 2e-3,
+                           name + ": CPU and CUDA images differ");
+            const double ms = gpuMs[gpuMs.size() / 2];
+            std::printf("%-8s %10d %12.1f %12.3f %10.1f %12.2f %10.2f\n", name.c_str(), wh[0] * wh[1], cpuT.medianMs,
+                        ms, cpuT.medianMs / ms, double(gpu.rays) / (ms * 1e-3) * 1e-9, gpu.uploadMilliseconds);
+        }
+    }
+    std::printf("\nchecks passed: CPU and CUDA images agree (coverage within 0.1%%, colour within 2e-3)\n");
+    return 0;
+}
