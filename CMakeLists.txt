@@ -62,6 +62,12 @@ list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED COMPONENTS openvdb nanovdb)
 
 vdbvox_warnings_target(vdbvox_warnings)
+# Executables record only the shared libraries they use (a GPU test that never
+# writes an image does not need OpenImageIO), which keeps the bundle that
+# scripts/device-check.sh carries to a bare GPU machine small.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND NOT APPLE)
+  add_link_options(LINKER:--as-needed)
+endif()
 
 add_subdirectory(core)
 add_subdirectory(vdb_backend)

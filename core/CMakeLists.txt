@@ -7,6 +7,7 @@ add_library(vdbvox_core STATIC
   src/cpu_renderer.cpp
   src/dense_volume.cpp
   src/image.cpp
+  src/image_io.cpp
   src/procedural.cpp
   src/registry.cpp
   src/render_settings.cpp

@@ -34,10 +34,17 @@ prepare)
       esac
     done
   done
+  # The libraries (OpenVDB alone is 57 MB) travel compressed: the carried
+  # tree must stay under 64 MiB.
+  tar -C "$bundle" -cJf "$repo_root/.device-bundle.tar.xz" .
+  rm -rf "$bundle" && mkdir -p "$bundle" && mv "$repo_root/.device-bundle.tar.xz" "$bundle/bundle.tar.xz"
   du -sh "$bundle"
   ;;
 run)
-  [ -x "$bundle/vdbvox_gpu_tests" ] || { echo "device-check: run 'scripts/device-check.sh prepare' first and carry .device" >&2; exit 2; }
+  [ -f "$bundle/bundle.tar.xz" ] || { echo "device-check: run 'scripts/device-check.sh prepare' first and carry .device" >&2; exit 2; }
+  unpacked="$(mktemp -d)"
+  tar -C "$unpacked" -xJf "$bundle/bundle.tar.xz"
+  bundle="$unpacked"
   export LD_LIBRARY_PATH="$bundle/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
   nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader || true
   if command -v compute-sanitizer >/dev/null 2>&1; then

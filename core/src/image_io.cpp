@@ -1,0 +1,112 @@
+// image_io.cpp — Image file I/O through OpenImageIO (host): the format follows
+// the extension; 8-bit formats are sRGB-encoded; writes are atomic.
+#include "vdbvox/binary_io.h"
+#include "vdbvox/error.h"
+#include "vdbvox/image.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+
+namespace vdbvox {
+
+namespace OIIO = OIIO_NAMESPACE;
+
+namespace {
+
+std::string lowerExtension(const std::string& path)
+{
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+bool isFloatFormat(const std::string& ext) { return ext == ".exr" || ext == ".hdr"; }
+bool hasNoAlpha(const std::string& ext) { return ext == ".jpg" || ext == ".jpeg"; }
+
+} // namespace
+
+void Image::checkWritablePath(const std::string& path)
+{
+    const std::string ext = lowerExtension(path);
+    VDBVOX_CHECK(!ext.empty(), path, ": no file extension to choose an image format from "
+                                     "(use .png, .exr, .tif or .jpg)");
+    checkWritable(path);
+    auto out = OIIO::ImageOutput::create(path);
+    VDBVOX_CHECK(out, path, ": OpenImageIO cannot write '", ext, "' files (use .png, .exr, .tif or .jpg)");
+}
+
+void Image::write(const std::string& path) const
+{
+    VDBVOX_CHECK(mWidth > 0 && mHeight > 0, path, ": cannot write an empty image");
+    const std::string ext = lowerExtension(path);
+    VDBVOX_CHECK(!ext.empty(), path, ": no file extension to choose an image format from "
+                                     "(use .png, .exr, .tif or .jpg)");
+    checkWritable(path);
+    const std::string temp = temporarySiblingPath(path);
+    auto out = OIIO::ImageOutput::create(path); // choose the plugin by the real name
+    VDBVOX_CHECK(out, path, ": OpenImageIO cannot write '", ext, "' files (", OIIO::geterror(), ")");
+
+    const int channels = hasNoAlpha(ext) ? 3 : 4;
+    const bool asFloat = isFloatFormat(ext);
+    OIIO::ImageSpec spec(mWidth, mHeight, channels, asFloat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    if (channels == 4) spec.alpha_channel = 3;
+    spec.attribute("oiio:ColorSpace", asFloat ? "Linear" : "sRGB");
+    spec.attribute("Software", "vdbvox");
+
+    bool ok = false;
+    if (asFloat) {
+        std::vector<float> buf(size_t(mWidth) * mHeight * channels);
+        for (size_t i = 0; i < mPixels.size(); ++i)
+            for (int c = 0; c < channels; ++c) buf[i * channels + c] = mPixels[i][c];
+        ok = out->open(temp, spec) && out->write_image(OIIO::TypeDesc::FLOAT, buf.data());
+    } else {
+        std::vector<uint8_t> buf(size_t(mWidth) * mHeight * channels);
+        for (size_t i = 0; i < mPixels.size(); ++i) {
+            for (int c = 0; c < channels; ++c) {
+                const float v = c < 3 ? linearToSrgb(mPixels[i][c]) : std::clamp(mPixels[i][c], 0.0f, 1.0f);
+                buf[i * channels + c] = uint8_t(std::lround(v * 255.0f));
+            }
+        }
+        ok = out->open(temp, spec) && out->write_image(OIIO::TypeDesc::UINT8, buf.data());
+    }
+    std::string err = out->geterror();
+    ok = out->close() && ok;
+    if (!ok) {
+        std::error_code ec;
+        std::filesystem::remove(temp, ec);
+        throw Error(path + ": writing the image failed: " + (err.empty() ? out->geterror() : err));
+    }
+    replaceFile(temp, path);
+}
+
+Image Image::read(const std::string& path)
+{
+    auto in = OIIO::ImageInput::open(path);
+    VDBVOX_CHECK(in, path, ": cannot read image (", OIIO::geterror(), ")");
+    const OIIO::ImageSpec& spec = in->spec();
+    VDBVOX_CHECK(spec.width > 0 && spec.height > 0 && spec.nchannels > 0, path, ": image has no pixels");
+    std::vector<float> buf(size_t(spec.width) * spec.height * spec.nchannels);
+    VDBVOX_CHECK(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, buf.data()), path, ": ", in->geterror());
+    const bool srgb = spec.format.basetype == OIIO::TypeDesc::UINT8 ||
+                      spec.get_string_attribute("oiio:ColorSpace") == "sRGB";
+    Image img(spec.width, spec.height);
+    const int nc = spec.nchannels;
+    for (size_t i = 0; i < img.mPixels.size(); ++i) {
+        Vec4 p(0.0f, 0.0f, 0.0f, 1.0f);
+        for (int c = 0; c < std::min(nc, 4); ++c) p[c] = buf[i * nc + c];
+        if (nc < 3) p = Vec4(p.x, p.x, p.x, nc == 2 ? p.y : 1.0f);
+        if (srgb)
+            for (int c = 0; c < 3; ++c) p[c] = srgbToLinear(p[c]);
+        img.mPixels[i] = p;
+    }
+    in->close();
+    return img;
+}
+
+} // namespace vdbvox
