@@ -87,7 +87,23 @@ void DenseVolume::setVoxel(const Coord& c, Rgba8 value)
 
 void DenseVolume::insertBatch(const VoxelRecord* voxels, size_t count)
 {
-    for (size_t i = 0; i < count; ++i) setVoxel(voxels[i].coord, voxels[i].value);
+    for (size_t i = 0; i < count; ++i)
+        if (!mExtent.contains(voxels[i].coord)) setVoxel(voxels[i].coord, voxels[i].value); // throws, names it
+    // One lock for the batch instead of one per voxel.
+    std::lock_guard<std::mutex> lock(mBoundsMutex);
+    for (size_t i = 0; i < count; ++i) {
+        const Rgba8 value = voxels[i].value.normalized();
+        uint32_t& slot = mVoxels[indexOf(voxels[i].coord)];
+        const bool wasActive = slot != 0, isActive = value.packed() != 0;
+        slot = value.packed();
+        if (isActive && !wasActive) {
+            ++mActiveCount;
+            if (!mBoundsStale) mBounds.expand(voxels[i].coord);
+        } else if (!isActive && wasActive) {
+            --mActiveCount;
+            mBoundsStale = true;
+        }
+    }
 }
 
 CoordBBox DenseVolume::bounds() const
@@ -104,13 +120,13 @@ CoordBBox DenseVolume::bounds() const
 
 void DenseVolume::forEachActive(const std::function<void(const Coord&, Rgba8)>& fn) const
 {
-    // Ascending Coord order is x-major, but the array is x-fastest: walk x
-    // outermost so callers see the contract's order.
+    // Memory order (x fastest): a cache-friendly sweep of the array.
     const int64_t nx = mExtent.dim(0), ny = mExtent.dim(1), nz = mExtent.dim(2);
-    for (int64_t x = 0; x < nx; ++x)
+    size_t i = 0;
+    for (int64_t z = 0; z < nz; ++z)
         for (int64_t y = 0; y < ny; ++y)
-            for (int64_t z = 0; z < nz; ++z) {
-                const uint32_t v = mVoxels[size_t((z * ny + y) * nx + x)];
+            for (int64_t x = 0; x < nx; ++x, ++i) {
+                const uint32_t v = mVoxels[i];
                 if (v != 0)
                     fn(Coord(int32_t(x + mExtent.min.x), int32_t(y + mExtent.min.y), int32_t(z + mExtent.min.z)),
                        Rgba8(v));

@@ -53,14 +53,9 @@ void Builder::add(uint64_t key, int level, uint32_t colour)
     const uint64_t span = uint64_t(1) << (3 * level);
     mLastKeyEnd = key + span;
     mVoxels += span;
-    uint32_t x, y, z;
-    mortonDecode(key, x, y, z);
-    const int32_t size = int32_t(1) << level;
-    const int32_t lo[3] = {int32_t(x), int32_t(y), int32_t(z)};
-    for (int a = 0; a < 3; ++a) {
-        mMin[a] = std::min(mMin[a], lo[a]);
-        mMax[a] = std::max(mMax[a], lo[a] + size - 1);
-    }
+    // Voxels (level 0) enter the bounds when their level-1 node closes, from
+    // its child mask: one decode per node instead of one per voxel.
+    if (level > 0) expandBounds(key, level);
     if (level == mDepth) { // the whole cube
         mHasRoot = true;
         mRootIsLeaf = true;
@@ -79,6 +74,31 @@ void Builder::add(uint64_t key, int level, uint32_t colour)
         if (n.open && (L <= level || n.prefix != key >> (3 * L))) close(L);
     }
     addChild(level + 1, key >> (3 * level), true, colour);
+}
+
+void Builder::expandBounds(uint64_t key, int level)
+{
+    uint32_t x, y, z;
+    mortonDecode(key, x, y, z);
+    const int32_t size = int32_t(1) << level;
+    const int32_t lo[3] = {int32_t(x), int32_t(y), int32_t(z)};
+    for (int a = 0; a < 3; ++a) {
+        mMin[a] = std::min(mMin[a], lo[a]);
+        mMax[a] = std::max(mMax[a], lo[a] + size - 1);
+    }
+}
+
+void Builder::expandBoundsByVoxelMask(uint64_t nodePrefix, uint8_t mask)
+{
+    uint32_t x, y, z;
+    mortonDecode(nodePrefix << 3, x, y, z); // the node's minimum corner
+    const int32_t base[3] = {int32_t(x), int32_t(y), int32_t(z)};
+    // Children with offset 0 / 1 along each axis (child index = x | y<<1 | z<<2).
+    const uint8_t low[3] = {0x55, 0x33, 0x0f}, high[3] = {0xaa, 0xcc, 0xf0};
+    for (int a = 0; a < 3; ++a) {
+        mMin[a] = std::min(mMin[a], base[a] + ((mask & low[a]) ? 0 : 1));
+        mMax[a] = std::max(mMax[a], base[a] + ((mask & high[a]) ? 1 : 0));
+    }
 }
 
 void Builder::addChild(int level, uint64_t childPrefix, bool isLeaf, uint32_t colour)
@@ -106,6 +126,7 @@ void Builder::close(int level)
 {
     OpenNode& n = mOpen[size_t(level)];
     n.open = false;
+    if (level == 1) expandBoundsByVoxelMask(n.prefix, n.leafMask);
     bool uniform = n.leafMask == 0xffu && n.internalMask == 0;
     for (int c = 1; uniform && c < 8; ++c) uniform = n.leafColours[c] == n.leafColours[0];
     if (uniform) {

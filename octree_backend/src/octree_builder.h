@@ -50,6 +50,8 @@ private:
     };
 
     void addChild(int level, uint64_t childPrefix, bool isLeaf, uint32_t colour);
+    void expandBounds(uint64_t key, int level);
+    void expandBoundsByVoxelMask(uint64_t nodePrefix, uint8_t mask);
     void close(int level);
 
     int mDepth;

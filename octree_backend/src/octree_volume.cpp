@@ -11,16 +11,53 @@
 
 #include <algorithm>
 #include <array>
+#include <type_traits>
+#include <variant>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 namespace vdbvox {
 
 using octree::Cell;
 
-/// A pending voxel edit: Morton key and colour (0 erases).
-struct OctreeVolume::Edit {
-    uint64_t key;
-    uint32_t colour;
+namespace {
+
+/// A pending voxel edit (Morton key, colour; colour 0 erases) packed into one
+/// word: trees up to 1024^3 have keys of at most 30 bits.  Sorting 8-byte
+/// edits moves half the bytes of the wide form.
+struct PackedEdit {
+    uint64_t bits;
+    static constexpr int kMaxKeyBits = 32;
+    static PackedEdit make(uint64_t key, uint32_t colour) { return {(key << 32) | colour}; }
+    uint64_t key() const { return bits >> 32; }
+    uint32_t colour() const { return uint32_t(bits); }
+};
+
+/// The same for deeper trees (keys up to 60 bits).
+struct WideEdit {
+    uint64_t k;
+    uint32_t c;
     uint32_t unused;
+    static constexpr int kMaxKeyBits = 64;
+    static WideEdit make(uint64_t key, uint32_t colour) { return {key, colour, 0}; }
+    uint64_t key() const { return k; }
+    uint32_t colour() const { return c; }
+};
+
+} // namespace
+
+struct OctreeVolume::PendingEdits {
+    std::variant<std::vector<PackedEdit>, std::vector<WideEdit>> edits;
+    explicit PendingEdits(int depth)
+    {
+        if (3 * depth <= PackedEdit::kMaxKeyBits) edits = std::vector<PackedEdit>();
+        else edits = std::vector<WideEdit>();
+    }
+    bool empty() const
+    {
+        return std::visit([](const auto& v) { return v.empty(); }, edits);
+    }
 };
 
 namespace {
@@ -34,14 +71,14 @@ template <class T>
 void radixSortByKey(std::vector<T>& items, int keyBits)
 {
     if (items.size() < 2) return;
-    if (std::is_sorted(items.begin(), items.end(), [](const T& a, const T& b) { return a.key < b.key; })) return;
+    if (std::is_sorted(items.begin(), items.end(), [](const T& a, const T& b) { return a.key() < b.key(); })) return;
     constexpr int kDigitBits = 11;
     constexpr size_t kBuckets = size_t(1) << kDigitBits;
     const int passes = (keyBits + kDigitBits - 1) / kDigitBits;
     std::vector<std::array<size_t, kBuckets>> counts(static_cast<size_t>(passes));
     for (auto& c : counts) c.fill(0);
     for (const T& e : items)
-        for (int p = 0; p < passes; ++p) ++counts[size_t(p)][(e.key >> (p * kDigitBits)) & (kBuckets - 1)];
+        for (int p = 0; p < passes; ++p) ++counts[size_t(p)][(e.key() >> (p * kDigitBits)) & (kBuckets - 1)];
     std::vector<T> scratch(items.size());
     for (int p = 0; p < passes; ++p) {
         auto& count = counts[size_t(p)];
@@ -53,7 +90,7 @@ void radixSortByKey(std::vector<T>& items, int keyBits)
             sum += n;
         }
         const int shift = p * kDigitBits;
-        for (const T& e : items) scratch[count[(e.key >> shift) & (kBuckets - 1)]++] = e;
+        for (const T& e : items) scratch[count[(e.key() >> shift) & (kBuckets - 1)]++] = e;
         items.swap(scratch);
     }
 }
@@ -70,14 +107,14 @@ void splitApply(octree::Builder& b, uint64_t key, int level, uint32_t colour, Ed
         return;
     }
     if (level == 0) {
-        b.add(key, 0, first->colour);
+        b.add(key, 0, first->colour());
         return;
     }
     const uint64_t childSpan = cellSpan(level - 1);
     for (int c = 0; c < 8; ++c) {
         const uint64_t ck = key + uint64_t(c) * childSpan;
         EditIt end = std::lower_bound(first, last, ck + childSpan,
-                                      [](const auto& e, uint64_t k) { return e.key < k; });
+                                      [](const auto& e, uint64_t k) { return e.key() < k; });
         splitApply(b, ck, level - 1, colour, first, end);
         first = end;
     }
@@ -97,6 +134,7 @@ OctreeVolume::OctreeVolume(const CoordBBox& extent, const Transform& xform) : mO
     mDepth = depth;
     setTransform(xform);
     mBuffer = octree::emptyBuffer(mDepth, mOrigin);
+    mPending = std::make_unique<PendingEdits>(mDepth);
 }
 
 OctreeVolume::~OctreeVolume() = default;
@@ -118,8 +156,10 @@ void OctreeVolume::setVoxel(const Coord& c, Rgba8 value)
 {
     requireInside(c);
     const Coord r = c - mOrigin;
+    const uint64_t key = mortonEncode(uint32_t(r.x), uint32_t(r.y), uint32_t(r.z));
     std::lock_guard<std::mutex> lock(mMutex);
-    mPending.push_back({mortonEncode(uint32_t(r.x), uint32_t(r.y), uint32_t(r.z)), value.normalized().packed(), 0});
+    std::visit([&](auto& v) { v.push_back(std::decay_t<decltype(v)>::value_type::make(key, value.normalized().packed())); },
+               mPending->edits);
 }
 
 void OctreeVolume::insertBatch(const VoxelRecord* voxels, size_t count)
@@ -128,46 +168,61 @@ void OctreeVolume::insertBatch(const VoxelRecord* voxels, size_t count)
     for (size_t i = 0; i < count; ++i) // refuse the whole batch before changing anything
         if (!e.contains(voxels[i].coord)) requireInside(voxels[i].coord);
     std::lock_guard<std::mutex> lock(mMutex);
-    // Grow geometrically: reserving the exact size per batch would copy the
-    // whole list on every call.
-    if (mPending.capacity() < mPending.size() + count) mPending.reserve(std::max(mPending.size() + count, 2 * mPending.capacity()));
-    for (size_t i = 0; i < count; ++i) {
-        const Coord r = voxels[i].coord - mOrigin;
-        mPending.push_back({mortonEncode(uint32_t(r.x), uint32_t(r.y), uint32_t(r.z)),
-                            voxels[i].value.normalized().packed(), 0});
-    }
+    std::visit(
+        [&](auto& pending) {
+            using EditT = typename std::decay_t<decltype(pending)>::value_type;
+            const size_t start = pending.size();
+            // Grow geometrically: resizing to the exact size per batch would
+            // copy the whole list on every call.
+            if (pending.capacity() < start + count) pending.reserve(std::max(start + count, 2 * pending.capacity()));
+            pending.resize(start + count);
+            EditT* out = pending.data() + start;
+            const Coord origin = mOrigin;
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
+                for (size_t i = r.begin(); i != r.end(); ++i) {
+                    const Coord q = voxels[i].coord - origin;
+                    out[i] = EditT::make(mortonEncode(uint32_t(q.x), uint32_t(q.y), uint32_t(q.z)),
+                                         voxels[i].value.normalized().packed());
+                }
+            });
+        },
+        mPending->edits);
 }
 
 void OctreeVolume::flush() const
 {
     // Caller holds mMutex.
-    if (mPending.empty()) return;
-    radixSortByKey(mPending, 3 * mDepth);
-    // Last edit of each voxel wins.
-    size_t out = 0;
-    for (size_t i = 0; i < mPending.size(); ++i) {
-        if (out > 0 && mPending[out - 1].key == mPending[i].key) mPending[out - 1] = mPending[i];
-        else mPending[out++] = mPending[i];
-    }
-    mPending.resize(out);
+    if (mPending->empty()) return;
+    std::visit(
+        [&](auto& pending) {
+            radixSortByKey(pending, 3 * mDepth);
+            // Last edit of each voxel wins (the sort is stable).
+            size_t out = 0;
+            for (size_t i = 0; i < pending.size(); ++i) {
+                if (out > 0 && pending[out - 1].key() == pending[i].key()) pending[out - 1] = pending[i];
+                else pending[out++] = pending[i];
+            }
+            pending.resize(out);
 
-    octree::Builder b(mDepth, mOrigin);
-    auto next = mPending.begin();
-    const auto end = mPending.end();
-    auto emitEditsBefore = [&](uint64_t key) {
-        for (; next != end && next->key < key; ++next) b.add(next->key, 0, next->colour);
-    };
-    octree::forEachCell(octree::viewOf(mBuffer), [&](const Cell& cell) {
-        emitEditsBefore(cell.key);
-        const uint64_t cellEnd = cell.key + cellSpan(int(cell.level));
-        auto last = std::lower_bound(next, end, cellEnd, [](const Edit& e, uint64_t k) { return e.key < k; });
-        splitApply(b, cell.key, int(cell.level), cell.colour, next, last);
-        next = last;
-    });
-    emitEditsBefore(~uint64_t(0));
-    mBuffer = b.finish();
-    mPending.clear();
-    mPending.shrink_to_fit();
+            octree::Builder b(mDepth, mOrigin);
+            auto next = pending.begin();
+            const auto end = pending.end();
+            auto emitEditsBefore = [&](uint64_t key) {
+                for (; next != end && next->key() < key; ++next) b.add(next->key(), 0, next->colour());
+            };
+            octree::forEachCell(octree::viewOf(mBuffer), [&](const Cell& cell) {
+                emitEditsBefore(cell.key);
+                const uint64_t cellEnd = cell.key + cellSpan(int(cell.level));
+                auto last = std::lower_bound(next, end, cellEnd, [](const auto& e, uint64_t k) { return e.key() < k; });
+                splitApply(b, cell.key, int(cell.level), cell.colour, next, last);
+                next = last;
+            });
+            emitEditsBefore(~uint64_t(0));
+            mBuffer = b.finish();
+            pending.clear();
+            pending.shrink_to_fit();
+        },
+        mPending->edits);
 }
 
 void OctreeVolume::insert(const Coord& c, int nodeDepth, Rgba8 value)

@@ -9,7 +9,7 @@
 //  - a voxel is active iff its alpha is non-zero; setVoxel with alpha 0 erases;
 //  - bounds() is the tight inclusive box of the active voxels (empty box if none);
 //  - forEachActive visits every active voxel exactly once, in the backend's own
-//    order (dense: ascending Coord; octree: Morton order);
+//    order (dense: memory order, x fastest; octree: Morton order);
 //  - extent() is the index box the structure can hold; writes outside it throw.
 #pragma once
 

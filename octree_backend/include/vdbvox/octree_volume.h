@@ -69,7 +69,7 @@ public:
     static uint64_t estimateBytes(const CoordBBox& extent, uint64_t expectedVoxels);
 
 private:
-    struct Edit;
+    struct PendingEdits;
     void flush() const;
     void requireInside(const Coord& c) const;
 
@@ -77,7 +77,7 @@ private:
     Coord mOrigin;
     // The buffer is held as 64-bit words so every OctreeGroup is aligned.
     mutable std::vector<uint64_t> mBuffer;
-    mutable std::vector<Edit> mPending;
+    std::unique_ptr<PendingEdits> mPending; ///< edits not yet merged into mBuffer
     mutable std::mutex mMutex;
 };
 
