@@ -62,6 +62,20 @@ list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED COMPONENTS openvdb nanovdb)
 
 vdbvox_warnings_target(vdbvox_warnings)
+# x86-64-v2 (SSE4.2 + POPCNT, every x86-64 CPU since about 2009): the octree's
+# child lookup is one popcount, which baseline x86-64 turns into a libgcc call.
+set(VDBVOX_ARCH_FLAGS "" CACHE STRING "Extra CPU flags for host code (default: -march=x86-64-v2 on x86-64)")
+if(NOT VDBVOX_ARCH_FLAGS AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(VDBVOX_ARCH_FLAGS "-march=x86-64-v2")
+endif()
+if(VDBVOX_ARCH_FLAGS)
+  separate_arguments(_vdbvox_arch UNIX_COMMAND "${VDBVOX_ARCH_FLAGS}")
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:${_vdbvox_arch}>")
+  if(VDBVOX_WITH_CUDA)
+    add_compile_options("$<$<COMPILE_LANGUAGE:CUDA>:-Xcompiler=${VDBVOX_ARCH_FLAGS}>")
+  endif()
+endif()
+
 # Executables record only the shared libraries they use (a GPU test that never
 # writes an image does not need OpenImageIO), which keeps the bundle that
 # scripts/device-check.sh carries to a bare GPU machine small.

@@ -32,6 +32,9 @@
 #endif
 
 #include <cstdint>
+#if defined(_MSC_VER) && !defined(__CUDA_ARCH__)
+#include <intrin.h>
+#endif
 
 namespace vdbvox {
 
@@ -44,6 +47,21 @@ VDBVOX_HOSTDEV VDBVOX_FORCEINLINE int popcount64(uint64_t v)
     return int(__popcnt64(v));
 #else
     return __builtin_popcountll(v);
+#endif
+}
+
+/// Number of significant bits of v (0 for 0): the index of the highest set bit + 1.
+VDBVOX_HOSTDEV VDBVOX_FORCEINLINE int bitWidth32(uint32_t v)
+{
+    if (v == 0) return 0;
+#if defined(__CUDA_ARCH__)
+    return 32 - __clz(v);
+#elif defined(_MSC_VER)
+    unsigned long index;
+    _BitScanReverse(&index, v);
+    return int(index) + 1;
+#else
+    return 32 - __builtin_clz(v);
 #endif
 }
 

@@ -178,8 +178,7 @@ struct OctreeView {
             }
             const int32_t p[3] = {pAbs[0] - h.origin[0], pAbs[1] - h.origin[1], pAbs[2] - h.origin[2]};
             const uint32_t diff = uint32_t((p[0] ^ last[0]) | (p[1] ^ last[1]) | (p[2] ^ last[2]));
-            int top = 0;
-            for (uint32_t v = diff; v != 0u; v >>= 1) ++top; // highest differing bit + 1
+            const int top = bitWidth32(diff); // highest differing bit + 1
             if (top > level) level = top;
             last[0] = p[0];
             last[1] = p[1];
