@@ -137,6 +137,33 @@ TEST_P(BackendConformance, FirstHitRenderMatchesDense)
     EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u) << first;
 }
 
+// An extent whose corner is negative and not a multiple of any node size:
+// hierarchical views must align their cells as the backend does.
+TEST_P(BackendConformance, OffsetExtentRenderMatchesDense)
+{
+    const CoordBBox extent(Coord(-37, -21, -50), Coord(10, 26, -3)); // 48^3
+    const Transform xform(2.0 / 48, DVec3(-1.0));
+    auto v = backend().create(extent, xform);
+    DenseVolume reference(extent, xform);
+    // The extent's voxels cover world [-1,1]^3 shifted by the corner; place the
+    // shapes there.
+    for (Volume* target : {v.get(), static_cast<Volume*>(&reference)}) {
+        generateInto(*target, *makeShape("sphere", parseShapeParams("center=-1.54;-0.875;-2.08,radius=0.7")),
+                     Rgba8(90, 160, 250, 255));
+        generateInto(*target, *makeShape("sphere", parseShapeParams("center=-1.54;-0.875;-2.08,radius=0.62")),
+                     Rgba8(0, 0, 0, 0));
+    }
+    ASSERT_GT(reference.activeVoxelCount(), 1000u);
+    ASSERT_EQ(v->activeVoxelCount(), reference.activeVoxelCount());
+    RenderSettings s;
+    s.camera = autoFrameCamera(reference, 96, 64, 40.0);
+    s.lights = {autoLight(reference, s.camera)};
+    s.threads = 2;
+    const RenderResult a = CpuRenderer().render(*v, s), b = CpuRenderer().render(reference, s);
+    std::string first;
+    EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u) << first;
+}
+
 TEST_P(BackendConformance, WritesOutsideTheExtentAreRefused)
 {
     auto v = make(8);

@@ -49,12 +49,15 @@ openvdb::Int32Grid::Ptr fromLevelSet(const GridT& sdf, const VdbImportOptions& o
         out->setTree(openvdb::Int32Tree::Ptr(new openvdb::Int32Tree(mask->tree(), 0, value, openvdb::TopologyCopy())));
         return out;
     }
-    // Surface: voxels whose cube the zero crossing may pass through, i.e. whose
-    // centre lies within half a voxel diagonal of the surface.
-    const double halfDiagonal = 0.5 * std::sqrt(3.0) * sdf.voxelSize().x();
+    // Surface: voxels whose centre lies within one voxel of the zero crossing.
+    // With exact distances half a diagonal (0.87 voxels) would catch every
+    // voxel the surface passes through, but level sets made from meshes are
+    // approximate near the surface and that thin a band leaves pinholes rays
+    // slip through.
+    const double band = sdf.voxelSize().x();
     auto acc = out->getAccessor();
     for (auto it = sdf.cbeginValueOn(); it; ++it)
-        if (it.isVoxelValue() && std::abs(double(*it)) <= halfDiagonal) acc.setValueOn(it.getCoord(), value);
+        if (it.isVoxelValue() && std::abs(double(*it)) <= band) acc.setValueOn(it.getCoord(), value);
     return out;
 }
 

@@ -1,8 +1,11 @@
 // views/cell_march.h — the hierarchical ray walk shared by every sparse view.
 //
 // Runs on: host and device.  A view supplies a Walker that names the uniform
-// cell (a power-of-two cube, aligned to its size) containing a voxel:
+// cell (a power-of-two cube) containing a voxel:
 //     uint32_t cellAt(const int32_t p[3], int& log2Size);   // packed colour, 0 = empty
+//     int32_t gridOrigin[3];   // cells of size s start at gridOrigin + k * s
+// (NanoVDB aligns cells to absolute multiples of their size, origin 0; the
+// octree aligns them to its cube's corner.)
 // marchCells() reports each non-empty cell as one span (nearest first), skips
 // each empty cell in one step, and steps across exit faces with the same
 // crossing arithmetic and tie rule as the dense DDA (span.h), so all views
@@ -65,7 +68,7 @@ VDBVOX_HOSTDEV uint32_t marchCells(const Ray& ray, const CoordBBox& active, Walk
         float tExit = FLT_MAX;
         int exitAxis = 0;
         for (int a = 0; a < 3; ++a) {
-            cell[a] = p[a] & ~(size - 1);
+            cell[a] = ((p[a] - walker.gridOrigin[a]) & ~(size - 1)) + walker.gridOrigin[a];
             if (d[a] == 0.0f) continue;
             const float face = float(d[a] > 0.0f ? cell[a] + size : cell[a]);
             const float ta = faceCrossing(face, o[a], inv[a]);

@@ -161,11 +161,13 @@ struct OctreeView {
         uint32_t stack[kOctreeMaxDepth + 1];
         int level;      ///< stack[level] contains `last`
         int32_t last[3]; ///< previous voxel, relative to the cube
+        int32_t gridOrigin[3]; ///< cells align to the cube's corner
 
         VDBVOX_HOSTDEV explicit Walker(const OctreeView& t) : tree(t), level(int(t.header.depth))
         {
             stack[level] = 0;
             last[0] = last[1] = last[2] = 0;
+            for (int a = 0; a < 3; ++a) gridOrigin[a] = t.header.origin[a];
         }
 
         VDBVOX_HOSTDEV uint32_t cellAt(const int32_t pAbs[3], int& log2Size)
