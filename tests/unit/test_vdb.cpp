@@ -138,7 +138,12 @@ TEST(VdbImport, LevelSetSurfaceOrInterior)
     // A ball of radius ~62 voxels: the interior is far larger than its shell.
     EXPECT_GT(interior->activeVoxelCount(), 5 * surface->activeVoxelCount());
     const CoordBBox bs = surface->bounds(), bi = interior->bounds();
-    for (int a = 0; a < 3; ++a) EXPECT_NEAR(double(bs.dim(a)), double(bi.dim(a)), 3.0);
+    // The surface band reaches one voxel beyond the zero crossing on each side
+    // (plus rounding): its box exceeds the interior's by at most 2 per side.
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_GE(bs.dim(a), bi.dim(a));
+        EXPECT_LE(bs.dim(a), bi.dim(a) + 4);
+    }
     // The centre is inside, not on the surface.
     const Coord c((bs.min.x + bs.max.x) / 2, (bs.min.y + bs.max.y) / 2, (bs.min.z + bs.max.z) / 2);
     EXPECT_TRUE(surface->getVoxel(c).isEmpty());
