@@ -15,3 +15,8 @@ if(VDBVOX_WITH_CUDA)
   add_test(NAME bench_gpu COMMAND bench_gpu)
   set_tests_properties(bench_gpu PROPERTIES LABELS "benchmark;gpu" TIMEOUT 1800)
 endif()
+
+# Against OpenVDB's own renderer (needs libopenvdb-tools and ../shared/data).
+add_test(NAME bench_vdb_render
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_render.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR} 512)
+set_tests_properties(bench_vdb_render PROPERTIES LABELS benchmark TIMEOUT 900)

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# bench_vdb_render.sh — our renderer against OpenVDB's vdb_render on the same
+# model, resolution, camera and image size (ctest label benchmark).
+#
+# The model is a watertight mesh (the libigl armadillo) turned into a level set
+# by `vdb_tool -mesh2ls d=RES`; vdb_render ray-traces that level set, and
+# vdbvox renders the voxels on its zero crossing (vdbvox convert, surface
+# import) with the octree and NanoVDB views.  Times: vdb_render's own
+# "ray-tracing ... completed in" figure, and vdbvox's render_ms; median of 3.
+# Usage: bench_vdb_render.sh VDBVOX_BINARY SHARED_DATA_DIR [RES]
+set -euo pipefail
+vdbvox="$1"
+data="$2"
+res="${3:-512}"
+mesh="$data/meshes/stanford/armadillo/libigl_armadillo.obj"
+if [ ! -f "$mesh" ]; then echo "bench_vdb_render: skipped: $mesh is not present"; exit 0; fi
+for tool in vdb_tool vdb_render python3; do
+  command -v "$tool" >/dev/null || { echo "bench_vdb_render: skipped: $tool is not installed"; exit 0; }
+done
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+threads=2
+size=1920x1080
+camera="0.3,0.2,1.2"
+target="0,0,0"
+fov=45
+
+vdb_tool -read "$mesh" -mesh2ls d="$res" -write "$work/model_ls.vdb" > /dev/null
+"$vdbvox" convert "$work/model_ls.vdb" "$work/model.mxo" > /dev/null
+
+median() { python3 -c "import sys; v=sorted(float(x) for x in sys.argv[1:]); print(v[len(v)//2])" "$@"; }
+vr=() ; oc=() ; nv=()
+for i in 1 2 3; do
+  t=$(vdb_render "$work/model_ls.vdb" "$work/vdb_render.png" -res "$size" -cpus "$threads" -translate "$camera" \
+        -lookat "$target" -fov "$fov" -v 2>&1 | awk '/ray-tracing/ {getline; print $(NF-1)}')
+  vr+=("$(python3 -c "print(float('$t') * 1000.0)")")
+  "$vdbvox" render "$work/model.mxo" -o "$work/octree.png" --size "$size" --threads "$threads" --camera "$camera" \
+      --look-at "$target" --fov "$fov" --stats-json "$work/o.json" > /dev/null
+  oc+=("$(python3 -c "import json; print(json.load(open('$work/o.json'))['render']['render_ms'])")")
+  "$vdbvox" render "$work/model_ls.vdb" -o "$work/nano.png" --size "$size" --threads "$threads" --camera "$camera" \
+      --look-at "$target" --fov "$fov" --stats-json "$work/n.json" > /dev/null
+  nv+=("$(python3 -c "import json; print(json.load(open('$work/n.json'))['render']['render_ms'])")")
+done
+# Same voxels, same image from both of our views (the check before any figure).
+cmp -s "$work/octree.png" "$work/nano.png" || { echo "bench_vdb_render: octree and NanoVDB images differ"; exit 1; }
+voxels=$("$vdbvox" info "$work/model.mxo" --json | python3 -c "import json,sys; print(json.load(sys.stdin)['volume']['active_voxels'])")
+mvr=$(median "${vr[@]}"); moc=$(median "${oc[@]}"); mnv=$(median "${nv[@]}")
+echo "model: libigl armadillo, level set d=$res via vdb_tool; $voxels surface voxels; $size, $threads threads, first hit"
+printf "%-22s %10s %10s\n" "renderer" "ms" "speed-up"
+printf "%-22s %10.1f %10s\n" "vdb_render (level set)" "$mvr" "1.0"
+printf "%-22s %10.1f %10.2f\n" "vdbvox octree" "$moc" "$(python3 -c "print($mvr/$moc)")"
+printf "%-22s %10.1f %10.2f\n" "vdbvox NanoVDB view" "$mnv" "$(python3 -c "print($mvr/$mnv)")"
+python3 -c "r=$mvr/$moc; print('target: octree at least 10x faster than vdb_render:', 'met' if r >= 10 else 'NOT MET (%.2fx)' % r)"
