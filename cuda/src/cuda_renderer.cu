@@ -98,7 +98,9 @@ template <>
 struct DeviceView<NanoVdbView> {
     NanoVdbView view;
     DeviceBuffer grid;
-    // A NanoVDB grid is one pointer-free buffer: one copy.
+    // A NanoVDB grid is one pointer-free buffer: one copy.  Not through
+    // nanovdb::CudaDeviceBuffer: its error path calls exit(), which would end
+    // the program without our file-and-line error (see docs/ARCHITECTURE.md).
     explicit DeviceView(const NanoVdbView& host) : grid(size_t(host.gridBytes))
     {
         VDBVOX_CUDA_CHECK(cudaMemcpy(grid.get(), host.grid, grid.bytes(), cudaMemcpyHostToDevice));

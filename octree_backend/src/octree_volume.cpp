@@ -8,6 +8,7 @@
 #include "vdbvox/error.h"
 #include "vdbvox/morton.h"
 #include "vdbvox/registry.h"
+#include "vdbvox/stopwatch.h"
 
 #include <algorithm>
 #include <array>
@@ -193,6 +194,7 @@ void OctreeVolume::flush() const
 {
     // Caller holds mMutex.
     if (mPending->empty()) return;
+    const Stopwatch sw;
     std::visit(
         [&](auto& pending) {
             radixSortByKey(pending, 3 * mDepth);
@@ -223,6 +225,7 @@ void OctreeVolume::flush() const
             pending.shrink_to_fit();
         },
         mPending->edits);
+    mLastBuildMs = sw.milliseconds();
 }
 
 void OctreeVolume::insert(const Coord& c, int nodeDepth, Rgba8 value)
@@ -381,6 +384,7 @@ Statistics OctreeVolume::statistics() const
     s.add("nodes", total);
     s.add("leaf_cells", leaves);
     s.add("nodes_per_level_root_first", perLevel);
+    if (mLastBuildMs > 0.0) s.add("build_ms", mLastBuildMs);
     return s;
 }
 

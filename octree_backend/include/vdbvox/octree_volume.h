@@ -79,6 +79,7 @@ private:
     mutable std::vector<uint64_t> mBuffer;
     std::unique_ptr<PendingEdits> mPending; ///< edits not yet merged into mBuffer
     mutable std::mutex mMutex;
+    mutable double mLastBuildMs = 0.0; ///< duration of the last merge of pending edits
 };
 
 class BackendRegistry;
