@@ -8,6 +8,7 @@ add_library(vdbvox_core STATIC
   src/dense_volume.cpp
   src/image.cpp
   src/image_io.cpp
+  src/mesh_io.cpp
   src/procedural.cpp
   src/registry.cpp
   src/render_settings.cpp
@@ -15,6 +16,7 @@ add_library(vdbvox_core STATIC
   src/system.cpp
   src/transform.cpp
   src/volume.cpp
+  src/voxelizer.cpp
 )
 target_include_directories(vdbvox_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(vdbvox_core

@@ -6,12 +6,15 @@
 #include "vdbvox/binary_io.h"
 #include "vdbvox/error.h"
 #include "vdbvox/stopwatch.h"
+#include "vdbvox/mesh.h"
 #include "vdbvox/vdb_volume.h"
+#include "vdbvox/voxelizer.h"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
@@ -26,7 +29,42 @@ struct ConvertOptions {
     std::string statsJson;
     std::string maxMemory;
     OpenOptions openOptions;
+    int res = 256;
+    double voxelSize = 0.0;
+    int padding = 1;
+    int threads = 0;
 };
+
+/// A mesh input: load, place the grid, voxelize the surface, build the target.
+std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry& target, Statistics& stages)
+{
+    if (o.res < 1 || o.res > (1 << 16)) throw UsageError(detail::concat("--res must be 1..", 1 << 16, ", got ", o.res));
+    if (o.voxelSize < 0.0) throw UsageError("--voxel-size must be positive");
+    Stopwatch sw;
+    const Mesh mesh = loadMesh(o.input);
+    stages.add("load_ms", sw.milliseconds());
+    for (const std::string& w : mesh.warnings) std::fprintf(stderr, "vdbvox: warning: %s\n", w.c_str());
+    const GridPlacement grid = placeGrid(mesh, o.res, o.voxelSize, o.padding);
+    // Surface voxels scale with the grid's area; 16 B each while staged.
+    const double area = double(grid.extent.dim(0)) * double(grid.extent.dim(1)) +
+                        double(grid.extent.dim(1)) * double(grid.extent.dim(2)) +
+                        double(grid.extent.dim(0)) * double(grid.extent.dim(2));
+    memoryBudget(o.maxMemory).require(uint64_t(area * 2.0 * 48.0) + target.estimateBytes(grid.extent, uint64_t(area * 2.0)),
+                                      detail::concat("voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
+                                                     grid.extent.dim(2)));
+    VoxelizeStats vs;
+    const std::vector<VoxelRecord> voxels = voxelizeSurface(mesh, grid, &vs, o.threads);
+    stages.add("voxelize_ms", vs.milliseconds);
+    stages.add("triangles", vs.triangles);
+    stages.add("skipped_degenerate_triangles", mesh.skippedTriangles + vs.zeroAreaTriangles);
+    stages.add("candidate_tests", vs.candidateTests);
+    sw.restart();
+    auto volume = target.create(grid.extent, grid.xform);
+    volume->insertBatch(voxels.data(), voxels.size());
+    volume->activeVoxelCount(); // completes deferred builds inside the timing
+    stages.add("build_ms", sw.milliseconds());
+    return volume;
+}
 
 std::string lowerExtension(const std::string& path)
 {
@@ -55,9 +93,14 @@ void runConvert(const ConvertOptions& o)
         throw UsageError("input and output are the same file");
 
     Stopwatch sw;
-    std::unique_ptr<Volume> volume = BackendRegistry::global().open(o.input, o.openOptions);
     Statistics stages;
-    stages.add("load_ms", sw.milliseconds());
+    std::unique_ptr<Volume> volume;
+    if (isMeshFile(o.input)) {
+        volume = voxelizeMesh(o, target, stages);
+    } else {
+        volume = BackendRegistry::global().open(o.input, o.openOptions);
+        stages.add("load_ms", sw.milliseconds());
+    }
     if (target.name != volume->backendName()) {
         memoryBudget(o.maxMemory).require(target.estimateBytes(volume->extent(), volume->activeVoxelCount()),
                                           "converting to the " + target.name + " backend");
@@ -85,11 +128,16 @@ void addConvertCommand(CLI::App& app)
 {
     auto o = std::make_shared<ConvertOptions>();
     CLI::App* cmd = app.add_subcommand(
-        "convert", "convert a voxel file between backends and formats (.vxd, .mxo, .vdb, .nvdb)");
-    cmd->add_option("input", o->input, "voxel file to read")->required();
+        "convert", "voxelize a mesh (.obj .ply .off .stl: conservative surface) or convert voxels between "
+                   "backends and formats (.vxd, .mxo, .vdb, .nvdb)");
+    cmd->add_option("input", o->input, "mesh or voxel file to read")->required();
     cmd->add_option("output", o->output, "file to write; its extension picks the backend unless --backend is given")
         ->required();
     cmd->add_option("--backend", o->backend, "target backend (dense, octree, vdb)");
+    cmd->add_option("--res", o->res, "mesh input: voxels along the mesh's longest axis (default 256)");
+    cmd->add_option("--voxel-size", o->voxelSize, "mesh input: voxel edge in mesh units (instead of --res)");
+    cmd->add_option("--padding", o->padding, "mesh input: empty voxels around the mesh (default 1)");
+    cmd->add_option("--threads", o->threads, "worker threads (default: all)");
     cmd->add_option("--stats-json", o->statsJson, "write timings and statistics as JSON");
     addInputOptions(*cmd, o->openOptions);
     addMemoryOption(*cmd, o->maxMemory);

@@ -1,0 +1,51 @@
+// mesh.h — the triangle mesh (the thesis's Mesh class) and its file readers.
+//
+// Runs on: host.  Immutable after loading; safe to read from many threads.
+// Readers: OBJ (+MTL diffuse colours, negative indices, polygons fanned into
+// triangles, line continuations), PLY (ascii and binary, either byte order;
+// face lists named vertex_indices or vertex_index; vertex colours), OFF and
+// STL (ascii and binary).  They are ours rather than CGAL's because every
+// error must name the file and the line or byte offset (docs/ARCHITECTURE.md).
+#pragma once
+
+#include "vdbvox/math.h"
+#include "vdbvox/voxel.h"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vdbvox {
+
+struct Material {
+    std::string name;
+    Rgba8 diffuse = Rgba8(200, 200, 200, 255); ///< Kd (and d for alpha)
+    std::string diffuseTexture;                 ///< map_Kd path as written in the .mtl (informational)
+};
+
+struct Mesh {
+    std::vector<DVec3> positions;
+    std::vector<Vec3> normals;                   ///< per vertex; may be empty
+    std::vector<glm::vec2> uvs;                  ///< per vertex; may be empty
+    std::vector<Rgba8> vertexColours;            ///< per vertex; may be empty
+    std::vector<std::array<uint32_t, 3>> triangles;
+    std::vector<int32_t> triangleMaterial;       ///< per triangle index into materials, -1 = none; may be empty
+    std::vector<Material> materials;
+    uint64_t skippedTriangles = 0;               ///< degenerate (repeated index) faces dropped while reading
+    std::vector<std::string> warnings;           ///< e.g. a missing .mtl file
+
+    /// World bounds of the vertices used by triangles.
+    void bounds(DVec3& lo, DVec3& hi) const;
+};
+
+/// Colour given to voxels of meshes without materials or vertex colours.
+constexpr Rgba8 kDefaultMeshColour = Rgba8(200, 200, 200, 255);
+
+/// Reads a mesh by extension (.obj .ply .off .stl, case-insensitive).
+/// Throws vdbvox::Error naming the file and the line or byte at fault.
+Mesh loadMesh(const std::string& path);
+/// True when `path` has a mesh extension.
+bool isMeshFile(const std::string& path);
+
+} // namespace vdbvox
