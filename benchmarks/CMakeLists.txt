@@ -20,3 +20,10 @@ endif()
 add_test(NAME bench_vdb_render
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_render.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR} 512)
 set_tests_properties(bench_vdb_render PROPERTIES LABELS benchmark TIMEOUT 900)
+
+add_executable(bench_bunny bench_bunny.cpp)
+target_link_libraries(bench_bunny PRIVATE vdbvox_backends vdbvox_warnings)
+add_test(NAME bench_bunny COMMAND bench_bunny ${VDBVOX_SHARED_DATA_DIR})
+set_tests_properties(bench_bunny PROPERTIES LABELS benchmark TIMEOUT 1800)
+add_test(NAME bench_bunny_quick COMMAND bench_bunny ${VDBVOX_SHARED_DATA_DIR} --quick)
+set_tests_properties(bench_bunny_quick PROPERTIES LABELS bench-quick TIMEOUT 300)

@@ -1,0 +1,86 @@
+// bench_bunny.cpp — the thesis's experiments on the Stanford bunny
+// (bun_zipper.ply, 69,451 triangles; SPEC.md Tables 4.3/4.4 and the octree and
+// OpenVDB issues' targets): per resolution, voxelize time and voxel count, and
+// per backend the build time from the voxel batch, memory, bytes per voxel and
+// first-hit render time at 1920x1080 on 2 threads (plus shadows at 512^3).
+// All backends must render the identical image before any figure is printed.
+// Runs on: host.   Usage: bench_bunny DATA_DIR [--quick]
+#include "bench_util.h"
+
+#include "backends.h"
+
+#include "vdbvox/cpu_renderer.h"
+#include "vdbvox/mesh.h"
+#include "vdbvox/registry.h"
+#include "vdbvox/voxelizer.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+using namespace vdbvox;
+
+int main(int argc, char** argv)
+{
+    registerAllBackends();
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: bench_bunny DATA_DIR [--quick]\n");
+        return 2;
+    }
+    const std::string path = std::string(argv[1]) + "/meshes/stanford/bunny/bun_zipper.ply";
+    if (!std::filesystem::exists(path)) {
+        std::printf("bench_bunny: skipped: %s is not present\n", path.c_str());
+        return 0;
+    }
+    const bool quick = bench::quickPreset(argc, argv);
+    const std::vector<int> resolutions = quick ? std::vector<int>{64, 128} : std::vector<int>{128, 256, 384, 512, 768, 1024};
+    const int width = quick ? 320 : 1920, height = quick ? 180 : 1080, threads = 2, reps = quick ? 3 : 5;
+    const Mesh mesh = loadMesh(path);
+    bench::printMachine();
+    std::printf("mesh: bun_zipper.ply, %zu triangles; conservative surface voxels; render %dx%d first hit, 1 light, "
+                "%d threads; median of %d after 1 warm-up\n\n",
+                mesh.triangles.size(), width, height, threads, reps);
+    std::printf("%-6s %10s %12s | %-7s %10s %10s %9s %10s %12s\n", "res", "voxels", "voxelize ms", "backend", "build ms",
+                "memory", "B/voxel", "render ms", "shadows ms");
+    for (int res : resolutions) {
+        const GridPlacement grid = placeGrid(mesh, res);
+        std::vector<VoxelRecord> voxels;
+        const bench::Timing vox = bench::measure([&] { voxels = voxelizeSurface(mesh, grid, nullptr, threads); }, 1, reps);
+        RenderSettings s;
+        std::vector<Vec4> reference;
+        for (const std::string& name : BackendRegistry::global().names()) {
+            if (name == "dense" && res > 512) continue; // 4 bytes x res^3: the baseline stops fitting
+            const BackendEntry& backend = BackendRegistry::global().require(name);
+            std::unique_ptr<Volume> volume;
+            const bench::Timing build = bench::measure(
+                [&] {
+                    volume = backend.create(grid.extent, grid.xform);
+                    volume->insertBatch(voxels.data(), voxels.size());
+                    volume->activeVoxelCount();
+                },
+                1, reps);
+            bench::require(volume->activeVoxelCount() == voxels.size(), name + " lost voxels");
+            if (reference.empty()) {
+                s.camera = autoFrameCamera(*volume, width, height, 40.0);
+                s.lights = {autoLight(*volume, s.camera)};
+                s.threads = threads;
+            }
+            RenderResult r;
+            s.shadows = false;
+            const bench::Timing render = bench::measure([&] { r = CpuRenderer().render(*volume, s); }, 1, reps);
+            if (reference.empty()) reference = r.image.pixels();
+            bench::require(r.image.pixels() == reference, name + " image differs");
+            double shadowMs = 0.0;
+            if (res == 512 || quick) {
+                s.shadows = true;
+                shadowMs = bench::measure([&] { r = CpuRenderer().render(*volume, s); }, 1, reps).medianMs;
+            }
+            std::printf("%-6d %10zu %12.1f | %-7s %10.1f %10s %9.2f %10.1f %12s\n", res, voxels.size(), vox.medianMs,
+                        name.c_str(), build.medianMs, formatBytes(volume->memoryBytes()).c_str(),
+                        double(volume->memoryBytes()) / double(voxels.size()), render.medianMs,
+                        shadowMs > 0.0 ? std::to_string(int(shadowMs + 0.5)).c_str() : "-");
+        }
+    }
+    std::printf("\nchecks passed: every backend holds every voxel and renders the identical image\n");
+    return 0;
+}
