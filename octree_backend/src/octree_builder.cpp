@@ -12,10 +12,26 @@ namespace vdbvox::octree {
 
 namespace {
 
+/// (s + n/2) / n for n in 1..8 with constant divisors (the compiler turns
+/// each into a multiply): a node closes every few voxels, so this is hot.
+uint32_t roundedDivide(uint32_t s, uint32_t n)
+{
+    switch (n) {
+    case 1: return s;
+    case 2: return (s + 1) / 2;
+    case 3: return (s + 1) / 3;
+    case 4: return (s + 2) / 4;
+    case 5: return (s + 2) / 5;
+    case 6: return (s + 3) / 6;
+    case 7: return (s + 3) / 7;
+    default: return (s + 4) / 8;
+    }
+}
+
 uint32_t averageColour(const uint32_t sum[4], uint32_t count)
 {
     if (count == 0) return 0;
-    auto ch = [&](int i) { return uint32_t((sum[i] + count / 2) / count); };
+    auto ch = [&](int i) { return roundedDivide(sum[i], count); };
     uint32_t a = ch(3);
     if (a == 0) a = 1; // a present child is never empty, nor is its average
     return (ch(0) << 24) | (ch(1) << 16) | (ch(2) << 8) | a;
@@ -52,6 +68,8 @@ void Builder::add(uint64_t key, int level, uint32_t colour)
     VDBVOX_DCHECK(key >= mLastKeyEnd); // sorted, disjoint
     const uint64_t span = uint64_t(1) << (3 * level);
     mLastKeyEnd = key + span;
+    const uint64_t previousKey = mLastKey;
+    mLastKey = key;
     mVoxels += span;
     // Voxels (level 0) enter the bounds when their level-1 node closes, from
     // its child mask: one decode per node instead of one per voxel.
@@ -68,8 +86,15 @@ void Builder::add(uint64_t key, int level, uint32_t colour)
         addChild(level + 1, key >> (3 * level), true, colour);
         return;
     }
-    // Close, bottom-up, every open node that cannot contain this cell.
-    for (int L = 1; L <= mDepth; ++L) {
+    // Close, bottom-up, every open node that cannot contain this cell: those
+    // at or below the cell's level, and those whose prefix differs from the
+    // key's — all levels up to the highest differing bit of the previous key
+    // (open nodes lie on one root path, the previous cell's).
+    const uint64_t diff = key ^ previousKey;
+    int highest = 0;
+    for (uint64_t v = diff; v != 0; v >>= 1) ++highest;
+    const int changed = std::min(mDepth, std::max(level, (highest + 2) / 3));
+    for (int L = 1; L <= changed; ++L) {
         const OpenNode& n = mOpen[size_t(L)];
         if (n.open && (L <= level || n.prefix != key >> (3 * L))) close(L);
     }

@@ -62,6 +62,7 @@ private:
     bool mHasRoot = false;
     uint32_t mRootColour = 0;
     uint64_t mLastKeyEnd = 0;
+    uint64_t mLastKey = 0; ///< key of the previous cell (open nodes are its ancestors)
     uint64_t mVoxels = 0;
     int32_t mMin[3];
     int32_t mMax[3];
