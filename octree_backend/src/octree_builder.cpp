@@ -151,9 +151,36 @@ void Builder::close(int level)
 {
     OpenNode& n = mOpen[size_t(level)];
     n.open = false;
-    if (level == 1) expandBoundsByVoxelMask(n.prefix, n.leafMask);
+    if (level == 1 && mDepth == 1) expandBoundsByVoxelMask(n.prefix, n.leafMask);
+    if (level == 2) {
+        if (n.voxelMax[0] >= 0) {
+            uint32_t x, y, z;
+            mortonDecode(n.prefix << 6, x, y, z);
+            const int32_t base[3] = {int32_t(x), int32_t(y), int32_t(z)};
+            for (int a = 0; a < 3; ++a) {
+                mMin[a] = std::min(mMin[a], base[a] + n.voxelMin[a]);
+                mMax[a] = std::max(mMax[a], base[a] + n.voxelMax[a]);
+            }
+        }
+    }
     bool uniform = n.leafMask == 0xffu && n.internalMask == 0;
     for (int c = 1; uniform && c < 8; ++c) uniform = n.leafColours[c] == n.leafColours[0];
+    const uint64_t prefix = n.prefix;
+    const uint8_t voxelMask = n.leafMask;
+    // Hands this level-1 node's voxel extent to its (now open) parent.
+    auto passVoxelBounds = [&] {
+        if (level != 1 || mDepth == 1) return;
+        OpenNode& parent = mOpen[2];
+        const int c = int(prefix & 7u);
+        const uint8_t low[3] = {0x55, 0x33, 0x0f}, high[3] = {0xaa, 0xcc, 0xf0};
+        for (int a = 0; a < 3; ++a) {
+            const int8_t offset = int8_t(((c >> a) & 1) * 2);
+            const int8_t lo = int8_t(offset + ((voxelMask & low[a]) ? 0 : 1));
+            const int8_t hi = int8_t(offset + ((voxelMask & high[a]) ? 1 : 0));
+            parent.voxelMin[a] = std::min(parent.voxelMin[a], lo);
+            parent.voxelMax[a] = std::max(parent.voxelMax[a], hi);
+        }
+    };
     if (uniform) {
         if (level == mDepth) {
             mHasRoot = true;
@@ -161,6 +188,7 @@ void Builder::close(int level)
             mRootColour = n.leafColours[0];
         } else {
             addChild(level + 1, n.prefix, true, n.leafColours[0]);
+            passVoxelBounds();
         }
         return;
     }
@@ -176,6 +204,7 @@ void Builder::close(int level)
         mRootIsLeaf = false;
     } else {
         addChild(level + 1, n.prefix, false, aggregated);
+        passVoxelBounds();
     }
 }
 

@@ -41,6 +41,11 @@ private:
         uint32_t leafColours[8] = {};
         uint32_t sum[4] = {}; ///< channel sums of present children (aggregated colour)
         uint32_t children = 0;
+        // Level-2 nodes: voxel bounds of their level-1 children, relative to
+        // the node's corner (0..3), so one Morton decode per level-2 node
+        // replaces one per level-1 node.
+        int8_t voxelMin[3] = {4, 4, 4};
+        int8_t voxelMax[3] = {-1, -1, -1};
     };
     struct LevelOut {
         std::vector<uint8_t> internalMasks;
