@@ -30,6 +30,7 @@ struct RenderOptions {
     std::string device = "cpu";
     std::string statsJson;
     int lod = -1;
+    std::string heatmap;
     OpenOptions openOptions;
     ViewOptions view;
 };
@@ -76,6 +77,7 @@ void runRender(const RenderOptions& o)
     if (o.device == "cuda") requireCudaDevice();
     // Validate everything cheap before the expensive load.
     Image::checkWritablePath(o.output);
+    if (!o.heatmap.empty()) Image::checkWritablePath(o.heatmap);
     const BackendEntry* target = o.backend.empty() ? nullptr : &BackendRegistry::global().require(o.backend);
     if (!o.statsJson.empty()) checkWritable(o.statsJson);
 
@@ -90,7 +92,8 @@ void runRender(const RenderOptions& o)
     }
 
     Statistics notes;
-    const RenderSettings settings = makeRenderSettings(o.view, *volume, notes);
+    RenderSettings settings = makeRenderSettings(o.view, *volume, notes);
+    settings.keepStepImage = !o.heatmap.empty();
     notes.add("mode", renderModeName(settings.mode));
     notes.add("shadows", settings.shadows ? "on" : "off");
     notes.add("lights", int(settings.lights.size()));
@@ -100,6 +103,10 @@ void runRender(const RenderOptions& o)
     stages.add("render_ms", result.renderMilliseconds);
     sw.restart();
     result.image.write(o.output);
+    if (!o.heatmap.empty()) {
+        stepHeatmap(result).write(o.heatmap);
+        notes.add("heatmap_max_steps", int64_t(result.maxSteps));
+    }
     stages.add("write_ms", sw.milliseconds());
     stages.add("total_ms", total.milliseconds());
 
@@ -127,6 +134,8 @@ void addRenderCommand(CLI::App& app)
     cmd->add_option("--backend", o->backend, "render from this backend (the file is converted into it if needed)");
     cmd->add_option("--device", o->device, "cpu or cuda (default cpu)");
     cmd->add_option("--stats-json", o->statsJson, "write timings, memory and ray statistics as JSON");
+    cmd->add_option("--heatmap", o->heatmap,
+                    "also write the per-pixel traversal cost (steps, black = none, white = the frame's maximum)");
     cmd->add_option("--lod", o->lod,
                     "octree only: render at this tree depth (0 = root cell) without rebuilding; cells below it "
                     "show their children's average colour");

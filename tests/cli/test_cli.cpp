@@ -141,9 +141,10 @@ TEST(Cli, GenerateInfoRenderPipelineWritesStatistics)
     const int64_t voxels = info["volume"]["active_voxels"].get<int64_t>();
     EXPECT_GT(voxels, 1000);
 
-    r = runTool("render t.vxd -o t.png --size 64x48 --shadows --threads 2 --stats-json render.json", dir);
+    r = runTool("render t.vxd -o t.png --size 64x48 --shadows --threads 2 --stats-json render.json --heatmap h.png", dir);
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_TRUE(std::filesystem::exists(dir.file("t.png")));
+    EXPECT_TRUE(std::filesystem::exists(dir.file("h.png")));
     std::ifstream in(dir.file("render.json"));
     const auto stats = nlohmann::json::parse(in);
     EXPECT_EQ(stats["volume"]["active_voxels"].get<int64_t>(), voxels);

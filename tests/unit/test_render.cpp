@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace vdbvox;
@@ -161,4 +162,23 @@ TEST(CpuRenderer, ThreadCountDoesNotChangeTheImage)
     const RenderResult two = CpuRenderer().render(vol, s);
     EXPECT_EQ(one.image.pixels(), two.image.pixels());
     EXPECT_EQ(one.totalSteps, two.totalSteps);
+}
+
+TEST(CpuRenderer, HeatmapShowsWhereRaysWork)
+{
+    DenseVolume vol = grid(32);
+    generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.5")), Rgba8(255, 255, 255, 255));
+    RenderSettings s = settingsFor(48, 48, 30.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
+    s.keepStepImage = true;
+    const RenderResult r = CpuRenderer().render(vol, s);
+    ASSERT_EQ(r.steps.size(), size_t(48 * 48));
+    const Image heat = stepHeatmap(r);
+    EXPECT_EQ(heat.at(0, 0), Vec4(0, 0, 0, 1)) << "a ray that misses the volume costs nothing: black";
+    EXPECT_GT(r.steps[24 * 48 + 24], 0u);
+    EXPECT_GT(heat.at(24, 24).x + heat.at(24, 24).y + heat.at(24, 24).z, 0.0f);
+    uint32_t maxSteps = 0;
+    for (uint32_t v : r.steps) maxSteps = std::max(maxSteps, v);
+    EXPECT_EQ(maxSteps, r.maxSteps);
+    s.keepStepImage = false;
+    EXPECT_THROW(stepHeatmap(CpuRenderer().render(vol, s)), Error);
 }

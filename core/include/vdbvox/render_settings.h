@@ -59,4 +59,9 @@ struct RenderResult {
     Statistics statistics() const;
 };
 
+/// The per-pixel cost image (the thesis's Fig. 26): traversal steps mapped
+/// through a black-blue-magenta-orange-yellow-white scale, 0 steps black and
+/// `maxSteps` white (0: the frame's own maximum).  Needs keepStepImage.
+Image stepHeatmap(const RenderResult& result, uint32_t maxSteps = 0);
+
 } // namespace vdbvox
