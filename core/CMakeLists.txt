@@ -3,6 +3,7 @@
 # OpenImageIO (the latter privately, in image.cpp).
 add_library(vdbvox_core STATIC
   src/binary_io.cpp
+  src/binvox.cpp
   src/camera.cpp
   src/cpu_renderer.cpp
   src/dense_volume.cpp

@@ -10,6 +10,7 @@ vdbvox_add_test(vdbvox_unit_tests
   SOURCES
     unit/test_backend_conformance.cpp
     unit/test_binary_io.cpp
+    unit/test_binvox.cpp
     unit/test_camera.cpp
     unit/test_dense_file.cpp
     unit/test_image.cpp

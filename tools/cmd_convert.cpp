@@ -59,7 +59,7 @@ std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry
     stages.add("skipped_degenerate_triangles", mesh.skippedTriangles + vs.zeroAreaTriangles);
     stages.add("candidate_tests", vs.candidateTests);
     sw.restart();
-    auto volume = target.create(grid.extent, grid.xform);
+    auto volume = storageBackend(target).create(grid.extent, grid.xform);
     volume->insertBatch(voxels.data(), voxels.size());
     volume->activeVoxelCount(); // completes deferred builds inside the timing
     stages.add("build_ms", sw.milliseconds());
@@ -101,7 +101,7 @@ void runConvert(const ConvertOptions& o)
         volume = BackendRegistry::global().open(o.input, o.openOptions);
         stages.add("load_ms", sw.milliseconds());
     }
-    if (target.name != volume->backendName()) {
+    if (storageBackend(target).name != volume->backendName()) {
         memoryBudget(o.maxMemory).require(target.estimateBytes(volume->extent(), volume->activeVoxelCount()),
                                           "converting to the " + target.name + " backend");
         sw.restart();
@@ -111,7 +111,7 @@ void runConvert(const ConvertOptions& o)
     }
     sw.restart();
     if (toNano) static_cast<const VdbVolume&>(*volume).saveNanoVdb(o.output);
-    else volume->save(o.output);
+    else saveAs(target, *volume, o.output);
     stages.add("save_ms", sw.milliseconds());
     stages.add("total_ms", total.milliseconds());
     printStatistics("converted " + o.input + " -> " + o.output, volume->statistics());

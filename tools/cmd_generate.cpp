@@ -62,7 +62,7 @@ void runGenerate(const GenerateOptions& o)
     memoryBudget(o.maxMemory).require(estimate, detail::concat("a ", o.res, "^3 ", backend.name, " volume"));
 
     Stopwatch sw;
-    auto volume = backend.create(extent, xform);
+    auto volume = storageBackend(backend).create(extent, xform);
     if (!(volume->extent() == extent)) {
         const CoordBBox e = volume->extent();
         std::printf("note: the %s backend holds %lldx%lldx%lld voxels; --res %d was rounded up to that cube\n",
@@ -72,7 +72,7 @@ void runGenerate(const GenerateOptions& o)
     const GenerateStats gen = generateInto(*volume, *shape, colour, o.threads);
     const double generateMs = sw.milliseconds();
     sw.restart();
-    volume->save(o.output);
+    saveAs(backend, *volume, o.output);
     const double saveMs = sw.milliseconds();
 
     Statistics stages;

@@ -1,5 +1,6 @@
 // registry.cpp — the backend registry (host).
 #include "vdbvox/registry.h"
+#include "vdbvox/binvox.h"
 #include "vdbvox/dense_volume.h"
 #include "vdbvox/error.h"
 
@@ -34,6 +35,25 @@ BackendEntry denseEntry()
     return e;
 }
 
+BackendEntry binvoxEntry()
+{
+    BackendEntry e;
+    e.name = "binvox";
+    e.description = "binvox occupancy grids (read into the octree backend, written from any volume)";
+    e.extensions = {".binvox"};
+    e.canRead = &isBinvoxFile;
+    e.storage = "octree";
+    e.open = [](const std::string& path, const OpenOptions&) -> std::unique_ptr<Volume> {
+        return readBinvox(path, storageBackend(*BackendRegistry::global().byName("binvox")));
+    };
+    e.estimateBytes = [](const CoordBBox& extent, uint64_t voxels) {
+        return storageBackend(*BackendRegistry::global().byName("binvox")).estimateBytes(extent, voxels) +
+               uint64_t(extent.volume());
+    };
+    e.write = &writeBinvox;
+    return e;
+}
+
 } // namespace
 
 BackendRegistry& BackendRegistry::global()
@@ -41,9 +61,24 @@ BackendRegistry& BackendRegistry::global()
     static BackendRegistry registry = [] {
         BackendRegistry r;
         r.add(denseEntry());
+        r.add(binvoxEntry());
         return r;
     }();
     return registry;
+}
+
+const BackendEntry& storageBackend(const BackendEntry& entry)
+{
+    if (entry.create) return entry;
+    const BackendEntry* s = BackendRegistry::global().byName(entry.storage);
+    if (s && s->create) return *s;
+    return BackendRegistry::global().require(DenseVolume::kName);
+}
+
+void saveAs(const BackendEntry& entry, const Volume& volume, const std::string& path)
+{
+    if (entry.write) entry.write(volume, path);
+    else volume.save(path);
 }
 
 void BackendRegistry::add(BackendEntry entry)
@@ -84,7 +119,8 @@ const BackendEntry* BackendRegistry::forFile(const std::string& path) const
 std::vector<std::string> BackendRegistry::names() const
 {
     std::vector<std::string> out;
-    for (const auto& e : mEntries) out.push_back(e.name);
+    for (const auto& e : mEntries)
+        if (e.create) out.push_back(e.name); // backends, not pure file formats
     return out;
 }
 
@@ -120,8 +156,7 @@ std::unique_ptr<Volume> BackendRegistry::open(const std::string& path, const Ope
 
 std::unique_ptr<Volume> convertVolume(const Volume& source, const BackendEntry& target)
 {
-    VDBVOX_CHECK(target.create, "backend '", target.name, "' cannot create volumes");
-    auto out = target.create(source.extent(), source.transform());
+    auto out = storageBackend(target).create(source.extent(), source.transform());
     // Stream in bounded batches so a large volume is not staged twice.
     constexpr size_t kBatch = size_t(1) << 16;
     std::vector<VoxelRecord> batch;

@@ -187,6 +187,8 @@ TEST(Cli, ConvertBetweenEveryBackendKeepsTheVoxels)
     ASSERT_EQ(runTool("convert t.vxd t.vdb", dir).exitCode, 0);
     ASSERT_EQ(runTool("convert t.vdb t.mxo", dir).exitCode, 0);
     ASSERT_EQ(runTool("convert t.mxo back.vxd", dir).exitCode, 0);
+    ASSERT_EQ(runTool("convert t.vxd t.binvox", dir).exitCode, 0);
+    ASSERT_EQ(runTool("convert t.binvox fromBinvox.vdb", dir).exitCode, 0);
     const RunResult nano = runTool("convert t.mxo t.nvdb", dir);
     ASSERT_EQ(nano.exitCode, 0) << nano.output;
     EXPECT_TRUE(std::filesystem::exists(dir.file("t.nvdb")));
@@ -200,6 +202,8 @@ TEST(Cli, ConvertBetweenEveryBackendKeepsTheVoxels)
     EXPECT_EQ(voxels("t.vdb"), n);
     EXPECT_EQ(voxels("t.mxo"), n);
     EXPECT_EQ(voxels("back.vxd"), n);
+    EXPECT_EQ(voxels("t.binvox"), n);
+    EXPECT_EQ(voxels("fromBinvox.vdb"), n);
     // Rendering through each backend gives the same picture file.
     for (const char* f : {"t.vxd", "t.vdb", "t.mxo"})
         ASSERT_EQ(runTool(std::string("render ") + f + " -o " + f + ".png --size 40x30", dir).exitCode, 0);

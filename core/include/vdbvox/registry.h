@@ -35,6 +35,11 @@ struct BackendEntry {
     std::function<std::unique_ptr<Volume>(const std::string& path, const OpenOptions& options)> open;
     /// Upper estimate of the bytes create() + filling `expectedVoxels` will allocate.
     std::function<uint64_t(const CoordBBox& extent, uint64_t expectedVoxels)> estimateBytes;
+    /// File formats that are not backends (.binvox) have no create(); they
+    /// read into another backend and write any volume through `write`.
+    std::function<void(const Volume& volume, const std::string& path)> write;
+    /// The backend volumes of this entry are built in (`storage` by name; "" = itself).
+    std::string storage;
 };
 
 class BackendRegistry {
@@ -62,5 +67,12 @@ private:
 
 /// A copy of `source` in the backend `target` (same extent, transform and voxels).
 std::unique_ptr<Volume> convertVolume(const Volume& source, const BackendEntry& target);
+
+/// The backend that holds volumes for `entry` (itself, or its storage backend
+/// for pure file formats).
+const BackendEntry& storageBackend(const BackendEntry& entry);
+/// Saves `volume` to `path` in the format `entry` names (its writer, or the
+/// volume's own save()).
+void saveAs(const BackendEntry& entry, const Volume& volume, const std::string& path);
 
 } // namespace vdbvox
