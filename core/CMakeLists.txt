@@ -9,6 +9,7 @@ add_library(vdbvox_core STATIC
   src/dense_volume.cpp
   src/image.cpp
   src/image_io.cpp
+  src/magicavoxel.cpp
   src/mesh_io.cpp
   src/procedural.cpp
   src/registry.cpp

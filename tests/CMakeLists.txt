@@ -19,6 +19,7 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/test_render.cpp
     unit/test_voxel.cpp
     unit/test_main_backends.cpp
+    unit/test_magicavoxel.cpp
     unit/test_mesh.cpp
     unit/test_octree.cpp
     unit/test_vdb.cpp

@@ -2,6 +2,7 @@
 #include "vdbvox/registry.h"
 #include "vdbvox/binvox.h"
 #include "vdbvox/dense_volume.h"
+#include "vdbvox/magicavoxel.h"
 #include "vdbvox/error.h"
 
 #include <algorithm>
@@ -54,6 +55,24 @@ BackendEntry binvoxEntry()
     return e;
 }
 
+BackendEntry magicaVoxelEntry()
+{
+    BackendEntry e;
+    e.name = "vox";
+    e.description = "MagicaVoxel models (read into the octree backend, written from any volume up to 256^3)";
+    e.extensions = {".vox"};
+    e.canRead = &isMagicaVoxelFile;
+    e.storage = "octree";
+    e.open = [](const std::string& path, const OpenOptions&) -> std::unique_ptr<Volume> {
+        return readMagicaVoxel(path, storageBackend(*BackendRegistry::global().byName("vox")));
+    };
+    e.estimateBytes = [](const CoordBBox& extent, uint64_t voxels) {
+        return storageBackend(*BackendRegistry::global().byName("vox")).estimateBytes(extent, voxels);
+    };
+    e.write = &writeMagicaVoxel;
+    return e;
+}
+
 } // namespace
 
 BackendRegistry& BackendRegistry::global()
@@ -62,6 +81,7 @@ BackendRegistry& BackendRegistry::global()
         BackendRegistry r;
         r.add(denseEntry());
         r.add(binvoxEntry());
+        r.add(magicaVoxelEntry());
         return r;
     }();
     return registry;
