@@ -4,6 +4,7 @@
 
 #include "vdbvox/error.h"
 #include "vdbvox/mesh.h"
+#include "vdbvox/registry.h"
 #include "vdbvox/voxelizer.h"
 
 #include <cstring>
@@ -245,4 +246,24 @@ TEST(Voxelizer, EveryThingi10kMeshConvertsOrFailsClearly)
         }
     }
     EXPECT_GT(converted, 20u);
+}
+
+// chair_model.binvox was made by binvox from chair_model.obj.  Voxelizing the
+// same mesh on the grid that file declares, both are surface voxelizations
+// that can only disagree on voxels the surface barely touches; a placement
+// error of even one voxel would drop the IoU of a one-voxel-thin surface far
+// below 0.5.  Measured: 0.984, with every one of our voxels also in binvox's.
+TEST(Voxelizer, AgreesWithBinvoxOnTheTrimeshChair)
+{
+    REQUIRE_SHARED(mesh, "meshes/classic/trimesh/chair_model.obj");
+    REQUIRE_SHARED(grid, "binvox/trimesh_chair_model.binvox");
+    const auto reference = BackendRegistry::global().open(grid);
+    GridPlacement g;
+    g.xform = reference->transform();
+    g.extent = CoordBBox::fromDim(32, 32, 32);
+    const auto ours = voxelizeSurface(loadMesh(mesh), g, nullptr, 2);
+    size_t both = 0;
+    for (const auto& v : ours) both += reference->getVoxel(v.coord).isEmpty() ? 0 : 1;
+    const double iou = double(both) / double(ours.size() + reference->activeVoxelCount() - both);
+    EXPECT_GE(iou, 0.95) << "IoU " << iou;
 }
