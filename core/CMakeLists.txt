@@ -14,6 +14,7 @@ add_library(vdbvox_core STATIC
   src/procedural.cpp
   src/registry.cpp
   src/render_settings.cpp
+  src/solid_voxelizer.cpp
   src/statistics.cpp
   src/system.cpp
   src/transform.cpp
@@ -23,5 +24,5 @@ add_library(vdbvox_core STATIC
 target_include_directories(vdbvox_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(vdbvox_core
   PUBLIC glm::glm TBB::tbb Threads::Threads OpenVDB::nanovdb
-  PRIVATE PkgConfig::OIIO vdbvox_warnings)
+  PRIVATE PkgConfig::OIIO CGAL::CGAL vdbvox_warnings)
 target_compile_features(vdbvox_core PUBLIC cxx_std_17)

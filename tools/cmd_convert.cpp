@@ -33,6 +33,7 @@ struct ConvertOptions {
     double voxelSize = 0.0;
     int padding = 1;
     int threads = 0;
+    bool solid = false;
 };
 
 /// A mesh input: load, place the grid, voxelize the surface, build the target.
@@ -41,6 +42,7 @@ std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry
     if (o.res < 1 || o.res > (1 << 16)) throw UsageError(detail::concat("--res must be 1..", 1 << 16, ", got ", o.res));
     if (o.voxelSize < 0.0) throw UsageError("--voxel-size must be positive");
     Stopwatch sw;
+    if (o.solid && !isMeshFile(o.input)) throw UsageError("--solid applies to mesh input (.obj .ply .off .stl)");
     const Mesh mesh = loadMesh(o.input);
     stages.add("load_ms", sw.milliseconds());
     for (const std::string& w : mesh.warnings) std::fprintf(stderr, "vdbvox: warning: %s\n", w.c_str());
@@ -53,7 +55,8 @@ std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry
                                       detail::concat("voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
                                                      grid.extent.dim(2)));
     VoxelizeStats vs;
-    const std::vector<VoxelRecord> voxels = voxelizeSurface(mesh, grid, &vs, o.threads);
+    const std::vector<VoxelRecord> voxels =
+        o.solid ? voxelizeSolid(mesh, grid, &vs, o.threads) : voxelizeSurface(mesh, grid, &vs, o.threads);
     stages.add("voxelize_ms", vs.milliseconds);
     stages.add("triangles", vs.triangles);
     stages.add("skipped_degenerate_triangles", mesh.skippedTriangles + vs.zeroAreaTriangles);
@@ -95,6 +98,7 @@ void runConvert(const ConvertOptions& o)
     Stopwatch sw;
     Statistics stages;
     std::unique_ptr<Volume> volume;
+    if (o.solid && !isMeshFile(o.input)) throw UsageError("--solid applies to mesh input (.obj .ply .off .stl)");
     if (isMeshFile(o.input)) {
         volume = voxelizeMesh(o, target, stages);
     } else {
@@ -138,6 +142,8 @@ void addConvertCommand(CLI::App& app)
     cmd->add_option("--voxel-size", o->voxelSize, "mesh input: voxel edge in mesh units (instead of --res)");
     cmd->add_option("--padding", o->padding, "mesh input: empty voxels around the mesh (default 1)");
     cmd->add_option("--threads", o->threads, "worker threads (default: all)");
+    cmd->add_flag("--solid", o->solid,
+                  "mesh input: fill the inside (closed meshes only; open ones are refused, naming their holes)");
     cmd->add_option("--stats-json", o->statsJson, "write timings and statistics as JSON");
     addInputOptions(*cmd, o->openOptions);
     addMemoryOption(*cmd, o->maxMemory);

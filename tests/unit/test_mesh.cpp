@@ -267,3 +267,86 @@ TEST(Voxelizer, AgreesWithBinvoxOnTheTrimeshChair)
     const double iou = double(both) / double(ours.size() + reference->activeVoxelCount() - both);
     EXPECT_GE(iou, 0.95) << "IoU " << iou;
 }
+
+namespace {
+/// A UV sphere of radius r around c as an indexed closed mesh (our own code).
+Mesh uvSphere(const DVec3& c, double r, int rings, int segments, bool inward = false)
+{
+    constexpr double kPi = 3.14159265358979323846;
+    Mesh m;
+    m.positions.push_back(c + DVec3(0, r, 0));
+    for (int i = 1; i < rings; ++i) {
+        const double th = kPi * i / rings;
+        for (int j = 0; j < segments; ++j) {
+            const double ph = 2 * kPi * j / segments;
+            m.positions.push_back(c + r * DVec3(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)));
+        }
+    }
+    m.positions.push_back(c - DVec3(0, r, 0));
+    const uint32_t south = uint32_t(m.positions.size() - 1);
+    auto ring = [&](int i, int j) { return uint32_t(1 + (i - 1) * segments + (j % segments)); };
+    auto add = [&](uint32_t a, uint32_t b, uint32_t d) {
+        m.triangles.push_back(inward ? std::array<uint32_t, 3>{a, d, b} : std::array<uint32_t, 3>{a, b, d});
+    };
+    for (int j = 0; j < segments; ++j) add(0, ring(1, j + 1), ring(1, j));
+    for (int i = 1; i < rings - 1; ++i)
+        for (int j = 0; j < segments; ++j) {
+            add(ring(i, j), ring(i, j + 1), ring(i + 1, j));
+            add(ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j));
+        }
+    for (int j = 0; j < segments; ++j) add(south, ring(rings - 1, j), ring(rings - 1, j + 1));
+    m.triangleMaterial.assign(m.triangles.size(), -1);
+    return m;
+}
+} // namespace
+
+TEST(SolidVoxelizer, BoxInteriorIsExact)
+{
+    test::TempDir dir;
+    writeBoxObj(dir.file("box.obj"), DVec3(2.3), DVec3(12.3));
+    GridPlacement g;
+    g.xform = Transform(1.0, DVec3(0.0));
+    g.extent = CoordBBox::fromDim(16, 16, 16);
+    const auto voxels = voxelizeSolid(loadMesh(dir.file("box.obj")), g, nullptr, 2);
+    // Centres 2.5 .. 11.5 lie inside [2.3, 12.3]: 10 per axis.
+    EXPECT_EQ(voxels.size(), 1000u);
+    for (const auto& v : voxels) ASSERT_TRUE(CoordBBox(Coord(2, 2, 2), Coord(11, 11, 11)).contains(v.coord));
+}
+
+// Centred on a voxel centre, the sphere's meridians at 90 and 270 degrees
+// project exactly onto the column line x = 24.5 and its poles onto a column:
+// centres on projected edges and vertices must be counted once (top-left
+// rule), or whole columns would flip.  The count matches the polyhedron's
+// volume, for either winding.
+TEST(SolidVoxelizer, SphereVolumeForBothWindings)
+{
+    const double r = 20.0;
+    GridPlacement g;
+    g.xform = Transform(1.0, DVec3(0.0));
+    g.extent = CoordBBox::fromDim(48, 48, 48);
+    const Mesh out = uvSphere(DVec3(24.5), r, 64, 128), in = uvSphere(DVec3(24.5), r, 64, 128, true);
+    const auto a = voxelizeSolid(out, g, nullptr, 2), b = voxelizeSolid(in, g, nullptr, 1);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i].coord, b[i].coord);
+    const double ball = 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+    EXPECT_NEAR(double(a.size()), ball, 0.01 * ball); // the 64x128 polyhedron is within 0.2% of the ball
+}
+
+TEST(SolidVoxelizer, OpenMeshesAreRefusedNamingTheHoles)
+{
+    Mesh m = uvSphere(DVec3(24.0), 10.0, 16, 32);
+    m.triangles.pop_back(); // one triangle missing: a hole of three boundary edges
+    m.triangleMaterial.pop_back();
+    EXPECT_EQ(checkClosedMesh(m).boundaryEdges, 3u);
+    GridPlacement g;
+    g.xform = Transform(1.0, DVec3(0.0));
+    g.extent = CoordBBox::fromDim(48, 48, 48);
+    try {
+        voxelizeSolid(m, g);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("3 boundary edges"), std::string::npos) << e.what();
+    }
+    REQUIRE_SHARED(bunny, "meshes/stanford/bunny/bun_zipper.ply");
+    EXPECT_EQ(checkClosedMesh(loadMesh(bunny)).boundaryEdges, 223u); // the base's five holes
+}

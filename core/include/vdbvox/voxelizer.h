@@ -17,6 +17,7 @@
 #include "vdbvox/volume.h"
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace vdbvox {
@@ -44,5 +45,30 @@ struct VoxelizeStats {
 /// the triangle nearest the voxel centre, else kDefaultMeshColour.
 std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats = nullptr,
                                          int threads = 0);
+
+} // namespace vdbvox
+
+namespace vdbvox {
+
+/// Where a mesh fails to bound a volume (empty when it is closed).
+struct ClosedMeshCheck {
+    uint64_t boundaryEdges = 0;   ///< edges used by one triangle
+    uint64_t nonManifoldEdges = 0; ///< edges used by more than two
+    /// "223 boundary edges, 4 non-manifold edges" or "".
+    std::string problem() const;
+};
+/// Counts edge uses by vertex position (so unwelded duplicates do not count as holes).
+ClosedMeshCheck checkClosedMesh(const Mesh& mesh);
+
+/// Interior voxels of a closed mesh: every voxel whose centre is inside, by
+/// even-odd parity of the surface crossings of the vertical line through each
+/// column of voxel centres.  A centre exactly on a projected edge or vertex is
+/// assigned by a top-left rule decided with CGAL's exact orientation
+/// predicate, so every crossing counts exactly once and the fill is right for
+/// either winding.  The voxel colour is the colour of the surface crossing
+/// below it.  Throws vdbvox::Error naming what is wrong for meshes that do not
+/// bound a volume (checkClosedMesh).
+std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats = nullptr,
+                                       int threads = 0);
 
 } // namespace vdbvox
