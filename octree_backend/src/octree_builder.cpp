@@ -28,7 +28,9 @@ uint32_t roundedDivide(uint32_t s, uint32_t n)
     }
 }
 
-uint32_t averageColour(const uint32_t sum[4], uint32_t count)
+} // namespace
+
+uint32_t colour_math::averageColour(const uint32_t sum[4], uint32_t count)
 {
     if (count == 0) return 0;
     auto ch = [&](int i) { return roundedDivide(sum[i], count); };
@@ -37,13 +39,7 @@ uint32_t averageColour(const uint32_t sum[4], uint32_t count)
     return (ch(0) << 24) | (ch(1) << 16) | (ch(2) << 8) | a;
 }
 
-void accumulate(uint32_t sum[4], uint32_t colour)
-{
-    sum[0] += colour >> 24;
-    sum[1] += (colour >> 16) & 0xffu;
-    sum[2] += (colour >> 8) & 0xffu;
-    sum[3] += colour & 0xffu;
-}
+namespace {
 
 size_t alignUp(size_t n, size_t a) { return (n + a - 1) / a * a; }
 
@@ -143,7 +139,7 @@ void Builder::addChild(int level, uint64_t childPrefix, bool isLeaf, uint32_t co
     } else {
         n.internalMask |= uint8_t(1u << c);
     }
-    accumulate(n.sum, colour);
+    colour_math::accumulate(n.sum, colour);
     ++n.children;
 }
 
@@ -193,7 +189,7 @@ void Builder::close(int level)
         return;
     }
     LevelOut& out = mLevels[size_t(level)];
-    const uint32_t aggregated = averageColour(n.sum, n.children);
+    const uint32_t aggregated = colour_math::averageColour(n.sum, n.children);
     out.internalMasks.push_back(n.internalMask);
     out.leafMasks.push_back(n.leafMask);
     out.nodeColours.push_back(aggregated);
@@ -219,32 +215,47 @@ std::vector<uint64_t> Builder::finish()
     if (!mRootIsLeaf)
         for (int L = 1; L <= mDepth; ++L)
             if (mOpen[size_t(L)].open) close(L);
+    RootState root;
+    root.hasRoot = mHasRoot;
+    root.rootIsLeaf = mRootIsLeaf;
+    root.rootColour = mRootColour;
+    root.voxels = mVoxels;
+    for (int a = 0; a < 3; ++a) {
+        root.boundsMin[a] = mMin[a];
+        root.boundsMax[a] = mMax[a];
+    }
+    return assembleBuffer(mDepth, mOrigin, mLevels, root);
+}
 
+std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::vector<LevelArrays>& levels,
+                                     const RootState& root)
+{
     OctreeHeader h{};
-    h.depth = uint32_t(mDepth);
-    h.origin[0] = mOrigin.x;
-    h.origin[1] = mOrigin.y;
-    h.origin[2] = mOrigin.z;
-    h.activeVoxels = mVoxels;
-    if (!mHasRoot) {
+    h.depth = uint32_t(depth);
+    h.origin[0] = origin.x;
+    h.origin[1] = origin.y;
+    h.origin[2] = origin.z;
+    h.activeVoxels = root.voxels;
+    if (!root.hasRoot) {
         h.flags = kOctreeEmpty;
     } else {
-        if (mRootIsLeaf) {
+        if (root.rootIsLeaf) {
             h.flags = kOctreeRootIsLeaf;
-            h.rootColour = mRootColour;
+            h.rootColour = root.rootColour;
         }
         for (int a = 0; a < 3; ++a) {
-            h.boundsMin[a] = mMin[a] + mOrigin[a];
-            h.boundsMax[a] = mMax[a] + mOrigin[a];
+            h.boundsMin[a] = root.boundsMin[a] + origin[a];
+            h.boundsMax[a] = root.boundsMax[a] + origin[a];
         }
     }
 
     // Lay the levels out after the header: groups, node colours, leaf colours,
     // each 8-byte aligned.
     size_t offset = alignUp(sizeof(OctreeHeader), 8);
-    if (mHasRoot && !mRootIsLeaf) {
-        for (int L = mDepth; L >= 1; --L) {
-            const LevelOut& lv = mLevels[size_t(L)];
+    const bool hasLevels = root.hasRoot && !root.rootIsLeaf;
+    if (hasLevels) {
+        for (int L = depth; L >= 1; --L) {
+            const LevelArrays& lv = levels[size_t(L)];
             OctreeLevel& hl = h.levels[L];
             hl.nodeCount = uint32_t(lv.internalMasks.size());
             hl.leafCount = uint32_t(lv.leafColours.size());
@@ -260,10 +271,10 @@ std::vector<uint64_t> Builder::finish()
     std::vector<uint64_t> buffer(offset / 8, 0);
     auto* bytes = reinterpret_cast<uint8_t*>(buffer.data());
     std::memcpy(bytes, &h, sizeof h);
-    if (!mHasRoot || mRootIsLeaf) return buffer;
+    if (!hasLevels) return buffer;
 
-    for (int L = mDepth; L >= 1; --L) {
-        const LevelOut& lv = mLevels[size_t(L)];
+    for (int L = depth; L >= 1; --L) {
+        const LevelArrays& lv = levels[size_t(L)];
         const OctreeLevel& hl = h.levels[L];
         auto* groups = reinterpret_cast<OctreeGroup*>(bytes + hl.groupsOffset);
         uint32_t internalSeen = 0, leafSeen = 0;

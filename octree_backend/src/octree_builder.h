@@ -23,6 +23,36 @@ struct Cell {
     uint32_t colour;
 };
 
+/// One level's arrays before they are laid into the buffer.
+struct LevelArrays {
+    std::vector<uint8_t> internalMasks;
+    std::vector<uint8_t> leafMasks;
+    std::vector<uint32_t> nodeColours;
+    std::vector<uint32_t> leafColours;
+};
+
+/// What the root is once all levels are built.
+struct RootState {
+    bool hasRoot = false;
+    bool rootIsLeaf = false;
+    uint32_t rootColour = 0;
+    uint64_t voxels = 0;
+    int32_t boundsMin[3] = {0, 0, 0}; ///< relative to the cube origin
+    int32_t boundsMax[3] = {0, 0, 0};
+};
+
+/// Lays levels (index = level, 1..depth) out as the final buffer.
+std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::vector<LevelArrays>& levels,
+                                     const RootState& root);
+
+/// The bulk path: a tree built straight from voxels that are sorted by
+/// Morton key, unique and non-empty, one tight pass per level (each pass
+/// groups the previous level's cells by parent).  `keys` and `colours` are
+/// read through the accessors; `bounds` are the voxels' (relative) bounds.
+template <class KeyAt, class ColourAt>
+std::vector<uint64_t> buildFromSortedVoxels(int depth, const Coord& origin, size_t count, KeyAt keyAt,
+                                            ColourAt colourAt, const int32_t boundsMin[3], const int32_t boundsMax[3]);
+
 class Builder {
 public:
     Builder(int depth, const Coord& origin);
@@ -47,12 +77,7 @@ private:
         int8_t voxelMin[3] = {4, 4, 4};
         int8_t voxelMax[3] = {-1, -1, -1};
     };
-    struct LevelOut {
-        std::vector<uint8_t> internalMasks;
-        std::vector<uint8_t> leafMasks;
-        std::vector<uint32_t> nodeColours;
-        std::vector<uint32_t> leafColours;
-    };
+    using LevelOut = LevelArrays;
 
     void addChild(int level, uint64_t childPrefix, bool isLeaf, uint32_t colour);
     void expandBounds(uint64_t key, int level);
@@ -96,5 +121,112 @@ inline OctreeView viewOf(const std::vector<uint64_t>& buffer, int lodLevel = 0)
 
 /// An empty tree's buffer.
 std::vector<uint64_t> emptyBuffer(int depth, const Coord& origin);
+
+namespace colour_math {
+/// Mean of present children's colours (alpha at least 1), rounded.
+uint32_t averageColour(const uint32_t sum[4], uint32_t count);
+inline void accumulate(uint32_t sum[4], uint32_t colour)
+{
+    sum[0] += colour >> 24;
+    sum[1] += (colour >> 16) & 0xffu;
+    sum[2] += (colour >> 8) & 0xffu;
+    sum[3] += colour & 0xffu;
+}
+} // namespace colour_math
+
+template <class KeyAt, class ColourAt>
+std::vector<uint64_t> buildFromSortedVoxels(int depth, const Coord& origin, size_t count, KeyAt keyAt,
+                                            ColourAt colourAt, const int32_t boundsMin[3], const int32_t boundsMax[3])
+{
+    std::vector<LevelArrays> levels(size_t(depth) + 1);
+    RootState root;
+    root.voxels = count;
+    if (count == 0) return assembleBuffer(depth, origin, levels, root);
+    for (int a = 0; a < 3; ++a) {
+        root.boundsMin[a] = boundsMin[a];
+        root.boundsMax[a] = boundsMax[a];
+    }
+    // Cells of the level below, in Morton order: prefix at that level, kind, colour.
+    struct Child {
+        uint64_t prefix;
+        uint32_t colour;
+        bool isNode;
+    };
+    std::vector<Child> below, above;
+    below.reserve(count / 3 + 8);
+    // Level 1 from the voxels directly (the hot loop: no Child records for voxels).
+    {
+        LevelArrays& out = levels[1];
+        size_t i = 0;
+        while (i < count) {
+            const uint64_t parent = keyAt(i) >> 3;
+            uint8_t mask = 0;
+            uint32_t colours[8];
+            uint32_t sum[4] = {0, 0, 0, 0};
+            uint32_t n = 0;
+            for (; i < count && (keyAt(i) >> 3) == parent; ++i) {
+                const int c = int(keyAt(i) & 7u);
+                const uint32_t col = colourAt(i);
+                mask |= uint8_t(1u << c);
+                colours[n++] = col;
+                colour_math::accumulate(sum, col);
+            }
+            bool uniform = mask == 0xffu;
+            for (uint32_t k = 1; uniform && k < 8; ++k) uniform = colours[k] == colours[0];
+            if (uniform) {
+                below.push_back({parent, colours[0], false});
+                continue;
+            }
+            const uint32_t agg = colour_math::averageColour(sum, n);
+            out.internalMasks.push_back(0);
+            out.leafMasks.push_back(mask);
+            out.nodeColours.push_back(agg);
+            out.leafColours.insert(out.leafColours.end(), colours, colours + n); // ascending child order
+            below.push_back({parent, agg, true});
+        }
+    }
+    for (int L = 2; L <= depth; ++L) {
+        LevelArrays& out = levels[size_t(L)];
+        above.clear();
+        size_t i = 0;
+        while (i < below.size()) {
+            const uint64_t parent = below[i].prefix >> 3;
+            uint8_t internal = 0, leaf = 0;
+            uint32_t leafCols[8];
+            uint32_t nLeaf = 0, n = 0;
+            uint32_t sum[4] = {0, 0, 0, 0};
+            for (; i < below.size() && (below[i].prefix >> 3) == parent; ++i) {
+                const int c = int(below[i].prefix & 7u);
+                if (below[i].isNode) internal |= uint8_t(1u << c);
+                else {
+                    leaf |= uint8_t(1u << c);
+                    leafCols[nLeaf++] = below[i].colour;
+                }
+                colour_math::accumulate(sum, below[i].colour);
+                ++n;
+            }
+            bool uniform = leaf == 0xffu;
+            for (uint32_t k = 1; uniform && k < 8; ++k) uniform = leafCols[k] == leafCols[0];
+            if (uniform) {
+                above.push_back({parent, leafCols[0], false});
+                continue;
+            }
+            const uint32_t agg = colour_math::averageColour(sum, n);
+            out.internalMasks.push_back(internal);
+            out.leafMasks.push_back(leaf);
+            out.nodeColours.push_back(agg);
+            out.leafColours.insert(out.leafColours.end(), leafCols, leafCols + nLeaf);
+            above.push_back({parent, agg, true});
+        }
+        below.swap(above);
+    }
+    // `below` now holds the root (prefix 0) as a node or a uniform cell.
+    root.hasRoot = true;
+    root.rootIsLeaf = !below.front().isNode;
+    root.rootColour = root.rootIsLeaf ? below.front().colour : 0;
+    if (root.rootIsLeaf)
+        for (auto& l : levels) l = LevelArrays();
+    return assembleBuffer(depth, origin, levels, root);
+}
 
 } // namespace vdbvox::octree

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <type_traits>
 #include <variant>
 
@@ -50,10 +51,35 @@ struct WideEdit {
 
 struct OctreeVolume::PendingEdits {
     std::variant<std::vector<PackedEdit>, std::vector<WideEdit>> edits;
+    // What the bulk build needs to skip work: whether any edit erases, and
+    // the bounds (relative to the cube) of the voxels set.
+    bool anyErase = false;
+    int32_t setMin[3];
+    int32_t setMax[3];
     explicit PendingEdits(int depth)
     {
         if (3 * depth <= PackedEdit::kMaxKeyBits) edits = std::vector<PackedEdit>();
         else edits = std::vector<WideEdit>();
+        reset();
+    }
+    void reset()
+    {
+        anyErase = false;
+        for (int a = 0; a < 3; ++a) {
+            setMin[a] = std::numeric_limits<int32_t>::max();
+            setMax[a] = std::numeric_limits<int32_t>::min();
+        }
+    }
+    void note(const Coord& relative, bool erase)
+    {
+        if (erase) {
+            anyErase = true;
+            return;
+        }
+        for (int a = 0; a < 3; ++a) {
+            setMin[a] = std::min(setMin[a], relative[a]);
+            setMax[a] = std::max(setMax[a], relative[a]);
+        }
     }
     bool empty() const
     {
@@ -159,6 +185,7 @@ void OctreeVolume::setVoxel(const Coord& c, Rgba8 value)
     const Coord r = c - mOrigin;
     const uint64_t key = mortonEncode(uint32_t(r.x), uint32_t(r.y), uint32_t(r.z));
     std::lock_guard<std::mutex> lock(mMutex);
+    mPending->note(r, value.isEmpty());
     std::visit([&](auto& v) { v.push_back(std::decay_t<decltype(v)>::value_type::make(key, value.normalized().packed())); },
                mPending->edits);
 }
@@ -179,11 +206,20 @@ void OctreeVolume::insertBatch(const VoxelRecord* voxels, size_t count)
             pending.resize(start + count);
             EditT* out = pending.data() + start;
             const Coord origin = mOrigin;
+            std::mutex merge;
             tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
+                PendingEdits local(0);
                 for (size_t i = r.begin(); i != r.end(); ++i) {
                     const Coord q = voxels[i].coord - origin;
-                    out[i] = EditT::make(mortonEncode(uint32_t(q.x), uint32_t(q.y), uint32_t(q.z)),
-                                         voxels[i].value.normalized().packed());
+                    const uint32_t colour = voxels[i].value.normalized().packed();
+                    out[i] = EditT::make(mortonEncode(uint32_t(q.x), uint32_t(q.y), uint32_t(q.z)), colour);
+                    local.note(q, colour == 0);
+                }
+                std::lock_guard<std::mutex> g(merge);
+                mPending->anyErase = mPending->anyErase || local.anyErase;
+                for (int a = 0; a < 3; ++a) {
+                    mPending->setMin[a] = std::min(mPending->setMin[a], local.setMin[a]);
+                    mPending->setMax[a] = std::max(mPending->setMax[a], local.setMax[a]);
                 }
             });
         },
@@ -206,6 +242,17 @@ void OctreeVolume::flush() const
             }
             pending.resize(out);
 
+            // Bulk path: into an empty tree without erasures, one tight pass
+            // per level (octree_builder.h) instead of the general merge.
+            if ((octree::headerOf(mBuffer).flags & kOctreeEmpty) && !mPending->anyErase) {
+                mBuffer = octree::buildFromSortedVoxels(
+                    mDepth, mOrigin, pending.size(), [&](size_t i) { return pending[i].key(); },
+                    [&](size_t i) { return pending[i].colour(); }, mPending->setMin, mPending->setMax);
+                pending.clear();
+                pending.shrink_to_fit();
+                return;
+            }
+
             octree::Builder b(mDepth, mOrigin);
             auto next = pending.begin();
             const auto end = pending.end();
@@ -225,6 +272,7 @@ void OctreeVolume::flush() const
             pending.shrink_to_fit();
         },
         mPending->edits);
+    mPending->reset();
     mLastBuildMs = sw.milliseconds();
 }
 
