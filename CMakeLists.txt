@@ -62,6 +62,7 @@ list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED COMPONENTS openvdb nanovdb)
 # CGAL 5 is header-only; its exact predicates decide the solid voxelizer's ties.
 find_package(CGAL REQUIRED)
+find_package(embree 3 REQUIRED)
 
 vdbvox_warnings_target(vdbvox_warnings)
 # x86-64-v2 (SSE4.2 + POPCNT, every x86-64 CPU since about 2009): the octree's

@@ -7,6 +7,7 @@ add_library(vdbvox_core STATIC
   src/camera.cpp
   src/cpu_renderer.cpp
   src/dense_volume.cpp
+  src/embree_renderer.cpp
   src/image.cpp
   src/image_io.cpp
   src/magicavoxel.cpp
@@ -24,5 +25,5 @@ add_library(vdbvox_core STATIC
 target_include_directories(vdbvox_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(vdbvox_core
   PUBLIC glm::glm TBB::tbb Threads::Threads OpenVDB::nanovdb
-  PRIVATE PkgConfig::OIIO CGAL::CGAL vdbvox_warnings)
+  PRIVATE PkgConfig::OIIO CGAL::CGAL embree vdbvox_warnings)
 target_compile_features(vdbvox_core PUBLIC cxx_std_17)

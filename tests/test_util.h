@@ -2,8 +2,11 @@
 // data paths, small volumes.  Runs on: host.
 #pragma once
 
+#include "vdbvox/mesh.h"
+
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -69,6 +72,36 @@ inline std::string sharedData(const std::string& relative)
 {
     const std::filesystem::path p = std::filesystem::path(VDBVOX_SHARED_DATA_DIR) / relative;
     return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+inline /// A UV sphere of radius r around c as an indexed closed mesh (our own code).
+Mesh uvSphere(const DVec3& c, double r, int rings, int segments, bool inward = false)
+{
+    constexpr double kPi = 3.14159265358979323846;
+    Mesh m;
+    m.positions.push_back(c + DVec3(0, r, 0));
+    for (int i = 1; i < rings; ++i) {
+        const double th = kPi * i / rings;
+        for (int j = 0; j < segments; ++j) {
+            const double ph = 2 * kPi * j / segments;
+            m.positions.push_back(c + r * DVec3(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)));
+        }
+    }
+    m.positions.push_back(c - DVec3(0, r, 0));
+    const uint32_t south = uint32_t(m.positions.size() - 1);
+    auto ring = [&](int i, int j) { return uint32_t(1 + (i - 1) * segments + (j % segments)); };
+    auto add = [&](uint32_t a, uint32_t b, uint32_t d) {
+        m.triangles.push_back(inward ? std::array<uint32_t, 3>{a, d, b} : std::array<uint32_t, 3>{a, b, d});
+    };
+    for (int j = 0; j < segments; ++j) add(0, ring(1, j + 1), ring(1, j));
+    for (int i = 1; i < rings - 1; ++i)
+        for (int j = 0; j < segments; ++j) {
+            add(ring(i, j), ring(i, j + 1), ring(i + 1, j));
+            add(ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j));
+        }
+    for (int j = 0; j < segments; ++j) add(south, ring(rings - 1, j), ring(rings - 1, j + 1));
+    m.triangleMaterial.assign(m.triangles.size(), -1);
+    return m;
 }
 
 } // namespace vdbvox::test

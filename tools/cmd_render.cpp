@@ -7,7 +7,9 @@
 #include "vdbvox/binary_io.h"
 #include "vdbvox/cpu_renderer.h"
 #include "vdbvox/error.h"
+#include "vdbvox/embree_renderer.h"
 #include "vdbvox/image.h"
+#include "vdbvox/mesh.h"
 #include "vdbvox/octree_volume.h"
 #include "vdbvox/stopwatch.h"
 
@@ -69,6 +71,49 @@ RenderResult renderOn(const std::string& device, const VolumeView& view, const T
     return CpuRenderer().render(view, xform, settings);
 }
 
+/// --backend mesh: the polygon baseline through Embree.
+void renderMesh(const RenderOptions& o)
+{
+    if (!isMeshFile(o.input))
+        throw UsageError("--backend mesh renders a polygon mesh (.obj .ply .off .stl); '" + o.input +
+                         "' is a voxel file");
+    if (o.backend != "mesh")
+        throw UsageError(o.input + " is a mesh: render it with --backend mesh, or voxelize it first with vdbvox convert");
+    if (o.device != "cpu") throw UsageError("--backend mesh runs on the CPU (Embree); drop --device " + o.device);
+    if (o.lod >= 0) throw UsageError("--lod needs the octree backend");
+    if (!o.heatmap.empty()) throw UsageError("--heatmap is for voxel backends (it counts traversal steps)");
+    if (!o.statsJson.empty()) checkWritable(o.statsJson);
+    Stopwatch total, sw;
+    const Mesh mesh = loadMesh(o.input);
+    Statistics stages;
+    stages.add("load_ms", sw.milliseconds());
+    const EmbreeRenderer embree(mesh);
+    stages.add("build_ms", embree.buildMilliseconds());
+    DVec3 lo, hi;
+    mesh.bounds(lo, hi);
+    Statistics notes;
+    const RenderSettings settings = makeRenderSettings(o.view, lo, hi, notes);
+    const RenderResult result = embree.render(settings);
+    stages.add("render_ms", result.renderMilliseconds);
+    sw.restart();
+    result.image.write(o.output);
+    stages.add("write_ms", sw.milliseconds());
+    stages.add("total_ms", total.milliseconds());
+    Statistics meshStats;
+    meshStats.add("backend", "mesh");
+    meshStats.add("triangles", uint64_t(mesh.triangles.size()));
+    meshStats.add("vertices", uint64_t(mesh.positions.size()));
+    Statistics renderStats = result.statistics();
+    renderStats.append(notes);
+    printStatistics("mesh " + o.input, meshStats);
+    printStatistics("render -> " + o.output, renderStats);
+    printStatistics("timing", stages);
+    if (!o.statsJson.empty())
+        writeJsonFile(o.statsJson, nlohmann::json{{"command", "render"}, {"input", o.input}, {"output", o.output},
+                                                  {"volume", toJson(meshStats)}, {"render", toJson(renderStats)},
+                                                  {"stages", toJson(stages)}, {"machine", machineJson()}});
+}
+
 void runRender(const RenderOptions& o)
 {
     Stopwatch total;
@@ -77,6 +122,10 @@ void runRender(const RenderOptions& o)
     if (o.device == "cuda") requireCudaDevice();
     // Validate everything cheap before the expensive load.
     Image::checkWritablePath(o.output);
+    if (o.backend == "mesh" || isMeshFile(o.input)) {
+        renderMesh(o);
+        return;
+    }
     if (!o.heatmap.empty()) Image::checkWritablePath(o.heatmap);
     const BackendEntry* target = o.backend.empty() ? nullptr : &BackendRegistry::global().require(o.backend);
     if (!o.statsJson.empty()) checkWritable(o.statsJson);
@@ -129,9 +178,11 @@ void addRenderCommand(CLI::App& app)
 {
     auto o = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand("render", "ray-cast a voxel file into an image (PNG, EXR, TIFF, JPEG)");
-    cmd->add_option("input", o->input, "voxel file (.vxd dense, .mxo octree, .vdb OpenVDB)")->required();
+    cmd->add_option("input", o->input, "voxel file (.vxd .mxo .vdb .binvox .vox), or a mesh with --backend mesh")->required();
     cmd->add_option("-o,--output", o->output, "image file; the extension picks the format")->required();
-    cmd->add_option("--backend", o->backend, "render from this backend (the file is converted into it if needed)");
+    cmd->add_option("--backend", o->backend,
+                    "render from this backend (converted into it if needed); 'mesh' ray-traces a polygon mesh "
+                    "with Embree, the baseline");
     cmd->add_option("--device", o->device, "cpu or cuda (default cpu)");
     cmd->add_option("--stats-json", o->statsJson, "write timings, memory and ray statistics as JSON");
     cmd->add_option("--heatmap", o->heatmap,

@@ -31,6 +31,13 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
 
 RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, Statistics& notes)
 {
+    DVec3 lo, hi;
+    worldBoundsOf(volume, lo, hi);
+    return makeRenderSettings(o, lo, hi, notes);
+}
+
+RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const DVec3& hi, Statistics& notes)
+{
     RenderSettings s;
     int width = 0, height = 0;
     parseImageSize(o.size, width, height);
@@ -50,23 +57,19 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, St
     s.opacityThreshold = float(o.opacityThreshold);
 
     if (o.camera.empty() && o.lookAt.empty() && o.rotation.empty()) {
-        s.camera = autoFrameCamera(volume, width, height, o.fov);
+        s.camera = autoFrameCamera(lo, hi, width, height, o.fov);
         notes.add("camera", "auto-framed");
     } else {
         Camera cam(width, height, o.fov);
         cam.setResolution(width, height);
         cam.setHorizontalFov(o.fov);
-        const Camera framed = autoFrameCamera(volume, width, height, o.fov);
+        const Camera framed = autoFrameCamera(lo, hi, width, height, o.fov);
         const DVec3 eye = o.camera.empty() ? framed.position() : parseVec3(o.camera, "--camera");
         if (!o.rotation.empty()) {
             const DVec3 r = parseVec3(o.rotation, "--rotation");
             cam.setPosition(eye);
             cam.setRotation(r.x, r.y, r.z);
         } else {
-            CoordBBox b = volume.bounds();
-            if (b.empty()) b = volume.extent();
-            DVec3 lo, hi;
-            volume.transform().worldBounds(b, lo, hi);
             const DVec3 target = o.lookAt.empty() ? (lo + hi) * 0.5 : parseVec3(o.lookAt, "--look-at");
             if (target == eye) throw UsageError("--camera and --look-at are the same point");
             cam.lookAt(eye, target, parseVec3(o.up, "--up"));
@@ -75,7 +78,7 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, St
         notes.add("camera", "user");
     }
     for (const auto& l : o.lights) s.lights.push_back(parseLight(l));
-    if (s.lights.empty()) s.lights.push_back(autoLight(volume, s.camera));
+    if (s.lights.empty()) s.lights.push_back(autoLight(lo, hi, s.camera));
     return s;
 }
 

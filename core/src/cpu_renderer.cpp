@@ -83,15 +83,18 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
     return out;
 }
 
-Camera autoFrameCamera(const Volume& volume, int width, int height, double hfovDegrees)
+void worldBoundsOf(const Volume& volume, DVec3& lo, DVec3& hi)
+{
+    CoordBBox b = volume.bounds();
+    if (b.empty()) b = volume.extent();
+    volume.transform().worldBounds(b, lo, hi);
+}
+
+Camera autoFrameCamera(const DVec3& lo, const DVec3& hi, int width, int height, double hfovDegrees)
 {
     Camera cam(width, height, hfovDegrees);
     cam.setResolution(width, height);
     cam.setHorizontalFov(hfovDegrees);
-    CoordBBox b = volume.bounds();
-    if (b.empty()) b = volume.extent();
-    DVec3 lo, hi;
-    volume.transform().worldBounds(b, lo, hi);
     const DVec3 centre = (lo + hi) * 0.5;
     const double radius = std::max(1e-9, 0.5 * glm::length(hi - lo));
     const double halfFov = 0.5 * std::min(cam.horizontalFov(), cam.verticalFov()) * 3.14159265358979323846 / 180.0;
@@ -101,12 +104,15 @@ Camera autoFrameCamera(const Volume& volume, int width, int height, double hfovD
     return cam;
 }
 
-PointLight autoLight(const Volume& volume, const Camera& camera)
+Camera autoFrameCamera(const Volume& volume, int width, int height, double hfovDegrees)
 {
-    CoordBBox b = volume.bounds();
-    if (b.empty()) b = volume.extent();
     DVec3 lo, hi;
-    volume.transform().worldBounds(b, lo, hi);
+    worldBoundsOf(volume, lo, hi);
+    return autoFrameCamera(lo, hi, width, height, hfovDegrees);
+}
+
+PointLight autoLight(const DVec3& lo, const DVec3& hi, const Camera& camera)
+{
     const double radius = 0.5 * glm::length(hi - lo);
     PointLight l;
     l.position = Vec3(camera.position() + camera.up() * (1.5 * radius) - camera.right() * (1.0 * radius));
@@ -114,6 +120,13 @@ PointLight autoLight(const Volume& volume, const Camera& camera)
     l.intensity = 0.9f;
     l.radius = 0.0f;
     return l;
+}
+
+PointLight autoLight(const Volume& volume, const Camera& camera)
+{
+    DVec3 lo, hi;
+    worldBoundsOf(volume, lo, hi);
+    return autoLight(lo, hi, camera);
 }
 
 } // namespace vdbvox

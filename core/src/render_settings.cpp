@@ -68,7 +68,7 @@ Statistics RenderResult::statistics() const
     s.add("mean_steps_per_ray", rays ? double(totalSteps) / double(rays) : 0.0);
     s.add("max_steps_per_ray", int64_t(maxSteps));
     s.add("threads", threads);
-    if (device != "cpu") {
+    if (device.rfind("cuda", 0) == 0) {
         s.add("device_memory_bytes", deviceBytes);
         s.add("upload_ms", uploadMilliseconds);
     }

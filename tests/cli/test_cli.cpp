@@ -77,6 +77,10 @@ const BadCase kBadCases[] = {
     {"ConvertSameFile", "convert {{VXD}} ./good.vxd", 2, "same file"},
     {"ConvertExtensionMismatch", "convert {{VXD}} x.mxo --backend vdb", 2, "belongs to the 'octree' backend"},
     {"ConvertMissingInput", "convert nothing.vdb x.mxo", 1, "nothing.vdb: no such file"},
+    {"MeshBackendOnVoxels", "render {{VXD}} -o a.png --backend mesh", 2, "renders a polygon mesh"},
+    {"MeshWithoutMeshBackend", "render m.obj -o a.png", 2, "render it with --backend mesh"},
+    {"SolidNeedsAMesh", "convert {{VXD}} x.mxo --solid", 2, "--solid applies to mesh input"},
+    {"SolidOpenMesh", "convert open.obj x.mxo --solid", 1, "3 boundary edges"},
     {"LodNeedsOctree", "render {{VXD}} -o a.png --lod 2", 2, "--lod needs the octree backend"},
     {"LodTooDeep", "render {{VXD}} -o a.png --backend octree --lod 9", 2, "deeper than the tree"},
 };
@@ -102,6 +106,8 @@ TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
         f.put('\x7f');
     }
     std::ofstream(dir.file("log-free.txt")) << "plain text";
+    std::ofstream(dir.file("m.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+    std::ofstream(dir.file("open.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
     const size_t before = dir.entryCount();
 
     std::string args = c.args;

@@ -268,37 +268,6 @@ TEST(Voxelizer, AgreesWithBinvoxOnTheTrimeshChair)
     EXPECT_GE(iou, 0.95) << "IoU " << iou;
 }
 
-namespace {
-/// A UV sphere of radius r around c as an indexed closed mesh (our own code).
-Mesh uvSphere(const DVec3& c, double r, int rings, int segments, bool inward = false)
-{
-    constexpr double kPi = 3.14159265358979323846;
-    Mesh m;
-    m.positions.push_back(c + DVec3(0, r, 0));
-    for (int i = 1; i < rings; ++i) {
-        const double th = kPi * i / rings;
-        for (int j = 0; j < segments; ++j) {
-            const double ph = 2 * kPi * j / segments;
-            m.positions.push_back(c + r * DVec3(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)));
-        }
-    }
-    m.positions.push_back(c - DVec3(0, r, 0));
-    const uint32_t south = uint32_t(m.positions.size() - 1);
-    auto ring = [&](int i, int j) { return uint32_t(1 + (i - 1) * segments + (j % segments)); };
-    auto add = [&](uint32_t a, uint32_t b, uint32_t d) {
-        m.triangles.push_back(inward ? std::array<uint32_t, 3>{a, d, b} : std::array<uint32_t, 3>{a, b, d});
-    };
-    for (int j = 0; j < segments; ++j) add(0, ring(1, j + 1), ring(1, j));
-    for (int i = 1; i < rings - 1; ++i)
-        for (int j = 0; j < segments; ++j) {
-            add(ring(i, j), ring(i, j + 1), ring(i + 1, j));
-            add(ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j));
-        }
-    for (int j = 0; j < segments; ++j) add(south, ring(rings - 1, j), ring(rings - 1, j + 1));
-    m.triangleMaterial.assign(m.triangles.size(), -1);
-    return m;
-}
-} // namespace
 
 TEST(SolidVoxelizer, BoxInteriorIsExact)
 {
@@ -324,7 +293,7 @@ TEST(SolidVoxelizer, SphereVolumeForBothWindings)
     GridPlacement g;
     g.xform = Transform(1.0, DVec3(0.0));
     g.extent = CoordBBox::fromDim(48, 48, 48);
-    const Mesh out = uvSphere(DVec3(24.5), r, 64, 128), in = uvSphere(DVec3(24.5), r, 64, 128, true);
+    const Mesh out = test::uvSphere(DVec3(24.5), r, 64, 128), in = test::uvSphere(DVec3(24.5), r, 64, 128, true);
     const auto a = voxelizeSolid(out, g, nullptr, 2), b = voxelizeSolid(in, g, nullptr, 1);
     ASSERT_EQ(a.size(), b.size());
     for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i].coord, b[i].coord);
@@ -334,7 +303,7 @@ TEST(SolidVoxelizer, SphereVolumeForBothWindings)
 
 TEST(SolidVoxelizer, OpenMeshesAreRefusedNamingTheHoles)
 {
-    Mesh m = uvSphere(DVec3(24.0), 10.0, 16, 32);
+    Mesh m = test::uvSphere(DVec3(24.0), 10.0, 16, 32);
     m.triangles.pop_back(); // one triangle missing: a hole of three boundary edges
     m.triangleMaterial.pop_back();
     EXPECT_EQ(checkClosedMesh(m).boundaryEdges, 3u);

@@ -25,7 +25,12 @@ public:
 /// A camera framing `volume`'s active bounds: looking at their centre from the
 /// +Z/+Y/+X octant, the whole box inside the horizontal and vertical fields of view.
 Camera autoFrameCamera(const Volume& volume, int width, int height, double hfovDegrees = 45.0);
+/// The same framing for a world box [lo, hi].
+Camera autoFrameCamera(const DVec3& lo, const DVec3& hi, int width, int height, double hfovDegrees = 45.0);
 /// A light above and to the side of the camera, scaled to the volume.
 PointLight autoLight(const Volume& volume, const Camera& camera);
+PointLight autoLight(const DVec3& lo, const DVec3& hi, const Camera& camera);
+/// World box of the volume's active voxels (its extent when empty).
+void worldBoundsOf(const Volume& volume, DVec3& lo, DVec3& hi);
 
 } // namespace vdbvox

@@ -1,0 +1,38 @@
+// embree_renderer.h — the polygon baseline: the source mesh ray-traced with
+// Embree 3 under the same camera, lights, shadow rays and Lambert shading as
+// the voxel renderers, so every voxel image has its polygon counterpart.
+//
+// Runs on: host.  render() is const and thread-compatible; the Embree scene is
+// built once per EmbreeRenderer (construction) and reused across frames.
+// Embree headers stay in embree_renderer.cpp.
+#pragma once
+
+#include "vdbvox/mesh.h"
+#include "vdbvox/render_settings.h"
+
+#include <memory>
+
+namespace vdbvox {
+
+class EmbreeRenderer {
+public:
+    /// Builds the Embree scene (BVH) for `mesh`; throws vdbvox::Error on failure.
+    explicit EmbreeRenderer(const Mesh& mesh);
+    ~EmbreeRenderer();
+    EmbreeRenderer(const EmbreeRenderer&) = delete;
+    EmbreeRenderer& operator=(const EmbreeRenderer&) = delete;
+
+    /// First-hit rendering with face normals (the mode setting must be First).
+    /// Uses Embree's single-ray API (rtcIntersect1/rtcOccluded1); the
+    /// statistics name it ("embree rtcIntersect1").
+    RenderResult render(const RenderSettings& settings) const;
+    /// Milliseconds the BVH build took.
+    double buildMilliseconds() const;
+
+    struct Impl;
+
+private:
+    std::unique_ptr<Impl> mImpl;
+};
+
+} // namespace vdbvox
