@@ -10,6 +10,7 @@
 #include "backends.h"
 
 #include "vdbvox/cpu_renderer.h"
+#include "vdbvox/embree_renderer.h"
 #include "vdbvox/mesh.h"
 #include "vdbvox/registry.h"
 #include "vdbvox/voxelizer.h"
@@ -80,6 +81,25 @@ int main(int argc, char** argv)
                         double(volume->memoryBytes()) / double(voxels.size()), render.medianMs,
                         shadowMs > 0.0 ? std::to_string(int(shadowMs + 0.5)).c_str() : "-");
         }
+    }
+    // The polygon baseline with the same framing (the mesh's own bounds).
+    {
+        DVec3 lo, hi;
+        mesh.bounds(lo, hi);
+        RenderSettings s;
+        s.camera = autoFrameCamera(lo, hi, width, height, 40.0);
+        s.lights = {autoLight(lo, hi, s.camera)};
+        s.threads = threads;
+        const EmbreeRenderer embree(mesh);
+        RenderResult r;
+        const bench::Timing t = bench::measure([&] { r = embree.render(s); }, 1, reps);
+        size_t covered = 0;
+        for (const Vec4& p : r.image.pixels()) covered += p.w > 0.0f ? 1 : 0;
+        bench::require(covered > size_t(width) * size_t(height) / 20, "the Embree image shows no bunny");
+        s.shadows = true;
+        const bench::Timing ts = bench::measure([&] { r = embree.render(s); }, 1, reps);
+        std::printf("%-6s %10s %12s | %-7s %10.1f %10s %9s %10.1f %12d\n", "mesh", "-", "-", "embree",
+                    embree.buildMilliseconds(), "-", "-", t.medianMs, int(ts.medianMs + 0.5));
     }
     std::printf("\nchecks passed: every backend holds every voxel and renders the identical image\n");
     return 0;
