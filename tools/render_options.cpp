@@ -7,6 +7,9 @@
 #include "vdbvox/render_kernel.h"
 #include "vdbvox/volume.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace vdbvox::cli {
 
 void addViewOptions(CLI::App& cmd, ViewOptions& o)
@@ -21,6 +24,10 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     cmd.add_option("--light", o.lights,
                    "point light x,y,z[,r,g,b[,intensity[,radius]]] (repeatable; default: one above the camera)");
     cmd.add_flag("--shadows", o.shadows, "trace shadow rays to every light");
+    cmd.add_option("--normals", o.normals,
+                   "first hit: 'face' (the thesis's cube-face normal, default) or 'gradient' (smooth, from neighbours)");
+    cmd.add_option("--ortho", o.ortho, "orthographic projection showing this many world units across (default: perspective)");
+    cmd.add_option("--orbit", o.orbit, "turn the camera this many degrees about the vertical axis through its target");
     cmd.add_option("--mode", o.mode, "compositing: first, average, mip, accumulate (default first)");
     cmd.add_option("--ambient", o.ambient, "ambient light level 0..1 (default 0.15)");
     cmd.add_option("--background", o.background, "background colour r,g,b[,a] in 0..1 (default transparent)");
@@ -50,6 +57,11 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
     if (o.lights.size() > size_t(kMaxLights))
         throw UsageError(detail::concat(o.lights.size(), " lights given, at most ", kMaxLights, " are supported"));
     s.mode = parseRenderMode(o.mode);
+    if (o.normals != "face" && o.normals != "gradient")
+        throw UsageError("--normals must be 'face' or 'gradient', got '" + o.normals + "'");
+    s.gradientNormals = o.normals == "gradient";
+    if (!(o.ortho >= 0.0) || !std::isfinite(o.ortho)) throw UsageError("--ortho must be a positive width");
+    if (!std::isfinite(o.orbit)) throw UsageError("--orbit must be a number of degrees");
     s.shadows = o.shadows;
     s.threads = o.threads;
     s.ambient = Vec3(float(o.ambient));
@@ -76,6 +88,22 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
         }
         s.camera = cam;
         notes.add("camera", "user");
+    }
+    if (o.orbit != 0.0) {
+        // Rotate the eye about the vertical line through the point it looks at.
+        const DVec3 eye = s.camera.position();
+        const double dist = std::max(1e-12, glm::length(hi - lo));
+        const DVec3 target = eye + s.camera.forward() * glm::dot((lo + hi) * 0.5 - eye, s.camera.forward());
+        const double a = o.orbit * 3.14159265358979323846 / 180.0;
+        const DVec3 r = eye - target;
+        const DVec3 turned(r.x * std::cos(a) + r.z * std::sin(a), r.y, -r.x * std::sin(a) + r.z * std::cos(a));
+        (void)dist;
+        s.camera.lookAt(target + turned, target, s.camera.up());
+        notes.add("orbit_deg", o.orbit);
+    }
+    if (o.ortho > 0.0) {
+        s.camera.setOrthographic(o.ortho);
+        notes.add("projection", "orthographic");
     }
     for (const auto& l : o.lights) s.lights.push_back(parseLight(l));
     if (s.lights.empty()) s.lights.push_back(autoLight(lo, hi, s.camera));

@@ -24,6 +24,9 @@ struct ViewOptions {
     std::string rotation; ///< yaw,pitch,roll degrees (instead of --look-at)
     std::vector<std::string> lights;
     bool shadows = false;
+    std::string normals = "face";
+    double ortho = 0.0;   ///< orthographic view width (world units); 0 = perspective
+    double orbit = 0.0;   ///< degrees to turn the camera about the vertical through the target
     std::string mode = "first";
     double ambient = 0.15;
     std::string background = "0,0,0,0";

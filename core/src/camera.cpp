@@ -58,19 +58,28 @@ double Camera::verticalFov() const
     return 2.0 * std::atan(halfH / aspect()) / kDegToRad;
 }
 
+void Camera::setOrthographic(double viewWidth)
+{
+    VDBVOX_CHECK(viewWidth >= 0.0 && std::isfinite(viewWidth), "orthographic view width must be >= 0, got ", viewWidth);
+    mOrthoWidth = viewWidth;
+}
+
 RayGenerator Camera::rayGenerator() const
 {
-    // Image plane at distance 1: half-width tan(hfov/2), half-height from the aspect.
-    const double halfW = std::tan(mHfovDeg * 0.5 * kDegToRad);
+    // Perspective: the image plane at distance 1, half-width tan(hfov/2).
+    // Orthographic: the image plane itself, half-width viewWidth/2.
+    const double halfW = mOrthoWidth > 0.0 ? 0.5 * mOrthoWidth : std::tan(mHfovDeg * 0.5 * kDegToRad);
     const double halfH = halfW / aspect();
     const DVec3 du = mRight * (2.0 * halfW / mWidth);
     const DVec3 dv = -mUp * (2.0 * halfH / mHeight);
-    const DVec3 corner = mForward - mRight * halfW + mUp * halfH;
+    const DVec3 corner = (mOrthoWidth > 0.0 ? DVec3(0.0) : mForward) - mRight * halfW + mUp * halfH;
     RayGenerator g;
     g.origin = Vec3(mPosition);
     g.corner = Vec3(corner);
     g.du = Vec3(du);
     g.dv = Vec3(dv);
+    g.forward = Vec3(mForward);
+    g.orthographic = mOrthoWidth > 0.0 ? 1 : 0;
     return g;
 }
 
@@ -84,6 +93,7 @@ RayGenerator Camera::rayGenerator(const Transform& xform) const
     g.corner = Vec3(DVec3(g.corner) * s);
     g.du = Vec3(DVec3(g.du) * s);
     g.dv = Vec3(DVec3(g.dv) * s);
+    g.forward = Vec3(DVec3(g.forward) * s);
     return g;
 }
 

@@ -43,6 +43,7 @@ FrameParams makeFrameParams(const RenderSettings& settings, const Transform& xfo
     fp.height = cam.height();
     fp.mode = settings.mode;
     fp.shadows = settings.shadows;
+    fp.gradientNormals = settings.gradientNormals;
     fp.ambient = settings.ambient;
     fp.background = settings.background;
     fp.opacityThreshold = settings.opacityThreshold;

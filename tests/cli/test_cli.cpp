@@ -81,6 +81,8 @@ const BadCase kBadCases[] = {
     {"MeshWithoutMeshBackend", "render m.obj -o a.png", 2, "render it with --backend mesh"},
     {"SolidNeedsAMesh", "convert {{VXD}} x.mxo --solid", 2, "--solid applies to mesh input"},
     {"SolidOpenMesh", "convert open.obj x.mxo --solid", 1, "3 boundary edges"},
+    {"UnknownNormals", "render {{VXD}} -o a.png --normals bumpy", 2, "--normals must be 'face' or 'gradient'"},
+    {"NegativeOrtho", "render {{VXD}} -o a.png --ortho -1", 2, "--ortho must be a positive width"},
     {"LodNeedsOctree", "render {{VXD}} -o a.png --lod 2", 2, "--lod needs the octree backend"},
     {"LodTooDeep", "render {{VXD}} -o a.png --backend octree --lod 9", 2, "deeper than the tree"},
 };
@@ -159,6 +161,13 @@ TEST(Cli, GenerateInfoRenderPipelineWritesStatistics)
     EXPECT_GT(stats["render"]["rays_per_second"].get<double>(), 0.0);
     EXPECT_GT(stats["volume"]["memory_bytes"].get<int64_t>(), 48 * 48 * 48 * 3);
     for (const char* stage : {"load_ms", "render_ms", "write_ms"}) EXPECT_TRUE(stats["stages"].contains(stage)) << stage;
+
+    r = runTool("render t.vxd -o o.png --size 32x24 --orbit 90 --ortho 2 --normals gradient --stats-json o.json", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    std::ifstream oin(dir.file("o.json"));
+    const auto o = nlohmann::json::parse(oin);
+    EXPECT_EQ(o["render"]["orbit_deg"].get<double>(), 90.0);
+    EXPECT_EQ(o["render"]["projection"], "orthographic");
 }
 
 TEST(Cli, OctreeBackendFromExtensionConversionAndLod)

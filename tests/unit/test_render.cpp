@@ -233,3 +233,84 @@ TEST(EmbreeRenderer, ShadowRaysDarkenTheFloorUnderABlocker)
     EXPECT_NEAR(shadowed.image.at(16, 16).x, s.ambient.x * grey, 1e-4f) << "only ambient light under the ball";
     EXPECT_GT(shadowed.image.at(1, 16).x, 0.5f) << "the floor beside the shadow stays lit";
 }
+
+TEST(CpuRenderer, OrthographicSilhouetteHasNoPerspective)
+{
+    const int res = 128, w = 200, h = 200;
+    DenseVolume vol = grid(res);
+    generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.5")), Rgba8(200, 200, 200, 255));
+    RenderSettings s = settingsFor(w, h, 30.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
+    s.camera.setOrthographic(2.0); // 2 world units across 200 pixels
+    const RenderResult r = CpuRenderer().render(vol, s);
+    const double pixelsPerUnit = w / 2.0, voxelPixels = pixelsPerUnit * 2.0 / res;
+    EXPECT_NEAR(std::sqrt(double(coveredPixels(r.image)) / kPi), 0.5 * pixelsPerUnit, voxelPixels);
+    // Parallel rays: moving the camera back changes nothing.
+    RenderSettings far = s;
+    far.camera.lookAt(DVec3(0, 0, 9), DVec3(0, 0, 0));
+    far.camera.setOrthographic(2.0);
+    EXPECT_EQ(coveredPixels(CpuRenderer().render(vol, far).image), coveredPixels(r.image));
+}
+
+// A solid ball lit from the camera: gradient normals shade it closer to the
+// analytic sphere than the cube-face normal does.
+TEST(CpuRenderer, GradientNormalsApproachTheTrueSphere)
+{
+    DenseVolume vol = grid(96);
+    generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.6")), Rgba8(255, 255, 255, 255));
+    RenderSettings s = settingsFor(96, 96, 30.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
+    s.ambient = Vec3(0.0f);
+    PointLight light;
+    light.position = Vec3(0.0f, 0.0f, 40.0f);
+    s.lights = {light};
+    const RenderResult face = CpuRenderer().render(vol, s);
+    s.gradientNormals = true;
+    const RenderResult smooth = CpuRenderer().render(vol, s);
+    double errFace = 0.0, errSmooth = 0.0;
+    size_t n = 0;
+    const RayGenerator gen = s.camera.rayGenerator();
+    for (int y = 0; y < 96; ++y)
+        for (int x = 0; x < 96; ++x) {
+            if (face.image.at(x, y).w == 0.0f) continue;
+            const Ray ray = gen.ray(x, y);
+            // Analytic hit on the sphere of radius 0.6.
+            const float b = glm::dot(ray.origin, ray.dir), c = glm::dot(ray.origin, ray.origin) - 0.36f;
+            const float disc = b * b - c;
+            if (disc <= 0.0f) continue;
+            const Vec3 p = ray.at(-b - std::sqrt(disc));
+            const float expected = std::max(0.0f, glm::dot(glm::normalize(p), glm::normalize(light.position - p)));
+            errFace += std::abs(face.image.at(x, y).x - expected);
+            errSmooth += std::abs(smooth.image.at(x, y).x - expected);
+            ++n;
+        }
+    ASSERT_GT(n, 1000u);
+    EXPECT_LT(errSmooth, 0.7 * errFace) << "mean error face " << errFace / n << " gradient " << errSmooth / n;
+}
+
+TEST(CpuRenderer, MaximumIntensityPicksTheBrightVoxel)
+{
+    DenseVolume vol(CoordBBox::fromDim(16, 16, 16), Transform(1.0, DVec3(0.0)));
+    for (int z = 0; z < 16; ++z) vol.setVoxel(Coord(8, 8, z), Rgba8(40, 40, 40, 255));
+    vol.setVoxel(Coord(8, 8, 3), Rgba8(250, 10, 10, 255)); // bright, behind dim voxels
+    RenderSettings s = settingsFor(9, 9, 5.0, DVec3(8.5, 8.5, 40), DVec3(8.5, 8.5, 0));
+    s.mode = RenderMode::Max;
+    const Vec4 p = CpuRenderer().render(vol, s).image.at(4, 4);
+    EXPECT_NEAR(p.x, 250.0f / 255.0f, 1e-6f);
+    EXPECT_NEAR(p.y, 10.0f / 255.0f, 1e-6f);
+}
+
+// Average (X-ray): the path-length-weighted mean over the volume's bounds;
+// a uniform block filling the bounds averages to its own colour and alpha.
+TEST(CpuRenderer, AverageOfAUniformBlockIsItsColour)
+{
+    DenseVolume vol(CoordBBox::fromDim(8, 8, 8), Transform(1.0, DVec3(0.0)));
+    for (int x = 0; x < 8; ++x)
+        for (int y = 0; y < 8; ++y)
+            for (int z = 0; z < 8; ++z) vol.setVoxel(Coord(x, y, z), Rgba8(255, 102, 0, 128));
+    RenderSettings s = settingsFor(9, 9, 5.0, DVec3(4, 4, 30), DVec3(4, 4, 0));
+    s.mode = RenderMode::Average;
+    const Vec4 p = CpuRenderer().render(vol, s).image.at(4, 4);
+    const float a = 128.0f / 255.0f;
+    EXPECT_NEAR(p.w, a, 1e-4f);
+    EXPECT_NEAR(p.x, a * 1.0f, 1e-4f);
+    EXPECT_NEAR(p.y, a * 0.4f, 1e-4f);
+}

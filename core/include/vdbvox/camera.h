@@ -17,19 +17,29 @@ namespace vdbvox {
 
 class Transform;
 
-/// Primary-ray generator: dir(x, y) = corner + (x + 0.5) du + (y + 0.5) dv.
-/// Pixel (0,0) is the top-left of the image.
+/// Primary-ray generator.  Perspective: every ray starts at `origin` with
+/// direction corner + (x + 0.5) du + (y + 0.5) dv.  Orthographic: rays share
+/// the direction `forward` and start at origin + corner + (x + 0.5) du +
+/// (y + 0.5) dv.  Pixel (0,0) is the top-left of the image.
 struct RayGenerator {
     Vec3 origin{0.0f};
-    Vec3 corner{0.0f}; ///< direction through the top-left image corner
-    Vec3 du{0.0f};     ///< direction step per pixel to the right
-    Vec3 dv{0.0f};     ///< direction step per pixel downwards
+    Vec3 corner{0.0f}; ///< to the top-left image corner (direction, or offset when orthographic)
+    Vec3 du{0.0f};     ///< step per pixel to the right
+    Vec3 dv{0.0f};     ///< step per pixel downwards
+    Vec3 forward{0.0f, 0.0f, -1.0f};
+    int32_t orthographic = 0;
 
     VDBVOX_HOSTDEV Ray ray(int x, int y) const
     {
         Ray r;
-        r.origin = origin;
-        r.dir = glm::normalize(corner + du * (float(x) + 0.5f) + dv * (float(y) + 0.5f));
+        const Vec3 v = corner + du * (float(x) + 0.5f) + dv * (float(y) + 0.5f);
+        if (orthographic) {
+            r.origin = origin + v;
+            r.dir = glm::normalize(forward);
+        } else {
+            r.origin = origin;
+            r.dir = glm::normalize(v);
+        }
         r.tmin = 0.0f;
         return r;
     }
@@ -49,6 +59,11 @@ public:
     void setPosition(const DVec3& p) { mPosition = p; }
     void setResolution(int width, int height);
     void setHorizontalFov(double degrees);
+    /// Parallel projection showing `viewWidth` world units across the image
+    /// (the height follows the aspect); 0 returns to perspective.
+    void setOrthographic(double viewWidth);
+    bool isOrthographic() const { return mOrthoWidth > 0.0; }
+    double orthographicWidth() const { return mOrthoWidth; }
 
     const DVec3& position() const { return mPosition; }
     const DVec3& forward() const { return mForward; }
@@ -76,6 +91,7 @@ private:
     int mWidth = 640;
     int mHeight = 480;
     double mHfovDeg = 60.0;
+    double mOrthoWidth = 0.0;
 };
 
 } // namespace vdbvox

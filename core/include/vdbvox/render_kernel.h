@@ -37,6 +37,7 @@ struct FrameParams {
     int32_t height = 0;
     RenderMode mode = RenderMode::First;
     bool shadows = false;
+    bool gradientNormals = false;
     int32_t lightCount = 0;
     PointLight lights[kMaxLights];
     Vec3 ambient{0.0f};
@@ -158,6 +159,26 @@ VDBVOX_HOSTDEV inline Vec3 cubeFaceNormal(int axis, const Vec3& dir)
     return n;
 }
 
+/// Smooth normal from the occupancy of the 26 neighbours (central differences
+/// summed over the 3x3 faces of the neighbourhood: a Sobel-style gradient).
+/// Falls back to `fallback` where the gradient vanishes or faces away.
+template <class View>
+VDBVOX_HOSTDEV Vec3 gradientNormal(const View& view, const Coord& c, const Vec3& dir, const Vec3& fallback)
+{
+    Vec3 g(0.0f);
+    for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                if (dx == 0 && dy == 0 && dz == 0) continue;
+                if (view.value(Coord(c.x + dx, c.y + dy, c.z + dz)).isEmpty()) continue;
+                g += Vec3(float(dx), float(dy), float(dz));
+            }
+    const float len2 = glm::dot(g, g);
+    if (len2 <= 0.0f) return fallback;
+    const Vec3 n = -g / sqrtf(len2); // occupancy grows inwards: the normal points out
+    return glm::dot(n, dir) < 0.0f ? n : fallback;
+}
+
 template <class View>
 VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const Ray& ray, const Span& s,
                                  uint32_t& steps)
@@ -165,7 +186,8 @@ VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const 
     const Vec3 albedo(s.value.rf(), s.value.gf(), s.value.bf());
     int axis = -1;
     const Vec3 p = ray.at(voxelEntry(ray, s.voxel, axis));
-    const Vec3 n = cubeFaceNormal(axis, ray.dir);
+    const Vec3 faceNormal = cubeFaceNormal(axis, ray.dir);
+    const Vec3 n = fp.gradientNormals ? gradientNormal(view, s.voxel, ray.dir, faceNormal) : faceNormal;
     Vec3 light = fp.ambient;
     for (int i = 0; i < fp.lightCount; ++i) {
         const PointLight& L = fp.lights[i];
@@ -180,7 +202,7 @@ VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const 
         if (fp.shadows) {
             // Start just outside the hit face so the ray does not find its own voxel.
             Ray shadow;
-            shadow.origin = p + n * 1e-3f;
+            shadow.origin = p + faceNormal * 1e-3f; // off the hit face, whatever normal shades it
             shadow.dir = toLight;
             shadow.tmin = 0.0f;
             shadow.tmax = dist;

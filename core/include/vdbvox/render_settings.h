@@ -31,6 +31,7 @@ struct RenderSettings {
     std::vector<PointLight> lights; ///< world space
     RenderMode mode = RenderMode::First;
     bool shadows = false;
+    bool gradientNormals = false;   ///< smooth normals from neighbour occupancy instead of the cube face
     Vec3 ambient{0.15f, 0.15f, 0.15f};
     Vec4 background{0.0f, 0.0f, 0.0f, 0.0f};
     float opacityThreshold = 0.99f; ///< accumulate: stop once opacity reaches it
