@@ -314,3 +314,32 @@ TEST(CpuRenderer, AverageOfAUniformBlockIsItsColour)
     EXPECT_NEAR(p.x, a * 1.0f, 1e-4f);
     EXPECT_NEAR(p.y, a * 0.4f, 1e-4f);
 }
+
+// Accumulate with shadows: an opaque white layer facing the camera is lit by a
+// light behind it through a slab 4 voxels thick of per-voxel alpha a (which the
+// camera never sees): the pixel is the slab's transmittance (1 - a)^4.
+TEST(CpuRenderer, AccumulateShadowsUseTransmittance)
+{
+    DenseVolume vol(CoordBBox::fromDim(32, 32, 32), Transform(1.0, DVec3(0.0)));
+    for (int x = 0; x < 32; ++x)
+        for (int y = 0; y < 32; ++y) {
+            vol.setVoxel(Coord(x, y, 10), Rgba8(255, 255, 255, 255));
+            for (int z = 2; z < 6; ++z) vol.setVoxel(Coord(x, y, z), Rgba8(0, 0, 0, 64));
+        }
+    RenderSettings s = settingsFor(9, 9, 2.0, DVec3(16.5, 16.5, 40), DVec3(16.5, 16.5, 0));
+    s.mode = RenderMode::Accumulate;
+    s.shadows = true;
+    s.ambient = Vec3(0.0f);
+    PointLight light;
+    light.position = Vec3(16.5f, 16.5f, -30.0f);
+    s.lights = {light};
+    const Vec4 p = CpuRenderer().render(vol, s).image.at(4, 4);
+    const double expected = std::pow(1.0 - 64.0 / 255.0, 4);
+    EXPECT_NEAR(p.x, expected, 2e-3);
+    EXPECT_NEAR(p.w, 1.0, 1e-6);
+    // Without the slab the layer is fully lit.
+    for (int x = 0; x < 32; ++x)
+        for (int y = 0; y < 32; ++y)
+            for (int z = 2; z < 6; ++z) vol.setVoxel(Coord(x, y, z), Rgba8());
+    EXPECT_NEAR(CpuRenderer().render(vol, s).image.at(4, 4).x, 1.0, 1e-4);
+}

@@ -97,6 +97,70 @@ struct AccumulateVisitor {
     }
 };
 
+/// Transmittance along a shadow ray through translucent voxels, ignoring the
+/// voxel the ray starts in (its own sample).
+struct TransmittanceVisitor {
+    Coord skip;
+    float transmittance = 1.0f;
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        if (s.voxel == skip && s.t0 <= 0.0f) return true;
+        const float a = s.value.af();
+        const float len = s.t1 - s.t0;
+        transmittance *= a >= 1.0f ? 0.0f : powf(1.0f - a, len);
+        return transmittance > 1e-3f;
+    }
+};
+
+/// Light reaching the centre of voxel `c` from every light (ambient included),
+/// attenuated by the transmittance of the voxels between (accumulate mode with
+/// shadows: the volume shadows itself).
+template <class View>
+VDBVOX_HOSTDEV Vec3 inScattered(const View& view, const FrameParams& fp, const Coord& c, uint32_t& steps)
+{
+    const Vec3 p(float(c.x) + 0.5f, float(c.y) + 0.5f, float(c.z) + 0.5f);
+    Vec3 light = fp.ambient;
+    for (int i = 0; i < fp.lightCount; ++i) {
+        const PointLight& L = fp.lights[i];
+        Vec3 toLight = L.position - p;
+        const float dist = glm::length(toLight);
+        if (dist <= 0.0f) continue;
+        const float falloff = L.falloff(dist);
+        if (falloff <= 0.0f) continue;
+        Ray shadow;
+        shadow.origin = p;
+        shadow.dir = toLight / dist;
+        shadow.tmin = 0.0f;
+        shadow.tmax = dist;
+        TransmittanceVisitor tv;
+        tv.skip = c;
+        steps += view.march(shadow, tv);
+        light += L.colour * (L.intensity * falloff * tv.transmittance);
+    }
+    return light;
+}
+
+/// Front-to-back compositing of lit samples (accumulate with shadows).
+template <class View>
+struct LitAccumulateVisitor {
+    const View& view;
+    const FrameParams& fp;
+    uint32_t& steps;
+    Vec3 colour{0.0f};
+    float transmittance = 1.0f;
+    VDBVOX_HOSTDEV LitAccumulateVisitor(const View& v, const FrameParams& f, uint32_t& s) : view(v), fp(f), steps(s) {}
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        const float a = s.value.af();
+        const float len = s.t1 - s.t0;
+        const float opacity = a >= 1.0f ? 1.0f : 1.0f - powf(1.0f - a, len);
+        const Vec3 lit = Vec3(s.value.rf(), s.value.gf(), s.value.bf()) * inScattered(view, fp, s.voxel, steps);
+        colour += transmittance * opacity * lit;
+        transmittance *= 1.0f - opacity;
+        return 1.0f - transmittance < fp.opacityThreshold;
+    }
+};
+
 /// Path-length-weighted sums for the X-ray (average) mode.
 struct AverageVisitor {
     Vec3 weightedColour{0.0f};
@@ -236,6 +300,14 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
         break;
     }
     case RenderMode::Accumulate: {
+        if (fp.shadows && fp.lightCount > 0) {
+            uint32_t shadowSteps = 0;
+            detail::LitAccumulateVisitor<View> v(view, fp, shadowSteps);
+            out.steps = view.march(ray, v) + shadowSteps;
+            const float t = v.transmittance;
+            out.colour = Vec4(v.colour + t * Vec3(bg), (1.0f - t) + t * bg.w);
+            break;
+        }
         detail::AccumulateVisitor v;
         v.stopAtOpacity = fp.opacityThreshold;
         out.steps = view.march(ray, v);

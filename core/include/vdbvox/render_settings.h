@@ -20,7 +20,8 @@ enum class RenderMode : uint8_t {
     First,      ///< first non-empty voxel, Lambert-shaded (surface image)
     Average,    ///< path-length-weighted mean colour over the volume's bounds (X-ray)
     Max,        ///< maximum intensity projection, by luminance
-    Accumulate, ///< front-to-back alpha compositing with early termination
+    Accumulate, ///< front-to-back alpha compositing with early termination; with shadows,
+                ///< each sample is lit by the transmittance towards every light
 };
 /// Parses "first", "average", "mip"/"max", "accumulate"; throws UsageError.
 RenderMode parseRenderMode(const std::string& name);
