@@ -20,6 +20,7 @@
 #include "vdbvox/render_settings.h"
 #include "vdbvox/views/span.h"
 
+#include <cfloat>
 #include <cstdint>
 #include <type_traits>
 
@@ -98,15 +99,17 @@ struct AccumulateVisitor {
 };
 
 /// Transmittance along a shadow ray through translucent voxels, ignoring the
-/// voxel the ray starts in (its own sample).
+/// stretch inside the voxel the ray starts in (its own sample), which ends at
+/// `tOwn` — also when that voxel is part of a larger uniform span.
 struct TransmittanceVisitor {
-    Coord skip;
+    float tOwn = 0.0f;
     float transmittance = 1.0f;
     VDBVOX_HOSTDEV bool operator()(const Span& s)
     {
-        if (s.voxel == skip && s.t0 <= 0.0f) return true;
+        const float t0 = s.t0 > tOwn ? s.t0 : tOwn;
+        if (s.t1 <= t0) return true;
         const float a = s.value.af();
-        const float len = s.t1 - s.t0;
+        const float len = s.t1 - t0;
         transmittance *= a >= 1.0f ? 0.0f : powf(1.0f - a, len);
         return transmittance > 1e-3f;
     }
@@ -133,31 +136,58 @@ VDBVOX_HOSTDEV Vec3 inScattered(const View& view, const FrameParams& fp, const C
         shadow.tmin = 0.0f;
         shadow.tmax = dist;
         TransmittanceVisitor tv;
-        tv.skip = c;
+        // Where the ray leaves its own voxel (it starts at the centre).
+        float tOwn = FLT_MAX;
+        for (int a = 0; a < 3; ++a) {
+            const float d = axisOf(shadow.dir, a);
+            if (d != 0.0f) {
+                const float ta = 0.5f / (d > 0.0f ? d : -d);
+                tOwn = ta < tOwn ? ta : tOwn;
+            }
+        }
+        tv.tOwn = tOwn;
         steps += view.march(shadow, tv);
         light += L.colour * (L.intensity * falloff * tv.transmittance);
     }
     return light;
 }
 
-/// Front-to-back compositing of lit samples (accumulate with shadows).
+/// Front-to-back compositing of lit samples (accumulate with shadows).  The
+/// light differs from voxel to voxel even inside a uniform cell, so a span is
+/// walked voxel by voxel (with the DDA's crossing arithmetic): every backend
+/// lights the same voxels the same way.
 template <class View>
 struct LitAccumulateVisitor {
     const View& view;
     const FrameParams& fp;
+    const Ray& ray;
     uint32_t& steps;
     Vec3 colour{0.0f};
     float transmittance = 1.0f;
-    VDBVOX_HOSTDEV LitAccumulateVisitor(const View& v, const FrameParams& f, uint32_t& s) : view(v), fp(f), steps(s) {}
+    VDBVOX_HOSTDEV LitAccumulateVisitor(const View& v, const FrameParams& f, const Ray& r, uint32_t& s)
+        : view(v), fp(f), ray(r), steps(s)
+    {
+    }
     VDBVOX_HOSTDEV bool operator()(const Span& s)
     {
         const float a = s.value.af();
-        const float len = s.t1 - s.t0;
-        const float opacity = a >= 1.0f ? 1.0f : 1.0f - powf(1.0f - a, len);
-        const Vec3 lit = Vec3(s.value.rf(), s.value.gf(), s.value.bf()) * inScattered(view, fp, s.voxel, steps);
-        colour += transmittance * opacity * lit;
-        transmittance *= 1.0f - opacity;
-        return 1.0f - transmittance < fp.opacityThreshold;
+        const Vec3 albedo(s.value.rf(), s.value.gf(), s.value.bf());
+        DdaState dda;
+        dda.startAt(ray, s.t0, s.voxel);
+        float t = s.t0;
+        while (t < s.t1) {
+            const float tNext = dda.nextT() < s.t1 ? dda.nextT() : s.t1;
+            const float len = tNext - t;
+            const float opacity = a >= 1.0f ? 1.0f : 1.0f - powf(1.0f - a, len);
+            const Coord c(dda.c[0], dda.c[1], dda.c[2]);
+            colour += transmittance * opacity * albedo * inScattered(view, fp, c, steps);
+            transmittance *= 1.0f - opacity;
+            if (1.0f - transmittance >= fp.opacityThreshold) return false;
+            if (tNext >= s.t1) break;
+            dda.step1();
+            t = tNext;
+        }
+        return true;
     }
 };
 
@@ -302,7 +332,7 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
     case RenderMode::Accumulate: {
         if (fp.shadows && fp.lightCount > 0) {
             uint32_t shadowSteps = 0;
-            detail::LitAccumulateVisitor<View> v(view, fp, shadowSteps);
+            detail::LitAccumulateVisitor<View> v(view, fp, ray, shadowSteps);
             out.steps = view.march(ray, v) + shadowSteps;
             const float t = v.transmittance;
             out.colour = Vec4(v.colour + t * Vec3(bg), (1.0f - t) + t * bg.w);

@@ -78,6 +78,40 @@ struct DdaState {
         if (bestEntry < ray.tmin) enteredAxis = -1;
     }
 
+    /// Starts at voxel `voxel` at parameter t0, without a bounding box: used to
+    /// walk the voxels inside one uniform span.
+    VDBVOX_HOSTDEV void startAt(const Ray& ray, float t0, const Coord& voxel)
+    {
+        t = t0;
+        enteredAxis = -1;
+        for (int a = 0; a < 3; ++a) {
+            const float d = axisOf(ray.dir, a);
+            o[a] = axisOf(ray.origin, a);
+            c[a] = voxel[a];
+            if (d != 0.0f) {
+                inv[a] = 1.0f / d;
+                step[a] = d > 0.0f ? 1 : -1;
+                tMax[a] = faceCrossing(float(d > 0.0f ? c[a] + 1 : c[a]), o[a], inv[a]);
+            } else {
+                inv[a] = 0.0f;
+                step[a] = 0;
+                tMax[a] = FLT_MAX;
+            }
+        }
+    }
+
+    /// Moves to the next voxel along the ray (no bounds).
+    VDBVOX_HOSTDEV void step1()
+    {
+        int a = 0;
+        if (tMax[1] < tMax[a]) a = 1;
+        if (tMax[2] < tMax[a]) a = 2;
+        t = tMax[a];
+        c[a] += step[a];
+        tMax[a] = faceCrossing(float(step[a] > 0 ? c[a] + 1 : c[a]), o[a], inv[a]);
+        enteredAxis = int8_t(a);
+    }
+
     VDBVOX_HOSTDEV float nextT() const
     {
         const float m = tMax[0] < tMax[1] ? tMax[0] : tMax[1];
