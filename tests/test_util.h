@@ -2,7 +2,9 @@
 // data paths, small volumes.  Runs on: host.
 #pragma once
 
+#include "vdbvox/error.h"
 #include "vdbvox/mesh.h"
+#include "vdbvox/registry.h"
 
 #include <gtest/gtest.h>
 
@@ -65,6 +67,19 @@ size_t countDifferentPixels(const Img& a, const Img& b, std::string* first = nul
             ++n;
         }
     return n;
+}
+
+/// The error message of opening `path` through the registry (fails the test
+/// when the file opens).
+inline std::string openError(const std::string& path)
+{
+    try {
+        BackendRegistry::global().open(path);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << path << " opened although it is broken";
+    return {};
 }
 
 /// Path of a file under ../shared/data, or "" when the folder is absent.

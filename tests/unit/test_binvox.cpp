@@ -26,16 +26,6 @@ uint64_t occupiedFromRuns(const std::string& path)
     return n;
 }
 
-std::string readError(const std::string& path)
-{
-    try {
-        BackendRegistry::global().open(path);
-    } catch (const Error& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << path << " loaded";
-    return {};
-}
 
 void writeBytes(const std::string& path, const std::string& bytes)
 {
@@ -95,17 +85,17 @@ TEST(Binvox, BrokenFilesAreRefusedWithWhere)
     test::TempDir dir;
     const std::string head = "#binvox 1\ndim 2 2 2\ntranslate 0 0 0\nscale 1\ndata\n";
     writeBytes(dir.file("short.binvox"), head + std::string("\x01\x05", 2));
-    EXPECT_NE(readError(dir.file("short.binvox")).find("runs cover 5 of the 8 voxels"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("short.binvox")).find("runs cover 5 of the 8 voxels"), std::string::npos);
     writeBytes(dir.file("long.binvox"), head + std::string("\x01\x09", 2));
-    EXPECT_NE(readError(dir.file("long.binvox")).find("more than the 8 voxels"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("long.binvox")).find("more than the 8 voxels"), std::string::npos);
     writeBytes(dir.file("value.binvox"), head + std::string("\x07\x08", 2));
-    EXPECT_NE(readError(dir.file("value.binvox")).find("run value 7"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("value.binvox")).find("run value 7"), std::string::npos);
     writeBytes(dir.file("zero.binvox"), head + std::string("\x01\x00", 2));
-    EXPECT_NE(readError(dir.file("zero.binvox")).find("run count 0"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("zero.binvox")).find("run count 0"), std::string::npos);
     writeBytes(dir.file("huge.binvox"), "#binvox 1\ndim 100000 100000 100000\ndata\n");
-    EXPECT_NE(readError(dir.file("huge.binvox")).find("huge.binvox:2: dim 100000"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("huge.binvox")).find("huge.binvox:2: dim 100000"), std::string::npos);
     writeBytes(dir.file("odd.binvox"), "#binvox 1\nwhat is this\ndata\n");
-    EXPECT_NE(readError(dir.file("odd.binvox")).find("odd.binvox:2: unknown header line"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("odd.binvox")).find("odd.binvox:2: unknown header line"), std::string::npos);
     writeBytes(dir.file("cube.binvox"), "#binvox 1\ndim 2 3 2\ndata\n");
-    EXPECT_NE(readError(dir.file("cube.binvox")).find("not a cube"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("cube.binvox")).find("not a cube"), std::string::npos);
 }

@@ -16,16 +16,6 @@ using namespace vdbvox;
 
 namespace {
 
-std::string readError(const std::string& path)
-{
-    try {
-        BackendRegistry::global().open(path);
-    } catch (const Error& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << path << " loaded";
-    return {};
-}
 
 /// A minimal version-150 file: one model of `size`, the given XYZI bytes, optional extra chunk.
 std::string voxFile(int sx, int sy, int sz, const std::vector<uint8_t>& xyzi, const std::string& extra = "")
@@ -119,18 +109,18 @@ TEST(MagicaVoxel, BrokenChunksAreRefusedWithTheByte)
 {
     test::TempDir dir;
     std::ofstream(dir.file("outside.vox"), std::ios::binary) << voxFile(2, 2, 2, {0, 5, 0, 1});
-    EXPECT_NE(readError(dir.file("outside.vox")).find("outside its model of 2x2x2"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("outside.vox")).find("outside its model of 2x2x2"), std::string::npos);
     std::ofstream(dir.file("index0.vox"), std::ios::binary) << voxFile(2, 2, 2, {0, 0, 0, 0});
-    EXPECT_NE(readError(dir.file("index0.vox")).find("palette index 0"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("index0.vox")).find("palette index 0"), std::string::npos);
     std::string big = voxFile(2, 2, 2, {0, 0, 0, 1});
     const int32_t huge = 0x7fffff00;
     std::memcpy(&big[20 + 4], &huge, 4); // the SIZE chunk's content size
     std::ofstream(dir.file("big.vox"), std::ios::binary) << big;
-    const std::string msg = readError(dir.file("big.vox"));
+    const std::string msg = test::openError(dir.file("big.vox"));
     EXPECT_NE(msg.find("more than the"), std::string::npos) << msg;
     EXPECT_NE(msg.find("byte 24"), std::string::npos) << msg;
     std::ofstream(dir.file("cut.vox"), std::ios::binary) << voxFile(2, 2, 2, {0, 0, 0, 1}).substr(0, 30);
-    EXPECT_NE(readError(dir.file("cut.vox")).find("cut.vox"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("cut.vox")).find("cut.vox"), std::string::npos);
     DenseVolume large(CoordBBox::fromDim(300, 2, 2), Transform());
     large.setVoxel(Coord(299, 0, 0), Rgba8(1, 1, 1, 255));
     EXPECT_THROW(saveAs(*BackendRegistry::global().byName("vox"), large, dir.file("large.vox")), Error);

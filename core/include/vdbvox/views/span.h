@@ -121,13 +121,8 @@ struct DdaState {
     /// Moves to the next voxel; false when it leaves `box`.
     VDBVOX_HOSTDEV bool advance(const CoordBBox& box)
     {
-        int a = 0;
-        if (tMax[1] < tMax[a]) a = 1;
-        if (tMax[2] < tMax[a]) a = 2;
-        t = tMax[a];
-        c[a] += step[a];
-        tMax[a] = faceCrossing(float(step[a] > 0 ? c[a] + 1 : c[a]), o[a], inv[a]);
-        enteredAxis = int8_t(a);
+        step1();
+        const int a = enteredAxis;
         return c[a] >= box.min[a] && c[a] <= box.max[a];
     }
 };
