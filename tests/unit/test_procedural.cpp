@@ -91,3 +91,60 @@ TEST(Procedural, ShapeOutsideTheGridSetsNothing)
     EXPECT_EQ(vol.activeVoxelCount(), 0u);
     EXPECT_TRUE(vol.bounds().empty());
 }
+
+TEST(Procedural, CylinderVolume)
+{
+    const int res = 128;
+    DenseVolume vol = grid(res);
+    generateInto(vol, *makeShape("cylinder", parseShapeParams("radius=0.5,half_height=0.75")), Rgba8(1, 2, 3, 255));
+    const double r = 0.5 * res / 2, h = 1.5 * res / 2; // 32 voxels radius, 96 tall (on voxel boundaries)
+    const double expected = kPi * r * r * h;
+    EXPECT_NEAR(double(vol.activeVoxelCount()), expected, 0.005 * expected);
+}
+
+// 27^3 voxels over the sponge's cube: each voxel is one cell of level 3, and
+// exactly 20^3 of them remain.
+TEST(Procedural, MengerSpongeCountsTwentyPerLevel)
+{
+    DenseVolume vol = grid(27);
+    generateInto(vol, *makeShape("menger", parseShapeParams("half_size=1,iterations=3")), Rgba8(1, 2, 3, 255));
+    EXPECT_EQ(vol.activeVoxelCount(), 8000u);
+}
+
+// Each voxel is inside with probability p, independently: the count of n
+// voxels is binomial, and 5 standard deviations bound it for any seed.
+TEST(Procedural, ScatterFillFractionWithinAConfidenceBound)
+{
+    const int res = 64;
+    for (double fill : {0.05, 0.5}) {
+        DenseVolume vol = grid(res);
+        generateInto(vol, *makeShape("scatter", parseShapeParams("fill=" + std::to_string(fill) + ",seed=7")),
+                     Rgba8(1, 2, 3, 255));
+        const double n = double(res) * res * res, mean = n * fill, sd = std::sqrt(n * fill * (1 - fill));
+        EXPECT_NEAR(double(vol.activeVoxelCount()), mean, 5 * sd) << "fill " << fill;
+    }
+    DenseVolume a = grid(32), b = grid(32);
+    generateInto(a, *makeShape("scatter", parseShapeParams("seed=1")), Rgba8(1, 2, 3, 255));
+    generateInto(b, *makeShape("scatter", parseShapeParams("seed=2")), Rgba8(1, 2, 3, 255));
+    size_t same = 0;
+    a.forEachActive([&](const Coord& c, Rgba8) { same += b.getVoxel(c).isEmpty() ? 0 : 1; });
+    EXPECT_LT(same, a.activeVoxelCount() / 2) << "different seeds give different voxels";
+}
+
+TEST(Procedural, GyroidHeightfieldAndNoiseAreNonTrivialAndValidated)
+{
+    for (const char* shape : {"gyroid", "heightfield", "noise"}) {
+        DenseVolume vol = grid(48);
+        generateInto(vol, *makeShape(shape, {}), Rgba8(1, 2, 3, 255));
+        const double fraction = double(vol.activeVoxelCount()) / (48.0 * 48 * 48);
+        EXPECT_GT(fraction, 0.02) << shape;
+        EXPECT_LT(fraction, 0.9) << shape;
+    }
+    // The height field lies below its surface: the bottom row is full, the top empty.
+    DenseVolume h = grid(32);
+    generateInto(h, *makeShape("heightfield", {}), Rgba8(1, 2, 3, 255));
+    EXPECT_FALSE(h.getVoxel(Coord(5, 0, 7)).isEmpty());
+    EXPECT_TRUE(h.getVoxel(Coord(5, 31, 7)).isEmpty());
+    EXPECT_THROW(makeShape("scatter", parseShapeParams("fill=2")), UsageError);
+    EXPECT_THROW(makeShape("noise", parseShapeParams("octaves=40")), UsageError);
+}
