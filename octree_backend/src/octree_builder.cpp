@@ -290,8 +290,9 @@ std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::
             internalSeen += uint32_t(popcount64(lv.internalMasks[i]));
             leafSeen += uint32_t(popcount64(lv.leafMasks[i]));
         }
-        std::memcpy(bytes + hl.coloursOffset, lv.nodeColours.data(), lv.nodeColours.size() * 4);
-        std::memcpy(bytes + hl.leavesOffset, lv.leafColours.data(), lv.leafColours.size() * 4);
+        // (memcpy from an empty vector's null data() is undefined even for 0 bytes.)
+        if (!lv.nodeColours.empty()) std::memcpy(bytes + hl.coloursOffset, lv.nodeColours.data(), lv.nodeColours.size() * 4);
+        if (!lv.leafColours.empty()) std::memcpy(bytes + hl.leavesOffset, lv.leafColours.data(), lv.leafColours.size() * 4);
     }
     return buffer;
 }
