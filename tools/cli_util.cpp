@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <sstream>
 
@@ -135,6 +136,18 @@ void addInputOptions(CLI::App& cmd, OpenOptions& target)
                    "float grid)");
     cmd.add_flag("--levelset-interior", target.levelSetInterior,
                  ".vdb level sets: fill the inside (default: only voxels on the surface)");
+}
+
+void addNoClobberOption(CLI::App& cmd, bool& target)
+{
+    cmd.add_flag("--no-clobber", target, "refuse to replace output files that already exist");
+}
+
+void refuseToClobber(bool noClobber, const std::string& path)
+{
+    std::error_code ec;
+    if (noClobber && !path.empty() && std::filesystem::exists(path, ec))
+        throw Error(path + ": already exists, and --no-clobber refuses to replace it");
 }
 
 void printStatistics(const std::string& heading, const Statistics& stats)

@@ -45,6 +45,12 @@ void writeJsonFile(const std::string& path, const nlohmann::json& j);
 /// Adds --grid and --levelset-interior (how foreign .vdb files are read).
 void addInputOptions(CLI::App& cmd, OpenOptions& target);
 
+/// Adds --no-clobber: refuse to replace existing output files.
+void addNoClobberOption(CLI::App& cmd, bool& target);
+/// Throws vdbvox::Error when `noClobber` is set and `path` exists (checked
+/// before any work starts; outputs are still written atomically).
+void refuseToClobber(bool noClobber, const std::string& path);
+
 /// Adds the --max-memory option shared by every command that allocates.
 void addMemoryOption(CLI::App& cmd, std::string& target);
 

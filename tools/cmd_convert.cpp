@@ -34,6 +34,7 @@ struct ConvertOptions {
     int padding = 1;
     int threads = 0;
     bool solid = false;
+    bool noClobber = false;
 };
 
 /// A mesh input: load, place the grid, voxelize the surface, build the target.
@@ -90,6 +91,8 @@ void runConvert(const ConvertOptions& o)
         throw UsageError(o.output + ": the extension belongs to the '" + BackendRegistry::global().byExtension(o.output)->name +
                          "' backend, not '" + target.name + "'");
     checkWritable(o.output);
+    refuseToClobber(o.noClobber, o.output);
+    refuseToClobber(o.noClobber, o.statsJson);
     std::error_code ec;
     if (!std::filesystem::exists(o.input, ec)) throw Error(o.input + ": no such file");
     if (std::filesystem::exists(o.output, ec) && std::filesystem::equivalent(o.input, o.output, ec))
@@ -147,6 +150,7 @@ void addConvertCommand(CLI::App& app)
     cmd->add_option("--stats-json", o->statsJson, "write timings and statistics as JSON");
     addInputOptions(*cmd, o->openOptions);
     addMemoryOption(*cmd, o->maxMemory);
+    addNoClobberOption(*cmd, o->noClobber);
     cmd->callback([o] { runConvert(*o); });
 }
 

@@ -27,6 +27,7 @@ struct GenerateOptions {
     std::string statsJson;
     int res = 256;
     int threads = 0;
+    bool noClobber = false;
 };
 
 constexpr int kMaxResolution = 1 << 16;
@@ -53,6 +54,8 @@ void runGenerate(const GenerateOptions& o)
     if (o.threads < 0) throw UsageError("--threads must be >= 0");
     const BackendEntry& backend = chooseBackend(o.backend, o.output);
     checkWritable(o.output);
+    refuseToClobber(o.noClobber, o.output);
+    refuseToClobber(o.noClobber, o.statsJson);
     const auto shape = makeShape(o.shape, parseShapeParams(o.params));
     const Rgba8 colour = parseColour8(o.colour, "--color");
 
@@ -100,12 +103,13 @@ void addGenerateCommand(CLI::App& app)
     cmd->add_option("-o,--output", o->output, "output file; its extension picks the backend (.vxd dense, .mxo octree)")
         ->required();
     cmd->add_option("--res", o->res, "grid resolution per axis (default 256)");
-    cmd->add_option("--param", o->params, "shape parameters, e.g. radius=0.5,center=0;0.2;0");
+    cmd->add_option("--param", o->params, "shape parameters, e.g. 'radius=0.5,center=0;0.2;0' (quote it: a shell ends a command at ;)");
     cmd->add_option("--backend", o->backend, "storage backend (default: from the output extension)");
     cmd->add_option("--color", o->colour, "voxel colour r,g,b[,a] in 0..255 (default 230,140,60)");
     cmd->add_option("--threads", o->threads, "worker threads (default: all)");
     cmd->add_option("--stats-json", o->statsJson, "write timings and volume statistics as JSON");
     addMemoryOption(*cmd, o->maxMemory);
+    addNoClobberOption(*cmd, o->noClobber);
     cmd->callback([o] { runGenerate(*o); });
 }
 

@@ -33,6 +33,7 @@ struct RenderOptions {
     std::string statsJson;
     int lod = -1;
     std::string heatmap;
+    bool noClobber = false;
     OpenOptions openOptions;
     ViewOptions view;
 };
@@ -122,6 +123,7 @@ void runRender(const RenderOptions& o)
     if (o.device == "cuda") requireCudaDevice();
     // Validate everything cheap before the expensive load.
     Image::checkWritablePath(o.output);
+    for (const std::string& out : {o.output, o.heatmap, o.statsJson}) refuseToClobber(o.noClobber, out);
     if (o.backend == "mesh" || isMeshFile(o.input)) {
         renderMesh(o);
         return;
@@ -192,6 +194,7 @@ void addRenderCommand(CLI::App& app)
                     "show their children's average colour");
     addViewOptions(*cmd, o->view);
     addInputOptions(*cmd, o->openOptions);
+    addNoClobberOption(*cmd, o->noClobber);
     cmd->callback([o] { runRender(*o); });
 }
 

@@ -83,6 +83,9 @@ const BadCase kBadCases[] = {
     {"SolidOpenMesh", "convert open.obj x.mxo --solid", 1, "3 boundary edges"},
     {"UnknownNormals", "render {{VXD}} -o a.png --normals bumpy", 2, "--normals must be 'face' or 'gradient'"},
     {"NegativeOrtho", "render {{VXD}} -o a.png --ortho -1", 2, "--ortho must be a positive width"},
+    {"NoClobberRender", "render {{VXD}} -o log-free.txt.png --no-clobber", 1, "--no-clobber refuses"},
+    {"NoClobberGenerate", "generate sphere --res 8 -o good.vxd --no-clobber", 1, "good.vxd: already exists"},
+    {"NoClobberConvert", "convert {{VXD}} bad.vxd --no-clobber", 1, "bad.vxd: already exists"},
     {"LodNeedsOctree", "render {{VXD}} -o a.png --lod 2", 2, "--lod needs the octree backend"},
     {"LodTooDeep", "render {{VXD}} -o a.png --backend octree --lod 9", 2, "deeper than the tree"},
 };
@@ -108,6 +111,7 @@ TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
         f.put('\x7f');
     }
     std::ofstream(dir.file("log-free.txt")) << "plain text";
+    std::ofstream(dir.file("log-free.txt.png")) << "an existing output";
     std::ofstream(dir.file("m.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
     std::ofstream(dir.file("open.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
     const size_t before = dir.entryCount();
