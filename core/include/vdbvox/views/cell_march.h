@@ -95,7 +95,9 @@ VDBVOX_HOSTDEV uint32_t marchCells(const Ray& ray, const CoordBBox& active, Walk
             }
             const int32_t clo = cell[a], chi = cell[a] + size - 1;
             int32_t g = p[a];
-            if (d[a] != 0.0f) {
+            // A one-voxel cell leaves no choice on the other axes (the common
+            // case near surfaces): skip the search.
+            if (size > 1 && d[a] != 0.0f) {
                 g = int32_t(floorf(o[a] + d[a] * tExit));
                 g = g < clo ? clo : (g > chi ? chi : g);
                 const float oa = o[a], ia = inv[a];
