@@ -70,13 +70,6 @@ std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry
     return volume;
 }
 
-std::string lowerExtension(const std::string& path)
-{
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
-
 void runConvert(const ConvertOptions& o)
 {
     Stopwatch total;

@@ -3,6 +3,7 @@
 #include "vdbvox/error.h"
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -79,6 +80,13 @@ std::string temporarySiblingPath(const std::string& path)
     const std::string name = "." + p.stem().string() + ".tmp-" + std::to_string(salt % 100000) + "-" +
                              std::to_string(counter++) + p.extension().string();
     return (p.parent_path() / name).string();
+}
+
+std::string lowerExtension(const std::string& path)
+{
+    std::string ext = fs::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
 }
 
 void replaceFile(const std::string& from, const std::string& to)

@@ -19,13 +19,6 @@ namespace OIIO = OIIO_NAMESPACE;
 
 namespace {
 
-std::string lowerExtension(const std::string& path)
-{
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
-
 bool isFloatFormat(const std::string& ext) { return ext == ".exr" || ext == ".hdr"; }
 bool hasNoAlpha(const std::string& ext) { return ext == ".jpg" || ext == ".jpeg"; }
 

@@ -31,13 +31,6 @@ void Mesh::bounds(DVec3& lo, DVec3& hi) const
 
 namespace {
 
-std::string lowerExtension(const std::string& path)
-{
-    std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
-
 /// "<file>:<line>: <message>".
 [[noreturn]] void failAt(const std::string& path, size_t line, const std::string& message)
 {

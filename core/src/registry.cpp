@@ -1,5 +1,6 @@
 // registry.cpp — the backend registry (host).
 #include "vdbvox/registry.h"
+#include "vdbvox/binary_io.h"
 #include "vdbvox/binvox.h"
 #include "vdbvox/dense_volume.h"
 #include "vdbvox/magicavoxel.h"
@@ -122,7 +123,7 @@ const BackendEntry* BackendRegistry::byName(const std::string& name) const
 
 const BackendEntry* BackendRegistry::byExtension(const std::string& path) const
 {
-    const std::string ext = lower(std::filesystem::path(path).extension().string());
+    const std::string ext = lowerExtension(path);
     if (ext.empty()) return nullptr;
     for (const auto& e : mEntries)
         if (std::find(e.extensions.begin(), e.extensions.end(), ext) != e.extensions.end()) return &e;

@@ -82,6 +82,8 @@ private:
 /// A temporary path beside `path`, unique within this process (for writers
 /// that must hand a file name to a library, e.g. OpenImageIO).
 std::string temporarySiblingPath(const std::string& path);
+/// The extension of `path`, lower-case, with the dot ("" when it has none).
+std::string lowerExtension(const std::string& path);
 /// Renames `from` over `to` (replacing it); throws vdbvox::Error.
 void replaceFile(const std::string& from, const std::string& to);
 /// Throws a sentence naming the folder when `path` cannot be created there.

@@ -58,6 +58,14 @@ struct PixelResult {
 
 namespace detail {
 
+/// Opacity of a stretch of length `len` (voxel units) through a voxel of
+/// per-voxel alpha `a`: 1 - (1 - a)^len, so a uniform cell and its voxels
+/// composite alike.
+VDBVOX_HOSTDEV inline float spanOpacity(float a, float len)
+{
+    return a >= 1.0f ? 1.0f : 1.0f - powf(1.0f - a, len);
+}
+
 /// Keeps the first span (first-hit mode).
 struct FirstHitVisitor {
     bool hit = false;
@@ -91,7 +99,7 @@ struct AccumulateVisitor {
     {
         const float a = s.value.af();
         const float len = s.t1 - s.t0;
-        const float opacity = a >= 1.0f ? 1.0f : 1.0f - powf(1.0f - a, len);
+        const float opacity = spanOpacity(a, len);
         colour += transmittance * opacity * Vec3(s.value.rf(), s.value.gf(), s.value.bf());
         transmittance *= 1.0f - opacity;
         return 1.0f - transmittance < stopAtOpacity;
@@ -110,7 +118,7 @@ struct TransmittanceVisitor {
         if (s.t1 <= t0) return true;
         const float a = s.value.af();
         const float len = s.t1 - t0;
-        transmittance *= a >= 1.0f ? 0.0f : powf(1.0f - a, len);
+        transmittance *= 1.0f - spanOpacity(a, len);
         return transmittance > 1e-3f;
     }
 };
@@ -178,7 +186,7 @@ struct LitAccumulateVisitor {
         while (t < s.t1) {
             const float tNext = dda.nextT() < s.t1 ? dda.nextT() : s.t1;
             const float len = tNext - t;
-            const float opacity = a >= 1.0f ? 1.0f : 1.0f - powf(1.0f - a, len);
+            const float opacity = spanOpacity(a, len);
             const Coord c(dda.c[0], dda.c[1], dda.c[2]);
             colour += transmittance * opacity * albedo * inScattered(view, fp, c, steps);
             transmittance *= 1.0f - opacity;
