@@ -13,6 +13,7 @@ add_library(vdbvox_core STATIC
   src/magicavoxel.cpp
   src/mesh_io.cpp
   src/procedural.cpp
+  src/scene.cpp
   src/registry.cpp
   src/render_settings.cpp
   src/solid_voxelizer.cpp
@@ -25,5 +26,5 @@ add_library(vdbvox_core STATIC
 target_include_directories(vdbvox_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(vdbvox_core
   PUBLIC glm::glm TBB::tbb Threads::Threads OpenVDB::nanovdb
-  PRIVATE PkgConfig::OIIO CGAL::CGAL embree vdbvox_warnings)
+  PRIVATE PkgConfig::OIIO CGAL::CGAL embree nlohmann_json::nlohmann_json vdbvox_warnings)
 target_compile_features(vdbvox_core PUBLIC cxx_std_17)

@@ -13,6 +13,7 @@ add_executable(vdbvox
   cmd_render.cpp
   main.cpp
   render_options.cpp
+  scene_options.cpp
 )
 target_link_libraries(vdbvox PRIVATE vdbvox_backends CLI11::CLI11 nlohmann_json::nlohmann_json vdbvox_warnings)
 set_target_properties(vdbvox PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

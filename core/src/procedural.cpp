@@ -5,10 +5,6 @@
 #include "vdbvox/transform.h"
 #include "vdbvox/volume.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -125,11 +121,13 @@ public:
     double signedDistance(const DVec3& p) const override
     {
         if (p.x < mLo.x || p.y < mLo.y || p.z < mLo.z || p.x > mHi.x || p.y > mHi.y || p.z > mHi.z) return 1.0;
-        return inside(p) ? -1.0 : 1.0;
+        return implicitValue(p);
     }
 
 protected:
-    virtual bool inside(const DVec3& p) const = 0;
+    /// <= 0 inside; its magnitude grows away from the surface (what a
+    /// density palette shows), though it is not a true distance.
+    virtual double implicitValue(const DVec3& p) const = 0;
     DVec3 mLo, mHi;
 };
 
@@ -140,10 +138,10 @@ public:
     std::string name() const override { return "gyroid"; }
 
 protected:
-    bool inside(const DVec3& q) const override
+    double implicitValue(const DVec3& q) const override
     {
         const DVec3 p = q * mK;
-        return std::abs(std::sin(p.x) * std::cos(p.y) + std::sin(p.y) * std::cos(p.z) + std::sin(p.z) * std::cos(p.x)) <= mT;
+        return std::abs(std::sin(p.x) * std::cos(p.y) + std::sin(p.y) * std::cos(p.z) + std::sin(p.z) * std::cos(p.x)) - mT;
     }
 
 private:
@@ -160,7 +158,7 @@ public:
     std::string name() const override { return "heightfield"; }
 
 protected:
-    bool inside(const DVec3& p) const override { return p.y <= mA * std::sin(mF * p.x) * std::sin(mF * p.z) + mO; }
+    double implicitValue(const DVec3& p) const override { return p.y - (mA * std::sin(mF * p.x) * std::sin(mF * p.z) + mO); }
 
 private:
     double mA, mF, mO;
@@ -207,11 +205,11 @@ public:
     std::string name() const override { return "noise"; }
 
 protected:
-    bool inside(const DVec3& p) const override
+    double implicitValue(const DVec3& p) const override
     {
         double sum = 0.0, amp = 0.5, freq = mF;
         for (int o = 0; o < mOctaves; ++o, amp *= 0.5, freq *= 2.0) sum += amp * gradientNoise(p * freq, mSeed + uint64_t(o));
-        return sum >= mThreshold;
+        return mThreshold - sum; // dense where the noise is high
     }
 
 private:
@@ -229,10 +227,11 @@ public:
     std::string name() const override { return "scatter"; }
 
 protected:
-    bool inside(const DVec3& p) const override
+    double implicitValue(const DVec3& p) const override
     {
         const int64_t qx = std::llround(p.x * 1048576.0), qy = std::llround(p.y * 1048576.0), qz = std::llround(p.z * 1048576.0);
-        return hashUnit(qx, qy, qz, mSeed, 7) < mFill;
+        const double u = hashUnit(qx, qy, qz, mSeed, 7);
+        return u < mFill ? u - mFill : std::max(u - mFill, 1e-12); // inside exactly when u < fill
     }
 
 private:
@@ -268,32 +267,6 @@ private:
     DVec3 mCentre;
     double mHalf;
     int mIterations;
-};
-
-class Union final : public Shape {
-public:
-    explicit Union(std::vector<std::unique_ptr<Shape>> parts) : mParts(std::move(parts)) {}
-    std::string name() const override { return "union"; }
-    double signedDistance(const DVec3& p) const override
-    {
-        double d = std::numeric_limits<double>::infinity();
-        for (const auto& s : mParts) d = std::min(d, s->signedDistance(p));
-        return d;
-    }
-    void worldBounds(DVec3& lo, DVec3& hi) const override
-    {
-        lo = DVec3(std::numeric_limits<double>::infinity());
-        hi = -lo;
-        for (const auto& s : mParts) {
-            DVec3 l, h;
-            s->worldBounds(l, h);
-            lo = glm::min(lo, l);
-            hi = glm::max(hi, h);
-        }
-    }
-
-private:
-    std::vector<std::unique_ptr<Shape>> mParts;
 };
 
 std::string listNames(const std::vector<std::string>& names)
@@ -426,83 +399,6 @@ std::unique_ptr<Shape> makeShape(const std::string& name, const ShapeParams& giv
     if (name == "scatter") return std::make_unique<Scatter>(range("fill", 0, 1), uint64_t(range("seed", 0, 4294967295.0)));
     positive("half_size");
     return std::make_unique<Menger>(vec(p, "center"), scalar(p, "half_size"), int(range("iterations", 0, 8)));
-}
-
-std::unique_ptr<Shape> makeUnion(std::vector<std::unique_ptr<Shape>> parts)
-{
-    VDBVOX_CHECK(!parts.empty(), "a union needs at least one shape");
-    if (parts.size() == 1) return std::move(parts.front());
-    return std::make_unique<Union>(std::move(parts));
-}
-
-namespace {
-
-/// The index box of `extent` that can contain voxels of `shape`.
-CoordBBox candidateBox(const Shape& shape, const Transform& xform, const CoordBBox& extent)
-{
-    DVec3 lo, hi;
-    shape.worldBounds(lo, hi);
-    const DVec3 ilo = xform.worldToIndex(lo), ihi = xform.worldToIndex(hi);
-    CoordBBox box;
-    for (int a = 0; a < 3; ++a) {
-        // A voxel is inside when its centre (i + 0.5) is; widen by one for rounding.
-        const double l = std::floor(ilo[a] - 0.5) - 1.0, h = std::ceil(ihi[a] - 0.5) + 1.0;
-        const double cl = std::max(l, double(extent.min[a])), ch = std::min(h, double(extent.max[a]));
-        if (cl > ch) return CoordBBox();
-        (a == 0 ? box.min.x : a == 1 ? box.min.y : box.min.z) = int32_t(cl);
-        (a == 0 ? box.max.x : a == 1 ? box.max.y : box.max.z) = int32_t(ch);
-    }
-    return box;
-}
-
-} // namespace
-
-uint64_t estimateShapeVoxels(const Shape& shape, const Transform& xform, int res)
-{
-    return uint64_t(candidateBox(shape, xform, CoordBBox::fromDim(res, res, res)).volume());
-}
-
-GenerateStats generateInto(Volume& volume, const Shape& shape, Rgba8 colour, int threads)
-{
-    const auto start = std::chrono::steady_clock::now();
-    GenerateStats stats;
-    const CoordBBox box = candidateBox(shape, volume.transform(), volume.extent());
-    if (box.empty()) return stats;
-    colour = colour.normalized(); // alpha 0 carves: the shape's voxels are erased
-    const Transform xform = volume.transform();
-
-    // Slabs of constant x, evaluated in parallel a chunk at a time and
-    // inserted in x order: the batches arrive sorted, the result does not depend
-    // on scheduling, and the staging memory stays bounded by one chunk.
-    const int workers = threads > 0 ? threads : hardwareThreads();
-    const int32_t chunk = std::max<int32_t>(8, 4 * workers);
-    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
-    std::vector<std::vector<VoxelRecord>> slabs(static_cast<size_t>(chunk));
-    for (int32_t x0 = box.min.x; x0 <= box.max.x; x0 += chunk) {
-        const int32_t x1 = std::min<int64_t>(int64_t(x0) + chunk - 1, box.max.x);
-        arena.execute([&] {
-            tbb::parallel_for(tbb::blocked_range<int32_t>(x0, x1 + 1), [&](const tbb::blocked_range<int32_t>& r) {
-                for (int32_t x = r.begin(); x != r.end(); ++x) {
-                    auto& slab = slabs[size_t(x - x0)];
-                    slab.clear();
-                    for (int32_t y = box.min.y; y <= box.max.y; ++y)
-                        for (int32_t z = box.min.z; z <= box.max.z; ++z) {
-                            const Coord c(x, y, z);
-                            if (shape.signedDistance(xform.voxelCenter(c)) <= 0.0) slab.push_back({c, colour});
-                        }
-                }
-            });
-        });
-        for (int32_t x = x0; x <= x1; ++x) {
-            const auto& slab = slabs[size_t(x - x0)];
-            volume.insertBatch(slab.data(), slab.size());
-            stats.voxelsSet += slab.size();
-        }
-    }
-    stats.voxelsEvaluated = uint64_t(box.volume());
-    stats.milliseconds =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    return stats;
 }
 
 } // namespace vdbvox

@@ -52,9 +52,6 @@ const std::vector<ShapeInfo>& shapeCatalogue();
 /// Builds a shape; unknown names or parameters throw UsageError listing the valid ones.
 std::unique_ptr<Shape> makeShape(const std::string& name, const ShapeParams& params);
 
-/// Union of shapes (min of distances).
-std::unique_ptr<Shape> makeUnion(std::vector<std::unique_ptr<Shape>> parts);
-
 /// Parses "radius=0.5,center=0;0;0" (vector components separated by ';').
 ShapeParams parseShapeParams(const std::string& text);
 

@@ -1,0 +1,80 @@
+// scene_options.cpp — parsing of the scene flags shared by generate and animate (host).
+#include "scene_options.h"
+#include "cli_util.h"
+
+#include "vdbvox/error.h"
+#include "vdbvox/procedural.h"
+
+namespace vdbvox::cli {
+
+namespace {
+
+std::string shapeHelp()
+{
+    std::string s = "shape to generate (or use --shape / --scene); the res^3 grid spans world [-1,1]^3. Shapes and parameters:";
+    for (const auto& info : shapeCatalogue()) {
+        s += "\n    " + info.name + ": " + info.help;
+        for (const auto& p : info.parameters) {
+            s += "\n      " + p.name + "=";
+            for (size_t i = 0; i < p.defaults.size(); ++i) s += (i ? ";" : "") + detail::concat(p.defaults[i]);
+            s += "  " + p.help;
+        }
+    }
+    return s;
+}
+
+Colouring defaultColouring(const SceneOptions& o)
+{
+    Colouring c;
+    c.colour = parseColour8(o.colour, "--color");
+    if (!o.palette.empty()) {
+        c.palette = Palette::named(o.palette);
+        c.by = o.paletteBy.empty() ? ColourBy::Y : Colouring::parseBy(o.paletteBy);
+    } else if (!o.paletteBy.empty()) {
+        c.palette = Palette::named("heat");
+        c.by = Colouring::parseBy(o.paletteBy);
+    }
+    Colouring::defaultRange(c.by, c.lo, c.hi);
+    return c;
+}
+
+} // namespace
+
+std::string SceneOptions::label() const
+{
+    return !shape.empty() ? shape : !sceneFile.empty() ? sceneFile : "scene";
+}
+
+void addSceneOptions(CLI::App& cmd, SceneOptions& o, bool positional)
+{
+    if (positional) cmd.add_option("shape", o.shape, shapeHelp());
+    cmd.add_option("--param", o.params,
+                   "parameters of the positional shape, e.g. 'radius=0.5,center=0;0.2;0' (quote it: a shell ends a command at ;)");
+    cmd.add_option("--shape", o.shapeSpecs,
+                   "a layer 'name:key=value,...' (repeatable, folded in order); besides the shape's parameters: "
+                   "op=union|intersection|difference, color=r;g;b[;a], palette=NAME, by=x|y|z|height|radius|density, "
+                   "range=lo;hi. Later union layers paint over earlier ones.")
+        ->allow_extra_args(false);
+    cmd.add_option("--scene", o.sceneFile, "JSON scene file (docs/FORMATS.md, 'Scene files')");
+    cmd.add_option("--color", o.colour, "default voxel colour r,g,b[,a] in 0..255 (default 230,140,60)");
+    cmd.add_option("--palette", o.palette,
+                   "default palette: grey, heat, terrain, rainbow, ocean (indexed by --by, default height)");
+    cmd.add_option("--by", o.paletteBy, "what the palette is indexed by: x, y, z, height, radius, density");
+}
+
+Scene buildScene(const SceneOptions& o)
+{
+    const int sources = int(!o.shape.empty()) + int(!o.shapeSpecs.empty()) + int(!o.sceneFile.empty());
+    if (sources != 1)
+        throw UsageError("give the scene one way: a shape name (with --param), --shape specs, or --scene FILE");
+    if (!o.params.empty() && o.shape.empty())
+        throw UsageError("--param goes with a positional shape name; --shape specs carry their own parameters");
+    const Colouring colouring = defaultColouring(o);
+    if (!o.sceneFile.empty()) return loadSceneFile(o.sceneFile, colouring);
+    Scene scene;
+    if (!o.shapeSpecs.empty()) scene.root = parseShapeSpecs(o.shapeSpecs, colouring);
+    else scene.root = makeLeaf(makeShape(o.shape, parseShapeParams(o.params)), colouring);
+    return scene;
+}
+
+} // namespace vdbvox::cli
