@@ -2,6 +2,7 @@
 # shapes, image I/O and the CPU renderer.  Depends only on GLM, TBB and
 # OpenImageIO (the latter privately, in image.cpp).
 add_library(vdbvox_core STATIC
+  src/animation.cpp
   src/binary_io.cpp
   src/binvox.cpp
   src/camera.cpp

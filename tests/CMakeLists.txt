@@ -8,6 +8,7 @@ set(VDBVOX_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "sh
 
 vdbvox_add_test(vdbvox_unit_tests
   SOURCES
+    unit/test_animation.cpp
     unit/test_backend_conformance.cpp
     unit/test_binary_io.cpp
     unit/test_binvox.cpp
@@ -30,7 +31,8 @@ vdbvox_add_test(vdbvox_cli_tests
   SOURCES cli/test_cli.cpp
   LIBS vdbvox_core nlohmann_json::nlohmann_json
   LABELS cli)
-target_compile_definitions(vdbvox_cli_tests PRIVATE VDBVOX_EXE="$<TARGET_FILE:vdbvox>")
+target_compile_definitions(vdbvox_cli_tests PRIVATE VDBVOX_EXE="$<TARGET_FILE:vdbvox>"
+                                                   VDBVOX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(vdbvox_cli_tests vdbvox)
 
 # GPU tests: their own binary and label; they skip without a CUDA device.

@@ -7,6 +7,7 @@ target_link_libraries(vdbvox_backends PUBLIC vdbvox_core vdbvox_octree vdbvox_vd
 add_executable(vdbvox
   cli_util.cpp
   cmd_convert.cpp
+  cmd_animate.cpp
   cmd_demo.cpp
   cmd_generate.cpp
   cmd_info.cpp

@@ -13,5 +13,6 @@ void addRenderCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
+void addAnimateCommand(CLI::App& app);
 
 } // namespace vdbvox::cli

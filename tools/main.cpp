@@ -1,9 +1,10 @@
 // main.cpp — the vdbvox command-line tool: parses, dispatches, maps errors to
-// exit codes (0 success, 1 failed work, 2 bad usage).  Runs on: host.
+// exit codes (0 success, 1 failed work, 2 bad usage, 130 interrupted).  Runs on: host.
 #include "backends.h"
 #include "commands.h"
 
 #include "vdbvox/error.h"
+#include "vdbvox/system.h"
 
 #include <cstdio>
 #include <exception>
@@ -15,11 +16,13 @@ int main(int argc, char** argv)
     app.require_subcommand(1);
     app.set_version_flag("--version", "vdbvox 0.1.0");
     vdbvox::registerAllBackends();
+    vdbvox::installInterruptHandler();
     vdbvox::cli::addGenerateCommand(app);
     vdbvox::cli::addRenderCommand(app);
     vdbvox::cli::addInfoCommand(app);
     vdbvox::cli::addConvertCommand(app);
     vdbvox::cli::addDemoCommand(app);
+    vdbvox::cli::addAnimateCommand(app);
 
     // CLI11 reports an unknown first word as a missing subcommand; name it instead.
     if (argc > 1 && argv[1][0] != '-') {
@@ -47,6 +50,9 @@ int main(int argc, char** argv)
         // CLI11 runs subcommand callbacks inside parse(); our errors arrive below.
         std::fprintf(stderr, "vdbvox: %s\nRun 'vdbvox --help' or 'vdbvox <command> --help'.\n", e.what());
         return 2;
+    } catch (const vdbvox::Interrupted& e) {
+        std::fprintf(stderr, "vdbvox: %s\n", e.what());
+        return 130; // the shell's convention for SIGINT
     } catch (const vdbvox::UsageError& e) {
         std::fprintf(stderr, "vdbvox: %s\n", e.what());
         return 2;

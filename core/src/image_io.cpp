@@ -78,6 +78,75 @@ void Image::write(const std::string& path) const
     replaceFile(temp, path);
 }
 
+int Image::frameCount(const std::string& path)
+{
+    auto in = OIIO::ImageInput::open(path);
+    VDBVOX_CHECK(in, path, ": cannot read image (", OIIO::geterror(), ")");
+    int n = 1;
+    while (in->seek_subimage(n, 0)) ++n;
+    in->close();
+    return n;
+}
+
+struct AnimatedGifWriter::Impl {
+    std::unique_ptr<OIIO::ImageOutput> out;
+    OIIO::ImageSpec spec;
+};
+
+AnimatedGifWriter::AnimatedGifWriter(const std::string& path, int width, int height, int framesPerSecond)
+    : mImpl(std::make_unique<Impl>()), mPath(path), mWidth(width), mHeight(height), mFps(framesPerSecond)
+{
+    VDBVOX_CHECK(lowerExtension(path) == ".gif", path, ": an animation is written as .gif");
+    VDBVOX_CHECK(width > 0 && height > 0 && framesPerSecond > 0 && framesPerSecond <= 100, path,
+                 ": bad animation size or frame rate");
+    checkWritable(path);
+    mTemp = temporarySiblingPath(path);
+    mImpl->out = OIIO::ImageOutput::create(path);
+    VDBVOX_CHECK(mImpl->out && mImpl->out->supports("multiimage"), path,
+                 ": this OpenImageIO cannot write animated GIFs (", OIIO::geterror(), ")");
+    mImpl->spec = OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8);
+    const int rate[2] = {framesPerSecond, 1};
+    mImpl->spec.attribute("FramesPerSecond", OIIO::TypeRational, rate);
+    mImpl->spec.attribute("oiio:ColorSpace", "sRGB");
+    mImpl->spec.attribute("oiio:LoopCount", 0); // loop forever
+}
+
+AnimatedGifWriter::~AnimatedGifWriter()
+{
+    if (mDone) return;
+    if (mImpl->out && mFrames > 0) mImpl->out->close();
+    std::error_code ec;
+    std::filesystem::remove(mTemp, ec);
+}
+
+void AnimatedGifWriter::add(const Image& frame)
+{
+    VDBVOX_CHECK(!mDone, mPath, ": frame added after finish()");
+    VDBVOX_CHECK(frame.width() == mWidth && frame.height() == mHeight, mPath, ": frame ", mFrames, " is ", frame.width(),
+                 "x", frame.height(), ", the animation ", mWidth, "x", mHeight);
+    std::vector<uint8_t> rgb(size_t(mWidth) * mHeight * 3);
+    const auto& px = frame.pixels();
+    for (size_t i = 0; i < px.size(); ++i)
+        for (int c = 0; c < 3; ++c) // premultiplied colour over black
+            rgb[i * 3 + c] = uint8_t(std::lround(linearToSrgb(std::clamp(px[i][c], 0.0f, 1.0f)) * 255.0f));
+    // GIF is a multi-image format: the first frame opens the file, each later
+    // one appends a subimage.
+    const bool opened = mFrames == 0 ? mImpl->out->open(mTemp, mImpl->spec)
+                                     : mImpl->out->open(mTemp, mImpl->spec, OIIO::ImageOutput::AppendSubimage);
+    VDBVOX_CHECK(opened && mImpl->out->write_image(OIIO::TypeDesc::UINT8, rgb.data()), mPath, ": writing frame ", mFrames,
+                 " failed: ", mImpl->out->geterror());
+    ++mFrames;
+}
+
+void AnimatedGifWriter::finish()
+{
+    VDBVOX_CHECK(mFrames > 0, mPath, ": an animation needs at least one frame");
+    const bool ok = mImpl->out->close();
+    VDBVOX_CHECK(ok, mPath, ": finishing the animation failed: ", mImpl->out->geterror());
+    replaceFile(mTemp, mPath);
+    mDone = true;
+}
+
 Image Image::read(const std::string& path)
 {
     auto in = OIIO::ImageInput::open(path);

@@ -725,6 +725,7 @@ GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, 
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     std::vector<std::vector<VoxelRecord>> slabs(static_cast<size_t>(chunk));
     for (int32_t x0 = box.min.x; x0 <= box.max.x; x0 += chunk) {
+        throwIfInterrupted("generating voxels");
         const int32_t x1 = int32_t(std::min<int64_t>(int64_t(x0) + chunk - 1, box.max.x));
         arena.execute([&] {
             tbb::parallel_for(tbb::blocked_range<int32_t>(x0, x1 + 1), [&](const tbb::blocked_range<int32_t>& r) {

@@ -4,6 +4,8 @@
 #include "vdbvox/error.h"
 
 #include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -110,6 +112,37 @@ void MemoryBudget::require(uint64_t bytes, const std::string& what) const
     if (limitBytes != 0 && bytes > limitBytes)
         throw Error(what + " would need " + formatBytes(bytes) + ", more than the memory limit of " +
                     formatBytes(limitBytes) + " (raise it with --max-memory, or lower the resolution)");
+}
+
+namespace {
+std::atomic<bool> gInterrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
+
+extern "C" void onInterruptSignal(int signal)
+{
+    if (gInterrupted.exchange(true)) {
+        // Second signal: the user means it.  Default action, re-raised.
+        std::signal(signal, SIG_DFL);
+        std::raise(signal);
+    }
+}
+} // namespace
+
+void installInterruptHandler()
+{
+    std::signal(SIGINT, onInterruptSignal);
+#if !defined(_WIN32)
+    std::signal(SIGTERM, onInterruptSignal);
+#endif
+}
+
+bool interruptRequested() { return gInterrupted.load(std::memory_order_relaxed); }
+
+void setInterruptRequested(bool value) { gInterrupted.store(value); }
+
+void throwIfInterrupted(const char* what)
+{
+    if (interruptRequested()) throw Interrupted(std::string("interrupted while ") + what + "; no output was written");
 }
 
 } // namespace vdbvox

@@ -3,6 +3,7 @@
 #include "../test_util.h"
 
 #include "vdbvox/dense_volume.h"
+#include "vdbvox/image.h"
 
 #include <nlohmann/json.hpp>
 
@@ -88,6 +89,19 @@ const BadCase kBadCases[] = {
     {"NoClobberConvert", "convert {{VXD}} bad.vxd --no-clobber", 1, "bad.vxd: already exists"},
     {"LodNeedsOctree", "render {{VXD}} -o a.png --lod 2", 2, "--lod needs the octree backend"},
     {"LodTooDeep", "render {{VXD}} -o a.png --backend octree --lod 9", 2, "deeper than the tree"},
+    {"SceneUnknownShape", "generate --scene bad-scene.json -o s.vxd", 1, "bad-scene.json:3:13: unknown shape 'sphre'"},
+    {"SceneSyntax", "generate --scene syntax.json -o s.vxd", 1, "syntax.json:2:11: invalid JSON"},
+    {"SceneMissing", "generate --scene none.json -o s.vxd", 1, "none.json: cannot open the scene file"},
+    {"SceneTwoSources", "generate sphere --shape box -o s.vxd", 2, "give the scene one way"},
+    {"ShapeSpecBadOp", "generate --shape sphere --shape box:op=xor -o s.vxd", 2, "--shape 'box:op=xor': unknown CSG op 'xor'"},
+    {"ShapeSpecBadParameter", "generate --shape torus:radius=1 -o s.vxd", 2, "valid: center, major, minor"},
+    {"UnknownPalette", "generate sphere --palette plaid -o s.vxd", 2, "unknown palette 'plaid'"},
+    {"AnimateFolderMissing", "animate sphere -o nowhere --frames 2 --res 8", 1, "nowhere: the output folder does not exist"},
+    {"AnimateZeroFrames", "animate sphere -o . --frames 0", 2, "--frames must be 1.."},
+    {"AnimateUnknownEdit", "animate sphere -o . --res 8 --edit explode", 2, "unknown edit 'explode' (known: none, carve, grow, move)"},
+    {"AnimateBadTool", "animate sphere -o . --res 8 --tool cube", 2, "unknown shape 'cube'"},
+    {"AnimateUnknownBackend", "animate sphere -o . --res 8 --backend magic", 2, "unknown backend"},
+    {"AnimateNoClobber", "animate sphere -o . --res 8 --frames 3 --prefix anim --no-clobber", 1, "anim_0001.png: already exists"},
 };
 
 // Readable test names in ctest output instead of gtest's byte dump.
@@ -114,6 +128,9 @@ TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
     std::ofstream(dir.file("log-free.txt.png")) << "an existing output";
     std::ofstream(dir.file("m.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
     std::ofstream(dir.file("open.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    std::ofstream(dir.file("bad-scene.json")) << "{\n \"shapes\": [\n  {\"shape\": \"sphre\"}\n ]\n}\n";
+    std::ofstream(dir.file("syntax.json")) << "{\n \"shapes\" [1]}\n";
+    std::ofstream(dir.file("anim_0001.png")) << "an existing frame";
     const size_t before = dir.entryCount();
 
     std::string args = c.args;
@@ -133,7 +150,8 @@ INSTANTIATE_TEST_SUITE_P(Catalogue, CliBadInput, ::testing::ValuesIn(kBadCases),
 TEST(Cli, HelpForEveryCommandSucceeds)
 {
     vdbvox::test::TempDir dir;
-    for (const char* cmd : {"--help", "generate --help", "render --help", "info --help", "demo --help"}) {
+    for (const char* cmd : {"--help", "generate --help", "render --help", "info --help", "demo --help", "animate --help",
+                            "convert --help"}) {
         const RunResult r = runTool(cmd, dir);
         EXPECT_EQ(r.exitCode, 0) << cmd << "\n" << r.output;
         EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
@@ -242,4 +260,46 @@ TEST(Cli, DemoProducesImageVolumeAndStatistics)
     for (const char* f : {"out/demo.png", "out/demo.vxd", "out/demo-stats.json"})
         EXPECT_TRUE(std::filesystem::exists(dir.path() / f)) << f;
     EXPECT_NE(r.output.find("rays_per_second"), std::string::npos) << r.output;
+}
+
+TEST(Cli, GenerateFromSceneFileAndShapeSpecs)
+{
+    vdbvox::test::TempDir dir;
+    const RunResult scene = runTool("generate --scene \"" VDBVOX_SOURCE_DIR "/examples/csg-scene.json\" -o s.mxo", dir);
+    ASSERT_EQ(scene.exitCode, 0) << scene.output;
+    // The file's resolution (128) is used when --res is not given.
+    EXPECT_NE(scene.output.find("128^3"), std::string::npos) << scene.output;
+    const RunResult specs = runTool("generate --shape sphere:radius=0.8 --shape 'box:half_size=2;0.2;2,op=difference' "
+                                    "--res 32 -o d.vxd",
+                                    dir);
+    ASSERT_EQ(specs.exitCode, 0) << specs.output;
+    const auto v = vdbvox::BackendRegistry::global().open(dir.file("d.vxd"));
+    EXPECT_TRUE(v->getVoxel(vdbvox::Coord(16, 16, 16)).isEmpty()) << "the slab is cut out";
+    EXPECT_FALSE(v->getVoxel(vdbvox::Coord(16, 24, 16)).isEmpty());
+}
+
+TEST(Cli, AnimateWritesNumberedFramesGifAndStatistics)
+{
+    vdbvox::test::TempDir dir;
+    const RunResult r = runTool("animate sphere -o . --res 24 --frames 4 --size 64x48 --backend dense --turn 90", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    for (int f = 0; f < 4; ++f)
+        EXPECT_TRUE(std::filesystem::exists(dir.file("frame_000" + std::to_string(f) + ".png"))) << f;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("frame_0004.png")));
+    EXPECT_EQ(vdbvox::Image::frameCount(dir.file("frame.gif")), 4);
+    std::ifstream in(dir.file("frame-stats.json"));
+    const nlohmann::json j = nlohmann::json::parse(in);
+    ASSERT_EQ(j["frames"].size(), 4u);
+    // Carving only removes voxels, and the first frame already cut into the sphere.
+    uint64_t previous = ~uint64_t(0);
+    for (const auto& f : j["frames"]) {
+        EXPECT_LE(f["active_voxels"].get<uint64_t>(), previous);
+        previous = f["active_voxels"].get<uint64_t>();
+        EXPECT_GE(f["edit_ms"].get<double>(), 0.0);
+    }
+    EXPECT_EQ(j["summary"]["backend"], "dense");
+    // Consecutive frames differ (the camera turns and the tunnel grows).
+    EXPECT_GT(vdbvox::test::countDifferentPixels(vdbvox::Image::read(dir.file("frame_0000.png")),
+                                                 vdbvox::Image::read(dir.file("frame_0003.png"))),
+              50u);
 }

@@ -23,6 +23,12 @@ public:
     explicit UsageError(const std::string& message) : Error(message) {}
 };
 
+/// The user interrupted the work (Ctrl-C): the tool exits with code 130.
+class Interrupted : public Error {
+public:
+    explicit Interrupted(const std::string& message) : Error(message) {}
+};
+
 namespace detail {
 template <class... Parts>
 std::string concat(const Parts&... parts)

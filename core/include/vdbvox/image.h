@@ -10,6 +10,7 @@
 
 #include "vdbvox/math.h"
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -34,11 +35,37 @@ public:
     static void checkWritablePath(const std::string& path);
     /// Reads any image OpenImageIO can open; 8-bit sRGB data is linearised.
     static Image read(const std::string& path);
+    /// Frames (subimages) in an image file: 1 for still images, N for an animated GIF.
+    static int frameCount(const std::string& path);
 
 private:
     int mWidth = 0;
     int mHeight = 0;
     std::vector<Vec4> mPixels;
+};
+
+/// An animated GIF written frame by frame through OpenImageIO, so frames need
+/// not be kept in memory.  Frames go to a temporary file in the destination's
+/// folder, renamed by finish(); a writer destroyed before finish() (an error,
+/// an interrupt) removes it, leaving any existing file untouched.
+class AnimatedGifWriter {
+public:
+    AnimatedGifWriter(const std::string& path, int width, int height, int framesPerSecond);
+    ~AnimatedGifWriter();
+    AnimatedGifWriter(const AnimatedGifWriter&) = delete;
+    AnimatedGifWriter& operator=(const AnimatedGifWriter&) = delete;
+
+    /// Appends a frame (same size as the writer's); sRGB-encoded, alpha over black.
+    void add(const Image& frame);
+    void finish();
+    int frameCount() const { return mFrames; }
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+    std::string mPath, mTemp;
+    int mWidth, mHeight, mFps, mFrames = 0;
+    bool mDone = false;
 };
 
 /// sRGB transfer functions (IEC 61966-2-1).

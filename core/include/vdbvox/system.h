@@ -16,6 +16,16 @@ int hardwareThreads();
 /// CPU model name, e.g. "AMD EPYC 9654" ("unknown" if not available).
 std::string cpuModelName();
 
+/// Ctrl-C / SIGTERM: the first signal sets a flag that long loops poll
+/// (throwIfInterrupted), so the work unwinds, temporary files are removed and
+/// no output is replaced; a second signal ends the process at once.
+void installInterruptHandler();
+bool interruptRequested();
+/// Throws vdbvox::Interrupted ("interrupted while <what>") once a signal arrived.
+void throwIfInterrupted(const char* what);
+/// For tests: raise or clear the flag as a signal would.
+void setInterruptRequested(bool value);
+
 /// Parses "512M", "8G", "1.5GiB", "1000000" (bytes) into bytes; throws UsageError.
 uint64_t parseByteSize(const std::string& text);
 /// "1.50 GiB", "12.0 MiB", "512 B".
