@@ -12,6 +12,7 @@ add_library(vdbvox_core STATIC
   src/image.cpp
   src/image_io.cpp
   src/magicavoxel.cpp
+  src/mesh_export.cpp
   src/mesh_io.cpp
   src/procedural.cpp
   src/scene.cpp

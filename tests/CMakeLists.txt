@@ -23,6 +23,7 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/test_main_backends.cpp
     unit/test_magicavoxel.cpp
     unit/test_mesh.cpp
+    unit/test_mesh_export.cpp
     unit/test_octree.cpp
     unit/test_vdb.cpp
   LIBS vdbvox_core vdbvox_backends vdbvox_octree vdbvox_vdb)

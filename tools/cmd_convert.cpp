@@ -7,6 +7,9 @@
 #include "vdbvox/error.h"
 #include "vdbvox/stopwatch.h"
 #include "vdbvox/mesh.h"
+#include "vdbvox/mesh_export.h"
+#include "vdbvox/octree_volume.h"
+#include "vdbvox/vdb_mesh.h"
 #include "vdbvox/vdb_volume.h"
 #include "vdbvox/voxelizer.h"
 
@@ -35,6 +38,9 @@ struct ConvertOptions {
     int threads = 0;
     bool solid = false;
     bool noClobber = false;
+    int smooth = -1;       ///< mesh output: isosurface blur width; -1 = blocky faces
+    double adaptivity = 0.0;
+    int lod = -1;          ///< mesh output from an octree: its nodes at this depth as cubes
 };
 
 /// A mesh input: load, place the grid, voxelize the surface, build the target.
@@ -70,16 +76,59 @@ std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry
     return volume;
 }
 
+/// Voxels to polygons (OBJ or PLY): exposed cube faces, an isosurface, or octree node cubes.
+void exportMesh(const ConvertOptions& o, Statistics& stages)
+{
+    if (isMeshFile(o.input)) throw UsageError(o.input + " is already a mesh: convert writes meshes from voxel files");
+    if (o.smooth >= 0 && o.lod >= 0) throw UsageError("--smooth and --lod are different exports: choose one");
+    if (o.solid) throw UsageError("--solid applies to mesh input");
+    Stopwatch sw;
+    auto volume = BackendRegistry::global().open(o.input, o.openOptions);
+    stages.add("load_ms", sw.milliseconds());
+    memoryBudget(o.maxMemory).require(volume->activeVoxelCount() * 200, "meshing " + o.input);
+    sw.restart();
+    Mesh mesh;
+    std::string kind = "blocky";
+    if (o.lod >= 0) {
+        const auto* tree = dynamic_cast<const OctreeVolume*>(volume.get());
+        if (!tree) throw UsageError("--lod exports octree nodes: the input must be an .mxo (or convert it to one first)");
+        if (o.lod > tree->depth())
+            throw UsageError(detail::concat("--lod ", o.lod, " is deeper than the tree (depth ", tree->depth(), ")"));
+        mesh = cellCubesMesh(*volume, tree->extent().min, tree->depth() - o.lod);
+        kind = detail::concat("octree nodes at depth ", o.lod);
+    } else if (o.smooth >= 0) {
+        mesh = isosurfaceMesh(*volume, o.smooth, o.adaptivity);
+        kind = detail::concat("isosurface (blur ", o.smooth, ")");
+    } else {
+        mesh = blockyMesh(*volume);
+    }
+    stages.add("mesh_ms", sw.milliseconds());
+    sw.restart();
+    writeMesh(mesh, o.output);
+    stages.add("save_ms", sw.milliseconds());
+    Statistics m;
+    m.add("mesh", kind);
+    m.add("vertices", uint64_t(mesh.positions.size()));
+    m.add("triangles", uint64_t(mesh.triangles.size()));
+    m.add("source_voxels", volume->activeVoxelCount());
+    printStatistics("converted " + o.input + " -> " + o.output, m);
+    if (!o.statsJson.empty())
+        writeJsonFile(o.statsJson, nlohmann::json{{"command", "convert"}, {"input", o.input}, {"output", o.output},
+                                                  {"mesh", toJson(m)}, {"stages", toJson(stages)}, {"machine", machineJson()}});
+}
+
 void runConvert(const ConvertOptions& o)
 {
     Stopwatch total;
     const bool toNano = lowerExtension(o.output) == ".nvdb";
+    const bool toMesh = isWritableMeshFile(o.output);
     // .nvdb is the NanoVDB grid of the vdb backend.
     const BackendEntry& target = toNano ? BackendRegistry::global().require(o.backend.empty() ? "vdb" : o.backend)
-                                        : chooseBackend(o.backend, o.output);
+                                 : toMesh ? BackendRegistry::global().require(o.backend.empty() ? "dense" : o.backend)
+                                          : chooseBackend(o.backend, o.output);
     if (toNano && target.name != VdbVolume::kName)
         throw UsageError(".nvdb files hold NanoVDB grids: use --backend vdb (or leave it out)");
-    if (!toNano && !o.backend.empty() && BackendRegistry::global().byExtension(o.output) &&
+    if (!toNano && !toMesh && !o.backend.empty() && BackendRegistry::global().byExtension(o.output) &&
         BackendRegistry::global().byExtension(o.output)->name != target.name)
         throw UsageError(o.output + ": the extension belongs to the '" + BackendRegistry::global().byExtension(o.output)->name +
                          "' backend, not '" + target.name + "'");
@@ -93,6 +142,13 @@ void runConvert(const ConvertOptions& o)
 
     Stopwatch sw;
     Statistics stages;
+    if (isWritableMeshFile(o.output)) {
+        exportMesh(o, stages);
+        stages.add("total_ms", total.milliseconds());
+        printStatistics("timing", stages);
+        return;
+    }
+    if (o.smooth >= 0 || o.lod >= 0) throw UsageError("--smooth and --lod apply to mesh output (.obj .ply)");
     std::unique_ptr<Volume> volume;
     if (o.solid && !isMeshFile(o.input)) throw UsageError("--solid applies to mesh input (.obj .ply .off .stl)");
     if (isMeshFile(o.input)) {
@@ -128,8 +184,8 @@ void addConvertCommand(CLI::App& app)
 {
     auto o = std::make_shared<ConvertOptions>();
     CLI::App* cmd = app.add_subcommand(
-        "convert", "voxelize a mesh (.obj .ply .off .stl: conservative surface) or convert voxels between "
-                   "backends and formats (.vxd, .mxo, .vdb, .nvdb)");
+        "convert", "voxelize a mesh (.obj .ply .off .stl: conservative surface), convert voxels between "
+                   "backends and formats (.vxd .mxo .vdb .nvdb .binvox .vox), or export voxels as a mesh (.obj .ply)");
     cmd->add_option("input", o->input, "mesh or voxel file to read")->required();
     cmd->add_option("output", o->output, "file to write; its extension picks the backend unless --backend is given")
         ->required();
@@ -141,6 +197,13 @@ void addConvertCommand(CLI::App& app)
     cmd->add_flag("--solid", o->solid,
                   "mesh input: fill the inside (closed meshes only; open ones are refused, naming their holes)");
     cmd->add_option("--stats-json", o->statsJson, "write timings and statistics as JSON");
+    cmd->add_option("--smooth", o->smooth,
+                    "mesh output: a smooth isosurface (OpenVDB volumeToMesh) after a blur of this many voxels "
+                    "(0 = none, 1 is a good start) instead of the cube faces")
+        ->expected(0, 1)
+        ->default_str("1");
+    cmd->add_option("--adaptivity", o->adaptivity, "mesh output with --smooth: 0..1, merge flat regions into fewer polygons");
+    cmd->add_option("--lod", o->lod, "mesh output from an .mxo: the octree's nodes at this depth as cubes (0 = the root)");
     addInputOptions(*cmd, o->openOptions);
     addMemoryOption(*cmd, o->maxMemory);
     addNoClobberOption(*cmd, o->noClobber);

@@ -1,7 +1,8 @@
-# vdbvox_vdb — the OpenVDB backend.  OpenVDB headers are confined to the two
+# vdbvox_vdb — the OpenVDB backend.  OpenVDB headers are confined to the
 # sources here (20 s each to compile); the public header hides them.
 add_library(vdbvox_vdb STATIC
   src/vdb_import.cpp
+  src/vdb_mesh.cpp
   src/vdb_volume.cpp
 )
 target_include_directories(vdbvox_vdb PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

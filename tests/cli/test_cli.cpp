@@ -89,6 +89,10 @@ const BadCase kBadCases[] = {
     {"NoClobberConvert", "convert {{VXD}} bad.vxd --no-clobber", 1, "bad.vxd: already exists"},
     {"LodNeedsOctree", "render {{VXD}} -o a.png --lod 2", 2, "--lod needs the octree backend"},
     {"LodTooDeep", "render {{VXD}} -o a.png --backend octree --lod 9", 2, "deeper than the tree"},
+    {"MeshExportLodNeedsOctree", "convert {{VXD}} x.obj --lod 2", 2, "--lod exports octree nodes"},
+    {"MeshToMesh", "convert m.obj x.ply", 2, "m.obj is already a mesh"},
+    {"SmoothNeedsMeshOutput", "convert {{VXD}} x.mxo --smooth 1", 2, "apply to mesh output (.obj .ply)"},
+    {"MeshExportCorruptInput", "convert {{BAD}} x.obj", 1, "checksum mismatch"},
     {"SceneUnknownShape", "generate --scene bad-scene.json -o s.vxd", 1, "bad-scene.json:3:13: unknown shape 'sphre'"},
     {"SceneSyntax", "generate --scene syntax.json -o s.vxd", 1, "syntax.json:2:11: invalid JSON"},
     {"SceneMissing", "generate --scene none.json -o s.vxd", 1, "none.json: cannot open the scene file"},
@@ -302,4 +306,25 @@ TEST(Cli, AnimateWritesNumberedFramesGifAndStatistics)
     EXPECT_GT(vdbvox::test::countDifferentPixels(vdbvox::Image::read(dir.file("frame_0000.png")),
                                                  vdbvox::Image::read(dir.file("frame_0003.png"))),
               50u);
+}
+
+TEST(Cli, ConvertVoxelsToBlockySmoothAndLodMeshes)
+{
+    vdbvox::test::TempDir dir;
+    ASSERT_EQ(runTool("generate torus --res 32 -o t.mxo", dir).exitCode, 0);
+    for (const char* args : {"convert t.mxo t.obj", "convert t.mxo s.ply --smooth", "convert t.mxo s2.obj --smooth 2 --adaptivity 0.3",
+                             "convert t.mxo lod.obj --lod 3"}) {
+        const RunResult r = runTool(args, dir);
+        ASSERT_EQ(r.exitCode, 0) << args << "\n" << r.output;
+    }
+    const vdbvox::Mesh blocky = vdbvox::loadMesh(dir.file("t.obj"));
+    const vdbvox::Mesh smooth = vdbvox::loadMesh(dir.file("s.ply"));
+    const vdbvox::Mesh lod = vdbvox::loadMesh(dir.file("lod.obj"));
+    EXPECT_GT(blocky.triangles.size(), 1000u);
+    EXPECT_GT(smooth.triangles.size(), 1000u);
+    EXPECT_EQ(lod.triangles.size() % 12, 0u) << "whole cubes";
+    EXPECT_LT(lod.triangles.size(), blocky.triangles.size());
+    // The exported mesh renders through the polygon baseline.
+    const RunResult r = runTool("render t.obj --backend mesh -o t.png --size 64x48", dir);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
 }
