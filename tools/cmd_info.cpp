@@ -3,7 +3,9 @@
 #include "commands.h"
 
 #include "vdbvox/error.h"
+#include "vdbvox/mesh.h"
 #include "vdbvox/stopwatch.h"
+#include "vdbvox/voxelizer.h"
 
 #include <nlohmann/json.hpp>
 
@@ -19,8 +21,38 @@ struct InfoOptions {
     OpenOptions openOptions;
 };
 
+/// Meshes: counts, bounds, colours and whether they bound a solid.
+Statistics meshStatistics(const std::string& path, double& loadMs)
+{
+    Stopwatch sw;
+    const Mesh mesh = loadMesh(path);
+    loadMs = sw.milliseconds();
+    Statistics s;
+    s.add("kind", "triangle mesh");
+    s.add("vertices", uint64_t(mesh.positions.size()));
+    s.add("triangles", uint64_t(mesh.triangles.size()));
+    s.add("skipped_degenerate_triangles", mesh.skippedTriangles);
+    DVec3 lo, hi;
+    mesh.bounds(lo, hi);
+    s.add("bounds", detail::concat(lo.x, ",", lo.y, ",", lo.z, " .. ", hi.x, ",", hi.y, ",", hi.z));
+    s.add("materials", uint64_t(mesh.materials.size()));
+    s.add("vertex_colours", mesh.vertexColours.empty() ? "no" : "yes");
+    const ClosedMeshCheck closed = checkClosedMesh(mesh);
+    s.add("closed", closed.problem().empty() ? "yes (convert --solid works)" : "no: " + closed.problem());
+    for (const std::string& w : mesh.warnings) s.add("warning", w);
+    return s;
+}
+
 void runInfo(const InfoOptions& o)
 {
+    if (isMeshFile(o.input)) {
+        double loadMs = 0.0;
+        Statistics s = meshStatistics(o.input, loadMs);
+        s.add("load_ms", loadMs);
+        if (o.json) std::printf("%s\n", nlohmann::json{{"file", o.input}, {"mesh", toJson(s)}}.dump(2).c_str());
+        else printStatistics(o.input, s);
+        return;
+    }
     Stopwatch sw;
     auto volume = BackendRegistry::global().open(o.input, o.openOptions);
     const double loadMs = sw.milliseconds();
@@ -40,8 +72,9 @@ void runInfo(const InfoOptions& o)
 void addInfoCommand(CLI::App& app)
 {
     auto o = std::make_shared<InfoOptions>();
-    CLI::App* cmd = app.add_subcommand("info", "print voxel count, memory, bounds and backend statistics of a file");
-    cmd->add_option("input", o->input, "voxel file")->required();
+    CLI::App* cmd = app.add_subcommand("info", "print voxel count, memory, bounds and backend statistics of a voxel file "
+                                                  "(.vxd .mxo .vdb .nvdb .binvox .vox), or the counts and closedness of a mesh");
+    cmd->add_option("input", o->input, "voxel or mesh file")->required();
     cmd->add_flag("--json", o->json, "print JSON instead of text");
     addInputOptions(*cmd, o->openOptions);
     cmd->callback([o] { runInfo(*o); });

@@ -245,8 +245,14 @@ TEST(Cli, ConvertBetweenEveryBackendKeepsTheVoxels)
     EXPECT_EQ(voxels("back.vxd"), n);
     EXPECT_EQ(voxels("t.binvox"), n);
     EXPECT_EQ(voxels("fromBinvox.vdb"), n);
+    ASSERT_EQ(runTool("convert t.vxd t.vox", dir).exitCode, 0);
+    EXPECT_EQ(voxels("t.vox"), n);
+    EXPECT_EQ(voxels("t.nvdb"), n);
+    const RunResult fromNano = runTool("convert t.nvdb fromNano.mxo", dir);
+    ASSERT_EQ(fromNano.exitCode, 0) << fromNano.output;
+    EXPECT_EQ(voxels("fromNano.mxo"), n);
     // Rendering through each backend gives the same picture file.
-    for (const char* f : {"t.vxd", "t.vdb", "t.mxo"})
+    for (const char* f : {"t.vxd", "t.vdb", "t.mxo", "t.nvdb", "fromNano.mxo"})
         ASSERT_EQ(runTool(std::string("render ") + f + " -o " + f + ".png --size 40x30", dir).exitCode, 0);
     auto bytes = [&](const std::string& f) {
         std::ifstream in(dir.file(f), std::ios::binary);
@@ -254,6 +260,20 @@ TEST(Cli, ConvertBetweenEveryBackendKeepsTheVoxels)
     };
     EXPECT_EQ(bytes("t.vxd.png"), bytes("t.vdb.png"));
     EXPECT_EQ(bytes("t.vxd.png"), bytes("t.mxo.png"));
+    EXPECT_EQ(bytes("t.vxd.png"), bytes("t.nvdb.png")) << "the .nvdb keeps colours and placement";
+    EXPECT_EQ(bytes("t.vxd.png"), bytes("fromNano.mxo.png"));
+}
+
+TEST(Cli, InfoDescribesMeshes)
+{
+    vdbvox::test::TempDir dir;
+    std::ofstream(dir.file("tet.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+    const RunResult r = runTool("info tet.obj --json", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const nlohmann::json j = nlohmann::json::parse(r.output);
+    EXPECT_EQ(j["mesh"]["triangles"], 4);
+    EXPECT_EQ(j["mesh"]["vertices"], 4);
+    EXPECT_EQ(j["mesh"]["closed"], "yes (convert --solid works)");
 }
 
 TEST(Cli, DemoProducesImageVolumeAndStatistics)

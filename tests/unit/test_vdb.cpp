@@ -83,6 +83,30 @@ TEST(Vdb, NanoVdbFileIsWrittenAtomically)
     EXPECT_THROW(v->saveNanoVdb(dir.file("missing/t.nvdb")), Error);
 }
 
+TEST(Vdb, NanoVdbFileReadsBackTheSameVoxelsAndRefusesDamage)
+{
+    test::TempDir dir;
+    const auto v = sampleVolume();
+    v->saveNanoVdb(dir.file("t.nvdb"));
+    const auto back = BackendRegistry::global().open(dir.file("t.nvdb"));
+    ASSERT_EQ(back->activeVoxelCount(), v->activeVoxelCount());
+    EXPECT_EQ(back->transform(), v->transform());
+    size_t mismatches = 0;
+    v->forEachActive([&](const Coord& c, Rgba8 value) { mismatches += back->getVoxel(c) == value ? 0 : 1; });
+    EXPECT_EQ(mismatches, 0u);
+
+    std::ifstream in(dir.file("t.nvdb"), std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    {
+        std::string flipped = bytes;
+        flipped[flipped.size() / 2] = char(flipped[flipped.size() / 2] ^ 0x5a);
+        std::ofstream(dir.file("flipped.nvdb"), std::ios::binary) << flipped;
+    }
+    std::ofstream(dir.file("short.nvdb"), std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+    EXPECT_NE(test::openError(dir.file("flipped.nvdb")).find("fails validation"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("short.nvdb")).find("short.nvdb: cannot read the .nvdb"), std::string::npos);
+}
+
 TEST(Vdb, StatisticsReportBothStructures)
 {
     const auto v = sampleVolume();

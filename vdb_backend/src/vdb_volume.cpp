@@ -11,6 +11,9 @@
 #include <openvdb/io/File.h>
 #include <openvdb/tools/Prune.h>
 #include <nanovdb/util/IO.h>
+#include <nanovdb/util/GridChecksum.h>
+#include <nanovdb/util/GridValidator.h>
+#include <nanovdb/util/NanoToOpenVDB.h>
 #include <nanovdb/util/OpenToNanoVDB.h>
 
 #include <tbb/parallel_for.h>
@@ -286,6 +289,9 @@ void VdbVolume::saveNanoVdb(const std::string& path) const
     refreshNano(*mImpl);
     const std::string temp = temporarySiblingPath(path);
     try {
+        // The render copy skips the checksum (speed); a file carries one, so
+        // loadNanoVdb can tell a damaged file from a grid.
+        nanovdb::updateChecksum(*mImpl->nano.grid<int32_t>(), nanovdb::ChecksumMode::Full);
         nanovdb::io::writeGrid(temp, mImpl->nano, nanovdb::io::Codec::NONE);
     } catch (const std::exception& e) {
         std::error_code ec;
@@ -300,6 +306,60 @@ bool VdbVolume::isVdbFile(const std::string& path)
     std::ifstream in(path, std::ios::binary);
     int64_t magic = 0;
     return in.read(reinterpret_cast<char*>(&magic), sizeof magic) && magic == int64_t(openvdb::OPENVDB_MAGIC);
+}
+
+bool VdbVolume::isNanoVdbFile(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    uint64_t magic = 0;
+    return in.read(reinterpret_cast<char*>(&magic), sizeof magic) && magic == uint64_t(NANOVDB_MAGIC_NUMBER);
+}
+
+std::unique_ptr<VdbVolume> VdbVolume::loadNanoVdb(const std::string& path)
+{
+    initializeOpenVdb();
+    std::error_code ec;
+    VDBVOX_CHECK(std::filesystem::exists(path, ec), path, ": no such file");
+    VDBVOX_CHECK(isNanoVdbFile(path), path, ": not a NanoVDB file (the first 8 bytes are not 'NanoVDB0')");
+    nanovdb::GridHandle<nanovdb::HostBuffer> handle;
+    try {
+        handle = nanovdb::io::readGrid<nanovdb::HostBuffer>(path);
+    } catch (const std::exception& e) {
+        throw Error(path + ": cannot read the .nvdb (" + e.what() + "); the file may be truncated or corrupted");
+    }
+    VDBVOX_CHECK(handle.size() > 0, path, ": the file holds no grid");
+    openvdb::GridBase::Ptr grid;
+    std::string note;
+    if (const auto* g = handle.grid<int32_t>()) {
+        VDBVOX_CHECK(nanovdb::isValid(*g, true, false), path, ": the NanoVDB grid fails validation (checksum or node "
+                                                              "layout): the file is damaged");
+        grid = nanovdb::nanoToOpenVDB(*g);
+    } else if (const auto* f = handle.grid<float>()) {
+        VDBVOX_CHECK(nanovdb::isValid(*f, true, false), path, ": the NanoVDB grid fails validation: the file is damaged");
+        grid = nanovdb::nanoToOpenVDB(*f);
+    } else {
+        throw Error(path + ": the NanoVDB grid holds " + nanovdb::toStr(handle.gridMetaData()->gridType()) +
+                    " values; vdbvox reads int32 (its own colours) and float (fog) grids");
+    }
+    const std::string where = path + ": NanoVDB grid '" + handle.gridMetaData()->shortGridName() + "'";
+    auto impl = std::make_unique<Impl>();
+    const Transform xform = fromOpenVdbTransform(grid->transform(), where);
+    if (grid->isType<openvdb::Int32Grid>()) {
+        impl->grid = openvdb::gridPtrCast<openvdb::Int32Grid>(grid);
+        for (auto it = impl->grid->beginValueOn(); it; ++it)
+            if ((uint32_t(*it) & 0xffu) == 0) it.setValueOff();
+    } else {
+        impl->grid = importForeignGrid(grid, VdbImportOptions{}, where, impl->importNote);
+        impl->grid->setTransform(toOpenVdbTransform(xform));
+    }
+    impl->grid->setName(kColourGridName);
+    impl->grid->insertMeta(kEncodingKey, openvdb::StringMetadata(kEncodingValue));
+    const openvdb::CoordBBox b = impl->grid->evalActiveVoxelBoundingBox();
+    VDBVOX_CHECK(!b.empty(), where, " has no active voxels: nothing to load");
+    impl->extent = CoordBBox(Coord(b.min().x(), b.min().y(), b.min().z()), Coord(b.max().x(), b.max().y(), b.max().z()));
+    std::unique_ptr<VdbVolume> vol(new VdbVolume(std::move(impl)));
+    vol->setTransform(xform);
+    return vol;
 }
 
 uint64_t VdbVolume::estimateBytes(const CoordBBox&, uint64_t expectedVoxels)
@@ -406,6 +466,25 @@ void registerVdbBackend(BackendRegistry& registry)
     };
     e.estimateBytes = &VdbVolume::estimateBytes;
     registry.add(std::move(e));
+
+    // .nvdb: a file format read into and written from the vdb backend.
+    BackendEntry n;
+    n.name = "nanovdb";
+    n.description = "NanoVDB grid files (.nvdb; read into the vdb backend, written from it)";
+    n.extensions = {".nvdb"};
+    n.canRead = &VdbVolume::isNanoVdbFile;
+    n.storage = VdbVolume::kName;
+    n.open = [](const std::string& path, const OpenOptions&) -> std::unique_ptr<Volume> { return VdbVolume::loadNanoVdb(path); };
+    n.estimateBytes = &VdbVolume::estimateBytes;
+    n.write = [](const Volume& volume, const std::string& path) {
+        if (const auto* v = dynamic_cast<const VdbVolume*>(&volume)) {
+            v->saveNanoVdb(path);
+            return;
+        }
+        const auto converted = convertVolume(volume, *BackendRegistry::global().byName(VdbVolume::kName));
+        static_cast<const VdbVolume&>(*converted).saveNanoVdb(path);
+    };
+    registry.add(std::move(n));
 }
 
 } // namespace vdbvox

@@ -61,6 +61,11 @@ public:
     /// voxels, missing grid names — listing the names present).
     static std::unique_ptr<VdbVolume> load(const std::string& path, const VdbImportOptions& options = {});
     static bool isVdbFile(const std::string& path);
+    /// Reads an .nvdb written by saveNanoVdb (an int32 grid of packed RGBA8;
+    /// NanoVDB files carry no metadata, so other int32 grids read the same
+    /// way, and float grids import as fog).  The checksum is verified.
+    static std::unique_ptr<VdbVolume> loadNanoVdb(const std::string& path);
+    static bool isNanoVdbFile(const std::string& path);
     static uint64_t estimateBytes(const CoordBBox& extent, uint64_t expectedVoxels);
 
     struct Impl;
