@@ -15,6 +15,7 @@ add_library(vdbvox_core STATIC
   src/mesh_export.cpp
   src/mesh_io.cpp
   src/procedural.cpp
+  src/progress.cpp
   src/scene.cpp
   src/registry.cpp
   src/render_settings.cpp

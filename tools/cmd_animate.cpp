@@ -13,6 +13,7 @@
 #include "vdbvox/cpu_renderer.h"
 #include "vdbvox/error.h"
 #include "vdbvox/image.h"
+#include "vdbvox/progress.h"
 #include "vdbvox/stopwatch.h"
 #include "vdbvox/volume.h"
 
@@ -111,8 +112,9 @@ void runAnimate(const AnimateOptions& o)
     std::printf("%6s %10s %10s %10s %10s %14s %12s\n", "frame", "edit_ms", "view_ms", "render_ms", "voxels", "memory_bytes",
                 "written");
     double editSum = 0.0, renderSum = 0.0, viewSum = 0.0;
+    Progress progress("animating", uint64_t(o.frames));
     for (int f = 0; f < o.frames; ++f) {
-        throwIfInterrupted("animating");
+        progress.advance(0); // polls Ctrl-C between frames
         const EditStats es = applyAnimationEdit(*volume, edit, f, o.frames, view.threads);
         if (o.turn != 0.0) {
             view.orbit = baseOrbit + o.turn * (o.frames > 1 ? double(f) / double(o.frames) : 0.0);
@@ -136,7 +138,9 @@ void runAnimate(const AnimateOptions& o)
         editSum += es.milliseconds;
         viewSum += viewMs;
         renderSum += r.renderMilliseconds;
+        progress.advance();
     }
+    progress.finish();
     if (gif) gif->finish();
 
     Statistics summary;

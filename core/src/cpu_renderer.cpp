@@ -1,6 +1,7 @@
 // cpu_renderer.cpp — the CPU renderer: shadePixel<View> over TBB tiles (host).
 #include "vdbvox/cpu_renderer.h"
 #include "vdbvox/error.h"
+#include "vdbvox/progress.h"
 #include "vdbvox/render_kernel.h"
 #include "vdbvox/system.h"
 #include "vdbvox/volume.h"
@@ -31,6 +32,7 @@ void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& 
     tbb::combinable<StepTotals> totals;
     uint32_t* stepImage = settings.keepStepImage ? out.steps.data() : nullptr;
     Vec4* pixels = out.image.pixels().data();
+    Progress progress("rendering", uint64_t(tilesX) * uint64_t(tilesY));
     // One task per tile (grain 1): tiles over empty space finish fast, so
     // dynamic scheduling balances the load better than static strips.
     tbb::parallel_for(
@@ -39,6 +41,7 @@ void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& 
             StepTotals& t = totals.local();
             for (int ty = r.rows().begin(); ty != r.rows().end(); ++ty)
                 for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
+                    progress.advance();
                     const int x1 = std::min(fp.width, (tx + 1) * tile), y1 = std::min(fp.height, (ty + 1) * tile);
                     for (int y = ty * tile; y < y1; ++y)
                         for (int x = tx * tile; x < x1; ++x) {
@@ -52,6 +55,7 @@ void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& 
                 }
         },
         tbb::simple_partitioner());
+    progress.finish();
     totals.combine_each([&](const StepTotals& t) {
         out.totalSteps += t.sum;
         out.maxSteps = std::max(out.maxSteps, t.max);

@@ -2,6 +2,7 @@
 // and the parallel generation of a scene into a backend (host).
 #include "vdbvox/scene.h"
 #include "vdbvox/error.h"
+#include "vdbvox/progress.h"
 #include "vdbvox/system.h"
 #include "vdbvox/transform.h"
 #include "vdbvox/volume.h"
@@ -724,8 +725,8 @@ GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, 
     const int32_t chunk = std::max<int32_t>(8, 4 * workers);
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     std::vector<std::vector<VoxelRecord>> slabs(static_cast<size_t>(chunk));
+    Progress progress("generating", uint64_t(box.dim(0)));
     for (int32_t x0 = box.min.x; x0 <= box.max.x; x0 += chunk) {
-        throwIfInterrupted("generating voxels");
         const int32_t x1 = int32_t(std::min<int64_t>(int64_t(x0) + chunk - 1, box.max.x));
         arena.execute([&] {
             tbb::parallel_for(tbb::blocked_range<int32_t>(x0, x1 + 1), [&](const tbb::blocked_range<int32_t>& r) {
@@ -747,8 +748,10 @@ GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, 
             volume.insertBatch(slab.data(), slab.size());
             stats.voxelsSet += slab.size();
         }
+        progress.advance(uint64_t(x1 - x0 + 1));
         if (x1 == box.max.x) break; // x0 += chunk would overflow at INT32_MAX
     }
+    progress.finish();
     stats.voxelsEvaluated = uint64_t(box.volume());
     stats.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return stats;

@@ -3,6 +3,7 @@
 #include "vdbvox/voxelizer.h"
 
 #include "vdbvox/error.h"
+#include "vdbvox/progress.h"
 #include "vdbvox/stopwatch.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -91,8 +92,10 @@ std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& pl
     const size_t nTri = mesh.triangles.size(), chunks = (nTri + kChunk - 1) / kChunk;
     std::vector<std::vector<Crossing>> chunkCrossings(chunks);
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    Progress progress("voxelizing (solid)", chunks);
     arena.execute([&] {
         tbb::parallel_for(size_t(0), chunks, [&](size_t ci) {
+            progress.advance();
             auto& out = chunkCrossings[ci];
             for (size_t t = ci * kChunk; t < std::min(nTri, (ci + 1) * kChunk); ++t) {
                 const auto& tri = mesh.triangles[t];
@@ -109,7 +112,7 @@ std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& pl
                 const int32_t x1 = std::min<int32_t>(int32_t(nx - 1), int32_t(std::ceil(std::max({a.x(), b.x(), c.x()}) - 0.5)));
                 const int32_t y0 = std::max<int32_t>(0, int32_t(std::floor(std::min({a.y(), b.y(), c.y()}) - 0.5)));
                 const int32_t y1 = std::min<int32_t>(int32_t(ny - 1), int32_t(std::ceil(std::max({a.y(), b.y(), c.y()}) - 0.5)));
-                const int32_t material = mesh.triangleMaterial[t];
+                const int32_t material = t < mesh.triangleMaterial.size() ? mesh.triangleMaterial[t] : -1; // may be empty
                 const uint32_t colour = material >= 0 ? mesh.materials[size_t(material)].diffuse.packed()
                                                       : kDefaultMeshColour.packed();
                 const Point2* e[3][2] = {{&a, &b}, {&b, &c}, {&c, &a}};
@@ -130,6 +133,7 @@ std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& pl
             }
         });
     });
+    progress.finish();
     std::vector<Crossing> all;
     for (auto& c : chunkCrossings) {
         all.insert(all.end(), c.begin(), c.end());

@@ -2,6 +2,7 @@
 #include "vdbvox/voxelizer.h"
 
 #include "vdbvox/error.h"
+#include "vdbvox/progress.h"
 #include "vdbvox/stopwatch.h"
 
 #include <tbb/blocked_range.h>
@@ -145,8 +146,10 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
     std::vector<std::vector<Hit>> chunkHits(chunks);
     std::vector<uint64_t> chunkTests(chunks, 0), chunkZero(chunks, 0);
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    Progress progress("voxelizing", chunks);
     arena.execute([&] {
         tbb::parallel_for(size_t(0), chunks, [&](size_t ci) {
+            progress.advance();
             auto& hits = chunkHits[ci];
             const size_t t0 = ci * kChunk, t1 = std::min(nTri, t0 + kChunk);
             for (size_t t = t0; t < t1; ++t) {
@@ -166,7 +169,7 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                     imin[k] = std::max<int32_t>(ext.min[k], int32_t(std::ceil(lo[k])) - 1);
                     imax[k] = std::min<int32_t>(ext.max[k], int32_t(std::floor(hi[k])));
                 }
-                const int32_t material = mesh.triangleMaterial[t];
+                const int32_t material = t < mesh.triangleMaterial.size() ? mesh.triangleMaterial[t] : -1; // may be empty
                 const uint32_t flat = material >= 0 ? mesh.materials[size_t(material)].diffuse.packed()
                                                     : kDefaultMeshColour.packed();
                 for (int32_t x = imin[0]; x <= imax[0]; ++x)
@@ -192,6 +195,7 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
             }
         });
     });
+    progress.finish();
     size_t total = 0;
     for (const auto& h : chunkHits) total += h.size();
     std::vector<Hit> all;

@@ -23,11 +23,12 @@ struct RunResult {
     std::string output; ///< stdout and stderr together
 };
 
-RunResult runTool(const std::string& args, const vdbvox::test::TempDir& dir)
+/// Runs the tool in `dir`; `env` ("NAME=value ...") is set for it alone.
+RunResult runTool(const std::string& args, const vdbvox::test::TempDir& dir, const std::string& env = "")
 {
     const std::string log = dir.file("log.txt");
-    const std::string cmd = "cd \"" + dir.path().string() + "\" && \"" VDBVOX_EXE "\" " + args + " > \"" + log +
-                            "\" 2>&1";
+    const std::string cmd = "cd \"" + dir.path().string() + "\" && " + env + " \"" VDBVOX_EXE "\" " + args + " > \"" +
+                            log + "\" 2>&1";
     const int status = std::system(cmd.c_str());
     RunResult r;
 #if defined(_WIN32)
@@ -347,4 +348,17 @@ TEST(Cli, ConvertVoxelsToBlockySmoothAndLodMeshes)
     // The exported mesh renders through the polygon baseline.
     const RunResult r = runTool("render t.obj --backend mesh -o t.png --size 64x48", dir);
     EXPECT_EQ(r.exitCode, 0) << r.output;
+}
+
+// The progress bar goes to stderr only when asked (or on a terminal): a
+// redirected run (this test, CI, pipes) prints none.
+TEST(Cli, ProgressBarOnlyWhenStderrIsATerminalOrForced)
+{
+    vdbvox::test::TempDir dir;
+    const RunResult quiet = runTool("generate sphere --res 16 -o a.vxd", dir);
+    ASSERT_EQ(quiet.exitCode, 0) << quiet.output;
+    EXPECT_EQ(quiet.output.find("generating ["), std::string::npos) << quiet.output;
+    const RunResult forced = runTool("generate sphere --res 16 -o b.vxd", dir, "VDBVOX_PROGRESS=always");
+    ASSERT_EQ(forced.exitCode, 0) << forced.output;
+    EXPECT_NE(forced.output.find("generating [##############################] 100%"), std::string::npos) << forced.output;
 }

@@ -66,6 +66,12 @@ TEST(MeshExport, BlockyMeshVoxelizesBackToTheSameVoxels)
     std::set<Coord> again;
     for (const auto& r : back) again.insert(r.coord);
     EXPECT_EQ(again, voxelSet(v));
+    // A mesh built in code has no per-triangle materials (the field may be
+    // empty): the surface voxelizer colours it from its vertex colours.
+    ASSERT_TRUE(m.triangleMaterial.empty());
+    const std::vector<VoxelRecord> surface = voxelizeSurface(m, placement);
+    ASSERT_FALSE(surface.empty());
+    EXPECT_EQ(surface.front().value, Rgba8(230, 140, 60, 255));
 }
 
 TEST(MeshExport, ObjAndPlyRoundTripThroughOurReaders)

@@ -78,12 +78,13 @@ Mesh isosurfaceMesh(const Volume& volume, int smoothing, double adaptivity)
         mesh.positions.push_back(world);
         mesh.vertexColours.push_back(nearestColour(volume, volume.transform().worldToIndex(world)));
     }
-    // OpenVDB's polygons are wound clockwise seen from outside; ours (and
-    // OBJ's convention) counter-clockwise, so each is reversed.
-    for (const auto& t : triangles) mesh.triangles.push_back({t[2], t[1], t[0]});
+    // With the level-set sign (negative inside) OpenVDB winds its polygons
+    // counter-clockwise seen from outside, as OBJ expects (the tests check
+    // the signed volume).
+    for (const auto& t : triangles) mesh.triangles.push_back({t[0], t[1], t[2]});
     for (const auto& q : quads) {
-        mesh.triangles.push_back({q[2], q[1], q[0]});
-        mesh.triangles.push_back({q[3], q[2], q[0]});
+        mesh.triangles.push_back({q[0], q[1], q[2]});
+        mesh.triangles.push_back({q[0], q[2], q[3]});
     }
     return mesh;
 }
