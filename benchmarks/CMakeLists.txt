@@ -27,3 +27,11 @@ add_test(NAME bench_bunny COMMAND bench_bunny ${VDBVOX_SHARED_DATA_DIR})
 set_tests_properties(bench_bunny PROPERTIES LABELS benchmark TIMEOUT 1800)
 add_test(NAME bench_bunny_quick COMMAND bench_bunny ${VDBVOX_SHARED_DATA_DIR} --quick)
 set_tests_properties(bench_bunny_quick PROPERTIES LABELS bench-quick TIMEOUT 300)
+
+# Dynamic voxels: per-backend edit cost during an animation (use case 12).
+add_executable(bench_edits bench_edits.cpp)
+target_link_libraries(bench_edits PRIVATE vdbvox_backends vdbvox_warnings)
+add_test(NAME bench_edits COMMAND bench_edits --threads 2)
+set_tests_properties(bench_edits PROPERTIES LABELS benchmark TIMEOUT 900)
+add_test(NAME bench_edits_quick COMMAND bench_edits --quick --threads 2)
+set_tests_properties(bench_edits_quick PROPERTIES LABELS bench-quick TIMEOUT 300)
