@@ -12,6 +12,10 @@ include(VdbvoxHelpers)
 
 option(VDBVOX_BUILD_TESTS "Build the GoogleTest suite (ctest)" ON)
 option(VDBVOX_BUILD_BENCHMARKS "Build the benchmark suite (ctest -L benchmark)" ON)
+# Reliability builds (CMakePresets.json "asan"; scripts/sanitize.sh):
+# ASan + UBSan on everything of ours, and libFuzzer targets (clang only).
+option(VDBVOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VDBVOX_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
 
 # CUDA is optional: the project builds and passes its tests without it.
 include(CheckLanguage)
@@ -77,6 +81,24 @@ if(VDBVOX_ARCH_FLAGS)
   if(VDBVOX_WITH_CUDA)
     add_compile_options("$<$<COMPILE_LANGUAGE:CUDA>:-Xcompiler=${VDBVOX_ARCH_FLAGS}>")
   endif()
+endif()
+
+if(VDBVOX_SANITIZE)
+  # Every finding fails the test that hit it; frame pointers for readable stacks.
+  set(_vdbvox_san -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    list(APPEND _vdbvox_san -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/cmake/sanitizer-ignorelist.txt)
+  endif()
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:${_vdbvox_san}>")
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(VDBVOX_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VDBVOX_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++, "
+                        "or use the 'asan' preset")
+  endif()
+  # Coverage feedback in all our code; only the fuzz executables link the driver.
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-fsanitize=fuzzer-no-link>")
 endif()
 
 # Executables record only the shared libraries they use (a GPU test that never

@@ -26,6 +26,7 @@ packages=(
   libopenimageio-dev libglm-dev libembree-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
   libopenvdb-tools
+  clang libclang-rt-14-dev llvm-14
 )
 
 install_packages() {

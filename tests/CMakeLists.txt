@@ -43,3 +43,4 @@ if(VDBVOX_WITH_CUDA)
     LIBS vdbvox_cuda vdbvox_core
     LABELS gpu)
 endif()
+add_subdirectory(fuzz)

@@ -117,16 +117,23 @@ const BackendEntry& chooseBackend(const std::string& flag, const std::string& pa
 
 MemoryBudget memoryBudget(const std::string& text)
 {
-    if (text.empty()) return MemoryBudget::defaultBudget();
-    MemoryBudget b;
-    b.limitBytes = parseByteSize(text);
+    MemoryBudget b = MemoryBudget::defaultBudget();
+    if (!text.empty()) b.limitBytes = parseByteSize(text);
+    MemoryBudget::setProcess(b); // the loaders check the same limit
     return b;
 }
 
 void addMemoryOption(CLI::App& cmd, std::string& target)
 {
-    cmd.add_option("--max-memory", target,
-                   "refuse work whose estimated memory exceeds this (e.g. 8G; default: half of physical memory)");
+    // Parsed (and made the process budget) as soon as CLI11 reads it, so a
+    // bad value fails before any work and the loaders see the limit.
+    cmd.add_option_function<std::string>(
+        "--max-memory",
+        [&target](const std::string& v) {
+            target = v;
+            memoryBudget(v);
+        },
+        "refuse work whose estimated memory exceeds this (e.g. 8G; default: half of physical memory)");
 }
 
 void addInputOptions(CLI::App& cmd, OpenOptions& target)

@@ -18,6 +18,7 @@ namespace {
 struct InfoOptions {
     std::string input;
     bool json = false;
+    std::string maxMemory;
     OpenOptions openOptions;
 };
 
@@ -77,6 +78,7 @@ void addInfoCommand(CLI::App& app)
     cmd->add_option("input", o->input, "voxel or mesh file")->required();
     cmd->add_flag("--json", o->json, "print JSON instead of text");
     addInputOptions(*cmd, o->openOptions);
+    addMemoryOption(*cmd, o->maxMemory);
     cmd->callback([o] { runInfo(*o); });
 }
 

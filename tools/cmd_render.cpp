@@ -34,6 +34,7 @@ struct RenderOptions {
     int lod = -1;
     std::string heatmap;
     bool noClobber = false;
+    std::string maxMemory;
     OpenOptions openOptions;
     ViewOptions view;
 };
@@ -124,6 +125,12 @@ void runRender(const RenderOptions& o)
     // Validate everything cheap before the expensive load.
     Image::checkWritablePath(o.output);
     for (const std::string& out : {o.output, o.heatmap, o.statsJson}) refuseToClobber(o.noClobber, out);
+    // The frame buffer (and the step image for --heatmap) before anything is loaded.
+    int width = 0, height = 0;
+    parseImageSize(o.view.size, width, height);
+    const MemoryBudget budget = memoryBudget(o.maxMemory);
+    budget.require(uint64_t(width) * uint64_t(height) * (sizeof(Vec4) + (o.heatmap.empty() ? 0 : 4)),
+                   detail::concat("a ", width, "x", height, " image"));
     if (o.backend == "mesh" || isMeshFile(o.input)) {
         renderMesh(o);
         return;
@@ -137,6 +144,8 @@ void runRender(const RenderOptions& o)
     Statistics stages;
     stages.add("load_ms", sw.milliseconds());
     if (target && target->name != volume->backendName()) {
+        budget.require(target->estimateBytes(volume->extent(), volume->activeVoxelCount()),
+                       "converting to the " + target->name + " backend");
         sw.restart();
         volume = convertVolume(*volume, *target);
         stages.add("build_ms", sw.milliseconds());
@@ -195,6 +204,7 @@ void addRenderCommand(CLI::App& app)
     addViewOptions(*cmd, o->view);
     addInputOptions(*cmd, o->openOptions);
     addNoClobberOption(*cmd, o->noClobber);
+    addMemoryOption(*cmd, o->maxMemory);
     cmd->callback([o] { runRender(*o); });
 }
 

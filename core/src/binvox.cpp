@@ -3,6 +3,7 @@
 
 #include "vdbvox/binary_io.h"
 #include "vdbvox/error.h"
+#include "vdbvox/system.h"
 
 #include <algorithm>
 #include <cmath>
@@ -71,14 +72,33 @@ std::unique_ptr<Volume> readBinvox(const std::string& path, const BackendEntry& 
     if (D < 1 || D > kBinvoxMaxDim) fail(detail::concat("dim ", D, " is outside 1..", kBinvoxMaxDim));
 
     const uint64_t total = uint64_t(D) * uint64_t(D) * uint64_t(D);
-    std::vector<VoxelRecord> voxels;
-    uint64_t index = 0;
+    // Pass 1 checks every run and counts the occupied voxels without
+    // allocating: two bytes of runs can describe 255 voxels, so the budget is
+    // checked against the count before pass 2 stages them.
+    const size_t dataStart = pos;
+    uint64_t index = 0, occupied = 0;
     while (pos + 1 < n && index < total) {
         const uint8_t value = d[pos], count = d[pos + 1];
         if (value > 1) in.fail(pos, detail::concat("run value ", int(value), " is not 0 or 1"));
         if (count == 0) in.fail(pos + 1, "run count 0 (counts are 1..255)");
         if (index + count > total)
             in.fail(pos + 1, detail::concat("runs cover more than the ", total, " voxels of a ", D, "^3 grid"));
+        occupied += value ? count : 0;
+        index += count;
+        pos += 2;
+    }
+    if (index != total)
+        in.fail(pos, detail::concat("runs cover ", index, " of the ", total, " voxels of a ", D, "^3 grid (file truncated?)"));
+    if (pos != n) in.fail(pos, detail::concat(n - pos, " bytes after the last run"));
+    const CoordBBox extent = CoordBBox::fromDim(D, D, D);
+    MemoryBudget::process().require(occupied * sizeof(VoxelRecord) + backend.estimateBytes(extent, occupied),
+                                    detail::concat(path, ": its ", occupied, " occupied voxels"));
+
+    std::vector<VoxelRecord> voxels;
+    voxels.reserve(size_t(occupied));
+    index = 0;
+    for (pos = dataStart; index < total; pos += 2) {
+        const uint8_t value = d[pos], count = d[pos + 1];
         if (value) {
             for (uint64_t i = index; i < index + count; ++i) {
                 // y fastest, then z, then x.
@@ -88,14 +108,10 @@ std::unique_ptr<Volume> readBinvox(const std::string& path, const BackendEntry& 
             }
         }
         index += count;
-        pos += 2;
     }
-    if (index != total)
-        in.fail(pos, detail::concat("runs cover ", index, " of the ", total, " voxels of a ", D, "^3 grid (file truncated?)"));
-    if (pos != n) in.fail(pos, detail::concat(n - pos, " bytes after the last run"));
 
     const Transform xform(scale / D, DVec3(translate[0], translate[1], translate[2]));
-    auto vol = backend.create(CoordBBox::fromDim(D, D, D), xform);
+    auto vol = backend.create(extent, xform);
     vol->insertBatch(voxels.data(), voxels.size());
     return vol;
 }

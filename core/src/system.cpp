@@ -107,6 +107,19 @@ MemoryBudget MemoryBudget::defaultBudget()
     return b;
 }
 
+namespace {
+std::atomic<uint64_t> gProcessLimit{~uint64_t(0)}; // ~0: not set yet, use the default
+}
+
+MemoryBudget MemoryBudget::process()
+{
+    const uint64_t limit = gProcessLimit.load();
+    if (limit != ~uint64_t(0)) return MemoryBudget{limit};
+    return defaultBudget();
+}
+
+void MemoryBudget::setProcess(const MemoryBudget& budget) { gProcessLimit.store(budget.limitBytes); }
+
 void MemoryBudget::require(uint64_t bytes, const std::string& what) const
 {
     if (limitBytes != 0 && bytes > limitBytes)

@@ -13,7 +13,10 @@
 #include <sstream>
 
 #if !defined(_WIN32)
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #endif
 
 namespace {
@@ -94,6 +97,10 @@ const BadCase kBadCases[] = {
     {"MeshToMesh", "convert m.obj x.ply", 2, "m.obj is already a mesh"},
     {"SmoothNeedsMeshOutput", "convert {{VXD}} x.mxo --smooth 1", 2, "apply to mesh output (.obj .ply)"},
     {"MeshExportCorruptInput", "convert {{BAD}} x.obj", 1, "checksum mismatch"},
+    {"RenderImageOverMemory", "render {{VXD}} -o a.png --size 32768x32768 --max-memory 1G", 1,
+     "a 32768x32768 image would need 16.0 GiB, more than the memory limit of 1.00 GiB"},
+    {"BinvoxRunsOverMemory", "info full.binvox --max-memory 10M", 1, "full.binvox: its 16777216 occupied voxels would need"},
+    {"InfoBadMemory", "info {{VXD}} --max-memory lots", 2, "not a size"},
     {"SceneUnknownShape", "generate --scene bad-scene.json -o s.vxd", 1, "bad-scene.json:3:13: unknown shape 'sphre'"},
     {"SceneSyntax", "generate --scene syntax.json -o s.vxd", 1, "syntax.json:2:11: invalid JSON"},
     {"SceneMissing", "generate --scene none.json -o s.vxd", 1, "none.json: cannot open the scene file"},
@@ -136,6 +143,17 @@ TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
     std::ofstream(dir.file("bad-scene.json")) << "{\n \"shapes\": [\n  {\"shape\": \"sphre\"}\n ]\n}\n";
     std::ofstream(dir.file("syntax.json")) << "{\n \"shapes\" [1]}\n";
     std::ofstream(dir.file("anim_0001.png")) << "an existing frame";
+    {
+        // A 256^3 binvox grid, every voxel set: 131 KB of runs for 16.8 M voxels.
+        std::ofstream f(dir.file("full.binvox"), std::ios::binary);
+        f << "#binvox 1\ndim 256 256 256\ntranslate 0 0 0\nscale 1\ndata\n";
+        uint64_t left = uint64_t(256) * 256 * 256;
+        while (left > 0) {
+            const unsigned run = unsigned(std::min<uint64_t>(255, left));
+            f.put(char(1)).put(char(run));
+            left -= run;
+        }
+    }
     const size_t before = dir.entryCount();
 
     std::string args = c.args;
@@ -362,3 +380,108 @@ TEST(Cli, ProgressBarOnlyWhenStderrIsATerminalOrForced)
     ASSERT_EQ(forced.exitCode, 0) << forced.output;
     EXPECT_NE(forced.output.find("generating [##############################] 100%"), std::string::npos) << forced.output;
 }
+
+#if !defined(_WIN32)
+namespace {
+
+/// Files in `dir` whose names mark them as our temporary siblings.
+std::vector<std::string> temporaryFiles(const vdbvox::test::TempDir& dir)
+{
+    std::vector<std::string> out;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+        if (e.path().filename().string().find(".tmp-") != std::string::npos) out.push_back(e.path().string());
+    return out;
+}
+
+std::string contents(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// Starts the tool in `dir` with `args`, output to log.txt; returns its pid.
+pid_t spawnTool(const std::vector<std::string>& args, const vdbvox::test::TempDir& dir)
+{
+    const pid_t pid = fork();
+    if (pid == 0) {
+        if (chdir(dir.path().c_str()) != 0) _exit(127);
+        const int fd = open("log.txt", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        dup2(fd, 1);
+        dup2(fd, 2);
+        std::vector<char*> argv{const_cast<char*>(VDBVOX_EXE)};
+        for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        execv(VDBVOX_EXE, argv.data());
+        _exit(127);
+    }
+    return pid;
+}
+
+int waitExit(pid_t pid)
+{
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+} // namespace
+
+// A write that fails part way (the file-size limit here; a full disk alike)
+// leaves the previous output as it was and no temporary file.
+TEST(CliNoLostData, FailedWriteKeepsTheOldOutput)
+{
+    vdbvox::test::TempDir dir;
+    std::ofstream(dir.file("out.vxd")) << "the previous, complete output";
+    // SIGXFSZ ignored: write() then fails with EFBIG instead of killing the process.
+    const RunResult r = runTool("generate sphere --res 128 -o out.vxd", dir, "trap '' XFSZ; ulimit -f 256;");
+    EXPECT_EQ(r.exitCode, 1) << r.output;
+    EXPECT_NE(r.output.find("out.vxd"), std::string::npos) << r.output;
+    EXPECT_EQ(contents(dir.file("out.vxd")), "the previous, complete output");
+    EXPECT_TRUE(temporaryFiles(dir).empty());
+}
+
+// Killed outright in the middle of writing (no chance to clean up): the
+// output is the old one; only a temporary sibling may remain, never a
+// truncated output.
+TEST(CliNoLostData, KilledMidWriteNeverTruncatesTheOutput)
+{
+    vdbvox::test::TempDir dir;
+    std::ofstream(dir.file("big.vxd")) << "the previous, complete output";
+    bool sawWriting = false;
+    for (int attempt = 0; attempt < 3 && !sawWriting; ++attempt) {
+        const pid_t pid = spawnTool({"generate", "box", "--res", "320", "-o", "big.vxd"}, dir);
+        // Kill as soon as the temporary file has data in it.
+        for (int i = 0; i < 20000 && !sawWriting; ++i) {
+            for (const auto& t : temporaryFiles(dir)) {
+                std::error_code ec;
+                if (std::filesystem::file_size(t, ec) > 0 && !ec) sawWriting = true;
+            }
+            if (!sawWriting) usleep(500);
+            int status = 0;
+            if (!sawWriting && waitpid(pid, &status, WNOHANG) == pid) break; // finished first
+        }
+        kill(pid, SIGKILL);
+        waitExit(pid);
+        if (!sawWriting) std::ofstream(dir.file("big.vxd")) << "the previous, complete output"; // it won the race
+    }
+    ASSERT_TRUE(sawWriting) << "the write was never caught in progress";
+    EXPECT_EQ(contents(dir.file("big.vxd")), "the previous, complete output");
+}
+
+// Ctrl-C during long work: the tool stops at its next check, removes its
+// temporary files, keeps the old output and exits with 130.
+TEST(CliNoLostData, InterruptStopsCleanlyWithExitCode130)
+{
+    vdbvox::test::TempDir dir;
+    std::ofstream(dir.file("n.mxo")) << "the previous, complete output";
+    const pid_t pid = spawnTool({"generate", "noise", "--res", "512", "--param", "octaves=8", "-o", "n.mxo"}, dir);
+    usleep(700 * 1000);
+    kill(pid, SIGINT);
+    const int code = waitExit(pid);
+    const std::string log = contents(dir.file("log.txt"));
+    ASSERT_EQ(code, 130) << log;
+    EXPECT_NE(log.find("interrupted while generating"), std::string::npos) << log;
+    EXPECT_EQ(contents(dir.file("n.mxo")), "the previous, complete output");
+    EXPECT_TRUE(temporaryFiles(dir).empty());
+}
+#endif

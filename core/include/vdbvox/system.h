@@ -36,6 +36,11 @@ std::string formatBytes(uint64_t bytes);
 struct MemoryBudget {
     uint64_t limitBytes = 0;
     static MemoryBudget defaultBudget();
+    /// The budget loaders check before allocating what a file's header asks
+    /// for (a binvox run list can describe 16 GiB in 8 MB); the tool sets it
+    /// from --max-memory.  Initially defaultBudget().
+    static MemoryBudget process();
+    static void setProcess(const MemoryBudget& budget);
     /// Throws vdbvox::Error "<what> would need X, more than the --max-memory limit Y" when over.
     void require(uint64_t bytes, const std::string& what) const;
 };

@@ -1,0 +1,122 @@
+// fuzz_target.cpp — one libFuzzer entry point per loader vdbvox owns: OBJ,
+// MTL, PLY, OFF, STL, .mxo, .vxd (the raw dense header and payload), .binvox,
+// .vox and the CSG scene file.  The build compiles this file once per target
+// with VDBVOX_FUZZ_TARGET set to its name (tests/fuzz/CMakeLists.txt).
+//
+// Runs on: host, single input at a time.  Each input is written to a
+// temporary file (the loaders read files, as users give them) and loaded;
+// whatever loads is then used — counted, bounded, voxelized or rendered — so
+// a loader that accepts a structure its users cannot handle is found too.
+// A vdbvox::Error is the correct answer to a bad file; anything else (a
+// crash, a sanitizer report, another exception, a hang) is a finding.
+#include "vdbvox/cpu_renderer.h"
+#include "vdbvox/dense_volume.h"
+#include "vdbvox/error.h"
+#include "vdbvox/mesh.h"
+#include "vdbvox/octree_volume.h"
+#include "vdbvox/registry.h"
+#include "vdbvox/scene.h"
+#include "vdbvox/voxelizer.h"
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#ifndef VDBVOX_FUZZ_TARGET
+#error "compile with -DVDBVOX_FUZZ_TARGET=\"obj\" (or another target name)"
+#endif
+
+namespace {
+
+using namespace vdbvox;
+
+const std::string kTarget = VDBVOX_FUZZ_TARGET;
+
+/// A per-process scratch folder for the input files.
+const std::filesystem::path& scratch()
+{
+    static const std::filesystem::path dir = [] {
+        auto d = std::filesystem::temp_directory_path() / ("vdbvox-fuzz-" + kTarget + "-" + std::to_string(getpid()));
+        std::filesystem::create_directories(d);
+        return d;
+    }();
+    return dir;
+}
+
+std::string writeInput(const std::string& name, const uint8_t* data, size_t size)
+{
+    const std::string path = (scratch() / name).string();
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
+    return path;
+}
+
+/// Uses a loaded volume the way the tool does: counts, bounds, a tiny render.
+void exercise(const Volume& v)
+{
+    const uint64_t count = v.activeVoxelCount();
+    const CoordBBox b = v.bounds();
+    uint64_t seen = 0;
+    v.forEachActive([&](const Coord& c, Rgba8) {
+        if (!v.extent().contains(c)) std::abort(); // a voxel outside its own extent
+        ++seen;
+    });
+    if (seen != count) std::abort();
+    if (count > 0 && b.empty()) std::abort();
+    RenderSettings s;
+    s.camera = autoFrameCamera(v, 16, 12);
+    s.lights = {autoLight(v, s.camera)};
+    s.threads = 1;
+    CpuRenderer().render(v, s);
+}
+
+void exercise(const Mesh& m)
+{
+    if (m.triangles.empty() || m.triangles.size() > 20000) return;
+    for (const auto& t : m.triangles)
+        for (uint32_t i : t)
+            if (i >= m.positions.size()) std::abort(); // an index the reader should have refused
+    const GridPlacement grid = placeGrid(m, 16);
+    voxelizeSurface(m, grid, nullptr, 1);
+}
+
+void runOne(const uint8_t* data, size_t size)
+{
+    if (kTarget == "scene") {
+        const Scene scene = parseSceneText(std::string(reinterpret_cast<const char*>(data), size), "fuzz.json", Colouring());
+        DenseVolume v(CoordBBox::fromDim(16, 16, 16), Transform(2.0 / 16, DVec3(-1.0)));
+        generateInto(v, *scene.root, 1);
+        exercise(v);
+    } else if (kTarget == "mtl") {
+        writeInput("fuzz.mtl", data, size);
+        const char obj[] = "mtllib fuzz.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nusemtl b\nf 3 2 1\n";
+        exercise(loadMesh(writeInput("fuzz.obj", reinterpret_cast<const uint8_t*>(obj), sizeof obj - 1)));
+    } else if (kTarget == "obj" || kTarget == "ply" || kTarget == "off" || kTarget == "stl") {
+        exercise(loadMesh(writeInput("fuzz." + kTarget, data, size)));
+    } else {
+        // Volume formats, each through the registry as `vdbvox info` opens them.
+        exercise(*BackendRegistry::global().open(writeInput("fuzz." + kTarget, data, size)));
+    }
+}
+
+} // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***)
+{
+    registerOctreeBackend(BackendRegistry::global()); // .mxo, and the storage of .binvox/.vox
+    return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
+{
+    try {
+        runOne(data, size);
+    } catch (const vdbvox::Error&) {
+        // Refused with a sentence: what a bad file must get.
+    }
+    return 0;
+}
