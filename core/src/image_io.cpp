@@ -78,6 +78,16 @@ void Image::write(const std::string& path) const
     replaceFile(temp, path);
 }
 
+void Image::dimensions(const std::string& path, int& width, int& height)
+{
+    auto in = OIIO::ImageInput::open(path);
+    VDBVOX_CHECK(in, path, ": cannot read image (", OIIO::geterror(), ")");
+    width = in->spec().width;
+    height = in->spec().height;
+    in->close();
+    VDBVOX_CHECK(width > 0 && height > 0, path, ": image has no pixels");
+}
+
 int Image::frameCount(const std::string& path)
 {
     auto in = OIIO::ImageInput::open(path);

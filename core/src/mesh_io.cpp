@@ -3,6 +3,8 @@
 
 #include "vdbvox/binary_io.h"
 #include "vdbvox/error.h"
+#include "vdbvox/image.h"
+#include "vdbvox/system.h"
 
 #include <algorithm>
 #include <cctype>
@@ -51,7 +53,8 @@ double parseNumber(const std::string& token, const std::string& path, size_t lin
     return v;
 }
 
-void addTriangle(Mesh& m, uint32_t a, uint32_t b, uint32_t c, int32_t material)
+void addTriangle(Mesh& m, uint32_t a, uint32_t b, uint32_t c, int32_t material,
+                 const std::array<uint32_t, 3>& texcoords = {kNoTexcoord, kNoTexcoord, kNoTexcoord})
 {
     if (a == b || b == c || a == c) {
         ++m.skippedTriangles;
@@ -59,17 +62,44 @@ void addTriangle(Mesh& m, uint32_t a, uint32_t b, uint32_t c, int32_t material)
     }
     m.triangles.push_back({a, b, c});
     m.triangleMaterial.push_back(material);
+    const bool textured = texcoords[0] != kNoTexcoord;
+    if (textured && m.triangleTexcoords.size() + 1 < m.triangles.size())
+        m.triangleTexcoords.resize(m.triangles.size() - 1, {kNoTexcoord, kNoTexcoord, kNoTexcoord});
+    if (textured || !m.triangleTexcoords.empty()) m.triangleTexcoords.push_back(texcoords);
 }
 
-/// Fans a polygon (already resolved to vertex indices) into triangles.
-void addPolygon(Mesh& m, const std::vector<uint32_t>& poly, int32_t material)
+/// Fans a polygon (already resolved to vertex indices) into triangles;
+/// `uv` holds its texture-coordinate indices or is empty.
+void addPolygon(Mesh& m, const std::vector<uint32_t>& poly, int32_t material, const std::vector<uint32_t>& uv = {})
 {
-    for (size_t i = 2; i < poly.size(); ++i) addTriangle(m, poly[0], poly[i - 1], poly[i], material);
+    for (size_t i = 2; i < poly.size(); ++i) {
+        if (uv.size() == poly.size()) addTriangle(m, poly[0], poly[i - 1], poly[i], material, {uv[0], uv[i - 1], uv[i]});
+        else addTriangle(m, poly[0], poly[i - 1], poly[i], material);
+    }
+}
+
+/// Loads a map_Kd image as 8-bit texels (its stored values; the same
+/// convention as Kd bytes).  Throws vdbvox::Error.
+std::shared_ptr<const Texture> loadTexture(const std::string& file)
+{
+    int w = 0, h = 0;
+    Image::dimensions(file, w, h);
+    MemoryBudget::process().require(uint64_t(w) * uint64_t(h) * (sizeof(Vec4) + sizeof(Rgba8)),
+                                    detail::concat("the ", w, "x", h, " texture ", file));
+    const Image img = Image::read(file);
+    auto t = std::make_shared<Texture>();
+    t->width = img.width();
+    t->height = img.height();
+    t->texels.reserve(img.pixels().size());
+    for (const Vec4& p : img.pixels())
+        t->texels.push_back(Rgba8::fromFloat(linearToSrgb(p.x), linearToSrgb(p.y), linearToSrgb(p.z), p.w));
+    return t;
 }
 
 // ----------------------------------------------------------------- OBJ + MTL
 
-void loadMtl(const std::string& path, std::vector<Material>& out, std::map<std::string, int32_t>& byName)
+void loadMtl(const std::string& path, std::vector<Material>& out, std::map<std::string, int32_t>& byName,
+             std::vector<std::string>& warnings)
 {
     std::ifstream in(path);
     if (!in) throw Error(path + ": cannot open the material library");
@@ -105,8 +135,17 @@ void loadMtl(const std::string& path, std::vector<Material>& out, std::map<std::
         } else if (key == "map_Kd") {
             std::string rest;
             std::getline(ss, rest);
-            rest.erase(0, rest.find_first_not_of(" \t"));
-            current->diffuseTexture = rest;
+            // Options ("-s 1 1 1 -bm 0.5 file.png") precede the file name: take the last word.
+            const auto last = rest.find_last_of(" \t");
+            const std::string name = last == std::string::npos ? rest : rest.substr(last + 1);
+            current->diffuseTexture = name;
+            const std::string file = (fs::path(path).parent_path() / name).string();
+            try {
+                current->texture = loadTexture(file);
+            } catch (const Error& e) {
+                warnings.push_back(detail::concat(path, ":", lineNo, ": texture '", name, "' cannot be used (", e.what(),
+                                                  "); material '", current->name, "' keeps its Kd colour"));
+            }
         }
     }
 }
@@ -139,7 +178,7 @@ Mesh loadObj(const std::string& path)
     int32_t currentMaterial = -1;
     std::string line, logical;
     size_t lineNo = 0, startLine = 0;
-    std::vector<uint32_t> poly;
+    std::vector<uint32_t> poly, polyUv;
     while (std::getline(in, line)) {
         ++lineNo;
         if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -169,19 +208,35 @@ Mesh loadObj(const std::string& path)
             } else if (!m.vertexColours.empty()) {
                 m.vertexColours.push_back(kDefaultMeshColour);
             }
+        } else if (key == "vt") {
+            std::string u, v;
+            if (!(ss >> u)) failAt(path, startLine, "a texture coordinate needs u (and v)");
+            if (!(ss >> v)) v = "0";
+            m.texcoords.emplace_back(float(parseNumber(u, path, startLine, "u")), float(parseNumber(v, path, startLine, "v")));
         } else if (key == "f") {
             poly.clear();
+            polyUv.clear();
             std::string tok;
-            while (ss >> tok) poly.push_back(objIndex(tok, m.positions.size(), path, startLine));
+            bool allUv = true;
+            while (ss >> tok) {
+                poly.push_back(objIndex(tok, m.positions.size(), path, startLine));
+                // "v/vt[/vn]": the texture index, when present, is the second field.
+                const auto slash = tok.find('/');
+                const std::string vt = slash == std::string::npos ? "" : tok.substr(slash + 1, tok.find('/', slash + 1) - slash - 1);
+                // Without any vt lines the indices mean nothing to us (some
+                // exporters write them anyway): ignore them rather than refuse.
+                if (vt.empty() || m.texcoords.empty()) allUv = false;
+                else polyUv.push_back(objIndex(vt, m.texcoords.size(), path, startLine));
+            }
             if (poly.size() < 3) failAt(path, startLine, detail::concat("a face needs at least 3 vertices, got ", poly.size()));
-            addPolygon(m, poly, currentMaterial);
+            addPolygon(m, poly, currentMaterial, allUv ? polyUv : std::vector<uint32_t>{});
         } else if (key == "mtllib") {
             std::string rest;
             std::getline(ss, rest);
             rest.erase(0, rest.find_first_not_of(" \t"));
             const std::string mtl = (fs::path(path).parent_path() / rest).string();
             try {
-                loadMtl(mtl, m.materials, materialByName);
+                loadMtl(mtl, m.materials, materialByName, m.warnings);
             } catch (const Error& e) {
                 m.warnings.push_back(std::string(e.what()) + " (using the default colour)");
             }
@@ -193,6 +248,7 @@ Mesh loadObj(const std::string& path)
         }
     }
     if (!m.vertexColours.empty()) m.vertexColours.resize(m.positions.size(), kDefaultMeshColour);
+    if (!m.triangleTexcoords.empty()) m.triangleTexcoords.resize(m.triangles.size(), {kNoTexcoord, kNoTexcoord, kNoTexcoord});
     return m;
 }
 
@@ -555,6 +611,29 @@ bool isMeshFile(const std::string& path)
 {
     const std::string ext = lowerExtension(path);
     return ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl";
+}
+
+Rgba8 Texture::sample(double u, double v) const
+{
+    if (width <= 0 || height <= 0 || texels.empty()) return kDefaultMeshColour;
+    if (!std::isfinite(u) || !std::isfinite(v)) u = v = 0.0;
+    // Texel centres at (i + 0.5) / width; rows counted from the bottom (OBJ).
+    const double x = (u - std::floor(u)) * width - 0.5, y = (1.0 - (v - std::floor(v))) * height - 0.5;
+    const double fx = std::floor(x), fy = std::floor(y);
+    const double tx = x - fx, ty = y - fy;
+    auto at = [&](int64_t i, int64_t j) {
+        i = ((i % width) + width) % width;
+        j = ((j % height) + height) % height;
+        return texels[size_t(j) * size_t(width) + size_t(i)];
+    };
+    const int64_t i0 = int64_t(fx), j0 = int64_t(fy);
+    const Rgba8 a = at(i0, j0), b = at(i0 + 1, j0), c = at(i0, j0 + 1), d = at(i0 + 1, j0 + 1);
+    auto mix = [&](uint8_t p, uint8_t q, uint8_t r, uint8_t s2) {
+        const double top = p + (q - p) * tx, bottom = r + (s2 - r) * tx;
+        return uint8_t(std::lround(top + (bottom - top) * ty));
+    };
+    return Rgba8(mix(a.r(), b.r(), c.r(), d.r()), mix(a.g(), b.g(), c.g(), d.g()), mix(a.b(), b.b(), c.b(), d.b()),
+                 mix(a.a(), b.a(), c.a(), d.a()));
 }
 
 Mesh loadMesh(const std::string& path)

@@ -5,6 +5,7 @@
 #include "vdbvox/transform.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace vdbvox {
 
@@ -39,6 +40,15 @@ FrameParams makeFrameParams(const RenderSettings& settings, const Transform& xfo
                  "opacity threshold must be in (0, 1], got ", settings.opacityThreshold);
     FrameParams fp;
     fp.rays = cam.rayGenerator(xform);
+    // The kernels work in float index space: a camera (or a volume placement
+    // from a file) whose index-space coordinates overflow would make every ray
+    // NaN.  Refuse it here, once, rather than in the per-step loop.
+    auto finite = [](const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+    VDBVOX_CHECK(finite(fp.rays.origin) && finite(fp.rays.corner) && finite(fp.rays.du) && finite(fp.rays.dv) &&
+                     finite(fp.rays.forward) && glm::length(fp.rays.corner) > 0.0f,
+                 "the camera cannot be expressed in the volume's index space (voxel size ", xform.voxelSize(),
+                 ", origin ", xform.origin().x, ",", xform.origin().y, ",", xform.origin().z,
+                 "): its coordinates overflow; the file's placement is unusable or the camera is too far away");
     fp.width = cam.width();
     fp.height = cam.height();
     fp.mode = settings.mode;
@@ -53,6 +63,8 @@ FrameParams makeFrameParams(const RenderSettings& settings, const Transform& xfo
         PointLight l = settings.lights[i];
         l.position = Vec3(xform.worldToIndex(DVec3(l.position)));
         l.radius *= toIndex;
+        VDBVOX_CHECK(finite(l.position) && std::isfinite(l.radius), "light ", i + 1,
+                     " cannot be expressed in the volume's index space (its coordinates overflow)");
         fp.lights[i] = l;
     }
     return fp;

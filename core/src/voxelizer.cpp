@@ -172,6 +172,14 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                 const int32_t material = t < mesh.triangleMaterial.size() ? mesh.triangleMaterial[t] : -1; // may be empty
                 const uint32_t flat = material >= 0 ? mesh.materials[size_t(material)].diffuse.packed()
                                                     : kDefaultMeshColour.packed();
+                // A textured material with texture coordinates on this triangle:
+                // each voxel takes the texel at the surface point nearest its centre.
+                const Texture* texture = material >= 0 ? mesh.materials[size_t(material)].texture.get() : nullptr;
+                const std::array<uint32_t, 3>* uv =
+                    texture && t < mesh.triangleTexcoords.size() && mesh.triangleTexcoords[t][0] != kNoTexcoord
+                        ? &mesh.triangleTexcoords[t]
+                        : nullptr;
+                const float materialAlpha = material >= 0 ? mesh.materials[size_t(material)].diffuse.af() : 1.0f;
                 for (int32_t x = imin[0]; x <= imax[0]; ++x)
                     for (int32_t y = imin[1]; y <= imax[1]; ++y)
                         for (int32_t z = imin[2]; z <= imax[2]; ++z) {
@@ -179,7 +187,15 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                             const DVec3 centre(x + 0.5, y + 0.5, z + 0.5);
                             if (!triangleTouchesBox(a - centre, b - centre, c - centre, normal)) continue;
                             uint32_t colour = flat;
-                            if (material < 0 && vertexColours) {
+                            if (uv) {
+                                const DVec3 w = closestBarycentric(centre, a, b, c);
+                                const glm::vec2 &t0 = mesh.texcoords[(*uv)[0]], &t1 = mesh.texcoords[(*uv)[1]],
+                                                &t2 = mesh.texcoords[(*uv)[2]];
+                                const Rgba8 texel = texture->sample(w.x * t0.x + w.y * t1.x + w.z * t2.x,
+                                                                    w.x * t0.y + w.y * t1.y + w.z * t2.y);
+                                colour = Rgba8::fromFloat(texel.rf(), texel.gf(), texel.bf(), texel.af() * materialAlpha).packed();
+                                if ((colour & 0xffu) == 0) colour |= 1u; // a transparent texel still marks the surface
+                            } else if (material < 0 && vertexColours) {
                                 const DVec3 w = closestBarycentric(centre, a, b, c);
                                 const Rgba8 ca = mesh.vertexColours[tri[0]], cb = mesh.vertexColours[tri[1]],
                                             cc = mesh.vertexColours[tri[2]];

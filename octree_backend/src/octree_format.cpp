@@ -238,6 +238,7 @@ std::vector<uint64_t> readFile(const std::string& path, Transform& xform)
     const uint8_t* payload = in.data() + in.offset();
     if (checksum64(payload, in.remaining()) != fh.payloadChecksum)
         in.fail(kFileHeaderBytes, "octree data checksum mismatch: the file is corrupted");
+    if (fh.payloadBytes == 0) in.fail(kFileHeaderBytes, "the file holds no octree data after its header");
     if (fh.payloadBytes % 8 != 0) in.fail(kFileHeaderBytes, "octree payload size is not a multiple of 8");
     std::vector<uint64_t> buffer(size_t(fh.payloadBytes / 8));
     std::memcpy(buffer.data(), payload, size_t(fh.payloadBytes));

@@ -101,6 +101,13 @@ const BadCase kBadCases[] = {
      "a 32768x32768 image would need 16.0 GiB, more than the memory limit of 1.00 GiB"},
     {"BinvoxRunsOverMemory", "info full.binvox --max-memory 10M", 1, "full.binvox: its 16777216 occupied voxels would need"},
     {"InfoBadMemory", "info {{VXD}} --max-memory lots", 2, "not a size"},
+    {"NaNVertex", "convert nan.obj x.mxo", 1, "nan.obj:2: y is not finite ('nan')"},
+    {"InfiniteStlVertex", "convert inf.stl x.mxo", 1, "inf.stl:4: x is not finite"},
+    {"OutputIsAFolder", "generate sphere --res 8 -o folder.vxd", 1, "folder.vxd: is a folder, expected a file name"},
+    {"ImageOutputIsAFolder", "render {{VXD}} -o folder.png", 1, "folder.png: is a folder"},
+    {"MeshOutputIsAFolder", "convert {{VXD}} folder.obj", 1, "folder.obj: is a folder"},
+    // Not an error: the mesh still converts, with the material's Kd colour and a warning.
+    {"MissingTextureWarns", "convert tex.obj tex.mxo --res 8", 0, "texture 'gone.png' cannot be used"},
     {"SceneUnknownShape", "generate --scene bad-scene.json -o s.vxd", 1, "bad-scene.json:3:13: unknown shape 'sphre'"},
     {"SceneSyntax", "generate --scene syntax.json -o s.vxd", 1, "syntax.json:2:11: invalid JSON"},
     {"SceneMissing", "generate --scene none.json -o s.vxd", 1, "none.json: cannot open the scene file"},
@@ -143,6 +150,13 @@ TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
     std::ofstream(dir.file("bad-scene.json")) << "{\n \"shapes\": [\n  {\"shape\": \"sphre\"}\n ]\n}\n";
     std::ofstream(dir.file("syntax.json")) << "{\n \"shapes\" [1]}\n";
     std::ofstream(dir.file("anim_0001.png")) << "an existing frame";
+    std::ofstream(dir.file("nan.obj")) << "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n";
+    std::ofstream(dir.file("inf.stl")) << "solid s\nfacet normal 0 0 1\nouter loop\nvertex inf 0 0\nvertex 1 0 0\n"
+                                          "vertex 0 1 0\nendloop\nendfacet\nendsolid s\n";
+    std::ofstream(dir.file("tex.mtl")) << "newmtl t\nKd 1 0 0\nmap_Kd gone.png\n";
+    std::ofstream(dir.file("tex.obj")) << "mtllib tex.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                          "usemtl t\nf 1/1 2/2 3/3\n";
+    for (const char* folder : {"folder.vxd", "folder.png", "folder.obj"}) std::filesystem::create_directory(dir.file(folder));
     {
         // A 256^3 binvox grid, every voxel set: 131 KB of runs for 16.8 M voxels.
         std::ofstream f(dir.file("full.binvox"), std::ios::binary);
@@ -164,7 +178,7 @@ TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
     const RunResult r = runTool(args, dir);
     EXPECT_EQ(r.exitCode, c.exitCode) << r.output;
     EXPECT_NE(r.output.find(c.message), std::string::npos) << "expected '" << c.message << "' in:\n" << r.output;
-    EXPECT_EQ(dir.entryCount(), before) << "a failed run must leave no file behind";
+    if (c.exitCode != 0) EXPECT_EQ(dir.entryCount(), before) << "a failed run must leave no file behind";
 }
 
 INSTANTIATE_TEST_SUITE_P(Catalogue, CliBadInput, ::testing::ValuesIn(kBadCases),

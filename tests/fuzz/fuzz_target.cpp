@@ -9,6 +9,7 @@
 // a loader that accepts a structure its users cannot handle is found too.
 // A vdbvox::Error is the correct answer to a bad file; anything else (a
 // crash, a sanitizer report, another exception, a hang) is a finding.
+#include "vdbvox/binary_io.h"
 #include "vdbvox/cpu_renderer.h"
 #include "vdbvox/dense_volume.h"
 #include "vdbvox/error.h"
@@ -24,6 +25,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #ifndef VDBVOX_FUZZ_TARGET
@@ -84,8 +86,31 @@ void exercise(const Mesh& m)
     voxelizeSurface(m, grid, nullptr, 1);
 }
 
-void runOne(const uint8_t* data, size_t size)
+/// Our formats carry checksums, so almost every mutation would stop at the
+/// checksum test.  For inputs of even length the fuzzer's bytes get valid
+/// checksums (header and payload) before loading, so the structural checks
+/// behind them are fuzzed too; odd lengths exercise the checksum refusals.
+std::vector<uint8_t> withValidChecksums(const uint8_t* data, size_t size)
 {
+    std::vector<uint8_t> b(data, data + size);
+    if (size % 2 != 0) return b;
+    auto put = [&](size_t at, uint64_t v) { std::memcpy(b.data() + at, &v, 8); };
+    if (kTarget == "mxo" && size >= 80) {
+        put(56, uint64_t(size - 80)); // payload size = what follows the header
+        put(64, checksum64(b.data() + 80, size - 80));
+        put(72, checksum64(b.data(), 72));
+    } else if (kTarget == "vxd" && size >= 104) {
+        put(88, checksum64(b.data() + 104, size - 104));
+        put(96, checksum64(b.data(), 96));
+    }
+    return b;
+}
+
+void runOne(const uint8_t* raw, size_t rawSize)
+{
+    const std::vector<uint8_t> fixed = withValidChecksums(raw, rawSize);
+    const uint8_t* data = fixed.data();
+    const size_t size = fixed.size();
     if (kTarget == "scene") {
         const Scene scene = parseSceneText(std::string(reinterpret_cast<const char*>(data), size), "fuzz.json", Colouring());
         DenseVolume v(CoordBBox::fromDim(16, 16, 16), Transform(2.0 / 16, DVec3(-1.0)));

@@ -3,11 +3,13 @@
 #include "../test_util.h"
 
 #include "vdbvox/error.h"
+#include "vdbvox/image.h"
 #include "vdbvox/mesh.h"
 #include "vdbvox/registry.h"
 #include "vdbvox/voxelizer.h"
 
 #include <cstring>
+#include <map>
 #include <fstream>
 #include <random>
 #include <set>
@@ -140,6 +142,53 @@ TEST(MeshIo, SharedMeshesLoad)
 
 // A box whose faces lie on half-integers of the index grid touches exactly the
 // shell of voxels 2..12 on each axis: 11^3 - 9^3 voxels.
+namespace {
+/// A unit quad in z = 0 with texture coordinates (0,0)..(1,1), material `tex`.
+void writeTexturedQuad(const test::TempDir& dir, const std::string& mapKd)
+{
+    std::ofstream(dir.file("quad.mtl")) << "newmtl tex\nKd 0.2 0.4 0.6\n" << mapKd << "\n";
+    std::ofstream(dir.file("quad.obj")) << "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                                          "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl tex\nf 1/1 2/2 3/3 4/4\n";
+}
+} // namespace
+
+// map_Kd: each surface voxel takes the texel at its nearest surface point.
+// A 4x4 texture of four 2x2 blocks (the file's top row is v = 1).
+TEST(Voxelizer, TextureColoursFollowTheUvs)
+{
+    test::TempDir dir;
+    Image tex(4, 4);
+    const Vec4 red(1, 0, 0, 1), green(0, 1, 0, 1), blue(0, 0, 1, 1), white(1, 1, 1, 1);
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x) tex.at(x, y) = y < 2 ? (x < 2 ? red : green) : (x < 2 ? blue : white);
+    tex.write(dir.file("checker.png"));
+    writeTexturedQuad(dir, "map_Kd -s 1 1 1 checker.png");
+    const Mesh m = loadMesh(dir.file("quad.obj"));
+    EXPECT_TRUE(m.warnings.empty());
+    ASSERT_EQ(m.triangleTexcoords.size(), 2u);
+    ASSERT_TRUE(m.materials.at(0).texture);
+    const GridPlacement grid = placeGrid(m, 32, 0.0, 0);
+    std::map<std::pair<int, int>, Rgba8> byXY;
+    for (const VoxelRecord& r : voxelizeSurface(m, grid)) byXY[{r.coord.x, r.coord.y}] = r.value;
+    // Voxel columns near each block's centre (u, v = 0.25 / 0.75 of 32 voxels).
+    EXPECT_EQ(byXY.at({8, 8}), Rgba8(0, 0, 255, 255)) << "bottom-left: the file's bottom rows";
+    EXPECT_EQ(byXY.at({24, 8}), Rgba8(255, 255, 255, 255));
+    EXPECT_EQ(byXY.at({8, 24}), Rgba8(255, 0, 0, 255)) << "top-left: the file's first rows";
+    EXPECT_EQ(byXY.at({24, 24}), Rgba8(0, 255, 0, 255));
+}
+
+TEST(Voxelizer, MissingTextureWarnsAndKeepsKd)
+{
+    test::TempDir dir;
+    writeTexturedQuad(dir, "map_Kd missing.png");
+    const Mesh m = loadMesh(dir.file("quad.obj"));
+    ASSERT_EQ(m.warnings.size(), 1u);
+    EXPECT_NE(m.warnings[0].find("quad.mtl:3: texture 'missing.png' cannot be used"), std::string::npos) << m.warnings[0];
+    EXPECT_NE(m.warnings[0].find("keeps its Kd colour"), std::string::npos);
+    const GridPlacement grid = placeGrid(m, 16, 0.0, 0);
+    for (const VoxelRecord& r : voxelizeSurface(m, grid)) ASSERT_EQ(r.value, Rgba8::fromFloat(0.2f, 0.4f, 0.6f, 1.0f));
+}
+
 TEST(Voxelizer, BoxSurfaceMatchesTheShellCount)
 {
     test::TempDir dir;

@@ -35,6 +35,8 @@ public:
     static void checkWritablePath(const std::string& path);
     /// Reads any image OpenImageIO can open; 8-bit sRGB data is linearised.
     static Image read(const std::string& path);
+    /// Width and height of an image file without reading its pixels.
+    static void dimensions(const std::string& path, int& width, int& height);
     /// Frames (subimages) in an image file: 1 for still images, N for an animated GIF.
     static int frameCount(const std::string& path);
 
