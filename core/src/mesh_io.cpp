@@ -285,7 +285,12 @@ Mesh loadOff(const std::string& path)
     }
     if (!(ss >> nf >> ne) || nv < 0 || nf < 0) failAt(path, lineNo, "expected 'vertices faces edges' counts");
     if (nv > (1ll << 31) || nf > (1ll << 31)) failAt(path, lineNo, "counts exceed 2^31");
-    m.positions.reserve(size_t(nv));
+    // The header's count is a claim: reserve no more than the file could
+    // hold (a vertex line is at least "0 0 0\n"), so a forged count cannot
+    // allocate gigabytes before the reader finds the file short.
+    std::error_code sizeError;
+    const uint64_t fileBytes = fs::file_size(path, sizeError);
+    m.positions.reserve(size_t(std::min<uint64_t>(uint64_t(nv), sizeError ? 0 : fileBytes / 6)));
     for (long long i = 0; i < nv; ++i) {
         if (!nextLine(ss)) failAt(path, lineNo, detail::concat("file ends after ", i, " of ", nv, " vertices"));
         std::string x, y, z;

@@ -103,6 +103,7 @@ const BadCase kBadCases[] = {
     {"InfoBadMemory", "info {{VXD}} --max-memory lots", 2, "not a size"},
     {"NaNVertex", "convert nan.obj x.mxo", 1, "nan.obj:2: y is not finite ('nan')"},
     {"InfiniteStlVertex", "convert inf.stl x.mxo", 1, "inf.stl:4: x is not finite"},
+    {"ForgedOffCount", "info forged.off", 1, "forged.off:3: file ends after 1 of 2000000000 vertices"},
     {"OutputIsAFolder", "generate sphere --res 8 -o folder.vxd", 1, "folder.vxd: is a folder, expected a file name"},
     {"ImageOutputIsAFolder", "render {{VXD}} -o folder.png", 1, "folder.png: is a folder"},
     {"MeshOutputIsAFolder", "convert {{VXD}} folder.obj", 1, "folder.obj: is a folder"},
@@ -156,6 +157,7 @@ TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
     std::ofstream(dir.file("tex.mtl")) << "newmtl t\nKd 1 0 0\nmap_Kd gone.png\n";
     std::ofstream(dir.file("tex.obj")) << "mtllib tex.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
                                           "usemtl t\nf 1/1 2/2 3/3\n";
+    std::ofstream(dir.file("forged.off")) << "OFF\n2000000000 1 0\n0 0 0\n"; // a count no file of this size holds
     for (const char* folder : {"folder.vxd", "folder.png", "folder.obj"}) std::filesystem::create_directory(dir.file(folder));
     {
         // A 256^3 binvox grid, every voxel set: 131 KB of runs for 16.8 M voxels.
