@@ -26,7 +26,8 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/test_mesh_export.cpp
     unit/test_octree.cpp
     unit/test_vdb.cpp
-  LIBS vdbvox_core vdbvox_backends vdbvox_octree vdbvox_vdb)
+    unit/test_voxelizer_reference.cpp
+  LIBS vdbvox_core vdbvox_backends vdbvox_octree vdbvox_vdb CGAL::CGAL)
 
 vdbvox_add_test(vdbvox_cli_tests
   SOURCES cli/test_cli.cpp

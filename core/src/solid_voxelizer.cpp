@@ -30,6 +30,9 @@ std::string ClosedMeshCheck::problem() const
     if (nonManifoldEdges)
         s += detail::concat(s.empty() ? "" : ", ", nonManifoldEdges,
                             nonManifoldEdges == 1 ? " non-manifold edge" : " non-manifold edges");
+    if (inconsistentEdges)
+        s += detail::concat(s.empty() ? "" : ", ", inconsistentEdges,
+                            inconsistentEdges == 1 ? " inconsistently oriented edge" : " inconsistently oriented edges");
     return s;
 }
 
@@ -42,19 +45,27 @@ ClosedMeshCheck checkClosedMesh(const Mesh& mesh)
         const DVec3& p = mesh.positions[i];
         id[i] = weld.emplace(std::array<double, 3>{p.x, p.y, p.z}, uint32_t(weld.size())).first->second;
     }
-    std::unordered_map<uint64_t, uint32_t> uses;
+    struct Uses {
+        uint32_t total = 0;
+        uint32_t forward = 0; ///< uses running from the lower to the higher vertex id
+    };
+    std::unordered_map<uint64_t, Uses> uses;
     uses.reserve(mesh.triangles.size() * 3);
     for (const auto& t : mesh.triangles)
         for (int e = 0; e < 3; ++e) {
             uint32_t a = id[t[size_t(e)]], b = id[t[size_t((e + 1) % 3)]];
             if (a == b) continue;
-            if (a > b) std::swap(a, b);
-            ++uses[(uint64_t(a) << 32) | b];
+            const bool forward = a < b;
+            if (!forward) std::swap(a, b);
+            Uses& u = uses[(uint64_t(a) << 32) | b];
+            ++u.total;
+            u.forward += forward ? 1 : 0;
         }
     ClosedMeshCheck c;
-    for (const auto& [edge, n] : uses) {
-        if (n == 1) ++c.boundaryEdges;
-        else if (n > 2) ++c.nonManifoldEdges;
+    for (const auto& [edge, u] : uses) {
+        if (u.total == 1) ++c.boundaryEdges;
+        else if (u.total > 2) ++c.nonManifoldEdges;
+        else if (u.forward != 1) ++c.inconsistentEdges; // both uses in the same direction
     }
     return c;
 }

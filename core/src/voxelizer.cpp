@@ -84,6 +84,36 @@ bool triangleTouchesBox(const DVec3& v0, const DVec3& v1, const DVec3& v2, const
     // (The three box axes are the candidate range itself.)
 }
 
+/// Separating-axis test of a 2D triangle against the diamond |u| + |v| <= 0.5
+/// centred at the origin (axes: the triangle's edge normals and the diamond's).
+bool triangleTouchesDiamond(const double (&u)[3], const double (&v)[3])
+{
+    constexpr double h = 0.5;
+    for (int i = 0; i < 3; ++i) {
+        const int j = (i + 1) % 3;
+        const double nu = -(v[j] - v[i]), nv = u[j] - u[i]; // an edge normal (either sign works for SAT)
+        if (nu == 0.0 && nv == 0.0) continue;
+        const double p0 = nu * u[0] + nv * v[0], p1 = nu * u[1] + nv * v[1], p2 = nu * u[2] + nv * v[2];
+        const double r = h * std::max(std::abs(nu), std::abs(nv)); // the diamond's support along (nu, nv)
+        if (std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r) return false;
+    }
+    for (const double s : {1.0, -1.0}) { // the diamond's own edge normals (1, 1) and (1, -1)
+        const double p0 = u[0] + s * v[0], p1 = u[1] + s * v[1], p2 = u[2] + s * v[2];
+        if (std::min({p0, p1, p2}) > h || std::max({p0, p1, p2}) < -h) return false;
+    }
+    return true;
+}
+
+/// The thin 6-separating test (Schwarz & Seidel 2010), vertices relative to
+/// the voxel centre.
+bool triangleTouchesVoxelThin(const DVec3& v0, const DVec3& v1, const DVec3& v2, const DVec3& normal)
+{
+    const double dominant = std::max({std::abs(normal.x), std::abs(normal.y), std::abs(normal.z)});
+    if (std::abs(glm::dot(normal, v0)) > 0.5 * dominant) return false;
+    const double xs[3] = {v0.x, v1.x, v2.x}, ys[3] = {v0.y, v1.y, v2.y}, zs[3] = {v0.z, v1.z, v2.z};
+    return triangleTouchesDiamond(xs, ys) && triangleTouchesDiamond(ys, zs) && triangleTouchesDiamond(zs, xs);
+}
+
 /// Barycentric coordinates of the point of triangle (a,b,c) nearest p (Ericson, RTCD 5.1.5).
 DVec3 closestBarycentric(const DVec3& p, const DVec3& a, const DVec3& b, const DVec3& c)
 {
@@ -130,7 +160,7 @@ uint64_t packCoord(int32_t x, int32_t y, int32_t z)
 } // namespace
 
 std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
-                                         int threads)
+                                         int threads, SurfaceMode mode)
 {
     const Stopwatch sw;
     const Transform& xform = placement.xform;
@@ -185,7 +215,10 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                         for (int32_t z = imin[2]; z <= imax[2]; ++z) {
                             ++chunkTests[ci];
                             const DVec3 centre(x + 0.5, y + 0.5, z + 0.5);
-                            if (!triangleTouchesBox(a - centre, b - centre, c - centre, normal)) continue;
+                            const bool touches = mode == SurfaceMode::Thin
+                                                     ? triangleTouchesVoxelThin(a - centre, b - centre, c - centre, normal)
+                                                     : triangleTouchesBox(a - centre, b - centre, c - centre, normal);
+                            if (!touches) continue;
                             uint32_t colour = flat;
                             if (uv) {
                                 const DVec3 w = closestBarycentric(centre, a, b, c);

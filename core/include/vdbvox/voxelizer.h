@@ -40,11 +40,24 @@ struct VoxelizeStats {
     double milliseconds = 0.0;
 };
 
+/// Which voxels a triangle sets (Schwarz & Seidel 2010's two classes).
+enum class SurfaceMode {
+    /// Every voxel whose closed box touches the triangle: 26-separating (no
+    /// path of face-, edge- or corner-neighbours slips through), the thickest.
+    Conservative,
+    /// The plane crosses the voxel's centre segment along the normal's
+    /// dominant axis and, in all three axis projections, the triangle meets
+    /// the voxel's inscribed diamond: 6-separating (no path of face
+    /// neighbours slips through), about one voxel thick.
+    Thin,
+};
+
 /// Surface voxels of `mesh` in `placement`, sorted by Coord, one per voxel.
-/// Colour: the triangle's material, else its vertex colours at the point of
-/// the triangle nearest the voxel centre, else kDefaultMeshColour.
+/// Colour: the triangle's texture at the point nearest the voxel centre
+/// (map_Kd with texture coordinates), else its material's Kd, else its vertex
+/// colours at that point, else kDefaultMeshColour.
 std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats = nullptr,
-                                         int threads = 0);
+                                         int threads = 0, SurfaceMode mode = SurfaceMode::Conservative);
 
 } // namespace vdbvox
 
@@ -54,7 +67,10 @@ namespace vdbvox {
 struct ClosedMeshCheck {
     uint64_t boundaryEdges = 0;   ///< edges used by one triangle
     uint64_t nonManifoldEdges = 0; ///< edges used by more than two
-    /// "223 boundary edges, 4 non-manifold edges" or "".
+    /// Edges whose two triangles run along them in the same direction: the
+    /// neighbours' windings disagree, so "inside" is not defined consistently.
+    uint64_t inconsistentEdges = 0;
+    /// "223 boundary edges, 4 non-manifold edges, 2 inconsistently oriented edges" or "".
     std::string problem() const;
 };
 /// Counts edge uses by vertex position (so unwelded duplicates do not count as holes).
