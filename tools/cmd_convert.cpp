@@ -37,6 +37,7 @@ struct ConvertOptions {
     int padding = 1;
     int threads = 0;
     bool solid = false;
+    bool thin = false;
     bool noClobber = false;
     int smooth = -1;       ///< mesh output: isosurface blur width; -1 = blocky faces
     double adaptivity = 0.0;
@@ -62,8 +63,10 @@ std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry
                                       detail::concat("voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
                                                      grid.extent.dim(2)));
     VoxelizeStats vs;
+    if (o.solid && o.thin) throw UsageError("--thin is a surface mode; --solid fills the interior: choose one");
     const std::vector<VoxelRecord> voxels =
-        o.solid ? voxelizeSolid(mesh, grid, &vs, o.threads) : voxelizeSurface(mesh, grid, &vs, o.threads);
+        o.solid ? voxelizeSolid(mesh, grid, &vs, o.threads)
+                : voxelizeSurface(mesh, grid, &vs, o.threads, o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative);
     stages.add("voxelize_ms", vs.milliseconds);
     stages.add("triangles", vs.triangles);
     stages.add("skipped_degenerate_triangles", mesh.skippedTriangles + vs.zeroAreaTriangles);
@@ -196,6 +199,9 @@ void addConvertCommand(CLI::App& app)
     cmd->add_option("--threads", o->threads, "worker threads (default: all)");
     cmd->add_flag("--solid", o->solid,
                   "mesh input: fill the inside (closed meshes only; open ones are refused, naming their holes)");
+    cmd->add_flag("--thin", o->thin,
+                  "mesh input: thin 6-separating surface (about one voxel thick) instead of the conservative "
+                  "26-separating one");
     cmd->add_option("--stats-json", o->statsJson, "write timings and statistics as JSON");
     cmd->add_option("--smooth", o->smooth,
                     "mesh output: a smooth isosurface (OpenVDB volumeToMesh) after a blur of this many voxels "

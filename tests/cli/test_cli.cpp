@@ -85,6 +85,7 @@ const BadCase kBadCases[] = {
     {"MeshBackendOnVoxels", "render {{VXD}} -o a.png --backend mesh", 2, "renders a polygon mesh"},
     {"MeshWithoutMeshBackend", "render m.obj -o a.png", 2, "render it with --backend mesh"},
     {"SolidNeedsAMesh", "convert {{VXD}} x.mxo --solid", 2, "--solid applies to mesh input"},
+    {"ThinAndSolid", "convert m.obj x.mxo --thin --solid", 2, "--thin is a surface mode"},
     {"SolidOpenMesh", "convert open.obj x.mxo --solid", 1, "3 boundary edges"},
     {"UnknownNormals", "render {{VXD}} -o a.png --normals bumpy", 2, "--normals must be 'face' or 'gradient'"},
     {"NegativeOrtho", "render {{VXD}} -o a.png --ortho -1", 2, "--ortho must be a positive width"},
