@@ -18,6 +18,7 @@ full_fuzz=0
 if [ "${1:-}" = "--fuzz" ]; then full_fuzz=1; fi
 
 launcher=()
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$repo_root}"
 if command -v ccache >/dev/null 2>&1; then
   launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 fi

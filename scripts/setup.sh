@@ -57,6 +57,9 @@ if [ "${VDBVOX_SKIP_APT:-0}" != "1" ]; then
 fi
 
 launcher=()
+# Paths under the checkout hash relative, so a clone elsewhere (CI's fresh
+# clone) reuses the cache of an earlier one.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$repo_root}"
 if command -v ccache >/dev/null 2>&1; then
   launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
             -DCMAKE_CUDA_COMPILER_LAUNCHER=ccache)

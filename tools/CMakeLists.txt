@@ -8,6 +8,7 @@ add_executable(vdbvox
   cli_util.cpp
   cmd_convert.cpp
   cmd_animate.cpp
+  cmd_compare.cpp
   cmd_demo.cpp
   cmd_generate.cpp
   cmd_info.cpp

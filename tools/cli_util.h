@@ -16,6 +16,10 @@
 #include <string>
 #include <vector>
 
+namespace vdbvox {
+class Image;
+}
+
 namespace vdbvox::cli {
 
 /// "x,y,z" -> vector; `what` names the flag in the error.
@@ -41,6 +45,15 @@ nlohmann::json toJson(const Statistics& stats);
 nlohmann::json machineJson();
 /// Writes JSON atomically (temp file + rename).
 void writeJsonFile(const std::string& path, const nlohmann::json& j);
+
+/// How far two renders of one view differ, in the 8-bit encoded values a
+/// viewer sees: PSNR over RGB (infinite when identical) and the fraction of
+/// pixels with any channel different.
+struct ImageDifference {
+    double psnr = 0.0;
+    double differingFraction = 0.0;
+};
+ImageDifference compareImages(const Image& a, const Image& b);
 
 /// Adds --grid and --levelset-interior (how foreign .vdb files are read).
 void addInputOptions(CLI::App& cmd, OpenOptions& target);

@@ -14,5 +14,6 @@ void addInfoCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 void addAnimateCommand(CLI::App& app);
+void addCompareCommand(CLI::App& app);
 
 } // namespace vdbvox::cli

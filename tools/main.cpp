@@ -23,6 +23,7 @@ int main(int argc, char** argv)
     vdbvox::cli::addConvertCommand(app);
     vdbvox::cli::addDemoCommand(app);
     vdbvox::cli::addAnimateCommand(app);
+    vdbvox::cli::addCompareCommand(app);
 
     // CLI11 reports an unknown first word as a missing subcommand; name it instead.
     if (argc > 1 && argv[1][0] != '-') {

@@ -110,6 +110,10 @@ const BadCase kBadCases[] = {
     {"MeshOutputIsAFolder", "convert {{VXD}} folder.obj", 1, "folder.obj: is a folder"},
     // Not an error: the mesh still converts, with the material's Kd colour and a warning.
     {"MissingTextureWarns", "convert tex.obj tex.mxo --res 8", 0, "texture 'gone.png' cannot be used"},
+    {"CompareMeshInVoxelBackend", "compare m.obj {{VXD}} -o c.png --backend-a vdb", 2, "m.obj is a mesh: it is compared through the Embree baseline"},
+    {"CompareMeshModeMip", "compare m.obj {{VXD}} -o c.png --mode mip", 2, "the mesh baseline renders --mode first only"},
+    {"CompareMissingInput", "compare {{VXD}} nothing.vxd -o c.png", 1, "nothing.vxd: no such file"},
+    {"CompareBadOutput", "compare {{VXD}} {{VXD}} -o c.xyz", 1, "cannot write"},
     {"SceneUnknownShape", "generate --scene bad-scene.json -o s.vxd", 1, "bad-scene.json:3:13: unknown shape 'sphre'"},
     {"SceneSyntax", "generate --scene syntax.json -o s.vxd", 1, "syntax.json:2:11: invalid JSON"},
     {"SceneMissing", "generate --scene none.json -o s.vxd", 1, "none.json: cannot open the scene file"},
@@ -191,7 +195,7 @@ TEST(Cli, HelpForEveryCommandSucceeds)
 {
     vdbvox::test::TempDir dir;
     for (const char* cmd : {"--help", "generate --help", "render --help", "info --help", "demo --help", "animate --help",
-                            "convert --help"}) {
+                            "convert --help", "compare --help"}) {
         const RunResult r = runTool(cmd, dir);
         EXPECT_EQ(r.exitCode, 0) << cmd << "\n" << r.output;
         EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
@@ -502,3 +506,30 @@ TEST(CliNoLostData, InterruptStopsCleanlyWithExitCode130)
     EXPECT_TRUE(temporaryFiles(dir).empty());
 }
 #endif
+
+TEST(Cli, CompareBackendsAndTheMeshBaseline)
+{
+    vdbvox::test::TempDir dir;
+    std::ofstream(dir.file("tet.obj")) << "v -1 -1 -1\nv 1 -1 -1\nv 0 1 -1\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+    ASSERT_EQ(runTool("convert tet.obj tet.mxo --res 64 --solid", dir).exitCode, 0);
+    const RunResult same = runTool("compare tet.mxo tet.mxo --backend-b dense -o same.png --size 80x60 --stats-json s.json", dir);
+    ASSERT_EQ(same.exitCode, 0) << same.output;
+    std::ifstream in(dir.file("s.json"));
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["psnr_db"], "inf") << "the same voxels in two backends render identically";
+    EXPECT_EQ(j["differing_pixels"], 0.0);
+    const vdbvox::Image side = vdbvox::Image::read(dir.file("same.png"));
+    EXPECT_EQ(side.width(), 160);
+    EXPECT_EQ(side.height(), 60);
+
+    // Polygons against their voxels: close (the voxels are a 64^3 staircase of
+    // the same shape) but not identical.
+    const RunResult poly = runTool("compare tet.obj tet.mxo -o poly.png --size 80x60 --stats-json p.json", dir);
+    ASSERT_EQ(poly.exitCode, 0) << poly.output;
+    std::ifstream pin(dir.file("p.json"));
+    const nlohmann::json p = nlohmann::json::parse(pin);
+    ASSERT_TRUE(p["psnr_db"].is_number()) << p.dump();
+    EXPECT_GT(p["psnr_db"].get<double>(), 12.0);
+    EXPECT_GT(p["differing_pixels"].get<double>(), 0.0);
+    EXPECT_LT(p["differing_pixels"].get<double>(), 0.5);
+}

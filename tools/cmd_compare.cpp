@@ -1,0 +1,181 @@
+// cmd_compare.cpp — `vdbvox compare A B`: renders two sources (voxel files in
+// their own or a chosen backend, or a mesh through the Embree baseline) with
+// one camera and one set of lights, writes them side by side, and reports
+// PSNR, the fraction of differing pixels and both timings.  Runs on: host.
+#include "cli_util.h"
+#include "commands.h"
+#include "render_options.h"
+
+#include "vdbvox/binary_io.h"
+#include "vdbvox/cpu_renderer.h"
+#include "vdbvox/embree_renderer.h"
+#include "vdbvox/error.h"
+#include "vdbvox/image.h"
+#include "vdbvox/mesh.h"
+#include "vdbvox/stopwatch.h"
+#include "vdbvox/volume.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+
+namespace vdbvox::cli {
+
+namespace {
+
+struct CompareOptions {
+    std::string inputA, inputB;
+    std::string backendA, backendB;
+    std::string output;
+    std::string statsJson;
+    std::string maxMemory;
+    bool noClobber = false;
+    OpenOptions openOptions;
+    ViewOptions view;
+};
+
+/// One side: a voxel volume (maybe converted) or a mesh with its Embree scene.
+struct Source {
+    std::string label;
+    std::unique_ptr<Volume> volume;
+    std::unique_ptr<Mesh> mesh;
+    std::unique_ptr<EmbreeRenderer> embree;
+    DVec3 lo, hi;
+};
+
+Source load(const std::string& path, const std::string& backend, const CompareOptions& o)
+{
+    Source s;
+    if (isMeshFile(path)) {
+        if (!backend.empty() && backend != "mesh")
+            throw UsageError(path + " is a mesh: it is compared through the Embree baseline (backend 'mesh'), not '" +
+                             backend + "'; voxelize it first with vdbvox convert");
+        s.mesh = std::make_unique<Mesh>(loadMesh(path));
+        s.embree = std::make_unique<EmbreeRenderer>(*s.mesh);
+        s.mesh->bounds(s.lo, s.hi);
+        s.label = path + " (mesh, Embree)";
+        return s;
+    }
+    if (backend == "mesh") throw UsageError("backend 'mesh' renders a polygon mesh; " + path + " is a voxel file");
+    s.volume = BackendRegistry::global().open(path, o.openOptions);
+    if (!backend.empty() && backend != s.volume->backendName()) {
+        const BackendEntry& target = BackendRegistry::global().require(backend);
+        memoryBudget(o.maxMemory).require(target.estimateBytes(s.volume->extent(), s.volume->activeVoxelCount()),
+                                          "converting " + path + " to the " + target.name + " backend");
+        s.volume = convertVolume(*s.volume, target);
+    }
+    worldBoundsOf(*s.volume, s.lo, s.hi);
+    s.label = path + " (" + s.volume->backendName() + ")";
+    return s;
+}
+
+RenderResult renderSource(const Source& s, const RenderSettings& settings)
+{
+    if (s.embree) {
+        if (settings.mode != RenderMode::First) throw UsageError("the mesh baseline renders --mode first only");
+        return s.embree->render(settings);
+    }
+    return CpuRenderer().render(*s.volume, settings);
+}
+
+} // namespace
+
+ImageDifference compareImages(const Image& a, const Image& b)
+{
+    VDBVOX_CHECK(a.width() == b.width() && a.height() == b.height(), "images of different sizes cannot be compared");
+    ImageDifference d;
+    double sum = 0.0;
+    size_t differing = 0;
+    for (size_t i = 0; i < a.pixels().size(); ++i) {
+        const Vec4 &p = a.pixels()[i], &q = b.pixels()[i];
+        bool differs = false;
+        for (int c = 0; c < 4; ++c) {
+            // In the encoded 8-bit values a viewer sees (sRGB colour, linear alpha).
+            const float ep = c < 3 ? linearToSrgb(std::clamp(p[c], 0.0f, 1.0f)) : std::clamp(p[c], 0.0f, 1.0f);
+            const float eq = c < 3 ? linearToSrgb(std::clamp(q[c], 0.0f, 1.0f)) : std::clamp(q[c], 0.0f, 1.0f);
+            const double e = double(std::lround(ep * 255.0f)) - double(std::lround(eq * 255.0f));
+            if (c < 3) sum += e * e;
+            differs = differs || e != 0.0;
+        }
+        differing += differs ? 1 : 0;
+    }
+    const double mse = sum / (3.0 * double(a.pixels().size()));
+    d.psnr = mse == 0.0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(255.0 * 255.0 / mse);
+    d.differingFraction = double(differing) / double(a.pixels().size());
+    return d;
+}
+
+namespace {
+
+void runCompare(const CompareOptions& o)
+{
+    Image::checkWritablePath(o.output);
+    refuseToClobber(o.noClobber, o.output);
+    refuseToClobber(o.noClobber, o.statsJson);
+    if (!o.statsJson.empty()) checkWritable(o.statsJson);
+    int width = 0, height = 0;
+    parseImageSize(o.view.size, width, height);
+    memoryBudget(o.maxMemory).require(uint64_t(width) * uint64_t(height) * sizeof(Vec4) * 4, "two images and their composite");
+
+    const Source a = load(o.inputA, o.backendA, o), b = load(o.inputB, o.backendB, o);
+    // One camera for both: framed on the union of their bounds.
+    const DVec3 lo = glm::min(a.lo, b.lo), hi = glm::max(a.hi, b.hi);
+    Statistics notes;
+    const RenderSettings settings = makeRenderSettings(o.view, lo, hi, notes);
+    const RenderResult ra = renderSource(a, settings), rb = renderSource(b, settings);
+    const ImageDifference diff = compareImages(ra.image, rb.image);
+
+    Image side(width * 2, height);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            side.at(x, y) = ra.image.at(x, y);
+            side.at(width + x, y) = rb.image.at(x, y);
+        }
+    side.write(o.output);
+
+    Statistics s;
+    s.add("a", a.label);
+    s.add("b", b.label);
+    s.add("a_render_ms", ra.renderMilliseconds);
+    s.add("b_render_ms", rb.renderMilliseconds);
+    s.add("b_over_a_time", ra.renderMilliseconds > 0 ? rb.renderMilliseconds / ra.renderMilliseconds : 0.0);
+    s.add("a_device", ra.device);
+    s.add("b_device", rb.device);
+    s.add("psnr_db", std::isinf(diff.psnr) ? std::string("inf (identical)") : detail::concat(diff.psnr));
+    s.add("differing_pixels", diff.differingFraction);
+    s.add("image", detail::concat(width, "x", height, " each, side by side -> ", o.output));
+    s.append(notes);
+    printStatistics("compare", s);
+    if (!o.statsJson.empty())
+        writeJsonFile(o.statsJson,
+                      nlohmann::json{{"command", "compare"}, {"a", toJson(ra.statistics())}, {"b", toJson(rb.statistics())},
+                                     {"psnr_db", std::isinf(diff.psnr) ? nlohmann::json("inf") : nlohmann::json(diff.psnr)},
+                                     {"differing_pixels", diff.differingFraction}, {"summary", toJson(s)},
+                                     {"machine", machineJson()}});
+}
+
+} // namespace
+
+void addCompareCommand(CLI::App& app)
+{
+    auto o = std::make_shared<CompareOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "compare", "render two sources with one camera: a side-by-side image, PSNR, differing pixels, both timings");
+    cmd->add_option("a", o->inputA, "first voxel file or mesh")->required();
+    cmd->add_option("b", o->inputB, "second voxel file or mesh (may be the same file with another --backend-b)")->required();
+    cmd->add_option("-o,--output", o->output, "side-by-side image (A left, B right)")->required();
+    cmd->add_option("--backend-a", o->backendA, "backend to render A in (default: its file's; 'mesh' for meshes)");
+    cmd->add_option("--backend-b", o->backendB, "backend to render B in");
+    cmd->add_option("--stats-json", o->statsJson, "write both renders' statistics and the comparison as JSON");
+    addViewOptions(*cmd, o->view);
+    addInputOptions(*cmd, o->openOptions);
+    addMemoryOption(*cmd, o->maxMemory);
+    addNoClobberOption(*cmd, o->noClobber);
+    cmd->callback([o] { runCompare(*o); });
+}
+
+} // namespace vdbvox::cli
