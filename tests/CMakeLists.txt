@@ -14,6 +14,7 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/test_binvox.cpp
     unit/test_camera.cpp
     unit/test_dense_file.cpp
+    unit/test_golden.cpp
     unit/test_image.cpp
     unit/test_procedural.cpp
     unit/test_scene.cpp
