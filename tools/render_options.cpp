@@ -107,7 +107,25 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
     }
     for (const auto& l : o.lights) s.lights.push_back(parseLight(l));
     if (s.lights.empty()) s.lights.push_back(autoLight(lo, hi, s.camera));
+    noteCameraPlacement(s.camera, lo, hi, notes);
     return s;
+}
+
+void noteCameraPlacement(const Camera& camera, const DVec3& lo, const DVec3& hi, Statistics& notes)
+{
+    const DVec3 eye = camera.position();
+    if (eye.x >= lo.x && eye.y >= lo.y && eye.z >= lo.z && eye.x <= hi.x && eye.y <= hi.y && eye.z <= hi.z) {
+        notes.add("camera_placement", "inside the volume's bounds (rays start among the voxels)");
+        return;
+    }
+    // In front of a perspective camera means a positive distance along its
+    // view direction; an orthographic one sees its whole forward half-space too.
+    bool anyInFront = false;
+    for (int c = 0; c < 8; ++c) {
+        const DVec3 corner((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+        anyInFront = anyInFront || glm::dot(corner - eye, camera.forward()) > 0.0;
+    }
+    if (!anyInFront) notes.add("warning", "the camera faces away from the volume: the image is background only");
 }
 
 } // namespace vdbvox::cli

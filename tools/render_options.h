@@ -37,6 +37,8 @@ struct ViewOptions {
 void addViewOptions(CLI::App& cmd, ViewOptions& o);
 /// Settings for rendering `volume`; statistics notes (e.g. auto-framing) go to `notes`.
 RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, Statistics& notes);
+/// Adds a note when the camera is inside the box [lo, hi] or faces away from it.
+void noteCameraPlacement(const Camera& camera, const DVec3& lo, const DVec3& hi, Statistics& notes);
 /// The same for a scene occupying the world box [lo, hi] (e.g. a mesh).
 RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const DVec3& hi, Statistics& notes);
 

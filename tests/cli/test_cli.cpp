@@ -533,3 +533,21 @@ TEST(Cli, CompareBackendsAndTheMeshBaseline)
     EXPECT_GT(p["differing_pixels"].get<double>(), 0.0);
     EXPECT_LT(p["differing_pixels"].get<double>(), 0.5);
 }
+
+// Cameras that cannot show the volume still render (background), and say so.
+TEST(Cli, CameraInsideOrFacingAwayIsReported)
+{
+    vdbvox::test::TempDir dir;
+    ASSERT_EQ(runTool("generate sphere --res 16 -o s.vxd", dir).exitCode, 0);
+    const RunResult inside = runTool("render s.vxd -o in.png --camera 0,0,0 --look-at 1,0,0 --size 32x32", dir);
+    EXPECT_EQ(inside.exitCode, 0) << inside.output;
+    EXPECT_NE(inside.output.find("inside the volume's bounds"), std::string::npos) << inside.output;
+    const RunResult away = runTool("render s.vxd -o away.png --camera 5,0,0 --look-at 10,0,0 --size 32x32", dir);
+    EXPECT_EQ(away.exitCode, 0) << away.output;
+    EXPECT_NE(away.output.find("the camera faces away from the volume"), std::string::npos) << away.output;
+    const vdbvox::Image img = vdbvox::Image::read(dir.file("away.png"));
+    for (const auto& p : img.pixels()) ASSERT_EQ(p.w, 0.0f) << "background only";
+    const RunResult normal = runTool("render s.vxd -o n.png --size 32x32", dir);
+    EXPECT_EQ(normal.output.find("camera_placement"), std::string::npos);
+    EXPECT_EQ(normal.output.find("faces away"), std::string::npos);
+}
