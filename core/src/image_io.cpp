@@ -104,7 +104,7 @@ struct AnimatedGifWriter::Impl {
 };
 
 AnimatedGifWriter::AnimatedGifWriter(const std::string& path, int width, int height, int framesPerSecond)
-    : mImpl(std::make_unique<Impl>()), mPath(path), mWidth(width), mHeight(height), mFps(framesPerSecond)
+    : mImpl(std::make_unique<Impl>()), mPath(path), mWidth(width), mHeight(height)
 {
     VDBVOX_CHECK(lowerExtension(path) == ".gif", path, ": an animation is written as .gif");
     VDBVOX_CHECK(width > 0 && height > 0 && framesPerSecond > 0 && framesPerSecond <= 100, path,

@@ -66,7 +66,7 @@ private:
     struct Impl;
     std::unique_ptr<Impl> mImpl;
     std::string mPath, mTemp;
-    int mWidth, mHeight, mFps, mFrames = 0;
+    int mWidth, mHeight, mFrames = 0;
     bool mDone = false;
 };
 
