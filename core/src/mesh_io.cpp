@@ -115,7 +115,9 @@ void loadMtl(const std::string& path, std::vector<Material>& out, std::map<std::
             std::string name;
             ss >> name;
             byName[name] = int32_t(out.size());
-            out.push_back(Material{name, Rgba8(200, 200, 200, 255), {}});
+            Material material;
+            material.name = name;
+            out.push_back(material);
             current = &out.back();
         } else if (!current) {
             continue;

@@ -222,10 +222,10 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                             uint32_t colour = flat;
                             if (uv) {
                                 const DVec3 w = closestBarycentric(centre, a, b, c);
-                                const glm::vec2 &t0 = mesh.texcoords[(*uv)[0]], &t1 = mesh.texcoords[(*uv)[1]],
-                                                &t2 = mesh.texcoords[(*uv)[2]];
-                                const Rgba8 texel = texture->sample(w.x * t0.x + w.y * t1.x + w.z * t2.x,
-                                                                    w.x * t0.y + w.y * t1.y + w.z * t2.y);
+                                const glm::vec2 &uv0 = mesh.texcoords[(*uv)[0]], &uv1 = mesh.texcoords[(*uv)[1]],
+                                                &uv2 = mesh.texcoords[(*uv)[2]];
+                                const Rgba8 texel = texture->sample(w.x * uv0.x + w.y * uv1.x + w.z * uv2.x,
+                                                                    w.x * uv0.y + w.y * uv1.y + w.z * uv2.y);
                                 colour = Rgba8::fromFloat(texel.rf(), texel.gf(), texel.bf(), texel.af() * materialAlpha).packed();
                                 if ((colour & 0xffu) == 0) colour |= 1u; // a transparent texel still marks the surface
                             } else if (material < 0 && vertexColours) {

@@ -185,7 +185,9 @@ TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
     const RunResult r = runTool(args, dir);
     EXPECT_EQ(r.exitCode, c.exitCode) << r.output;
     EXPECT_NE(r.output.find(c.message), std::string::npos) << "expected '" << c.message << "' in:\n" << r.output;
-    if (c.exitCode != 0) EXPECT_EQ(dir.entryCount(), before) << "a failed run must leave no file behind";
+    if (c.exitCode != 0) {
+        EXPECT_EQ(dir.entryCount(), before) << "a failed run must leave no file behind";
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Catalogue, CliBadInput, ::testing::ValuesIn(kBadCases),
