@@ -35,3 +35,11 @@ add_test(NAME bench_edits COMMAND bench_edits --threads 2)
 set_tests_properties(bench_edits PROPERTIES LABELS benchmark TIMEOUT 900)
 add_test(NAME bench_edits_quick COMMAND bench_edits --quick --threads 2)
 set_tests_properties(bench_edits_quick PROPERTIES LABELS bench-quick TIMEOUT 300)
+
+# SPEC Tables 4.5/4.6: image size x threads, per renderer (experiment E3).
+add_executable(bench_grid bench_grid.cpp)
+target_link_libraries(bench_grid PRIVATE vdbvox_backends vdbvox_warnings)
+add_test(NAME bench_grid COMMAND bench_grid ${VDBVOX_SHARED_DATA_DIR})
+set_tests_properties(bench_grid PROPERTIES LABELS benchmark TIMEOUT 1800)
+add_test(NAME bench_grid_quick COMMAND bench_grid ${VDBVOX_SHARED_DATA_DIR} --quick)
+set_tests_properties(bench_grid_quick PROPERTIES LABELS bench-quick TIMEOUT 300)

@@ -1,0 +1,94 @@
+// bench_grid.cpp — SPEC.md Tables 4.5/4.6 (experiment E3): first-hit render
+// time over image sizes from 76,800 to 8,294,400 pixels x threads 1..N, per
+// backend (octree, vdb/NanoVDB) and for the Embree polygon baseline, on the
+// bunny voxelized at 512^3; Mrays/s and parallel efficiency (T1 / (N TN)).
+// The voxel backends must render identical images before any time prints.
+// Runs on: host.   Usage: bench_grid DATA_DIR [--quick]
+#include "bench_util.h"
+
+#include "backends.h"
+
+#include "vdbvox/cpu_renderer.h"
+#include "vdbvox/embree_renderer.h"
+#include "vdbvox/mesh.h"
+#include "vdbvox/registry.h"
+#include "vdbvox/voxelizer.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+using namespace vdbvox;
+
+int main(int argc, char** argv)
+{
+    registerAllBackends();
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: bench_grid DATA_DIR [--quick]\n");
+        return 2;
+    }
+    const std::string path = std::string(argv[1]) + "/meshes/stanford/bunny/bun_zipper.ply";
+    if (!std::filesystem::exists(path)) {
+        std::printf("bench_grid: skipped: %s is not present\n", path.c_str());
+        return 0;
+    }
+    const bool quick = bench::quickPreset(argc, argv);
+    const int res = quick ? 128 : 512, reps = quick ? 1 : 3;
+    struct Size {
+        int w, h;
+    };
+    const std::vector<Size> sizes = quick ? std::vector<Size>{{320, 240}, {640, 480}}
+                                          : std::vector<Size>{{320, 240}, {640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}};
+    const int maxThreads = hardwareThreads();
+    std::vector<int> threadCounts;
+    for (int t = 1; t <= maxThreads; t *= 2) threadCounts.push_back(t);
+    if (threadCounts.back() != maxThreads) threadCounts.push_back(maxThreads);
+
+    const Mesh mesh = loadMesh(path);
+    const GridPlacement grid = placeGrid(mesh, res);
+    const std::vector<VoxelRecord> voxels = voxelizeSurface(mesh, grid);
+    bench::printMachine();
+    std::printf("scene: bun_zipper.ply at %d^3 (%zu voxels) and as %zu triangles; first hit, 1 light, camera framing the "
+                "bunny; median of %d after 1 warm-up\n\n",
+                res, voxels.size(), mesh.triangles.size(), reps);
+    std::printf("%-10s %10s %8s %8s %10s %10s %11s\n", "renderer", "pixels", "size", "threads", "ms", "Mrays/s",
+                "efficiency");
+
+    std::map<std::string, std::unique_ptr<Volume>> volumes;
+    for (const char* name : {"octree", "vdb"}) {
+        auto v = BackendRegistry::global().require(name).create(grid.extent, grid.xform);
+        v->insertBatch(voxels.data(), voxels.size());
+        v->activeVoxelCount();
+        v->view(); // the NanoVDB copy is built before timing
+        volumes[name] = std::move(v);
+    }
+    const EmbreeRenderer embree(mesh);
+    DVec3 lo, hi;
+    worldBoundsOf(*volumes["octree"], lo, hi);
+    for (const Size& size : sizes) {
+        RenderSettings s;
+        s.camera = autoFrameCamera(lo, hi, size.w, size.h, 40.0);
+        s.lights = {autoLight(lo, hi, s.camera)};
+        std::vector<Vec4> reference;
+        for (const std::string renderer : {"octree", "vdb", "embree"}) {
+            double single = 0.0;
+            for (int threads : threadCounts) {
+                s.threads = threads;
+                RenderResult r;
+                const bench::Timing t = bench::measure(
+                    [&] { r = renderer == "embree" ? embree.render(s) : CpuRenderer().render(*volumes[renderer], s); }, 1, reps);
+                if (renderer != "embree") {
+                    if (reference.empty()) reference = r.image.pixels();
+                    bench::require(r.image.pixels() == reference, renderer + " image differs from the octree's");
+                }
+                if (threads == 1) single = t.medianMs;
+                const double pixels = double(size.w) * size.h;
+                std::printf("%-10s %10.0f %8s %8d %10.1f %10.2f %10.0f%%\n", renderer.c_str(), pixels,
+                            (std::to_string(size.w) + "x" + std::to_string(size.h)).c_str(), threads, t.medianMs,
+                            pixels / (t.medianMs * 1e3), 100.0 * single / (threads * t.medianMs));
+            }
+        }
+    }
+    return 0;
+}
