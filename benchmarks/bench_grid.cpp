@@ -1,6 +1,7 @@
 // bench_grid.cpp — SPEC.md Tables 4.5/4.6 (experiment E3): first-hit render
 // time over image sizes from 76,800 to 8,294,400 pixels x threads 1..N, per
-// backend (octree, vdb/NanoVDB) and for the Embree polygon baseline, on the
+// backend (octree, vdb/NanoVDB) and for the Embree polygon baseline (embree1:
+// rtcIntersect1 single rays; embree16: rtcIntersect16 coherent packets), on the
 // bunny voxelized at 512^3; Mrays/s and parallel efficiency (T1 / (N TN)).
 // The voxel backends must render identical images before any time prints.
 // Runs on: host.   Usage: bench_grid DATA_DIR [--quick]
@@ -71,14 +72,19 @@ int main(int argc, char** argv)
         s.camera = autoFrameCamera(lo, hi, size.w, size.h, 40.0);
         s.lights = {autoLight(lo, hi, s.camera)};
         std::vector<Vec4> reference;
-        for (const std::string renderer : {"octree", "vdb", "embree"}) {
+        for (const std::string renderer : {"octree", "vdb", "embree1", "embree16"}) {
             double single = 0.0;
             for (int threads : threadCounts) {
                 s.threads = threads;
                 RenderResult r;
                 const bench::Timing t = bench::measure(
-                    [&] { r = renderer == "embree" ? embree.render(s) : CpuRenderer().render(*volumes[renderer], s); }, 1, reps);
-                if (renderer != "embree") {
+                    [&] {
+                        if (renderer == "embree1") r = embree.render(s, EmbreeApi::Single);
+                        else if (renderer == "embree16") r = embree.render(s, EmbreeApi::Packet16);
+                        else r = CpuRenderer().render(*volumes[renderer], s);
+                    },
+                    1, reps);
+                if (renderer.rfind("embree", 0) != 0) {
                     if (reference.empty()) reference = r.image.pixels();
                     bench::require(r.image.pixels() == reference, renderer + " image differs from the octree's");
                 }

@@ -232,6 +232,17 @@ TEST(EmbreeRenderer, ShadowRaysDarkenTheFloorUnderABlocker)
     EXPECT_GT(lit.image.at(16, 16).x, 0.5f);
     EXPECT_NEAR(shadowed.image.at(16, 16).x, s.ambient.x * grey, 1e-4f) << "only ambient light under the ball";
     EXPECT_GT(shadowed.image.at(1, 16).x, 0.5f) << "the floor beside the shadow stays lit";
+
+    // The 16-wide coherent packets give the same image as single rays (odd
+    // sizes leave partial packets at the edges), with and without shadows.
+    for (bool shadows : {false, true}) {
+        s.shadows = shadows;
+        const RenderResult single = embree.render(s, EmbreeApi::Single);
+        const RenderResult packet = embree.render(s, EmbreeApi::Packet16);
+        EXPECT_EQ(test::countDifferentPixels(single.image, packet.image), 0u) << "shadows " << shadows;
+        EXPECT_NE(packet.device.find("rtcIntersect16"), std::string::npos);
+        EXPECT_NE(single.device.find("rtcIntersect1"), std::string::npos);
+    }
 }
 
 TEST(CpuRenderer, OrthographicSilhouetteHasNoPerspective)

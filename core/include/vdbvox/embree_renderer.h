@@ -14,6 +14,10 @@
 
 namespace vdbvox {
 
+/// Which Embree ray API renders the baseline (bench_grid times both).
+enum class EmbreeApi { Single, Packet16 };
+const char* embreeApiName(EmbreeApi api);
+
 class EmbreeRenderer {
 public:
     /// Builds the Embree scene (BVH) for `mesh`; throws vdbvox::Error on failure.
@@ -22,10 +26,11 @@ public:
     EmbreeRenderer(const EmbreeRenderer&) = delete;
     EmbreeRenderer& operator=(const EmbreeRenderer&) = delete;
 
-    /// First-hit rendering with face normals (the mode setting must be First).
-    /// Uses Embree's single-ray API (rtcIntersect1/rtcOccluded1); the
-    /// statistics name it ("embree rtcIntersect1").
-    RenderResult render(const RenderSettings& settings) const;
+    /// First-hit rendering with face normals (the mode setting must be First),
+    /// through Embree's single-ray API (rtcIntersect1/rtcOccluded1) or its
+    /// 16-wide packets with the coherent flag (4x4 pixels; rtcOccluded16 per
+    /// light); the image is the same, the statistics' device names the API.
+    RenderResult render(const RenderSettings& settings, EmbreeApi api = EmbreeApi::Packet16) const;
     /// Milliseconds the BVH build took.
     double buildMilliseconds() const;
 
