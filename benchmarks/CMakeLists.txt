@@ -43,3 +43,11 @@ add_test(NAME bench_grid COMMAND bench_grid ${VDBVOX_SHARED_DATA_DIR})
 set_tests_properties(bench_grid PROPERTIES LABELS benchmark TIMEOUT 1800)
 add_test(NAME bench_grid_quick COMMAND bench_grid ${VDBVOX_SHARED_DATA_DIR} --quick)
 set_tests_properties(bench_grid_quick PROPERTIES LABELS bench-quick TIMEOUT 300)
+
+# E5: bytes per voxel per backend for several meshes, surface and solid.
+add_executable(bench_meshes bench_meshes.cpp)
+target_link_libraries(bench_meshes PRIVATE vdbvox_backends vdbvox_warnings)
+add_test(NAME bench_meshes COMMAND bench_meshes ${VDBVOX_SHARED_DATA_DIR})
+set_tests_properties(bench_meshes PROPERTIES LABELS benchmark TIMEOUT 1800)
+add_test(NAME bench_meshes_quick COMMAND bench_meshes ${VDBVOX_SHARED_DATA_DIR} --quick)
+set_tests_properties(bench_meshes_quick PROPERTIES LABELS bench-quick TIMEOUT 300)
