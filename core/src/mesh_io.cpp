@@ -82,6 +82,19 @@ void addPolygon(Mesh& m, const std::vector<uint32_t>& poly, int32_t material, co
 /// convention as Kd bytes).  Throws vdbvox::Error.
 std::shared_ptr<const Texture> loadTexture(const std::string& file)
 {
+    // Only image files by name: OpenImageIO would otherwise try every plugin
+    // on whatever the .mtl names (a folder, the .obj itself), and some
+    // plugins allocate without bound on garbage.
+    static const char* const kImageExtensions[] = {".png", ".jpg", ".jpeg", ".tga", ".bmp", ".tif",
+                                                   ".tiff", ".exr", ".hdr", ".gif", ".ppm", ".webp"};
+    const std::string ext = lowerExtension(file);
+    bool image = false;
+    for (const char* e : kImageExtensions) image = image || ext == e;
+    if (file.find('\0') != std::string::npos || !image)
+        throw Error("'" + fs::path(file).filename().string() +
+                    "' is not an image file name (.png .jpg .tga .bmp .tif .exr .hdr .gif .ppm .webp)");
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) throw Error(file + ": no such file");
     int w = 0, h = 0;
     Image::dimensions(file, w, h);
     MemoryBudget::process().require(uint64_t(w) * uint64_t(h) * (sizeof(Vec4) + sizeof(Rgba8)),
