@@ -1,13 +1,29 @@
 # The benchmark suite: `ctest -L benchmark` (full sizes), `ctest -L bench-quick`
 # (the --quick preset, small sizes; part of the default test run so the
 # benchmarks never rot).  Figures: docs/BENCHMARKS.md.
-add_executable(bench_backends bench_backends.cpp)
-target_link_libraries(bench_backends PRIVATE vdbvox_backends vdbvox_warnings)
 
-add_test(NAME bench_backends COMMAND bench_backends --threads 2)
-set_tests_properties(bench_backends PROPERTIES LABELS benchmark TIMEOUT 1800)
-add_test(NAME bench_backends_quick COMMAND bench_backends --quick --threads 2)
-set_tests_properties(bench_backends_quick PROPERTIES LABELS bench-quick TIMEOUT 300)
+# vdbvox_add_benchmark(NAME [ARGS ...]): the executable NAME from NAME.cpp,
+# the ctest entry NAME (label benchmark) and NAME_quick (label bench-quick).
+function(vdbvox_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "ARGS" ${ARGN})
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE vdbvox_backends vdbvox_warnings)
+  add_test(NAME ${name} COMMAND ${name} ${ARG_ARGS})
+  set_tests_properties(${name} PROPERTIES LABELS benchmark TIMEOUT 1800)
+  add_test(NAME ${name}_quick COMMAND ${name} ${ARG_ARGS} --quick)
+  set_tests_properties(${name}_quick PROPERTIES LABELS bench-quick TIMEOUT 300)
+endfunction()
+
+# Per backend: build, memory, render of one procedural scene.
+vdbvox_add_benchmark(bench_backends ARGS --threads 2)
+# SPEC Tables 4.3/4.4 on the bunny: voxelize, build, memory, render per resolution.
+vdbvox_add_benchmark(bench_bunny ARGS ${VDBVOX_SHARED_DATA_DIR})
+# Dynamic voxels: per-backend edit cost during an animation (use case 12).
+vdbvox_add_benchmark(bench_edits ARGS --threads 2)
+# SPEC Tables 4.5/4.6: image size x threads, per renderer (experiment E3).
+vdbvox_add_benchmark(bench_grid ARGS ${VDBVOX_SHARED_DATA_DIR})
+# E5: bytes per voxel per backend for several meshes, surface and solid.
+vdbvox_add_benchmark(bench_meshes ARGS ${VDBVOX_SHARED_DATA_DIR})
 
 if(VDBVOX_WITH_CUDA)
   add_executable(bench_gpu bench_gpu.cpp)
@@ -20,34 +36,3 @@ endif()
 add_test(NAME bench_vdb_render
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_render.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR} 512)
 set_tests_properties(bench_vdb_render PROPERTIES LABELS benchmark TIMEOUT 900)
-
-add_executable(bench_bunny bench_bunny.cpp)
-target_link_libraries(bench_bunny PRIVATE vdbvox_backends vdbvox_warnings)
-add_test(NAME bench_bunny COMMAND bench_bunny ${VDBVOX_SHARED_DATA_DIR})
-set_tests_properties(bench_bunny PROPERTIES LABELS benchmark TIMEOUT 1800)
-add_test(NAME bench_bunny_quick COMMAND bench_bunny ${VDBVOX_SHARED_DATA_DIR} --quick)
-set_tests_properties(bench_bunny_quick PROPERTIES LABELS bench-quick TIMEOUT 300)
-
-# Dynamic voxels: per-backend edit cost during an animation (use case 12).
-add_executable(bench_edits bench_edits.cpp)
-target_link_libraries(bench_edits PRIVATE vdbvox_backends vdbvox_warnings)
-add_test(NAME bench_edits COMMAND bench_edits --threads 2)
-set_tests_properties(bench_edits PROPERTIES LABELS benchmark TIMEOUT 900)
-add_test(NAME bench_edits_quick COMMAND bench_edits --quick --threads 2)
-set_tests_properties(bench_edits_quick PROPERTIES LABELS bench-quick TIMEOUT 300)
-
-# SPEC Tables 4.5/4.6: image size x threads, per renderer (experiment E3).
-add_executable(bench_grid bench_grid.cpp)
-target_link_libraries(bench_grid PRIVATE vdbvox_backends vdbvox_warnings)
-add_test(NAME bench_grid COMMAND bench_grid ${VDBVOX_SHARED_DATA_DIR})
-set_tests_properties(bench_grid PROPERTIES LABELS benchmark TIMEOUT 1800)
-add_test(NAME bench_grid_quick COMMAND bench_grid ${VDBVOX_SHARED_DATA_DIR} --quick)
-set_tests_properties(bench_grid_quick PROPERTIES LABELS bench-quick TIMEOUT 300)
-
-# E5: bytes per voxel per backend for several meshes, surface and solid.
-add_executable(bench_meshes bench_meshes.cpp)
-target_link_libraries(bench_meshes PRIVATE vdbvox_backends vdbvox_warnings)
-add_test(NAME bench_meshes COMMAND bench_meshes ${VDBVOX_SHARED_DATA_DIR})
-set_tests_properties(bench_meshes PROPERTIES LABELS benchmark TIMEOUT 1800)
-add_test(NAME bench_meshes_quick COMMAND bench_meshes ${VDBVOX_SHARED_DATA_DIR} --quick)
-set_tests_properties(bench_meshes_quick PROPERTIES LABELS bench-quick TIMEOUT 300)

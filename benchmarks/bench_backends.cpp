@@ -22,9 +22,7 @@ int main(int argc, char** argv)
 {
     registerAllBackends();
     const bool quick = bench::quickPreset(argc, argv);
-    int threads = 2;
-    for (int i = 1; i + 1 < argc; ++i)
-        if (std::string(argv[i]) == "--threads") threads = std::atoi(argv[i + 1]);
+    const int threads = bench::threadsArgument(argc, argv);
     const std::vector<int> resolutions = quick ? std::vector<int>{64, 128} : std::vector<int>{128, 256, 512};
     const int width = quick ? 320 : 1920, height = quick ? 180 : 1080;
     const int reps = quick ? 3 : 5;

@@ -24,15 +24,8 @@ using namespace vdbvox;
 int main(int argc, char** argv)
 {
     registerAllBackends();
-    if (argc < 2) {
-        std::fprintf(stderr, "usage: bench_bunny DATA_DIR [--quick]\n");
-        return 2;
-    }
-    const std::string path = std::string(argv[1]) + "/meshes/stanford/bunny/bun_zipper.ply";
-    if (!std::filesystem::exists(path)) {
-        std::printf("bench_bunny: skipped: %s is not present\n", path.c_str());
-        return 0;
-    }
+    const std::string path = bench::sharedMeshPath(argc, argv, "bench_bunny", "bunny/bun_zipper.ply");
+    if (path.empty()) return 0;
     const bool quick = bench::quickPreset(argc, argv);
     const std::vector<int> resolutions = quick ? std::vector<int>{64, 128} : std::vector<int>{128, 256, 384, 512, 768, 1024};
     const int width = quick ? 320 : 1920, height = quick ? 180 : 1080, threads = 2, reps = quick ? 3 : 5;

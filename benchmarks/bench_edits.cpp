@@ -26,9 +26,7 @@ int main(int argc, char** argv)
 {
     registerAllBackends();
     const bool quick = bench::quickPreset(argc, argv);
-    int threads = 2;
-    for (int i = 1; i + 1 < argc; ++i)
-        if (std::string(argv[i]) == "--threads") threads = std::atoi(argv[i + 1]);
+    const int threads = bench::threadsArgument(argc, argv);
     const int res = quick ? 64 : 256;
     const int frames = quick ? 4 : 16;
     bench::printMachine();

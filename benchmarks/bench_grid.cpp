@@ -25,15 +25,8 @@ using namespace vdbvox;
 int main(int argc, char** argv)
 {
     registerAllBackends();
-    if (argc < 2) {
-        std::fprintf(stderr, "usage: bench_grid DATA_DIR [--quick]\n");
-        return 2;
-    }
-    const std::string path = std::string(argv[1]) + "/meshes/stanford/bunny/bun_zipper.ply";
-    if (!std::filesystem::exists(path)) {
-        std::printf("bench_grid: skipped: %s is not present\n", path.c_str());
-        return 0;
-    }
+    const std::string path = bench::sharedMeshPath(argc, argv, "bench_grid", "bunny/bun_zipper.ply");
+    if (path.empty()) return 0;
     const bool quick = bench::quickPreset(argc, argv);
     const int res = quick ? 128 : 512, reps = quick ? 1 : 3;
     struct Size {

@@ -21,7 +21,7 @@ using namespace vdbvox;
 int main(int argc, char** argv)
 {
     registerAllBackends();
-    if (argc < 2) {
+    if (argc < 2 || argv[1][0] == '-') {
         std::fprintf(stderr, "usage: bench_meshes DATA_DIR [--quick]\n");
         return 2;
     }

@@ -51,6 +51,33 @@ inline bool quickPreset(int argc, char** argv)
     return env && std::strcmp(env, "1") == 0;
 }
 
+/// The value of `--threads N` (default 2: the CI machine's cores).
+inline int threadsArgument(int argc, char** argv, int fallback = 2)
+{
+    for (int i = 1; i + 1 < argc; ++i)
+        if (std::strcmp(argv[i], "--threads") == 0) return std::atoi(argv[i + 1]);
+    return fallback;
+}
+
+/// DATA_DIR/meshes/stanford/<relative> for benchmarks run as `NAME DATA_DIR`;
+/// "" (after printing why) when the argument or the file is missing, so the
+/// benchmark can skip cleanly.
+inline std::string sharedMeshPath(int argc, char** argv, const char* benchmark, const std::string& relative)
+{
+    if (argc < 2 || argv[1][0] == '-') {
+        std::fprintf(stderr, "usage: %s DATA_DIR [--quick]\n", benchmark);
+        std::exit(2);
+    }
+    const std::string path = std::string(argv[1]) + "/meshes/stanford/" + relative;
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) {
+        std::printf("%s: skipped: %s is not present\n", benchmark, path.c_str());
+        return "";
+    }
+    std::fclose(f);
+    return path;
+}
+
 inline void printMachine()
 {
     std::printf("machine: %s, %d hardware threads, %s memory\n", cpuModelName().c_str(), hardwareThreads(),

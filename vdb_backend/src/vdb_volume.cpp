@@ -308,6 +308,33 @@ bool VdbVolume::isVdbFile(const std::string& path)
     return in.read(reinterpret_cast<char*>(&magic), sizeof magic) && magic == int64_t(openvdb::OPENVDB_MAGIC);
 }
 
+namespace {
+
+/// Makes `grid` the volume's colour grid: values with alpha 0 are not voxels
+/// (dropped from the active set), and it gets our name and encoding mark.
+void adoptColourGrid(VdbVolume::Impl& impl, openvdb::Int32Grid::Ptr grid)
+{
+    impl.grid = std::move(grid);
+    for (auto it = impl.grid->beginValueOn(); it; ++it)
+        if ((uint32_t(*it) & 0xffu) == 0) it.setValueOff();
+}
+
+void markColourGrid(VdbVolume::Impl& impl)
+{
+    impl.grid->setName(kColourGridName);
+    impl.grid->insertMeta(kEncodingKey, openvdb::StringMetadata(kEncodingValue));
+}
+
+/// The extent of a grid without our extent metadata: its active bounding box.
+CoordBBox activeExtent(const openvdb::Int32Grid& grid, const std::string& where)
+{
+    const openvdb::CoordBBox b = grid.evalActiveVoxelBoundingBox();
+    VDBVOX_CHECK(!b.empty(), where, " has no active voxels: nothing to load");
+    return CoordBBox(Coord(b.min().x(), b.min().y(), b.min().z()), Coord(b.max().x(), b.max().y(), b.max().z()));
+}
+
+} // namespace
+
 bool VdbVolume::isNanoVdbFile(const std::string& path)
 {
     std::ifstream in(path, std::ios::binary);
@@ -345,18 +372,13 @@ std::unique_ptr<VdbVolume> VdbVolume::loadNanoVdb(const std::string& path)
     auto impl = std::make_unique<Impl>();
     const Transform xform = fromOpenVdbTransform(grid->transform(), where);
     if (grid->isType<openvdb::Int32Grid>()) {
-        impl->grid = openvdb::gridPtrCast<openvdb::Int32Grid>(grid);
-        for (auto it = impl->grid->beginValueOn(); it; ++it)
-            if ((uint32_t(*it) & 0xffu) == 0) it.setValueOff();
+        adoptColourGrid(*impl, openvdb::gridPtrCast<openvdb::Int32Grid>(grid));
     } else {
         impl->grid = importForeignGrid(grid, VdbImportOptions{}, where, impl->importNote);
         impl->grid->setTransform(toOpenVdbTransform(xform));
     }
-    impl->grid->setName(kColourGridName);
-    impl->grid->insertMeta(kEncodingKey, openvdb::StringMetadata(kEncodingValue));
-    const openvdb::CoordBBox b = impl->grid->evalActiveVoxelBoundingBox();
-    VDBVOX_CHECK(!b.empty(), where, " has no active voxels: nothing to load");
-    impl->extent = CoordBBox(Coord(b.min().x(), b.min().y(), b.min().z()), Coord(b.max().x(), b.max().y(), b.max().z()));
+    markColourGrid(*impl);
+    impl->extent = activeExtent(*impl->grid, where);
     std::unique_ptr<VdbVolume> vol(new VdbVolume(std::move(impl)));
     vol->setTransform(xform);
     return vol;
@@ -422,16 +444,12 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
     const Transform xform = fromOpenVdbTransform(chosen->transform(), where);
     const bool ours = chosen->isType<openvdb::Int32Grid>() && chosen->getMetadata<openvdb::StringMetadata>(kEncodingKey);
     if (ours) {
-        impl->grid = openvdb::gridPtrCast<openvdb::Int32Grid>(chosen);
-        // Values with alpha 0 are not voxels: drop them from the active set.
-        for (auto it = impl->grid->beginValueOn(); it; ++it)
-            if ((uint32_t(*it) & 0xffu) == 0) it.setValueOff();
+        adoptColourGrid(*impl, openvdb::gridPtrCast<openvdb::Int32Grid>(chosen));
     } else {
         impl->grid = importForeignGrid(chosen, options, where, impl->importNote);
         impl->grid->setTransform(toOpenVdbTransform(xform));
     }
-    impl->grid->setName(kColourGridName);
-    impl->grid->insertMeta(kEncodingKey, openvdb::StringMetadata(kEncodingValue));
+    markColourGrid(*impl);
 
     const auto emin = chosen->getMetadata<openvdb::Vec3IMetadata>("vdbvox_extent_min");
     const auto emax = chosen->getMetadata<openvdb::Vec3IMetadata>("vdbvox_extent_max");
@@ -439,9 +457,7 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
         impl->extent = CoordBBox(Coord(emin->value().x(), emin->value().y(), emin->value().z()),
                                  Coord(emax->value().x(), emax->value().y(), emax->value().z()));
     } else {
-        const openvdb::CoordBBox b = impl->grid->evalActiveVoxelBoundingBox();
-        VDBVOX_CHECK(!b.empty(), where, " has no active voxels: nothing to load");
-        impl->extent = CoordBBox(Coord(b.min().x(), b.min().y(), b.min().z()), Coord(b.max().x(), b.max().y(), b.max().z()));
+        impl->extent = activeExtent(*impl->grid, where);
     }
     std::unique_ptr<VdbVolume> vol(new VdbVolume(std::move(impl)));
     vol->setTransform(xform);
