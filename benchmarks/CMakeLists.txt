@@ -25,6 +25,10 @@ vdbvox_add_benchmark(bench_grid ARGS ${VDBVOX_SHARED_DATA_DIR})
 # E5: bytes per voxel per backend for several meshes, surface and solid.
 vdbvox_add_benchmark(bench_meshes ARGS ${VDBVOX_SHARED_DATA_DIR})
 
+# E1 / SPEC Table 4.3: voxelize time and voxels vs triangles (CGAL decimations).
+vdbvox_add_benchmark(bench_decimation ARGS ${VDBVOX_SHARED_DATA_DIR})
+target_link_libraries(bench_decimation PRIVATE CGAL::CGAL)
+
 if(VDBVOX_WITH_CUDA)
   add_executable(bench_gpu bench_gpu.cpp)
   target_link_libraries(bench_gpu PRIVATE vdbvox_backends vdbvox_cuda vdbvox_warnings)
