@@ -1,9 +1,11 @@
-// bench_grid.cpp — SPEC.md Tables 4.5/4.6 (experiment E3): first-hit render
+// bench_grid.cpp — SPEC.md Tables 4.5-4.7 (experiment E3): first-hit render
 // time over image sizes from 76,800 to 8,294,400 pixels x threads 1..N, per
 // backend (octree, vdb/NanoVDB) and for the Embree polygon baseline (embree1:
 // rtcIntersect1 single rays; embree16: rtcIntersect16 coherent packets), on the
 // bunny voxelized at 512^3; Mrays/s and parallel efficiency (T1 / (N TN)).
-// The voxel backends must render identical images before any time prints.
+// Then, at 1920x1080, first hit, first hit with shadows and accumulate per
+// renderer and thread count.  The voxel backends must render identical images
+// before any time prints, and every image must not depend on the thread count.
 // Runs on: host.   Usage: bench_grid DATA_DIR [--quick]
 #include "bench_util.h"
 
@@ -85,6 +87,44 @@ int main(int argc, char** argv)
                 const double pixels = double(size.w) * size.h;
                 std::printf("%-10s %10.0f %8s %8d %10.1f %10.2f %10.0f%%\n", renderer.c_str(), pixels,
                             (std::to_string(size.w) + "x" + std::to_string(size.h)).c_str(), threads, t.medianMs,
+                            pixels / (t.medianMs * 1e3), 100.0 * single / (threads * t.medianMs));
+            }
+        }
+    }
+
+    // Tables 4.6/4.7: the modes at one size (1920x1080; quick: 320x240).
+    const Size modeSize = quick ? Size{320, 240} : Size{1920, 1080};
+    std::printf("\n%-10s %-16s %8s %10s %10s %11s\n", "renderer", "mode", "threads", "ms", "Mrays/s", "efficiency");
+    RenderSettings s;
+    s.camera = autoFrameCamera(lo, hi, modeSize.w, modeSize.h, 40.0);
+    s.lights = {autoLight(lo, hi, s.camera)};
+    struct Mode {
+        const char* name;
+        RenderMode mode;
+        bool shadows;
+    };
+    for (const Mode mode : {Mode{"first", RenderMode::First, false}, Mode{"first+shadows", RenderMode::First, true},
+                            Mode{"accumulate", RenderMode::Accumulate, false}}) {
+        s.mode = mode.mode;
+        s.shadows = mode.shadows;
+        for (const std::string renderer : {"octree", "vdb", "embree16"}) {
+            if (renderer == "embree16" && mode.mode != RenderMode::First) continue; // polygons have no accumulate
+            double single = 0.0;
+            std::vector<Vec4> reference;
+            for (int threads : threadCounts) {
+                s.threads = threads;
+                RenderResult r;
+                const bench::Timing t = bench::measure(
+                    [&] {
+                        r = renderer == "embree16" ? embree.render(s, EmbreeApi::Packet16)
+                                                   : CpuRenderer().render(*volumes[renderer], s);
+                    },
+                    1, reps);
+                if (reference.empty()) reference = r.image.pixels();
+                bench::require(r.image.pixels() == reference, renderer + ": the image depends on the thread count");
+                if (threads == 1) single = t.medianMs;
+                const double pixels = double(modeSize.w) * modeSize.h;
+                std::printf("%-10s %-16s %8d %10.1f %10.2f %10.0f%%\n", renderer.c_str(), mode.name, threads, t.medianMs,
                             pixels / (t.medianMs * 1e3), 100.0 * single / (threads * t.medianMs));
             }
         }
