@@ -423,11 +423,13 @@ std::string contents(const std::string& path)
 }
 
 /// Starts the tool in `dir` with `args`, output to log.txt; returns its pid.
-pid_t spawnTool(const std::vector<std::string>& args, const vdbvox::test::TempDir& dir)
+/// `progress` forces the progress bar on, so a test can see the work start.
+pid_t spawnTool(const std::vector<std::string>& args, const vdbvox::test::TempDir& dir, bool progress = false)
 {
     const pid_t pid = fork();
     if (pid == 0) {
         if (chdir(dir.path().c_str()) != 0) _exit(127);
+        if (progress) setenv("VDBVOX_PROGRESS", "always", 1);
         const int fd = open("log.txt", O_WRONLY | O_CREAT | O_TRUNC, 0644);
         dup2(fd, 1);
         dup2(fd, 2);
@@ -497,8 +499,9 @@ TEST(CliNoLostData, InterruptStopsCleanlyWithExitCode130)
 {
     vdbvox::test::TempDir dir;
     std::ofstream(dir.file("n.mxo")) << "the previous, complete output";
-    const pid_t pid = spawnTool({"generate", "noise", "--res", "512", "--param", "octaves=8", "-o", "n.mxo"}, dir);
-    usleep(700 * 1000);
+    const pid_t pid = spawnTool({"generate", "noise", "--res", "512", "--param", "octaves=8", "-o", "n.mxo"}, dir, true);
+    // Interrupt once the generation has visibly started (its handler is installed by then).
+    for (int i = 0; i < 4000 && contents(dir.file("log.txt")).find("generating [") == std::string::npos; ++i) usleep(5000);
     kill(pid, SIGINT);
     const int code = waitExit(pid);
     const std::string log = contents(dir.file("log.txt"));
