@@ -40,3 +40,8 @@ endif()
 add_test(NAME bench_vdb_render
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_render.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR} 512)
 set_tests_properties(bench_vdb_render PROPERTIES LABELS benchmark TIMEOUT 900)
+
+# Against OpenVDB's vdb_tool -mesh2ls: whole-process voxelization (libopenvdb-tools).
+add_test(NAME bench_vdb_tool
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_tool.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR} 512)
+set_tests_properties(bench_vdb_tool PROPERTIES LABELS benchmark TIMEOUT 900)

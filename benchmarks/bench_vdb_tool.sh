@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# bench_vdb_tool.sh — whole-process voxelization against OpenVDB's vdb_tool
+# (ctest label benchmark; the voxelization issue's 10x target).
+#
+# vdb_tool -read MESH -mesh2ls d=RES -write x.vdb   against
+# vdbvox convert MESH x.mxo --res RES   (and into .vdb), the same mesh and
+# resolution, wall-clock of each process including start-up and writing,
+# median of 3.  Both must produce a non-empty file (checked).
+# Usage: bench_vdb_tool.sh VDBVOX_BINARY SHARED_DATA_DIR [RES]
+set -euo pipefail
+vdbvox="$1"
+data="$2"
+res="${3:-512}"
+mesh="$data/meshes/stanford/bunny/bun_zipper.ply"
+if [ ! -f "$mesh" ]; then echo "bench_vdb_tool: skipped: $mesh is not present"; exit 0; fi
+for tool in vdb_tool python3; do
+  command -v "$tool" >/dev/null || { echo "bench_vdb_tool: skipped: $tool is not installed"; exit 0; }
+done
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+seconds() { python3 - "$@" <<'PY'
+import subprocess, sys, time
+t = time.perf_counter()
+subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+print(time.perf_counter() - t)
+PY
+}
+median() { python3 -c "import sys; v=sorted(float(x) for x in sys.argv[1:]); print(v[len(v)//2])" "$@"; }
+vt=(); mx=(); vd=()
+for i in 1 2 3; do
+  vt+=("$(seconds vdb_tool -read "$mesh" -mesh2ls d="$res" -write "$work/vt.vdb")")
+  mx+=("$(seconds "$vdbvox" convert "$mesh" "$work/x.mxo" --res "$res")")
+  vd+=("$(seconds "$vdbvox" convert "$mesh" "$work/x.vdb" --res "$res")")
+done
+for f in vt.vdb x.mxo x.vdb; do [ -s "$work/$f" ] || { echo "bench_vdb_tool: $f was not written"; exit 1; }; done
+mvt=$(median "${vt[@]}"); mmx=$(median "${mx[@]}"); mvd=$(median "${vd[@]}")
+echo "mesh: bun_zipper.ply at $res; whole process wall-clock, median of 3; $(vdb_tool --version 2>&1 | head -1)"
+printf "%-40s %10s %10s\n" "command" "s" "speed-up"
+printf "%-40s %10.3f %10s\n" "vdb_tool -mesh2ls d=$res -write x.vdb" "$mvt" "1.0"
+printf "%-40s %10.3f %10.2f\n" "vdbvox convert --res $res x.mxo" "$mmx" "$(python3 -c "print($mvt/$mmx)")"
+printf "%-40s %10.3f %10.2f\n" "vdbvox convert --res $res x.vdb" "$mvd" "$(python3 -c "print($mvt/$mvd)")"
+python3 -c "r=$mvt/$mmx; print('target: at least 10x faster than vdb_tool:', 'met' if r >= 10 else 'NOT MET (%.2fx)' % r)"
