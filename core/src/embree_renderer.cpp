@@ -91,15 +91,12 @@ Vec3 shadeHit(const RenderSettings& settings, const Vec3& p, const Vec3& n, cons
     Vec3 light = settings.ambient;
     for (size_t li = 0; li < settings.lights.size(); ++li) {
         const PointLight& L = settings.lights[li];
-        Vec3 toLight = L.position - p;
-        const float dist = glm::length(toLight);
-        if (dist <= 0.0f) continue;
-        toLight /= dist;
-        const float ndotl = glm::dot(n, toLight);
-        const float falloff = L.falloff(dist);
-        if (ndotl <= 0.0f || falloff <= 0.0f) continue;
+        Vec3 toLight;
+        float dist = 0.0f;
+        const float weight = L.lambert(p, n, toLight, dist);
+        if (weight <= 0.0f) continue;
         if (settings.shadows && occluded(li, toLight, dist)) continue;
-        light += L.colour * (L.intensity * falloff * ndotl);
+        light += L.colour * weight;
     }
     return albedo * light;
 }

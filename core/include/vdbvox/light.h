@@ -25,6 +25,23 @@ struct PointLight {
         const float f = 1.0f - distance / radius;
         return f > 0.0f ? f * f : 0.0f;
     }
+
+    /// The Lambert term this light gives a surface at p with normal n
+    /// (intensity x falloff x n.l, before colour and shadows), and the unit
+    /// direction and distance to the light for a shadow ray.  0 when the
+    /// surface faces away, is out of reach, or sits on the light.  The voxel
+    /// kernel and the Embree baseline both shade with it, so they agree.
+    VDBVOX_HOSTDEV float lambert(const Vec3& p, const Vec3& n, Vec3& toLight, float& distance) const
+    {
+        toLight = position - p;
+        distance = glm::length(toLight);
+        if (distance <= 0.0f) return 0.0f;
+        toLight /= distance;
+        const float ndotl = glm::dot(n, toLight);
+        if (ndotl <= 0.0f) return 0.0f;
+        const float f = falloff(distance);
+        return f > 0.0f ? intensity * f * ndotl : 0.0f;
+    }
 };
 static_assert(std::is_trivially_copyable_v<PointLight>);
 

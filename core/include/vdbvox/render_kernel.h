@@ -293,14 +293,10 @@ VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const 
     Vec3 light = fp.ambient;
     for (int i = 0; i < fp.lightCount; ++i) {
         const PointLight& L = fp.lights[i];
-        Vec3 toLight = L.position - p;
-        const float dist = glm::length(toLight);
-        if (dist <= 0.0f) continue;
-        toLight /= dist;
-        const float ndotl = glm::dot(n, toLight);
-        if (ndotl <= 0.0f) continue;
-        const float falloff = L.falloff(dist);
-        if (falloff <= 0.0f) continue;
+        Vec3 toLight;
+        float dist = 0.0f;
+        const float weight = L.lambert(p, n, toLight, dist);
+        if (weight <= 0.0f) continue;
         if (fp.shadows) {
             // Start just outside the hit face so the ray does not find its own voxel.
             Ray shadow;
@@ -312,7 +308,7 @@ VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const 
             steps += view.march(shadow, occ);
             if (occ.occluded) continue;
         }
-        light += L.colour * (L.intensity * falloff * ndotl);
+        light += L.colour * weight;
     }
     return albedo * light;
 }
