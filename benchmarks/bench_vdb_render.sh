@@ -9,6 +9,7 @@
 # "ray-tracing ... completed in" figure, and vdbvox's render_ms; median of 3.
 # Usage: bench_vdb_render.sh VDBVOX_BINARY SHARED_DATA_DIR [RES]
 set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
 vdbvox="$1"
 data="$2"
 res="${3:-512}"
@@ -28,7 +29,6 @@ fov=45
 vdb_tool -read "$mesh" -mesh2ls d="$res" -write "$work/model_ls.vdb" > /dev/null
 "$vdbvox" convert "$work/model_ls.vdb" "$work/model.mxo" > /dev/null
 
-median() { python3 -c "import sys; v=sorted(float(x) for x in sys.argv[1:]); print(v[len(v)//2])" "$@"; }
 vr=() ; oc=() ; nv=()
 for i in 1 2 3; do
   t=$(vdb_render "$work/model_ls.vdb" "$work/vdb_render.png" -res "$size" -cpus "$threads" -translate "$camera" \
@@ -48,6 +48,6 @@ mvr=$(median "${vr[@]}"); moc=$(median "${oc[@]}"); mnv=$(median "${nv[@]}")
 echo "model: libigl armadillo, level set d=$res via vdb_tool; $voxels surface voxels; $size, $threads threads, first hit"
 printf "%-22s %10s %10s\n" "renderer" "ms" "speed-up"
 printf "%-22s %10.1f %10s\n" "vdb_render (level set)" "$mvr" "1.0"
-printf "%-22s %10.1f %10.2f\n" "vdbvox octree" "$moc" "$(python3 -c "print($mvr/$moc)")"
-printf "%-22s %10.1f %10.2f\n" "vdbvox NanoVDB view" "$mnv" "$(python3 -c "print($mvr/$mnv)")"
-python3 -c "r=$mvr/$moc; print('target: octree at least 10x faster than vdb_render:', 'met' if r >= 10 else 'NOT MET (%.2fx)' % r)"
+printf "%-22s %10.1f %10.2f\n" "vdbvox octree" "$moc" "$(ratio "$mvr" "$moc")"
+printf "%-22s %10.1f %10.2f\n" "vdbvox NanoVDB view" "$mnv" "$(ratio "$mvr" "$mnv")"
+target "$(ratio "$mvr" "$moc")" 10 "octree at least 10x faster than vdb_render"

@@ -8,6 +8,7 @@
 # median of 3.  Both must produce a non-empty file (checked).
 # Usage: bench_vdb_tool.sh VDBVOX_BINARY SHARED_DATA_DIR [RES]
 set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
 vdbvox="$1"
 data="$2"
 res="${3:-512}"
@@ -25,7 +26,6 @@ subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL, stderr=subpr
 print(time.perf_counter() - t)
 PY
 }
-median() { python3 -c "import sys; v=sorted(float(x) for x in sys.argv[1:]); print(v[len(v)//2])" "$@"; }
 vt=(); mx=(); vd=()
 for i in 1 2 3; do
   vt+=("$(seconds vdb_tool -read "$mesh" -mesh2ls d="$res" -write "$work/vt.vdb")")
@@ -37,6 +37,6 @@ mvt=$(median "${vt[@]}"); mmx=$(median "${mx[@]}"); mvd=$(median "${vd[@]}")
 echo "mesh: bun_zipper.ply at $res; whole process wall-clock, median of 3; $(vdb_tool --version 2>&1 | head -1)"
 printf "%-40s %10s %10s\n" "command" "s" "speed-up"
 printf "%-40s %10.3f %10s\n" "vdb_tool -mesh2ls d=$res -write x.vdb" "$mvt" "1.0"
-printf "%-40s %10.3f %10.2f\n" "vdbvox convert --res $res x.mxo" "$mmx" "$(python3 -c "print($mvt/$mmx)")"
-printf "%-40s %10.3f %10.2f\n" "vdbvox convert --res $res x.vdb" "$mvd" "$(python3 -c "print($mvt/$mvd)")"
-python3 -c "r=$mvt/$mmx; print('target: at least 10x faster than vdb_tool:', 'met' if r >= 10 else 'NOT MET (%.2fx)' % r)"
+printf "%-40s %10.3f %10.2f\n" "vdbvox convert --res $res x.mxo" "$mmx" "$(ratio "$mvt" "$mmx")"
+printf "%-40s %10.3f %10.2f\n" "vdbvox convert --res $res x.vdb" "$mvd" "$(ratio "$mvt" "$mvd")"
+target "$(ratio "$mvt" "$mmx")" 10 "at least 10x faster than vdb_tool"
