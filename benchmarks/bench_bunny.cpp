@@ -4,7 +4,7 @@
 // per backend the build time from the voxel batch, memory, bytes per voxel and
 // first-hit render time at 1920x1080 on 2 threads (plus shadows at 512^3).
 // All backends must render the identical image before any figure is printed.
-// Runs on: host.   Usage: bench_bunny DATA_DIR [--quick]
+// Runs on: host.   Usage: bench_bunny DATA_DIR [--quick] [--res 512,1024]
 #include "bench_util.h"
 
 #include "backends.h"
@@ -27,7 +27,8 @@ int main(int argc, char** argv)
     const std::string path = bench::sharedMeshPath(argc, argv, "bench_bunny", "bunny/bun_zipper.ply");
     if (path.empty()) return 0;
     const bool quick = bench::quickPreset(argc, argv);
-    const std::vector<int> resolutions = quick ? std::vector<int>{64, 128} : std::vector<int>{128, 256, 384, 512, 768, 1024};
+    const std::vector<int> resolutions = bench::resolutionsArgument(
+        argc, argv, quick ? std::vector<int>{64, 128} : std::vector<int>{128, 256, 384, 512, 768, 1024, 2048});
     const int width = quick ? 320 : 1920, height = quick ? 180 : 1080, threads = 2, reps = quick ? 3 : 5;
     const Mesh mesh = loadMesh(path);
     bench::printMachine();

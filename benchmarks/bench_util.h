@@ -59,6 +59,28 @@ inline int threadsArgument(int argc, char** argv, int fallback = 2)
     return fallback;
 }
 
+/// The value of `--res A,B,...` (resolutions to run instead of the preset's),
+/// or `fallback` when absent.
+inline std::vector<int> resolutionsArgument(int argc, char** argv, std::vector<int> fallback)
+{
+    for (int i = 1; i + 1 < argc; ++i) {
+        if (std::strcmp(argv[i], "--res") != 0) continue;
+        std::vector<int> out;
+        for (const char* p = argv[i + 1]; *p;) {
+            char* end = nullptr;
+            const long v = std::strtol(p, &end, 10);
+            if (end == p || v < 1 || v > 65536) {
+                std::fprintf(stderr, "--res expects resolutions like 256,512 (got '%s')\n", argv[i + 1]);
+                std::exit(2);
+            }
+            out.push_back(int(v));
+            p = *end == ',' ? end + 1 : end;
+        }
+        return out;
+    }
+    return fallback;
+}
+
 /// DATA_DIR/meshes/stanford/<relative> for benchmarks run as `NAME DATA_DIR`;
 /// "" (after printing why) when the argument or the file is missing, so the
 /// benchmark can skip cleanly.

@@ -8,6 +8,8 @@
 #include <cstring>
 #include <limits>
 
+#include <tbb/parallel_for.h>
+
 namespace vdbvox::octree {
 
 namespace {
@@ -204,6 +206,48 @@ void Builder::close(int level)
     }
 }
 
+void bulk::buildLevelsFromCells(int fromLevel, int toLevel, std::vector<LevelCell>& cells,
+                                  std::vector<LevelArrays>& levels)
+{
+    std::vector<LevelCell> above;
+    for (int L = fromLevel; L <= toLevel; ++L) {
+        LevelArrays& out = levels[size_t(L)];
+        above.clear();
+        above.reserve(cells.size() / 2 + 1);
+        size_t i = 0;
+        while (i < cells.size()) {
+            const uint64_t parent = cells[i].prefix >> 3;
+            uint8_t internal = 0, leaf = 0;
+            uint32_t leafCols[8];
+            uint32_t nLeaf = 0, n = 0;
+            uint32_t sum[4] = {0, 0, 0, 0};
+            for (; i < cells.size() && (cells[i].prefix >> 3) == parent; ++i) {
+                const int c = int(cells[i].prefix & 7u);
+                if (cells[i].isNode) internal |= uint8_t(1u << c);
+                else {
+                    leaf |= uint8_t(1u << c);
+                    leafCols[nLeaf++] = cells[i].colour;
+                }
+                colour_math::accumulate(sum, cells[i].colour);
+                ++n;
+            }
+            bool uniform = leaf == 0xffu;
+            for (uint32_t k = 1; uniform && k < 8; ++k) uniform = leafCols[k] == leafCols[0];
+            if (uniform) {
+                above.push_back({parent, leafCols[0], false});
+                continue;
+            }
+            const uint32_t agg = colour_math::averageColour(sum, n);
+            out.internalMasks.push_back(internal);
+            out.leafMasks.push_back(leaf);
+            out.nodeColours.push_back(agg);
+            out.leafColours.insert(out.leafColours.end(), leafCols, leafCols + nLeaf);
+            above.push_back({parent, agg, true});
+        }
+        cells.swap(above);
+    }
+}
+
 std::vector<uint64_t> emptyBuffer(int depth, const Coord& origin)
 {
     Builder b(depth, origin);
@@ -228,6 +272,14 @@ std::vector<uint64_t> Builder::finish()
 }
 
 std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::vector<LevelArrays>& levels,
+                                     const RootState& root)
+{
+    std::vector<LevelParts> parts(levels.size());
+    for (size_t L = 0; L < levels.size(); ++L) parts[L].push_back(&levels[L]);
+    return assembleBuffer(depth, origin, parts, root);
+}
+
+std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::vector<LevelParts>& levels,
                                      const RootState& root)
 {
     OctreeHeader h{};
@@ -255,10 +307,16 @@ std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::
     const bool hasLevels = root.hasRoot && !root.rootIsLeaf;
     if (hasLevels) {
         for (int L = depth; L >= 1; --L) {
-            const LevelArrays& lv = levels[size_t(L)];
+            size_t nodes = 0, leaves = 0;
+            for (const LevelArrays* part : levels[size_t(L)]) {
+                nodes += part->internalMasks.size();
+                leaves += part->leafColours.size();
+            }
+            VDBVOX_CHECK(nodes <= std::numeric_limits<uint32_t>::max() && leaves <= std::numeric_limits<uint32_t>::max(),
+                         "octree level ", L, " has more nodes than its 32-bit counts can address");
             OctreeLevel& hl = h.levels[L];
-            hl.nodeCount = uint32_t(lv.internalMasks.size());
-            hl.leafCount = uint32_t(lv.leafColours.size());
+            hl.nodeCount = uint32_t(nodes);
+            hl.leafCount = uint32_t(leaves);
             hl.groupsOffset = offset;
             offset += alignUp(size_t((hl.nodeCount + 7) / 8) * sizeof(OctreeGroup), 8);
             hl.coloursOffset = offset;
@@ -273,27 +331,41 @@ std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::
     std::memcpy(bytes, &h, sizeof h);
     if (!hasLevels) return buffer;
 
-    for (int L = depth; L >= 1; --L) {
-        const LevelArrays& lv = levels[size_t(L)];
+    // Levels are independent once laid out: fill them in parallel.
+    tbb::parallel_for(1, depth + 1, [&](int L) {
+        const LevelParts& lv = levels[size_t(L)];
         const OctreeLevel& hl = h.levels[L];
+        // The masks of a group are 8 consecutive node bytes: gather them
+        // contiguously (zero-padded to whole groups), then each group is two
+        // 8-byte loads and its bases a running popcount.
+        std::vector<uint8_t> internal(size_t(hl.nodeCount + 7) / 8 * 8, 0), leaf(internal.size(), 0);
+        size_t node = 0, leafAt = 0;
+        for (const LevelArrays* part : lv) {
+            const size_t n = part->internalMasks.size();
+            if (n == 0) continue;
+            std::memcpy(internal.data() + node, part->internalMasks.data(), n);
+            std::memcpy(leaf.data() + node, part->leafMasks.data(), n);
+            std::memcpy(bytes + hl.coloursOffset + node * 4, part->nodeColours.data(), n * 4);
+            // (memcpy from an empty vector's null data() is undefined even for 0 bytes.)
+            if (!part->leafColours.empty())
+                std::memcpy(bytes + hl.leavesOffset + leafAt * 4, part->leafColours.data(), part->leafColours.size() * 4);
+            node += n;
+            leafAt += part->leafColours.size();
+        }
         auto* groups = reinterpret_cast<OctreeGroup*>(bytes + hl.groupsOffset);
         uint32_t internalSeen = 0, leafSeen = 0;
-        for (uint32_t i = 0; i < hl.nodeCount; ++i) {
-            OctreeGroup& g = groups[i >> 3];
-            if ((i & 7u) == 0) {
-                g.internalBase = internalSeen;
-                g.leafBase = leafSeen;
-            }
-            const int shift = int(i & 7u) * 8;
-            g.internalMasks |= uint64_t(lv.internalMasks[i]) << shift;
-            g.leafMasks |= uint64_t(lv.leafMasks[i]) << shift;
-            internalSeen += uint32_t(popcount64(lv.internalMasks[i]));
-            leafSeen += uint32_t(popcount64(lv.leafMasks[i]));
+        for (size_t g = 0; g < internal.size() / 8; ++g) {
+            uint64_t im, lm;
+            std::memcpy(&im, internal.data() + 8 * g, 8); // byte j = node 8g+j (little-endian host)
+            std::memcpy(&lm, leaf.data() + 8 * g, 8);
+            groups[g].internalMasks = im;
+            groups[g].leafMasks = lm;
+            groups[g].internalBase = internalSeen;
+            groups[g].leafBase = leafSeen;
+            internalSeen += uint32_t(popcount64(im));
+            leafSeen += uint32_t(popcount64(lm));
         }
-        // (memcpy from an empty vector's null data() is undefined even for 0 bytes.)
-        if (!lv.nodeColours.empty()) std::memcpy(bytes + hl.coloursOffset, lv.nodeColours.data(), lv.nodeColours.size() * 4);
-        if (!lv.leafColours.empty()) std::memcpy(bytes + hl.leavesOffset, lv.leafColours.data(), lv.leafColours.size() * 4);
-    }
+    });
     return buffer;
 }
 

@@ -1,7 +1,8 @@
 // octree_builder.h — linear-time bottom-up construction of the MX octree
 // buffer from cells in Morton order, and the walk back from buffer to cells.
 //
-// Runs on: host.  Not thread-safe (one builder per thread).
+// Runs on: host.  Builder is not thread-safe (one per thread); the bulk path
+// buildFromSortedVoxels uses TBB internally.
 // A cell is a uniform cube: its Morton key (of its minimum corner, relative to
 // the tree origin), its level (edge 2^level voxels) and its colour.  Cells
 // must arrive in ascending key order and must not overlap.  Whenever a node's
@@ -11,9 +12,12 @@
 
 #include "vdbvox/views/octree_view.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <vector>
+
+#include <tbb/parallel_for.h>
 
 namespace vdbvox::octree {
 
@@ -43,6 +47,11 @@ struct RootState {
 
 /// Lays levels (index = level, 1..depth) out as the final buffer.
 std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::vector<LevelArrays>& levels,
+                                     const RootState& root);
+/// One level's arrays in key order, held in pieces (built in parallel).
+using LevelParts = std::vector<const LevelArrays*>;
+/// The same from pieces, without first concatenating them.
+std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::vector<LevelParts>& levels,
                                      const RootState& root);
 
 /// The bulk path: a tree built straight from voxels that are sorted by
@@ -134,6 +143,58 @@ inline void accumulate(uint32_t sum[4], uint32_t colour)
 }
 } // namespace colour_math
 
+namespace bulk {
+
+/// A cell of one level during the bulk build: its prefix at that level
+/// (key >> 3*level), its colour, and whether it is a node or a uniform leaf.
+struct LevelCell {
+    uint64_t prefix;
+    uint32_t colour;
+    bool isNode;
+};
+
+/// Levels 2..toLevel from the level-1 cells in `cells` (replaced by the cells
+/// of toLevel); nodes go to levels[L].
+void buildLevelsFromCells(int fromLevel, int toLevel, std::vector<LevelCell>& cells, std::vector<LevelArrays>& levels);
+
+/// Level 1 from the sorted voxels [begin, end): the hot loop, reading voxels
+/// through the accessors without making a cell record per voxel.
+template <class KeyAt, class ColourAt>
+void buildLevelOne(size_t begin, size_t end, KeyAt keyAt, ColourAt colourAt, LevelArrays& out,
+                   std::vector<LevelCell>& cells)
+{
+    cells.reserve((end - begin) / 3 + 8);
+    size_t i = begin;
+    while (i < end) {
+        const uint64_t parent = keyAt(i) >> 3;
+        uint8_t mask = 0;
+        uint32_t colours[8];
+        uint32_t sum[4] = {0, 0, 0, 0};
+        uint32_t n = 0;
+        for (; i < end && (keyAt(i) >> 3) == parent; ++i) {
+            const int c = int(keyAt(i) & 7u);
+            const uint32_t col = colourAt(i);
+            mask |= uint8_t(1u << c);
+            colours[n++] = col;
+            colour_math::accumulate(sum, col);
+        }
+        bool uniform = mask == 0xffu;
+        for (uint32_t k = 1; uniform && k < 8; ++k) uniform = colours[k] == colours[0];
+        if (uniform) {
+            cells.push_back({parent, colours[0], false});
+            continue;
+        }
+        const uint32_t agg = colour_math::averageColour(sum, n);
+        out.internalMasks.push_back(0);
+        out.leafMasks.push_back(mask);
+        out.nodeColours.push_back(agg);
+        out.leafColours.insert(out.leafColours.end(), colours, colours + n); // ascending child order
+        cells.push_back({parent, agg, true});
+    }
+}
+
+} // namespace bulk
+
 template <class KeyAt, class ColourAt>
 std::vector<uint64_t> buildFromSortedVoxels(int depth, const Coord& origin, size_t count, KeyAt keyAt,
                                             ColourAt colourAt, const int32_t boundsMin[3], const int32_t boundsMax[3])
@@ -146,87 +207,58 @@ std::vector<uint64_t> buildFromSortedVoxels(int depth, const Coord& origin, size
         root.boundsMin[a] = boundsMin[a];
         root.boundsMax[a] = boundsMax[a];
     }
-    // Cells of the level below, in Morton order: prefix at that level, kind, colour.
-    struct Child {
-        uint64_t prefix;
-        uint32_t colour;
-        bool isNode;
+    // The lower levels in parallel: subtrees of `split` levels are disjoint
+    // key ranges, each built alone, and their level arrays taken in key order
+    // are exactly what one sequential pass makes — so the buffer is the same
+    // for every thread count.  The few levels above follow serially.
+    const int split = depth - 3;
+    const size_t kMinVoxelsPerChunk = size_t(1) << 16;
+    const size_t chunks = split >= 1 ? std::min<size_t>(64, count / kMinVoxelsPerChunk) : 0;
+    struct Part {
+        std::vector<LevelArrays> levels;
+        std::vector<bulk::LevelCell> cells;
     };
-    std::vector<Child> below, above;
-    below.reserve(count / 3 + 8);
-    // Level 1 from the voxels directly (the hot loop: no Child records for voxels).
-    {
-        LevelArrays& out = levels[1];
-        size_t i = 0;
-        while (i < count) {
-            const uint64_t parent = keyAt(i) >> 3;
-            uint8_t mask = 0;
-            uint32_t colours[8];
-            uint32_t sum[4] = {0, 0, 0, 0};
-            uint32_t n = 0;
-            for (; i < count && (keyAt(i) >> 3) == parent; ++i) {
-                const int c = int(keyAt(i) & 7u);
-                const uint32_t col = colourAt(i);
-                mask |= uint8_t(1u << c);
-                colours[n++] = col;
-                colour_math::accumulate(sum, col);
-            }
-            bool uniform = mask == 0xffu;
-            for (uint32_t k = 1; uniform && k < 8; ++k) uniform = colours[k] == colours[0];
-            if (uniform) {
-                below.push_back({parent, colours[0], false});
-                continue;
-            }
-            const uint32_t agg = colour_math::averageColour(sum, n);
-            out.internalMasks.push_back(0);
-            out.leafMasks.push_back(mask);
-            out.nodeColours.push_back(agg);
-            out.leafColours.insert(out.leafColours.end(), colours, colours + n); // ascending child order
-            below.push_back({parent, agg, true});
+    std::vector<Part> parts;
+    std::vector<bulk::LevelCell> cells;
+    if (chunks >= 2) {
+        // Chunk boundaries: equal shares moved forward to the next subtree edge.
+        std::vector<size_t> bounds{0};
+        const int shift = 3 * split;
+        for (size_t c = 1; c < chunks; ++c) {
+            size_t b = std::max(bounds.back(), count * c / chunks);
+            while (b > 0 && b < count && (keyAt(b) >> shift) == (keyAt(b - 1) >> shift)) ++b;
+            bounds.push_back(b);
         }
+        bounds.push_back(count);
+        parts.resize(chunks);
+        tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+            Part& part = parts[c];
+            part.levels.resize(size_t(split) + 1);
+            if (bounds[c] == bounds[c + 1]) return;
+            bulk::buildLevelOne(bounds[c], bounds[c + 1], keyAt, colourAt, part.levels[1], part.cells);
+            bulk::buildLevelsFromCells(2, split, part.cells, part.levels);
+        });
+        size_t total = 0;
+        for (const Part& part : parts) total += part.cells.size();
+        cells.reserve(total);
+        for (const Part& part : parts) cells.insert(cells.end(), part.cells.begin(), part.cells.end());
+        bulk::buildLevelsFromCells(split + 1, depth, cells, levels);
+    } else {
+        bulk::buildLevelOne(0, count, keyAt, colourAt, levels[1], cells);
+        bulk::buildLevelsFromCells(2, depth, cells, levels);
     }
-    for (int L = 2; L <= depth; ++L) {
-        LevelArrays& out = levels[size_t(L)];
-        above.clear();
-        size_t i = 0;
-        while (i < below.size()) {
-            const uint64_t parent = below[i].prefix >> 3;
-            uint8_t internal = 0, leaf = 0;
-            uint32_t leafCols[8];
-            uint32_t nLeaf = 0, n = 0;
-            uint32_t sum[4] = {0, 0, 0, 0};
-            for (; i < below.size() && (below[i].prefix >> 3) == parent; ++i) {
-                const int c = int(below[i].prefix & 7u);
-                if (below[i].isNode) internal |= uint8_t(1u << c);
-                else {
-                    leaf |= uint8_t(1u << c);
-                    leafCols[nLeaf++] = below[i].colour;
-                }
-                colour_math::accumulate(sum, below[i].colour);
-                ++n;
-            }
-            bool uniform = leaf == 0xffu;
-            for (uint32_t k = 1; uniform && k < 8; ++k) uniform = leafCols[k] == leafCols[0];
-            if (uniform) {
-                above.push_back({parent, leafCols[0], false});
-                continue;
-            }
-            const uint32_t agg = colour_math::averageColour(sum, n);
-            out.internalMasks.push_back(internal);
-            out.leafMasks.push_back(leaf);
-            out.nodeColours.push_back(agg);
-            out.leafColours.insert(out.leafColours.end(), leafCols, leafCols + nLeaf);
-            above.push_back({parent, agg, true});
-        }
-        below.swap(above);
-    }
-    // `below` now holds the root (prefix 0) as a node or a uniform cell.
+    // `cells` now holds the root (prefix 0) as a node or a uniform cell.
     root.hasRoot = true;
-    root.rootIsLeaf = !below.front().isNode;
-    root.rootColour = root.rootIsLeaf ? below.front().colour : 0;
-    if (root.rootIsLeaf)
-        for (auto& l : levels) l = LevelArrays();
-    return assembleBuffer(depth, origin, levels, root);
+    root.rootIsLeaf = !cells.front().isNode;
+    root.rootColour = root.rootIsLeaf ? cells.front().colour : 0;
+    std::vector<LevelParts> pieces(levels.size());
+    if (!root.rootIsLeaf)
+        for (int L = 1; L <= depth; ++L) {
+            if (parts.empty() || L > split) pieces[size_t(L)].push_back(&levels[size_t(L)]);
+            else
+                for (const Part& part : parts) pieces[size_t(L)].push_back(&part.levels[size_t(L)]);
+        }
+    return assembleBuffer(depth, origin, pieces, root);
 }
 
 } // namespace vdbvox::octree

@@ -13,10 +13,12 @@
 #include <algorithm>
 #include <array>
 #include <limits>
+#include <memory>
 #include <type_traits>
 #include <variant>
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 #include <tbb/parallel_for.h>
 
 namespace vdbvox {
@@ -47,10 +49,35 @@ struct WideEdit {
     uint32_t colour() const { return c; }
 };
 
+/// An allocator whose value-less construct() default-initialises (leaves
+/// trivial types uninitialised) instead of zeroing.
+template <class T>
+struct DefaultInitAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = DefaultInitAllocator<U>;
+    };
+    using std::allocator<T>::allocator;
+    template <class U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>)
+    {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
 } // namespace
 
 struct OctreeVolume::PendingEdits {
-    std::variant<std::vector<PackedEdit>, std::vector<WideEdit>> edits;
+    // Default-initialising: growing the list for a batch must not zero-fill
+    // (serially) memory the parallel encoder overwrites at once.
+    template <class T>
+    using EditList = std::vector<T, DefaultInitAllocator<T>>;
+    std::variant<EditList<PackedEdit>, EditList<WideEdit>> edits;
     // What the bulk build needs to skip work: whether any edit erases, and
     // the bounds (relative to the cube) of the voxels set.
     bool anyErase = false;
@@ -58,8 +85,8 @@ struct OctreeVolume::PendingEdits {
     int32_t setMax[3];
     explicit PendingEdits(int depth)
     {
-        if (3 * depth <= PackedEdit::kMaxKeyBits) edits = std::vector<PackedEdit>();
-        else edits = std::vector<WideEdit>();
+        if (3 * depth <= PackedEdit::kMaxKeyBits) edits = EditList<PackedEdit>();
+        else edits = EditList<WideEdit>();
         reset();
     }
     void reset()
@@ -81,6 +108,14 @@ struct OctreeVolume::PendingEdits {
             setMax[a] = std::max(setMax[a], relative[a]);
         }
     }
+    void merge(const PendingEdits& other)
+    {
+        anyErase = anyErase || other.anyErase;
+        for (int a = 0; a < 3; ++a) {
+            setMin[a] = std::min(setMin[a], other.setMin[a]);
+            setMax[a] = std::max(setMax[a], other.setMax[a]);
+        }
+    }
     bool empty() const
     {
         return std::visit([](const auto& v) { return v.empty(); }, edits);
@@ -89,37 +124,114 @@ struct OctreeVolume::PendingEdits {
 
 namespace {
 
-/// Stable LSD radix sort by key with 11-bit digits (a 2048-entry histogram
-/// stays in L1): 3 passes cover the 30-bit keys of a 1024^3 tree.  All digit
-/// histograms come from one read pass; a digit that is the same for every
-/// item skips its pass.  Stability keeps later edits of a voxel after earlier
-/// ones, so "last wins" is a linear scan afterwards.
-template <class T>
-void radixSortByKey(std::vector<T>& items, int keyBits)
+/// Stable LSD radix sort of src[0, n) by keyOf bits [0, bits) into dst,
+/// using src as the second buffer; digits of at most 11 bits (histograms stay
+/// in L1), as few passes as the bits need.  Serial: called per bucket.
+template <class T, class KeyOf>
+void localRadixSort(T* src, T* dst, size_t n, int bits, KeyOf keyOf)
 {
-    if (items.size() < 2) return;
-    if (std::is_sorted(items.begin(), items.end(), [](const T& a, const T& b) { return a.key() < b.key(); })) return;
+    const uint64_t keyMask = bits >= 64 ? ~uint64_t(0) : (uint64_t(1) << bits) - 1;
+    if (n <= 32 || bits <= 0) { // insertion sort: stable and cheapest for a handful
+        for (size_t i = 0; i < n; ++i) {
+            const T v = src[i];
+            const uint64_t k = keyOf(v) & keyMask;
+            size_t j = i;
+            for (; j > 0 && (keyOf(dst[j - 1]) & keyMask) > k; --j) dst[j] = dst[j - 1];
+            dst[j] = v;
+        }
+        return;
+    }
+    const int passes = (bits + 10) / 11;
+    const int width = (bits + passes - 1) / passes;
+    const size_t buckets = size_t(1) << width;
+    size_t count[size_t(1) << 11];
+    T* from = src;
+    T* to = dst;
+    for (int shift = 0; shift < bits; shift += width) {
+        std::fill(count, count + buckets, 0);
+        for (size_t i = 0; i < n; ++i) ++count[(keyOf(from[i]) >> shift) & (buckets - 1)];
+        if (std::find(count, count + buckets, n) != count + buckets) continue; // one digit value
+        size_t sum = 0;
+        for (size_t d = 0; d < buckets; ++d) sum += std::exchange(count[d], sum);
+        for (size_t i = 0; i < n; ++i) to[count[(keyOf(from[i]) >> shift) & (buckets - 1)]++] = from[i];
+        std::swap(from, to);
+    }
+    if (from != dst) std::copy(from, from + n, dst);
+}
+
+/// Stable radix sort by key: one parallel most-significant-digit pass (11
+/// bits below the highest bit in which keys differ) into 2048 buckets, then
+/// each bucket — small enough to stay in cache — sorted alone on the rest of
+/// its bits, buckets in parallel.  Only the first pass streams through main
+/// memory.  The MSD pass splits the items into chunks: every chunk counts its
+/// digits, offsets are laid out bucket-major (chunk 0's items of a bucket
+/// before chunk 1's) and every chunk scatters its own items, so the result is
+/// the sequential stable sort's whatever the thread count.  Stability keeps
+/// later edits of a voxel after earlier ones: "last wins" is a linear scan.
+template <class List, class KeyOf>
+void radixSortByKey(List& items, KeyOf keyOf)
+{
+    using T = typename List::value_type;
+    const size_t n = items.size();
+    if (n < 2) return;
     constexpr int kDigitBits = 11;
     constexpr size_t kBuckets = size_t(1) << kDigitBits;
-    const int passes = (keyBits + kDigitBits - 1) / kDigitBits;
-    std::vector<std::array<size_t, kBuckets>> counts(static_cast<size_t>(passes));
-    for (auto& c : counts) c.fill(0);
-    for (const T& e : items)
-        for (int p = 0; p < passes; ++p) ++counts[size_t(p)][(e.key() >> (p * kDigitBits)) & (kBuckets - 1)];
-    std::vector<T> scratch(items.size());
-    for (int p = 0; p < passes; ++p) {
-        auto& count = counts[size_t(p)];
-        if (std::any_of(count.begin(), count.end(), [&](size_t c) { return c == items.size(); })) continue;
-        size_t sum = 0;
-        for (size_t& c : count) {
-            const size_t n = c;
-            c = sum;
-            sum += n;
-        }
-        const int shift = p * kDigitBits;
-        for (const T& e : items) scratch[count[(e.key() >> shift) & (kBuckets - 1)]++] = e;
-        items.swap(scratch);
+    constexpr size_t kMinChunk = size_t(1) << 15;
+    // Bits above the highest differing one are equal for every item.
+    const uint64_t first = keyOf(items[0]);
+    const uint64_t differing = tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, n, 1 << 16), uint64_t(0),
+        [&](const tbb::blocked_range<size_t>& r, uint64_t acc) {
+            for (size_t i = r.begin(); i != r.end(); ++i) acc |= keyOf(items[i]) ^ first;
+            return acc;
+        },
+        [](uint64_t a, uint64_t b) { return a | b; });
+    int spanBits = 0;
+    while (spanBits < 64 && (differing >> spanBits) != 0) ++spanBits;
+    if (spanBits == 0) return; // all keys equal: already in (stable) order
+    const int msdShift = std::max(0, spanBits - kDigitBits);
+    auto digit = [&](const T& e) { return size_t(keyOf(e) >> msdShift) & (kBuckets - 1); };
+
+    const size_t chunks = std::clamp<size_t>(n / kMinChunk, 1, 32);
+    auto chunkBegin = [&](size_t c) { return n * c / chunks; };
+    std::vector<std::array<size_t, kBuckets>> counts(chunks);
+    tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+        auto& count = counts[c];
+        count.fill(0);
+        for (size_t i = chunkBegin(c), e = chunkBegin(c + 1); i < e; ++i) ++count[digit(items[i])];
+    });
+    std::vector<size_t> bucketStart(kBuckets + 1, 0);
+    size_t sum = 0;
+    for (size_t b = 0; b < kBuckets; ++b) {
+        bucketStart[b] = sum;
+        for (size_t c = 0; c < chunks; ++c) sum += std::exchange(counts[c][b], sum);
     }
+    bucketStart[kBuckets] = n;
+    // Uninitialised on purpose: zero-filling 16 bytes per edit serially
+    // would cost as much as the scatter that overwrites them.
+    static_assert(std::is_trivially_copyable_v<T>);
+    const std::unique_ptr<T[]> scratch(new T[n]);
+    tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+        auto& offset = counts[c];
+        for (size_t i = chunkBegin(c), e = chunkBegin(c + 1); i < e; ++i) scratch[offset[digit(items[i])]++] = items[i];
+    });
+    // Each bucket alone on the bits below the MSD digit, back into items.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, kBuckets, 16), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t b = r.begin(); b != r.end(); ++b) {
+            const size_t lo = bucketStart[b], hi = bucketStart[b + 1];
+            localRadixSort(scratch.get() + lo, items.data() + lo, hi - lo, msdShift, keyOf);
+        }
+    });
+}
+
+/// Sorts edits by key, stably (no work when they already are).
+template <class List>
+void sortEdits(List& edits)
+{
+    using EditT = typename List::value_type;
+    if (std::is_sorted(edits.begin(), edits.end(), [](const EditT& a, const EditT& b) { return a.key() < b.key(); }))
+        return;
+    radixSortByKey(edits, [](const EditT& e) { return e.key(); });
 }
 
 uint64_t cellSpan(int level) { return uint64_t(1) << (3 * level); }
@@ -193,8 +305,6 @@ void OctreeVolume::setVoxel(const Coord& c, Rgba8 value)
 void OctreeVolume::insertBatch(const VoxelRecord* voxels, size_t count)
 {
     const CoordBBox e = extent();
-    for (size_t i = 0; i < count; ++i) // refuse the whole batch before changing anything
-        if (!e.contains(voxels[i].coord)) requireInside(voxels[i].coord);
     std::lock_guard<std::mutex> lock(mMutex);
     std::visit(
         [&](auto& pending) {
@@ -206,22 +316,34 @@ void OctreeVolume::insertBatch(const VoxelRecord* voxels, size_t count)
             pending.resize(start + count);
             EditT* out = pending.data() + start;
             const Coord origin = mOrigin;
+            // Encoding and the bounds check in one parallel pass; what the
+            // chunks saw is merged only once the whole batch is known to be
+            // inside, so a refused batch changes nothing.
             std::mutex merge;
+            PendingEdits seen(0);
+            size_t firstOutside = count;
             tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
                 PendingEdits local(0);
+                size_t outside = count;
                 for (size_t i = r.begin(); i != r.end(); ++i) {
+                    if (!e.contains(voxels[i].coord)) {
+                        outside = std::min(outside, i);
+                        continue;
+                    }
                     const Coord q = voxels[i].coord - origin;
                     const uint32_t colour = voxels[i].value.normalized().packed();
                     out[i] = EditT::make(mortonEncode(uint32_t(q.x), uint32_t(q.y), uint32_t(q.z)), colour);
                     local.note(q, colour == 0);
                 }
                 std::lock_guard<std::mutex> g(merge);
-                mPending->anyErase = mPending->anyErase || local.anyErase;
-                for (int a = 0; a < 3; ++a) {
-                    mPending->setMin[a] = std::min(mPending->setMin[a], local.setMin[a]);
-                    mPending->setMax[a] = std::max(mPending->setMax[a], local.setMax[a]);
-                }
+                firstOutside = std::min(firstOutside, outside);
+                seen.merge(local);
             });
+            if (firstOutside < count) {
+                pending.resize(start);
+                requireInside(voxels[firstOutside].coord); // throws, naming the first voxel outside
+            }
+            mPending->merge(seen);
         },
         mPending->edits);
 }
@@ -233,7 +355,7 @@ void OctreeVolume::flush() const
     const Stopwatch sw;
     std::visit(
         [&](auto& pending) {
-            radixSortByKey(pending, 3 * mDepth);
+            sortEdits(pending);
             // Last edit of each voxel wins (the sort is stable).
             size_t out = 0;
             for (size_t i = 0; i < pending.size(); ++i) {

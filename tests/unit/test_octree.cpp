@@ -14,7 +14,11 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <random>
+#include <tuple>
+
+#include <tbb/global_control.h>
 
 using namespace vdbvox;
 
@@ -87,6 +91,60 @@ TEST(Octree, RandomEditsAgreeWithDenseAndStayMinimal)
         rebuilt.insertBatch(records.data(), records.size());
         EXPECT_EQ(rebuilt.nodeCounts(), tree.nodeCounts()) << "round " << round;
         EXPECT_EQ(rebuilt.buffer(), tree.buffer()) << "the layout is canonical";
+    }
+}
+
+// The bulk build sorts in parallel (MSD buckets) and builds the lower levels
+// per subtree in parallel; the general path merges edits into an existing
+// tree one cell at a time.  Both must give the canonical tree, for packed
+// (depth <= 10) and wide (deeper) edit keys, whatever the thread count, with
+// "last edit of a voxel wins" across duplicates.
+TEST(Octree, ParallelBulkBuildEqualsTheSequentialMerge)
+{
+    for (const int extent : {256, 1100}) {
+        std::mt19937 rng{uint32_t(extent)};
+        std::uniform_int_distribution<int> pos(0, extent - 1), palette(0, 2), jitter(0, 3);
+        const Rgba8 colours[3] = {Rgba8(255, 0, 0, 255), Rgba8(0, 0, 255, 255), Rgba8(9, 200, 9, 128)};
+        std::vector<VoxelRecord> records;
+        while (records.size() < 400000) { // blobs of 4^3 (merges) plus scattered singles
+            const Coord c(pos(rng), pos(rng), pos(rng));
+            const Rgba8 v = colours[palette(rng)];
+            if (jitter(rng) == 0)
+                records.push_back({c, v});
+            else
+                for (int i = 0; i < 64; ++i)
+                    records.push_back({Coord(std::min(extent - 1, c.x / 4 * 4 + i % 4), std::min(extent - 1, c.y / 4 * 4 + i / 4 % 4),
+                                             std::min(extent - 1, c.z / 4 * 4 + i / 16)),
+                                       v});
+        }
+        std::shuffle(records.begin(), records.end(), rng);
+        for (size_t i = 0; i < 20000; ++i) records.push_back({records[i].coord, colours[(i % 2) + 1]}); // later edits win
+
+        OctreeVolume bulk(cube(extent), Transform());
+        bulk.insertBatch(records.data(), records.size());
+        ASSERT_GT(bulk.activeVoxelCount(), 100000u);
+
+        OctreeVolume merged(cube(extent), Transform());
+        const size_t half = records.size() / 2;
+        merged.insertBatch(records.data(), half);
+        merged.activeVoxelCount(); // the first half goes in by the bulk path ...
+        merged.insertBatch(records.data() + half, records.size() - half); // ... the rest by merging
+        EXPECT_EQ(merged.buffer(), bulk.buffer()) << "extent " << extent;
+
+        OctreeVolume serial(cube(extent), Transform());
+        {
+            tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+            serial.insertBatch(records.data(), records.size());
+            serial.activeVoxelCount();
+        }
+        EXPECT_EQ(serial.buffer(), bulk.buffer()) << "extent " << extent << ": thread count changed the tree";
+
+        // And the voxels are the edits' (last one wins).
+        std::map<std::tuple<int, int, int>, Rgba8> expected;
+        for (const VoxelRecord& r : records) expected[{r.coord.x, r.coord.y, r.coord.z}] = r.value;
+        EXPECT_EQ(bulk.activeVoxelCount(), expected.size());
+        for (const auto& [c, v] : expected)
+            ASSERT_EQ(bulk.getVoxel(Coord(std::get<0>(c), std::get<1>(c), std::get<2>(c))), v.normalized());
     }
 }
 
