@@ -19,7 +19,6 @@ add_library(vdbvox_core STATIC
   src/scene.cpp
   src/registry.cpp
   src/render_settings.cpp
-  src/solid_voxelizer.cpp
   src/statistics.cpp
   src/system.cpp
   src/transform.cpp
@@ -27,7 +26,16 @@ add_library(vdbvox_core STATIC
   src/voxelizer.cpp
 )
 target_include_directories(vdbvox_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+# The one translation unit that uses CGAL, compiled apart: CGAL's target adds
+# -frounding-math to everything that links it, and that flag costs the render
+# kernel and the surface voxelizer their floating-point optimisations.
+add_library(vdbvox_core_cgal OBJECT src/solid_voxelizer.cpp)
+target_include_directories(vdbvox_core_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(vdbvox_core_cgal PRIVATE glm::glm TBB::tbb OpenVDB::nanovdb CGAL::CGAL vdbvox_warnings)
+target_compile_features(vdbvox_core_cgal PRIVATE cxx_std_17)
+
 target_link_libraries(vdbvox_core
   PUBLIC glm::glm TBB::tbb Threads::Threads OpenVDB::nanovdb
-  PRIVATE PkgConfig::OIIO CGAL::CGAL embree nlohmann_json::nlohmann_json vdbvox_warnings)
+  PRIVATE vdbvox_core_cgal PkgConfig::OIIO embree nlohmann_json::nlohmann_json vdbvox_warnings)
 target_compile_features(vdbvox_core PUBLIC cxx_std_17)
