@@ -2,16 +2,32 @@
 # (the --quick preset, small sizes; part of the default test run so the
 # benchmarks never rot).  Figures: docs/BENCHMARKS.md.
 
-# vdbvox_add_benchmark(NAME [ARGS ...]): the executable NAME from NAME.cpp,
-# the ctest entry NAME (label benchmark) and NAME_quick (label bench-quick).
+# Every benchmark writes its results as JSON into
+# ${VDBVOX_BENCH_RESULTS_DIR}/full (or /quick for the preset), where
+# scripts/bench_report.py turns them into docs/BENCHMARKS.md and the plots.
+set(VDBVOX_BENCH_RESULTS_DIR "${CMAKE_BINARY_DIR}/bench-results" CACHE PATH "Where benchmarks write their JSON results")
+file(MAKE_DIRECTORY "${VDBVOX_BENCH_RESULTS_DIR}/full" "${VDBVOX_BENCH_RESULTS_DIR}/quick")
+
+# vdbvox_register_benchmark(NAME COMMAND ...): the ctest
+# entries NAME (label benchmark) and NAME_quick (label bench-quick, the same
+# command with --quick), each writing its JSON record.
+function(vdbvox_register_benchmark name)
+  cmake_parse_arguments(ARG "" "" "COMMAND" ${ARGN})
+  add_test(NAME ${name} COMMAND ${ARG_COMMAND})
+  set_tests_properties(${name} PROPERTIES LABELS benchmark TIMEOUT 1800
+                       ENVIRONMENT "VDBVOX_BENCH_RESULTS=${VDBVOX_BENCH_RESULTS_DIR}/full")
+  add_test(NAME ${name}_quick COMMAND ${ARG_COMMAND} --quick)
+  set_tests_properties(${name}_quick PROPERTIES LABELS bench-quick TIMEOUT 300 FIXTURES_SETUP bench_quick_results
+                       ENVIRONMENT "VDBVOX_BENCH_RESULTS=${VDBVOX_BENCH_RESULTS_DIR}/quick")
+endfunction()
+
+# vdbvox_add_benchmark(NAME [ARGS ...]): the executable NAME from NAME.cpp and
+# its two ctest entries.
 function(vdbvox_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "ARGS" ${ARGN})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE vdbvox_backends vdbvox_warnings)
-  add_test(NAME ${name} COMMAND ${name} ${ARG_ARGS})
-  set_tests_properties(${name} PROPERTIES LABELS benchmark TIMEOUT 1800)
-  add_test(NAME ${name}_quick COMMAND ${name} ${ARG_ARGS} --quick)
-  set_tests_properties(${name}_quick PROPERTIES LABELS bench-quick TIMEOUT 300)
+  target_link_libraries(${name} PRIVATE vdbvox_backends nlohmann_json::nlohmann_json vdbvox_warnings)
+  vdbvox_register_benchmark(${name} COMMAND ${name} ${ARG_ARGS})
 endfunction()
 
 # Per backend: build, memory, render of one procedural scene.
@@ -29,19 +45,20 @@ vdbvox_add_benchmark(bench_meshes ARGS ${VDBVOX_SHARED_DATA_DIR})
 vdbvox_add_benchmark(bench_decimation ARGS ${VDBVOX_SHARED_DATA_DIR})
 target_link_libraries(bench_decimation PRIVATE CGAL::CGAL)
 
+# E4: CPU vs CUDA (Table 4.8); without a device it records why it skipped.
 if(VDBVOX_WITH_CUDA)
   add_executable(bench_gpu bench_gpu.cpp)
-  target_link_libraries(bench_gpu PRIVATE vdbvox_backends vdbvox_cuda vdbvox_warnings)
-  add_test(NAME bench_gpu COMMAND bench_gpu)
-  set_tests_properties(bench_gpu PROPERTIES LABELS "benchmark;gpu" TIMEOUT 1800)
+  target_link_libraries(bench_gpu PRIVATE vdbvox_backends vdbvox_cuda nlohmann_json::nlohmann_json vdbvox_warnings)
+  vdbvox_register_benchmark(bench_gpu COMMAND bench_gpu)
+  set_property(TEST bench_gpu bench_gpu_quick APPEND PROPERTY LABELS gpu)
 endif()
 
 # Against OpenVDB's own renderer (needs libopenvdb-tools and ../shared/data).
-add_test(NAME bench_vdb_render
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_render.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR} 512)
-set_tests_properties(bench_vdb_render PROPERTIES LABELS benchmark TIMEOUT 900)
-
+vdbvox_register_benchmark(bench_vdb_render
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_render.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})
 # Against OpenVDB's vdb_tool -mesh2ls: whole-process voxelization (libopenvdb-tools).
-add_test(NAME bench_vdb_tool
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_tool.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR} 512)
-set_tests_properties(bench_vdb_tool PROPERTIES LABELS benchmark TIMEOUT 900)
+vdbvox_register_benchmark(bench_vdb_tool
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_tool.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})
+# The per-pixel cost image (Fig. 26) and steps per ray, for the report.
+vdbvox_register_benchmark(bench_cost_image
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_cost_image.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})

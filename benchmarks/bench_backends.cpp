@@ -4,7 +4,7 @@
 // figure is printed).  Runs on: host (CPU renderer).
 //
 // Usage: bench_backends [--quick] [--threads N]
-#include "bench_util.h"
+#include "bench_results.h"
 
 #include "backends.h"
 
@@ -21,17 +21,22 @@ using namespace vdbvox;
 int main(int argc, char** argv)
 {
     registerAllBackends();
-    const bool quick = bench::quickPreset(argc, argv);
+    bench::Results results("bench_backends", argc, argv);
+    const bool quick = results.quick();
     const int threads = bench::threadsArgument(argc, argv);
     const std::vector<int> resolutions = quick ? std::vector<int>{64, 128} : std::vector<int>{128, 256, 512};
     const int width = quick ? 320 : 1920, height = quick ? 180 : 1080;
     const int reps = quick ? 3 : 5;
-    bench::printMachine();
     std::printf("scene: torus (major 0.6, minor 0.25) with a 0.3 ball inside, hollow shells one voxel thick\n");
-    std::printf("render: first hit + 1 point light, %dx%d, %d threads; median of %d after 1 warm-up\n\n", width,
+    std::printf("render: first hit + 1 point light, %dx%d, %d threads; median of %d after 1 warm-up\n", width,
                 height, threads, reps);
-    std::printf("%-6s %-8s %12s %12s %10s %12s %12s %10s\n", "res", "backend", "voxels", "memory", "B/voxel",
-                "build ms", "render ms", "Mrays/s");
+    results.setting("scene", "torus shell (major 0.6, minor 0.25) around a ball shell (r 0.3)");
+    results.setting("image", std::to_string(width) + "x" + std::to_string(height));
+    results.setting("threads", (long long)threads);
+    results.setting("repetitions", (long long)reps);
+    bench::Table& table = results.table("backends", "per backend: build, memory, first-hit render",
+                                        {"res", "backend", "voxels", "memory_bytes", "bytes_per_voxel", "build_ms",
+                                         "render_ms", "render_spread_pct", "mrays_per_s"});
 
     for (int res : resolutions) {
         const Transform xform(2.0 / res, DVec3(-1.0));
@@ -70,11 +75,11 @@ int main(int argc, char** argv)
             if (referenceImage.empty()) referenceImage = result.image.pixels();
             bench::require(result.image.pixels() == referenceImage, name + " image differs from the first backend's");
             const double mrays = double(result.rays) / (render.medianMs * 1e-3) * 1e-6;
-            std::printf("%-6d %-8s %12zu %12s %10.2f %12.1f %12.1f %10.1f\n", res, name.c_str(), voxels.size(),
-                        formatBytes(volume->memoryBytes()).c_str(), double(volume->memoryBytes()) / double(voxels.size()),
-                        build.medianMs, render.medianMs, mrays);
+            table.row({(long long)res, name, (long long)voxels.size(), (long long)volume->memoryBytes(),
+                       double(volume->memoryBytes()) / double(voxels.size()), build.medianMs, render.medianMs,
+                       render.spreadPercent(), mrays});
         }
     }
     std::printf("\nchecks passed: every backend holds every voxel and renders the identical image\n");
-    return 0;
+    return results.finish();
 }

@@ -5,7 +5,7 @@
 // first-hit render time at 1920x1080 on 2 threads (plus shadows at 512^3).
 // All backends must render the identical image before any figure is printed.
 // Runs on: host.   Usage: bench_bunny DATA_DIR [--quick] [--res 512,1024]
-#include "bench_util.h"
+#include "bench_results.h"
 
 #include "backends.h"
 
@@ -26,17 +26,24 @@ int main(int argc, char** argv)
     registerAllBackends();
     const std::string path = bench::sharedMeshPath(argc, argv, "bench_bunny", "bunny/bun_zipper.ply");
     if (path.empty()) return 0;
-    const bool quick = bench::quickPreset(argc, argv);
+    bench::Results results("bench_bunny", argc, argv);
+    const bool quick = results.quick();
     const std::vector<int> resolutions = bench::resolutionsArgument(
         argc, argv, quick ? std::vector<int>{64, 128} : std::vector<int>{128, 256, 384, 512, 768, 1024, 2048});
     const int width = quick ? 320 : 1920, height = quick ? 180 : 1080, threads = 2, reps = quick ? 3 : 5;
     const Mesh mesh = loadMesh(path);
-    bench::printMachine();
     std::printf("mesh: bun_zipper.ply, %zu triangles; conservative surface voxels; render %dx%d first hit, 1 light, "
-                "%d threads; median of %d after 1 warm-up\n\n",
+                "%d threads; median of %d after 1 warm-up\n",
                 mesh.triangles.size(), width, height, threads, reps);
-    std::printf("%-6s %10s %12s | %-7s %10s %10s %9s %10s %12s\n", "res", "voxels", "voxelize ms", "backend", "build ms",
-                "memory", "B/voxel", "render ms", "shadows ms");
+    results.setting("mesh", "bun_zipper.ply");
+    results.setting("triangles", (long long)mesh.triangles.size());
+    results.setting("image", std::to_string(width) + "x" + std::to_string(height));
+    results.setting("threads", (long long)threads);
+    results.setting("repetitions", (long long)reps);
+    bench::Table& table = results.table(
+        "resolution", "per resolution: voxelize, then per backend build / memory / first-hit render (shadows at 512)",
+        {"res", "voxels", "voxelize_ms", "backend", "build_ms", "build_spread_pct", "memory_bytes", "bytes_per_voxel",
+         "render_ms", "render_spread_pct", "shadows_ms"});
     for (int res : resolutions) {
         const GridPlacement grid = placeGrid(mesh, res);
         std::vector<VoxelRecord> voxels;
@@ -70,10 +77,9 @@ int main(int argc, char** argv)
                 s.shadows = true;
                 shadowMs = bench::measure([&] { r = CpuRenderer().render(*volume, s); }, 1, reps).medianMs;
             }
-            std::printf("%-6d %10zu %12.1f | %-7s %10.1f %10s %9.2f %10.1f %12s\n", res, voxels.size(), vox.medianMs,
-                        name.c_str(), build.medianMs, formatBytes(volume->memoryBytes()).c_str(),
-                        double(volume->memoryBytes()) / double(voxels.size()), render.medianMs,
-                        shadowMs > 0.0 ? std::to_string(int(shadowMs + 0.5)).c_str() : "-");
+            table.row({(long long)res, (long long)voxels.size(), vox.medianMs, name, build.medianMs, build.spreadPercent(),
+                       (long long)volume->memoryBytes(), double(volume->memoryBytes()) / double(voxels.size()),
+                       render.medianMs, render.spreadPercent(), shadowMs > 0.0 ? bench::Cell(shadowMs) : bench::Cell()});
         }
     }
     // The polygon baseline with the same framing (the mesh's own bounds).
@@ -92,9 +98,11 @@ int main(int argc, char** argv)
         bench::require(covered > size_t(width) * size_t(height) / 20, "the Embree image shows no bunny");
         s.shadows = true;
         const bench::Timing ts = bench::measure([&] { r = embree.render(s); }, 1, reps);
-        std::printf("%-6s %10s %12s | %-7s %10.1f %10s %9s %10.1f %12d\n", "mesh", "-", "-", "embree",
-                    embree.buildMilliseconds(), "-", "-", t.medianMs, int(ts.medianMs + 0.5));
+        results.table("embree", "the polygon baseline on the source mesh, same framing (Embree, default API)",
+                      {"triangles", "api", "bvh_build_ms", "render_ms", "render_spread_pct", "shadows_ms"})
+            .row({(long long)mesh.triangles.size(), std::string(embreeApiName(EmbreeApi::Packet16)), embree.buildMilliseconds(), t.medianMs, t.spreadPercent(),
+                  ts.medianMs});
     }
     std::printf("\nchecks passed: every backend holds every voxel and renders the identical image\n");
-    return 0;
+    return results.finish();
 }

@@ -5,7 +5,7 @@
 // triangles.  Every decimation must still give a non-empty, closed-bounds
 // voxel set inside the original grid (checked).
 // Runs on: host.   Usage: bench_decimation DATA_DIR [--quick]
-#include "bench_util.h"
+#include "bench_results.h"
 
 #include "vdbvox/mesh.h"
 #include "vdbvox/voxelizer.h"
@@ -58,7 +58,8 @@ int main(int argc, char** argv)
 {
     const std::string path = bench::sharedMeshPath(argc, argv, "bench_decimation", "bunny/bun_zipper.ply");
     if (path.empty()) return 0;
-    const bool quick = bench::quickPreset(argc, argv);
+    bench::Results results("bench_decimation", argc, argv);
+    const bool quick = results.quick();
     const int res = quick ? 128 : 512, reps = quick ? 1 : 5;
     const std::vector<size_t> targets = quick ? std::vector<size_t>{2000, 69451}
                                               : std::vector<size_t>{2000, 4000, 8000, 17000, 26000, 35000, 69451};
@@ -66,11 +67,16 @@ int main(int argc, char** argv)
     const GridPlacement grid = placeGrid(original, res); // one grid for all: the same world box
     size_t refused = 0;
     const SurfaceMesh full = toSurfaceMesh(original, refused);
-    bench::printMachine();
     std::printf("mesh: bun_zipper.ply (%zu triangles, %zu refused by Surface_mesh as non-manifold), decimated with "
-                "CGAL edge_collapse; conservative surface at %d^3, 2 threads, median of %d\n\n",
+                "CGAL edge_collapse; conservative surface at %d^3, 2 threads, median of %d\n",
                 original.triangles.size(), refused, res, reps);
-    std::printf("%10s %12s %14s %14s\n", "triangles", "voxels", "voxelize ms", "decimate ms");
+    results.setting("mesh", "bun_zipper.ply");
+    results.setting("resolution", (long long)res);
+    results.setting("threads", 2LL);
+    results.setting("repetitions", (long long)reps);
+    results.setting("decimation", "CGAL Surface_mesh_simplification::edge_collapse, Lindstrom-Turk defaults");
+    bench::Table& table = results.table("triangles", "voxelize time and voxel count per triangle count",
+                                        {"triangles", "voxels", "voxelize_ms", "voxelize_spread_pct", "decimate_ms"});
     for (const size_t target : targets) {
         Mesh m = original;
         double decimateMs = 0.0;
@@ -87,7 +93,8 @@ int main(int argc, char** argv)
         std::vector<VoxelRecord> voxels;
         const bench::Timing t = bench::measure([&] { voxels = voxelizeSurface(m, grid, nullptr, 2); }, 1, reps);
         bench::require(!voxels.empty(), "a decimation lost the surface");
-        std::printf("%10zu %12zu %14.1f %14.1f\n", m.triangles.size(), voxels.size(), t.medianMs, decimateMs);
+        table.row({(long long)m.triangles.size(), (long long)voxels.size(), t.medianMs, t.spreadPercent(),
+                   decimateMs > 0.0 ? bench::Cell(decimateMs) : bench::Cell()});
     }
-    return 0;
+    return results.finish();
 }

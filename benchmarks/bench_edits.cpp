@@ -8,7 +8,7 @@
 // end with the same voxels (checked before any figure is printed).
 //
 // Usage: bench_edits [--quick] [--threads N]          Runs on: host.
-#include "bench_util.h"
+#include "bench_results.h"
 
 #include "backends.h"
 
@@ -25,16 +25,22 @@ using namespace vdbvox;
 int main(int argc, char** argv)
 {
     registerAllBackends();
-    const bool quick = bench::quickPreset(argc, argv);
+    bench::Results results("bench_edits", argc, argv);
+    const bool quick = results.quick();
     const int threads = bench::threadsArgument(argc, argv);
     const int res = quick ? 64 : 256;
     const int frames = quick ? 4 : 16;
-    bench::printMachine();
     std::printf("scene: solid ball r=0.8 at %d^3; edit: carve a sphere r=0.15 moving across it, %d frames; render "
-                "640x360 first hit, %d threads\n\n",
+                "640x360 first hit, %d threads\n",
                 res, frames, threads);
-    std::printf("%-8s %12s %12s %12s %12s %14s %14s\n", "backend", "base build", "edit ms", "view ms", "render ms",
-                "1-voxel edit", "memory after");
+    results.setting("scene", "solid ball r=0.8; a sphere r=0.15 carved along a line through it");
+    results.setting("resolution", (long long)res);
+    results.setting("frames", (long long)frames);
+    results.setting("image", "640x360");
+    results.setting("threads", (long long)threads);
+    bench::Table& table = results.table(
+        "edits", "per backend: base build, then medians over the frames of edit, view rebuild and render",
+        {"backend", "base_build_ms", "edit_ms", "view_ms", "render_ms", "single_voxel_edit_ms", "memory_after_bytes"});
 
     Colouring ballColour;
     ballColour.colour = Rgba8(220, 120, 60, 255);
@@ -84,10 +90,10 @@ int main(int argc, char** argv)
             std::sort(v.begin(), v.end());
             return v[v.size() / 2];
         };
-        std::printf("%-8s %12.2f %12.3f %12.3f %12.3f %14.3f %14s\n", name.c_str(), buildMs, median(editMs),
-                    median(viewMs), median(renderMs), single.medianMs, formatBytes(volume->memoryBytes()).c_str());
+        table.row({name, buildMs, median(editMs), median(viewMs), median(renderMs), single.medianMs,
+                   (long long)volume->memoryBytes()});
     }
     std::printf("\n(edit, view and render: medians over the frames; 1-voxel edit: set or clear one voxel, then "
                 "activeVoxelCount + view, median)\n");
-    return 0;
+    return results.finish();
 }

@@ -5,7 +5,7 @@
 // Runs on: host + GPU.
 //
 // Usage: bench_gpu [--quick] [--threads N] [--res R]
-#include "bench_util.h"
+#include "bench_results.h"
 
 #include "backends.h"
 
@@ -25,19 +25,22 @@ using namespace vdbvox;
 int main(int argc, char** argv)
 {
     registerAllBackends();
+    bench::Results results("bench_gpu", argc, argv);
     std::string reason;
     if (!CudaRenderer::deviceAvailable(&reason)) {
-        std::printf("bench_gpu: skipped: %s\n", reason.c_str());
-        return 0;
+        results.skipped("bench_gpu", reason); // the report says so instead of leaving E4 out
+        return results.finish();
     }
-    const bool quick = bench::quickPreset(argc, argv);
+    const bool quick = results.quick();
     int threads = hardwareThreads(), res = quick ? 128 : 512;
     for (int i = 1; i + 1 < argc; ++i) {
         if (std::string(argv[i]) == "--threads") threads = std::atoi(argv[i + 1]);
         if (std::string(argv[i]) == "--res") res = std::atoi(argv[i + 1]);
     }
-    bench::printMachine();
     std::printf("gpu: %s\n", CudaRenderer::deviceName().c_str());
+    results.setting("gpu", CudaRenderer::deviceName());
+    results.setting("cpu_threads", (long long)threads);
+    results.setting("resolution", (long long)res);
 
     const Transform xform(2.0 / res, DVec3(-1.0));
     const CoordBBox extent = CoordBBox::fromDim(res, res, res);
@@ -46,12 +49,14 @@ int main(int argc, char** argv)
     generateInto(staging, *makeShape("torus", parseShapeParams("minor=" + std::to_string(0.25 - 1.5 * 2.0 / res))),
                  Rgba8(0, 0, 0, 0));
     generateInto(staging, *makeShape("sphere", parseShapeParams("radius=0.3")), Rgba8(70, 130, 220, 255));
-    std::printf("scene: torus shell + ball at %d^3, %llu voxels; first hit, 1 light; CPU %d threads\n\n", res,
+    std::printf("scene: torus shell + ball at %d^3, %llu voxels; first hit, 1 light; CPU %d threads\n", res,
                 static_cast<unsigned long long>(staging.activeVoxelCount()), threads);
+    results.setting("scene", "torus shell + ball");
+    results.setting("voxels", (long long)staging.activeVoxelCount());
 
     const int sizes[][2] = {{320, 240}, {640, 480}, {800, 600}, {1024, 768}, {1600, 1200}, {1920, 1080}, {3840, 2160}};
-    std::printf("%-8s %10s %12s %12s %10s %12s %10s\n", "backend", "pixels", "cpu ms", "cuda ms", "speed-up",
-                "Grays/s", "upload ms");
+    bench::Table& table = results.table("cpu_cuda", "first-hit render per backend and image size, CPU vs CUDA",
+                                        {"backend", "pixels", "cpu_ms", "cuda_ms", "speedup", "grays_per_s", "upload_ms"});
     for (const std::string& name : BackendRegistry::global().names()) {
         std::unique_ptr<Volume> volume = convertVolume(staging, BackendRegistry::global().require(name));
         for (const auto& wh : sizes) {
@@ -80,10 +85,10 @@ int main(int argc, char** argv)
             bench::require(coverage <= cpu.image.pixels().size() / 1000 && maxDiff < 2e-3,
                            name + ": CPU and CUDA images differ");
             const double ms = gpuMs[gpuMs.size() / 2];
-            std::printf("%-8s %10d %12.1f %12.3f %10.1f %12.2f %10.2f\n", name.c_str(), wh[0] * wh[1], cpuT.medianMs,
-                        ms, cpuT.medianMs / ms, double(gpu.rays) / (ms * 1e-3) * 1e-9, gpu.uploadMilliseconds);
+            table.row({name, (long long)(wh[0] * wh[1]), cpuT.medianMs, ms, cpuT.medianMs / ms,
+                       double(gpu.rays) / (ms * 1e-3) * 1e-9, gpu.uploadMilliseconds});
         }
     }
     std::printf("\nchecks passed: CPU and CUDA images agree (coverage within 0.1%%, colour within 2e-3)\n");
-    return 0;
+    return results.finish();
 }

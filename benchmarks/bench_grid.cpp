@@ -7,7 +7,7 @@
 // renderer and thread count.  The voxel backends must render identical images
 // before any time prints, and every image must not depend on the thread count.
 // Runs on: host.   Usage: bench_grid DATA_DIR [--quick]
-#include "bench_util.h"
+#include "bench_results.h"
 
 #include "backends.h"
 
@@ -29,7 +29,8 @@ int main(int argc, char** argv)
     registerAllBackends();
     const std::string path = bench::sharedMeshPath(argc, argv, "bench_grid", "bunny/bun_zipper.ply");
     if (path.empty()) return 0;
-    const bool quick = bench::quickPreset(argc, argv);
+    bench::Results results("bench_grid", argc, argv);
+    const bool quick = results.quick();
     const int res = quick ? 128 : 512, reps = quick ? 1 : 3;
     struct Size {
         int w, h;
@@ -44,12 +45,17 @@ int main(int argc, char** argv)
     const Mesh mesh = loadMesh(path);
     const GridPlacement grid = placeGrid(mesh, res);
     const std::vector<VoxelRecord> voxels = voxelizeSurface(mesh, grid);
-    bench::printMachine();
     std::printf("scene: bun_zipper.ply at %d^3 (%zu voxels) and as %zu triangles; first hit, 1 light, camera framing the "
-                "bunny; median of %d after 1 warm-up\n\n",
+                "bunny; median of %d after 1 warm-up\n",
                 res, voxels.size(), mesh.triangles.size(), reps);
-    std::printf("%-10s %10s %8s %8s %10s %10s %11s\n", "renderer", "pixels", "size", "threads", "ms", "Mrays/s",
-                "efficiency");
+    results.setting("mesh", "bun_zipper.ply");
+    results.setting("resolution", (long long)res);
+    results.setting("voxels", (long long)voxels.size());
+    results.setting("triangles", (long long)mesh.triangles.size());
+    results.setting("repetitions", (long long)reps);
+    bench::Table& sizeTable = results.table(
+        "pixels_threads", "render time per image size and thread count (first hit, 1 light); efficiency = T1 / (N TN)",
+        {"renderer", "pixels", "size", "threads", "ms", "spread_pct", "mrays_per_s", "efficiency_pct"});
 
     std::map<std::string, std::unique_ptr<Volume>> volumes;
     for (const char* name : {"octree", "vdb"}) {
@@ -85,16 +91,18 @@ int main(int argc, char** argv)
                 }
                 if (threads == 1) single = t.medianMs;
                 const double pixels = double(size.w) * size.h;
-                std::printf("%-10s %10.0f %8s %8d %10.1f %10.2f %10.0f%%\n", renderer.c_str(), pixels,
-                            (std::to_string(size.w) + "x" + std::to_string(size.h)).c_str(), threads, t.medianMs,
-                            pixels / (t.medianMs * 1e3), 100.0 * single / (threads * t.medianMs));
+                sizeTable.row({renderer, (long long)pixels, std::to_string(size.w) + "x" + std::to_string(size.h),
+                          (long long)threads, t.medianMs, t.spreadPercent(), pixels / (t.medianMs * 1e3),
+                          100.0 * single / (threads * t.medianMs)});
             }
         }
     }
 
     // Tables 4.6/4.7: the modes at one size (1920x1080; quick: 320x240).
     const Size modeSize = quick ? Size{320, 240} : Size{1920, 1080};
-    std::printf("\n%-10s %-16s %8s %10s %10s %11s\n", "renderer", "mode", "threads", "ms", "Mrays/s", "efficiency");
+    bench::Table& modes = results.table(
+        "modes", "render modes at " + std::to_string(modeSize.w) + "x" + std::to_string(modeSize.h) + " per thread count",
+        {"renderer", "mode", "threads", "ms", "spread_pct", "mrays_per_s", "efficiency_pct"});
     RenderSettings s;
     s.camera = autoFrameCamera(lo, hi, modeSize.w, modeSize.h, 40.0);
     s.lights = {autoLight(lo, hi, s.camera)};
@@ -124,10 +132,10 @@ int main(int argc, char** argv)
                 bench::require(r.image.pixels() == reference, renderer + ": the image depends on the thread count");
                 if (threads == 1) single = t.medianMs;
                 const double pixels = double(modeSize.w) * modeSize.h;
-                std::printf("%-10s %-16s %8d %10.1f %10.2f %10.0f%%\n", renderer.c_str(), mode.name, threads, t.medianMs,
-                            pixels / (t.medianMs * 1e3), 100.0 * single / (threads * t.medianMs));
+                modes.row({renderer, std::string(mode.name), (long long)threads, t.medianMs, t.spreadPercent(),
+                           pixels / (t.medianMs * 1e3), 100.0 * single / (threads * t.medianMs)});
             }
         }
     }
-    return 0;
+    return results.finish();
 }

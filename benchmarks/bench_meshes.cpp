@@ -1,10 +1,12 @@
 // bench_meshes.cpp — experiment E5: memory per backend (bytes per active
 // voxel) for surface and solid voxelizations of several real meshes at one
-// resolution, the dense baseline's fixed cost beside them.  Solid rows only
-// for closed meshes (the others are refused, as `convert --solid` does).
+// resolution, the dense baseline's fixed cost beside them, and the voxelize
+// time of each (2 threads, median of 3; the solid armadillo row is the
+// voxelization issue's 200 ms target).  Solid rows only for closed meshes
+// (the others are refused, as `convert --solid` does).
 // Every backend must hold exactly the voxelizer's voxels (checked).
 // Runs on: host.   Usage: bench_meshes DATA_DIR [--quick]
-#include "bench_util.h"
+#include "bench_results.h"
 
 #include "backends.h"
 
@@ -25,22 +27,27 @@ int main(int argc, char** argv)
         std::fprintf(stderr, "usage: bench_meshes DATA_DIR [--quick]\n");
         return 2;
     }
-    const bool quick = bench::quickPreset(argc, argv);
-    const int res = quick ? 64 : 512;
+    bench::Results results("bench_meshes", argc, argv);
+    const bool quick = results.quick();
+    const int res = quick ? 64 : 512, reps = quick ? 1 : 3, threads = 2;
     const std::string dir = std::string(argv[1]) + "/meshes/stanford/";
     const std::vector<std::pair<std::string, std::string>> meshes = {
         {"bunny", "bunny/bun_zipper.ply"},        {"armadillo", "armadillo/libigl_armadillo.obj"},
         {"dragon", "dragon/scivi_dragon.obj"},    {"lucy", "lucy/vtkdata_lucy.ply"},
         {"buddha", "happy_buddha/scivi_buddha.obj"}};
-    bench::printMachine();
-    std::printf("resolution %d along the longest axis; bytes of the voxel structure (memoryBytes) per active voxel\n\n", res);
-    std::printf("%-10s %-8s %10s %12s %12s %9s %12s %9s %12s\n", "mesh", "mode", "triangles", "voxels", "octree", "B/voxel",
-                "vdb", "B/voxel", "dense");
+    std::printf("resolution %d along the longest axis; bytes of the voxel structure (memoryBytes) per active voxel\n", res);
+    results.setting("resolution", (long long)res);
+    results.setting("threads", (long long)threads);
+    results.setting("repetitions", (long long)reps);
+    bench::Table& table = results.table(
+        "meshes", "per mesh and mode: voxels, voxelize time, bytes per voxel per backend (dense: its fixed array)",
+        {"mesh", "mode", "triangles", "voxels", "voxelize_ms", "octree_bytes", "octree_bytes_per_voxel", "vdb_bytes",
+         "vdb_bytes_per_voxel", "dense_bytes", "note"});
     int measured = 0;
     for (const auto& [name, rel] : meshes) {
         const std::string path = dir + rel;
         if (!std::filesystem::exists(path)) {
-            std::printf("%-10s skipped: %s is not present\n", name.c_str(), path.c_str());
+            results.skipped(name, path + " is not present");
             continue;
         }
         const Mesh mesh = loadMesh(path);
@@ -48,11 +55,17 @@ int main(int argc, char** argv)
         const bool closed = checkClosedMesh(mesh).problem().empty();
         for (const bool solid : {false, true}) {
             if (solid && !closed) {
-                std::printf("%-10s %-8s %10zu   (not closed: %s)\n", name.c_str(), "solid", mesh.triangles.size(),
-                            checkClosedMesh(mesh).problem().c_str());
+                table.row({name, std::string("solid"), (long long)mesh.triangles.size(), {}, {}, {}, {}, {}, {}, {},
+                           "not closed: " + checkClosedMesh(mesh).problem()});
                 continue;
             }
-            const std::vector<VoxelRecord> voxels = solid ? voxelizeSolid(mesh, grid) : voxelizeSurface(mesh, grid);
+            std::vector<VoxelRecord> voxels;
+            const bench::Timing vox = bench::measure(
+                [&] {
+                    voxels = solid ? voxelizeSolid(mesh, grid, nullptr, threads)
+                                   : voxelizeSurface(mesh, grid, nullptr, threads);
+                },
+                reps > 1 ? 1 : 0, reps);
             uint64_t bytes[2] = {0, 0};
             const char* names[2] = {"octree", "vdb"};
             for (int b = 0; b < 2; ++b) {
@@ -62,13 +75,12 @@ int main(int argc, char** argv)
                 bytes[b] = v->memoryBytes();
             }
             const double n = double(voxels.size());
-            std::printf("%-10s %-8s %10zu %12zu %12s %9.2f %12s %9.2f %12s\n", name.c_str(), solid ? "solid" : "surface",
-                        mesh.triangles.size(), voxels.size(), formatBytes(bytes[0]).c_str(), double(bytes[0]) / n,
-                        formatBytes(bytes[1]).c_str(), double(bytes[1]) / n,
-                        formatBytes(uint64_t(grid.extent.volume()) * 4).c_str());
+            table.row({name, std::string(solid ? "solid" : "surface"), (long long)mesh.triangles.size(),
+                       (long long)voxels.size(), vox.medianMs, (long long)bytes[0], double(bytes[0]) / n,
+                       (long long)bytes[1], double(bytes[1]) / n, (long long)(uint64_t(grid.extent.volume()) * 4), {}});
             ++measured;
         }
     }
     if (measured == 0) std::printf("bench_meshes: skipped: no mesh of ../shared/data is present\n");
-    return 0;
+    return results.finish();
 }

@@ -21,6 +21,8 @@ struct Timing {
     double minMs = 0.0;
     double maxMs = 0.0;
     int repetitions = 0;
+    /// (max - min) / median, in percent: the spread of the repetitions.
+    double spreadPercent() const { return medianMs > 0.0 ? 100.0 * (maxMs - minMs) / medianMs : 0.0; }
 };
 
 /// Runs fn `warmup` times untimed, then `reps` times timed.

@@ -7,12 +7,14 @@
 # vdbvox renders the voxels on its zero crossing (vdbvox convert, surface
 # import) with the octree and NanoVDB views.  Times: vdb_render's own
 # "ray-tracing ... completed in" figure, and vdbvox's render_ms; median of 3.
-# Usage: bench_vdb_render.sh VDBVOX_BINARY SHARED_DATA_DIR [RES]
+# Usage: bench_vdb_render.sh VDBVOX_BINARY SHARED_DATA_DIR [RES] [--quick]
+# (--quick: the preset, d=128 and 480x270 unless RES is given.)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
 vdbvox="$1"
 data="$2"
-res="${3:-512}"
+preset=full; [[ " $* " == *" --quick "* ]] && preset=quick
+res="${3:-}"; [[ "$res" =~ ^[0-9]+$ ]] || res=$([ "$preset" = quick ] && echo 128 || echo 512)
 mesh="$data/meshes/stanford/armadillo/libigl_armadillo.obj"
 if [ ! -f "$mesh" ]; then echo "bench_vdb_render: skipped: $mesh is not present"; exit 0; fi
 for tool in vdb_tool vdb_render python3; do
@@ -21,7 +23,7 @@ done
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 threads=2
-size=1920x1080
+size=$([ "$preset" = quick ] && echo 480x270 || echo 1920x1080)
 camera="0.3,0.2,1.2"
 target="0,0,0"
 fov=45
@@ -51,3 +53,20 @@ printf "%-22s %10.1f %10s\n" "vdb_render (level set)" "$mvr" "1.0"
 printf "%-22s %10.1f %10.2f\n" "vdbvox octree" "$moc" "$(ratio "$mvr" "$moc")"
 printf "%-22s %10.1f %10.2f\n" "vdbvox NanoVDB view" "$mnv" "$(ratio "$mvr" "$mnv")"
 target "$(ratio "$mvr" "$moc")" 10 "octree at least 10x faster than vdb_render"
+python3 - "$res" "$mvr" "$moc" "$mnv" "$voxels" "$size" "$threads" "$camera" "$fov" "$(vdb_render -version 2>&1 | head -1)" "$preset" <<'PY' | bench_record bench_vdb_render
+import json, sys
+res, vr, oc, nv, voxels = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]), int(sys.argv[5])
+size, threads, camera, fov, version = sys.argv[6], int(sys.argv[7]), sys.argv[8], float(sys.argv[9]), sys.argv[10]
+print(json.dumps({
+  "preset": sys.argv[11],
+  "settings": {"mesh": "libigl_armadillo.obj", "resolution": res, "voxels": voxels, "image": size,
+               "threads": threads, "camera": camera, "look_at": "0,0,0", "fov": fov, "repetitions": 3},
+  "peers": [{"name": "vdb_render", "version": version,
+             "command": "vdb_render model_ls.vdb out.png -res %s -cpus %d -translate %s -lookat 0,0,0 -fov %g -v"
+                        % (size, threads, camera, fov)},
+            {"name": "vdb_tool", "version": "", "command": "vdb_tool -read libigl_armadillo.obj -mesh2ls d=%d -write model_ls.vdb" % res}],
+  "tables": [{"name": "renderers", "caption": "first hit at %s, %d threads, median of 3" % (size, threads),
+              "columns": ["renderer", "ms", "speedup"],
+              "rows": [["vdb_render (level set)", vr, 1.0], ["vdbvox octree", oc, vr / oc],
+                       ["vdbvox NanoVDB view", nv, vr / nv]]}]}))
+PY
