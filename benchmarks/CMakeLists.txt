@@ -13,6 +13,7 @@ file(MAKE_DIRECTORY "${VDBVOX_BENCH_RESULTS_DIR}/full" "${VDBVOX_BENCH_RESULTS_D
 # command with --quick), each writing its JSON record.
 function(vdbvox_register_benchmark name)
   cmake_parse_arguments(ARG "" "" "COMMAND" ${ARGN})
+  set_property(GLOBAL APPEND PROPERTY VDBVOX_BENCHMARKS ${name})
   add_test(NAME ${name} COMMAND ${ARG_COMMAND})
   set_tests_properties(${name} PROPERTIES LABELS benchmark TIMEOUT 1800
                        ENVIRONMENT "VDBVOX_BENCH_RESULTS=${VDBVOX_BENCH_RESULTS_DIR}/full")
@@ -62,3 +63,21 @@ vdbvox_register_benchmark(bench_vdb_tool
 # The per-pixel cost image (Fig. 26) and steps per ray, for the report.
 vdbvox_register_benchmark(bench_cost_image
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_cost_image.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})
+
+# The report generator on the quick records (label bench-quick, after them):
+# every registered benchmark must have left its record, and the report, CSV
+# and (where matplotlib is importable) plots must come out of them.
+find_program(VDBVOX_REPORT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT VDBVOX_REPORT_PYTHON)
+  find_program(VDBVOX_REPORT_PYTHON NAMES python3)
+endif()
+if(VDBVOX_REPORT_PYTHON)
+  get_property(_vdbvox_benchmarks GLOBAL PROPERTY VDBVOX_BENCHMARKS)
+  string(REPLACE ";" "," _vdbvox_benchmarks "${_vdbvox_benchmarks}")
+  add_test(NAME bench_report_quick
+           COMMAND ${VDBVOX_REPORT_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/bench_report.py
+                   ${VDBVOX_BENCH_RESULTS_DIR}/quick --out ${VDBVOX_BENCH_RESULTS_DIR}/quick/report/BENCHMARKS.md
+                   --expect ${_vdbvox_benchmarks})
+  set_tests_properties(bench_report_quick PROPERTIES LABELS bench-quick TIMEOUT 120
+                       FIXTURES_REQUIRED bench_quick_results)
+endif()

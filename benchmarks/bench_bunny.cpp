@@ -24,9 +24,9 @@ using namespace vdbvox;
 int main(int argc, char** argv)
 {
     registerAllBackends();
-    const std::string path = bench::sharedMeshPath(argc, argv, "bench_bunny", "bunny/bun_zipper.ply");
-    if (path.empty()) return 0;
     bench::Results results("bench_bunny", argc, argv);
+    const std::string path = bench::sharedMeshPath(argc, argv, "bench_bunny", "bunny/bun_zipper.ply");
+    if (!bench::fileExists(path)) return results.skip(path + " is not present");
     const bool quick = results.quick();
     const std::vector<int> resolutions = bench::resolutionsArgument(
         argc, argv, quick ? std::vector<int>{64, 128} : std::vector<int>{128, 256, 384, 512, 768, 1024, 2048});

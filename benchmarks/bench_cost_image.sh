@@ -14,7 +14,7 @@ preset=full; [[ " $* " == *" --quick "* ]] && preset=quick
 res="${3:-}"; [[ "$res" =~ ^[0-9]+$ ]] || res=$([ "$preset" = quick ] && echo 128 || echo 512)
 size=$([ "$preset" = quick ] && echo 480x270 || echo 1920x1080)
 mesh="$data/meshes/stanford/bunny/bun_zipper.ply"
-if [ ! -f "$mesh" ]; then echo "bench_cost_image: skipped: $mesh is not present"; exit 0; fi
+if [ ! -f "$mesh" ]; then bench_skip bench_cost_image "$mesh is not present"; fi
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 out="${VDBVOX_BENCH_RESULTS:-$work}"

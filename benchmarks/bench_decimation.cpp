@@ -56,9 +56,9 @@ Mesh fromSurfaceMesh(const SurfaceMesh& sm)
 
 int main(int argc, char** argv)
 {
-    const std::string path = bench::sharedMeshPath(argc, argv, "bench_decimation", "bunny/bun_zipper.ply");
-    if (path.empty()) return 0;
     bench::Results results("bench_decimation", argc, argv);
+    const std::string path = bench::sharedMeshPath(argc, argv, "bench_decimation", "bunny/bun_zipper.ply");
+    if (!bench::fileExists(path)) return results.skip(path + " is not present");
     const bool quick = results.quick();
     const int res = quick ? 128 : 512, reps = quick ? 1 : 5;
     const std::vector<size_t> targets = quick ? std::vector<size_t>{2000, 69451}

@@ -1,5 +1,6 @@
 // bench_grid.cpp — SPEC.md Tables 4.5-4.7 (experiment E3): first-hit render
-// time over image sizes from 76,800 to 8,294,400 pixels x threads 1..N, per
+// time over image sizes from 76,800 to 8,294,400 pixels (Table 4.5's sizes,
+// plus 720p and 4K) x threads 1..N, per
 // backend (octree, vdb/NanoVDB) and for the Embree polygon baseline (embree1:
 // rtcIntersect1 single rays; embree16: rtcIntersect16 coherent packets), on the
 // bunny voxelized at 512^3; Mrays/s and parallel efficiency (T1 / (N TN)).
@@ -27,16 +28,18 @@ using namespace vdbvox;
 int main(int argc, char** argv)
 {
     registerAllBackends();
-    const std::string path = bench::sharedMeshPath(argc, argv, "bench_grid", "bunny/bun_zipper.ply");
-    if (path.empty()) return 0;
     bench::Results results("bench_grid", argc, argv);
+    const std::string path = bench::sharedMeshPath(argc, argv, "bench_grid", "bunny/bun_zipper.ply");
+    if (!bench::fileExists(path)) return results.skip(path + " is not present");
     const bool quick = results.quick();
     const int res = quick ? 128 : 512, reps = quick ? 1 : 3;
     struct Size {
         int w, h;
     };
     const std::vector<Size> sizes = quick ? std::vector<Size>{{320, 240}, {640, 480}}
-                                          : std::vector<Size>{{320, 240}, {640, 480}, {1280, 720}, {1920, 1080}, {3840, 2160}};
+                                          : std::vector<Size>{{320, 240},   {640, 480},   {800, 600},
+                                                              {1024, 768},  {1280, 720},  {1600, 1200},
+                                                              {1920, 1080}, {3840, 2160}}; // Table 4.5's and 720p
     const int maxThreads = hardwareThreads();
     std::vector<int> threadCounts;
     for (int t = 1; t <= maxThreads; t *= 2) threadCounts.push_back(t);

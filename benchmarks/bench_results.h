@@ -107,6 +107,14 @@ public:
         mSkipped.push_back({{"what", what}, {"why", why}});
     }
 
+    /// The whole benchmark skipped (e.g. its shared mesh is absent): the
+    /// record says why, so the report shows the gap instead of losing it.
+    int skip(const std::string& why)
+    {
+        skipped(mBenchmark, why);
+        return finish();
+    }
+
     Table& table(std::string name, std::string caption, std::vector<std::string> columns)
     {
         return mTables.emplace_back(std::move(name), std::move(caption), std::move(columns));

@@ -83,23 +83,23 @@ inline std::vector<int> resolutionsArgument(int argc, char** argv, std::vector<i
     return fallback;
 }
 
-/// DATA_DIR/meshes/stanford/<relative> for benchmarks run as `NAME DATA_DIR`;
-/// "" (after printing why) when the argument or the file is missing, so the
-/// benchmark can skip cleanly.
+/// DATA_DIR/meshes/stanford/<relative> for benchmarks run as `NAME DATA_DIR`
+/// (exits with the usage when DATA_DIR is missing).  The file itself may be
+/// absent: the caller skips then, saying so.
 inline std::string sharedMeshPath(int argc, char** argv, const char* benchmark, const std::string& relative)
 {
     if (argc < 2 || argv[1][0] == '-') {
         std::fprintf(stderr, "usage: %s DATA_DIR [--quick]\n", benchmark);
         std::exit(2);
     }
-    const std::string path = std::string(argv[1]) + "/meshes/stanford/" + relative;
+    return std::string(argv[1]) + "/meshes/stanford/" + relative;
+}
+
+inline bool fileExists(const std::string& path)
+{
     std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) {
-        std::printf("%s: skipped: %s is not present\n", benchmark, path.c_str());
-        return "";
-    }
-    std::fclose(f);
-    return path;
+    if (f) std::fclose(f);
+    return f != nullptr;
 }
 
 inline void printMachine()

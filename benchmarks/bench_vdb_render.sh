@@ -16,9 +16,9 @@ data="$2"
 preset=full; [[ " $* " == *" --quick "* ]] && preset=quick
 res="${3:-}"; [[ "$res" =~ ^[0-9]+$ ]] || res=$([ "$preset" = quick ] && echo 128 || echo 512)
 mesh="$data/meshes/stanford/armadillo/libigl_armadillo.obj"
-if [ ! -f "$mesh" ]; then echo "bench_vdb_render: skipped: $mesh is not present"; exit 0; fi
+if [ ! -f "$mesh" ]; then bench_skip bench_vdb_render "$mesh is not present"; fi
 for tool in vdb_tool vdb_render python3; do
-  command -v "$tool" >/dev/null || { echo "bench_vdb_render: skipped: $tool is not installed"; exit 0; }
+  command -v "$tool" >/dev/null || { bench_skip bench_vdb_render "$tool is not installed"; }
 done
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT

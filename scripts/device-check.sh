@@ -11,8 +11,12 @@
 #   scripts/device-check.sh run       (on the device, from the repo root)
 #                                     run the gpu-labelled tests, under
 #                                     compute-sanitizer when present, then
-#                                     print the CPU/CUDA benchmark table
+#                                     print the CPU/CUDA benchmark table; with
+#                                     $OUT set (the device tool sets it) its
+#                                     JSON record lands in $OUT/bench_gpu.json
 # Device tool call:  command "scripts/device-check.sh run", carry [".device"].
+# For the report: copy bench_gpu.json into build/bench-results/full/ and run
+# scripts/benchmarks.sh --report-only (docs/BENCHMARKS.md, section E4).
 set -euo pipefail
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bundle="$repo_root/.device"
@@ -52,7 +56,7 @@ run)
   else
     "$bundle/vdbvox_gpu_tests"
   fi
-  "$bundle/bench_gpu" "${@:2}"
+  VDBVOX_BENCH_RESULTS="${OUT:-}" "$bundle/bench_gpu" "${@:2}"
   ;;
 *)
   echo "usage: scripts/device-check.sh prepare|run [bench_gpu args]" >&2

@@ -25,7 +25,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev
   libopenimageio-dev libglm-dev libembree-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
-  libopenvdb-tools
+  libopenvdb-tools python3-matplotlib
   clang libclang-rt-14-dev llvm-14
 )
 
