@@ -1,13 +1,13 @@
-// voxelizer.cpp — conservative triangle/box surface voxelization (host).
+// voxelizer.cpp — conservative and thin surface voxelization (host, TBB).
 #include "vdbvox/voxelizer.h"
 
 #include "vdbvox/error.h"
 #include "vdbvox/progress.h"
+#include "vdbvox/radix_sort.h"
 #include "vdbvox/stopwatch.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -44,45 +44,6 @@ GridPlacement placeGrid(const Mesh& mesh, int resolution, double voxelSize, int 
 }
 
 namespace {
-
-/// Separating-axis test of a triangle against the closed unit cube centred at
-/// the origin (half size 0.5), vertices already relative to the cube centre.
-bool triangleTouchesBox(const DVec3& v0, const DVec3& v1, const DVec3& v2, const DVec3& normal)
-{
-    constexpr double h = 0.5;
-    const DVec3 e[3] = {v1 - v0, v2 - v1, v0 - v2};
-    const DVec3 v[3] = {v0, v1, v2};
-    // Nine axes: box axis x triangle edge.
-    for (int i = 0; i < 3; ++i) {
-        const DVec3& ed = e[i];
-        // axis = (1,0,0) x ed = (0, -ed.z, ed.y)
-        {
-            const double p0 = -ed.z * v[0].y + ed.y * v[0].z, p1 = -ed.z * v[1].y + ed.y * v[1].z,
-                         p2 = -ed.z * v[2].y + ed.y * v[2].z;
-            const double r = h * (std::abs(ed.z) + std::abs(ed.y));
-            if (std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r) return false;
-        }
-        // axis = (0,1,0) x ed = (ed.z, 0, -ed.x)
-        {
-            const double p0 = ed.z * v[0].x - ed.x * v[0].z, p1 = ed.z * v[1].x - ed.x * v[1].z,
-                         p2 = ed.z * v[2].x - ed.x * v[2].z;
-            const double r = h * (std::abs(ed.z) + std::abs(ed.x));
-            if (std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r) return false;
-        }
-        // axis = (0,0,1) x ed = (-ed.y, ed.x, 0)
-        {
-            const double p0 = -ed.y * v[0].x + ed.x * v[0].y, p1 = -ed.y * v[1].x + ed.x * v[1].y,
-                         p2 = -ed.y * v[2].x + ed.x * v[2].y;
-            const double r = h * (std::abs(ed.y) + std::abs(ed.x));
-            if (std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r) return false;
-        }
-    }
-    // The triangle's plane against the box.
-    const double d = glm::dot(normal, v0);
-    const double r = h * (std::abs(normal.x) + std::abs(normal.y) + std::abs(normal.z));
-    return std::abs(d) <= r;
-    // (The three box axes are the candidate range itself.)
-}
 
 /// Separating-axis test of a 2D triangle against the diamond |u| + |v| <= 0.5
 /// centred at the origin (axes: the triangle's edge normals and the diamond's).
@@ -146,15 +107,94 @@ DVec3 closestBarycentric(const DVec3& p, const DVec3& a, const DVec3& b, const D
     return {1 - v - w, v, w};
 }
 
-struct Hit {
-    uint64_t key;      ///< packed coordinate (x major), for sorting
-    uint32_t triangle; ///< lowest triangle index wins a voxel
-    uint32_t colour;
+/// The conservative (26-separating) triangle/voxel test with everything that
+/// depends only on the triangle computed once (Schwarz & Seidel 2010): voxel
+/// [p, p+1] overlaps the triangle iff it overlaps the triangle's plane and,
+/// in each of the three axis-aligned projections, lies on the inner side of
+/// every projected edge (the box's bounding-box test is the candidate range).
+/// These are the box/triangle separating axes (Akenine-Möller 2001) other than
+/// the box's own — the plane normal and the nine edge x axis products — each
+/// tested on the side that can separate; per voxel it costs one dot product
+/// for the plane and two multiply-adds per edge.
+class TriangleBoxTest {
+public:
+    TriangleBoxTest(const DVec3& a, const DVec3& b, const DVec3& c, const DVec3& normal) : mNormal(normal)
+    {
+        // Plane: the box corners extreme along the normal, relative to a.
+        const DVec3 critical(normal.x > 0.0 ? 1.0 : 0.0, normal.y > 0.0 ? 1.0 : 0.0, normal.z > 0.0 ? 1.0 : 0.0);
+        mPlaneNear = glm::dot(normal, critical - a);
+        mPlaneFar = glm::dot(normal, (DVec3(1.0) - critical) - a);
+        const DVec3 v[3] = {a, b, c};
+        // Projection k drops axis k: (y,z) for k=0, (z,x) for 1, (x,y) for 2.
+        for (int k = 0; k < 3; ++k) {
+            const int u = (k + 1) % 3, w = (k + 2) % 3;
+            const double orientation = normal[k] < 0.0 ? -1.0 : 1.0;
+            for (int i = 0; i < 3; ++i) {
+                const DVec3 e = v[(i + 1) % 3] - v[i];
+                Edge& ed = mEdges[k][i];
+                ed.nu = -e[w] * orientation; // the projected edge's inner normal
+                ed.nw = e[u] * orientation;
+                ed.d = -(ed.nu * v[i][u] + ed.nw * v[i][w]) + std::max(0.0, ed.nu) + std::max(0.0, ed.nw);
+            }
+        }
+    }
+
+    bool touches(int32_t x, int32_t y, int32_t z) const
+    {
+        const DVec3 p(x, y, z);
+        const double np = glm::dot(mNormal, p);
+        if ((np + mPlaneNear) * (np + mPlaneFar) > 0.0) return false;
+        for (int k = 0; k < 3; ++k) {
+            const int u = (k + 1) % 3, w = (k + 2) % 3;
+            for (const Edge& ed : mEdges[k])
+                if (ed.nu * p[u] + ed.nw * p[w] + ed.d < 0.0) return false;
+        }
+        return true;
+    }
+
+private:
+    struct Edge {
+        double nu, nw, d;
+    };
+    DVec3 mNormal;
+    double mPlaneNear, mPlaneFar;
+    Edge mEdges[3][3];
 };
 
-uint64_t packCoord(int32_t x, int32_t y, int32_t z)
+/// The colour triangle t gives voxel `coord` (see voxelizeSurface).
+template <class Corners>
+uint32_t surfaceColour(const Mesh& mesh, size_t t, const Coord& coord, bool vertexColours, const Corners& corners)
 {
-    return (uint64_t(uint32_t(x)) << 42) | (uint64_t(uint32_t(y)) << 21) | uint64_t(uint32_t(z));
+    const int32_t material = t < mesh.triangleMaterial.size() ? mesh.triangleMaterial[t] : -1; // may be empty
+    const uint32_t flat = material >= 0 ? mesh.materials[size_t(material)].diffuse.packed() : kDefaultMeshColour.packed();
+    // A textured material with texture coordinates on this triangle.
+    const Texture* texture = material >= 0 ? mesh.materials[size_t(material)].texture.get() : nullptr;
+    const std::array<uint32_t, 3>* uv =
+        texture && t < mesh.triangleTexcoords.size() && mesh.triangleTexcoords[t][0] != kNoTexcoord
+            ? &mesh.triangleTexcoords[t]
+            : nullptr;
+    if (!uv && !(material < 0 && vertexColours)) return flat;
+    DVec3 a, b, c;
+    corners(t, a, b, c);
+    const DVec3 w = closestBarycentric(DVec3(coord.x + 0.5, coord.y + 0.5, coord.z + 0.5), a, b, c);
+    uint32_t colour;
+    if (uv) {
+        const float materialAlpha = mesh.materials[size_t(material)].diffuse.af();
+        const glm::vec2 &uv0 = mesh.texcoords[(*uv)[0]], &uv1 = mesh.texcoords[(*uv)[1]], &uv2 = mesh.texcoords[(*uv)[2]];
+        const Rgba8 texel =
+            texture->sample(w.x * uv0.x + w.y * uv1.x + w.z * uv2.x, w.x * uv0.y + w.y * uv1.y + w.z * uv2.y);
+        colour = Rgba8::fromFloat(texel.rf(), texel.gf(), texel.bf(), texel.af() * materialAlpha).packed();
+    } else {
+        const auto& tri = mesh.triangles[t];
+        const Rgba8 ca = mesh.vertexColours[tri[0]], cb = mesh.vertexColours[tri[1]], cc = mesh.vertexColours[tri[2]];
+        colour = Rgba8::fromFloat(float(w.x * ca.rf() + w.y * cb.rf() + w.z * cc.rf()),
+                                  float(w.x * ca.gf() + w.y * cb.gf() + w.z * cc.gf()),
+                                  float(w.x * ca.bf() + w.y * cb.bf() + w.z * cc.bf()),
+                                  float(w.x * ca.af() + w.y * cb.af() + w.z * cc.af()))
+                     .packed();
+    }
+    if ((colour & 0xffu) == 0) colour |= 1u; // a transparent texel still marks the surface
+    return colour;
 }
 
 } // namespace
@@ -169,11 +209,31 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
     const size_t nTri = mesh.triangles.size();
     const bool vertexColours = mesh.vertexColours.size() == mesh.positions.size() && !mesh.vertexColours.empty();
 
+    // A hit is one 8-byte word: the voxel's linear index above the triangle's.
+    // Colours are worked out after de-duplication, for the surviving hits only.
+    const uint64_t dimY = uint64_t(ext.dim(1)), dimZ = uint64_t(ext.dim(2));
+    const uint64_t voxelCount = uint64_t(ext.dim(0)) * dimY * dimZ;
+    int keyBits = 1, triangleBits = 1;
+    while ((uint64_t(1) << keyBits) < voxelCount) ++keyBits;
+    while ((uint64_t(1) << triangleBits) < nTri) ++triangleBits;
+    VDBVOX_CHECK(keyBits + triangleBits <= 64, "a grid of ", voxelCount, " voxels with ", nTri,
+                 " triangles is beyond the voxelizer's 64-bit hit keys; use a coarser --res or --voxel-size");
+    const uint64_t triangleMask = (uint64_t(1) << triangleBits) - 1;
+
+    // Index-space vertices of triangle t.
+    auto corners = [&](size_t t, DVec3& a, DVec3& b, DVec3& c) {
+        const auto& tri = mesh.triangles[t];
+        a = xform.worldToIndex(mesh.positions[tri[0]]);
+        b = xform.worldToIndex(mesh.positions[tri[1]]);
+        c = xform.worldToIndex(mesh.positions[tri[2]]);
+    };
+
     // Triangles in fixed chunks: each chunk's hits in one vector, concatenated
-    // in chunk order, so scheduling cannot change the result.
+    // in chunk order, so scheduling cannot change the result — and the hits
+    // arrive in ascending triangle order, which the stable sort keeps.
     constexpr size_t kChunk = 2048;
     const size_t chunks = (nTri + kChunk - 1) / kChunk;
-    std::vector<std::vector<Hit>> chunkHits(chunks);
+    std::vector<std::vector<uint64_t>> chunkHits(chunks);
     std::vector<uint64_t> chunkTests(chunks, 0), chunkZero(chunks, 0);
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     Progress progress("voxelizing", chunks);
@@ -183,10 +243,8 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
             auto& hits = chunkHits[ci];
             const size_t t0 = ci * kChunk, t1 = std::min(nTri, t0 + kChunk);
             for (size_t t = t0; t < t1; ++t) {
-                const auto& tri = mesh.triangles[t];
-                const DVec3 a = xform.worldToIndex(mesh.positions[tri[0]]);
-                const DVec3 b = xform.worldToIndex(mesh.positions[tri[1]]);
-                const DVec3 c = xform.worldToIndex(mesh.positions[tri[2]]);
+                DVec3 a, b, c;
+                corners(t, a, b, c);
                 const DVec3 normal = glm::cross(b - a, c - a);
                 if (glm::dot(normal, normal) == 0.0) {
                     ++chunkZero[ci];
@@ -199,47 +257,20 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                     imin[k] = std::max<int32_t>(ext.min[k], int32_t(std::ceil(lo[k])) - 1);
                     imax[k] = std::min<int32_t>(ext.max[k], int32_t(std::floor(hi[k])));
                 }
-                const int32_t material = t < mesh.triangleMaterial.size() ? mesh.triangleMaterial[t] : -1; // may be empty
-                const uint32_t flat = material >= 0 ? mesh.materials[size_t(material)].diffuse.packed()
-                                                    : kDefaultMeshColour.packed();
-                // A textured material with texture coordinates on this triangle:
-                // each voxel takes the texel at the surface point nearest its centre.
-                const Texture* texture = material >= 0 ? mesh.materials[size_t(material)].texture.get() : nullptr;
-                const std::array<uint32_t, 3>* uv =
-                    texture && t < mesh.triangleTexcoords.size() && mesh.triangleTexcoords[t][0] != kNoTexcoord
-                        ? &mesh.triangleTexcoords[t]
-                        : nullptr;
-                const float materialAlpha = material >= 0 ? mesh.materials[size_t(material)].diffuse.af() : 1.0f;
+                const TriangleBoxTest box(a, b, c, normal);
                 for (int32_t x = imin[0]; x <= imax[0]; ++x)
                     for (int32_t y = imin[1]; y <= imax[1]; ++y)
                         for (int32_t z = imin[2]; z <= imax[2]; ++z) {
                             ++chunkTests[ci];
-                            const DVec3 centre(x + 0.5, y + 0.5, z + 0.5);
-                            const bool touches = mode == SurfaceMode::Thin
-                                                     ? triangleTouchesVoxelThin(a - centre, b - centre, c - centre, normal)
-                                                     : triangleTouchesBox(a - centre, b - centre, c - centre, normal);
+                            const bool touches =
+                                mode == SurfaceMode::Thin
+                                    ? triangleTouchesVoxelThin(a - DVec3(x + 0.5, y + 0.5, z + 0.5),
+                                                               b - DVec3(x + 0.5, y + 0.5, z + 0.5),
+                                                               c - DVec3(x + 0.5, y + 0.5, z + 0.5), normal)
+                                    : box.touches(x, y, z);
                             if (!touches) continue;
-                            uint32_t colour = flat;
-                            if (uv) {
-                                const DVec3 w = closestBarycentric(centre, a, b, c);
-                                const glm::vec2 &uv0 = mesh.texcoords[(*uv)[0]], &uv1 = mesh.texcoords[(*uv)[1]],
-                                                &uv2 = mesh.texcoords[(*uv)[2]];
-                                const Rgba8 texel = texture->sample(w.x * uv0.x + w.y * uv1.x + w.z * uv2.x,
-                                                                    w.x * uv0.y + w.y * uv1.y + w.z * uv2.y);
-                                colour = Rgba8::fromFloat(texel.rf(), texel.gf(), texel.bf(), texel.af() * materialAlpha).packed();
-                                if ((colour & 0xffu) == 0) colour |= 1u; // a transparent texel still marks the surface
-                            } else if (material < 0 && vertexColours) {
-                                const DVec3 w = closestBarycentric(centre, a, b, c);
-                                const Rgba8 ca = mesh.vertexColours[tri[0]], cb = mesh.vertexColours[tri[1]],
-                                            cc = mesh.vertexColours[tri[2]];
-                                colour = Rgba8::fromFloat(float(w.x * ca.rf() + w.y * cb.rf() + w.z * cc.rf()),
-                                                          float(w.x * ca.gf() + w.y * cb.gf() + w.z * cc.gf()),
-                                                          float(w.x * ca.bf() + w.y * cb.bf() + w.z * cc.bf()),
-                                                          float(w.x * ca.af() + w.y * cb.af() + w.z * cc.af()))
-                                             .packed();
-                                if ((colour & 0xffu) == 0) colour |= 1u;
-                            }
-                            hits.push_back({packCoord(x, y, z), uint32_t(t), colour});
+                            const uint64_t voxel = (uint64_t(x) * dimY + uint64_t(y)) * dimZ + uint64_t(z);
+                            hits.push_back((voxel << triangleBits) | uint64_t(t));
                         }
             }
         });
@@ -247,24 +278,32 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
     progress.finish();
     size_t total = 0;
     for (const auto& h : chunkHits) total += h.size();
-    std::vector<Hit> all;
+    std::vector<uint64_t> all;
     all.reserve(total);
     for (auto& h : chunkHits) {
         all.insert(all.end(), h.begin(), h.end());
-        std::vector<Hit>().swap(h);
+        std::vector<uint64_t>().swap(h);
     }
+    // By voxel, stably: the first hit of each voxel is its lowest triangle.
+    arena.execute([&] { stableRadixSort(all, [triangleBits](uint64_t w) { return w >> triangleBits; }); });
+    size_t unique = 0;
+    for (size_t i = 0; i < all.size(); ++i)
+        if (unique == 0 || (all[i] >> triangleBits) != (all[unique - 1] >> triangleBits)) all[unique++] = all[i];
+    all.resize(unique);
+
+    // The winning triangle's colour: its texture at the surface point nearest
+    // the voxel centre, else its material's Kd, else its vertex colours there.
+    std::vector<VoxelRecord> out(unique);
     arena.execute([&] {
-        tbb::parallel_sort(all.begin(), all.end(), [](const Hit& p, const Hit& q) {
-            return p.key != q.key ? p.key < q.key : p.triangle < q.triangle;
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, unique, 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t i = r.begin(); i != r.end(); ++i) {
+                const uint64_t voxel = all[i] >> triangleBits;
+                const size_t t = size_t(all[i] & triangleMask);
+                const Coord coord(int32_t(voxel / (dimY * dimZ)), int32_t(voxel / dimZ % dimY), int32_t(voxel % dimZ));
+                out[i] = {coord, Rgba8(surfaceColour(mesh, t, coord, vertexColours, corners))};
+            }
         });
     });
-    std::vector<VoxelRecord> out;
-    out.reserve(all.size());
-    for (size_t i = 0; i < all.size(); ++i) {
-        if (i > 0 && all[i].key == all[i - 1].key) continue; // lowest triangle index kept
-        const uint64_t k = all[i].key;
-        out.push_back({Coord(int32_t(k >> 42), int32_t((k >> 21) & 0x1fffff), int32_t(k & 0x1fffff)), Rgba8(all[i].colour)});
-    }
     if (stats) {
         stats->triangles = nTri;
         stats->zeroAreaTriangles = 0;
