@@ -209,15 +209,18 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
     const size_t nTri = mesh.triangles.size();
     const bool vertexColours = mesh.vertexColours.size() == mesh.positions.size() && !mesh.vertexColours.empty();
 
-    // A hit is one 8-byte word: the voxel's linear index above the triangle's.
-    // Colours are worked out after de-duplication, for the surviving hits only.
-    const uint64_t dimY = uint64_t(ext.dim(1)), dimZ = uint64_t(ext.dim(2));
-    const uint64_t voxelCount = uint64_t(ext.dim(0)) * dimY * dimZ;
-    int keyBits = 1, triangleBits = 1;
-    while ((uint64_t(1) << keyBits) < voxelCount) ++keyBits;
-    while ((uint64_t(1) << triangleBits) < nTri) ++triangleBits;
-    VDBVOX_CHECK(keyBits + triangleBits <= 64, "a grid of ", voxelCount, " voxels with ", nTri,
-                 " triangles is beyond the voxelizer's 64-bit hit keys; use a coarser --res or --voxel-size");
+    // A hit is one 8-byte word: the voxel's coordinates (bit fields, x major:
+    // the x-major order of the output) above the triangle's index.  Colours
+    // are worked out after de-duplication, for the surviving hits only.
+    auto bitsFor = [](uint64_t n) {
+        int b = 1;
+        while ((uint64_t(1) << b) < n) ++b;
+        return b;
+    };
+    const int yBits = bitsFor(uint64_t(ext.dim(1))), zBits = bitsFor(uint64_t(ext.dim(2)));
+    const int keyBits = bitsFor(uint64_t(ext.dim(0))) + yBits + zBits, triangleBits = bitsFor(nTri);
+    VDBVOX_CHECK(keyBits + triangleBits <= 64, "a grid of ", ext.dim(0), "x", ext.dim(1), "x", ext.dim(2), " voxels with ",
+                 nTri, " triangles is beyond the voxelizer's 64-bit hit keys; use a coarser --res or --voxel-size");
     const uint64_t triangleMask = (uint64_t(1) << triangleBits) - 1;
 
     // Index-space vertices of triangle t.
@@ -242,12 +245,15 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
             progress.advance();
             auto& hits = chunkHits[ci];
             const size_t t0 = ci * kChunk, t1 = std::min(nTri, t0 + kChunk);
+            hits.reserve(4 * (t1 - t0));
+            // Counted locally: neighbouring chunks' counters share a cache line.
+            uint64_t tests = 0, zeroArea = 0;
             for (size_t t = t0; t < t1; ++t) {
                 DVec3 a, b, c;
                 corners(t, a, b, c);
                 const DVec3 normal = glm::cross(b - a, c - a);
                 if (glm::dot(normal, normal) == 0.0) {
-                    ++chunkZero[ci];
+                    ++zeroArea;
                     continue;
                 }
                 const DVec3 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
@@ -261,7 +267,7 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                 for (int32_t x = imin[0]; x <= imax[0]; ++x)
                     for (int32_t y = imin[1]; y <= imax[1]; ++y)
                         for (int32_t z = imin[2]; z <= imax[2]; ++z) {
-                            ++chunkTests[ci];
+                            ++tests;
                             const bool touches =
                                 mode == SurfaceMode::Thin
                                     ? triangleTouchesVoxelThin(a - DVec3(x + 0.5, y + 0.5, z + 0.5),
@@ -269,38 +275,50 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                                                                c - DVec3(x + 0.5, y + 0.5, z + 0.5), normal)
                                     : box.touches(x, y, z);
                             if (!touches) continue;
-                            const uint64_t voxel = (uint64_t(x) * dimY + uint64_t(y)) * dimZ + uint64_t(z);
+                            const uint64_t voxel = (uint64_t(x) << (yBits + zBits)) | (uint64_t(y) << zBits) | uint64_t(z);
                             hits.push_back((voxel << triangleBits) | uint64_t(t));
                         }
             }
+            chunkTests[ci] = tests;
+            chunkZero[ci] = zeroArea;
         });
     });
     progress.finish();
-    size_t total = 0;
-    for (const auto& h : chunkHits) total += h.size();
-    std::vector<uint64_t> all;
-    all.reserve(total);
-    for (auto& h : chunkHits) {
-        all.insert(all.end(), h.begin(), h.end());
-        std::vector<uint64_t>().swap(h);
-    }
-    // By voxel, stably: the first hit of each voxel is its lowest triangle.
-    arena.execute([&] { stableRadixSort(all, [triangleBits](uint64_t w) { return w >> triangleBits; }); });
-    size_t unique = 0;
-    for (size_t i = 0; i < all.size(); ++i)
-        if (unique == 0 || (all[i] >> triangleBits) != (all[unique - 1] >> triangleBits)) all[unique++] = all[i];
-    all.resize(unique);
-
-    // The winning triangle's colour: its texture at the surface point nearest
-    // the voxel centre, else its material's Kd, else its vertex colours there.
-    std::vector<VoxelRecord> out(unique);
+    std::vector<size_t> chunkStart(chunks + 1, 0);
+    for (size_t ci = 0; ci < chunks; ++ci) chunkStart[ci + 1] = chunkStart[ci] + chunkHits[ci].size();
+    std::vector<uint64_t> all(chunkStart[chunks]);
+    std::vector<VoxelRecord> out;
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, unique, 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
-            for (size_t i = r.begin(); i != r.end(); ++i) {
+        tbb::parallel_for(size_t(0), chunks, [&](size_t ci) {
+            std::copy(chunkHits[ci].begin(), chunkHits[ci].end(), all.begin() + std::ptrdiff_t(chunkStart[ci]));
+            std::vector<uint64_t>().swap(chunkHits[ci]);
+        });
+        // By voxel, stably: the first hit of each voxel is its lowest triangle.
+        stableRadixSort(all, [triangleBits](uint64_t w) { return w >> triangleBits; });
+        // One record per voxel, in blocks: count each block's first hits,
+        // then write them at the block's offset — with the winning
+        // triangle's colour: its texture at the surface point nearest the
+        // voxel centre, else its material's Kd, else its vertex colours there.
+        auto firstOfVoxel = [&](size_t i) { return i == 0 || (all[i] >> triangleBits) != (all[i - 1] >> triangleBits); };
+        constexpr size_t kBlock = size_t(1) << 16;
+        const size_t blocks = (all.size() + kBlock - 1) / kBlock;
+        std::vector<size_t> blockStart(blocks + 1, 0);
+        tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+            size_t n = 0;
+            for (size_t i = b * kBlock, e = std::min(all.size(), i + kBlock); i < e; ++i) n += firstOfVoxel(i) ? 1 : 0;
+            blockStart[b + 1] = n;
+        });
+        for (size_t b = 0; b < blocks; ++b) blockStart[b + 1] += blockStart[b];
+        out.resize(blockStart[blocks]);
+        const uint64_t yMask = (uint64_t(1) << yBits) - 1, zMask = (uint64_t(1) << zBits) - 1;
+        tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+            size_t o = blockStart[b];
+            for (size_t i = b * kBlock, e = std::min(all.size(), i + kBlock); i < e; ++i) {
+                if (!firstOfVoxel(i)) continue;
                 const uint64_t voxel = all[i] >> triangleBits;
-                const size_t t = size_t(all[i] & triangleMask);
-                const Coord coord(int32_t(voxel / (dimY * dimZ)), int32_t(voxel / dimZ % dimY), int32_t(voxel % dimZ));
-                out[i] = {coord, Rgba8(surfaceColour(mesh, t, coord, vertexColours, corners))};
+                const Coord coord(int32_t(voxel >> (yBits + zBits)), int32_t((voxel >> zBits) & yMask),
+                                  int32_t(voxel & zMask));
+                out[o++] = {coord, Rgba8(surfaceColour(mesh, size_t(all[i] & triangleMask), coord, vertexColours, corners))};
             }
         });
     });
