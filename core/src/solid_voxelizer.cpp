@@ -8,6 +8,7 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
@@ -155,21 +156,48 @@ std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& pl
             return p.column != q.column ? p.column < q.column : (p.z != q.z ? p.z < q.z : p.colour < q.colour);
         });
     });
-    std::vector<VoxelRecord> voxels;
+    // Pairs (entry, exit) per column: centres strictly between them are
+    // inside.  An odd count can only come from a grid that cuts the mesh: the
+    // last crossing then has no partner and is ignored.  The voxels are
+    // counted per column first, so the records are written once, in
+    // parallel, straight into place (9 M of them for a 512^3 solid).
+    struct Column {
+        size_t first, end; ///< its crossings in `all`
+        size_t voxelStart; ///< its first record in `voxels`
+    };
+    auto spanOf = [&](size_t k, int32_t& z0, int32_t& z1) {
+        z0 = std::max<int32_t>(0, int32_t(std::ceil(all[k].z - 0.5)));
+        z1 = std::min<int32_t>(int32_t(nz - 1), int32_t(std::ceil(all[k + 1].z - 0.5)) - 1);
+    };
+    std::vector<Column> columns;
+    size_t total = 0;
     for (size_t i = 0; i < all.size();) {
         size_t j = i;
         while (j < all.size() && all[j].column == all[i].column) ++j;
-        const int32_t x = int32_t(all[i].column / uint64_t(ny)), y = int32_t(all[i].column % uint64_t(ny));
-        // Pairs (entry, exit): centres strictly between them are inside.  An
-        // odd count can only come from a grid that cuts the mesh: the last
-        // crossing then has no partner and is ignored.
+        columns.push_back({i, j, total});
         for (size_t k = i; k + 1 < j; k += 2) {
-            const int32_t z0 = std::max<int32_t>(0, int32_t(std::ceil(all[k].z - 0.5)));
-            const int32_t z1 = std::min<int32_t>(int32_t(nz - 1), int32_t(std::ceil(all[k + 1].z - 0.5)) - 1);
-            for (int32_t z = z0; z <= z1; ++z) voxels.push_back({Coord(x, y, z), Rgba8(all[k].colour)});
+            int32_t z0, z1;
+            spanOf(k, z0, z1);
+            total += size_t(std::max(0, z1 - z0 + 1));
         }
         i = j;
     }
+    std::vector<VoxelRecord> voxels(total);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, columns.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t c = r.begin(); c != r.end(); ++c) {
+                const Column& col = columns[c];
+                const int32_t x = int32_t(all[col.first].column / uint64_t(ny)), y = int32_t(all[col.first].column % uint64_t(ny));
+                size_t o = col.voxelStart;
+                for (size_t k = col.first; k + 1 < col.end; k += 2) {
+                    int32_t z0, z1;
+                    spanOf(k, z0, z1);
+                    const Rgba8 colour(all[k].colour);
+                    for (int32_t z = z0; z <= z1; ++z) voxels[o++] = {Coord(x, y, z), colour};
+                }
+            }
+        });
+    });
     // Columns come in (x, y) order and z rises within each: already sorted by Coord.
     if (stats) {
         stats->triangles = nTri;
