@@ -25,11 +25,12 @@ case "${1:-}" in
 prepare)
   "$repo_root/scripts/setup.sh"
   build_dir="${VDBVOX_BUILD_DIR:-$repo_root/build}"
-  cmake --build "$build_dir" --target vdbvox_gpu_tests bench_gpu
+  cmake --build "$build_dir" --target vdbvox_gpu_tests bench_gpu vdbvox_image_io
   rm -rf "$bundle" && mkdir -p "$bundle/lib"
-  cp "$build_dir/tests/vdbvox_gpu_tests" "$build_dir/benchmarks/bench_gpu" "$bundle/"
+  # The image plugin sits beside the programs, where they look for it.
+  cp "$build_dir/tests/vdbvox_gpu_tests" "$build_dir/benchmarks/bench_gpu" "$build_dir/bin/libvdbvox_image_io.so" "$bundle/"
   # Libraries outside glibc/libstdc++ travel along (the device has none of them).
-  for bin in "$bundle/vdbvox_gpu_tests" "$bundle/bench_gpu"; do
+  for bin in "$bundle/vdbvox_gpu_tests" "$bundle/bench_gpu" "$bundle/libvdbvox_image_io.so"; do
     ldd "$bin" | awk '/=> \// {print $3}' | while read -r lib; do
       case "$(basename "$lib")" in
         libc.so*|libm.so*|libdl.so*|libpthread.so*|librt.so*|ld-linux*|libgcc_s.so*|libstdc++.so*) ;;

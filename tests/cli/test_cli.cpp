@@ -404,6 +404,31 @@ TEST(Cli, ProgressBarOnlyWhenStderrIsATerminalOrForced)
     EXPECT_NE(forced.output.find("generating [##############################] 100%"), std::string::npos) << forced.output;
 }
 
+// Image files go through a plugin loaded on demand (core/src/image_codec.h):
+// commands that touch no image never need it, and without it an image
+// command fails with a sentence naming the plugin, leaving no file behind.
+TEST(Cli, ImagePluginLoadsOnlyForImagesAndItsAbsenceIsExplained)
+{
+    vdbvox::test::TempDir dir;
+    const std::string noPlugin = "VDBVOX_IMAGE_PLUGIN=" + dir.file("missing.so");
+    const RunResult gen = runTool("generate torus --res 32 -o t.mxo", dir, noPlugin);
+    ASSERT_EQ(gen.exitCode, 0) << gen.output;
+    const RunResult conv = runTool("convert t.mxo t.vdb", dir, noPlugin);
+    ASSERT_EQ(conv.exitCode, 0) << conv.output;
+    const RunResult info = runTool("info t.vdb", dir, noPlugin);
+    ASSERT_EQ(info.exitCode, 0) << info.output;
+
+    const RunResult render = runTool("render t.mxo -o t.png", dir, noPlugin);
+    EXPECT_EQ(render.exitCode, 1) << render.output;
+    EXPECT_NE(render.output.find("libvdbvox_image_io.so, which could not be loaded"), std::string::npos) << render.output;
+    EXPECT_NE(render.output.find("missing.so: no such file"), std::string::npos) << render.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("t.png")));
+
+    const RunResult rendered = runTool("render t.mxo -o t.png --size 64x48", dir); // found beside the program
+    ASSERT_EQ(rendered.exitCode, 0) << rendered.output;
+    EXPECT_TRUE(std::filesystem::exists(dir.file("t.png")));
+}
+
 #if !defined(_WIN32)
 namespace {
 
