@@ -16,6 +16,7 @@
 #include <nanovdb/util/NanoToOpenVDB.h>
 #include <nanovdb/util/OpenToNanoVDB.h>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -251,23 +252,34 @@ void VdbVolume::save(const std::string& path) const
                                                                                    mImpl->extent.max.y,
                                                                                    mImpl->extent.max.z)));
     colour->setSaveFloatAsHalf(false);
-    // Density (alpha in 0..1) on the same topology, so Houdini and Blender show a fog.
+    // Density (alpha in 0..1) on the same topology, so Houdini and Blender
+    // show a fog: leaf by leaf in parallel (each density leaf reads the
+    // colour leaf at its origin), then the few tiles.
     auto density = openvdb::FloatGrid::create(0.0f);
     density->setTree(openvdb::FloatTree::Ptr(new openvdb::FloatTree(colour->tree(), 0.0f, openvdb::TopologyCopy())));
     density->setName(kDensityGridName);
     density->setTransform(colour->transform().copy());
     density->setGridClass(openvdb::GRID_FOG_VOLUME);
+    auto alphaOf = [](int32_t packed) { return float(uint32_t(packed) & 0xffu) / 255.0f; };
     {
-        openvdb::FloatGrid::Accessor acc = density->getAccessor();
-        for (auto it = colour->cbeginValueOn(); it; ++it) {
-            const float alpha = float(uint32_t(*it) & 0xffu) / 255.0f;
-            if (it.isVoxelValue()) acc.setValueOn(it.getCoord(), alpha);
-            else density->tree().addTile(it.getLevel(), it.getCoord(), alpha, true);
-        }
+        std::vector<openvdb::FloatTree::LeafNodeType*> leaves;
+        density->tree().getNodes(leaves);
+        const openvdb::Int32Tree& colours = colour->tree();
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t i = r.begin(); i != r.end(); ++i) {
+                const auto* source = colours.probeConstLeaf(leaves[i]->origin());
+                for (auto it = leaves[i]->beginValueOn(); it; ++it) it.setValue(alphaOf(source->getValue(it.pos())));
+            }
+        });
+        for (auto it = colour->cbeginValueOn(); it; ++it)
+            if (!it.isVoxelValue()) density->tree().addTile(it.getLevel(), it.getCoord(), alphaOf(*it), true);
     }
     const std::string temp = temporarySiblingPath(path);
     try {
         openvdb::io::File file(temp);
+        // ZIP, not the faster Blosc: OpenVDB 10's Blosc reader crashes on a
+        // damaged block (VdbImport.DamagedFilesAreClearErrors), where zlib
+        // reports the damage and the load fails with a sentence.
         file.setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
         openvdb::GridPtrVec grids{colour, density};
         openvdb::MetaMap meta;
