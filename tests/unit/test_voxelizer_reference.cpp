@@ -7,11 +7,14 @@
 #include "vdbvox/voxelizer.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/intersections.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <queue>
 #include <set>
 #include <unordered_set>
@@ -169,4 +172,64 @@ TEST(VoxelizerReference, InconsistentOrientationIsNamed)
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("3 inconsistently oriented edges"), std::string::npos) << e.what();
     }
+}
+
+// Our closed-mesh check (edge uses counted by vertex position, so it can name
+// "223 boundary edges" on any soup) against CGAL's Polygon_mesh_processing on
+// every shared mesh: where CGAL can make a polygon mesh of the soup (after
+// merging duplicate points, as we weld), that soup is manifold and
+// consistently oriented, so we must find no non-manifold and no inconsistent
+// edge, exactly CGAL's border edges as boundary edges, and call it closed
+// exactly when CGAL::is_closed does.  (Soups CGAL cannot make a mesh of —
+// non-manifold edges or vertices, degenerate faces — are counted, not
+// compared: a pinched vertex still bounds a volume for the column-parity fill.)
+TEST(VoxelizerReference, ClosedCheckAgreesWithCgalPolygonMeshProcessing)
+{
+    REQUIRE_SHARED(root, "meshes");
+    namespace PMP = CGAL::Polygon_mesh_processing;
+    using Point = K::Point_3;
+    std::vector<std::string> files;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
+        const std::string ext = e.path().extension().string();
+        if (ext == ".ply" || ext == ".obj" || ext == ".off" || ext == ".stl") files.push_back(e.path().string());
+    }
+    std::sort(files.begin(), files.end());
+    int compared = 0, closedBoth = 0, openBoth = 0, notPolygonMesh = 0;
+    for (const std::string& file : files) {
+        Mesh mesh;
+        try {
+            mesh = loadMesh(file);
+        } catch (const Error&) {
+            continue; // unreadable files are the loaders' tests' business
+        }
+        if (mesh.triangles.empty() || mesh.triangles.size() > 300000) continue; // the biggest scans: time
+        const ClosedMeshCheck ours = checkClosedMesh(mesh);
+        std::vector<Point> points;
+        for (const DVec3& p : mesh.positions) points.emplace_back(p.x, p.y, p.z);
+        std::vector<std::vector<size_t>> polygons;
+        for (const auto& t : mesh.triangles) polygons.push_back({t[0], t[1], t[2]});
+        PMP::merge_duplicate_points_in_polygon_soup(points, polygons);
+        const bool degenerate = std::any_of(polygons.begin(), polygons.end(), [](const std::vector<size_t>& p) {
+            return p[0] == p[1] || p[1] == p[2] || p[0] == p[2];
+        });
+        if (degenerate || !PMP::is_polygon_soup_a_polygon_mesh(polygons)) {
+            ++notPolygonMesh;
+            continue;
+        }
+        CGAL::Surface_mesh<Point> sm;
+        PMP::polygon_soup_to_polygon_mesh(points, polygons, sm);
+        uint64_t border = 0;
+        for (auto e : sm.edges()) border += sm.is_border(e) ? 1 : 0;
+        EXPECT_EQ(ours.nonManifoldEdges, 0u) << file;
+        EXPECT_EQ(ours.inconsistentEdges, 0u) << file;
+        EXPECT_EQ(ours.boundaryEdges, border) << file;
+        EXPECT_EQ(ours.problem().empty(), CGAL::is_closed(sm)) << file << ": " << ours.problem();
+        ++compared;
+        (CGAL::is_closed(sm) ? closedBoth : openBoth)++;
+    }
+    std::printf("[ info ] %d meshes compared with CGAL (%d closed, %d open), %d not a polygon mesh for CGAL\n", compared,
+                closedBoth, openBoth, notPolygonMesh);
+    EXPECT_GE(compared, 5);
+    EXPECT_GE(closedBoth, 1);
+    EXPECT_GE(openBoth, 1);
 }
