@@ -80,4 +80,9 @@ if(VDBVOX_REPORT_PYTHON)
                    --expect ${_vdbvox_benchmarks})
   set_tests_properties(bench_report_quick PROPERTIES LABELS bench-quick TIMEOUT 120
                        FIXTURES_REQUIRED bench_quick_results)
+  # The report's verdicts from records with chosen figures (met / NOT MET /
+  # not measured, the E4 table from a GPU record, skipped benchmarks).
+  add_test(NAME bench_report_selftest
+           COMMAND ${VDBVOX_REPORT_PYTHON} ${PROJECT_SOURCE_DIR}/tests/report/test_bench_report.py)
+  set_tests_properties(bench_report_selftest PROPERTIES LABELS bench-quick TIMEOUT 120)
 endif()

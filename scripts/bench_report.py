@@ -309,11 +309,16 @@ class Report:
         self.w("Thesis (Bunny2k…35k at 512^3, 4 cores): " + ", ".join(
             f"{tri // 1000}k: {ms:,} ms / {vox:,} voxels" for tri, ms, vox, _ in THESIS_T43) + ".")
         self.w()
-        self.w("Reading: the voxel count barely moves (the same surface), and time falls as triangles increase — the "
-               "opposite of the thesis's trend: each triangle tests every voxel of its bounding box, whose volume grows "
-               "with the cube of the triangle's size while its surface voxels grow with the square. Walking each "
-               "triangle column by column over its dominant-axis projection would make the cost follow the surface "
-               "voxels instead.")
+        lo, hi = t.rows[0], t.rows[-1]
+        change = 100.0 * (hi["voxels"] - lo["voxels"]) / lo["voxels"]
+        self.w(f"Reading: from {num(lo['triangles'])} to {num(hi['triangles'])} triangles the voxel count changes by "
+               f"{change:+.1f}% (the same surface) and the voxelize time goes from {num(lo['voxelize_ms'])} to "
+               f"{num(hi['voxelize_ms'])} ms" + (", like the thesis's (1,626 ms at 2k, 1,040 ms at 35k); " if
+                hi["voxelize_ms"] < lo["voxelize_ms"] else ", unlike the thesis's fall (1,626 ms at 2k, 1,040 ms at 35k); ")
+               + "two costs pull against each other: each triangle tests every voxel of its bounding box, whose volume grows with the "
+               "cube of the triangle's size while its surface voxels grow with the square (so a coarse decimation's "
+               "few large triangles test more candidates), while many small triangles pay more per-triangle set-up "
+               "and more duplicate hits (neighbours share voxels), which the sort then removes.")
         self.w()
         if self.plots.plt:
             plt = self.plots.plt
@@ -361,9 +366,10 @@ class Report:
             f"{res}: voxelize {vms:,} ms, {vox:,} voxels, octree build {bms:,} ms" for res, vms, vox, bms in THESIS_T44)
             + "; render at 512^3, 1080p, 8 threads: 1,090 ms.")
         self.w()
-        self.w("What limits them: the voxelizer's cost is the (voxel, triangle) sort of ~3x duplicated hits after the "
-               "SAT tests; per-chunk sorted runs merged in order, or binning triangles by brick, are the next steps. "
-               "The octree bulk build is a parallel MSD radix sort of the voxel keys (cache-sized buckets) plus one "
+        self.w("What limits them: the voxelizer tests every voxel of each triangle's bounding box (about twice the "
+               "voxels it keeps) and radix-sorts the hits, of which neighbouring triangles produce about three per "
+               "voxel; walking each triangle column by column over its dominant-axis projection would cut the "
+               "candidates on large triangles. The octree bulk build is a parallel MSD radix sort of the voxel keys (cache-sized buckets) plus one "
                "pass per level, the lower levels built per subtree in parallel; at 1024^3 and above the padded grid "
                "needs a cube one level deeper, whose 33-bit keys no longer pack with the colour into 8 bytes. The "
                "render spends most of its time in the octree walk's re-descent from the common ancestor at each "
@@ -580,10 +586,11 @@ class Report:
                 self.w(md(["command", "s", "spread", "speed-up"],
                           [(f"`{r['command']}`", num(r["seconds"], 3), num(r["spread_pct"], 0) + "%",
                             f"{r['speedup']:.2f}x") for r in t.rows]))
-                self.w("What limits it: a fifth of a second of our run is process start-up — the dynamic loader "
-                       "resolving symbols across the few hundred shared libraries that OpenImageIO and OpenVDB pull "
-                       "in (`vdbvox --version` alone) — then voxelizing and building. Loading image I/O only when an "
-                       "image is written, and the voxelizer work of E2, are the ways to 10x.")
+                self.w("Reading: our process start-up is a few hundredths of a second since OpenImageIO (about 260 "
+                       "shared libraries) loads only when an image is touched; the rest is reading the PLY, voxelizing "
+                       "and building. Into .vdb, most of the difference is OpenVDB's own ZIP-compressed write of the "
+                       "colour and density grids (Blosc would be faster, but OpenVDB 10's Blosc reader crashes on a "
+                       "damaged block, so our files stay ZIP).")
             else:
                 self.w(f"The {s.get('mesh')} (watertight), level set d={s.get('resolution')} by vdb_tool; vdb_render's "
                        f"own ray-tracing time; vdbvox renders the {num(s.get('voxels'))} voxels on the zero crossing; "

@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""test_bench_report.py — scripts/bench_report.py on records whose figures we
+choose: the headline targets must read met / NOT MET / not measured from the
+numbers (never from a hard-coded verdict), a GPU record must fill E4, and a
+skipped benchmark must be reported with its reason.  (ctest: bench_report_selftest)
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+REPORT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "bench_report.py")
+MACHINE = {"cpu": "Test CPU", "hardware_threads": 2, "memory_bytes": 8 << 30}
+
+
+def record(name, tables, settings=None, skipped=None):
+    return {"benchmark": name, "preset": "full", "date": "2026-01-02T03:04:05Z", "machine": MACHINE,
+            "settings": settings or {}, "skipped": skipped or [], "tables": tables}
+
+
+def bunny(octree_512_render, octree_1024_build):
+    cols = ["res", "voxels", "voxelize_ms", "backend", "build_ms", "build_spread_pct", "memory_bytes",
+            "bytes_per_voxel", "render_ms", "render_spread_pct", "shadows_ms"]
+    rows = []
+    for res, vox in ((256, 200000), (512, 900000), (1024, 3600000)):
+        rows.append([res, vox, 40.0 * res / 256, "octree", 20.0 if res == 512 else octree_1024_build, 5.0, vox * 6,
+                     6.0, octree_512_render, 3.0, 2.0 * octree_512_render if res == 512 else None])
+        rows.append([res, vox, 40.0 * res / 256, "vdb", 30.0, 5.0, vox * 36, 36.0, 300.0, 3.0, None])
+    return record("bench_bunny", [{"name": "resolution", "caption": "", "columns": cols, "rows": rows}],
+                  {"triangles": 69451, "image": "1920x1080", "threads": 2, "repetitions": 5})
+
+
+def run(records):
+    with tempfile.TemporaryDirectory() as d:
+        for r in records:
+            with open(os.path.join(d, r["benchmark"] + ".json"), "w") as f:
+                json.dump(r, f)
+        out = os.path.join(d, "report", "BENCHMARKS.md")
+        subprocess.run([sys.executable, REPORT, d, "--out", out], check=True, stdout=subprocess.DEVNULL)
+        with open(out) as f:
+            text = f.read()
+        assert os.path.exists(os.path.join(d, "csv", "bench_bunny_resolution.csv")), "no CSV written"
+        return text
+
+
+def expect(text, line):
+    if line not in text:
+        sys.exit(f"missing from the report: {line!r}\n---\n{text}")
+
+
+def main():
+    gpu = record("bench_gpu", [{"name": "cpu_cuda", "caption": "", "columns": ["backend", "pixels", "cpu_ms", "cuda_ms",
+                                                                                 "speedup", "grays_per_s", "upload_ms"],
+                                "rows": [["octree", 2073600, 150.0, 5.0, 30.0, 0.41, 2.0]]}],
+                 {"gpu": "Test GPU", "cpu_threads": 2, "scene": "torus", "resolution": 512})
+    skipped = record("bench_grid", [], skipped=[{"what": "bench_grid", "why": "bun_zipper.ply is not present"}])
+
+    text = run([bunny(140.0, 120.0), gpu, skipped])
+    expect(text, "| 6 renderer | octree first hit 512^3 1080p 2 threads <= 150 ms | 140.0 ms | met |")
+    expect(text, "| 5 octree | build at 1024^3 <= 150 ms | 120.0 ms | met |")
+    expect(text, "| 6 renderer | shadows <= 2.5x first hit | 2.00x | met |")
+    expect(text, "| 7 CUDA | CUDA renders measured on a GPU | up to 30.0x the CPU | measured |")
+    expect(text, "| octree | 2,073,600 | 150.0 | 5.00 | 30.0x |")
+    expect(text, "**Not measured**: bench_grid skipped — bun_zipper.ply is not present.")
+    expect(text, "| 3 voxelizer | solid voxelize armadillo 512^3 <= 200 ms | not measured | not measured |")
+
+    text = run([bunny(160.0, 170.0)])
+    expect(text, "| 6 renderer | octree first hit 512^3 1080p 2 threads <= 150 ms | 160.0 ms | **NOT MET** |")
+    expect(text, "| 5 octree | build at 1024^3 <= 150 ms | 170.0 ms | **NOT MET** |")
+    expect(text, "| 7 CUDA | CUDA renders measured on a GPU | not measured: bench_gpu did not run | not measured |")
+    print("bench_report self-test: passed")
+
+
+if __name__ == "__main__":
+    main()
