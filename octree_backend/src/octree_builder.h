@@ -121,11 +121,7 @@ inline const OctreeHeader& headerOf(const std::vector<uint64_t>& buffer)
 /// A view over a buffer held in host memory.
 inline OctreeView viewOf(const std::vector<uint64_t>& buffer, int lodLevel = 0)
 {
-    OctreeView v;
-    v.base = reinterpret_cast<const uint8_t*>(buffer.data());
-    v.header = headerOf(buffer);
-    v.lodLevel = lodLevel;
-    return v;
+    return OctreeView::over(reinterpret_cast<const uint8_t*>(buffer.data()), headerOf(buffer), lodLevel);
 }
 
 /// An empty tree's buffer.

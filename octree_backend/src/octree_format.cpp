@@ -167,9 +167,7 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
                   detail::concat("header says ", h.activeVoxels, " voxels, the tree holds ", voxels));
 
     // Bounds: recompute from the cells (the structure is now known to be sound).
-    OctreeView v;
-    v.base = data;
-    v.header = h;
+    const OctreeView v = OctreeView::over(data, h);
     int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
     forEachCell(v, [&](const Cell& c) {
         uint32_t x, y, z;

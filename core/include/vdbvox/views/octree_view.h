@@ -83,6 +83,23 @@ struct OctreeView {
     const uint8_t* base = nullptr; ///< start of the buffer (host or device memory)
     OctreeHeader header{};         ///< copy of the buffer's header (kernel-parameter friendly)
     int32_t lodLevel = 0;          ///< render cells no finer than 2^lodLevel (0: full detail)
+    /// The header's voxel bounds as a box, made once per view: every ray
+    /// starts by reading it, and a box rebuilt per ray on the stack costs a
+    /// store-forwarding stall (its 4-byte stores read back as 8-byte loads).
+    CoordBBox active;
+
+    /// The view of a buffer at `base` whose header is `h`.
+    static VDBVOX_HOSTDEV OctreeView over(const uint8_t* base, const OctreeHeader& h, int lodLevel = 0)
+    {
+        OctreeView v;
+        v.base = base;
+        v.header = h;
+        v.lodLevel = lodLevel;
+        if (!(h.flags & kOctreeEmpty))
+            v.active = CoordBBox(Coord(h.boundsMin[0], h.boundsMin[1], h.boundsMin[2]),
+                                 Coord(h.boundsMax[0], h.boundsMax[1], h.boundsMax[2]));
+        return v;
+    }
 
     VDBVOX_HOSTDEV OctreeView withData(const uint8_t* p) const
     {
@@ -91,12 +108,7 @@ struct OctreeView {
         return v;
     }
 
-    VDBVOX_HOSTDEV CoordBBox bounds() const
-    {
-        if (header.flags & kOctreeEmpty) return CoordBBox();
-        return CoordBBox(Coord(header.boundsMin[0], header.boundsMin[1], header.boundsMin[2]),
-                         Coord(header.boundsMax[0], header.boundsMax[1], header.boundsMax[2]));
-    }
+    VDBVOX_HOSTDEV const CoordBBox& bounds() const { return active; }
 
     VDBVOX_HOSTDEV const OctreeGroup& group(int level, uint32_t node) const
     {
@@ -213,7 +225,7 @@ struct OctreeView {
         Walker walker(*this);
         // Every step moves at least one voxel along one axis in the ray's
         // direction: 3 * 2^depth steps bound any ray (a guard against bad data).
-        return marchCells(ray, bounds(), walker, visit, 3u * (uint32_t(1) << header.depth) + 8u);
+        return marchCells(ray, active, walker, visit, 3u * (uint32_t(1) << header.depth) + 8u);
     }
 };
 static_assert(std::is_trivially_copyable_v<OctreeView>);
