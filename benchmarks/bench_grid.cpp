@@ -7,6 +7,7 @@
 // Then, at 1920x1080, first hit, first hit with shadows and accumulate per
 // renderer and thread count.  The voxel backends must render identical images
 // before any time prints, and every image must not depend on the thread count.
+// The dense baseline joins where its array fits.
 // Runs on: host.   Usage: bench_grid DATA_DIR [--quick]
 #include "bench_results.h"
 
@@ -61,7 +62,12 @@ int main(int argc, char** argv)
         {"renderer", "pixels", "size", "threads", "ms", "spread_pct", "mrays_per_s", "efficiency_pct"});
 
     std::map<std::string, std::unique_ptr<Volume>> volumes;
-    for (const char* name : {"octree", "vdb"}) {
+    // The dense baseline where it fits (4 bytes x res^3: 512^3 is 512 MiB).
+    const bool withDense = uint64_t(grid.extent.volume()) * 4 <= MemoryBudget::process().limitBytes / 2;
+    std::vector<std::string> voxelRenderers = {"octree", "vdb"};
+    if (withDense) voxelRenderers.push_back("dense");
+    else results.skipped("dense", "the dense array does not fit in half the memory budget");
+    for (const std::string& name : voxelRenderers) {
         auto v = BackendRegistry::global().require(name).create(grid.extent, grid.xform);
         v->insertBatch(voxels.data(), voxels.size());
         v->activeVoxelCount();
@@ -76,7 +82,9 @@ int main(int argc, char** argv)
         s.camera = autoFrameCamera(lo, hi, size.w, size.h, 40.0);
         s.lights = {autoLight(lo, hi, s.camera)};
         std::vector<Vec4> reference;
-        for (const std::string renderer : {"octree", "vdb", "embree1", "embree16"}) {
+        std::vector<std::string> renderers = voxelRenderers;
+        renderers.insert(renderers.end(), {"embree1", "embree16"});
+        for (const std::string& renderer : renderers) {
             double single = 0.0;
             for (int threads : threadCounts) {
                 s.threads = threads;
@@ -118,7 +126,9 @@ int main(int argc, char** argv)
                             Mode{"accumulate", RenderMode::Accumulate, false}}) {
         s.mode = mode.mode;
         s.shadows = mode.shadows;
-        for (const std::string renderer : {"octree", "vdb", "embree16"}) {
+        std::vector<std::string> renderers = voxelRenderers;
+        renderers.push_back("embree16");
+        for (const std::string& renderer : renderers) {
             if (renderer == "embree16" && mode.mode != RenderMode::First) continue; // polygons have no accumulate
             double single = 0.0;
             std::vector<Vec4> reference;
