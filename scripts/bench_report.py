@@ -558,9 +558,9 @@ class Report:
                    for r in t.rows]))
         self.w("Reading: the octree pays in the edit (buffered edits merge into a freshly assembled pointer-free "
                "buffer, O(tree) per flush) and nothing for its view; vdb pays in the view (a NanoVDB copy of the whole "
-               "grid after any change); dense rescans its array for bounds and count after an edit. Incremental paths "
-               "(patching only the changed octree groups, NanoVDB leaf updates, an incremental dense count) are the "
-               "next steps.")
+               "grid after any change); dense keeps its count and bounds as it goes and rescans (row by row) only when an "
+               "erase touches a face of its bounds. Incremental paths (patching only the changed octree groups, "
+               "NanoVDB leaf updates) are the next steps.")
         self.w()
 
     def peers(self):

@@ -38,6 +38,14 @@ struct FileHeader {
 #pragma pack(pop)
 static_assert(sizeof(FileHeader) == kHeaderBytes, "FileHeader layout is the file format");
 
+/// Whether erasing c can shrink `bounds`: only a voxel on one of its faces can.
+bool onBoundary(const Coord& c, const CoordBBox& bounds)
+{
+    for (int a = 0; a < 3; ++a)
+        if (c[a] == bounds.min[a] || c[a] == bounds.max[a]) return true;
+    return false;
+}
+
 } // namespace
 
 DenseVolume::DenseVolume(const CoordBBox& extent, const Transform& xform) : mExtent(extent)
@@ -81,7 +89,7 @@ void DenseVolume::setVoxel(const Coord& c, Rgba8 value)
     } else if (!isActive && wasActive) {
         --mActiveCount;
         std::lock_guard<std::mutex> lock(mBoundsMutex);
-        mBoundsStale = true; // the erased voxel may have been on the boundary
+        if (onBoundary(c, mBounds)) mBoundsStale = true; // may shrink the bounds: recomputed on demand
     }
 }
 
@@ -101,7 +109,7 @@ void DenseVolume::insertBatch(const VoxelRecord* voxels, size_t count)
             if (!mBoundsStale) mBounds.expand(voxels[i].coord);
         } else if (!isActive && wasActive) {
             --mActiveCount;
-            mBoundsStale = true;
+            if (onBoundary(voxels[i].coord, mBounds)) mBoundsStale = true;
         }
     }
 }
@@ -110,9 +118,7 @@ CoordBBox DenseVolume::bounds() const
 {
     std::lock_guard<std::mutex> lock(mBoundsMutex);
     if (mBoundsStale) {
-        CoordBBox b;
-        forEachActive([&b](const Coord& c, Rgba8) { b.expand(c); });
-        mBounds = b;
+        mBounds = scanBounds();
         mBoundsStale = false;
     }
     return mBounds;
@@ -133,19 +139,33 @@ void DenseVolume::forEachActive(const std::function<void(const Coord&, Rgba8)>& 
             }
 }
 
+CoordBBox DenseVolume::scanBounds() const
+{
+    // Row by row (x fastest in memory): a row's first and last set voxel
+    // bound x; a row with any set voxel bounds y and z.
+    CoordBBox b;
+    const int64_t nx = mExtent.dim(0), ny = mExtent.dim(1), nz = mExtent.dim(2);
+    for (int64_t z = 0; z < nz; ++z)
+        for (int64_t y = 0; y < ny; ++y) {
+            const uint32_t* row = mVoxels.data() + size_t((z * ny + y) * nx);
+            int64_t first = 0;
+            while (first < nx && row[first] == 0) ++first;
+            if (first == nx) continue;
+            int64_t last = nx - 1;
+            while (row[last] == 0) --last;
+            const int32_t cy = int32_t(y + mExtent.min.y), cz = int32_t(z + mExtent.min.z);
+            b.expand(Coord(int32_t(first + mExtent.min.x), cy, cz));
+            b.expand(Coord(int32_t(last + mExtent.min.x), cy, cz));
+        }
+    return b;
+}
+
 void DenseVolume::recount()
 {
     uint64_t n = 0;
-    CoordBBox b;
-    const int64_t nx = mExtent.dim(0), ny = mExtent.dim(1);
-    for (size_t i = 0; i < mVoxels.size(); ++i) {
-        if (mVoxels[i] == 0) continue;
-        ++n;
-        const int64_t x = int64_t(i) % nx, y = (int64_t(i) / nx) % ny, z = int64_t(i) / (nx * ny);
-        b.expand(Coord(int32_t(x + mExtent.min.x), int32_t(y + mExtent.min.y), int32_t(z + mExtent.min.z)));
-    }
+    for (const uint32_t v : mVoxels) n += v != 0 ? 1 : 0;
     mActiveCount = n;
-    mBounds = b;
+    mBounds = scanBounds();
     mBoundsStale = false;
 }
 

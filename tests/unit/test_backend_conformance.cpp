@@ -101,6 +101,24 @@ TEST_P(BackendConformance, ErasingEverythingLeavesAnEmptyVolume)
     EXPECT_TRUE(v->bounds().empty());
 }
 
+// Bounds follow erasures: an interior voxel leaves them, a face voxel
+// shrinks them (the dense backend only rescans for the latter).
+TEST_P(BackendConformance, BoundsShrinkOnlyWhenAFaceVoxelIsErased)
+{
+    auto v = make(32);
+    for (int x = 4; x <= 20; ++x)
+        for (int y = 6; y <= 9; ++y) v->setVoxel(Coord(x, y, 11), Rgba8(200, 100, 50, 255));
+    v->setVoxel(Coord(12, 7, 11), Rgba8());
+    EXPECT_EQ(v->bounds(), CoordBBox(Coord(4, 6, 11), Coord(20, 9, 11)));
+    for (int y = 6; y <= 9; ++y) v->setVoxel(Coord(20, y, 11), Rgba8());
+    EXPECT_EQ(v->bounds(), CoordBBox(Coord(4, 6, 11), Coord(19, 9, 11)));
+    const VoxelRecord erase[] = {{Coord(4, 6, 11), Rgba8()}, {Coord(4, 7, 11), Rgba8()}, {Coord(4, 8, 11), Rgba8()},
+                                 {Coord(4, 9, 11), Rgba8()}, {Coord(10, 6, 11), Rgba8()}};
+    v->insertBatch(erase, 5);
+    EXPECT_EQ(v->bounds(), CoordBBox(Coord(5, 6, 11), Coord(19, 9, 11)));
+    EXPECT_EQ(v->activeVoxelCount(), uint64_t(17 * 4 - 1 - 4 - 5));
+}
+
 TEST_P(BackendConformance, SaveLoadRoundTrip)
 {
     test::TempDir dir;

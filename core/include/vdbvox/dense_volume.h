@@ -52,6 +52,8 @@ private:
                size_t(c.x - mExtent.min.x);
     }
     void recount();
+    /// The bounds of the set voxels, from the array.
+    CoordBBox scanBounds() const;
 
     CoordBBox mExtent;
     std::vector<uint32_t> mVoxels;
