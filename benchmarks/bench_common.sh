@@ -1,10 +1,18 @@
 # bench_common.sh — shell helpers shared by the script benchmarks (sourced).
 # median X...: the middle value.  ratio A B: A / B.  target RATIO NEED TEXT:
 # prints whether RATIO reaches NEED ("met" or "NOT MET (Nx)").
+# bench_args "$@": sets vdbvox ($1), data ($2), preset (quick with --quick,
+# else full) and res ($3 when it is a number, else 128 quick / 512 full).
 # bench_skip NAME WHY: says why the benchmark skipped, records it, exits 0.
 # bench_record NAME: reads a JSON object (settings, peers, tables) on stdin,
 # adds the machine, date and preset, and writes $VDBVOX_BENCH_RESULTS/NAME.json
 # atomically when that variable is set (scripts/bench_report.py reads it).
+bench_args() {
+  vdbvox="$1"
+  data="$2"
+  preset=full; [[ " $* " == *" --quick "* ]] && preset=quick
+  res="${3:-}"; [[ "$res" =~ ^[0-9]+$ ]] || res=$([ "$preset" = quick ] && echo 128 || echo 512)
+}
 median() { python3 -c "import sys; v=sorted(float(x) for x in sys.argv[1:]); print(v[len(v)//2])" "$@"; }
 ratio() { python3 -c "print($1 / $2)"; }
 target() { python3 -c "r=$1; print('target: $3:', 'met' if r >= $2 else 'NOT MET (%.2fx)' % r)"; }

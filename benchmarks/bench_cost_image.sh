@@ -8,10 +8,7 @@
 # Usage: bench_cost_image.sh VDBVOX_BINARY SHARED_DATA_DIR [RES] [--quick]
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
-vdbvox="$1"
-data="$2"
-preset=full; [[ " $* " == *" --quick "* ]] && preset=quick
-res="${3:-}"; [[ "$res" =~ ^[0-9]+$ ]] || res=$([ "$preset" = quick ] && echo 128 || echo 512)
+bench_args "$@"
 size=$([ "$preset" = quick ] && echo 480x270 || echo 1920x1080)
 mesh="$data/meshes/stanford/bunny/bun_zipper.ply"
 if [ ! -f "$mesh" ]; then bench_skip bench_cost_image "$mesh is not present"; fi

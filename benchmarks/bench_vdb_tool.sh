@@ -10,10 +10,7 @@
 # (--quick: the preset at 128 unless RES is given.)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
-vdbvox="$1"
-data="$2"
-preset=full; [[ " $* " == *" --quick "* ]] && preset=quick
-res="${3:-}"; [[ "$res" =~ ^[0-9]+$ ]] || res=$([ "$preset" = quick ] && echo 128 || echo 512)
+bench_args "$@"
 mesh="$data/meshes/stanford/bunny/bun_zipper.ply"
 if [ ! -f "$mesh" ]; then bench_skip bench_vdb_tool "$mesh is not present"; fi
 for tool in vdb_tool python3; do
