@@ -25,12 +25,13 @@ case "${1:-}" in
 prepare)
   "$repo_root/scripts/setup.sh"
   build_dir="${VDBVOX_BUILD_DIR:-$repo_root/build}"
-  cmake --build "$build_dir" --target vdbvox_gpu_tests bench_gpu vdbvox_image_io
+  cmake --build "$build_dir" --target vdbvox_gpu_tests bench_gpu
   rm -rf "$bundle" && mkdir -p "$bundle/lib"
-  # The image plugin sits beside the programs, where they look for it.
-  cp "$build_dir/tests/vdbvox_gpu_tests" "$build_dir/benchmarks/bench_gpu" "$build_dir/bin/libvdbvox_image_io.so" "$bundle/"
+  # Neither program reads or writes image files, so the OpenImageIO plugin
+  # (and its ~260 libraries, 80 MB compressed) stays behind.
+  cp "$build_dir/tests/vdbvox_gpu_tests" "$build_dir/benchmarks/bench_gpu" "$bundle/"
   # Libraries outside glibc/libstdc++ travel along (the device has none of them).
-  for bin in "$bundle/vdbvox_gpu_tests" "$bundle/bench_gpu" "$bundle/libvdbvox_image_io.so"; do
+  for bin in "$bundle/vdbvox_gpu_tests" "$bundle/bench_gpu"; do
     ldd "$bin" | awk '/=> \// {print $3}' | while read -r lib; do
       case "$(basename "$lib")" in
         libc.so*|libm.so*|libdl.so*|libpthread.so*|librt.so*|ld-linux*|libgcc_s.so*|libstdc++.so*) ;;
