@@ -270,7 +270,7 @@ class Report:
                     unit=" ms")
         vt = self.r.get("bench_vdb_tool")
         vrow = vt.table("whole_process").rows[1] if vt and vt.settings.get("resolution") == 512 else None
-        self.target("3 voxelizer", "whole-process convert >= 10x faster than vdb_tool -mesh2ls (512)",
+        self.target("3 voxelizer", "whole-process convert >= 10x faster than vdb_tool -mesh2ls (512; into .mxo, the .vdb row is under Peers)",
                     vrow and vrow["speedup"], 10, better="higher", unit="x")
         vr = self.r.get("bench_vdb_render")
         rrow = vr.table("renderers").one(renderer="vdbvox octree") if vr and vr.settings.get("resolution") == 512 else None
