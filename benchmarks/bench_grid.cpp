@@ -103,8 +103,8 @@ int main(int argc, char** argv)
                 if (threads == 1) single = t.medianMs;
                 const double pixels = double(size.w) * size.h;
                 sizeTable.row({renderer, (long long)pixels, std::to_string(size.w) + "x" + std::to_string(size.h),
-                          (long long)threads, t.medianMs, t.spreadPercent(), pixels / (t.medianMs * 1e3),
-                          100.0 * single / (threads * t.medianMs)});
+                               (long long)threads, t.medianMs, t.spreadPercent(), pixels / (t.medianMs * 1e3),
+                               100.0 * single / (threads * t.medianMs)});
             }
         }
     }

@@ -268,12 +268,13 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                     for (int32_t y = imin[1]; y <= imax[1]; ++y)
                         for (int32_t z = imin[2]; z <= imax[2]; ++z) {
                             ++tests;
-                            const bool touches =
-                                mode == SurfaceMode::Thin
-                                    ? triangleTouchesVoxelThin(a - DVec3(x + 0.5, y + 0.5, z + 0.5),
-                                                               b - DVec3(x + 0.5, y + 0.5, z + 0.5),
-                                                               c - DVec3(x + 0.5, y + 0.5, z + 0.5), normal)
-                                    : box.touches(x, y, z);
+                            bool touches;
+                            if (mode == SurfaceMode::Thin) {
+                                const DVec3 centre(x + 0.5, y + 0.5, z + 0.5);
+                                touches = triangleTouchesVoxelThin(a - centre, b - centre, c - centre, normal);
+                            } else {
+                                touches = box.touches(x, y, z);
+                            }
                             if (!touches) continue;
                             const uint64_t voxel = (uint64_t(x) << (yBits + zBits)) | (uint64_t(y) << zBits) | uint64_t(z);
                             hits.push_back((voxel << triangleBits) | uint64_t(t));
