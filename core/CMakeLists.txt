@@ -18,6 +18,7 @@ add_library(vdbvox_core STATIC
   src/procedural.cpp
   src/progress.cpp
   src/scene.cpp
+  src/skip_grid.cpp
   src/registry.cpp
   src/render_settings.cpp
   src/statistics.cpp

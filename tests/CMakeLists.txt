@@ -18,6 +18,7 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/test_image.cpp
     unit/test_procedural.cpp
     unit/test_scene.cpp
+    unit/test_skip_grid.cpp
     unit/test_registry.cpp
     unit/test_render.cpp
     unit/test_voxel.cpp

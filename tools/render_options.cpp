@@ -34,6 +34,9 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     cmd.add_option("--opacity-threshold", o.opacityThreshold,
                    "accumulate: stop a ray once its opacity reaches this (default 0.99)");
     cmd.add_option("--threads", o.threads, "render threads (default: all)");
+    cmd.add_flag("--no-skip-grid", o.noSkipGrid,
+                 "octree/vdb: march every ray from the volume's bounds, without the empty-space skip grid "
+                 "(same image; for measuring the structure alone)");
 }
 
 RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, Statistics& notes)
@@ -64,6 +67,7 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
     if (!std::isfinite(o.orbit)) throw UsageError("--orbit must be a number of degrees");
     s.shadows = o.shadows;
     s.threads = o.threads;
+    s.skipGrid = !o.noSkipGrid;
     s.ambient = Vec3(float(o.ambient));
     s.background = parseColourF(o.background, "--background");
     s.opacityThreshold = float(o.opacityThreshold);

@@ -3,6 +3,7 @@
 #include "vdbvox/error.h"
 #include "vdbvox/progress.h"
 #include "vdbvox/render_kernel.h"
+#include "vdbvox/skip_grid.h"
 #include "vdbvox/system.h"
 #include "vdbvox/volume.h"
 
@@ -71,7 +72,7 @@ RenderResult CpuRenderer::render(const Volume& volume, const RenderSettings& set
 
 RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const
 {
-    const FrameParams fp = makeFrameParams(settings, xform);
+    FrameParams fp = makeFrameParams(settings, xform);
     VDBVOX_CHECK(settings.threads >= 0, "thread count must be positive, got ", settings.threads);
     RenderResult out;
     out.image = Image(fp.width, fp.height, settings.background);
@@ -81,7 +82,18 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
 
     tbb::task_arena arena(out.threads);
     const auto start = std::chrono::steady_clock::now();
-    arena.execute([&] { std::visit([&](const auto& v) { renderTiles(v, fp, settings, out); }, view); });
+    SkipGrid skip;
+    arena.execute([&] {
+        if (settings.skipGrid) {
+            skip = SkipGrid::build(view);
+            fp.skip = skip.view();
+            out.skipGridBytes = skip.bytes();
+            out.skipGridCell = skip.enabled() ? skip.cellSize() : 0;
+            out.skipGridMilliseconds =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        }
+        std::visit([&](const auto& v) { renderTiles(v, fp, settings, out); }, view);
+    });
     out.renderMilliseconds =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return out;

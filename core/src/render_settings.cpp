@@ -81,6 +81,13 @@ Statistics RenderResult::statistics() const
     s.add("mean_steps_per_ray", rays ? double(totalSteps) / double(rays) : 0.0);
     s.add("max_steps_per_ray", int64_t(maxSteps));
     s.add("threads", threads);
+    if (skipGridBytes > 0) {
+        s.add("skip_grid_bytes", skipGridBytes);
+        s.add("skip_grid_cube", skipGridCell);
+        s.add("skip_grid_ms", skipGridMilliseconds);
+    } else {
+        s.add("skip_grid", "off");
+    }
     if (device.rfind("cuda", 0) == 0) {
         s.add("device_memory_bytes", deviceBytes);
         s.add("upload_ms", uploadMilliseconds);

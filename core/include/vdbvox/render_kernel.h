@@ -18,6 +18,7 @@
 #include "vdbvox/platform.h"
 #include "vdbvox/ray.h"
 #include "vdbvox/render_settings.h"
+#include "vdbvox/views/skip_grid.h"
 #include "vdbvox/views/span.h"
 
 #include <cfloat>
@@ -44,6 +45,9 @@ struct FrameParams {
     Vec3 ambient{0.0f};
     Vec4 background{0.0f};
     float opacityThreshold = 0.99f;
+    /// Empty-space jumps for primary rays; disabled (no grid) unless the
+    /// renderer built one for this frame's view.
+    SkipGridView skip;
 };
 static_assert(std::is_trivially_copyable_v<FrameParams>);
 
@@ -313,6 +317,26 @@ VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const 
     return albedo * light;
 }
 
+/// Where the view should start marching a primary ray: past the empty space
+/// the skip grid vouches for (ray.tmin itself when there is no grid).  The
+/// jumps are added to `steps`.
+template <class View>
+VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const Ray& ray, uint32_t& steps)
+{
+    if (!fp.skip.enabled()) return ray.tmin;
+    Vec3 lo, hi;
+    indexBoxCorners(view.bounds(), lo, hi);
+    float t0 = 0.0f, t1 = 0.0f;
+    if (!clipRayToBox(ray, lo, hi, t0, t1)) return ray.tmin;
+    const uint32_t before = steps;
+    const float t = fp.skip.skip(ray, t0, t1, steps);
+    // Without a jump keep the ray's own start: the clip's t0 can equal the
+    // entry of a voxel on the bounds' face, and shading must not see the ray
+    // starting there (it would take the ray to begin inside the voxel).  After
+    // a jump the start is half a voxel clear of every voxel.
+    return steps != before ? t : ray.tmin;
+}
+
 } // namespace detail
 
 /// Colour of pixel (x, y), composited over fp.background, and its traversal cost.
@@ -320,7 +344,14 @@ template <class View>
 VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, int x, int y)
 {
     PixelResult out;
-    const Ray ray = fp.rays.ray(x, y);
+    // The ray is marched from where the skip grid lets it start.  Shading may
+    // see that start too: nothing lies before it, and it is never past the
+    // entry of any voxel (only the average mode's path length needs the
+    // original start, below).
+    Ray ray = fp.rays.ray(x, y);
+    const float tStart = ray.tmin;
+    uint32_t skipSteps = 0;
+    ray.tmin = detail::marchStart(view, fp, ray, skipSteps);
     const Vec4& bg = fp.background;
     switch (fp.mode) {
     case RenderMode::First: {
@@ -354,8 +385,10 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
         out.steps = view.march(ray, v);
         Vec3 lo, hi;
         indexBoxCorners(view.bounds(), lo, hi);
+        Ray whole = ray;
+        whole.tmin = tStart;
         float t0 = 0.0f, t1 = 0.0f;
-        const float length = clipRayToBox(ray, lo, hi, t0, t1) ? t1 - t0 : 0.0f;
+        const float length = clipRayToBox(whole, lo, hi, t0, t1) ? t1 - t0 : 0.0f;
         if (length > 0.0f && v.weightedAlpha > 0.0f) {
             const Vec3 c = v.weightedColour / length;
             const float a = v.weightedAlpha / length;
@@ -372,6 +405,7 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
         break;
     }
     }
+    out.steps += skipSteps;
     return out;
 }
 

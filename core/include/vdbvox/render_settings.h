@@ -41,6 +41,9 @@ struct RenderSettings {
     int blockWidth = 16;            ///< CUDA thread-block shape in pixels
     int blockHeight = 8;
     bool keepStepImage = false;     ///< fill RenderResult::steps (for heatmaps)
+    /// Jump empty space with a coarse distance grid built per frame from a
+    /// hierarchical view (views/skip_grid.h); the image is the same either way.
+    bool skipGrid = true;
 };
 
 struct RenderResult {
@@ -56,6 +59,11 @@ struct RenderResult {
     // time (reported apart from the render time, which excludes it).
     uint64_t deviceBytes = 0;
     double uploadMilliseconds = 0.0;
+    // The frame's empty-space skip grid (0 bytes: none was used); its build
+    // time is part of renderMilliseconds and also reported on its own.
+    uint64_t skipGridBytes = 0;
+    int skipGridCell = 0;
+    double skipGridMilliseconds = 0.0;
 
     /// render_ms, rays, rays_per_second, mean/max steps, threads, device (+ GPU memory).
     Statistics statistics() const;
