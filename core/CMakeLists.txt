@@ -15,6 +15,7 @@ add_library(vdbvox_core STATIC
   src/magicavoxel.cpp
   src/mesh_export.cpp
   src/mesh_io.cpp
+  src/octree_bricks.cpp
   src/procedural.cpp
   src/progress.cpp
   src/scene.cpp

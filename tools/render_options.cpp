@@ -34,9 +34,9 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     cmd.add_option("--opacity-threshold", o.opacityThreshold,
                    "accumulate: stop a ray once its opacity reaches this (default 0.99)");
     cmd.add_option("--threads", o.threads, "render threads (default: all)");
-    cmd.add_flag("--no-skip-grid", o.noSkipGrid,
-                 "octree/vdb: march every ray from the volume's bounds, without the empty-space skip grid "
-                 "(same image; for measuring the structure alone)");
+    cmd.add_flag("--no-acceleration", o.noAcceleration,
+                 "octree/vdb: march every ray through the structure alone, without the per-frame skip grid "
+                 "and octree bricks (same image; for measuring the structure itself)");
 }
 
 RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, Statistics& notes)
@@ -67,7 +67,7 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
     if (!std::isfinite(o.orbit)) throw UsageError("--orbit must be a number of degrees");
     s.shadows = o.shadows;
     s.threads = o.threads;
-    s.skipGrid = !o.noSkipGrid;
+    s.acceleration = !o.noAcceleration;
     s.ambient = Vec3(float(o.ambient));
     s.background = parseColourF(o.background, "--background");
     s.opacityThreshold = float(o.opacityThreshold);

@@ -32,7 +32,7 @@ struct ViewOptions {
     std::string background = "0,0,0,0";
     double opacityThreshold = 0.99;
     int threads = 0;
-    bool noSkipGrid = false; ///< march from the bounds without the empty-space skip grid
+    bool noAcceleration = false; ///< march the structure alone (no skip grid, no octree bricks)
 };
 
 void addViewOptions(CLI::App& cmd, ViewOptions& o);

@@ -3,6 +3,7 @@
 #include "vdbvox/error.h"
 #include "vdbvox/progress.h"
 #include "vdbvox/render_kernel.h"
+#include "vdbvox/octree_bricks.h"
 #include "vdbvox/skip_grid.h"
 #include "vdbvox/system.h"
 #include "vdbvox/volume.h"
@@ -83,16 +84,23 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
     tbb::task_arena arena(out.threads);
     const auto start = std::chrono::steady_clock::now();
     SkipGrid skip;
+    std::vector<uint64_t> bricks;
+    VolumeView accelerated = view;
     arena.execute([&] {
-        if (settings.skipGrid) {
+        if (settings.acceleration) {
             skip = SkipGrid::build(view);
             fp.skip = skip.view();
             out.skipGridBytes = skip.bytes();
             out.skipGridCell = skip.enabled() ? skip.cellSize() : 0;
-            out.skipGridMilliseconds =
+            if (auto* octree = std::get_if<OctreeView>(&accelerated); octree && octree->lodLevel == 0) {
+                bricks = buildOctreeBricks(*octree);
+                if (!bricks.empty()) octree->brickMasks = bricks.data();
+                out.brickBytes = bricks.size() * sizeof(uint64_t);
+            }
+            out.accelerationMilliseconds =
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         }
-        std::visit([&](const auto& v) { renderTiles(v, fp, settings, out); }, view);
+        std::visit([&](const auto& v) { renderTiles(v, fp, settings, out); }, accelerated);
     });
     out.renderMilliseconds =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -81,12 +81,15 @@ Statistics RenderResult::statistics() const
     s.add("mean_steps_per_ray", rays ? double(totalSteps) / double(rays) : 0.0);
     s.add("max_steps_per_ray", int64_t(maxSteps));
     s.add("threads", threads);
-    if (skipGridBytes > 0) {
-        s.add("skip_grid_bytes", skipGridBytes);
-        s.add("skip_grid_cube", skipGridCell);
-        s.add("skip_grid_ms", skipGridMilliseconds);
+    if (skipGridBytes + brickBytes > 0) {
+        s.add("acceleration_ms", accelerationMilliseconds);
+        if (skipGridBytes > 0) {
+            s.add("skip_grid_bytes", skipGridBytes);
+            s.add("skip_grid_cube", skipGridCell);
+        }
+        if (brickBytes > 0) s.add("brick_bytes", brickBytes);
     } else {
-        s.add("skip_grid", "off");
+        s.add("acceleration", "off");
     }
     if (device.rfind("cuda", 0) == 0) {
         s.add("device_memory_bytes", deviceBytes);

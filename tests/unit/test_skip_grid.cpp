@@ -131,12 +131,13 @@ TEST(SkipGrid, RendersAreIdenticalWithAndWithoutIt)
             s.shadows = c.shadows;
             s.lights = {autoLight(*v, s.camera)};
             s.threads = 2;
-            s.skipGrid = true;
+            s.acceleration = true;
             const RenderResult with = CpuRenderer().render(*v, s);
-            s.skipGrid = false;
+            s.acceleration = false;
             const RenderResult without = CpuRenderer().render(*v, s);
             EXPECT_GT(with.skipGridBytes, 0u);
-            EXPECT_EQ(without.skipGridBytes, 0u);
+            if (backend == "octree") EXPECT_GT(with.brickBytes, 0u);
+            EXPECT_EQ(without.skipGridBytes + without.brickBytes, 0u);
             std::string first;
             EXPECT_EQ(test::countDifferentPixels(with.image, without.image, &first), 0u)
                 << backend << " mode " << renderModeName(c.mode) << " eye " << c.eye.x << "," << c.eye.y << ","
@@ -158,7 +159,7 @@ TEST(SkipGrid, JumpsCutTheStepsOfTheVdbView)
     s.camera.lookAt(DVec3(-0.5, 3.0, 0.4), DVec3(0, 0, 0));
     s.threads = 1;
     const RenderResult with = CpuRenderer().render(*v, s);
-    s.skipGrid = false;
+    s.acceleration = false;
     const RenderResult without = CpuRenderer().render(*v, s);
     EXPECT_EQ(test::countDifferentPixels(with.image, without.image), 0u);
     EXPECT_LT(double(with.totalSteps), 0.8 * double(without.totalSteps))
@@ -190,7 +191,7 @@ TEST(SkipGrid, BunnyRendersTheSameOnEveryView)
             s.shadows = view == 1;
             s.threads = 2;
             const RenderResult with = CpuRenderer().render(*v, s);
-            s.skipGrid = false;
+            s.acceleration = false;
             const RenderResult without = CpuRenderer().render(*v, s);
             std::string first;
             EXPECT_EQ(test::countDifferentPixels(with.image, without.image, &first), 0u)

@@ -72,6 +72,7 @@ VDBVOX_HOSTDEV inline float spanOpacity(float a, float len)
 
 /// Keeps the first span (first-hit mode).
 struct FirstHitVisitor {
+    static constexpr bool kFirstSpanOnly = true;
     bool hit = false;
     Span span;
     VDBVOX_HOSTDEV bool operator()(const Span& s)
@@ -84,6 +85,7 @@ struct FirstHitVisitor {
 
 /// Any span at all blocks a shadow ray (binary occlusion).
 struct OcclusionVisitor {
+    static constexpr bool kFirstSpanOnly = true;
     bool occluded = false;
     VDBVOX_HOSTDEV bool operator()(const Span&)
     {

@@ -41,9 +41,11 @@ struct RenderSettings {
     int blockWidth = 16;            ///< CUDA thread-block shape in pixels
     int blockHeight = 8;
     bool keepStepImage = false;     ///< fill RenderResult::steps (for heatmaps)
-    /// Jump empty space with a coarse distance grid built per frame from a
-    /// hierarchical view (views/skip_grid.h); the image is the same either way.
-    bool skipGrid = true;
+    /// Per-frame render acceleration for the hierarchical views, derived from
+    /// the structure: the empty-space skip grid (views/skip_grid.h) for octree
+    /// and NanoVDB, occupancy bricks for the octree (octree_bricks.h).  The
+    /// image is the same either way; off measures the structure's own walk.
+    bool acceleration = true;
 };
 
 struct RenderResult {
@@ -59,11 +61,13 @@ struct RenderResult {
     // time (reported apart from the render time, which excludes it).
     uint64_t deviceBytes = 0;
     double uploadMilliseconds = 0.0;
-    // The frame's empty-space skip grid (0 bytes: none was used); its build
-    // time is part of renderMilliseconds and also reported on its own.
+    // The frame's acceleration (RenderSettings::acceleration; 0 bytes: none
+    // was used); its build time is part of renderMilliseconds and also
+    // reported on its own.
     uint64_t skipGridBytes = 0;
     int skipGridCell = 0;
-    double skipGridMilliseconds = 0.0;
+    uint64_t brickBytes = 0; ///< octree occupancy bricks (octree_bricks.h)
+    double accelerationMilliseconds = 0.0;
 
     /// render_ms, rays, rays_per_second, mean/max steps, threads, device (+ GPU memory).
     Statistics statistics() const;

@@ -10,6 +10,13 @@
 // each empty cell in one step, and steps across exit faces with the same
 // crossing arithmetic and tie rule as the dense DDA (span.h), so all views
 // visit the same voxels bit for bit.
+//
+// A walker may also stop at a brick (static constexpr bool kBricks = true):
+// cellAt() sets `brick` and names the brick's size, and
+//     uint32_t brickVoxel(const int32_t rel[3]) const;   // rel = voxel - brick corner
+// answers one voxel of it cheaply.  marchCells() then walks the brick voxel by
+// voxel with the dense DDA itself — a few instructions per voxel instead of a
+// descent per cell — and reports each non-empty voxel as a span.
 #pragma once
 
 #include "vdbvox/ray.h"
@@ -65,10 +72,63 @@ VDBVOX_HOSTDEV uint32_t marchCells(const Ray& ray, const CoordBBox& active, Walk
         // Exit of the cell [cell, cell + size); ties go to the lowest axis.
         const int32_t size = int32_t(1) << log2Size;
         int32_t cell[3];
+        for (int a = 0; a < 3; ++a) cell[a] = ((p[a] - walker.gridOrigin[a]) & ~(size - 1)) + walker.gridOrigin[a];
+        if constexpr (Walker::kBricks) {
+            if (walker.brick) {
+                // Voxel DDA through the brick [cell, cell + size)^3 from voxel p
+                // at t: the dense view's stepping (DdaState::step1) exactly, so
+                // the voxels and their order are the dense view's.
+                int32_t c[3] = {p[0], p[1], p[2]};
+                float tMax[3];
+                for (int a = 0; a < 3; ++a)
+                    tMax[a] = d[a] == 0.0f ? FLT_MAX : faceCrossing(float(d[a] > 0.0f ? c[a] + 1 : c[a]), o[a], inv[a]);
+                bool done = false;
+                while (true) {
+                    const int32_t rel[3] = {c[0] - cell[0], c[1] - cell[1], c[2] - cell[2]};
+                    const uint32_t v = walker.brickVoxel(rel);
+                    int a = 0;
+                    if (tMax[1] < tMax[a]) a = 1;
+                    if (tMax[2] < tMax[a]) a = 2;
+                    const float tNext = tMax[a];
+                    if ((v & 0xffu) != 0u) {
+                        const float s1 = tNext < tEnd ? tNext : tEnd;
+                        if (s1 >= t) {
+                            Span s{t, s1, Rgba8(v), enteredAxis, Coord(c[0], c[1], c[2])};
+                            if (!visit(s)) {
+                                done = true;
+                                break;
+                            }
+                        }
+                    }
+                    if (tNext >= tEnd) {
+                        done = true;
+                        break;
+                    }
+                    t = tNext;
+                    c[a] += d[a] > 0.0f ? 1 : -1;
+                    enteredAxis = int8_t(a);
+                    if (c[a] < amin[a] || c[a] > amax[a]) {
+                        done = true;
+                        break;
+                    }
+                    if (c[a] < cell[a] || c[a] >= cell[a] + size) break; // left the brick
+                    if (steps >= maxSteps) {
+                        done = true;
+                        break;
+                    }
+                    ++steps;
+                    tMax[a] = faceCrossing(float(d[a] > 0.0f ? c[a] + 1 : c[a]), o[a], inv[a]);
+                }
+                if (done) break;
+                p[0] = c[0];
+                p[1] = c[1];
+                p[2] = c[2];
+                continue;
+            }
+        }
         float tExit = FLT_MAX;
         int exitAxis = 0;
         for (int a = 0; a < 3; ++a) {
-            cell[a] = ((p[a] - walker.gridOrigin[a]) & ~(size - 1)) + walker.gridOrigin[a];
             if (d[a] == 0.0f) continue;
             const float face = float(d[a] > 0.0f ? cell[a] + size : cell[a]);
             const float ta = faceCrossing(face, o[a], inv[a]);

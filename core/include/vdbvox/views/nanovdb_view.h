@@ -49,6 +49,7 @@ struct NanoVdbView {
     struct Walker {
         typename Grid::AccessorType acc;
         int32_t gridOrigin[3] = {0, 0, 0}; ///< NanoVDB nodes align to absolute multiples of their size
+        static constexpr bool kBricks = false;
         VDBVOX_HOSTDEV explicit Walker(const Grid& g) : acc(g.getAccessor()) {}
         VDBVOX_HOSTDEV uint32_t cellAt(const int32_t p[3], int& log2Size)
         {

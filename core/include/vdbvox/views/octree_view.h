@@ -38,6 +38,10 @@ namespace vdbvox {
 
 /// Deepest tree the layout addresses: 2^20 voxels per axis (Morton keys keep 21 bits).
 constexpr int kOctreeMaxDepth = 20;
+/// Level of the nodes a render view may flatten into 8^3-voxel occupancy
+/// bricks (octree_bricks.h): 512 bits, eight words, word z holding bit x + 8y.
+constexpr int kOctreeBrickLevel = 3;
+constexpr int kOctreeBrickWords = 8;
 
 /// Masks and prefix counts of 8 consecutive nodes of one level (24 bytes).
 struct OctreeGroup {
@@ -87,6 +91,12 @@ struct OctreeView {
     /// starts by reading it, and a box rebuilt per ray on the stack costs a
     /// store-forwarding stall (its 4-byte stores read back as 8-byte loads).
     CoordBBox active;
+    /// Optional per-frame render acceleration, owned elsewhere
+    /// (octree_bricks.h): the voxel occupancy of every level-3 node,
+    /// kOctreeBrickWords words each, in node order.  With it, walks for
+    /// first-span visitors stop at level 3 and marchCells() crosses the node
+    /// voxel by voxel with one bit test each.  Full detail (lodLevel 0) only.
+    const uint64_t* brickMasks = nullptr;
 
     /// The view of a buffer at `base` whose header is `h`.
     static VDBVOX_HOSTDEV OctreeView over(const uint8_t* base, const OctreeHeader& h, int lodLevel = 0)
@@ -163,6 +173,21 @@ struct OctreeView {
         return Rgba8(); // unreachable: level-1 children are leaves
     }
 
+    /// Colour of voxel `rel` (0..7 per axis) of level-3 node `node`: at most
+    /// three child lookups below it (0: empty).
+    VDBVOX_HOSTDEV uint32_t brickColour(uint32_t node, const int32_t rel[3]) const
+    {
+        for (int level = kOctreeBrickLevel; level >= 1; --level) {
+            const int b = level - 1;
+            const int ci = ((rel[0] >> b) & 1) | (((rel[1] >> b) & 1) << 1) | (((rel[2] >> b) & 1) << 2);
+            const ChildRef ch = child(level, node, ci);
+            if (ch.kind == Child::Empty) return 0u;
+            if (ch.kind == Child::Leaf) return leafColour(level, ch.index);
+            node = ch.index;
+        }
+        return 0u; // unreachable: level-1 children are leaves
+    }
+
     /// Finds cells for marchCells(): descends from the deepest node on the
     /// current path that still contains the new point.  That node is the
     /// lowest common ancestor of the previous and the new voxel, the level of
@@ -174,8 +199,16 @@ struct OctreeView {
         int level;      ///< stack[level] contains `last`
         int32_t last[3]; ///< previous voxel, relative to the cube
         int32_t gridOrigin[3]; ///< cells align to the cube's corner
+        static constexpr bool kBricks = true;
+        bool brick = false; ///< the last cellAt() stopped at the level-3 node stack[3]
+        bool useBricks;
 
-        VDBVOX_HOSTDEV explicit Walker(const OctreeView& t) : tree(t), level(int(t.header.depth))
+        /// `bricks`: stop at level-3 bricks when the view has them (only for
+        /// visitors that stop at the first span: see StopsAtFirstSpan).
+        VDBVOX_HOSTDEV explicit Walker(const OctreeView& t, bool bricks = false)
+            : tree(t), level(int(t.header.depth)),
+              useBricks(bricks && t.brickMasks != nullptr && t.lodLevel == 0 &&
+                        int(t.header.depth) >= kOctreeBrickLevel && !(t.header.flags & kOctreeRootIsLeaf))
         {
             stack[level] = 0;
             last[0] = last[1] = last[2] = 0;
@@ -197,7 +230,13 @@ struct OctreeView {
             last[0] = p[0];
             last[1] = p[1];
             last[2] = p[2];
+            brick = false;
             while (true) {
+                if (useBricks && level == kOctreeBrickLevel) {
+                    brick = true;
+                    log2Size = kOctreeBrickLevel;
+                    return 0u;
+                }
                 if (level <= tree.lodLevel) {
                     log2Size = level;
                     return tree.nodeColour(level, stack[level]);
@@ -214,6 +253,15 @@ struct OctreeView {
                 return ch.kind == Child::Leaf ? tree.leafColour(level, ch.index) : 0u;
             }
         }
+
+        /// Voxel `rel` (0..7 per axis) of the brick the last cellAt() stopped at.
+        VDBVOX_HOSTDEV uint32_t brickVoxel(const int32_t rel[3]) const
+        {
+            const uint32_t node = stack[kOctreeBrickLevel];
+            const uint64_t word = tree.brickMasks[uint64_t(node) * kOctreeBrickWords + uint64_t(rel[2])];
+            if (!((word >> (rel[0] + 8 * rel[1])) & 1u)) return 0u;
+            return tree.brickColour(node, rel);
+        }
     };
 
     /// Visits the non-empty cells along the ray, nearest first; each uniform
@@ -222,7 +270,7 @@ struct OctreeView {
     VDBVOX_HOSTDEV uint32_t march(const Ray& ray, Visitor& visit) const
     {
         if (header.flags & kOctreeEmpty) return 0;
-        Walker walker(*this);
+        Walker walker(*this, StopsAtFirstSpan<Visitor>::value);
         // Every step moves at least one voxel along one axis in the ray's
         // direction: 3 * 2^depth steps bound any ray (a guard against bad data).
         return marchCells(ray, active, walker, visit, 3u * (uint32_t(1) << header.depth) + 8u);

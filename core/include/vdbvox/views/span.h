@@ -14,6 +14,7 @@
 
 #include <cfloat>
 #include <cstdint>
+#include <type_traits>
 
 namespace vdbvox {
 
@@ -24,6 +25,16 @@ struct Span {
     int8_t enteredAxis = -1;
     Coord voxel; ///< the first voxel of the span (for normals and shadows)
 };
+
+/// Whether a visitor looks at nothing but the first span (first hit, binary
+/// shadow occlusion): it declares `static constexpr bool kFirstSpanOnly = true`.
+/// A view may then report the voxels of a uniform cell one by one (the first
+/// span starts at the same voxel and time either way), which compositing
+/// visitors must not see: their sums would round differently.
+template <class V, class = void>
+struct StopsAtFirstSpan : std::false_type {};
+template <class V>
+struct StopsAtFirstSpan<V, std::void_t<decltype(V::kFirstSpanOnly)>> : std::bool_constant<V::kFirstSpanOnly> {};
 
 /// Time at which a ray crosses the plane `face` of one axis.  Every traversal
 /// in the project computes crossings with exactly this expression (never by
