@@ -136,7 +136,9 @@ TEST(SkipGrid, RendersAreIdenticalWithAndWithoutIt)
             s.acceleration = false;
             const RenderResult without = CpuRenderer().render(*v, s);
             EXPECT_GT(with.skipGridBytes, 0u);
-            if (backend == "octree") EXPECT_GT(with.brickBytes, 0u);
+            if (backend == "octree") {
+                EXPECT_GT(with.brickBytes, 0u);
+            }
             EXPECT_EQ(without.skipGridBytes + without.brickBytes, 0u);
             std::string first;
             EXPECT_EQ(test::countDifferentPixels(with.image, without.image, &first), 0u)

@@ -47,19 +47,41 @@ struct NanoVdbView {
     }
 
     struct Walker {
+        using Leaf = nanovdb::NanoLeaf<int32_t>;
         typename Grid::AccessorType acc;
         int32_t gridOrigin[3] = {0, 0, 0}; ///< NanoVDB nodes align to absolute multiples of their size
-        static constexpr bool kBricks = false;
-        VDBVOX_HOSTDEV explicit Walker(const Grid& g) : acc(g.getAccessor()) {}
+        // Leaves are 8^3 bricks with their values in one array: walks for
+        // first-span visitors (span.h) stop at a leaf and marchCells() crosses
+        // it voxel by voxel, reading the array, not one accessor query each.
+        static constexpr bool kBricks = true;
+        bool useBricks;
+        bool brick = false;
+        const Leaf* leaf = nullptr;
+        VDBVOX_HOSTDEV explicit Walker(const Grid& g, bool bricks = false) : acc(g.getAccessor()), useBricks(bricks) {}
         VDBVOX_HOSTDEV uint32_t cellAt(const int32_t p[3], int& log2Size)
         {
             const nanovdb::Coord ijk(p[0], p[1], p[2]);
             const int dummyRay = 0; // getDim ignores the ray
             const uint32_t dim = acc.getDim(ijk, dummyRay);
+            brick = false;
+            if (useBricks && dim == 1u) {
+                leaf = acc.probeLeaf(ijk);
+                if (leaf) {
+                    brick = true;
+                    log2Size = 3;
+                    return 0u;
+                }
+            }
             int l = 0;
             while ((uint32_t(1) << l) < dim) ++l;
             log2Size = l;
             return uint32_t(acc.getValue(ijk));
+        }
+        /// Voxel `rel` (0..7 per axis) of the leaf the last cellAt() stopped
+        /// at (NanoVDB's leaf order: x slowest, z fastest).
+        VDBVOX_HOSTDEV uint32_t brickVoxel(const int32_t rel[3]) const
+        {
+            return uint32_t(leaf->getValue(uint32_t((rel[0] << 6) | (rel[1] << 3) | rel[2])));
         }
     };
 
@@ -67,7 +89,7 @@ struct NanoVdbView {
     VDBVOX_HOSTDEV uint32_t march(const Ray& ray, Visitor& visit) const
     {
         if (!grid || activeBounds.empty()) return 0;
-        Walker walker(*grid);
+        Walker walker(*grid, StopsAtFirstSpan<Visitor>::value);
         int64_t longest = activeBounds.dim(0);
         if (activeBounds.dim(1) > longest) longest = activeBounds.dim(1);
         if (activeBounds.dim(2) > longest) longest = activeBounds.dim(2);
