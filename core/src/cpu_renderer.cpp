@@ -26,6 +26,31 @@ struct StepTotals {
     uint32_t max = 0;
 };
 
+/// Whether no ray of the pixels [x0, x1) x [y0, y1) can meet the box [lo, hi]
+/// (perspective cameras only).  The rays leave one point with directions in the
+/// cone of the four corner pixels' rays; the box misses when all its corners lie
+/// outside one side of that cone.  The box is grown by one voxel first, so the
+/// answer is conservative against the rounding of the per-ray clip: a culled
+/// tile is exactly what its rays would give — background and no steps.
+bool tileMissesBox(const RayGenerator& rays, int x0, int y0, int x1, int y1, Vec3 lo, Vec3 hi)
+{
+    if (rays.orthographic) return false;
+    lo -= Vec3(1.0f);
+    hi += Vec3(1.0f);
+    const Vec3 v[4] = {rays.ray(x0, y0).dir, rays.ray(x1 - 1, y0).dir, rays.ray(x1 - 1, y1 - 1).dir,
+                       rays.ray(x0, y1 - 1).dir};
+    const Vec3 centre = v[0] + v[1] + v[2] + v[3];
+    const Vec3& o = rays.origin;
+    for (int i = 0; i < 4; ++i) {
+        Vec3 n = glm::cross(v[i], v[(i + 1) & 3]);
+        if (glm::dot(n, centre) < 0.0f) n = -n;
+        // The box corner farthest along n (inside side): if even it is outside, all are.
+        const Vec3 far(n.x >= 0.0f ? hi.x : lo.x, n.y >= 0.0f ? hi.y : lo.y, n.z >= 0.0f ? hi.z : lo.z);
+        if (glm::dot(n, far - o) < 0.0f) return true;
+    }
+    return false;
+}
+
 template <class View>
 void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& settings, RenderResult& out)
 {
@@ -35,6 +60,9 @@ void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& 
     uint32_t* stepImage = settings.keepStepImage ? out.steps.data() : nullptr;
     Vec4* pixels = out.image.pixels().data();
     Progress progress("rendering", uint64_t(tilesX) * uint64_t(tilesY));
+    // Tiles whose rays all miss the bounds are filled without tracing.
+    Vec3 boxLo(1.0f), boxHi(0.0f);
+    if (!view.bounds().empty()) indexBoxCorners(view.bounds(), boxLo, boxHi);
     // One task per tile (grain 1): tiles over empty space finish fast, so
     // dynamic scheduling balances the load better than static strips.
     tbb::parallel_for(
@@ -45,6 +73,15 @@ void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& 
                 for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
                     progress.advance();
                     const int x1 = std::min(fp.width, (tx + 1) * tile), y1 = std::min(fp.height, (ty + 1) * tile);
+                    if (boxLo.x <= boxHi.x && tileMissesBox(fp.rays, tx * tile, ty * tile, x1, y1, boxLo, boxHi)) {
+                        for (int y = ty * tile; y < y1; ++y)
+                            for (int x = tx * tile; x < x1; ++x) {
+                                const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
+                                pixels[i] = fp.background;
+                                if (stepImage) stepImage[i] = 0;
+                            }
+                        continue;
+                    }
                     for (int y = ty * tile; y < y1; ++y)
                         for (int x = tx * tile; x < x1; ++x) {
                             const PixelResult p = shadePixel(view, fp, x, y);

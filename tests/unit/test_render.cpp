@@ -354,3 +354,37 @@ TEST(CpuRenderer, AccumulateShadowsUseTransmittance)
             for (int z = 2; z < 6; ++z) vol.setVoxel(Coord(x, y, z), Rgba8());
     EXPECT_NEAR(CpuRenderer().render(vol, s).image.at(4, 4).x, 1.0, 1e-4);
 }
+
+// Tiles whose rays all miss the bounds are filled without tracing; the image
+// and the per-pixel steps must be what tracing every pixel gives, whichever
+// way the camera looks (volume in a corner, at an edge, behind, around it).
+TEST(CpuRenderer, CulledTilesMatchTracingEveryPixel)
+{
+    DenseVolume vol = grid(48);
+    generateInto(vol, *makeShape("torus", {}), Rgba8(200, 90, 30, 255));
+    const VolumeView view = vol.view();
+    const std::vector<std::pair<DVec3, DVec3>> cameras = {
+        {{3.0, 2.0, 3.0}, {2.0, 1.6, 1.0}},   {{0.0, 0.0, 4.0}, {0.0, 0.0, 0.0}},  {{0.0, 0.0, 4.0}, {0.0, 0.0, 8.0}},
+        {{0.5, 0.2, 0.3}, {3.0, 0.0, 0.3}},   {{-2.0, 0.1, 1.0}, {0.0, 1.4, -0.2}}, {{1.3, 1.3, 1.3}, {5.0, 5.0, 5.0}},
+    };
+    size_t background = 0, covered = 0;
+    for (const auto& [eye, target] : cameras) {
+        RenderSettings s = settingsFor(97, 61, 60.0, eye, target);
+        s.background = Vec4(0.1f, 0.2f, 0.3f, 0.5f);
+        s.tileSize = 8;
+        s.keepStepImage = true;
+        s.acceleration = false;
+        const RenderResult r = CpuRenderer().render(vol, s);
+        const FrameParams fp = makeFrameParams(s, vol.transform());
+        for (int y = 0; y < fp.height; ++y)
+            for (int x = 0; x < fp.width; ++x) {
+                const PixelResult p = std::visit([&](const auto& v) { return shadePixel(v, fp, x, y); }, view);
+                ASSERT_EQ(r.image.at(x, y), p.colour) << "pixel " << x << "," << y << " eye " << eye.x << "," << eye.y;
+                ASSERT_EQ(r.steps[size_t(y) * fp.width + x], p.steps) << "pixel " << x << "," << y;
+                background += p.steps == 0;
+                covered += p.colour.w == 1.0f;
+            }
+    }
+    EXPECT_GT(background, 97u * 61u);
+    EXPECT_GT(covered, 500u);
+}
