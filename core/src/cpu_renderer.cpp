@@ -125,6 +125,7 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
     VolumeView accelerated = view;
     arena.execute([&] {
         if (settings.acceleration) {
+            const auto built = std::chrono::steady_clock::now();
             skip = SkipGrid::build(view);
             fp.skip = skip.view();
             out.skipGridBytes = skip.bytes();
@@ -135,7 +136,7 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
                 out.brickBytes = bricks.size() * sizeof(uint64_t);
             }
             out.accelerationMilliseconds =
-                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built).count();
         }
         std::visit([&](const auto& v) { renderTiles(v, fp, settings, out); }, accelerated);
     });

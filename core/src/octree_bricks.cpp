@@ -17,31 +17,46 @@ void fillBits(uint64_t* words, int x0, int y0, int z0, int n)
     for (int z = z0; z < z0 + n; ++z) words[z] |= slice;
 }
 
-/// The 512-bit occupancy of level-3 node `node`.  A level-1 node's leaf mask
-/// is its 2^3 voxels' occupancy as it stands (its children are voxels).
+/// The 2x2 voxels of nibble n (bit c: x = c & 1, y = c >> 1) as bits of one
+/// brick word (x + 8y).
+inline uint64_t spreadQuad(uint32_t n)
+{
+    return uint64_t(n & 1u) | (uint64_t((n >> 1) & 1u) << 1) | (uint64_t((n >> 2) & 1u) << 8) |
+           (uint64_t((n >> 3) & 1u) << 9);
+}
+
+/// Corner (0 or half) of child slot c along each axis.
+inline int slotX(int c, int half) { return (c & 1) * half; }
+inline int slotY(int c, int half) { return ((c >> 1) & 1) * half; }
+inline int slotZ(int c, int half) { return (c >> 2) * half; }
+
+/// The 512-bit occupancy of level-3 node `node`, visiting only its children.
 void brickMask(const OctreeView& v, uint32_t node, uint64_t* words)
 {
+    const OctreeView::ChildMasks n3 = v.childMasks(3, node);
+    uint32_t leaf3 = n3.firstLeaf, next2 = n3.firstNode;
     for (int c2 = 0; c2 < 8; ++c2) {
-        const int x2 = (c2 & 1) * 4, y2 = ((c2 >> 1) & 1) * 4, z2 = (c2 >> 2) * 4;
-        const OctreeView::ChildRef n2 = v.child(3, node, c2);
-        if (n2.kind == OctreeView::Child::Empty) continue;
-        if (n2.kind == OctreeView::Child::Leaf) {
-            if ((v.leafColour(3, n2.index) & 0xffu) != 0u) fillBits(words, x2, y2, z2, 4);
+        const int x2 = slotX(c2, 4), y2 = slotY(c2, 4), z2 = slotZ(c2, 4);
+        if (n3.leaf & (1u << c2)) {
+            if ((v.leafColour(3, leaf3++) & 0xffu) != 0u) fillBits(words, x2, y2, z2, 4);
             continue;
         }
+        if (!(n3.internal & (1u << c2))) continue;
+        const OctreeView::ChildMasks n2 = v.childMasks(2, next2++);
+        uint32_t leaf2 = n2.firstLeaf, next1 = n2.firstNode;
         for (int c1 = 0; c1 < 8; ++c1) {
-            const int x1 = x2 + (c1 & 1) * 2, y1 = y2 + ((c1 >> 1) & 1) * 2, z1 = z2 + (c1 >> 2) * 2;
-            const OctreeView::ChildRef n1 = v.child(2, n2.index, c1);
-            if (n1.kind == OctreeView::Child::Empty) continue;
-            if (n1.kind == OctreeView::Child::Leaf) {
-                if ((v.leafColour(2, n1.index) & 0xffu) != 0u) fillBits(words, x1, y1, z1, 2);
+            const int x1 = x2 + slotX(c1, 2), y1 = y2 + slotY(c1, 2), z1 = z2 + slotZ(c1, 2);
+            if (n2.leaf & (1u << c1)) {
+                if ((v.leafColour(2, leaf2++) & 0xffu) != 0u) fillBits(words, x1, y1, z1, 2);
                 continue;
             }
-            const OctreeGroup& g = v.group(1, n1.index);
-            const uint32_t voxels = uint32_t(g.leafMasks >> (8 * (n1.index & 7u))) & 0xffu;
-            for (int c0 = 0; c0 < 8; ++c0)
-                if (voxels & (1u << c0))
-                    words[z1 + (c0 >> 2)] |= uint64_t(1) << ((x1 + (c0 & 1)) + 8 * (y1 + ((c0 >> 1) & 1)));
+            if (!(n2.internal & (1u << c1))) continue;
+            // A level-1 node's leaf mask is its 2^3 voxels' occupancy: each
+            // nibble is one z slice's 2x2 voxels, spread into brick rows.
+            const uint32_t voxels = v.childMasks(1, next1++).leaf;
+            const int shift = x1 + 8 * y1;
+            words[z1] |= spreadQuad(voxels & 15u) << shift;
+            words[z1 + 1] |= spreadQuad(voxels >> 4) << shift;
         }
     }
 }

@@ -60,6 +60,56 @@ void markOccupied(const CoordBBox& bounds, const int32_t origin[3], const int32_
     });
 }
 
+/// The same marks for an octree, read from its nodes instead of asked cube by
+/// cube: one visit per node at or above the cube level.  A node at the cube
+/// level holds something; a uniform cell or (at a coarse level of detail) a
+/// node rendered as one cell marks every cube it covers.
+struct OctreeMarker {
+    const OctreeView& tree;
+    const int32_t* origin;
+    const int32_t* dims;
+    int log2Cell;
+    std::vector<uint8_t>& occupancy;
+
+    void markBlock(const int32_t corner[3], int log2Size)
+    {
+        int32_t lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::max<int32_t>(0, (corner[a] - origin[a]) >> log2Cell);
+            hi[a] = std::min<int32_t>(dims[a] - 1,
+                                      int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - origin[a]) >> log2Cell));
+        }
+        for (int32_t z = lo[2]; z <= hi[2]; ++z)
+            for (int32_t y = lo[1]; y <= hi[1]; ++y)
+                std::fill_n(occupancy.begin() + ((int64_t(z) * dims[1] + y) * dims[0] + lo[0]),
+                            std::max(0, hi[0] - lo[0] + 1), uint8_t(1));
+    }
+
+    void walk(int level, uint32_t node, const int32_t corner[3])
+    {
+        if (level <= tree.lodLevel) {
+            if ((tree.nodeColour(level, node) & 0xffu) != 0u) markBlock(corner, level);
+            return;
+        }
+        if (level <= log2Cell) {
+            markBlock(corner, level);
+            return;
+        }
+        const OctreeView::ChildMasks m = tree.childMasks(level, node);
+        uint32_t nextNode = m.firstNode, nextLeaf = m.firstLeaf;
+        const int32_t half = int32_t(1) << (level - 1);
+        for (int c = 0; c < 8; ++c) {
+            const int32_t child[3] = {corner[0] + ((c & 1) ? half : 0), corner[1] + ((c & 2) ? half : 0),
+                                      corner[2] + ((c & 4) ? half : 0)};
+            if (m.leaf & (1u << c)) {
+                if ((tree.leafColour(level, nextLeaf++) & 0xffu) != 0u) markBlock(child, level - 1);
+            } else if (m.internal & (1u << c)) {
+                walk(level - 1, nextNode++, child);
+            }
+        }
+    }
+};
+
 } // namespace
 
 void chebyshevDistanceTransform(std::vector<uint8_t>& grid, const int32_t dims[3])
@@ -72,30 +122,36 @@ void chebyshevDistanceTransform(std::vector<uint8_t>& grid, const int32_t dims[3
         if (y < 0 || y >= ny || z < 0 || z >= nz) return nullptr;
         return grid.data() + (int64_t(z) * ny + y) * nx;
     };
-    // min over row[x-1..x+1] (those inside the row)
-    auto min3 = [nx](const uint8_t* row, int32_t x) {
-        int m = row[x];
-        if (x > 0) m = std::min<int>(m, row[x - 1]);
-        if (x + 1 < nx) m = std::min<int>(m, row[x + 1]);
-        return m;
-    };
-    // One raster pass: `dir` +1 forward (neighbours already visited lie at
-    // lower z, lower y, or lower x), -1 backward.
+    std::vector<uint8_t> above(size_t(nx) + 2, 255);
+    std::vector<uint8_t> near(size_t(nx), 255);
+    // One raster pass: `dir` +1 forward (the 13 neighbours already visited lie
+    // in the previous slice, the previous row, or just before in the row), -1
+    // backward.  Per row, the four earlier rows are folded into one (minimum,
+    // then a 3-wide minimum along x: the loops vectorise), then the row's own
+    // predecessor is applied in one sequential sweep.
     auto pass = [&](int dir) {
-        const int32_t z0 = dir > 0 ? 0 : nz - 1, y0 = dir > 0 ? 0 : ny - 1, x0 = dir > 0 ? 0 : nx - 1;
+        const int32_t z0 = dir > 0 ? 0 : nz - 1, y0 = dir > 0 ? 0 : ny - 1;
         for (int32_t z = z0; z >= 0 && z < nz; z += dir)
             for (int32_t y = y0; y >= 0 && y < ny; y += dir) {
                 uint8_t* row = rowAt(y, z);
-                const uint8_t* before[4] = {rowAt(y - 1 * dir, z - dir), rowAt(y, z - dir), rowAt(y + dir, z - dir),
+                const uint8_t* before[4] = {rowAt(y - dir, z - dir), rowAt(y, z - dir), rowAt(y + dir, z - dir),
                                             rowAt(y - dir, z)};
-                for (int32_t x = x0; x >= 0 && x < nx; x += dir) {
-                    int best = row[x];
-                    if (best == 0) continue;
-                    for (const uint8_t* b : before)
-                        if (b) best = std::min(best, min3(b, x) + 1);
-                    const int32_t xp = x - dir;
-                    if (xp >= 0 && xp < nx) best = std::min(best, row[xp] + 1);
-                    row[x] = uint8_t(std::min(best, 255));
+                // above[x + 1]: min over the earlier rows at x; 255 at both ends.
+                std::fill(above.begin(), above.end(), uint8_t(255));
+                for (const uint8_t* b : before)
+                    if (b)
+                        for (int32_t x = 0; x < nx; ++x) above[size_t(x) + 1] = std::min(above[size_t(x) + 1], b[x]);
+                for (int32_t x = 0; x < nx; ++x) {
+                    const uint8_t m = std::min(std::min(above[size_t(x)], above[size_t(x) + 1]), above[size_t(x) + 2]);
+                    near[size_t(x)] = m == 255 ? m : uint8_t(m + 1);
+                }
+                for (int32_t x = 0; x < nx; ++x) row[x] = std::min(row[x], near[size_t(x)]);
+                if (dir > 0) {
+                    for (int32_t x = 1; x < nx; ++x)
+                        if (row[x - 1] < 255) row[x] = std::min(row[x], uint8_t(row[x - 1] + 1));
+                } else {
+                    for (int32_t x = nx - 2; x >= 0; --x)
+                        if (row[x + 1] < 255) row[x] = std::min(row[x], uint8_t(row[x + 1] + 1));
                 }
             }
     };
@@ -170,7 +226,17 @@ SkipGrid SkipGrid::build(const VolumeView& view, int log2Cell)
                 while (place() > kMaxCells && log2Cell <= 0) ++cell;
                 const size_t cubes = size_t(dims[0]) * size_t(dims[1]) * size_t(dims[2]);
                 std::vector<uint8_t> occupancy(cubes, 0);
-                markOccupied<Walker>(bounds, origin, dims, cell, occupancy, makeWalker);
+                if constexpr (std::is_same_v<V, OctreeView>) {
+                    const OctreeHeader& h = v.header;
+                    OctreeMarker marker{v, origin, dims, cell, occupancy};
+                    if (h.flags & kOctreeRootIsLeaf) {
+                        if ((h.rootColour & 0xffu) != 0u) marker.markBlock(h.origin, int(h.depth));
+                    } else {
+                        marker.walk(int(h.depth), 0, h.origin);
+                    }
+                } else {
+                    markOccupied<Walker>(bounds, origin, dims, cell, occupancy, makeWalker);
+                }
                 return fromOccupancy(origin, dims, cell, std::move(occupancy));
             }
         },

@@ -7,6 +7,8 @@
 #include "vdbvox/procedural.h"
 #include "vdbvox/registry.h"
 #include "vdbvox/skip_grid.h"
+#include "vdbvox/octree_bricks.h"
+#include "vdbvox/octree_volume.h"
 #include "vdbvox/voxelizer.h"
 #include "vdbvox/mesh.h"
 #include "vdbvox/render_kernel.h"
@@ -199,5 +201,64 @@ TEST(SkipGrid, BunnyRendersTheSameOnEveryView)
             EXPECT_EQ(test::countDifferentPixels(with.image, without.image, &first), 0u)
                 << backend << " view " << view << ": " << first;
         }
+    }
+}
+
+// The octree's bricks answer every voxel as the tree does: walk to each voxel
+// of a volume with scattered voxels, a solid block (uniform merged nodes) and
+// a shell, and compare what the brick says with getVoxel.
+TEST(OctreeBricks, EveryVoxelReadsAsInTheTree)
+{
+    auto v = makeVolume("octree", 64);
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<int> pos(0, 63);
+    for (int i = 0; i < 2000; ++i) v->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(uint8_t(i), 7, 9, 255));
+    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.4;-0.4;-0.4,half_size=0.3;0.3;0.3")), Rgba8(1, 2, 3, 255));
+    generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.4;0.4;0.4,radius=0.3")), Rgba8(4, 5, 6, 128));
+    OctreeView view = std::get<OctreeView>(v->view());
+    const std::vector<uint64_t> bricks = buildOctreeBricks(view);
+    ASSERT_EQ(bricks.size(), size_t(view.header.levels[kOctreeBrickLevel].nodeCount) * kOctreeBrickWords);
+    view.brickMasks = bricks.data();
+    OctreeView::Walker walker(view, true);
+    size_t inBricks = 0;
+    for (int z = 0; z < 64; ++z)
+        for (int y = 0; y < 64; ++y)
+            for (int x = 0; x < 64; ++x) {
+                const int32_t p[3] = {x, y, z};
+                int log2Size = 0;
+                uint32_t colour = walker.cellAt(p, log2Size);
+                if (walker.brick) {
+                    ASSERT_EQ(log2Size, kOctreeBrickLevel);
+                    const int32_t rel[3] = {x & 7, y & 7, z & 7}; // the tree's corner is 0 here
+                    colour = walker.brickVoxel(rel);
+                    ++inBricks;
+                }
+                ASSERT_EQ(Rgba8(colour).normalized(), v->getVoxel(Coord(x, y, z))) << x << "," << y << "," << z;
+            }
+    EXPECT_GT(inBricks, 10000u);
+    EXPECT_LT(inBricks, size_t(64 * 64 * 64)); // the solid block's big uniform cells are no bricks
+}
+
+// At a coarse level of detail the octree renders whole nodes as cells: the
+// skip grid must count them as occupied (a node of 16^3 covers 8 cubes).
+TEST(SkipGrid, LevelOfDetailRendersAreIdentical)
+{
+    auto v = makeVolume("octree", 128);
+    generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
+    const auto& tree = dynamic_cast<const OctreeVolume&>(*v);
+    for (int lod : {1, 3, 4, 6}) {
+        RenderSettings s;
+        s.camera = Camera(96, 72, 50.0);
+        s.camera.lookAt(DVec3(1.6, 1.2, 2.0), DVec3(0.1, -0.05, 0.0));
+        s.lights = {autoLight(*v, s.camera)};
+        s.shadows = true;
+        s.threads = 2;
+        const VolumeView view = tree.octreeView(lod);
+        const RenderResult with = CpuRenderer().render(view, v->transform(), s);
+        s.acceleration = false;
+        const RenderResult without = CpuRenderer().render(view, v->transform(), s);
+        EXPECT_GT(with.skipGridBytes, 0u);
+        std::string first;
+        EXPECT_EQ(test::countDifferentPixels(with.image, without.image, &first), 0u) << "lod " << lod << ": " << first;
     }
 }

@@ -151,6 +151,26 @@ struct OctreeView {
         return {Child::Empty, 0};
     }
 
+    /// All eight child slots of a node at once: the internal and leaf masks
+    /// (bit c: slot c) and the indices of its first internal child (at
+    /// level - 1) and first leaf colour; the other children follow in slot
+    /// order, so a walk over a whole subtree loads one group per node.
+    struct ChildMasks {
+        uint32_t internal;
+        uint32_t leaf;
+        uint32_t firstNode;
+        uint32_t firstLeaf;
+    };
+    VDBVOX_HOSTDEV ChildMasks childMasks(int level, uint32_t node) const
+    {
+        const OctreeGroup& g = group(level, node);
+        const int shift = int(node & 7u) * 8;
+        const uint64_t below = (uint64_t(1) << shift) - 1;
+        return {uint32_t(g.internalMasks >> shift) & 0xffu, uint32_t(g.leafMasks >> shift) & 0xffu,
+                g.internalBase + uint32_t(popcount64(g.internalMasks & below)),
+                g.leafBase + uint32_t(popcount64(g.leafMasks & below))};
+    }
+
     /// The colour of the deepest cell containing c (the thesis's getValue), honouring lodLevel.
     VDBVOX_HOSTDEV Rgba8 value(const Coord& c) const
     {
