@@ -43,7 +43,7 @@ int main(int argc, char** argv)
     bench::Table& table = results.table(
         "resolution", "per resolution: voxelize, then per backend build / memory / first-hit render (shadows at 512)",
         {"res", "voxels", "voxelize_ms", "backend", "build_ms", "build_spread_pct", "memory_bytes", "bytes_per_voxel",
-         "render_ms", "render_spread_pct", "shadows_ms"});
+         "render_ms", "render_spread_pct", "shadows_ms", "walk_only_render_ms", "acceleration_bytes"});
     for (int res : resolutions) {
         const GridPlacement grid = placeGrid(mesh, res);
         std::vector<VoxelRecord> voxels;
@@ -72,6 +72,16 @@ int main(int argc, char** argv)
             const bench::Timing render = bench::measure([&] { r = CpuRenderer().render(*volume, s); }, 1, reps);
             if (reference.empty()) reference = r.image.pixels();
             bench::require(r.image.pixels() == reference, name + " image differs");
+            const uint64_t accelerationBytes = r.skipGridBytes + r.brickBytes;
+            // The structure's own walk, without the per-frame acceleration
+            // (same image: checked).
+            bench::Cell walkOnly;
+            if (accelerationBytes > 0) {
+                s.acceleration = false;
+                walkOnly = bench::measure([&] { r = CpuRenderer().render(*volume, s); }, 1, reps).medianMs;
+                bench::require(r.image.pixels() == reference, name + " image without acceleration differs");
+                s.acceleration = true;
+            }
             double shadowMs = 0.0;
             if (res == 512 || quick) {
                 s.shadows = true;
@@ -79,7 +89,8 @@ int main(int argc, char** argv)
             }
             table.row({(long long)res, (long long)voxels.size(), vox.medianMs, name, build.medianMs, build.spreadPercent(),
                        (long long)volume->memoryBytes(), double(volume->memoryBytes()) / double(voxels.size()),
-                       render.medianMs, render.spreadPercent(), shadowMs > 0.0 ? bench::Cell(shadowMs) : bench::Cell()});
+                       render.medianMs, render.spreadPercent(), shadowMs > 0.0 ? bench::Cell(shadowMs) : bench::Cell(),
+                       walkOnly, accelerationBytes > 0 ? bench::Cell((long long)accelerationBytes) : bench::Cell()});
         }
     }
     // The polygon baseline with the same framing (the mesh's own bounds).

@@ -351,10 +351,16 @@ class Report:
         self.w()
         rows = [(r["res"], num(r["voxels"]), num(r["voxelize_ms"]), r["backend"], num(r["build_ms"]),
                  size(r["memory_bytes"]), num(r["bytes_per_voxel"]), num(r["render_ms"]),
-                 num(r["render_spread_pct"], 0) + "%", num(r["shadows_ms"]) if r.get("shadows_ms") else "")
+                 num(r["render_spread_pct"], 0) + "%", num(r["shadows_ms"]) if r.get("shadows_ms") else "",
+                 num(r["walk_only_render_ms"]) if r.get("walk_only_render_ms") else "",
+                 size(r["acceleration_bytes"]) if r.get("acceleration_bytes") else "")
                 for r in t.rows]
         self.w(md(["res", "voxels", "voxelize ms", "backend", "build ms", "memory", "B/voxel", "render ms",
-                   "spread", "shadows ms"], rows))
+                   "spread", "shadows ms", "walk-only ms", "acceleration"], rows))
+        self.w("render ms includes building the per-frame render acceleration (octree: skip grid and 8^3 occupancy "
+               "bricks; vdb: skip grid), whose memory is the last column; walk-only ms is the same frame marched "
+               "through the structure alone (`--no-acceleration`), the same image.")
+        self.w()
         e = rec.table("embree")
         if e and e.rows:
             er = e.rows[0]
