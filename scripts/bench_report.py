@@ -378,8 +378,9 @@ class Report:
                "candidates on large triangles. The octree bulk build is a parallel MSD radix sort of the voxel keys (cache-sized buckets) plus one "
                "pass per level, the lower levels built per subtree in parallel; at 1024^3 and above the padded grid "
                "needs a cube one level deeper, whose 33-bit keys no longer pack with the colour into 8 bytes. The "
-               "render spends most of its time in the octree walk's re-descent from the common ancestor at each "
-               "cell step.")
+               "render spends most of its time in the octree walk's cell steps near the surface (exit-face "
+               "arithmetic and a re-descent from the common ancestor per step; the bricks take the last three "
+               "levels, the skip grid the far empty space) and the per-ray fixed cost (camera ray, clip, shading).")
         self.w()
         if self.plots.plt:
             plt = self.plots.plt
@@ -605,10 +606,14 @@ class Report:
                 self.w()
                 self.w(md(["renderer", "ms", "speed-up"],
                           [(r["renderer"], num(r["ms"]), f"{r['speedup']:.2f}x") for r in t.rows]))
-                self.w("What limits it: the model fills the frame at close range, so every ray walks several cells "
-                       "through the surface band, and each step re-descends from the common ancestor (a dependent "
-                       "chain of group loads). Candidates: caching the last leaf-level node in the walker, 2x2 ray "
-                       "bundles, a coarser occupancy mask for the first hit.")
+                self.w("What limits it: the model fills the frame at close range, so nearly every ray crosses the "
+                       "surface band. With the per-frame acceleration (skip grid jumps to within 8-16 voxels of the "
+                       "surface, then octree cells of 8-128 voxels and 8^3 bricks crossed voxel by voxel) the "
+                       "armadillo costs about 16 steps per ray: ~6 skip jumps, ~4 octree cell steps (each the "
+                       "exit-face arithmetic plus a re-descent from the common ancestor, 25-35 ns, the dominant "
+                       "cost) and ~8 brick voxels. Closing the rest of the gap to 10x needs coherent ray packets "
+                       "(SIMD over 4-8 rays of a tile sharing one walk) or a cheaper cell step, not less empty "
+                       "space: the skip grid already removes most of it.")
             self.w()
 
     def backends(self):
