@@ -122,6 +122,7 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
     const auto start = std::chrono::steady_clock::now();
     SkipGrid skip;
     std::vector<uint64_t> bricks;
+    OctreeCubeTableData cubeTable;
     VolumeView accelerated = view;
     arena.execute([&] {
         if (settings.acceleration) {
@@ -133,7 +134,9 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
             if (auto* octree = std::get_if<OctreeView>(&accelerated); octree && octree->lodLevel == 0) {
                 bricks = buildOctreeBricks(*octree);
                 if (!bricks.empty()) octree->brickMasks = bricks.data();
-                out.brickBytes = bricks.size() * sizeof(uint64_t);
+                cubeTable = OctreeCubeTableData::build(*octree);
+                octree->cubes = cubeTable.view();
+                out.brickBytes = bricks.size() * sizeof(uint64_t) + cubeTable.bytes();
             }
             out.accelerationMilliseconds =
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built).count();

@@ -4,6 +4,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+
 namespace vdbvox {
 
 namespace {
@@ -61,7 +63,100 @@ void brickMask(const OctreeView& v, uint32_t node, uint64_t* words)
     }
 }
 
+/// Fills the cube table by one walk over the nodes above level 3.
+struct TableFiller {
+    const OctreeView& tree;
+    const int32_t* origin;
+    const int32_t* dims;
+    std::vector<uint32_t>& value;
+    std::vector<uint8_t>& kind;
+
+    int64_t index(const int32_t c[3]) const { return (int64_t(c[2]) * dims[1] + c[1]) * dims[0] + c[0]; }
+
+    /// The cubes of the cell [corner, corner + 2^log2Size)^3, clipped to the table.
+    void fillCell(const int32_t corner[3], int log2Size, uint32_t colour)
+    {
+        int32_t lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::max<int32_t>(0, (corner[a] - origin[a]) >> kOctreeBrickLevel);
+            hi[a] = std::min<int32_t>(
+                dims[a] - 1,
+                int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - origin[a]) >> kOctreeBrickLevel));
+        }
+        for (int32_t z = lo[2]; z <= hi[2]; ++z)
+            for (int32_t y = lo[1]; y <= hi[1]; ++y)
+                for (int32_t x = lo[0]; x <= hi[0]; ++x) {
+                    const int32_t c[3] = {x, y, z};
+                    value[size_t(index(c))] = colour;
+                    kind[size_t(index(c))] = uint8_t(log2Size);
+                }
+    }
+
+    void walk(int level, uint32_t node, const int32_t corner[3])
+    {
+        if (level == kOctreeBrickLevel) {
+            int32_t c[3];
+            for (int a = 0; a < 3; ++a) {
+                c[a] = (corner[a] - origin[a]) >> kOctreeBrickLevel;
+                if (c[a] < 0 || c[a] >= dims[a]) return; // a node holds voxels, so it lies in the bounds
+            }
+            value[size_t(index(c))] = node;
+            kind[size_t(index(c))] = OctreeCubeTable::kCubeNode;
+            return;
+        }
+        const OctreeView::ChildMasks m = tree.childMasks(level, node);
+        uint32_t nextNode = m.firstNode, nextLeaf = m.firstLeaf;
+        const int32_t half = int32_t(1) << (level - 1);
+        for (int c = 0; c < 8; ++c) {
+            const int32_t child[3] = {corner[0] + ((c & 1) ? half : 0), corner[1] + ((c & 2) ? half : 0),
+                                      corner[2] + ((c & 4) ? half : 0)};
+            if (m.internal & (1u << c)) walk(level - 1, nextNode++, child);
+            else if (m.leaf & (1u << c)) fillCell(child, level - 1, tree.leafColour(level, nextLeaf++));
+            else fillCell(child, level - 1, 0u);
+        }
+    }
+};
+
 } // namespace
+
+OctreeCubeTableData OctreeCubeTableData::build(const OctreeView& view)
+{
+    const OctreeHeader& h = view.header;
+    OctreeCubeTableData t;
+    if ((h.flags & (kOctreeEmpty | kOctreeRootIsLeaf)) || int(h.depth) <= kOctreeBrickLevel || view.bounds().empty())
+        return t;
+    const CoordBBox b = view.bounds();
+    int64_t cubes = 1;
+    for (int a = 0; a < 3; ++a) {
+        // Cubes align to the tree's corner; one cube of margin on each side.
+        const int32_t first = ((b.min[a] - h.origin[a]) >> kOctreeBrickLevel) - 1;
+        const int32_t last = ((b.max[a] - h.origin[a]) >> kOctreeBrickLevel) + 1;
+        t.mOrigin[a] = h.origin[a] + first * (1 << kOctreeBrickLevel);
+        t.mDims[a] = last - first + 1;
+        cubes *= t.mDims[a];
+    }
+    if (cubes > kMaxCubes) return OctreeCubeTableData();
+    // Margin cubes lie outside the root or the bounds: empty 8^3 cells (the
+    // walk never asks there; the value only has to be harmless).
+    t.mValue.assign(size_t(cubes), 0u);
+    t.mKind.assign(size_t(cubes), uint8_t(kOctreeBrickLevel));
+    TableFiller fill{view, t.mOrigin, t.mDims, t.mValue, t.mKind};
+    fill.walk(int(h.depth), 0, h.origin);
+    return t;
+}
+
+OctreeCubeTable OctreeCubeTableData::view() const
+{
+    OctreeCubeTable v;
+    if (mKind.empty()) return v;
+    v.value = mValue.data();
+    v.kind = mKind.data();
+    for (int a = 0; a < 3; ++a) {
+        v.origin[a] = mOrigin[a];
+        v.dims[a] = mDims[a];
+    }
+    return v;
+}
 
 std::vector<uint64_t> buildOctreeBricks(const OctreeView& view)
 {

@@ -262,3 +262,50 @@ TEST(SkipGrid, LevelOfDetailRendersAreIdentical)
         EXPECT_EQ(test::countDifferentPixels(with.image, without.image, &first), 0u) << "lod " << lod << ": " << first;
     }
 }
+
+// The cube table answers as a descent from the root: walk every voxel (in an
+// order that keeps leaving and re-entering cubes) with and without it, for
+// the plain walk and the brick walk.
+TEST(OctreeCubeTable, AnswersAsTheDescentFromTheRoot)
+{
+    auto v = makeVolume("octree", 96);
+    std::mt19937 rng(9);
+    std::uniform_int_distribution<int> pos(0, 95);
+    for (int i = 0; i < 60; ++i) v->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(uint8_t(i), 3, 4, 255));
+    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.3;-0.2;-0.4,half_size=0.5;0.4;0.3")), Rgba8(1, 2, 3, 255));
+    OctreeView plain = std::get<OctreeView>(v->view());
+    const OctreeCubeTableData table = OctreeCubeTableData::build(plain);
+    ASSERT_TRUE(table.enabled());
+    OctreeView withTable = plain;
+    withTable.cubes = table.view();
+    const std::vector<uint64_t> bricks = buildOctreeBricks(plain);
+    withTable.brickMasks = bricks.data();
+    OctreeView::Walker a(plain), b(withTable), c(withTable, true);
+    size_t tableCells = 0;
+    std::uniform_int_distribution<int> jump(0, 95);
+    for (int i = 0; i < 200000; ++i) {
+        // Mostly neighbours (as a ray walks), sometimes a jump anywhere.
+        static int32_t p[3] = {0, 0, 0};
+        if (i % 7 == 0) {
+            p[0] = jump(rng); p[1] = jump(rng); p[2] = jump(rng);
+        } else {
+            const int axis = i % 3;
+            p[axis] = std::min(95, std::max(0, p[axis] + ((i / 3) % 2 ? 1 : -1) * (1 + (i % 5))));
+        }
+        int la = 0, lb = 0, lc = 0;
+        const uint32_t ca = a.cellAt(p, la), cb = b.cellAt(p, lb);
+        ASSERT_EQ(ca, cb) << p[0] << "," << p[1] << "," << p[2];
+        ASSERT_EQ(la, lb) << p[0] << "," << p[1] << "," << p[2];
+        uint32_t cc = c.cellAt(p, lc);
+        if (c.brick) {
+            const int32_t rel[3] = {p[0] & 7, p[1] & 7, p[2] & 7};
+            cc = c.brickVoxel(rel);
+            ASSERT_EQ(Rgba8(cc).normalized(), v->getVoxel(Coord(p[0], p[1], p[2])));
+        } else {
+            ASSERT_EQ(cc, ca);
+            ASSERT_EQ(lc, la);
+            tableCells += la >= kOctreeBrickLevel;
+        }
+    }
+    EXPECT_GT(tableCells, 1000u);
+}

@@ -11,6 +11,7 @@
 
 #include "vdbvox/views/octree_view.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -19,5 +20,25 @@ namespace vdbvox {
 /// The masks of every level-3 node of `view`, in node order; empty when the
 /// tree has no level 3 (depth < 3, empty, or one uniform root).
 std::vector<uint64_t> buildOctreeBricks(const OctreeView& view);
+
+/// The octree above level 3 as a dense table of its cubes (OctreeCubeTable),
+/// over the active bounds plus one cube around them.
+class OctreeCubeTableData {
+public:
+    /// Empty (disabled) for trees of depth <= 3, empty trees, a uniform root,
+    /// or bounds of more than kMaxCubes cubes.
+    static OctreeCubeTableData build(const OctreeView& view);
+    bool enabled() const { return !mKind.empty(); }
+    /// Valid while this object lives and is not moved.
+    OctreeCubeTable view() const;
+    size_t bytes() const { return mKind.size() + mValue.size() * sizeof(uint32_t); }
+    static constexpr int64_t kMaxCubes = int64_t(1) << 24; ///< 5 bytes each: 80 MiB
+
+private:
+    std::vector<uint32_t> mValue;
+    std::vector<uint8_t> mKind;
+    int32_t mOrigin[3] = {0, 0, 0};
+    int32_t mDims[3] = {0, 0, 0};
+};
 
 } // namespace vdbvox

@@ -43,6 +43,19 @@ constexpr int kOctreeMaxDepth = 20;
 constexpr int kOctreeBrickLevel = 3;
 constexpr int kOctreeBrickWords = 8;
 
+/// Optional per-frame table of the octree above level 3 (octree_bricks.h):
+/// for every cube of 8^3 voxels (a level-3 region, aligned to the tree) either
+/// its level-3 node (kind kCubeNode) or the maximal uniform or empty cell
+/// containing it (kind = its log2 size, value = its colour, 0 empty) — what a
+/// descent from the root would find, in one load.
+struct OctreeCubeTable {
+    static constexpr uint8_t kCubeNode = 0x80;
+    const uint32_t* value = nullptr; ///< per cube, dims[0] fastest: node index or colour
+    const uint8_t* kind = nullptr;
+    int32_t origin[3] = {0, 0, 0};   ///< voxel at the corner of cube (0,0,0)
+    int32_t dims[3] = {0, 0, 0};
+};
+
 /// Masks and prefix counts of 8 consecutive nodes of one level (24 bytes).
 struct OctreeGroup {
     uint64_t internalMasks; ///< byte j: internal-child mask of node 8g+j
@@ -97,6 +110,9 @@ struct OctreeView {
     /// first-span visitors stop at level 3 and marchCells() crosses the node
     /// voxel by voxel with one bit test each.  Full detail (lodLevel 0) only.
     const uint64_t* brickMasks = nullptr;
+    /// Optional per-frame cube table (full detail only): walks start at
+    /// level 3, or at the cell the table names, instead of at the root.
+    OctreeCubeTable cubes;
 
     /// The view of a buffer at `base` whose header is `h`.
     static VDBVOX_HOSTDEV OctreeView over(const uint8_t* base, const OctreeHeader& h, int lodLevel = 0)
@@ -222,13 +238,19 @@ struct OctreeView {
         static constexpr bool kBricks = true;
         bool brick = false; ///< the last cellAt() stopped at the level-3 node stack[3]
         bool useBricks;
+        bool useTable;
+        /// `level` after the table answered with a whole cell: the next point
+        /// lies outside it, so the next query goes to the table again.
+        static constexpr int kTableCell = 31;
 
         /// `bricks`: stop at level-3 bricks when the view has them (only for
         /// visitors that stop at the first span: see StopsAtFirstSpan).
         VDBVOX_HOSTDEV explicit Walker(const OctreeView& t, bool bricks = false)
             : tree(t), level(int(t.header.depth)),
               useBricks(bricks && t.brickMasks != nullptr && t.lodLevel == 0 &&
-                        int(t.header.depth) >= kOctreeBrickLevel && !(t.header.flags & kOctreeRootIsLeaf))
+                        int(t.header.depth) >= kOctreeBrickLevel && !(t.header.flags & kOctreeRootIsLeaf)),
+              useTable(t.cubes.kind != nullptr && t.lodLevel == 0 && int(t.header.depth) > kOctreeBrickLevel &&
+                       !(t.header.flags & kOctreeRootIsLeaf))
         {
             stack[level] = 0;
             last[0] = last[1] = last[2] = 0;
@@ -251,6 +273,32 @@ struct OctreeView {
             last[1] = p[1];
             last[2] = p[2];
             brick = false;
+            if (useTable && level > kOctreeBrickLevel) {
+                // Above level 3 the table answers in one load.
+                const OctreeCubeTable& t = tree.cubes;
+                int32_t c[3];
+                bool inside = true;
+                for (int a = 0; a < 3; ++a) {
+                    const int32_t v = pAbs[a] - t.origin[a];
+                    c[a] = v >> kOctreeBrickLevel;
+                    inside = inside && v >= 0 && c[a] < t.dims[a];
+                }
+                if (inside) {
+                    const int64_t i = (int64_t(c[2]) * t.dims[1] + c[1]) * t.dims[0] + c[0];
+                    const uint8_t kind = t.kind[i];
+                    if (kind & OctreeCubeTable::kCubeNode) {
+                        stack[kOctreeBrickLevel] = t.value[i];
+                        level = kOctreeBrickLevel;
+                    } else {
+                        log2Size = kind;
+                        level = kTableCell;
+                        return t.value[i];
+                    }
+                } else {
+                    level = depth; // not covered (cannot happen inside the bounds): from the root
+                    stack[depth] = 0;
+                }
+            }
             while (true) {
                 if (useBricks && level == kOctreeBrickLevel) {
                     brick = true;
