@@ -217,7 +217,7 @@ SkipGrid SkipGrid::build(const VolumeView& view, int log2Cell)
                         const int64_t g = probe.gridOrigin[a];
                         const int32_t first = floorShift(int64_t(bounds.min[a]) - g, cell) - 1;
                         const int32_t last = floorShift(int64_t(bounds.max[a]) - g, cell) + 1;
-                        origin[a] = int32_t(g + (int64_t(first) << cell));
+                        origin[a] = int32_t(g + int64_t(first) * (int64_t(1) << cell)); // first may be -1
                         dims[a] = last - first + 1;
                         cells *= dims[a];
                     }
