@@ -357,8 +357,8 @@ class Report:
                 for r in t.rows]
         self.w(md(["res", "voxels", "voxelize ms", "backend", "build ms", "memory", "B/voxel", "render ms",
                    "spread", "shadows ms", "walk-only ms", "acceleration"], rows))
-        self.w("render ms includes building the per-frame render acceleration (octree: skip grid and 8^3 occupancy "
-               "bricks; vdb: skip grid), whose memory is the last column; walk-only ms is the same frame marched "
+        self.w("render ms includes building the per-frame render acceleration (octree: skip grid, 8^3 occupancy "
+               "bricks and the cube table of the levels above; vdb: skip grid), whose memory is the last column; walk-only ms is the same frame marched "
                "through the structure alone (`--no-acceleration`), the same image.")
         self.w()
         e = rec.table("embree")

@@ -1,12 +1,14 @@
-// octree_bricks.h — the octree view's voxel occupancy bricks, built per frame.
+// octree_bricks.h — the octree view's per-frame render acceleration: voxel
+// occupancy bricks below level 3 and a cube table above it.
 //
 // Runs on: host.  Flattens the bottom three levels of the MX octree: for every
 // level-3 node, the 512-bit occupancy of its 8^3 voxels (OctreeView::
 // brickMasks).  Walks for first-hit and shadow rays then stop at level 3 and
 // marchCells() crosses the node with the dense DDA and one bit test per voxel
 // instead of a descent and a cell step per empty cell; colours still come
-// from the octree (OctreeView::brickColour).  The octree is unchanged: the
-// bricks are derived data, 64 bytes per level-3 node, rebuilt per frame.
+// from the octree (OctreeView::brickColour).  The cube table answers the
+// levels above 3 in one load per 8^3 cube.  The octree is unchanged: both are
+// derived data (64 bytes per level-3 node, 5 bytes per cube), rebuilt per frame.
 #pragma once
 
 #include "vdbvox/views/octree_view.h"

@@ -43,7 +43,8 @@ struct RenderSettings {
     bool keepStepImage = false;     ///< fill RenderResult::steps (for heatmaps)
     /// Per-frame render acceleration for the hierarchical views, derived from
     /// the structure: the empty-space skip grid (views/skip_grid.h) for octree
-    /// and NanoVDB, occupancy bricks for the octree (octree_bricks.h).  The
+    /// and NanoVDB, occupancy bricks and the cube table for the octree
+    /// (octree_bricks.h).  The
     /// image is the same either way; off measures the structure's own walk.
     bool acceleration = true;
 };
@@ -66,7 +67,7 @@ struct RenderResult {
     // reported on its own.
     uint64_t skipGridBytes = 0;
     int skipGridCell = 0;
-    uint64_t brickBytes = 0; ///< octree occupancy bricks (octree_bricks.h)
+    uint64_t brickBytes = 0; ///< octree occupancy bricks and cube table (octree_bricks.h)
     double accelerationMilliseconds = 0.0;
 
     /// render_ms, rays, rays_per_second, mean/max steps, threads, device (+ GPU memory).
