@@ -163,6 +163,7 @@ std::vector<uint64_t> buildOctreeBricks(const OctreeView& view)
     const OctreeHeader& h = view.header;
     if ((h.flags & (kOctreeEmpty | kOctreeRootIsLeaf)) || int(h.depth) < kOctreeBrickLevel) return {};
     const uint32_t nodes = h.levels[kOctreeBrickLevel].nodeCount;
+    if (nodes > kMaxBrickNodes) return {};
     std::vector<uint64_t> masks(size_t(nodes) * kOctreeBrickWords, 0);
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, nodes, 512), [&](const tbb::blocked_range<uint32_t>& r) {
         for (uint32_t n = r.begin(); n != r.end(); ++n) brickMask(view, n, masks.data() + size_t(n) * kOctreeBrickWords);

@@ -20,8 +20,13 @@
 namespace vdbvox {
 
 /// The masks of every level-3 node of `view`, in node order; empty when the
-/// tree has no level 3 (depth < 3, empty, or one uniform root).
+/// tree has no level 3 (depth < 3, empty, or one uniform root) or more than
+/// kMaxBrickNodes of them.
 std::vector<uint64_t> buildOctreeBricks(const OctreeView& view);
+/// Most level-3 nodes that get bricks (8 MiB of masks).  Built per frame,
+/// more cost more than they save: the bunny at 2048^3 (240 K nodes, 15 MiB)
+/// rendered slower with them than without.
+constexpr uint32_t kMaxBrickNodes = uint32_t(1) << 17;
 
 /// The octree above level 3 as a dense table of its cubes (OctreeCubeTable),
 /// over the active bounds plus one cube around them.
@@ -34,7 +39,9 @@ public:
     /// Valid while this object lives and is not moved.
     OctreeCubeTable view() const;
     size_t bytes() const { return mKind.size() + mValue.size() * sizeof(uint32_t); }
-    static constexpr int64_t kMaxCubes = int64_t(1) << 24; ///< 5 bytes each: 80 MiB
+    /// 5 bytes each: 20 MiB.  Beyond it (bounds over ~1300^3) building the
+    /// table per frame costs more than it saves (measured at 2048^3: +85 ms).
+    static constexpr int64_t kMaxCubes = int64_t(1) << 22;
 
 private:
     std::vector<uint32_t> mValue;
