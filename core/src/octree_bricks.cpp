@@ -92,28 +92,16 @@ struct TableFiller {
                 }
     }
 
-    void walk(int level, uint32_t node, const int32_t corner[3])
+    /// A level-3 node: the cube's entry names it.
+    void node(uint32_t nodeIndex, const int32_t corner[3])
     {
-        if (level == kOctreeBrickLevel) {
-            int32_t c[3];
-            for (int a = 0; a < 3; ++a) {
-                c[a] = (corner[a] - origin[a]) >> kOctreeBrickLevel;
-                if (c[a] < 0 || c[a] >= dims[a]) return; // a node holds voxels, so it lies in the bounds
-            }
-            value[size_t(index(c))] = node;
-            kind[size_t(index(c))] = OctreeCubeTable::kCubeNode;
-            return;
+        int32_t c[3];
+        for (int a = 0; a < 3; ++a) {
+            c[a] = (corner[a] - origin[a]) >> kOctreeBrickLevel;
+            if (c[a] < 0 || c[a] >= dims[a]) return; // a node holds voxels, so it lies in the bounds
         }
-        const OctreeView::ChildMasks m = tree.childMasks(level, node);
-        uint32_t nextNode = m.firstNode, nextLeaf = m.firstLeaf;
-        const int32_t half = int32_t(1) << (level - 1);
-        for (int c = 0; c < 8; ++c) {
-            const int32_t child[3] = {corner[0] + ((c & 1) ? half : 0), corner[1] + ((c & 2) ? half : 0),
-                                      corner[2] + ((c & 4) ? half : 0)};
-            if (m.internal & (1u << c)) walk(level - 1, nextNode++, child);
-            else if (m.leaf & (1u << c)) fillCell(child, level - 1, tree.leafColour(level, nextLeaf++));
-            else fillCell(child, level - 1, 0u);
-        }
+        value[size_t(index(c))] = nodeIndex;
+        kind[size_t(index(c))] = OctreeCubeTable::kCubeNode;
     }
 };
 
@@ -141,7 +129,9 @@ OctreeCubeTableData OctreeCubeTableData::build(const OctreeView& view)
     t.mValue.assign(size_t(cubes), 0u);
     t.mKind.assign(size_t(cubes), uint8_t(kOctreeBrickLevel));
     TableFiller fill{view, t.mOrigin, t.mDims, t.mValue, t.mKind};
-    fill.walk(int(h.depth), 0, h.origin);
+    walkOctreeDownTo(
+        view, kOctreeBrickLevel, [&](int, uint32_t node, const int32_t corner[3]) { fill.node(node, corner); },
+        [&](int log2Size, const int32_t corner[3], uint32_t colour, bool) { fill.fillCell(corner, log2Size, colour); });
     return t;
 }
 

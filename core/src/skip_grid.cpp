@@ -84,30 +84,6 @@ struct OctreeMarker {
                 std::fill_n(occupancy.begin() + ((int64_t(z) * dims[1] + y) * dims[0] + lo[0]),
                             std::max(0, hi[0] - lo[0] + 1), uint8_t(1));
     }
-
-    void walk(int level, uint32_t node, const int32_t corner[3])
-    {
-        if (level <= tree.lodLevel) {
-            if ((tree.nodeColour(level, node) & 0xffu) != 0u) markBlock(corner, level);
-            return;
-        }
-        if (level <= log2Cell) {
-            markBlock(corner, level);
-            return;
-        }
-        const OctreeView::ChildMasks m = tree.childMasks(level, node);
-        uint32_t nextNode = m.firstNode, nextLeaf = m.firstLeaf;
-        const int32_t half = int32_t(1) << (level - 1);
-        for (int c = 0; c < 8; ++c) {
-            const int32_t child[3] = {corner[0] + ((c & 1) ? half : 0), corner[1] + ((c & 2) ? half : 0),
-                                      corner[2] + ((c & 4) ? half : 0)};
-            if (m.leaf & (1u << c)) {
-                if ((tree.leafColour(level, nextLeaf++) & 0xffu) != 0u) markBlock(child, level - 1);
-            } else if (m.internal & (1u << c)) {
-                walk(level - 1, nextNode++, child);
-            }
-        }
-    }
 };
 
 } // namespace
@@ -232,7 +208,17 @@ SkipGrid SkipGrid::build(const VolumeView& view, int log2Cell)
                     if (h.flags & kOctreeRootIsLeaf) {
                         if ((h.rootColour & 0xffu) != 0u) marker.markBlock(h.origin, int(h.depth));
                     } else {
-                        marker.walk(int(h.depth), 0, h.origin);
+                        // Stop at the cube level, or at the level of detail
+                        // when that is coarser (its nodes render as cells).
+                        walkOctreeDownTo(
+                            v, std::max(cell, v.lodLevel),
+                            [&](int level, uint32_t node, const int32_t corner[3]) {
+                                if (level > v.lodLevel || (v.nodeColour(level, node) & 0xffu) != 0u)
+                                    marker.markBlock(corner, level);
+                            },
+                            [&](int log2Size, const int32_t corner[3], uint32_t colour, bool) {
+                                if ((colour & 0xffu) != 0u) marker.markBlock(corner, log2Size);
+                            });
                     }
                 } else {
                     markOccupied<Walker>(bounds, origin, dims, cell, occupancy, makeWalker);

@@ -346,4 +346,41 @@ struct OctreeView {
 };
 static_assert(std::is_trivially_copyable_v<OctreeView>);
 
+/// Host-side walk over the tree's upper levels (for building render
+/// acceleration): from the root down to `stopLevel`, one visit per node.
+/// `atStop(level, node, corner)` is called for each node at level
+/// <= stopLevel; `cell(log2Size, corner, colour, isLeaf)` for each child slot
+/// above it that is a uniform cell (isLeaf, its colour) or empty (colour 0).
+/// Corners are absolute voxel coordinates.
+template <class AtStop, class Cell>
+void walkOctreeDownTo(const OctreeView& tree, int stopLevel, AtStop&& atStop, Cell&& cell)
+{
+    struct Walk {
+        const OctreeView& tree;
+        int stopLevel;
+        AtStop& atStop;
+        Cell& cell;
+        void operator()(int level, uint32_t node, const int32_t corner[3]) const
+        {
+            if (level <= stopLevel) {
+                atStop(level, node, corner);
+                return;
+            }
+            const OctreeView::ChildMasks m = tree.childMasks(level, node);
+            uint32_t nextNode = m.firstNode, nextLeaf = m.firstLeaf;
+            const int32_t half = int32_t(1) << (level - 1);
+            for (int c = 0; c < 8; ++c) {
+                const int32_t child[3] = {corner[0] + ((c & 1) ? half : 0), corner[1] + ((c & 2) ? half : 0),
+                                          corner[2] + ((c & 4) ? half : 0)};
+                if (m.internal & (1u << c)) (*this)(level - 1, nextNode++, child);
+                else if (m.leaf & (1u << c)) cell(level - 1, child, tree.leafColour(level, nextLeaf++), true);
+                else cell(level - 1, child, 0u, false);
+            }
+        }
+    };
+    const OctreeHeader& h = tree.header;
+    if (h.flags & (kOctreeEmpty | kOctreeRootIsLeaf)) return;
+    Walk{tree, stopLevel, atStop, cell}(int(h.depth), 0u, h.origin);
+}
+
 } // namespace vdbvox
