@@ -2,9 +2,9 @@
 //
 // Runs on: host.  The grid itself, and how a ray uses it, is
 // views/skip_grid.h (host and device).  The CPU renderer builds one per frame
-// from a hierarchical view (octree or NanoVDB): one cellAt() per coarse cube,
-// with whole empty nodes marked in one go, then a Chebyshev distance
-// transform.  The dense view gets none: it is the baseline whose only
+// from a hierarchical view: for the octree one visit per node down to the
+// cube level (walkOctreeDownTo), for NanoVDB one cellAt() per coarse cube with
+// whole empty nodes marked in one go; then a Chebyshev distance transform.  The dense view gets none: it is the baseline whose only
 // empty-space skipping is the clip to the active bounds.
 #pragma once
 
