@@ -82,9 +82,12 @@ void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& 
                             }
                         continue;
                     }
+                    uint32_t beamSteps = 0;
+                    const float tileStart = detail::tileMarchStart(view, fp, tx * tile, ty * tile, x1, y1, beamSteps);
+                    t.sum += beamSteps;
                     for (int y = ty * tile; y < y1; ++y)
                         for (int x = tx * tile; x < x1; ++x) {
-                            const PixelResult p = shadePixel(view, fp, x, y);
+                            const PixelResult p = shadePixel(view, fp, x, y, tileStart);
                             const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
                             pixels[i] = p.colour;
                             if (stepImage) stepImage[i] = p.steps;

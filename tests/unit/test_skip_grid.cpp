@@ -309,3 +309,148 @@ TEST(OctreeCubeTable, AnswersAsTheDescentFromTheRoot)
     }
     EXPECT_GT(tableCells, 1000u);
 }
+
+namespace {
+
+/// A volume that exercises every kind of cube a brick grid holds: scattered
+/// voxels (bricks), a solid block (uniform cells of 8^3 and larger), a
+/// translucent shell, and empty space of every size between them.
+std::unique_ptr<Volume> mixedOctree(int res)
+{
+    auto v = makeVolume("octree", res);
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> pos(0, res - 1);
+    for (int i = 0; i < 400; ++i) v->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(uint8_t(i), 9, 200, 255));
+    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.35;-0.3;-0.4,half_size=0.4;0.35;0.3")), Rgba8(1, 2, 3, 255));
+    generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.45;0.4;0.4,radius=0.3")), Rgba8(40, 50, 60, 128));
+    return v;
+}
+
+/// Rays from all around and inside, including the ones that make ties: from
+/// integer points along diagonals and axes (through cube edges and corners).
+std::vector<Ray> testRays(int res, int count)
+{
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(-0.5f * res, 1.5f * res), dir(-1.0f, 1.0f);
+    std::uniform_int_distribution<int> cell(-8, res + 8), pick(0, 12);
+    std::vector<Ray> rays;
+    const Vec3 exact[] = {{1, 1, 0}, {1, 1, 1}, {0, 1, 1}, {1, 0, 0}, {0, 0, -1}, {-1, 1, 1}, {1, -2, 0}, {2, 1, -1}};
+    for (int i = 0; i < count; ++i) {
+        Ray r;
+        if (i % 3 == 0) {
+            r.origin = Vec3(float(cell(rng)), float(cell(rng)), float(cell(rng)));
+            r.dir = glm::normalize(exact[pick(rng) % 8]);
+        } else {
+            r.origin = Vec3(u(rng), u(rng), u(rng));
+            Vec3 d(dir(rng), dir(rng), dir(rng));
+            // Half of them aimed at a point inside, so that most meet something.
+            if (i % 3 == 1) d = Vec3(float(cell(rng)), float(cell(rng)), float(cell(rng))) - r.origin;
+            if (i % 5 == 0) d[pick(rng) % 3] = 0.0f;
+            if (glm::length(d) < 1e-3f) d = Vec3(0.3f, -0.2f, 0.9f);
+            r.dir = glm::normalize(d);
+        }
+        r.tmin = i % 4 == 0 ? 0.0f : 0.25f * float(pick(rng));
+        rays.push_back(r);
+    }
+    return rays;
+}
+
+} // namespace
+
+// The two-level brick DDA is a faster way to the same first span: the same
+// voxel, value, entry time and entered face as the octree's plain
+// walk (which the backend tests hold to the dense view), and the same answer
+// for shadow rays, on rays chosen to tie at cube edges and corners.
+TEST(OctreeBrickGrid, FirstSpansAreThePlainWalksBitForBit)
+{
+    constexpr int res = 96;
+    auto v = mixedOctree(res);
+    const OctreeView plain = std::get<OctreeView>(v->view());
+    const OctreeCubeTableData table = OctreeCubeTableData::build(plain);
+    const std::vector<uint64_t> bricks = buildOctreeBricks(plain);
+    OctreeView fast = plain;
+    fast.cubes = table.view();
+    fast.brickMasks = bricks.data();
+    ASSERT_TRUE(fast.hasBrickGrid());
+    ASSERT_FALSE(plain.hasBrickGrid());
+    size_t hits = 0, uniformHits = 0, tieHits = 0;
+    const std::vector<Ray> rays = testRays(res, 40000);
+    for (size_t i = 0; i < rays.size(); ++i) {
+        const Ray& ray = rays[i];
+        detail::FirstHitVisitor a, b;
+        OctreeView::Walker walker(plain);
+        marchCells(ray, plain.bounds(), walker, a, 1u << 20);
+        marchBrickGrid(ray, fast.bounds(), OctreeView::BrickGrid(fast), b, 1u << 20);
+        ASSERT_EQ(a.hit, b.hit) << ray.origin.x << "," << ray.origin.y << "," << ray.origin.z;
+        detail::OcclusionVisitor oa, ob;
+        OctreeView::Walker walker2(plain);
+        marchCells(ray, plain.bounds(), walker2, oa, 1u << 20);
+        fast.march(ray, ob);
+        ASSERT_EQ(oa.occluded, ob.occluded);
+        if (!a.hit) continue;
+        ++hits;
+        if (i % 3 == 0) ++tieHits;
+        if (a.span.value == Rgba8(1, 2, 3, 255)) ++uniformHits;
+        const auto where = [&] {
+            return ::testing::Message() << "ray " << ray.origin.x << "," << ray.origin.y << "," << ray.origin.z << " dir "
+                                        << ray.dir.x << "," << ray.dir.y << "," << ray.dir.z;
+        };
+        ASSERT_EQ(a.span.voxel, b.span.voxel) << where();
+        ASSERT_EQ(a.span.value, b.span.value) << where();
+        ASSERT_EQ(a.span.t0, b.span.t0) << where();
+        // A uniform cell below level 3 is reported voxel by voxel (as
+        // StopsAtFirstSpan allows): the span may end sooner, never later.
+        ASSERT_LE(b.span.t1, a.span.t1) << where();
+        ASSERT_GE(b.span.t1, b.span.t0) << where();
+        ASSERT_EQ(a.span.enteredAxis, b.span.enteredAxis) << where();
+    }
+    EXPECT_GT(hits, 4000u) << hits;
+    EXPECT_GT(tieHits, 300u) << tieHits; // rays along lattice directions from lattice points
+    EXPECT_GT(uniformHits, 500u) << uniformHits; // the solid block's uniform cells were met, not only bricks
+}
+
+// The tile's beam may only start rays where nothing lies before: for every
+// pixel of every tile, the first voxel its ray meets (plain walk) begins after
+// the tile's start, for perspective and orthographic cameras.  And it must do
+// its work: most of the way to the surface is skipped.
+TEST(SkipGrid, TileBeamsStartBeforeEveryRaysFirstVoxel)
+{
+    constexpr int res = 128;
+    auto v = mixedOctree(res);
+    const VolumeView view = v->view();
+    const SkipGrid grid = SkipGrid::build(view);
+    ASSERT_TRUE(grid.enabled());
+    const OctreeView& octree = std::get<OctreeView>(view);
+    for (int camera = 0; camera < 3; ++camera) {
+        RenderSettings s;
+        s.camera = Camera(160, 120, camera == 1 ? 80.0 : 40.0);
+        s.camera.lookAt(camera == 2 ? DVec3(0.3, 2.5, -2.0) : DVec3(2.2, 1.4, 2.8), DVec3(0.1, 0.0, -0.1));
+        if (camera == 2) s.camera.setOrthographic(2.5);
+        FrameParams fp = makeFrameParams(s, v->transform());
+        fp.skip = grid.view();
+        double skipped = 0.0, toSurface = 0.0;
+        for (int tile : {16, 5}) {
+            for (int y0 = 0; y0 < fp.height; y0 += tile)
+                for (int x0 = 0; x0 < fp.width; x0 += tile) {
+                    const int x1 = std::min(fp.width, x0 + tile), y1 = std::min(fp.height, y0 + tile);
+                    uint32_t steps = 0;
+                    const float start = detail::tileMarchStart(octree, fp, x0, y0, x1, y1, steps);
+                    float nearest = FLT_MAX;
+                    for (int y = y0; y < y1; ++y)
+                        for (int x = x0; x < x1; ++x) {
+                            const Ray ray = fp.rays.ray(x, y);
+                            detail::FirstHitVisitor hit;
+                            octree.march(ray, hit);
+                            if (!hit.hit) continue;
+                            ASSERT_LT(start, hit.span.t0) << "camera " << camera << " tile " << tile << " pixel " << x << "," << y;
+                            nearest = std::min(nearest, hit.span.t0);
+                        }
+                    if (nearest < FLT_MAX) {
+                        skipped += start;
+                        toSurface += nearest;
+                    }
+                }
+        }
+        EXPECT_GT(skipped, 0.6 * toSurface) << "camera " << camera;
+    }
+}

@@ -319,31 +319,99 @@ VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const 
     return albedo * light;
 }
 
-/// Where the view should start marching a primary ray: past the empty space
-/// the skip grid vouches for (ray.tmin itself when there is no grid).  The
-/// jumps are added to `steps`.
+/// Where every primary ray of the pixels [x0, x1) x [y0, y1) may start: a
+/// parameter T such that, for each of their rays, the points at parameters
+/// [0, T] lie at least half a voxel (plus a rounding margin) from every voxel
+/// that may be occupied.  0 when nothing is known.
+///
+/// One march along the tile's central ray stands in for all of them (a beam,
+/// after Laine & Karras's beam optimisation, driven here by the skip grid's
+/// distances instead of a coarse render).  Ray generator directions are unit
+/// vectors, so every ray's parameter is its distance from its origin and a
+/// pixel ray at s lies within w0 + w s + L |s - t| (L-infinity) of the central
+/// ray at t, where w bounds the angle between their directions (the tile's
+/// directions are the convex cone of its four corner rays, so the corners
+/// bound it), w0 the distance between their origins (orthographic cameras)
+/// and L = |dir|_inf.  A step from t therefore keeps every pixel ray clear up
+/// to t + (R - margin - w0 - w t) / (w + L), where R is the clearance at the
+/// central point.  Used by the CPU renderer once per tile; the jumps are
+/// added to `steps`.
 template <class View>
-VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const Ray& ray, uint32_t& steps)
+VDBVOX_HOSTDEV float tileMarchStart(const View& view, const FrameParams& fp, int x0, int y0, int x1, int y1,
+                                    uint32_t& steps)
+{
+    if (!fp.skip.enabled() || view.bounds().empty()) return 0.0f;
+    const Ray corner[4] = {fp.rays.ray(x0, y0), fp.rays.ray(x1 - 1, y0), fp.rays.ray(x1 - 1, y1 - 1),
+                           fp.rays.ray(x0, y1 - 1)};
+    Vec3 origin(0.0f), dirSum(0.0f);
+    for (const Ray& r : corner) {
+        origin += 0.25f * r.origin;
+        dirSum += r.dir;
+    }
+    const float dirLength = glm::length(dirSum);
+    if (!(dirLength > 0.0f)) return 0.0f;
+    const Vec3 dir = dirSum / dirLength;
+    float w = 0.0f, w0 = 0.0f;
+    for (const Ray& r : corner) {
+        w = fmaxf(w, glm::length(r.dir - dir));
+        const Vec3 off = glm::abs(r.origin - origin);
+        w0 = fmaxf(w0, fmaxf(off.x, fmaxf(off.y, off.z)));
+    }
+    // Float rounding of the bounds above and of every point a pixel ray later
+    // computes: a relative and an absolute allowance.
+    w = w * 1.001f + 1e-6f;
+    const float L = fmaxf(fabsf(dir.x), fmaxf(fabsf(dir.y), fabsf(dir.z)));
+    Vec3 lo, hi;
+    indexBoxCorners(view.bounds(), lo, hi);
+    const float scale = fmaxf(fmaxf(glm::length(origin), glm::length(lo)), glm::length(hi));
+    const float margin = 0.5f + 1e-5f * scale + 1.0f / 64.0f;
+    float t = 0.0f;
+    for (int i = 0; i < 256; ++i) {
+        const float R = fp.skip.clearance(origin + dir * t, lo, hi);
+        const float dt = (R - margin - w0 - w * t) / (w + L);
+        if (!(dt * L >= 1.0f)) break; // less than a voxel: the rays' own jumps do better
+        t += dt;
+        ++steps;
+    }
+    return t;
+}
+
+/// Where the view should start marching a primary ray: past the empty space
+/// the tile's beam (tileStart, from tileMarchStart) and the skip grid vouch
+/// for (ray.tmin itself when there is no grid).  The jumps are added to
+/// `steps`.
+template <class View>
+VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const Ray& ray, float tileStart,
+                                uint32_t& steps)
 {
     if (!fp.skip.enabled()) return ray.tmin;
     Vec3 lo, hi;
     indexBoxCorners(view.bounds(), lo, hi);
     float t0 = 0.0f, t1 = 0.0f;
     if (!clipRayToBox(ray, lo, hi, t0, t1)) return ray.tmin;
+    // Past the beam's start the ray is half a voxel clear of every voxel.
+    bool jumped = tileStart > t0;
+    if (jumped) {
+        if (tileStart >= t1) return tileStart;
+        t0 = tileStart;
+    }
     const uint32_t before = steps;
     const float t = fp.skip.skip(ray, t0, t1, steps);
+    jumped = jumped || steps != before;
     // Without a jump keep the ray's own start: the clip's t0 can equal the
     // entry of a voxel on the bounds' face, and shading must not see the ray
     // starting there (it would take the ray to begin inside the voxel).  After
     // a jump the start is half a voxel clear of every voxel.
-    return steps != before ? t : ray.tmin;
+    return jumped ? t : ray.tmin;
 }
 
 } // namespace detail
 
 /// Colour of pixel (x, y), composited over fp.background, and its traversal cost.
+/// `tileStart`: where every ray of the pixel's tile may start (tileMarchStart;
+/// 0 for none).
 template <class View>
-VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, int x, int y)
+VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, int x, int y, float tileStart = 0.0f)
 {
     PixelResult out;
     // The ray is marched from where the skip grid lets it start.  Shading may
@@ -353,7 +421,7 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
     Ray ray = fp.rays.ray(x, y);
     const float tStart = ray.tmin;
     uint32_t skipSteps = 0;
-    ray.tmin = detail::marchStart(view, fp, ray, skipSteps);
+    ray.tmin = detail::marchStart(view, fp, ray, tileStart, skipSteps);
     const Vec4& bg = fp.background;
     switch (fp.mode) {
     case RenderMode::First: {

@@ -27,6 +27,54 @@
 
 namespace vdbvox {
 
+/// Where a ray clipped to the active box [amin, amax] starts: the voxel at
+/// parameter t (the clip's entry), clamped into the box against rounding at
+/// its faces, written to p.  Returns the axis of the face the ray entered
+/// through, or -1 when it starts inside the box.
+VDBVOX_HOSTDEV inline int8_t boxEntryVoxel(const Ray& ray, const float o[3], const float d[3], const float inv[3],
+                                          const int32_t amin[3], const int32_t amax[3], float t, int32_t p[3])
+{
+    int8_t enteredAxis = -1;
+    float bestEntry = -FLT_MAX;
+    for (int a = 0; a < 3; ++a) {
+        const int32_t v = int32_t(floorf(o[a] + d[a] * t));
+        p[a] = v < amin[a] ? amin[a] : (v > amax[a] ? amax[a] : v);
+        if (d[a] != 0.0f) {
+            const float face = d[a] > 0.0f ? float(amin[a]) : float(amax[a] + 1);
+            const float entry = faceCrossing(face, o[a], inv[a]);
+            if (entry > bestEntry) {
+                bestEntry = entry;
+                enteredAxis = int8_t(a);
+            }
+        }
+    }
+    return bestEntry < ray.tmin ? int8_t(-1) : enteredAxis;
+}
+
+/// The voxel along one axis (origin oa, direction da != 0, inverse ia) that
+/// the dense DDA occupies when it crosses a face of another axis at tExit,
+/// within [lo, hi]: it has crossed every face of this axis earlier than tExit,
+/// and those at tExit exactly when this axis is the lower one (`lowerAxis`:
+/// lower axes win ties).  A rounded guess, corrected face by face.
+VDBVOX_HOSTDEV VDBVOX_FORCEINLINE int32_t voxelAtCrossing(float oa, float da, float ia, float tExit, bool lowerAxis,
+                                                         int32_t lo, int32_t hi)
+{
+    int32_t g = int32_t(floorf(oa + da * tExit));
+    g = g < lo ? lo : (g > hi ? hi : g);
+    auto crossed = [&](int32_t face) {
+        const float tf = faceCrossing(float(face), oa, ia);
+        return tf < tExit || (tf == tExit && lowerAxis);
+    };
+    if (da > 0.0f) {
+        while (g > lo && !crossed(g)) --g;
+        while (g < hi && crossed(g + 1)) ++g;
+    } else {
+        while (g < hi && !crossed(g + 1)) ++g;
+        while (g > lo && crossed(g)) --g;
+    }
+    return g;
+}
+
 template <class Walker, class Visitor>
 VDBVOX_HOSTDEV uint32_t marchCells(const Ray& ray, const CoordBBox& active, Walker& walker, Visitor& visit,
                                    uint32_t maxSteps)
@@ -43,26 +91,8 @@ VDBVOX_HOSTDEV uint32_t marchCells(const Ray& ray, const CoordBBox& active, Walk
     for (int a = 0; a < 3; ++a) inv[a] = d[a] != 0.0f ? 1.0f / d[a] : 0.0f;
     const int32_t amin[3] = {active.min.x, active.min.y, active.min.z};
     const int32_t amax[3] = {active.max.x, active.max.y, active.max.z};
-
-    // Entry voxel, clamped into the active box against rounding at its faces.
     int32_t p[3];
-    int8_t enteredAxis = -1;
-    {
-        float bestEntry = -FLT_MAX;
-        for (int a = 0; a < 3; ++a) {
-            const int32_t v = int32_t(floorf(o[a] + d[a] * t));
-            p[a] = v < amin[a] ? amin[a] : (v > amax[a] ? amax[a] : v);
-            if (d[a] != 0.0f) {
-                const float face = d[a] > 0.0f ? float(amin[a]) : float(amax[a] + 1);
-                const float entry = faceCrossing(face, o[a], inv[a]);
-                if (entry > bestEntry) {
-                    bestEntry = entry;
-                    enteredAxis = int8_t(a);
-                }
-            }
-        }
-        if (bestEntry < ray.tmin) enteredAxis = -1;
-    }
+    int8_t enteredAxis = boxEntryVoxel(ray, o, d, inv, amin, amax, t, p);
 
     uint32_t steps = 0;
     while (steps < maxSteps) {
@@ -154,27 +184,9 @@ VDBVOX_HOSTDEV uint32_t marchCells(const Ray& ray, const CoordBBox& active, Walk
                 continue;
             }
             const int32_t clo = cell[a], chi = cell[a] + size - 1;
-            int32_t g = p[a];
             // A one-voxel cell leaves no choice on the other axes (the common
             // case near surfaces): skip the search.
-            if (size > 1 && d[a] != 0.0f) {
-                g = int32_t(floorf(o[a] + d[a] * tExit));
-                g = g < clo ? clo : (g > chi ? chi : g);
-                const float oa = o[a], ia = inv[a];
-                const bool lowerAxis = a < exitAxis;
-                auto crossed = [&](int32_t face) {
-                    const float tf = faceCrossing(float(face), oa, ia);
-                    return tf < tExit || (tf == tExit && lowerAxis);
-                };
-                if (d[a] > 0.0f) {
-                    while (g > clo && !crossed(g)) --g;
-                    while (g < chi && crossed(g + 1)) ++g;
-                } else {
-                    while (g < chi && !crossed(g + 1)) ++g;
-                    while (g > clo && crossed(g)) --g;
-                }
-            }
-            q[a] = g;
+            q[a] = size > 1 && d[a] != 0.0f ? voxelAtCrossing(o[a], d[a], inv[a], tExit, a < exitAxis, clo, chi) : p[a];
         }
         if (q[exitAxis] < amin[exitAxis] || q[exitAxis] > amax[exitAxis]) break;
         p[0] = q[0];

@@ -26,6 +26,7 @@
 #include "vdbvox/coord.h"
 #include "vdbvox/platform.h"
 #include "vdbvox/ray.h"
+#include "vdbvox/views/brick_march.h"
 #include "vdbvox/views/cell_march.h"
 #include "vdbvox/views/span.h"
 #include "vdbvox/voxel.h"
@@ -332,16 +333,54 @@ struct OctreeView {
         }
     };
 
+    /// The cube table and the bricks as the grid of marchBrickGrid()
+    /// (brick_march.h): a level-3 node is a brick, its id the node index.
+    struct BrickGrid {
+        const OctreeView& tree;
+        int32_t origin[3];
+        int32_t dims[3];
+        int32_t cellOrigin[3];
+        VDBVOX_HOSTDEV explicit BrickGrid(const OctreeView& t) : tree(t)
+        {
+            for (int a = 0; a < 3; ++a) {
+                origin[a] = t.cubes.origin[a];
+                dims[a] = t.cubes.dims[a];
+                cellOrigin[a] = t.header.origin[a];
+            }
+        }
+        VDBVOX_HOSTDEV uint8_t kind(int64_t cube) const { return tree.cubes.kind[cube]; }
+        VDBVOX_HOSTDEV uint32_t value(int64_t cube) const { return tree.cubes.value[cube]; }
+        VDBVOX_HOSTDEV bool occupied(uint32_t node, const int32_t rel[3]) const
+        {
+            const uint64_t word = tree.brickMasks[uint64_t(node) * kOctreeBrickWords + uint64_t(rel[2])];
+            return ((word >> (rel[0] + 8 * rel[1])) & 1u) != 0u;
+        }
+        VDBVOX_HOSTDEV uint32_t colour(uint32_t node, const int32_t rel[3]) const { return tree.brickColour(node, rel); }
+    };
+    static_assert(OctreeCubeTable::kCubeNode == kBrickCube && kOctreeBrickLevel == kBrickLog2);
+
+    /// Whether first-span walks can take the two-level brick DDA: both the
+    /// bricks and the cube table were built for this view.
+    VDBVOX_HOSTDEV bool hasBrickGrid() const
+    {
+        return brickMasks != nullptr && cubes.kind != nullptr && lodLevel == 0 &&
+               int(header.depth) > kOctreeBrickLevel && !(header.flags & (kOctreeRootIsLeaf | kOctreeEmpty));
+    }
+
     /// Visits the non-empty cells along the ray, nearest first; each uniform
     /// cell (however large) is one span.  Returns the number of cells visited.
     template <class Visitor>
     VDBVOX_HOSTDEV uint32_t march(const Ray& ray, Visitor& visit) const
     {
         if (header.flags & kOctreeEmpty) return 0;
-        Walker walker(*this, StopsAtFirstSpan<Visitor>::value);
         // Every step moves at least one voxel along one axis in the ray's
         // direction: 3 * 2^depth steps bound any ray (a guard against bad data).
-        return marchCells(ray, active, walker, visit, 3u * (uint32_t(1) << header.depth) + 8u);
+        const uint32_t maxSteps = 3u * (uint32_t(1) << header.depth) + 8u;
+        if constexpr (StopsAtFirstSpan<Visitor>::value) {
+            if (hasBrickGrid()) return marchBrickGrid(ray, active, BrickGrid(*this), visit, maxSteps);
+        }
+        Walker walker(*this, StopsAtFirstSpan<Visitor>::value);
+        return marchCells(ray, active, walker, visit, maxSteps);
     }
 };
 static_assert(std::is_trivially_copyable_v<OctreeView>);

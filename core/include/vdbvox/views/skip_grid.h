@@ -38,6 +38,32 @@ struct SkipGridView {
         return v;
     }
 
+    /// A lower bound on the L-infinity distance from point `p` to every voxel
+    /// that may be occupied, all of which lie in the box [lo, hi] (the active
+    /// bounds as index-space corners): the larger of the distance to that box
+    /// and what the point's cube vouches for, (D - 1) cubes.  0 when unknown.
+    VDBVOX_HOSTDEV float clearance(const Vec3& p, const Vec3& lo, const Vec3& hi) const
+    {
+        float gap = 0.0f;
+        for (int a = 0; a < 3; ++a) {
+            const float below = axisOf(lo, a) - axisOf(p, a), above = axisOf(p, a) - axisOf(hi, a);
+            gap = below > gap ? below : gap;
+            gap = above > gap ? above : gap;
+        }
+        if (!distance) return gap;
+        int32_t idx[3];
+        for (int a = 0; a < 3; ++a) {
+            const float f = floorf(axisOf(p, a));
+            if (!(f > -2.0e9f && f < 2.0e9f)) return gap;
+            const int32_t v = int32_t(f) - origin[a];
+            idx[a] = v >> log2Cell;
+            if (v < 0 || idx[a] >= dims[a]) return gap;
+        }
+        const uint32_t D = distance[(int64_t(idx[2]) * dims[1] + idx[1]) * dims[0] + idx[0]];
+        const float cubes = D <= 1u ? 0.0f : float(D - 1u) * float(int32_t(1) << log2Cell);
+        return cubes > gap ? cubes : gap;
+    }
+
     /// The parameter from which the ray may start marching: t itself or later,
     /// with no voxel between t and it and at least half a voxel of empty space
     /// around the point it names (so rounding that point to a voxel cannot land
