@@ -20,6 +20,7 @@ add_library(vdbvox_core STATIC
   src/progress.cpp
   src/scene.cpp
   src/skip_grid.cpp
+  src/start_depth.cpp
   src/registry.cpp
   src/render_settings.cpp
   src/statistics.cpp

@@ -5,6 +5,7 @@
 #include "vdbvox/render_kernel.h"
 #include "vdbvox/octree_bricks.h"
 #include "vdbvox/skip_grid.h"
+#include "vdbvox/start_depth.h"
 #include "vdbvox/system.h"
 #include "vdbvox/volume.h"
 
@@ -52,7 +53,8 @@ bool tileMissesBox(const RayGenerator& rays, int x0, int y0, int x1, int y1, Vec
 }
 
 template <class View>
-void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& settings, RenderResult& out)
+void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& starts, const RenderSettings& settings,
+                 RenderResult& out)
 {
     const int tile = std::max(1, settings.tileSize);
     const int tilesX = (fp.width + tile - 1) / tile, tilesY = (fp.height + tile - 1) / tile;
@@ -73,7 +75,9 @@ void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& 
                 for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
                     progress.advance();
                     const int x1 = std::min(fp.width, (tx + 1) * tile), y1 = std::min(fp.height, (ty + 1) * tile);
-                    if (boxLo.x <= boxHi.x && tileMissesBox(fp.rays, tx * tile, ty * tile, x1, y1, boxLo, boxHi)) {
+                    const bool nothing = starts.enabled() ? starts.allEmpty(tx * tile, ty * tile, x1, y1)
+                                                          : tileMissesBox(fp.rays, tx * tile, ty * tile, x1, y1, boxLo, boxHi);
+                    if (boxLo.x <= boxHi.x && nothing) {
                         for (int y = ty * tile; y < y1; ++y)
                             for (int x = tx * tile; x < x1; ++x) {
                                 const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
@@ -82,12 +86,15 @@ void renderTiles(const View& view, const FrameParams& fp, const RenderSettings& 
                             }
                         continue;
                     }
+                    // Where rays may start: per block from the depth map, else
+                    // per tile from a beam (orthographic cameras).
                     uint32_t beamSteps = 0;
-                    const float tileStart = detail::tileMarchStart(view, fp, tx * tile, ty * tile, x1, y1, beamSteps);
+                    const float tileStart =
+                        starts.enabled() ? 0.0f : detail::tileMarchStart(view, fp, tx * tile, ty * tile, x1, y1, beamSteps);
                     t.sum += beamSteps;
                     for (int y = ty * tile; y < y1; ++y)
                         for (int x = tx * tile; x < x1; ++x) {
-                            const PixelResult p = shadePixel(view, fp, x, y, tileStart);
+                            const PixelResult p = shadePixel(view, fp, x, y, starts.enabled() ? starts.at(x, y) : tileStart);
                             const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
                             pixels[i] = p.colour;
                             if (stepImage) stepImage[i] = p.steps;
@@ -127,6 +134,7 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
     std::vector<uint64_t> bricks;
     OctreeCubeTableData cubeTable;
     VolumeView accelerated = view;
+    StartDepthMap starts;
     arena.execute([&] {
         if (settings.acceleration) {
             const auto built = std::chrono::steady_clock::now();
@@ -134,6 +142,11 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
             fp.skip = skip.view();
             out.skipGridBytes = skip.bytes();
             out.skipGridCell = skip.enabled() ? skip.cellSize() : 0;
+            if (!view.valueless_by_exception() && !std::visit([](const auto& v) { return v.bounds().empty(); }, view)) {
+                Vec3 lo, hi;
+                indexBoxCorners(std::visit([](const auto& v) { return v.bounds(); }, view), lo, hi);
+                starts = StartDepthMap::build(fp.skip, lo, hi, fp.rays, fp.width, fp.height);
+            }
             if (auto* octree = std::get_if<OctreeView>(&accelerated); octree && octree->lodLevel == 0) {
                 bricks = buildOctreeBricks(*octree);
                 if (!bricks.empty()) octree->brickMasks = bricks.data();
@@ -144,7 +157,7 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
             out.accelerationMilliseconds =
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built).count();
         }
-        std::visit([&](const auto& v) { renderTiles(v, fp, settings, out); }, accelerated);
+        std::visit([&](const auto& v) { renderTiles(v, fp, starts, settings, out); }, accelerated);
     });
     out.renderMilliseconds =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
