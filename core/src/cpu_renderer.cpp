@@ -142,17 +142,20 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
             fp.skip = skip.view();
             out.skipGridBytes = skip.bytes();
             out.skipGridCell = skip.enabled() ? skip.cellSize() : 0;
-            if (!view.valueless_by_exception() && !std::visit([](const auto& v) { return v.bounds().empty(); }, view)) {
-                Vec3 lo, hi;
-                indexBoxCorners(std::visit([](const auto& v) { return v.bounds(); }, view), lo, hi);
-                starts = StartDepthMap::build(fp.skip, lo, hi, fp.rays, fp.width, fp.height);
-            }
             if (auto* octree = std::get_if<OctreeView>(&accelerated); octree && octree->lodLevel == 0) {
                 bricks = buildOctreeBricks(*octree);
                 if (!bricks.empty()) octree->brickMasks = bricks.data();
                 cubeTable = OctreeCubeTableData::build(*octree);
                 octree->cubes = cubeTable.view();
                 out.brickBytes = bricks.size() * sizeof(uint64_t) + cubeTable.bytes();
+            }
+            const CoordBBox bounds = std::visit([](const auto& v) { return v.bounds(); }, view);
+            if (!bounds.empty()) {
+                Vec3 lo, hi;
+                indexBoxCorners(bounds, lo, hi);
+                const OctreeView* octree = std::get_if<OctreeView>(&accelerated);
+                starts = StartDepthMap::build(fp.skip, lo, hi, fp.rays, fp.width, fp.height,
+                                              octree && octree->hasBrickGrid() ? octree : nullptr);
             }
             out.accelerationMilliseconds =
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built).count();

@@ -55,11 +55,66 @@ struct Projector {
     }
 };
 
+
+/// For a cube that is a level-3 node with a brick: the tight box of its
+/// voxels (corner-relative, inclusive) and the nearest of them, as a squared
+/// distance from the eye to the voxel grown by `grow`.  False when the brick
+/// has no voxel.
+bool brickExtent(const uint64_t* words, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3],
+                 int32_t hi[3], double& nearest2)
+{
+    uint64_t any = 0;
+    lo[2] = 8;
+    hi[2] = -1;
+    for (int z = 0; z < 8; ++z)
+        if (words[z]) {
+            any |= words[z];
+            lo[2] = std::min(lo[2], z);
+            hi[2] = z;
+        }
+    if (!any) return false;
+    uint32_t rows = 0, columns = 0;
+    for (int y = 0; y < 8; ++y) {
+        const uint32_t row = uint32_t(any >> (8 * y)) & 0xffu;
+        if (row) rows |= 1u << y;
+        columns |= row;
+    }
+    lo[0] = __builtin_ctz(columns);
+    hi[0] = 31 - __builtin_clz(columns);
+    lo[1] = __builtin_ctz(rows);
+    hi[1] = 31 - __builtin_clz(rows);
+    // Squared gap from the eye to voxel k's grown extent, per axis.
+    double gap2[3][8];
+    for (int a = 0; a < 3; ++a)
+        for (int k = 0; k < 8; ++k) {
+            const double vlo = corner[a] + k - grow, vhi = corner[a] + k + 1 + grow;
+            const double g = eye[a] < vlo ? vlo - eye[a] : (eye[a] > vhi ? eye[a] - vhi : 0.0);
+            gap2[a][k] = g * g;
+        }
+    nearest2 = 1e300;
+    for (int z = lo[2]; z <= hi[2]; ++z)
+        for (uint64_t w = words[z]; w; w &= w - 1) {
+            const int bit = __builtin_ctzll(w);
+            nearest2 = std::min(nearest2, gap2[0][bit & 7] + gap2[1][bit >> 3] + gap2[2][z]);
+        }
+    return true;
+}
+
 } // namespace
 
-StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const RayGenerator& rays,
-                                   int width, int height)
+bool StartDepthMap::sharesCubes(const SkipGridView& grid, const OctreeView& octree)
 {
+    const OctreeCubeTable& t = octree.cubes;
+    if (!t.kind || !octree.brickMasks || !grid.enabled() || grid.log2Cell != kOctreeBrickLevel) return false;
+    for (int a = 0; a < 3; ++a)
+        if (t.origin[a] != grid.origin[a] || t.dims[a] != grid.dims[a]) return false;
+    return true;
+}
+
+StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const RayGenerator& rays,
+                                   int width, int height, const OctreeView* bricks)
+{
+    if (bricks && !sharesCubes(grid, *bricks)) bricks = nullptr;
     StartDepthMap map;
     if (!grid.enabled() || rays.orthographic || width <= 0 || height <= 0) return map;
     const Projector proj(rays);
@@ -88,14 +143,31 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                 for (int32_t x = 0; x < grid.dims[0]; ++x) {
                     if (row[x] != 0) continue;
                     const int32_t idx[3] = {x, y, z};
-                    DVec3 bl, bh;
+                    DVec3 bl, bh, corner;
                     for (int a = 0; a < 3; ++a) {
-                        const double c0 = double(grid.origin[a]) + double(idx[a]) * cell;
-                        bl[a] = c0 - grow;
-                        bh[a] = c0 + cell + grow;
+                        corner[a] = double(grid.origin[a]) + double(idx[a]) * cell;
+                        bl[a] = corner[a] - grow;
+                        bh[a] = corner[a] + cell + grow;
                     }
-                    const DVec3 nearest = glm::clamp(eye, bl, bh);
-                    const double dist = glm::length(nearest - eye);
+                    double dist = glm::length(glm::clamp(eye, bl, bh) - eye);
+                    if (bricks) {
+                        // The octree's brick says where in the cube its voxels are.
+                        const int64_t i = (int64_t(z) * grid.dims[1] + y) * grid.dims[0] + x;
+                        const uint8_t kind = bricks->cubes.kind[i];
+                        if (kind == OctreeCubeTable::kCubeNode) {
+                            int32_t vlo[3], vhi[3];
+                            double nearest2 = 0.0;
+                            const uint64_t* words = bricks->brickMasks + uint64_t(bricks->cubes.value[i]) * kOctreeBrickWords;
+                            if (!brickExtent(words, corner, eye, grow, vlo, vhi, nearest2)) continue;
+                            for (int a = 0; a < 3; ++a) {
+                                bl[a] = corner[a] + vlo[a] - grow;
+                                bh[a] = corner[a] + vhi[a] + 1 + grow;
+                            }
+                            dist = std::sqrt(nearest2);
+                        } else if ((bricks->cubes.value[i] & 0xffu) == 0u) {
+                            continue; // empty in the tree
+                        }
+                    }
                     Footprint f{0, 0, map.mBlocksX - 1, map.mBlocksY - 1, 0.0f};
                     if (dist <= grow) {
                         eyeInside = true;

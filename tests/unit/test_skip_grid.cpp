@@ -461,62 +461,76 @@ TEST(SkipGrid, TileBeamsStartBeforeEveryRaysFirstVoxel)
 }
 
 // The start-depth map may only start rays where nothing lies before: every
-// pixel's first voxel (plain walk) begins after its block's value, a block of
-// +infinity has no hit at all, and the map must do its work (most of the way
-// to the surface skipped, most empty pixels known empty).
+// pixel's first voxel (plain walk) begins at least half a voxel after its
+// block's value, a block of +infinity has no hit at all, and the map must do
+// its work (most of the way to the surface skipped, most empty pixels known
+// empty, the octree's bricks tighter than whole cubes).
 TEST(StartDepthMap, NoRayMeetsAVoxelBeforeItsBlocksDepth)
 {
     constexpr int res = 128;
+    struct Case {
+        DVec3 eye;
+        double fov;
+    };
+    // Outside, close (cubes reach behind the eye's plane), and inside the bounds.
+    const Case cases[] = {{{2.2, 1.4, 2.8}, 40.0}, {{0.9, 0.2, 0.7}, 90.0}, {{0.05, 0.6, -0.1}, 70.0}};
     // Scattered voxels everywhere (the hard case), and one torus (where most
     // of the image is known to be empty).
-    auto torus = makeVolume("octree", res);
-    generateInto(*torus, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
     for (const bool scattered : {true, false}) {
-        auto v = scattered ? mixedOctree(res) : std::move(torus);
-        const VolumeView view = v->view();
-        const SkipGrid grid = SkipGrid::build(view);
+        std::unique_ptr<Volume> v = scattered ? mixedOctree(res) : makeVolume("octree", res);
+        if (!scattered) generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
+        const OctreeView octree = std::get<OctreeView>(v->view());
+        const SkipGrid grid = SkipGrid::build(octree);
         ASSERT_TRUE(grid.enabled());
-        const OctreeView& octree = std::get<OctreeView>(view);
         Vec3 lo, hi;
         indexBoxCorners(octree.bounds(), lo, hi);
-        struct Case {
-            DVec3 eye;
-            double fov;
-        };
-        // Outside, close (cubes reach behind the eye's plane), and inside the bounds.
-        for (const Case& c : {Case{{2.2, 1.4, 2.8}, 40.0}, Case{{0.9, 0.2, 0.7}, 90.0}, Case{{0.05, 0.6, -0.1}, 70.0}}) {
+        const OctreeCubeTableData table = OctreeCubeTableData::build(octree);
+        const std::vector<uint64_t> bricks = buildOctreeBricks(octree);
+        OctreeView fast = octree;
+        fast.cubes = table.view();
+        fast.brickMasks = bricks.data();
+        ASSERT_TRUE(StartDepthMap::sharesCubes(grid.view(), fast));
+        for (const Case& c : cases) {
             RenderSettings s;
             s.camera = Camera(160, 120, c.fov);
             s.camera.lookAt(c.eye, DVec3(0.1, 0.0, -0.1));
             const FrameParams fp = makeFrameParams(s, v->transform());
-            const StartDepthMap map = StartDepthMap::build(grid.view(), lo, hi, fp.rays, fp.width, fp.height);
-            ASSERT_TRUE(map.enabled());
-            double skipped = 0.0, toSurface = 0.0;
-            size_t empty = 0, knownEmpty = 0;
-            for (int y = 0; y < fp.height; ++y)
-                for (int x = 0; x < fp.width; ++x) {
-                    const Ray ray = fp.rays.ray(x, y);
-                    detail::FirstHitVisitor hit;
-                    octree.march(ray, hit);
-                    const float start = map.at(x, y);
-                    if (!hit.hit) {
-                        ++empty;
-                        if (std::isinf(start)) ++knownEmpty;
-                        continue;
+            double skippedBy[2] = {0.0, 0.0};
+            for (const bool withBricks : {false, true}) {
+                const StartDepthMap map = StartDepthMap::build(grid.view(), lo, hi, fp.rays, fp.width, fp.height,
+                                                               withBricks ? &fast : nullptr);
+                ASSERT_TRUE(map.enabled());
+                double skipped = 0.0, toSurface = 0.0;
+                size_t empty = 0, knownEmpty = 0;
+                for (int y = 0; y < fp.height; ++y)
+                    for (int x = 0; x < fp.width; ++x) {
+                        const Ray ray = fp.rays.ray(x, y);
+                        detail::FirstHitVisitor hit;
+                        octree.march(ray, hit);
+                        const float start = map.at(x, y);
+                        if (!hit.hit) {
+                            ++empty;
+                            if (std::isinf(start)) ++knownEmpty;
+                            continue;
+                        }
+                        // Half a voxel clear: the point at `start` is at least
+                        // 0.5 (L-infinity) from the voxel entered at t0.
+                        const float inf = std::max({std::fabs(ray.dir.x), std::fabs(ray.dir.y), std::fabs(ray.dir.z)});
+                        ASSERT_LE(start, hit.span.t0 - 0.5f / inf)
+                            << "eye " << c.eye.x << " bricks " << withBricks << " pixel " << x << "," << y;
+                        skipped += std::max(0.0f, start);
+                        toSurface += hit.span.t0;
                     }
-                    // Half a voxel clear: the point at `start` is at least 0.5
-                    // (L-infinity) from the voxel entered at t0.
-                    const float inf = std::max({std::fabs(ray.dir.x), std::fabs(ray.dir.y), std::fabs(ray.dir.z)});
-                    ASSERT_LE(start, hit.span.t0 - 0.5f / inf) << "eye " << c.eye.x << " pixel " << x << "," << y;
-                    skipped += std::max(0.0f, start);
-                    toSurface += hit.span.t0;
-                }
-            if (c.eye.x > 1.0) {
-                EXPECT_GT(skipped, (scattered ? 0.7 : 0.85) * toSurface) << skipped << " of " << toSurface;
-                if (!scattered) {
-                    EXPECT_GT(knownEmpty, empty / 2) << knownEmpty << " of " << empty;
+                skippedBy[withBricks ? 1 : 0] = skipped;
+                if (c.eye.x > 1.0) {
+                    const double share = (scattered ? 0.7 : 0.85) + (withBricks ? 0.05 : 0.0);
+                    EXPECT_GT(skipped, share * toSurface) << skipped << " of " << toSurface << " bricks " << withBricks;
+                    if (!scattered) {
+                        EXPECT_GT(knownEmpty, empty / 2) << knownEmpty << " of " << empty;
+                    }
                 }
             }
+            EXPECT_GT(skippedBy[1], skippedBy[0]) << "eye " << c.eye.x; // the bricks' boxes are tighter
         }
         if (scattered) continue;
         // Orthographic cameras get no map (their rays use the tile beams).

@@ -18,6 +18,7 @@
 #pragma once
 
 #include "vdbvox/camera.h"
+#include "vdbvox/views/octree_view.h"
 #include "vdbvox/views/skip_grid.h"
 
 #include <cstddef>
@@ -36,8 +37,13 @@ public:
     /// height, from the grid's cubes of distance 0; empty (disabled) for
     /// orthographic cameras or a disabled grid.  `lo`/`hi`: the active bounds
     /// as index-space corners (every voxel lies inside).
+    /// `bricks`: an octree view with bricks and a cube table on the grid's
+    /// cubes (sharesCubes); each brick then stands for the tight box of its
+    /// voxels at the distance of its nearest voxel, not for its whole cube.
     static StartDepthMap build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const RayGenerator& rays,
-                               int width, int height);
+                               int width, int height, const OctreeView* bricks = nullptr);
+    /// Whether the octree's cube table and bricks cover the grid's cubes.
+    static bool sharesCubes(const SkipGridView& grid, const OctreeView& octree);
 
     bool enabled() const { return !mDepth.empty(); }
     /// The parameter before which the ray of pixel (x, y) meets nothing.
