@@ -138,7 +138,9 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
     arena.execute([&] {
         if (settings.acceleration) {
             const auto built = std::chrono::steady_clock::now();
-            skip = SkipGrid::build(view);
+            // A perspective frame starts its rays from the start-depth map,
+            // which needs only occupancy; other frames jump by distances.
+            skip = SkipGrid::build(view, 0, /*distances=*/fp.rays.orthographic != 0);
             fp.skip = skip.view();
             out.skipGridBytes = skip.bytes();
             out.skipGridCell = skip.enabled() ? skip.cellSize() : 0;

@@ -136,7 +136,7 @@ void chebyshevDistanceTransform(std::vector<uint8_t>& grid, const int32_t dims[3
 }
 
 SkipGrid SkipGrid::fromOccupancy(const int32_t origin[3], const int32_t dims[3], int log2Cell,
-                                 std::vector<uint8_t> occupancy)
+                                 std::vector<uint8_t> occupancy, bool distances)
 {
     VDBVOX_CHECK(log2Cell >= 0 && log2Cell <= 20, "skip grid cube of 2^", log2Cell, " voxels is out of range");
     SkipGrid g;
@@ -146,7 +146,11 @@ SkipGrid SkipGrid::fromOccupancy(const int32_t origin[3], const int32_t dims[3],
         g.mDims[a] = dims[a];
     }
     g.mLog2Cell = log2Cell;
-    chebyshevDistanceTransform(occupancy, dims);
+    if (distances) {
+        chebyshevDistanceTransform(occupancy, dims);
+    } else {
+        for (uint8_t& c : occupancy) c = c ? 0 : 1;
+    }
     g.mDistance = std::move(occupancy);
     return g;
 }
@@ -164,7 +168,7 @@ SkipGridView SkipGrid::view() const
     return v;
 }
 
-SkipGrid SkipGrid::build(const VolumeView& view, int log2Cell)
+SkipGrid SkipGrid::build(const VolumeView& view, int log2Cell, bool distances)
 {
     return std::visit(
         [&](const auto& v) -> SkipGrid {
@@ -223,7 +227,7 @@ SkipGrid SkipGrid::build(const VolumeView& view, int log2Cell)
                 } else {
                     markOccupied<Walker>(bounds, origin, dims, cell, occupancy, makeWalker);
                 }
-                return fromOccupancy(origin, dims, cell, std::move(occupancy));
+                return fromOccupancy(origin, dims, cell, std::move(occupancy), distances);
             }
         },
         view);

@@ -4,6 +4,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
@@ -212,7 +213,7 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
 
     // 2. The minimum per block, in parallel over bands of block rows (each
     //    band reads every footprint, writes only its own rows).
-    const int bands = std::max(1, std::min(map.mBlocksY, 64));
+    const int bands = std::max(1, std::min(map.mBlocksY, 4 * tbb::this_task_arena::max_concurrency()));
     tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& r) {
         for (int band = r.begin(); band != r.end(); ++band) {
             const int row0 = int(int64_t(band) * map.mBlocksY / bands);

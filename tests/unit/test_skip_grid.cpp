@@ -120,18 +120,21 @@ TEST(SkipGrid, RendersAreIdenticalWithAndWithoutIt)
             RenderMode mode;
             bool shadows;
             DVec3 eye;
+            bool orthographic = false; // rays start from tile beams, not the start-depth map
         };
         const std::vector<Case> cases = {
             {RenderMode::First, false, {1.4, 1.1, 2.2}},   {RenderMode::First, true, {-2.5, 0.4, 1.0}},
             {RenderMode::First, false, {30.0, 12.0, -40.0}}, {RenderMode::First, false, {0.05, 0.02, 0.0}},
             {RenderMode::First, false, {3.0, 0.0, 0.001}},  {RenderMode::Accumulate, false, {1.4, -1.1, 2.2}},
             {RenderMode::Accumulate, true, {1.0, 2.0, -2.0}}, {RenderMode::Average, false, {2.0, 1.0, 2.0}},
-            {RenderMode::Max, false, {-1.5, -1.5, 2.0}},
+            {RenderMode::Max, false, {-1.5, -1.5, 2.0}},     {RenderMode::First, true, {1.4, 1.1, 2.2}, true},
+            {RenderMode::Accumulate, false, {-2.0, 0.5, 1.5}, true},
         };
         for (const Case& c : cases) {
             RenderSettings s;
             s.camera = Camera(96, 72, 50.0);
             s.camera.lookAt(c.eye, DVec3(0.1, -0.05, 0.0));
+            if (c.orthographic) s.camera.setOrthographic(2.2);
             s.mode = c.mode;
             s.shadows = c.shadows;
             s.lights = {autoLight(*v, s.camera)};

@@ -377,11 +377,11 @@ VDBVOX_HOSTDEV float tileMarchStart(const View& view, const FrameParams& fp, int
 }
 
 /// Where the view should start marching a primary ray: past the empty space
-/// the tile's beam (tileStart, from tileMarchStart) and the skip grid vouch
-/// for (ray.tmin itself when there is no grid).  The jumps are added to
+/// that `clearUntil` (the block's start depth or the tile's beam) or else the
+/// skip grid vouch for (ray.tmin itself when there is no grid).  The jumps are added to
 /// `steps`.
 template <class View>
-VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const Ray& ray, float tileStart,
+VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const Ray& ray, float clearUntil,
                                 uint32_t& steps)
 {
     if (!fp.skip.enabled()) return ray.tmin;
@@ -389,15 +389,13 @@ VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const R
     indexBoxCorners(view.bounds(), lo, hi);
     float t0 = 0.0f, t1 = 0.0f;
     if (!clipRayToBox(ray, lo, hi, t0, t1)) return ray.tmin;
-    // Past the beam's start the ray is half a voxel clear of every voxel.
-    bool jumped = tileStart > t0;
-    if (jumped) {
-        if (tileStart >= t1) return tileStart;
-        t0 = tileStart;
-    }
+    // Past the given start the ray is half a voxel clear of every voxel, and
+    // (measured) so close to the first occupied cube that the skip grid's
+    // jumps cost more than they save: the bunny at 512^3, 1080p, 129 -> 97 ms.
+    if (clearUntil > t0) return clearUntil;
     const uint32_t before = steps;
     const float t = fp.skip.skip(ray, t0, t1, steps);
-    jumped = jumped || steps != before;
+    const bool jumped = steps != before;
     // Without a jump keep the ray's own start: the clip's t0 can equal the
     // entry of a voxel on the bounds' face, and shading must not see the ray
     // starting there (it would take the ray to begin inside the voxel).  After
@@ -408,10 +406,11 @@ VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const R
 } // namespace detail
 
 /// Colour of pixel (x, y), composited over fp.background, and its traversal cost.
-/// `tileStart`: where every ray of the pixel's tile may start (tileMarchStart;
+/// `clearUntil`: a parameter before which the ray meets nothing, half a voxel
+/// clear (the block's StartDepthMap value or the tile's tileMarchStart;
 /// 0 for none).
 template <class View>
-VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, int x, int y, float tileStart = 0.0f)
+VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, int x, int y, float clearUntil = 0.0f)
 {
     PixelResult out;
     // The ray is marched from where the skip grid lets it start.  Shading may
@@ -421,7 +420,7 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
     Ray ray = fp.rays.ray(x, y);
     const float tStart = ray.tmin;
     uint32_t skipSteps = 0;
-    ray.tmin = detail::marchStart(view, fp, ray, tileStart, skipSteps);
+    ray.tmin = detail::marchStart(view, fp, ray, clearUntil, skipSteps);
     const Vec4& bg = fp.background;
     switch (fp.mode) {
     case RenderMode::First: {

@@ -24,12 +24,16 @@ public:
     /// The grid of a view's cubes of 2^log2Cell voxels (0: chosen from the
     /// bounds, 8 voxels unless that makes more than kMaxCells cubes).  Empty
     /// (disabled) for dense views and empty volumes.
-    static SkipGrid build(const VolumeView& view, int log2Cell = 0);
+    /// `distances` false: occupancy only (0 for a cube that may hold a voxel,
+    /// 1 for any other), which spares the serial distance transform (~3 ms at
+    /// 512^3) when only occupancy is used — the start-depth map of a
+    /// perspective frame; rays then make no jumps of their own.
+    static SkipGrid build(const VolumeView& view, int log2Cell = 0, bool distances = true);
 
     /// The grid of explicit occupancy (1: the cube may hold a voxel), dims[0]
     /// fastest; the grid's cube (0,0,0) starts at voxel `origin`.
     static SkipGrid fromOccupancy(const int32_t origin[3], const int32_t dims[3], int log2Cell,
-                                  std::vector<uint8_t> occupancy);
+                                  std::vector<uint8_t> occupancy, bool distances = true);
 
     bool enabled() const { return !mDistance.empty(); }
     SkipGridView view() const;
