@@ -94,8 +94,15 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                     t.sum += beamSteps;
                     for (int y = ty * tile; y < y1; ++y)
                         for (int x = tx * tile; x < x1; ++x) {
-                            const PixelResult p = shadePixel(view, fp, x, y, starts.enabled() ? starts.at(x, y) : tileStart);
                             const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
+                            const float start = starts.enabled() ? starts.at(x, y) : tileStart;
+                            if (std::isinf(start)) {
+                                // No cube's footprint covers the pixel: what its ray gives.
+                                pixels[i] = fp.background;
+                                if (stepImage) stepImage[i] = 0;
+                                continue;
+                            }
+                            const PixelResult p = shadePixel(view, fp, x, y, start);
                             pixels[i] = p.colour;
                             if (stepImage) stepImage[i] = p.steps;
                             t.sum += p.steps;
