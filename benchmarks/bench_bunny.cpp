@@ -72,7 +72,7 @@ int main(int argc, char** argv)
             const bench::Timing render = bench::measure([&] { r = CpuRenderer().render(*volume, s); }, 1, reps);
             if (reference.empty()) reference = r.image.pixels();
             bench::require(r.image.pixels() == reference, name + " image differs");
-            const uint64_t accelerationBytes = r.skipGridBytes + r.brickBytes;
+            const uint64_t accelerationBytes = r.skipGridBytes + r.brickBytes + r.startDepthBytes;
             // The structure's own walk, without the per-frame acceleration
             // (same image: checked).
             bench::Cell walkOnly;

@@ -6,7 +6,7 @@
 # by `vdb_tool -mesh2ls d=RES`; vdb_render ray-traces that level set, and
 # vdbvox renders the voxels on its zero crossing (vdbvox convert, surface
 # import) with the octree and NanoVDB views.  Times: vdb_render's own
-# "ray-tracing ... completed in" figure, and vdbvox's render_ms; median of 3.
+# "ray-tracing ... completed in" figure, and vdbvox's render_ms; median of 5.
 # Usage: bench_vdb_render.sh VDBVOX_BINARY SHARED_DATA_DIR [RES] [--quick]
 # (--quick: the preset, d=128 and 480x270 unless RES is given.)
 set -euo pipefail
@@ -29,7 +29,7 @@ vdb_tool -read "$mesh" -mesh2ls d="$res" -write "$work/model_ls.vdb" > /dev/null
 "$vdbvox" convert "$work/model_ls.vdb" "$work/model.mxo" > /dev/null
 
 vr=() ; oc=() ; nv=()
-for i in 1 2 3; do
+for i in 1 2 3 4 5; do
   t=$(vdb_render "$work/model_ls.vdb" "$work/vdb_render.png" -res "$size" -cpus "$threads" -translate "$camera" \
         -lookat "$target" -fov "$fov" -v 2>&1 | awk '/ray-tracing/ {getline; print $(NF-1)}')
   vr+=("$(python3 -c "print(float('$t') * 1000.0)")")
@@ -57,12 +57,12 @@ size, threads, camera, fov, version = sys.argv[6], int(sys.argv[7]), sys.argv[8]
 print(json.dumps({
   "preset": sys.argv[11],
   "settings": {"mesh": "libigl_armadillo.obj", "resolution": res, "voxels": voxels, "image": size,
-               "threads": threads, "camera": camera, "look_at": "0,0,0", "fov": fov, "repetitions": 3},
+               "threads": threads, "camera": camera, "look_at": "0,0,0", "fov": fov, "repetitions": 5},
   "peers": [{"name": "vdb_render", "version": version,
              "command": "vdb_render model_ls.vdb out.png -res %s -cpus %d -translate %s -lookat 0,0,0 -fov %g -v"
                         % (size, threads, camera, fov)},
             {"name": "vdb_tool", "version": "", "command": "vdb_tool -read libigl_armadillo.obj -mesh2ls d=%d -write model_ls.vdb" % res}],
-  "tables": [{"name": "renderers", "caption": "first hit at %s, %d threads, median of 3" % (size, threads),
+  "tables": [{"name": "renderers", "caption": "first hit at %s, %d threads, median of 5" % (size, threads),
               "columns": ["renderer", "ms", "speedup"],
               "rows": [["vdb_render (level set)", vr, 1.0], ["vdbvox octree", oc, vr / oc],
                        ["vdbvox NanoVDB view", nv, vr / nv]]}]}))

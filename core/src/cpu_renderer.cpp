@@ -165,6 +165,7 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
                 const OctreeView* octree = std::get_if<OctreeView>(&accelerated);
                 starts = StartDepthMap::build(fp.skip, lo, hi, fp.rays, fp.width, fp.height,
                                               octree && octree->hasBrickGrid() ? octree : nullptr);
+                out.startDepthBytes = starts.bytes();
             }
             out.accelerationMilliseconds =
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - built).count();

@@ -88,6 +88,7 @@ Statistics RenderResult::statistics() const
             s.add("skip_grid_cube", skipGridCell);
         }
         if (brickBytes > 0) s.add("brick_bytes", brickBytes);
+        if (startDepthBytes > 0) s.add("start_depth_bytes", startDepthBytes);
     } else {
         s.add("acceleration", "off");
     }

@@ -68,6 +68,7 @@ struct RenderResult {
     uint64_t skipGridBytes = 0;
     int skipGridCell = 0;
     uint64_t brickBytes = 0; ///< octree occupancy bricks and cube table (octree_bricks.h)
+    uint64_t startDepthBytes = 0; ///< per-block start depths (start_depth.h)
     double accelerationMilliseconds = 0.0;
 
     /// render_ms, rays, rays_per_second, mean/max steps, threads, device (+ GPU memory).
