@@ -358,7 +358,7 @@ class Report:
         self.w(md(["res", "voxels", "voxelize ms", "backend", "build ms", "memory", "B/voxel", "render ms",
                    "spread", "shadows ms", "walk-only ms", "acceleration"], rows))
         self.w("render ms includes building the per-frame render acceleration (octree: skip grid, 8^3 occupancy "
-               "bricks and the cube table of the levels above; vdb: skip grid), whose memory is the last column; walk-only ms is the same frame marched "
+               "bricks and the cube table of the levels above, start-depth map; vdb: skip grid, start-depth map), whose memory is the last column; walk-only ms is the same frame marched "
                "through the structure alone (`--no-acceleration`), the same image.")
         self.w()
         e = rec.table("embree")
@@ -378,9 +378,10 @@ class Report:
                "candidates on large triangles. The octree bulk build is a parallel MSD radix sort of the voxel keys (cache-sized buckets) plus one "
                "pass per level, the lower levels built per subtree in parallel; at 1024^3 and above the padded grid "
                "needs a cube one level deeper, whose 33-bit keys no longer pack with the colour into 8 bytes. The "
-               "render spends most of its time in the octree walk's cell steps near the surface (exit-face "
-               "arithmetic and a re-descent from the common ancestor per step; the bricks take the last three "
-               "levels, the skip grid the far empty space) and the per-ray fixed cost (camera ray, clip, shading).")
+               "render spends most of its time in the octree's brick DDA near the surface (rays start at their "
+               "pixel block's start depth, then cross empty 8^3 cubes and brick voxels one step each) and the "
+               "per-ray fixed cost (camera ray, clip, shading); Embree's packets share one BVH walk among 16 "
+               "coherent rays, which our one-ray-at-a-time walk does not.")
         self.w()
         if self.plots.plt:
             plt = self.plots.plt
@@ -607,13 +608,12 @@ class Report:
                 self.w(md(["renderer", "ms", "speed-up"],
                           [(r["renderer"], num(r["ms"]), f"{r['speedup']:.2f}x") for r in t.rows]))
                 self.w("What limits it: the model fills the frame at close range, so nearly every ray crosses the "
-                       "surface band. With the per-frame acceleration (skip grid jumps to within 8-16 voxels of the "
-                       "surface, then octree cells of 8-128 voxels and 8^3 bricks crossed voxel by voxel) the "
-                       "armadillo costs about 16 steps per ray: ~6 skip jumps, ~4 octree cell steps (each the "
-                       "exit-face arithmetic plus a re-descent from the common ancestor, 25-35 ns, the dominant "
-                       "cost) and ~8 brick voxels. Closing the rest of the gap to 10x needs coherent ray packets "
-                       "(SIMD over 4-8 rays of a tile sharing one walk) or a cheaper cell step, not less empty "
-                       "space: the skip grid already removes most of it.")
+                       "surface band. Rays start at their 4x4-pixel block's start depth (the nearest brick voxel "
+                       "whose box's projection touches the block), then the octree's two-level brick DDA takes "
+                       "about 11 steps per hitting ray (empty 8^3 cubes and brick voxels, 5-20 ns each); the 7% of "
+                       "rays that pass a surface and miss walk about 48 cube steps to the bounds. The margin over "
+                       "10x is small and this machine's timing noise is 10-20%, so single runs land between about "
+                       "8x and 12x. The NanoVDB view gets the start depth from whole cubes but no brick DDA yet.")
             self.w()
 
     def backends(self):
