@@ -15,6 +15,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 
@@ -102,7 +103,8 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                                 if (stepImage) stepImage[i] = 0;
                                 continue;
                             }
-                            const PixelResult p = shadePixel(view, fp, x, y, start);
+                            const PixelResult p =
+                                shadePixel(view, fp, x, y, start, starts.enabled() ? starts.farAt(x, y) : FLT_MAX);
                             pixels[i] = p.colour;
                             if (stepImage) stepImage[i] = p.steps;
                             t.sum += p.steps;

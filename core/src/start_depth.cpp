@@ -20,6 +20,7 @@ namespace {
 struct Footprint {
     int32_t bx0, by0, bx1, by1; ///< inclusive block range
     float depth;
+    float far; ///< farthest distance from the eye to the grown box
 };
 
 /// Projects points to continuous pixel coordinates (pixel x's ray passes
@@ -125,6 +126,7 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
     map.mBlocksY = (height + block - 1) / block;
     const float inf = std::numeric_limits<float>::infinity();
     map.mDepth.assign(size_t(map.mBlocksX) * size_t(map.mBlocksY), inf);
+    map.mFar.assign(map.mDepth.size(), -inf);
 
     // Half a voxel of clearance, plus allowances for the float rounding of
     // the rays' own points (relative to the coordinates' magnitude).
@@ -169,7 +171,7 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                             continue; // empty in the tree
                         }
                     }
-                    Footprint f{0, 0, map.mBlocksX - 1, map.mBlocksY - 1, 0.0f};
+                    Footprint f{0, 0, map.mBlocksX - 1, map.mBlocksY - 1, 0.0f, inf};
                     if (dist <= grow) {
                         eyeInside = true;
                         out.push_back(f);
@@ -191,6 +193,8 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                     }
                     // Shrink the depth a little for the rounding of t itself.
                     f.depth = float(dist * (1.0 - 1e-6) - 1e-3);
+                    const DVec3 farthest = glm::max(glm::abs(bl - eye), glm::abs(bh - eye));
+                    f.far = float(glm::length(farthest) * (1.0 + 1e-6) + 1e-3);
                     if (!behind) {
                         // One pixel of slack around the rectangle for rounding.
                         const double bx0 = std::floor(x0) - 1.0, bx1 = std::ceil(x1) + 1.0;
@@ -208,6 +212,7 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
     });
     if (eyeInside) {
         std::fill(map.mDepth.begin(), map.mDepth.end(), 0.0f);
+        std::fill(map.mFar.begin(), map.mFar.end(), inf);
         return map;
     }
 
@@ -223,7 +228,11 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                     const int y0 = std::max(f.by0, row0), y1 = std::min(f.by1, row1);
                     for (int y = y0; y <= y1; ++y) {
                         float* row = map.mDepth.data() + size_t(y) * size_t(map.mBlocksX);
-                        for (int x = f.bx0; x <= f.bx1; ++x) row[x] = std::min(row[x], f.depth);
+                        float* farRow = map.mFar.data() + size_t(y) * size_t(map.mBlocksX);
+                        for (int x = f.bx0; x <= f.bx1; ++x) {
+                            row[x] = std::min(row[x], f.depth);
+                            farRow[x] = std::max(farRow[x], f.far);
+                        }
                     }
                 }
         }

@@ -465,7 +465,8 @@ TEST(SkipGrid, TileBeamsStartBeforeEveryRaysFirstVoxel)
 
 // The start-depth map may only start rays where nothing lies before: every
 // pixel's first voxel (plain walk) begins at least half a voxel after its
-// block's value, a block of +infinity has no hit at all, and the map must do
+// block's value and ends before its far bound, a block of +infinity has no
+// hit at all, and the map must do
 // its work (most of the way to the surface skipped, most empty pixels known
 // empty, the octree's bricks tighter than whole cubes).
 TEST(StartDepthMap, NoRayMeetsAVoxelBeforeItsBlocksDepth)
@@ -521,6 +522,11 @@ TEST(StartDepthMap, NoRayMeetsAVoxelBeforeItsBlocksDepth)
                         const float inf = std::max({std::fabs(ray.dir.x), std::fabs(ray.dir.y), std::fabs(ray.dir.z)});
                         ASSERT_LE(start, hit.span.t0 - 0.5f / inf)
                             << "eye " << c.eye.x << " bricks " << withBricks << " pixel " << x << "," << y;
+                        // And the whole first voxel lies before the block's far bound.
+                        const Vec3 vlo(float(hit.span.voxel.x), float(hit.span.voxel.y), float(hit.span.voxel.z));
+                        float v0 = 0.0f, v1 = 0.0f;
+                        ASSERT_TRUE(clipRayToBox(ray, vlo, vlo + Vec3(1.0f), v0, v1));
+                        ASSERT_LE(v1, map.farAt(x, y)) << "eye " << c.eye.x << " pixel " << x << "," << y;
                         skipped += std::max(0.0f, start);
                         toSurface += hit.span.t0;
                     }

@@ -408,9 +408,13 @@ VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const R
 /// Colour of pixel (x, y), composited over fp.background, and its traversal cost.
 /// `clearUntil`: a parameter before which the ray meets nothing, half a voxel
 /// clear (the block's StartDepthMap value or the tile's tileMarchStart;
-/// 0 for none).
+/// 0 for none); `clearAfter`: one after which it meets nothing (the block's
+/// StartDepthMap::farAt), which ends first-hit walks that pass a surface and
+/// miss.  Compositing modes keep the ray's own end: a span cut short there
+/// would composite differently.
 template <class View>
-VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, int x, int y, float clearUntil = 0.0f)
+VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, int x, int y, float clearUntil = 0.0f,
+                                      float clearAfter = FLT_MAX)
 {
     PixelResult out;
     // The ray is marched from where the skip grid lets it start.  Shading may
@@ -425,6 +429,7 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
     switch (fp.mode) {
     case RenderMode::First: {
         detail::FirstHitVisitor v;
+        if (clearAfter < ray.tmax) ray.tmax = clearAfter; // shading reads only the start
         out.steps = view.march(ray, v);
         if (v.hit) {
             out.colour = Vec4(detail::shadeSurface(view, fp, ray, v.span, out.steps), 1.0f);

@@ -6,7 +6,7 @@
 // from the skip grid's occupied cubes: each cube, grown by half a voxel and a
 // rounding allowance, is projected to the image; every block of 4x4 pixels
 // its projection's bounding rectangle touches keeps the smallest distance
-// from the eye to the grown cube.  A ray whose parameter is below its block's
+// from the eye to the grown cube, and the largest distance to its far side.  A ray whose parameter is below its block's
 // value is outside every grown cube, so it is half a voxel clear of every
 // voxel; a block no cube touches holds +infinity and its rays meet nothing.
 // Primary rays then start their march there (marchStart in render_kernel.h):
@@ -51,12 +51,19 @@ public:
     {
         return mDepth[size_t(y >> kLog2Block) * size_t(mBlocksX) + size_t(x >> kLog2Block)];
     }
+    /// The parameter after which the ray of pixel (x, y) meets nothing: the
+    /// farthest point of any grown cube whose footprint touches its block.
+    float farAt(int x, int y) const
+    {
+        return mFar[size_t(y >> kLog2Block) * size_t(mBlocksX) + size_t(x >> kLog2Block)];
+    }
     /// Whether no ray of the pixels [x0, x1) x [y0, y1) can meet a voxel.
     bool allEmpty(int x0, int y0, int x1, int y1) const;
-    size_t bytes() const { return mDepth.size() * sizeof(float); }
+    size_t bytes() const { return (mDepth.size() + mFar.size()) * sizeof(float); }
 
 private:
     std::vector<float> mDepth;
+    std::vector<float> mFar;
     int mBlocksX = 0;
     int mBlocksY = 0;
 };
