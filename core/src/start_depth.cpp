@@ -195,6 +195,8 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                     f.depth = float(dist * (1.0 - 1e-6) - 1e-3);
                     const DVec3 farthest = glm::max(glm::abs(bl - eye), glm::abs(bh - eye));
                     f.far = float(glm::length(farthest) * (1.0 + 1e-6) + 1e-3);
+                    // A footprint that did not project cleanly covers everything.
+                    if (!(std::isfinite(x0) && std::isfinite(x1) && std::isfinite(y0) && std::isfinite(y1))) behind = true;
                     if (!behind) {
                         // One pixel of slack around the rectangle for rounding.
                         const double bx0 = std::floor(x0) - 1.0, bx1 = std::ceil(x1) + 1.0;
