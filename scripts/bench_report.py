@@ -258,7 +258,8 @@ class Report:
             if go and ge:
                 self.target("6 renderer", f"voxels at least as fast as polygons (Embree {label}, bunny 1080p)",
                             go["ms"] / ge["ms"], 1.0, measured=f"octree {num(go['ms'])} vs {num(ge['ms'])} ms "
-                            f"({go['ms'] / ge['ms']:.1f}x slower)" if go["ms"] > ge["ms"] else None)
+                            + (f"({go['ms'] / ge['ms']:.1f}x slower)" if go["ms"] > ge["ms"]
+                               else f"({ge['ms'] / go['ms']:.2f}x faster)"))
             else:
                 self.target("6 renderer", f"voxels at least as fast as polygons (Embree {label}, bunny 1080p)", None, 0)
         self.target("3 voxelizer", "surface voxelize bunny 512^3 <= 60 ms", o512 and o512["voxelize_ms"], 60,
@@ -610,10 +611,10 @@ class Report:
                 self.w("What limits it: the model fills the frame at close range, so nearly every ray crosses the "
                        "surface band. Rays start at their 4x4-pixel block's start depth (the nearest brick voxel "
                        "whose box's projection touches the block), then the octree's two-level brick DDA takes "
-                       "about 11 steps per hitting ray (empty 8^3 cubes and brick voxels, 5-20 ns each); the 7% of "
-                       "rays that pass a surface and miss walk about 48 cube steps to the bounds. The margin over "
+                       "about 11 steps per hitting ray (empty 8^3 cubes and brick voxels, 5-20 ns each); rays that "
+                       "pass a surface and miss end at their block's far bound. The margin over "
                        "10x is small and this machine's timing noise is 10-20%, so single runs land between about "
-                       "8x and 12x. The NanoVDB view gets the start depth from whole cubes but no brick DDA yet.")
+                       "9x and 12x. The NanoVDB view gets the start depth from whole cubes but no brick DDA yet.")
             self.w()
 
     def backends(self):
