@@ -54,26 +54,21 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
                                        uint32_t maxSteps)
 {
     static_assert(StopsAtFirstSpan<Visitor>::value, "a brick grid reports voxels of uniform cells one by one");
-    if (active.empty()) return 0;
-    Vec3 lo, hi;
-    indexBoxCorners(active, lo, hi);
-    float t, tEnd;
-    if (!clipRayToBox(ray, lo, hi, t, tEnd)) return 0;
-
-    const float o[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
-    const float d[3] = {ray.dir.x, ray.dir.y, ray.dir.z};
-    float inv[3];
+    BoxedRay r;
+    if (!r.clip(ray, active)) return 0;
+    const float* o = r.o;
+    const float* d = r.d;
+    const float* inv = r.inv;
+    const int32_t* amin = r.amin;
+    const int32_t* amax = r.amax;
+    float t = r.t;
+    const float tEnd = r.tEnd;
     int32_t step[3];
-    for (int a = 0; a < 3; ++a) {
-        inv[a] = d[a] != 0.0f ? 1.0f / d[a] : 0.0f;
-        step[a] = d[a] > 0.0f ? 1 : (d[a] < 0.0f ? -1 : 0);
-    }
-    const int32_t amin[3] = {active.min.x, active.min.y, active.min.z};
-    const int32_t amax[3] = {active.max.x, active.max.y, active.max.z};
+    for (int a = 0; a < 3; ++a) step[a] = d[a] > 0.0f ? 1 : (d[a] < 0.0f ? -1 : 0);
     constexpr int32_t kSide = int32_t(1) << kBrickLog2;
 
-    int32_t p[3]; // the voxel the ray is in (on every axis when voxelKnown)
-    int8_t enteredAxis = boxEntryVoxel(ray, o, d, inv, amin, amax, t, p);
+    int32_t p[3] = {r.p[0], r.p[1], r.p[2]}; // the voxel the ray is in (on every axis when voxelKnown)
+    int8_t enteredAxis = r.enteredAxis;
     int32_t cube[3];    // its cube, in table coordinates
     float cubeExit[3];  // crossing of the cube's exit face on each axis
     float voxelExit[3]; // crossing of the voxel's exit face on each axis (when voxelKnown)

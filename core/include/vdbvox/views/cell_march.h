@@ -75,24 +75,50 @@ VDBVOX_HOSTDEV VDBVOX_FORCEINLINE int32_t voxelAtCrossing(float oa, float da, fl
     return g;
 }
 
+/// What every march starts from: the ray clipped to the active box, as
+/// [t, tEnd); its origin, direction and inverse direction per axis; the box's
+/// corners; and the voxel at t (clamped into the box) with the entered axis.
+struct BoxedRay {
+    float o[3], d[3], inv[3];
+    int32_t amin[3], amax[3];
+    float t = 0.0f, tEnd = 0.0f;
+    int32_t p[3];
+    int8_t enteredAxis = -1;
+
+    /// False when the box is empty or the ray misses it.
+    VDBVOX_HOSTDEV bool clip(const Ray& ray, const CoordBBox& active)
+    {
+        if (active.empty()) return false;
+        Vec3 lo, hi;
+        indexBoxCorners(active, lo, hi);
+        if (!clipRayToBox(ray, lo, hi, t, tEnd)) return false;
+        for (int a = 0; a < 3; ++a) {
+            o[a] = axisOf(ray.origin, a);
+            d[a] = axisOf(ray.dir, a);
+            inv[a] = d[a] != 0.0f ? 1.0f / d[a] : 0.0f;
+            amin[a] = active.min[a];
+            amax[a] = active.max[a];
+        }
+        enteredAxis = boxEntryVoxel(ray, o, d, inv, amin, amax, t, p);
+        return true;
+    }
+};
+
 template <class Walker, class Visitor>
 VDBVOX_HOSTDEV uint32_t marchCells(const Ray& ray, const CoordBBox& active, Walker& walker, Visitor& visit,
                                    uint32_t maxSteps)
 {
-    if (active.empty()) return 0;
-    Vec3 lo, hi;
-    indexBoxCorners(active, lo, hi);
-    float t, tEnd;
-    if (!clipRayToBox(ray, lo, hi, t, tEnd)) return 0;
-
-    const float o[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
-    const float d[3] = {ray.dir.x, ray.dir.y, ray.dir.z};
-    float inv[3];
-    for (int a = 0; a < 3; ++a) inv[a] = d[a] != 0.0f ? 1.0f / d[a] : 0.0f;
-    const int32_t amin[3] = {active.min.x, active.min.y, active.min.z};
-    const int32_t amax[3] = {active.max.x, active.max.y, active.max.z};
-    int32_t p[3];
-    int8_t enteredAxis = boxEntryVoxel(ray, o, d, inv, amin, amax, t, p);
+    BoxedRay r;
+    if (!r.clip(ray, active)) return 0;
+    const float* o = r.o;
+    const float* d = r.d;
+    const float* inv = r.inv;
+    const int32_t* amin = r.amin;
+    const int32_t* amax = r.amax;
+    float t = r.t;
+    const float tEnd = r.tEnd;
+    int32_t p[3] = {r.p[0], r.p[1], r.p[2]};
+    int8_t enteredAxis = r.enteredAxis;
 
     uint32_t steps = 0;
     while (steps < maxSteps) {
