@@ -56,15 +56,10 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
     static_assert(StopsAtFirstSpan<Visitor>::value, "a brick grid reports voxels of uniform cells one by one");
     BoxedRay r;
     if (!r.clip(ray, active)) return 0;
-    const float* o = r.o;
-    const float* d = r.d;
-    const float* inv = r.inv;
-    const int32_t* amin = r.amin;
-    const int32_t* amax = r.amax;
     float t = r.t;
     const float tEnd = r.tEnd;
     int32_t step[3];
-    for (int a = 0; a < 3; ++a) step[a] = d[a] > 0.0f ? 1 : (d[a] < 0.0f ? -1 : 0);
+    for (int a = 0; a < 3; ++a) step[a] = r.d[a] > 0.0f ? 1 : (r.d[a] < 0.0f ? -1 : 0);
     constexpr int32_t kSide = int32_t(1) << kBrickLog2;
 
     int32_t p[3] = {r.p[0], r.p[1], r.p[2]}; // the voxel the ray is in (on every axis when voxelKnown)
@@ -75,11 +70,11 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
     bool voxelKnown = true;
     // The crossings of the cube or voxel face ahead of index c on axis a.
     auto cubeFace = [&](int a, int32_t c) {
-        return d[a] == 0.0f ? FLT_MAX
-                            : faceCrossing(float(grid.origin[a] + (c + (step[a] > 0 ? 1 : 0)) * kSide), o[a], inv[a]);
+        return r.d[a] == 0.0f ? FLT_MAX
+                            : faceCrossing(float(grid.origin[a] + (c + (step[a] > 0 ? 1 : 0)) * kSide), r.o[a], r.inv[a]);
     };
     auto voxelFace = [&](int a, int32_t v) {
-        return d[a] == 0.0f ? FLT_MAX : faceCrossing(float(step[a] > 0 ? v + 1 : v), o[a], inv[a]);
+        return r.d[a] == 0.0f ? FLT_MAX : faceCrossing(float(step[a] > 0 ? v + 1 : v), r.o[a], r.inv[a]);
     };
     auto enterCubeOf = [&]() {
         for (int a = 0; a < 3; ++a) {
@@ -105,8 +100,8 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
             // Entered through a face of `enteredAxis` by the cube DDA: find the
             // voxel on the other axes, as the voxel DDA would be there.
             for (int a = 0; a < 3; ++a) {
-                if (a != enteredAxis && d[a] != 0.0f)
-                    p[a] = voxelAtCrossing(o[a], d[a], inv[a], t, a < enteredAxis, corner[a], corner[a] + kSide - 1);
+                if (a != enteredAxis && r.d[a] != 0.0f)
+                    p[a] = voxelAtCrossing(r.o[a], r.d[a], r.inv[a], t, a < enteredAxis, corner[a], corner[a] + kSide - 1);
                 voxelExit[a] = voxelFace(a, p[a]);
             }
             voxelKnown = true;
@@ -131,7 +126,7 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
                 t = tNext;
                 p[a] += step[a];
                 enteredAxis = int8_t(a);
-                if (p[a] < amin[a] || p[a] > amax[a]) return steps;
+                if (p[a] < r.amin[a] || p[a] > r.amax[a]) return steps;
                 voxelExit[a] = voxelFace(a, p[a]);
                 if (p[a] < corner[a] || p[a] >= corner[a] + kSide) {
                     // Into the next cube, the voxel state still exact.
@@ -151,16 +146,8 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
             const int32_t size = int32_t(1) << kind;
             int32_t cell[3];
             for (int a = 0; a < 3; ++a) cell[a] = ((p[a] - grid.cellOrigin[a]) & ~(size - 1)) + grid.cellOrigin[a];
-            float tExit = FLT_MAX;
             int exitAxis = 0;
-            for (int a = 0; a < 3; ++a) {
-                if (d[a] == 0.0f) continue;
-                const float ta = faceCrossing(float(d[a] > 0.0f ? cell[a] + size : cell[a]), o[a], inv[a]);
-                if (ta < tExit) {
-                    tExit = ta;
-                    exitAxis = a;
-                }
-            }
+            const float tExit = cellExit(r, cell, size, exitAxis);
             const float t1 = tExit < tEnd ? tExit : tEnd;
             if ((colour & 0xffu) != 0u && t1 >= t) {
                 Span s{t, t1, Rgba8(colour), enteredAxis, Coord(p[0], p[1], p[2])};
@@ -168,12 +155,8 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
             }
             if (tExit >= tEnd) return steps;
             int32_t q[3];
-            for (int a = 0; a < 3; ++a) {
-                if (a == exitAxis) q[a] = d[a] > 0.0f ? cell[a] + size : cell[a] - 1;
-                else if (d[a] != 0.0f) q[a] = voxelAtCrossing(o[a], d[a], inv[a], tExit, a < exitAxis, cell[a], cell[a] + size - 1);
-                else q[a] = p[a];
-            }
-            if (q[exitAxis] < amin[exitAxis] || q[exitAxis] > amax[exitAxis]) return steps;
+            neighbourVoxel(r, cell, size, p, tExit, exitAxis, q);
+            if (q[exitAxis] < r.amin[exitAxis] || q[exitAxis] > r.amax[exitAxis]) return steps;
             for (int a = 0; a < 3; ++a) p[a] = q[a];
             t = tExit;
             enteredAxis = int8_t(exitAxis);
@@ -190,7 +173,7 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
         cube[a] += step[a];
         enteredAxis = int8_t(a);
         p[a] = grid.origin[a] + cube[a] * kSide + (step[a] > 0 ? 0 : kSide - 1);
-        if (p[a] < amin[a] || p[a] > amax[a]) return steps;
+        if (p[a] < r.amin[a] || p[a] > r.amax[a]) return steps;
         cubeExit[a] = cubeFace(a, cube[a]);
         voxelKnown = false;
     }

@@ -104,6 +104,44 @@ struct BoxedRay {
     }
 };
 
+/// Where the ray leaves the cell [cell, cell + size)^3: the exit time, and
+/// in `exitAxis` the axis of the exit face (the lowest axis on ties).
+VDBVOX_HOSTDEV VDBVOX_FORCEINLINE float cellExit(const BoxedRay& r, const int32_t cell[3], int32_t size, int& exitAxis)
+{
+    float tExit = FLT_MAX;
+    exitAxis = 0;
+    for (int a = 0; a < 3; ++a) {
+        if (r.d[a] == 0.0f) continue;
+        const float ta = faceCrossing(float(r.d[a] > 0.0f ? cell[a] + size : cell[a]), r.o[a], r.inv[a]);
+        if (ta < tExit) {
+            tExit = ta;
+            exitAxis = a;
+        }
+    }
+    return tExit;
+}
+
+/// The voxel q across the exit face of the cell [cell, cell + size)^3 that
+/// the ray (in voxel p) leaves at tExit through a face of exitAxis.  On the
+/// other axes it is the voxel the DDA would be in when it crosses that face:
+/// it has crossed every face of axis a earlier than tExit, and those at tExit
+/// exactly when a < exitAxis (lower axes win ties).
+VDBVOX_HOSTDEV VDBVOX_FORCEINLINE void neighbourVoxel(const BoxedRay& r, const int32_t cell[3], int32_t size,
+                                                     const int32_t p[3], float tExit, int exitAxis, int32_t q[3])
+{
+    for (int a = 0; a < 3; ++a) {
+        if (a == exitAxis) {
+            q[a] = r.d[a] > 0.0f ? cell[a] + size : cell[a] - 1;
+            continue;
+        }
+        // A one-voxel cell leaves no choice on the other axes (the common
+        // case near surfaces): skip the search.
+        q[a] = size > 1 && r.d[a] != 0.0f
+                   ? voxelAtCrossing(r.o[a], r.d[a], r.inv[a], tExit, a < exitAxis, cell[a], cell[a] + size - 1)
+                   : p[a];
+    }
+}
+
 template <class Walker, class Visitor>
 VDBVOX_HOSTDEV uint32_t marchCells(const Ray& ray, const CoordBBox& active, Walker& walker, Visitor& visit,
                                    uint32_t maxSteps)
@@ -182,38 +220,16 @@ VDBVOX_HOSTDEV uint32_t marchCells(const Ray& ray, const CoordBBox& active, Walk
                 continue;
             }
         }
-        float tExit = FLT_MAX;
         int exitAxis = 0;
-        for (int a = 0; a < 3; ++a) {
-            if (d[a] == 0.0f) continue;
-            const float face = float(d[a] > 0.0f ? cell[a] + size : cell[a]);
-            const float ta = faceCrossing(face, o[a], inv[a]);
-            if (ta < tExit) {
-                tExit = ta;
-                exitAxis = a;
-            }
-        }
+        const float tExit = cellExit(r, cell, size, exitAxis);
         const float t1 = tExit < tEnd ? tExit : tEnd;
         if ((colour & 0xffu) != 0u && t1 >= t) {
             Span s{t, t1, Rgba8(colour), enteredAxis, Coord(p[0], p[1], p[2])};
             if (!visit(s)) break;
         }
         if (tExit >= tEnd) break;
-        // Step into the neighbour across the exit face.  On the other axes,
-        // find the voxel the DDA would be in when it crosses that face: it has
-        // crossed every face of axis a earlier than tExit, and those at tExit
-        // exactly when a < exitAxis (lower axes win ties).
         int32_t q[3];
-        for (int a = 0; a < 3; ++a) {
-            if (a == exitAxis) {
-                q[a] = d[a] > 0.0f ? cell[a] + size : cell[a] - 1;
-                continue;
-            }
-            const int32_t clo = cell[a], chi = cell[a] + size - 1;
-            // A one-voxel cell leaves no choice on the other axes (the common
-            // case near surfaces): skip the search.
-            q[a] = size > 1 && d[a] != 0.0f ? voxelAtCrossing(o[a], d[a], inv[a], tExit, a < exitAxis, clo, chi) : p[a];
-        }
+        neighbourVoxel(r, cell, size, p, tExit, exitAxis, q);
         if (q[exitAxis] < amin[exitAxis] || q[exitAxis] > amax[exitAxis]) break;
         p[0] = q[0];
         p[1] = q[1];
