@@ -379,8 +379,8 @@ VDBVOX_HOSTDEV float tileMarchStart(const View& view, const FrameParams& fp, int
 
 /// Where the view should start marching a primary ray: past the empty space
 /// that `clearUntil` (the block's start depth or the tile's beam) or else the
-/// skip grid vouch for (ray.tmin itself when there is no grid).  The jumps are added to
-/// `steps`.
+/// skip grid vouch for (ray.tmin itself when there is no grid).  The jumps
+/// are added to `steps`.
 template <class View>
 VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const Ray& ray, float clearUntil,
                                 uint32_t& steps)
