@@ -42,6 +42,22 @@ std::unique_ptr<Volume> makeVolume(const std::string& backend, int res)
                                                              Transform(2.0 / res, DVec3(-1.0)));
 }
 
+/// An octree view with the bricks and cube table the CPU renderer builds for
+/// it per frame (owned here; the view points into them, so no copies).
+struct AcceleratedOctree {
+    OctreeCubeTableData table;
+    std::vector<uint64_t> bricks;
+    OctreeView view;
+    explicit AcceleratedOctree(const OctreeView& plain)
+        : table(OctreeCubeTableData::build(plain)), bricks(buildOctreeBricks(plain)), view(plain)
+    {
+        view.cubes = table.view();
+        view.brickMasks = bricks.data();
+    }
+    AcceleratedOctree(const AcceleratedOctree&) = delete;
+    AcceleratedOctree& operator=(const AcceleratedOctree&) = delete;
+};
+
 } // namespace
 
 TEST(SkipGrid, DistanceTransformIsTheExactChebyshevDistance)
@@ -280,12 +296,9 @@ TEST(OctreeCubeTable, AnswersAsTheDescentFromTheRoot)
     for (int i = 0; i < 60; ++i) v->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(uint8_t(i), 3, 4, 255));
     generateInto(*v, *makeShape("box", parseShapeParams("center=-0.3;-0.2;-0.4,half_size=0.5;0.4;0.3")), Rgba8(1, 2, 3, 255));
     OctreeView plain = std::get<OctreeView>(v->view());
-    const OctreeCubeTableData table = OctreeCubeTableData::build(plain);
-    ASSERT_TRUE(table.enabled());
-    OctreeView withTable = plain;
-    withTable.cubes = table.view();
-    const std::vector<uint64_t> bricks = buildOctreeBricks(plain);
-    withTable.brickMasks = bricks.data();
+    const AcceleratedOctree accelerated(plain);
+    ASSERT_TRUE(accelerated.table.enabled());
+    const OctreeView& withTable = accelerated.view;
     OctreeView::Walker a(plain), b(withTable), c(withTable, true);
     size_t tableCells = 0;
     std::uniform_int_distribution<int> jump(0, 95);
@@ -372,11 +385,8 @@ TEST(OctreeBrickGrid, FirstSpansAreThePlainWalksBitForBit)
     constexpr int res = 96;
     auto v = mixedOctree(res);
     const OctreeView plain = std::get<OctreeView>(v->view());
-    const OctreeCubeTableData table = OctreeCubeTableData::build(plain);
-    const std::vector<uint64_t> bricks = buildOctreeBricks(plain);
-    OctreeView fast = plain;
-    fast.cubes = table.view();
-    fast.brickMasks = bricks.data();
+    const AcceleratedOctree accelerated(plain);
+    const OctreeView& fast = accelerated.view;
     ASSERT_TRUE(fast.hasBrickGrid());
     ASSERT_FALSE(plain.hasBrickGrid());
     size_t hits = 0, uniformHits = 0, tieHits = 0;
@@ -488,11 +498,8 @@ TEST(StartDepthMap, NoRayMeetsAVoxelBeforeItsBlocksDepth)
         ASSERT_TRUE(grid.enabled());
         Vec3 lo, hi;
         indexBoxCorners(octree.bounds(), lo, hi);
-        const OctreeCubeTableData table = OctreeCubeTableData::build(octree);
-        const std::vector<uint64_t> bricks = buildOctreeBricks(octree);
-        OctreeView fast = octree;
-        fast.cubes = table.view();
-        fast.brickMasks = bricks.data();
+        const AcceleratedOctree accelerated(octree);
+        const OctreeView& fast = accelerated.view;
         ASSERT_TRUE(StartDepthMap::sharesCubes(grid.view(), fast));
         for (const Case& c : cases) {
             RenderSettings s;
