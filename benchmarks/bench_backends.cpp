@@ -28,8 +28,8 @@ int main(int argc, char** argv)
     const int width = quick ? 320 : 1920, height = quick ? 180 : 1080;
     const int reps = quick ? 3 : 5;
     std::printf("scene: torus (major 0.6, minor 0.25) with a 0.3 ball inside, hollow shells one voxel thick\n");
-    std::printf("render: first hit + 1 point light, %dx%d, %d threads; median of %d after 1 warm-up\n", width,
-                height, threads, reps);
+    std::printf("render: first hit + 1 point light, %dx%d, %d threads; median of %d after 1 warm-up\n", width, height,
+                threads, reps);
     results.setting("scene", "torus shell (major 0.6, minor 0.25) around a ball shell (r 0.3)");
     results.setting("image", std::to_string(width) + "x" + std::to_string(height));
     results.setting("threads", (long long)threads);

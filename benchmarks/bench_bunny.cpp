@@ -47,7 +47,8 @@ int main(int argc, char** argv)
     for (int res : resolutions) {
         const GridPlacement grid = placeGrid(mesh, res);
         std::vector<VoxelRecord> voxels;
-        const bench::Timing vox = bench::measure([&] { voxels = voxelizeSurface(mesh, grid, nullptr, threads); }, 1, reps);
+        const bench::Timing vox =
+            bench::measure([&] { voxels = voxelizeSurface(mesh, grid, nullptr, threads); }, 1, reps);
         RenderSettings s;
         std::vector<Vec4> reference;
         for (const std::string& name : BackendRegistry::global().names()) {
@@ -87,10 +88,11 @@ int main(int argc, char** argv)
                 s.shadows = true;
                 shadowMs = bench::measure([&] { r = CpuRenderer().render(*volume, s); }, 1, reps).medianMs;
             }
-            table.row({(long long)res, (long long)voxels.size(), vox.medianMs, name, build.medianMs, build.spreadPercent(),
-                       (long long)volume->memoryBytes(), double(volume->memoryBytes()) / double(voxels.size()),
-                       render.medianMs, render.spreadPercent(), shadowMs > 0.0 ? bench::Cell(shadowMs) : bench::Cell(),
-                       walkOnly, accelerationBytes > 0 ? bench::Cell((long long)accelerationBytes) : bench::Cell()});
+            table.row({(long long)res, (long long)voxels.size(), vox.medianMs, name, build.medianMs,
+                       build.spreadPercent(), (long long)volume->memoryBytes(),
+                       double(volume->memoryBytes()) / double(voxels.size()), render.medianMs, render.spreadPercent(),
+                       shadowMs > 0.0 ? bench::Cell(shadowMs) : bench::Cell(), walkOnly,
+                       accelerationBytes > 0 ? bench::Cell((long long)accelerationBytes) : bench::Cell()});
         }
     }
     // The polygon baseline with the same framing (the mesh's own bounds).
@@ -109,10 +111,11 @@ int main(int argc, char** argv)
         bench::require(covered > size_t(width) * size_t(height) / 20, "the Embree image shows no bunny");
         s.shadows = true;
         const bench::Timing ts = bench::measure([&] { r = embree.render(s); }, 1, reps);
-        results.table("embree", "the polygon baseline on the source mesh, same framing (Embree, default API)",
-                      {"triangles", "api", "bvh_build_ms", "render_ms", "render_spread_pct", "shadows_ms"})
-            .row({(long long)mesh.triangles.size(), std::string(embreeApiName(EmbreeApi::Packet16)), embree.buildMilliseconds(), t.medianMs, t.spreadPercent(),
-                  ts.medianMs});
+        results
+            .table("embree", "the polygon baseline on the source mesh, same framing (Embree, default API)",
+                   {"triangles", "api", "bvh_build_ms", "render_ms", "render_spread_pct", "shadows_ms"})
+            .row({(long long)mesh.triangles.size(), std::string(embreeApiName(EmbreeApi::Packet16)),
+                  embree.buildMilliseconds(), t.medianMs, t.spreadPercent(), ts.medianMs});
     }
     std::printf("\nchecks passed: every backend holds every voxel and renders the identical image\n");
     return results.finish();

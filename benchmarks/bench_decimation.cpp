@@ -61,8 +61,8 @@ int main(int argc, char** argv)
     if (!bench::fileExists(path)) return results.skip(path + " is not present");
     const bool quick = results.quick();
     const int res = quick ? 128 : 512, reps = quick ? 1 : 5;
-    const std::vector<size_t> targets = quick ? std::vector<size_t>{2000, 69451}
-                                              : std::vector<size_t>{2000, 4000, 8000, 17000, 26000, 35000, 69451};
+    const std::vector<size_t> targets =
+        quick ? std::vector<size_t>{2000, 69451} : std::vector<size_t>{2000, 4000, 8000, 17000, 26000, 35000, 69451};
     const Mesh original = loadMesh(path);
     const GridPlacement grid = placeGrid(original, res); // one grid for all: the same world box
     size_t refused = 0;

@@ -55,8 +55,9 @@ int main(int argc, char** argv)
     results.setting("voxels", (long long)staging.activeVoxelCount());
 
     const int sizes[][2] = {{320, 240}, {640, 480}, {800, 600}, {1024, 768}, {1600, 1200}, {1920, 1080}, {3840, 2160}};
-    bench::Table& table = results.table("cpu_cuda", "first-hit render per backend and image size, CPU vs CUDA",
-                                        {"backend", "pixels", "cpu_ms", "cuda_ms", "speedup", "grays_per_s", "upload_ms"});
+    bench::Table& table =
+        results.table("cpu_cuda", "first-hit render per backend and image size, CPU vs CUDA",
+                      {"backend", "pixels", "cpu_ms", "cuda_ms", "speedup", "grays_per_s", "upload_ms"});
     for (const std::string& name : BackendRegistry::global().names()) {
         std::unique_ptr<Volume> volume = convertVolume(staging, BackendRegistry::global().require(name));
         for (const auto& wh : sizes) {
@@ -66,7 +67,8 @@ int main(int argc, char** argv)
             s.lights = {autoLight(staging, s.camera)};
             s.threads = threads;
             RenderResult cpu, gpu;
-            const bench::Timing cpuT = bench::measure([&] { cpu = CpuRenderer().render(*volume, s); }, 1, quick ? 2 : 3);
+            const bench::Timing cpuT =
+                bench::measure([&] { cpu = CpuRenderer().render(*volume, s); }, 1, quick ? 2 : 3);
             // CudaRenderer times its own frame with CUDA events after a warm-up frame.
             std::vector<double> gpuMs;
             for (int r = 0; r < (quick ? 3 : 7); ++r) {

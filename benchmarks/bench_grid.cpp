@@ -37,10 +37,10 @@ int main(int argc, char** argv)
     struct Size {
         int w, h;
     };
-    const std::vector<Size> sizes = quick ? std::vector<Size>{{320, 240}, {640, 480}}
-                                          : std::vector<Size>{{320, 240},   {640, 480},   {800, 600},
-                                                              {1024, 768},  {1280, 720},  {1600, 1200},
-                                                              {1920, 1080}, {3840, 2160}}; // Table 4.5's and 720p
+    const std::vector<Size> sizes =
+        quick ? std::vector<Size>{{320, 240}, {640, 480}}
+              : std::vector<Size>{{320, 240},  {640, 480},   {800, 600},   {1024, 768},
+                                  {1280, 720}, {1600, 1200}, {1920, 1080}, {3840, 2160}}; // Table 4.5's and 720p
     const int maxThreads = hardwareThreads();
     std::vector<int> threadCounts;
     for (int t = 1; t <= maxThreads; t *= 2) threadCounts.push_back(t);
@@ -49,9 +49,10 @@ int main(int argc, char** argv)
     const Mesh mesh = loadMesh(path);
     const GridPlacement grid = placeGrid(mesh, res);
     const std::vector<VoxelRecord> voxels = voxelizeSurface(mesh, grid);
-    std::printf("scene: bun_zipper.ply at %d^3 (%zu voxels) and as %zu triangles; first hit, 1 light, camera framing the "
-                "bunny; median of %d after 1 warm-up\n",
-                res, voxels.size(), mesh.triangles.size(), reps);
+    std::printf(
+        "scene: bun_zipper.ply at %d^3 (%zu voxels) and as %zu triangles; first hit, 1 light, camera framing the "
+        "bunny; median of %d after 1 warm-up\n",
+        res, voxels.size(), mesh.triangles.size(), reps);
     results.setting("mesh", "bun_zipper.ply");
     results.setting("resolution", (long long)res);
     results.setting("voxels", (long long)voxels.size());
@@ -112,7 +113,8 @@ int main(int argc, char** argv)
     // Tables 4.6/4.7: the modes at one size (1920x1080; quick: 320x240).
     const Size modeSize = quick ? Size{320, 240} : Size{1920, 1080};
     bench::Table& modes = results.table(
-        "modes", "render modes at " + std::to_string(modeSize.w) + "x" + std::to_string(modeSize.h) + " per thread count",
+        "modes",
+        "render modes at " + std::to_string(modeSize.w) + "x" + std::to_string(modeSize.h) + " per thread count",
         {"renderer", "mode", "threads", "ms", "spread_pct", "mrays_per_s", "efficiency_pct"});
     RenderSettings s;
     s.camera = autoFrameCamera(lo, hi, modeSize.w, modeSize.h, 40.0);

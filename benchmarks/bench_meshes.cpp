@@ -31,11 +31,13 @@ int main(int argc, char** argv)
     const bool quick = results.quick();
     const int res = quick ? 64 : 512, reps = quick ? 1 : 3, threads = 2;
     const std::string dir = std::string(argv[1]) + "/meshes/stanford/";
-    const std::vector<std::pair<std::string, std::string>> meshes = {
-        {"bunny", "bunny/bun_zipper.ply"},        {"armadillo", "armadillo/libigl_armadillo.obj"},
-        {"dragon", "dragon/scivi_dragon.obj"},    {"lucy", "lucy/vtkdata_lucy.ply"},
-        {"buddha", "happy_buddha/scivi_buddha.obj"}};
-    std::printf("resolution %d along the longest axis; bytes of the voxel structure (memoryBytes) per active voxel\n", res);
+    const std::vector<std::pair<std::string, std::string>> meshes = {{"bunny", "bunny/bun_zipper.ply"},
+                                                                     {"armadillo", "armadillo/libigl_armadillo.obj"},
+                                                                     {"dragon", "dragon/scivi_dragon.obj"},
+                                                                     {"lucy", "lucy/vtkdata_lucy.ply"},
+                                                                     {"buddha", "happy_buddha/scivi_buddha.obj"}};
+    std::printf("resolution %d along the longest axis; bytes of the voxel structure (memoryBytes) per active voxel\n",
+                res);
     results.setting("resolution", (long long)res);
     results.setting("threads", (long long)threads);
     results.setting("repetitions", (long long)reps);
@@ -55,7 +57,16 @@ int main(int argc, char** argv)
         const bool closed = checkClosedMesh(mesh).problem().empty();
         for (const bool solid : {false, true}) {
             if (solid && !closed) {
-                table.row({name, std::string("solid"), (long long)mesh.triangles.size(), {}, {}, {}, {}, {}, {}, {},
+                table.row({name,
+                           std::string("solid"),
+                           (long long)mesh.triangles.size(),
+                           {},
+                           {},
+                           {},
+                           {},
+                           {},
+                           {},
+                           {},
                            "not closed: " + checkClosedMesh(mesh).problem()});
                 continue;
             }
@@ -71,13 +82,22 @@ int main(int argc, char** argv)
             for (int b = 0; b < 2; ++b) {
                 auto v = BackendRegistry::global().require(names[b]).create(grid.extent, grid.xform);
                 v->insertBatch(voxels.data(), voxels.size());
-                bench::require(v->activeVoxelCount() == voxels.size(), std::string(names[b]) + " lost voxels of " + name);
+                bench::require(v->activeVoxelCount() == voxels.size(),
+                               std::string(names[b]) + " lost voxels of " + name);
                 bytes[b] = v->memoryBytes();
             }
             const double n = double(voxels.size());
-            table.row({name, std::string(solid ? "solid" : "surface"), (long long)mesh.triangles.size(),
-                       (long long)voxels.size(), vox.medianMs, (long long)bytes[0], double(bytes[0]) / n,
-                       (long long)bytes[1], double(bytes[1]) / n, (long long)(uint64_t(grid.extent.volume()) * 4), {}});
+            table.row({name,
+                       std::string(solid ? "solid" : "surface"),
+                       (long long)mesh.triangles.size(),
+                       (long long)voxels.size(),
+                       vox.medianMs,
+                       (long long)bytes[0],
+                       double(bytes[0]) / n,
+                       (long long)bytes[1],
+                       double(bytes[1]) / n,
+                       (long long)(uint64_t(grid.extent.volume()) * 4),
+                       {}});
             ++measured;
         }
     }

@@ -131,15 +131,16 @@ public:
         char date[32];
         const std::time_t now = std::time(nullptr);
         std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-        const nlohmann::json record = {
-            {"benchmark", mBenchmark},
-            {"preset", mQuick ? "quick" : "full"},
-            {"date", date},
-            {"machine",
-             {{"cpu", cpuModelName()}, {"hardware_threads", hardwareThreads()}, {"memory_bytes", physicalMemoryBytes()}}},
-            {"settings", mSettings},
-            {"skipped", mSkipped},
-            {"tables", std::move(tables)}};
+        const nlohmann::json record = {{"benchmark", mBenchmark},
+                                       {"preset", mQuick ? "quick" : "full"},
+                                       {"date", date},
+                                       {"machine",
+                                        {{"cpu", cpuModelName()},
+                                         {"hardware_threads", hardwareThreads()},
+                                         {"memory_bytes", physicalMemoryBytes()}}},
+                                       {"settings", mSettings},
+                                       {"skipped", mSkipped},
+                                       {"tables", std::move(tables)}};
         const std::string path = std::string(dir) + "/" + mBenchmark + ".json";
         try {
             AtomicFileWriter out(path);

@@ -90,7 +90,8 @@ inline std::string sharedData(const std::string& relative)
 }
 
 inline /// A UV sphere of radius r around c as an indexed closed mesh (our own code).
-Mesh uvSphere(const DVec3& c, double r, int rings, int segments, bool inward = false)
+    Mesh
+    uvSphere(const DVec3& c, double r, int rings, int segments, bool inward = false)
 {
     constexpr double kPi = 3.14159265358979323846;
     Mesh m;
@@ -99,7 +100,8 @@ Mesh uvSphere(const DVec3& c, double r, int rings, int segments, bool inward = f
         const double th = kPi * i / rings;
         for (int j = 0; j < segments; ++j) {
             const double ph = 2 * kPi * j / segments;
-            m.positions.push_back(c + r * DVec3(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)));
+            m.positions.push_back(c +
+                                  r * DVec3(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)));
         }
     }
     m.positions.push_back(c - DVec3(0, r, 0));

@@ -175,7 +175,8 @@ nlohmann::json toJson(const Statistics& stats)
 
 nlohmann::json machineJson()
 {
-    return {{"cpu", cpuModelName()}, {"hardware_threads", hardwareThreads()},
+    return {{"cpu", cpuModelName()},
+            {"hardware_threads", hardwareThreads()},
             {"physical_memory_bytes", physicalMemoryBytes()}};
 }
 

@@ -87,8 +87,9 @@ void runAnimate(const AnimateOptions& o)
     const BackendEntry& backend = BackendRegistry::global().require(o.backend);
     const Transform xform(2.0 / o.res, DVec3(-1.0));
     const CoordBBox extent = CoordBBox::fromDim(o.res, o.res, o.res);
-    memoryBudget(o.maxMemory).require(backend.estimateBytes(extent, uint64_t(extent.volume())),
-                                      detail::concat("a ", o.res, "^3 ", backend.name, " volume at its fullest"));
+    memoryBudget(o.maxMemory)
+        .require(backend.estimateBytes(extent, uint64_t(extent.volume())),
+                 detail::concat("a ", o.res, "^3 ", backend.name, " volume at its fullest"));
 
     // The camera frames the generation domain, not the voxels, so it holds
     // still while the edits change the bounds.
@@ -109,8 +110,8 @@ void runAnimate(const AnimateOptions& o)
     std::unique_ptr<AnimatedGifWriter> gif;
     if (!o.noGif) gif = std::make_unique<AnimatedGifWriter>(gifPath, width, height, o.fps);
     nlohmann::json frames = nlohmann::json::array();
-    std::printf("%6s %10s %10s %10s %10s %14s %12s\n", "frame", "edit_ms", "view_ms", "render_ms", "voxels", "memory_bytes",
-                "written");
+    std::printf("%6s %10s %10s %10s %10s %14s %12s\n", "frame", "edit_ms", "view_ms", "render_ms", "voxels",
+                "memory_bytes", "written");
     double editSum = 0.0, renderSum = 0.0, viewSum = 0.0;
     Progress progress("animating", uint64_t(o.frames));
     for (int f = 0; f < o.frames; ++f) {
@@ -132,8 +133,13 @@ void runAnimate(const AnimateOptions& o)
         std::printf("%6d %10.3f %10.3f %10.3f %10llu %14llu %12llu\n", f, es.milliseconds, viewMs, r.renderMilliseconds,
                     static_cast<unsigned long long>(voxels), static_cast<unsigned long long>(memory),
                     static_cast<unsigned long long>(es.voxelsWritten));
-        frames.push_back({{"frame", f}, {"file", framePath(o, f)}, {"edit_ms", es.milliseconds}, {"view_ms", viewMs},
-                          {"render_ms", r.renderMilliseconds}, {"active_voxels", voxels}, {"memory_bytes", memory},
+        frames.push_back({{"frame", f},
+                          {"file", framePath(o, f)},
+                          {"edit_ms", es.milliseconds},
+                          {"view_ms", viewMs},
+                          {"render_ms", r.renderMilliseconds},
+                          {"active_voxels", voxels},
+                          {"memory_bytes", memory},
                           {"voxels_written", es.voxelsWritten}});
         editSum += es.milliseconds;
         viewSum += viewMs;
@@ -154,9 +160,13 @@ void runAnimate(const AnimateOptions& o)
     summary.add("total_ms", total.milliseconds());
     if (gif) summary.add("gif", gifPath);
     printStatistics("animation -> " + o.outputDir, summary);
-    writeJsonFile(statsPath, nlohmann::json{{"command", "animate"}, {"scene", o.scene.label()}, {"resolution", o.res},
-                                            {"summary", toJson(summary)}, {"frames", frames},
-                                            {"volume", toJson(volume->statistics())}, {"machine", machineJson()}});
+    writeJsonFile(statsPath, nlohmann::json{{"command", "animate"},
+                                            {"scene", o.scene.label()},
+                                            {"resolution", o.res},
+                                            {"summary", toJson(summary)},
+                                            {"frames", frames},
+                                            {"volume", toJson(volume->statistics())},
+                                            {"machine", machineJson()}});
 }
 
 } // namespace
@@ -168,7 +178,8 @@ void addAnimateCommand(CLI::App& app)
         "animate", "render frames of a procedural scene while a tool shape carves, grows or moves through it "
                    "(numbered frames, an animated GIF, per-frame edit/render statistics)");
     addSceneOptions(*cmd, o->scene, true);
-    cmd->add_option("-o,--output-dir", o->outputDir, "existing folder for the frames, the GIF and the statistics")->required();
+    cmd->add_option("-o,--output-dir", o->outputDir, "existing folder for the frames, the GIF and the statistics")
+        ->required();
     cmd->add_option("--frames", o->frames, "number of frames (default 24)");
     cmd->add_option("--res", o->res, "grid resolution per axis over world [-1,1]^3 (default 128)");
     cmd->add_option("--backend", o->backend, "backend whose edits are measured: dense, octree, vdb (default octree)");

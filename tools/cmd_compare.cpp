@@ -64,8 +64,9 @@ Source load(const std::string& path, const std::string& backend, const CompareOp
     s.volume = BackendRegistry::global().open(path, o.openOptions);
     if (!backend.empty() && backend != s.volume->backendName()) {
         const BackendEntry& target = BackendRegistry::global().require(backend);
-        memoryBudget(o.maxMemory).require(target.estimateBytes(s.volume->extent(), s.volume->activeVoxelCount()),
-                                          "converting " + path + " to the " + target.name + " backend");
+        memoryBudget(o.maxMemory)
+            .require(target.estimateBytes(s.volume->extent(), s.volume->activeVoxelCount()),
+                     "converting " + path + " to the " + target.name + " backend");
         s.volume = convertVolume(*s.volume, target);
     }
     worldBoundsOf(*s.volume, s.lo, s.hi);
@@ -119,7 +120,8 @@ void runCompare(const CompareOptions& o)
     if (!o.statsJson.empty()) checkWritable(o.statsJson);
     int width = 0, height = 0;
     parseImageSize(o.view.size, width, height);
-    memoryBudget(o.maxMemory).require(uint64_t(width) * uint64_t(height) * sizeof(Vec4) * 4, "two images and their composite");
+    memoryBudget(o.maxMemory)
+        .require(uint64_t(width) * uint64_t(height) * sizeof(Vec4) * 4, "two images and their composite");
 
     const Source a = load(o.inputA, o.backendA, o), b = load(o.inputB, o.backendB, o);
     // One camera for both: framed on the union of their bounds.
@@ -151,11 +153,14 @@ void runCompare(const CompareOptions& o)
     s.append(notes);
     printStatistics("compare", s);
     if (!o.statsJson.empty())
-        writeJsonFile(o.statsJson,
-                      nlohmann::json{{"command", "compare"}, {"a", toJson(ra.statistics())}, {"b", toJson(rb.statistics())},
-                                     {"psnr_db", std::isinf(diff.psnr) ? nlohmann::json("inf") : nlohmann::json(diff.psnr)},
-                                     {"differing_pixels", diff.differingFraction}, {"summary", toJson(s)},
-                                     {"machine", machineJson()}});
+        writeJsonFile(o.statsJson, nlohmann::json{{"command", "compare"},
+                                                  {"a", toJson(ra.statistics())},
+                                                  {"b", toJson(rb.statistics())},
+                                                  {"psnr_db", std::isinf(diff.psnr) ? nlohmann::json("inf")
+                                                                                    : nlohmann::json(diff.psnr)},
+                                                  {"differing_pixels", diff.differingFraction},
+                                                  {"summary", toJson(s)},
+                                                  {"machine", machineJson()}});
 }
 
 } // namespace
@@ -166,7 +171,8 @@ void addCompareCommand(CLI::App& app)
     CLI::App* cmd = app.add_subcommand(
         "compare", "render two sources with one camera: a side-by-side image, PSNR, differing pixels, both timings");
     cmd->add_option("a", o->inputA, "first voxel file or mesh")->required();
-    cmd->add_option("b", o->inputB, "second voxel file or mesh (may be the same file with another --backend-b)")->required();
+    cmd->add_option("b", o->inputB, "second voxel file or mesh (may be the same file with another --backend-b)")
+        ->required();
     cmd->add_option("-o,--output", o->output, "side-by-side image (A left, B right)")->required();
     cmd->add_option("--backend-a", o->backendA, "backend to render A in (default: its file's; 'mesh' for meshes)");
     cmd->add_option("--backend-b", o->backendB, "backend to render B in");

@@ -39,9 +39,9 @@ struct ConvertOptions {
     bool solid = false;
     bool thin = false;
     bool noClobber = false;
-    int smooth = -1;       ///< mesh output: isosurface blur width; -1 = blocky faces
+    int smooth = -1; ///< mesh output: isosurface blur width; -1 = blocky faces
     double adaptivity = 0.0;
-    int lod = -1;          ///< mesh output from an octree: its nodes at this depth as cubes
+    int lod = -1; ///< mesh output from an octree: its nodes at this depth as cubes
 };
 
 /// A mesh input: load, place the grid, voxelize the surface, build the target.
@@ -59,9 +59,10 @@ std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry
     const double area = double(grid.extent.dim(0)) * double(grid.extent.dim(1)) +
                         double(grid.extent.dim(1)) * double(grid.extent.dim(2)) +
                         double(grid.extent.dim(0)) * double(grid.extent.dim(2));
-    memoryBudget(o.maxMemory).require(uint64_t(area * 2.0 * 48.0) + target.estimateBytes(grid.extent, uint64_t(area * 2.0)),
-                                      detail::concat("voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
-                                                     grid.extent.dim(2)));
+    memoryBudget(o.maxMemory)
+        .require(
+            uint64_t(area * 2.0 * 48.0) + target.estimateBytes(grid.extent, uint64_t(area * 2.0)),
+            detail::concat("voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x", grid.extent.dim(2)));
     VoxelizeStats vs;
     if (o.solid && o.thin) throw UsageError("--thin is a surface mode; --solid fills the interior: choose one");
     const std::vector<VoxelRecord> voxels =
@@ -94,7 +95,8 @@ void exportMesh(const ConvertOptions& o, Statistics& stages)
     std::string kind = "blocky";
     if (o.lod >= 0) {
         const auto* tree = dynamic_cast<const OctreeVolume*>(volume.get());
-        if (!tree) throw UsageError("--lod exports octree nodes: the input must be an .mxo (or convert it to one first)");
+        if (!tree)
+            throw UsageError("--lod exports octree nodes: the input must be an .mxo (or convert it to one first)");
         if (o.lod > tree->depth())
             throw UsageError(detail::concat("--lod ", o.lod, " is deeper than the tree (depth ", tree->depth(), ")"));
         mesh = cellCubesMesh(*volume, tree->extent().min, tree->depth() - o.lod);
@@ -116,8 +118,12 @@ void exportMesh(const ConvertOptions& o, Statistics& stages)
     m.add("source_voxels", volume->activeVoxelCount());
     printStatistics("converted " + o.input + " -> " + o.output, m);
     if (!o.statsJson.empty())
-        writeJsonFile(o.statsJson, nlohmann::json{{"command", "convert"}, {"input", o.input}, {"output", o.output},
-                                                  {"mesh", toJson(m)}, {"stages", toJson(stages)}, {"machine", machineJson()}});
+        writeJsonFile(o.statsJson, nlohmann::json{{"command", "convert"},
+                                                  {"input", o.input},
+                                                  {"output", o.output},
+                                                  {"mesh", toJson(m)},
+                                                  {"stages", toJson(stages)},
+                                                  {"machine", machineJson()}});
 }
 
 void runConvert(const ConvertOptions& o)
@@ -126,15 +132,16 @@ void runConvert(const ConvertOptions& o)
     const bool toNano = lowerExtension(o.output) == ".nvdb";
     const bool toMesh = isWritableMeshFile(o.output);
     // .nvdb is the NanoVDB grid of the vdb backend.
-    const BackendEntry& target = toNano ? BackendRegistry::global().require(o.backend.empty() ? "vdb" : o.backend)
+    const BackendEntry& target = toNano   ? BackendRegistry::global().require(o.backend.empty() ? "vdb" : o.backend)
                                  : toMesh ? BackendRegistry::global().require(o.backend.empty() ? "dense" : o.backend)
                                           : chooseBackend(o.backend, o.output);
     if (toNano && target.name != VdbVolume::kName)
         throw UsageError(".nvdb files hold NanoVDB grids: use --backend vdb (or leave it out)");
     if (!toNano && !toMesh && !o.backend.empty() && BackendRegistry::global().byExtension(o.output) &&
         BackendRegistry::global().byExtension(o.output)->name != target.name)
-        throw UsageError(o.output + ": the extension belongs to the '" + BackendRegistry::global().byExtension(o.output)->name +
-                         "' backend, not '" + target.name + "'");
+        throw UsageError(o.output + ": the extension belongs to the '" +
+                         BackendRegistry::global().byExtension(o.output)->name + "' backend, not '" + target.name +
+                         "'");
     checkWritable(o.output);
     refuseToClobber(o.noClobber, o.output);
     refuseToClobber(o.noClobber, o.statsJson);
@@ -161,8 +168,9 @@ void runConvert(const ConvertOptions& o)
         stages.add("load_ms", sw.milliseconds());
     }
     if (storageBackend(target).name != volume->backendName()) {
-        memoryBudget(o.maxMemory).require(target.estimateBytes(volume->extent(), volume->activeVoxelCount()),
-                                          "converting to the " + target.name + " backend");
+        memoryBudget(o.maxMemory)
+            .require(target.estimateBytes(volume->extent(), volume->activeVoxelCount()),
+                     "converting to the " + target.name + " backend");
         sw.restart();
         volume = convertVolume(*volume, target);
         volume->activeVoxelCount(); // completes deferred builds inside the timing
@@ -176,9 +184,12 @@ void runConvert(const ConvertOptions& o)
     printStatistics("converted " + o.input + " -> " + o.output, volume->statistics());
     printStatistics("timing", stages);
     if (!o.statsJson.empty())
-        writeJsonFile(o.statsJson, nlohmann::json{{"command", "convert"}, {"input", o.input}, {"output", o.output},
+        writeJsonFile(o.statsJson, nlohmann::json{{"command", "convert"},
+                                                  {"input", o.input},
+                                                  {"output", o.output},
                                                   {"volume", toJson(volume->statistics())},
-                                                  {"stages", toJson(stages)}, {"machine", machineJson()}});
+                                                  {"stages", toJson(stages)},
+                                                  {"machine", machineJson()}});
 }
 
 } // namespace
@@ -208,8 +219,10 @@ void addConvertCommand(CLI::App& app)
                     "(0 = none, 1 is a good start) instead of the cube faces")
         ->expected(0, 1)
         ->default_str("1");
-    cmd->add_option("--adaptivity", o->adaptivity, "mesh output with --smooth: 0..1, merge flat regions into fewer polygons");
-    cmd->add_option("--lod", o->lod, "mesh output from an .mxo: the octree's nodes at this depth as cubes (0 = the root)");
+    cmd->add_option("--adaptivity", o->adaptivity,
+                    "mesh output with --smooth: 0..1, merge flat regions into fewer polygons");
+    cmd->add_option("--lod", o->lod,
+                    "mesh output from an .mxo: the octree's nodes at this depth as cubes (0 = the root)");
     addInputOptions(*cmd, o->openOptions);
     addMemoryOption(*cmd, o->maxMemory);
     addNoClobberOption(*cmd, o->noClobber);

@@ -57,8 +57,9 @@ void runDemo(DemoOptions o)
 
     const Transform xform(2.0 / o.res, DVec3(-1.0));
     const CoordBBox extent = CoordBBox::fromDim(o.res, o.res, o.res);
-    memoryBudget(o.maxMemory).require(backend.estimateBytes(extent, uint64_t(extent.volume()) / 4),
-                                      detail::concat("the ", o.res, "^3 demo scene"));
+    memoryBudget(o.maxMemory)
+        .require(backend.estimateBytes(extent, uint64_t(extent.volume()) / 4),
+                 detail::concat("the ", o.res, "^3 demo scene"));
 
     Stopwatch sw;
     auto volume = backend.create(extent, xform);
@@ -87,9 +88,13 @@ void runDemo(DemoOptions o)
     printStatistics("demo scene (" + std::string(backend.name) + ") -> " + volumePath, volume->statistics());
     printStatistics("render -> " + imagePath, renderStats);
     printStatistics("timing", stages);
-    nlohmann::json j{{"command", "demo"}, {"volume_file", volumePath}, {"image", imagePath},
-                     {"volume", toJson(volume->statistics())}, {"render", toJson(renderStats)},
-                     {"stages", toJson(stages)}, {"machine", machineJson()}};
+    nlohmann::json j{{"command", "demo"},
+                     {"volume_file", volumePath},
+                     {"image", imagePath},
+                     {"volume", toJson(volume->statistics())},
+                     {"render", toJson(renderStats)},
+                     {"stages", toJson(stages)},
+                     {"machine", machineJson()}};
     writeJsonFile(statsPath, j);
     std::printf("statistics written to %s\n", statsPath.c_str());
 }

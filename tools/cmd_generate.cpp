@@ -35,8 +35,6 @@ struct GenerateOptions {
     bool noClobber = false;
 };
 
-
-
 void runGenerate(const GenerateOptions& o)
 {
     Stopwatch total;
@@ -78,9 +76,13 @@ void runGenerate(const GenerateOptions& o)
     printStatistics("generated " + what + " -> " + o.output, volume->statistics());
     printStatistics("timing", stages);
     if (!o.statsJson.empty()) {
-        nlohmann::json j{{"command", "generate"}, {"shape", what}, {"resolution", res},
-                         {"output", o.output}, {"volume", toJson(volume->statistics())},
-                         {"stages", toJson(stages)}, {"machine", machineJson()}};
+        nlohmann::json j{{"command", "generate"},
+                         {"shape", what},
+                         {"resolution", res},
+                         {"output", o.output},
+                         {"volume", toJson(volume->statistics())},
+                         {"stages", toJson(stages)},
+                         {"machine", machineJson()}};
         writeJsonFile(o.statsJson, j);
     }
 }
@@ -91,9 +93,11 @@ void addGenerateCommand(CLI::App& app)
 {
     auto o = std::make_shared<GenerateOptions>();
     CLI::App* cmd = app.add_subcommand(
-        "generate", "voxelize a procedural shape or a CSG scene (--shape layers, --scene FILE) into a backend and save it");
+        "generate",
+        "voxelize a procedural shape or a CSG scene (--shape layers, --scene FILE) into a backend and save it");
     addSceneOptions(*cmd, o->scene, true);
-    cmd->add_option("-o,--output", o->output, "output file; its extension picks the backend or format (.vxd .mxo .vdb .nvdb .binvox .vox)")
+    cmd->add_option("-o,--output", o->output,
+                    "output file; its extension picks the backend or format (.vxd .mxo .vdb .nvdb .binvox .vox)")
         ->required();
     cmd->add_option("--res", o->res, "grid resolution per axis (default: the scene file's, else 256)");
     cmd->add_option("--backend", o->backend, "storage backend (default: from the output extension)");

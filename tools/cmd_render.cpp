@@ -80,7 +80,8 @@ void renderMesh(const RenderOptions& o)
         throw UsageError("--backend mesh renders a polygon mesh (.obj .ply .off .stl); '" + o.input +
                          "' is a voxel file");
     if (o.backend != "mesh")
-        throw UsageError(o.input + " is a mesh: render it with --backend mesh, or voxelize it first with vdbvox convert");
+        throw UsageError(o.input +
+                         " is a mesh: render it with --backend mesh, or voxelize it first with vdbvox convert");
     if (o.device != "cpu") throw UsageError("--backend mesh runs on the CPU (Embree); drop --device " + o.device);
     if (o.lod >= 0) throw UsageError("--lod needs the octree backend");
     if (!o.heatmap.empty()) throw UsageError("--heatmap is for voxel backends (it counts traversal steps)");
@@ -111,9 +112,13 @@ void renderMesh(const RenderOptions& o)
     printStatistics("render -> " + o.output, renderStats);
     printStatistics("timing", stages);
     if (!o.statsJson.empty())
-        writeJsonFile(o.statsJson, nlohmann::json{{"command", "render"}, {"input", o.input}, {"output", o.output},
-                                                  {"volume", toJson(meshStats)}, {"render", toJson(renderStats)},
-                                                  {"stages", toJson(stages)}, {"machine", machineJson()}});
+        writeJsonFile(o.statsJson, nlohmann::json{{"command", "render"},
+                                                  {"input", o.input},
+                                                  {"output", o.output},
+                                                  {"volume", toJson(meshStats)},
+                                                  {"render", toJson(renderStats)},
+                                                  {"stages", toJson(stages)},
+                                                  {"machine", machineJson()}});
 }
 
 void runRender(const RenderOptions& o)
@@ -176,9 +181,13 @@ void runRender(const RenderOptions& o)
     printStatistics("render -> " + o.output, renderStats);
     printStatistics("timing", stages);
     if (!o.statsJson.empty()) {
-        nlohmann::json j{{"command", "render"}, {"input", o.input}, {"output", o.output},
-                         {"volume", toJson(volume->statistics())}, {"render", toJson(renderStats)},
-                         {"stages", toJson(stages)}, {"machine", machineJson()}};
+        nlohmann::json j{{"command", "render"},
+                         {"input", o.input},
+                         {"output", o.output},
+                         {"volume", toJson(volume->statistics())},
+                         {"render", toJson(renderStats)},
+                         {"stages", toJson(stages)},
+                         {"machine", machineJson()}};
         writeJsonFile(o.statsJson, j);
     }
 }
@@ -189,7 +198,8 @@ void addRenderCommand(CLI::App& app)
 {
     auto o = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand("render", "ray-cast a voxel file into an image (PNG, EXR, TIFF, JPEG)");
-    cmd->add_option("input", o->input, "voxel file (.vxd .mxo .vdb .binvox .vox), or a mesh with --backend mesh")->required();
+    cmd->add_option("input", o->input, "voxel file (.vxd .mxo .vdb .binvox .vox), or a mesh with --backend mesh")
+        ->required();
     cmd->add_option("-o,--output", o->output, "image file; the extension picks the format")->required();
     cmd->add_option("--backend", o->backend,
                     "render from this backend (converted into it if needed); 'mesh' ray-traces a polygon mesh "

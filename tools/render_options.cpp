@@ -24,9 +24,11 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     cmd.add_option("--light", o.lights,
                    "point light x,y,z[,r,g,b[,intensity[,radius]]] (repeatable; default: one above the camera)");
     cmd.add_flag("--shadows", o.shadows, "trace shadow rays to every light");
-    cmd.add_option("--normals", o.normals,
-                   "first hit: 'face' (the thesis's cube-face normal, default) or 'gradient' (smooth, from neighbours)");
-    cmd.add_option("--ortho", o.ortho, "orthographic projection showing this many world units across (default: perspective)");
+    cmd.add_option(
+        "--normals", o.normals,
+        "first hit: 'face' (the thesis's cube-face normal, default) or 'gradient' (smooth, from neighbours)");
+    cmd.add_option("--ortho", o.ortho,
+                   "orthographic projection showing this many world units across (default: perspective)");
     cmd.add_option("--orbit", o.orbit, "turn the camera this many degrees about the vertical axis through its target");
     cmd.add_option("--mode", o.mode, "compositing: first, average, mip, accumulate (default first)");
     cmd.add_option("--ambient", o.ambient, "ambient light level 0..1 (default 0.15)");

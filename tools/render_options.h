@@ -18,15 +18,15 @@ namespace vdbvox::cli {
 struct ViewOptions {
     std::string size = "1280x720";
     double fov = 45.0;
-    std::string camera;   ///< x,y,z world position; empty: auto-frame
-    std::string lookAt;   ///< x,y,z; default: centre of the volume's bounds
+    std::string camera; ///< x,y,z world position; empty: auto-frame
+    std::string lookAt; ///< x,y,z; default: centre of the volume's bounds
     std::string up = "0,1,0";
     std::string rotation; ///< yaw,pitch,roll degrees (instead of --look-at)
     std::vector<std::string> lights;
     bool shadows = false;
     std::string normals = "face";
-    double ortho = 0.0;   ///< orthographic view width (world units); 0 = perspective
-    double orbit = 0.0;   ///< degrees to turn the camera about the vertical through the target
+    double ortho = 0.0; ///< orthographic view width (world units); 0 = perspective
+    double orbit = 0.0; ///< degrees to turn the camera about the vertical through the target
     std::string mode = "first";
     double ambient = 0.15;
     std::string background = "0,0,0,0";

@@ -11,7 +11,8 @@ namespace {
 
 std::string shapeHelp()
 {
-    std::string s = "shape to generate (or use --shape / --scene); the res^3 grid spans world [-1,1]^3. Shapes and parameters:";
+    std::string s =
+        "shape to generate (or use --shape / --scene); the res^3 grid spans world [-1,1]^3. Shapes and parameters:";
     for (const auto& info : shapeCatalogue()) {
         s += "\n    " + info.name + ": " + info.help;
         for (const auto& p : info.parameters) {
@@ -48,8 +49,9 @@ std::string SceneOptions::label() const
 void addSceneOptions(CLI::App& cmd, SceneOptions& o, bool positional)
 {
     if (positional) cmd.add_option("shape", o.shape, shapeHelp());
-    cmd.add_option("--param", o.params,
-                   "parameters of the positional shape, e.g. 'radius=0.5,center=0;0.2;0' (quote it: a shell ends a command at ;)");
+    cmd.add_option(
+        "--param", o.params,
+        "parameters of the positional shape, e.g. 'radius=0.5,center=0;0.2;0' (quote it: a shell ends a command at ;)");
     cmd.add_option("--shape", o.shapeSpecs,
                    "a layer 'name:key=value,...' (repeatable, folded in order); besides the shape's parameters: "
                    "op=union|intersection|difference, color=r;g;b[;a], palette=NAME, by=x|y|z|height|radius|density, "

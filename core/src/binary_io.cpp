@@ -104,8 +104,7 @@ void checkWritable(const std::string& path)
     const fs::path p(path);
     const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
     std::error_code ec;
-    VDBVOX_CHECK(fs::is_directory(dir, ec), path, ": the folder '", dir.string(),
-                 "' does not exist (create it first)");
+    VDBVOX_CHECK(fs::is_directory(dir, ec), path, ": the folder '", dir.string(), "' does not exist (create it first)");
     VDBVOX_CHECK(!fs::is_directory(p, ec), path, ": is a folder, expected a file name");
 }
 

@@ -67,7 +67,8 @@ std::unique_ptr<Volume> readBinvox(const std::string& path, const BackendEntry& 
     }
     if (!haveDim) fail("no 'dim' line before 'data'");
     line = dimLine; // the checks below are about the dim line
-    if (dim[0] != dim[1] || dim[1] != dim[2]) fail(detail::concat("dim ", dim[0], " ", dim[1], " ", dim[2], " is not a cube, which binvox grids are"));
+    if (dim[0] != dim[1] || dim[1] != dim[2])
+        fail(detail::concat("dim ", dim[0], " ", dim[1], " ", dim[2], " is not a cube, which binvox grids are"));
     const int D = dim[0];
     if (D < 1 || D > kBinvoxMaxDim) fail(detail::concat("dim ", D, " is outside 1..", kBinvoxMaxDim));
 
@@ -88,7 +89,8 @@ std::unique_ptr<Volume> readBinvox(const std::string& path, const BackendEntry& 
         pos += 2;
     }
     if (index != total)
-        in.fail(pos, detail::concat("runs cover ", index, " of the ", total, " voxels of a ", D, "^3 grid (file truncated?)"));
+        in.fail(pos, detail::concat("runs cover ", index, " of the ", total, " voxels of a ", D,
+                                    "^3 grid (file truncated?)"));
     if (pos != n) in.fail(pos, detail::concat(n - pos, " bytes after the last run"));
     const CoordBBox extent = CoordBBox::fromDim(D, D, D);
     MemoryBudget::process().require(occupied * sizeof(VoxelRecord) + backend.estimateBytes(extent, occupied),
@@ -120,8 +122,8 @@ void writeBinvox(const Volume& volume, const std::string& path)
 {
     const CoordBBox e = volume.extent();
     const int64_t D = std::max({e.dim(0), e.dim(1), e.dim(2)});
-    VDBVOX_CHECK(D >= 1 && D <= kBinvoxMaxDim, path, ": a binvox grid of ", D, "^3 exceeds the limit of ", kBinvoxMaxDim,
-                 "^3; convert a smaller volume");
+    VDBVOX_CHECK(D >= 1 && D <= kBinvoxMaxDim, path, ": a binvox grid of ", D, "^3 exceeds the limit of ",
+                 kBinvoxMaxDim, "^3; convert a smaller volume");
     std::vector<uint8_t> occupied(size_t(D * D * D), 0);
     volume.forEachActive([&](const Coord& c, Rgba8) {
         const int64_t x = c.x - e.min.x, y = c.y - e.min.y, z = c.z - e.min.z;

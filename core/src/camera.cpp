@@ -47,8 +47,7 @@ void Camera::setResolution(int width, int height)
 
 void Camera::setHorizontalFov(double degrees)
 {
-    VDBVOX_CHECK(degrees > 0.0 && degrees < 180.0, "field of view must be in (0, 180) degrees, got ",
-                 degrees);
+    VDBVOX_CHECK(degrees > 0.0 && degrees < 180.0, "field of view must be in (0, 180) degrees, got ", degrees);
     mHfovDeg = degrees;
 }
 

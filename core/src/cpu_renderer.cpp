@@ -76,8 +76,9 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                 for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
                     progress.advance();
                     const int x1 = std::min(fp.width, (tx + 1) * tile), y1 = std::min(fp.height, (ty + 1) * tile);
-                    const bool nothing = starts.enabled() ? starts.allEmpty(tx * tile, ty * tile, x1, y1)
-                                                          : tileMissesBox(fp.rays, tx * tile, ty * tile, x1, y1, boxLo, boxHi);
+                    const bool nothing = starts.enabled()
+                                             ? starts.allEmpty(tx * tile, ty * tile, x1, y1)
+                                             : tileMissesBox(fp.rays, tx * tile, ty * tile, x1, y1, boxLo, boxHi);
                     if (boxLo.x <= boxHi.x && nothing) {
                         for (int y = ty * tile; y < y1; ++y)
                             for (int x = tx * tile; x < x1; ++x) {
@@ -91,7 +92,8 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                     // per tile from a beam (orthographic cameras).
                     uint32_t beamSteps = 0;
                     const float tileStart =
-                        starts.enabled() ? 0.0f : detail::tileMarchStart(view, fp, tx * tile, ty * tile, x1, y1, beamSteps);
+                        starts.enabled() ? 0.0f
+                                         : detail::tileMarchStart(view, fp, tx * tile, ty * tile, x1, y1, beamSteps);
                     t.sum += beamSteps;
                     for (int y = ty * tile; y < y1; ++y)
                         for (int x = tx * tile; x < x1; ++x) {

@@ -55,8 +55,7 @@ DenseVolume::DenseVolume(const CoordBBox& extent, const Transform& xform) : mExt
         VDBVOX_CHECK(extent.dim(a) <= int64_t(kMaxDim), "dense extent of ", extent.dim(a),
                      " voxels along an axis exceeds the limit of ", kMaxDim);
     const uint64_t count = uint64_t(extent.volume());
-    VDBVOX_CHECK(count <= std::numeric_limits<size_t>::max() / sizeof(uint32_t),
-                 "dense extent too large to address");
+    VDBVOX_CHECK(count <= std::numeric_limits<size_t>::max() / sizeof(uint32_t), "dense extent too large to address");
     setTransform(xform);
     mVoxels.assign(size_t(count), 0u);
 }
@@ -75,8 +74,8 @@ Rgba8 DenseVolume::getVoxel(const Coord& c) const
 void DenseVolume::setVoxel(const Coord& c, Rgba8 value)
 {
     VDBVOX_CHECK(mExtent.contains(c), "voxel (", c.x, ",", c.y, ",", c.z, ") is outside the dense extent [",
-                 mExtent.min.x, ",", mExtent.min.y, ",", mExtent.min.z, "]..[", mExtent.max.x, ",",
-                 mExtent.max.y, ",", mExtent.max.z, "]");
+                 mExtent.min.x, ",", mExtent.min.y, ",", mExtent.min.z, "]..[", mExtent.max.x, ",", mExtent.max.y, ",",
+                 mExtent.max.z, "]");
     value = value.normalized();
     uint32_t& slot = mVoxels[indexOf(c)];
     const bool wasActive = slot != 0;
@@ -233,8 +232,8 @@ std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
                                                   "which this build does not read");
     if (h.version != kVersion)
         in.fail(offsetof(FileHeader, version),
-                detail::concat("format version ", h.version, " is not supported (this build reads version ",
-                               kVersion, ")"));
+                detail::concat("format version ", h.version, " is not supported (this build reads version ", kVersion,
+                               ")"));
     if (h.headerBytes != kHeaderBytes)
         in.fail(offsetof(FileHeader, headerBytes),
                 detail::concat("header size ", h.headerBytes, " is not the expected ", kHeaderBytes));
@@ -256,9 +255,9 @@ std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
     // Check the size before allocating: a hostile header cannot make us
     // allocate more than the file actually holds.
     if (count > in.remaining() / sizeof(uint32_t) || count * sizeof(uint32_t) != in.remaining())
-        in.fail(kHeaderBytes, detail::concat("payload holds ", in.remaining(), " bytes but ", h.dims[0], "x",
-                                             h.dims[1], "x", h.dims[2], " voxels need ", count * 4,
-                                             " (file truncated or corrupted)"));
+        in.fail(kHeaderBytes,
+                detail::concat("payload holds ", in.remaining(), " bytes but ", h.dims[0], "x", h.dims[1], "x",
+                               h.dims[2], " voxels need ", count * 4, " (file truncated or corrupted)"));
     const uint8_t* payload = in.data() + in.offset();
     if (checksum64(payload, size_t(count) * sizeof(uint32_t)) != h.payloadChecksum)
         in.fail(kHeaderBytes, "voxel data checksum mismatch: the file is corrupted");
@@ -267,16 +266,17 @@ std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
                            Coord(int32_t(h.extentMin[0] + int64_t(h.dims[0]) - 1),
                                  int32_t(h.extentMin[1] + int64_t(h.dims[1]) - 1),
                                  int32_t(h.extentMin[2] + int64_t(h.dims[2]) - 1)));
-    auto vol = std::make_unique<DenseVolume>(extent, Transform(h.voxelSize, DVec3(h.origin[0], h.origin[1], h.origin[2])));
+    auto vol =
+        std::make_unique<DenseVolume>(extent, Transform(h.voxelSize, DVec3(h.origin[0], h.origin[1], h.origin[2])));
     std::memcpy(vol->mVoxels.data(), payload, size_t(count) * sizeof(uint32_t));
     // Normalise voxels with alpha 0 to empty, then rebuild count and bounds.
     for (uint32_t& v : vol->mVoxels)
         if ((v & 0xffu) == 0) v = 0;
     vol->recount();
     if (vol->mActiveCount != h.activeVoxels)
-        in.fail(offsetof(FileHeader, activeVoxels),
-                detail::concat("header says ", h.activeVoxels, " active voxels but the data holds ",
-                               vol->mActiveCount));
+        in.fail(
+            offsetof(FileHeader, activeVoxels),
+            detail::concat("header says ", h.activeVoxels, " active voxels but the data holds ", vol->mActiveCount));
     return vol;
 }
 

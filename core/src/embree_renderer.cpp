@@ -74,7 +74,10 @@ EmbreeRenderer::~EmbreeRenderer()
     if (mImpl->device) rtcReleaseDevice(mImpl->device);
 }
 
-double EmbreeRenderer::buildMilliseconds() const { return mImpl->buildMs; }
+double EmbreeRenderer::buildMilliseconds() const
+{
+    return mImpl->buildMs;
+}
 
 const char* embreeApiName(EmbreeApi api)
 {
@@ -102,7 +105,10 @@ Vec3 shadeHit(const RenderSettings& settings, const Vec3& p, const Vec3& n, cons
 }
 
 /// The shadow ray's origin: nudged off the surface along the normal.
-Vec3 shadowOrigin(const Vec3& p, const Vec3& n) { return p + n * (1e-4f * std::max(1.0f, glm::length(p))); }
+Vec3 shadowOrigin(const Vec3& p, const Vec3& n)
+{
+    return p + n * (1e-4f * std::max(1.0f, glm::length(p)));
+}
 
 } // namespace
 
@@ -148,21 +154,22 @@ RenderResult EmbreeRenderer::render(const RenderSettings& settings, EmbreeApi ap
                 Vec3 n = glm::normalize(Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
                 if (glm::dot(n, ray.dir) > 0.0f) n = -n;
                 const Vec3 p = ray.at(rh.ray.tfar);
-                const Vec3 c = shadeHit(settings, p, n, m.albedo[rh.hit.primID], [&](size_t, const Vec3& dir, float dist) {
-                    RTCRay sr{};
-                    const Vec3 o = shadowOrigin(p, n);
-                    sr.org_x = o.x;
-                    sr.org_y = o.y;
-                    sr.org_z = o.z;
-                    sr.dir_x = dir.x;
-                    sr.dir_y = dir.y;
-                    sr.dir_z = dir.z;
-                    sr.tnear = 0.0f;
-                    sr.tfar = dist;
-                    sr.mask = 0xffffffffu;
-                    rtcOccluded1(m.scene, &ctx, &sr);
-                    return sr.tfar < 0.0f; // Embree marks an occluded ray with tfar = -inf
-                });
+                const Vec3 c =
+                    shadeHit(settings, p, n, m.albedo[rh.hit.primID], [&](size_t, const Vec3& dir, float dist) {
+                        RTCRay sr{};
+                        const Vec3 o = shadowOrigin(p, n);
+                        sr.org_x = o.x;
+                        sr.org_y = o.y;
+                        sr.org_z = o.z;
+                        sr.dir_x = dir.x;
+                        sr.dir_y = dir.y;
+                        sr.dir_z = dir.z;
+                        sr.tnear = 0.0f;
+                        sr.tfar = dist;
+                        sr.mask = 0xffffffffu;
+                        rtcOccluded1(m.scene, &ctx, &sr);
+                        return sr.tfar < 0.0f; // Embree marks an occluded ray with tfar = -inf
+                    });
                 out.image.at(x, y) = Vec4(c, 1.0f);
             }
     };
@@ -252,10 +259,8 @@ RenderResult EmbreeRenderer::render(const RenderSettings& settings, EmbreeApi ap
     arena.execute([&] {
         // Tiles of 16x16 pixels: whole 4x4 packets except at the image's edge.
         const tbb::blocked_range2d<int> all(0, h, 16, 0, w, 16);
-        if (api == EmbreeApi::Packet16)
-            tbb::parallel_for(all, packets, tbb::simple_partitioner());
-        else
-            tbb::parallel_for(all, singleRays);
+        if (api == EmbreeApi::Packet16) tbb::parallel_for(all, packets, tbb::simple_partitioner());
+        else tbb::parallel_for(all, singleRays);
     });
     out.renderMilliseconds = sw.milliseconds();
     return out;

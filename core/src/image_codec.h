@@ -26,8 +26,8 @@ struct Pixels {
 /// What an image file holds, without its pixels.
 struct FileInfo {
     int width = 0, height = 0, channels = 0;
-    int frames = 1;     ///< subimages (an animated GIF's frames)
-    bool srgb = false;  ///< 8-bit data or tagged sRGB: linearise on reading
+    int frames = 1;    ///< subimages (an animated GIF's frames)
+    bool srgb = false; ///< 8-bit data or tagged sRGB: linearise on reading
 };
 
 /// Each call returns "" on success, else the sentence to report (without the
@@ -42,8 +42,8 @@ struct Api {
     /// Reads the first subimage as `channels` floats per pixel into `out`.
     std::string (*read)(const std::string& path, int channels, float* out);
     /// Animated GIF: open (writes go to `temp`), append 8-bit RGB frames, close.
-    std::string (*gifOpen)(const std::string& path, const std::string& temp, int width, int height,
-                           int framesPerSecond, void** handle);
+    std::string (*gifOpen)(const std::string& path, const std::string& temp, int width, int height, int framesPerSecond,
+                           void** handle);
     std::string (*gifAppend)(void* handle, const uint8_t* rgb);
     /// Finishes the file and frees the handle.
     std::string (*gifClose)(void* handle);

@@ -62,8 +62,8 @@ std::string info(const std::string& path, FileInfo* result)
         result->width = spec.width;
         result->height = spec.height;
         result->channels = spec.nchannels;
-        result->srgb = spec.format.basetype == OIIO::TypeDesc::UINT8 ||
-                       spec.get_string_attribute("oiio:ColorSpace") == "sRGB";
+        result->srgb =
+            spec.format.basetype == OIIO::TypeDesc::UINT8 || spec.get_string_attribute("oiio:ColorSpace") == "sRGB";
         int frames = 1;
         while (in->seek_subimage(frames, 0)) ++frames;
         result->frames = frames;
@@ -150,9 +150,12 @@ void gifDiscard(void* handle)
     }
 }
 
-const vdbvox::image_codec::Api kApi = {vdbvox::image_codec::kVersion, canWrite, write, info, read,
-                                       gifOpen, gifAppend, gifClose, gifDiscard};
+const vdbvox::image_codec::Api kApi = {
+    vdbvox::image_codec::kVersion, canWrite, write, info, read, gifOpen, gifAppend, gifClose, gifDiscard};
 
 } // namespace
 
-extern "C" __attribute__((visibility("default"))) const vdbvox::image_codec::Api* vdbvox_image_codec() { return &kApi; }
+extern "C" __attribute__((visibility("default"))) const vdbvox::image_codec::Api* vdbvox_image_codec()
+{
+    return &kApi;
+}

@@ -24,8 +24,14 @@ namespace vdbvox {
 
 namespace {
 
-bool isFloatFormat(const std::string& ext) { return ext == ".exr" || ext == ".hdr"; }
-bool hasNoAlpha(const std::string& ext) { return ext == ".jpg" || ext == ".jpeg"; }
+bool isFloatFormat(const std::string& ext)
+{
+    return ext == ".exr" || ext == ".hdr";
+}
+bool hasNoAlpha(const std::string& ext)
+{
+    return ext == ".jpg" || ext == ".jpeg";
+}
 
 constexpr const char* kPluginName = "libvdbvox_image_io.so";
 
@@ -102,8 +108,9 @@ image_codec::FileInfo fileInfo(const std::string& path)
 void Image::checkWritablePath(const std::string& path)
 {
     const std::string ext = lowerExtension(path);
-    VDBVOX_CHECK(!ext.empty(), path, ": no file extension to choose an image format from "
-                                     "(use .png, .exr, .tif or .jpg)");
+    VDBVOX_CHECK(!ext.empty(), path,
+                 ": no file extension to choose an image format from "
+                 "(use .png, .exr, .tif or .jpg)");
     checkWritable(path);
     VDBVOX_CHECK(codec().canWrite(path).empty(), path, ": OpenImageIO cannot write '", ext,
                  "' files (use .png, .exr, .tif or .jpg)");
@@ -113,8 +120,9 @@ void Image::write(const std::string& path) const
 {
     VDBVOX_CHECK(mWidth > 0 && mHeight > 0, path, ": cannot write an empty image");
     const std::string ext = lowerExtension(path);
-    VDBVOX_CHECK(!ext.empty(), path, ": no file extension to choose an image format from "
-                                     "(use .png, .exr, .tif or .jpg)");
+    VDBVOX_CHECK(!ext.empty(), path,
+                 ": no file extension to choose an image format from "
+                 "(use .png, .exr, .tif or .jpg)");
     checkWritable(path);
     const std::string cannot = codec().canWrite(path);
     VDBVOX_CHECK(cannot.empty(), path, ": OpenImageIO cannot write '", ext, "' files (", cannot, ")");
@@ -159,7 +167,10 @@ void Image::dimensions(const std::string& path, int& width, int& height)
     height = info.height;
 }
 
-int Image::frameCount(const std::string& path) { return fileInfo(path).frames; }
+int Image::frameCount(const std::string& path)
+{
+    return fileInfo(path).frames;
+}
 
 struct AnimatedGifWriter::Impl {
     void* gif = nullptr; ///< the plugin's writer
@@ -187,8 +198,8 @@ AnimatedGifWriter::~AnimatedGifWriter()
 void AnimatedGifWriter::add(const Image& frame)
 {
     VDBVOX_CHECK(!mDone, mPath, ": frame added after finish()");
-    VDBVOX_CHECK(frame.width() == mWidth && frame.height() == mHeight, mPath, ": frame ", mFrames, " is ", frame.width(),
-                 "x", frame.height(), ", the animation ", mWidth, "x", mHeight);
+    VDBVOX_CHECK(frame.width() == mWidth && frame.height() == mHeight, mPath, ": frame ", mFrames, " is ",
+                 frame.width(), "x", frame.height(), ", the animation ", mWidth, "x", mHeight);
     std::vector<uint8_t> rgb(size_t(mWidth) * mHeight * 3);
     const auto& px = frame.pixels();
     for (size_t i = 0; i < px.size(); ++i)

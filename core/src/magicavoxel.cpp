@@ -49,7 +49,10 @@ struct Model {
     std::vector<std::array<uint8_t, 4>> voxels; ///< x, y, z, colour index
 };
 
-int32_t readInt(BinaryReader& in, const char* what) { return in.readPod<int32_t>(what); }
+int32_t readInt(BinaryReader& in, const char* what)
+{
+    return in.readPod<int32_t>(what);
+}
 
 } // namespace
 
@@ -60,14 +63,16 @@ std::unique_ptr<Volume> readMagicaVoxel(const std::string& path, const BackendEn
     in.read(magic, 4, "the 'VOX ' magic");
     if (std::memcmp(magic, "VOX ", 4) != 0) in.fail(0, "not a MagicaVoxel file: it must start with 'VOX '");
     const int32_t version = readInt(in, "the version");
-    if (version < 150 || version > 300) in.fail(4, detail::concat("version ", version, " is not one this reader knows (150..300)"));
+    if (version < 150 || version > 300)
+        in.fail(4, detail::concat("version ", version, " is not one this reader knows (150..300)"));
     char id[4];
     in.read(id, 4, "the MAIN chunk id");
     if (std::memcmp(id, "MAIN", 4) != 0) in.fail(8, "expected the MAIN chunk");
-    const int32_t mainContent = readInt(in, "the MAIN content size"), mainChildren = readInt(in, "the MAIN children size");
+    const int32_t mainContent = readInt(in, "the MAIN content size"),
+                  mainChildren = readInt(in, "the MAIN children size");
     if (mainContent < 0 || mainChildren < 0 || size_t(mainContent) + size_t(mainChildren) > in.remaining())
-        in.fail(12, detail::concat("MAIN chunk sizes ", mainContent, " + ", mainChildren, " exceed the ", in.remaining(),
-                                   " bytes that follow"));
+        in.fail(12, detail::concat("MAIN chunk sizes ", mainContent, " + ", mainChildren, " exceed the ",
+                                   in.remaining(), " bytes that follow"));
     in.seek(in.offset() + size_t(mainContent));
     const size_t end = in.offset() + size_t(mainChildren);
 
@@ -89,14 +94,16 @@ std::unique_ptr<Volume> readMagicaVoxel(const std::string& path, const BackendEn
             for (int a = 0; a < 3; ++a) {
                 model.size[a] = readInt(in, "a model size");
                 if (model.size[a] < 1 || model.size[a] > 2048)
-                    in.fail(contentStart + 4 * size_t(a), detail::concat("model size ", model.size[a], " is outside 1..2048"));
+                    in.fail(contentStart + 4 * size_t(a),
+                            detail::concat("model size ", model.size[a], " is outside 1..2048"));
             }
             models.push_back(model);
         } else if (std::memcmp(id, "XYZI", 4) == 0) {
             if (models.empty() || !models.back().voxels.empty()) in.fail(at, "an XYZI chunk without its SIZE chunk");
             const int32_t count = readInt(in, "the voxel count");
             if (count < 0 || int64_t(count) * 4 > int64_t(n) - 4)
-                in.fail(contentStart, detail::concat("XYZI declares ", count, " voxels but holds room for ", (n - 4) / 4));
+                in.fail(contentStart,
+                        detail::concat("XYZI declares ", count, " voxels but holds room for ", (n - 4) / 4));
             Model& model = models.back();
             model.voxels.resize(size_t(count));
             for (int32_t i = 0; i < count; ++i) {
@@ -146,15 +153,18 @@ void writeMagicaVoxel(const Volume& volume, const std::string& path)
 {
     const CoordBBox e = volume.extent();
     const int64_t sx = e.dim(0), sy = e.dim(2), sz = e.dim(1); // ours (x, y, z) -> vox (x, z', y)
-    VDBVOX_CHECK(sx <= 256 && sy <= 256 && sz <= 256, path, ": MagicaVoxel models hold at most 256^3 voxels; this volume is ",
-                 e.dim(0), "x", e.dim(1), "x", e.dim(2));
+    VDBVOX_CHECK(sx <= 256 && sy <= 256 && sz <= 256, path,
+                 ": MagicaVoxel models hold at most 256^3 voxels; this volume is ", e.dim(0), "x", e.dim(1), "x",
+                 e.dim(2));
     // Palette: exact when at most 255 colours, else the 255 most common, each
     // voxel mapped to the nearest of them.
     std::map<uint32_t, uint64_t> counts;
     volume.forEachActive([&](const Coord&, Rgba8 v) { ++counts[v.packed()]; });
     std::vector<std::pair<uint64_t, uint32_t>> byCount;
     for (const auto& [c, n] : counts) byCount.push_back({n, c});
-    std::sort(byCount.begin(), byCount.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+    std::sort(byCount.begin(), byCount.end(), [](const auto& a, const auto& b) {
+        return a.first != b.first ? a.first > b.first : a.second < b.second;
+    });
     if (byCount.size() > 255) byCount.resize(255);
     std::vector<Rgba8> palette;
     std::map<uint32_t, uint8_t> indexOf;
@@ -168,7 +178,8 @@ void writeMagicaVoxel(const Volume& volume, const std::string& path)
         int best = 0;
         long bestD = -1;
         for (size_t i = 0; i < palette.size(); ++i) {
-            const long dr = long(palette[i].r()) - v.r(), dg = long(palette[i].g()) - v.g(), db = long(palette[i].b()) - v.b();
+            const long dr = long(palette[i].r()) - v.r(), dg = long(palette[i].g()) - v.g(),
+                       db = long(palette[i].b()) - v.b();
             const long d = dr * dr + dg * dg + db * db;
             if (bestD < 0 || d < bestD) {
                 bestD = d;

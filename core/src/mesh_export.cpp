@@ -43,7 +43,8 @@ public:
         uint32_t idx[4];
         for (int k = 0; k < 4; ++k) {
             const auto& c = face.corners[size_t(k)];
-            idx[k] = vertex(int64_t(base.x) + c[0] * size, int64_t(base.y) + c[1] * size, int64_t(base.z) + c[2] * size, colour);
+            idx[k] = vertex(int64_t(base.x) + c[0] * size, int64_t(base.y) + c[1] * size, int64_t(base.z) + c[2] * size,
+                            colour);
         }
         mMesh.triangles.push_back({idx[0], idx[1], idx[2]});
         mMesh.triangles.push_back({idx[0], idx[2], idx[3]});
@@ -197,7 +198,8 @@ Mesh cellCubesMesh(const Volume& volume, const Coord& origin, int level)
     const int64_t size = int64_t(1) << level;
     for (const auto& [cell, s] : cells) {
         const Rgba8 mean(uint8_t(s.r / s.n), uint8_t(s.g / s.n), uint8_t(s.b / s.n), 255);
-        const Coord base(origin.x + int32_t(cell.x * size), origin.y + int32_t(cell.y * size), origin.z + int32_t(cell.z * size));
+        const Coord base(origin.x + int32_t(cell.x * size), origin.y + int32_t(cell.y * size),
+                         origin.z + int32_t(cell.z * size));
         for (const FaceInfo& face : kFaces) mesher.addFace(base, size, face, mean);
     }
     return mesher.take();

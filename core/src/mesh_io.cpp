@@ -48,7 +48,8 @@ double parseNumber(const std::string& token, const std::string& path, size_t lin
     } catch (const std::exception&) {
         used = 0;
     }
-    if (used == 0 || used != token.size()) failAt(path, line, detail::concat("expected a number for ", what, ", got '", token, "'"));
+    if (used == 0 || used != token.size())
+        failAt(path, line, detail::concat("expected a number for ", what, ", got '", token, "'"));
     if (!std::isfinite(v)) failAt(path, line, detail::concat(what, " is not finite ('", token, "')"));
     return v;
 }
@@ -73,7 +74,8 @@ void addTriangle(Mesh& m, uint32_t a, uint32_t b, uint32_t c, int32_t material,
 void addPolygon(Mesh& m, const std::vector<uint32_t>& poly, int32_t material, const std::vector<uint32_t>& uv = {})
 {
     for (size_t i = 2; i < poly.size(); ++i) {
-        if (uv.size() == poly.size()) addTriangle(m, poly[0], poly[i - 1], poly[i], material, {uv[0], uv[i - 1], uv[i]});
+        if (uv.size() == poly.size())
+            addTriangle(m, poly[0], poly[i - 1], poly[i], material, {uv[0], uv[i - 1], uv[i]});
         else addTriangle(m, poly[0], poly[i - 1], poly[i], material);
     }
 }
@@ -85,8 +87,8 @@ std::shared_ptr<const Texture> loadTexture(const std::string& file)
     // Only image files by name: OpenImageIO would otherwise try every plugin
     // on whatever the .mtl names (a folder, the .obj itself), and some
     // plugins allocate without bound on garbage.
-    static const char* const kImageExtensions[] = {".png", ".jpg", ".jpeg", ".tga", ".bmp", ".tif",
-                                                   ".tiff", ".exr", ".hdr", ".gif", ".ppm", ".webp"};
+    static const char* const kImageExtensions[] = {".png",  ".jpg", ".jpeg", ".tga", ".bmp", ".tif",
+                                                   ".tiff", ".exr", ".hdr",  ".gif", ".ppm", ".webp"};
     const std::string ext = lowerExtension(file);
     bool image = false;
     for (const char* e : kImageExtensions) image = image || ext == e;
@@ -146,7 +148,8 @@ void loadMtl(const std::string& path, std::vector<Material>& out, std::map<std::
             double d = parseNumber(v, path, lineNo, key.c_str());
             if (key == "Tr") d = 1.0 - d;
             d = std::clamp(d, 1.0 / 255.0, 1.0); // a fully transparent material would make no voxel
-            current->diffuse = Rgba8::fromFloat(current->diffuse.rf(), current->diffuse.gf(), current->diffuse.bf(), float(d));
+            current->diffuse =
+                Rgba8::fromFloat(current->diffuse.rf(), current->diffuse.gf(), current->diffuse.bf(), float(d));
         } else if (key == "map_Kd") {
             std::string rest;
             std::getline(ss, rest);
@@ -158,8 +161,8 @@ void loadMtl(const std::string& path, std::vector<Material>& out, std::map<std::
             try {
                 current->texture = loadTexture(file);
             } catch (const Error& e) {
-                warnings.push_back(detail::concat(path, ":", lineNo, ": texture '", name, "' cannot be used (", e.what(),
-                                                  "); material '", current->name, "' keeps its Kd colour"));
+                warnings.push_back(detail::concat(path, ":", lineNo, ": texture '", name, "' cannot be used (",
+                                                  e.what(), "); material '", current->name, "' keeps its Kd colour"));
             }
         }
     }
@@ -227,7 +230,8 @@ Mesh loadObj(const std::string& path)
             std::string u, v;
             if (!(ss >> u)) failAt(path, startLine, "a texture coordinate needs u (and v)");
             if (!(ss >> v)) v = "0";
-            m.texcoords.emplace_back(float(parseNumber(u, path, startLine, "u")), float(parseNumber(v, path, startLine, "v")));
+            m.texcoords.emplace_back(float(parseNumber(u, path, startLine, "u")),
+                                     float(parseNumber(v, path, startLine, "v")));
         } else if (key == "f") {
             poly.clear();
             polyUv.clear();
@@ -237,13 +241,15 @@ Mesh loadObj(const std::string& path)
                 poly.push_back(objIndex(tok, m.positions.size(), path, startLine));
                 // "v/vt[/vn]": the texture index, when present, is the second field.
                 const auto slash = tok.find('/');
-                const std::string vt = slash == std::string::npos ? "" : tok.substr(slash + 1, tok.find('/', slash + 1) - slash - 1);
+                const std::string vt =
+                    slash == std::string::npos ? "" : tok.substr(slash + 1, tok.find('/', slash + 1) - slash - 1);
                 // Without any vt lines the indices mean nothing to us (some
                 // exporters write them anyway): ignore them rather than refuse.
                 if (vt.empty() || m.texcoords.empty()) allUv = false;
                 else polyUv.push_back(objIndex(vt, m.texcoords.size(), path, startLine));
             }
-            if (poly.size() < 3) failAt(path, startLine, detail::concat("a face needs at least 3 vertices, got ", poly.size()));
+            if (poly.size() < 3)
+                failAt(path, startLine, detail::concat("a face needs at least 3 vertices, got ", poly.size()));
             addPolygon(m, poly, currentMaterial, allUv ? polyUv : std::vector<uint32_t>{});
         } else if (key == "mtllib") {
             std::string rest;
@@ -263,7 +269,8 @@ Mesh loadObj(const std::string& path)
         }
     }
     if (!m.vertexColours.empty()) m.vertexColours.resize(m.positions.size(), kDefaultMeshColour);
-    if (!m.triangleTexcoords.empty()) m.triangleTexcoords.resize(m.triangles.size(), {kNoTexcoord, kNoTexcoord, kNoTexcoord});
+    if (!m.triangleTexcoords.empty())
+        m.triangleTexcoords.resize(m.triangles.size(), {kNoTexcoord, kNoTexcoord, kNoTexcoord});
     return m;
 }
 
@@ -292,7 +299,8 @@ Mesh loadOff(const std::string& path)
     std::string magic;
     ss >> magic;
     const bool colourOff = magic == "COFF";
-    if (magic != "OFF" && magic != "COFF") failAt(path, lineNo, "expected 'OFF' on the first line, got '" + magic + "'");
+    if (magic != "OFF" && magic != "COFF")
+        failAt(path, lineNo, "expected 'OFF' on the first line, got '" + magic + "'");
     long long nv = -1, nf = -1, ne = 0;
     if (!(ss >> nv)) { // counts on the next line
         if (!nextLine(ss)) failAt(path, lineNo, "missing the vertex/face counts");
@@ -318,8 +326,9 @@ Mesh loadOff(const std::string& path)
             if (!(ss >> a)) a = 255;
             const bool unit = r <= 1.0 && g <= 1.0 && b <= 1.0;
             const double s = unit ? 255.0 : 1.0;
-            m.vertexColours.push_back(Rgba8(uint8_t(std::clamp(r * s, 0.0, 255.0)), uint8_t(std::clamp(g * s, 0.0, 255.0)),
-                                            uint8_t(std::clamp(b * s, 0.0, 255.0)), uint8_t(std::clamp(a, 1.0, 255.0))));
+            m.vertexColours.push_back(
+                Rgba8(uint8_t(std::clamp(r * s, 0.0, 255.0)), uint8_t(std::clamp(g * s, 0.0, 255.0)),
+                      uint8_t(std::clamp(b * s, 0.0, 255.0)), uint8_t(std::clamp(a, 1.0, 255.0))));
         }
     }
     std::vector<uint32_t> poly;
@@ -331,7 +340,8 @@ Mesh loadOff(const std::string& path)
         for (long long k = 0; k < n; ++k) {
             long long idx = -1;
             if (!(ss >> idx)) failAt(path, lineNo, detail::concat("face lists fewer than its ", n, " vertices"));
-            if (idx < 0 || idx >= nv) failAt(path, lineNo, detail::concat("vertex index ", idx, " is out of range 0..", nv - 1));
+            if (idx < 0 || idx >= nv)
+                failAt(path, lineNo, detail::concat("vertex index ", idx, " is out of range 0..", nv - 1));
             poly.push_back(uint32_t(idx));
         }
         addPolygon(m, poly, -1);
@@ -375,7 +385,8 @@ Mesh loadStl(const std::string& path)
                 float c[3];
                 std::memcpy(c, rec + 12 + 12 * v, 12);
                 for (float f : c)
-                    if (!std::isfinite(f)) in.fail(84 + size_t(t) * 50 + 12 + 12 * size_t(v), "vertex coordinate is not finite");
+                    if (!std::isfinite(f))
+                        in.fail(84 + size_t(t) * 50 + 12 + 12 * size_t(v), "vertex coordinate is not finite");
                 ids[v] = vertex(DVec3(c[0], c[1], c[2]));
             }
             addTriangle(m, ids[0], ids[1], ids[2], -1);
@@ -414,10 +425,12 @@ enum class PlyType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64
 bool plyType(const std::string& name, PlyType& t)
 {
     static const std::map<std::string, PlyType> types = {
-        {"char", PlyType::Int8},     {"int8", PlyType::Int8},     {"uchar", PlyType::UInt8},   {"uint8", PlyType::UInt8},
-        {"short", PlyType::Int16},   {"int16", PlyType::Int16},   {"ushort", PlyType::UInt16}, {"uint16", PlyType::UInt16},
-        {"int", PlyType::Int32},     {"int32", PlyType::Int32},   {"uint", PlyType::UInt32},   {"uint32", PlyType::UInt32},
-        {"float", PlyType::Float32}, {"float32", PlyType::Float32}, {"double", PlyType::Float64}, {"float64", PlyType::Float64}};
+        {"char", PlyType::Int8},      {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
+        {"uint8", PlyType::UInt8},    {"short", PlyType::Int16},     {"int16", PlyType::Int16},
+        {"ushort", PlyType::UInt16},  {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
+        {"int32", PlyType::Int32},    {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
+        {"float", PlyType::Float32},  {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+        {"float64", PlyType::Float64}};
     const auto it = types.find(name);
     if (it == types.end()) return false;
     t = it->second;
@@ -427,9 +440,13 @@ bool plyType(const std::string& name, PlyType& t)
 size_t plySize(PlyType t)
 {
     switch (t) {
-    case PlyType::Int8: case PlyType::UInt8: return 1;
-    case PlyType::Int16: case PlyType::UInt16: return 2;
-    case PlyType::Int32: case PlyType::UInt32: case PlyType::Float32: return 4;
+    case PlyType::Int8:
+    case PlyType::UInt8: return 1;
+    case PlyType::Int16:
+    case PlyType::UInt16: return 2;
+    case PlyType::Int32:
+    case PlyType::UInt32:
+    case PlyType::Float32: return 4;
     case PlyType::Float64: return 8;
     }
     return 0;
@@ -453,8 +470,7 @@ class PlySource {
 public:
     PlySource(const BinaryReader& in, size_t offset, int format, const std::string& path)
         : mIn(in), mOffset(offset), mFormat(format), mPath(path)
-    {
-    }
+    {}
 
     double read(PlyType t)
     {
@@ -469,12 +485,36 @@ public:
         switch (t) {
         case PlyType::Int8: return double(int8_t(b[0]));
         case PlyType::UInt8: return double(b[0]);
-        case PlyType::Int16: { int16_t v; std::memcpy(&v, b, 2); return double(v); }
-        case PlyType::UInt16: { uint16_t v; std::memcpy(&v, b, 2); return double(v); }
-        case PlyType::Int32: { int32_t v; std::memcpy(&v, b, 4); return double(v); }
-        case PlyType::UInt32: { uint32_t v; std::memcpy(&v, b, 4); return double(v); }
-        case PlyType::Float32: { float v; std::memcpy(&v, b, 4); return double(v); }
-        case PlyType::Float64: { double v; std::memcpy(&v, b, 8); return v; }
+        case PlyType::Int16: {
+            int16_t v;
+            std::memcpy(&v, b, 2);
+            return double(v);
+        }
+        case PlyType::UInt16: {
+            uint16_t v;
+            std::memcpy(&v, b, 2);
+            return double(v);
+        }
+        case PlyType::Int32: {
+            int32_t v;
+            std::memcpy(&v, b, 4);
+            return double(v);
+        }
+        case PlyType::UInt32: {
+            uint32_t v;
+            std::memcpy(&v, b, 4);
+            return double(v);
+        }
+        case PlyType::Float32: {
+            float v;
+            std::memcpy(&v, b, 4);
+            return double(v);
+        }
+        case PlyType::Float64: {
+            double v;
+            std::memcpy(&v, b, 8);
+            return v;
+        }
         }
         return 0.0;
     }
@@ -552,7 +592,8 @@ Mesh loadPly(const std::string& path)
                 std::string ct, vt;
                 ss >> ct >> vt >> p.name;
                 p.isList = true;
-                if (!plyType(ct, p.countType) || !plyType(vt, p.type)) failAt(path, lineNo, "unknown list types '" + ct + " " + vt + "'");
+                if (!plyType(ct, p.countType) || !plyType(vt, p.type))
+                    failAt(path, lineNo, "unknown list types '" + ct + " " + vt + "'");
             } else {
                 ss >> p.name;
                 if (!plyType(t, p.type)) failAt(path, lineNo, "unknown property type '" + t + "'");
@@ -574,9 +615,13 @@ Mesh loadPly(const std::string& path)
         int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1, ia = -1, iface = -1;
         for (size_t k = 0; k < e.properties.size(); ++k) {
             const std::string& n = e.properties[k].name;
-            if (n == "x") ix = int(k); else if (n == "y") iy = int(k); else if (n == "z") iz = int(k);
-            else if (n == "red" || n == "r") ir = int(k); else if (n == "green" || n == "g") ig = int(k);
-            else if (n == "blue" || n == "b") ib = int(k); else if (n == "alpha" || n == "a") ia = int(k);
+            if (n == "x") ix = int(k);
+            else if (n == "y") iy = int(k);
+            else if (n == "z") iz = int(k);
+            else if (n == "red" || n == "r") ir = int(k);
+            else if (n == "green" || n == "g") ig = int(k);
+            else if (n == "blue" || n == "b") ib = int(k);
+            else if (n == "alpha" || n == "a") ia = int(k);
             else if ((n == "vertex_indices" || n == "vertex_index") && e.properties[k].isList) iface = int(k);
         }
         if (isVertex && (ix < 0 || iy < 0 || iz < 0)) failAt(path, 1, "the vertex element lacks x, y or z");
@@ -599,19 +644,24 @@ Mesh loadPly(const std::string& path)
                     const double v = src.read(p.type);
                     if (int(k) == iface) {
                         if (v < 0 || v >= double(vertexCount))
-                            src.fail(detail::concat("vertex index ", v, " is out of range 0..", int64_t(vertexCount) - 1));
+                            src.fail(
+                                detail::concat("vertex index ", v, " is out of range 0..", int64_t(vertexCount) - 1));
                         poly.push_back(uint32_t(v));
                     }
                 }
             }
             if (isVertex) {
                 const DVec3 p(values[ix], values[iy], values[iz]);
-                if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) src.fail("vertex coordinate is not finite");
+                if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+                    src.fail("vertex coordinate is not finite");
                 m.positions.push_back(p);
                 if (colours) {
-                    const bool floats = e.properties[size_t(ir)].type == PlyType::Float32 || e.properties[size_t(ir)].type == PlyType::Float64;
+                    const bool floats = e.properties[size_t(ir)].type == PlyType::Float32 ||
+                                        e.properties[size_t(ir)].type == PlyType::Float64;
                     const double s = floats ? 255.0 : 1.0;
-                    auto ch = [&](int idx, double dflt) { return uint8_t(std::clamp(idx >= 0 ? values[idx] * s : dflt, 0.0, 255.0)); };
+                    auto ch = [&](int idx, double dflt) {
+                        return uint8_t(std::clamp(idx >= 0 ? values[idx] * s : dflt, 0.0, 255.0));
+                    };
                     Rgba8 c(ch(ir, 0), ch(ig, 0), ch(ib, 0), ch(ia, 255));
                     if (c.isEmpty()) c = Rgba8(c.r(), c.g(), c.b(), 1);
                     m.vertexColours.push_back(c);
@@ -669,7 +719,8 @@ Mesh loadMesh(const std::string& path)
     else throw Error(path + ": not a mesh format vdbvox reads (.obj, .ply, .off, .stl)");
     if (m.triangles.empty())
         throw Error(path + ": the mesh has no triangles" +
-                    (m.skippedTriangles ? detail::concat(" (", m.skippedTriangles, " degenerate faces were skipped)") : std::string()));
+                    (m.skippedTriangles ? detail::concat(" (", m.skippedTriangles, " degenerate faces were skipped)")
+                                        : std::string()));
     if (m.triangleMaterial.size() != m.triangles.size()) m.triangleMaterial.assign(m.triangles.size(), -1);
     return m;
 }

@@ -28,9 +28,18 @@ inline uint64_t spreadQuad(uint32_t n)
 }
 
 /// Corner (0 or half) of child slot c along each axis.
-inline int slotX(int c, int half) { return (c & 1) * half; }
-inline int slotY(int c, int half) { return ((c >> 1) & 1) * half; }
-inline int slotZ(int c, int half) { return (c >> 2) * half; }
+inline int slotX(int c, int half)
+{
+    return (c & 1) * half;
+}
+inline int slotY(int c, int half)
+{
+    return ((c >> 1) & 1) * half;
+}
+inline int slotZ(int c, int half)
+{
+    return (c >> 2) * half;
+}
 
 /// The 512-bit occupancy of level-3 node `node`, visiting only its children.
 void brickMask(const OctreeView& v, uint32_t node, uint64_t* words)
@@ -156,7 +165,8 @@ std::vector<uint64_t> buildOctreeBricks(const OctreeView& view)
     if (nodes > kMaxBrickNodes) return {};
     std::vector<uint64_t> masks(size_t(nodes) * kOctreeBrickWords, 0);
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, nodes, 512), [&](const tbb::blocked_range<uint32_t>& r) {
-        for (uint32_t n = r.begin(); n != r.end(); ++n) brickMask(view, n, masks.data() + size_t(n) * kOctreeBrickWords);
+        for (uint32_t n = r.begin(); n != r.end(); ++n)
+            brickMask(view, n, masks.data() + size_t(n) * kOctreeBrickWords);
     });
     return masks;
 }

@@ -24,7 +24,10 @@ DVec3 vec(const ShapeParams& p, const std::string& name)
     const auto& v = param(p, name);
     return DVec3(v[0], v[1], v[2]);
 }
-double scalar(const ShapeParams& p, const std::string& name) { return param(p, name)[0]; }
+double scalar(const ShapeParams& p, const std::string& name)
+{
+    return param(p, name)[0];
+}
 
 class Sphere final : public Shape {
 public:
@@ -134,14 +137,17 @@ protected:
 /// A gyroid sheet: |sin x cos y + sin y cos z + sin z cos x| <= thickness.
 class Gyroid final : public DomainShape {
 public:
-    Gyroid(double cells, double thickness) : DomainShape(DVec3(-1.0), DVec3(1.0)), mK(cells * 3.14159265358979323846), mT(thickness) {}
+    Gyroid(double cells, double thickness)
+        : DomainShape(DVec3(-1.0), DVec3(1.0)), mK(cells * 3.14159265358979323846), mT(thickness)
+    {}
     std::string name() const override { return "gyroid"; }
 
 protected:
     double implicitValue(const DVec3& q) const override
     {
         const DVec3 p = q * mK;
-        return std::abs(std::sin(p.x) * std::cos(p.y) + std::sin(p.y) * std::cos(p.z) + std::sin(p.z) * std::cos(p.x)) - mT;
+        return std::abs(std::sin(p.x) * std::cos(p.y) + std::sin(p.y) * std::cos(p.z) + std::sin(p.z) * std::cos(p.x)) -
+               mT;
     }
 
 private:
@@ -153,12 +159,14 @@ class SineHeight final : public DomainShape {
 public:
     SineHeight(double amplitude, double frequency, double offset)
         : DomainShape(DVec3(-1.0), DVec3(1.0)), mA(amplitude), mF(frequency * 3.14159265358979323846), mO(offset)
-    {
-    }
+    {}
     std::string name() const override { return "heightfield"; }
 
 protected:
-    double implicitValue(const DVec3& p) const override { return p.y - (mA * std::sin(mF * p.x) * std::sin(mF * p.z) + mO); }
+    double implicitValue(const DVec3& p) const override
+    {
+        return p.y - (mA * std::sin(mF * p.x) * std::sin(mF * p.z) + mO);
+    }
 
 private:
     double mA, mF, mO;
@@ -168,8 +176,9 @@ private:
 /// quintic-faded trilinear blend; fractal Brownian motion sums octaves.
 double hashUnit(int64_t x, int64_t y, int64_t z, uint64_t seed, int channel)
 {
-    uint64_t h = seed * 0x9e3779b97f4a7c15ull ^ uint64_t(x) * 0xbf58476d1ce4e5b9ull ^ uint64_t(y) * 0x94d049bb133111ebull ^
-                 uint64_t(z) * 0xd6e8feb86659fd93ull ^ uint64_t(channel) * 0x2545f4914f6cdd1dull;
+    uint64_t h = seed * 0x9e3779b97f4a7c15ull ^ uint64_t(x) * 0xbf58476d1ce4e5b9ull ^
+                 uint64_t(y) * 0x94d049bb133111ebull ^ uint64_t(z) * 0xd6e8feb86659fd93ull ^
+                 uint64_t(channel) * 0x2545f4914f6cdd1dull;
     h ^= h >> 31;
     h *= 0x7fb5d329728ea185ull;
     h ^= h >> 27;
@@ -200,15 +209,15 @@ class FractalNoise final : public DomainShape {
 public:
     FractalNoise(double frequency, int octaves, double threshold, uint64_t seed)
         : DomainShape(DVec3(-1.0), DVec3(1.0)), mF(frequency), mOctaves(octaves), mThreshold(threshold), mSeed(seed)
-    {
-    }
+    {}
     std::string name() const override { return "noise"; }
 
 protected:
     double implicitValue(const DVec3& p) const override
     {
         double sum = 0.0, amp = 0.5, freq = mF;
-        for (int o = 0; o < mOctaves; ++o, amp *= 0.5, freq *= 2.0) sum += amp * gradientNoise(p * freq, mSeed + uint64_t(o));
+        for (int o = 0; o < mOctaves; ++o, amp *= 0.5, freq *= 2.0)
+            sum += amp * gradientNoise(p * freq, mSeed + uint64_t(o));
         return mThreshold - sum; // dense where the noise is high
     }
 
@@ -229,7 +238,8 @@ public:
 protected:
     double implicitValue(const DVec3& p) const override
     {
-        const int64_t qx = std::llround(p.x * 1048576.0), qy = std::llround(p.y * 1048576.0), qz = std::llround(p.z * 1048576.0);
+        const int64_t qx = std::llround(p.x * 1048576.0), qy = std::llround(p.y * 1048576.0),
+                      qz = std::llround(p.z * 1048576.0);
         const double u = hashUnit(qx, qy, qz, mSeed, 7);
         return u < mFill ? u - mFill : std::max(u - mFill, 1e-12); // inside exactly when u < fill
     }
@@ -282,25 +292,40 @@ const std::vector<ShapeInfo>& shapeCatalogue()
 {
     static const std::vector<ShapeInfo> catalogue = {
         {"sphere", "a ball", {{"center", {0, 0, 0}, "centre (world units)"}, {"radius", {0.8}, "radius"}}},
-        {"box", "an axis-aligned box",
+        {"box",
+         "an axis-aligned box",
          {{"center", {0, 0, 0}, "centre"}, {"half_size", {0.6, 0.6, 0.6}, "half extents per axis"}}},
-        {"torus", "a ring around the Y axis",
+        {"torus",
+         "a ring around the Y axis",
          {{"center", {0, 0, 0}, "centre"},
           {"major", {0.6}, "distance from the centre to the tube's centre line"},
           {"minor", {0.25}, "tube radius"}}},
-        {"cylinder", "a cylinder along the Y axis",
+        {"cylinder",
+         "a cylinder along the Y axis",
          {{"center", {0, 0, 0}, "centre"}, {"radius", {0.5}, "radius"}, {"half_height", {0.7}, "half its length"}}},
-        {"gyroid", "a gyroid sheet filling [-1,1]^3",
-         {{"cells", {2}, "periods across the domain"}, {"thickness", {0.3}, "sheet half-thickness in the implicit value"}}},
-        {"heightfield", "ground under a sine-wave height field over [-1,1]^3",
-         {{"amplitude", {0.3}, "wave height"}, {"frequency", {2}, "waves across the domain"}, {"offset", {-0.2}, "mean ground height"}}},
-        {"noise", "fractal gradient noise (fBm) above a threshold, over [-1,1]^3",
-         {{"frequency", {3}, "base frequency"}, {"octaves", {4}, "octaves summed"}, {"threshold", {0.05}, "density cut"},
+        {"gyroid",
+         "a gyroid sheet filling [-1,1]^3",
+         {{"cells", {2}, "periods across the domain"},
+          {"thickness", {0.3}, "sheet half-thickness in the implicit value"}}},
+        {"heightfield",
+         "ground under a sine-wave height field over [-1,1]^3",
+         {{"amplitude", {0.3}, "wave height"},
+          {"frequency", {2}, "waves across the domain"},
+          {"offset", {-0.2}, "mean ground height"}}},
+        {"noise",
+         "fractal gradient noise (fBm) above a threshold, over [-1,1]^3",
+         {{"frequency", {3}, "base frequency"},
+          {"octaves", {4}, "octaves summed"},
+          {"threshold", {0.05}, "density cut"},
           {"seed", {1}, "random seed"}}},
-        {"scatter", "random voxels: each centre inside with probability fill, over [-1,1]^3",
+        {"scatter",
+         "random voxels: each centre inside with probability fill, over [-1,1]^3",
          {{"fill", {0.05}, "fill fraction 0..1"}, {"seed", {1}, "random seed"}}},
-        {"menger", "a Menger sponge",
-         {{"center", {0, 0, 0}, "centre"}, {"half_size", {0.9}, "half its edge"}, {"iterations", {3}, "levels of holes"}}},
+        {"menger",
+         "a Menger sponge",
+         {{"center", {0, 0, 0}, "centre"},
+          {"half_size", {0.9}, "half its edge"},
+          {"iterations", {3}, "levels of holes"}}},
     };
     return catalogue;
 }
@@ -359,8 +384,8 @@ std::unique_ptr<Shape> makeShape(const std::string& name, const ShapeParams& giv
             throw UsageError("shape '" + name + "' has no parameter '" + key + "' (valid: " + listNames(valid) + ")");
         if (values.size() != it->second.size())
             throw UsageError(detail::concat("shape parameter '", key, "' takes ", it->second.size(),
-                                            it->second.size() == 1 ? " value" : " values separated by ';'",
-                                            ", got ", values.size()));
+                                            it->second.size() == 1 ? " value" : " values separated by ';'", ", got ",
+                                            values.size()));
         it->second = values;
     }
     auto positive = [&](const char* key) {
@@ -377,7 +402,8 @@ std::unique_ptr<Shape> makeShape(const std::string& name, const ShapeParams& giv
     }
     auto range = [&](const char* key, double lo, double hi) {
         const double v = scalar(p, key);
-        if (!(v >= lo && v <= hi)) throw UsageError(detail::concat("shape parameter '", key, "' must be in ", lo, "..", hi, ", got ", v));
+        if (!(v >= lo && v <= hi))
+            throw UsageError(detail::concat("shape parameter '", key, "' must be in ", lo, "..", hi, ", got ", v));
         return v;
     };
     if (name == "torus") {
@@ -392,11 +418,13 @@ std::unique_ptr<Shape> makeShape(const std::string& name, const ShapeParams& giv
     }
     if (name == "gyroid") return std::make_unique<Gyroid>(range("cells", 0.01, 1000), range("thickness", 0, 3));
     if (name == "heightfield")
-        return std::make_unique<SineHeight>(range("amplitude", 0, 10), range("frequency", 0, 1000), range("offset", -10, 10));
+        return std::make_unique<SineHeight>(range("amplitude", 0, 10), range("frequency", 0, 1000),
+                                            range("offset", -10, 10));
     if (name == "noise")
         return std::make_unique<FractalNoise>(range("frequency", 0.001, 1e4), int(range("octaves", 1, 16)),
                                               range("threshold", -2, 2), uint64_t(range("seed", 0, 4294967295.0)));
-    if (name == "scatter") return std::make_unique<Scatter>(range("fill", 0, 1), uint64_t(range("seed", 0, 4294967295.0)));
+    if (name == "scatter")
+        return std::make_unique<Scatter>(range("fill", 0, 1), uint64_t(range("seed", 0, 4294967295.0)));
     positive("half_size");
     return std::make_unique<Menger>(vec(p, "center"), scalar(p, "half_size"), int(range("iterations", 0, 8)));
 }

@@ -34,8 +34,8 @@ FrameParams makeFrameParams(const RenderSettings& settings, const Transform& xfo
     const Camera& cam = settings.camera;
     VDBVOX_CHECK(cam.width() > 0 && cam.height() > 0, "image size must be positive, got ", cam.width(), "x",
                  cam.height());
-    VDBVOX_CHECK(settings.lights.size() <= size_t(kMaxLights), settings.lights.size(),
-                 " lights given, but at most ", kMaxLights, " are supported");
+    VDBVOX_CHECK(settings.lights.size() <= size_t(kMaxLights), settings.lights.size(), " lights given, but at most ",
+                 kMaxLights, " are supported");
     VDBVOX_CHECK(settings.opacityThreshold > 0.0f && settings.opacityThreshold <= 1.0f,
                  "opacity threshold must be in (0, 1], got ", settings.opacityThreshold);
     FrameParams fp;
@@ -105,8 +105,8 @@ Image stepHeatmap(const RenderResult& result, uint32_t maxSteps)
     VDBVOX_CHECK(result.steps.size() == size_t(w) * size_t(h), "no per-pixel steps were kept for the heatmap");
     if (maxSteps == 0) maxSteps = std::max<uint32_t>(1, result.maxSteps);
     // Stops of a perceptually ordered ramp (linear RGB).
-    static const Vec3 stops[] = {{0.0f, 0.0f, 0.0f}, {0.05f, 0.05f, 0.6f}, {0.6f, 0.05f, 0.55f},
-                                 {0.95f, 0.4f, 0.05f}, {1.0f, 0.9f, 0.1f}, {1.0f, 1.0f, 1.0f}};
+    static const Vec3 stops[] = {{0.0f, 0.0f, 0.0f},   {0.05f, 0.05f, 0.6f}, {0.6f, 0.05f, 0.55f},
+                                 {0.95f, 0.4f, 0.05f}, {1.0f, 0.9f, 0.1f},   {1.0f, 1.0f, 1.0f}};
     constexpr int kLast = int(sizeof(stops) / sizeof(stops[0])) - 1;
     Image out(w, h);
     for (size_t i = 0; i < result.steps.size(); ++i) {

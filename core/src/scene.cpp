@@ -41,11 +41,14 @@ Palette Palette::named(const std::string& name)
     // density reads at a glance.
     if (name == "grey" || name == "gray") return Palette({{24, 24, 24, 255}, {240, 240, 240, 255}});
     if (name == "heat")
-        return Palette({{20, 0, 0, 255}, {170, 20, 0, 255}, {240, 120, 0, 255}, {255, 220, 60, 255}, {255, 255, 230, 255}});
+        return Palette(
+            {{20, 0, 0, 255}, {170, 20, 0, 255}, {240, 120, 0, 255}, {255, 220, 60, 255}, {255, 255, 230, 255}});
     if (name == "terrain")
-        return Palette({{30, 60, 150, 255}, {220, 200, 140, 255}, {70, 150, 60, 255}, {120, 90, 60, 255}, {245, 245, 250, 255}});
+        return Palette(
+            {{30, 60, 150, 255}, {220, 200, 140, 255}, {70, 150, 60, 255}, {120, 90, 60, 255}, {245, 245, 250, 255}});
     if (name == "rainbow")
-        return Palette({{120, 40, 200, 255}, {40, 90, 230, 255}, {40, 200, 120, 255}, {240, 220, 40, 255}, {230, 50, 40, 255}});
+        return Palette(
+            {{120, 40, 200, 255}, {40, 90, 230, 255}, {40, 200, 120, 255}, {240, 220, 40, 255}, {230, 50, 40, 255}});
     if (name == "ocean") return Palette({{5, 20, 60, 255}, {20, 100, 170, 255}, {120, 220, 230, 255}});
     std::string list;
     for (const auto& n : names()) list += (list.empty() ? "" : ", ") + n;
@@ -118,8 +121,7 @@ class Layers final : public SceneNode {
 public:
     Layers(std::vector<std::unique_ptr<SceneNode>> layers, std::vector<CsgOp> ops)
         : mLayers(std::move(layers)), mOps(std::move(ops))
-    {
-    }
+    {}
     double signedDistance(const DVec3& p) const override
     {
         double d = mLayers[0]->signedDistance(p);
@@ -164,7 +166,8 @@ private:
 
 class Translated final : public SceneNode {
 public:
-    Translated(std::shared_ptr<const SceneNode> child, const DVec3& offset) : mChild(std::move(child)), mOffset(offset) {}
+    Translated(std::shared_ptr<const SceneNode> child, const DVec3& offset) : mChild(std::move(child)), mOffset(offset)
+    {}
     double signedDistance(const DVec3& p) const override { return mChild->signedDistance(p - mOffset); }
     Rgba8 colourAt(const DVec3& p) const override { return mChild->colourAt(p - mOffset); }
     void worldBounds(DVec3& lo, DVec3& hi) const override
@@ -299,9 +302,11 @@ private:
         if (!mStarted) i = 0;
         else if (i < mSize) {
             const char c = mBase[i];
-            if (c == '"' || c == '{' || c == '[' || c == ']' || c == '}' || std::isalpha(static_cast<unsigned char>(c))) ++i;
+            if (c == '"' || c == '{' || c == '[' || c == ']' || c == '}' || std::isalpha(static_cast<unsigned char>(c)))
+                ++i;
         }
-        while (i < mSize && (std::isspace(static_cast<unsigned char>(mBase[i])) || mBase[i] == ',' || mBase[i] == ':')) ++i;
+        while (i < mSize && (std::isspace(static_cast<unsigned char>(mBase[i])) || mBase[i] == ',' || mBase[i] == ':'))
+            ++i;
         return i;
     }
     void advance()
@@ -411,7 +416,8 @@ private:
         fail(it == mOffsets.end() ? 0 : it->second, message);
     }
 
-    std::unique_ptr<SceneNode> readLayers(const json& list, const std::string& path, const Colouring& inherited, int depth)
+    std::unique_ptr<SceneNode> readLayers(const json& list, const std::string& path, const Colouring& inherited,
+                                          int depth)
     {
         if (!list.is_array() || list.empty()) failAt(path, "\"shapes\" must be a non-empty list of shapes");
         if (list.size() > kMaxLayers) failAt(path, detail::concat("more than ", kMaxLayers, " shapes in one list"));
@@ -426,7 +432,8 @@ private:
         return makeLayers(std::move(layers), std::move(ops));
     }
 
-    std::unique_ptr<SceneNode> readLayer(const json& j, const std::string& path, const Colouring& inherited, int depth, CsgOp& op)
+    std::unique_ptr<SceneNode> readLayer(const json& j, const std::string& path, const Colouring& inherited, int depth,
+                                         CsgOp& op)
     {
         if (!j.is_object()) failAt(path, "a shape is an object such as {\"shape\": \"sphere\", \"radius\": 0.5}");
         if (j.contains("op")) {
@@ -443,7 +450,9 @@ private:
             if (depth + 1 > kMaxGroupDepth) failAt(path, detail::concat("groups nest deeper than ", kMaxGroupDepth));
             for (const auto& [key, value] : j.items())
                 if (std::find(kLayerKeys.begin(), kLayerKeys.end(), key) == kLayerKeys.end())
-                    failAt(path + "/" + key, "unknown key \"" + key + "\" in a group (valid: group, op, color, palette, by, range, translate)");
+                    failAt(path + "/" + key,
+                           "unknown key \"" + key +
+                               "\" in a group (valid: group, op, color, palette, by, range, translate)");
             node = readLayers(j["group"], path + "/group", colouring, depth + 1);
         } else {
             node = readShape(j, path, colouring);
@@ -470,8 +479,7 @@ private:
                     if (!value[i].is_number()) failAt(detail::concat(at, "/", i), "\"" + key + "\" must hold numbers");
                     numbers.push_back(value[i].get<double>());
                 }
-            else
-                failAt(at, "\"" + key + "\" must be a number or a list of numbers");
+            else failAt(at, "\"" + key + "\" must be a number or a list of numbers");
             params[key] = numbers;
         }
         // makeShape checks names, parameter names, counts and ranges; point the
@@ -498,7 +506,8 @@ private:
                 c.palette = guarded(path + "/palette", [&] { return Palette::named(p.get<std::string>()); });
             } else if (p.is_array() && !p.empty() && p.size() <= 256) {
                 std::vector<Rgba8> stops;
-                for (size_t i = 0; i < p.size(); ++i) stops.push_back(readColour(p[i], detail::concat(path, "/palette/", i)));
+                for (size_t i = 0; i < p.size(); ++i)
+                    stops.push_back(readColour(p[i], detail::concat(path, "/palette/", i)));
                 c.palette = Palette(std::move(stops));
             } else {
                 failAt(path + "/palette", "\"palette\" is a name or a list of 1..256 colours");
@@ -624,7 +633,8 @@ std::shared_ptr<const SceneNode> parseShapeSpecs(const std::vector<std::string>&
                         ch.push_back(int(v));
                     }
                     if (ch.size() != 3 && ch.size() != 4) throw UsageError("color is r;g;b[;a], got '" + value + "'");
-                    c.colour = Rgba8(uint8_t(ch[0]), uint8_t(ch[1]), uint8_t(ch[2]), uint8_t(ch.size() == 4 ? ch[3] : 255));
+                    c.colour =
+                        Rgba8(uint8_t(ch[0]), uint8_t(ch[1]), uint8_t(ch[2]), uint8_t(ch.size() == 4 ? ch[3] : 255));
                     c.by = ColourBy::Constant;
                 } else if (key == "palette") palette = value;
                 else if (key == "by") by = value;

@@ -12,7 +12,10 @@ namespace vdbvox {
 
 namespace {
 
-int32_t floorShift(int64_t v, int log2) { return int32_t(v >> log2); } // arithmetic: floor division
+int32_t floorShift(int64_t v, int log2)
+{
+    return int32_t(v >> log2);
+} // arithmetic: floor division
 
 /// Marks each cube that may hold a voxel, asking the view's own walker for
 /// the cell at the cube's corner: a cell at least a cube wide answers for the
@@ -76,8 +79,8 @@ struct OctreeMarker {
         int32_t lo[3], hi[3];
         for (int a = 0; a < 3; ++a) {
             lo[a] = std::max<int32_t>(0, (corner[a] - origin[a]) >> log2Cell);
-            hi[a] = std::min<int32_t>(dims[a] - 1,
-                                      int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - origin[a]) >> log2Cell));
+            hi[a] = std::min<int32_t>(
+                dims[a] - 1, int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - origin[a]) >> log2Cell));
         }
         for (int32_t z = lo[2]; z <= hi[2]; ++z)
             for (int32_t y = lo[1]; y <= hi[1]; ++y)
@@ -91,8 +94,8 @@ struct OctreeMarker {
 void chebyshevDistanceTransform(std::vector<uint8_t>& grid, const int32_t dims[3])
 {
     const int32_t nx = dims[0], ny = dims[1], nz = dims[2];
-    VDBVOX_CHECK(int64_t(nx) * ny * nz == int64_t(grid.size()), "skip grid of ", grid.size(), " cubes is not ", nx,
-                 "x", ny, "x", nz);
+    VDBVOX_CHECK(int64_t(nx) * ny * nz == int64_t(grid.size()), "skip grid of ", grid.size(), " cubes is not ", nx, "x",
+                 ny, "x", nz);
     for (uint8_t& g : grid) g = g ? 0 : 255;
     auto rowAt = [&](int32_t y, int32_t z) -> uint8_t* {
         if (y < 0 || y >= ny || z < 0 || z >= nz) return nullptr;

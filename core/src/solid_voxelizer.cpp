@@ -32,8 +32,9 @@ std::string ClosedMeshCheck::problem() const
         s += detail::concat(s.empty() ? "" : ", ", nonManifoldEdges,
                             nonManifoldEdges == 1 ? " non-manifold edge" : " non-manifold edges");
     if (inconsistentEdges)
-        s += detail::concat(s.empty() ? "" : ", ", inconsistentEdges,
-                            inconsistentEdges == 1 ? " inconsistently oriented edge" : " inconsistently oriented edges");
+        s +=
+            detail::concat(s.empty() ? "" : ", ", inconsistentEdges,
+                           inconsistentEdges == 1 ? " inconsistently oriented edge" : " inconsistently oriented edges");
     return s;
 }
 
@@ -90,7 +91,8 @@ bool topLeft(const Point2& a, const Point2& b)
 
 } // namespace
 
-std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads)
+std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
+                                       int threads)
 {
     const Stopwatch sw;
     const ClosedMeshCheck closed = checkClosedMesh(mesh);
@@ -121,12 +123,15 @@ std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& pl
                     std::swap(p[1], p[2]);
                 }
                 const int32_t x0 = std::max<int32_t>(0, int32_t(std::floor(std::min({a.x(), b.x(), c.x()}) - 0.5)));
-                const int32_t x1 = std::min<int32_t>(int32_t(nx - 1), int32_t(std::ceil(std::max({a.x(), b.x(), c.x()}) - 0.5)));
+                const int32_t x1 =
+                    std::min<int32_t>(int32_t(nx - 1), int32_t(std::ceil(std::max({a.x(), b.x(), c.x()}) - 0.5)));
                 const int32_t y0 = std::max<int32_t>(0, int32_t(std::floor(std::min({a.y(), b.y(), c.y()}) - 0.5)));
-                const int32_t y1 = std::min<int32_t>(int32_t(ny - 1), int32_t(std::ceil(std::max({a.y(), b.y(), c.y()}) - 0.5)));
-                const int32_t material = t < mesh.triangleMaterial.size() ? mesh.triangleMaterial[t] : -1; // may be empty
-                const uint32_t colour = material >= 0 ? mesh.materials[size_t(material)].diffuse.packed()
-                                                      : kDefaultMeshColour.packed();
+                const int32_t y1 =
+                    std::min<int32_t>(int32_t(ny - 1), int32_t(std::ceil(std::max({a.y(), b.y(), c.y()}) - 0.5)));
+                const int32_t material =
+                    t < mesh.triangleMaterial.size() ? mesh.triangleMaterial[t] : -1; // may be empty
+                const uint32_t colour =
+                    material >= 0 ? mesh.materials[size_t(material)].diffuse.packed() : kDefaultMeshColour.packed();
                 const Point2* e[3][2] = {{&a, &b}, {&b, &c}, {&c, &a}};
                 const DVec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
                 for (int32_t x = x0; x <= x1; ++x)
@@ -187,7 +192,8 @@ std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& pl
         tbb::parallel_for(tbb::blocked_range<size_t>(0, columns.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
             for (size_t c = r.begin(); c != r.end(); ++c) {
                 const Column& col = columns[c];
-                const int32_t x = int32_t(all[col.first].column / uint64_t(ny)), y = int32_t(all[col.first].column % uint64_t(ny));
+                const int32_t x = int32_t(all[col.first].column / uint64_t(ny)),
+                              y = int32_t(all[col.first].column % uint64_t(ny));
                 size_t o = col.voxelStart;
                 for (size_t k = col.first; k + 1 < col.end; k += 2) {
                     int32_t z0, z1;

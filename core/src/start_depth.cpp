@@ -57,7 +57,6 @@ struct Projector {
     }
 };
 
-
 /// For a cube that is a level-3 node with a brick: the tight box of its
 /// voxels (corner-relative, inclusive) and the nearest of them, as a squared
 /// distance from the eye to the voxel grown by `grow`.  False when the brick
@@ -160,7 +159,8 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                         if (kind == OctreeCubeTable::kCubeNode) {
                             int32_t vlo[3], vhi[3];
                             double nearest2 = 0.0;
-                            const uint64_t* words = bricks->brickMasks + uint64_t(bricks->cubes.value[i]) * kOctreeBrickWords;
+                            const uint64_t* words =
+                                bricks->brickMasks + uint64_t(bricks->cubes.value[i]) * kOctreeBrickWords;
                             if (!brickExtent(words, corner, eye, grow, vlo, vhi, nearest2)) continue;
                             for (int a = 0; a < 3; ++a) {
                                 bl[a] = corner[a] + vlo[a] - grow;
@@ -196,7 +196,8 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                     const DVec3 farthest = glm::max(glm::abs(bl - eye), glm::abs(bh - eye));
                     f.far = float(glm::length(farthest) * (1.0 + 1e-6) + 1e-3);
                     // A footprint that did not project cleanly covers everything.
-                    if (!(std::isfinite(x0) && std::isfinite(x1) && std::isfinite(y0) && std::isfinite(y1))) behind = true;
+                    if (!(std::isfinite(x0) && std::isfinite(x1) && std::isfinite(y0) && std::isfinite(y1)))
+                        behind = true;
                     if (!behind) {
                         // One pixel of slack around the rectangle for rounding.
                         const double bx0 = std::floor(x0) - 1.0, bx1 = std::ceil(x1) + 1.0;

@@ -118,7 +118,10 @@ MemoryBudget MemoryBudget::process()
     return defaultBudget();
 }
 
-void MemoryBudget::setProcess(const MemoryBudget& budget) { gProcessLimit.store(budget.limitBytes); }
+void MemoryBudget::setProcess(const MemoryBudget& budget)
+{
+    gProcessLimit.store(budget.limitBytes);
+}
 
 void MemoryBudget::require(uint64_t bytes, const std::string& what) const
 {
@@ -149,9 +152,15 @@ void installInterruptHandler()
 #endif
 }
 
-bool interruptRequested() { return gInterrupted.load(std::memory_order_relaxed); }
+bool interruptRequested()
+{
+    return gInterrupted.load(std::memory_order_relaxed);
+}
 
-void setInterruptRequested(bool value) { gInterrupted.store(value); }
+void setInterruptRequested(bool value)
+{
+    gInterrupted.store(value);
+}
 
 void throwIfInterrupted(const char* what)
 {

@@ -16,12 +16,11 @@ Statistics Volume::statistics() const
     s.add("backend", backendName());
     s.add("active_voxels", activeVoxelCount());
     s.add("memory_bytes", uint64_t(memoryBytes()));
-    s.add("bytes_per_active_voxel",
-          activeVoxelCount() ? double(memoryBytes()) / double(activeVoxelCount()) : 0.0);
+    s.add("bytes_per_active_voxel", activeVoxelCount() ? double(memoryBytes()) / double(activeVoxelCount()) : 0.0);
     s.add("voxel_size", transform().voxelSize());
     if (!b.empty()) {
-        s.add("bounds", detail::concat("[", b.min.x, ",", b.min.y, ",", b.min.z, "]..[", b.max.x, ",",
-                                       b.max.y, ",", b.max.z, "]"));
+        s.add("bounds", detail::concat("[", b.min.x, ",", b.min.y, ",", b.min.z, "]..[", b.max.x, ",", b.max.y, ",",
+                                       b.max.z, "]"));
     } else {
         s.add("bounds", "empty");
     }

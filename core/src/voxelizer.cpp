@@ -25,7 +25,8 @@ GridPlacement placeGrid(const Mesh& mesh, int resolution, double voxelSize, int 
     VDBVOX_CHECK(longest > 0.0 && std::isfinite(longest), "the mesh has no extent (all vertices coincide)");
     double vs = voxelSize;
     if (!(vs > 0.0)) {
-        VDBVOX_CHECK(resolution >= 1 && resolution <= (1 << 20), "resolution must be 1..", 1 << 20, ", got ", resolution);
+        VDBVOX_CHECK(resolution >= 1 && resolution <= (1 << 20), "resolution must be 1..", 1 << 20, ", got ",
+                     resolution);
         vs = longest / resolution;
     }
     GridPlacement p;
@@ -166,7 +167,8 @@ template <class Corners>
 uint32_t surfaceColour(const Mesh& mesh, size_t t, const Coord& coord, bool vertexColours, const Corners& corners)
 {
     const int32_t material = t < mesh.triangleMaterial.size() ? mesh.triangleMaterial[t] : -1; // may be empty
-    const uint32_t flat = material >= 0 ? mesh.materials[size_t(material)].diffuse.packed() : kDefaultMeshColour.packed();
+    const uint32_t flat =
+        material >= 0 ? mesh.materials[size_t(material)].diffuse.packed() : kDefaultMeshColour.packed();
     // A textured material with texture coordinates on this triangle.
     const Texture* texture = material >= 0 ? mesh.materials[size_t(material)].texture.get() : nullptr;
     const std::array<uint32_t, 3>* uv =
@@ -180,7 +182,8 @@ uint32_t surfaceColour(const Mesh& mesh, size_t t, const Coord& coord, bool vert
     uint32_t colour;
     if (uv) {
         const float materialAlpha = mesh.materials[size_t(material)].diffuse.af();
-        const glm::vec2 &uv0 = mesh.texcoords[(*uv)[0]], &uv1 = mesh.texcoords[(*uv)[1]], &uv2 = mesh.texcoords[(*uv)[2]];
+        const glm::vec2 &uv0 = mesh.texcoords[(*uv)[0]], &uv1 = mesh.texcoords[(*uv)[1]],
+                        &uv2 = mesh.texcoords[(*uv)[2]];
         const Rgba8 texel =
             texture->sample(w.x * uv0.x + w.y * uv1.x + w.z * uv2.x, w.x * uv0.y + w.y * uv1.y + w.z * uv2.y);
         colour = Rgba8::fromFloat(texel.rf(), texel.gf(), texel.bf(), texel.af() * materialAlpha).packed();
@@ -219,8 +222,9 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
     };
     const int yBits = bitsFor(uint64_t(ext.dim(1))), zBits = bitsFor(uint64_t(ext.dim(2)));
     const int keyBits = bitsFor(uint64_t(ext.dim(0))) + yBits + zBits, triangleBits = bitsFor(nTri);
-    VDBVOX_CHECK(keyBits + triangleBits <= 64, "a grid of ", ext.dim(0), "x", ext.dim(1), "x", ext.dim(2), " voxels with ",
-                 nTri, " triangles is beyond the voxelizer's 64-bit hit keys; use a coarser --res or --voxel-size");
+    VDBVOX_CHECK(keyBits + triangleBits <= 64, "a grid of ", ext.dim(0), "x", ext.dim(1), "x", ext.dim(2),
+                 " voxels with ", nTri,
+                 " triangles is beyond the voxelizer's 64-bit hit keys; use a coarser --res or --voxel-size");
     const uint64_t triangleMask = (uint64_t(1) << triangleBits) - 1;
 
     // Index-space vertices of triangle t.
@@ -276,7 +280,8 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                                 touches = box.touches(x, y, z);
                             }
                             if (!touches) continue;
-                            const uint64_t voxel = (uint64_t(x) << (yBits + zBits)) | (uint64_t(y) << zBits) | uint64_t(z);
+                            const uint64_t voxel =
+                                (uint64_t(x) << (yBits + zBits)) | (uint64_t(y) << zBits) | uint64_t(z);
                             hits.push_back((voxel << triangleBits) | uint64_t(t));
                         }
             }
@@ -300,7 +305,9 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
         // then write them at the block's offset — with the winning
         // triangle's colour: its texture at the surface point nearest the
         // voxel centre, else its material's Kd, else its vertex colours there.
-        auto firstOfVoxel = [&](size_t i) { return i == 0 || (all[i] >> triangleBits) != (all[i - 1] >> triangleBits); };
+        auto firstOfVoxel = [&](size_t i) {
+            return i == 0 || (all[i] >> triangleBits) != (all[i - 1] >> triangleBits);
+        };
         constexpr size_t kBlock = size_t(1) << 16;
         const size_t blocks = (all.size() + kBlock - 1) / kBlock;
         std::vector<size_t> blockStart(blocks + 1, 0);
@@ -319,7 +326,8 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                 const uint64_t voxel = all[i] >> triangleBits;
                 const Coord coord(int32_t(voxel >> (yBits + zBits)), int32_t((voxel >> zBits) & yMask),
                                   int32_t(voxel & zMask));
-                out[o++] = {coord, Rgba8(surfaceColour(mesh, size_t(all[i] & triangleMask), coord, vertexColours, corners))};
+                out[o++] = {coord,
+                            Rgba8(surfaceColour(mesh, size_t(all[i] & triangleMask), coord, vertexColours, corners))};
             }
         });
     });

@@ -6,11 +6,10 @@
 
 #include <cuda_runtime_api.h>
 
-#define VDBVOX_CUDA_CHECK(expr)                                                                 \
-    do {                                                                                        \
-        const cudaError_t vdbvoxCudaStatus = (expr);                                            \
-        if (vdbvoxCudaStatus != cudaSuccess)                                                    \
-            throw ::vdbvox::Error(::vdbvox::detail::concat("CUDA error at ", __FILE__, ":", __LINE__, \
-                                                           ": ", #expr, ": ",                   \
-                                                           cudaGetErrorString(vdbvoxCudaStatus))); \
+#define VDBVOX_CUDA_CHECK(expr)                                                                                        \
+    do {                                                                                                               \
+        const cudaError_t vdbvoxCudaStatus = (expr);                                                                   \
+        if (vdbvoxCudaStatus != cudaSuccess)                                                                           \
+            throw ::vdbvox::Error(::vdbvox::detail::concat("CUDA error at ", __FILE__, ":", __LINE__, ": ", #expr,     \
+                                                           ": ", cudaGetErrorString(vdbvoxCudaStatus)));               \
     } while (false)

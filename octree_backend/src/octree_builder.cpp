@@ -43,14 +43,16 @@ uint32_t colour_math::averageColour(const uint32_t sum[4], uint32_t count)
 
 namespace {
 
-size_t alignUp(size_t n, size_t a) { return (n + a - 1) / a * a; }
+size_t alignUp(size_t n, size_t a)
+{
+    return (n + a - 1) / a * a;
+}
 
 } // namespace
 
 Builder::Builder(int depth, const Coord& origin) : mDepth(depth), mOrigin(origin)
 {
-    VDBVOX_CHECK(depth >= 1 && depth <= kOctreeMaxDepth, "octree depth ", depth, " is outside 1..",
-                 kOctreeMaxDepth);
+    VDBVOX_CHECK(depth >= 1 && depth <= kOctreeMaxDepth, "octree depth ", depth, " is outside 1..", kOctreeMaxDepth);
     mOpen.resize(size_t(depth) + 1);
     mLevels.resize(size_t(depth) + 1);
     for (int a = 0; a < 3; ++a) {
@@ -207,7 +209,7 @@ void Builder::close(int level)
 }
 
 void bulk::buildLevelsFromCells(int fromLevel, int toLevel, std::vector<LevelCell>& cells,
-                                  std::vector<LevelArrays>& levels)
+                                std::vector<LevelArrays>& levels)
 {
     std::vector<LevelCell> above;
     for (int L = fromLevel; L <= toLevel; ++L) {
@@ -312,7 +314,8 @@ std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::
                 nodes += part->internalMasks.size();
                 leaves += part->leafColours.size();
             }
-            VDBVOX_CHECK(nodes <= std::numeric_limits<uint32_t>::max() && leaves <= std::numeric_limits<uint32_t>::max(),
+            VDBVOX_CHECK(nodes <= std::numeric_limits<uint32_t>::max() &&
+                             leaves <= std::numeric_limits<uint32_t>::max(),
                          "octree level ", L, " has more nodes than its 32-bit counts can address");
             OctreeLevel& hl = h.levels[L];
             hl.nodeCount = uint32_t(nodes);
@@ -348,7 +351,8 @@ std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::
             std::memcpy(bytes + hl.coloursOffset + node * 4, part->nodeColours.data(), n * 4);
             // (memcpy from an empty vector's null data() is undefined even for 0 bytes.)
             if (!part->leafColours.empty())
-                std::memcpy(bytes + hl.leavesOffset + leafAt * 4, part->leafColours.data(), part->leafColours.size() * 4);
+                std::memcpy(bytes + hl.leavesOffset + leafAt * 4, part->leafColours.data(),
+                            part->leafColours.size() * 4);
             node += n;
             leafAt += part->leafColours.size();
         }
@@ -383,8 +387,7 @@ void walk(const OctreeView& v, int level, uint32_t node, uint64_t prefix, int mi
         const uint64_t childPrefix = (prefix << 3) | uint64_t(c);
         if (ch.kind == OctreeView::Child::Leaf)
             fn(Cell{childPrefix << (3 * (level - 1)), uint32_t(level - 1), v.leafColour(level, ch.index)});
-        else if (ch.kind == OctreeView::Child::Node)
-            walk(v, level - 1, ch.index, childPrefix, minLevel, fn);
+        else if (ch.kind == OctreeView::Child::Node) walk(v, level - 1, ch.index, childPrefix, minLevel, fn);
     }
 }
 

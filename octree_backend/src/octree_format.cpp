@@ -38,9 +38,15 @@ struct FileHeader {
 #pragma pack(pop)
 static_assert(sizeof(FileHeader) == kFileHeaderBytes);
 
-size_t alignUp(size_t n, size_t a) { return (n + a - 1) / a * a; }
+size_t alignUp(size_t n, size_t a)
+{
+    return (n + a - 1) / a * a;
+}
 
-std::string at(size_t offset, const std::string& what) { return detail::concat("byte ", offset, ": ", what); }
+std::string at(size_t offset, const std::string& what)
+{
+    return detail::concat("byte ", offset, ": ", what);
+}
 
 } // namespace
 
@@ -76,10 +82,12 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
         if (size != headerEnd || !levelsUnused())
             return at(fileOffset + offsetof(OctreeHeader, levels), "a trivial tree carries node levels");
         if (h.flags & kOctreeEmpty) {
-            if (h.activeVoxels != 0) return at(fileOffset + offsetof(OctreeHeader, activeVoxels), "an empty tree claims voxels");
+            if (h.activeVoxels != 0)
+                return at(fileOffset + offsetof(OctreeHeader, activeVoxels), "an empty tree claims voxels");
             return {};
         }
-        if ((h.rootColour & 0xffu) == 0) return at(fileOffset + offsetof(OctreeHeader, rootColour), "root colour is empty");
+        if ((h.rootColour & 0xffu) == 0)
+            return at(fileOffset + offsetof(OctreeHeader, rootColour), "root colour is empty");
         if (h.activeVoxels != uint64_t(1) << (3 * depth))
             return at(fileOffset + offsetof(OctreeHeader, activeVoxels), "a full tree's voxel count is wrong");
         for (int a = 0; a < 3; ++a)
@@ -90,7 +98,8 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
     for (int L = depth + 1; L <= kOctreeMaxDepth; ++L) {
         const OctreeLevel& l = h.levels[L];
         if (l.nodeCount || l.leafCount || l.groupsOffset || l.coloursOffset || l.leavesOffset)
-            return at(fileOffset + offsetof(OctreeHeader, levels) + sizeof(OctreeLevel) * size_t(L), "level beyond the depth is used");
+            return at(fileOffset + offsetof(OctreeHeader, levels) + sizeof(OctreeLevel) * size_t(L),
+                      "level beyond the depth is used");
     }
     if (h.levels[0].nodeCount || h.levels[0].leafCount || h.levels[0].groupsOffset)
         return at(fileOffset + offsetof(OctreeHeader, levels), "level 0 (voxels) cannot hold nodes");
@@ -105,11 +114,13 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
         const OctreeLevel& l = h.levels[L];
         const size_t field = offsetof(OctreeHeader, levels) + sizeof(OctreeLevel) * size_t(L);
         if (l.nodeCount != expectedNodes)
-            return at(fileOffset + field, detail::concat("level ", L, " has ", l.nodeCount, " nodes but its parents have ",
-                                            expectedNodes, " node children"));
+            return at(fileOffset + field,
+                      detail::concat("level ", L, " has ", l.nodeCount, " nodes but its parents have ", expectedNodes,
+                                     " node children"));
         const uint64_t groupBytes = alignUp(size_t((uint64_t(l.nodeCount) + 7) / 8 * sizeof(OctreeGroup)), 8);
         const uint64_t colourBytes = alignUp(size_t(l.nodeCount) * 4, 8);
-        if (uint64_t(l.leafCount) > size / 4) return at(fileOffset + field, detail::concat("level ", L, " leaf count too large"));
+        if (uint64_t(l.leafCount) > size / 4)
+            return at(fileOffset + field, detail::concat("level ", L, " leaf count too large"));
         const uint64_t leafBytes = alignUp(size_t(l.leafCount) * 4, 8);
         if (l.groupsOffset != offset || l.coloursOffset != offset + groupBytes ||
             l.leavesOffset != offset + groupBytes + colourBytes)
@@ -134,33 +145,43 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
                     if (im || lm) return at(fileOffset + gOff, "padding after the last node has children");
                     continue;
                 }
-                if (im & lm) return at(fileOffset + gOff, detail::concat("node ", node, " of level ", L, " has a child both leaf and node"));
-                if ((im | lm) == 0) return at(fileOffset + gOff, detail::concat("node ", node, " of level ", L, " has no children"));
-                if (L == 1 && im) return at(fileOffset + gOff, "a level-1 node has node children (its children are voxels)");
+                if (im & lm)
+                    return at(fileOffset + gOff,
+                              detail::concat("node ", node, " of level ", L, " has a child both leaf and node"));
+                if ((im | lm) == 0)
+                    return at(fileOffset + gOff, detail::concat("node ", node, " of level ", L, " has no children"));
+                if (L == 1 && im)
+                    return at(fileOffset + gOff, "a level-1 node has node children (its children are voxels)");
                 if ((nodeColours[node] & 0xffu) == 0)
                     return at(fileOffset + l.coloursOffset + 4 * size_t(node), "a node's aggregated colour is empty");
                 const uint64_t leafStart = leafSeen;
                 internalSeen += uint64_t(popcount64(im));
                 leafSeen += uint64_t(popcount64(lm));
                 if (leafSeen > l.leafCount)
-                    return at(fileOffset + field, detail::concat("level ", L, " leaf masks need more colours than its ", l.leafCount));
+                    return at(fileOffset + field,
+                              detail::concat("level ", L, " leaf masks need more colours than its ", l.leafCount));
                 if (lm == 0xffu) {
                     bool same = true;
                     for (int c = 1; c < 8; ++c) same = same && leafColours[leafStart + c] == leafColours[leafStart];
-                    if (same) return at(fileOffset + gOff, detail::concat("node ", node, " of level ", L,
-                                                             " has eight identical leaves: the tree is not minimal"));
+                    if (same)
+                        return at(fileOffset + gOff,
+                                  detail::concat("node ", node, " of level ", L,
+                                                 " has eight identical leaves: the tree is not minimal"));
                 }
             }
         }
         if (leafSeen != l.leafCount)
-            return at(fileOffset + field, detail::concat("level ", L, " stores ", l.leafCount, " leaf colours but its masks use ", leafSeen));
+            return at(fileOffset + field, detail::concat("level ", L, " stores ", l.leafCount,
+                                                         " leaf colours but its masks use ", leafSeen));
         for (uint32_t i = 0; i < l.leafCount; ++i)
-            if ((leafColours[i] & 0xffu) == 0) return at(fileOffset + l.leavesOffset + 4 * size_t(i), "a leaf colour is empty");
+            if ((leafColours[i] & 0xffu) == 0)
+                return at(fileOffset + l.leavesOffset + 4 * size_t(i), "a leaf colour is empty");
         voxels += uint64_t(l.leafCount) << (3 * (L - 1));
         expectedNodes = internalSeen;
         offset += groupBytes + colourBytes + leafBytes;
     }
-    if (expectedNodes != 0) return at(fileOffset + offsetof(OctreeHeader, levels), "level-1 nodes point to deeper nodes");
+    if (expectedNodes != 0)
+        return at(fileOffset + offsetof(OctreeHeader, levels), "level-1 nodes point to deeper nodes");
     if (offset != size) return at(fileOffset + offset, "bytes after the last level");
     if (voxels != h.activeVoxels)
         return at(fileOffset + offsetof(OctreeHeader, activeVoxels),
@@ -215,14 +236,18 @@ std::vector<uint64_t> readFile(const std::string& path, Transform& xform)
 {
     BinaryReader in(path);
     const FileHeader fh = in.readPod<FileHeader>("the .mxo header");
-    if (std::memcmp(fh.magic, kMagic, sizeof kMagic) != 0) in.fail(0, "not a vdbvox octree file (.mxo): wrong magic number");
+    if (std::memcmp(fh.magic, kMagic, sizeof kMagic) != 0)
+        in.fail(0, "not a vdbvox octree file (.mxo): wrong magic number");
     if (fh.endianMark != kEndianMark)
-        in.fail(offsetof(FileHeader, endianMark), "written on a machine of the other byte order, which this build does not read");
+        in.fail(offsetof(FileHeader, endianMark),
+                "written on a machine of the other byte order, which this build does not read");
     if (fh.version != kFileVersion)
-        in.fail(offsetof(FileHeader, version), detail::concat("format version ", fh.version,
-                                                              " is not supported (this build reads version ", kFileVersion, ")"));
+        in.fail(offsetof(FileHeader, version),
+                detail::concat("format version ", fh.version, " is not supported (this build reads version ",
+                               kFileVersion, ")"));
     if (fh.headerBytes != kFileHeaderBytes)
-        in.fail(offsetof(FileHeader, headerBytes), detail::concat("header size ", fh.headerBytes, " is not ", kFileHeaderBytes));
+        in.fail(offsetof(FileHeader, headerBytes),
+                detail::concat("header size ", fh.headerBytes, " is not ", kFileHeaderBytes));
     if (checksum64(&fh, offsetof(FileHeader, headerChecksum)) != fh.headerChecksum)
         in.fail(offsetof(FileHeader, headerChecksum), "header checksum mismatch: the header is corrupted");
     if (!(fh.voxelSize > 0.0) || !std::isfinite(fh.voxelSize))

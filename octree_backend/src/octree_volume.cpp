@@ -134,7 +134,10 @@ void sortEdits(List& edits)
     stableRadixSort(edits, [](const EditT& e) { return e.key(); });
 }
 
-uint64_t cellSpan(int level) { return uint64_t(1) << (3 * level); }
+uint64_t cellSpan(int level)
+{
+    return uint64_t(1) << (3 * level);
+}
 
 /// Emits `cell` into `b` with the sorted, de-duplicated edits in [first, last)
 /// (all inside the cell) applied, splitting the cell only where edits fall.
@@ -152,8 +155,8 @@ void splitApply(octree::Builder& b, uint64_t key, int level, uint32_t colour, Ed
     const uint64_t childSpan = cellSpan(level - 1);
     for (int c = 0; c < 8; ++c) {
         const uint64_t ck = key + uint64_t(c) * childSpan;
-        EditIt end = std::lower_bound(first, last, ck + childSpan,
-                                      [](const auto& e, uint64_t k) { return e.key() < k; });
+        EditIt end =
+            std::lower_bound(first, last, ck + childSpan, [](const auto& e, uint64_t k) { return e.key() < k; });
         splitApply(b, ck, level - 1, colour, first, end);
         first = end;
     }
@@ -168,8 +171,7 @@ OctreeVolume::OctreeVolume(const CoordBBox& extent, const Transform& xform) : mO
     int depth = 1;
     while ((int64_t(1) << depth) < longest) ++depth;
     VDBVOX_CHECK(depth <= kOctreeMaxDepth, "an octree of ", longest, " voxels per axis needs depth ", depth,
-                 ", beyond the layout's limit of ", kOctreeMaxDepth, " (", (1 << kOctreeMaxDepth),
-                 " voxels per axis)");
+                 ", beyond the layout's limit of ", kOctreeMaxDepth, " (", (1 << kOctreeMaxDepth), " voxels per axis)");
     mDepth = depth;
     setTransform(xform);
     mBuffer = octree::emptyBuffer(mDepth, mOrigin);
@@ -198,8 +200,9 @@ void OctreeVolume::setVoxel(const Coord& c, Rgba8 value)
     const uint64_t key = mortonEncode(uint32_t(r.x), uint32_t(r.y), uint32_t(r.z));
     std::lock_guard<std::mutex> lock(mMutex);
     mPending->note(r, value.isEmpty());
-    std::visit([&](auto& v) { v.push_back(std::decay_t<decltype(v)>::value_type::make(key, value.normalized().packed())); },
-               mPending->edits);
+    std::visit(
+        [&](auto& v) { v.push_back(std::decay_t<decltype(v)>::value_type::make(key, value.normalized().packed())); },
+        mPending->edits);
 }
 
 void OctreeVolume::insertBatch(const VoxelRecord* voxels, size_t count)
@@ -351,8 +354,8 @@ void OctreeVolume::truncate(int nodeDepth)
     const int minLevel = mDepth - nodeDepth;
     if (minLevel == 0) return;
     octree::Builder b(mDepth, mOrigin);
-    octree::forEachCell(octree::viewOf(mBuffer),
-                        [&](const Cell& cell) { b.add(cell.key, int(cell.level), cell.colour); }, minLevel);
+    octree::forEachCell(
+        octree::viewOf(mBuffer), [&](const Cell& cell) { b.add(cell.key, int(cell.level), cell.colour); }, minLevel);
     mBuffer = b.finish();
 }
 
@@ -435,7 +438,10 @@ OctreeView OctreeVolume::octreeView(int lodLevel) const
     return octree::viewOf(mBuffer, lodLevel);
 }
 
-VolumeView OctreeVolume::view() const { return octreeView(0); }
+VolumeView OctreeVolume::view() const
+{
+    return octreeView(0);
+}
 
 Statistics OctreeVolume::statistics() const
 {
@@ -472,7 +478,10 @@ void OctreeVolume::save(const std::string& path) const
     octree::writeFile(path, mBuffer, transform());
 }
 
-bool OctreeVolume::isOctreeFile(const std::string& path) { return octree::hasMagic(path); }
+bool OctreeVolume::isOctreeFile(const std::string& path)
+{
+    return octree::hasMagic(path);
+}
 
 std::unique_ptr<OctreeVolume> OctreeVolume::load(const std::string& path)
 {

@@ -30,8 +30,8 @@ struct RunResult {
 RunResult runTool(const std::string& args, const vdbvox::test::TempDir& dir, const std::string& env = "")
 {
     const std::string log = dir.file("log.txt");
-    const std::string cmd = "cd \"" + dir.path().string() + "\" && " + env + " \"" VDBVOX_EXE "\" " + args + " > \"" +
-                            log + "\" 2>&1";
+    const std::string cmd =
+        "cd \"" + dir.path().string() + "\" && " + env + " \"" VDBVOX_EXE "\" " + args + " > \"" + log + "\" 2>&1";
     const int status = std::system(cmd.c_str());
     RunResult r;
 #if defined(_WIN32)
@@ -100,7 +100,8 @@ const BadCase kBadCases[] = {
     {"MeshExportCorruptInput", "convert {{BAD}} x.obj", 1, "checksum mismatch"},
     {"RenderImageOverMemory", "render {{VXD}} -o a.png --size 32768x32768 --max-memory 1G", 1,
      "a 32768x32768 image would need 16.0 GiB, more than the memory limit of 1.00 GiB"},
-    {"BinvoxRunsOverMemory", "info full.binvox --max-memory 10M", 1, "full.binvox: its 16777216 occupied voxels would need"},
+    {"BinvoxRunsOverMemory", "info full.binvox --max-memory 10M", 1,
+     "full.binvox: its 16777216 occupied voxels would need"},
     {"InfoBadMemory", "info {{VXD}} --max-memory lots", 2, "not a size"},
     {"NaNVertex", "convert nan.obj x.mxo", 1, "nan.obj:2: y is not finite ('nan')"},
     {"InfiniteStlVertex", "convert inf.stl x.mxo", 1, "inf.stl:4: x is not finite"},
@@ -110,27 +111,36 @@ const BadCase kBadCases[] = {
     {"MeshOutputIsAFolder", "convert {{VXD}} folder.obj", 1, "folder.obj: is a folder"},
     // Not an error: the mesh still converts, with the material's Kd colour and a warning.
     {"MissingTextureWarns", "convert tex.obj tex.mxo --res 8", 0, "texture 'gone.png' cannot be used"},
-    {"CompareMeshInVoxelBackend", "compare m.obj {{VXD}} -o c.png --backend-a vdb", 2, "m.obj is a mesh: it is compared through the Embree baseline"},
-    {"CompareMeshModeMip", "compare m.obj {{VXD}} -o c.png --mode mip", 2, "the mesh baseline renders --mode first only"},
+    {"CompareMeshInVoxelBackend", "compare m.obj {{VXD}} -o c.png --backend-a vdb", 2,
+     "m.obj is a mesh: it is compared through the Embree baseline"},
+    {"CompareMeshModeMip", "compare m.obj {{VXD}} -o c.png --mode mip", 2,
+     "the mesh baseline renders --mode first only"},
     {"CompareMissingInput", "compare {{VXD}} nothing.vxd -o c.png", 1, "nothing.vxd: no such file"},
     {"CompareBadOutput", "compare {{VXD}} {{VXD}} -o c.xyz", 1, "cannot write"},
     {"SceneUnknownShape", "generate --scene bad-scene.json -o s.vxd", 1, "bad-scene.json:3:13: unknown shape 'sphre'"},
     {"SceneSyntax", "generate --scene syntax.json -o s.vxd", 1, "syntax.json:2:11: invalid JSON"},
     {"SceneMissing", "generate --scene none.json -o s.vxd", 1, "none.json: cannot open the scene file"},
     {"SceneTwoSources", "generate sphere --shape box -o s.vxd", 2, "give the scene one way"},
-    {"ShapeSpecBadOp", "generate --shape sphere --shape box:op=xor -o s.vxd", 2, "--shape 'box:op=xor': unknown CSG op 'xor'"},
+    {"ShapeSpecBadOp", "generate --shape sphere --shape box:op=xor -o s.vxd", 2,
+     "--shape 'box:op=xor': unknown CSG op 'xor'"},
     {"ShapeSpecBadParameter", "generate --shape torus:radius=1 -o s.vxd", 2, "valid: center, major, minor"},
     {"UnknownPalette", "generate sphere --palette plaid -o s.vxd", 2, "unknown palette 'plaid'"},
-    {"AnimateFolderMissing", "animate sphere -o nowhere --frames 2 --res 8", 1, "nowhere: the output folder does not exist"},
+    {"AnimateFolderMissing", "animate sphere -o nowhere --frames 2 --res 8", 1,
+     "nowhere: the output folder does not exist"},
     {"AnimateZeroFrames", "animate sphere -o . --frames 0", 2, "--frames must be 1.."},
-    {"AnimateUnknownEdit", "animate sphere -o . --res 8 --edit explode", 2, "unknown edit 'explode' (known: none, carve, grow, move)"},
+    {"AnimateUnknownEdit", "animate sphere -o . --res 8 --edit explode", 2,
+     "unknown edit 'explode' (known: none, carve, grow, move)"},
     {"AnimateBadTool", "animate sphere -o . --res 8 --tool cube", 2, "unknown shape 'cube'"},
     {"AnimateUnknownBackend", "animate sphere -o . --res 8 --backend magic", 2, "unknown backend"},
-    {"AnimateNoClobber", "animate sphere -o . --res 8 --frames 3 --prefix anim --no-clobber", 1, "anim_0001.png: already exists"},
+    {"AnimateNoClobber", "animate sphere -o . --res 8 --frames 3 --prefix anim --no-clobber", 1,
+     "anim_0001.png: already exists"},
 };
 
 // Readable test names in ctest output instead of gtest's byte dump.
-void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+void PrintTo(const BadCase& c, std::ostream* os)
+{
+    *os << c.name;
+}
 
 class CliBadInput : public ::testing::TestWithParam<BadCase> {};
 
@@ -163,7 +173,8 @@ TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
     std::ofstream(dir.file("tex.obj")) << "mtllib tex.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
                                           "usemtl t\nf 1/1 2/2 3/3\n";
     std::ofstream(dir.file("forged.off")) << "OFF\n2000000000 1 0\n0 0 0\n"; // a count no file of this size holds
-    for (const char* folder : {"folder.vxd", "folder.png", "folder.obj"}) std::filesystem::create_directory(dir.file(folder));
+    for (const char* folder : {"folder.vxd", "folder.png", "folder.obj"})
+        std::filesystem::create_directory(dir.file(folder));
     {
         // A 256^3 binvox grid, every voxel set: 131 KB of runs for 16.8 M voxels.
         std::ofstream f(dir.file("full.binvox"), std::ios::binary);
@@ -196,8 +207,8 @@ INSTANTIATE_TEST_SUITE_P(Catalogue, CliBadInput, ::testing::ValuesIn(kBadCases),
 TEST(Cli, HelpForEveryCommandSucceeds)
 {
     vdbvox::test::TempDir dir;
-    for (const char* cmd : {"--help", "generate --help", "render --help", "info --help", "demo --help", "animate --help",
-                            "convert --help", "compare --help"}) {
+    for (const char* cmd : {"--help", "generate --help", "render --help", "info --help", "demo --help",
+                            "animate --help", "convert --help", "compare --help"}) {
         const RunResult r = runTool(cmd, dir);
         EXPECT_EQ(r.exitCode, 0) << cmd << "\n" << r.output;
         EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
@@ -217,7 +228,8 @@ TEST(Cli, GenerateInfoRenderPipelineWritesStatistics)
     const int64_t voxels = info["volume"]["active_voxels"].get<int64_t>();
     EXPECT_GT(voxels, 1000);
 
-    r = runTool("render t.vxd -o t.png --size 64x48 --shadows --threads 2 --stats-json render.json --heatmap h.png", dir);
+    r = runTool("render t.vxd -o t.png --size 64x48 --shadows --threads 2 --stats-json render.json --heatmap h.png",
+                dir);
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_TRUE(std::filesystem::exists(dir.file("t.png")));
     EXPECT_TRUE(std::filesystem::exists(dir.file("h.png")));
@@ -228,7 +240,8 @@ TEST(Cli, GenerateInfoRenderPipelineWritesStatistics)
     EXPECT_EQ(stats["render"]["threads"].get<int64_t>(), 2);
     EXPECT_GT(stats["render"]["rays_per_second"].get<double>(), 0.0);
     EXPECT_GT(stats["volume"]["memory_bytes"].get<int64_t>(), 48 * 48 * 48 * 3);
-    for (const char* stage : {"load_ms", "render_ms", "write_ms"}) EXPECT_TRUE(stats["stages"].contains(stage)) << stage;
+    for (const char* stage : {"load_ms", "render_ms", "write_ms"})
+        EXPECT_TRUE(stats["stages"].contains(stage)) << stage;
 
     r = runTool("render t.vxd -o o.png --size 32x24 --orbit 90 --ortho 2 --normals gradient --stats-json o.json", dir);
     ASSERT_EQ(r.exitCode, 0) << r.output;
@@ -374,8 +387,8 @@ TEST(Cli, ConvertVoxelsToBlockySmoothAndLodMeshes)
 {
     vdbvox::test::TempDir dir;
     ASSERT_EQ(runTool("generate torus --res 32 -o t.mxo", dir).exitCode, 0);
-    for (const char* args : {"convert t.mxo t.obj", "convert t.mxo s.ply --smooth", "convert t.mxo s2.obj --smooth 2 --adaptivity 0.3",
-                             "convert t.mxo lod.obj --lod 3"}) {
+    for (const char* args : {"convert t.mxo t.obj", "convert t.mxo s.ply --smooth",
+                             "convert t.mxo s2.obj --smooth 2 --adaptivity 0.3", "convert t.mxo lod.obj --lod 3"}) {
         const RunResult r = runTool(args, dir);
         ASSERT_EQ(r.exitCode, 0) << args << "\n" << r.output;
     }
@@ -401,7 +414,8 @@ TEST(Cli, ProgressBarOnlyWhenStderrIsATerminalOrForced)
     EXPECT_EQ(quiet.output.find("generating ["), std::string::npos) << quiet.output;
     const RunResult forced = runTool("generate sphere --res 16 -o b.vxd", dir, "VDBVOX_PROGRESS=always");
     ASSERT_EQ(forced.exitCode, 0) << forced.output;
-    EXPECT_NE(forced.output.find("generating [##############################] 100%"), std::string::npos) << forced.output;
+    EXPECT_NE(forced.output.find("generating [##############################] 100%"), std::string::npos)
+        << forced.output;
 }
 
 // Image files go through a plugin loaded on demand (core/src/image_codec.h):
@@ -420,7 +434,8 @@ TEST(Cli, ImagePluginLoadsOnlyForImagesAndItsAbsenceIsExplained)
 
     const RunResult render = runTool("render t.mxo -o t.png", dir, noPlugin);
     EXPECT_EQ(render.exitCode, 1) << render.output;
-    EXPECT_NE(render.output.find("libvdbvox_image_io.so, which could not be loaded"), std::string::npos) << render.output;
+    EXPECT_NE(render.output.find("libvdbvox_image_io.so, which could not be loaded"), std::string::npos)
+        << render.output;
     EXPECT_NE(render.output.find("missing.so: no such file"), std::string::npos) << render.output;
     EXPECT_FALSE(std::filesystem::exists(dir.file("t.png")));
 
@@ -524,9 +539,11 @@ TEST(CliNoLostData, InterruptStopsCleanlyWithExitCode130)
 {
     vdbvox::test::TempDir dir;
     std::ofstream(dir.file("n.mxo")) << "the previous, complete output";
-    const pid_t pid = spawnTool({"generate", "noise", "--res", "512", "--param", "octaves=8", "-o", "n.mxo"}, dir, true);
+    const pid_t pid =
+        spawnTool({"generate", "noise", "--res", "512", "--param", "octaves=8", "-o", "n.mxo"}, dir, true);
     // Interrupt once the generation has visibly started (its handler is installed by then).
-    for (int i = 0; i < 4000 && contents(dir.file("log.txt")).find("generating [") == std::string::npos; ++i) usleep(5000);
+    for (int i = 0; i < 4000 && contents(dir.file("log.txt")).find("generating [") == std::string::npos; ++i)
+        usleep(5000);
     kill(pid, SIGINT);
     const int code = waitExit(pid);
     const std::string log = contents(dir.file("log.txt"));
@@ -540,9 +557,11 @@ TEST(CliNoLostData, InterruptStopsCleanlyWithExitCode130)
 TEST(Cli, CompareBackendsAndTheMeshBaseline)
 {
     vdbvox::test::TempDir dir;
-    std::ofstream(dir.file("tet.obj")) << "v -1 -1 -1\nv 1 -1 -1\nv 0 1 -1\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+    std::ofstream(dir.file("tet.obj"))
+        << "v -1 -1 -1\nv 1 -1 -1\nv 0 1 -1\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
     ASSERT_EQ(runTool("convert tet.obj tet.mxo --res 64 --solid", dir).exitCode, 0);
-    const RunResult same = runTool("compare tet.mxo tet.mxo --backend-b dense -o same.png --size 80x60 --stats-json s.json", dir);
+    const RunResult same =
+        runTool("compare tet.mxo tet.mxo --backend-b dense -o same.png --size 80x60 --stats-json s.json", dir);
     ASSERT_EQ(same.exitCode, 0) << same.output;
     std::ifstream in(dir.file("s.json"));
     const nlohmann::json j = nlohmann::json::parse(in);

@@ -112,7 +112,8 @@ void runOne(const uint8_t* raw, size_t rawSize)
     const uint8_t* data = fixed.data();
     const size_t size = fixed.size();
     if (kTarget == "scene") {
-        const Scene scene = parseSceneText(std::string(reinterpret_cast<const char*>(data), size), "fuzz.json", Colouring());
+        const Scene scene =
+            parseSceneText(std::string(reinterpret_cast<const char*>(data), size), "fuzz.json", Colouring());
         DenseVolume v(CoordBBox::fromDim(16, 16, 16), Transform(2.0 / 16, DVec3(-1.0)));
         generateInto(v, *scene.root, 1);
         exercise(v);

@@ -68,7 +68,8 @@ int main(int argc, char** argv)
     text(out / "off", "tet.off", "OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n");
     text(out / "off", "colour.off", "COFF\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n3 0 1 2\n");
     text(out / "stl", "ascii.stl",
-         "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+         "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 "
+         "0\nendloop\nendfacet\nendsolid t\n");
     {
         std::string bin(80, ' ');
         const uint32_t n = 1;
@@ -79,19 +80,23 @@ int main(int argc, char** argv)
         text(out / "stl", "binary.stl", bin);
     }
     text(out / "scene", "layers.json",
-         "{\"resolution\": 16, \"shapes\": [{\"shape\": \"sphere\", \"radius\": 0.7, \"palette\": \"terrain\", \"by\": \"y\"},"
+         "{\"resolution\": 16, \"shapes\": [{\"shape\": \"sphere\", \"radius\": 0.7, \"palette\": \"terrain\", \"by\": "
+         "\"y\"},"
          "{\"shape\": \"box\", \"half_size\": [0.2, 0.9, 0.2], \"op\": \"difference\"},"
-         "{\"group\": [{\"shape\": \"torus\", \"color\": \"#102030\"}, {\"shape\": \"menger\", \"op\": \"intersection\"}],"
+         "{\"group\": [{\"shape\": \"torus\", \"color\": \"#102030\"}, {\"shape\": \"menger\", \"op\": "
+         "\"intersection\"}],"
          " \"translate\": [0.1, 0, 0]}]}");
     text(out / "scene", "palette.json",
-         "// comment\n{\"color\": [1, 2, 3], \"shapes\": [{\"shape\": \"noise\", \"octaves\": 2, \"palette\": [\"#000000\", [255, 0, 0, 128]],"
-         " \"by\": \"density\", \"range\": [0, 0.1]}, {\"shape\": \"gyroid\"}, {\"shape\": \"scatter\", \"fill\": 0.1}]}");
+         "// comment\n{\"color\": [1, 2, 3], \"shapes\": [{\"shape\": \"noise\", \"octaves\": 2, \"palette\": "
+         "[\"#000000\", [255, 0, 0, 128]],"
+         " \"by\": \"density\", \"range\": [0, 0.1]}, {\"shape\": \"gyroid\"}, {\"shape\": \"scatter\", \"fill\": "
+         "0.1}]}");
 
     // Real files, small enough to mutate quickly.
     if (argc > 2 && fs::is_directory(argv[2])) {
-        const std::map<std::string, std::string> byExtension = {
-            {".obj", "obj"}, {".mtl", "mtl"}, {".ply", "ply"}, {".off", "off"}, {".stl", "stl"},
-            {".binvox", "binvox"}, {".vox", "vox"}, {".mxo", "mxo"}, {".vxd", "vxd"}};
+        const std::map<std::string, std::string> byExtension = {{".obj", "obj"}, {".mtl", "mtl"}, {".ply", "ply"},
+                                                                {".off", "off"}, {".stl", "stl"}, {".binvox", "binvox"},
+                                                                {".vox", "vox"}, {".mxo", "mxo"}, {".vxd", "vxd"}};
         std::map<std::string, int> taken;
         for (const auto& e : fs::recursive_directory_iterator(argv[2])) {
             if (!e.is_regular_file() || e.file_size() > 64 * 1024) continue;

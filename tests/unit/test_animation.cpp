@@ -45,7 +45,8 @@ std::string describeDifference(const std::map<Coord, Rgba8>& got, const std::map
     std::string out;
     size_t n = 0;
     auto note = [&](const Coord& c, Rgba8 g, Rgba8 w) {
-        if (++n <= 5) out += detail::concat(" (", c.x, ",", c.y, ",", c.z, "): got ", g.packed(), " want ", w.packed(), ";");
+        if (++n <= 5)
+            out += detail::concat(" (", c.x, ",", c.y, ",", c.z, "): got ", g.packed(), " want ", w.packed(), ";");
     };
     for (const auto& [c, w] : want) {
         auto it = got.find(c);
@@ -68,8 +69,9 @@ class AnimationEdits : public ::testing::TestWithParam<std::string> {
 protected:
     std::unique_ptr<Volume> baseSphere() const
     {
-        auto v = BackendRegistry::global().require(GetParam()).create(CoordBBox::fromDim(kRes, kRes, kRes),
-                                                                      Transform(2.0 / kRes, DVec3(-1.0)));
+        auto v = BackendRegistry::global()
+                     .require(GetParam())
+                     .create(CoordBBox::fromDim(kRes, kRes, kRes), Transform(2.0 / kRes, DVec3(-1.0)));
         generateInto(*v, *parseShapeSpecs({"sphere:radius=0.7"}, constant(kBase)));
         return v;
     }

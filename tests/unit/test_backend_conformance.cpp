@@ -112,8 +112,11 @@ TEST_P(BackendConformance, BoundsShrinkOnlyWhenAFaceVoxelIsErased)
     EXPECT_EQ(v->bounds(), CoordBBox(Coord(4, 6, 11), Coord(20, 9, 11)));
     for (int y = 6; y <= 9; ++y) v->setVoxel(Coord(20, y, 11), Rgba8());
     EXPECT_EQ(v->bounds(), CoordBBox(Coord(4, 6, 11), Coord(19, 9, 11)));
-    const VoxelRecord erase[] = {{Coord(4, 6, 11), Rgba8()}, {Coord(4, 7, 11), Rgba8()}, {Coord(4, 8, 11), Rgba8()},
-                                 {Coord(4, 9, 11), Rgba8()}, {Coord(10, 6, 11), Rgba8()}};
+    const VoxelRecord erase[] = {{Coord(4, 6, 11), Rgba8()},
+                                 {Coord(4, 7, 11), Rgba8()},
+                                 {Coord(4, 8, 11), Rgba8()},
+                                 {Coord(4, 9, 11), Rgba8()},
+                                 {Coord(10, 6, 11), Rgba8()}};
     v->insertBatch(erase, 5);
     EXPECT_EQ(v->bounds(), CoordBBox(Coord(5, 6, 11), Coord(19, 9, 11)));
     EXPECT_EQ(v->activeVoxelCount(), uint64_t(17 * 4 - 1 - 4 - 5));
@@ -189,5 +192,6 @@ TEST_P(BackendConformance, WritesOutsideTheExtentAreRefused)
     EXPECT_THROW(v->setVoxel(Coord(0, -1, 0), Rgba8(1, 1, 1, 1)), Error);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllBackends, BackendConformance, ::testing::Values(std::string("dense"), std::string("octree"), std::string("vdb")),
+INSTANTIATE_TEST_SUITE_P(AllBackends, BackendConformance,
+                         ::testing::Values(std::string("dense"), std::string("octree"), std::string("vdb")),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });

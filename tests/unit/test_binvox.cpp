@@ -26,7 +26,6 @@ uint64_t occupiedFromRuns(const std::string& path)
     return n;
 }
 
-
 void writeBytes(const std::string& path, const std::string& bytes)
 {
     std::ofstream(path, std::ios::binary) << bytes;

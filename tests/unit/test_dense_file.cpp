@@ -20,7 +20,8 @@ std::unique_ptr<DenseVolume> sampleVolume()
     auto v = std::make_unique<DenseVolume>(CoordBBox(Coord(-3, 0, 2), Coord(4, 5, 9)),
                                            Transform(0.125, DVec3(1.0, -2.0, 0.5)));
     for (int i = 0; i < 40; ++i)
-        v->setVoxel(Coord(-3 + i % 8, (i * 5) % 6, 2 + (i * 3) % 8), Rgba8(uint8_t(i * 6), 100, uint8_t(255 - i), uint8_t(1 + i)));
+        v->setVoxel(Coord(-3 + i % 8, (i * 5) % 6, 2 + (i * 3) % 8),
+                    Rgba8(uint8_t(i * 6), 100, uint8_t(255 - i), uint8_t(1 + i)));
     return v;
 }
 
@@ -96,10 +97,10 @@ TEST(DenseFile, CorruptionRejectedWithReason)
         const char* expect;
     };
     const Damage cases[] = {
-        {0, "wrong magic"},         // magic
-        {8, "version"},             // version field
-        {12, "byte order"},         // endianness mark
-        {40, "header checksum"},    // a dimension byte
+        {0, "wrong magic"},      // magic
+        {8, "version"},          // version field
+        {12, "byte order"},      // endianness mark
+        {40, "header checksum"}, // a dimension byte
         {good.size() - 3, "voxel data checksum"},
     };
     for (const Damage& d : cases) {

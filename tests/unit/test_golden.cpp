@@ -30,19 +30,16 @@ struct GoldenCase {
 };
 
 const GoldenCase kCases[] = {
-    {"first_lit", RenderMode::First, false, false},
-    {"first_shadows", RenderMode::First, true, false},
-    {"first_gradient", RenderMode::First, false, true},
-    {"accumulate_shadows", RenderMode::Accumulate, true, false},
-    {"average", RenderMode::Average, false, false},
-    {"mip", RenderMode::Max, false, false},
+    {"first_lit", RenderMode::First, false, false},     {"first_shadows", RenderMode::First, true, false},
+    {"first_gradient", RenderMode::First, false, true}, {"accumulate_shadows", RenderMode::Accumulate, true, false},
+    {"average", RenderMode::Average, false, false},     {"mip", RenderMode::Max, false, false},
 };
 
 /// A torus over a floor with a half-transparent ball: every mode has something to show.
 std::unique_ptr<Volume> scene(const std::string& backend)
 {
     auto v = BackendRegistry::global().require(backend).create(CoordBBox::fromDim(48, 48, 48),
-                                                              Transform(2.0 / 48, DVec3(-1.0)));
+                                                               Transform(2.0 / 48, DVec3(-1.0)));
     Colouring c;
     generateInto(*v, *parseShapeSpecs({"box:center=0;-0.8;0,half_size=0.95;0.06;0.95,color=90;110;140",
                                        "torus:major=0.5,minor=0.18,palette=heat,by=x",
@@ -63,9 +60,15 @@ RenderSettings settings(const GoldenCase& g)
     return s;
 }
 
-std::string goldenPath(const GoldenCase& g) { return std::string(VDBVOX_TEST_DATA_DIR) + "/golden/" + g.name + ".exr"; }
+std::string goldenPath(const GoldenCase& g)
+{
+    return std::string(VDBVOX_TEST_DATA_DIR) + "/golden/" + g.name + ".exr";
+}
 
-int encode(float v, bool colour) { return int(std::lround((colour ? linearToSrgb(std::clamp(v, 0.0f, 1.0f)) : std::clamp(v, 0.0f, 1.0f)) * 255.0f)); }
+int encode(float v, bool colour)
+{
+    return int(std::lround((colour ? linearToSrgb(std::clamp(v, 0.0f, 1.0f)) : std::clamp(v, 0.0f, 1.0f)) * 255.0f));
+}
 
 class Golden : public ::testing::TestWithParam<std::tuple<GoldenCase, std::string>> {};
 

@@ -16,7 +16,6 @@ using namespace vdbvox;
 
 namespace {
 
-
 /// A minimal version-150 file: one model of `size`, the given XYZI bytes, optional extra chunk.
 std::string voxFile(int sx, int sy, int sz, const std::vector<uint8_t>& xyzi, const std::string& extra = "")
 {
@@ -49,10 +48,10 @@ TEST(MagicaVoxel, SampleFilesLoadWithTheirVoxelCounts)
     if (test::sharedData("vox").empty()) GTEST_SKIP() << "../shared/data/vox is not present";
     // Counts from ../shared/data/MANIFEST.md (section 3b).
     const std::pair<const char*, uint64_t> expected[] = {
-        {"vox/anim/T-Rex.vox", 10219},              // 8 models (PACK)
+        {"vox/anim/T-Rex.vox", 10219}, // 8 models (PACK)
         {"vox/character/chr_bow.vox", 399},
         {"vox/monument/monu0.vox", 12717},
-        {"vox/opengametools/test_groups.vox", 1682}, // 15 models, scene graph skipped
+        {"vox/opengametools/test_groups.vox", 1682},      // 15 models, scene graph skipped
         {"vox/opengametools/test_meta_chunk.vox", 64000}, // version 200
         {"vox/scan/teapot.vox", 28411},
     };
@@ -97,7 +96,8 @@ TEST(MagicaVoxel, RoundTripKeepsVoxelsAndColours)
 {
     test::TempDir dir;
     DenseVolume v(CoordBBox::fromDim(10, 12, 14), Transform());
-    for (int i = 0; i < 300; ++i) v.setVoxel(Coord(i % 10, (i * 7) % 12, (i * 3) % 14), Rgba8(uint8_t(i % 50 * 5), 10, 20, 255));
+    for (int i = 0; i < 300; ++i)
+        v.setVoxel(Coord(i % 10, (i * 7) % 12, (i * 3) % 14), Rgba8(uint8_t(i % 50 * 5), 10, 20, 255));
     const BackendEntry& vox = *BackendRegistry::global().byName("vox");
     saveAs(vox, v, dir.file("r.vox"));
     const auto w = BackendRegistry::global().open(dir.file("r.vox"));

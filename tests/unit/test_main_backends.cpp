@@ -8,6 +8,5 @@ class RegisterBackends : public ::testing::Environment {
 public:
     void SetUp() override { vdbvox::registerAllBackends(); }
 };
-[[maybe_unused]] ::testing::Environment* const kRegistered =
-    ::testing::AddGlobalTestEnvironment(new RegisterBackends);
+[[maybe_unused]] ::testing::Environment* const kRegistered = ::testing::AddGlobalTestEnvironment(new RegisterBackends);
 } // namespace

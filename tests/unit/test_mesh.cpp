@@ -40,8 +40,8 @@ void writeBoxObj(const std::string& path, const DVec3& lo, const DVec3& hi, cons
     out << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
 }
 
-#define REQUIRE_SHARED(var, rel)                                                  \
-    const std::string var = test::sharedData(rel);                                \
+#define REQUIRE_SHARED(var, rel)                                                                                       \
+    const std::string var = test::sharedData(rel);                                                                     \
     if (var.empty()) GTEST_SKIP() << "../shared/data/" << rel << " is not present"
 
 } // namespace
@@ -148,7 +148,7 @@ void writeTexturedQuad(const test::TempDir& dir, const std::string& mapKd)
 {
     std::ofstream(dir.file("quad.mtl")) << "newmtl tex\nKd 0.2 0.4 0.6\n" << mapKd << "\n";
     std::ofstream(dir.file("quad.obj")) << "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
-                                          "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl tex\nf 1/1 2/2 3/3 4/4\n";
+                                           "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl tex\nf 1/1 2/2 3/3 4/4\n";
 }
 } // namespace
 
@@ -183,7 +183,8 @@ TEST(Voxelizer, MissingTextureWarnsAndKeepsKd)
     writeTexturedQuad(dir, "map_Kd missing.png");
     const Mesh m = loadMesh(dir.file("quad.obj"));
     ASSERT_EQ(m.warnings.size(), 1u);
-    EXPECT_NE(m.warnings[0].find("quad.mtl:3: texture 'missing.png' cannot be used"), std::string::npos) << m.warnings[0];
+    EXPECT_NE(m.warnings[0].find("quad.mtl:3: texture 'missing.png' cannot be used"), std::string::npos)
+        << m.warnings[0];
     EXPECT_NE(m.warnings[0].find("keeps its Kd colour"), std::string::npos);
     const GridPlacement grid = placeGrid(m, 16, 0.0, 0);
     for (const VoxelRecord& r : voxelizeSurface(m, grid)) ASSERT_EQ(r.value, Rgba8::fromFloat(0.2f, 0.4f, 0.6f, 1.0f));
@@ -201,8 +202,8 @@ TEST(Voxelizer, BoxSurfaceMatchesTheShellCount)
     const auto voxels = voxelizeSurface(m, g, &stats, 2);
     EXPECT_EQ(voxels.size(), size_t(11 * 11 * 11 - 9 * 9 * 9));
     for (const auto& v : voxels) {
-        const bool onShell = v.coord.x == 2 || v.coord.x == 12 || v.coord.y == 2 || v.coord.y == 12 ||
-                             v.coord.z == 2 || v.coord.z == 12;
+        const bool onShell =
+            v.coord.x == 2 || v.coord.x == 12 || v.coord.y == 2 || v.coord.y == 12 || v.coord.z == 2 || v.coord.z == 12;
         ASSERT_TRUE(onShell) << v.coord.x << "," << v.coord.y << "," << v.coord.z;
         ASSERT_EQ(v.value, kDefaultMeshColour);
     }
@@ -316,7 +317,6 @@ TEST(Voxelizer, AgreesWithBinvoxOnTheTrimeshChair)
     const double iou = double(both) / double(ours.size() + reference->activeVoxelCount() - both);
     EXPECT_GE(iou, 0.95) << "IoU " << iou;
 }
-
 
 TEST(SolidVoxelizer, BoxInteriorIsExact)
 {

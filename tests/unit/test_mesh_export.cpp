@@ -16,7 +16,10 @@ using namespace vdbvox;
 
 namespace {
 
-DenseVolume grid(int res) { return DenseVolume(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0))); }
+DenseVolume grid(int res)
+{
+    return DenseVolume(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0)));
+}
 
 /// Signed volume by the divergence theorem: positive when wound outward.
 double signedVolume(const Mesh& m)
@@ -56,7 +59,8 @@ TEST(MeshExport, BlockyBoxIsItsSixFacesClosedAndOutward)
 TEST(MeshExport, BlockyMeshVoxelizesBackToTheSameVoxels)
 {
     DenseVolume v = grid(32);
-    generateInto(v, *parseShapeSpecs({"box:half_size=0.6;0.4;0.5", "cylinder:radius=0.3,half_height=0.9"}, Colouring()));
+    generateInto(v,
+                 *parseShapeSpecs({"box:half_size=0.6;0.4;0.5", "cylinder:radius=0.3,half_height=0.9"}, Colouring()));
     const Mesh m = blockyMesh(v);
     ASSERT_TRUE(checkClosedMesh(m).problem().empty()) << checkClosedMesh(m).problem();
     GridPlacement placement;

@@ -24,7 +24,10 @@ using namespace vdbvox;
 
 namespace {
 
-CoordBBox cube(int n) { return CoordBBox::fromDim(n, n, n); }
+CoordBBox cube(int n)
+{
+    return CoordBBox::fromDim(n, n, n);
+}
 
 void expectSameVoxels(const Volume& a, const Volume& b)
 {
@@ -109,16 +112,17 @@ TEST(Octree, ParallelBulkBuildEqualsTheSequentialMerge)
         while (records.size() < 400000) { // blobs of 4^3 (merges) plus scattered singles
             const Coord c(pos(rng), pos(rng), pos(rng));
             const Rgba8 v = colours[palette(rng)];
-            if (jitter(rng) == 0)
-                records.push_back({c, v});
+            if (jitter(rng) == 0) records.push_back({c, v});
             else
                 for (int i = 0; i < 64; ++i)
-                    records.push_back({Coord(std::min(extent - 1, c.x / 4 * 4 + i % 4), std::min(extent - 1, c.y / 4 * 4 + i / 4 % 4),
-                                             std::min(extent - 1, c.z / 4 * 4 + i / 16)),
-                                       v});
+                    records.push_back(
+                        {Coord(std::min(extent - 1, c.x / 4 * 4 + i % 4), std::min(extent - 1, c.y / 4 * 4 + i / 4 % 4),
+                               std::min(extent - 1, c.z / 4 * 4 + i / 16)),
+                         v});
         }
         std::shuffle(records.begin(), records.end(), rng);
-        for (size_t i = 0; i < 20000; ++i) records.push_back({records[i].coord, colours[(i % 2) + 1]}); // later edits win
+        for (size_t i = 0; i < 20000; ++i)
+            records.push_back({records[i].coord, colours[(i % 2) + 1]}); // later edits win
 
         OctreeVolume bulk(cube(extent), Transform());
         bulk.insertBatch(records.data(), records.size());
@@ -127,7 +131,7 @@ TEST(Octree, ParallelBulkBuildEqualsTheSequentialMerge)
         OctreeVolume merged(cube(extent), Transform());
         const size_t half = records.size() / 2;
         merged.insertBatch(records.data(), half);
-        merged.activeVoxelCount(); // the first half goes in by the bulk path ...
+        merged.activeVoxelCount();                                        // the first half goes in by the bulk path ...
         merged.insertBatch(records.data() + half, records.size() - half); // ... the rest by merging
         EXPECT_EQ(merged.buffer(), bulk.buffer()) << "extent " << extent;
 
@@ -310,8 +314,8 @@ TEST(OctreeFile, DamagedFilesAreRejectedWithAReason)
          "leaf count"},
         {"offset out of range", [&](std::vector<char>& b) { putU64(b, rootLevel + 8, uint64_t(1) << 40); }, true,
          "arrays"},
-        {"voxel count lies", [&](std::vector<char>& b) { putU64(b, payload + offsetof(OctreeHeader, activeVoxels), 5); },
-         true, "voxels"},
+        {"voxel count lies",
+         [&](std::vector<char>& b) { putU64(b, payload + offsetof(OctreeHeader, activeVoxels), 5); }, true, "voxels"},
         {"mask of a missing child",
          [&](std::vector<char>& b) {
              // Root group: give the root an extra node child that no level holds.

@@ -13,7 +13,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 /// A res^3 grid over world [-1,1]^3 (the generate command's domain).
-DenseVolume grid(int res) { return DenseVolume(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0))); }
+DenseVolume grid(int res)
+{
+    return DenseVolume(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0)));
+}
 } // namespace
 
 // Counting voxel centres inside a ball of radius r (in voxels) is a lattice
@@ -85,8 +88,8 @@ TEST(Procedural, UnknownShapesAndParametersListTheValidOnes)
 TEST(Procedural, ShapeOutsideTheGridSetsNothing)
 {
     DenseVolume vol = grid(32);
-    const GenerateStats s = generateInto(vol, *makeShape("sphere", parseShapeParams("center=5;5;5,radius=0.5")),
-                                         Rgba8(1, 1, 1, 255));
+    const GenerateStats s =
+        generateInto(vol, *makeShape("sphere", parseShapeParams("center=5;5;5,radius=0.5")), Rgba8(1, 1, 1, 255));
     EXPECT_EQ(s.voxelsSet, 0u);
     EXPECT_EQ(vol.activeVoxelCount(), 0u);
     EXPECT_TRUE(vol.bounds().empty());

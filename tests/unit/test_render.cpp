@@ -18,7 +18,10 @@ using namespace vdbvox;
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-DenseVolume grid(int res) { return DenseVolume(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0))); }
+DenseVolume grid(int res)
+{
+    return DenseVolume(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0)));
+}
 
 RenderSettings settingsFor(int w, int h, double fov, const DVec3& eye, const DVec3& target)
 {
@@ -93,7 +96,8 @@ TEST(CpuRenderer, LambertShadingFollowsTheLight)
 TEST(CpuRenderer, ShadowRaysDarkenTheFloorBehindABlocker)
 {
     DenseVolume vol = grid(64);
-    generateInto(vol, *makeShape("box", parseShapeParams("center=0;-0.8;0,half_size=1;0.1;1")), Rgba8(255, 255, 255, 255));
+    generateInto(vol, *makeShape("box", parseShapeParams("center=0;-0.8;0,half_size=1;0.1;1")),
+                 Rgba8(255, 255, 255, 255));
     generateInto(vol, *makeShape("box", parseShapeParams("center=0;0.4;0,half_size=0.3;0.05;0.3")),
                  Rgba8(255, 0, 0, 255));
     // Camera low on +Z, under the blocker's edge, looking at the floor below it.
@@ -364,8 +368,8 @@ TEST(CpuRenderer, CulledTilesMatchTracingEveryPixel)
     generateInto(vol, *makeShape("torus", {}), Rgba8(200, 90, 30, 255));
     const VolumeView view = vol.view();
     const std::vector<std::pair<DVec3, DVec3>> cameras = {
-        {{3.0, 2.0, 3.0}, {2.0, 1.6, 1.0}},   {{0.0, 0.0, 4.0}, {0.0, 0.0, 0.0}},  {{0.0, 0.0, 4.0}, {0.0, 0.0, 8.0}},
-        {{0.5, 0.2, 0.3}, {3.0, 0.0, 0.3}},   {{-2.0, 0.1, 1.0}, {0.0, 1.4, -0.2}}, {{1.3, 1.3, 1.3}, {5.0, 5.0, 5.0}},
+        {{3.0, 2.0, 3.0}, {2.0, 1.6, 1.0}}, {{0.0, 0.0, 4.0}, {0.0, 0.0, 0.0}},   {{0.0, 0.0, 4.0}, {0.0, 0.0, 8.0}},
+        {{0.5, 0.2, 0.3}, {3.0, 0.0, 0.3}}, {{-2.0, 0.1, 1.0}, {0.0, 1.4, -0.2}}, {{1.3, 1.3, 1.3}, {5.0, 5.0, 5.0}},
     };
     size_t background = 0, covered = 0;
     for (const auto& [eye, target] : cameras) {

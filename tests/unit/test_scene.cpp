@@ -12,7 +12,10 @@ using namespace vdbvox;
 
 namespace {
 
-DenseVolume grid(int res) { return DenseVolume(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0))); }
+DenseVolume grid(int res)
+{
+    return DenseVolume(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0)));
+}
 
 Colouring constant(Rgba8 c)
 {
@@ -158,24 +161,33 @@ TEST(Scene, FileErrorsNameLineAndColumn)
 {
     EXPECT_EQ(sceneError("{\n \"shapes\": [\n  {\"shape\": \"sphere\", \"radius\": -1}\n ]\n}"),
               "scene.json:3:33: shape parameter 'radius' must be positive, got -1");
-    EXPECT_EQ(sceneError("{\"shapes\": [{\"shape\": \"sphre\"}]}"),
-              "scene.json:1:23: unknown shape 'sphre' (known: sphere, box, torus, cylinder, gyroid, heightfield, noise, "
-              "scatter, menger)");
-    EXPECT_NE(sceneError("{\n\"shapes\": [\n{\"shape\": \"box\",\n \"half_sise\": 1}]}").find("scene.json:4:15: shape 'box' has no parameter 'half_sise' (valid: center, half_size)"),
+    EXPECT_EQ(
+        sceneError("{\"shapes\": [{\"shape\": \"sphre\"}]}"),
+        "scene.json:1:23: unknown shape 'sphre' (known: sphere, box, torus, cylinder, gyroid, heightfield, noise, "
+        "scatter, menger)");
+    EXPECT_NE(sceneError("{\n\"shapes\": [\n{\"shape\": \"box\",\n \"half_sise\": 1}]}")
+                  .find("scene.json:4:15: shape 'box' has no parameter 'half_sise' (valid: center, half_size)"),
               std::string::npos);
-    EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\"}],\n \"colour\": 1}").find("scene.json:2:12: unknown key \"colour\""),
+    EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\"}],\n \"colour\": 1}")
+                  .find("scene.json:2:12: unknown key \"colour\""),
               std::string::npos);
-    EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\" \"op\": 1}]}").find("scene.json:1:32: invalid JSON"), std::string::npos);
-    EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\", \"op\": \"xor\"}]}").find("unknown CSG op 'xor'"), std::string::npos);
+    EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\" \"op\": 1}]}").find("scene.json:1:32: invalid JSON"),
+              std::string::npos);
+    EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\", \"op\": \"xor\"}]}").find("unknown CSG op 'xor'"),
+              std::string::npos);
     EXPECT_NE(sceneError("{\"shapes\": []}").find("non-empty list"), std::string::npos);
     EXPECT_NE(sceneError("[1, 2]").find("scene.json:1:1: a scene file is a JSON object"), std::string::npos);
-    EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\", \"color\": [1, 2, 256]}]}").find("a colour is"), std::string::npos);
-    EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\", \"group\": []}]}").find("exactly one of"), std::string::npos);
-    EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\", \"palette\": \"plaid\"}]}").find("unknown palette 'plaid'"),
+    EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\", \"color\": [1, 2, 256]}]}").find("a colour is"),
               std::string::npos);
+    EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\", \"group\": []}]}").find("exactly one of"),
+              std::string::npos);
+    EXPECT_NE(
+        sceneError("{\"shapes\": [{\"shape\": \"box\", \"palette\": \"plaid\"}]}").find("unknown palette 'plaid'"),
+        std::string::npos);
     EXPECT_NE(sceneError("{\"shapes\": [{\"shape\": \"box\", \"center\": [1, \"a\", 2]}]}").find("must hold numbers"),
               std::string::npos);
-    EXPECT_NE(sceneError("{\"resolution\": 0, \"shapes\": [{\"shape\": \"box\"}]}").find("1..65536"), std::string::npos);
+    EXPECT_NE(sceneError("{\"resolution\": 0, \"shapes\": [{\"shape\": \"box\"}]}").find("1..65536"),
+              std::string::npos);
     EXPECT_NE(sceneError("").find("invalid JSON"), std::string::npos);
 
     // Nesting deeper than the limit is refused, not a stack overflow.
@@ -197,7 +209,8 @@ TEST(Scene, ShapeSpecErrorsNameTheSpec)
         }
         return std::string("accepted");
     };
-    EXPECT_EQ(message("sphere:op=xor"), "--shape 'sphere:op=xor': unknown CSG op 'xor' (known: union, intersection, difference)");
+    EXPECT_EQ(message("sphere:op=xor"),
+              "--shape 'sphere:op=xor': unknown CSG op 'xor' (known: union, intersection, difference)");
     EXPECT_NE(message("box:color=1;2").find("color is r;g;b[;a]"), std::string::npos);
     EXPECT_NE(message("box:color=1;2;999").find("integers 0..255"), std::string::npos);
     EXPECT_NE(message("box:range=1;0,by=x").find("lo < hi"), std::string::npos);

@@ -63,7 +63,8 @@ struct AcceleratedOctree {
 TEST(SkipGrid, DistanceTransformIsTheExactChebyshevDistance)
 {
     std::mt19937 rng(7);
-    for (const auto& dims : std::vector<std::array<int32_t, 3>>{{1, 1, 1}, {9, 1, 1}, {7, 5, 1}, {13, 11, 9}, {6, 17, 4}}) {
+    for (const auto& dims :
+         std::vector<std::array<int32_t, 3>>{{1, 1, 1}, {9, 1, 1}, {7, 5, 1}, {13, 11, 9}, {6, 17, 4}}) {
         for (double fill : {0.0, 0.002, 0.02, 0.3}) {
             const int32_t d[3] = {dims[0], dims[1], dims[2]};
             const size_t cubes = size_t(d[0]) * size_t(d[1]) * size_t(d[2]);
@@ -130,8 +131,10 @@ TEST(SkipGrid, RendersAreIdenticalWithAndWithoutIt)
     for (const std::string backend : {"octree", "vdb"}) {
         auto v = makeVolume(backend, 128);
         generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 200));
-        generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.6;0.6;0.6,radius=0.2")), Rgba8(40, 200, 90, 90));
-        generateInto(*v, *makeShape("box", parseShapeParams("center=-0.8;-0.5;-0.75,half_size=0.1;0.4;0.15")), Rgba8(250, 250, 250, 255));
+        generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.6;0.6;0.6,radius=0.2")),
+                     Rgba8(40, 200, 90, 90));
+        generateInto(*v, *makeShape("box", parseShapeParams("center=-0.8;-0.5;-0.75,half_size=0.1;0.4;0.15")),
+                     Rgba8(250, 250, 250, 255));
         struct Case {
             RenderMode mode;
             bool shadows;
@@ -139,11 +142,16 @@ TEST(SkipGrid, RendersAreIdenticalWithAndWithoutIt)
             bool orthographic = false; // rays start from tile beams, not the start-depth map
         };
         const std::vector<Case> cases = {
-            {RenderMode::First, false, {1.4, 1.1, 2.2}},   {RenderMode::First, true, {-2.5, 0.4, 1.0}},
-            {RenderMode::First, false, {30.0, 12.0, -40.0}}, {RenderMode::First, false, {0.05, 0.02, 0.0}},
-            {RenderMode::First, false, {3.0, 0.0, 0.001}},  {RenderMode::Accumulate, false, {1.4, -1.1, 2.2}},
-            {RenderMode::Accumulate, true, {1.0, 2.0, -2.0}}, {RenderMode::Average, false, {2.0, 1.0, 2.0}},
-            {RenderMode::Max, false, {-1.5, -1.5, 2.0}},     {RenderMode::First, true, {1.4, 1.1, 2.2}, true},
+            {RenderMode::First, false, {1.4, 1.1, 2.2}},
+            {RenderMode::First, true, {-2.5, 0.4, 1.0}},
+            {RenderMode::First, false, {30.0, 12.0, -40.0}},
+            {RenderMode::First, false, {0.05, 0.02, 0.0}},
+            {RenderMode::First, false, {3.0, 0.0, 0.001}},
+            {RenderMode::Accumulate, false, {1.4, -1.1, 2.2}},
+            {RenderMode::Accumulate, true, {1.0, 2.0, -2.0}},
+            {RenderMode::Average, false, {2.0, 1.0, 2.0}},
+            {RenderMode::Max, false, {-1.5, -1.5, 2.0}},
+            {RenderMode::First, true, {1.4, 1.1, 2.2}, true},
             {RenderMode::Accumulate, false, {-2.0, 0.5, 1.5}, true},
         };
         for (const Case& c : cases) {
@@ -178,8 +186,10 @@ TEST(SkipGrid, JumpsCutTheStepsOfTheVdbView)
 {
     auto v = makeVolume("vdb", 256);
     // Two balls at opposite corners: the bounds between them are empty.
-    generateInto(*v, *makeShape("sphere", parseShapeParams("center=-0.7;-0.7;-0.7,radius=0.2")), Rgba8(200, 200, 200, 255));
-    generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.7;0.7;0.7,radius=0.2")), Rgba8(200, 200, 200, 255));
+    generateInto(*v, *makeShape("sphere", parseShapeParams("center=-0.7;-0.7;-0.7,radius=0.2")),
+                 Rgba8(200, 200, 200, 255));
+    generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.7;0.7;0.7,radius=0.2")),
+                 Rgba8(200, 200, 200, 255));
     RenderSettings s;
     s.camera = Camera(64, 64, 40.0);
     s.camera.lookAt(DVec3(-0.5, 3.0, 0.4), DVec3(0, 0, 0));
@@ -235,7 +245,8 @@ TEST(OctreeBricks, EveryVoxelReadsAsInTheTree)
     std::mt19937 rng(5);
     std::uniform_int_distribution<int> pos(0, 63);
     for (int i = 0; i < 2000; ++i) v->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(uint8_t(i), 7, 9, 255));
-    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.4;-0.4;-0.4,half_size=0.3;0.3;0.3")), Rgba8(1, 2, 3, 255));
+    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.4;-0.4;-0.4,half_size=0.3;0.3;0.3")),
+                 Rgba8(1, 2, 3, 255));
     generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.4;0.4;0.4,radius=0.3")), Rgba8(4, 5, 6, 128));
     OctreeView view = std::get<OctreeView>(v->view());
     const std::vector<uint64_t> bricks = buildOctreeBricks(view);
@@ -294,7 +305,8 @@ TEST(OctreeCubeTable, AnswersAsTheDescentFromTheRoot)
     std::mt19937 rng(9);
     std::uniform_int_distribution<int> pos(0, 95);
     for (int i = 0; i < 60; ++i) v->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(uint8_t(i), 3, 4, 255));
-    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.3;-0.2;-0.4,half_size=0.5;0.4;0.3")), Rgba8(1, 2, 3, 255));
+    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.3;-0.2;-0.4,half_size=0.5;0.4;0.3")),
+                 Rgba8(1, 2, 3, 255));
     OctreeView plain = std::get<OctreeView>(v->view());
     const AcceleratedOctree accelerated(plain);
     ASSERT_TRUE(accelerated.table.enabled());
@@ -306,7 +318,9 @@ TEST(OctreeCubeTable, AnswersAsTheDescentFromTheRoot)
         // Mostly neighbours (as a ray walks), sometimes a jump anywhere.
         static int32_t p[3] = {0, 0, 0};
         if (i % 7 == 0) {
-            p[0] = jump(rng); p[1] = jump(rng); p[2] = jump(rng);
+            p[0] = jump(rng);
+            p[1] = jump(rng);
+            p[2] = jump(rng);
         } else {
             const int axis = i % 3;
             p[axis] = std::min(95, std::max(0, p[axis] + ((i / 3) % 2 ? 1 : -1) * (1 + (i % 5))));
@@ -340,7 +354,8 @@ std::unique_ptr<Volume> mixedOctree(int res)
     std::mt19937 rng(11);
     std::uniform_int_distribution<int> pos(0, res - 1);
     for (int i = 0; i < 400; ++i) v->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(uint8_t(i), 9, 200, 255));
-    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.35;-0.3;-0.4,half_size=0.4;0.35;0.3")), Rgba8(1, 2, 3, 255));
+    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.35;-0.3;-0.4,half_size=0.4;0.35;0.3")),
+                 Rgba8(1, 2, 3, 255));
     generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.45;0.4;0.4,radius=0.3")), Rgba8(40, 50, 60, 128));
     return v;
 }
@@ -408,8 +423,8 @@ TEST(OctreeBrickGrid, FirstSpansAreThePlainWalksBitForBit)
         if (i % 3 == 0) ++tieHits;
         if (a.span.value == Rgba8(1, 2, 3, 255)) ++uniformHits;
         const auto where = [&] {
-            return ::testing::Message() << "ray " << ray.origin.x << "," << ray.origin.y << "," << ray.origin.z << " dir "
-                                        << ray.dir.x << "," << ray.dir.y << "," << ray.dir.z;
+            return ::testing::Message() << "ray " << ray.origin.x << "," << ray.origin.y << "," << ray.origin.z
+                                        << " dir " << ray.dir.x << "," << ray.dir.y << "," << ray.dir.z;
         };
         ASSERT_EQ(a.span.voxel, b.span.voxel) << where();
         ASSERT_EQ(a.span.value, b.span.value) << where();
@@ -421,7 +436,7 @@ TEST(OctreeBrickGrid, FirstSpansAreThePlainWalksBitForBit)
         ASSERT_EQ(a.span.enteredAxis, b.span.enteredAxis) << where();
     }
     EXPECT_GT(hits, 4000u) << hits;
-    EXPECT_GT(tieHits, 300u) << tieHits; // rays along lattice directions from lattice points
+    EXPECT_GT(tieHits, 300u) << tieHits;         // rays along lattice directions from lattice points
     EXPECT_GT(uniformHits, 500u) << uniformHits; // the solid block's uniform cells were met, not only bricks
 }
 
@@ -458,7 +473,8 @@ TEST(SkipGrid, TileBeamsStartBeforeEveryRaysFirstVoxel)
                             detail::FirstHitVisitor hit;
                             octree.march(ray, hit);
                             if (!hit.hit) continue;
-                            const float inf = std::max({std::fabs(ray.dir.x), std::fabs(ray.dir.y), std::fabs(ray.dir.z)});
+                            const float inf =
+                                std::max({std::fabs(ray.dir.x), std::fabs(ray.dir.y), std::fabs(ray.dir.z)});
                             ASSERT_LE(start, hit.span.t0 - 0.5f / inf)
                                 << "camera " << camera << " tile " << tile << " pixel " << x << "," << y;
                             nearest = std::min(nearest, hit.span.t0);

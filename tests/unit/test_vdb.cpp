@@ -34,8 +34,8 @@ std::string loadError(const std::string& path, const VdbImportOptions& options =
     return {};
 }
 
-#define REQUIRE_SHARED(var, rel)                                                  \
-    const std::string var = test::sharedData(rel);                                \
+#define REQUIRE_SHARED(var, rel)                                                                                       \
+    const std::string var = test::sharedData(rel);                                                                     \
     if (var.empty()) GTEST_SKIP() << "../shared/data/" << rel << " is not present"
 
 } // namespace

@@ -25,11 +25,14 @@ namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 
-#define REQUIRE_SHARED(var, rel)                                                  \
-    const std::string var = test::sharedData(rel);                                \
+#define REQUIRE_SHARED(var, rel)                                                                                       \
+    const std::string var = test::sharedData(rel);                                                                     \
     if (var.empty()) GTEST_SKIP() << "../shared/data/" << rel << " is not present"
 
-uint64_t key(const Coord& c) { return (uint64_t(uint32_t(c.x)) << 42) | (uint64_t(uint32_t(c.y)) << 21) | uint64_t(uint32_t(c.z)); }
+uint64_t key(const Coord& c)
+{
+    return (uint64_t(uint32_t(c.x)) << 42) | (uint64_t(uint32_t(c.y)) << 21) | uint64_t(uint32_t(c.z));
+}
 
 /// Empty voxels reachable from the grid's corner through face neighbours
 /// (six = true) or through face, edge and corner neighbours (six = false).
@@ -71,21 +74,25 @@ TEST(VoxelizerReference, ConservativeSurfaceMatchesCgalDoIntersectOnTheBunny)
         for (const VoxelRecord& r : voxelizeSurface(mesh, grid, nullptr, 2)) ours.insert(key(r.coord));
         std::unordered_set<uint64_t> exact;
         for (const auto& t : mesh.triangles) {
-            const DVec3 a = grid.xform.worldToIndex(mesh.positions[t[0]]), b = grid.xform.worldToIndex(mesh.positions[t[1]]),
+            const DVec3 a = grid.xform.worldToIndex(mesh.positions[t[0]]),
+                        b = grid.xform.worldToIndex(mesh.positions[t[1]]),
                         c = grid.xform.worldToIndex(mesh.positions[t[2]]);
             const K::Triangle_3 tri(K::Point_3(a.x, a.y, a.z), K::Point_3(b.x, b.y, b.z), K::Point_3(c.x, c.y, c.z));
             if (tri.is_degenerate()) continue;
             const DVec3 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
             for (int x = std::max(0, int(std::floor(lo.x)) - 1); x <= std::min(int(grid.extent.max.x), int(hi.x)); ++x)
-                for (int y = std::max(0, int(std::floor(lo.y)) - 1); y <= std::min(int(grid.extent.max.y), int(hi.y)); ++y)
-                    for (int z = std::max(0, int(std::floor(lo.z)) - 1); z <= std::min(int(grid.extent.max.z), int(hi.z)); ++z)
+                for (int y = std::max(0, int(std::floor(lo.y)) - 1); y <= std::min(int(grid.extent.max.y), int(hi.y));
+                     ++y)
+                    for (int z = std::max(0, int(std::floor(lo.z)) - 1);
+                         z <= std::min(int(grid.extent.max.z), int(hi.z)); ++z)
                         if (CGAL::do_intersect(tri, CGAL::Bbox_3(x, y, z, x + 1, y + 1, z + 1)))
                             exact.insert(key(Coord(x, y, z)));
         }
         size_t missing = 0, extra = 0;
         for (uint64_t k : exact) missing += ours.count(k) ? 0 : 1;
         for (uint64_t k : ours) extra += exact.count(k) ? 0 : 1;
-        std::printf("[ info ] %d^3: %zu voxels touch (CGAL), %zu missing, %zu extra\n", res, exact.size(), missing, extra);
+        std::printf("[ info ] %d^3: %zu voxels touch (CGAL), %zu missing, %zu extra\n", res, exact.size(), missing,
+                    extra);
         EXPECT_EQ(missing, 0u) << res << "^3: voxels CGAL says touch but we did not set";
         EXPECT_LE(double(extra), 1e-4 * double(exact.size())) << res << "^3: " << extra << " extra of " << exact.size();
         EXPECT_GT(exact.size(), size_t(res) * size_t(res)) << "a real surface";
@@ -137,9 +144,11 @@ TEST(VoxelizerReference, ThinModeIsSixSeparatingAndThinner)
     std::printf("[ info ] sphere at 48^3: %zu conservative, %zu thin voxels\n", thick.size(), thin.size());
     EXPECT_LT(double(thin.size()), 0.8 * double(thick.size())) << thin.size() << " vs " << thick.size();
     const Coord centre((grid.extent.max.x + 1) / 2, (grid.extent.max.y + 1) / 2, (grid.extent.max.z + 1) / 2);
-    EXPECT_FALSE(reachesFromCorner(thin, grid.extent, centre, true)) << "a face-connected path leaks through the thin shell";
+    EXPECT_FALSE(reachesFromCorner(thin, grid.extent, centre, true))
+        << "a face-connected path leaks through the thin shell";
     EXPECT_FALSE(reachesFromCorner(thick, grid.extent, centre, false)) << "a path leaks through the conservative shell";
-    EXPECT_TRUE(reachesFromCorner(thin, grid.extent, centre, false)) << "the thin shell is not 26-separating (it is thin)";
+    EXPECT_TRUE(reachesFromCorner(thin, grid.extent, centre, false))
+        << "the thin shell is not 26-separating (it is thin)";
 
     // An axis-aligned plane: exactly one voxel thick in thin mode.
     Mesh quad;
@@ -227,8 +236,8 @@ TEST(VoxelizerReference, ClosedCheckAgreesWithCgalPolygonMeshProcessing)
         ++compared;
         (CGAL::is_closed(sm) ? closedBoth : openBoth)++;
     }
-    std::printf("[ info ] %d meshes compared with CGAL (%d closed, %d open), %d not a polygon mesh for CGAL\n", compared,
-                closedBoth, openBoth, notPolygonMesh);
+    std::printf("[ info ] %d meshes compared with CGAL (%d closed, %d open), %d not a polygon mesh for CGAL\n",
+                compared, closedBoth, openBoth, notPolygonMesh);
     EXPECT_GE(compared, 5);
     EXPECT_GE(closedBoth, 1);
     EXPECT_GE(openBoth, 1);

@@ -85,8 +85,7 @@ openvdb::Int32Grid::Ptr importForeignGrid(const openvdb::GridBase::Ptr& grid, co
     }
     if (levelSet)
         note = options.levelSetInterior ? "level set: interior voxels" : "level set: voxels on the zero crossing";
-    else
-        note = "fog volume: alpha = density";
+    else note = "fog volume: alpha = density";
     VDBVOX_CHECK(out->activeVoxelCount() > 0, where, " yields no voxels (",
                  levelSet ? "the level set has no surface voxels" : "every density is zero", ")");
     return out;

@@ -30,7 +30,10 @@ namespace vdbvox {
 
 namespace {
 
-openvdb::Coord toVdb(const Coord& c) { return openvdb::Coord(c.x, c.y, c.z); }
+openvdb::Coord toVdb(const Coord& c)
+{
+    return openvdb::Coord(c.x, c.y, c.z);
+}
 
 void requireInside(const CoordBBox& extent, const Coord& c)
 {
@@ -67,8 +70,9 @@ openvdb::math::Transform::Ptr toOpenVdbTransform(const Transform& xform)
 
 Transform fromOpenVdbTransform(const openvdb::math::Transform& t, const std::string& where)
 {
-    VDBVOX_CHECK(t.isLinear(), where, ": the grid's transform is not linear (e.g. a frustum), which vdbvox cannot "
-                                      "voxelize");
+    VDBVOX_CHECK(t.isLinear(), where,
+                 ": the grid's transform is not linear (e.g. a frustum), which vdbvox cannot "
+                 "voxelize");
     VDBVOX_CHECK(t.hasUniformScale(), where, ": the grid's voxels are not cubes (non-uniform voxel size ",
                  t.voxelSize().x(), " x ", t.voxelSize().y(), " x ", t.voxelSize().z(), "); resample it first");
     const openvdb::Vec3d size = t.voxelSize();
@@ -93,7 +97,10 @@ VdbVolume::VdbVolume(std::unique_ptr<Impl> impl) : mImpl(std::move(impl)) {}
 
 VdbVolume::~VdbVolume() = default;
 
-CoordBBox VdbVolume::extent() const { return mImpl->extent; }
+CoordBBox VdbVolume::extent() const
+{
+    return mImpl->extent;
+}
 
 CoordBBox VdbVolume::bounds() const
 {
@@ -108,7 +115,10 @@ CoordBBox VdbVolume::bounds() const
     return mImpl->bounds;
 }
 
-uint64_t VdbVolume::activeVoxelCount() const { return mImpl->grid->activeVoxelCount(); }
+uint64_t VdbVolume::activeVoxelCount() const
+{
+    return mImpl->grid->activeVoxelCount();
+}
 
 Rgba8 VdbVolume::getVoxel(const Coord& c) const
 {
@@ -180,7 +190,10 @@ void VdbVolume::forEachActive(const std::function<void(const Coord&, Rgba8)>& fn
     }
 }
 
-size_t VdbVolume::memoryBytes() const { return size_t(mImpl->grid->memUsage()); }
+size_t VdbVolume::memoryBytes() const
+{
+    return size_t(mImpl->grid->memUsage());
+}
 
 namespace {
 
@@ -245,12 +258,10 @@ void VdbVolume::save(const std::string& path) const
     openvdb::tools::pruneInactive(colour->tree());
     colour->setName(kColourGridName);
     colour->insertMeta(kEncodingKey, openvdb::StringMetadata(kEncodingValue));
-    colour->insertMeta("vdbvox_extent_min", openvdb::Vec3IMetadata(openvdb::Vec3i(mImpl->extent.min.x,
-                                                                                   mImpl->extent.min.y,
-                                                                                   mImpl->extent.min.z)));
-    colour->insertMeta("vdbvox_extent_max", openvdb::Vec3IMetadata(openvdb::Vec3i(mImpl->extent.max.x,
-                                                                                   mImpl->extent.max.y,
-                                                                                   mImpl->extent.max.z)));
+    colour->insertMeta("vdbvox_extent_min", openvdb::Vec3IMetadata(openvdb::Vec3i(
+                                                mImpl->extent.min.x, mImpl->extent.min.y, mImpl->extent.min.z)));
+    colour->insertMeta("vdbvox_extent_max", openvdb::Vec3IMetadata(openvdb::Vec3i(
+                                                mImpl->extent.max.x, mImpl->extent.max.y, mImpl->extent.max.z)));
     colour->setSaveFloatAsHalf(false);
     // Density (alpha in 0..1) on the same topology, so Houdini and Blender
     // show a fog: leaf by leaf in parallel (each density leaf reads the
@@ -370,11 +381,13 @@ std::unique_ptr<VdbVolume> VdbVolume::loadNanoVdb(const std::string& path)
     openvdb::GridBase::Ptr grid;
     std::string note;
     if (const auto* g = handle.grid<int32_t>()) {
-        VDBVOX_CHECK(nanovdb::isValid(*g, true, false), path, ": the NanoVDB grid fails validation (checksum or node "
-                                                              "layout): the file is damaged");
+        VDBVOX_CHECK(nanovdb::isValid(*g, true, false), path,
+                     ": the NanoVDB grid fails validation (checksum or node "
+                     "layout): the file is damaged");
         grid = nanovdb::nanoToOpenVDB(*g);
     } else if (const auto* f = handle.grid<float>()) {
-        VDBVOX_CHECK(nanovdb::isValid(*f, true, false), path, ": the NanoVDB grid fails validation: the file is damaged");
+        VDBVOX_CHECK(nanovdb::isValid(*f, true, false), path,
+                     ": the NanoVDB grid fails validation: the file is damaged");
         grid = nanovdb::nanoToOpenVDB(*f);
     } else {
         throw Error(path + ": the NanoVDB grid holds " + nanovdb::toStr(handle.gridMetaData()->gridType()) +
@@ -431,7 +444,8 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
             if (g->isType<openvdb::Int32Grid>() && g->getName() == kColourGridName) chosen = g;
         if (!chosen)
             for (const auto& g : *grids)
-                if (g->isType<openvdb::FloatGrid>() || g->isType<openvdb::DoubleGrid>() || g->isType<openvdb::Int32Grid>()) {
+                if (g->isType<openvdb::FloatGrid>() || g->isType<openvdb::DoubleGrid>() ||
+                    g->isType<openvdb::Int32Grid>()) {
                     chosen = g;
                     break;
                 }
@@ -454,7 +468,8 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
 
     auto impl = std::make_unique<Impl>();
     const Transform xform = fromOpenVdbTransform(chosen->transform(), where);
-    const bool ours = chosen->isType<openvdb::Int32Grid>() && chosen->getMetadata<openvdb::StringMetadata>(kEncodingKey);
+    const bool ours =
+        chosen->isType<openvdb::Int32Grid>() && chosen->getMetadata<openvdb::StringMetadata>(kEncodingKey);
     if (ours) {
         adoptColourGrid(*impl, openvdb::gridPtrCast<openvdb::Int32Grid>(chosen));
     } else {
@@ -502,7 +517,9 @@ void registerVdbBackend(BackendRegistry& registry)
     n.extensions = {".nvdb"};
     n.canRead = &VdbVolume::isNanoVdbFile;
     n.storage = VdbVolume::kName;
-    n.open = [](const std::string& path, const OpenOptions&) -> std::unique_ptr<Volume> { return VdbVolume::loadNanoVdb(path); };
+    n.open = [](const std::string& path, const OpenOptions&) -> std::unique_ptr<Volume> {
+        return VdbVolume::loadNanoVdb(path);
+    };
     n.estimateBytes = &VdbVolume::estimateBytes;
     n.write = [](const Volume& volume, const std::string& path) {
         if (const auto* v = dynamic_cast<const VdbVolume*>(&volume)) {

@@ -18,14 +18,8 @@ struct Coord {
     VDBVOX_HOSTDEV constexpr Coord() = default;
     VDBVOX_HOSTDEV constexpr Coord(int32_t xx, int32_t yy, int32_t zz) : x(xx), y(yy), z(zz) {}
 
-    VDBVOX_HOSTDEV constexpr int32_t operator[](int axis) const
-    {
-        return axis == 0 ? x : (axis == 1 ? y : z);
-    }
-    VDBVOX_HOSTDEV constexpr bool operator==(const Coord& o) const
-    {
-        return x == o.x && y == o.y && z == o.z;
-    }
+    VDBVOX_HOSTDEV constexpr int32_t operator[](int axis) const { return axis == 0 ? x : (axis == 1 ? y : z); }
+    VDBVOX_HOSTDEV constexpr bool operator==(const Coord& o) const { return x == o.x && y == o.y && z == o.z; }
     VDBVOX_HOSTDEV constexpr bool operator!=(const Coord& o) const { return !(*this == o); }
     /// Lexicographic (x, then y, then z): the order of sorted voxel batches.
     VDBVOX_HOSTDEV constexpr bool operator<(const Coord& o) const
@@ -49,10 +43,7 @@ struct CoordBBox {
         return CoordBBox(Coord(0, 0, 0), Coord(nx - 1, ny - 1, nz - 1));
     }
 
-    VDBVOX_HOSTDEV constexpr bool empty() const
-    {
-        return min.x > max.x || min.y > max.y || min.z > max.z;
-    }
+    VDBVOX_HOSTDEV constexpr bool empty() const { return min.x > max.x || min.y > max.y || min.z > max.z; }
     VDBVOX_HOSTDEV constexpr int64_t dim(int axis) const
     {
         return empty() ? 0 : int64_t(max[axis]) - int64_t(min[axis]) + 1;
@@ -60,8 +51,7 @@ struct CoordBBox {
     VDBVOX_HOSTDEV constexpr int64_t volume() const { return dim(0) * dim(1) * dim(2); }
     VDBVOX_HOSTDEV constexpr bool contains(const Coord& c) const
     {
-        return c.x >= min.x && c.x <= max.x && c.y >= min.y && c.y <= max.y && c.z >= min.z &&
-               c.z <= max.z;
+        return c.x >= min.x && c.x <= max.x && c.y >= min.y && c.y <= max.y && c.z >= min.z && c.z <= max.z;
     }
     /// Grows the box to include c.
     VDBVOX_HOSTDEV void expand(const Coord& c)

@@ -42,7 +42,7 @@ std::string concat(const Parts&... parts)
 } // namespace vdbvox
 
 /// Always-on check: throws vdbvox::Error built from the streamed message parts.
-#define VDBVOX_CHECK(cond, ...)                                                  \
-    do {                                                                         \
-        if (!(cond)) throw ::vdbvox::Error(::vdbvox::detail::concat(__VA_ARGS__)); \
+#define VDBVOX_CHECK(cond, ...)                                                                                        \
+    do {                                                                                                               \
+        if (!(cond)) throw ::vdbvox::Error(::vdbvox::detail::concat(__VA_ARGS__));                                     \
     } while (false)

@@ -23,8 +23,7 @@ struct Ray {
 /// Clips [ray.tmin, ray.tmax] to the axis-aligned box [lo, hi]; false if it misses.
 /// Division by a zero direction component gives +-inf, which the min/max logic
 /// handles (IEEE), except for the 0*inf case guarded below.
-VDBVOX_HOSTDEV inline bool clipRayToBox(const Ray& ray, const Vec3& lo, const Vec3& hi, float& t0,
-                                        float& t1)
+VDBVOX_HOSTDEV inline bool clipRayToBox(const Ray& ray, const Vec3& lo, const Vec3& hi, float& t0, float& t1)
 {
     t0 = ray.tmin;
     t1 = ray.tmax;

@@ -180,8 +180,7 @@ struct LitAccumulateVisitor {
     float transmittance = 1.0f;
     VDBVOX_HOSTDEV LitAccumulateVisitor(const View& v, const FrameParams& f, const Ray& r, uint32_t& s)
         : view(v), fp(f), ray(r), steps(s)
-    {
-    }
+    {}
     VDBVOX_HOSTDEV bool operator()(const Span& s)
     {
         const float a = s.value.af();
@@ -224,8 +223,7 @@ struct MaxVisitor {
     Rgba8 value;
     VDBVOX_HOSTDEV bool operator()(const Span& s)
     {
-        const float lum = (0.2126f * s.value.rf() + 0.7152f * s.value.gf() + 0.0722f * s.value.bf()) *
-                          s.value.af();
+        const float lum = (0.2126f * s.value.rf() + 0.7152f * s.value.gf() + 0.0722f * s.value.bf()) * s.value.af();
         if (lum > best) {
             best = lum;
             value = s.value;

@@ -32,7 +32,7 @@ struct RenderSettings {
     std::vector<PointLight> lights; ///< world space
     RenderMode mode = RenderMode::First;
     bool shadows = false;
-    bool gradientNormals = false;   ///< smooth normals from neighbour occupancy instead of the cube face
+    bool gradientNormals = false; ///< smooth normals from neighbour occupancy instead of the cube face
     Vec3 ambient{0.15f, 0.15f, 0.15f};
     Vec4 background{0.0f, 0.0f, 0.0f, 0.0f};
     float opacityThreshold = 0.99f; ///< accumulate: stop once opacity reaches it
@@ -40,7 +40,7 @@ struct RenderSettings {
     int tileSize = 16;              ///< CPU tile edge in pixels
     int blockWidth = 16;            ///< CUDA thread-block shape in pixels
     int blockHeight = 8;
-    bool keepStepImage = false;     ///< fill RenderResult::steps (for heatmaps)
+    bool keepStepImage = false; ///< fill RenderResult::steps (for heatmaps)
     /// Per-frame render acceleration for the hierarchical views, derived from
     /// the structure: the empty-space skip grid (views/skip_grid.h) for octree
     /// and NanoVDB, occupancy bricks and the cube table for the octree
@@ -67,7 +67,7 @@ struct RenderResult {
     // reported on its own.
     uint64_t skipGridBytes = 0;
     int skipGridCell = 0;
-    uint64_t brickBytes = 0; ///< octree occupancy bricks and cube table (octree_bricks.h)
+    uint64_t brickBytes = 0;      ///< octree occupancy bricks and cube table (octree_bricks.h)
     uint64_t startDepthBytes = 0; ///< per-block start depths (start_depth.h)
     double accelerationMilliseconds = 0.0;
 

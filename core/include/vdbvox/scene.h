@@ -101,7 +101,8 @@ Scene parseSceneText(const std::string& text, const std::string& name, const Col
 /// Besides the shape's parameters a spec takes op=union|intersection|difference,
 /// color=r;g;b[;a], palette=NAME, by=x|y|z|height|radius|density, range=lo;hi.
 /// Errors throw UsageError naming the spec.
-std::shared_ptr<const SceneNode> parseShapeSpecs(const std::vector<std::string>& specs, const Colouring& defaultColouring);
+std::shared_ptr<const SceneNode> parseShapeSpecs(const std::vector<std::string>& specs,
+                                                 const Colouring& defaultColouring);
 
 /// Sets every voxel of `volume.extent()` whose centre is inside `scene` to the
 /// scene's colour there; with `erase`, clears them instead.  Parallel over

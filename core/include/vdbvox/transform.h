@@ -27,10 +27,7 @@ public:
     DVec3 indexToWorld(const DVec3& index) const { return mOrigin + index * mVoxelSize; }
     DVec3 worldToIndex(const DVec3& world) const { return (world - mOrigin) / mVoxelSize; }
     /// World position of a voxel's centre.
-    DVec3 voxelCenter(const Coord& c) const
-    {
-        return indexToWorld(DVec3(c.x + 0.5, c.y + 0.5, c.z + 0.5));
-    }
+    DVec3 voxelCenter(const Coord& c) const { return indexToWorld(DVec3(c.x + 0.5, c.y + 0.5, c.z + 0.5)); }
     /// World-space box of an inclusive index box (outer faces of its voxels).
     void worldBounds(const CoordBBox& box, DVec3& lo, DVec3& hi) const
     {
@@ -38,10 +35,7 @@ public:
         hi = indexToWorld(DVec3(box.max.x + 1.0, box.max.y + 1.0, box.max.z + 1.0));
     }
 
-    bool operator==(const Transform& o) const
-    {
-        return mVoxelSize == o.mVoxelSize && mOrigin == o.mOrigin;
-    }
+    bool operator==(const Transform& o) const { return mVoxelSize == o.mVoxelSize && mOrigin == o.mOrigin; }
 
 private:
     double mVoxelSize = 1.0;

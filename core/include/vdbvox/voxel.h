@@ -20,8 +20,7 @@ public:
     VDBVOX_HOSTDEV constexpr explicit Rgba8(uint32_t packed) : mPacked(packed) {}
     VDBVOX_HOSTDEV constexpr Rgba8(uint8_t r, uint8_t g, uint8_t b, uint8_t a)
         : mPacked((uint32_t(r) << 24) | (uint32_t(g) << 16) | (uint32_t(b) << 8) | uint32_t(a))
-    {
-    }
+    {}
 
     /// Builds a voxel from channels in [0,1] (clamped, rounded to nearest).
     VDBVOX_HOSTDEV static Rgba8 fromFloat(float r, float g, float b, float a)

@@ -56,8 +56,9 @@ enum class SurfaceMode {
 /// Colour: the triangle's texture at the point nearest the voxel centre
 /// (map_Kd with texture coordinates), else its material's Kd, else its vertex
 /// colours at that point, else kDefaultMeshColour.
-std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats = nullptr,
-                                         int threads = 0, SurfaceMode mode = SurfaceMode::Conservative);
+std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& placement,
+                                         VoxelizeStats* stats = nullptr, int threads = 0,
+                                         SurfaceMode mode = SurfaceMode::Conservative);
 
 } // namespace vdbvox
 
@@ -65,7 +66,7 @@ namespace vdbvox {
 
 /// Where a mesh fails to bound a volume (empty when it is closed).
 struct ClosedMeshCheck {
-    uint64_t boundaryEdges = 0;   ///< edges used by one triangle
+    uint64_t boundaryEdges = 0;    ///< edges used by one triangle
     uint64_t nonManifoldEdges = 0; ///< edges used by more than two
     /// Edges whose two triangles run along them in the same direction: the
     /// neighbours' windings disagree, so "inside" is not defined consistently.

@@ -22,8 +22,8 @@ namespace vdbvox {
 
 /// How foreign .vdb grids become voxels.
 struct VdbImportOptions {
-    std::string gridName;                    ///< "" = the first usable grid; "#N" = the N-th grid (0-based)
-    bool levelSetInterior = false;           ///< level sets: fill the inside instead of the surface band
+    std::string gridName;                     ///< "" = the first usable grid; "#N" = the N-th grid (0-based)
+    bool levelSetInterior = false;            ///< level sets: fill the inside instead of the surface band
     Rgba8 colour = Rgba8(200, 200, 200, 255); ///< colour for fog and level-set voxels (alpha from density for fog)
 };
 

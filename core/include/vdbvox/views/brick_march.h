@@ -70,8 +70,9 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
     bool voxelKnown = true;
     // The crossings of the cube or voxel face ahead of index c on axis a.
     auto cubeFace = [&](int a, int32_t c) {
-        return r.d[a] == 0.0f ? FLT_MAX
-                            : faceCrossing(float(grid.origin[a] + (c + (step[a] > 0 ? 1 : 0)) * kSide), r.o[a], r.inv[a]);
+        return r.d[a] == 0.0f
+                   ? FLT_MAX
+                   : faceCrossing(float(grid.origin[a] + (c + (step[a] > 0 ? 1 : 0)) * kSide), r.o[a], r.inv[a]);
     };
     auto voxelFace = [&](int a, int32_t v) {
         return r.d[a] == 0.0f ? FLT_MAX : faceCrossing(float(step[a] > 0 ? v + 1 : v), r.o[a], r.inv[a]);
@@ -101,7 +102,8 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
             // voxel on the other axes, as the voxel DDA would be there.
             for (int a = 0; a < 3; ++a) {
                 if (a != enteredAxis && r.d[a] != 0.0f)
-                    p[a] = voxelAtCrossing(r.o[a], r.d[a], r.inv[a], t, a < enteredAxis, corner[a], corner[a] + kSide - 1);
+                    p[a] =
+                        voxelAtCrossing(r.o[a], r.d[a], r.inv[a], t, a < enteredAxis, corner[a], corner[a] + kSide - 1);
                 voxelExit[a] = voxelFace(a, p[a]);
             }
             voxelKnown = true;

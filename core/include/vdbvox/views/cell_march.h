@@ -32,7 +32,7 @@ namespace vdbvox {
 /// its faces, written to p.  Returns the axis of the face the ray entered
 /// through, or -1 when it starts inside the box.
 VDBVOX_HOSTDEV inline int8_t boxEntryVoxel(const Ray& ray, const float o[3], const float d[3], const float inv[3],
-                                          const int32_t amin[3], const int32_t amax[3], float t, int32_t p[3])
+                                           const int32_t amin[3], const int32_t amax[3], float t, int32_t p[3])
 {
     int8_t enteredAxis = -1;
     float bestEntry = -FLT_MAX;
@@ -57,7 +57,7 @@ VDBVOX_HOSTDEV inline int8_t boxEntryVoxel(const Ray& ray, const float o[3], con
 /// and those at tExit exactly when this axis is the lower one (`lowerAxis`:
 /// lower axes win ties).  A rounded guess, corrected face by face.
 VDBVOX_HOSTDEV VDBVOX_FORCEINLINE int32_t voxelAtCrossing(float oa, float da, float ia, float tExit, bool lowerAxis,
-                                                         int32_t lo, int32_t hi)
+                                                          int32_t lo, int32_t hi)
 {
     int32_t g = int32_t(floorf(oa + da * tExit));
     g = g < lo ? lo : (g > hi ? hi : g);
@@ -127,7 +127,7 @@ VDBVOX_HOSTDEV VDBVOX_FORCEINLINE float cellExit(const BoxedRay& r, const int32_
 /// it has crossed every face of axis a earlier than tExit, and those at tExit
 /// exactly when a < exitAxis (lower axes win ties).
 VDBVOX_HOSTDEV VDBVOX_FORCEINLINE void neighbourVoxel(const BoxedRay& r, const int32_t cell[3], int32_t size,
-                                                     const int32_t p[3], float tExit, int exitAxis, int32_t q[3])
+                                                      const int32_t p[3], float tExit, int exitAxis, int32_t q[3])
 {
     for (int a = 0; a < 3; ++a) {
         if (a == exitAxis) {

@@ -57,8 +57,8 @@ struct DenseView {
         uint32_t steps = 0;
         while (dda.t < t1) {
             ++steps;
-            const Rgba8 v = Rgba8(data[(int64_t(dda.c[2] - origin.z) * ny + (dda.c[1] - origin.y)) * nx +
-                                       (dda.c[0] - origin.x)]);
+            const Rgba8 v =
+                Rgba8(data[(int64_t(dda.c[2] - origin.z) * ny + (dda.c[1] - origin.y)) * nx + (dda.c[0] - origin.x)]);
             const float tNext = dda.nextT() < t1 ? dda.nextT() : t1;
             if (!v.isEmpty()) {
                 Span s{dda.t, tNext, v, dda.enteredAxis, Coord(dda.c[0], dda.c[1], dda.c[2])};

@@ -53,7 +53,7 @@ struct OctreeCubeTable {
     static constexpr uint8_t kCubeNode = 0x80;
     const uint32_t* value = nullptr; ///< per cube, dims[0] fastest: node index or colour
     const uint8_t* kind = nullptr;
-    int32_t origin[3] = {0, 0, 0};   ///< voxel at the corner of cube (0,0,0)
+    int32_t origin[3] = {0, 0, 0}; ///< voxel at the corner of cube (0,0,0)
     int32_t dims[3] = {0, 0, 0};
 };
 
@@ -233,8 +233,8 @@ struct OctreeView {
     struct Walker {
         const OctreeView& tree;
         uint32_t stack[kOctreeMaxDepth + 1];
-        int level;      ///< stack[level] contains `last`
-        int32_t last[3]; ///< previous voxel, relative to the cube
+        int level;             ///< stack[level] contains `last`
+        int32_t last[3];       ///< previous voxel, relative to the cube
         int32_t gridOrigin[3]; ///< cells align to the cube's corner
         static constexpr bool kBricks = true;
         bool brick = false; ///< the last cellAt() stopped at the level-3 node stack[3]
@@ -355,7 +355,10 @@ struct OctreeView {
             const uint64_t word = tree.brickMasks[uint64_t(node) * kOctreeBrickWords + uint64_t(rel[2])];
             return ((word >> (rel[0] + 8 * rel[1])) & 1u) != 0u;
         }
-        VDBVOX_HOSTDEV uint32_t colour(uint32_t node, const int32_t rel[3]) const { return tree.brickColour(node, rel); }
+        VDBVOX_HOSTDEV uint32_t colour(uint32_t node, const int32_t rel[3]) const
+        {
+            return tree.brickColour(node, rel);
+        }
     };
     static_assert(OctreeCubeTable::kCubeNode == kBrickCube && kOctreeBrickLevel == kBrickLog2);
 

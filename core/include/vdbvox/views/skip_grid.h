@@ -85,7 +85,7 @@ struct SkipGridView {
             int32_t idx[3];
             for (int a = 0; a < 3; ++a) {
                 const int32_t v = int32_t(floorf(o[a] + d[a] * t)) - origin[a];
-                idx[a] = v >> log2Cell; // arithmetic shift: floor division for negatives too
+                idx[a] = v >> log2Cell;                   // arithmetic shift: floor division for negatives too
                 if (v < 0 || idx[a] >= dims[a]) return t; // outside the grid: no knowledge, no jump
             }
             const uint32_t D = distance[(int64_t(idx[2]) * dims[1] + idx[1]) * dims[0] + idx[0]];
