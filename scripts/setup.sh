@@ -4,6 +4,7 @@
 # Installs every Debian package vdbvox needs (idempotent: packages already
 # present are not touched and apt is not even consulted), then configures and
 # builds a Release build in build/ (override with VDBVOX_BUILD_DIR).
+# `scripts/setup.sh --packages-only` stops after the packages.
 #
 # Environment:
 #   VDBVOX_BUILD_DIR   build folder (default: <repo>/build)
@@ -25,8 +26,8 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev
   libopenimageio-dev libglm-dev libembree-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
-  libopenvdb-tools python3-matplotlib
-  clang libclang-rt-14-dev llvm-14
+  libopenvdb-tools python3-matplotlib graphviz
+  clang libclang-rt-14-dev llvm-14 clang-format
 )
 
 install_packages() {
@@ -55,6 +56,7 @@ if [ "${VDBVOX_SKIP_APT:-0}" != "1" ]; then
     echo "setup: not a Debian system; install the packages listed in $0 yourself" >&2
   fi
 fi
+if [ "${1:-}" = "--packages-only" ]; then exit 0; fi
 
 launcher=()
 # Paths under the checkout hash relative, so a clone elsewhere (CI's fresh
