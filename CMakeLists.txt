@@ -1,7 +1,9 @@
 # vdbvox — sparse voxel toolkit: mesh/procedural -> voxels -> backends -> renderers.
 #
-# One target per folder, explicit source lists, one arrow direction:
-#   tools -> (vdb_backend, octree_backend, cuda) -> core
+# One target per concern (core/<concern>/), explicit source lists, one arrow
+# direction: tools -> (vdb_backend, octree_backend, cuda) -> core concerns,
+# and inside core from render down to base (core/CMakeLists.txt).  The graph
+# is checked by tests/architecture and drawn in docs/architecture.svg.
 cmake_minimum_required(VERSION 3.22)
 
 project(vdbvox VERSION 0.1.0 LANGUAGES CXX
@@ -53,20 +55,21 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 # --- third-party packages (all Debian 12) ------------------------------------
-find_package(Threads REQUIRED)
-find_package(TBB REQUIRED)
-find_package(glm REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
+# Found once here; each is linked only by the target named beside it.
+find_package(Threads REQUIRED)               # vdbvox_base
+find_package(TBB REQUIRED)                   # vdbvox_base
+find_package(glm REQUIRED)                   # vdbvox_base
+find_package(CLI11 REQUIRED)                 # the vdbvox executable
+find_package(nlohmann_json 3 REQUIRED)       # vdbvox_procedural (scene files), tools, benchmarks
 # OpenImageIO's CMake config hard-codes OpenCV paths; pkg-config works.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)  # the image plugin module only
 # OpenVDB ships only a Find module, outside CMake's default search path.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
-find_package(OpenVDB REQUIRED COMPONENTS openvdb nanovdb)
+find_package(OpenVDB REQUIRED COMPONENTS openvdb)  # vdbvox_vdb only
 # CGAL 5 is header-only; its exact predicates decide the solid voxelizer's ties.
-find_package(CGAL REQUIRED)
-find_package(embree 3 REQUIRED)
+find_package(CGAL REQUIRED)                  # vdbvox_mesh_solid only
+find_package(embree 3 REQUIRED)              # vdbvox_render_embree only
 
 vdbvox_warnings_target(vdbvox_warnings)
 # x86-64-v2 (SSE4.2 + POPCNT, every x86-64 CPU since about 2009): the octree's
@@ -125,6 +128,11 @@ endif()
 if(VDBVOX_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+# The build-order-only edges, for scripts/architecture.py (see vdbvox_build_before).
+get_property(_vdbvox_order_only GLOBAL PROPERTY VDBVOX_ORDER_ONLY_EDGES)
+string(REPLACE ";" "\n" _vdbvox_order_only "${_vdbvox_order_only}")
+file(WRITE ${CMAKE_BINARY_DIR}/vdbvox-order-only-edges.txt "${_vdbvox_order_only}\n")
 
 message(STATUS "vdbvox ${PROJECT_VERSION}: CUDA=${VDBVOX_WITH_CUDA} tests=${VDBVOX_BUILD_TESTS} "
                "benchmarks=${VDBVOX_BUILD_BENCHMARKS} type=${CMAKE_BUILD_TYPE}")

@@ -27,7 +27,8 @@ endfunction()
 function(vdbvox_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "ARGS" ${ARGN})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE vdbvox_backends nlohmann_json::nlohmann_json vdbvox_warnings)
+  target_link_libraries(${name} PRIVATE vdbvox_backends vdbvox_mesh vdbvox_procedural vdbvox_render vdbvox_render_embree
+                        nlohmann_json::nlohmann_json vdbvox_warnings)
   vdbvox_register_benchmark(${name} COMMAND ${name} ${ARG_ARGS})
 endfunction()
 
@@ -49,7 +50,9 @@ target_link_libraries(bench_decimation PRIVATE CGAL::CGAL)
 # E4: CPU vs CUDA (Table 4.8); without a device it records why it skipped.
 if(VDBVOX_WITH_CUDA)
   add_executable(bench_gpu bench_gpu.cpp)
-  target_link_libraries(bench_gpu PRIVATE vdbvox_backends vdbvox_cuda nlohmann_json::nlohmann_json vdbvox_warnings)
+  # No backend with a third-party library: it runs in the bare device bundle.
+  target_link_libraries(bench_gpu PRIVATE vdbvox_volume vdbvox_octree vdbvox_nanovdb vdbvox_procedural vdbvox_render
+                        vdbvox_cuda nlohmann_json::nlohmann_json vdbvox_warnings)
   vdbvox_register_benchmark(bench_gpu COMMAND bench_gpu)
   set_property(TEST bench_gpu bench_gpu_quick APPEND PROPERTY LABELS gpu)
 endif()

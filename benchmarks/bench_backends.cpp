@@ -8,10 +8,12 @@
 
 #include "backends.h"
 
-#include "vdbvox/cpu_renderer.h"
-#include "vdbvox/dense_volume.h"
-#include "vdbvox/procedural.h"
-#include "vdbvox/registry.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/volume/dense_volume.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/render/framing.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/procedural/generate.h"
 
 #include <cstdio>
 #include <memory>
@@ -53,8 +55,8 @@ int main(int argc, char** argv)
         staging.forEachActive([&](const Coord& c, Rgba8 v) { voxels.push_back({c, v}); });
 
         RenderSettings settings;
-        settings.camera = autoFrameCamera(staging, width, height, 45.0);
-        settings.lights = {autoLight(staging, settings.camera)};
+        settings.camera = autoFrameCamera(staging.worldBounds(), width, height, 45.0);
+        settings.lights = {autoLight(staging.worldBounds(), settings.camera)};
         settings.threads = threads;
 
         std::vector<Vec4> referenceImage;
@@ -70,8 +72,8 @@ int main(int argc, char** argv)
                 1, reps);
             bench::require(volume->activeVoxelCount() == voxels.size(), name + " lost voxels");
             RenderResult result;
-            const bench::Timing render =
-                bench::measure([&] { result = CpuRenderer().render(*volume, settings); }, 1, reps);
+            const bench::Timing render = bench::measure(
+                [&] { result = CpuRenderer().render(volume->view(), volume->transform(), settings); }, 1, reps);
             if (referenceImage.empty()) referenceImage = result.image.pixels();
             bench::require(result.image.pixels() == referenceImage, name + " image differs from the first backend's");
             const double mrays = double(result.rays) / (render.medianMs * 1e-3) * 1e-6;

@@ -9,11 +9,13 @@
 
 #include "backends.h"
 
-#include "vdbvox/cpu_renderer.h"
-#include "vdbvox/embree_renderer.h"
-#include "vdbvox/mesh.h"
-#include "vdbvox/registry.h"
-#include "vdbvox/voxelizer.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/render/embree/embree_renderer.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/mesh/voxelizer.h"
+#include "vdbvox/mesh/mesh_io.h"
+#include "vdbvox/render/framing.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -64,13 +66,14 @@ int main(int argc, char** argv)
                 1, reps);
             bench::require(volume->activeVoxelCount() == voxels.size(), name + " lost voxels");
             if (reference.empty()) {
-                s.camera = autoFrameCamera(*volume, width, height, 40.0);
-                s.lights = {autoLight(*volume, s.camera)};
+                s.camera = autoFrameCamera(volume->worldBounds(), width, height, 40.0);
+                s.lights = {autoLight(volume->worldBounds(), s.camera)};
                 s.threads = threads;
             }
             RenderResult r;
             s.shadows = false;
-            const bench::Timing render = bench::measure([&] { r = CpuRenderer().render(*volume, s); }, 1, reps);
+            const bench::Timing render =
+                bench::measure([&] { r = CpuRenderer().render(volume->view(), volume->transform(), s); }, 1, reps);
             if (reference.empty()) reference = r.image.pixels();
             bench::require(r.image.pixels() == reference, name + " image differs");
             const uint64_t accelerationBytes = r.skipGridBytes + r.brickBytes + r.startDepthBytes;
@@ -79,14 +82,18 @@ int main(int argc, char** argv)
             bench::Cell walkOnly;
             if (accelerationBytes > 0) {
                 s.acceleration = false;
-                walkOnly = bench::measure([&] { r = CpuRenderer().render(*volume, s); }, 1, reps).medianMs;
+                walkOnly =
+                    bench::measure([&] { r = CpuRenderer().render(volume->view(), volume->transform(), s); }, 1, reps)
+                        .medianMs;
                 bench::require(r.image.pixels() == reference, name + " image without acceleration differs");
                 s.acceleration = true;
             }
             double shadowMs = 0.0;
             if (res == 512 || quick) {
                 s.shadows = true;
-                shadowMs = bench::measure([&] { r = CpuRenderer().render(*volume, s); }, 1, reps).medianMs;
+                shadowMs =
+                    bench::measure([&] { r = CpuRenderer().render(volume->view(), volume->transform(), s); }, 1, reps)
+                        .medianMs;
             }
             table.row({(long long)res, (long long)voxels.size(), vox.medianMs, name, build.medianMs,
                        build.spreadPercent(), (long long)volume->memoryBytes(),
@@ -100,8 +107,8 @@ int main(int argc, char** argv)
         DVec3 lo, hi;
         mesh.bounds(lo, hi);
         RenderSettings s;
-        s.camera = autoFrameCamera(lo, hi, width, height, 40.0);
-        s.lights = {autoLight(lo, hi, s.camera)};
+        s.camera = autoFrameCamera({lo, hi}, width, height, 40.0);
+        s.lights = {autoLight({lo, hi}, s.camera)};
         s.threads = threads;
         const EmbreeRenderer embree(mesh);
         RenderResult r;

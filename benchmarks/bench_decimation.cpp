@@ -7,8 +7,9 @@
 // Runs on: host.   Usage: bench_decimation DATA_DIR [--quick]
 #include "bench_results.h"
 
-#include "vdbvox/mesh.h"
-#include "vdbvox/voxelizer.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/mesh/voxelizer.h"
+#include "vdbvox/mesh/mesh_io.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>

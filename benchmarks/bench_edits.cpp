@@ -12,10 +12,13 @@
 
 #include "backends.h"
 
-#include "vdbvox/animation.h"
-#include "vdbvox/cpu_renderer.h"
-#include "vdbvox/registry.h"
-#include "vdbvox/scene.h"
+#include "vdbvox/procedural/animation.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/render/framing.h"
+#include "vdbvox/procedural/palette.h"
+#include "vdbvox/procedural/shape_spec.h"
+#include "vdbvox/procedural/generate.h"
 
 #include <cstdio>
 #include <memory>
@@ -63,8 +66,8 @@ int main(int argc, char** argv)
         const double buildMs = sw.milliseconds();
 
         RenderSettings settings;
-        settings.camera = autoFrameCamera(DVec3(-1.0), DVec3(1.0), 640, 360, 45.0);
-        settings.lights = {autoLight(DVec3(-1.0), DVec3(1.0), settings.camera)};
+        settings.camera = autoFrameCamera({DVec3(-1.0), DVec3(1.0)}, 640, 360, 45.0);
+        settings.lights = {autoLight({DVec3(-1.0), DVec3(1.0)}, settings.camera)};
         settings.threads = threads;
         std::vector<double> editMs, viewMs, renderMs;
         for (int f = 0; f < frames; ++f) {

@@ -4,16 +4,25 @@
 // exits 0 (the table needs a GPU; scripts/device-check.sh runs it on one).
 // Runs on: host + GPU.
 //
+// It runs on a bare device machine, so it links no third-party library beyond
+// TBB: the dense and octree views come from their backends (neither needs
+// one), the NanoVDB view from a grid built by NanoVDB's own GridBuilder from
+// the same voxels (vdb/nanovdb_grid.h) — the vdb backend's view type and
+// traversal, without OpenVDB's conversion.
+//
 // Usage: bench_gpu [--quick] [--threads N] [--res R]
 #include "bench_results.h"
 
-#include "backends.h"
-
-#include "vdbvox/cpu_renderer.h"
-#include "vdbvox/cuda_renderer.h"
-#include "vdbvox/dense_volume.h"
-#include "vdbvox/procedural.h"
-#include "vdbvox/registry.h"
+#include "vdbvox/base/system.h"
+#include "vdbvox/cuda/cuda_renderer.h"
+#include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/procedural/generate.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/render/framing.h"
+#include "vdbvox/vdb/nanovdb_grid.h"
+#include "vdbvox/volume/dense_volume.h"
+#include "vdbvox/volume/registry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -24,7 +33,7 @@ using namespace vdbvox;
 
 int main(int argc, char** argv)
 {
-    registerAllBackends();
+    registerOctreeBackend(BackendRegistry::global());
     bench::Results results("bench_gpu", argc, argv);
     std::string reason;
     if (!CudaRenderer::deviceAvailable(&reason)) {
@@ -58,21 +67,26 @@ int main(int argc, char** argv)
     bench::Table& table =
         results.table("cpu_cuda", "first-hit render per backend and image size, CPU vs CUDA",
                       {"backend", "pixels", "cpu_ms", "cuda_ms", "speedup", "grays_per_s", "upload_ms"});
-    for (const std::string& name : BackendRegistry::global().names()) {
-        std::unique_ptr<Volume> volume = convertVolume(staging, BackendRegistry::global().require(name));
+    // The three views of the same voxels.
+    std::unique_ptr<Volume> octree = convertVolume(staging, BackendRegistry::global().require("octree"));
+    const NanoVdbGrid nanovdb = NanoVdbGrid::build(staging);
+    results.setting("nanovdb_grid", "built by NanoVDB's GridBuilder from the same voxels (no OpenVDB on the device)");
+    const std::pair<std::string, VolumeView> views[] = {
+        {"dense", staging.view()}, {"octree", octree->view()}, {"nanovdb", nanovdb.view()}};
+    for (const auto& [name, view] : views) {
         for (const auto& wh : sizes) {
             if (quick && wh[0] > 800) break;
             RenderSettings s;
-            s.camera = autoFrameCamera(staging, wh[0], wh[1], 45.0);
-            s.lights = {autoLight(staging, s.camera)};
+            s.camera = autoFrameCamera(staging.worldBounds(), wh[0], wh[1], 45.0);
+            s.lights = {autoLight(staging.worldBounds(), s.camera)};
             s.threads = threads;
             RenderResult cpu, gpu;
-            const bench::Timing cpuT =
-                bench::measure([&] { cpu = CpuRenderer().render(*volume, s); }, 1, quick ? 2 : 3);
+            const bench::Timing cpuT = bench::measure(
+                [&] { cpu = CpuRenderer().render(view, xform, s); }, 1, quick ? 2 : 3);
             // CudaRenderer times its own frame with CUDA events after a warm-up frame.
             std::vector<double> gpuMs;
             for (int r = 0; r < (quick ? 3 : 7); ++r) {
-                gpu = CudaRenderer().render(*volume, s);
+                gpu = CudaRenderer().render(view, xform, s);
                 gpuMs.push_back(gpu.renderMilliseconds);
             }
             std::sort(gpuMs.begin(), gpuMs.end());

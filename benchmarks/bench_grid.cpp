@@ -13,11 +13,15 @@
 
 #include "backends.h"
 
-#include "vdbvox/cpu_renderer.h"
-#include "vdbvox/embree_renderer.h"
-#include "vdbvox/mesh.h"
-#include "vdbvox/registry.h"
-#include "vdbvox/voxelizer.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/render/embree/embree_renderer.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/mesh/voxelizer.h"
+#include "vdbvox/mesh/mesh_io.h"
+#include "vdbvox/render/framing.h"
+#include "vdbvox/base/system.h"
+#include "vdbvox/base/memory_budget.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -76,12 +80,12 @@ int main(int argc, char** argv)
         volumes[name] = std::move(v);
     }
     const EmbreeRenderer embree(mesh);
-    DVec3 lo, hi;
-    worldBoundsOf(*volumes["octree"], lo, hi);
+    const WorldBox box = volumes["octree"]->worldBounds();
+    const DVec3 lo = box.lo, hi = box.hi;
     for (const Size& size : sizes) {
         RenderSettings s;
-        s.camera = autoFrameCamera(lo, hi, size.w, size.h, 40.0);
-        s.lights = {autoLight(lo, hi, s.camera)};
+        s.camera = autoFrameCamera({lo, hi}, size.w, size.h, 40.0);
+        s.lights = {autoLight({lo, hi}, s.camera)};
         std::vector<Vec4> reference;
         std::vector<std::string> renderers = voxelRenderers;
         renderers.insert(renderers.end(), {"embree1", "embree16"});
@@ -94,7 +98,7 @@ int main(int argc, char** argv)
                     [&] {
                         if (renderer == "embree1") r = embree.render(s, EmbreeApi::Single);
                         else if (renderer == "embree16") r = embree.render(s, EmbreeApi::Packet16);
-                        else r = CpuRenderer().render(*volumes[renderer], s);
+                        else r = CpuRenderer().render(volumes[renderer]->view(), volumes[renderer]->transform(), s);
                     },
                     1, reps);
                 if (renderer.rfind("embree", 0) != 0) {
@@ -117,8 +121,8 @@ int main(int argc, char** argv)
         "render modes at " + std::to_string(modeSize.w) + "x" + std::to_string(modeSize.h) + " per thread count",
         {"renderer", "mode", "threads", "ms", "spread_pct", "mrays_per_s", "efficiency_pct"});
     RenderSettings s;
-    s.camera = autoFrameCamera(lo, hi, modeSize.w, modeSize.h, 40.0);
-    s.lights = {autoLight(lo, hi, s.camera)};
+    s.camera = autoFrameCamera({lo, hi}, modeSize.w, modeSize.h, 40.0);
+    s.lights = {autoLight({lo, hi}, s.camera)};
     struct Mode {
         const char* name;
         RenderMode mode;
@@ -139,8 +143,9 @@ int main(int argc, char** argv)
                 RenderResult r;
                 const bench::Timing t = bench::measure(
                     [&] {
-                        r = renderer == "embree16" ? embree.render(s, EmbreeApi::Packet16)
-                                                   : CpuRenderer().render(*volumes[renderer], s);
+                        r = renderer == "embree16"
+                                ? embree.render(s, EmbreeApi::Packet16)
+                                : CpuRenderer().render(volumes[renderer]->view(), volumes[renderer]->transform(), s);
                     },
                     1, reps);
                 if (reference.empty()) reference = r.image.pixels();

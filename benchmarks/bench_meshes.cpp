@@ -10,9 +10,12 @@
 
 #include "backends.h"
 
-#include "vdbvox/mesh.h"
-#include "vdbvox/registry.h"
-#include "vdbvox/voxelizer.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/mesh/voxelizer.h"
+#include "vdbvox/mesh/mesh_io.h"
+#include "vdbvox/mesh/closed_mesh.h"
+#include "vdbvox/mesh/solid_voxelizer.h"
 
 #include <cstdio>
 #include <filesystem>

@@ -8,8 +8,9 @@
 
 #include "bench_util.h"
 
-#include "vdbvox/binary_io.h"
-#include "vdbvox/error.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/system.h"
 
 #include <nlohmann/json.hpp>
 

@@ -3,8 +3,9 @@
 // verified before any time is reported.  Runs on: host.
 #pragma once
 
-#include "vdbvox/stopwatch.h"
-#include "vdbvox/system.h"
+#include "vdbvox/base/stopwatch.h"
+#include "vdbvox/base/system.h"
+#include "vdbvox/base/memory_budget.h"
 
 #include <algorithm>
 #include <cstdio>

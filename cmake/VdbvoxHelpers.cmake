@@ -20,6 +20,7 @@ function(vdbvox_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main vdbvox_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     VDBVOX_SHARED_DATA_DIR="${VDBVOX_SHARED_DATA_DIR}"
     VDBVOX_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
@@ -28,4 +29,36 @@ function(vdbvox_add_test name)
     set(labels ${ARG_LABELS})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+endfunction()
+
+# vdbvox_add_library(NAME [INTERFACE] [SOURCES ...] [PUBLIC ...] [PRIVATE ...])
+# One concern's target: a static library (or a header-only INTERFACE one)
+# whose public headers are include/vdbvox/<concern>/ beside its CMakeLists.
+# Each target exports only its own include folder, so a file can include a
+# concern's headers only if its target links that concern: the include graph
+# cannot drift from the link graph (tests/architecture checks both).
+function(vdbvox_add_library name)
+  cmake_parse_arguments(ARG "INTERFACE" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  if(ARG_INTERFACE)
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(${name} INTERFACE ${ARG_PUBLIC})
+    target_compile_features(${name} INTERFACE cxx_std_17)
+    return()
+  endif()
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE} vdbvox_warnings)
+  target_compile_features(${name} PUBLIC cxx_std_17)
+endfunction()
+
+# vdbvox_build_before(TARGET DEPENDENCY): DEPENDENCY is built before TARGET
+# (add_dependencies) without being linked.  `cmake --graphviz` draws such an
+# edge like a link, so each one is recorded in the build folder
+# (vdbvox-order-only-edges.txt, written at the end of the configure step) for
+# scripts/architecture.py, which leaves them out of the link graph.
+function(vdbvox_build_before target dependency)
+  add_dependencies(${target} ${dependency})
+  set_property(GLOBAL APPEND PROPERTY VDBVOX_ORDER_ONLY_EDGES "${target} ${dependency}")
 endfunction()

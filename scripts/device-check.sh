@@ -28,7 +28,9 @@ prepare)
   cmake --build "$build_dir" --target vdbvox_gpu_tests bench_gpu
   rm -rf "$bundle" && mkdir -p "$bundle/lib"
   # Neither program reads or writes image files, so the OpenImageIO plugin
-  # (and its ~260 libraries, 80 MB compressed) stays behind.
+  # (and its ~260 libraries, 80 MB compressed) stays behind; neither links a
+  # backend with a third-party library (tests/architecture checks it), so only
+  # TBB travels beside them.
   cp "$build_dir/tests/vdbvox_gpu_tests" "$build_dir/benchmarks/bench_gpu" "$bundle/"
   # Libraries outside glibc/libstdc++ travel along (the device has none of them).
   for bin in "$bundle/vdbvox_gpu_tests" "$bundle/bench_gpu"; do
@@ -40,8 +42,7 @@ prepare)
       esac
     done
   done
-  # The libraries (OpenVDB alone is 57 MB) travel compressed: the carried
-  # tree must stay under 64 MiB.
+  # Compressed: the carried tree must stay under 64 MiB.
   tar -C "$bundle" -cJf "$repo_root/.device-bundle.tar.xz" .
   rm -rf "$bundle" && mkdir -p "$bundle" && mv "$repo_root/.device-bundle.tar.xz" "$bundle/bundle.tar.xz"
   du -sh "$bundle"

@@ -6,44 +6,63 @@ find_package(GTest REQUIRED)
 # Third-party test data lives beside the project, read-only (see MANIFEST.md there).
 set(VDBVOX_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "shared third-party test data")
 
+# tests/unit mirrors the concerns: unit/<concern>/test_<file>.cpp tests
+# core/<concern>/src/<file>.cpp (octree/ and vdb/ the two backends).
 vdbvox_add_test(vdbvox_unit_tests
   SOURCES
-    unit/test_animation.cpp
-    unit/test_backend_conformance.cpp
-    unit/test_binary_io.cpp
-    unit/test_binvox.cpp
-    unit/test_camera.cpp
-    unit/test_dense_file.cpp
-    unit/test_golden.cpp
-    unit/test_image.cpp
-    unit/test_procedural.cpp
-    unit/test_scene.cpp
-    unit/test_skip_grid.cpp
-    unit/test_registry.cpp
-    unit/test_render.cpp
-    unit/test_voxel.cpp
-    unit/test_main_backends.cpp
-    unit/test_magicavoxel.cpp
-    unit/test_mesh.cpp
-    unit/test_mesh_export.cpp
-    unit/test_octree.cpp
-    unit/test_vdb.cpp
-    unit/test_voxelizer_reference.cpp
-  LIBS vdbvox_core vdbvox_backends vdbvox_octree vdbvox_vdb CGAL::CGAL)
+    unit/main.cpp
+    unit/base/test_binary_io.cpp
+    unit/base/test_coord.cpp
+    unit/base/test_memory_budget.cpp
+    unit/base/test_morton.cpp
+    unit/base/test_radix_sort.cpp
+    unit/base/test_transform.cpp
+    unit/base/test_voxel.cpp
+    unit/volume/test_backend_conformance.cpp
+    unit/volume/test_dense_file.cpp
+    unit/volume/test_registry.cpp
+    unit/formats/test_binvox.cpp
+    unit/formats/test_magicavoxel.cpp
+    unit/image/test_image.cpp
+    unit/mesh/test_mesh_export.cpp
+    unit/mesh/test_mesh_io.cpp
+    unit/mesh/test_solid_voxelizer.cpp
+    unit/mesh/test_voxelizer.cpp
+    unit/mesh/test_voxelizer_reference.cpp
+    unit/procedural/test_animation.cpp
+    unit/procedural/test_scene.cpp
+    unit/procedural/test_shapes.cpp
+    unit/render/test_camera.cpp
+    unit/render/test_cpu_renderer.cpp
+    unit/render/test_golden.cpp
+    unit/render/accel/test_octree_acceleration.cpp
+    unit/render/accel/test_skip_grid.cpp
+    unit/render/accel/test_start_depth.cpp
+    unit/render/embree/test_embree_renderer.cpp
+    unit/octree/test_octree.cpp
+    unit/octree/test_octree_file.cpp
+    unit/vdb/test_vdb.cpp
+    unit/vdb/test_nanovdb_grid.cpp
+    unit/vdb/test_vdb_import.cpp
+  LIBS vdbvox_backends vdbvox_volume vdbvox_formats vdbvox_image vdbvox_mesh vdbvox_procedural vdbvox_render
+       vdbvox_render_accel vdbvox_render_embree vdbvox_octree vdbvox_vdb vdbvox_nanovdb CGAL::CGAL)
 
 vdbvox_add_test(vdbvox_cli_tests
-  SOURCES cli/test_cli.cpp
-  LIBS vdbvox_core nlohmann_json::nlohmann_json
+  SOURCES
+    cli/test_cli.cpp
+    cli/test_cli_bad_input.cpp
+    cli/test_cli_no_lost_data.cpp
+  LIBS vdbvox_backends vdbvox_image vdbvox_mesh nlohmann_json::nlohmann_json
   LABELS cli)
 target_compile_definitions(vdbvox_cli_tests PRIVATE VDBVOX_EXE="$<TARGET_FILE:vdbvox>"
                                                    VDBVOX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(vdbvox_cli_tests vdbvox)
+vdbvox_build_before(vdbvox_cli_tests vdbvox)
 
 # GPU tests: their own binary and label; they skip without a CUDA device.
 if(VDBVOX_WITH_CUDA)
   vdbvox_add_test(vdbvox_gpu_tests
     SOURCES gpu/test_cuda_render.cpp
-    LIBS vdbvox_cuda vdbvox_core
+    LIBS vdbvox_cuda vdbvox_render vdbvox_views vdbvox_base
     LABELS gpu)
 endif()
 add_subdirectory(fuzz)

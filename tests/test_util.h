@@ -2,9 +2,10 @@
 // data paths, small volumes.  Runs on: host.
 #pragma once
 
-#include "vdbvox/error.h"
-#include "vdbvox/mesh.h"
-#include "vdbvox/registry.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/math.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/volume/registry.h"
 
 #include <gtest/gtest.h>
 
@@ -93,7 +94,6 @@ inline /// A UV sphere of radius r around c as an indexed closed mesh (our own c
     Mesh
     uvSphere(const DVec3& c, double r, int rings, int segments, bool inward = false)
 {
-    constexpr double kPi = 3.14159265358979323846;
     Mesh m;
     m.positions.push_back(c + DVec3(0, r, 0));
     for (int i = 1; i < rings; ++i) {
@@ -122,3 +122,10 @@ inline /// A UV sphere of radius r around c as an indexed closed mesh (our own c
 }
 
 } // namespace vdbvox::test
+
+/// Declares `var` as the path of ../shared/data/`rel`, or skips the test with
+/// a message naming the file when it is not there (rule: shared data is
+/// optional for the test run, never copied into the repository).
+#define REQUIRE_SHARED(var, rel)                                                                                       \
+    const std::string var = ::vdbvox::test::sharedData(rel);                                                           \
+    if (var.empty()) GTEST_SKIP() << "../shared/data/" << rel << " is not present"

@@ -1,8 +1,11 @@
-# vdbvox_backends: the registration of every linked backend (shared with the
-# tests and benchmarks).  vdbvox: the executable, one file per subcommand.
+# vdbvox_backends: the registration of every linked backend and file format
+# (shared with the tests and benchmarks).  vdbvox: the executable, one file
+# per subcommand; the only target that sees every concern.
 add_library(vdbvox_backends STATIC backends.cpp)
 target_include_directories(vdbvox_backends PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(vdbvox_backends PUBLIC vdbvox_core vdbvox_octree vdbvox_vdb PRIVATE vdbvox_warnings)
+target_link_libraries(vdbvox_backends
+  PUBLIC vdbvox_volume vdbvox_formats vdbvox_octree vdbvox_vdb
+  PRIVATE vdbvox_warnings)
 
 add_executable(vdbvox
   cli_util.cpp
@@ -17,7 +20,10 @@ add_executable(vdbvox
   render_options.cpp
   scene_options.cpp
 )
-target_link_libraries(vdbvox PRIVATE vdbvox_backends CLI11::CLI11 nlohmann_json::nlohmann_json vdbvox_warnings)
+target_link_libraries(vdbvox PRIVATE
+  vdbvox_backends vdbvox_volume vdbvox_formats vdbvox_image vdbvox_mesh vdbvox_procedural
+  vdbvox_render vdbvox_render_embree vdbvox_octree vdbvox_vdb
+  CLI11::CLI11 nlohmann_json::nlohmann_json vdbvox_warnings)
 set_target_properties(vdbvox PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 if(VDBVOX_WITH_CUDA)
   target_link_libraries(vdbvox PRIVATE vdbvox_cuda)

@@ -1,8 +1,10 @@
 // cli_util.cpp — value parsing and shared output of the vdbvox tool (host).
 #include "cli_util.h"
 
-#include "vdbvox/binary_io.h"
-#include "vdbvox/error.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/system.h"
+#include "vdbvox/base/memory_budget.h"
 
 #include <nlohmann/json.hpp>
 

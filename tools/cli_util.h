@@ -3,12 +3,12 @@
 // Runs on: host, in the vdbvox executable only.
 #pragma once
 
-#include "vdbvox/light.h"
-#include "vdbvox/math.h"
-#include "vdbvox/registry.h"
-#include "vdbvox/statistics.h"
-#include "vdbvox/system.h"
-#include "vdbvox/voxel.h"
+#include "vdbvox/render/light.h"
+#include "vdbvox/base/math.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/base/statistics.h"
+#include "vdbvox/base/memory_budget.h"
+#include "vdbvox/base/voxel.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json_fwd.hpp>
@@ -45,15 +45,6 @@ nlohmann::json toJson(const Statistics& stats);
 nlohmann::json machineJson();
 /// Writes JSON atomically (temp file + rename).
 void writeJsonFile(const std::string& path, const nlohmann::json& j);
-
-/// How far two renders of one view differ, in the 8-bit encoded values a
-/// viewer sees: PSNR over RGB (infinite when identical) and the fraction of
-/// pixels with any channel different.
-struct ImageDifference {
-    double psnr = 0.0;
-    double differingFraction = 0.0;
-};
-ImageDifference compareImages(const Image& a, const Image& b);
 
 /// Adds --grid and --levelset-interior (how foreign .vdb files are read).
 void addInputOptions(CLI::App& cmd, OpenOptions& target);

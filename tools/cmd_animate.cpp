@@ -8,14 +8,18 @@
 #include "render_options.h"
 #include "scene_options.h"
 
-#include "vdbvox/animation.h"
-#include "vdbvox/binary_io.h"
-#include "vdbvox/cpu_renderer.h"
-#include "vdbvox/error.h"
-#include "vdbvox/image.h"
-#include "vdbvox/progress.h"
-#include "vdbvox/stopwatch.h"
-#include "vdbvox/volume.h"
+#include "vdbvox/procedural/animation.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/image/image.h"
+#include "vdbvox/base/progress.h"
+#include "vdbvox/base/stopwatch.h"
+#include "vdbvox/volume/volume.h"
+#include "vdbvox/procedural/palette.h"
+#include "vdbvox/procedural/scene_file.h"
+#include "vdbvox/procedural/shape_spec.h"
+#include "vdbvox/procedural/generate.h"
 
 #include <nlohmann/json.hpp>
 

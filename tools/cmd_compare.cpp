@@ -6,14 +6,16 @@
 #include "commands.h"
 #include "render_options.h"
 
-#include "vdbvox/binary_io.h"
-#include "vdbvox/cpu_renderer.h"
-#include "vdbvox/embree_renderer.h"
-#include "vdbvox/error.h"
-#include "vdbvox/image.h"
-#include "vdbvox/mesh.h"
-#include "vdbvox/stopwatch.h"
-#include "vdbvox/volume.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/render/embree/embree_renderer.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/image/compare.h"
+#include "vdbvox/image/image.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/base/stopwatch.h"
+#include "vdbvox/volume/volume.h"
+#include "vdbvox/mesh/mesh_io.h"
 
 #include <nlohmann/json.hpp>
 
@@ -69,7 +71,9 @@ Source load(const std::string& path, const std::string& backend, const CompareOp
                      "converting " + path + " to the " + target.name + " backend");
         s.volume = convertVolume(*s.volume, target);
     }
-    worldBoundsOf(*s.volume, s.lo, s.hi);
+    const WorldBox box = s.volume->worldBounds();
+    s.lo = box.lo;
+    s.hi = box.hi;
     s.label = path + " (" + s.volume->backendName() + ")";
     return s;
 }
@@ -80,37 +84,8 @@ RenderResult renderSource(const Source& s, const RenderSettings& settings)
         if (settings.mode != RenderMode::First) throw UsageError("the mesh baseline renders --mode first only");
         return s.embree->render(settings);
     }
-    return CpuRenderer().render(*s.volume, settings);
+    return CpuRenderer().render(s.volume->view(), s.volume->transform(), settings);
 }
-
-} // namespace
-
-ImageDifference compareImages(const Image& a, const Image& b)
-{
-    VDBVOX_CHECK(a.width() == b.width() && a.height() == b.height(), "images of different sizes cannot be compared");
-    ImageDifference d;
-    double sum = 0.0;
-    size_t differing = 0;
-    for (size_t i = 0; i < a.pixels().size(); ++i) {
-        const Vec4 &p = a.pixels()[i], &q = b.pixels()[i];
-        bool differs = false;
-        for (int c = 0; c < 4; ++c) {
-            // In the encoded 8-bit values a viewer sees (sRGB colour, linear alpha).
-            const float ep = c < 3 ? linearToSrgb(std::clamp(p[c], 0.0f, 1.0f)) : std::clamp(p[c], 0.0f, 1.0f);
-            const float eq = c < 3 ? linearToSrgb(std::clamp(q[c], 0.0f, 1.0f)) : std::clamp(q[c], 0.0f, 1.0f);
-            const double e = double(std::lround(ep * 255.0f)) - double(std::lround(eq * 255.0f));
-            if (c < 3) sum += e * e;
-            differs = differs || e != 0.0;
-        }
-        differing += differs ? 1 : 0;
-    }
-    const double mse = sum / (3.0 * double(a.pixels().size()));
-    d.psnr = mse == 0.0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(255.0 * 255.0 / mse);
-    d.differingFraction = double(differing) / double(a.pixels().size());
-    return d;
-}
-
-namespace {
 
 void runCompare(const CompareOptions& o)
 {

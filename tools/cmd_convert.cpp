@@ -3,15 +3,17 @@
 #include "cli_util.h"
 #include "commands.h"
 
-#include "vdbvox/binary_io.h"
-#include "vdbvox/error.h"
-#include "vdbvox/stopwatch.h"
-#include "vdbvox/mesh.h"
-#include "vdbvox/mesh_export.h"
-#include "vdbvox/octree_volume.h"
-#include "vdbvox/vdb_mesh.h"
-#include "vdbvox/vdb_volume.h"
-#include "vdbvox/voxelizer.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/stopwatch.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/mesh/mesh_export.h"
+#include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/vdb/vdb_mesh.h"
+#include "vdbvox/vdb/vdb_volume.h"
+#include "vdbvox/mesh/voxelizer.h"
+#include "vdbvox/mesh/mesh_io.h"
+#include "vdbvox/mesh/solid_voxelizer.h"
 
 #include <nlohmann/json.hpp>
 

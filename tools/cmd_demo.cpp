@@ -5,10 +5,11 @@
 #include "commands.h"
 #include "render_options.h"
 
-#include "vdbvox/cpu_renderer.h"
-#include "vdbvox/error.h"
-#include "vdbvox/procedural.h"
-#include "vdbvox/stopwatch.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/stopwatch.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/procedural/generate.h"
 
 #include <nlohmann/json.hpp>
 
@@ -75,7 +76,7 @@ void runDemo(DemoOptions o)
     if (o.view.camera.empty() && o.view.rotation.empty()) o.view.camera = "1.9,1.25,2.6";
     if (o.view.lookAt.empty() && o.view.rotation.empty()) o.view.lookAt = "0,-0.25,0";
     const RenderSettings settings = makeRenderSettings(o.view, *volume, notes);
-    const RenderResult result = CpuRenderer().render(*volume, settings);
+    const RenderResult result = CpuRenderer().render(volume->view(), volume->transform(), settings);
     stages.add("render_ms", result.renderMilliseconds);
     sw.restart();
     result.image.write(imagePath);

@@ -4,12 +4,12 @@
 #include "cli_util.h"
 #include "commands.h"
 
-#include "vdbvox/binary_io.h"
-#include "vdbvox/error.h"
-#include "vdbvox/procedural.h"
-#include "vdbvox/scene.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/base/error.h"
 #include "scene_options.h"
-#include "vdbvox/stopwatch.h"
+#include "vdbvox/base/stopwatch.h"
+#include "vdbvox/procedural/scene_file.h"
+#include "vdbvox/procedural/generate.h"
 
 #include <nlohmann/json.hpp>
 

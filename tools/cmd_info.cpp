@@ -2,10 +2,12 @@
 #include "cli_util.h"
 #include "commands.h"
 
-#include "vdbvox/error.h"
-#include "vdbvox/mesh.h"
-#include "vdbvox/stopwatch.h"
-#include "vdbvox/voxelizer.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/base/stopwatch.h"
+#include "vdbvox/mesh/voxelizer.h"
+#include "vdbvox/mesh/mesh_io.h"
+#include "vdbvox/mesh/closed_mesh.h"
 
 #include <nlohmann/json.hpp>
 

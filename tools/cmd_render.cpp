@@ -4,19 +4,22 @@
 #include "commands.h"
 #include "render_options.h"
 
-#include "vdbvox/binary_io.h"
-#include "vdbvox/cpu_renderer.h"
-#include "vdbvox/error.h"
-#include "vdbvox/embree_renderer.h"
-#include "vdbvox/image.h"
-#include "vdbvox/mesh.h"
-#include "vdbvox/octree_volume.h"
-#include "vdbvox/stopwatch.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/render/embree/embree_renderer.h"
+#include "vdbvox/image/image.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/base/stopwatch.h"
 
 #include <nlohmann/json.hpp>
 
 #if defined(VDBVOX_HAVE_CUDA)
-#include "vdbvox/cuda_renderer.h"
+#include "vdbvox/cuda/cuda_renderer.h"
+#include "vdbvox/mesh/mesh_io.h"
+#include "vdbvox/render/heatmap.h"
+#include "vdbvox/base/memory_budget.h"
 #endif
 
 #include <memory>

@@ -3,8 +3,8 @@
 #include "backends.h"
 #include "commands.h"
 
-#include "vdbvox/error.h"
-#include "vdbvox/system.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/interrupt.h"
 
 #include <cstdio>
 #include <exception>

@@ -2,10 +2,11 @@
 #include "render_options.h"
 #include "cli_util.h"
 
-#include "vdbvox/cpu_renderer.h"
-#include "vdbvox/error.h"
-#include "vdbvox/render_kernel.h"
-#include "vdbvox/volume.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/render/render_kernel.h"
+#include "vdbvox/volume/volume.h"
+#include "vdbvox/render/framing.h"
 
 #include <algorithm>
 #include <cmath>
@@ -43,9 +44,8 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
 
 RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, Statistics& notes)
 {
-    DVec3 lo, hi;
-    worldBoundsOf(volume, lo, hi);
-    return makeRenderSettings(o, lo, hi, notes);
+    const WorldBox box = volume.worldBounds();
+    return makeRenderSettings(o, box.lo, box.hi, notes);
 }
 
 RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const DVec3& hi, Statistics& notes)
@@ -75,13 +75,13 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
     s.opacityThreshold = float(o.opacityThreshold);
 
     if (o.camera.empty() && o.lookAt.empty() && o.rotation.empty()) {
-        s.camera = autoFrameCamera(lo, hi, width, height, o.fov);
+        s.camera = autoFrameCamera({lo, hi}, width, height, o.fov);
         notes.add("camera", "auto-framed");
     } else {
         Camera cam(width, height, o.fov);
         cam.setResolution(width, height);
         cam.setHorizontalFov(o.fov);
-        const Camera framed = autoFrameCamera(lo, hi, width, height, o.fov);
+        const Camera framed = autoFrameCamera({lo, hi}, width, height, o.fov);
         const DVec3 eye = o.camera.empty() ? framed.position() : parseVec3(o.camera, "--camera");
         if (!o.rotation.empty()) {
             const DVec3 r = parseVec3(o.rotation, "--rotation");
@@ -100,7 +100,7 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
         const DVec3 eye = s.camera.position();
         const double dist = std::max(1e-12, glm::length(hi - lo));
         const DVec3 target = eye + s.camera.forward() * glm::dot((lo + hi) * 0.5 - eye, s.camera.forward());
-        const double a = o.orbit * 3.14159265358979323846 / 180.0;
+        const double a = o.orbit * kPi / 180.0;
         const DVec3 r = eye - target;
         const DVec3 turned(r.x * std::cos(a) + r.z * std::sin(a), r.y, -r.x * std::sin(a) + r.z * std::cos(a));
         (void)dist;
@@ -112,7 +112,7 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
         notes.add("projection", "orthographic");
     }
     for (const auto& l : o.lights) s.lights.push_back(parseLight(l));
-    if (s.lights.empty()) s.lights.push_back(autoLight(lo, hi, s.camera));
+    if (s.lights.empty()) s.lights.push_back(autoLight({lo, hi}, s.camera));
     noteCameraPlacement(s.camera, lo, hi, notes);
     return s;
 }

@@ -2,7 +2,7 @@
 // `demo`, and their translation into RenderSettings.  Runs on: host.
 #pragma once
 
-#include "vdbvox/render_settings.h"
+#include "vdbvox/render/render_settings.h"
 
 #include <CLI/CLI.hpp>
 

@@ -2,8 +2,12 @@
 #include "scene_options.h"
 #include "cli_util.h"
 
-#include "vdbvox/error.h"
-#include "vdbvox/procedural.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/procedural/palette.h"
+#include "vdbvox/procedural/scene_node.h"
+#include "vdbvox/procedural/scene_file.h"
+#include "vdbvox/procedural/shape_spec.h"
 
 namespace vdbvox::cli {
 

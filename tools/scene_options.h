@@ -3,8 +3,7 @@
 // colouring), shared by `generate` and `animate`.  Runs on: host.
 #pragma once
 
-#include "vdbvox/scene.h"
-
+#include "vdbvox/procedural/scene_file.h"
 #include <CLI/CLI.hpp>
 
 #include <string>

@@ -2,7 +2,7 @@
 // file and line in the error.  Runs on: host; include only from .cu files.
 #pragma once
 
-#include "vdbvox/error.h"
+#include "vdbvox/base/error.h"
 
 #include <cuda_runtime_api.h>
 

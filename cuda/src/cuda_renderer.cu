@@ -1,13 +1,13 @@
 // cuda_renderer.cu — CUDA instantiation of the shared kernel body (render_kernel.h)
-// for every view of VolumeView, uploads of each view, and event timing.
+// for every view of VolumeView, the upload of a view's buffer, and event timing.
 // Runs on: host (launch, uploads) and device (renderKernel).
-#include "vdbvox/cuda_renderer.h"
+#include "vdbvox/cuda/cuda_renderer.h"
 
 #include "cuda_check.h"
 
-#include "vdbvox/error.h"
-#include "vdbvox/render_kernel.h"
-#include "vdbvox/volume.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/render/render_kernel.h"
+#include "vdbvox/render/frame_params.h"
 
 #include <cuda_runtime.h>
 
@@ -64,49 +64,23 @@ private:
     cudaEvent_t mEvent = nullptr;
 };
 
-/// Device copy of a view's buffers; `view` is the same view rebound to them.
+/// Device copy of a view's one buffer, and the view rebound to it.  Every
+/// view is pointer-free apart from that buffer (views/volume_view.h), so one
+/// body serves them all: a new view needs no upload code of its own.  A
+/// NanoVDB grid is copied the same way, not through nanovdb::CudaDeviceBuffer,
+/// whose error path calls exit() and would end the program without our
+/// file-and-line error (see docs/ARCHITECTURE.md).
 template <class View>
-struct DeviceView;
-
-template <>
-struct DeviceView<DenseView> {
-    DenseView view;
-    DeviceBuffer voxels;
-    explicit DeviceView(const DenseView& host)
-        : voxels(size_t(host.nx) * size_t(host.ny) * size_t(host.nz) * sizeof(uint32_t))
+struct DeviceView {
+    DeviceBuffer buffer;
+    View view;
+    explicit DeviceView(const View& host) : buffer(size_t(host.bufferBytes()))
     {
-        VDBVOX_CUDA_CHECK(cudaMemcpy(voxels.get(), host.data, voxels.bytes(), cudaMemcpyHostToDevice));
-        view = host.withData(static_cast<const uint32_t*>(voxels.get()));
+        if (buffer.bytes())
+            VDBVOX_CUDA_CHECK(cudaMemcpy(buffer.get(), host.buffer(), buffer.bytes(), cudaMemcpyHostToDevice));
+        view = host.withBuffer(buffer.get());
     }
-    size_t bytes() const { return voxels.bytes(); }
-};
-
-template <>
-struct DeviceView<OctreeView> {
-    OctreeView view;
-    DeviceBuffer nodes;
-    // The node buffer is pointer-free: uploading it is one copy.
-    explicit DeviceView(const OctreeView& host) : nodes(size_t(host.header.bufferBytes))
-    {
-        VDBVOX_CUDA_CHECK(cudaMemcpy(nodes.get(), host.base, nodes.bytes(), cudaMemcpyHostToDevice));
-        view = host.withData(static_cast<const uint8_t*>(nodes.get()));
-    }
-    size_t bytes() const { return nodes.bytes(); }
-};
-
-template <>
-struct DeviceView<NanoVdbView> {
-    NanoVdbView view;
-    DeviceBuffer grid;
-    // A NanoVDB grid is one pointer-free buffer: one copy.  Not through
-    // nanovdb::CudaDeviceBuffer: its error path calls exit(), which would end
-    // the program without our file-and-line error (see docs/ARCHITECTURE.md).
-    explicit DeviceView(const NanoVdbView& host) : grid(size_t(host.gridBytes))
-    {
-        VDBVOX_CUDA_CHECK(cudaMemcpy(grid.get(), host.grid, grid.bytes(), cudaMemcpyHostToDevice));
-        view = host.withData(grid.get());
-    }
-    size_t bytes() const { return grid.bytes(); }
+    size_t bytes() const { return buffer.bytes(); }
 };
 
 template <class View>
@@ -178,11 +152,6 @@ std::string CudaRenderer::deviceName()
     cudaDeviceProp prop{};
     if (cudaGetDeviceProperties(&prop, 0) != cudaSuccess) return {};
     return prop.name;
-}
-
-RenderResult CudaRenderer::render(const Volume& volume, const RenderSettings& settings) const
-{
-    return render(volume.view(), volume.transform(), settings);
 }
 
 RenderResult CudaRenderer::render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const

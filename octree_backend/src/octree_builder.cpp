@@ -1,8 +1,8 @@
 // octree_builder.cpp — bottom-up MX octree construction and cell walk (host).
 #include "octree_builder.h"
 
-#include "vdbvox/error.h"
-#include "vdbvox/morton.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/morton.h"
 
 #include <algorithm>
 #include <cstring>
@@ -40,15 +40,6 @@ uint32_t colour_math::averageColour(const uint32_t sum[4], uint32_t count)
     if (a == 0) a = 1; // a present child is never empty, nor is its average
     return (ch(0) << 24) | (ch(1) << 16) | (ch(2) << 8) | a;
 }
-
-namespace {
-
-size_t alignUp(size_t n, size_t a)
-{
-    return (n + a - 1) / a * a;
-}
-
-} // namespace
 
 Builder::Builder(int depth, const Coord& origin) : mDepth(depth), mOrigin(origin)
 {

@@ -3,9 +3,9 @@
 
 #include "octree_builder.h"
 
-#include "vdbvox/binary_io.h"
-#include "vdbvox/error.h"
-#include "vdbvox/morton.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/morton.h"
 
 #include <cmath>
 #include <cstddef>
@@ -37,11 +37,6 @@ struct FileHeader {
 };
 #pragma pack(pop)
 static_assert(sizeof(FileHeader) == kFileHeaderBytes);
-
-size_t alignUp(size_t n, size_t a)
-{
-    return (n + a - 1) / a * a;
-}
 
 std::string at(size_t offset, const std::string& what)
 {

@@ -4,7 +4,7 @@
 // Runs on: host.  Byte layout: docs/FORMATS.md, section ".mxo".
 #pragma once
 
-#include "vdbvox/transform.h"
+#include "vdbvox/base/transform.h"
 
 #include <cstdint>
 #include <string>

@@ -1,15 +1,15 @@
 // octree_volume.cpp — OctreeVolume: buffered edits merged into a minimal MX
 // octree in linear passes (host).
-#include "vdbvox/octree_volume.h"
+#include "vdbvox/octree/octree_volume.h"
 
 #include "octree_builder.h"
 #include "octree_format.h"
 
-#include "vdbvox/error.h"
-#include "vdbvox/morton.h"
-#include "vdbvox/radix_sort.h"
-#include "vdbvox/registry.h"
-#include "vdbvox/stopwatch.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/morton.h"
+#include "vdbvox/base/radix_sort.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/base/stopwatch.h"
 
 #include <algorithm>
 #include <array>

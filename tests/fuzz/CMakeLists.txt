@@ -12,7 +12,8 @@ set(_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 set(_regressions ${PROJECT_SOURCE_DIR}/tests/data/fuzz)
 
 add_executable(fuzz_make_seeds make_seeds.cpp)
-target_link_libraries(fuzz_make_seeds PRIVATE vdbvox_core vdbvox_octree vdbvox_warnings)
+target_link_libraries(fuzz_make_seeds PRIVATE vdbvox_volume vdbvox_formats vdbvox_mesh vdbvox_procedural vdbvox_octree
+                      vdbvox_warnings)
 add_test(NAME fuzz_make_seeds COMMAND fuzz_make_seeds ${_seeds} ${VDBVOX_SHARED_DATA_DIR})
 set_tests_properties(fuzz_make_seeds PROPERTIES FIXTURES_SETUP fuzz_seeds LABELS fuzz-smoke)
 
@@ -39,5 +40,6 @@ foreach(t IN LISTS VDBVOX_FUZZ_TARGETS)
     set_tests_properties(fuzz_replay_${t} PROPERTIES FIXTURES_REQUIRED fuzz_seeds LABELS fuzz-smoke TIMEOUT 300)
   endif()
   target_compile_definitions(fuzz_${t} PRIVATE VDBVOX_FUZZ_TARGET="${t}")
-  target_link_libraries(fuzz_${t} PRIVATE vdbvox_core vdbvox_octree vdbvox_warnings)
+  target_link_libraries(fuzz_${t} PRIVATE vdbvox_volume vdbvox_formats vdbvox_mesh vdbvox_procedural vdbvox_render
+                        vdbvox_octree vdbvox_warnings)
 endforeach()

@@ -9,15 +9,19 @@
 // a loader that accepts a structure its users cannot handle is found too.
 // A vdbvox::Error is the correct answer to a bad file; anything else (a
 // crash, a sanitizer report, another exception, a hang) is a finding.
-#include "vdbvox/binary_io.h"
-#include "vdbvox/cpu_renderer.h"
-#include "vdbvox/dense_volume.h"
-#include "vdbvox/error.h"
-#include "vdbvox/mesh.h"
-#include "vdbvox/octree_volume.h"
-#include "vdbvox/registry.h"
-#include "vdbvox/scene.h"
-#include "vdbvox/voxelizer.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/volume/dense_volume.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/mesh/voxelizer.h"
+#include "vdbvox/mesh/mesh_io.h"
+#include "vdbvox/render/framing.h"
+#include "vdbvox/procedural/palette.h"
+#include "vdbvox/procedural/scene_file.h"
+#include "vdbvox/procedural/generate.h"
 
 #include <cstdint>
 #include <cstdio>
@@ -70,10 +74,10 @@ void exercise(const Volume& v)
     if (seen != count) std::abort();
     if (count > 0 && b.empty()) std::abort();
     RenderSettings s;
-    s.camera = autoFrameCamera(v, 16, 12);
-    s.lights = {autoLight(v, s.camera)};
+    s.camera = autoFrameCamera(v.worldBounds(), 16, 12);
+    s.lights = {autoLight(v.worldBounds(), s.camera)};
     s.threads = 1;
-    CpuRenderer().render(v, s);
+    CpuRenderer().render(v.view(), v.transform(), s);
 }
 
 void exercise(const Mesh& m)

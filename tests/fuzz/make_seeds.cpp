@@ -5,13 +5,15 @@
 // build tree only; the repository never holds them).  Runs on: host.
 //
 // Usage: make_seeds OUT_DIR [SHARED_DATA_DIR]   (OUT_DIR/<target>/...)
-#include "vdbvox/binvox.h"
-#include "vdbvox/dense_volume.h"
-#include "vdbvox/magicavoxel.h"
-#include "vdbvox/mesh_export.h"
-#include "vdbvox/octree_volume.h"
-#include "vdbvox/procedural.h"
-#include "vdbvox/registry.h"
+#include "vdbvox/formats/binvox.h"
+#include "vdbvox/volume/dense_volume.h"
+#include "vdbvox/formats/magicavoxel.h"
+#include "vdbvox/mesh/mesh_export.h"
+#include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/mesh/mesh_io.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/procedural/generate.h"
 
 #include <cstdio>
 #include <filesystem>

@@ -2,7 +2,7 @@
 // Runs on: host.  Included only by vdb_backend's sources: it pulls in OpenVDB.
 #pragma once
 
-#include "vdbvox/vdb_volume.h"
+#include "vdbvox/vdb/vdb_volume.h"
 
 #include <openvdb/openvdb.h>
 #include <nanovdb/util/GridHandle.h>

@@ -2,7 +2,7 @@
 // packed-RGBA8 Int32 grid (host).
 #include "vdb_impl.h"
 
-#include "vdbvox/error.h"
+#include "vdbvox/base/error.h"
 
 #include <openvdb/tools/LevelSetUtil.h>
 

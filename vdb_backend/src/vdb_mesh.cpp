@@ -1,10 +1,10 @@
 // vdb_mesh.cpp — occupancy isosurface through OpenVDB's volumeToMesh (host).
-#include "vdbvox/vdb_mesh.h"
+#include "vdbvox/vdb/vdb_mesh.h"
 #include "vdb_impl.h"
 
-#include "vdbvox/error.h"
-#include "vdbvox/transform.h"
-#include "vdbvox/volume.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/transform.h"
+#include "vdbvox/volume/volume.h"
 
 #include <openvdb/tools/Filter.h>
 #include <openvdb/tools/Morphology.h>

@@ -2,10 +2,10 @@
 // .vdb/.nvdb files (host).
 #include "vdb_impl.h"
 
-#include "vdbvox/binary_io.h"
-#include "vdbvox/error.h"
-#include "vdbvox/registry.h"
-#include "vdbvox/stopwatch.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/base/stopwatch.h"
 #include "vdbvox/views/nanovdb_view.h"
 
 #include <openvdb/io/File.h>

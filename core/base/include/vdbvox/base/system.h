@@ -1,0 +1,20 @@
+// system.h — the few facts about the machine the tool needs.
+//
+// Runs on: host.  Thread-safe.  src/system.cpp holds the project's only
+// operating-system-specific calls (memory size, CPU name); signals are in
+// interrupt.h, the memory budget in memory_budget.h.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace vdbvox {
+
+/// Installed physical memory in bytes (0 if it cannot be determined).
+uint64_t physicalMemoryBytes();
+/// Hardware threads available to this process (at least 1).
+int hardwareThreads();
+/// CPU model name, e.g. "AMD EPYC 9654" ("unknown" if not available).
+std::string cpuModelName();
+
+} // namespace vdbvox

@@ -1,0 +1,148 @@
+// binary_io.cpp — checked reads, atomic writes, checksums (host).
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/base/error.h"
+
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+namespace vdbvox {
+
+namespace fs = std::filesystem;
+
+uint64_t checksum64(const void* data, size_t size, uint64_t seed)
+{
+    constexpr uint64_t kPrime = 0x100000001b3ull;
+    const auto* p = static_cast<const uint8_t*>(data);
+    uint64_t h = seed;
+    size_t i = 0;
+    for (; i + 8 <= size; i += 8) {
+        uint64_t w = 0;
+        for (int b = 0; b < 8; ++b) w |= uint64_t(p[i + b]) << (8 * b); // little-endian on any host
+        h = (h ^ w) * kPrime;
+        h ^= h >> 29; // mixes high bits down so word order matters in every bit
+    }
+    for (; i < size; ++i) h = (h ^ p[i]) * kPrime;
+    return h ^ (uint64_t(size) * 0x9e3779b97f4a7c15ull);
+}
+
+BinaryReader::BinaryReader(const std::string& path) : mPath(path)
+{
+    std::error_code ec;
+    VDBVOX_CHECK(fs::exists(path, ec), path, ": no such file");
+    VDBVOX_CHECK(fs::is_regular_file(path, ec), path, ": not a regular file");
+    std::ifstream in(path, std::ios::binary);
+    VDBVOX_CHECK(in, path, ": cannot open for reading (", std::strerror(errno), ")");
+    const auto size = fs::file_size(path, ec);
+    VDBVOX_CHECK(!ec, path, ": cannot determine the file size (", ec.message(), ")");
+    mData.resize(size_t(size));
+    if (size > 0) in.read(reinterpret_cast<char*>(mData.data()), std::streamsize(size));
+    VDBVOX_CHECK(in.good() || in.eof(), path, ": read error");
+    VDBVOX_CHECK(size_t(in.gcount()) == mData.size() || size == 0, path, ": short read");
+}
+
+void BinaryReader::read(void* out, size_t n, const char* what)
+{
+    if (n > remaining()) {
+        fail(mOffset, concatWhat(n, what));
+    }
+    std::memcpy(out, mData.data() + mOffset, n);
+    mOffset += n;
+}
+
+std::string BinaryReader::concatWhat(size_t n, const char* what) const
+{
+    return detail::concat("file truncated: expected ", n, " bytes of ", what, " but only ", remaining(),
+                          " remain (file size ", mData.size(), ")");
+}
+
+void BinaryReader::seek(size_t offset)
+{
+    if (offset > mData.size()) fail(mOffset, detail::concat("seek to byte ", offset, " past the end of the file"));
+    mOffset = offset;
+}
+
+void BinaryReader::fail(size_t offset, const std::string& message) const
+{
+    throw Error(detail::concat(mPath, ": byte ", offset, ": ", message));
+}
+
+std::string temporarySiblingPath(const std::string& path)
+{
+    static std::atomic<unsigned> counter{0};
+    static const unsigned salt = std::random_device{}();
+    const fs::path p(path);
+    // Keep the extension last so libraries that pick a format by it still can.
+    const std::string name = "." + p.stem().string() + ".tmp-" + std::to_string(salt % 100000) + "-" +
+                             std::to_string(counter++) + p.extension().string();
+    return (p.parent_path() / name).string();
+}
+
+std::string lowerExtension(const std::string& path)
+{
+    std::string ext = fs::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
+}
+
+void replaceFile(const std::string& from, const std::string& to)
+{
+    std::error_code ec;
+    fs::rename(from, to, ec);
+    if (ec) {
+        fs::remove(from, ec);
+        throw Error(detail::concat(to, ": cannot move the finished file into place (", ec.message(), ")"));
+    }
+}
+
+void checkWritable(const std::string& path)
+{
+    const fs::path p(path);
+    const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    std::error_code ec;
+    VDBVOX_CHECK(fs::is_directory(dir, ec), path, ": the folder '", dir.string(), "' does not exist (create it first)");
+    VDBVOX_CHECK(!fs::is_directory(p, ec), path, ": is a folder, expected a file name");
+}
+
+AtomicFileWriter::AtomicFileWriter(const std::string& path) : mPath(path)
+{
+    checkWritable(path);
+    mTempPath = temporarySiblingPath(path);
+    mFile = std::fopen(mTempPath.c_str(), "wb");
+    VDBVOX_CHECK(mFile, path, ": cannot create a file in that folder (", std::strerror(errno), ")");
+}
+
+AtomicFileWriter::~AtomicFileWriter()
+{
+    if (mFile) std::fclose(mFile);
+    if (!mCommitted) {
+        std::error_code ec;
+        fs::remove(mTempPath, ec);
+    }
+}
+
+void AtomicFileWriter::write(const void* data, size_t n)
+{
+    VDBVOX_CHECK(mFile && !mCommitted, mPath, ": write after commit");
+    if (n == 0) return;
+    if (std::fwrite(data, 1, n, mFile) != n)
+        throw Error(detail::concat(mPath, ": write failed (", std::strerror(errno), ")"));
+}
+
+void AtomicFileWriter::commit()
+{
+    VDBVOX_CHECK(mFile && !mCommitted, mPath, ": commit called twice");
+    const bool flushed = std::fflush(mFile) == 0;
+    const int err = errno;
+    const bool closed = std::fclose(mFile) == 0;
+    mFile = nullptr;
+    VDBVOX_CHECK(flushed && closed, mPath, ": write failed (", std::strerror(err), ")");
+    replaceFile(mTempPath, mPath);
+    mCommitted = true;
+}
+
+} // namespace vdbvox

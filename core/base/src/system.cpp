@@ -1,0 +1,57 @@
+// system.cpp — machine facts: memory, threads, CPU name.
+// Runs on: host.  The only file of the project with operating-system calls.
+#include "vdbvox/base/system.h"
+
+#include <fstream>
+#include <thread>
+
+#if defined(_WIN32)
+#define NOMINMAX
+#include <windows.h>
+#else
+#include <unistd.h>
+#endif
+
+namespace vdbvox {
+
+uint64_t physicalMemoryBytes()
+{
+#if defined(_WIN32)
+    MEMORYSTATUSEX status;
+    status.dwLength = sizeof(status);
+    return GlobalMemoryStatusEx(&status) ? uint64_t(status.ullTotalPhys) : 0;
+#else
+    const long pages = sysconf(_SC_PHYS_PAGES);
+    const long pageSize = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && pageSize > 0 ? uint64_t(pages) * uint64_t(pageSize) : 0;
+#endif
+}
+
+int hardwareThreads()
+{
+    const unsigned n = std::thread::hardware_concurrency();
+    return n == 0 ? 1 : int(n);
+}
+
+std::string cpuModelName()
+{
+#if defined(_WIN32)
+    return "unknown";
+#else
+    std::ifstream in("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.rfind("model name", 0) == 0) {
+            const auto colon = line.find(':');
+            if (colon != std::string::npos) {
+                std::string name = line.substr(colon + 1);
+                name.erase(0, name.find_first_not_of(" \t"));
+                return name;
+            }
+        }
+    }
+    return "unknown";
+#endif
+}
+
+} // namespace vdbvox

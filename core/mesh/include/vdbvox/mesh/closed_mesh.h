@@ -1,0 +1,29 @@
+// mesh/closed_mesh.h — whether a mesh bounds a volume: its edges' uses.
+//
+// Runs on: host.  A pure function of the mesh.  A mesh is closed when every
+// edge is used by exactly two triangles that run along it in opposite
+// directions (after welding vertices by exact position).  The solid
+// voxelizer refuses meshes that are not, and `info` reports it.
+#pragma once
+
+#include "vdbvox/mesh/mesh.h"
+
+#include <cstdint>
+#include <string>
+
+namespace vdbvox {
+
+/// Where a mesh fails to bound a volume (empty when it is closed).
+struct ClosedMeshCheck {
+    uint64_t boundaryEdges = 0;    ///< edges used by one triangle
+    uint64_t nonManifoldEdges = 0; ///< edges used by more than two
+    /// Edges whose two triangles run along them in the same direction: the
+    /// neighbours' windings disagree, so "inside" is not defined consistently.
+    uint64_t inconsistentEdges = 0;
+    /// "223 boundary edges, 4 non-manifold edges, 2 inconsistently oriented edges" or "".
+    std::string problem() const;
+};
+/// Counts edge uses by vertex position (so unwelded duplicates do not count as holes).
+ClosedMeshCheck checkClosedMesh(const Mesh& mesh);
+
+} // namespace vdbvox

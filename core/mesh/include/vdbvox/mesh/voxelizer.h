@@ -1,0 +1,63 @@
+// voxelizer.h — conservative surface voxelization of triangle meshes (the
+// thesis's Voxelizer, section 3.11), parallel and deterministic.
+//
+// Runs on: host.  voxelizeSurface() is thread-safe (it only reads the mesh).
+// Every voxel whose closed cube touches a triangle is set (26-separating, so
+// no detail is lost): candidates come from each triangle's bounding box, and
+// each candidate is kept by a separating-axis triangle/box overlap test
+// (Akenine-Möller 2001: the box axes, the triangle's plane, and the nine
+// edge-by-axis cross products).  Triangles are processed in parallel in fixed
+// chunks; where several triangles set one voxel, the lowest triangle index
+// gives its colour, so the result does not depend on the thread count.
+#pragma once
+
+#include "vdbvox/base/coord.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/base/transform.h"
+#include "vdbvox/volume/volume.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vdbvox {
+
+struct GridPlacement {
+    Transform xform;
+    CoordBBox extent; ///< index box of the grid, padding included
+};
+
+/// The grid for a mesh: `resolution` voxels along the mesh's longest axis
+/// (or cubes of `voxelSize` when it is > 0), `padding` empty voxels around.
+/// Throws for meshes with a zero extent along every axis or absurd sizes.
+GridPlacement placeGrid(const Mesh& mesh, int resolution, double voxelSize = 0.0, int padding = 1);
+
+struct VoxelizeStats {
+    uint64_t triangles = 0;
+    uint64_t zeroAreaTriangles = 0; ///< skipped: no area to voxelize
+    uint64_t candidateTests = 0;
+    uint64_t voxels = 0;
+    double milliseconds = 0.0;
+};
+
+/// Which voxels a triangle sets (Schwarz & Seidel 2010's two classes).
+enum class SurfaceMode {
+    /// Every voxel whose closed box touches the triangle: 26-separating (no
+    /// path of face-, edge- or corner-neighbours slips through), the thickest.
+    Conservative,
+    /// The plane crosses the voxel's centre segment along the normal's
+    /// dominant axis and, in all three axis projections, the triangle meets
+    /// the voxel's inscribed diamond: 6-separating (no path of face
+    /// neighbours slips through), about one voxel thick.
+    Thin,
+};
+
+/// Surface voxels of `mesh` in `placement`, sorted by Coord, one per voxel.
+/// Colour: the triangle's texture at the point nearest the voxel centre
+/// (map_Kd with texture coordinates), else its material's Kd, else its vertex
+/// colours at that point, else kDefaultMeshColour.
+std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& placement,
+                                         VoxelizeStats* stats = nullptr, int threads = 0,
+                                         SurfaceMode mode = SurfaceMode::Conservative);
+
+} // namespace vdbvox

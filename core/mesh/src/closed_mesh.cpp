@@ -1,0 +1,61 @@
+// closed_mesh.cpp — counting edge uses by welded position (host).
+#include "vdbvox/mesh/closed_mesh.h"
+#include "vdbvox/base/error.h"
+
+#include <algorithm>
+#include <array>
+#include <map>
+#include <unordered_map>
+#include <vector>
+
+namespace vdbvox {
+
+std::string ClosedMeshCheck::problem() const
+{
+    std::string s;
+    if (boundaryEdges) s += detail::concat(boundaryEdges, boundaryEdges == 1 ? " boundary edge" : " boundary edges");
+    if (nonManifoldEdges)
+        s += detail::concat(s.empty() ? "" : ", ", nonManifoldEdges,
+                            nonManifoldEdges == 1 ? " non-manifold edge" : " non-manifold edges");
+    if (inconsistentEdges)
+        s +=
+            detail::concat(s.empty() ? "" : ", ", inconsistentEdges,
+                           inconsistentEdges == 1 ? " inconsistently oriented edge" : " inconsistently oriented edges");
+    return s;
+}
+
+ClosedMeshCheck checkClosedMesh(const Mesh& mesh)
+{
+    // Weld by exact position so that split vertices do not look like holes.
+    std::map<std::array<double, 3>, uint32_t> weld;
+    std::vector<uint32_t> id(mesh.positions.size());
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+        const DVec3& p = mesh.positions[i];
+        id[i] = weld.emplace(std::array<double, 3>{p.x, p.y, p.z}, uint32_t(weld.size())).first->second;
+    }
+    struct Uses {
+        uint32_t total = 0;
+        uint32_t forward = 0; ///< uses running from the lower to the higher vertex id
+    };
+    std::unordered_map<uint64_t, Uses> uses;
+    uses.reserve(mesh.triangles.size() * 3);
+    for (const auto& t : mesh.triangles)
+        for (int e = 0; e < 3; ++e) {
+            uint32_t a = id[t[size_t(e)]], b = id[t[size_t((e + 1) % 3)]];
+            if (a == b) continue;
+            const bool forward = a < b;
+            if (!forward) std::swap(a, b);
+            Uses& u = uses[(uint64_t(a) << 32) | b];
+            ++u.total;
+            u.forward += forward ? 1 : 0;
+        }
+    ClosedMeshCheck c;
+    for (const auto& [edge, u] : uses) {
+        if (u.total == 1) ++c.boundaryEdges;
+        else if (u.total > 2) ++c.nonManifoldEdges;
+        else if (u.forward != 1) ++c.inconsistentEdges; // both uses in the same direction
+    }
+    return c;
+}
+
+} // namespace vdbvox

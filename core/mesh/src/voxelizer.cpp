@@ -1,0 +1,348 @@
+// voxelizer.cpp — conservative and thin surface voxelization (host, TBB).
+#include "vdbvox/mesh/voxelizer.h"
+
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/progress.h"
+#include "vdbvox/base/radix_sort.h"
+#include "vdbvox/base/stopwatch.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace vdbvox {
+
+GridPlacement placeGrid(const Mesh& mesh, int resolution, double voxelSize, int padding)
+{
+    VDBVOX_CHECK(padding >= 0 && padding <= 64, "padding must be 0..64 voxels, got ", padding);
+    DVec3 lo, hi;
+    mesh.bounds(lo, hi);
+    const DVec3 size = hi - lo;
+    const double longest = std::max({size.x, size.y, size.z});
+    VDBVOX_CHECK(longest > 0.0 && std::isfinite(longest), "the mesh has no extent (all vertices coincide)");
+    double vs = voxelSize;
+    if (!(vs > 0.0)) {
+        VDBVOX_CHECK(resolution >= 1 && resolution <= (1 << 20), "resolution must be 1..", 1 << 20, ", got ",
+                     resolution);
+        vs = longest / resolution;
+    }
+    GridPlacement p;
+    int64_t dims[3];
+    for (int a = 0; a < 3; ++a) {
+        dims[a] = std::max<int64_t>(1, int64_t(std::ceil(size[a] / vs - 1e-9))) + 2 * padding;
+        VDBVOX_CHECK(dims[a] <= (int64_t(1) << 20), "the grid would need ", dims[a], " voxels along an axis (limit ",
+                     1 << 20, "): use a larger --voxel-size");
+    }
+    // Centre the mesh in its grid, with `padding` voxels on each side.
+    const DVec3 gridSize = DVec3(double(dims[0]), double(dims[1]), double(dims[2])) * vs;
+    const DVec3 origin = (lo + hi) * 0.5 - gridSize * 0.5;
+    p.xform = Transform(vs, origin);
+    p.extent = CoordBBox::fromDim(int32_t(dims[0]), int32_t(dims[1]), int32_t(dims[2]));
+    return p;
+}
+
+namespace {
+
+/// Separating-axis test of a 2D triangle against the diamond |u| + |v| <= 0.5
+/// centred at the origin (axes: the triangle's edge normals and the diamond's).
+bool triangleTouchesDiamond(const double (&u)[3], const double (&v)[3])
+{
+    constexpr double h = 0.5;
+    for (int i = 0; i < 3; ++i) {
+        const int j = (i + 1) % 3;
+        const double nu = -(v[j] - v[i]), nv = u[j] - u[i]; // an edge normal (either sign works for SAT)
+        if (nu == 0.0 && nv == 0.0) continue;
+        const double p0 = nu * u[0] + nv * v[0], p1 = nu * u[1] + nv * v[1], p2 = nu * u[2] + nv * v[2];
+        const double r = h * std::max(std::abs(nu), std::abs(nv)); // the diamond's support along (nu, nv)
+        if (std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r) return false;
+    }
+    for (const double s : {1.0, -1.0}) { // the diamond's own edge normals (1, 1) and (1, -1)
+        const double p0 = u[0] + s * v[0], p1 = u[1] + s * v[1], p2 = u[2] + s * v[2];
+        if (std::min({p0, p1, p2}) > h || std::max({p0, p1, p2}) < -h) return false;
+    }
+    return true;
+}
+
+/// The thin 6-separating test (Schwarz & Seidel 2010), vertices relative to
+/// the voxel centre.
+bool triangleTouchesVoxelThin(const DVec3& v0, const DVec3& v1, const DVec3& v2, const DVec3& normal)
+{
+    const double dominant = std::max({std::abs(normal.x), std::abs(normal.y), std::abs(normal.z)});
+    if (std::abs(glm::dot(normal, v0)) > 0.5 * dominant) return false;
+    const double xs[3] = {v0.x, v1.x, v2.x}, ys[3] = {v0.y, v1.y, v2.y}, zs[3] = {v0.z, v1.z, v2.z};
+    return triangleTouchesDiamond(xs, ys) && triangleTouchesDiamond(ys, zs) && triangleTouchesDiamond(zs, xs);
+}
+
+/// Barycentric coordinates of the point of triangle (a,b,c) nearest p (Ericson, RTCD 5.1.5).
+DVec3 closestBarycentric(const DVec3& p, const DVec3& a, const DVec3& b, const DVec3& c)
+{
+    const DVec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+    const DVec3 bp = p - b;
+    const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        const double v = d1 / (d1 - d3);
+        return {1 - v, v, 0};
+    }
+    const DVec3 cp = p - c;
+    const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        const double w = d2 / (d2 - d6);
+        return {1 - w, 0, w};
+    }
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return {0, 1 - w, w};
+    }
+    const double denom = 1.0 / (va + vb + vc);
+    const double v = vb * denom, w = vc * denom;
+    return {1 - v - w, v, w};
+}
+
+/// The conservative (26-separating) triangle/voxel test with everything that
+/// depends only on the triangle computed once (Schwarz & Seidel 2010): voxel
+/// [p, p+1] overlaps the triangle iff it overlaps the triangle's plane and,
+/// in each of the three axis-aligned projections, lies on the inner side of
+/// every projected edge (the box's bounding-box test is the candidate range).
+/// These are the box/triangle separating axes (Akenine-Möller 2001) other than
+/// the box's own — the plane normal and the nine edge x axis products — each
+/// tested on the side that can separate; per voxel it costs one dot product
+/// for the plane and two multiply-adds per edge.
+class TriangleBoxTest {
+public:
+    TriangleBoxTest(const DVec3& a, const DVec3& b, const DVec3& c, const DVec3& normal) : mNormal(normal)
+    {
+        // Plane: the box corners extreme along the normal, relative to a.
+        const DVec3 critical(normal.x > 0.0 ? 1.0 : 0.0, normal.y > 0.0 ? 1.0 : 0.0, normal.z > 0.0 ? 1.0 : 0.0);
+        mPlaneNear = glm::dot(normal, critical - a);
+        mPlaneFar = glm::dot(normal, (DVec3(1.0) - critical) - a);
+        const DVec3 v[3] = {a, b, c};
+        // Projection k drops axis k: (y,z) for k=0, (z,x) for 1, (x,y) for 2.
+        for (int k = 0; k < 3; ++k) {
+            const int u = (k + 1) % 3, w = (k + 2) % 3;
+            const double orientation = normal[k] < 0.0 ? -1.0 : 1.0;
+            for (int i = 0; i < 3; ++i) {
+                const DVec3 e = v[(i + 1) % 3] - v[i];
+                Edge& ed = mEdges[k][i];
+                ed.nu = -e[w] * orientation; // the projected edge's inner normal
+                ed.nw = e[u] * orientation;
+                ed.d = -(ed.nu * v[i][u] + ed.nw * v[i][w]) + std::max(0.0, ed.nu) + std::max(0.0, ed.nw);
+            }
+        }
+    }
+
+    bool touches(int32_t x, int32_t y, int32_t z) const
+    {
+        const DVec3 p(x, y, z);
+        const double np = glm::dot(mNormal, p);
+        if ((np + mPlaneNear) * (np + mPlaneFar) > 0.0) return false;
+        for (int k = 0; k < 3; ++k) {
+            const int u = (k + 1) % 3, w = (k + 2) % 3;
+            for (const Edge& ed : mEdges[k])
+                if (ed.nu * p[u] + ed.nw * p[w] + ed.d < 0.0) return false;
+        }
+        return true;
+    }
+
+private:
+    struct Edge {
+        double nu, nw, d;
+    };
+    DVec3 mNormal;
+    double mPlaneNear, mPlaneFar;
+    Edge mEdges[3][3];
+};
+
+/// The colour triangle t gives voxel `coord` (see voxelizeSurface).
+template <class Corners>
+uint32_t surfaceColour(const Mesh& mesh, size_t t, const Coord& coord, bool vertexColours, const Corners& corners)
+{
+    const int32_t material = t < mesh.triangleMaterial.size() ? mesh.triangleMaterial[t] : -1; // may be empty
+    const uint32_t flat =
+        material >= 0 ? mesh.materials[size_t(material)].diffuse.packed() : kDefaultMeshColour.packed();
+    // A textured material with texture coordinates on this triangle.
+    const Texture* texture = material >= 0 ? mesh.materials[size_t(material)].texture.get() : nullptr;
+    const std::array<uint32_t, 3>* uv =
+        texture && t < mesh.triangleTexcoords.size() && mesh.triangleTexcoords[t][0] != kNoTexcoord
+            ? &mesh.triangleTexcoords[t]
+            : nullptr;
+    if (!uv && !(material < 0 && vertexColours)) return flat;
+    DVec3 a, b, c;
+    corners(t, a, b, c);
+    const DVec3 w = closestBarycentric(DVec3(coord.x + 0.5, coord.y + 0.5, coord.z + 0.5), a, b, c);
+    uint32_t colour;
+    if (uv) {
+        const float materialAlpha = mesh.materials[size_t(material)].diffuse.af();
+        const glm::vec2 &uv0 = mesh.texcoords[(*uv)[0]], &uv1 = mesh.texcoords[(*uv)[1]],
+                        &uv2 = mesh.texcoords[(*uv)[2]];
+        const Rgba8 texel =
+            texture->sample(w.x * uv0.x + w.y * uv1.x + w.z * uv2.x, w.x * uv0.y + w.y * uv1.y + w.z * uv2.y);
+        colour = Rgba8::fromFloat(texel.rf(), texel.gf(), texel.bf(), texel.af() * materialAlpha).packed();
+    } else {
+        const auto& tri = mesh.triangles[t];
+        const Rgba8 ca = mesh.vertexColours[tri[0]], cb = mesh.vertexColours[tri[1]], cc = mesh.vertexColours[tri[2]];
+        colour = Rgba8::fromFloat(float(w.x * ca.rf() + w.y * cb.rf() + w.z * cc.rf()),
+                                  float(w.x * ca.gf() + w.y * cb.gf() + w.z * cc.gf()),
+                                  float(w.x * ca.bf() + w.y * cb.bf() + w.z * cc.bf()),
+                                  float(w.x * ca.af() + w.y * cb.af() + w.z * cc.af()))
+                     .packed();
+    }
+    if ((colour & 0xffu) == 0) colour |= 1u; // a transparent texel still marks the surface
+    return colour;
+}
+
+} // namespace
+
+std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
+                                         int threads, SurfaceMode mode)
+{
+    const Stopwatch sw;
+    const Transform& xform = placement.xform;
+    const CoordBBox& ext = placement.extent;
+    VDBVOX_CHECK(ext.min == Coord(0, 0, 0), "internal: voxelizer grids start at the origin");
+    const size_t nTri = mesh.triangles.size();
+    const bool vertexColours = mesh.vertexColours.size() == mesh.positions.size() && !mesh.vertexColours.empty();
+
+    // A hit is one 8-byte word: the voxel's coordinates (bit fields, x major:
+    // the x-major order of the output) above the triangle's index.  Colours
+    // are worked out after de-duplication, for the surviving hits only.
+    auto bitsFor = [](uint64_t n) {
+        int b = 1;
+        while ((uint64_t(1) << b) < n) ++b;
+        return b;
+    };
+    const int yBits = bitsFor(uint64_t(ext.dim(1))), zBits = bitsFor(uint64_t(ext.dim(2)));
+    const int keyBits = bitsFor(uint64_t(ext.dim(0))) + yBits + zBits, triangleBits = bitsFor(nTri);
+    VDBVOX_CHECK(keyBits + triangleBits <= 64, "a grid of ", ext.dim(0), "x", ext.dim(1), "x", ext.dim(2),
+                 " voxels with ", nTri,
+                 " triangles is beyond the voxelizer's 64-bit hit keys; use a coarser --res or --voxel-size");
+    const uint64_t triangleMask = (uint64_t(1) << triangleBits) - 1;
+
+    // Index-space vertices of triangle t.
+    auto corners = [&](size_t t, DVec3& a, DVec3& b, DVec3& c) {
+        const auto& tri = mesh.triangles[t];
+        a = xform.worldToIndex(mesh.positions[tri[0]]);
+        b = xform.worldToIndex(mesh.positions[tri[1]]);
+        c = xform.worldToIndex(mesh.positions[tri[2]]);
+    };
+
+    // Triangles in fixed chunks: each chunk's hits in one vector, concatenated
+    // in chunk order, so scheduling cannot change the result — and the hits
+    // arrive in ascending triangle order, which the stable sort keeps.
+    constexpr size_t kChunk = 2048;
+    const size_t chunks = (nTri + kChunk - 1) / kChunk;
+    std::vector<std::vector<uint64_t>> chunkHits(chunks);
+    std::vector<uint64_t> chunkTests(chunks, 0), chunkZero(chunks, 0);
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    Progress progress("voxelizing", chunks);
+    arena.execute([&] {
+        tbb::parallel_for(size_t(0), chunks, [&](size_t ci) {
+            progress.advance();
+            auto& hits = chunkHits[ci];
+            const size_t t0 = ci * kChunk, t1 = std::min(nTri, t0 + kChunk);
+            hits.reserve(4 * (t1 - t0));
+            // Counted locally: neighbouring chunks' counters share a cache line.
+            uint64_t tests = 0, zeroArea = 0;
+            for (size_t t = t0; t < t1; ++t) {
+                DVec3 a, b, c;
+                corners(t, a, b, c);
+                const DVec3 normal = glm::cross(b - a, c - a);
+                if (glm::dot(normal, normal) == 0.0) {
+                    ++zeroArea;
+                    continue;
+                }
+                const DVec3 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
+                int32_t imin[3], imax[3];
+                for (int k = 0; k < 3; ++k) {
+                    // Closed voxel cubes [i, i+1] touching [lo, hi].
+                    imin[k] = std::max<int32_t>(ext.min[k], int32_t(std::ceil(lo[k])) - 1);
+                    imax[k] = std::min<int32_t>(ext.max[k], int32_t(std::floor(hi[k])));
+                }
+                const TriangleBoxTest box(a, b, c, normal);
+                for (int32_t x = imin[0]; x <= imax[0]; ++x)
+                    for (int32_t y = imin[1]; y <= imax[1]; ++y)
+                        for (int32_t z = imin[2]; z <= imax[2]; ++z) {
+                            ++tests;
+                            bool touches;
+                            if (mode == SurfaceMode::Thin) {
+                                const DVec3 centre(x + 0.5, y + 0.5, z + 0.5);
+                                touches = triangleTouchesVoxelThin(a - centre, b - centre, c - centre, normal);
+                            } else {
+                                touches = box.touches(x, y, z);
+                            }
+                            if (!touches) continue;
+                            const uint64_t voxel =
+                                (uint64_t(x) << (yBits + zBits)) | (uint64_t(y) << zBits) | uint64_t(z);
+                            hits.push_back((voxel << triangleBits) | uint64_t(t));
+                        }
+            }
+            chunkTests[ci] = tests;
+            chunkZero[ci] = zeroArea;
+        });
+    });
+    progress.finish();
+    std::vector<size_t> chunkStart(chunks + 1, 0);
+    for (size_t ci = 0; ci < chunks; ++ci) chunkStart[ci + 1] = chunkStart[ci] + chunkHits[ci].size();
+    std::vector<uint64_t> all(chunkStart[chunks]);
+    std::vector<VoxelRecord> out;
+    arena.execute([&] {
+        tbb::parallel_for(size_t(0), chunks, [&](size_t ci) {
+            std::copy(chunkHits[ci].begin(), chunkHits[ci].end(), all.begin() + std::ptrdiff_t(chunkStart[ci]));
+            std::vector<uint64_t>().swap(chunkHits[ci]);
+        });
+        // By voxel, stably: the first hit of each voxel is its lowest triangle.
+        stableRadixSort(all, [triangleBits](uint64_t w) { return w >> triangleBits; });
+        // One record per voxel, in blocks: count each block's first hits,
+        // then write them at the block's offset — with the winning
+        // triangle's colour: its texture at the surface point nearest the
+        // voxel centre, else its material's Kd, else its vertex colours there.
+        auto firstOfVoxel = [&](size_t i) {
+            return i == 0 || (all[i] >> triangleBits) != (all[i - 1] >> triangleBits);
+        };
+        constexpr size_t kBlock = size_t(1) << 16;
+        const size_t blocks = (all.size() + kBlock - 1) / kBlock;
+        std::vector<size_t> blockStart(blocks + 1, 0);
+        tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+            size_t n = 0;
+            for (size_t i = b * kBlock, e = std::min(all.size(), i + kBlock); i < e; ++i) n += firstOfVoxel(i) ? 1 : 0;
+            blockStart[b + 1] = n;
+        });
+        for (size_t b = 0; b < blocks; ++b) blockStart[b + 1] += blockStart[b];
+        out.resize(blockStart[blocks]);
+        const uint64_t yMask = (uint64_t(1) << yBits) - 1, zMask = (uint64_t(1) << zBits) - 1;
+        tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+            size_t o = blockStart[b];
+            for (size_t i = b * kBlock, e = std::min(all.size(), i + kBlock); i < e; ++i) {
+                if (!firstOfVoxel(i)) continue;
+                const uint64_t voxel = all[i] >> triangleBits;
+                const Coord coord(int32_t(voxel >> (yBits + zBits)), int32_t((voxel >> zBits) & yMask),
+                                  int32_t(voxel & zMask));
+                out[o++] = {coord,
+                            Rgba8(surfaceColour(mesh, size_t(all[i] & triangleMask), coord, vertexColours, corners))};
+            }
+        });
+    });
+    if (stats) {
+        stats->triangles = nTri;
+        stats->zeroAreaTriangles = 0;
+        stats->candidateTests = 0;
+        for (size_t ci = 0; ci < chunks; ++ci) {
+            stats->zeroAreaTriangles += chunkZero[ci];
+            stats->candidateTests += chunkTests[ci];
+        }
+        stats->voxels = out.size();
+        stats->milliseconds = sw.milliseconds();
+    }
+    return out;
+}
+
+} // namespace vdbvox

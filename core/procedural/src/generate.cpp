@@ -1,0 +1,126 @@
+// generate.cpp — shapes and scenes voxelized into a backend, x-slabs in parallel (host).
+#include "vdbvox/procedural/generate.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/progress.h"
+#include "vdbvox/base/system.h"
+#include "vdbvox/base/transform.h"
+#include "vdbvox/volume/volume.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/procedural/scene_node.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace vdbvox {
+
+namespace {
+
+/// The index box of `extent` that can contain voxels inside a world box.
+CoordBBox candidateBox(const DVec3& lo, const DVec3& hi, const Transform& xform, const CoordBBox& extent)
+{
+    if (!(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z)) return CoordBBox();
+    const DVec3 ilo = xform.worldToIndex(lo), ihi = xform.worldToIndex(hi);
+    CoordBBox box;
+    for (int a = 0; a < 3; ++a) {
+        // A voxel is inside when its centre (i + 0.5) is; widen by one for rounding.
+        const double l = std::floor(ilo[a] - 0.5) - 1.0, h = std::ceil(ihi[a] - 0.5) + 1.0;
+        const double cl = std::max(l, double(extent.min[a])), ch = std::min(h, double(extent.max[a]));
+        if (!(cl <= ch)) return CoordBBox();
+        (a == 0 ? box.min.x : a == 1 ? box.min.y : box.min.z) = int32_t(cl);
+        (a == 0 ? box.max.x : a == 1 ? box.max.y : box.max.z) = int32_t(ch);
+    }
+    return box;
+}
+
+CoordBBox candidateBox(const SceneNode& scene, const Transform& xform, const CoordBBox& extent)
+{
+    DVec3 lo, hi;
+    scene.worldBounds(lo, hi);
+    return candidateBox(lo, hi, xform, extent);
+}
+
+/// A leaf over a borrowed shape (the single-shape generateInto overload).
+class BorrowedShape final : public SceneNode {
+public:
+    BorrowedShape(const Shape& s, Rgba8 c) : mShape(s), mColour(c) {}
+    double signedDistance(const DVec3& p) const override { return mShape.signedDistance(p); }
+    Rgba8 colourAt(const DVec3&) const override { return mColour; }
+    void worldBounds(DVec3& lo, DVec3& hi) const override { mShape.worldBounds(lo, hi); }
+
+private:
+    const Shape& mShape;
+    Rgba8 mColour;
+};
+
+} // namespace
+
+uint64_t estimateSceneVoxels(const SceneNode& scene, const Transform& xform, const CoordBBox& extent)
+{
+    return uint64_t(candidateBox(scene, xform, extent).volume());
+}
+
+uint64_t estimateShapeVoxels(const Shape& shape, const Transform& xform, int res)
+{
+    return estimateSceneVoxels(BorrowedShape(shape, Rgba8()), xform, CoordBBox::fromDim(res, res, res));
+}
+
+GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, bool erase)
+{
+    const auto start = std::chrono::steady_clock::now();
+    GenerateStats stats;
+    const CoordBBox box = candidateBox(scene, volume.transform(), volume.extent());
+    if (box.empty()) return stats;
+    const Transform xform = volume.transform();
+
+    // Slabs of constant x, evaluated in parallel a chunk at a time and
+    // inserted in x order: the batches arrive sorted, the result does not depend
+    // on scheduling, and the staging memory stays bounded by one chunk.
+    const int workers = threads > 0 ? threads : hardwareThreads();
+    const int32_t chunk = std::max<int32_t>(8, 4 * workers);
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    std::vector<std::vector<VoxelRecord>> slabs(static_cast<size_t>(chunk));
+    Progress progress("generating", uint64_t(box.dim(0)));
+    for (int32_t x0 = box.min.x; x0 <= box.max.x; x0 += chunk) {
+        const int32_t x1 = int32_t(std::min<int64_t>(int64_t(x0) + chunk - 1, box.max.x));
+        arena.execute([&] {
+            tbb::parallel_for(tbb::blocked_range<int32_t>(x0, x1 + 1), [&](const tbb::blocked_range<int32_t>& r) {
+                for (int32_t x = r.begin(); x != r.end(); ++x) {
+                    auto& slab = slabs[size_t(x - x0)];
+                    slab.clear();
+                    for (int32_t y = box.min.y; y <= box.max.y; ++y)
+                        for (int32_t z = box.min.z; z <= box.max.z; ++z) {
+                            const Coord c(x, y, z);
+                            const DVec3 p = xform.voxelCenter(c);
+                            if (scene.signedDistance(p) <= 0.0)
+                                slab.push_back({c, erase ? Rgba8() : scene.colourAt(p).normalized()});
+                        }
+                }
+            });
+        });
+        for (int32_t x = x0; x <= x1; ++x) {
+            const auto& slab = slabs[size_t(x - x0)];
+            volume.insertBatch(slab.data(), slab.size());
+            stats.voxelsSet += slab.size();
+        }
+        progress.advance(uint64_t(x1 - x0 + 1));
+        if (x1 == box.max.x) break; // x0 += chunk would overflow at INT32_MAX
+    }
+    progress.finish();
+    stats.voxelsEvaluated = uint64_t(box.volume());
+    stats.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return stats;
+}
+
+GenerateStats generateInto(Volume& volume, const Shape& shape, Rgba8 colour, int threads)
+{
+    // alpha 0 carves: the shape's voxels are erased
+    return generateInto(volume, BorrowedShape(shape, colour.normalized()), threads, colour.isEmpty());
+}
+
+} // namespace vdbvox

@@ -1,0 +1,11 @@
+# vdbvox_render_accel — the per-frame render acceleration derived from a view
+# (skip grid, start-depth map, the octree's bricks and cube table) and the
+# customisation point through which a view offers it.  Views and base only:
+# it sits below the renderers, CPU and CUDA alike.
+vdbvox_add_library(vdbvox_render_accel
+  SOURCES
+    src/nanovdb_acceleration.cpp
+    src/octree_acceleration.cpp
+    src/skip_grid.cpp
+    src/start_depth.cpp
+  PUBLIC vdbvox_views vdbvox_base)

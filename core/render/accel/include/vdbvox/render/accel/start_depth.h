@@ -1,0 +1,88 @@
+// render/accel/start_depth.h — per block of pixels, how far every primary ray is sure to
+// meet nothing: the nearest cube of the skip grid that may hold a voxel,
+// splatted into a coarse depth buffer.
+//
+// Runs on: host.  The CPU renderer builds it per frame (perspective cameras)
+// from the skip grid's occupied cubes: each cube, grown by half a voxel and a
+// rounding allowance, is projected to the image; every block of 4x4 pixels
+// its projection's bounding rectangle touches keeps the smallest distance
+// from the eye to the grown cube, and the largest distance to its far side.  A ray whose parameter is below its block's
+// value is outside every grown cube, so it is half a voxel clear of every
+// voxel; a block no cube touches holds +infinity and its rays meet nothing.
+// Primary rays then start their march there (marchStart in render_kernel.h):
+// the image is unchanged, only empty space is skipped — per block instead of
+// per ray, and exactly up to the first occupied cube rather than near it.
+// This is a conservative depth pre-pass by rasterising coarse occupancy, as
+// GPU voxel renderers do with brick bounding boxes; here it only bounds where
+// rays start, and the ray cast decides every hit.
+#pragma once
+
+#include "vdbvox/base/math.h"
+#include "vdbvox/base/ray_generator.h"
+#include "vdbvox/views/skip_grid.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace vdbvox {
+
+/// What a view knows about the voxels inside one of the skip grid's occupied
+/// cubes beyond "it may hold one" — the octree's bricks say exactly where
+/// they are (octree_acceleration.h).  The start-depth map then splats the
+/// tight box of the cube's voxels at the distance of its nearest one instead
+/// of the whole cube.  Asked once per occupied cube while the map is built.
+class CubeRefinement {
+public:
+    enum class Answer {
+        WholeCube, ///< nothing more is known: splat the whole cube
+        Empty,     ///< the cube holds no voxel: splat nothing
+        Box,       ///< the voxels lie in [lo, hi] (cube-relative, inclusive)
+    };
+    virtual ~CubeRefinement() = default;
+    /// For the grid's cube `index` (its linear index) whose minimum corner is
+    /// `corner`: the answer, and for Box the tight box and `nearest`, the
+    /// distance from `eye` to the nearest voxel grown by `grow` on every side.
+    virtual Answer refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3],
+                          int32_t hi[3], double& nearest) const = 0;
+};
+
+class StartDepthMap {
+public:
+    /// Blocks are 2^kLog2Block pixels square.
+    static constexpr int kLog2Block = 2;
+
+    StartDepthMap() = default;
+    /// The map for a perspective camera's rays over an image of width x
+    /// height, from the grid's cubes of distance 0; empty (disabled) for
+    /// orthographic cameras or a disabled grid.  `lo`/`hi`: the active bounds
+    /// as index-space corners (every voxel lies inside).
+    /// `refinement`: what the view knows inside each occupied cube (null:
+    /// every occupied cube is splatted whole).
+    static StartDepthMap build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const RayGenerator& rays,
+                               int width, int height, const CubeRefinement* refinement = nullptr);
+
+    bool enabled() const { return !mDepth.empty(); }
+    /// The parameter before which the ray of pixel (x, y) meets nothing.
+    float at(int x, int y) const
+    {
+        return mDepth[size_t(y >> kLog2Block) * size_t(mBlocksX) + size_t(x >> kLog2Block)];
+    }
+    /// The parameter after which the ray of pixel (x, y) meets nothing: the
+    /// farthest point of any grown cube whose footprint touches its block.
+    float farAt(int x, int y) const
+    {
+        return mFar[size_t(y >> kLog2Block) * size_t(mBlocksX) + size_t(x >> kLog2Block)];
+    }
+    /// Whether no ray of the pixels [x0, x1) x [y0, y1) can meet a voxel.
+    bool allEmpty(int x0, int y0, int x1, int y1) const;
+    size_t bytes() const { return (mDepth.size() + mFar.size()) * sizeof(float); }
+
+private:
+    std::vector<float> mDepth;
+    std::vector<float> mFar;
+    int mBlocksX = 0;
+    int mBlocksY = 0;
+};
+
+} // namespace vdbvox

@@ -1,0 +1,323 @@
+// render/accel/octree_acceleration.cpp — the octree's per-frame acceleration:
+// bricks, cube table, skip-grid occupancy from its nodes, and the brick
+// refinement of the start-depth map (host).
+#include "vdbvox/render/accel/octree_acceleration.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace vdbvox {
+
+namespace {
+
+/// Sets the bits of the cube [x0, x0 + n)^3 (brick coordinates).
+void fillBits(uint64_t* words, int x0, int y0, int z0, int n)
+{
+    const uint64_t row = ((uint64_t(1) << n) - 1) << x0;
+    uint64_t slice = 0;
+    for (int y = y0; y < y0 + n; ++y) slice |= row << (8 * y);
+    for (int z = z0; z < z0 + n; ++z) words[z] |= slice;
+}
+
+/// The 2x2 voxels of nibble n (bit c: x = c & 1, y = c >> 1) as bits of one
+/// brick word (x + 8y).
+inline uint64_t spreadQuad(uint32_t n)
+{
+    return uint64_t(n & 1u) | (uint64_t((n >> 1) & 1u) << 1) | (uint64_t((n >> 2) & 1u) << 8) |
+           (uint64_t((n >> 3) & 1u) << 9);
+}
+
+/// Corner (0 or half) of child slot c along each axis.
+inline int slotX(int c, int half)
+{
+    return (c & 1) * half;
+}
+inline int slotY(int c, int half)
+{
+    return ((c >> 1) & 1) * half;
+}
+inline int slotZ(int c, int half)
+{
+    return (c >> 2) * half;
+}
+
+/// The 512-bit occupancy of level-3 node `node`, visiting only its children.
+void brickMask(const OctreeView& v, uint32_t node, uint64_t* words)
+{
+    const OctreeView::ChildMasks n3 = v.childMasks(3, node);
+    uint32_t leaf3 = n3.firstLeaf, next2 = n3.firstNode;
+    for (int c2 = 0; c2 < 8; ++c2) {
+        const int x2 = slotX(c2, 4), y2 = slotY(c2, 4), z2 = slotZ(c2, 4);
+        if (n3.leaf & (1u << c2)) {
+            if ((v.leafColour(3, leaf3++) & 0xffu) != 0u) fillBits(words, x2, y2, z2, 4);
+            continue;
+        }
+        if (!(n3.internal & (1u << c2))) continue;
+        const OctreeView::ChildMasks n2 = v.childMasks(2, next2++);
+        uint32_t leaf2 = n2.firstLeaf, next1 = n2.firstNode;
+        for (int c1 = 0; c1 < 8; ++c1) {
+            const int x1 = x2 + slotX(c1, 2), y1 = y2 + slotY(c1, 2), z1 = z2 + slotZ(c1, 2);
+            if (n2.leaf & (1u << c1)) {
+                if ((v.leafColour(2, leaf2++) & 0xffu) != 0u) fillBits(words, x1, y1, z1, 2);
+                continue;
+            }
+            if (!(n2.internal & (1u << c1))) continue;
+            // A level-1 node's leaf mask is its 2^3 voxels' occupancy: each
+            // nibble is one z slice's 2x2 voxels, spread into brick rows.
+            const uint32_t voxels = v.childMasks(1, next1++).leaf;
+            const int shift = x1 + 8 * y1;
+            words[z1] |= spreadQuad(voxels & 15u) << shift;
+            words[z1 + 1] |= spreadQuad(voxels >> 4) << shift;
+        }
+    }
+}
+
+/// Fills the cube table by one walk over the nodes above level 3.
+struct TableFiller {
+    const OctreeView& tree;
+    const int32_t* origin;
+    const int32_t* dims;
+    std::vector<uint32_t>& value;
+    std::vector<uint8_t>& kind;
+
+    int64_t index(const int32_t c[3]) const { return (int64_t(c[2]) * dims[1] + c[1]) * dims[0] + c[0]; }
+
+    /// The cubes of the cell [corner, corner + 2^log2Size)^3, clipped to the table.
+    void fillCell(const int32_t corner[3], int log2Size, uint32_t colour)
+    {
+        int32_t lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::max<int32_t>(0, (corner[a] - origin[a]) >> kOctreeBrickLevel);
+            hi[a] = std::min<int32_t>(
+                dims[a] - 1,
+                int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - origin[a]) >> kOctreeBrickLevel));
+        }
+        for (int32_t z = lo[2]; z <= hi[2]; ++z)
+            for (int32_t y = lo[1]; y <= hi[1]; ++y)
+                for (int32_t x = lo[0]; x <= hi[0]; ++x) {
+                    const int32_t c[3] = {x, y, z};
+                    value[size_t(index(c))] = colour;
+                    kind[size_t(index(c))] = uint8_t(log2Size);
+                }
+    }
+
+    /// A level-3 node: the cube's entry names it.
+    void node(uint32_t nodeIndex, const int32_t corner[3])
+    {
+        int32_t c[3];
+        for (int a = 0; a < 3; ++a) {
+            c[a] = (corner[a] - origin[a]) >> kOctreeBrickLevel;
+            if (c[a] < 0 || c[a] >= dims[a]) return; // a node holds voxels, so it lies in the bounds
+        }
+        value[size_t(index(c))] = nodeIndex;
+        kind[size_t(index(c))] = OctreeCubeTableView::kCubeNode;
+    }
+};
+
+/// The same marks for an octree, read from its nodes instead of asked cube by
+/// cube: one visit per node at or above the cube level.  A node at the cube
+/// level holds something; a uniform cell or (at a coarse level of detail) a
+/// node rendered as one cell marks every cube it covers.
+struct OctreeMarker {
+    const OctreeView& tree;
+    const int32_t* origin;
+    const int32_t* dims;
+    int log2Cell;
+    std::vector<uint8_t>& occupancy;
+
+    void markBlock(const int32_t corner[3], int log2Size)
+    {
+        int32_t lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::max<int32_t>(0, (corner[a] - origin[a]) >> log2Cell);
+            hi[a] = std::min<int32_t>(
+                dims[a] - 1, int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - origin[a]) >> log2Cell));
+        }
+        for (int32_t z = lo[2]; z <= hi[2]; ++z)
+            for (int32_t y = lo[1]; y <= hi[1]; ++y)
+                std::fill_n(occupancy.begin() + ((int64_t(z) * dims[1] + y) * dims[0] + lo[0]),
+                            std::max(0, hi[0] - lo[0] + 1), uint8_t(1));
+    }
+};
+
+/// For a cube that is a level-3 node with a brick: the tight box of its
+/// voxels (corner-relative, inclusive) and the nearest of them, as a squared
+/// distance from the eye to the voxel grown by `grow`.  False when the brick
+/// has no voxel.
+bool brickExtent(const uint64_t* words, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3],
+                 int32_t hi[3], double& nearest2)
+{
+    uint64_t any = 0;
+    lo[2] = 8;
+    hi[2] = -1;
+    for (int z = 0; z < 8; ++z)
+        if (words[z]) {
+            any |= words[z];
+            lo[2] = std::min(lo[2], z);
+            hi[2] = z;
+        }
+    if (!any) return false;
+    uint32_t rows = 0, columns = 0;
+    for (int y = 0; y < 8; ++y) {
+        const uint32_t row = uint32_t(any >> (8 * y)) & 0xffu;
+        if (row) rows |= 1u << y;
+        columns |= row;
+    }
+    lo[0] = __builtin_ctz(columns);
+    hi[0] = 31 - __builtin_clz(columns);
+    lo[1] = __builtin_ctz(rows);
+    hi[1] = 31 - __builtin_clz(rows);
+    // Squared gap from the eye to voxel k's grown extent, per axis.
+    double gap2[3][8];
+    for (int a = 0; a < 3; ++a)
+        for (int k = 0; k < 8; ++k) {
+            const double vlo = corner[a] + k - grow, vhi = corner[a] + k + 1 + grow;
+            const double g = eye[a] < vlo ? vlo - eye[a] : (eye[a] > vhi ? eye[a] - vhi : 0.0);
+            gap2[a][k] = g * g;
+        }
+    nearest2 = 1e300;
+    for (int z = lo[2]; z <= hi[2]; ++z)
+        for (uint64_t w = words[z]; w; w &= w - 1) {
+            const int bit = __builtin_ctzll(w);
+            nearest2 = std::min(nearest2, gap2[0][bit & 7] + gap2[1][bit >> 3] + gap2[2][z]);
+        }
+    return true;
+}
+
+} // namespace
+
+OctreeCubeTable OctreeCubeTable::build(const OctreeView& view)
+{
+    const OctreeHeader& h = view.header;
+    OctreeCubeTable t;
+    if ((h.flags & (kOctreeEmpty | kOctreeRootIsLeaf)) || int(h.depth) <= kOctreeBrickLevel || view.bounds().empty())
+        return t;
+    const CoordBBox b = view.bounds();
+    int64_t cubes = 1;
+    for (int a = 0; a < 3; ++a) {
+        // Cubes align to the tree's corner; one cube of margin on each side.
+        const int32_t first = ((b.min[a] - h.origin[a]) >> kOctreeBrickLevel) - 1;
+        const int32_t last = ((b.max[a] - h.origin[a]) >> kOctreeBrickLevel) + 1;
+        t.mOrigin[a] = h.origin[a] + first * (1 << kOctreeBrickLevel);
+        t.mDims[a] = last - first + 1;
+        cubes *= t.mDims[a];
+    }
+    if (cubes > kMaxCubes) return OctreeCubeTable();
+    // Margin cubes lie outside the root or the bounds: empty 8^3 cells (the
+    // walk never asks there; the value only has to be harmless).
+    t.mValue.assign(size_t(cubes), 0u);
+    t.mKind.assign(size_t(cubes), uint8_t(kOctreeBrickLevel));
+    TableFiller fill{view, t.mOrigin, t.mDims, t.mValue, t.mKind};
+    walkOctreeDownTo(
+        view, kOctreeBrickLevel, [&](int, uint32_t node, const int32_t corner[3]) { fill.node(node, corner); },
+        [&](int log2Size, const int32_t corner[3], uint32_t colour, bool) { fill.fillCell(corner, log2Size, colour); });
+    return t;
+}
+
+OctreeCubeTableView OctreeCubeTable::view() const
+{
+    OctreeCubeTableView v;
+    if (mKind.empty()) return v;
+    v.value = mValue.data();
+    v.kind = mKind.data();
+    for (int a = 0; a < 3; ++a) {
+        v.origin[a] = mOrigin[a];
+        v.dims[a] = mDims[a];
+    }
+    return v;
+}
+
+OctreeBricks OctreeBricks::build(const OctreeView& view)
+{
+    const OctreeHeader& h = view.header;
+    OctreeBricks b;
+    if ((h.flags & (kOctreeEmpty | kOctreeRootIsLeaf)) || int(h.depth) < kOctreeBrickLevel) return b;
+    const uint32_t nodes = h.levels[kOctreeBrickLevel].nodeCount;
+    if (nodes > kMaxNodes) return b;
+    b.mMasks.assign(size_t(nodes) * kOctreeBrickWords, 0);
+    uint64_t* masks = b.mMasks.data();
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, nodes, 512), [&](const tbb::blocked_range<uint32_t>& r) {
+        for (uint32_t n = r.begin(); n != r.end(); ++n) brickMask(view, n, masks + size_t(n) * kOctreeBrickWords);
+    });
+    return b;
+}
+
+OctreeBricksView OctreeBricks::view() const
+{
+    OctreeBricksView v;
+    if (!mMasks.empty()) v.masks = mMasks.data();
+    return v;
+}
+
+bool OctreeBrickRefinement::covers(const SkipGridView& grid, const OctreeView& view)
+{
+    const OctreeCubeTableView& t = view.cubes;
+    if (!t.enabled() || !view.bricks.enabled() || !grid.enabled() || grid.log2Cell != kOctreeBrickLevel) return false;
+    for (int a = 0; a < 3; ++a)
+        if (t.origin[a] != grid.origin[a] || t.dims[a] != grid.dims[a]) return false;
+    return true;
+}
+
+CubeRefinement::Answer OctreeBrickRefinement::refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow,
+                                                     int32_t lo[3], int32_t hi[3], double& nearest) const
+{
+    const OctreeCubeTableView& t = mView.cubes;
+    if (t.kind[index] == OctreeCubeTableView::kCubeNode) {
+        // The cube is a level-3 node: its brick says where its voxels are.
+        const uint64_t* words = mView.bricks.masks + uint64_t(t.value[index]) * kOctreeBrickWords;
+        double nearest2 = 0.0;
+        if (!brickExtent(words, corner, eye, grow, lo, hi, nearest2)) return Answer::Empty;
+        nearest = std::sqrt(nearest2);
+        return Answer::Box;
+    }
+    // A uniform cell of the tree: empty, or full (nothing finer to say).
+    return (t.value[index] & 0xffu) == 0u ? Answer::Empty : Answer::WholeCube;
+}
+
+SkipGrid ViewAcceleration<OctreeView>::buildSkipGrid(const OctreeView& v, bool distances)
+{
+    return SkipGrid::build(v.bounds(), v.header.origin, 0, distances,
+                           [&v](const CubeGridLayout& layout, std::vector<uint8_t>& occupancy) {
+                               const OctreeHeader& h = v.header;
+                               OctreeMarker marker{v, layout.origin, layout.dims, layout.log2Cell, occupancy};
+                               if (h.flags & kOctreeRootIsLeaf) {
+                                   if ((h.rootColour & 0xffu) != 0u) marker.markBlock(h.origin, int(h.depth));
+                                   return;
+                               }
+                               // Stop at the cube level, or at the level of detail
+                               // when that is coarser (its nodes render as cells).
+                               walkOctreeDownTo(
+                                   v, std::max(layout.log2Cell, int(v.lodLevel)),
+                                   [&](int level, uint32_t node, const int32_t corner[3]) {
+                                       if (level > v.lodLevel || (v.nodeColour(level, node) & 0xffu) != 0u)
+                                           marker.markBlock(corner, level);
+                                   },
+                                   [&](int log2Size, const int32_t corner[3], uint32_t colour, bool) {
+                                       if ((colour & 0xffu) != 0u) marker.markBlock(corner, log2Size);
+                                   });
+                           });
+}
+
+ViewAcceleration<OctreeView>::FrameData ViewAcceleration<OctreeView>::attach(OctreeView& view)
+{
+    FrameData data;
+    if (view.lodLevel != 0) return data; // bricks and table describe full detail only
+    data.bricks = OctreeBricks::build(view);
+    view.bricks = data.bricks.view();
+    data.cubes = OctreeCubeTable::build(view);
+    view.cubes = data.cubes.view();
+    return data;
+}
+
+const CubeRefinement* ViewAcceleration<OctreeView>::refinement(FrameData& data, const OctreeView& view,
+                                                               const SkipGridView& grid)
+{
+    if (!view.hasBrickGrid() || !OctreeBrickRefinement::covers(grid, view)) return nullptr;
+    data.brickRefinement.emplace(view);
+    return &*data.brickRefinement;
+}
+
+} // namespace vdbvox

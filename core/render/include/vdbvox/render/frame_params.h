@@ -1,0 +1,51 @@
+// frame_params.h — what a render kernel knows about one frame, and how the
+// host makes it from the user's settings.
+//
+// FrameParams runs on host and device: trivially copyable, in the volume's
+// index space (a kernel never sees the world transform), passed by value to
+// every kernel launch.  makeFrameParams() runs on the host, once per frame,
+// for the CPU and the CUDA renderer alike.
+#pragma once
+
+#include "vdbvox/base/math.h"
+#include "vdbvox/base/ray_generator.h"
+#include "vdbvox/render/light.h"
+#include "vdbvox/render/render_settings.h"
+#include "vdbvox/views/skip_grid.h"
+
+#include <cstdint>
+#include <type_traits>
+
+namespace vdbvox {
+
+class Transform;
+
+/// Most point lights one frame may use (FrameParams stays a fixed-size value).
+constexpr int kMaxLights = 8;
+
+/// Everything a kernel needs for one frame; trivially copyable, index space.
+struct FrameParams {
+    RayGenerator rays;
+    int32_t width = 0;
+    int32_t height = 0;
+    RenderMode mode = RenderMode::First;
+    bool shadows = false;
+    bool gradientNormals = false;
+    int32_t lightCount = 0;
+    PointLight lights[kMaxLights];
+    Vec3 ambient{0.0f};
+    Vec4 background{0.0f};
+    float opacityThreshold = 0.99f;
+    /// Empty-space jumps for primary rays; disabled (no grid) unless the
+    /// renderer built one for this frame's view.
+    SkipGridView skip;
+};
+static_assert(std::is_trivially_copyable_v<FrameParams>);
+
+/// Converts world-space settings into a frame in the index space of `xform`.
+/// Throws vdbvox::Error for more than kMaxLights lights, an empty image, an
+/// opacity threshold outside (0, 1], or a camera or light whose index-space
+/// coordinates overflow.
+FrameParams makeFrameParams(const RenderSettings& settings, const Transform& xform);
+
+} // namespace vdbvox

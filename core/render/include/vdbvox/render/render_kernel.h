@@ -1,0 +1,456 @@
+// render_kernel.h — the one ray-cast / ray-trace body, templated over a view.
+//
+// Runs on: host and device.  The CPU renderer (src/cpu_renderer.cpp) and the
+// CUDA renderer (cuda/) instantiate shadePixel<View> for every alternative of
+// VolumeView; there is no second copy of traversal or shading anywhere.
+// Everything here is in index space: makeFrameParams() (frame_params.h, host)
+// converts the camera and lights once per frame.
+//
+// View concept (see views/dense_view.h):
+//   CoordBBox bounds() const;                          tight active bounds
+//   template <class V> uint32_t march(const Ray&, V&)  spans nearest first,
+//                                                      returns traversal steps
+#pragma once
+
+#include "vdbvox/base/math.h"
+#include "vdbvox/base/platform.h"
+#include "vdbvox/base/ray.h"
+#include "vdbvox/render/frame_params.h"
+#include "vdbvox/render/light.h"
+#include "vdbvox/views/skip_grid.h"
+#include "vdbvox/views/span.h"
+
+#include <cfloat>
+#include <cstdint>
+#include <type_traits>
+
+namespace vdbvox {
+
+struct PixelResult {
+    Vec4 colour{0.0f};
+    uint32_t steps = 0;
+};
+
+namespace detail {
+
+/// Opacity of a stretch of length `len` (voxel units) through a voxel of
+/// per-voxel alpha `a`: 1 - (1 - a)^len, so a uniform cell and its voxels
+/// composite alike.
+VDBVOX_HOSTDEV inline float spanOpacity(float a, float len)
+{
+    return a >= 1.0f ? 1.0f : 1.0f - powf(1.0f - a, len);
+}
+
+/// Keeps the first span (first-hit mode).
+struct FirstHitVisitor {
+    static constexpr bool kFirstSpanOnly = true;
+    bool hit = false;
+    Span span;
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        hit = true;
+        span = s;
+        return false;
+    }
+};
+
+/// Any span at all blocks a shadow ray (binary occlusion).
+struct OcclusionVisitor {
+    static constexpr bool kFirstSpanOnly = true;
+    bool occluded = false;
+    VDBVOX_HOSTDEV bool operator()(const Span&)
+    {
+        occluded = true;
+        return false;
+    }
+};
+
+/// Front-to-back compositing: C = sum a_i C_i prod_{j<i} (1 - a_j).  A voxel's
+/// alpha is its opacity per voxel length, so a span of length L has opacity
+/// 1 - (1 - a)^L, which makes a uniform node and its voxels composite alike.
+struct AccumulateVisitor {
+    Vec3 colour{0.0f};
+    float transmittance = 1.0f;
+    float stopAtOpacity = 0.99f;
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        const float a = s.value.af();
+        const float len = s.t1 - s.t0;
+        const float opacity = spanOpacity(a, len);
+        colour += transmittance * opacity * Vec3(s.value.rf(), s.value.gf(), s.value.bf());
+        transmittance *= 1.0f - opacity;
+        return 1.0f - transmittance < stopAtOpacity;
+    }
+};
+
+/// Transmittance along a shadow ray through translucent voxels, ignoring the
+/// stretch inside the voxel the ray starts in (its own sample), which ends at
+/// `tOwn` — also when that voxel is part of a larger uniform span.
+struct TransmittanceVisitor {
+    float tOwn = 0.0f;
+    float transmittance = 1.0f;
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        const float t0 = s.t0 > tOwn ? s.t0 : tOwn;
+        if (s.t1 <= t0) return true;
+        const float a = s.value.af();
+        const float len = s.t1 - t0;
+        transmittance *= 1.0f - spanOpacity(a, len);
+        return transmittance > 1e-3f;
+    }
+};
+
+/// Light reaching the centre of voxel `c` from every light (ambient included),
+/// attenuated by the transmittance of the voxels between (accumulate mode with
+/// shadows: the volume shadows itself).
+template <class View>
+VDBVOX_HOSTDEV Vec3 inScattered(const View& view, const FrameParams& fp, const Coord& c, uint32_t& steps)
+{
+    const Vec3 p(float(c.x) + 0.5f, float(c.y) + 0.5f, float(c.z) + 0.5f);
+    Vec3 light = fp.ambient;
+    for (int i = 0; i < fp.lightCount; ++i) {
+        const PointLight& L = fp.lights[i];
+        Vec3 toLight = L.position - p;
+        const float dist = glm::length(toLight);
+        if (dist <= 0.0f) continue;
+        const float falloff = L.falloff(dist);
+        if (falloff <= 0.0f) continue;
+        Ray shadow;
+        shadow.origin = p;
+        shadow.dir = toLight / dist;
+        shadow.tmin = 0.0f;
+        shadow.tmax = dist;
+        TransmittanceVisitor tv;
+        // Where the ray leaves its own voxel (it starts at the centre).
+        float tOwn = FLT_MAX;
+        for (int a = 0; a < 3; ++a) {
+            const float d = axisOf(shadow.dir, a);
+            if (d != 0.0f) {
+                const float ta = 0.5f / (d > 0.0f ? d : -d);
+                tOwn = ta < tOwn ? ta : tOwn;
+            }
+        }
+        tv.tOwn = tOwn;
+        steps += view.march(shadow, tv);
+        light += L.colour * (L.intensity * falloff * tv.transmittance);
+    }
+    return light;
+}
+
+/// Front-to-back compositing of lit samples (accumulate with shadows).  The
+/// light differs from voxel to voxel even inside a uniform cell, so a span is
+/// walked voxel by voxel (with the DDA's crossing arithmetic): every backend
+/// lights the same voxels the same way.
+template <class View>
+struct LitAccumulateVisitor {
+    const View& view;
+    const FrameParams& fp;
+    const Ray& ray;
+    uint32_t& steps;
+    Vec3 colour{0.0f};
+    float transmittance = 1.0f;
+    VDBVOX_HOSTDEV LitAccumulateVisitor(const View& v, const FrameParams& f, const Ray& r, uint32_t& s)
+        : view(v), fp(f), ray(r), steps(s)
+    {}
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        const float a = s.value.af();
+        const Vec3 albedo(s.value.rf(), s.value.gf(), s.value.bf());
+        DdaState dda;
+        dda.startAt(ray, s.t0, s.voxel);
+        float t = s.t0;
+        while (t < s.t1) {
+            const float tNext = dda.nextT() < s.t1 ? dda.nextT() : s.t1;
+            const float len = tNext - t;
+            const float opacity = spanOpacity(a, len);
+            const Coord c(dda.c[0], dda.c[1], dda.c[2]);
+            colour += transmittance * opacity * albedo * inScattered(view, fp, c, steps);
+            transmittance *= 1.0f - opacity;
+            if (1.0f - transmittance >= fp.opacityThreshold) return false;
+            if (tNext >= s.t1) break;
+            dda.step1();
+            t = tNext;
+        }
+        return true;
+    }
+};
+
+/// Path-length-weighted sums for the X-ray (average) mode.
+struct AverageVisitor {
+    Vec3 weightedColour{0.0f};
+    float weightedAlpha = 0.0f;
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        const float w = (s.t1 - s.t0) * s.value.af();
+        weightedColour += w * Vec3(s.value.rf(), s.value.gf(), s.value.bf());
+        weightedAlpha += w;
+        return true;
+    }
+};
+
+/// Maximum intensity projection: the sample of largest luminance.
+struct MaxVisitor {
+    float best = -1.0f;
+    Rgba8 value;
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        const float lum = (0.2126f * s.value.rf() + 0.7152f * s.value.gf() + 0.0722f * s.value.bf()) * s.value.af();
+        if (lum > best) {
+            best = lum;
+            value = s.value;
+        }
+        return true;
+    }
+};
+
+/// Where the ray enters voxel `c` and through which face (-1: it starts inside).
+/// Computed from the voxel's own box, so every backend that reports the same
+/// voxel shades the same point bit for bit, however it reached the voxel.
+VDBVOX_HOSTDEV inline float voxelEntry(const Ray& ray, const Coord& c, int& axis)
+{
+    float tEntry = ray.tmin;
+    axis = -1;
+    for (int a = 0; a < 3; ++a) {
+        const float d = axisOf(ray.dir, a);
+        if (d == 0.0f) continue;
+        const float lo = float(c[a]);
+        const float face = d > 0.0f ? lo : lo + 1.0f;
+        const float t = (face - axisOf(ray.origin, a)) / d;
+        if (t > tEntry) {
+            tEntry = t;
+            axis = a;
+        }
+    }
+    return tEntry;
+}
+
+/// The thesis's cube-face normal: the outward normal of the entered face.
+VDBVOX_HOSTDEV inline Vec3 cubeFaceNormal(int axis, const Vec3& dir)
+{
+    if (axis < 0) return -dir;
+    Vec3 n(0.0f);
+    const float sgn = axisOf(dir, axis) > 0.0f ? -1.0f : 1.0f;
+    if (axis == 0) n.x = sgn;
+    else if (axis == 1) n.y = sgn;
+    else n.z = sgn;
+    return n;
+}
+
+/// Smooth normal from the occupancy of the 26 neighbours (central differences
+/// summed over the 3x3 faces of the neighbourhood: a Sobel-style gradient).
+/// Falls back to `fallback` where the gradient vanishes or faces away.
+template <class View>
+VDBVOX_HOSTDEV Vec3 gradientNormal(const View& view, const Coord& c, const Vec3& dir, const Vec3& fallback)
+{
+    Vec3 g(0.0f);
+    for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                if (dx == 0 && dy == 0 && dz == 0) continue;
+                if (view.value(Coord(c.x + dx, c.y + dy, c.z + dz)).isEmpty()) continue;
+                g += Vec3(float(dx), float(dy), float(dz));
+            }
+    const float len2 = glm::dot(g, g);
+    if (len2 <= 0.0f) return fallback;
+    const Vec3 n = -g / sqrtf(len2); // occupancy grows inwards: the normal points out
+    return glm::dot(n, dir) < 0.0f ? n : fallback;
+}
+
+template <class View>
+VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const Ray& ray, const Span& s,
+                                 uint32_t& steps)
+{
+    const Vec3 albedo(s.value.rf(), s.value.gf(), s.value.bf());
+    int axis = -1;
+    const Vec3 p = ray.at(voxelEntry(ray, s.voxel, axis));
+    const Vec3 faceNormal = cubeFaceNormal(axis, ray.dir);
+    const Vec3 n = fp.gradientNormals ? gradientNormal(view, s.voxel, ray.dir, faceNormal) : faceNormal;
+    Vec3 light = fp.ambient;
+    for (int i = 0; i < fp.lightCount; ++i) {
+        const PointLight& L = fp.lights[i];
+        Vec3 toLight;
+        float dist = 0.0f;
+        const float weight = L.lambert(p, n, toLight, dist);
+        if (weight <= 0.0f) continue;
+        if (fp.shadows) {
+            // Start just outside the hit face so the ray does not find its own voxel.
+            Ray shadow;
+            shadow.origin = p + faceNormal * 1e-3f; // off the hit face, whatever normal shades it
+            shadow.dir = toLight;
+            shadow.tmin = 0.0f;
+            shadow.tmax = dist;
+            OcclusionVisitor occ;
+            steps += view.march(shadow, occ);
+            if (occ.occluded) continue;
+        }
+        light += L.colour * weight;
+    }
+    return albedo * light;
+}
+
+/// Where every primary ray of the pixels [x0, x1) x [y0, y1) may start: a
+/// parameter T such that, for each of their rays, the points at parameters
+/// [0, T] lie at least half a voxel (plus a rounding margin) from every voxel
+/// that may be occupied.  0 when nothing is known.
+///
+/// One march along the tile's central ray stands in for all of them (a beam,
+/// after Laine & Karras's beam optimisation, driven here by the skip grid's
+/// distances instead of a coarse render).  Ray generator directions are unit
+/// vectors, so every ray's parameter is its distance from its origin and a
+/// pixel ray at s lies within w0 + w s + L |s - t| (L-infinity) of the central
+/// ray at t, where w bounds the angle between their directions (the tile's
+/// directions are the convex cone of its four corner rays, so the corners
+/// bound it), w0 the distance between their origins (orthographic cameras)
+/// and L = |dir|_inf.  A step from t therefore keeps every pixel ray clear up
+/// to t + (R - margin - w0 - w t) / (w + L), where R is the clearance at the
+/// central point.  Used by the CPU renderer once per tile where it builds no
+/// start-depth map (orthographic cameras: start_depth.h); the jumps are
+/// added to `steps`.
+template <class View>
+VDBVOX_HOSTDEV float tileMarchStart(const View& view, const FrameParams& fp, int x0, int y0, int x1, int y1,
+                                    uint32_t& steps)
+{
+    if (!fp.skip.enabled() || view.bounds().empty()) return 0.0f;
+    const Ray corner[4] = {fp.rays.ray(x0, y0), fp.rays.ray(x1 - 1, y0), fp.rays.ray(x1 - 1, y1 - 1),
+                           fp.rays.ray(x0, y1 - 1)};
+    Vec3 origin(0.0f), dirSum(0.0f);
+    for (const Ray& r : corner) {
+        origin += 0.25f * r.origin;
+        dirSum += r.dir;
+    }
+    const float dirLength = glm::length(dirSum);
+    if (!(dirLength > 0.0f)) return 0.0f;
+    const Vec3 dir = dirSum / dirLength;
+    float w = 0.0f, w0 = 0.0f;
+    for (const Ray& r : corner) {
+        w = fmaxf(w, glm::length(r.dir - dir));
+        const Vec3 off = glm::abs(r.origin - origin);
+        w0 = fmaxf(w0, fmaxf(off.x, fmaxf(off.y, off.z)));
+    }
+    // Float rounding of the bounds above and of every point a pixel ray later
+    // computes: a relative and an absolute allowance.
+    w = w * 1.001f + 1e-6f;
+    const float L = fmaxf(fabsf(dir.x), fmaxf(fabsf(dir.y), fabsf(dir.z)));
+    Vec3 lo, hi;
+    indexBoxCorners(view.bounds(), lo, hi);
+    const float scale = fmaxf(fmaxf(glm::length(origin), glm::length(lo)), glm::length(hi));
+    const float margin = 0.5f + 1e-5f * scale + 1.0f / 64.0f;
+    float t = 0.0f;
+    for (int i = 0; i < 256; ++i) {
+        const float R = fp.skip.clearance(origin + dir * t, lo, hi);
+        const float dt = (R - margin - w0 - w * t) / (w + L);
+        if (!(dt * L >= 1.0f)) break; // less than a voxel: the rays' own jumps do better
+        t += dt;
+        ++steps;
+    }
+    return t;
+}
+
+/// Where the view should start marching a primary ray: past the empty space
+/// that `clearUntil` (the block's start depth or the tile's beam) or else the
+/// skip grid vouch for (ray.tmin itself when there is no grid).  The jumps
+/// are added to `steps`.
+template <class View>
+VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const Ray& ray, float clearUntil,
+                                uint32_t& steps)
+{
+    if (!fp.skip.enabled()) return ray.tmin;
+    Vec3 lo, hi;
+    indexBoxCorners(view.bounds(), lo, hi);
+    float t0 = 0.0f, t1 = 0.0f;
+    if (!clipRayToBox(ray, lo, hi, t0, t1)) return ray.tmin;
+    // Past the given start the ray is half a voxel clear of every voxel, and
+    // so close to the first occupied cube that the skip grid's jumps cost
+    // more than they save (measured: docs/ARCHITECTURE.md, "Render acceleration").
+    if (clearUntil > t0) return clearUntil;
+    const uint32_t before = steps;
+    const float t = fp.skip.skip(ray, t0, t1, steps);
+    const bool jumped = steps != before;
+    // Without a jump keep the ray's own start: the clip's t0 can equal the
+    // entry of a voxel on the bounds' face, and shading must not see the ray
+    // starting there (it would take the ray to begin inside the voxel).  After
+    // a jump the start is half a voxel clear of every voxel.
+    return jumped ? t : ray.tmin;
+}
+
+} // namespace detail
+
+/// Colour of pixel (x, y), composited over fp.background, and its traversal cost.
+/// `clearUntil`: a parameter before which the ray meets nothing, half a voxel
+/// clear (the block's StartDepthMap value or the tile's tileMarchStart;
+/// 0 for none); `clearAfter`: one after which it meets nothing (the block's
+/// StartDepthMap::farAt), which ends first-hit walks that pass a surface and
+/// miss.  Compositing modes keep the ray's own end: a span cut short there
+/// would composite differently.
+template <class View>
+VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, int x, int y, float clearUntil = 0.0f,
+                                      float clearAfter = FLT_MAX)
+{
+    PixelResult out;
+    // The ray is marched from where the skip grid lets it start.  Shading may
+    // see that start too: nothing lies before it, and it is never past the
+    // entry of any voxel (only the average mode's path length needs the
+    // original start, below).
+    Ray ray = fp.rays.ray(x, y);
+    const float tStart = ray.tmin;
+    uint32_t skipSteps = 0;
+    ray.tmin = detail::marchStart(view, fp, ray, clearUntil, skipSteps);
+    const Vec4& bg = fp.background;
+    switch (fp.mode) {
+    case RenderMode::First: {
+        detail::FirstHitVisitor v;
+        if (clearAfter < ray.tmax) ray.tmax = clearAfter; // shading reads only the start
+        out.steps = view.march(ray, v);
+        if (v.hit) {
+            out.colour = Vec4(detail::shadeSurface(view, fp, ray, v.span, out.steps), 1.0f);
+        } else {
+            out.colour = bg;
+        }
+        break;
+    }
+    case RenderMode::Accumulate: {
+        if (fp.shadows && fp.lightCount > 0) {
+            uint32_t shadowSteps = 0;
+            detail::LitAccumulateVisitor<View> v(view, fp, ray, shadowSteps);
+            out.steps = view.march(ray, v) + shadowSteps;
+            const float t = v.transmittance;
+            out.colour = Vec4(v.colour + t * Vec3(bg), (1.0f - t) + t * bg.w);
+            break;
+        }
+        detail::AccumulateVisitor v;
+        v.stopAtOpacity = fp.opacityThreshold;
+        out.steps = view.march(ray, v);
+        const float t = v.transmittance;
+        out.colour = Vec4(v.colour + t * Vec3(bg), (1.0f - t) + t * bg.w);
+        break;
+    }
+    case RenderMode::Average: {
+        detail::AverageVisitor v;
+        out.steps = view.march(ray, v);
+        Vec3 lo, hi;
+        indexBoxCorners(view.bounds(), lo, hi);
+        Ray whole = ray;
+        whole.tmin = tStart;
+        float t0 = 0.0f, t1 = 0.0f;
+        const float length = clipRayToBox(whole, lo, hi, t0, t1) ? t1 - t0 : 0.0f;
+        if (length > 0.0f && v.weightedAlpha > 0.0f) {
+            const Vec3 c = v.weightedColour / length;
+            const float a = v.weightedAlpha / length;
+            out.colour = Vec4(c + (1.0f - a) * Vec3(bg), a + (1.0f - a) * bg.w);
+        } else {
+            out.colour = bg;
+        }
+        break;
+    }
+    case RenderMode::Max: {
+        detail::MaxVisitor v;
+        out.steps = view.march(ray, v);
+        out.colour = v.best >= 0.0f ? Vec4(v.value.rf(), v.value.gf(), v.value.bf(), 1.0f) : bg;
+        break;
+    }
+    }
+    out.steps += skipSteps;
+    return out;
+}
+
+} // namespace vdbvox

@@ -1,0 +1,78 @@
+// render_settings.h — what the user asks a renderer for, and what it returns.
+//
+// Runs on: host.  Shared by the CPU and CUDA renderers; FrameParams
+// (frame_params.h) is the device-side digest of these settings.
+#pragma once
+
+#include "vdbvox/render/camera.h"
+#include "vdbvox/image/image.h"
+#include "vdbvox/render/light.h"
+#include "vdbvox/base/statistics.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vdbvox {
+
+/// How samples along a ray are composited (thesis 1.6.1.1).
+enum class RenderMode : uint8_t {
+    First,      ///< first non-empty voxel, Lambert-shaded (surface image)
+    Average,    ///< path-length-weighted mean colour over the volume's bounds (X-ray)
+    Max,        ///< maximum intensity projection, by luminance
+    Accumulate, ///< front-to-back alpha compositing with early termination; with shadows,
+                ///< each sample is lit by the transmittance towards every light
+};
+/// Parses "first", "average", "mip"/"max", "accumulate"; throws UsageError.
+RenderMode parseRenderMode(const std::string& name);
+const char* renderModeName(RenderMode mode);
+
+struct RenderSettings {
+    Camera camera;
+    std::vector<PointLight> lights; ///< world space
+    RenderMode mode = RenderMode::First;
+    bool shadows = false;
+    bool gradientNormals = false; ///< smooth normals from neighbour occupancy instead of the cube face
+    Vec3 ambient{0.15f, 0.15f, 0.15f};
+    Vec4 background{0.0f, 0.0f, 0.0f, 0.0f};
+    float opacityThreshold = 0.99f; ///< accumulate: stop once opacity reaches it
+    int threads = 0;                ///< 0: all hardware threads
+    int tileSize = 16;              ///< CPU tile edge in pixels
+    int blockWidth = 16;            ///< CUDA thread-block shape in pixels
+    int blockHeight = 8;
+    bool keepStepImage = false; ///< fill RenderResult::steps (for heatmaps)
+    /// Per-frame render acceleration derived from the structure, for the views
+    /// that offer it (render/accel/view_acceleration.h): the empty-space skip
+    /// grid and start-depth map, and for the octree occupancy bricks and the
+    /// cube table.  The image is the same either way; off measures the
+    /// structure's own walk.
+    bool acceleration = true;
+};
+
+struct RenderResult {
+    Image image;
+    std::vector<uint32_t> steps; ///< per-pixel traversal steps (if requested)
+    double renderMilliseconds = 0.0;
+    uint64_t rays = 0;
+    uint64_t totalSteps = 0;
+    uint32_t maxSteps = 0;
+    int threads = 0;
+    std::string device = "cpu";
+    // GPU runs only: bytes of device memory the frame used, and the upload
+    // time (reported apart from the render time, which excludes it).
+    uint64_t deviceBytes = 0;
+    double uploadMilliseconds = 0.0;
+    // The frame's acceleration (RenderSettings::acceleration; 0 bytes: none
+    // was used); its build time is part of renderMilliseconds and also
+    // reported on its own.
+    uint64_t skipGridBytes = 0;
+    int skipGridCell = 0;
+    uint64_t brickBytes = 0;      ///< octree occupancy bricks and cube table (render/accel)
+    uint64_t startDepthBytes = 0; ///< per-block start depths (start_depth.h)
+    double accelerationMilliseconds = 0.0;
+
+    /// render_ms, rays, rays_per_second, mean/max steps, threads, device (+ GPU memory).
+    Statistics statistics() const;
+};
+
+} // namespace vdbvox

@@ -1,0 +1,168 @@
+// cpu_renderer.cpp — the CPU renderer: shadePixel<View> over TBB tiles, with
+// each frame's acceleration built first (host).
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/progress.h"
+#include "vdbvox/base/system.h"
+#include "vdbvox/render/accel/frame_acceleration.h"
+#include "vdbvox/render/frame_params.h"
+#include "vdbvox/render/render_kernel.h"
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <type_traits>
+
+namespace vdbvox {
+
+namespace {
+
+struct StepTotals {
+    uint64_t sum = 0;
+    uint32_t max = 0;
+};
+
+/// Whether no ray of the pixels [x0, x1) x [y0, y1) can meet the box [lo, hi]
+/// (perspective cameras only).  The rays leave one point with directions in the
+/// cone of the four corner pixels' rays; the box misses when all its corners lie
+/// outside one side of that cone.  The box is grown by one voxel first, so the
+/// answer is conservative against the rounding of the per-ray clip: a culled
+/// tile is exactly what its rays would give — background and no steps.
+bool tileMissesBox(const RayGenerator& rays, int x0, int y0, int x1, int y1, Vec3 lo, Vec3 hi)
+{
+    if (rays.orthographic) return false;
+    lo -= Vec3(1.0f);
+    hi += Vec3(1.0f);
+    const Vec3 v[4] = {rays.ray(x0, y0).dir, rays.ray(x1 - 1, y0).dir, rays.ray(x1 - 1, y1 - 1).dir,
+                       rays.ray(x0, y1 - 1).dir};
+    const Vec3 centre = v[0] + v[1] + v[2] + v[3];
+    const Vec3& o = rays.origin;
+    for (int i = 0; i < 4; ++i) {
+        Vec3 n = glm::cross(v[i], v[(i + 1) & 3]);
+        if (glm::dot(n, centre) < 0.0f) n = -n;
+        // The box corner farthest along n (inside side): if even it is outside, all are.
+        const Vec3 far(n.x >= 0.0f ? hi.x : lo.x, n.y >= 0.0f ? hi.y : lo.y, n.z >= 0.0f ? hi.z : lo.z);
+        if (glm::dot(n, far - o) < 0.0f) return true;
+    }
+    return false;
+}
+
+template <class View>
+void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& starts, const RenderSettings& settings,
+                 RenderResult& out)
+{
+    const int tile = std::max(1, settings.tileSize);
+    const int tilesX = (fp.width + tile - 1) / tile, tilesY = (fp.height + tile - 1) / tile;
+    tbb::combinable<StepTotals> totals;
+    uint32_t* stepImage = settings.keepStepImage ? out.steps.data() : nullptr;
+    Vec4* pixels = out.image.pixels().data();
+    Progress progress("rendering", uint64_t(tilesX) * uint64_t(tilesY));
+    // Tiles whose rays all miss the bounds are filled without tracing.
+    Vec3 boxLo(1.0f), boxHi(0.0f);
+    if (!view.bounds().empty()) indexBoxCorners(view.bounds(), boxLo, boxHi);
+    // One task per tile (grain 1): tiles over empty space finish fast, so
+    // dynamic scheduling balances the load better than static strips.
+    tbb::parallel_for(
+        tbb::blocked_range2d<int>(0, tilesY, 1, 0, tilesX, 1),
+        [&](const tbb::blocked_range2d<int>& r) {
+            StepTotals& t = totals.local();
+            for (int ty = r.rows().begin(); ty != r.rows().end(); ++ty)
+                for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
+                    progress.advance();
+                    const int x1 = std::min(fp.width, (tx + 1) * tile), y1 = std::min(fp.height, (ty + 1) * tile);
+                    const bool nothing = starts.enabled()
+                                             ? starts.allEmpty(tx * tile, ty * tile, x1, y1)
+                                             : tileMissesBox(fp.rays, tx * tile, ty * tile, x1, y1, boxLo, boxHi);
+                    if (boxLo.x <= boxHi.x && nothing) {
+                        for (int y = ty * tile; y < y1; ++y)
+                            for (int x = tx * tile; x < x1; ++x) {
+                                const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
+                                pixels[i] = fp.background;
+                                if (stepImage) stepImage[i] = 0;
+                            }
+                        continue;
+                    }
+                    // Where rays may start: per block from the depth map, else
+                    // per tile from a beam (orthographic cameras).
+                    uint32_t beamSteps = 0;
+                    const float tileStart =
+                        starts.enabled() ? 0.0f
+                                         : detail::tileMarchStart(view, fp, tx * tile, ty * tile, x1, y1, beamSteps);
+                    t.sum += beamSteps;
+                    for (int y = ty * tile; y < y1; ++y)
+                        for (int x = tx * tile; x < x1; ++x) {
+                            const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
+                            const float start = starts.enabled() ? starts.at(x, y) : tileStart;
+                            if (std::isinf(start)) {
+                                // No cube's footprint covers the pixel: what its ray gives.
+                                pixels[i] = fp.background;
+                                if (stepImage) stepImage[i] = 0;
+                                continue;
+                            }
+                            const PixelResult p =
+                                shadePixel(view, fp, x, y, start, starts.enabled() ? starts.farAt(x, y) : FLT_MAX);
+                            pixels[i] = p.colour;
+                            if (stepImage) stepImage[i] = p.steps;
+                            t.sum += p.steps;
+                            t.max = std::max(t.max, p.steps);
+                        }
+                }
+        },
+        tbb::simple_partitioner());
+    progress.finish();
+    totals.combine_each([&](const StepTotals& t) {
+        out.totalSteps += t.sum;
+        out.maxSteps = std::max(out.maxSteps, t.max);
+    });
+}
+
+} // namespace
+
+RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const
+{
+    const FrameParams base = makeFrameParams(settings, xform);
+    VDBVOX_CHECK(settings.threads >= 0, "thread count must be positive, got ", settings.threads);
+    RenderResult out;
+    out.image = Image(base.width, base.height, settings.background);
+    if (settings.keepStepImage) out.steps.assign(size_t(base.width) * size_t(base.height), 0u);
+    out.threads = settings.threads > 0 ? settings.threads : hardwareThreads();
+    out.rays = uint64_t(base.width) * uint64_t(base.height);
+
+    tbb::task_arena arena(out.threads);
+    const auto start = std::chrono::steady_clock::now();
+    arena.execute([&] {
+        std::visit(
+            [&](const auto& v) {
+                using View = std::decay_t<decltype(v)>;
+                FrameParams fp = base;
+                if (!settings.acceleration) {
+                    renderTiles(v, fp, StartDepthMap(), settings, out);
+                    return;
+                }
+                // On the heap, not in this frame: every worker reads the view
+                // copy inside it for every step (measured a little faster).
+                const auto owned = std::make_unique<FrameAcceleration<View>>(v, fp.rays, fp.width, fp.height);
+                const FrameAcceleration<View>& accel = *owned;
+                fp.skip = accel.skipGrid().view();
+                out.skipGridBytes = accel.skipGrid().bytes();
+                out.skipGridCell = accel.skipGrid().enabled() ? accel.skipGrid().cellSize() : 0;
+                out.brickBytes = accel.frameDataBytes();
+                out.startDepthBytes = accel.startDepths().bytes();
+                out.accelerationMilliseconds = accel.milliseconds();
+                renderTiles(accel.view(), fp, accel.startDepths(), settings, out);
+            },
+            view);
+    });
+    out.renderMilliseconds =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return out;
+}
+
+} // namespace vdbvox

@@ -1,0 +1,56 @@
+// render_settings.cpp — mode names and render statistics (host).
+#include "vdbvox/render/render_settings.h"
+#include "vdbvox/base/error.h"
+
+namespace vdbvox {
+
+RenderMode parseRenderMode(const std::string& name)
+{
+    if (name == "first") return RenderMode::First;
+    if (name == "average") return RenderMode::Average;
+    if (name == "mip" || name == "max") return RenderMode::Max;
+    if (name == "accumulate") return RenderMode::Accumulate;
+    throw UsageError("unknown render mode '" + name + "' (known: first, average, mip, accumulate)");
+}
+
+const char* renderModeName(RenderMode mode)
+{
+    switch (mode) {
+    case RenderMode::First: return "first";
+    case RenderMode::Average: return "average";
+    case RenderMode::Max: return "mip";
+    case RenderMode::Accumulate: return "accumulate";
+    }
+    return "unknown";
+}
+
+Statistics RenderResult::statistics() const
+{
+    Statistics s;
+    s.add("device", device);
+    s.add("image", detail::concat(image.width(), "x", image.height()));
+    s.add("render_ms", renderMilliseconds);
+    s.add("rays", rays);
+    s.add("rays_per_second", renderMilliseconds > 0.0 ? double(rays) / (renderMilliseconds * 1e-3) : 0.0);
+    s.add("mean_steps_per_ray", rays ? double(totalSteps) / double(rays) : 0.0);
+    s.add("max_steps_per_ray", int64_t(maxSteps));
+    s.add("threads", threads);
+    if (skipGridBytes + brickBytes > 0) {
+        s.add("acceleration_ms", accelerationMilliseconds);
+        if (skipGridBytes > 0) {
+            s.add("skip_grid_bytes", skipGridBytes);
+            s.add("skip_grid_cube", skipGridCell);
+        }
+        if (brickBytes > 0) s.add("brick_bytes", brickBytes);
+        if (startDepthBytes > 0) s.add("start_depth_bytes", startDepthBytes);
+    } else {
+        s.add("acceleration", "off");
+    }
+    if (device.rfind("cuda", 0) == 0) {
+        s.add("device_memory_bytes", deviceBytes);
+        s.add("upload_ms", uploadMilliseconds);
+    }
+    return s;
+}
+
+} // namespace vdbvox

@@ -1,0 +1,283 @@
+// dense_volume.cpp — the dense backend and its .vxd file format (host).
+// Byte layout: docs/FORMATS.md, section ".vxd".
+#include "vdbvox/volume/dense_volume.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/base/error.h"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+namespace vdbvox {
+
+namespace {
+
+constexpr char kMagic[8] = {'V', 'X', 'D', 'N', 'S', '\r', '\n', '\x1a'};
+constexpr uint32_t kVersion = 1;
+constexpr uint32_t kEndianMark = 0x01020304u;
+constexpr uint32_t kHeaderBytes = 104;
+// Largest dimension per axis a .vxd may declare: keeps every index in int32.
+constexpr uint32_t kMaxDim = 1u << 30;
+
+#pragma pack(push, 1)
+struct FileHeader {
+    char magic[8];
+    uint32_t version;
+    uint32_t endianMark;
+    uint32_t headerBytes;
+    uint32_t flags;
+    int32_t extentMin[3];
+    uint32_t dims[3];
+    double voxelSize;
+    double origin[3];
+    uint64_t activeVoxels;
+    uint64_t payloadChecksum;
+    uint64_t headerChecksum; ///< over every byte before this field
+};
+#pragma pack(pop)
+static_assert(sizeof(FileHeader) == kHeaderBytes, "FileHeader layout is the file format");
+
+/// Whether erasing c can shrink `bounds`: only a voxel on one of its faces can.
+bool onBoundary(const Coord& c, const CoordBBox& bounds)
+{
+    for (int a = 0; a < 3; ++a)
+        if (c[a] == bounds.min[a] || c[a] == bounds.max[a]) return true;
+    return false;
+}
+
+} // namespace
+
+DenseVolume::DenseVolume(const CoordBBox& extent, const Transform& xform) : mExtent(extent)
+{
+    VDBVOX_CHECK(!extent.empty(), "a dense volume needs a non-empty extent");
+    for (int a = 0; a < 3; ++a)
+        VDBVOX_CHECK(extent.dim(a) <= int64_t(kMaxDim), "dense extent of ", extent.dim(a),
+                     " voxels along an axis exceeds the limit of ", kMaxDim);
+    const uint64_t count = uint64_t(extent.volume());
+    VDBVOX_CHECK(count <= std::numeric_limits<size_t>::max() / sizeof(uint32_t), "dense extent too large to address");
+    setTransform(xform);
+    mVoxels.assign(size_t(count), 0u);
+}
+
+uint64_t DenseVolume::estimateBytes(const CoordBBox& extent)
+{
+    return uint64_t(extent.volume()) * sizeof(uint32_t);
+}
+
+Rgba8 DenseVolume::getVoxel(const Coord& c) const
+{
+    if (!mExtent.contains(c)) return Rgba8();
+    return Rgba8(mVoxels[indexOf(c)]);
+}
+
+void DenseVolume::setVoxel(const Coord& c, Rgba8 value)
+{
+    VDBVOX_CHECK(mExtent.contains(c), "voxel (", c.x, ",", c.y, ",", c.z, ") is outside the dense extent [",
+                 mExtent.min.x, ",", mExtent.min.y, ",", mExtent.min.z, "]..[", mExtent.max.x, ",", mExtent.max.y, ",",
+                 mExtent.max.z, "]");
+    value = value.normalized();
+    uint32_t& slot = mVoxels[indexOf(c)];
+    const bool wasActive = slot != 0;
+    const bool isActive = value.packed() != 0;
+    slot = value.packed();
+    if (isActive && !wasActive) {
+        ++mActiveCount;
+        std::lock_guard<std::mutex> lock(mBoundsMutex);
+        if (!mBoundsStale) mBounds.expand(c);
+    } else if (!isActive && wasActive) {
+        --mActiveCount;
+        std::lock_guard<std::mutex> lock(mBoundsMutex);
+        if (onBoundary(c, mBounds)) mBoundsStale = true; // may shrink the bounds: recomputed on demand
+    }
+}
+
+void DenseVolume::insertBatch(const VoxelRecord* voxels, size_t count)
+{
+    for (size_t i = 0; i < count; ++i)
+        if (!mExtent.contains(voxels[i].coord)) setVoxel(voxels[i].coord, voxels[i].value); // throws, names it
+    // One lock for the batch instead of one per voxel.
+    std::lock_guard<std::mutex> lock(mBoundsMutex);
+    for (size_t i = 0; i < count; ++i) {
+        const Rgba8 value = voxels[i].value.normalized();
+        uint32_t& slot = mVoxels[indexOf(voxels[i].coord)];
+        const bool wasActive = slot != 0, isActive = value.packed() != 0;
+        slot = value.packed();
+        if (isActive && !wasActive) {
+            ++mActiveCount;
+            if (!mBoundsStale) mBounds.expand(voxels[i].coord);
+        } else if (!isActive && wasActive) {
+            --mActiveCount;
+            if (onBoundary(voxels[i].coord, mBounds)) mBoundsStale = true;
+        }
+    }
+}
+
+CoordBBox DenseVolume::bounds() const
+{
+    std::lock_guard<std::mutex> lock(mBoundsMutex);
+    if (mBoundsStale) {
+        mBounds = scanBounds();
+        mBoundsStale = false;
+    }
+    return mBounds;
+}
+
+void DenseVolume::forEachActive(const std::function<void(const Coord&, Rgba8)>& fn) const
+{
+    // Memory order (x fastest): a cache-friendly sweep of the array.
+    const int64_t nx = mExtent.dim(0), ny = mExtent.dim(1), nz = mExtent.dim(2);
+    size_t i = 0;
+    for (int64_t z = 0; z < nz; ++z)
+        for (int64_t y = 0; y < ny; ++y)
+            for (int64_t x = 0; x < nx; ++x, ++i) {
+                const uint32_t v = mVoxels[i];
+                if (v != 0)
+                    fn(Coord(int32_t(x + mExtent.min.x), int32_t(y + mExtent.min.y), int32_t(z + mExtent.min.z)),
+                       Rgba8(v));
+            }
+}
+
+CoordBBox DenseVolume::scanBounds() const
+{
+    // Row by row (x fastest in memory): a row's first and last set voxel
+    // bound x; a row with any set voxel bounds y and z.
+    CoordBBox b;
+    const int64_t nx = mExtent.dim(0), ny = mExtent.dim(1), nz = mExtent.dim(2);
+    for (int64_t z = 0; z < nz; ++z)
+        for (int64_t y = 0; y < ny; ++y) {
+            const uint32_t* row = mVoxels.data() + size_t((z * ny + y) * nx);
+            int64_t first = 0;
+            while (first < nx && row[first] == 0) ++first;
+            if (first == nx) continue;
+            int64_t last = nx - 1;
+            while (row[last] == 0) --last;
+            const int32_t cy = int32_t(y + mExtent.min.y), cz = int32_t(z + mExtent.min.z);
+            b.expand(Coord(int32_t(first + mExtent.min.x), cy, cz));
+            b.expand(Coord(int32_t(last + mExtent.min.x), cy, cz));
+        }
+    return b;
+}
+
+void DenseVolume::recount()
+{
+    uint64_t n = 0;
+    for (const uint32_t v : mVoxels) n += v != 0 ? 1 : 0;
+    mActiveCount = n;
+    mBounds = scanBounds();
+    mBoundsStale = false;
+}
+
+Statistics DenseVolume::statistics() const
+{
+    Statistics s = Volume::statistics();
+    s.add("dims", detail::concat(mExtent.dim(0), "x", mExtent.dim(1), "x", mExtent.dim(2)));
+    s.add("fill_fraction", double(mActiveCount) / double(mVoxels.size()));
+    return s;
+}
+
+VolumeView DenseVolume::view() const
+{
+    DenseView v;
+    v.data = mVoxels.data();
+    v.origin = mExtent.min;
+    v.nx = int32_t(mExtent.dim(0));
+    v.ny = int32_t(mExtent.dim(1));
+    v.nz = int32_t(mExtent.dim(2));
+    v.activeBounds = bounds();
+    return v;
+}
+
+void DenseVolume::save(const std::string& path) const
+{
+    FileHeader h{};
+    std::memcpy(h.magic, kMagic, sizeof kMagic);
+    h.version = kVersion;
+    h.endianMark = kEndianMark;
+    h.headerBytes = kHeaderBytes;
+    h.flags = 0;
+    for (int a = 0; a < 3; ++a) {
+        h.extentMin[a] = mExtent.min[a];
+        h.dims[a] = uint32_t(mExtent.dim(a));
+    }
+    h.voxelSize = transform().voxelSize();
+    h.origin[0] = transform().origin().x;
+    h.origin[1] = transform().origin().y;
+    h.origin[2] = transform().origin().z;
+    h.activeVoxels = mActiveCount;
+    h.payloadChecksum = checksum64(mVoxels.data(), mVoxels.size() * sizeof(uint32_t));
+    h.headerChecksum = checksum64(&h, offsetof(FileHeader, headerChecksum));
+
+    AtomicFileWriter out(path);
+    out.writePod(h);
+    out.write(mVoxels.data(), mVoxels.size() * sizeof(uint32_t));
+    out.commit();
+}
+
+bool DenseVolume::isDenseFile(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    char magic[sizeof kMagic] = {};
+    return in.read(magic, sizeof magic) && std::memcmp(magic, kMagic, sizeof kMagic) == 0;
+}
+
+std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
+{
+    BinaryReader in(path);
+    FileHeader h = in.readPod<FileHeader>("the .vxd header");
+    if (std::memcmp(h.magic, kMagic, sizeof kMagic) != 0)
+        in.fail(0, "not a vdbvox dense file (.vxd): wrong magic number");
+    if (h.endianMark != kEndianMark)
+        in.fail(offsetof(FileHeader, endianMark), "written on a machine of the other byte order, "
+                                                  "which this build does not read");
+    if (h.version != kVersion)
+        in.fail(offsetof(FileHeader, version),
+                detail::concat("format version ", h.version, " is not supported (this build reads version ", kVersion,
+                               ")"));
+    if (h.headerBytes != kHeaderBytes)
+        in.fail(offsetof(FileHeader, headerBytes),
+                detail::concat("header size ", h.headerBytes, " is not the expected ", kHeaderBytes));
+    if (checksum64(&h, offsetof(FileHeader, headerChecksum)) != h.headerChecksum)
+        in.fail(offsetof(FileHeader, headerChecksum), "header checksum mismatch: the header is corrupted");
+    uint64_t count = 1;
+    for (int a = 0; a < 3; ++a) {
+        if (h.dims[a] == 0 || h.dims[a] > kMaxDim)
+            in.fail(offsetof(FileHeader, dims) + 4 * a,
+                    detail::concat("dimension ", a, " is ", h.dims[a], ", expected 1..", kMaxDim));
+        if (int64_t(h.extentMin[a]) + int64_t(h.dims[a]) - 1 > std::numeric_limits<int32_t>::max())
+            in.fail(offsetof(FileHeader, extentMin) + 4 * a, "extent overflows 32-bit coordinates");
+        count *= h.dims[a];
+    }
+    if (!(h.voxelSize > 0.0) || !std::isfinite(h.voxelSize))
+        in.fail(offsetof(FileHeader, voxelSize), detail::concat("voxel size ", h.voxelSize, " is not positive"));
+    for (int a = 0; a < 3; ++a)
+        if (!std::isfinite(h.origin[a])) in.fail(offsetof(FileHeader, origin) + 8 * a, "origin is not finite");
+    // Check the size before allocating: a hostile header cannot make us
+    // allocate more than the file actually holds.
+    if (count > in.remaining() / sizeof(uint32_t) || count * sizeof(uint32_t) != in.remaining())
+        in.fail(kHeaderBytes,
+                detail::concat("payload holds ", in.remaining(), " bytes but ", h.dims[0], "x", h.dims[1], "x",
+                               h.dims[2], " voxels need ", count * 4, " (file truncated or corrupted)"));
+    const uint8_t* payload = in.data() + in.offset();
+    if (checksum64(payload, size_t(count) * sizeof(uint32_t)) != h.payloadChecksum)
+        in.fail(kHeaderBytes, "voxel data checksum mismatch: the file is corrupted");
+
+    const CoordBBox extent(Coord(h.extentMin[0], h.extentMin[1], h.extentMin[2]),
+                           Coord(int32_t(h.extentMin[0] + int64_t(h.dims[0]) - 1),
+                                 int32_t(h.extentMin[1] + int64_t(h.dims[1]) - 1),
+                                 int32_t(h.extentMin[2] + int64_t(h.dims[2]) - 1)));
+    auto vol =
+        std::make_unique<DenseVolume>(extent, Transform(h.voxelSize, DVec3(h.origin[0], h.origin[1], h.origin[2])));
+    std::memcpy(vol->mVoxels.data(), payload, size_t(count) * sizeof(uint32_t));
+    // Normalise voxels with alpha 0 to empty, then rebuild count and bounds.
+    for (uint32_t& v : vol->mVoxels)
+        if ((v & 0xffu) == 0) v = 0;
+    vol->recount();
+    if (vol->mActiveCount != h.activeVoxels)
+        in.fail(
+            offsetof(FileHeader, activeVoxels),
+            detail::concat("header says ", h.activeVoxels, " active voxels but the data holds ", vol->mActiveCount));
+    return vol;
+}
+
+} // namespace vdbvox

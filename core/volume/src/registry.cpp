@@ -1,0 +1,155 @@
+// registry.cpp — the backend registry (host).
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/volume/dense_volume.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+
+namespace vdbvox {
+
+namespace {
+
+std::string lower(std::string s)
+{
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return s;
+}
+
+BackendEntry denseEntry()
+{
+    BackendEntry e;
+    e.name = DenseVolume::kName;
+    e.description = "one contiguous RGBA8 array (the baseline; memory grows with the cube)";
+    e.extensions = {DenseVolume::kExtension};
+    e.canRead = &DenseVolume::isDenseFile;
+    e.create = [](const CoordBBox& extent, const Transform& xform) -> std::unique_ptr<Volume> {
+        return std::make_unique<DenseVolume>(extent, xform);
+    };
+    e.open = [](const std::string& path, const OpenOptions&) -> std::unique_ptr<Volume> {
+        return DenseVolume::load(path);
+    };
+    e.estimateBytes = [](const CoordBBox& extent, uint64_t) { return DenseVolume::estimateBytes(extent); };
+    return e;
+}
+
+} // namespace
+
+BackendRegistry& BackendRegistry::global()
+{
+    static BackendRegistry registry = [] {
+        BackendRegistry r;
+        r.add(denseEntry());
+        return r;
+    }();
+    return registry;
+}
+
+const BackendEntry& storageBackend(const BackendEntry& entry)
+{
+    if (entry.create) return entry;
+    const BackendEntry* s = BackendRegistry::global().byName(entry.storage);
+    if (s && s->create) return *s;
+    return BackendRegistry::global().require(DenseVolume::kName);
+}
+
+void saveAs(const BackendEntry& entry, const Volume& volume, const std::string& path)
+{
+    if (entry.write) entry.write(volume, path);
+    else volume.save(path);
+}
+
+void BackendRegistry::add(BackendEntry entry)
+{
+    for (auto& e : entry.extensions) e = lower(e);
+    for (auto& existing : mEntries) {
+        if (existing.name == entry.name) {
+            existing = std::move(entry);
+            return;
+        }
+    }
+    mEntries.push_back(std::move(entry));
+}
+
+const BackendEntry* BackendRegistry::byName(const std::string& name) const
+{
+    for (const auto& e : mEntries)
+        if (e.name == name) return &e;
+    return nullptr;
+}
+
+const BackendEntry* BackendRegistry::byExtension(const std::string& path) const
+{
+    const std::string ext = lowerExtension(path);
+    if (ext.empty()) return nullptr;
+    for (const auto& e : mEntries)
+        if (std::find(e.extensions.begin(), e.extensions.end(), ext) != e.extensions.end()) return &e;
+    return nullptr;
+}
+
+const BackendEntry* BackendRegistry::forFile(const std::string& path) const
+{
+    for (const auto& e : mEntries)
+        if (e.canRead && e.canRead(path)) return &e;
+    return byExtension(path);
+}
+
+std::vector<std::string> BackendRegistry::names() const
+{
+    std::vector<std::string> out;
+    for (const auto& e : mEntries)
+        if (e.create) out.push_back(e.name); // backends, not pure file formats
+    return out;
+}
+
+namespace {
+std::string joinNames(const std::vector<std::string>& names)
+{
+    std::string s;
+    for (size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+    return s;
+}
+} // namespace
+
+const BackendEntry& BackendRegistry::require(const std::string& name) const
+{
+    const BackendEntry* e = byName(name);
+    if (!e) throw UsageError("unknown backend '" + name + "' (known: " + joinNames(names()) + ")");
+    return *e;
+}
+
+std::unique_ptr<Volume> BackendRegistry::open(const std::string& path, const OpenOptions& options) const
+{
+    std::error_code ec;
+    VDBVOX_CHECK(std::filesystem::exists(path, ec), path, ": no such file");
+    const BackendEntry* e = forFile(path);
+    if (!e || !e->open) {
+        std::string exts;
+        for (const auto& entry : mEntries)
+            for (const auto& x : entry.extensions) exts += (exts.empty() ? "" : ", ") + x;
+        throw Error(path + ": not a voxel file any backend reads (known formats: " + exts + ")");
+    }
+    return e->open(path, options);
+}
+
+std::unique_ptr<Volume> convertVolume(const Volume& source, const BackendEntry& target)
+{
+    auto out = storageBackend(target).create(source.extent(), source.transform());
+    // Stream in bounded batches so a large volume is not staged twice.
+    constexpr size_t kBatch = size_t(1) << 16;
+    std::vector<VoxelRecord> batch;
+    batch.reserve(kBatch);
+    source.forEachActive([&](const Coord& c, Rgba8 v) {
+        batch.push_back({c, v});
+        if (batch.size() == kBatch) {
+            out->insertBatch(batch.data(), batch.size());
+            batch.clear();
+        }
+    });
+    out->insertBatch(batch.data(), batch.size());
+    return out;
+}
+
+} // namespace vdbvox

@@ -1,0 +1,36 @@
+// volume.cpp — default implementations of the host Volume interface.
+#include "vdbvox/volume/volume.h"
+#include "vdbvox/base/error.h"
+
+namespace vdbvox {
+
+void Volume::insertBatch(const VoxelRecord* voxels, size_t count)
+{
+    for (size_t i = 0; i < count; ++i) setVoxel(voxels[i].coord, voxels[i].value);
+}
+
+WorldBox Volume::worldBounds() const
+{
+    const CoordBBox b = bounds();
+    return transform().worldBox(b.empty() ? extent() : b);
+}
+
+Statistics Volume::statistics() const
+{
+    Statistics s;
+    const CoordBBox b = bounds();
+    s.add("backend", backendName());
+    s.add("active_voxels", activeVoxelCount());
+    s.add("memory_bytes", uint64_t(memoryBytes()));
+    s.add("bytes_per_active_voxel", activeVoxelCount() ? double(memoryBytes()) / double(activeVoxelCount()) : 0.0);
+    s.add("voxel_size", transform().voxelSize());
+    if (!b.empty()) {
+        s.add("bounds", detail::concat("[", b.min.x, ",", b.min.y, ",", b.min.z, "]..[", b.max.x, ",", b.max.y, ",",
+                                       b.max.z, "]"));
+    } else {
+        s.add("bounds", "empty");
+    }
+    return s;
+}
+
+} // namespace vdbvox

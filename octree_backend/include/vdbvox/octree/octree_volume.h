@@ -1,0 +1,89 @@
+// octree_volume.h — the MX octree backend (the thesis's Octree class, rebuilt).
+//
+// Runs on: host.  The structure is the pointer-free buffer described in
+// views/octree_view.h; OctreeVolume owns it and keeps it minimal (identical
+// children merged) after every change.
+//
+// Edits are buffered: setVoxel/erase append to a pending list that is merged
+// into the tree in one linear pass (decode to Morton-ordered cells, apply the
+// sorted edits, rebuild bottom-up) when the list grows past a fraction of the
+// tree or when anything reads the volume.  A batch of N edits thus costs
+// O(tree + N log N) instead of N rebuilds.
+// Thread safety: as Volume; const methods may flush pending edits, guarded by
+// an internal mutex.
+#pragma once
+
+#include "vdbvox/views/octree_view.h"
+#include "vdbvox/volume/volume.h"
+
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace vdbvox {
+
+class OctreeVolume final : public Volume {
+public:
+    static constexpr const char* kName = "octree";
+    static constexpr const char* kExtension = ".mxo";
+
+    /// An empty tree whose cube starts at extent.min and has the smallest
+    /// power-of-two edge covering the extent.  Throws beyond kOctreeMaxDepth.
+    OctreeVolume(const CoordBBox& extent, const Transform& xform);
+    ~OctreeVolume() override;
+
+    const char* backendName() const override { return kName; }
+    CoordBBox extent() const override;
+    CoordBBox bounds() const override;
+    uint64_t activeVoxelCount() const override;
+    Rgba8 getVoxel(const Coord& c) const override;
+    void setVoxel(const Coord& c, Rgba8 value) override;
+    void insertBatch(const VoxelRecord* voxels, size_t count) override;
+    void forEachActive(const std::function<void(const Coord&, Rgba8)>& fn) const override;
+    size_t memoryBytes() const override;
+    Statistics statistics() const override;
+    void save(const std::string& path) const override;
+    VolumeView view() const override;
+
+    /// Tree depth: the cube has 2^depth voxels per axis.
+    int depth() const { return mDepth; }
+    /// Sets the uniform cell of size 2^(depth - nodeDepth) containing `c` to
+    /// `value` (alpha 0 erases it), subdividing or merging as needed.  nodeDepth
+    /// counts from the root (0) to the voxels (depth()).
+    void insert(const Coord& c, int nodeDepth, Rgba8 value);
+    void erase(const Coord& c) { setVoxel(c, Rgba8()); }
+    /// Drops the levels below `nodeDepth` (lossy level of detail): each node at
+    /// that depth becomes a uniform cell of its aggregated colour.
+    void truncate(int nodeDepth);
+    /// Nodes per level (index = level, 1..depth), for statistics and tests.
+    std::vector<uint32_t> nodeCounts() const;
+    uint64_t nodeCount() const;
+    /// View rendering cells no finer than 2^lodLevel voxels (0 = full detail).
+    OctreeView octreeView(int lodLevel = 0) const;
+    /// The raw buffer (the .mxo payload and the device image).
+    const std::vector<uint64_t>& buffer() const;
+
+    static std::unique_ptr<OctreeVolume> load(const std::string& path);
+    static bool isOctreeFile(const std::string& path);
+    static uint64_t estimateBytes(const CoordBBox& extent, uint64_t expectedVoxels);
+
+private:
+    struct PendingEdits;
+    void flush() const;
+    void requireInside(const Coord& c) const;
+
+    int mDepth = 0;
+    Coord mOrigin;
+    // The buffer is held as 64-bit words so every OctreeGroup is aligned.
+    mutable std::vector<uint64_t> mBuffer;
+    std::unique_ptr<PendingEdits> mPending; ///< edits not yet merged into mBuffer
+    mutable std::mutex mMutex;
+    mutable double mLastBuildMs = 0.0; ///< duration of the last merge of pending edits
+};
+
+class BackendRegistry;
+/// Adds the "octree" backend (.mxo) to `registry`.
+void registerOctreeBackend(BackendRegistry& registry);
+
+} // namespace vdbvox

@@ -1,0 +1,171 @@
+// test_octree_file.cpp — the .mxo format: bit-exact round trips, damaged and
+// non-minimal files refused with a reason.
+#include "test_util.h"
+
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/volume/dense_volume.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/render/framing.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/procedural/generate.h"
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <random>
+#include <tuple>
+
+#include <tbb/global_control.h>
+
+using namespace vdbvox;
+
+namespace {
+
+CoordBBox cube(int n)
+{
+    return CoordBBox::fromDim(n, n, n);
+}
+
+std::vector<char> readAll(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+}
+
+void writeAll(const std::string& path, const std::vector<char>& bytes)
+{
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+/// Re-seals a damaged .mxo (payload and header checksums) so that only the
+/// structural validation stands between it and the renderer.
+void reseal(std::vector<char>& bytes)
+{
+    const uint64_t payload = checksum64(bytes.data() + 80, bytes.size() - 80);
+    std::memcpy(bytes.data() + 64, &payload, 8);
+    const uint64_t header = checksum64(bytes.data(), 72);
+    std::memcpy(bytes.data() + 72, &header, 8);
+}
+
+} // namespace
+
+TEST(OctreeFile, RoundTripIsBitExact)
+{
+    test::TempDir dir;
+    OctreeVolume tree(CoordBBox(Coord(-20, 5, 0), Coord(40, 30, 60)), Transform(0.5, DVec3(1, 2, 3)));
+    generateInto(tree, *makeShape("torus", {}), Rgba8(10, 20, 30, 255));
+    tree.setVoxel(Coord(-20, 5, 0), Rgba8(1, 1, 1, 1));
+    tree.save(dir.file("t.mxo"));
+    const auto back = OctreeVolume::load(dir.file("t.mxo"));
+    EXPECT_EQ(back->buffer(), tree.buffer());
+    EXPECT_EQ(back->transform(), tree.transform());
+    EXPECT_EQ(back->extent(), tree.extent());
+    back->save(dir.file("u.mxo"));
+    EXPECT_EQ(readAll(dir.file("t.mxo")), readAll(dir.file("u.mxo")));
+}
+
+TEST(OctreeFile, DamagedFilesAreRejectedWithAReason)
+{
+    test::TempDir dir;
+    OctreeVolume tree(cube(64), Transform());
+    generateInto(tree, *makeShape("torus", {}), Rgba8(10, 20, 30, 255));
+    tree.setVoxel(Coord(1, 1, 1), Rgba8(200, 20, 30, 255));
+    const std::string path = dir.file("t.mxo");
+    tree.save(path);
+    const auto good = readAll(path);
+    ASSERT_GT(good.size(), 80u + sizeof(OctreeHeader) + 64);
+    const size_t payload = 80;
+    const size_t levelsField = payload + offsetof(OctreeHeader, levels);
+    const size_t rootLevel = levelsField + sizeof(OctreeLevel) * 6; // depth 6
+
+    struct Case {
+        const char* name;
+        std::function<void(std::vector<char>&)> damage;
+        bool resealIt;
+        const char* expect;
+    };
+    auto putU32 = [](std::vector<char>& b, size_t at, uint32_t v) { std::memcpy(b.data() + at, &v, 4); };
+    auto putU64 = [](std::vector<char>& b, size_t at, uint64_t v) { std::memcpy(b.data() + at, &v, 8); };
+    const std::vector<Case> cases = {
+        {"truncated", [](std::vector<char>& b) { b.resize(b.size() - 9); }, false, "truncated"},
+        {"header only", [](std::vector<char>& b) { b.resize(40); }, false, "truncated"},
+        {"wrong magic", [](std::vector<char>& b) { b[1] = 'Q'; }, false, "wrong magic"},
+        {"bit flip", [](std::vector<char>& b) { b[b.size() - 5] ^= 4; }, false, "checksum"},
+        {"depth too large", [&](std::vector<char>& b) { putU32(b, payload, 40); }, true, "depth 40"},
+        {"node count too large", [&](std::vector<char>& b) { putU32(b, rootLevel, 0x7fffffff); }, true, "nodes"},
+        {"leaf count too large", [&](std::vector<char>& b) { putU32(b, rootLevel + 4, 0xffffffffu); }, true,
+         "leaf count"},
+        {"offset out of range", [&](std::vector<char>& b) { putU64(b, rootLevel + 8, uint64_t(1) << 40); }, true,
+         "arrays"},
+        {"voxel count lies",
+         [&](std::vector<char>& b) { putU64(b, payload + offsetof(OctreeHeader, activeVoxels), 5); }, true, "voxels"},
+        {"mask of a missing child",
+         [&](std::vector<char>& b) {
+             // Root group: give the root an extra node child that no level holds.
+             uint64_t masks;
+             const size_t groups = payload + sizeof(OctreeHeader);
+             std::memcpy(&masks, b.data() + groups, 8);
+             for (int c = 0; c < 8; ++c)
+                 if (!(masks & (1u << c))) {
+                     masks |= 1u << c;
+                     break;
+                 }
+             std::memcpy(b.data() + groups, &masks, 8);
+         },
+         true, "node"},
+        {"bounds lie", [&](std::vector<char>& b) { putU32(b, payload + offsetof(OctreeHeader, boundsMax), 63); }, true,
+         "bounds"},
+    };
+    for (const Case& c : cases) {
+        auto bytes = good;
+        c.damage(bytes);
+        if (c.resealIt) reseal(bytes);
+        writeAll(path, bytes);
+        try {
+            OctreeVolume::load(path);
+            ADD_FAILURE() << c.name << ": loaded";
+        } catch (const Error& e) {
+            const std::string msg = e.what();
+            EXPECT_NE(msg.find(c.expect), std::string::npos) << c.name << ": " << msg;
+            EXPECT_NE(msg.find("t.mxo"), std::string::npos) << msg;
+            EXPECT_NE(msg.find("byte "), std::string::npos) << msg;
+        }
+    }
+}
+
+TEST(OctreeFile, NonMinimalTreesAreRejected)
+{
+    // Hand-made buffer: a depth-1 root whose eight voxels share one colour
+    // (it should have been a leaf root).
+    test::TempDir dir;
+    OctreeVolume tree(cube(2), Transform());
+    for (int i = 0; i < 7; ++i) tree.setVoxel(Coord(i & 1, (i >> 1) & 1, (i >> 2) & 1), Rgba8(5, 5, 5, 255));
+    tree.setVoxel(Coord(1, 1, 1), Rgba8(6, 5, 5, 255));
+    tree.save(dir.file("m.mxo"));
+    auto bytes = readAll(dir.file("m.mxo"));
+    // Make the odd voxel's colour match the others, then reseal.
+    const uint32_t odd = Rgba8(6, 5, 5, 255).packed(), same = Rgba8(5, 5, 5, 255).packed();
+    bool patched = false;
+    for (size_t i = 80 + sizeof(OctreeHeader); i + 4 <= bytes.size(); i += 4) {
+        uint32_t v;
+        std::memcpy(&v, bytes.data() + i, 4);
+        if (v == odd) {
+            std::memcpy(bytes.data() + i, &same, 4);
+            patched = true;
+        }
+    }
+    ASSERT_TRUE(patched);
+    reseal(bytes);
+    writeAll(dir.file("m.mxo"), bytes);
+    try {
+        OctreeVolume::load(dir.file("m.mxo"));
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("not minimal"), std::string::npos) << e.what();
+    }
+}

@@ -1,0 +1,54 @@
+// accel_fixtures.h — volumes and accelerated views shared by the render/accel
+// tests (test-only, host).
+#pragma once
+
+#include "vdbvox/procedural/generate.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/render/accel/octree_acceleration.h"
+#include "vdbvox/volume/registry.h"
+
+#include <memory>
+#include <random>
+#include <string>
+
+namespace vdbvox::test {
+
+/// An empty res^3 volume of `backend` over the world cube [-1, 1]^3.
+inline std::unique_ptr<Volume> makeVolume(const std::string& backend, int res)
+{
+    return BackendRegistry::global().require(backend).create(CoordBBox::fromDim(res, res, res),
+                                                             Transform(2.0 / res, DVec3(-1.0)));
+}
+
+/// An octree view with the bricks and cube table the CPU renderer builds for
+/// it per frame (owned here; the view points into them, so no copies).
+struct AcceleratedOctree {
+    OctreeCubeTable table;
+    OctreeBricks bricks;
+    OctreeView view;
+    explicit AcceleratedOctree(const OctreeView& plain)
+        : table(OctreeCubeTable::build(plain)), bricks(OctreeBricks::build(plain)), view(plain)
+    {
+        view.cubes = table.view();
+        view.bricks = bricks.view();
+    }
+    AcceleratedOctree(const AcceleratedOctree&) = delete;
+    AcceleratedOctree& operator=(const AcceleratedOctree&) = delete;
+};
+
+/// A volume that exercises every kind of cube a brick grid holds: scattered
+/// voxels (bricks), a solid block (uniform cells of 8^3 and larger), a
+/// translucent shell, and empty space of every size between them.
+inline std::unique_ptr<Volume> mixedOctree(int res)
+{
+    auto v = makeVolume("octree", res);
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> pos(0, res - 1);
+    for (int i = 0; i < 400; ++i) v->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(uint8_t(i), 9, 200, 255));
+    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.35;-0.3;-0.4,half_size=0.4;0.35;0.3")),
+                 Rgba8(1, 2, 3, 255));
+    generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.45;0.4;0.4,radius=0.3")), Rgba8(40, 50, 60, 128));
+    return v;
+}
+
+} // namespace vdbvox::test

@@ -1,0 +1,188 @@
+// test_octree_acceleration.cpp — the octree's bricks, cube table and
+// two-level brick DDA answer exactly as the tree and its plain walk.
+#include "test_util.h"
+#include "unit/render/accel/accel_fixtures.h"
+
+#include "vdbvox/procedural/generate.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/render/accel/octree_acceleration.h"
+#include "vdbvox/render/render_kernel.h"
+#include "vdbvox/views/octree_view.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <random>
+
+using namespace vdbvox;
+using vdbvox::test::AcceleratedOctree;
+using vdbvox::test::makeVolume;
+using vdbvox::test::mixedOctree;
+
+// The octree's bricks answer every voxel as the tree does: walk to each voxel
+// of a volume with scattered voxels, a solid block (uniform merged nodes) and
+// a shell, and compare what the brick says with getVoxel.
+TEST(OctreeBricks, EveryVoxelReadsAsInTheTree)
+{
+    auto v = makeVolume("octree", 64);
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<int> pos(0, 63);
+    for (int i = 0; i < 2000; ++i) v->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(uint8_t(i), 7, 9, 255));
+    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.4;-0.4;-0.4,half_size=0.3;0.3;0.3")),
+                 Rgba8(1, 2, 3, 255));
+    generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.4;0.4;0.4,radius=0.3")), Rgba8(4, 5, 6, 128));
+    OctreeView view = std::get<OctreeView>(v->view());
+    const OctreeBricks bricks = OctreeBricks::build(view);
+    ASSERT_EQ(bricks.bytes(),
+              size_t(view.header.levels[kOctreeBrickLevel].nodeCount) * kOctreeBrickWords * sizeof(uint64_t));
+    view.bricks = bricks.view();
+    OctreeView::Walker walker(view, true);
+    size_t inBricks = 0;
+    for (int z = 0; z < 64; ++z)
+        for (int y = 0; y < 64; ++y)
+            for (int x = 0; x < 64; ++x) {
+                const int32_t p[3] = {x, y, z};
+                int log2Size = 0;
+                uint32_t colour = walker.cellAt(p, log2Size);
+                if (walker.brick) {
+                    ASSERT_EQ(log2Size, kOctreeBrickLevel);
+                    const int32_t rel[3] = {x & 7, y & 7, z & 7}; // the tree's corner is 0 here
+                    colour = walker.brickVoxel(rel);
+                    ++inBricks;
+                }
+                ASSERT_EQ(Rgba8(colour).normalized(), v->getVoxel(Coord(x, y, z))) << x << "," << y << "," << z;
+            }
+    EXPECT_GT(inBricks, 10000u);
+    EXPECT_LT(inBricks, size_t(64 * 64 * 64)); // the solid block's big uniform cells are no bricks
+}
+
+// The cube table answers as a descent from the root: walk every voxel (in an
+// order that keeps leaving and re-entering cubes) with and without it, for
+// the plain walk and the brick walk.
+TEST(OctreeCubeTable, AnswersAsTheDescentFromTheRoot)
+{
+    auto v = makeVolume("octree", 96);
+    std::mt19937 rng(9);
+    std::uniform_int_distribution<int> pos(0, 95);
+    for (int i = 0; i < 60; ++i) v->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(uint8_t(i), 3, 4, 255));
+    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.3;-0.2;-0.4,half_size=0.5;0.4;0.3")),
+                 Rgba8(1, 2, 3, 255));
+    OctreeView plain = std::get<OctreeView>(v->view());
+    const AcceleratedOctree accelerated(plain);
+    ASSERT_TRUE(accelerated.table.enabled());
+    const OctreeView& withTable = accelerated.view;
+    OctreeView::Walker a(plain), b(withTable), c(withTable, true);
+    size_t tableCells = 0;
+    std::uniform_int_distribution<int> jump(0, 95);
+    for (int i = 0; i < 200000; ++i) {
+        // Mostly neighbours (as a ray walks), sometimes a jump anywhere.
+        static int32_t p[3] = {0, 0, 0};
+        if (i % 7 == 0) {
+            p[0] = jump(rng);
+            p[1] = jump(rng);
+            p[2] = jump(rng);
+        } else {
+            const int axis = i % 3;
+            p[axis] = std::min(95, std::max(0, p[axis] + ((i / 3) % 2 ? 1 : -1) * (1 + (i % 5))));
+        }
+        int la = 0, lb = 0, lc = 0;
+        const uint32_t ca = a.cellAt(p, la), cb = b.cellAt(p, lb);
+        ASSERT_EQ(ca, cb) << p[0] << "," << p[1] << "," << p[2];
+        ASSERT_EQ(la, lb) << p[0] << "," << p[1] << "," << p[2];
+        uint32_t cc = c.cellAt(p, lc);
+        if (c.brick) {
+            const int32_t rel[3] = {p[0] & 7, p[1] & 7, p[2] & 7};
+            cc = c.brickVoxel(rel);
+            ASSERT_EQ(Rgba8(cc).normalized(), v->getVoxel(Coord(p[0], p[1], p[2])));
+        } else {
+            ASSERT_EQ(cc, ca);
+            ASSERT_EQ(lc, la);
+            tableCells += la >= kOctreeBrickLevel;
+        }
+    }
+    EXPECT_GT(tableCells, 1000u);
+}
+
+namespace {
+
+/// Rays from all around and inside, including the ones that make ties: from
+/// integer points along diagonals and axes (through cube edges and corners).
+std::vector<Ray> testRays(int res, int count)
+{
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(-0.5f * res, 1.5f * res), dir(-1.0f, 1.0f);
+    std::uniform_int_distribution<int> cell(-8, res + 8), pick(0, 12);
+    std::vector<Ray> rays;
+    const Vec3 exact[] = {{1, 1, 0}, {1, 1, 1}, {0, 1, 1}, {1, 0, 0}, {0, 0, -1}, {-1, 1, 1}, {1, -2, 0}, {2, 1, -1}};
+    for (int i = 0; i < count; ++i) {
+        Ray r;
+        if (i % 3 == 0) {
+            r.origin = Vec3(float(cell(rng)), float(cell(rng)), float(cell(rng)));
+            r.dir = glm::normalize(exact[pick(rng) % 8]);
+        } else {
+            r.origin = Vec3(u(rng), u(rng), u(rng));
+            Vec3 d(dir(rng), dir(rng), dir(rng));
+            // Half of them aimed at a point inside, so that most meet something.
+            if (i % 3 == 1) d = Vec3(float(cell(rng)), float(cell(rng)), float(cell(rng))) - r.origin;
+            if (i % 5 == 0) d[pick(rng) % 3] = 0.0f;
+            if (glm::length(d) < 1e-3f) d = Vec3(0.3f, -0.2f, 0.9f);
+            r.dir = glm::normalize(d);
+        }
+        r.tmin = i % 4 == 0 ? 0.0f : 0.25f * float(pick(rng));
+        rays.push_back(r);
+    }
+    return rays;
+}
+
+} // namespace
+
+// The two-level brick DDA is a faster way to the same first span: the same
+// voxel, value, entry time and entered face as the octree's plain
+// walk (which the backend tests hold to the dense view), and the same answer
+// for shadow rays, on rays chosen to tie at cube edges and corners.
+TEST(OctreeBrickGrid, FirstSpansAreThePlainWalksBitForBit)
+{
+    constexpr int res = 96;
+    auto v = mixedOctree(res);
+    const OctreeView plain = std::get<OctreeView>(v->view());
+    const AcceleratedOctree accelerated(plain);
+    const OctreeView& fast = accelerated.view;
+    ASSERT_TRUE(fast.hasBrickGrid());
+    ASSERT_FALSE(plain.hasBrickGrid());
+    size_t hits = 0, uniformHits = 0, tieHits = 0;
+    const std::vector<Ray> rays = testRays(res, 40000);
+    for (size_t i = 0; i < rays.size(); ++i) {
+        const Ray& ray = rays[i];
+        detail::FirstHitVisitor a, b;
+        OctreeView::Walker walker(plain);
+        marchCells(ray, plain.bounds(), walker, a, 1u << 20);
+        marchBrickGrid(ray, fast.bounds(), OctreeView::BrickGrid(fast), b, 1u << 20);
+        ASSERT_EQ(a.hit, b.hit) << ray.origin.x << "," << ray.origin.y << "," << ray.origin.z;
+        detail::OcclusionVisitor oa, ob;
+        OctreeView::Walker walker2(plain);
+        marchCells(ray, plain.bounds(), walker2, oa, 1u << 20);
+        fast.march(ray, ob);
+        ASSERT_EQ(oa.occluded, ob.occluded);
+        if (!a.hit) continue;
+        ++hits;
+        if (i % 3 == 0) ++tieHits;
+        if (a.span.value == Rgba8(1, 2, 3, 255)) ++uniformHits;
+        const auto where = [&] {
+            return ::testing::Message() << "ray " << ray.origin.x << "," << ray.origin.y << "," << ray.origin.z
+                                        << " dir " << ray.dir.x << "," << ray.dir.y << "," << ray.dir.z;
+        };
+        ASSERT_EQ(a.span.voxel, b.span.voxel) << where();
+        ASSERT_EQ(a.span.value, b.span.value) << where();
+        ASSERT_EQ(a.span.t0, b.span.t0) << where();
+        // A uniform cell below level 3 is reported voxel by voxel (as
+        // StopsAtFirstSpan allows): the span may end sooner, never later.
+        ASSERT_LE(b.span.t1, a.span.t1) << where();
+        ASSERT_GE(b.span.t1, b.span.t0) << where();
+        ASSERT_EQ(a.span.enteredAxis, b.span.enteredAxis) << where();
+    }
+    EXPECT_GT(hits, 4000u) << hits;
+    EXPECT_GT(tieHits, 300u) << tieHits;         // rays along lattice directions from lattice points
+    EXPECT_GT(uniformHits, 500u) << uniformHits; // the solid block's uniform cells were met, not only bricks
+}

@@ -1,0 +1,111 @@
+// test_start_depth.cpp — the start-depth map never starts a ray past its
+// first voxel, and does its work.
+#include "test_util.h"
+#include "unit/render/accel/accel_fixtures.h"
+
+#include "vdbvox/procedural/generate.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/render/accel/frame_acceleration.h"
+#include "vdbvox/render/accel/octree_acceleration.h"
+#include "vdbvox/render/accel/skip_grid.h"
+#include "vdbvox/render/accel/start_depth.h"
+#include "vdbvox/render/frame_params.h"
+#include "vdbvox/render/render_kernel.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <random>
+
+using namespace vdbvox;
+using vdbvox::test::AcceleratedOctree;
+using vdbvox::test::makeVolume;
+using vdbvox::test::mixedOctree;
+
+// The start-depth map may only start rays where nothing lies before: every
+// pixel's first voxel (plain walk) begins at least half a voxel after its
+// block's value and ends before its far bound, a block of +infinity has no
+// hit at all, and the map must do
+// its work (most of the way to the surface skipped, most empty pixels known
+// empty, the octree's bricks tighter than whole cubes).
+TEST(StartDepthMap, NoRayMeetsAVoxelBeforeItsBlocksDepth)
+{
+    constexpr int res = 128;
+    struct Case {
+        DVec3 eye;
+        double fov;
+    };
+    // Outside, close (cubes reach behind the eye's plane), and inside the bounds.
+    const Case cases[] = {{{2.2, 1.4, 2.8}, 40.0}, {{0.9, 0.2, 0.7}, 90.0}, {{0.05, 0.6, -0.1}, 70.0}};
+    // Scattered voxels everywhere (the hard case), and one torus (where most
+    // of the image is known to be empty).
+    for (const bool scattered : {true, false}) {
+        std::unique_ptr<Volume> v = scattered ? mixedOctree(res) : makeVolume("octree", res);
+        if (!scattered) generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
+        const OctreeView octree = std::get<OctreeView>(v->view());
+        const SkipGrid grid = buildSkipGrid(octree);
+        ASSERT_TRUE(grid.enabled());
+        Vec3 lo, hi;
+        indexBoxCorners(octree.bounds(), lo, hi);
+        const AcceleratedOctree accelerated(octree);
+        const OctreeView& fast = accelerated.view;
+        ASSERT_TRUE(OctreeBrickRefinement::covers(grid.view(), fast));
+        const OctreeBrickRefinement bricks(fast);
+        for (const Case& c : cases) {
+            RenderSettings s;
+            s.camera = Camera(160, 120, c.fov);
+            s.camera.lookAt(c.eye, DVec3(0.1, 0.0, -0.1));
+            const FrameParams fp = makeFrameParams(s, v->transform());
+            double skippedBy[2] = {0.0, 0.0};
+            for (const bool withBricks : {false, true}) {
+                const StartDepthMap map = StartDepthMap::build(grid.view(), lo, hi, fp.rays, fp.width, fp.height,
+                                                               withBricks ? &bricks : nullptr);
+                ASSERT_TRUE(map.enabled());
+                double skipped = 0.0, toSurface = 0.0;
+                size_t empty = 0, knownEmpty = 0;
+                for (int y = 0; y < fp.height; ++y)
+                    for (int x = 0; x < fp.width; ++x) {
+                        const Ray ray = fp.rays.ray(x, y);
+                        detail::FirstHitVisitor hit;
+                        octree.march(ray, hit);
+                        const float start = map.at(x, y);
+                        if (!hit.hit) {
+                            ++empty;
+                            if (std::isinf(start)) ++knownEmpty;
+                            continue;
+                        }
+                        // Half a voxel clear: the point at `start` is at least
+                        // 0.5 (L-infinity) from the voxel entered at t0.
+                        const float inf = std::max({std::fabs(ray.dir.x), std::fabs(ray.dir.y), std::fabs(ray.dir.z)});
+                        ASSERT_LE(start, hit.span.t0 - 0.5f / inf)
+                            << "eye " << c.eye.x << " bricks " << withBricks << " pixel " << x << "," << y;
+                        // And the whole first voxel lies before the block's far bound.
+                        const Vec3 vlo(float(hit.span.voxel.x), float(hit.span.voxel.y), float(hit.span.voxel.z));
+                        float v0 = 0.0f, v1 = 0.0f;
+                        ASSERT_TRUE(clipRayToBox(ray, vlo, vlo + Vec3(1.0f), v0, v1));
+                        ASSERT_LE(v1, map.farAt(x, y)) << "eye " << c.eye.x << " pixel " << x << "," << y;
+                        skipped += std::max(0.0f, start);
+                        toSurface += hit.span.t0;
+                    }
+                skippedBy[withBricks ? 1 : 0] = skipped;
+                if (c.eye.x > 1.0) {
+                    const double share = (scattered ? 0.7 : 0.85) + (withBricks ? 0.05 : 0.0);
+                    EXPECT_GT(skipped, share * toSurface) << skipped << " of " << toSurface << " bricks " << withBricks;
+                    if (!scattered) {
+                        EXPECT_GT(knownEmpty, empty / 2) << knownEmpty << " of " << empty;
+                    }
+                }
+            }
+            EXPECT_GT(skippedBy[1], skippedBy[0]) << "eye " << c.eye.x; // the bricks' boxes are tighter
+        }
+        if (scattered) continue;
+        // Orthographic cameras get no map (their rays use the tile beams).
+        RenderSettings s;
+        s.camera = Camera(32, 32, 40.0);
+        s.camera.setOrthographic(2.0);
+        const FrameParams fp = makeFrameParams(s, v->transform());
+        EXPECT_FALSE(StartDepthMap::build(grid.view(), lo, hi, fp.rays, fp.width, fp.height).enabled());
+    }
+}

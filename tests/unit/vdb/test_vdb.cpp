@@ -1,0 +1,106 @@
+// test_vdb.cpp — the OpenVDB backend: files other tools read, the NanoVDB
+// file, and its statistics.
+#include "test_util.h"
+
+#include "vdbvox/base/error.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/vdb/vdb_volume.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/procedural/generate.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+
+using namespace vdbvox;
+
+namespace {
+
+std::unique_ptr<VdbVolume> sampleVolume()
+{
+    auto v = std::make_unique<VdbVolume>(CoordBBox::fromDim(64, 64, 64), Transform(2.0 / 64, DVec3(-1.0)));
+    generateInto(*v, *makeShape("torus", {}), Rgba8(230, 140, 60, 200));
+    v->setVoxel(Coord(0, 0, 0), Rgba8(1, 2, 3, 51));
+    return v;
+}
+
+} // namespace
+
+TEST(Vdb, SavedFileHoldsColourAndDensityGrids)
+{
+    test::TempDir dir;
+    const auto v = sampleVolume();
+    const std::string path = dir.file("t.vdb");
+    v->save(path);
+    EXPECT_TRUE(VdbVolume::isVdbFile(path));
+    // The density grid, read back as a foreign fog volume, carries alpha / 255.
+    VdbImportOptions density;
+    density.gridName = "density";
+    density.colour = Rgba8(9, 9, 9, 255);
+    const auto fog = VdbVolume::load(path, density);
+    EXPECT_EQ(fog->activeVoxelCount(), v->activeVoxelCount());
+    EXPECT_EQ(fog->getVoxel(Coord(0, 0, 0)), Rgba8(9, 9, 9, 51));
+    v->forEachActive([&](const Coord& c, Rgba8 value) { ASSERT_EQ(fog->getVoxel(c).a(), value.a()); });
+}
+
+TEST(Vdb, VdbPrintReadsOurFiles)
+{
+    if (std::system("command -v vdb_print > /dev/null 2>&1") != 0) GTEST_SKIP() << "vdb_print not installed";
+    test::TempDir dir;
+    sampleVolume()->save(dir.file("t.vdb"));
+    const std::string out = dir.file("print.txt");
+    ASSERT_EQ(std::system(("vdb_print \"" + dir.file("t.vdb") + "\" > \"" + out + "\" 2>&1").c_str()), 0);
+    std::ifstream in(out);
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    EXPECT_NE(text.find("colour"), std::string::npos) << text;
+    EXPECT_NE(text.find("int32"), std::string::npos) << text;
+    EXPECT_NE(text.find("density"), std::string::npos) << text;
+}
+
+TEST(Vdb, NanoVdbFileIsWrittenAtomically)
+{
+    test::TempDir dir;
+    const auto v = sampleVolume();
+    v->saveNanoVdb(dir.file("t.nvdb"));
+    std::ifstream in(dir.file("t.nvdb"), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    EXPECT_GE(bytes.size(), v->nanoVdbBytes());
+    EXPECT_EQ(dir.entryCount(), 1u);
+    EXPECT_THROW(v->saveNanoVdb(dir.file("missing/t.nvdb")), Error);
+}
+
+TEST(Vdb, NanoVdbFileReadsBackTheSameVoxelsAndRefusesDamage)
+{
+    test::TempDir dir;
+    const auto v = sampleVolume();
+    v->saveNanoVdb(dir.file("t.nvdb"));
+    const auto back = BackendRegistry::global().open(dir.file("t.nvdb"));
+    ASSERT_EQ(back->activeVoxelCount(), v->activeVoxelCount());
+    EXPECT_EQ(back->transform(), v->transform());
+    size_t mismatches = 0;
+    v->forEachActive([&](const Coord& c, Rgba8 value) { mismatches += back->getVoxel(c) == value ? 0 : 1; });
+    EXPECT_EQ(mismatches, 0u);
+
+    std::ifstream in(dir.file("t.nvdb"), std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    {
+        std::string flipped = bytes;
+        flipped[flipped.size() / 2] = char(flipped[flipped.size() / 2] ^ 0x5a);
+        std::ofstream(dir.file("flipped.nvdb"), std::ios::binary) << flipped;
+    }
+    std::ofstream(dir.file("short.nvdb"), std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+    EXPECT_NE(test::openError(dir.file("flipped.nvdb")).find("fails validation"), std::string::npos);
+    EXPECT_NE(test::openError(dir.file("short.nvdb")).find("short.nvdb: cannot read the .nvdb"), std::string::npos);
+}
+
+TEST(Vdb, StatisticsReportBothStructures)
+{
+    const auto v = sampleVolume();
+    const Statistics s = v->statistics();
+    ASSERT_NE(s.find("openvdb_memory_bytes"), nullptr);
+    ASSERT_NE(s.find("nanovdb_bytes"), nullptr);
+    EXPECT_GT(std::get<int64_t>(*s.find("nanovdb_bytes")), int64_t(v->activeVoxelCount()) * 4);
+    const auto counts = v->nodeCounts();
+    ASSERT_EQ(counts.size(), 4u); // leaf, lower, upper, root
+    EXPECT_GT(counts[0], counts[1]);
+}

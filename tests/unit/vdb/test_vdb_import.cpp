@@ -1,0 +1,143 @@
+// test_vdb_import.cpp — foreign .vdb files from ../shared/data/vdb: fog, level
+// sets, grid selection, point data and damaged input.
+#include "test_util.h"
+
+#include "vdbvox/base/error.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/vdb/vdb_volume.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/procedural/generate.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+
+using namespace vdbvox;
+
+namespace {
+
+std::unique_ptr<VdbVolume> sampleVolume()
+{
+    auto v = std::make_unique<VdbVolume>(CoordBBox::fromDim(64, 64, 64), Transform(2.0 / 64, DVec3(-1.0)));
+    generateInto(*v, *makeShape("torus", {}), Rgba8(230, 140, 60, 200));
+    v->setVoxel(Coord(0, 0, 0), Rgba8(1, 2, 3, 51));
+    return v;
+}
+
+std::string loadError(const std::string& path, const VdbImportOptions& options = {})
+{
+    try {
+        VdbVolume::load(path, options);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << path << " loaded";
+    return {};
+}
+
+} // namespace
+
+TEST(VdbImport, EveryFileInSharedDataLoadsOrIsRefusedClearly)
+{
+    REQUIRE_SHARED(dir, "vdb");
+    int loaded = 0, refused = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+        if (entry.path().extension() != ".vdb") continue;
+        try {
+            const auto v = VdbVolume::load(entry.path().string());
+            EXPECT_GT(v->activeVoxelCount(), 0u) << entry.path();
+            ++loaded;
+        } catch (const Error& e) {
+            const std::string msg = e.what();
+            EXPECT_NE(msg.find(entry.path().filename().string()), std::string::npos) << msg;
+            EXPECT_NE(msg.find("point data"), std::string::npos) << "only point grids are refused: " << msg;
+            ++refused;
+        }
+    }
+    EXPECT_GE(loaded, 5);
+    EXPECT_GE(refused, 2);
+}
+
+TEST(VdbImport, FogDensityBecomesAlpha)
+{
+    REQUIRE_SHARED(path, "vdb/arnoldusd_torus01.vdb");
+    VdbImportOptions o;
+    o.gridName = "voxel_fog_density";
+    const auto v = VdbVolume::load(path, o);
+    EXPECT_GT(v->activeVoxelCount(), 1000u);
+    EXPECT_LE(v->activeVoxelCount(), 2450u); // vdb_print: 2.45K voxels, minus densities rounding to 0
+    const Statistics s = v->statistics();
+    EXPECT_NE(std::get<std::string>(*s.find("import")).find("fog"), std::string::npos);
+}
+
+TEST(VdbImport, LevelSetSurfaceOrInterior)
+{
+    REQUIRE_SHARED(path, "vdb/cortex_sphere.vdb");
+    const auto surface = VdbVolume::load(path);
+    VdbImportOptions inside;
+    inside.levelSetInterior = true;
+    const auto interior = VdbVolume::load(path, inside);
+    // A ball of radius ~62 voxels: the interior is far larger than its shell.
+    EXPECT_GT(interior->activeVoxelCount(), 5 * surface->activeVoxelCount());
+    const CoordBBox bs = surface->bounds(), bi = interior->bounds();
+    // The surface band reaches one voxel beyond the zero crossing on each side
+    // (plus rounding): its box exceeds the interior's by at most 2 per side.
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_GE(bs.dim(a), bi.dim(a));
+        EXPECT_LE(bs.dim(a), bi.dim(a) + 4);
+    }
+    // The centre is inside, not on the surface.
+    const Coord c((bs.min.x + bs.max.x) / 2, (bs.min.y + bs.max.y) / 2, (bs.min.z + bs.max.z) / 2);
+    EXPECT_TRUE(surface->getVoxel(c).isEmpty());
+    EXPECT_FALSE(interior->getVoxel(c).isEmpty());
+}
+
+TEST(VdbImport, GridSelectionErrorsListTheGrids)
+{
+    REQUIRE_SHARED(path, "vdb/arnoldusd_grids.vdb");
+    VdbImportOptions o;
+    o.gridName = "temperature";
+    const std::string msg = loadError(path, o);
+    EXPECT_NE(msg.find("no grid named 'temperature'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("#2 'density'"), std::string::npos) << "several grids share a name: list them by index";
+    o.gridName = "#2";
+    EXPECT_GT(VdbVolume::load(path, o)->activeVoxelCount(), 500u); // the third grid: 803 voxels
+    o.gridName = "#9";
+    EXPECT_NE(loadError(path, o).find("no grid #9"), std::string::npos);
+}
+
+TEST(VdbImport, PointDataIsRefusedWithASentence)
+{
+    REQUIRE_SHARED(path, "vdb/cortex_points.vdb");
+    const std::string msg = loadError(path);
+    EXPECT_NE(msg.find("point data"), std::string::npos) << msg;
+}
+
+TEST(VdbImport, DamagedFilesAreClearErrors)
+{
+    test::TempDir dir;
+    sampleVolume()->save(dir.file("t.vdb"));
+    std::ifstream in(dir.file("t.vdb"), std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    {
+        std::ofstream(dir.file("cut.vdb"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+        const std::string msg = loadError(dir.file("cut.vdb"));
+        EXPECT_NE(msg.find("cut.vdb"), std::string::npos) << msg;
+    }
+    {
+        std::ofstream(dir.file("text.vdb")) << "not a vdb";
+        EXPECT_NE(loadError(dir.file("text.vdb")).find("not an OpenVDB file"), std::string::npos);
+    }
+    {
+        std::string bad = bytes;
+        for (size_t i = bytes.size() / 3; i < bytes.size() / 3 + 64; ++i) bad[i] = char(0xff);
+        std::ofstream(dir.file("bad.vdb"), std::ios::binary) << bad;
+        try {
+            VdbVolume::load(dir.file("bad.vdb"));
+            // A flip inside compressed voxel data may still decode; then the
+            // result must at least be a volume, never a crash.
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("bad.vdb"), std::string::npos) << e.what();
+        }
+    }
+}

@@ -1,0 +1,200 @@
+// test_backend_conformance.cpp — every backend, the same voxels in, the same
+// answers out.  A new backend joins with one line in INSTANTIATE_TEST_SUITE_P.
+#include "test_util.h"
+
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/volume/dense_volume.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/render/framing.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/procedural/generate.h"
+
+#include <map>
+#include <random>
+
+using namespace vdbvox;
+
+namespace {
+
+class BackendConformance : public ::testing::TestWithParam<std::string> {
+protected:
+    const BackendEntry& backend() const { return BackendRegistry::global().require(GetParam()); }
+    std::unique_ptr<Volume> make(int res = 64) const
+    {
+        return backend().create(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0)));
+    }
+};
+
+/// Random voxels with a fixed seed, some overwritten and some erased again.
+std::map<Coord, Rgba8> randomEdits(Volume& v, uint32_t seed, int count, int res)
+{
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> pos(0, res - 1);
+    std::uniform_int_distribution<int> byte(0, 255);
+    std::map<Coord, Rgba8> truth;
+    for (int i = 0; i < count; ++i) {
+        const Coord c(pos(rng), pos(rng), pos(rng));
+        Rgba8 value(uint8_t(byte(rng)), uint8_t(byte(rng)), uint8_t(byte(rng)), uint8_t(byte(rng)));
+        if (i % 7 == 0) value = Rgba8(); // erase
+        v.setVoxel(c, value);
+        if (value.isEmpty()) truth.erase(c);
+        else truth[c] = value;
+    }
+    return truth;
+}
+
+} // namespace
+
+TEST_P(BackendConformance, RandomEditsMatchAReferenceMap)
+{
+    const int res = 64;
+    auto v = make(res);
+    const auto truth = randomEdits(*v, 1234, 5000, res);
+    EXPECT_EQ(v->activeVoxelCount(), truth.size());
+    CoordBBox expectedBounds;
+    for (const auto& [c, value] : truth) {
+        EXPECT_EQ(v->getVoxel(c), value);
+        expectedBounds.expand(c);
+    }
+    EXPECT_EQ(v->bounds(), expectedBounds);
+    // forEachActive: every voxel exactly once (in the backend's own order).
+    std::map<Coord, Rgba8> seen;
+    size_t visited = 0;
+    v->forEachActive([&](const Coord& c, Rgba8 value) {
+        EXPECT_TRUE(seen.emplace(c, value).second) << "visited twice";
+        ++visited;
+    });
+    EXPECT_EQ(visited, truth.size());
+    EXPECT_EQ(seen, truth);
+    EXPECT_EQ(v->getVoxel(Coord(-5, 0, 0)), Rgba8()) << "outside the extent reads empty";
+}
+
+// Large enough for every backend's parallel bulk path; duplicates with
+// different colours check that the later record wins.
+TEST_P(BackendConformance, LargeBatchWithDuplicatesLaterWins)
+{
+    const int res = 128;
+    auto v = make(res);
+    std::mt19937 rng(42);
+    std::uniform_int_distribution<int> pos(0, res - 1);
+    std::vector<VoxelRecord> records;
+    std::map<Coord, Rgba8> truth;
+    for (int i = 0; i < 300000; ++i) {
+        const Coord c(pos(rng), pos(rng) / 2, pos(rng) / 2); // a denser quarter: many duplicates
+        const Rgba8 value(uint8_t(i), uint8_t(i >> 8), uint8_t(i >> 16), uint8_t(1 + i % 255));
+        records.push_back({c, value});
+        truth[c] = value;
+    }
+    v->insertBatch(records.data(), records.size());
+    ASSERT_EQ(v->activeVoxelCount(), truth.size());
+    for (const auto& [c, value] : truth) ASSERT_EQ(v->getVoxel(c), value);
+}
+
+TEST_P(BackendConformance, ErasingEverythingLeavesAnEmptyVolume)
+{
+    auto v = make(16);
+    v->setVoxel(Coord(1, 1, 1), Rgba8(1, 2, 3, 4));
+    v->setVoxel(Coord(15, 15, 15), Rgba8(1, 2, 3, 4));
+    v->setVoxel(Coord(15, 15, 15), Rgba8(9, 9, 9, 0)); // alpha 0 erases
+    EXPECT_EQ(v->bounds(), CoordBBox(Coord(1, 1, 1), Coord(1, 1, 1)));
+    v->setVoxel(Coord(1, 1, 1), Rgba8());
+    EXPECT_EQ(v->activeVoxelCount(), 0u);
+    EXPECT_TRUE(v->bounds().empty());
+}
+
+// Bounds follow erasures: an interior voxel leaves them, a face voxel
+// shrinks them (the dense backend only rescans for the latter).
+TEST_P(BackendConformance, BoundsShrinkOnlyWhenAFaceVoxelIsErased)
+{
+    auto v = make(32);
+    for (int x = 4; x <= 20; ++x)
+        for (int y = 6; y <= 9; ++y) v->setVoxel(Coord(x, y, 11), Rgba8(200, 100, 50, 255));
+    v->setVoxel(Coord(12, 7, 11), Rgba8());
+    EXPECT_EQ(v->bounds(), CoordBBox(Coord(4, 6, 11), Coord(20, 9, 11)));
+    for (int y = 6; y <= 9; ++y) v->setVoxel(Coord(20, y, 11), Rgba8());
+    EXPECT_EQ(v->bounds(), CoordBBox(Coord(4, 6, 11), Coord(19, 9, 11)));
+    const VoxelRecord erase[] = {{Coord(4, 6, 11), Rgba8()},
+                                 {Coord(4, 7, 11), Rgba8()},
+                                 {Coord(4, 8, 11), Rgba8()},
+                                 {Coord(4, 9, 11), Rgba8()},
+                                 {Coord(10, 6, 11), Rgba8()}};
+    v->insertBatch(erase, 5);
+    EXPECT_EQ(v->bounds(), CoordBBox(Coord(5, 6, 11), Coord(19, 9, 11)));
+    EXPECT_EQ(v->activeVoxelCount(), uint64_t(17 * 4 - 1 - 4 - 5));
+}
+
+TEST_P(BackendConformance, SaveLoadRoundTrip)
+{
+    test::TempDir dir;
+    auto v = make(32);
+    const auto truth = randomEdits(*v, 99, 800, 32);
+    const std::string path = dir.file("v" + backend().extensions.front());
+    v->save(path);
+    const auto w = BackendRegistry::global().open(path);
+    EXPECT_STREQ(w->backendName(), v->backendName());
+    EXPECT_EQ(w->transform(), v->transform());
+    EXPECT_EQ(w->activeVoxelCount(), truth.size());
+    for (const auto& [c, value] : truth) EXPECT_EQ(w->getVoxel(c), value);
+}
+
+TEST_P(BackendConformance, FirstHitRenderMatchesDense)
+{
+    auto v = make(48);
+    const auto torus = makeShape("torus", {});
+    generateInto(*v, *torus, Rgba8(220, 120, 40, 255));
+    DenseVolume reference(v->extent(), v->transform());
+    generateInto(reference, *torus, Rgba8(220, 120, 40, 255));
+    ASSERT_EQ(v->activeVoxelCount(), reference.activeVoxelCount());
+
+    RenderSettings s;
+    s.camera = Camera(80, 60, 50.0);
+    s.camera.lookAt(DVec3(1.4, 1.1, 2.2), DVec3(0, 0, 0));
+    s.lights = {autoLight(reference.worldBounds(), s.camera)};
+    s.shadows = true;
+    s.threads = 2;
+    const RenderResult a = CpuRenderer().render(v->view(), v->transform(), s);
+    const RenderResult b = CpuRenderer().render(reference.view(), reference.transform(), s);
+    // Exact: the same voxels give the same first hit and the same face normal.
+    std::string first;
+    EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u) << first;
+}
+
+// An extent whose corner is negative and not a multiple of any node size:
+// hierarchical views must align their cells as the backend does.
+TEST_P(BackendConformance, OffsetExtentRenderMatchesDense)
+{
+    const CoordBBox extent(Coord(-37, -21, -50), Coord(10, 26, -3)); // 48^3
+    const Transform xform(2.0 / 48, DVec3(-1.0));
+    auto v = backend().create(extent, xform);
+    DenseVolume reference(extent, xform);
+    // The extent's voxels cover world [-1,1]^3 shifted by the corner; place the
+    // shapes there.
+    for (Volume* target : {v.get(), static_cast<Volume*>(&reference)}) {
+        generateInto(*target, *makeShape("sphere", parseShapeParams("center=-1.54;-0.875;-2.08,radius=0.7")),
+                     Rgba8(90, 160, 250, 255));
+        generateInto(*target, *makeShape("sphere", parseShapeParams("center=-1.54;-0.875;-2.08,radius=0.62")),
+                     Rgba8(0, 0, 0, 0));
+    }
+    ASSERT_GT(reference.activeVoxelCount(), 1000u);
+    ASSERT_EQ(v->activeVoxelCount(), reference.activeVoxelCount());
+    RenderSettings s;
+    s.camera = autoFrameCamera(reference.worldBounds(), 96, 64, 40.0);
+    s.lights = {autoLight(reference.worldBounds(), s.camera)};
+    s.threads = 2;
+    const RenderResult a = CpuRenderer().render(v->view(), v->transform(), s),
+                       b = CpuRenderer().render(reference.view(), reference.transform(), s);
+    std::string first;
+    EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u) << first;
+}
+
+TEST_P(BackendConformance, WritesOutsideTheExtentAreRefused)
+{
+    auto v = make(8);
+    EXPECT_THROW(v->setVoxel(Coord(8, 0, 0), Rgba8(1, 1, 1, 1)), Error);
+    EXPECT_THROW(v->setVoxel(Coord(0, -1, 0), Rgba8(1, 1, 1, 1)), Error);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllBackends, BackendConformance,
+                         ::testing::Values(std::string("dense"), std::string("octree"), std::string("vdb")),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
