@@ -65,4 +65,12 @@ if(VDBVOX_WITH_CUDA)
     LIBS vdbvox_cuda vdbvox_render vdbvox_views vdbvox_base
     LABELS gpu)
 endif()
+# The target graph stays as docs/ARCHITECTURE.md draws it: no forbidden edge,
+# GPU binaries free of backends and heavy libraries, docs/architecture.dot current.
+find_program(VDBVOX_PYTHON NAMES python3 REQUIRED)
+add_test(NAME architecture_graph
+         COMMAND ${VDBVOX_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/architecture.py check ${CMAKE_BINARY_DIR})
+set_tests_properties(architecture_graph PROPERTIES LABELS unit TIMEOUT 120
+                     ENVIRONMENT "VDBVOX_CMAKE=${CMAKE_COMMAND}")
+
 add_subdirectory(fuzz)
