@@ -81,8 +81,8 @@ int main(int argc, char** argv)
             s.lights = {autoLight(staging.worldBounds(), s.camera)};
             s.threads = threads;
             RenderResult cpu, gpu;
-            const bench::Timing cpuT = bench::measure(
-                [&] { cpu = CpuRenderer().render(view, xform, s); }, 1, quick ? 2 : 3);
+            const bench::Timing cpuT =
+                bench::measure([&] { cpu = CpuRenderer().render(view, xform, s); }, 1, quick ? 2 : 3);
             // CudaRenderer times its own frame with CUDA events after a warm-up frame.
             std::vector<double> gpuMs;
             for (int r = 0; r < (quick ? 3 : 7); ++r) {

@@ -21,6 +21,7 @@ function(vdbvox_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main vdbvox_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  vdbvox_glue_code(${name})
   target_compile_definitions(${name} PRIVATE
     VDBVOX_SHARED_DATA_DIR="${VDBVOX_SHARED_DATA_DIR}"
     VDBVOX_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
@@ -61,4 +62,17 @@ endfunction()
 function(vdbvox_build_before target dependency)
   add_dependencies(${target} ${dependency})
   set_property(GLOBAL APPEND PROPERTY VDBVOX_ORDER_ONLY_EDGES "${target} ${dependency}")
+endfunction()
+
+# vdbvox_glue_code(TARGET): the target's own code is glue — option parsing,
+# test assertions, calls into the libraries — whose hot loops all live in the
+# libraries it links (compiled as the build type says).  In optimised builds
+# it is compiled with -O1: most of a CLI11- or GoogleTest-heavy file's compile
+# time is optimising their inline code, and at -O1 a clean build on 2 cores
+# stays within its budget.  Results are the same: without -ffast-math no
+# optimisation level changes a floating-point result.
+function(vdbvox_glue_code target)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(${target} PRIVATE $<$<AND:$<COMPILE_LANGUAGE:CXX>,$<CONFIG:Release>>:-O1>)
+  endif()
 endfunction()

@@ -25,6 +25,7 @@ target_link_libraries(vdbvox PRIVATE
   vdbvox_render vdbvox_render_embree vdbvox_octree vdbvox_vdb
   CLI11::CLI11 nlohmann_json::nlohmann_json vdbvox_warnings)
 set_target_properties(vdbvox PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+vdbvox_glue_code(vdbvox)
 if(VDBVOX_WITH_CUDA)
   target_link_libraries(vdbvox PRIVATE vdbvox_cuda)
 endif()

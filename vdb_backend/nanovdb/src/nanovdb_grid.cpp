@@ -33,7 +33,8 @@ NanoVdbGrid NanoVdbGrid::build(const Volume& volume)
     const Transform& xform = volume.transform();
     const DVec3 centre0 = xform.indexToWorld(DVec3(0.5));
     NanoVdbGrid grid;
-    grid.mImpl->handle = builder.getHandle(xform.voxelSize(), nanovdb::Vec3d(centre0.x, centre0.y, centre0.z), "colour");
+    grid.mImpl->handle =
+        builder.getHandle(xform.voxelSize(), nanovdb::Vec3d(centre0.x, centre0.y, centre0.z), "colour");
     const auto* g = grid.mImpl->handle.grid<int32_t>();
     VDBVOX_CHECK(g, "internal: NanoVDB's GridBuilder produced no int32 grid");
     grid.mView.grid = g;
