@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <string>
 
@@ -119,6 +120,16 @@ inline /// A UV sphere of radius r around c as an indexed closed mesh (our own c
     for (int j = 0; j < segments; ++j) add(south, ring(rings - 1, j), ring(rings - 1, j + 1));
     m.triangleMaterial.assign(m.triangles.size(), -1);
     return m;
+}
+
+/// An axis-aligned box [lo, hi] as 6 quads in OBJ (exercises polygon fans).
+inline void writeBoxObj(const std::string& path, const DVec3& lo, const DVec3& hi, const std::string& extra = "")
+{
+    std::ofstream out(path);
+    out << extra;
+    for (int i = 0; i < 8; ++i)
+        out << "v " << (i & 1 ? hi.x : lo.x) << ' ' << (i & 2 ? hi.y : lo.y) << ' ' << (i & 4 ? hi.z : lo.z) << "\n";
+    out << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
 }
 
 } // namespace vdbvox::test

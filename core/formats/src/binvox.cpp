@@ -154,21 +154,11 @@ void writeBinvox(const Volume& volume, const std::string& path)
 
 void registerBinvoxFormat(BackendRegistry& registry)
 {
-    BackendEntry e;
-    e.name = "binvox";
-    e.description = "binvox occupancy grids (read into the octree backend, written from any volume)";
-    e.extensions = {".binvox"};
-    e.canRead = &isBinvoxFile;
-    e.storage = "octree";
-    e.open = [](const std::string& path, const OpenOptions&) -> std::unique_ptr<Volume> {
-        return readBinvox(path, storageBackend(*BackendRegistry::global().byName("binvox")));
-    };
-    e.estimateBytes = [](const CoordBBox& extent, uint64_t voxels) {
-        return storageBackend(*BackendRegistry::global().byName("binvox")).estimateBytes(extent, voxels) +
-               uint64_t(extent.volume());
-    };
-    e.write = &writeBinvox;
-    registry.add(std::move(e));
+    // Reading and writing stage one byte of occupancy per voxel of the cube.
+    registry.add(fileFormatEntry("binvox",
+                                 "binvox occupancy grids (read into the octree backend, written from any volume)",
+                                 ".binvox", &isBinvoxFile, &readBinvox, &writeBinvox, "octree",
+                                 [](const CoordBBox& extent) { return uint64_t(extent.volume()); }));
 }
 
 } // namespace vdbvox

@@ -235,20 +235,9 @@ void writeMagicaVoxel(const Volume& volume, const std::string& path)
 
 void registerMagicaVoxelFormat(BackendRegistry& registry)
 {
-    BackendEntry e;
-    e.name = "vox";
-    e.description = "MagicaVoxel models (read into the octree backend, written from any volume up to 256^3)";
-    e.extensions = {".vox"};
-    e.canRead = &isMagicaVoxelFile;
-    e.storage = "octree";
-    e.open = [](const std::string& path, const OpenOptions&) -> std::unique_ptr<Volume> {
-        return readMagicaVoxel(path, storageBackend(*BackendRegistry::global().byName("vox")));
-    };
-    e.estimateBytes = [](const CoordBBox& extent, uint64_t voxels) {
-        return storageBackend(*BackendRegistry::global().byName("vox")).estimateBytes(extent, voxels);
-    };
-    e.write = &writeMagicaVoxel;
-    registry.add(std::move(e));
+    registry.add(
+        fileFormatEntry("vox", "MagicaVoxel models (read into the octree backend, written from any volume up to 256^3)",
+                        ".vox", &isMagicaVoxelFile, &readMagicaVoxel, &writeMagicaVoxel));
 }
 
 } // namespace vdbvox

@@ -134,6 +134,32 @@ std::unique_ptr<Volume> BackendRegistry::open(const std::string& path, const Ope
     return e->open(path, options);
 }
 
+BackendEntry fileFormatEntry(
+    std::string name, std::string description, std::string extension,
+    std::function<bool(const std::string& path)> canRead,
+    std::function<std::unique_ptr<Volume>(const std::string& path, const BackendEntry& storage)> read,
+    std::function<void(const Volume& volume, const std::string& path)> write, std::string storage,
+    std::function<uint64_t(const CoordBBox& extent)> stagingBytes)
+{
+    BackendEntry e;
+    e.name = name;
+    e.description = std::move(description);
+    e.extensions = {std::move(extension)};
+    e.canRead = std::move(canRead);
+    e.storage = std::move(storage);
+    // The storage backend is looked up when a file is read, not now: it may
+    // be registered after this entry.
+    e.open = [name, read = std::move(read)](const std::string& path, const OpenOptions&) {
+        return read(path, storageBackend(*BackendRegistry::global().byName(name)));
+    };
+    e.estimateBytes = [name, stagingBytes = std::move(stagingBytes)](const CoordBBox& extent, uint64_t voxels) {
+        return storageBackend(*BackendRegistry::global().byName(name)).estimateBytes(extent, voxels) +
+               (stagingBytes ? stagingBytes(extent) : 0);
+    };
+    e.write = std::move(write);
+    return e;
+}
+
 std::unique_ptr<Volume> convertVolume(const Volume& source, const BackendEntry& target)
 {
     auto out = storageBackend(target).create(source.extent(), source.transform());

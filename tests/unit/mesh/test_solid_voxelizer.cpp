@@ -20,24 +20,10 @@
 
 using namespace vdbvox;
 
-namespace {
-
-/// An axis-aligned box [lo, hi] as 6 quads in OBJ (exercises polygon fans).
-void writeBoxObj(const std::string& path, const DVec3& lo, const DVec3& hi, const std::string& extra = "")
-{
-    std::ofstream out(path);
-    out << extra;
-    for (int i = 0; i < 8; ++i)
-        out << "v " << (i & 1 ? hi.x : lo.x) << ' ' << (i & 2 ? hi.y : lo.y) << ' ' << (i & 4 ? hi.z : lo.z) << "\n";
-    out << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
-}
-
-} // namespace
-
 TEST(SolidVoxelizer, BoxInteriorIsExact)
 {
     test::TempDir dir;
-    writeBoxObj(dir.file("box.obj"), DVec3(2.3), DVec3(12.3));
+    test::writeBoxObj(dir.file("box.obj"), DVec3(2.3), DVec3(12.3));
     GridPlacement g;
     g.xform = Transform(1.0, DVec3(0.0));
     g.extent = CoordBBox::fromDim(16, 16, 16);

@@ -22,16 +22,6 @@ using namespace vdbvox;
 
 namespace {
 
-/// An axis-aligned box [lo, hi] as 6 quads in OBJ (exercises polygon fans).
-void writeBoxObj(const std::string& path, const DVec3& lo, const DVec3& hi, const std::string& extra = "")
-{
-    std::ofstream out(path);
-    out << extra;
-    for (int i = 0; i < 8; ++i)
-        out << "v " << (i & 1 ? hi.x : lo.x) << ' ' << (i & 2 ? hi.y : lo.y) << ' ' << (i & 4 ? hi.z : lo.z) << "\n";
-    out << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
-}
-
 /// A unit quad in z = 0 with texture coordinates (0,0)..(1,1), material `tex`.
 void writeTexturedQuad(const test::TempDir& dir, const std::string& mapKd)
 {
@@ -84,7 +74,7 @@ TEST(Voxelizer, MissingTextureWarnsAndKeepsKd)
 TEST(Voxelizer, BoxSurfaceMatchesTheShellCount)
 {
     test::TempDir dir;
-    writeBoxObj(dir.file("box.obj"), DVec3(2.5), DVec3(12.5));
+    test::writeBoxObj(dir.file("box.obj"), DVec3(2.5), DVec3(12.5));
     const Mesh m = loadMesh(dir.file("box.obj"));
     GridPlacement g;
     g.xform = Transform(1.0, DVec3(0.0));
@@ -105,7 +95,7 @@ TEST(Voxelizer, BoxSurfaceMatchesTheShellCount)
 TEST(Voxelizer, ClosedCubesOnBoundaries)
 {
     test::TempDir dir;
-    writeBoxObj(dir.file("box.obj"), DVec3(2.0), DVec3(6.0));
+    test::writeBoxObj(dir.file("box.obj"), DVec3(2.0), DVec3(6.0));
     GridPlacement g;
     g.xform = Transform(1.0, DVec3(0.0));
     g.extent = CoordBBox::fromDim(10, 10, 10);
@@ -159,7 +149,7 @@ TEST(Voxelizer, ThreadCountDoesNotChangeTheVoxels)
 TEST(Voxelizer, PlacementPadsAndCentres)
 {
     test::TempDir dir;
-    writeBoxObj(dir.file("box.obj"), DVec3(-1, 0, 0), DVec3(3, 1, 2));
+    test::writeBoxObj(dir.file("box.obj"), DVec3(-1, 0, 0), DVec3(3, 1, 2));
     const Mesh m = loadMesh(dir.file("box.obj"));
     const GridPlacement g = placeGrid(m, 40, 0.0, 2);
     EXPECT_DOUBLE_EQ(g.xform.voxelSize(), 0.1);

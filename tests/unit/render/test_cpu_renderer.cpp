@@ -1,6 +1,7 @@
 // test_cpu_renderer.cpp — the CPU renderer against analytic expectations.
 #include "vdbvox/render/cpu_renderer.h"
 #include "test_util.h"
+#include "unit/render/render_fixtures.h"
 
 #include "vdbvox/volume/dense_volume.h"
 #include "vdbvox/render/embree/embree_renderer.h"
@@ -19,32 +20,6 @@
 
 using namespace vdbvox;
 
-namespace {
-
-DenseVolume grid(int res)
-{
-    return DenseVolume(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0)));
-}
-
-RenderSettings settingsFor(int w, int h, double fov, const DVec3& eye, const DVec3& target)
-{
-    RenderSettings s;
-    s.camera = Camera(w, h, fov);
-    s.camera.lookAt(eye, target);
-    s.threads = 2;
-    s.background = Vec4(0.0f);
-    return s;
-}
-
-size_t coveredPixels(const Image& img)
-{
-    size_t n = 0;
-    for (const Vec4& p : img.pixels()) n += p.w > 0.5f ? 1 : 0;
-    return n;
-}
-
-} // namespace
-
 // A ball of radius R seen from distance D subtends asin(R/D); on the image
 // plane its silhouette is a disc of radius f * tan(asin(R/D)) pixels.  The
 // voxelised ball's outline deviates from the sphere by under one voxel, so the
@@ -54,17 +29,17 @@ TEST(CpuRenderer, SphereSilhouetteAreaMatchesProjection)
 {
     const int res = 128, w = 256, h = 256;
     const double R = 0.5, D = 4.0, fov = 30.0;
-    DenseVolume vol = grid(res);
+    DenseVolume vol = test::denseGrid(res);
     generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.5")), Rgba8(200, 200, 200, 255));
-    RenderSettings s = settingsFor(w, h, fov, DVec3(0, 0, D), DVec3(0, 0, 0));
+    RenderSettings s = test::lookAtSettings(w, h, fov, DVec3(0, 0, D), DVec3(0, 0, 0));
     const RenderResult r = CpuRenderer().render(vol.view(), vol.transform(), s);
 
     const double f = (w / 2.0) / std::tan(fov / 2.0 * kPi / 180.0);
     const double expectedRadius = f * std::tan(std::asin(R / D));
     const double voxelPixels = f * (2.0 / res) / (D - R);
-    const double effectiveRadius = std::sqrt(double(coveredPixels(r.image)) / kPi);
+    const double effectiveRadius = std::sqrt(double(test::coveredPixels(r.image)) / kPi);
     EXPECT_NEAR(effectiveRadius, expectedRadius, voxelPixels)
-        << "area " << coveredPixels(r.image) << " vs " << kPi * expectedRadius * expectedRadius;
+        << "area " << test::coveredPixels(r.image) << " vs " << kPi * expectedRadius * expectedRadius;
     EXPECT_EQ(r.rays, uint64_t(w * h));
     EXPECT_GT(r.totalSteps, 0u);
 }
@@ -74,9 +49,9 @@ TEST(CpuRenderer, SphereSilhouetteAreaMatchesProjection)
 // the ambient term remains.
 TEST(CpuRenderer, LambertShadingFollowsTheLight)
 {
-    DenseVolume vol = grid(64);
+    DenseVolume vol = test::denseGrid(64);
     generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.6")), Rgba8(255, 255, 255, 255));
-    RenderSettings s = settingsFor(64, 64, 40.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
+    RenderSettings s = test::lookAtSettings(64, 64, 40.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
     PointLight light;
     light.position = Vec3(0.0f, 0.0f, 6.0f);
     s.lights = {light};
@@ -99,13 +74,13 @@ TEST(CpuRenderer, LambertShadingFollowsTheLight)
 
 TEST(CpuRenderer, ShadowRaysDarkenTheFloorBehindABlocker)
 {
-    DenseVolume vol = grid(64);
+    DenseVolume vol = test::denseGrid(64);
     generateInto(vol, *makeShape("box", parseShapeParams("center=0;-0.8;0,half_size=1;0.1;1")),
                  Rgba8(255, 255, 255, 255));
     generateInto(vol, *makeShape("box", parseShapeParams("center=0;0.4;0,half_size=0.3;0.05;0.3")),
                  Rgba8(255, 0, 0, 255));
     // Camera low on +Z, under the blocker's edge, looking at the floor below it.
-    RenderSettings s = settingsFor(33, 33, 20.0, DVec3(0, -0.45, 3.0), DVec3(0, -0.7, 0));
+    RenderSettings s = test::lookAtSettings(33, 33, 20.0, DVec3(0, -0.45, 3.0), DVec3(0, -0.7, 0));
     PointLight light;
     light.position = Vec3(0.0f, 3.0f, 0.0f);
     s.lights = {light};
@@ -129,7 +104,7 @@ TEST(CpuRenderer, AccumulateThroughASlabMatchesTransmittance)
     for (int x = 0; x < res; ++x)
         for (int y = 0; y < res; ++y)
             for (int z = 10; z < 10 + thickness; ++z) vol.setVoxel(Coord(x, y, z), Rgba8(255, 128, 0, alpha));
-    RenderSettings s = settingsFor(9, 9, 10.0, DVec3(16, 16, 40), DVec3(16, 16, 0));
+    RenderSettings s = test::lookAtSettings(9, 9, 10.0, DVec3(16, 16, 40), DVec3(16, 16, 0));
     s.mode = RenderMode::Accumulate;
     s.opacityThreshold = 1.0f;
     const RenderResult r = CpuRenderer().render(vol.view(), vol.transform(), s);
@@ -143,8 +118,8 @@ TEST(CpuRenderer, AccumulateThroughASlabMatchesTransmittance)
 
 TEST(CpuRenderer, EmptyVolumeRendersBackground)
 {
-    DenseVolume vol = grid(16);
-    RenderSettings s = settingsFor(8, 8, 60.0, DVec3(0, 0, 3), DVec3(0, 0, 0));
+    DenseVolume vol = test::denseGrid(16);
+    RenderSettings s = test::lookAtSettings(8, 8, 60.0, DVec3(0, 0, 3), DVec3(0, 0, 0));
     s.background = Vec4(0.2f, 0.3f, 0.4f, 1.0f);
     const RenderResult r = CpuRenderer().render(vol.view(), vol.transform(), s);
     for (const Vec4& p : r.image.pixels()) EXPECT_EQ(p, s.background);
@@ -153,17 +128,17 @@ TEST(CpuRenderer, EmptyVolumeRendersBackground)
 
 TEST(CpuRenderer, TooManyLightsRefused)
 {
-    DenseVolume vol = grid(8);
-    RenderSettings s = settingsFor(8, 8, 60.0, DVec3(0, 0, 3), DVec3(0, 0, 0));
+    DenseVolume vol = test::denseGrid(8);
+    RenderSettings s = test::lookAtSettings(8, 8, 60.0, DVec3(0, 0, 3), DVec3(0, 0, 0));
     s.lights.resize(size_t(kMaxLights) + 1);
     EXPECT_THROW(CpuRenderer().render(vol.view(), vol.transform(), s), Error);
 }
 
 TEST(CpuRenderer, ThreadCountDoesNotChangeTheImage)
 {
-    DenseVolume vol = grid(48);
+    DenseVolume vol = test::denseGrid(48);
     generateInto(vol, *makeShape("torus", {}), Rgba8(100, 200, 50, 255));
-    RenderSettings s = settingsFor(64, 48, 50.0, DVec3(1.5, 1.2, 2.0), DVec3(0, 0, 0));
+    RenderSettings s = test::lookAtSettings(64, 48, 50.0, DVec3(1.5, 1.2, 2.0), DVec3(0, 0, 0));
     s.shadows = true;
     s.lights = {autoLight(vol.worldBounds(), s.camera)};
     s.threads = 1;
@@ -177,9 +152,9 @@ TEST(CpuRenderer, ThreadCountDoesNotChangeTheImage)
 
 TEST(CpuRenderer, HeatmapShowsWhereRaysWork)
 {
-    DenseVolume vol = grid(32);
+    DenseVolume vol = test::denseGrid(32);
     generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.5")), Rgba8(255, 255, 255, 255));
-    RenderSettings s = settingsFor(48, 48, 30.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
+    RenderSettings s = test::lookAtSettings(48, 48, 30.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
     s.keepStepImage = true;
     const RenderResult r = CpuRenderer().render(vol.view(), vol.transform(), s);
     ASSERT_EQ(r.steps.size(), size_t(48 * 48));
@@ -197,27 +172,28 @@ TEST(CpuRenderer, HeatmapShowsWhereRaysWork)
 TEST(CpuRenderer, OrthographicSilhouetteHasNoPerspective)
 {
     const int res = 128, w = 200, h = 200;
-    DenseVolume vol = grid(res);
+    DenseVolume vol = test::denseGrid(res);
     generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.5")), Rgba8(200, 200, 200, 255));
-    RenderSettings s = settingsFor(w, h, 30.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
+    RenderSettings s = test::lookAtSettings(w, h, 30.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
     s.camera.setOrthographic(2.0); // 2 world units across 200 pixels
     const RenderResult r = CpuRenderer().render(vol.view(), vol.transform(), s);
     const double pixelsPerUnit = w / 2.0, voxelPixels = pixelsPerUnit * 2.0 / res;
-    EXPECT_NEAR(std::sqrt(double(coveredPixels(r.image)) / kPi), 0.5 * pixelsPerUnit, voxelPixels);
+    EXPECT_NEAR(std::sqrt(double(test::coveredPixels(r.image)) / kPi), 0.5 * pixelsPerUnit, voxelPixels);
     // Parallel rays: moving the camera back changes nothing.
     RenderSettings far = s;
     far.camera.lookAt(DVec3(0, 0, 9), DVec3(0, 0, 0));
     far.camera.setOrthographic(2.0);
-    EXPECT_EQ(coveredPixels(CpuRenderer().render(vol.view(), vol.transform(), far).image), coveredPixels(r.image));
+    EXPECT_EQ(test::coveredPixels(CpuRenderer().render(vol.view(), vol.transform(), far).image),
+              test::coveredPixels(r.image));
 }
 
 // A solid ball lit from the camera: gradient normals shade it closer to the
 // analytic sphere than the cube-face normal does.
 TEST(CpuRenderer, GradientNormalsApproachTheTrueSphere)
 {
-    DenseVolume vol = grid(96);
+    DenseVolume vol = test::denseGrid(96);
     generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.6")), Rgba8(255, 255, 255, 255));
-    RenderSettings s = settingsFor(96, 96, 30.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
+    RenderSettings s = test::lookAtSettings(96, 96, 30.0, DVec3(0, 0, 4), DVec3(0, 0, 0));
     s.ambient = Vec3(0.0f);
     PointLight light;
     light.position = Vec3(0.0f, 0.0f, 40.0f);
@@ -251,7 +227,7 @@ TEST(CpuRenderer, MaximumIntensityPicksTheBrightVoxel)
     DenseVolume vol(CoordBBox::fromDim(16, 16, 16), Transform(1.0, DVec3(0.0)));
     for (int z = 0; z < 16; ++z) vol.setVoxel(Coord(8, 8, z), Rgba8(40, 40, 40, 255));
     vol.setVoxel(Coord(8, 8, 3), Rgba8(250, 10, 10, 255)); // bright, behind dim voxels
-    RenderSettings s = settingsFor(9, 9, 5.0, DVec3(8.5, 8.5, 40), DVec3(8.5, 8.5, 0));
+    RenderSettings s = test::lookAtSettings(9, 9, 5.0, DVec3(8.5, 8.5, 40), DVec3(8.5, 8.5, 0));
     s.mode = RenderMode::Max;
     const Vec4 p = CpuRenderer().render(vol.view(), vol.transform(), s).image.at(4, 4);
     EXPECT_NEAR(p.x, 250.0f / 255.0f, 1e-6f);
@@ -266,7 +242,7 @@ TEST(CpuRenderer, AverageOfAUniformBlockIsItsColour)
     for (int x = 0; x < 8; ++x)
         for (int y = 0; y < 8; ++y)
             for (int z = 0; z < 8; ++z) vol.setVoxel(Coord(x, y, z), Rgba8(255, 102, 0, 128));
-    RenderSettings s = settingsFor(9, 9, 5.0, DVec3(4, 4, 30), DVec3(4, 4, 0));
+    RenderSettings s = test::lookAtSettings(9, 9, 5.0, DVec3(4, 4, 30), DVec3(4, 4, 0));
     s.mode = RenderMode::Average;
     const Vec4 p = CpuRenderer().render(vol.view(), vol.transform(), s).image.at(4, 4);
     const float a = 128.0f / 255.0f;
@@ -286,7 +262,7 @@ TEST(CpuRenderer, AccumulateShadowsUseTransmittance)
             vol.setVoxel(Coord(x, y, 10), Rgba8(255, 255, 255, 255));
             for (int z = 2; z < 6; ++z) vol.setVoxel(Coord(x, y, z), Rgba8(0, 0, 0, 64));
         }
-    RenderSettings s = settingsFor(9, 9, 2.0, DVec3(16.5, 16.5, 40), DVec3(16.5, 16.5, 0));
+    RenderSettings s = test::lookAtSettings(9, 9, 2.0, DVec3(16.5, 16.5, 40), DVec3(16.5, 16.5, 0));
     s.mode = RenderMode::Accumulate;
     s.shadows = true;
     s.ambient = Vec3(0.0f);
@@ -309,7 +285,7 @@ TEST(CpuRenderer, AccumulateShadowsUseTransmittance)
 // way the camera looks (volume in a corner, at an edge, behind, around it).
 TEST(CpuRenderer, CulledTilesMatchTracingEveryPixel)
 {
-    DenseVolume vol = grid(48);
+    DenseVolume vol = test::denseGrid(48);
     generateInto(vol, *makeShape("torus", {}), Rgba8(200, 90, 30, 255));
     const VolumeView view = vol.view();
     const std::vector<std::pair<DVec3, DVec3>> cameras = {
@@ -318,7 +294,7 @@ TEST(CpuRenderer, CulledTilesMatchTracingEveryPixel)
     };
     size_t background = 0, covered = 0;
     for (const auto& [eye, target] : cameras) {
-        RenderSettings s = settingsFor(97, 61, 60.0, eye, target);
+        RenderSettings s = test::lookAtSettings(97, 61, 60.0, eye, target);
         s.background = Vec4(0.1f, 0.2f, 0.3f, 0.5f);
         s.tileSize = 8;
         s.keepStepImage = true;

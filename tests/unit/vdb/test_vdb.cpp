@@ -1,6 +1,7 @@
 // test_vdb.cpp — the OpenVDB backend: files other tools read, the NanoVDB
 // file, and its statistics.
 #include "test_util.h"
+#include "unit/vdb/vdb_fixtures.h"
 
 #include "vdbvox/base/error.h"
 #include "vdbvox/volume/registry.h"
@@ -14,22 +15,10 @@
 
 using namespace vdbvox;
 
-namespace {
-
-std::unique_ptr<VdbVolume> sampleVolume()
-{
-    auto v = std::make_unique<VdbVolume>(CoordBBox::fromDim(64, 64, 64), Transform(2.0 / 64, DVec3(-1.0)));
-    generateInto(*v, *makeShape("torus", {}), Rgba8(230, 140, 60, 200));
-    v->setVoxel(Coord(0, 0, 0), Rgba8(1, 2, 3, 51));
-    return v;
-}
-
-} // namespace
-
 TEST(Vdb, SavedFileHoldsColourAndDensityGrids)
 {
     test::TempDir dir;
-    const auto v = sampleVolume();
+    const auto v = test::sampleVdbVolume();
     const std::string path = dir.file("t.vdb");
     v->save(path);
     EXPECT_TRUE(VdbVolume::isVdbFile(path));
@@ -47,7 +36,7 @@ TEST(Vdb, VdbPrintReadsOurFiles)
 {
     if (std::system("command -v vdb_print > /dev/null 2>&1") != 0) GTEST_SKIP() << "vdb_print not installed";
     test::TempDir dir;
-    sampleVolume()->save(dir.file("t.vdb"));
+    test::sampleVdbVolume()->save(dir.file("t.vdb"));
     const std::string out = dir.file("print.txt");
     ASSERT_EQ(std::system(("vdb_print \"" + dir.file("t.vdb") + "\" > \"" + out + "\" 2>&1").c_str()), 0);
     std::ifstream in(out);
@@ -60,7 +49,7 @@ TEST(Vdb, VdbPrintReadsOurFiles)
 TEST(Vdb, NanoVdbFileIsWrittenAtomically)
 {
     test::TempDir dir;
-    const auto v = sampleVolume();
+    const auto v = test::sampleVdbVolume();
     v->saveNanoVdb(dir.file("t.nvdb"));
     std::ifstream in(dir.file("t.nvdb"), std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), {});
@@ -72,7 +61,7 @@ TEST(Vdb, NanoVdbFileIsWrittenAtomically)
 TEST(Vdb, NanoVdbFileReadsBackTheSameVoxelsAndRefusesDamage)
 {
     test::TempDir dir;
-    const auto v = sampleVolume();
+    const auto v = test::sampleVdbVolume();
     v->saveNanoVdb(dir.file("t.nvdb"));
     const auto back = BackendRegistry::global().open(dir.file("t.nvdb"));
     ASSERT_EQ(back->activeVoxelCount(), v->activeVoxelCount());
@@ -95,7 +84,7 @@ TEST(Vdb, NanoVdbFileReadsBackTheSameVoxelsAndRefusesDamage)
 
 TEST(Vdb, StatisticsReportBothStructures)
 {
-    const auto v = sampleVolume();
+    const auto v = test::sampleVdbVolume();
     const Statistics s = v->statistics();
     ASSERT_NE(s.find("openvdb_memory_bytes"), nullptr);
     ASSERT_NE(s.find("nanovdb_bytes"), nullptr);

@@ -1,6 +1,7 @@
 // test_vdb_import.cpp — foreign .vdb files from ../shared/data/vdb: fog, level
 // sets, grid selection, point data and damaged input.
 #include "test_util.h"
+#include "unit/vdb/vdb_fixtures.h"
 
 #include "vdbvox/base/error.h"
 #include "vdbvox/volume/registry.h"
@@ -15,14 +16,6 @@
 using namespace vdbvox;
 
 namespace {
-
-std::unique_ptr<VdbVolume> sampleVolume()
-{
-    auto v = std::make_unique<VdbVolume>(CoordBBox::fromDim(64, 64, 64), Transform(2.0 / 64, DVec3(-1.0)));
-    generateInto(*v, *makeShape("torus", {}), Rgba8(230, 140, 60, 200));
-    v->setVoxel(Coord(0, 0, 0), Rgba8(1, 2, 3, 51));
-    return v;
-}
 
 std::string loadError(const std::string& path, const VdbImportOptions& options = {})
 {
@@ -116,7 +109,7 @@ TEST(VdbImport, PointDataIsRefusedWithASentence)
 TEST(VdbImport, DamagedFilesAreClearErrors)
 {
     test::TempDir dir;
-    sampleVolume()->save(dir.file("t.vdb"));
+    test::sampleVdbVolume()->save(dir.file("t.vdb"));
     std::ifstream in(dir.file("t.vdb"), std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(in)), {});
     {

@@ -2,6 +2,7 @@
 // and analytic shadows.
 #include "vdbvox/render/cpu_renderer.h"
 #include "test_util.h"
+#include "unit/render/render_fixtures.h"
 
 #include "vdbvox/volume/dense_volume.h"
 #include "vdbvox/render/embree/embree_renderer.h"
@@ -20,32 +21,6 @@
 
 using namespace vdbvox;
 
-namespace {
-
-DenseVolume grid(int res)
-{
-    return DenseVolume(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0)));
-}
-
-RenderSettings settingsFor(int w, int h, double fov, const DVec3& eye, const DVec3& target)
-{
-    RenderSettings s;
-    s.camera = Camera(w, h, fov);
-    s.camera.lookAt(eye, target);
-    s.threads = 2;
-    s.background = Vec4(0.0f);
-    return s;
-}
-
-size_t coveredPixels(const Image& img)
-{
-    size_t n = 0;
-    for (const Vec4& p : img.pixels()) n += p.w > 0.5f ? 1 : 0;
-    return n;
-}
-
-} // namespace
-
 // The polygon baseline and the voxels of the same sphere: silhouettes agree
 // to within one projected voxel (the voxel outline deviates from the sphere
 // by under a voxel; the 64x128 polyhedron by far less).
@@ -54,15 +29,15 @@ TEST(EmbreeRenderer, SilhouetteMatchesTheVoxelisedSphere)
     const int res = 128, w = 256, h = 256;
     const double R = 0.5, D = 4.0, fov = 30.0;
     const Mesh sphere = test::uvSphere(DVec3(0.0), R, 64, 128);
-    RenderSettings s = settingsFor(w, h, fov, DVec3(0, 0, D), DVec3(0, 0, 0));
+    RenderSettings s = test::lookAtSettings(w, h, fov, DVec3(0, 0, D), DVec3(0, 0, 0));
     const RenderResult polygons = EmbreeRenderer(sphere).render(s);
-    DenseVolume vol = grid(res);
+    DenseVolume vol = test::denseGrid(res);
     generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.5")), Rgba8(200, 200, 200, 255));
     const RenderResult voxels = CpuRenderer().render(vol.view(), vol.transform(), s);
     const double f = (w / 2.0) / std::tan(fov / 2.0 * kPi / 180.0);
     const double voxelPixels = f * (2.0 / res) / (D - R);
-    const double rp = std::sqrt(double(coveredPixels(polygons.image)) / kPi);
-    const double rv = std::sqrt(double(coveredPixels(voxels.image)) / kPi);
+    const double rp = std::sqrt(double(test::coveredPixels(polygons.image)) / kPi);
+    const double rv = std::sqrt(double(test::coveredPixels(voxels.image)) / kPi);
     EXPECT_NEAR(rp, rv, voxelPixels);
     EXPECT_NEAR(rp, f * std::tan(std::asin(R / D)), 0.5) << "the polyhedron's own silhouette is nearly exact";
     s.mode = RenderMode::Accumulate;
@@ -80,7 +55,7 @@ TEST(EmbreeRenderer, ShadowRaysDarkenTheFloorUnderABlocker)
     scene.triangles.push_back({base, base + 2, base + 1});
     scene.triangles.push_back({base, base + 3, base + 2});
     scene.triangleMaterial.assign(scene.triangles.size(), -1);
-    RenderSettings s = settingsFor(33, 33, 20.0, DVec3(0, -0.45, 3.0), DVec3(0, -0.6, 0));
+    RenderSettings s = test::lookAtSettings(33, 33, 20.0, DVec3(0, -0.45, 3.0), DVec3(0, -0.6, 0));
     PointLight light;
     light.position = Vec3(0.0f, 3.0f, 0.0f);
     s.lights = {light};

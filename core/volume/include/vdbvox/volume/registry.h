@@ -65,6 +65,18 @@ private:
     std::vector<BackendEntry> mEntries;
 };
 
+/// A file format that is not a backend, as a registry entry: read with
+/// `read(path, storage)` into the backend named `storage` (its storage
+/// backend; dense when that one is not registered), written from any volume
+/// by `write`.  `stagingBytes(extent)` is what reading or writing stages
+/// beside the storage backend's own estimate (0 when null).
+BackendEntry fileFormatEntry(
+    std::string name, std::string description, std::string extension,
+    std::function<bool(const std::string& path)> canRead,
+    std::function<std::unique_ptr<Volume>(const std::string& path, const BackendEntry& storage)> read,
+    std::function<void(const Volume& volume, const std::string& path)> write, std::string storage = "octree",
+    std::function<uint64_t(const CoordBBox& extent)> stagingBytes = nullptr);
+
 /// A copy of `source` in the backend `target` (same extent, transform and voxels).
 std::unique_ptr<Volume> convertVolume(const Volume& source, const BackendEntry& target);
 
