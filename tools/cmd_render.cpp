@@ -9,17 +9,17 @@
 #include "vdbvox/base/error.h"
 #include "vdbvox/render/embree/embree_renderer.h"
 #include "vdbvox/image/image.h"
+#include "vdbvox/base/memory_budget.h"
 #include "vdbvox/mesh/mesh.h"
+#include "vdbvox/mesh/mesh_io.h"
 #include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/render/heatmap.h"
 #include "vdbvox/base/stopwatch.h"
 
 #include <nlohmann/json.hpp>
 
 #if defined(VDBVOX_HAVE_CUDA)
 #include "vdbvox/cuda/cuda_renderer.h"
-#include "vdbvox/mesh/mesh_io.h"
-#include "vdbvox/render/heatmap.h"
-#include "vdbvox/base/memory_budget.h"
 #endif
 
 #include <memory>
