@@ -51,6 +51,7 @@ vdbvox_add_test(vdbvox_cli_tests
   SOURCES
     cli/test_cli.cpp
     cli/test_cli_bad_input.cpp
+    cli/test_cli_formats.cpp
     cli/test_cli_no_lost_data.cpp
   LIBS vdbvox_backends vdbvox_image vdbvox_mesh nlohmann_json::nlohmann_json
   LABELS cli)

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -123,6 +124,13 @@ inline /// A UV sphere of radius r around c as an indexed closed mesh (our own c
 }
 
 /// An axis-aligned box [lo, hi] as 6 quads in OBJ (exercises polygon fans).
+/// The bytes of a file ("" when it cannot be read).
+inline std::string readFile(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
 inline void writeBoxObj(const std::string& path, const DVec3& lo, const DVec3& hi, const std::string& extra = "")
 {
     std::ofstream out(path);

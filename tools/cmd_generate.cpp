@@ -55,12 +55,6 @@ void runGenerate(const GenerateOptions& o)
 
     Stopwatch sw;
     auto volume = storageBackend(backend).create(extent, xform);
-    if (!(volume->extent() == extent)) {
-        const CoordBBox e = volume->extent();
-        std::printf("note: the %s backend holds %lldx%lldx%lld voxels; --res %d was rounded up to that cube\n",
-                    backend.name.c_str(), static_cast<long long>(e.dim(0)), static_cast<long long>(e.dim(1)),
-                    static_cast<long long>(e.dim(2)), res);
-    }
     const GenerateStats gen = generateInto(*volume, *scene.root, o.threads);
     const double generateMs = sw.milliseconds();
     sw.restart();

@@ -37,11 +37,15 @@ Statistics meshStatistics(const std::string& path, double& loadMs)
     s.add("skipped_degenerate_triangles", mesh.skippedTriangles);
     DVec3 lo, hi;
     mesh.bounds(lo, hi);
-    s.add("bounds", detail::concat(lo.x, ",", lo.y, ",", lo.z, " .. ", hi.x, ",", hi.y, ",", hi.z));
+    s.add("bounds_min", std::vector<double>{lo.x, lo.y, lo.z});
+    s.add("bounds_max", std::vector<double>{hi.x, hi.y, hi.z});
     s.add("materials", uint64_t(mesh.materials.size()));
     s.add("vertex_colours", mesh.vertexColours.empty() ? "no" : "yes");
     const ClosedMeshCheck closed = checkClosedMesh(mesh);
-    s.add("closed", closed.problem().empty() ? "yes (convert --solid works)" : "no: " + closed.problem());
+    s.add("closed", closed.problem().empty());
+    s.add("closed_reason", closed.problem().empty() ? "every edge is shared by two consistently oriented triangles "
+                                                      "(convert --solid works)"
+                                                    : closed.problem());
     for (const std::string& w : mesh.warnings) s.add("warning", w);
     return s;
 }
@@ -60,8 +64,6 @@ void runInfo(const InfoOptions& o)
     auto volume = BackendRegistry::global().open(o.input, o.openOptions);
     const double loadMs = sw.milliseconds();
     Statistics s = volume->statistics();
-    const DVec3 origin = volume->transform().origin();
-    s.add("origin", detail::concat(origin.x, ",", origin.y, ",", origin.z));
     s.add("load_ms", loadMs);
     if (o.json) {
         nlohmann::json j{{"file", o.input}, {"volume", toJson(s)}};

@@ -23,7 +23,8 @@ constexpr char kMagic[8] = {'V', 'X', 'M', 'X', 'O', '\r', '\n', '\x1a'};
 constexpr uint32_t kEndianMark = 0x01020304u;
 
 #pragma pack(push, 1)
-struct FileHeader {
+/// The fields both versions share, at the start of the file.
+struct FileHeaderStart {
     char magic[8];
     uint32_t version;
     uint32_t endianMark;
@@ -31,12 +32,22 @@ struct FileHeader {
     uint32_t flags;
     double voxelSize;
     double origin[3];
+};
+struct FileHeaderEnd {
     uint64_t payloadBytes;
     uint64_t payloadChecksum;
-    uint64_t headerChecksum; ///< over every byte before this field
+    uint64_t headerChecksum; ///< over every byte of the header before this field
+};
+/// Version 2: the start, the extent, the end.
+struct FileHeader {
+    FileHeaderStart start;
+    int32_t extentMin[3];
+    int32_t extentMax[3];
+    FileHeaderEnd end;
 };
 #pragma pack(pop)
 static_assert(sizeof(FileHeader) == kFileHeaderBytes);
+static_assert(sizeof(FileHeaderStart) + sizeof(FileHeaderEnd) == kFileHeaderBytesV1);
 
 std::string at(size_t offset, const std::string& what)
 {
@@ -200,23 +211,36 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
     return {};
 }
 
-void writeFile(const std::string& path, const std::vector<uint64_t>& buffer, const Transform& xform)
+int depthCovering(const CoordBBox& extent)
+{
+    const int64_t longest = std::max({extent.dim(0), extent.dim(1), extent.dim(2)});
+    int depth = 1;
+    while ((int64_t(1) << depth) < longest) ++depth;
+    return depth;
+}
+
+void writeFile(const std::string& path, const std::vector<uint64_t>& buffer, const Transform& xform,
+               const CoordBBox& extent)
 {
     FileHeader fh{};
-    std::memcpy(fh.magic, kMagic, sizeof kMagic);
-    fh.version = kFileVersion;
-    fh.endianMark = kEndianMark;
-    fh.headerBytes = uint32_t(kFileHeaderBytes);
-    fh.voxelSize = xform.voxelSize();
-    fh.origin[0] = xform.origin().x;
-    fh.origin[1] = xform.origin().y;
-    fh.origin[2] = xform.origin().z;
-    fh.payloadBytes = buffer.size() * sizeof(uint64_t);
-    fh.payloadChecksum = checksum64(buffer.data(), size_t(fh.payloadBytes));
-    fh.headerChecksum = checksum64(&fh, offsetof(FileHeader, headerChecksum));
+    std::memcpy(fh.start.magic, kMagic, sizeof kMagic);
+    fh.start.version = kFileVersion;
+    fh.start.endianMark = kEndianMark;
+    fh.start.headerBytes = uint32_t(kFileHeaderBytes);
+    fh.start.voxelSize = xform.voxelSize();
+    fh.start.origin[0] = xform.origin().x;
+    fh.start.origin[1] = xform.origin().y;
+    fh.start.origin[2] = xform.origin().z;
+    for (int a = 0; a < 3; ++a) {
+        fh.extentMin[a] = extent.min[a];
+        fh.extentMax[a] = extent.max[a];
+    }
+    fh.end.payloadBytes = buffer.size() * sizeof(uint64_t);
+    fh.end.payloadChecksum = checksum64(buffer.data(), size_t(fh.end.payloadBytes));
+    fh.end.headerChecksum = checksum64(&fh, offsetof(FileHeader, end) + offsetof(FileHeaderEnd, headerChecksum));
     AtomicFileWriter out(path);
     out.writePod(fh);
-    out.write(buffer.data(), size_t(fh.payloadBytes));
+    out.write(buffer.data(), size_t(fh.end.payloadBytes));
     out.commit();
 }
 
@@ -227,43 +251,78 @@ bool hasMagic(const std::string& path)
     return in.read(magic, sizeof magic) && std::memcmp(magic, kMagic, sizeof kMagic) == 0;
 }
 
-std::vector<uint64_t> readFile(const std::string& path, Transform& xform)
+std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordBBox& extent)
 {
     BinaryReader in(path);
-    const FileHeader fh = in.readPod<FileHeader>("the .mxo header");
-    if (std::memcmp(fh.magic, kMagic, sizeof kMagic) != 0)
+    const FileHeaderStart fs = in.readPod<FileHeaderStart>("the .mxo header");
+    if (std::memcmp(fs.magic, kMagic, sizeof kMagic) != 0)
         in.fail(0, "not a vdbvox octree file (.mxo): wrong magic number");
-    if (fh.endianMark != kEndianMark)
-        in.fail(offsetof(FileHeader, endianMark),
+    if (fs.endianMark != kEndianMark)
+        in.fail(offsetof(FileHeaderStart, endianMark),
                 "written on a machine of the other byte order, which this build does not read");
-    if (fh.version != kFileVersion)
-        in.fail(offsetof(FileHeader, version),
-                detail::concat("format version ", fh.version, " is not supported (this build reads version ",
+    if (fs.version != 1 && fs.version != kFileVersion)
+        in.fail(offsetof(FileHeaderStart, version),
+                detail::concat("format version ", fs.version, " is not supported (this build reads versions 1 to ",
                                kFileVersion, ")"));
-    if (fh.headerBytes != kFileHeaderBytes)
-        in.fail(offsetof(FileHeader, headerBytes),
-                detail::concat("header size ", fh.headerBytes, " is not ", kFileHeaderBytes));
-    if (checksum64(&fh, offsetof(FileHeader, headerChecksum)) != fh.headerChecksum)
-        in.fail(offsetof(FileHeader, headerChecksum), "header checksum mismatch: the header is corrupted");
-    if (!(fh.voxelSize > 0.0) || !std::isfinite(fh.voxelSize))
-        in.fail(offsetof(FileHeader, voxelSize), detail::concat("voxel size ", fh.voxelSize, " is not positive"));
+    const size_t headerBytes = fs.version == 1 ? kFileHeaderBytesV1 : kFileHeaderBytes;
+    if (fs.headerBytes != headerBytes)
+        in.fail(offsetof(FileHeaderStart, headerBytes),
+                detail::concat("header size ", fs.headerBytes, " is not ", headerBytes, " (version ", fs.version, ")"));
+    int32_t extentMin[3] = {0, 0, 0}, extentMax[3] = {0, 0, 0};
+    if (fs.version >= 2) {
+        in.read(extentMin, sizeof extentMin, "the extent minimum");
+        in.read(extentMax, sizeof extentMax, "the extent maximum");
+    }
+    const size_t endOffset = in.offset();
+    const FileHeaderEnd fe = in.readPod<FileHeaderEnd>("the .mxo header");
+    if (checksum64(in.data(), endOffset + offsetof(FileHeaderEnd, headerChecksum)) != fe.headerChecksum)
+        in.fail(endOffset + offsetof(FileHeaderEnd, headerChecksum),
+                "header checksum mismatch: the header is corrupted");
+    if (!(fs.voxelSize > 0.0) || !std::isfinite(fs.voxelSize))
+        in.fail(offsetof(FileHeaderStart, voxelSize), detail::concat("voxel size ", fs.voxelSize, " is not positive"));
     for (int a = 0; a < 3; ++a)
-        if (!std::isfinite(fh.origin[a])) in.fail(offsetof(FileHeader, origin) + 8 * size_t(a), "origin is not finite");
-    if (fh.payloadBytes != in.remaining())
-        in.fail(offsetof(FileHeader, payloadBytes),
-                detail::concat("header announces ", fh.payloadBytes, " payload bytes but ", in.remaining(),
+        if (!std::isfinite(fs.origin[a]))
+            in.fail(offsetof(FileHeaderStart, origin) + 8 * size_t(a), "origin is not finite");
+    if (fe.payloadBytes != in.remaining())
+        in.fail(endOffset + offsetof(FileHeaderEnd, payloadBytes),
+                detail::concat("header announces ", fe.payloadBytes, " payload bytes but ", in.remaining(),
                                " follow (file truncated or corrupted)"));
     const uint8_t* payload = in.data() + in.offset();
-    if (checksum64(payload, in.remaining()) != fh.payloadChecksum)
-        in.fail(kFileHeaderBytes, "octree data checksum mismatch: the file is corrupted");
-    if (fh.payloadBytes == 0) in.fail(kFileHeaderBytes, "the file holds no octree data after its header");
-    if (fh.payloadBytes % 8 != 0) in.fail(kFileHeaderBytes, "octree payload size is not a multiple of 8");
-    std::vector<uint64_t> buffer(size_t(fh.payloadBytes / 8));
-    std::memcpy(buffer.data(), payload, size_t(fh.payloadBytes));
+    if (checksum64(payload, in.remaining()) != fe.payloadChecksum)
+        in.fail(headerBytes, "octree data checksum mismatch: the file is corrupted");
+    if (fe.payloadBytes == 0) in.fail(headerBytes, "the file holds no octree data after its header");
+    if (fe.payloadBytes % 8 != 0) in.fail(headerBytes, "octree payload size is not a multiple of 8");
+    std::vector<uint64_t> buffer(size_t(fe.payloadBytes / 8));
+    std::memcpy(buffer.data(), payload, size_t(fe.payloadBytes));
     const std::string problem =
-        validateBuffer(reinterpret_cast<const uint8_t*>(buffer.data()), size_t(fh.payloadBytes), kFileHeaderBytes);
+        validateBuffer(reinterpret_cast<const uint8_t*>(buffer.data()), size_t(fe.payloadBytes), headerBytes);
     if (!problem.empty()) throw Error(path + ": " + problem);
-    xform = Transform(fh.voxelSize, DVec3(fh.origin[0], fh.origin[1], fh.origin[2]));
+    OctreeHeader h;
+    std::memcpy(&h, buffer.data(), sizeof h);
+    const int32_t edge = int32_t(1) << h.depth;
+    const CoordBBox cube(Coord(h.origin[0], h.origin[1], h.origin[2]),
+                         Coord(h.origin[0] + edge - 1, h.origin[1] + edge - 1, h.origin[2] + edge - 1));
+    if (fs.version == 1) {
+        extent = cube;
+    } else {
+        // The cube is what an octree of this extent builds: it starts at the
+        // extent's corner with the smallest covering edge, and every voxel
+        // lies inside the extent.
+        extent =
+            CoordBBox(Coord(extentMin[0], extentMin[1], extentMin[2]), Coord(extentMax[0], extentMax[1], extentMax[2]));
+        const size_t at = sizeof(FileHeaderStart);
+        if (extent.empty()) in.fail(at, "the extent is empty");
+        if (!(extent.min == cube.min) || depthCovering(extent) != int(h.depth))
+            in.fail(at, detail::concat("the extent ", extent.dim(0), "x", extent.dim(1), "x", extent.dim(2),
+                                       " does not match the octree's cube of ", edge, "^3 at its corner"));
+        if (!(h.flags & kOctreeEmpty)) {
+            const CoordBBox bounds(Coord(h.boundsMin[0], h.boundsMin[1], h.boundsMin[2]),
+                                   Coord(h.boundsMax[0], h.boundsMax[1], h.boundsMax[2]));
+            if (!extent.contains(bounds.min) || !extent.contains(bounds.max))
+                in.fail(at, "voxels lie outside the file's extent");
+        }
+    }
+    xform = Transform(fs.voxelSize, DVec3(fs.origin[0], fs.origin[1], fs.origin[2]));
     return buffer;
 }
 

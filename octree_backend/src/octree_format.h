@@ -4,6 +4,7 @@
 // Runs on: host.  Byte layout: docs/FORMATS.md, section ".mxo".
 #pragma once
 
+#include "vdbvox/base/coord.h"
 #include "vdbvox/base/transform.h"
 
 #include <cstdint>
@@ -12,13 +13,21 @@
 
 namespace vdbvox::octree {
 
-constexpr uint32_t kFileVersion = 1;
-constexpr size_t kFileHeaderBytes = 80;
+/// Version 2 adds the volume's extent (the box the user asked for, which the
+/// power-of-two cube only covers); version 1 files read with the cube as it.
+constexpr uint32_t kFileVersion = 2;
+constexpr size_t kFileHeaderBytes = 104;
+constexpr size_t kFileHeaderBytesV1 = 80;
 
 /// Writes the buffer atomically (temp file + rename).
-void writeFile(const std::string& path, const std::vector<uint64_t>& buffer, const Transform& xform);
+void writeFile(const std::string& path, const std::vector<uint64_t>& buffer, const Transform& xform,
+               const CoordBBox& extent);
 /// Reads and fully validates a file; throws vdbvox::Error naming the byte.
-std::vector<uint64_t> readFile(const std::string& path, Transform& xform);
+/// `extent`: the file's (version 1: the octree's cube).
+std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordBBox& extent);
+/// The smallest depth whose cube of 2^depth voxels per axis covers `extent`
+/// (at least 1).
+int depthCovering(const CoordBBox& extent);
 bool hasMagic(const std::string& path);
 
 /// Checks every count, offset, mask and colour of a buffer against its size

@@ -164,12 +164,11 @@ void splitApply(octree::Builder& b, uint64_t key, int level, uint32_t colour, Ed
 
 } // namespace
 
-OctreeVolume::OctreeVolume(const CoordBBox& extent, const Transform& xform) : mOrigin(extent.min)
+OctreeVolume::OctreeVolume(const CoordBBox& extent, const Transform& xform) : mOrigin(extent.min), mExtent(extent)
 {
     VDBVOX_CHECK(!extent.empty(), "an octree needs a non-empty extent");
-    int64_t longest = std::max({extent.dim(0), extent.dim(1), extent.dim(2)});
-    int depth = 1;
-    while ((int64_t(1) << depth) < longest) ++depth;
+    const int64_t longest = std::max({extent.dim(0), extent.dim(1), extent.dim(2)});
+    const int depth = octree::depthCovering(extent);
     VDBVOX_CHECK(depth <= kOctreeMaxDepth, "an octree of ", longest, " voxels per axis needs depth ", depth,
                  ", beyond the layout's limit of ", kOctreeMaxDepth, " (", (1 << kOctreeMaxDepth), " voxels per axis)");
     mDepth = depth;
@@ -182,14 +181,13 @@ OctreeVolume::~OctreeVolume() = default;
 
 CoordBBox OctreeVolume::extent() const
 {
-    const int32_t size = int32_t(1) << mDepth;
-    return CoordBBox(mOrigin, Coord(mOrigin.x + size - 1, mOrigin.y + size - 1, mOrigin.z + size - 1));
+    return mExtent;
 }
 
 void OctreeVolume::requireInside(const Coord& c) const
 {
-    const CoordBBox e = extent();
-    VDBVOX_CHECK(e.contains(c), "voxel (", c.x, ",", c.y, ",", c.z, ") is outside the octree cube [", e.min.x, ",",
+    const CoordBBox& e = mExtent;
+    VDBVOX_CHECK(e.contains(c), "voxel (", c.x, ",", c.y, ",", c.z, ") is outside the volume's extent [", e.min.x, ",",
                  e.min.y, ",", e.min.z, "]..[", e.max.x, ",", e.max.y, ",", e.max.z, "]");
 }
 
@@ -344,6 +342,18 @@ void OctreeVolume::insert(const Coord& c, int nodeDepth, Rgba8 value)
     });
     emitRegion();
     mBuffer = b.finish();
+    growExtentToCells();
+}
+
+void OctreeVolume::growExtentToCells()
+{
+    // insert() and truncate() act on whole cells of the tree, which may reach
+    // past the extent into the rest of the cube: then the extent is the cube.
+    const CoordBBox b = octree::viewOf(mBuffer).bounds();
+    if (!b.empty() && !(mExtent.contains(b.min) && mExtent.contains(b.max))) {
+        const int32_t edge = int32_t(1) << mDepth;
+        mExtent = CoordBBox(mOrigin, Coord(mOrigin.x + edge - 1, mOrigin.y + edge - 1, mOrigin.z + edge - 1));
+    }
 }
 
 void OctreeVolume::truncate(int nodeDepth)
@@ -357,6 +367,7 @@ void OctreeVolume::truncate(int nodeDepth)
     octree::forEachCell(
         octree::viewOf(mBuffer), [&](const Cell& cell) { b.add(cell.key, int(cell.level), cell.colour); }, minLevel);
     mBuffer = b.finish();
+    growExtentToCells();
 }
 
 CoordBBox OctreeVolume::bounds() const
@@ -475,7 +486,7 @@ void OctreeVolume::save(const std::string& path) const
 {
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    octree::writeFile(path, mBuffer, transform());
+    octree::writeFile(path, mBuffer, transform(), mExtent);
 }
 
 bool OctreeVolume::isOctreeFile(const std::string& path)
@@ -486,13 +497,9 @@ bool OctreeVolume::isOctreeFile(const std::string& path)
 std::unique_ptr<OctreeVolume> OctreeVolume::load(const std::string& path)
 {
     Transform xform;
-    std::vector<uint64_t> buffer = octree::readFile(path, xform);
-    const OctreeHeader& h = octree::headerOf(buffer);
-    const int32_t size = int32_t(1) << h.depth;
-    auto vol = std::make_unique<OctreeVolume>(
-        CoordBBox(Coord(h.origin[0], h.origin[1], h.origin[2]),
-                  Coord(h.origin[0] + size - 1, h.origin[1] + size - 1, h.origin[2] + size - 1)),
-        xform);
+    CoordBBox extent;
+    std::vector<uint64_t> buffer = octree::readFile(path, xform, extent);
+    auto vol = std::make_unique<OctreeVolume>(extent, xform);
     vol->mBuffer = std::move(buffer);
     return vol;
 }

@@ -71,7 +71,8 @@ TEST(Cli, OctreeBackendFromExtensionConversionAndLod)
     vdbvox::test::TempDir dir;
     RunResult r = runTool("generate sphere --res 48 -o s.mxo", dir);
     ASSERT_EQ(r.exitCode, 0) << r.output;
-    EXPECT_NE(r.output.find("rounded up to that cube"), std::string::npos) << r.output;
+    // The octree's 64^3 cube is its own business: the volume is 48^3.
+    EXPECT_EQ(r.output.find("rounded up"), std::string::npos) << r.output;
     r = runTool("info s.mxo --json", dir);
     ASSERT_EQ(r.exitCode, 0) << r.output;
     const auto info = nlohmann::json::parse(r.output);
@@ -143,7 +144,15 @@ TEST(Cli, InfoDescribesMeshes)
     const nlohmann::json j = nlohmann::json::parse(r.output);
     EXPECT_EQ(j["mesh"]["triangles"], 4);
     EXPECT_EQ(j["mesh"]["vertices"], 4);
-    EXPECT_EQ(j["mesh"]["closed"], "yes (convert --solid works)");
+    EXPECT_EQ(j["mesh"]["closed"], true);
+    EXPECT_NE(j["mesh"]["closed_reason"].get<std::string>().find("convert --solid works"), std::string::npos);
+    EXPECT_EQ(j["mesh"]["bounds_min"], nlohmann::json::array({0.0, 0.0, 0.0}));
+    EXPECT_EQ(j["mesh"]["bounds_max"], nlohmann::json::array({1.0, 1.0, 1.0}));
+    // An open mesh: false, and the reason.
+    std::ofstream(dir.file("open.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    const nlohmann::json o = nlohmann::json::parse(runTool("info open.obj --json", dir).output);
+    EXPECT_EQ(o["mesh"]["closed"], false);
+    EXPECT_NE(o["mesh"]["closed_reason"].get<std::string>().find("3 boundary edges"), std::string::npos) << o.dump();
 }
 
 TEST(Cli, DemoProducesImageVolumeAndStatistics)

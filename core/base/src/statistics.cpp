@@ -27,10 +27,22 @@ std::string formatStatistic(const Statistics::Entry& entry)
         if (endsWith(entry.key, "_bytes") && *i >= 0) return formatBytes(uint64_t(*i));
         return std::to_string(*i);
     }
-    if (const auto* d = std::get_if<double>(&entry.value)) {
+    auto number = [](double d) {
         char buf[64];
-        std::snprintf(buf, sizeof buf, "%.4g", *d);
-        return buf;
+        std::snprintf(buf, sizeof buf, "%.4g", d);
+        return std::string(buf);
+    };
+    if (const auto* d = std::get_if<double>(&entry.value)) return number(*d);
+    if (const auto* b = std::get_if<bool>(&entry.value)) return *b ? "yes" : "no";
+    if (const auto* list = std::get_if<std::vector<int64_t>>(&entry.value)) {
+        std::string out;
+        for (int64_t v : *list) out += (out.empty() ? "" : ", ") + std::to_string(v);
+        return out;
+    }
+    if (const auto* list = std::get_if<std::vector<double>>(&entry.value)) {
+        std::string out;
+        for (double v : *list) out += (out.empty() ? "" : ", ") + number(v);
+        return out;
     }
     return std::get<std::string>(entry.value);
 }

@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -45,14 +48,130 @@ bool isMagicaVoxelFile(const std::string& path)
 
 namespace {
 
+/// Largest model MagicaVoxel stores: its voxel coordinates are bytes.
+constexpr int32_t kMaxModelEdge = 256;
+
 struct Model {
     int32_t size[3] = {0, 0, 0};
     std::vector<std::array<uint8_t, 4>> voxels; ///< x, y, z, colour index
 };
 
+/// A rotation as the scene graph stores it (one byte, row-major signed
+/// permutation; docs in MagicaVoxel's format notes, "ROTATION type").
+struct Rotation {
+    int index[3] = {0, 1, 2}; ///< row r has its non-zero entry in column index[r]
+    int sign[3] = {1, 1, 1};
+
+    static bool fromByte(uint8_t b, Rotation& r)
+    {
+        r.index[0] = b & 3;
+        r.index[1] = (b >> 2) & 3;
+        if (r.index[0] > 2 || r.index[1] > 2 || r.index[0] == r.index[1]) return false;
+        r.index[2] = 3 - r.index[0] - r.index[1];
+        for (int i = 0; i < 3; ++i) r.sign[i] = (b >> (4 + i)) & 1 ? -1 : 1;
+        return true;
+    }
+    /// this * o
+    Rotation then(const Rotation& inner) const
+    {
+        Rotation out;
+        for (int i = 0; i < 3; ++i) {
+            out.index[i] = inner.index[index[i]];
+            out.sign[i] = sign[i] * inner.sign[index[i]];
+        }
+        return out;
+    }
+    double apply(const double v[3], int row) const { return sign[row] * v[index[row]]; }
+};
+
+/// A placed model: world = translation + rotation * (voxel + 0.5 - size / 2),
+/// rounded down — MagicaVoxel rotates a model about its centre, and without
+/// rotation this is translation + voxel - floor(size / 2).
+struct Instance {
+    int32_t model = 0;
+    Rotation rotation;
+    int64_t translation[3] = {0, 0, 0};
+};
+
 int32_t readInt(BinaryReader& in, const char* what)
 {
     return in.readPod<int32_t>(what);
+}
+
+/// The scene-graph chunks' STRING and DICT types, read within [in.offset(), end).
+std::string readString(BinaryReader& in, size_t end)
+{
+    const size_t at = in.offset();
+    const int32_t n = readInt(in, "a string length");
+    if (n < 0 || size_t(n) > end - in.offset())
+        in.fail(at, detail::concat("a string of ", n, " bytes runs past the end of its chunk"));
+    std::string s(size_t(n), '\0');
+    in.read(s.data(), size_t(n), "a string");
+    return s;
+}
+
+std::map<std::string, std::string> readDict(BinaryReader& in, size_t end)
+{
+    const size_t at = in.offset();
+    const int32_t n = readInt(in, "a dictionary size");
+    // Each pair takes at least 8 bytes: a count beyond that cannot be true.
+    if (n < 0 || size_t(n) * 8 > end - in.offset())
+        in.fail(at, detail::concat("a dictionary of ", n, " entries runs past the end of its chunk"));
+    std::map<std::string, std::string> d;
+    for (int32_t i = 0; i < n; ++i) {
+        std::string key = readString(in, end);
+        d[std::move(key)] = readString(in, end);
+    }
+    return d;
+}
+
+struct SceneNode {
+    enum Kind { Transform, Group, Shape } kind = Group;
+    std::vector<int32_t> children; ///< transform: one; group: any
+    int32_t model = -1;            ///< shape: its (first frame's) model
+    Rotation rotation;             ///< transform
+    int64_t translation[3] = {0, 0, 0};
+    bool hidden = false;
+    size_t offset = 0; ///< of its chunk, for messages
+};
+
+/// Every shape reachable from node 0, with the transforms along the way.
+void placeShapes(BinaryReader& in, const std::map<int32_t, SceneNode>& nodes, int32_t id, const Rotation& rotation,
+                 const int64_t translation[3], int depth, std::vector<Instance>& out)
+{
+    const auto it = nodes.find(id);
+    if (it == nodes.end()) in.fail(8, detail::concat("the scene graph names node ", id, ", which no chunk defines"));
+    const SceneNode& node = it->second;
+    if (depth > 64) in.fail(node.offset, "the scene graph is deeper than 64 nodes (a cycle?)");
+    if (node.hidden) return;
+    switch (node.kind) {
+    case SceneNode::Transform: {
+        // Parent * child: the child's translation is rotated by the parent.
+        int64_t t[3];
+        const double local[3] = {double(node.translation[0]), double(node.translation[1]), double(node.translation[2])};
+        for (int r = 0; r < 3; ++r) t[r] = translation[r] + int64_t(rotation.apply(local, r));
+        for (int32_t c : node.children) placeShapes(in, nodes, c, rotation.then(node.rotation), t, depth + 1, out);
+        break;
+    }
+    case SceneNode::Group:
+        for (int32_t c : node.children) placeShapes(in, nodes, c, rotation, translation, depth + 1, out);
+        break;
+    case SceneNode::Shape: {
+        Instance inst;
+        inst.model = node.model;
+        inst.rotation = rotation;
+        for (int a = 0; a < 3; ++a) inst.translation[a] = translation[a];
+        out.push_back(inst);
+        break;
+    }
+    }
+}
+
+/// Where voxel v of model `m` lands in the world (MagicaVoxel's z-up axes).
+void placeVoxel(const Instance& inst, const Model& m, const int v[3], int64_t out[3])
+{
+    const double c[3] = {v[0] + 0.5 - m.size[0] * 0.5, v[1] + 0.5 - m.size[1] * 0.5, v[2] + 0.5 - m.size[2] * 0.5};
+    for (int r = 0; r < 3; ++r) out[r] = inst.translation[r] + int64_t(std::floor(inst.rotation.apply(c, r)));
 }
 
 } // namespace
@@ -78,6 +197,7 @@ std::unique_ptr<Volume> readMagicaVoxel(const std::string& path, const BackendEn
     const size_t end = in.offset() + size_t(mainChildren);
 
     std::vector<Model> models;
+    std::map<int32_t, SceneNode> nodes;
     bool havePalette = false;
     std::array<Rgba8, 256> palette{};
     while (in.offset() < end) {
@@ -89,6 +209,7 @@ std::unique_ptr<Volume> readMagicaVoxel(const std::string& path, const BackendEn
             in.fail(at + 4, detail::concat("chunk '", std::string(id, 4), "' declares ", n, " + ", m,
                                            " bytes, more than the ", end - in.offset(), " left in MAIN"));
         const size_t contentStart = in.offset();
+        const size_t contentEnd = contentStart + size_t(n);
         if (std::memcmp(id, "SIZE", 4) == 0) {
             if (n < 12) in.fail(at, "SIZE chunk shorter than 12 bytes");
             Model model;
@@ -125,62 +246,154 @@ std::unique_ptr<Volume> readMagicaVoxel(const std::string& path, const BackendEn
                 palette[size_t(i) + 1] = Rgba8(c[0], c[1], c[2], c[3]);
             }
             havePalette = true;
+        } else if (std::memcmp(id, "nTRN", 4) == 0 || std::memcmp(id, "nGRP", 4) == 0 ||
+                   std::memcmp(id, "nSHP", 4) == 0) {
+            SceneNode node;
+            node.offset = at;
+            const int32_t nodeId = readInt(in, "a node id");
+            const auto attributes = readDict(in, contentEnd);
+            const auto hidden = attributes.find("_hidden");
+            node.hidden = hidden != attributes.end() && hidden->second == "1";
+            if (id[1] == 'T') {
+                node.kind = SceneNode::Transform;
+                node.children.push_back(readInt(in, "a transform's child id"));
+                readInt(in, "a reserved id");
+                readInt(in, "a layer id");
+                const int32_t frames = readInt(in, "a frame count");
+                if (frames < 1 || size_t(frames) * 4 > contentEnd - in.offset())
+                    in.fail(contentStart, detail::concat("a transform with ", frames, " frames"));
+                for (int32_t f = 0; f < frames; ++f) {
+                    const auto frame = readDict(in, contentEnd);
+                    if (f != 0) continue; // the first frame is the still scene
+                    if (const auto t = frame.find("_t"); t != frame.end()) {
+                        long long x = 0, y = 0, z = 0;
+                        char extra = 0;
+                        if (std::sscanf(t->second.c_str(), "%lld %lld %lld %c", &x, &y, &z, &extra) != 3 ||
+                            std::llabs(x) > (1 << 24) || std::llabs(y) > (1 << 24) || std::llabs(z) > (1 << 24))
+                            in.fail(at, "a translation '_t' that is not three integers (|v| <= 2^24)");
+                        node.translation[0] = x;
+                        node.translation[1] = y;
+                        node.translation[2] = z;
+                    }
+                    if (const auto r = frame.find("_r"); r != frame.end()) {
+                        char* stop = nullptr;
+                        const long b = std::strtol(r->second.c_str(), &stop, 10);
+                        if (*stop != '\0' || b < 0 || b > 255 || !Rotation::fromByte(uint8_t(b), node.rotation))
+                            in.fail(at, "a rotation '_r' that is no rotation byte");
+                    }
+                }
+            } else if (id[1] == 'G') {
+                const int32_t count = readInt(in, "a group's child count");
+                if (count < 0 || size_t(count) * 4 > contentEnd - in.offset())
+                    in.fail(contentStart, detail::concat("a group of ", count, " children runs past its chunk"));
+                for (int32_t c = 0; c < count; ++c) node.children.push_back(readInt(in, "a child id"));
+            } else {
+                node.kind = SceneNode::Shape;
+                const int32_t count = readInt(in, "a shape's model count");
+                if (count < 1 || size_t(count) * 8 > contentEnd - in.offset())
+                    in.fail(contentStart, detail::concat("a shape with ", count, " models"));
+                node.model = readInt(in, "a model id"); // the first is frame 0 of an animation
+                readDict(in, contentEnd);
+            }
+            if (!nodes.emplace(nodeId, node).second) in.fail(at, detail::concat("node ", nodeId, " is defined twice"));
         }
-        // Everything else (PACK, scene graph, materials...) and any remainder: skip.
+        // Everything else (PACK, materials, layers, cameras...) and any remainder: skip.
         in.seek(contentStart + size_t(n) + size_t(m));
     }
     if (models.empty()) in.fail(8, "the file holds no model (no SIZE chunk)");
 
+    // The placed models: the scene graph's shapes, or (files without one)
+    // every model side by side along x with an empty voxel between them.
+    std::vector<Instance> instances;
+    if (!nodes.empty()) {
+        const int64_t origin[3] = {0, 0, 0};
+        placeShapes(in, nodes, 0, Rotation(), origin, 0, instances);
+        for (const Instance& inst : instances)
+            if (inst.model < 0 || size_t(inst.model) >= models.size())
+                in.fail(8, detail::concat("a shape names model ", inst.model, " of ", models.size()));
+    } else {
+        int64_t x = 0;
+        for (size_t i = 0; i < models.size(); ++i) {
+            Instance inst;
+            inst.model = int32_t(i);
+            const Model& m = models[i];
+            inst.translation[0] = x + m.size[0] / 2;
+            inst.translation[1] = m.size[1] / 2;
+            inst.translation[2] = m.size[2] / 2;
+            instances.push_back(inst);
+            x += m.size[0] + 1;
+        }
+    }
+    if (instances.empty()) in.fail(8, "the scene graph places no visible model");
+    // The world box of every placed model (its whole size, voxels or not).
+    int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
+    for (const Instance& inst : instances) {
+        const Model& m = models[size_t(inst.model)];
+        for (int corner = 0; corner < 8; ++corner) {
+            const int v[3] = {corner & 1 ? m.size[0] - 1 : 0, corner & 2 ? m.size[1] - 1 : 0,
+                              corner & 4 ? m.size[2] - 1 : 0};
+            int64_t w[3];
+            placeVoxel(inst, m, v, w);
+            for (int a = 0; a < 3; ++a) {
+                lo[a] = std::min(lo[a], w[a]);
+                hi[a] = std::max(hi[a], w[a]);
+            }
+        }
+    }
+    for (int a = 0; a < 3; ++a)
+        if (hi[a] - lo[a] + 1 > (int64_t(1) << 20))
+            in.fail(8, detail::concat("the scene spans ", hi[a] - lo[a] + 1, " voxels along an axis"));
+    // z-up to y-up, right-handed: ours = (x, z, top - y).
     std::vector<VoxelRecord> records;
-    int32_t xOffset = 0, maxY = 0, maxZ = 0;
-    for (const Model& model : models) {
-        for (const auto& v : model.voxels) {
+    for (const Instance& inst : instances) {
+        const Model& m = models[size_t(inst.model)];
+        for (const auto& v : m.voxels) {
             const int idx = v[3];
             Rgba8 colour = havePalette ? palette[size_t(idx)] : magicaVoxelDefaultColour(idx);
             if (colour.isEmpty()) colour = Rgba8(colour.r(), colour.g(), colour.b(), 255); // alpha 0 would erase it
-            // z-up to y-up, right-handed: (x, z, sizeY - 1 - y).
-            records.push_back({Coord(xOffset + v[0], v[2], model.size[1] - 1 - v[1]), colour});
+            const int p[3] = {v[0], v[1], v[2]};
+            int64_t w[3];
+            placeVoxel(inst, m, p, w);
+            records.push_back({Coord(int32_t(w[0] - lo[0]), int32_t(w[2] - lo[2]), int32_t(hi[1] - w[1])), colour});
         }
-        xOffset += model.size[0] + 1;
-        maxY = std::max(maxY, model.size[2]);
-        maxZ = std::max(maxZ, model.size[1]);
     }
-    auto vol = backend.create(CoordBBox::fromDim(std::max(1, xOffset - 1), maxY, maxZ), Transform(1.0, DVec3(0.0)));
+    auto vol = backend.create(
+        CoordBBox::fromDim(int32_t(hi[0] - lo[0] + 1), int32_t(hi[2] - lo[2] + 1), int32_t(hi[1] - lo[1] + 1)),
+        Transform(1.0, DVec3(0.0)));
     vol->insertBatch(records.data(), records.size());
     return vol;
 }
 
-void writeMagicaVoxel(const Volume& volume, const std::string& path)
-{
-    const CoordBBox e = volume.extent();
-    const int64_t sx = e.dim(0), sy = e.dim(2), sz = e.dim(1); // ours (x, y, z) -> vox (x, z', y)
-    VDBVOX_CHECK(sx <= 256 && sy <= 256 && sz <= 256, path,
-                 ": MagicaVoxel models hold at most 256^3 voxels; this volume is ", e.dim(0), "x", e.dim(1), "x",
-                 e.dim(2));
-    // Palette: exact when at most 255 colours, else the 255 most common, each
-    // voxel mapped to the nearest of them.
-    std::map<uint32_t, uint64_t> counts;
-    volume.forEachActive([&](const Coord&, Rgba8 v) { ++counts[v.packed()]; });
-    std::vector<std::pair<uint64_t, uint32_t>> byCount;
-    for (const auto& [c, n] : counts) byCount.push_back({n, c});
-    std::sort(byCount.begin(), byCount.end(), [](const auto& a, const auto& b) {
-        return a.first != b.first ? a.first > b.first : a.second < b.second;
-    });
-    if (byCount.size() > 255) byCount.resize(255);
-    std::vector<Rgba8> palette;
-    std::map<uint32_t, uint8_t> indexOf;
-    for (const auto& [n, c] : byCount) {
-        indexOf[c] = uint8_t(palette.size() + 1);
-        palette.push_back(Rgba8(c));
+namespace {
+
+/// The palette of a volume: exact for at most 255 colours, else the 255 most
+/// common, each voxel mapped to the nearest of them (index 1..255).
+class PaletteMap {
+public:
+    explicit PaletteMap(const Volume& volume)
+    {
+        std::map<uint32_t, uint64_t> counts;
+        volume.forEachActive([&](const Coord&, Rgba8 v) { ++counts[v.packed()]; });
+        std::vector<std::pair<uint64_t, uint32_t>> byCount;
+        for (const auto& [c, n] : counts) byCount.push_back({n, c});
+        std::sort(byCount.begin(), byCount.end(), [](const auto& a, const auto& b) {
+            return a.first != b.first ? a.first > b.first : a.second < b.second;
+        });
+        if (byCount.size() > 255) byCount.resize(255);
+        for (const auto& [n, c] : byCount) {
+            mIndex[c] = uint8_t(mPalette.size() + 1);
+            mPalette.push_back(Rgba8(c));
+        }
     }
-    auto nearest = [&](Rgba8 v) {
-        const auto it = indexOf.find(v.packed());
-        if (it != indexOf.end()) return it->second;
+    uint8_t operator()(Rgba8 v) const
+    {
+        const auto it = mIndex.find(v.packed());
+        if (it != mIndex.end()) return it->second;
         int best = 0;
         long bestD = -1;
-        for (size_t i = 0; i < palette.size(); ++i) {
-            const long dr = long(palette[i].r()) - v.r(), dg = long(palette[i].g()) - v.g(),
-                       db = long(palette[i].b()) - v.b();
+        for (size_t i = 0; i < mPalette.size(); ++i) {
+            const long dr = long(mPalette[i].r()) - v.r(), dg = long(mPalette[i].g()) - v.g(),
+                       db = long(mPalette[i].b()) - v.b();
             const long d = dr * dr + dg * dg + db * db;
             if (bestD < 0 || d < bestD) {
                 bestD = d;
@@ -188,48 +401,166 @@ void writeMagicaVoxel(const Volume& volume, const std::string& path)
             }
         }
         return uint8_t(best + 1);
-    };
-    std::vector<uint8_t> xyzi;
-    uint32_t count = 0;
-    volume.forEachActive([&](const Coord& c, Rgba8 v) {
-        const int64_t x = c.x - e.min.x, y = c.y - e.min.y, z = c.z - e.min.z;
-        xyzi.push_back(uint8_t(x));
-        xyzi.push_back(uint8_t(sy - 1 - z));
-        xyzi.push_back(uint8_t(y));
-        xyzi.push_back(nearest(v));
-        ++count;
-    });
-    std::vector<uint8_t> body;
-    auto put32 = [&](int32_t v) {
+    }
+    const std::vector<Rgba8>& colours() const { return mPalette; }
+
+private:
+    std::vector<Rgba8> mPalette;
+    std::map<uint32_t, uint8_t> mIndex;
+};
+
+/// Chunk writer: ids, sizes and the scene graph's STRING / DICT types.
+class ChunkWriter {
+public:
+    void i32(int32_t v)
+    {
         uint8_t b[4];
         std::memcpy(b, &v, 4);
-        body.insert(body.end(), b, b + 4);
-    };
-    auto chunk = [&](const char* id, int32_t n) {
-        body.insert(body.end(), id, id + 4);
-        put32(n);
-        put32(0);
-    };
-    chunk("SIZE", 12);
-    put32(int32_t(sx));
-    put32(int32_t(sy));
-    put32(int32_t(sz));
-    chunk("XYZI", int32_t(4 + xyzi.size()));
-    put32(int32_t(count));
-    body.insert(body.end(), xyzi.begin(), xyzi.end());
-    chunk("RGBA", 1024);
-    for (int i = 0; i < 256; ++i) {
-        const Rgba8 c = i < int(palette.size()) ? palette[size_t(i)] : Rgba8();
-        const uint8_t rgba[4] = {c.r(), c.g(), c.b(), c.a()};
-        body.insert(body.end(), rgba, rgba + 4);
+        mBytes.insert(mBytes.end(), b, b + 4);
     }
+    void bytes(const void* p, size_t n)
+    {
+        const auto* b = static_cast<const uint8_t*>(p);
+        mBytes.insert(mBytes.end(), b, b + n);
+    }
+    void string(const std::string& s)
+    {
+        i32(int32_t(s.size()));
+        bytes(s.data(), s.size());
+    }
+    void dict(const std::vector<std::pair<std::string, std::string>>& entries)
+    {
+        i32(int32_t(entries.size()));
+        for (const auto& [k, v] : entries) {
+            string(k);
+            string(v);
+        }
+    }
+    /// Starts a chunk; its content size is patched by end().
+    void begin(const char* id)
+    {
+        bytes(id, 4);
+        mOpen = mBytes.size();
+        i32(0);
+        i32(0);
+    }
+    void end()
+    {
+        const int32_t n = int32_t(mBytes.size() - mOpen - 8);
+        std::memcpy(mBytes.data() + mOpen, &n, 4);
+    }
+    const std::vector<uint8_t>& data() const { return mBytes; }
+
+private:
+    std::vector<uint8_t> mBytes;
+    size_t mOpen = 0;
+};
+
+/// Root transform 0 -> group 1 -> per model a transform (its translation
+/// puts voxel v at the tile's minimum + v) -> a shape.
+void writeSceneGraph(ChunkWriter& body, const std::vector<std::array<int64_t, 6>>& placed)
+{
+    body.begin("nTRN");
+    body.i32(0);
+    body.dict({});
+    body.i32(1);
+    body.i32(-1);
+    body.i32(-1);
+    body.i32(1);
+    body.dict({});
+    body.end();
+    body.begin("nGRP");
+    body.i32(1);
+    body.dict({});
+    body.i32(int32_t(placed.size()));
+    for (size_t k = 0; k < placed.size(); ++k) body.i32(int32_t(2 + 2 * k));
+    body.end();
+    for (size_t k = 0; k < placed.size(); ++k) {
+        const auto& p = placed[k];
+        const std::string t = detail::concat(p[0] + p[3] / 2, " ", p[1] + p[4] / 2, " ", p[2] + p[5] / 2);
+        body.begin("nTRN");
+        body.i32(int32_t(2 + 2 * k));
+        body.dict({});
+        body.i32(int32_t(3 + 2 * k));
+        body.i32(-1);
+        body.i32(0);
+        body.i32(1);
+        body.dict({{"_t", t}});
+        body.end();
+        body.begin("nSHP");
+        body.i32(int32_t(3 + 2 * k));
+        body.dict({});
+        body.i32(1);
+        body.i32(int32_t(k));
+        body.dict({});
+        body.end();
+    }
+}
+
+} // namespace
+
+void writeMagicaVoxel(const Volume& volume, const std::string& path)
+{
+    // In MagicaVoxel's z-up axes the volume is X x Y x Z = our x, z, y.
+    const CoordBBox e = volume.extent();
+    const int64_t size[3] = {e.dim(0), e.dim(2), e.dim(1)};
+    for (int a = 0; a < 3; ++a)
+        VDBVOX_CHECK(size[a] <= int64_t(1) << 20, path, ": a MagicaVoxel scene of ", size[a],
+                     " voxels along an axis is beyond any reader");
+    const PaletteMap palette(volume);
+    // Models of at most 256^3, one per tile of the volume (empty ones too, so
+    // the scene's box is the volume's extent and a round trip keeps every
+    // voxel where it was).
+    int64_t tiles[3];
+    for (int a = 0; a < 3; ++a) tiles[a] = (size[a] + kMaxModelEdge - 1) / kMaxModelEdge;
+    const int64_t tileCount = tiles[0] * tiles[1] * tiles[2];
+    VDBVOX_CHECK(tileCount <= 65536, path, ": the volume needs ", tileCount, " MagicaVoxel models of 256^3 (at most ",
+                 65536, " are written)");
+    std::vector<std::vector<std::array<uint8_t, 4>>> tileVoxels{size_t(tileCount)};
+    auto tileIndex = [&](const int64_t t[3]) { return size_t((t[2] * tiles[1] + t[1]) * tiles[0] + t[0]); };
+    volume.forEachActive([&](const Coord& c, Rgba8 v) {
+        const int64_t w[3] = {c.x - e.min.x, size[1] - 1 - (c.z - e.min.z), c.y - e.min.y};
+        const int64_t t[3] = {w[0] / kMaxModelEdge, w[1] / kMaxModelEdge, w[2] / kMaxModelEdge};
+        tileVoxels[tileIndex(t)].push_back(
+            {uint8_t(w[0] % kMaxModelEdge), uint8_t(w[1] % kMaxModelEdge), uint8_t(w[2] % kMaxModelEdge), palette(v)});
+    });
+    ChunkWriter body;
+    std::vector<std::array<int64_t, 6>> placed; // per model: tile minimum and size
+    for (int64_t tz = 0; tz < tiles[2]; ++tz)
+        for (int64_t ty = 0; ty < tiles[1]; ++ty)
+            for (int64_t tx = 0; tx < tiles[0]; ++tx) {
+                const int64_t t[3] = {tx, ty, tz};
+                int64_t s[3];
+                for (int a = 0; a < 3; ++a) s[a] = std::min<int64_t>(kMaxModelEdge, size[a] - t[a] * kMaxModelEdge);
+                body.begin("SIZE");
+                for (int a = 0; a < 3; ++a) body.i32(int32_t(s[a]));
+                body.end();
+                const auto& voxels = tileVoxels[tileIndex(t)];
+                body.begin("XYZI");
+                body.i32(int32_t(voxels.size()));
+                for (const auto& v : voxels) body.bytes(v.data(), 4);
+                body.end();
+                placed.push_back({tx * kMaxModelEdge, ty * kMaxModelEdge, tz * kMaxModelEdge, s[0], s[1], s[2]});
+            }
+    // The scene graph places the models.  One model needs none, and without
+    // it the file is the classic layout every reader takes (py-vox-io
+    // refuses any scene-graph chunk).
+    if (placed.size() > 1) writeSceneGraph(body, placed);
+    body.begin("RGBA");
+    for (int i = 0; i < 256; ++i) {
+        const Rgba8 c = i < int(palette.colours().size()) ? palette.colours()[size_t(i)] : Rgba8();
+        const uint8_t rgba[4] = {c.r(), c.g(), c.b(), c.a()};
+        body.bytes(rgba, 4);
+    }
+    body.end();
+    VDBVOX_CHECK(body.data().size() < (size_t(1) << 31), path, ": the scene is too large for a .vox file");
     AtomicFileWriter out(path);
     out.write("VOX ", 4);
     out.writePod(int32_t(150));
     out.write("MAIN", 4);
     out.writePod(int32_t(0));
-    out.writePod(int32_t(body.size()));
-    out.write(body.data(), body.size());
+    out.writePod(int32_t(body.data().size()));
+    out.write(body.data().data(), body.data().size());
     out.commit();
 }
 

@@ -22,19 +22,31 @@ GridPlacement placeGrid(const Mesh& mesh, int resolution, double voxelSize, int 
     mesh.bounds(lo, hi);
     const DVec3 size = hi - lo;
     const double longest = std::max({size.x, size.y, size.z});
-    VDBVOX_CHECK(longest > 0.0 && std::isfinite(longest), "the mesh has no extent (all vertices coincide)");
+    VDBVOX_CHECK(longest > 0.0 && std::isfinite(longest),
+                 "the mesh has no extent (every triangle is degenerate or all vertices coincide)");
+    // The surface keeps this clearance from the padding on every side: a face
+    // exactly on a voxel boundary would otherwise mark the padding voxel
+    // beyond it too (the conservative test takes closed boxes).
+    constexpr double kClearance = 1.0 / 1024.0;
     double vs = voxelSize;
     if (!(vs > 0.0)) {
         VDBVOX_CHECK(resolution >= 1 && resolution <= (1 << 20), "resolution must be 1..", 1 << 20, ", got ",
                      resolution);
-        vs = longest / resolution;
+        const int inside = resolution - 2 * padding;
+        VDBVOX_CHECK(inside >= 1, "a grid of ", resolution, " voxels leaves none for the mesh inside a padding of ",
+                     padding, " on each side");
+        // `resolution` voxels along the longest axis, padding included.
+        vs = longest / (double(inside) - 2.0 * kClearance);
     }
     GridPlacement p;
     int64_t dims[3];
     for (int a = 0; a < 3; ++a) {
-        dims[a] = std::max<int64_t>(1, int64_t(std::ceil(size[a] / vs - 1e-9))) + 2 * padding;
+        const double span = size[a] / vs + 2.0 * kClearance;
+        VDBVOX_CHECK(std::isfinite(span) && span <= double(int64_t(1) << 20), "the grid would need ", span,
+                     " voxels along an axis (limit ", 1 << 20, "): use a larger --voxel-size or a lower --res");
+        dims[a] = std::max<int64_t>(1, int64_t(std::ceil(span - 1e-9))) + 2 * padding;
         VDBVOX_CHECK(dims[a] <= (int64_t(1) << 20), "the grid would need ", dims[a], " voxels along an axis (limit ",
-                     1 << 20, "): use a larger --voxel-size");
+                     1 << 20, "): use a larger --voxel-size or a lower --res");
     }
     // Centre the mesh in its grid, with `padding` voxels on each side.
     const DVec3 gridSize = DVec3(double(dims[0]), double(dims[1]), double(dims[2])) * vs;

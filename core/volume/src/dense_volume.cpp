@@ -171,7 +171,6 @@ void DenseVolume::recount()
 Statistics DenseVolume::statistics() const
 {
     Statistics s = Volume::statistics();
-    s.add("dims", detail::concat(mExtent.dim(0), "x", mExtent.dim(1), "x", mExtent.dim(2)));
     s.add("fill_fraction", double(mActiveCount) / double(mVoxels.size()));
     return s;
 }

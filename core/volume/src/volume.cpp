@@ -24,11 +24,14 @@ Statistics Volume::statistics() const
     s.add("memory_bytes", uint64_t(memoryBytes()));
     s.add("bytes_per_active_voxel", activeVoxelCount() ? double(memoryBytes()) / double(activeVoxelCount()) : 0.0);
     s.add("voxel_size", transform().voxelSize());
+    const CoordBBox e = extent();
+    s.add("dims", std::vector<int64_t>{e.dim(0), e.dim(1), e.dim(2)});
+    const DVec3 o = transform().origin();
+    s.add("origin", std::vector<double>{o.x, o.y, o.z});
+    // The voxel box of the active voxels (inclusive); absent when there are none.
     if (!b.empty()) {
-        s.add("bounds", detail::concat("[", b.min.x, ",", b.min.y, ",", b.min.z, "]..[", b.max.x, ",", b.max.y, ",",
-                                       b.max.z, "]"));
-    } else {
-        s.add("bounds", "empty");
+        s.add("bounds_min", std::vector<int64_t>{b.min.x, b.min.y, b.min.z});
+        s.add("bounds_max", std::vector<int64_t>{b.max.x, b.max.y, b.max.z});
     }
     return s;
 }

@@ -51,8 +51,9 @@ TEST(MagicaVoxel, SampleFilesLoadWithTheirVoxelCounts)
         {"vox/anim/T-Rex.vox", 10219}, // 8 models (PACK)
         {"vox/character/chr_bow.vox", 399},
         {"vox/monument/monu0.vox", 12717},
-        {"vox/opengametools/test_groups.vox", 1682},      // 15 models, scene graph skipped
-        {"vox/opengametools/test_meta_chunk.vox", 64000}, // version 200
+        {"vox/opengametools/test_groups.vox", 1754},                // 15 shapes placed by the scene graph's groups
+        {"vox/opengametools/test_multiple_model_scene.vox", 12926}, // 43 shapes of 41 models
+        {"vox/opengametools/test_meta_chunk.vox", 64000},           // version 200
         {"vox/scan/teapot.vox", 28411},
     };
     for (const auto& [rel, count] : expected) {
@@ -121,8 +122,33 @@ TEST(MagicaVoxel, BrokenChunksAreRefusedWithTheByte)
     EXPECT_NE(msg.find("byte 24"), std::string::npos) << msg;
     std::ofstream(dir.file("cut.vox"), std::ios::binary) << voxFile(2, 2, 2, {0, 0, 0, 1}).substr(0, 30);
     EXPECT_NE(test::openError(dir.file("cut.vox")).find("cut.vox"), std::string::npos);
-    DenseVolume large(CoordBBox::fromDim(300, 2, 2), Transform());
-    large.setVoxel(Coord(299, 0, 0), Rgba8(1, 1, 1, 255));
-    EXPECT_THROW(saveAs(*BackendRegistry::global().byName("vox"), large, dir.file("large.vox")), Error);
-    EXPECT_FALSE(std::filesystem::exists(dir.file("large.vox")));
+}
+
+// Beyond 256 voxels in an axis a volume becomes a scene of 256^3 models,
+// placed by the scene graph: reading it back assembles the same voxels.
+TEST(MagicaVoxel, LargeVolumesRoundTripAsASceneOfModels)
+{
+    test::TempDir dir;
+    DenseVolume large(CoordBBox::fromDim(600, 300, 200), Transform());
+    std::mt19937 rng(8);
+    std::uniform_int_distribution<int> x(0, 599), y(0, 299), z(0, 199), c(0, 5);
+    const Rgba8 colours[] = {{255, 0, 0, 255}, {0, 255, 0, 255},    {0, 0, 255, 255},
+                             {9, 9, 9, 255},   {200, 100, 50, 255}, {1, 2, 3, 255}};
+    for (int i = 0; i < 20000; ++i) large.setVoxel(Coord(x(rng), y(rng), z(rng)), colours[c(rng)]);
+    // The corners, so the tiles at every edge hold something.
+    large.setVoxel(Coord(0, 0, 0), colours[0]);
+    large.setVoxel(Coord(599, 299, 199), colours[1]);
+    saveAs(*BackendRegistry::global().byName("vox"), large, dir.file("large.vox"));
+    const auto back = BackendRegistry::global().open(dir.file("large.vox"));
+    EXPECT_EQ(back->extent(), large.extent());
+    ASSERT_EQ(back->activeVoxelCount(), large.activeVoxelCount());
+    large.forEachActive(
+        [&](const Coord& p, Rgba8 v) { ASSERT_EQ(back->getVoxel(p), v) << p.x << "," << p.y << "," << p.z; });
+    // 3 x 1 x 2 models (MagicaVoxel's z is our y) and the scene graph placing them.
+    const std::string bytes = test::readFile(dir.file("large.vox"));
+    size_t models = 0;
+    for (size_t at = bytes.find("SIZE"); at != std::string::npos; at = bytes.find("SIZE", at + 4)) ++models;
+    EXPECT_EQ(models, 6u);
+    EXPECT_NE(bytes.find("nGRP"), std::string::npos);
+    EXPECT_NE(bytes.find("nSHP"), std::string::npos);
 }

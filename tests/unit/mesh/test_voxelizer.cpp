@@ -151,14 +151,45 @@ TEST(Voxelizer, PlacementPadsAndCentres)
     test::TempDir dir;
     test::writeBoxObj(dir.file("box.obj"), DVec3(-1, 0, 0), DVec3(3, 1, 2));
     const Mesh m = loadMesh(dir.file("box.obj"));
+    // 40 voxels along x, the 2 padding voxels on each side included: the
+    // 4-unit box spans the 36 inside (a hair less: 1/1024 voxel clearance).
+    // The 1- and 2-unit axes are 9 and 18 voxels long plus the clearance on
+    // both sides, so they take 10 and 19 voxels, plus padding.
     const GridPlacement g = placeGrid(m, 40, 0.0, 2);
-    EXPECT_DOUBLE_EQ(g.xform.voxelSize(), 0.1);
-    EXPECT_EQ(g.extent.dim(0), 44);
-    EXPECT_EQ(g.extent.dim(1), 14);
-    EXPECT_EQ(g.extent.dim(2), 24);
-    EXPECT_NEAR(g.xform.origin().x, -1.2, 1e-9);
+    EXPECT_NEAR(g.xform.voxelSize(), 4.0 / 36.0, 1e-4);
+    EXPECT_EQ(g.extent.dim(0), 40);
+    EXPECT_EQ(g.extent.dim(1), 10 + 4);
+    EXPECT_EQ(g.extent.dim(2), 19 + 4);
+    EXPECT_NEAR(g.xform.origin().x, 1.0 - 20.0 * g.xform.voxelSize(), 1e-9) << "centred";
+    // By voxel size the padding is added around, and a mesh exactly 40
+    // voxels long gets a 41st for the clearance: 41 + 4.
+    const GridPlacement bySize = placeGrid(m, 0, 0.1, 2);
+    EXPECT_EQ(bySize.extent.dim(0), 45);
     EXPECT_THROW(placeGrid(m, 0), Error);
+    EXPECT_THROW(placeGrid(m, 4, 0.0, 2), Error) << "no room inside the padding";
     EXPECT_THROW(placeGrid(m, 10, 1e-9), Error) << "absurd grid sizes are refused";
+}
+
+// --res N means N voxels, and the padding stays empty: the box's voxels run
+// from `padding` to extent - 1 - padding on every axis where it is longest,
+// also when its faces fall exactly on voxel boundaries.
+TEST(Voxelizer, ResolutionIncludesThePaddingWhichStaysEmpty)
+{
+    test::TempDir dir;
+    test::writeBoxObj(dir.file("box.obj"), DVec3(0.0), DVec3(1.0)); // a cube: every axis is the longest
+    const Mesh m = loadMesh(dir.file("box.obj"));
+    for (const int res : {8, 32, 64})
+        for (const int padding : {0, 1, 3}) {
+            const GridPlacement g = placeGrid(m, res, 0.0, padding);
+            ASSERT_EQ(g.extent, CoordBBox::fromDim(res, res, res)) << res << " pad " << padding;
+            for (const SurfaceMode mode : {SurfaceMode::Conservative, SurfaceMode::Thin}) {
+                CoordBBox b;
+                for (const VoxelRecord& r : voxelizeSurface(m, g, nullptr, 2, mode)) b.expand(r.coord);
+                EXPECT_EQ(b, CoordBBox(Coord(padding, padding, padding),
+                                       Coord(res - 1 - padding, res - 1 - padding, res - 1 - padding)))
+                    << res << " pad " << padding;
+            }
+        }
 }
 
 TEST(Voxelizer, EveryThingi10kMeshConvertsOrFailsClearly)

@@ -44,7 +44,7 @@ TEST(Octree, DepthIsTheSmallestCoveringPowerOfTwo)
     EXPECT_EQ(OctreeVolume(cube(48), Transform()).depth(), 6);
     EXPECT_EQ(OctreeVolume(cube(64), Transform()).depth(), 6);
     EXPECT_EQ(OctreeVolume(CoordBBox::fromDim(3, 70, 1), Transform()).depth(), 7);
-    EXPECT_EQ(OctreeVolume(cube(48), Transform()).extent(), cube(64));
+    EXPECT_EQ(OctreeVolume(cube(48), Transform()).extent(), cube(48)) << "the cube is the structure's, not the extent";
     EXPECT_THROW(OctreeVolume(cube(1 << 21), Transform()), Error);
 }
 

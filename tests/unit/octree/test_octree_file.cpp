@@ -44,12 +44,16 @@ void writeAll(const std::string& path, const std::vector<char>& bytes)
 
 /// Re-seals a damaged .mxo (payload and header checksums) so that only the
 /// structural validation stands between it and the renderer.
+/// The .mxo v2 header (docs/FORMATS.md): 104 bytes, the extent at 56..79,
+/// the payload checksum at 88, the header checksum of bytes 0..95 at 96.
+constexpr size_t kHeaderBytes = 104;
+
 void reseal(std::vector<char>& bytes)
 {
-    const uint64_t payload = checksum64(bytes.data() + 80, bytes.size() - 80);
-    std::memcpy(bytes.data() + 64, &payload, 8);
-    const uint64_t header = checksum64(bytes.data(), 72);
-    std::memcpy(bytes.data() + 72, &header, 8);
+    const uint64_t payload = checksum64(bytes.data() + kHeaderBytes, bytes.size() - kHeaderBytes);
+    std::memcpy(bytes.data() + 88, &payload, 8);
+    const uint64_t header = checksum64(bytes.data(), 96);
+    std::memcpy(bytes.data() + 96, &header, 8);
 }
 
 } // namespace
@@ -78,8 +82,8 @@ TEST(OctreeFile, DamagedFilesAreRejectedWithAReason)
     const std::string path = dir.file("t.mxo");
     tree.save(path);
     const auto good = readAll(path);
-    ASSERT_GT(good.size(), 80u + sizeof(OctreeHeader) + 64);
-    const size_t payload = 80;
+    ASSERT_GT(good.size(), kHeaderBytes + sizeof(OctreeHeader) + 64);
+    const size_t payload = kHeaderBytes;
     const size_t levelsField = payload + offsetof(OctreeHeader, levels);
     const size_t rootLevel = levelsField + sizeof(OctreeLevel) * 6; // depth 6
 
@@ -120,6 +124,9 @@ TEST(OctreeFile, DamagedFilesAreRejectedWithAReason)
          true, "node"},
         {"bounds lie", [&](std::vector<char>& b) { putU32(b, payload + offsetof(OctreeHeader, boundsMax), 63); }, true,
          "bounds"},
+        {"extent not the cube's", [&](std::vector<char>& b) { putU32(b, 56, 7); }, true, "does not match"},
+        {"extent smaller than the voxels", [&](std::vector<char>& b) { putU32(b, 68, 0); }, true, "outside"},
+        {"extent empty", [&](std::vector<char>& b) { putU32(b, 72, uint32_t(-5)); }, true, "empty"},
     };
     for (const Case& c : cases) {
         auto bytes = good;
@@ -151,7 +158,7 @@ TEST(OctreeFile, NonMinimalTreesAreRejected)
     // Make the odd voxel's colour match the others, then reseal.
     const uint32_t odd = Rgba8(6, 5, 5, 255).packed(), same = Rgba8(5, 5, 5, 255).packed();
     bool patched = false;
-    for (size_t i = 80 + sizeof(OctreeHeader); i + 4 <= bytes.size(); i += 4) {
+    for (size_t i = kHeaderBytes + sizeof(OctreeHeader); i + 4 <= bytes.size(); i += 4) {
         uint32_t v;
         std::memcpy(&v, bytes.data() + i, 4);
         if (v == odd) {
@@ -168,4 +175,37 @@ TEST(OctreeFile, NonMinimalTreesAreRejected)
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("not minimal"), std::string::npos) << e.what();
     }
+}
+
+// The extent the user asked for survives the file; the octree's power-of-two
+// cube stays inside the structure.
+TEST(OctreeFile, TheExtentRoundTripsAndVersion1FilesStillRead)
+{
+    test::TempDir dir;
+    OctreeVolume tree(CoordBBox::fromDim(40, 12, 25), Transform(0.5, DVec3(1.0, 2.0, 3.0)));
+    tree.setVoxel(Coord(39, 11, 24), Rgba8(9, 8, 7, 255));
+    EXPECT_THROW(tree.setVoxel(Coord(40, 0, 0), Rgba8(1, 1, 1, 255)), Error) << "inside the cube, outside the extent";
+    const std::string path = dir.file("e.mxo");
+    tree.save(path);
+    const auto back = OctreeVolume::load(path);
+    EXPECT_EQ(back->extent(), CoordBBox::fromDim(40, 12, 25));
+    EXPECT_EQ(back->depth(), 6);
+    EXPECT_EQ(back->getVoxel(Coord(39, 11, 24)), Rgba8(9, 8, 7, 255));
+
+    // A version-1 file (no extent field): its extent is the cube.  Made from
+    // the v2 bytes: drop the extent, mark version 1 and an 80-byte header,
+    // and seal it again.
+    std::vector<char> v2 = readAll(path), v1;
+    v1.insert(v1.end(), v2.begin(), v2.begin() + 56);
+    v1.insert(v1.end(), v2.begin() + 80, v2.end());
+    const uint32_t version = 1, headerBytes = 80;
+    std::memcpy(v1.data() + 8, &version, 4);
+    std::memcpy(v1.data() + 16, &headerBytes, 4);
+    const uint64_t header = checksum64(v1.data(), 72);
+    std::memcpy(v1.data() + 72, &header, 8);
+    writeAll(dir.file("v1.mxo"), v1);
+    const auto old = OctreeVolume::load(dir.file("v1.mxo"));
+    EXPECT_EQ(old->extent(), cube(64));
+    EXPECT_EQ(old->activeVoxelCount(), 1u);
+    EXPECT_EQ(old->getVoxel(Coord(39, 11, 24)), Rgba8(9, 8, 7, 255));
 }

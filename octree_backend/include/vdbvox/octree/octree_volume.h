@@ -30,6 +30,8 @@ public:
 
     /// An empty tree whose cube starts at extent.min and has the smallest
     /// power-of-two edge covering the extent.  Throws beyond kOctreeMaxDepth.
+    /// The cube is the structure's business: extent() is `extent`, and only
+    /// voxels inside it can be set, so no output format sees the rounding.
     OctreeVolume(const CoordBBox& extent, const Transform& xform);
     ~OctreeVolume() override;
 
@@ -50,7 +52,8 @@ public:
     int depth() const { return mDepth; }
     /// Sets the uniform cell of size 2^(depth - nodeDepth) containing `c` to
     /// `value` (alpha 0 erases it), subdividing or merging as needed.  nodeDepth
-    /// counts from the root (0) to the voxels (depth()).
+    /// counts from the root (0) to the voxels (depth()).  A cell reaching past
+    /// the extent makes the extent the whole cube (so does truncate()).
     void insert(const Coord& c, int nodeDepth, Rgba8 value);
     void erase(const Coord& c) { setVoxel(c, Rgba8()); }
     /// Drops the levels below `nodeDepth` (lossy level of detail): each node at
@@ -72,9 +75,11 @@ private:
     struct PendingEdits;
     void flush() const;
     void requireInside(const Coord& c) const;
+    void growExtentToCells();
 
     int mDepth = 0;
     Coord mOrigin;
+    CoordBBox mExtent; ///< what was asked for; the cube [mOrigin, mOrigin + 2^mDepth) covers it
     // The buffer is held as 64-bit words so every OctreeGroup is aligned.
     mutable std::vector<uint64_t> mBuffer;
     std::unique_ptr<PendingEdits> mPending; ///< edits not yet merged into mBuffer

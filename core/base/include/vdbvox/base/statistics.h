@@ -14,7 +14,9 @@ namespace vdbvox {
 
 class Statistics {
 public:
-    using Value = std::variant<int64_t, double, std::string>;
+    /// Numbers, text, yes/no, and short lists of numbers (coordinates,
+    /// dimensions: JSON arrays, "x, y, z" in text).
+    using Value = std::variant<int64_t, double, std::string, bool, std::vector<int64_t>, std::vector<double>>;
     struct Entry {
         std::string key; ///< snake_case; a unit suffix where one applies (_ms, _bytes)
         Value value;
@@ -26,6 +28,9 @@ public:
     void add(std::string key, double v) { mEntries.push_back({std::move(key), v}); }
     void add(std::string key, std::string v) { mEntries.push_back({std::move(key), std::move(v)}); }
     void add(std::string key, const char* v) { mEntries.push_back({std::move(key), std::string(v)}); }
+    void add(std::string key, bool v) { mEntries.push_back({std::move(key), v}); }
+    void add(std::string key, std::vector<int64_t> v) { mEntries.push_back({std::move(key), std::move(v)}); }
+    void add(std::string key, std::vector<double> v) { mEntries.push_back({std::move(key), std::move(v)}); }
     void append(const Statistics& other)
     {
         mEntries.insert(mEntries.end(), other.mEntries.begin(), other.mEntries.end());

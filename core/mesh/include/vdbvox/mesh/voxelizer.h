@@ -27,9 +27,13 @@ struct GridPlacement {
     CoordBBox extent; ///< index box of the grid, padding included
 };
 
-/// The grid for a mesh: `resolution` voxels along the mesh's longest axis
-/// (or cubes of `voxelSize` when it is > 0), `padding` empty voxels around.
-/// Throws for meshes with a zero extent along every axis or absurd sizes.
+/// The grid for a mesh: exactly `resolution` voxels along the longest axis,
+/// the `padding` empty voxels on each side included (or cubes of `voxelSize`
+/// when it is > 0, padding added around).  The surface keeps 1/1024 voxel of
+/// clearance from the padding, so the padding stays empty: with padding 1
+/// the voxels' bounds run from 1 to extent - 2.  Throws for meshes with no
+/// extent, a resolution that leaves no room inside the padding, or absurd
+/// sizes.
 GridPlacement placeGrid(const Mesh& mesh, int resolution, double voxelSize = 0.0, int padding = 1);
 
 struct VoxelizeStats {
