@@ -26,7 +26,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev
   libopenimageio-dev libglm-dev libembree-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
-  libopenvdb-tools python3-matplotlib graphviz
+  libopenvdb-tools python3-openvdb python3-matplotlib graphviz
   clang libclang-rt-14-dev llvm-14 clang-format
 )
 

@@ -47,6 +47,12 @@ vdbvox_add_test(vdbvox_unit_tests
   LIBS vdbvox_backends vdbvox_volume vdbvox_formats vdbvox_image vdbvox_mesh vdbvox_procedural vdbvox_render
        vdbvox_render_accel vdbvox_render_embree vdbvox_octree vdbvox_vdb vdbvox_nanovdb CGAL::CGAL)
 
+# Debian's interpreter: the one Debian's python3-openvdb is built for.
+find_program(VDBVOX_PYTHON_SYSTEM NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT VDBVOX_PYTHON_SYSTEM)
+  find_program(VDBVOX_PYTHON_SYSTEM NAMES python3 REQUIRED)
+endif()
+
 vdbvox_add_test(vdbvox_cli_tests
   SOURCES
     cli/test_cli.cpp
@@ -58,6 +64,12 @@ vdbvox_add_test(vdbvox_cli_tests
 target_compile_definitions(vdbvox_cli_tests PRIVATE VDBVOX_EXE="$<TARGET_FILE:vdbvox>"
                                                    VDBVOX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vdbvox_build_before(vdbvox_cli_tests vdbvox)
+
+# Real clients read our files: OpenVDB's own Python module (python3-openvdb).
+# Skipped (exit 77) where it is not installed.
+add_test(NAME client_openvdb_python
+         COMMAND ${VDBVOX_PYTHON_SYSTEM} ${PROJECT_SOURCE_DIR}/tests/clients/test_openvdb_client.py $<TARGET_FILE:vdbvox>)
+set_tests_properties(client_openvdb_python PROPERTIES LABELS cli TIMEOUT 120 SKIP_RETURN_CODE 77)
 
 # GPU tests: their own binary and label; they skip without a CUDA device.
 if(VDBVOX_WITH_CUDA)

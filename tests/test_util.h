@@ -124,6 +124,19 @@ inline /// A UV sphere of radius r around c as an indexed closed mesh (our own c
 }
 
 /// An axis-aligned box [lo, hi] as 6 quads in OBJ (exercises polygon fans).
+/// The message of the vdbvox::Error `f` throws ("" and a test failure when it throws none).
+template <class F>
+std::string errorOf(F&& f)
+{
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << "no error was thrown";
+    return {};
+}
+
 /// The bytes of a file ("" when it cannot be read).
 inline std::string readFile(const std::string& path)
 {

@@ -141,10 +141,14 @@ void addMemoryOption(CLI::App& cmd, std::string& target)
 void addInputOptions(CLI::App& cmd, OpenOptions& target)
 {
     cmd.add_option("--grid", target.gridName,
-                   ".vdb input: the grid to read, by name or as #N (default: vdbvox's colour grid, else the first "
-                   "float grid)");
+                   ".vdb input: the grid to read, by name or as #N (default: vdbvox's density and Cd grids, else the "
+                   "first float grid; a fog takes its colours from a Cd grid beside it)");
     cmd.add_flag("--levelset-interior", target.levelSetInterior,
                  ".vdb level sets: fill the inside (default: only voxels on the surface)");
+    cmd.add_option("--density-scale", target.densityScale,
+                   ".vdb fog volumes: alpha = density x this (default: 1, or 1 / the largest density when densities "
+                   "exceed 1, so none saturates; every voxel with density > 0 is kept)")
+        ->check(CLI::PositiveNumber);
 }
 
 void addNoClobberOption(CLI::App& cmd, bool& target)

@@ -5,11 +5,15 @@
 #include "cli/cli_runner.h"
 #include "test_util.h"
 
+#include "vdbvox/image/image.h"
+
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -131,4 +135,28 @@ TEST(CliFormats, InfoJsonIsDataForEveryFormat)
             for (const auto& x : v[key]) EXPECT_TRUE(x.is_number()) << file << " " << key;
         }
     }
+}
+
+// A foreign fog keeps every voxel and its density range: its maximum
+// intensity projection shows the smoke's structure, not a flat silhouette.
+TEST(CliFormats, FogVolumesKeepTheirDensities)
+{
+    REQUIRE_SHARED(smoke, "vdb/cortex_smoke.vdb");
+    vdbvox::test::TempDir dir;
+    const RunResult info = runTool("info \"" + smoke + "\" --json", dir);
+    ASSERT_EQ(info.exitCode, 0) << info.output;
+    const auto v = nlohmann::json::parse(info.output)["volume"];
+    EXPECT_EQ(v["active_voxels"], 1049275) << "every voxel of vdb_print's count";
+    EXPECT_NE(v["import"].get<std::string>().find("largest density"), std::string::npos) << v.dump();
+    const RunResult r = runTool("render \"" + smoke + "\" -o mip.exr --mode mip --size 160x120", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const vdbvox::Image img = vdbvox::Image::read(dir.file("mip.exr"));
+    std::set<int> levels;
+    for (const vdbvox::Vec4& p : img.pixels())
+        if (p.w > 0.0f) levels.insert(int(std::lround(p.w * 255.0f)));
+    EXPECT_GT(levels.size(), 100u) << "distinct opacities in the projection";
+    // --density-scale is the user's choice, named in the note.
+    const RunResult scaled = runTool("info \"" + smoke + "\" --json --density-scale 2", dir);
+    EXPECT_NE(scaled.output.find("--density-scale"), std::string::npos) << scaled.output;
+    EXPECT_EQ(runTool("info \"" + smoke + "\" --density-scale 0", dir).exitCode, 2);
 }

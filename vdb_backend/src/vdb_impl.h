@@ -13,11 +13,18 @@
 
 namespace vdbvox {
 
-/// Metadata key and value that mark a grid as ours (packed RGBA8 in int32).
+/// Metadata key and values that mark a grid as ours.  Files since issue 18
+/// hold a float `density` (alpha / 255) and a Vec3s `Cd` (linear RGB, each
+/// channel / 255), which every OpenVDB client reads (pyopenvdb has no int32
+/// grids; Houdini and Blender expect Cd); the 8-bit values come back exactly
+/// by rounding.  Older files hold the packed colour in an int32 `colour` grid.
 constexpr const char* kEncodingKey = "vdbvox_encoding";
 constexpr const char* kEncodingValue = "rgba8 packed in int32: red most significant byte, alpha least; 0 = empty";
+constexpr const char* kDensityEncodingValue =
+    "rgba8 as float grids: density = alpha / 255, Cd = (red, green, blue) / 255, both on the same voxels";
 constexpr const char* kColourGridName = "colour";
 constexpr const char* kDensityGridName = "density";
+constexpr const char* kCdGridName = "Cd";
 
 struct VdbVolume::Impl {
     openvdb::Int32Grid::Ptr grid;
@@ -45,8 +52,11 @@ openvdb::math::Transform::Ptr toOpenVdbTransform(const Transform& xform);
 /// Our transform from an OpenVDB one; throws for non-linear or non-uniform maps.
 Transform fromOpenVdbTransform(const openvdb::math::Transform& t, const std::string& where);
 
-/// Voxels from a foreign grid (fog volume or level set) under `options`.
+/// Voxels from a foreign grid (fog volume or level set) under `options`; a
+/// fog takes its colours from `colours` (a Cd grid) where one is given.
+/// `note` says how the voxels were made (the density scale, voxels left out).
 openvdb::Int32Grid::Ptr importForeignGrid(const openvdb::GridBase::Ptr& grid, const VdbImportOptions& options,
-                                          const std::string& where, std::string& note);
+                                          const std::string& where, std::string& note,
+                                          const openvdb::Vec3SGrid* colours = nullptr);
 
 } // namespace vdbvox

@@ -8,31 +8,58 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace vdbvox {
 
 namespace {
 
-uint32_t withAlpha(Rgba8 colour, float alpha)
+/// A fog volume's densities as alpha: density x scale in 8 bits, never
+/// rounded to nothing (a voxel with any density keeps at least 1/255).
+struct FogImport {
+    double scale = 1.0;
+    double largest = 0.0;
+    uint64_t nonPositive = 0; ///< active voxels with density <= 0: no fog there, left out
+};
+
+uint32_t alphaByte(double density, double scale)
 {
-    const float a = std::clamp(alpha, 0.0f, 1.0f);
-    const auto byte = uint32_t(std::lround(a * 255.0f));
-    return (colour.packed() & 0xffffff00u) | byte;
+    const double a = std::clamp(density * scale, 0.0, 1.0);
+    return uint32_t(std::clamp<long>(std::lround(a * 255.0), 1, 255));
+}
+
+/// The colour at a fog voxel: its Cd (linear RGB 0..1) where the file has one.
+template <class ColourAcc>
+uint32_t rgbAt(ColourAcc* cd, const openvdb::Coord& ijk, Rgba8 fallback)
+{
+    if (!cd) return fallback.packed() & 0xffffff00u;
+    const openvdb::Vec3s c = cd->getValue(ijk);
+    auto byte = [](float v) { return uint32_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); };
+    return (byte(c.x()) << 24) | (byte(c.y()) << 16) | (byte(c.z()) << 8);
 }
 
 template <class GridT>
-openvdb::Int32Grid::Ptr fromFog(const GridT& fog, Rgba8 colour)
+openvdb::Int32Grid::Ptr fromFog(const GridT& fog, const VdbImportOptions& options, const openvdb::Vec3SGrid* cd,
+                                FogImport& stats)
 {
+    for (auto it = fog.cbeginValueOn(); it; ++it) stats.largest = std::max(stats.largest, double(*it));
+    stats.scale = options.densityScale > 0.0 ? options.densityScale : (stats.largest > 1.0 ? 1.0 / stats.largest : 1.0);
     auto out = openvdb::Int32Grid::create(0);
     auto acc = out->getAccessor();
+    auto cdAcc = cd ? std::optional<openvdb::Vec3SGrid::ConstAccessor>(cd->getConstAccessor()) : std::nullopt;
     for (auto it = fog.cbeginValueOn(); it; ++it) {
-        const uint32_t v = withAlpha(colour, float(*it));
-        if ((v & 0xffu) == 0) continue; // densities that round to zero are empty
-        if (it.isVoxelValue()) acc.setValueOn(it.getCoord(), int32_t(v));
-        else {
+        if (!(double(*it) > 0.0)) {
+            stats.nonPositive += it.isVoxelValue() ? 1 : it.getVoxelCount();
+            continue;
+        }
+        const uint32_t a = alphaByte(double(*it), stats.scale);
+        if (it.isVoxelValue()) {
+            acc.setValueOn(it.getCoord(), int32_t(rgbAt(cdAcc ? &*cdAcc : nullptr, it.getCoord(), options.colour) | a));
+        } else {
+            // An active tile: one value, coloured as at its first voxel.
             openvdb::CoordBBox box;
             it.getBoundingBox(box);
-            out->tree().fill(box, int32_t(v), true);
+            out->tree().fill(box, int32_t(rgbAt(cdAcc ? &*cdAcc : nullptr, box.min(), options.colour) | a), true);
         }
     }
     return out;
@@ -64,7 +91,8 @@ openvdb::Int32Grid::Ptr fromLevelSet(const GridT& sdf, const VdbImportOptions& o
 } // namespace
 
 openvdb::Int32Grid::Ptr importForeignGrid(const openvdb::GridBase::Ptr& grid, const VdbImportOptions& options,
-                                          const std::string& where, std::string& note)
+                                          const std::string& where, std::string& note,
+                                          const openvdb::Vec3SGrid* colours)
 {
     const std::string type = grid->valueType();
     if (type == "ptdataidx32" || type == "ptdataidx64")
@@ -72,10 +100,11 @@ openvdb::Int32Grid::Ptr importForeignGrid(const openvdb::GridBase::Ptr& grid, co
                             "pick a voxel grid with --grid");
     const bool levelSet = grid->getGridClass() == openvdb::GRID_LEVEL_SET;
     openvdb::Int32Grid::Ptr out;
+    FogImport fog;
     if (auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(grid)) {
-        out = levelSet ? fromLevelSet(*f, options) : fromFog(*f, options.colour);
+        out = levelSet ? fromLevelSet(*f, options) : fromFog(*f, options, colours, fog);
     } else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(grid)) {
-        out = levelSet ? fromLevelSet(*d, options) : fromFog(*d, options.colour);
+        out = levelSet ? fromLevelSet(*d, options) : fromFog(*d, options, colours, fog);
     } else if (grid->isType<openvdb::Int32Grid>()) {
         throw Error(where + " is an int32 grid without vdbvox's colour encoding; vdbvox reads float fog volumes and "
                             "level sets, and its own colour grids");
@@ -83,9 +112,17 @@ openvdb::Int32Grid::Ptr importForeignGrid(const openvdb::GridBase::Ptr& grid, co
         throw Error(where + " has values of type '" + type +
                     "'; vdbvox reads float/double fog volumes and level sets, and its own colour grids");
     }
-    if (levelSet)
+    if (levelSet) {
         note = options.levelSetInterior ? "level set: interior voxels" : "level set: voxels on the zero crossing";
-    else note = "fog volume: alpha = density";
+    } else {
+        note = detail::concat("fog volume: alpha = density x ", fog.scale,
+                              options.densityScale > 0.0 ? " (--density-scale)"
+                              : fog.scale < 1.0          ? " (1 / the largest density, so none saturates)"
+                                                         : "",
+                              "; densities up to ", fog.largest, colours ? "; colour from the Cd grid" : "");
+        if (fog.nonPositive > 0)
+            note += detail::concat("; ", fog.nonPositive, " active voxels with density <= 0 left out (no fog there)");
+    }
     VDBVOX_CHECK(out->activeVoxelCount() > 0, where, " yields no voxels (",
                  levelSet ? "the level set has no surface voxels" : "every density is zero", ")");
     return out;

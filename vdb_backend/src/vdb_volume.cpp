@@ -25,6 +25,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 
 namespace vdbvox {
 
@@ -251,40 +252,88 @@ Statistics VdbVolume::statistics() const
     return s;
 }
 
+namespace {
+
+/// `density` (alpha / 255, fog volume) and `Cd` (linear RGB / 255) on the
+/// topology of the packed colour grid: leaf by leaf in parallel (each leaf
+/// reads the colour leaf at its origin), then the few tiles.
+template <class GridT, class Convert>
+typename GridT::Ptr channelGrid(const openvdb::Int32Grid& colour, typename GridT::ValueType background, Convert convert)
+{
+    using TreeT = typename GridT::TreeType;
+    auto grid = GridT::create(background);
+    grid->setTree(typename TreeT::Ptr(new TreeT(colour.tree(), background, openvdb::TopologyCopy())));
+    grid->setTransform(colour.transform().copy());
+    std::vector<typename TreeT::LeafNodeType*> leaves;
+    grid->tree().getNodes(leaves);
+    const openvdb::Int32Tree& colours = colour.tree();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+            const auto* source = colours.probeConstLeaf(leaves[i]->origin());
+            for (auto it = leaves[i]->beginValueOn(); it; ++it) it.setValue(convert(source->getValue(it.pos())));
+        }
+    });
+    for (auto it = colour.cbeginValueOn(); it; ++it)
+        if (!it.isVoxelValue()) grid->tree().addTile(it.getLevel(), it.getCoord(), convert(*it), true);
+    return grid;
+}
+
+float alphaOf(int32_t packed)
+{
+    return float(uint32_t(packed) & 0xffu) / 255.0f;
+}
+
+openvdb::Vec3s rgbOf(int32_t packed)
+{
+    const uint32_t p = uint32_t(packed);
+    return openvdb::Vec3s(float(p >> 24) / 255.0f, float((p >> 16) & 0xffu) / 255.0f, float((p >> 8) & 0xffu) / 255.0f);
+}
+
+uint32_t byteOf(float v)
+{
+    return uint32_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+}
+
+/// Our packed colours back from `density` and `Cd` (exact: the floats hold
+/// byte / 255).  A voxel active in density but not in Cd keeps grey.
+openvdb::Int32Grid::Ptr colourFromChannels(const openvdb::FloatGrid& density, const openvdb::Vec3SGrid* cd)
+{
+    auto out = openvdb::Int32Grid::create(0);
+    out->setTree(openvdb::Int32Tree::Ptr(new openvdb::Int32Tree(density.tree(), 0, openvdb::TopologyCopy())));
+    out->setTransform(density.transform().copy());
+    auto cdAcc = cd ? std::optional<openvdb::Vec3SGrid::ConstAccessor>(cd->getConstAccessor()) : std::nullopt;
+    auto dAcc = density.getConstAccessor();
+    auto pack = [&](const openvdb::Coord& ijk) {
+        const uint32_t a = byteOf(dAcc.getValue(ijk));
+        const openvdb::Vec3s c = cdAcc ? cdAcc->getValue(ijk) : openvdb::Vec3s(200.0f / 255.0f);
+        return int32_t((byteOf(c.x()) << 24) | (byteOf(c.y()) << 16) | (byteOf(c.z()) << 8) | a);
+    };
+    // A tile is uniform: the value at its first voxel speaks for all of it.
+    for (auto it = out->beginValueOn(); it; ++it) it.setValue(pack(it.getCoord()));
+    return out;
+}
+
+} // namespace
+
 void VdbVolume::save(const std::string& path) const
 {
     checkWritable(path);
     openvdb::Int32Grid::Ptr colour = mImpl->grid->deepCopy();
     openvdb::tools::pruneInactive(colour->tree());
-    colour->setName(kColourGridName);
-    colour->insertMeta(kEncodingKey, openvdb::StringMetadata(kEncodingValue));
-    colour->insertMeta("vdbvox_extent_min", openvdb::Vec3IMetadata(openvdb::Vec3i(
-                                                mImpl->extent.min.x, mImpl->extent.min.y, mImpl->extent.min.z)));
-    colour->insertMeta("vdbvox_extent_max", openvdb::Vec3IMetadata(openvdb::Vec3i(
-                                                mImpl->extent.max.x, mImpl->extent.max.y, mImpl->extent.max.z)));
-    colour->setSaveFloatAsHalf(false);
-    // Density (alpha in 0..1) on the same topology, so Houdini and Blender
-    // show a fog: leaf by leaf in parallel (each density leaf reads the
-    // colour leaf at its origin), then the few tiles.
-    auto density = openvdb::FloatGrid::create(0.0f);
-    density->setTree(openvdb::FloatTree::Ptr(new openvdb::FloatTree(colour->tree(), 0.0f, openvdb::TopologyCopy())));
+    auto density = channelGrid<openvdb::FloatGrid>(*colour, 0.0f, alphaOf);
     density->setName(kDensityGridName);
-    density->setTransform(colour->transform().copy());
     density->setGridClass(openvdb::GRID_FOG_VOLUME);
-    auto alphaOf = [](int32_t packed) { return float(uint32_t(packed) & 0xffu) / 255.0f; };
-    {
-        std::vector<openvdb::FloatTree::LeafNodeType*> leaves;
-        density->tree().getNodes(leaves);
-        const openvdb::Int32Tree& colours = colour->tree();
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
-            for (size_t i = r.begin(); i != r.end(); ++i) {
-                const auto* source = colours.probeConstLeaf(leaves[i]->origin());
-                for (auto it = leaves[i]->beginValueOn(); it; ++it) it.setValue(alphaOf(source->getValue(it.pos())));
-            }
-        });
-        for (auto it = colour->cbeginValueOn(); it; ++it)
-            if (!it.isVoxelValue()) density->tree().addTile(it.getLevel(), it.getCoord(), alphaOf(*it), true);
-    }
+    density->setSaveFloatAsHalf(false);
+    density->insertMeta(kEncodingKey, openvdb::StringMetadata(kDensityEncodingValue));
+    density->insertMeta("vdbvox_extent_min", openvdb::Vec3IMetadata(openvdb::Vec3i(
+                                                 mImpl->extent.min.x, mImpl->extent.min.y, mImpl->extent.min.z)));
+    density->insertMeta("vdbvox_extent_max", openvdb::Vec3IMetadata(openvdb::Vec3i(
+                                                 mImpl->extent.max.x, mImpl->extent.max.y, mImpl->extent.max.z)));
+    auto cd = channelGrid<openvdb::Vec3SGrid>(*colour, openvdb::Vec3s(0.0f), rgbOf);
+    cd->setName(kCdGridName);
+    cd->setGridClass(openvdb::GRID_UNKNOWN);
+    cd->setVectorType(openvdb::VEC_INVARIANT); // a colour: not transformed with the grid
+    cd->setSaveFloatAsHalf(false);
     const std::string temp = temporarySiblingPath(path);
     try {
         openvdb::io::File file(temp);
@@ -292,7 +341,7 @@ void VdbVolume::save(const std::string& path) const
         // damaged block (VdbImport.DamagedFilesAreClearErrors), where zlib
         // reports the damage and the load fails with a sentence.
         file.setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
-        openvdb::GridPtrVec grids{colour, density};
+        openvdb::GridPtrVec grids{density, cd};
         openvdb::MetaMap meta;
         meta.insertMeta("creator", openvdb::StringMetadata("vdbvox"));
         file.write(grids, meta);
@@ -308,14 +357,21 @@ void VdbVolume::save(const std::string& path) const
 void VdbVolume::saveNanoVdb(const std::string& path) const
 {
     checkWritable(path);
-    std::lock_guard<std::mutex> lock(mImpl->mutex);
-    refreshNano(*mImpl);
     const std::string temp = temporarySiblingPath(path);
     try {
-        // The render copy skips the checksum (speed); a file carries one, so
-        // loadNanoVdb can tell a damaged file from a grid.
-        nanovdb::updateChecksum(*mImpl->nano.grid<int32_t>(), nanovdb::ChecksumMode::Full);
-        nanovdb::io::writeGrid(temp, mImpl->nano, nanovdb::io::Codec::NONE);
+        // Two grids: first our int32 colours (what loadNanoVdb reads and the
+        // renderers traverse), then a float `density` (alpha / 255) for
+        // NanoVDB's own fog renderers.  Both with full checksums (the render
+        // copy skips its, for speed), so loadNanoVdb can tell a damaged file.
+        openvdb::Int32Grid::Ptr colour = mImpl->grid->deepCopy();
+        openvdb::tools::pruneInactive(colour->tree());
+        auto density = channelGrid<openvdb::FloatGrid>(*colour, 0.0f, alphaOf);
+        density->setName(kDensityGridName);
+        density->setGridClass(openvdb::GRID_FOG_VOLUME);
+        std::vector<nanovdb::GridHandle<nanovdb::HostBuffer>> handles;
+        handles.push_back(nanovdb::openToNanoVDB(*colour, nanovdb::StatsMode::BBox, nanovdb::ChecksumMode::Full));
+        handles.push_back(nanovdb::openToNanoVDB(*density, nanovdb::StatsMode::Default, nanovdb::ChecksumMode::Full));
+        nanovdb::io::writeGrids(temp, handles, nanovdb::io::Codec::NONE);
     } catch (const std::exception& e) {
         std::error_code ec;
         std::filesystem::remove(temp, ec);
@@ -437,11 +493,19 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
     for (size_t i = 0; i < grids->size(); ++i)
         names += (i ? ", " : "") + std::string("#") + std::to_string(i) + " '" + (*grids)[i]->getName() + "' (" +
                  (*grids)[i]->valueType() + ")";
+    // Ours: a `density` float grid marked with our encoding (with its `Cd`),
+    // or an older file's int32 `colour` grid.
+    auto isOurDensity = [](const openvdb::GridBase::Ptr& g) {
+        const auto mark = g->getMetadata<openvdb::StringMetadata>(kEncodingKey);
+        return g->isType<openvdb::FloatGrid>() && mark && mark->value() == kDensityEncodingValue;
+    };
+    auto isOurColour = [](const openvdb::GridBase::Ptr& g) {
+        return g->isType<openvdb::Int32Grid>() && g->getMetadata<openvdb::StringMetadata>(kEncodingKey);
+    };
     openvdb::GridBase::Ptr chosen;
     if (options.gridName.empty()) {
-        // Ours first (the colour grid), else the first grid vdbvox can read.
         for (const auto& g : *grids)
-            if (g->isType<openvdb::Int32Grid>() && g->getName() == kColourGridName) chosen = g;
+            if (!chosen && (isOurDensity(g) || isOurColour(g))) chosen = g;
         if (!chosen)
             for (const auto& g : *grids)
                 if (g->isType<openvdb::FloatGrid>() || g->isType<openvdb::DoubleGrid>() ||
@@ -465,15 +529,24 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
         VDBVOX_CHECK(chosen, path, ": no grid named '", options.gridName, "' (the file holds ", names, ")");
     }
     const std::string where = path + ": grid '" + chosen->getName() + "'";
+    // A colour grid beside a fog: Cd (Houdini's name, and ours) or color, on
+    // the same transform.
+    openvdb::Vec3SGrid::Ptr colours;
+    for (const auto& g : *grids)
+        if (!colours && g != chosen && g->isType<openvdb::Vec3SGrid>() &&
+            (g->getName() == kCdGridName || g->getName() == "color" || g->getName() == "colour") &&
+            g->transform() == chosen->transform())
+            colours = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g);
 
     auto impl = std::make_unique<Impl>();
     const Transform xform = fromOpenVdbTransform(chosen->transform(), where);
-    const bool ours =
-        chosen->isType<openvdb::Int32Grid>() && chosen->getMetadata<openvdb::StringMetadata>(kEncodingKey);
-    if (ours) {
+    const bool ours = isOurDensity(chosen) || isOurColour(chosen);
+    if (isOurColour(chosen)) {
         adoptColourGrid(*impl, openvdb::gridPtrCast<openvdb::Int32Grid>(chosen));
+    } else if (isOurDensity(chosen)) {
+        adoptColourGrid(*impl, colourFromChannels(*openvdb::gridPtrCast<openvdb::FloatGrid>(chosen), colours.get()));
     } else {
-        impl->grid = importForeignGrid(chosen, options, where, impl->importNote);
+        impl->grid = importForeignGrid(chosen, options, where, impl->importNote, colours.get());
         impl->grid->setTransform(toOpenVdbTransform(xform));
     }
     markColourGrid(*impl);
@@ -495,7 +568,7 @@ void registerVdbBackend(BackendRegistry& registry)
 {
     BackendEntry e;
     e.name = VdbVolume::kName;
-    e.description = "OpenVDB tree (.vdb, with a density grid), rendered through NanoVDB";
+    e.description = "OpenVDB tree (.vdb: float density + Vec3s Cd grids), rendered through NanoVDB";
     e.extensions = {VdbVolume::kExtension};
     e.canRead = &VdbVolume::isVdbFile;
     e.create = [](const CoordBBox& extent, const Transform& xform) -> std::unique_ptr<Volume> {
@@ -505,6 +578,7 @@ void registerVdbBackend(BackendRegistry& registry)
         VdbImportOptions options;
         options.gridName = o.gridName;
         options.levelSetInterior = o.levelSetInterior;
+        options.densityScale = o.densityScale;
         return VdbVolume::load(path, options);
     };
     e.estimateBytes = &VdbVolume::estimateBytes;

@@ -232,6 +232,16 @@ TEST(CpuRenderer, MaximumIntensityPicksTheBrightVoxel)
     const Vec4 p = CpuRenderer().render(vol.view(), vol.transform(), s).image.at(4, 4);
     EXPECT_NEAR(p.x, 250.0f / 255.0f, 1e-6f);
     EXPECT_NEAR(p.y, 10.0f / 255.0f, 1e-6f);
+    EXPECT_EQ(p.w, 1.0f);
+    // A thin fog: the densest sample shows at its own opacity over the
+    // background, so MIP shows how dense the fog is, not a flat silhouette.
+    DenseVolume fog(CoordBBox::fromDim(16, 16, 16), Transform(1.0, DVec3(0.0)));
+    for (int z = 0; z < 16; ++z) fog.setVoxel(Coord(8, 8, z), Rgba8(200, 200, 200, uint8_t(10 + z)));
+    s.background = Vec4(0.0f, 0.0f, 0.0f, 0.0f);
+    const Vec4 q = CpuRenderer().render(fog.view(), fog.transform(), s).image.at(4, 4);
+    const float a = 25.0f / 255.0f; // z = 15, the densest
+    EXPECT_NEAR(q.w, a, 1e-6f);
+    EXPECT_NEAR(q.x, a * 200.0f / 255.0f, 1e-6f);
 }
 
 // Average (X-ray): the path-length-weighted mean over the volume's bounds;

@@ -15,21 +15,27 @@
 
 using namespace vdbvox;
 
-TEST(Vdb, SavedFileHoldsColourAndDensityGrids)
+// Our .vdb holds float density and Vec3s Cd, and reads back to the exact
+// 8-bit colours (pyopenvdb reads the same file: tests/clients).
+TEST(Vdb, SavedFileRoundTripsThroughDensityAndCd)
 {
     test::TempDir dir;
-    const auto v = test::sampleVdbVolume();
+    auto v = test::sampleVdbVolume();
+    v->setVoxel(Coord(5, 6, 7), Rgba8(255, 1, 128, 255));
+    v->setVoxel(Coord(6, 6, 7), Rgba8(0, 0, 0, 1));
     const std::string path = dir.file("t.vdb");
     v->save(path);
     EXPECT_TRUE(VdbVolume::isVdbFile(path));
-    // The density grid, read back as a foreign fog volume, carries alpha / 255.
-    VdbImportOptions density;
-    density.gridName = "density";
-    density.colour = Rgba8(9, 9, 9, 255);
-    const auto fog = VdbVolume::load(path, density);
-    EXPECT_EQ(fog->activeVoxelCount(), v->activeVoxelCount());
-    EXPECT_EQ(fog->getVoxel(Coord(0, 0, 0)), Rgba8(9, 9, 9, 51));
-    v->forEachActive([&](const Coord& c, Rgba8 value) { ASSERT_EQ(fog->getVoxel(c).a(), value.a()); });
+    const auto back = VdbVolume::load(path);
+    ASSERT_EQ(back->activeVoxelCount(), v->activeVoxelCount());
+    EXPECT_EQ(back->extent(), v->extent());
+    EXPECT_EQ(back->transform(), v->transform());
+    v->forEachActive([&](const Coord& c, Rgba8 value) { ASSERT_EQ(back->getVoxel(c), value) << c.x << "," << c.y; });
+    // The grids by name: a fog volume (any client) and its colour.
+    VdbImportOptions cd;
+    cd.gridName = "Cd";
+    EXPECT_NE(test::errorOf([&] { VdbVolume::load(path, cd); }).find("vec3s"), std::string::npos)
+        << "Cd is a Vec3s grid (not voxels by itself)";
 }
 
 TEST(Vdb, VdbPrintReadsOurFiles)
@@ -41,9 +47,11 @@ TEST(Vdb, VdbPrintReadsOurFiles)
     ASSERT_EQ(std::system(("vdb_print \"" + dir.file("t.vdb") + "\" > \"" + out + "\" 2>&1").c_str()), 0);
     std::ifstream in(out);
     const std::string text((std::istreambuf_iterator<char>(in)), {});
-    EXPECT_NE(text.find("colour"), std::string::npos) << text;
-    EXPECT_NE(text.find("int32"), std::string::npos) << text;
     EXPECT_NE(text.find("density"), std::string::npos) << text;
+    EXPECT_NE(text.find("float"), std::string::npos) << text;
+    EXPECT_NE(text.find("Cd"), std::string::npos) << text;
+    EXPECT_NE(text.find("vec3s"), std::string::npos) << text;
+    EXPECT_EQ(text.find("int32"), std::string::npos) << "no int32 grid, which pyopenvdb cannot read: " << text;
 }
 
 TEST(Vdb, NanoVdbFileIsWrittenAtomically)

@@ -51,14 +51,43 @@ TEST(VdbImport, EveryFileInSharedDataLoadsOrIsRefusedClearly)
     EXPECT_GE(refused, 2);
 }
 
+// Every voxel with any density stays a voxel, and the range is kept: with
+// densities above 1 the scale is 1 / the largest (reported), so the alphas
+// spread over 1..255 instead of clamping to a flat 255.
+TEST(VdbImport, FogKeepsEveryVoxelAndItsDensityRange)
+{
+    REQUIRE_SHARED(path, "vdb/cortex_smoke.vdb");
+    const auto v = VdbVolume::load(path);
+    EXPECT_EQ(v->activeVoxelCount(), 1049275u) << "vdb_print: 1,049,275 active voxels, all with density > 0";
+    const std::string note = std::get<std::string>(*v->statistics().find("import"));
+    EXPECT_NE(note.find("1 / the largest density"), std::string::npos) << note;
+    EXPECT_NE(note.find("5.71"), std::string::npos) << note;
+    uint32_t lo = 255, hi = 0;
+    std::vector<uint64_t> histogram(256, 0);
+    v->forEachActive([&](const Coord&, Rgba8 c) {
+        lo = std::min<uint32_t>(lo, c.a());
+        hi = std::max<uint32_t>(hi, c.a());
+        ++histogram[c.a()];
+    });
+    EXPECT_EQ(lo, 1u);
+    EXPECT_EQ(hi, 255u);
+    EXPECT_LT(histogram[255], v->activeVoxelCount() / 100) << "the densest voxels only, not a saturated block";
+    // --density-scale chooses it instead: 1 clamps (the old behaviour, but
+    // still no voxel lost).
+    VdbImportOptions clamp;
+    clamp.densityScale = 1.0;
+    const auto c = VdbVolume::load(path, clamp);
+    EXPECT_EQ(c->activeVoxelCount(), 1049275u);
+    EXPECT_NE(std::get<std::string>(*c->statistics().find("import")).find("--density-scale"), std::string::npos);
+}
+
 TEST(VdbImport, FogDensityBecomesAlpha)
 {
     REQUIRE_SHARED(path, "vdb/arnoldusd_torus01.vdb");
     VdbImportOptions o;
     o.gridName = "voxel_fog_density";
     const auto v = VdbVolume::load(path, o);
-    EXPECT_GT(v->activeVoxelCount(), 1000u);
-    EXPECT_LE(v->activeVoxelCount(), 2450u); // vdb_print: 2.45K voxels, minus densities rounding to 0
+    EXPECT_EQ(v->activeVoxelCount(), 2450u); // vdb_print: 2.45K voxels, densities 0.027..100
     const Statistics s = v->statistics();
     EXPECT_NE(std::get<std::string>(*s.find("import")).find("fog"), std::string::npos);
 }

@@ -445,7 +445,16 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
     case RenderMode::Max: {
         detail::MaxVisitor v;
         out.steps = view.march(ray, v);
-        out.colour = v.best >= 0.0f ? Vec4(v.value.rf(), v.value.gf(), v.value.bf(), 1.0f) : bg;
+        // The brightest sample as it is: its colour at its own opacity, over
+        // the background (an opaque voxel shows its colour; a thin fog's
+        // densest voxel shows how dense it is, not a flat silhouette).
+        if (v.best >= 0.0f) {
+            const float a = v.value.af();
+            out.colour =
+                Vec4(a * Vec3(v.value.rf(), v.value.gf(), v.value.bf()) + (1.0f - a) * Vec3(bg), a + (1.0f - a) * bg.w);
+        } else {
+            out.colour = bg;
+        }
         break;
     }
     }

@@ -19,7 +19,7 @@ namespace vdbvox {
 enum class RenderMode : uint8_t {
     First,      ///< first non-empty voxel, Lambert-shaded (surface image)
     Average,    ///< path-length-weighted mean colour over the volume's bounds (X-ray)
-    Max,        ///< maximum intensity projection, by luminance
+    Max,        ///< maximum intensity projection: the sample of largest luminance x alpha, at its opacity
     Accumulate, ///< front-to-back alpha compositing with early termination; with shadows,
                 ///< each sample is lit by the transmittance towards every light
 };
