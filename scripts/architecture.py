@@ -201,8 +201,10 @@ def check(build_dir):
                 if bad in flags:
                     problems.append(f"cuda_renderer.cu compiles with {bad} in its flags")
         checked_ninja = True
-    stale = draw_dot(graph) != read_committed_dot()
-    if stale:
+    # The picture shows the full build, CUDA included: a build without CUDA
+    # (the sanitizer stage) has a smaller graph and says nothing about it.
+    picture_checked = "vdbvox_cuda" in graph
+    if picture_checked and draw_dot(graph) != read_committed_dot():
         problems.append("docs/architecture.dot (and .svg) no longer show the graph: run scripts/architecture.py draw")
     if problems:
         print("architecture: %d problem(s) in the target graph:" % len(problems))
@@ -212,7 +214,8 @@ def check(build_dir):
     print(f"architecture: {len(ours)} targets of ours, {sum(len(v) for v in graph.values())} edges; "
           f"every edge allowed, GPU binaries free of backends and heavy libraries"
           + ("" if checked_ninja else " (no build.ninja with CUDA: link lines not read)")
-          + "; docs/architecture.dot is current")
+          + ("; docs/architecture.dot is current" if picture_checked
+             else "; docs/architecture.dot not compared (it shows the build with CUDA)"))
     return 0
 
 
@@ -290,6 +293,9 @@ def read_committed_dot():
 
 def draw(build_dir):
     graph = read_graph(build_dir)
+    if "vdbvox_cuda" not in graph:
+        sys.exit("architecture: the picture shows the full build, CUDA included, and this configuration has no "
+                 "CUDA compiler (nvcc); draw it where nvcc is installed")
     dot = draw_dot(graph)
     dot_path = os.path.join(REPO, "docs", "architecture.dot")
     svg_path = os.path.join(REPO, "docs", "architecture.svg")
