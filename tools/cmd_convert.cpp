@@ -56,7 +56,14 @@ std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry
     const Mesh mesh = loadMesh(o.input);
     stages.add("load_ms", sw.milliseconds());
     for (const std::string& w : mesh.warnings) std::fprintf(stderr, "vdbvox: warning: %s\n", w.c_str());
-    const GridPlacement grid = placeGrid(mesh, o.res, o.voxelSize, o.padding);
+    GridPlacement grid;
+    try {
+        grid = placeGrid(mesh, o.res, o.voxelSize, o.padding);
+    } catch (const UsageError&) {
+        throw;
+    } catch (const Error& e) {
+        throw Error(o.input + ": " + e.what());
+    }
     // Surface voxels scale with the grid's area; 16 B each while staged.
     const double area = double(grid.extent.dim(0)) * double(grid.extent.dim(1)) +
                         double(grid.extent.dim(1)) * double(grid.extent.dim(2)) +
@@ -70,6 +77,19 @@ std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry
     const std::vector<VoxelRecord> voxels =
         o.solid ? voxelizeSolid(mesh, grid, &vs, o.threads)
                 : voxelizeSurface(mesh, grid, &vs, o.threads, o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative);
+    if (vs.zeroAreaTriangles > 0)
+        std::fprintf(stderr,
+                     "vdbvox: warning: %s: %llu of %llu triangles have no area at a voxel of %g (slivers, or "
+                     "points on one line) and were left out\n",
+                     o.input.c_str(), static_cast<unsigned long long>(vs.zeroAreaTriangles),
+                     static_cast<unsigned long long>(vs.triangles), grid.xform.voxelSize());
+    if (voxels.empty())
+        throw Error(o.input + detail::concat(": voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
+                                             grid.extent.dim(2), " gave no voxels (",
+                                             vs.zeroAreaTriangles == vs.triangles
+                                                 ? "every triangle has no area at this voxel size"
+                                                 : "no triangle reaches a voxel",
+                                             "); nothing was written"));
     stages.add("voxelize_ms", vs.milliseconds);
     stages.add("triangles", vs.triangles);
     stages.add("skipped_degenerate_triangles", mesh.skippedTriangles + vs.zeroAreaTriangles);
@@ -82,19 +102,24 @@ std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry
     return volume;
 }
 
-/// Voxels to polygons (OBJ or PLY): exposed cube faces, an isosurface, or octree node cubes.
-void exportMesh(const ConvertOptions& o, Statistics& stages)
+/// Voxels to polygons (OBJ or PLY): exposed cube faces, an isosurface, or
+/// octree node cubes.  A mesh input is voxelized first (the convert options
+/// of a mesh input apply), so `convert bunny.off cubes.obj --res 64` is one step.
+void exportMesh(const ConvertOptions& o, const BackendEntry& target, Statistics& stages)
 {
-    if (isMeshFile(o.input)) throw UsageError(o.input + " is already a mesh: convert writes meshes from voxel files");
     if (o.smooth >= 0 && o.lod >= 0) throw UsageError("--smooth and --lod are different exports: choose one");
-    if (o.solid) throw UsageError("--solid applies to mesh input");
     Stopwatch sw;
-    auto volume = BackendRegistry::global().open(o.input, o.openOptions);
-    stages.add("load_ms", sw.milliseconds());
+    std::unique_ptr<Volume> volume;
+    if (isMeshFile(o.input)) {
+        volume = voxelizeMesh(o, o.lod >= 0 ? BackendRegistry::global().require(OctreeVolume::kName) : target, stages);
+    } else {
+        volume = BackendRegistry::global().open(o.input, o.openOptions);
+        stages.add("load_ms", sw.milliseconds());
+    }
     memoryBudget(o.maxMemory).require(volume->activeVoxelCount() * 200, "meshing " + o.input);
     sw.restart();
     Mesh mesh;
-    std::string kind = "blocky";
+    std::string kind = "cube faces";
     if (o.lod >= 0) {
         const auto* tree = dynamic_cast<const OctreeVolume*>(volume.get());
         if (!tree)
@@ -110,6 +135,12 @@ void exportMesh(const ConvertOptions& o, Statistics& stages)
         mesh = blockyMesh(*volume);
     }
     stages.add("mesh_ms", sw.milliseconds());
+    if (mesh.triangles.empty())
+        throw Error(o.output + ": the " + kind + " of " + o.input + " has no triangles (" +
+                    (volume->activeVoxelCount() == 0
+                         ? std::string("the volume holds no voxels")
+                         : detail::concat(volume->activeVoxelCount(), " voxels gave none")) +
+                    "); nothing was written");
     sw.restart();
     writeMesh(mesh, o.output);
     stages.add("save_ms", sw.milliseconds());
@@ -133,10 +164,12 @@ void runConvert(const ConvertOptions& o)
     Stopwatch total;
     const bool toNano = lowerExtension(o.output) == ".nvdb";
     const bool toMesh = isWritableMeshFile(o.output);
-    // .nvdb is the NanoVDB grid of the vdb backend.
-    const BackendEntry& target = toNano   ? BackendRegistry::global().require(o.backend.empty() ? "vdb" : o.backend)
-                                 : toMesh ? BackendRegistry::global().require(o.backend.empty() ? "dense" : o.backend)
-                                          : chooseBackend(o.backend, o.output);
+    // .nvdb is the NanoVDB grid of the vdb backend; a mesh voxelized on its
+    // way to a cube mesh is held sparse (the octree), whatever its resolution.
+    const BackendEntry& target =
+        toNano   ? BackendRegistry::global().require(o.backend.empty() ? "vdb" : o.backend)
+        : toMesh ? BackendRegistry::global().require(o.backend.empty() ? std::string(OctreeVolume::kName) : o.backend)
+                 : chooseBackend(o.backend, o.output);
     if (toNano && target.name != VdbVolume::kName)
         throw UsageError(".nvdb files hold NanoVDB grids: use --backend vdb (or leave it out)");
     if (!toNano && !toMesh && !o.backend.empty() && BackendRegistry::global().byExtension(o.output) &&
@@ -155,7 +188,7 @@ void runConvert(const ConvertOptions& o)
     Stopwatch sw;
     Statistics stages;
     if (isWritableMeshFile(o.output)) {
-        exportMesh(o, stages);
+        exportMesh(o, target, stages);
         stages.add("total_ms", total.milliseconds());
         printStatistics("timing", stages);
         return;

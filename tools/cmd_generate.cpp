@@ -10,6 +10,7 @@
 #include "vdbvox/base/stopwatch.h"
 #include "vdbvox/procedural/scene_file.h"
 #include "vdbvox/procedural/generate.h"
+#include "vdbvox/volume/dense_volume.h"
 
 #include <nlohmann/json.hpp>
 
@@ -50,12 +51,32 @@ void runGenerate(const GenerateOptions& o)
 
     const Transform xform(2.0 / res, DVec3(-1.0));
     const CoordBBox extent = CoordBBox::fromDim(res, res, res);
-    const uint64_t estimate = backend.estimateBytes(extent, estimateSceneVoxels(*scene.root, xform, extent));
-    memoryBudget(o.maxMemory).require(estimate, detail::concat("a ", res, "^3 ", backend.name, " volume"));
+    // A dense grid is allocated whole, up front; what a sparse one will hold
+    // is known only as it fills, so generation checks it after every chunk
+    // of slabs (the staging of one chunk is known now).
+    const MemoryBudget budget = memoryBudget(o.maxMemory);
+    const bool dense = storageBackend(backend).name == DenseVolume::kName;
+    const uint64_t staging = generateStagingBytes(*scene.root, xform, extent, o.threads);
+    budget.require(staging + (dense ? backend.estimateBytes(extent, 0) : 0),
+                   detail::concat(o.output, ": a ", res, "^3 ", backend.name, " volume"));
+    MemoryBudget forVolume;
+    forVolume.limitBytes = budget.limitBytes > staging ? budget.limitBytes - staging : 1;
+    if (budget.limitBytes == 0) forVolume.limitBytes = 0;
 
     Stopwatch sw;
     auto volume = storageBackend(backend).create(extent, xform);
-    const GenerateStats gen = generateInto(*volume, *scene.root, o.threads);
+    GenerateStats gen;
+    try {
+        gen = generateInto(*volume, *scene.root, o.threads, false, &forVolume);
+    } catch (const Interrupted&) {
+        throw;
+    } catch (const Error& e) {
+        throw Error(o.output + ": " + e.what() + "; nothing was written");
+    }
+    if (volume->activeVoxelCount() == 0)
+        throw Error(o.output + ": " + o.scene.label() +
+                    detail::concat(" covers no voxel centre of the ", res, "^3 grid") +
+                    " (is it smaller than a voxel, or outside [-1,1]^3?); nothing was written");
     const double generateMs = sw.milliseconds();
     sw.restart();
     saveAs(backend, *volume, o.output);

@@ -201,6 +201,7 @@ void OctreeVolume::setVoxel(const Coord& c, Rgba8 value)
     std::visit(
         [&](auto& v) { v.push_back(std::decay_t<decltype(v)>::value_type::make(key, value.normalized().packed())); },
         mPending->edits);
+    flushIfLarge();
 }
 
 void OctreeVolume::insertBatch(const VoxelRecord* voxels, size_t count)
@@ -247,6 +248,18 @@ void OctreeVolume::insertBatch(const VoxelRecord* voxels, size_t count)
             mPending->merge(seen);
         },
         mPending->edits);
+    flushIfLarge();
+}
+
+void OctreeVolume::flushIfLarge() const
+{
+    // Caller holds mMutex.  Merging costs O(tree + edits): waiting until the
+    // edits outnumber the tree's words keeps the total linear, and the floor
+    // bounds the staging of a streamed build (generation by slabs, a big
+    // voxelization) to 16 Mi edits, 128-256 MiB, however large the result.
+    constexpr size_t kMinEditsBeforeMerge = size_t(1) << 24;
+    const size_t edits = std::visit([](const auto& v) { return v.size(); }, mPending->edits);
+    if (edits >= std::max(kMinEditsBeforeMerge, mBuffer.size())) flush();
 }
 
 void OctreeVolume::flush() const
@@ -411,9 +424,11 @@ void OctreeVolume::forEachActive(const std::function<void(const Coord&, Rgba8)>&
 
 size_t OctreeVolume::memoryBytes() const
 {
+    // What is held now, edits not yet merged included: reading the figure
+    // must not force a merge (generation checks it after every slab).
     std::lock_guard<std::mutex> lock(mMutex);
-    flush();
-    return mBuffer.size() * sizeof(uint64_t);
+    const size_t pending = std::visit([](const auto& v) { return v.capacity() * sizeof(*v.data()); }, mPending->edits);
+    return mBuffer.size() * sizeof(uint64_t) + pending;
 }
 
 const std::vector<uint64_t>& OctreeVolume::buffer() const
@@ -477,9 +492,11 @@ Statistics OctreeVolume::statistics() const
 
 uint64_t OctreeVolume::estimateBytes(const CoordBBox&, uint64_t expectedVoxels)
 {
-    // Worst case: pending edits (16 B/voxel) plus the builder's staging and
-    // the finished buffer (under 8 B/voxel each).
-    return 32 * expectedVoxels + 4096;
+    // Worst case: the pending edits (16 B each, at most 16 Mi before they are
+    // merged, flushIfLarge), the sort's copy of them, and a tree in which no
+    // two voxels share a cell (under 8 B per voxel; a solid's tree is far smaller).
+    const uint64_t staged = std::min<uint64_t>(expectedVoxels, uint64_t(1) << 24);
+    return 32 * staged + 8 * expectedVoxels + 4096;
 }
 
 void OctreeVolume::save(const std::string& path) const

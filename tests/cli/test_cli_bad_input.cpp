@@ -40,7 +40,8 @@ const BadCase kBadCases[] = {
     {"UnknownBackend", "render {{VXD}} -o a.png --backend magic", 2, "unknown backend"},
     {"ZeroResolution", "generate sphere -o s.vxd --res 0", 2, "--res must be"},
     {"AbsurdResolution", "generate box -o s.vxd --res 60000", 1, "would need"},
-    {"OverMemoryLimit", "generate sphere -o s.vxd --res 128 --max-memory 1M", 1, "would need 8.00 MiB"},
+    {"OverMemoryLimit", "generate sphere -o s.vxd --res 128 --max-memory 1M", 1,
+     "s.vxd: a 128^3 dense volume would need"},
     {"BadMemoryLimit", "generate sphere -o s.vxd --max-memory lots", 2, "not a size"},
     {"UnknownShape", "generate teapot -o s.vxd", 2, "unknown shape 'teapot'"},
     {"UnknownParameter", "generate sphere -o s.vxd --param height=1", 2, "valid: center, radius"},
@@ -64,7 +65,20 @@ const BadCase kBadCases[] = {
     {"LodNeedsOctree", "render {{VXD}} -o a.png --lod 2", 2, "--lod needs the octree backend"},
     {"LodTooDeep", "render {{VXD}} -o a.png --backend octree --lod 9", 2, "deeper than the tree"},
     {"MeshExportLodNeedsOctree", "convert {{VXD}} x.obj --lod 2", 2, "--lod exports octree nodes"},
-    {"MeshToMesh", "convert m.obj x.ply", 2, "m.obj is already a mesh"},
+    {"EmptyMeshExport", "convert empty.vxd x.obj", 1,
+     "x.obj: the cube faces of empty.vxd has no triangles (the volume holds no voxels); nothing was written"},
+    {"EmptySmoothExport", "convert empty.vxd x.ply --smooth", 1, "has no triangles"},
+    {"GenerateCoversNoVoxel", "generate sphere --param radius=0.001 --res 8 -o s.mxo", 1,
+     "s.mxo: sphere covers no voxel centre of the 8^3 grid"},
+    {"SparseGenerationOverMemory", "generate sphere --res 256 -o s.mxo --max-memory 24M", 1,
+     "s.mxo: the octree volume holds"},
+    {"DenseGenerationOverMemory", "generate sphere --res 256 -o s.vxd --max-memory 24M", 1,
+     "s.vxd: a 256^3 dense volume would need"},
+    {"CollinearMeshGivesNoVoxels", "convert line.obj x.mxo", 1,
+     "line.obj: voxelizing at 256x256x256 gave no voxels (every triangle has no area at this voxel size)"},
+    {"CollinearMeshWarns", "convert line.obj x.mxo", 1, "line.obj: 1 of 1 triangles have no area"},
+    {"CoincidentVertices", "convert point.obj x.mxo", 1, "point.obj: the mesh has no extent"},
+    {"GridTooLarge", "convert huge.obj x.mxo --voxel-size 0.01", 1, "huge.obj: the grid would need"},
     {"SmoothNeedsMeshOutput", "convert {{VXD}} x.mxo --smooth 1", 2, "apply to mesh output (.obj .ply)"},
     {"MeshExportCorruptInput", "convert {{BAD}} x.obj", 1, "checksum mismatch"},
     {"RenderImageOverMemory", "render {{VXD}} -o a.png --size 32768x32768 --max-memory 1G", 1,
@@ -132,6 +146,11 @@ TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
     std::ofstream(dir.file("log-free.txt.png")) << "an existing output";
     std::ofstream(dir.file("m.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
     std::ofstream(dir.file("open.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    std::ofstream(dir.file("line.obj")) << "v 0 0 0\nv 1e30 1e30 1e30\nv 2e30 2e30 2e30\nf 1 2 3\n";
+    std::ofstream(dir.file("point.obj")) << "v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n";
+    std::ofstream(dir.file("huge.obj")) << "v 0 0 0\nv 1e30 0 0\nv 0 1e30 0\nf 1 2 3\n";
+    vdbvox::DenseVolume(vdbvox::CoordBBox::fromDim(4, 4, 4), vdbvox::Transform(0.5, vdbvox::DVec3(-1.0)))
+        .save(dir.file("empty.vxd"));
     std::ofstream(dir.file("bad-scene.json")) << "{\n \"shapes\": [\n  {\"shape\": \"sphre\"}\n ]\n}\n";
     std::ofstream(dir.file("syntax.json")) << "{\n \"shapes\" [1]}\n";
     std::ofstream(dir.file("anim_0001.png")) << "an existing frame";

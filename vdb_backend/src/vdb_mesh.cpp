@@ -10,6 +10,7 @@
 #include <openvdb/tools/Morphology.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace vdbvox {
@@ -65,10 +66,18 @@ Mesh isosurfaceMesh(const Volume& volume, int smoothing, double adaptivity)
                                        openvdb::tools::IGNORE_TILES);
     if (smoothing > 0) openvdb::tools::Filter<openvdb::FloatGrid>(*grid).gaussian(smoothing, 1);
 
+    // The surface lies half way between the deepest inside value and empty.
+    // A solid keeps -1 inside (iso -0.5, where the occupancy steps); the blur
+    // leaves a one-voxel shell (surface voxels of a mesh, a level set's band)
+    // far shallower, and a fixed -0.5 would cut nothing at all: half of its
+    // own depth closes a surface around the shell on either side.
+    float deepest = 0.0f;
+    for (auto it = grid->cbeginValueOn(); it; ++it) deepest = std::min(deepest, *it);
+    if (!(deepest < 0.0f)) return Mesh();
     std::vector<openvdb::Vec3s> points;
     std::vector<openvdb::Vec3I> triangles;
     std::vector<openvdb::Vec4I> quads;
-    openvdb::tools::volumeToMesh(*grid, points, triangles, quads, -0.5, adaptivity);
+    openvdb::tools::volumeToMesh(*grid, points, triangles, quads, 0.5 * double(deepest), adaptivity);
 
     Mesh mesh;
     mesh.positions.reserve(points.size());

@@ -318,8 +318,12 @@ openvdb::Int32Grid::Ptr colourFromChannels(const openvdb::FloatGrid& density, co
 void VdbVolume::save(const std::string& path) const
 {
     checkWritable(path);
+    // Uniform regions (a solid's inside) become tiles before the channels
+    // are made: the float and Vec3 copies then cost a fraction of 16 B per
+    // voxel, and the file shrinks alike.  Lossless (tolerance 0).
     openvdb::Int32Grid::Ptr colour = mImpl->grid->deepCopy();
     openvdb::tools::pruneInactive(colour->tree());
+    openvdb::tools::prune(colour->tree());
     auto density = channelGrid<openvdb::FloatGrid>(*colour, 0.0f, alphaOf);
     density->setName(kDensityGridName);
     density->setGridClass(openvdb::GRID_FOG_VOLUME);

@@ -1,6 +1,7 @@
 // generate.cpp — shapes and scenes voxelized into a backend, x-slabs in parallel (host).
 #include "vdbvox/procedural/generate.h"
 #include "vdbvox/base/error.h"
+#include "vdbvox/base/memory_budget.h"
 #include "vdbvox/base/progress.h"
 #include "vdbvox/base/system.h"
 #include "vdbvox/base/transform.h"
@@ -58,7 +59,27 @@ private:
     Rgba8 mColour;
 };
 
+constexpr uint64_t kSlabVoxelBytes = sizeof(VoxelRecord);
+constexpr uint64_t kChunkStagingBytes = uint64_t(512) << 20;
+
+/// Slabs evaluated at once: enough to keep every worker busy, fewer when the
+/// slabs are large, so the staging stays near kChunkStagingBytes.
+int32_t slabsPerChunk(const CoordBBox& box, int threads)
+{
+    const int workers = threads > 0 ? threads : hardwareThreads();
+    const uint64_t slabBytes = std::max<uint64_t>(1, uint64_t(box.dim(1)) * uint64_t(box.dim(2)) * kSlabVoxelBytes);
+    const uint64_t fit = kChunkStagingBytes / slabBytes;
+    return int32_t(std::clamp<uint64_t>(fit, uint64_t(workers), uint64_t(std::max(8, 4 * workers))));
+}
+
 } // namespace
+
+uint64_t generateStagingBytes(const SceneNode& scene, const Transform& xform, const CoordBBox& extent, int threads)
+{
+    const CoordBBox box = candidateBox(scene, xform, extent);
+    if (box.empty()) return 0;
+    return uint64_t(slabsPerChunk(box, threads)) * uint64_t(box.dim(1)) * uint64_t(box.dim(2)) * kSlabVoxelBytes;
+}
 
 uint64_t estimateSceneVoxels(const SceneNode& scene, const Transform& xform, const CoordBBox& extent)
 {
@@ -70,7 +91,7 @@ uint64_t estimateShapeVoxels(const Shape& shape, const Transform& xform, int res
     return estimateSceneVoxels(BorrowedShape(shape, Rgba8()), xform, CoordBBox::fromDim(res, res, res));
 }
 
-GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, bool erase)
+GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, bool erase, const MemoryBudget* budget)
 {
     const auto start = std::chrono::steady_clock::now();
     GenerateStats stats;
@@ -81,8 +102,7 @@ GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, 
     // Slabs of constant x, evaluated in parallel a chunk at a time and
     // inserted in x order: the batches arrive sorted, the result does not depend
     // on scheduling, and the staging memory stays bounded by one chunk.
-    const int workers = threads > 0 ? threads : hardwareThreads();
-    const int32_t chunk = std::max<int32_t>(8, 4 * workers);
+    const int32_t chunk = slabsPerChunk(box, threads);
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     std::vector<std::vector<VoxelRecord>> slabs(static_cast<size_t>(chunk));
     Progress progress("generating", uint64_t(box.dim(0)));
@@ -109,6 +129,11 @@ GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, 
             stats.voxelsSet += slab.size();
         }
         progress.advance(uint64_t(x1 - x0 + 1));
+        if (budget && budget->limitBytes > 0 && volume.memoryBytes() > budget->limitBytes)
+            throw Error(detail::concat(
+                "the ", volume.backendName(), " volume holds ", formatBytes(volume.memoryBytes()), " after ",
+                x1 - box.min.x + 1, " of ", box.dim(0), " slabs, more than the memory limit of ",
+                formatBytes(budget->limitBytes), " (raise it with --max-memory, or lower the resolution)"));
         if (x1 == box.max.x) break; // x0 += chunk would overflow at INT32_MAX
     }
     progress.finish();

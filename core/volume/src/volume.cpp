@@ -20,9 +20,11 @@ Statistics Volume::statistics() const
     Statistics s;
     const CoordBBox b = bounds();
     s.add("backend", backendName());
-    s.add("active_voxels", activeVoxelCount());
-    s.add("memory_bytes", uint64_t(memoryBytes()));
-    s.add("bytes_per_active_voxel", activeVoxelCount() ? double(memoryBytes()) / double(activeVoxelCount()) : 0.0);
+    const uint64_t voxels = activeVoxelCount(); // first: completes deferred builds the memory figure sees
+    const uint64_t bytes = memoryBytes();
+    s.add("active_voxels", voxels);
+    s.add("memory_bytes", bytes);
+    s.add("bytes_per_active_voxel", voxels ? double(bytes) / double(voxels) : 0.0);
     s.add("voxel_size", transform().voxelSize());
     const CoordBBox e = extent();
     s.add("dims", std::vector<int64_t>{e.dim(0), e.dim(1), e.dim(2)});

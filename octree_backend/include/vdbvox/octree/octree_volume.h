@@ -6,8 +6,8 @@
 //
 // Edits are buffered: setVoxel/erase append to a pending list that is merged
 // into the tree in one linear pass (decode to Morton-ordered cells, apply the
-// sorted edits, rebuild bottom-up) when the list grows past a fraction of the
-// tree or when anything reads the volume.  A batch of N edits thus costs
+// sorted edits, rebuild bottom-up) when the list outgrows the tree (and 16 Mi
+// edits) or when anything reads the volume.  A batch of N edits thus costs
 // O(tree + N log N) instead of N rebuilds.
 // Thread safety: as Volume; const methods may flush pending edits, guarded by
 // an internal mutex.
@@ -74,6 +74,7 @@ public:
 private:
     struct PendingEdits;
     void flush() const;
+    void flushIfLarge() const;
     void requireInside(const Coord& c) const;
     void growExtentToCells();
 

@@ -19,6 +19,7 @@ namespace vdbvox {
 
 class Transform;
 class Volume;
+struct MemoryBudget;
 
 struct GenerateStats {
     uint64_t voxelsSet = 0;
@@ -38,7 +39,15 @@ uint64_t estimateShapeVoxels(const Shape& shape, const class Transform& xform, i
 /// scene's colour there; with `erase`, clears them instead.  Parallel over
 /// x-slabs, inserted in order (the result does not depend on `threads`); only
 /// the scene's world bounds are evaluated and no dense intermediate is built.
-GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads = 0, bool erase = false);
+/// With a `budget`, the volume's memory is checked after every chunk of slabs
+/// and the work stops with an Error naming how far it got once it is over:
+/// what a sparse result will hold is known only as it is built.
+GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads = 0, bool erase = false,
+                           const MemoryBudget* budget = nullptr);
+/// Upper estimate of the voxels `scene` sets (the voxels of its bounding box).
 uint64_t estimateSceneVoxels(const SceneNode& scene, const Transform& xform, const CoordBBox& extent);
+/// The most generateInto stages at once (a chunk of slabs, every voxel set),
+/// besides what the volume itself holds.
+uint64_t generateStagingBytes(const SceneNode& scene, const Transform& xform, const CoordBBox& extent, int threads = 0);
 
 } // namespace vdbvox

@@ -1,0 +1,106 @@
+// test_cli_results.cpp — what a command writes is what was asked for: a mesh
+// goes to a cube mesh in one step, the smooth isosurface of a one-voxel shell
+// is a closed surface (never an empty file with exit 0), and a sparse volume
+// is generated within a memory limit that the dense grid of the same size
+// would exceed.
+#include "cli/cli_runner.h"
+#include "test_util.h"
+
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/mesh/mesh_io.h"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <string>
+
+using vdbvox::test::RunResult;
+using vdbvox::test::runTool;
+
+namespace {
+
+void writeSphereObj(const std::string& path)
+{
+    const vdbvox::Mesh m = vdbvox::test::uvSphere(vdbvox::DVec3(0.0), 1.0, 24, 48);
+    std::ofstream out(path);
+    for (const auto& p : m.positions) out << "v " << p.x << ' ' << p.y << ' ' << p.z << "\n";
+    for (const auto& t : m.triangles) out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << "\n";
+}
+
+nlohmann::json meshInfo(const std::string& file, const vdbvox::test::TempDir& dir)
+{
+    const RunResult r = runTool("info " + file + " --json", dir);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    return nlohmann::json::parse(r.output)["mesh"];
+}
+
+} // namespace
+
+// `convert mesh cubes.obj --res N` voxelizes and exports in one command: the
+// same file as the two steps through an .mxo.
+TEST(CliResults, MeshToCubeMeshInOneStep)
+{
+    vdbvox::test::TempDir dir;
+    writeSphereObj(dir.file("ball.obj"));
+    const RunResult one = runTool("convert ball.obj cubes.obj --res 16", dir);
+    ASSERT_EQ(one.exitCode, 0) << one.output;
+    ASSERT_EQ(runTool("convert ball.obj ball.mxo --res 16", dir).exitCode, 0);
+    ASSERT_EQ(runTool("convert ball.mxo two-step.obj", dir).exitCode, 0);
+    const std::string cubes = vdbvox::test::readFile(dir.file("cubes.obj"));
+    EXPECT_FALSE(cubes.empty());
+    EXPECT_EQ(cubes, vdbvox::test::readFile(dir.file("two-step.obj")));
+    const vdbvox::Mesh m = vdbvox::loadMesh(dir.file("cubes.obj"));
+    EXPECT_GT(m.triangles.size(), 500u);
+    vdbvox::DVec3 lo, hi;
+    m.bounds(lo, hi);
+    // The voxels cover the unit sphere, at most a voxel (2/14 with padding) beyond.
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_LE(lo[a], -1.0);
+        EXPECT_GE(lo[a], -1.0 - 2.0 / 14.0);
+        EXPECT_GE(hi[a], 1.0);
+        EXPECT_LE(hi[a], 1.0 + 2.0 / 14.0);
+    }
+}
+
+// A surface voxelization is a one-voxel shell: its smooth isosurface is a
+// closed mesh on both sides of the shell, not zero triangles.
+TEST(CliResults, SmoothIsosurfaceOfAShellIsClosed)
+{
+    vdbvox::test::TempDir dir;
+    writeSphereObj(dir.file("ball.obj"));
+    ASSERT_EQ(runTool("convert ball.obj shell.mxo --res 64 --thin", dir).exitCode, 0);
+    for (const char* blur : {"0", "1", "2"}) {
+        const std::string out = std::string("iso") + blur + ".obj";
+        const RunResult r = runTool("convert shell.mxo " + out + " --smooth " + blur, dir);
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        const nlohmann::json m = meshInfo(out, dir);
+        EXPECT_GT(m["triangles"].get<int64_t>(), 1000) << "blur " << blur;
+        EXPECT_TRUE(m["closed"].get<bool>()) << "blur " << blur << ": " << m["closed_reason"];
+    }
+}
+
+// A level set's narrow band (a shell of distances) meshes the same way.
+TEST(CliResults, SmoothIsosurfaceOfALevelSet)
+{
+    REQUIRE_SHARED(sphere, "vdb/cortex_sphere.vdb");
+    vdbvox::test::TempDir dir;
+    const RunResult r = runTool("convert " + sphere + " ls.obj --smooth", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const nlohmann::json m = meshInfo("ls.obj", dir);
+    EXPECT_GT(m["triangles"].get<int64_t>(), 1000);
+    EXPECT_TRUE(m["closed"].get<bool>()) << m["closed_reason"];
+}
+
+// What a sparse generation holds is checked as it fills, not estimated from
+// its bounding box: a 320^3 ball fits 200 MiB as an octree (its tree is a few
+// MiB), where the box-sized estimate (32 B a voxel: 537 MB) refused it.
+TEST(CliResults, SparseGenerationFitsWhereItsDenseGridWouldNot)
+{
+    vdbvox::test::TempDir dir;
+    const RunResult octree = runTool("generate sphere --res 320 -o s.mxo --max-memory 200M", dir);
+    ASSERT_EQ(octree.exitCode, 0) << octree.output;
+    const RunResult info = runTool("info s.mxo --json", dir);
+    const nlohmann::json v = nlohmann::json::parse(info.output)["volume"];
+    EXPECT_GT(v["active_voxels"].get<int64_t>(), 8000000);
+    EXPECT_LT(v["memory_bytes"].get<int64_t>(), 16 << 20);
+}
