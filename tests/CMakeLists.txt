@@ -60,7 +60,9 @@ vdbvox_add_test(vdbvox_cli_tests
     cli/test_cli_formats.cpp
     cli/test_cli_no_lost_data.cpp
     cli/test_cli_results.cpp
-  LIBS vdbvox_backends vdbvox_image vdbvox_mesh nlohmann_json::nlohmann_json
+    cli/test_flag_rules.cpp
+    ${PROJECT_SOURCE_DIR}/tools/flag_rules.cpp
+  LIBS vdbvox_backends vdbvox_image vdbvox_mesh vdbvox_render CLI11::CLI11 nlohmann_json::nlohmann_json
   LABELS cli)
 target_compile_definitions(vdbvox_cli_tests PRIVATE VDBVOX_EXE="$<TARGET_FILE:vdbvox>"
                                                    VDBVOX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -16,7 +16,9 @@ add_executable(vdbvox
   cmd_generate.cpp
   cmd_info.cpp
   cmd_render.cpp
+  flag_rules.cpp
   main.cpp
+  mesh_input.cpp
   render_options.cpp
   scene_options.cpp
 )

@@ -1,12 +1,15 @@
 // cli_util.cpp — value parsing and shared output of the vdbvox tool (host).
 #include "cli_util.h"
+#include "flag_rules.h"
 
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
 #include "vdbvox/base/system.h"
 #include "vdbvox/base/memory_budget.h"
+#include "vdbvox/mesh/mesh_io.h"
 
 #include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
 
 #include <cmath>
 #include <filesystem>
@@ -136,7 +139,34 @@ void addMemoryOption(CLI::App& cmd, std::string& target)
             memoryBudget(v);
         },
         "refuse work whose estimated memory exceeds this (e.g. 8G; default: half of physical memory)");
+    flagRules(cmd).always("--max-memory");
 }
+
+uint32_t inputFacets(const std::string& path)
+{
+    if (isMeshFile(path)) return kMeshInput;
+    return kVoxelInput | (lowerExtension(path) == ".vdb" ? kVdbInput : 0u);
+}
+
+std::string describeInput(const std::string& path)
+{
+    return (isMeshFile(path)                 ? "a mesh ("
+            : lowerExtension(path) == ".vdb" ? "an OpenVDB file ("
+                                             : "a voxel file (") +
+           path + ")";
+}
+
+struct ThreadLimit::Control {
+    tbb::global_control control;
+    explicit Control(int threads) : control(tbb::global_control::max_allowed_parallelism, size_t(threads)) {}
+};
+
+ThreadLimit::ThreadLimit(int threads)
+{
+    if (threads > 0) mControl = std::make_unique<Control>(threads);
+}
+
+ThreadLimit::~ThreadLimit() = default;
 
 void addInputOptions(CLI::App& cmd, OpenOptions& target)
 {
@@ -149,11 +179,15 @@ void addInputOptions(CLI::App& cmd, OpenOptions& target)
                    ".vdb fog volumes: alpha = density x this (default: 1, or 1 / the largest density when densities "
                    "exceed 1, so none saturates; every voxel with density > 0 is kept)")
         ->check(CLI::PositiveNumber);
+    FlagRules& rules = flagRules(cmd);
+    for (const char* flag : {"--grid", "--levelset-interior"}) rules.when(flag, kVdbInput, ".vdb input");
+    rules.when("--density-scale", kVdbInput, ".vdb input").atLeast(0.0, true);
 }
 
 void addNoClobberOption(CLI::App& cmd, bool& target)
 {
     cmd.add_flag("--no-clobber", target, "refuse to replace output files that already exist");
+    flagRules(cmd).always("--no-clobber");
 }
 
 void refuseToClobber(bool noClobber, const std::string& path)

@@ -13,6 +13,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json_fwd.hpp>
 
+#include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -57,5 +59,24 @@ void refuseToClobber(bool noClobber, const std::string& path);
 
 /// Adds the --max-memory option shared by every command that allocates.
 void addMemoryOption(CLI::App& cmd, std::string& target);
+
+/// The flag facets (flag_rules.h) of an input file: a mesh, a voxel file, a .vdb.
+uint32_t inputFacets(const std::string& path);
+/// "a mesh (bunny.obj)", "a voxel file (a.vxd)": the input, for messages.
+std::string describeInput(const std::string& path);
+
+/// Caps the worker threads of everything the command runs (TBB), for as
+/// long as the value lives; 0 leaves every core.
+class ThreadLimit {
+public:
+    explicit ThreadLimit(int threads);
+    ~ThreadLimit();
+    ThreadLimit(const ThreadLimit&) = delete;
+    ThreadLimit& operator=(const ThreadLimit&) = delete;
+
+private:
+    struct Control;
+    std::unique_ptr<Control> mControl;
+};
 
 } // namespace vdbvox::cli

@@ -1,10 +1,13 @@
-// cmd_animate.cpp — `vdbvox animate` (SPEC use case 12): a procedural scene
-// built into a backend, then N frames, each preceded by a voxel edit through
-// the backend's own edit operations and optionally a camera turn; numbered
-// frames, an animated GIF and per-frame statistics (edit, view, render time,
-// memory).  The per-backend edit cost is the measurement.  Runs on: host.
+// cmd_animate.cpp — `vdbvox animate` (SPEC use case 12): a procedural scene,
+// a voxel file or a voxelized mesh in a backend, then N frames, each preceded
+// by a voxel edit through the backend's own edit operations and optionally a
+// camera turn; numbered frames, an animated GIF and per-frame statistics
+// (edit, view, render time, memory).  The per-backend edit cost is the
+// measurement.  Runs on: host.
 #include "cli_util.h"
 #include "commands.h"
+#include "flag_rules.h"
+#include "mesh_input.h"
 #include "render_options.h"
 #include "scene_options.h"
 
@@ -20,9 +23,11 @@
 #include "vdbvox/procedural/scene_file.h"
 #include "vdbvox/procedural/shape_spec.h"
 #include "vdbvox/procedural/generate.h"
+#include "vdbvox/mesh/mesh_io.h"
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -49,7 +54,50 @@ struct AnimateOptions {
     double turn = 0.0;
     bool noGif = false;
     bool noClobber = false;
+    OpenOptions openOptions;
 };
+
+/// Whether the positional names a file (a voxel file or a mesh) rather than a shape.
+bool isFileSource(const std::string& name)
+{
+    std::error_code ec;
+    return !name.empty() &&
+           (isMeshFile(name) || BackendRegistry::global().byExtension(name) || std::filesystem::exists(name, ec));
+}
+
+/// A file's voxels in `backend`, re-framed so that the cube around their
+/// bounds is world [-1,1]^3: the tool path (--from, --to) and its size mean
+/// the same for a bunny in metres as for the procedural domain.
+std::unique_ptr<Volume> loadSource(const AnimateOptions& o, const BackendEntry& backend, Statistics& stages)
+{
+    const std::string& path = o.scene.shape;
+    std::unique_ptr<Volume> volume;
+    if (isMeshFile(path)) {
+        MeshVoxelizeOptions m;
+        m.res = o.res;
+        m.threads = o.view.threads;
+        m.maxMemory = o.maxMemory;
+        volume = voxelizeMeshFile(path, m, backend, stages);
+    } else {
+        Stopwatch sw;
+        volume = BackendRegistry::global().open(path, o.openOptions);
+        stages.add("load_ms", sw.milliseconds());
+        if (storageBackend(backend).name != volume->backendName()) {
+            memoryBudget(o.maxMemory)
+                .require(backend.estimateBytes(volume->extent(), volume->activeVoxelCount()),
+                         "converting " + path + " to the " + backend.name + " backend");
+            volume = convertVolume(*volume, backend);
+        }
+    }
+    if (volume->activeVoxelCount() == 0) throw Error(path + ": the volume holds no voxels: nothing to animate");
+    const WorldBox box = volume->worldBounds();
+    const DVec3 centre = (box.lo + box.hi) * 0.5;
+    const DVec3 size = box.hi - box.lo;
+    const double half = 0.5 * std::max({size.x, size.y, size.z});
+    const Transform& t = volume->transform();
+    volume->setTransform(Transform(t.voxelSize() / half, (t.origin() - centre) / half));
+    return volume;
+}
 
 constexpr int kMaxFrames = 100000;
 
@@ -60,17 +108,22 @@ std::string framePath(const AnimateOptions& o, int frame)
     return (std::filesystem::path(o.outputDir) / (o.prefix + name + o.format)).string();
 }
 
-void runAnimate(const AnimateOptions& o)
+void runAnimate(const CLI::App& cmd, const AnimateOptions& o)
 {
+    const bool fromFile = isFileSource(o.scene.shape);
+    checkFlags(cmd,
+               (fromFile ? inputFacets(o.scene.shape) : kProcedural | (o.scene.shape.empty() ? 0u : kNamedShape)) |
+                   kVoxelRender | (o.noGif ? 0u : kGif) |
+                   renderFacets(o.view.mode, o.view.shadows, !o.view.rotation.empty()),
+               "animating " + (fromFile ? describeInput(o.scene.shape) : o.scene.label()));
     Stopwatch total;
-    if (o.frames < 1 || o.frames > kMaxFrames) throw UsageError(detail::concat("--frames must be 1..", kMaxFrames));
-    if (o.res < 1 || o.res > 4096) throw UsageError("--res must be 1..4096");
-    if (o.fps < 1 || o.fps > 100) throw UsageError("--fps must be 1..100");
     if (o.prefix.empty() || o.prefix.find('/') != std::string::npos)
         throw UsageError("--prefix is a file name prefix without '/'");
     std::error_code ec;
-    if (!std::filesystem::is_directory(o.outputDir, ec))
-        throw Error(o.outputDir + ": the output folder does not exist (create it first)");
+    if (fromFile && !std::filesystem::exists(o.scene.shape, ec)) throw Error(o.scene.shape + ": no such file");
+    std::filesystem::create_directories(o.outputDir, ec);
+    if (ec || !std::filesystem::is_directory(o.outputDir, ec))
+        throw Error(o.outputDir + ": cannot create the output folder" + (ec ? " (" + ec.message() + ")" : ""));
     const std::string gifPath = (std::filesystem::path(o.outputDir) / (o.prefix + ".gif")).string();
     const std::string statsPath = (std::filesystem::path(o.outputDir) / (o.prefix + "-stats.json")).string();
     Image::checkWritablePath(framePath(o, 0));
@@ -78,7 +131,6 @@ void runAnimate(const AnimateOptions& o)
     if (!o.noGif) refuseToClobber(o.noClobber, gifPath);
     refuseToClobber(o.noClobber, statsPath);
 
-    const Scene scene = buildScene(o.scene);
     AnimationEdit edit;
     edit.kind = parseEditKind(o.edit);
     edit.from = parseVec3(o.from, "--from");
@@ -91,9 +143,10 @@ void runAnimate(const AnimateOptions& o)
     const BackendEntry& backend = BackendRegistry::global().require(o.backend);
     const Transform xform(2.0 / o.res, DVec3(-1.0));
     const CoordBBox extent = CoordBBox::fromDim(o.res, o.res, o.res);
-    memoryBudget(o.maxMemory)
-        .require(backend.estimateBytes(extent, uint64_t(extent.volume())),
-                 detail::concat("a ", o.res, "^3 ", backend.name, " volume at its fullest"));
+    if (!fromFile)
+        memoryBudget(o.maxMemory)
+            .require(backend.estimateBytes(extent, uint64_t(extent.volume())),
+                     detail::concat("a ", o.res, "^3 ", backend.name, " volume at its fullest"));
 
     // The camera frames the generation domain, not the voxels, so it holds
     // still while the edits change the bounds.
@@ -106,8 +159,15 @@ void runAnimate(const AnimateOptions& o)
     parseImageSize(view.size, width, height);
 
     Stopwatch sw;
-    auto volume = storageBackend(backend).create(extent, xform);
-    generateInto(*volume, *scene.root, view.threads);
+    Statistics loadStages;
+    std::unique_ptr<Volume> volume;
+    if (fromFile) {
+        volume = loadSource(o, backend, loadStages);
+    } else {
+        const Scene scene = buildScene(o.scene);
+        volume = storageBackend(backend).create(extent, xform);
+        generateInto(*volume, *scene.root, view.threads);
+    }
     volume->activeVoxelCount();
     const double buildMs = sw.milliseconds();
 
@@ -164,13 +224,15 @@ void runAnimate(const AnimateOptions& o)
     summary.add("total_ms", total.milliseconds());
     if (gif) summary.add("gif", gifPath);
     printStatistics("animation -> " + o.outputDir, summary);
-    writeJsonFile(statsPath, nlohmann::json{{"command", "animate"},
-                                            {"scene", o.scene.label()},
-                                            {"resolution", o.res},
-                                            {"summary", toJson(summary)},
-                                            {"frames", frames},
-                                            {"volume", toJson(volume->statistics())},
-                                            {"machine", machineJson()}});
+    writeJsonFile(statsPath,
+                  nlohmann::json{{"command", "animate"},
+                                 {"scene", o.scene.label()},
+                                 {"resolution", fromFile && !isMeshFile(o.scene.shape) ? nlohmann::json(nullptr)
+                                                                                       : nlohmann::json(o.res)},
+                                 {"summary", toJson(summary)},
+                                 {"frames", frames},
+                                 {"volume", toJson(volume->statistics())},
+                                 {"machine", machineJson()}});
 }
 
 } // namespace
@@ -179,13 +241,19 @@ void addAnimateCommand(CLI::App& app)
 {
     auto o = std::make_shared<AnimateOptions>();
     CLI::App* cmd = app.add_subcommand(
-        "animate", "render frames of a procedural scene while a tool shape carves, grows or moves through it "
-                   "(numbered frames, an animated GIF, per-frame edit/render statistics)");
+        "animate", "render frames of a procedural scene, a voxel file or a mesh while a tool shape carves, grows "
+                   "or moves through it (numbered frames, an animated GIF, per-frame edit/render statistics)");
     addSceneOptions(*cmd, o->scene, true);
-    cmd->add_option("-o,--output-dir", o->outputDir, "existing folder for the frames, the GIF and the statistics")
+    cmd->get_option("shape")->description(
+        "a shape to generate (as for generate), or a voxel file (.vxd .mxo .vdb .nvdb .binvox .vox) or mesh (.obj "
+        ".ply .off .stl, voxelized at --res) to edit; a file is framed so that the cube around its voxels is "
+        "world [-1,1]^3, where --from, --to and the tool's size are measured");
+    cmd->add_option("-o,--output-dir", o->outputDir, "folder for the frames, the GIF and the statistics (created)")
         ->required();
     cmd->add_option("--frames", o->frames, "number of frames (default 24)");
-    cmd->add_option("--res", o->res, "grid resolution per axis over world [-1,1]^3 (default 128)");
+    cmd->add_option("--res", o->res,
+                    "procedural scenes: grid resolution per axis over world [-1,1]^3; meshes: voxels along the "
+                    "longest axis (default 128)");
     cmd->add_option("--backend", o->backend, "backend whose edits are measured: dense, octree, vdb (default octree)");
     cmd->add_option("--edit", o->edit,
                     "per-frame edit: carve (erase the tool: a tunnel), grow (insert it: a trail), move (erase at the "
@@ -200,9 +268,17 @@ void addAnimateCommand(CLI::App& app)
     cmd->add_flag("--no-gif", o->noGif, "write the frames only");
     o->view.size = "640x360";
     addViewOptions(*cmd, o->view);
+    addInputOptions(*cmd, o->openOptions);
     addMemoryOption(*cmd, o->maxMemory);
     addNoClobberOption(*cmd, o->noClobber);
-    cmd->callback([o] { runAnimate(*o); });
+    FlagRules& rules = flagRules(*cmd);
+    for (const char* flag : {"--output-dir", "--backend", "--edit", "--tool", "--from", "--to", "--turn", "--prefix",
+                             "--format", "--no-gif"})
+        rules.always(flag);
+    rules.always("--frames").range(1, kMaxFrames);
+    rules.when("--res", kProcedural | kMeshInput, "procedural scenes and mesh input").range(1, 4096);
+    rules.when("--fps", kGif, "the GIF (not with --no-gif)").range(1, 100);
+    cmd->callback([cmd, o] { runAnimate(*cmd, *o); });
 }
 
 } // namespace vdbvox::cli

@@ -4,6 +4,7 @@
 // PSNR, the fraction of differing pixels and both timings.  Runs on: host.
 #include "cli_util.h"
 #include "commands.h"
+#include "flag_rules.h"
 #include "render_options.h"
 
 #include "vdbvox/base/binary_io.h"
@@ -87,8 +88,13 @@ RenderResult renderSource(const Source& s, const RenderSettings& settings)
     return CpuRenderer().render(s.volume->view(), s.volume->transform(), settings);
 }
 
-void runCompare(const CompareOptions& o)
+void runCompare(const CLI::App& cmd, const CompareOptions& o)
 {
+    const uint32_t inputs = inputFacets(o.inputA) | inputFacets(o.inputB);
+    checkFlags(cmd,
+               (inputs & ~kMeshInput) | ((inputs & kVoxelInput) ? kVoxelRender : 0u) |
+                   renderFacets(o.view.mode, o.view.shadows, !o.view.rotation.empty()),
+               "comparing " + describeInput(o.inputA) + " with " + describeInput(o.inputB));
     Image::checkWritablePath(o.output);
     refuseToClobber(o.noClobber, o.output);
     refuseToClobber(o.noClobber, o.statsJson);
@@ -156,7 +162,9 @@ void addCompareCommand(CLI::App& app)
     addInputOptions(*cmd, o->openOptions);
     addMemoryOption(*cmd, o->maxMemory);
     addNoClobberOption(*cmd, o->noClobber);
-    cmd->callback([o] { runCompare(*o); });
+    for (const char* flag : {"a", "b", "--output", "--backend-a", "--backend-b", "--stats-json"})
+        flagRules(*cmd).always(flag);
+    cmd->callback([cmd, o] { runCompare(*cmd, *o); });
 }
 
 } // namespace vdbvox::cli

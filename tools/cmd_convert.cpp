@@ -2,6 +2,8 @@
 // file formats (.vxd, .mxo, .vdb, and .nvdb for the NanoVDB grid).  Runs on: host.
 #include "cli_util.h"
 #include "commands.h"
+#include "mesh_input.h"
+#include "flag_rules.h"
 
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
@@ -32,75 +34,13 @@ struct ConvertOptions {
     std::string output;
     std::string backend;
     std::string statsJson;
-    std::string maxMemory;
     OpenOptions openOptions;
-    int res = 256;
-    double voxelSize = 0.0;
-    int padding = 1;
-    int threads = 0;
-    bool solid = false;
-    bool thin = false;
+    MeshVoxelizeOptions mesh; ///< mesh input: the grid and the voxelization
     bool noClobber = false;
     int smooth = -1; ///< mesh output: isosurface blur width; -1 = blocky faces
     double adaptivity = 0.0;
     int lod = -1; ///< mesh output from an octree: its nodes at this depth as cubes
 };
-
-/// A mesh input: load, place the grid, voxelize the surface, build the target.
-std::unique_ptr<Volume> voxelizeMesh(const ConvertOptions& o, const BackendEntry& target, Statistics& stages)
-{
-    if (o.res < 1 || o.res > (1 << 16)) throw UsageError(detail::concat("--res must be 1..", 1 << 16, ", got ", o.res));
-    if (o.voxelSize < 0.0) throw UsageError("--voxel-size must be positive");
-    Stopwatch sw;
-    if (o.solid && !isMeshFile(o.input)) throw UsageError("--solid applies to mesh input (.obj .ply .off .stl)");
-    const Mesh mesh = loadMesh(o.input);
-    stages.add("load_ms", sw.milliseconds());
-    for (const std::string& w : mesh.warnings) std::fprintf(stderr, "vdbvox: warning: %s\n", w.c_str());
-    GridPlacement grid;
-    try {
-        grid = placeGrid(mesh, o.res, o.voxelSize, o.padding);
-    } catch (const UsageError&) {
-        throw;
-    } catch (const Error& e) {
-        throw Error(o.input + ": " + e.what());
-    }
-    // Surface voxels scale with the grid's area; 16 B each while staged.
-    const double area = double(grid.extent.dim(0)) * double(grid.extent.dim(1)) +
-                        double(grid.extent.dim(1)) * double(grid.extent.dim(2)) +
-                        double(grid.extent.dim(0)) * double(grid.extent.dim(2));
-    memoryBudget(o.maxMemory)
-        .require(
-            uint64_t(area * 2.0 * 48.0) + target.estimateBytes(grid.extent, uint64_t(area * 2.0)),
-            detail::concat("voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x", grid.extent.dim(2)));
-    VoxelizeStats vs;
-    if (o.solid && o.thin) throw UsageError("--thin is a surface mode; --solid fills the interior: choose one");
-    const std::vector<VoxelRecord> voxels =
-        o.solid ? voxelizeSolid(mesh, grid, &vs, o.threads)
-                : voxelizeSurface(mesh, grid, &vs, o.threads, o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative);
-    if (vs.zeroAreaTriangles > 0)
-        std::fprintf(stderr,
-                     "vdbvox: warning: %s: %llu of %llu triangles have no area at a voxel of %g (slivers, or "
-                     "points on one line) and were left out\n",
-                     o.input.c_str(), static_cast<unsigned long long>(vs.zeroAreaTriangles),
-                     static_cast<unsigned long long>(vs.triangles), grid.xform.voxelSize());
-    if (voxels.empty())
-        throw Error(o.input + detail::concat(": voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
-                                             grid.extent.dim(2), " gave no voxels (",
-                                             vs.zeroAreaTriangles == vs.triangles
-                                                 ? "every triangle has no area at this voxel size"
-                                                 : "no triangle reaches a voxel",
-                                             "); nothing was written"));
-    stages.add("voxelize_ms", vs.milliseconds);
-    stages.add("triangles", vs.triangles);
-    stages.add("skipped_degenerate_triangles", mesh.skippedTriangles + vs.zeroAreaTriangles);
-    stages.add("candidate_tests", vs.candidateTests);
-    sw.restart();
-    auto volume = storageBackend(target).create(grid.extent, grid.xform);
-    volume->insertBatch(voxels.data(), voxels.size());
-    volume->activeVoxelCount(); // completes deferred builds inside the timing
-    stages.add("build_ms", sw.milliseconds());
-    return volume;
-}
 
 /// Voxels to polygons (OBJ or PLY): exposed cube faces, an isosurface, or
 /// octree node cubes.  A mesh input is voxelized first (the convert options
@@ -111,12 +51,13 @@ void exportMesh(const ConvertOptions& o, const BackendEntry& target, Statistics&
     Stopwatch sw;
     std::unique_ptr<Volume> volume;
     if (isMeshFile(o.input)) {
-        volume = voxelizeMesh(o, o.lod >= 0 ? BackendRegistry::global().require(OctreeVolume::kName) : target, stages);
+        volume = voxelizeMeshFile(o.input, o.mesh,
+                                  o.lod >= 0 ? BackendRegistry::global().require(OctreeVolume::kName) : target, stages);
     } else {
         volume = BackendRegistry::global().open(o.input, o.openOptions);
         stages.add("load_ms", sw.milliseconds());
     }
-    memoryBudget(o.maxMemory).require(volume->activeVoxelCount() * 200, "meshing " + o.input);
+    memoryBudget(o.mesh.maxMemory).require(volume->activeVoxelCount() * 200, "meshing " + o.input);
     sw.restart();
     Mesh mesh;
     std::string kind = "cube faces";
@@ -159,11 +100,14 @@ void exportMesh(const ConvertOptions& o, const BackendEntry& target, Statistics&
                                                   {"machine", machineJson()}});
 }
 
-void runConvert(const ConvertOptions& o)
+void runConvert(const CLI::App& cmd, const ConvertOptions& o)
 {
     Stopwatch total;
     const bool toNano = lowerExtension(o.output) == ".nvdb";
     const bool toMesh = isWritableMeshFile(o.output);
+    checkFlags(cmd, inputFacets(o.input) | (toMesh ? kMeshOutput | (o.smooth >= 0 ? kSmoothOutput : 0u) : kVoxelOutput),
+               "converting " + describeInput(o.input) + " to " + (toMesh ? "a mesh" : "a voxel file"));
+    const ThreadLimit threads(o.mesh.threads);
     // .nvdb is the NanoVDB grid of the vdb backend; a mesh voxelized on its
     // way to a cube mesh is held sparse (the octree), whatever its resolution.
     const BackendEntry& target =
@@ -193,17 +137,15 @@ void runConvert(const ConvertOptions& o)
         printStatistics("timing", stages);
         return;
     }
-    if (o.smooth >= 0 || o.lod >= 0) throw UsageError("--smooth and --lod apply to mesh output (.obj .ply)");
     std::unique_ptr<Volume> volume;
-    if (o.solid && !isMeshFile(o.input)) throw UsageError("--solid applies to mesh input (.obj .ply .off .stl)");
     if (isMeshFile(o.input)) {
-        volume = voxelizeMesh(o, target, stages);
+        volume = voxelizeMeshFile(o.input, o.mesh, target, stages);
     } else {
         volume = BackendRegistry::global().open(o.input, o.openOptions);
         stages.add("load_ms", sw.milliseconds());
     }
     if (storageBackend(target).name != volume->backendName()) {
-        memoryBudget(o.maxMemory)
+        memoryBudget(o.mesh.maxMemory)
             .require(target.estimateBytes(volume->extent(), volume->activeVoxelCount()),
                      "converting to the " + target.name + " backend");
         sw.restart();
@@ -239,13 +181,16 @@ void addConvertCommand(CLI::App& app)
     cmd->add_option("output", o->output, "file to write; its extension picks the backend unless --backend is given")
         ->required();
     cmd->add_option("--backend", o->backend, "target backend (dense, octree, vdb)");
-    cmd->add_option("--res", o->res, "mesh input: voxels along the mesh's longest axis (default 256)");
-    cmd->add_option("--voxel-size", o->voxelSize, "mesh input: voxel edge in mesh units (instead of --res)");
-    cmd->add_option("--padding", o->padding, "mesh input: empty voxels around the mesh (default 1)");
-    cmd->add_option("--threads", o->threads, "worker threads (default: all)");
-    cmd->add_flag("--solid", o->solid,
+    cmd->add_option("--res", o->mesh.res,
+                    "mesh input: the grid's voxels along the mesh's longest axis, the padding included (default 256; "
+                    ".binvox output is the N^3 cube)");
+    cmd->add_option("--voxel-size", o->mesh.voxelSize, "mesh input: voxel edge in mesh units (instead of --res)");
+    cmd->add_option("--padding", o->mesh.padding,
+                    "mesh input: empty voxels on every side of the mesh, inside the --res voxels (default 1)");
+    cmd->add_option("--threads", o->mesh.threads, "worker threads (default: all)");
+    cmd->add_flag("--solid", o->mesh.solid,
                   "mesh input: fill the inside (closed meshes only; open ones are refused, naming their holes)");
-    cmd->add_flag("--thin", o->thin,
+    cmd->add_flag("--thin", o->mesh.thin,
                   "mesh input: thin 6-separating surface (about one voxel thick) instead of the conservative "
                   "26-separating one");
     cmd->add_option("--stats-json", o->statsJson, "write timings and statistics as JSON");
@@ -259,9 +204,23 @@ void addConvertCommand(CLI::App& app)
     cmd->add_option("--lod", o->lod,
                     "mesh output from an .mxo: the octree's nodes at this depth as cubes (0 = the root)");
     addInputOptions(*cmd, o->openOptions);
-    addMemoryOption(*cmd, o->maxMemory);
+    addMemoryOption(*cmd, o->mesh.maxMemory);
     addNoClobberOption(*cmd, o->noClobber);
-    cmd->callback([o] { runConvert(*o); });
+    FlagRules& rules = flagRules(*cmd);
+    const std::string meshInput = "mesh input (.obj .ply .off .stl)";
+    for (const char* flag : {"input", "output", "--stats-json"}) rules.always(flag);
+    rules.when("--backend", kMeshInput | kVoxelOutput,
+               "voxel output, or the voxels of a mesh input (a voxel file becomes a mesh as it is stored)");
+    rules.when("--res", kMeshInput, meshInput).range(1, 1 << 16);
+    rules.when("--voxel-size", kMeshInput, meshInput).atLeast(0.0, true);
+    rules.when("--padding", kMeshInput, meshInput).range(0, 64);
+    rules.when("--solid", kMeshInput, meshInput);
+    rules.when("--thin", kMeshInput, meshInput);
+    rules.always("--threads").atLeast(0).meaning("0 = every core");
+    rules.when("--smooth", kMeshOutput, "mesh output (.obj .ply)").range(0, 32);
+    rules.when("--adaptivity", kSmoothOutput, "mesh output with --smooth").range(0.0, 1.0);
+    rules.when("--lod", kMeshOutput, "mesh output (.obj .ply) from an octree").atLeast(0);
+    cmd->callback([cmd, o] { runConvert(*cmd, *o); });
 }
 
 } // namespace vdbvox::cli

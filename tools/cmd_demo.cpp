@@ -3,6 +3,7 @@
 // it with shadows and print the statistics.  Runs on: host.
 #include "cli_util.h"
 #include "commands.h"
+#include "flag_rules.h"
 #include "render_options.h"
 
 #include "vdbvox/render/cpu_renderer.h"
@@ -43,10 +44,11 @@ const SceneShape kScene[] = {
     {"sphere", "center=0;-0.1;0,radius=0.3", Rgba8(70, 130, 220, 255)},
 };
 
-void runDemo(DemoOptions o)
+void runDemo(const CLI::App& cmd, DemoOptions o)
 {
+    checkFlags(cmd, kProcedural | kVoxelRender | renderFacets(o.view.mode, o.view.shadows, !o.view.rotation.empty()),
+               "the demo");
     Stopwatch total;
-    if (o.res < 8 || o.res > 4096) throw UsageError("--res must be 8..4096");
     const BackendEntry& backend = BackendRegistry::global().require(o.backend);
     std::error_code ec;
     std::filesystem::create_directories(o.outDir, ec);
@@ -114,7 +116,11 @@ void addDemoCommand(CLI::App& app)
     cmd->add_option("--res", o->res, "scene resolution per axis (default 192)");
     addMemoryOption(*cmd, o->maxMemory);
     addViewOptions(*cmd, o->view);
-    cmd->callback([o] { runDemo(*o); });
+    FlagRules& rules = flagRules(*cmd);
+    rules.always("--out-dir");
+    rules.always("--backend");
+    rules.always("--res").range(8, 4096);
+    cmd->callback([cmd, o] { runDemo(*cmd, *o); });
 }
 
 } // namespace vdbvox::cli

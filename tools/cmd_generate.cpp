@@ -3,6 +3,7 @@
 // Runs on: host.
 #include "cli_util.h"
 #include "commands.h"
+#include "flag_rules.h"
 
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
@@ -36,14 +37,15 @@ struct GenerateOptions {
     bool noClobber = false;
 };
 
-void runGenerate(const GenerateOptions& o)
+void runGenerate(const CLI::App& cmd, const GenerateOptions& o)
 {
+    checkFlags(cmd, kProcedural | (o.scene.shape.empty() ? 0u : kNamedShape), "generating " + o.scene.label());
+    const ThreadLimit threadLimit(o.threads);
     Stopwatch total;
     const Scene scene = buildScene(o.scene);
     const int res = o.res != kResFromScene ? o.res : scene.resolution > 0 ? scene.resolution : 256;
     if (res < 1 || res > kMaxResolution)
-        throw UsageError(detail::concat("--res must be 1..", kMaxResolution, ", got ", res));
-    if (o.threads < 0) throw UsageError("--threads must be >= 0");
+        throw Error(detail::concat(o.scene.sceneFile, ": the resolution must be 1..", kMaxResolution, ", got ", res));
     const BackendEntry& backend = chooseBackend(o.backend, o.output);
     checkWritable(o.output);
     refuseToClobber(o.noClobber, o.output);
@@ -120,7 +122,11 @@ void addGenerateCommand(CLI::App& app)
     cmd->add_option("--stats-json", o->statsJson, "write timings and volume statistics as JSON");
     addMemoryOption(*cmd, o->maxMemory);
     addNoClobberOption(*cmd, o->noClobber);
-    cmd->callback([o] { runGenerate(*o); });
+    FlagRules& rules = flagRules(*cmd);
+    for (const char* flag : {"--output", "--backend", "--stats-json"}) rules.always(flag);
+    rules.always("--res").range(1, kMaxResolution);
+    rules.always("--threads").atLeast(0).meaning("0 = every core");
+    cmd->callback([cmd, o] { runGenerate(*cmd, *o); });
 }
 
 } // namespace vdbvox::cli

@@ -1,6 +1,7 @@
 // cmd_info.cpp — `vdbvox info`: what a voxel file holds.  Runs on: host.
 #include "cli_util.h"
 #include "commands.h"
+#include "flag_rules.h"
 
 #include "vdbvox/base/error.h"
 #include "vdbvox/mesh/mesh.h"
@@ -50,8 +51,9 @@ Statistics meshStatistics(const std::string& path, double& loadMs)
     return s;
 }
 
-void runInfo(const InfoOptions& o)
+void runInfo(const CLI::App& cmd, const InfoOptions& o)
 {
+    checkFlags(cmd, inputFacets(o.input), "describing " + describeInput(o.input));
     if (isMeshFile(o.input)) {
         double loadMs = 0.0;
         Statistics s = meshStatistics(o.input, loadMs);
@@ -84,7 +86,9 @@ void addInfoCommand(CLI::App& app)
     cmd->add_flag("--json", o->json, "print JSON instead of text");
     addInputOptions(*cmd, o->openOptions);
     addMemoryOption(*cmd, o->maxMemory);
-    cmd->callback([o] { runInfo(*o); });
+    flagRules(*cmd).always("input");
+    flagRules(*cmd).always("--json");
+    cmd->callback([cmd, o] { runInfo(*cmd, *o); });
 }
 
 } // namespace vdbvox::cli

@@ -2,6 +2,7 @@
 // another backend, ray-cast it and write the image.  Runs on: host.
 #include "cli_util.h"
 #include "commands.h"
+#include "flag_rules.h"
 #include "render_options.h"
 
 #include "vdbvox/base/binary_io.h"
@@ -124,8 +125,14 @@ void renderMesh(const RenderOptions& o)
                                                   {"machine", machineJson()}});
 }
 
-void runRender(const RenderOptions& o)
+void runRender(const CLI::App& cmd, const RenderOptions& o)
 {
+    const bool mesh = o.backend == "mesh" || isMeshFile(o.input);
+    checkFlags(cmd,
+               (mesh ? 0u : inputFacets(o.input) | kVoxelRender) |
+                   renderFacets(o.view.mode, o.view.shadows, !o.view.rotation.empty()),
+               "rendering " + describeInput(o.input) + (mesh ? " with the mesh baseline" : "") + " in --mode " +
+                   o.view.mode);
     Stopwatch total;
     if (o.device != "cpu" && o.device != "cuda")
         throw UsageError("unknown --device '" + o.device + "' (known: cpu, cuda)");
@@ -139,7 +146,7 @@ void runRender(const RenderOptions& o)
     const MemoryBudget budget = memoryBudget(o.maxMemory);
     budget.require(uint64_t(width) * uint64_t(height) * (sizeof(Vec4) + (o.heatmap.empty() ? 0 : 4)),
                    detail::concat("a ", width, "x", height, " image"));
-    if (o.backend == "mesh" || isMeshFile(o.input)) {
+    if (mesh) {
         renderMesh(o);
         return;
     }
@@ -201,7 +208,9 @@ void addRenderCommand(CLI::App& app)
 {
     auto o = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand("render", "ray-cast a voxel file into an image (PNG, EXR, TIFF, JPEG)");
-    cmd->add_option("input", o->input, "voxel file (.vxd .mxo .vdb .binvox .vox), or a mesh with --backend mesh")
+    cmd->add_option(
+           "input", o->input,
+           "voxel file (.vxd .mxo .vdb .nvdb .binvox .vox), or a mesh (.obj .ply .off .stl) with --backend mesh")
         ->required();
     cmd->add_option("-o,--output", o->output, "image file; the extension picks the format")->required();
     cmd->add_option("--backend", o->backend,
@@ -218,7 +227,11 @@ void addRenderCommand(CLI::App& app)
     addInputOptions(*cmd, o->openOptions);
     addNoClobberOption(*cmd, o->noClobber);
     addMemoryOption(*cmd, o->maxMemory);
-    cmd->callback([o] { runRender(*o); });
+    FlagRules& rules = flagRules(*cmd);
+    for (const char* flag : {"input", "--output", "--backend", "--device", "--stats-json"}) rules.always(flag);
+    rules.when("--heatmap", kVoxelRender, "voxel renders (it counts traversal steps)");
+    rules.when("--lod", kVoxelRender, "voxel renders from the octree backend").atLeast(0);
+    cmd->callback([cmd, o] { runRender(*cmd, *o); });
 }
 
 } // namespace vdbvox::cli

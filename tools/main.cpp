@@ -1,7 +1,9 @@
 // main.cpp — the vdbvox command-line tool: parses, dispatches, maps errors to
-// exit codes (0 success, 1 failed work, 2 bad usage, 130 interrupted).  Runs on: host.
+// exit codes (0 success, 1 failed work, 2 bad usage, 130 interrupted), every
+// message behind one prefix, "vdbvox: error: ".  Runs on: host.
 #include "backends.h"
 #include "commands.h"
+#include "flag_rules.h"
 
 #include "vdbvox/base/error.h"
 #include "vdbvox/base/interrupt.h"
@@ -24,6 +26,7 @@ int main(int argc, char** argv)
     vdbvox::cli::addDemoCommand(app);
     vdbvox::cli::addAnimateCommand(app);
     vdbvox::cli::addCompareCommand(app);
+    vdbvox::cli::verifyFlagRules(app); // a flag without a rule is a bug in this build: fail every run
 
     // CLI11 reports an unknown first word as a missing subcommand; name it instead.
     if (argc > 1 && argv[1][0] != '-') {
@@ -34,7 +37,7 @@ int main(int argc, char** argv)
             names += (names.empty() ? "" : ", ") + sub->get_name();
         }
         if (!known) {
-            std::fprintf(stderr, "vdbvox: unknown command '%s' (known: %s)\n", argv[1], names.c_str());
+            std::fprintf(stderr, "vdbvox: error: unknown command '%s' (known: %s)\n", argv[1], names.c_str());
             return 2;
         }
     }
@@ -49,13 +52,13 @@ int main(int argc, char** argv)
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
         // CLI11 runs subcommand callbacks inside parse(); our errors arrive below.
-        std::fprintf(stderr, "vdbvox: %s\nRun 'vdbvox --help' or 'vdbvox <command> --help'.\n", e.what());
+        std::fprintf(stderr, "vdbvox: error: %s\nRun 'vdbvox --help' or 'vdbvox <command> --help'.\n", e.what());
         return 2;
     } catch (const vdbvox::Interrupted& e) {
-        std::fprintf(stderr, "vdbvox: %s\n", e.what());
+        std::fprintf(stderr, "vdbvox: error: %s\n", e.what());
         return 130; // the shell's convention for SIGINT
     } catch (const vdbvox::UsageError& e) {
-        std::fprintf(stderr, "vdbvox: %s\n", e.what());
+        std::fprintf(stderr, "vdbvox: error: %s\n", e.what());
         return 2;
     } catch (const vdbvox::Error& e) {
         std::fprintf(stderr, "vdbvox: error: %s\n", e.what());

@@ -1,6 +1,7 @@
 // render_options.cpp — shared camera/light/mode flags (host).
 #include "render_options.h"
 #include "cli_util.h"
+#include "flag_rules.h"
 
 #include "vdbvox/render/cpu_renderer.h"
 #include "vdbvox/base/error.h"
@@ -40,6 +41,21 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     cmd.add_flag("--no-acceleration", o.noAcceleration,
                  "octree/vdb: march every ray through the structure alone, without the per-frame skip grid "
                  "and octree bricks (same image; for measuring the structure itself)");
+
+    FlagRules& rules = flagRules(cmd);
+    for (const char* flag : {"--size", "--camera", "--look-at", "--rotation", "--orbit", "--mode", "--background"})
+        rules.always(flag);
+    rules.always("--fov").range(1e-3, 179.999);
+    rules.always("--ortho").atLeast(0.0).meaning("0 = perspective");
+    rules.always("--threads").atLeast(0.0).meaning("0 = every core");
+    rules.when("--up", kAimedCamera, "a camera aimed with --look-at or at the volume (--rotation sets its own up)");
+    rules.when("--light", kLitRender, "shaded images (--mode first, or --mode accumulate with --shadows)");
+    rules.when("--ambient", kLitRender, "shaded images (--mode first, or --mode accumulate with --shadows)")
+        .range(0.0, 1.0);
+    rules.when("--shadows", kFirstHit | kAccumulate, "--mode first and --mode accumulate");
+    rules.when("--normals", kFirstHit, "--mode first");
+    rules.when("--opacity-threshold", kAccumulate, "--mode accumulate").range(1e-6, 1.0);
+    rules.when("--no-acceleration", kVoxelRender, "voxel renders (the mesh baseline has its own BVH)");
 }
 
 RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, Statistics& notes)
@@ -53,6 +69,8 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
     RenderSettings s;
     int width = 0, height = 0;
     parseImageSize(o.size, width, height);
+    // Ranges are checked with the flags (checkFlags); these guard the callers
+    // that build ViewOptions in code.
     if (!(o.fov > 0.0 && o.fov < 180.0)) throw UsageError(detail::concat("--fov must be in (0, 180), got ", o.fov));
     if (o.threads < 0) throw UsageError("--threads must be >= 0");
     if (!(o.ambient >= 0.0 && o.ambient <= 1.0)) throw UsageError("--ambient must be in 0..1");

@@ -1,5 +1,6 @@
 // scene_options.cpp — parsing of the scene flags shared by generate and animate (host).
 #include "scene_options.h"
+#include "flag_rules.h"
 #include "cli_util.h"
 
 #include "vdbvox/base/error.h"
@@ -66,6 +67,11 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o, bool positional)
     cmd.add_option("--palette", o.palette,
                    "default palette: grey, heat, terrain, rainbow, ocean (indexed by --by, default height)");
     cmd.add_option("--by", o.paletteBy, "what the palette is indexed by: x, y, z, height, radius, density");
+    FlagRules& rules = flagRules(cmd);
+    if (positional) rules.always("shape");
+    rules.when("--param", kNamedShape, "a shape named on the command line (--shape specs carry their own)");
+    for (const char* flag : {"--shape", "--scene", "--color", "--palette", "--by"})
+        rules.when(flag, kProcedural, "procedural scenes");
 }
 
 Scene buildScene(const SceneOptions& o)

@@ -104,3 +104,31 @@ TEST(CliResults, SparseGenerationFitsWhereItsDenseGridWouldNot)
     EXPECT_GT(v["active_voxels"].get<int64_t>(), 8000000);
     EXPECT_LT(v["memory_bytes"].get<int64_t>(), 16 << 20);
 }
+
+// animate edits any voxel file or mesh, not only procedural shapes, and
+// creates its output folder as demo does.
+TEST(CliResults, AnimateEditsFilesIntoANewFolder)
+{
+    vdbvox::test::TempDir dir;
+    writeSphereObj(dir.file("ball.obj"));
+    ASSERT_EQ(runTool("convert ball.obj ball.mxo --res 48 --solid", dir).exitCode, 0);
+    for (const std::string source : {"ball.mxo", "ball.obj"}) {
+        const std::string out = "new/" + source + "-frames";
+        const RunResult r =
+            runTool("animate " + source + " -o " + out + " --frames 3 --size 64x48 --from 0,0,-1 --to 0,0,1" +
+                        (source == "ball.obj" ? " --res 40" : ""),
+                    dir);
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        const nlohmann::json stats = nlohmann::json::parse(vdbvox::test::readFile(dir.file(out + "/frame-stats.json")));
+        const auto& frames = stats["frames"];
+        ASSERT_EQ(frames.size(), 3u);
+        // The carving tool runs through the ball along z (the camera's axis),
+        // piercing the back first and the front in the last frame.
+        EXPECT_GT(frames[0]["voxels_written"].get<int64_t>(), 0) << source;
+        EXPECT_LT(frames[2]["active_voxels"].get<int64_t>(), frames[0]["active_voxels"].get<int64_t>()) << source;
+        EXPECT_TRUE(vdbvox::test::readFile(dir.file(out + "/frame_0000.png")) !=
+                    vdbvox::test::readFile(dir.file(out + "/frame_0002.png")))
+            << source << ": the front was carved, the last frame must show it";
+        EXPECT_FALSE(vdbvox::test::readFile(dir.file(out + "/frame.gif")).empty());
+    }
+}
