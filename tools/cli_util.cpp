@@ -142,6 +142,39 @@ void addMemoryOption(CLI::App& cmd, std::string& target)
     flagRules(cmd).always("--max-memory");
 }
 
+namespace {
+const char* const kMeshInputFormats = ".obj .ply .off .stl";
+const char* const kMeshOutputFormats = ".obj .ply";
+
+std::string voxelFormats()
+{
+    std::string s;
+    for (const std::string& x : BackendRegistry::global().extensions()) s += (s.empty() ? "" : " ") + x;
+    return s;
+}
+} // namespace
+
+void requireInputFile(const std::string& path, bool meshes)
+{
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
+    const std::string expected = "a voxel file (" + voxelFormats() + ")" +
+                                 (meshes ? std::string(" or a mesh (") + kMeshInputFormats + ")" : std::string());
+    if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a folder, expected " + expected);
+    if (meshes && isMeshFile(path)) return;
+    if (!BackendRegistry::global().forFile(path))
+        throw Error(path + ": not a format vdbvox reads, expected " + expected);
+}
+
+void requireOutputFile(const std::string& path)
+{
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw Error(path + ": is a folder; name a file in it, whose extension picks the format: a voxel file (" +
+                    voxelFormats() + ") or a mesh (" + kMeshOutputFormats + ")");
+    checkWritable(path);
+}
+
 uint32_t inputFacets(const std::string& path)
 {
     if (isMeshFile(path)) return kMeshInput;

@@ -60,6 +60,14 @@ void refuseToClobber(bool noClobber, const std::string& path);
 /// Adds the --max-memory option shared by every command that allocates.
 void addMemoryOption(CLI::App& cmd, std::string& target);
 
+/// An input file a command reads: it exists, is not a folder, and is a voxel
+/// file some backend reads or (with `meshes`) a mesh; the error lists what
+/// would be.
+void requireInputFile(const std::string& path, bool meshes = true);
+/// An output file name a command writes: in an existing folder and not a
+/// folder itself; the error lists the extensions that pick the format.
+void requireOutputFile(const std::string& path);
+
 /// The flag facets (flag_rules.h) of an input file: a mesh, a voxel file, a .vdb.
 uint32_t inputFacets(const std::string& path);
 /// "a mesh (bunny.obj)", "a voxel file (a.vxd)": the input, for messages.

@@ -120,7 +120,7 @@ void runAnimate(const CLI::App& cmd, const AnimateOptions& o)
     if (o.prefix.empty() || o.prefix.find('/') != std::string::npos)
         throw UsageError("--prefix is a file name prefix without '/'");
     std::error_code ec;
-    if (fromFile && !std::filesystem::exists(o.scene.shape, ec)) throw Error(o.scene.shape + ": no such file");
+    if (fromFile) requireInputFile(o.scene.shape);
     std::filesystem::create_directories(o.outputDir, ec);
     if (ec || !std::filesystem::is_directory(o.outputDir, ec))
         throw Error(o.outputDir + ": cannot create the output folder" + (ec ? " (" + ec.message() + ")" : ""));

@@ -104,6 +104,8 @@ void runCompare(const CLI::App& cmd, const CompareOptions& o)
     memoryBudget(o.maxMemory)
         .require(uint64_t(width) * uint64_t(height) * sizeof(Vec4) * 4, "two images and their composite");
 
+    requireInputFile(o.inputA);
+    requireInputFile(o.inputB);
     const Source a = load(o.inputA, o.backendA, o), b = load(o.inputB, o.backendB, o);
     // One camera for both: framed on the union of their bounds.
     const DVec3 lo = glm::min(a.lo, b.lo), hi = glm::max(a.hi, b.hi);

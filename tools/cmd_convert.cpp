@@ -121,11 +121,11 @@ void runConvert(const CLI::App& cmd, const ConvertOptions& o)
         throw UsageError(o.output + ": the extension belongs to the '" +
                          BackendRegistry::global().byExtension(o.output)->name + "' backend, not '" + target.name +
                          "'");
-    checkWritable(o.output);
+    requireOutputFile(o.output);
     refuseToClobber(o.noClobber, o.output);
     refuseToClobber(o.noClobber, o.statsJson);
+    requireInputFile(o.input);
     std::error_code ec;
-    if (!std::filesystem::exists(o.input, ec)) throw Error(o.input + ": no such file");
     if (std::filesystem::exists(o.output, ec) && std::filesystem::equivalent(o.input, o.output, ec))
         throw UsageError("input and output are the same file");
 

@@ -47,7 +47,7 @@ void runGenerate(const CLI::App& cmd, const GenerateOptions& o)
     if (res < 1 || res > kMaxResolution)
         throw Error(detail::concat(o.scene.sceneFile, ": the resolution must be 1..", kMaxResolution, ", got ", res));
     const BackendEntry& backend = chooseBackend(o.backend, o.output);
-    checkWritable(o.output);
+    requireOutputFile(o.output);
     refuseToClobber(o.noClobber, o.output);
     refuseToClobber(o.noClobber, o.statsJson);
 

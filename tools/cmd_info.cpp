@@ -46,7 +46,7 @@ Statistics meshStatistics(const std::string& path, double& loadMs)
     s.add("closed", closed.problem().empty());
     s.add("closed_reason", closed.problem().empty() ? "every edge is shared by two consistently oriented triangles "
                                                       "(convert --solid works)"
-                                                    : closed.problem());
+                                                    : closed.problemWithExamples());
     for (const std::string& w : mesh.warnings) s.add("warning", w);
     return s;
 }
@@ -54,6 +54,7 @@ Statistics meshStatistics(const std::string& path, double& loadMs)
 void runInfo(const CLI::App& cmd, const InfoOptions& o)
 {
     checkFlags(cmd, inputFacets(o.input), "describing " + describeInput(o.input));
+    requireInputFile(o.input);
     if (isMeshFile(o.input)) {
         double loadMs = 0.0;
         Statistics s = meshStatistics(o.input, loadMs);

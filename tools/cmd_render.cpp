@@ -146,6 +146,7 @@ void runRender(const CLI::App& cmd, const RenderOptions& o)
     const MemoryBudget budget = memoryBudget(o.maxMemory);
     budget.require(uint64_t(width) * uint64_t(height) * (sizeof(Vec4) + (o.heatmap.empty() ? 0 : 4)),
                    detail::concat("a ", width, "x", height, " image"));
+    requireInputFile(o.input);
     if (mesh) {
         renderMesh(o);
         return;

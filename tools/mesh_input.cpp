@@ -35,14 +35,21 @@ std::unique_ptr<Volume> voxelizeMeshFile(const std::string& path, const MeshVoxe
                         double(grid.extent.dim(1)) * double(grid.extent.dim(2)) +
                         double(grid.extent.dim(0)) * double(grid.extent.dim(2));
     memoryBudget(o.maxMemory)
-        .require(
-            uint64_t(area * 2.0 * 48.0) + target.estimateBytes(grid.extent, uint64_t(area * 2.0)),
-            detail::concat("voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x", grid.extent.dim(2)));
+        .require(uint64_t(area * 2.0 * 48.0) + target.estimateBytes(grid.extent, uint64_t(area * 2.0)),
+                 detail::concat(path, ": voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
+                                grid.extent.dim(2)));
     VoxelizeStats vs;
     if (o.solid && o.thin) throw UsageError("--thin is a surface mode; --solid fills the interior: choose one");
-    const std::vector<VoxelRecord> voxels =
-        o.solid ? voxelizeSolid(mesh, grid, &vs, o.threads)
-                : voxelizeSurface(mesh, grid, &vs, o.threads, o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative);
+    std::vector<VoxelRecord> voxels;
+    try {
+        voxels = o.solid ? voxelizeSolid(mesh, grid, &vs, o.threads)
+                         : voxelizeSurface(mesh, grid, &vs, o.threads,
+                                           o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative);
+    } catch (const Interrupted&) {
+        throw;
+    } catch (const Error& e) {
+        throw Error(path + ": " + e.what());
+    }
     if (vs.zeroAreaTriangles > 0)
         std::fprintf(stderr,
                      "vdbvox: warning: %s: %llu of %llu triangles have no area at a voxel of %g (slivers, or "

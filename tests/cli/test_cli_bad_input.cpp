@@ -47,7 +47,12 @@ const BadCase kBadCases[] = {
     {"UnknownParameter", "generate sphere -o s.vxd --param height=1", 2, "valid: center, radius"},
     {"NoBackendForExtension", "generate sphere -o s.unknown", 2, "--backend"},
     {"GenerateFolderMissing", "generate sphere -o nowhere/s.vxd --res 8", 1, "does not exist"},
-    {"InfoNotAVoxelFile", "info log-free.txt", 1, "not a voxel file"},
+    {"InfoNotAVoxelFile", "info log-free.txt", 1,
+     "log-free.txt: not a format vdbvox reads, expected a voxel file (.vxd"},
+    {"InputIsAFolder", "info folder.vxd", 1,
+     "folder.vxd: is a folder, expected a voxel file (.vxd .binvox .vox .mxo .vdb .nvdb) or a mesh (.obj .ply .off "
+     ".stl)"},
+    {"ConvertInputIsAFolder", "convert folder.obj x.mxo", 1, "folder.obj: is a folder, expected a voxel file"},
     {"ConvertNvdbNeedsVdb", "convert {{VXD}} x.nvdb --backend octree", 2, ".nvdb files hold NanoVDB"},
     {"ConvertSameFile", "convert {{VXD}} ./good.vxd", 2, "same file"},
     {"ConvertExtensionMismatch", "convert {{VXD}} x.mxo --backend vdb", 2, "belongs to the 'octree' backend"},
@@ -56,7 +61,9 @@ const BadCase kBadCases[] = {
     {"MeshWithoutMeshBackend", "render m.obj -o a.png", 2, "render it with --backend mesh"},
     {"SolidNeedsAMesh", "convert {{VXD}} x.mxo --solid", 2, "--solid applies to mesh input"},
     {"ThinAndSolid", "convert m.obj x.mxo --thin --solid", 2, "--thin is a surface mode"},
-    {"SolidOpenMesh", "convert open.obj x.mxo --solid", 1, "3 boundary edges"},
+    {"SolidOpenMesh", "convert open.obj x.mxo --solid", 1,
+     "open.obj: the mesh does not bound a volume (3 boundary edges (e.g. the edges (0,0,0)-(1,0,0), (0,0,0)-(0,1,0), "
+     "(1,0,0)-(0,1,0))"},
     {"UnknownNormals", "render {{VXD}} -o a.png --normals bumpy", 2, "--normals must be 'face' or 'gradient'"},
     {"NegativeOrtho", "render {{VXD}} -o a.png --ortho -1", 2, "--ortho must be >= 0 (0 = perspective), got -1"},
     {"NoClobberRender", "render {{VXD}} -o log-free.txt.png --no-clobber", 1, "--no-clobber refuses"},
@@ -130,7 +137,10 @@ const BadCase kBadCases[] = {
     {"NaNVertex", "convert nan.obj x.mxo", 1, "nan.obj:2: y is not finite ('nan')"},
     {"InfiniteStlVertex", "convert inf.stl x.mxo", 1, "inf.stl:4: x is not finite"},
     {"ForgedOffCount", "info forged.off", 1, "forged.off:3: file ends after 1 of 2000000000 vertices"},
-    {"OutputIsAFolder", "generate sphere --res 8 -o folder.vxd", 1, "folder.vxd: is a folder, expected a file name"},
+    {"OutputIsAFolder", "generate sphere --res 8 -o folder.vxd", 1,
+     "folder.vxd: is a folder; name a file in it, whose extension picks the format: a voxel file (.vxd .binvox .vox "
+     ".mxo .vdb .nvdb) or a mesh (.obj .ply)"},
+    {"ConvertOutputIsAFolder", "convert m.obj folder.vxd", 1, "folder.vxd: is a folder; name a file in it"},
     {"ImageOutputIsAFolder", "render {{VXD}} -o folder.png", 1, "folder.png: is a folder"},
     {"MeshOutputIsAFolder", "convert {{VXD}} folder.obj", 1, "folder.obj: is a folder"},
     // Not an error: the mesh still converts, with the material's Kd colour and a warning.

@@ -96,8 +96,7 @@ openvdb::Int32Grid::Ptr importForeignGrid(const openvdb::GridBase::Ptr& grid, co
 {
     const std::string type = grid->valueType();
     if (type == "ptdataidx32" || type == "ptdataidx64")
-        throw Error(where + " holds point data (OpenVDB points), not voxels; vdbvox does not voxelize points — "
-                            "pick a voxel grid with --grid");
+        throw Error(where + " holds point data (OpenVDB points), not voxels; vdbvox does not voxelize points");
     const bool levelSet = grid->getGridClass() == openvdb::GRID_LEVEL_SET;
     openvdb::Int32Grid::Ptr out;
     FogImport fog;

@@ -533,6 +533,20 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
         VDBVOX_CHECK(chosen, path, ": no grid named '", options.gridName, "' (the file holds ", names, ")");
     }
     const std::string where = path + ": grid '" + chosen->getName() + "'";
+    const std::string type = chosen->valueType();
+    if (type == "ptdataidx32" || type == "ptdataidx64") {
+        // --grid helps only when the file has a grid that is not points.
+        std::string voxelGrids;
+        for (size_t i = 0; i < grids->size(); ++i) {
+            const std::string t = (*grids)[i]->valueType();
+            if (t != "ptdataidx32" && t != "ptdataidx64")
+                voxelGrids += (voxelGrids.empty() ? "" : ", ") + std::string("'") + (*grids)[i]->getName() + "'";
+        }
+        throw Error(where + " holds point data (OpenVDB points), not voxels, and vdbvox does not voxelize points: " +
+                    (voxelGrids.empty() ? std::string("the file has no voxel grid; rasterize the points into a "
+                                                      "volume first (e.g. OpenVDB's points-to-volume tools)")
+                                        : "pick a voxel grid with --grid (" + voxelGrids + ")"));
+    }
     // A colour grid beside a fog: Cd (Houdini's name, and ours) or color, on
     // the same transform.
     openvdb::Vec3SGrid::Ptr colours;

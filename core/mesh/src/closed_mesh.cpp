@@ -24,6 +24,17 @@ std::string ClosedMeshCheck::problem() const
     return s;
 }
 
+std::string ClosedMeshCheck::problemWithExamples() const
+{
+    std::string s = problem();
+    if (s.empty() || examples.empty()) return s;
+    auto point = [](const DVec3& p) { return detail::concat("(", p.x, ",", p.y, ",", p.z, ")"); };
+    s += examples.size() == 1 ? " (the edge " : " (e.g. the edges ";
+    for (size_t i = 0; i < examples.size(); ++i)
+        s += (i ? ", " : "") + point(examples[i][0]) + "-" + point(examples[i][1]);
+    return s + ")";
+}
+
 ClosedMeshCheck checkClosedMesh(const Mesh& mesh)
 {
     // Weld by exact position so that split vertices do not look like holes.
@@ -50,11 +61,23 @@ ClosedMeshCheck checkClosedMesh(const Mesh& mesh)
             u.forward += forward ? 1 : 0;
         }
     ClosedMeshCheck c;
+    std::vector<uint64_t> offending;
     for (const auto& [edge, u] : uses) {
+        const bool bad = u.total != 2 || u.forward != 1;
         if (u.total == 1) ++c.boundaryEdges;
         else if (u.total > 2) ++c.nonManifoldEdges;
         else if (u.forward != 1) ++c.inconsistentEdges; // both uses in the same direction
+        if (bad) offending.push_back(edge);
     }
+    // The examples in welded-vertex order (the order of first appearance in
+    // the file), independent of the hash map's iteration order.
+    constexpr size_t kExamples = 3;
+    const size_t n = std::min(kExamples, offending.size());
+    std::partial_sort(offending.begin(), offending.begin() + std::ptrdiff_t(n), offending.end());
+    std::vector<DVec3> welded(weld.size());
+    for (const auto& [p, i] : weld) welded[i] = DVec3(p[0], p[1], p[2]);
+    for (size_t i = 0; i < n; ++i)
+        c.examples.push_back({welded[size_t(offending[i] >> 32)], welded[size_t(offending[i] & 0xffffffffu)]});
     return c;
 }
 

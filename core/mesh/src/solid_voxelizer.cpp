@@ -47,7 +47,7 @@ std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& pl
 {
     const Stopwatch sw;
     const ClosedMeshCheck closed = checkClosedMesh(mesh);
-    VDBVOX_CHECK(closed.problem().empty(), "the mesh does not bound a volume (", closed.problem(),
+    VDBVOX_CHECK(closed.problem().empty(), "the mesh does not bound a volume (", closed.problemWithExamples(),
                  "), so it has no inside to fill; use the surface voxelization instead");
     const Transform& xform = placement.xform;
     const CoordBBox& ext = placement.extent;

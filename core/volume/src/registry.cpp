@@ -124,14 +124,21 @@ std::unique_ptr<Volume> BackendRegistry::open(const std::string& path, const Ope
 {
     std::error_code ec;
     VDBVOX_CHECK(std::filesystem::exists(path, ec), path, ": no such file");
+    if (std::filesystem::is_directory(path, ec))
+        throw Error(path + ": is a folder, expected a voxel file (" + joinNames(extensions()) + ")");
     const BackendEntry* e = forFile(path);
-    if (!e || !e->open) {
-        std::string exts;
-        for (const auto& entry : mEntries)
-            for (const auto& x : entry.extensions) exts += (exts.empty() ? "" : ", ") + x;
-        throw Error(path + ": not a voxel file any backend reads (known formats: " + exts + ")");
-    }
+    if (!e || !e->open)
+        throw Error(path + ": not a voxel file any backend reads (known formats: " + joinNames(extensions()) + ")");
     return e->open(path, options);
+}
+
+std::vector<std::string> BackendRegistry::extensions() const
+{
+    std::vector<std::string> out;
+    for (const auto& entry : mEntries)
+        for (const auto& x : entry.extensions)
+            if (std::find(out.begin(), out.end(), x) == out.end()) out.push_back(x);
+    return out;
 }
 
 BackendEntry fileFormatEntry(

@@ -133,6 +133,9 @@ TEST(VdbImport, PointDataIsRefusedWithASentence)
     REQUIRE_SHARED(path, "vdb/cortex_points.vdb");
     const std::string msg = loadError(path);
     EXPECT_NE(msg.find("point data"), std::string::npos) << msg;
+    // The file holds points only: --grid would not help, so it is not offered.
+    EXPECT_EQ(msg.find("--grid"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("has no voxel grid"), std::string::npos) << msg;
 }
 
 TEST(VdbImport, DamagedFilesAreClearErrors)

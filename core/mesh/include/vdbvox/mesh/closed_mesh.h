@@ -8,8 +8,10 @@
 
 #include "vdbvox/mesh/mesh.h"
 
+#include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace vdbvox {
 
@@ -20,8 +22,13 @@ struct ClosedMeshCheck {
     /// Edges whose two triangles run along them in the same direction: the
     /// neighbours' windings disagree, so "inside" is not defined consistently.
     uint64_t inconsistentEdges = 0;
+    /// A few of the offending edges (their end points), the first in
+    /// position order, so a message can say where the holes are.
+    std::vector<std::array<DVec3, 2>> examples;
     /// "223 boundary edges, 4 non-manifold edges, 2 inconsistently oriented edges" or "".
     std::string problem() const;
+    /// problem() and where: "... (e.g. edges (0,0,0)-(1,0,0), (1,0,0)-(1,1,0))".
+    std::string problemWithExamples() const;
 };
 /// Counts edge uses by vertex position (so unwelded duplicates do not count as holes).
 ClosedMeshCheck checkClosedMesh(const Mesh& mesh);

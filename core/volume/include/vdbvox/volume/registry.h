@@ -58,6 +58,8 @@ public:
     /// byName, throwing a UsageError that lists the known names when absent.
     const BackendEntry& require(const std::string& name) const;
     std::vector<std::string> names() const;
+    /// Every file extension some entry reads, in registration order (".vxd", ...).
+    std::vector<std::string> extensions() const;
 
     /// Opens `path` with the backend that reads it; throws with the list of formats otherwise.
     std::unique_ptr<Volume> open(const std::string& path, const OpenOptions& options = {}) const;
