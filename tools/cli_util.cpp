@@ -175,6 +175,14 @@ void requireOutputFile(const std::string& path)
     checkWritable(path);
 }
 
+Transform unitCubeTransform(const Transform& xform, const WorldBox& box)
+{
+    const DVec3 centre = (box.lo + box.hi) * 0.5;
+    const DVec3 size = box.hi - box.lo;
+    const double half = std::max(0.5 * std::max({size.x, size.y, size.z}), 1e-300);
+    return Transform(xform.voxelSize() / half, (xform.origin() - centre) / half);
+}
+
 uint32_t inputFacets(const std::string& path)
 {
     if (isMeshFile(path)) return kMeshInput;

@@ -5,6 +5,7 @@
 
 #include "vdbvox/render/light.h"
 #include "vdbvox/base/math.h"
+#include "vdbvox/base/transform.h"
 #include "vdbvox/volume/registry.h"
 #include "vdbvox/base/statistics.h"
 #include "vdbvox/base/memory_budget.h"
@@ -67,6 +68,10 @@ void requireInputFile(const std::string& path, bool meshes = true);
 /// An output file name a command writes: in an existing folder and not a
 /// folder itself; the error lists the extensions that pick the format.
 void requireOutputFile(const std::string& path);
+
+/// The cube around `box` (its centre, its longest side) mapped onto world
+/// [-1,1]^3: `xform` moved and scaled so that a volume there fills it.
+Transform unitCubeTransform(const Transform& xform, const WorldBox& box);
 
 /// The flag facets (flag_rules.h) of an input file: a mesh, a voxel file, a .vdb.
 uint32_t inputFacets(const std::string& path);

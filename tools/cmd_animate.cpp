@@ -90,12 +90,7 @@ std::unique_ptr<Volume> loadSource(const AnimateOptions& o, const BackendEntry& 
         }
     }
     if (volume->activeVoxelCount() == 0) throw Error(path + ": the volume holds no voxels: nothing to animate");
-    const WorldBox box = volume->worldBounds();
-    const DVec3 centre = (box.lo + box.hi) * 0.5;
-    const DVec3 size = box.hi - box.lo;
-    const double half = 0.5 * std::max({size.x, size.y, size.z});
-    const Transform& t = volume->transform();
-    volume->setTransform(Transform(t.voxelSize() / half, (t.origin() - centre) / half));
+    volume->setTransform(unitCubeTransform(volume->transform(), volume->worldBounds()));
     return volume;
 }
 

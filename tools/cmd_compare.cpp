@@ -1,7 +1,9 @@
 // cmd_compare.cpp — `vdbvox compare A B`: renders two sources (voxel files in
 // their own or a chosen backend, or a mesh through the Embree baseline) with
 // one camera and one set of lights, writes them side by side, and reports
-// PSNR, the fraction of differing pixels and both timings.  Runs on: host.
+// PSNR, the fraction of differing pixels and both timings.  Sources whose
+// world bounds differ (a .vox has no voxel size) are warned about, or with
+// --align each is framed in its own bounds.  Runs on: host.
 #include "cli_util.h"
 #include "commands.h"
 #include "flag_rules.h"
@@ -37,6 +39,7 @@ struct CompareOptions {
     std::string statsJson;
     std::string maxMemory;
     bool noClobber = false;
+    bool align = false;
     OpenOptions openOptions;
     ViewOptions view;
 };
@@ -58,8 +61,14 @@ Source load(const std::string& path, const std::string& backend, const CompareOp
             throw UsageError(path + " is a mesh: it is compared through the Embree baseline (backend 'mesh'), not '" +
                              backend + "'; voxelize it first with vdbvox convert");
         s.mesh = std::make_unique<Mesh>(loadMesh(path));
-        s.embree = std::make_unique<EmbreeRenderer>(*s.mesh);
         s.mesh->bounds(s.lo, s.hi);
+        if (o.align) {
+            // The cube around the mesh onto [-1,1]^3, as for volumes below.
+            const Transform unit = unitCubeTransform(Transform(1.0, DVec3(0.0)), {s.lo, s.hi});
+            for (DVec3& p : s.mesh->positions) p = unit.indexToWorld(p);
+            s.mesh->bounds(s.lo, s.hi);
+        }
+        s.embree = std::make_unique<EmbreeRenderer>(*s.mesh);
         s.label = path + " (mesh, Embree)";
         return s;
     }
@@ -72,11 +81,26 @@ Source load(const std::string& path, const std::string& backend, const CompareOp
                      "converting " + path + " to the " + target.name + " backend");
         s.volume = convertVolume(*s.volume, target);
     }
+    if (o.align) s.volume->setTransform(unitCubeTransform(s.volume->transform(), s.volume->worldBounds()));
     const WorldBox box = s.volume->worldBounds();
     s.lo = box.lo;
     s.hi = box.hi;
     s.label = path + " (" + s.volume->backendName() + ")";
     return s;
+}
+
+/// Whether two sources sit in different places or at different scales: a
+/// corner of their boxes further apart than 1% of the larger diagonal.
+bool boundsDiffer(const Source& a, const Source& b)
+{
+    const double scale = std::max(glm::length(a.hi - a.lo), glm::length(b.hi - b.lo));
+    const double apart = std::max(glm::length(a.lo - b.lo), glm::length(a.hi - b.hi));
+    return apart > 0.01 * scale;
+}
+
+std::string boxText(const Source& s)
+{
+    return detail::concat("[", s.lo.x, ",", s.lo.y, ",", s.lo.z, "]..[", s.hi.x, ",", s.hi.y, ",", s.hi.z, "]");
 }
 
 RenderResult renderSource(const Source& s, const RenderSettings& settings)
@@ -110,6 +134,14 @@ void runCompare(const CLI::App& cmd, const CompareOptions& o)
     // One camera for both: framed on the union of their bounds.
     const DVec3 lo = glm::min(a.lo, b.lo), hi = glm::max(a.hi, b.hi);
     Statistics notes;
+    if (!o.align && boundsDiffer(a, b)) {
+        const std::string warning =
+            "the sources' world bounds differ (" + boxText(a) + " and " + boxText(b) +
+            "), so the images compare placement as well as voxels; --align frames each in its own bounds";
+        std::fprintf(stderr, "vdbvox: warning: %s\n", warning.c_str());
+        notes.add("warning", warning);
+    }
+    if (o.align) notes.add("aligned", "each source's bounds framed as world [-1,1]^3");
     const RenderSettings settings = makeRenderSettings(o.view, lo, hi, notes);
     const RenderResult ra = renderSource(a, settings), rb = renderSource(b, settings);
     const ImageDifference diff = compareImages(ra.image, rb.image);
@@ -164,7 +196,10 @@ void addCompareCommand(CLI::App& app)
     addInputOptions(*cmd, o->openOptions);
     addMemoryOption(*cmd, o->maxMemory);
     addNoClobberOption(*cmd, o->noClobber);
-    for (const char* flag : {"a", "b", "--output", "--backend-a", "--backend-b", "--stats-json"})
+    cmd->add_flag("--align", o->align,
+                  "frame each source in its own bounds (the cube around each mapped onto world [-1,1]^3, where "
+                  "--camera and --look-at then are), for sources placed or scaled differently");
+    for (const char* flag : {"a", "b", "--output", "--backend-a", "--backend-b", "--stats-json", "--align"})
         flagRules(*cmd).always(flag);
     cmd->callback([cmd, o] { runCompare(*cmd, *o); });
 }

@@ -132,3 +132,28 @@ TEST(CliResults, AnimateEditsFilesIntoANewFolder)
         EXPECT_FALSE(vdbvox::test::readFile(dir.file(out + "/frame.gif")).empty());
     }
 }
+
+// A .vox has no voxel size: compared with the .mxo it came from, the two sit
+// in different places.  compare says so; --align frames each in its own
+// bounds, and the voxels are then the same image.
+TEST(CliResults, CompareWarnsWhenBoundsDifferAndAlignFramesEach)
+{
+    vdbvox::test::TempDir dir;
+    writeSphereObj(dir.file("ball.obj"));
+    ASSERT_EQ(runTool("convert ball.obj ball.mxo --res 32", dir).exitCode, 0);
+    ASSERT_EQ(runTool("convert ball.mxo ball.vox", dir).exitCode, 0);
+    const RunResult plain = runTool("compare ball.mxo ball.vox -o c.png --size 96x64 --stats-json c.json", dir);
+    ASSERT_EQ(plain.exitCode, 0) << plain.output;
+    EXPECT_NE(plain.output.find("warning: the sources' world bounds differ"), std::string::npos) << plain.output;
+    const nlohmann::json unaligned = nlohmann::json::parse(vdbvox::test::readFile(dir.file("c.json")));
+    ASSERT_TRUE(unaligned["psnr_db"].is_number());
+    EXPECT_LT(unaligned["psnr_db"].get<double>(), 30.0);
+
+    const RunResult aligned =
+        runTool("compare ball.mxo ball.vox -o a.png --size 96x64 --align --stats-json a.json", dir);
+    ASSERT_EQ(aligned.exitCode, 0) << aligned.output;
+    EXPECT_EQ(aligned.output.find("bounds differ"), std::string::npos) << aligned.output;
+    const nlohmann::json j = nlohmann::json::parse(vdbvox::test::readFile(dir.file("a.json")));
+    EXPECT_EQ(j["psnr_db"], "inf") << "the same voxels, each framed in its own bounds";
+    EXPECT_EQ(j["differing_pixels"].get<double>(), 0.0);
+}

@@ -332,6 +332,10 @@ Mesh loadOff(const std::string& path)
         }
     }
     std::vector<uint32_t> poly;
+    // Face colours (after the indices, as OFF allows: r g b [a], integers
+    // 0..255 or decimals 0..1) become one flat material per colour.
+    std::map<uint32_t, int32_t> materialOfColour;
+    bool warnedColourMap = false;
     for (long long i = 0; i < nf; ++i) {
         if (!nextLine(ss)) failAt(path, lineNo, detail::concat("file ends after ", i, " of ", nf, " faces"));
         long long n = 0;
@@ -344,7 +348,42 @@ Mesh loadOff(const std::string& path)
                 failAt(path, lineNo, detail::concat("vertex index ", idx, " is out of range 0..", nv - 1));
             poly.push_back(uint32_t(idx));
         }
-        addPolygon(m, poly, -1);
+        std::vector<std::string> colour;
+        for (std::string token; ss >> token;) colour.push_back(token);
+        int32_t material = -1;
+        if (colour.size() == 3 || colour.size() == 4) {
+            const bool bytes = std::all_of(colour.begin(), colour.end(), [](const std::string& t) {
+                return t.find_first_not_of("0123456789") == std::string::npos;
+            });
+            uint8_t c[4] = {0, 0, 0, 255};
+            for (size_t k = 0; k < colour.size(); ++k) {
+                const double v = parseNumber(colour[k], path, lineNo, "a face colour component");
+                if (v < 0.0 || v > (bytes ? 255.0 : 1.0))
+                    failAt(path, lineNo,
+                           detail::concat("face colour component ", colour[k], " is outside ",
+                                          bytes ? "0..255 (integers)" : "0..1 (decimals)"));
+                c[k] = uint8_t(std::lround(bytes ? v : v * 255.0));
+            }
+            const Rgba8 rgba(c[0], c[1], c[2], std::max<uint8_t>(c[3], 1));
+            auto [it, added] = materialOfColour.emplace(rgba.packed(), int32_t(m.materials.size()));
+            if (added) {
+                Material mat;
+                mat.name = detail::concat("off_face_", int(c[0]), "_", int(c[1]), "_", int(c[2]), "_", int(c[3]));
+                mat.diffuse = rgba;
+                m.materials.push_back(mat);
+            }
+            material = it->second;
+        } else if (colour.size() == 1 && !warnedColourMap) {
+            m.warnings.push_back(detail::concat(path, ":", lineNo,
+                                                ": face colours given as colour-map indices are not supported "
+                                                "(using the default colour)"));
+            warnedColourMap = true;
+        } else if (colour.size() == 2 || colour.size() > 4) {
+            failAt(path, lineNo,
+                   detail::concat("after its ", n, " vertex indices a face takes a colour (r g b [a]), got ",
+                                  colour.size(), " more values"));
+        }
+        addPolygon(m, poly, material);
     }
     return m;
 }

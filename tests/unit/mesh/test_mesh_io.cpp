@@ -55,6 +55,39 @@ TEST(MeshIo, ObjPolygonsNegativeIndicesContinuationsAndMaterials)
     EXPECT_EQ(m.triangles[2], (std::array<uint32_t, 3>{0, 2, 3}));
 }
 
+// OFF lets a face carry its colour after the vertex indices: integers 0..255
+// or decimals 0..1, with or without alpha.  Each becomes a flat material, and
+// the voxels of that face take it.
+TEST(MeshIo, OffFaceColoursAreReadAndVoxelized)
+{
+    test::TempDir dir;
+    std::ofstream(dir.file("c.off")) << "OFF\n5 3 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n"
+                                        "4 0 1 2 3 255 0 0\n"       // a red quad, bytes
+                                        "3 0 1 4 0.0 0.5 1.0 1.0\n" // decimals with alpha
+                                        "3 0 3 4\n";                // no colour
+    const Mesh m = loadMesh(dir.file("c.off"));
+    ASSERT_EQ(m.triangles.size(), 4u);
+    ASSERT_EQ(m.materials.size(), 2u);
+    EXPECT_EQ(m.materials[size_t(m.triangleMaterial[0])].diffuse, Rgba8(255, 0, 0, 255));
+    EXPECT_EQ(m.triangleMaterial[1], m.triangleMaterial[0]) << "both halves of the quad";
+    EXPECT_EQ(m.materials[size_t(m.triangleMaterial[2])].diffuse, Rgba8(0, 128, 255, 255));
+    EXPECT_EQ(m.triangleMaterial[3], -1);
+
+    // The z = 0 quad's voxels are red, the y = 0 triangle's above it blue-ish.
+    const GridPlacement grid = placeGrid(m, 10, 0.0, 0);
+    std::map<uint32_t, int> colours;
+    for (const VoxelRecord& v : voxelizeSurface(m, grid, nullptr, 1, SurfaceMode::Thin)) ++colours[v.value.packed()];
+    EXPECT_GT(colours[Rgba8(255, 0, 0, 255).packed()], 20);
+    EXPECT_GT(colours[Rgba8(0, 128, 255, 255).packed()], 5);
+
+    std::ofstream(dir.file("bad.off")) << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 300 0 0\n";
+    EXPECT_NE(errorOf(dir.file("bad.off")).find("bad.off:6: face colour component 300 is outside 0..255"),
+              std::string::npos)
+        << errorOf(dir.file("bad.off"));
+    std::ofstream(dir.file("extra.off")) << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 1 2\n";
+    EXPECT_NE(errorOf(dir.file("extra.off")).find("takes a colour (r g b [a]), got 2 more values"), std::string::npos);
+}
+
 TEST(MeshIo, ErrorsNameTheFileAndLine)
 {
     test::TempDir dir;
