@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # scripts/demo.sh — the README's main command: set up and build (idempotent),
-# then run the main job on the built-in scene: out/demo.png, out/demo.vxd and
-# out/demo-stats.json, with the statistics printed.  Extra arguments go to
-# `vdbvox demo` (e.g. --backend dense --res 256 --size 1920x1080).
+# then run the main job on the built-in scene: built in every backend and
+# rendered with each (the images must match), one table of what each costs,
+# and out/demo.png, out/demo.mxo and out/demo-stats.json.  Extra arguments go
+# to `vdbvox demo` (e.g. --backend vdb --res 256 --size 1920x1080).
 set -euo pipefail
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$repo_root/scripts/setup.sh"

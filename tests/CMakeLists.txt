@@ -73,6 +73,10 @@ vdbvox_build_before(vdbvox_cli_tests vdbvox)
 add_test(NAME client_openvdb_python
          COMMAND ${VDBVOX_PYTHON_SYSTEM} ${PROJECT_SOURCE_DIR}/tests/clients/test_openvdb_client.py $<TARGET_FILE:vdbvox>)
 set_tests_properties(client_openvdb_python PROPERTIES LABELS cli TIMEOUT 120 SKIP_RETURN_CODE 77)
+# Damaged Blosc .vdb files written by the same module: vdbvox refuses, never crashes.
+add_test(NAME client_damaged_vdb
+         COMMAND ${VDBVOX_PYTHON_SYSTEM} ${PROJECT_SOURCE_DIR}/tests/clients/test_damaged_vdb.py $<TARGET_FILE:vdbvox>)
+set_tests_properties(client_damaged_vdb PROPERTIES LABELS cli TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 # GPU tests: their own binary and label; they skip without a CUDA device.
 if(VDBVOX_WITH_CUDA)

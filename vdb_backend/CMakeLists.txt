@@ -4,6 +4,7 @@
 # public headers hide them.
 vdbvox_add_library(vdbvox_vdb
   SOURCES
+    src/vdb_contained_read.cpp
     src/vdb_import.cpp
     src/vdb_mesh.cpp
     src/vdb_volume.cpp

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <sstream>
 
 using vdbvox::test::RunResult;
@@ -155,14 +156,34 @@ TEST(Cli, InfoDescribesMeshes)
     EXPECT_NE(o["mesh"]["closed_reason"].get<std::string>().find("3 boundary edges"), std::string::npos) << o.dump();
 }
 
-TEST(Cli, DemoProducesImageVolumeAndStatistics)
+// The main job shows what the project is for: the scene in every backend,
+// the same image from each, and one table of what each costs.
+TEST(Cli, DemoComparesEveryBackend)
 {
     vdbvox::test::TempDir dir;
     const RunResult r = runTool("demo --res 48 --size 96x54", dir);
     ASSERT_EQ(r.exitCode, 0) << r.output;
-    for (const char* f : {"out/demo.png", "out/demo.vxd", "out/demo-stats.json"})
+    for (const char* f : {"out/demo.png", "out/demo.mxo", "out/demo-stats.json"})
         EXPECT_TRUE(std::filesystem::exists(dir.path() / f)) << f;
-    EXPECT_NE(r.output.find("rays_per_second"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("backend      voxels       memory    B/voxel   build_ms  render_ms   Mrays/s"),
+              std::string::npos)
+        << r.output;
+    const nlohmann::json j =
+        nlohmann::json::parse(vdbvox::test::readFile((dir.path() / "out/demo-stats.json").string()));
+    std::set<std::string> names;
+    for (const auto& b : j["backends"]) {
+        names.insert(b["backend"].get<std::string>());
+        EXPECT_EQ(b["voxels"], j["volume"]["active_voxels"]) << b.dump();
+        EXPECT_GT(b["memory_bytes"].get<int64_t>(), 0);
+        EXPECT_GT(b["render"]["rays_per_second"].get<double>(), 0.0);
+    }
+    EXPECT_EQ(names, (std::set<std::string>{"dense", "octree", "vdb"}));
+    EXPECT_EQ(j["render"]["identical_across_backends"], true);
+    EXPECT_GT(j["render"]["brick_bytes"].get<int64_t>(), 0) << "the octree's render uses its acceleration";
+    // --backend picks the file that is saved.
+    const RunResult dense = runTool("demo --res 16 --size 32x18 --backend dense --out-dir d", dir);
+    ASSERT_EQ(dense.exitCode, 0) << dense.output;
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / "d/demo.vxd"));
 }
 
 TEST(Cli, GenerateFromSceneFileAndShapeSpecs)

@@ -1,6 +1,7 @@
 // fuzz_target.cpp — one libFuzzer entry point per loader vdbvox owns: OBJ,
 // MTL, PLY, OFF, STL, .mxo, .vxd (the raw dense header and payload), .binvox,
-// .vox and the CSG scene file.  The build compiles this file once per target
+// .vox and the CSG scene file — and .vdb, OpenVDB's reader behind our
+// containment (only that target links the OpenVDB backend).  The build compiles this file once per target
 // with VDBVOX_FUZZ_TARGET set to its name (tests/fuzz/CMakeLists.txt).
 //
 // Runs on: host, single input at a time.  Each input is written to a
@@ -15,6 +16,9 @@
 #include "vdbvox/base/error.h"
 #include "vdbvox/mesh/mesh.h"
 #include "vdbvox/octree/octree_volume.h"
+#if defined(VDBVOX_FUZZ_VDB)
+#include "vdbvox/vdb/vdb_volume.h"
+#endif
 #include "vdbvox/volume/registry.h"
 #include "vdbvox/mesh/voxelizer.h"
 #include "vdbvox/mesh/mesh_io.h"
@@ -138,6 +142,9 @@ void runOne(const uint8_t* raw, size_t rawSize)
 extern "C" int LLVMFuzzerInitialize(int*, char***)
 {
     registerOctreeBackend(BackendRegistry::global()); // .mxo, and the storage of .binvox/.vox
+#if defined(VDBVOX_FUZZ_VDB)
+    registerVdbBackend(BackendRegistry::global());
+#endif
     return 0;
 }
 

@@ -10,6 +10,7 @@
 #include "vdbvox/formats/magicavoxel.h"
 #include "vdbvox/mesh/mesh_export.h"
 #include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/vdb/vdb_volume.h"
 #include "vdbvox/volume/registry.h"
 #include "vdbvox/mesh/mesh_io.h"
 #include "vdbvox/procedural/shapes.h"
@@ -47,13 +48,15 @@ int main(int argc, char** argv)
     DenseVolume dense(CoordBBox::fromDim(12, 10, 8), Transform(0.25, DVec3(-1.5, -1.25, -1.0)));
     generateInto(dense, *makeShape("torus", parseShapeParams("major=0.8,minor=0.3")), Rgba8(200, 100, 50, 255));
     dense.setVoxel(Coord(0, 0, 0), Rgba8(1, 2, 3, 40));
-    for (const char* t : {"vxd", "mxo", "binvox", "vox", "obj", "ply", "off", "stl", "mtl", "scene"})
+    for (const char* t : {"vxd", "mxo", "binvox", "vox", "obj", "ply", "off", "stl", "mtl", "scene", "vdb"})
         fs::create_directories(out / t);
     dense.save((out / "vxd" / "torus.vxd").string());
     const auto tree = convertVolume(dense, *BackendRegistry::global().byName("octree"));
     tree->save((out / "mxo" / "torus.mxo").string());
     writeBinvox(dense, (out / "binvox" / "torus.binvox").string());
     writeMagicaVoxel(dense, (out / "vox" / "torus.vox").string());
+    registerVdbBackend(BackendRegistry::global());
+    convertVolume(dense, *BackendRegistry::global().byName("vdb"))->save((out / "vdb" / "torus.vdb").string());
     const Mesh blocky = blockyMesh(dense);
     writeMesh(blocky, (out / "obj" / "blocky.obj").string());
     writeMesh(blocky, (out / "ply" / "blocky-binary.ply").string());
@@ -96,9 +99,9 @@ int main(int argc, char** argv)
 
     // Real files, small enough to mutate quickly.
     if (argc > 2 && fs::is_directory(argv[2])) {
-        const std::map<std::string, std::string> byExtension = {{".obj", "obj"}, {".mtl", "mtl"}, {".ply", "ply"},
-                                                                {".off", "off"}, {".stl", "stl"}, {".binvox", "binvox"},
-                                                                {".vox", "vox"}, {".mxo", "mxo"}, {".vxd", "vxd"}};
+        const std::map<std::string, std::string> byExtension = {
+            {".obj", "obj"},       {".mtl", "mtl"}, {".ply", "ply"}, {".off", "off"}, {".stl", "stl"},
+            {".binvox", "binvox"}, {".vox", "vox"}, {".mxo", "mxo"}, {".vxd", "vxd"}, {".vdb", "vdb"}};
         std::map<std::string, int> taken;
         for (const auto& e : fs::recursive_directory_iterator(argv[2])) {
             if (!e.is_regular_file() || e.file_size() > 64 * 1024) continue;

@@ -1,6 +1,7 @@
 // vdb_volume.cpp — VdbVolume on an openvdb::Int32Grid; the NanoVDB view;
 // .vdb/.nvdb files (host).
 #include "vdb_impl.h"
+#include "vdb_contained_read.h"
 
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
@@ -482,15 +483,9 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
     std::error_code ec;
     VDBVOX_CHECK(std::filesystem::exists(path, ec), path, ": no such file");
     VDBVOX_CHECK(isVdbFile(path), path, ": not an OpenVDB file (the first 8 bytes are not the VDB magic number)");
-    openvdb::GridPtrVecPtr grids;
-    try {
-        openvdb::io::File file(path);
-        file.open();
-        grids = file.getGrids();
-        file.close();
-    } catch (const std::exception& e) {
-        throw Error(path + ": cannot read the .vdb (" + e.what() + "); the file may be truncated or corrupted");
-    }
+    // In a child process: a damaged file that makes OpenVDB abort must not
+    // take the caller with it (vdb_contained_read.h).
+    const openvdb::GridPtrVecPtr grids = readVdbGridsContained(path);
     VDBVOX_CHECK(grids && !grids->empty(), path, ": the file holds no grids");
 
     std::string names;

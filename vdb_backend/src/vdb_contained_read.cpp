@@ -1,0 +1,204 @@
+// vdb_contained_read.cpp — OpenVDB's reader in a child process (host; POSIX
+// fork, a direct read elsewhere).  See vdb_contained_read.h for why.
+#include "vdb_contained_read.h"
+
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/interrupt.h"
+#include "vdbvox/base/memory_budget.h"
+
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#if !defined(_WIN32)
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#endif
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VDBVOX_HAS_ASAN 1
+#endif
+#endif
+#ifndef VDBVOX_HAS_ASAN
+#define VDBVOX_HAS_ASAN 0
+#endif
+
+namespace vdbvox {
+
+namespace {
+
+openvdb::GridPtrVecPtr readDirectly(const std::string& path)
+{
+    openvdb::io::File file(path);
+    file.open(/*delayLoad=*/false);
+    openvdb::GridPtrVecPtr grids = file.getGrids();
+    file.close();
+    return grids;
+}
+
+std::string damagedSentence(const std::string& path, const std::string& why)
+{
+    return path + ": cannot read the .vdb (" + why + "); the file may be truncated or corrupted";
+}
+
+/// OpenVDB's message as one readable line: a damaged name field can put
+/// gigabytes of blanks or binary into it.  Runs of blanks become one, other
+/// control bytes '?', and it stops after 300 characters.
+std::string printable(const std::string& text)
+{
+    constexpr size_t kMax = 300;
+    std::string out;
+    for (size_t i = 0; i < text.size() && out.size() < kMax; ++i) {
+        const unsigned char c = static_cast<unsigned char>(text[i]);
+        if (std::isspace(c)) {
+            if (!out.empty() && out.back() != ' ') out += ' ';
+        } else {
+            out += (c < 32 || c == 127) ? '?' : char(c);
+        }
+    }
+    while (!out.empty() && out.back() == ' ') out.pop_back();
+    if (out.size() >= kMax) out += "...";
+    return out;
+}
+
+#if !defined(_WIN32)
+
+/// A private temporary file name, removed when this goes out of scope.
+class ScratchFile {
+public:
+    ScratchFile()
+    {
+        static std::atomic<unsigned> counter{0};
+        std::error_code ec;
+        std::filesystem::path dir = std::filesystem::temp_directory_path(ec);
+        if (ec) dir = ".";
+        mPath = (dir / ("vdbvox-read-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".vdb")).string();
+    }
+    ~ScratchFile()
+    {
+        std::error_code ec;
+        std::filesystem::remove(mPath, ec);
+    }
+    const std::string& path() const { return mPath; }
+
+private:
+    std::string mPath;
+};
+
+/// The child's side: read, write the scratch copy, report, never return.
+[[noreturn]] void childRead(const std::string& path, const std::string& scratch, int reportFd)
+{
+    // The child's death is the parent's to report: no core file, no
+    // OpenVDB assertion text on the user's terminal, Ctrl-C ends it at once.
+    const struct rlimit noCore = {0, 0};
+    setrlimit(RLIMIT_CORE, &noCore);
+    const int devNull = open("/dev/null", O_WRONLY);
+    if (devNull >= 0) dup2(devNull, STDERR_FILENO);
+    // Default dispositions: a fault ends the child at once, rather than
+    // running a crash handler (a sanitizer's, a fuzzer's) on a damaged heap.
+    for (const int sig : {SIGINT, SIGTERM, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
+#if !defined(__SANITIZE_ADDRESS__) && !VDBVOX_HAS_ASAN
+    // A damaged length field can make OpenVDB allocate gigabytes for one
+    // string: the child gets the process's memory budget (plus room for the
+    // libraries' mappings) as its address space, and dies of it instead.
+    const uint64_t budget = MemoryBudget::process().limitBytes;
+    if (budget > 0) {
+        const uint64_t room = budget + (uint64_t(1) << 30);
+        const struct rlimit space = {rlim_t(room), rlim_t(room)};
+        setrlimit(RLIMIT_AS, &space);
+    }
+#endif
+    int code = 0;
+    std::string message;
+    try {
+        const openvdb::GridPtrVecPtr grids = readDirectly(path);
+        openvdb::io::File out(scratch);
+        out.setCompression(openvdb::io::COMPRESS_NONE);
+        out.setGridStatsMetadataEnabled(false); // the stats pass would run TBB after fork()
+        out.write(*grids);
+        out.close();
+    } catch (const std::exception& e) {
+        code = 3;
+        message = e.what();
+    } catch (...) {
+        code = 3;
+        message = "an unknown exception";
+    }
+    message = printable(message);
+    for (size_t at = 0; at < message.size();) {
+        const ssize_t n = write(reportFd, message.data() + at, message.size() - at);
+        if (n <= 0) break;
+        at += size_t(n);
+    }
+    _exit(code); // no atexit handlers, no static destructors: they are the parent's
+}
+
+#endif
+
+} // namespace
+
+openvdb::GridPtrVecPtr readVdbGridsContained(const std::string& path)
+{
+#if defined(_WIN32)
+    try {
+        return readDirectly(path);
+    } catch (const std::exception& e) {
+        throw Error(damagedSentence(path, printable(e.what())));
+    }
+#else
+    ScratchFile scratch;
+    int report[2];
+    if (pipe(report) != 0) throw Error(path + ": cannot start the .vdb reader (" + std::strerror(errno) + ")");
+    const pid_t pid = fork();
+    if (pid < 0) {
+        close(report[0]);
+        close(report[1]);
+        throw Error(path + ": cannot start the .vdb reader (" + std::strerror(errno) + ")");
+    }
+    if (pid == 0) {
+        close(report[0]);
+        childRead(path, scratch.path(), report[1]);
+    }
+    close(report[1]);
+    std::string message;
+    char buffer[4096];
+    for (;;) {
+        const ssize_t n = read(report[0], buffer, sizeof buffer);
+        if (n > 0) message.append(buffer, size_t(n));
+        else if (n < 0 && errno == EINTR) continue;
+        else break;
+    }
+    close(report[0]);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    if (WIFSIGNALED(status)) {
+        const int sig = WTERMSIG(status);
+        if (sig == SIGINT || sig == SIGTERM || interruptRequested())
+            throw Interrupted("interrupted while reading " + path);
+        const char* name = strsignal(sig);
+        throw Error(damagedSentence(path, std::string("OpenVDB stopped on it: ") + (name ? name : "a signal") +
+                                              " in the reader"));
+    }
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        if (WIFEXITED(status) && WEXITSTATUS(status) == 3 && !message.empty())
+            throw Error(damagedSentence(path, message));
+        throw Error(damagedSentence(path, "OpenVDB's reader failed on it (exit status " +
+                                              std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")"));
+    }
+    try {
+        return readDirectly(scratch.path());
+    } catch (const std::exception& e) {
+        // Our own scratch copy: failing here is a resource problem, not the file.
+        throw Error(path + ": reading the checked copy of the .vdb failed (" + e.what() + ")");
+    }
+#endif
+}
+
+} // namespace vdbvox
