@@ -143,6 +143,7 @@ const BadCase kBadCases[] = {
     {"ConvertOutputIsAFolder", "convert m.obj folder.vxd", 1, "folder.vxd: is a folder; name a file in it"},
     {"ImageOutputIsAFolder", "render {{VXD}} -o folder.png", 1, "folder.png: is a folder"},
     {"MeshOutputIsAFolder", "convert {{VXD}} folder.obj", 1, "folder.obj: is a folder"},
+    {"RenderHelpListsNvdb", "render --help", 0, ".vdb .nvdb .binvox .vox"},
     // Not an error: the mesh still converts, with the material's Kd colour and a warning.
     {"MissingTextureWarns", "convert tex.obj tex.mxo --res 8", 0, "texture 'gone.png' cannot be used"},
     {"CompareMeshInVoxelBackend", "compare m.obj {{VXD}} -o c.png --backend-a vdb", 2,
@@ -237,6 +238,10 @@ TEST_P(CliBadInput, ExitsWithCodeAndMessageAndLeavesNoFile)
     EXPECT_NE(r.output.find(c.message), std::string::npos) << "expected '" << c.message << "' in:\n" << r.output;
     if (c.exitCode != 0) {
         EXPECT_EQ(dir.entryCount(), before) << "a failed run must leave no file behind";
+        // One prefix for every failure, usage errors and unknown commands included.
+        EXPECT_EQ(r.output.rfind("vdbvox: error: ", 0) == 0 || r.output.find("\nvdbvox: error: ") != std::string::npos,
+                  true)
+            << r.output;
     }
 }
 
