@@ -5,6 +5,8 @@
 
 #include "test_util.h"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -43,6 +45,24 @@ inline RunResult runTool(const std::string& args, const vdbvox::test::TempDir& d
     r.output.assign(std::istreambuf_iterator<char>(in), {});
     std::filesystem::remove(log);
     return r;
+}
+
+/// A closed UV sphere 2 units wide around the origin, as OBJ (our own geometry).
+inline void writeSphereObj(const std::string& path)
+{
+    const Mesh m = uvSphere(DVec3(0.0), 1.0, 24, 48);
+    std::ofstream out(path);
+    for (const auto& p : m.positions) out << "v " << p.x << ' ' << p.y << ' ' << p.z << "\n";
+    for (const auto& t : m.triangles) out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << "\n";
+}
+
+/// The `section` ("volume" or "mesh") of `vdbvox info FILE --json` (a test
+/// failure when it does not exit 0).
+inline nlohmann::json infoJson(const std::string& file, const TempDir& dir, const char* section = "volume")
+{
+    const RunResult r = runTool("info " + file + " --json", dir);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    return nlohmann::json::parse(r.output)[section];
 }
 
 #if !defined(_WIN32)

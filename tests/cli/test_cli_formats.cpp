@@ -17,19 +17,12 @@
 #include <sstream>
 #include <string>
 
+using vdbvox::test::infoJson;
 using vdbvox::test::RunResult;
 using vdbvox::test::runTool;
+using vdbvox::test::writeSphereObj;
 
 namespace {
-
-/// A closed sphere mesh 2 units wide, as OBJ.
-void writeSphereObj(const std::string& path)
-{
-    const vdbvox::Mesh m = vdbvox::test::uvSphere(vdbvox::DVec3(0.0), 1.0, 24, 48);
-    std::ofstream out(path);
-    for (const auto& p : m.positions) out << "v " << p.x << ' ' << p.y << ' ' << p.z << "\n";
-    for (const auto& t : m.triangles) out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << "\n";
-}
 
 /// The "dim" line of a .binvox header, as binvox readers see it.
 std::string binvoxDims(const std::string& path)
@@ -58,13 +51,6 @@ std::vector<std::array<int32_t, 3>> voxModelSizes(const std::string& path)
         at += 12 + size_t(n) + size_t(m);
     }
     return sizes;
-}
-
-nlohmann::json infoJson(const std::string& file, const vdbvox::test::TempDir& dir)
-{
-    const RunResult r = runTool("info " + file + " --json", dir);
-    EXPECT_EQ(r.exitCode, 0) << r.output;
-    return nlohmann::json::parse(r.output)["volume"];
 }
 
 } // namespace

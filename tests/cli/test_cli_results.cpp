@@ -14,27 +14,10 @@
 #include <fstream>
 #include <string>
 
+using vdbvox::test::infoJson;
 using vdbvox::test::RunResult;
 using vdbvox::test::runTool;
-
-namespace {
-
-void writeSphereObj(const std::string& path)
-{
-    const vdbvox::Mesh m = vdbvox::test::uvSphere(vdbvox::DVec3(0.0), 1.0, 24, 48);
-    std::ofstream out(path);
-    for (const auto& p : m.positions) out << "v " << p.x << ' ' << p.y << ' ' << p.z << "\n";
-    for (const auto& t : m.triangles) out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << "\n";
-}
-
-nlohmann::json meshInfo(const std::string& file, const vdbvox::test::TempDir& dir)
-{
-    const RunResult r = runTool("info " + file + " --json", dir);
-    EXPECT_EQ(r.exitCode, 0) << r.output;
-    return nlohmann::json::parse(r.output)["mesh"];
-}
-
-} // namespace
+using vdbvox::test::writeSphereObj;
 
 // `convert mesh cubes.obj --res N` voxelizes and exports in one command: the
 // same file as the two steps through an .mxo.
@@ -73,7 +56,7 @@ TEST(CliResults, SmoothIsosurfaceOfAShellIsClosed)
         const std::string out = std::string("iso") + blur + ".obj";
         const RunResult r = runTool("convert shell.mxo " + out + " --smooth " + blur, dir);
         ASSERT_EQ(r.exitCode, 0) << r.output;
-        const nlohmann::json m = meshInfo(out, dir);
+        const nlohmann::json m = infoJson(out, dir, "mesh");
         EXPECT_GT(m["triangles"].get<int64_t>(), 1000) << "blur " << blur;
         EXPECT_TRUE(m["closed"].get<bool>()) << "blur " << blur << ": " << m["closed_reason"];
     }
@@ -86,7 +69,7 @@ TEST(CliResults, SmoothIsosurfaceOfALevelSet)
     vdbvox::test::TempDir dir;
     const RunResult r = runTool("convert " + sphere + " ls.obj --smooth", dir);
     ASSERT_EQ(r.exitCode, 0) << r.output;
-    const nlohmann::json m = meshInfo("ls.obj", dir);
+    const nlohmann::json m = infoJson("ls.obj", dir, "mesh");
     EXPECT_GT(m["triangles"].get<int64_t>(), 1000);
     EXPECT_TRUE(m["closed"].get<bool>()) << m["closed_reason"];
 }
