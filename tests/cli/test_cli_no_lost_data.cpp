@@ -4,6 +4,7 @@
 #include "cli/cli_runner.h"
 #include "test_util.h"
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -34,8 +35,11 @@ TEST(CliNoLostData, KilledMidWriteNeverTruncatesTheOutput)
     bool sawWriting = false;
     for (int attempt = 0; attempt < 3 && !sawWriting; ++attempt) {
         const pid_t pid = spawnTool({"generate", "box", "--res", "320", "-o", "big.vxd"}, dir);
-        // Kill as soon as the temporary file has data in it.
-        for (int i = 0; i < 20000 && !sawWriting; ++i) {
+        // Kill as soon as the temporary file has data in it.  Polled until
+        // the run ends (not for a fixed count: under ASan on a loaded
+        // machine the generation before the write can take 20 s).
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+        while (!sawWriting && std::chrono::steady_clock::now() < deadline) {
             for (const auto& t : temporaryFiles(dir)) {
                 std::error_code ec;
                 if (std::filesystem::file_size(t, ec) > 0 && !ec) sawWriting = true;
