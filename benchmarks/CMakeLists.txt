@@ -63,6 +63,9 @@ vdbvox_register_benchmark(bench_vdb_render
 # Against OpenVDB's vdb_tool -mesh2ls: whole-process voxelization (libopenvdb-tools).
 vdbvox_register_benchmark(bench_vdb_tool
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_tool.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})
+# Solids by winding number (issue 19), against libigl's fast winding number (PyPI, build/venv-bench).
+vdbvox_register_benchmark(bench_winding
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_winding.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})
 # The per-pixel cost image (Fig. 26) and steps per ray, for the report.
 vdbvox_register_benchmark(bench_cost_image
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_cost_image.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})

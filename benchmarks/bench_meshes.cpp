@@ -2,8 +2,9 @@
 // voxel) for surface and solid voxelizations of several real meshes at one
 // resolution, the dense baseline's fixed cost beside them, and the voxelize
 // time of each (2 threads, median of 3; the solid armadillo row is the
-// voxelization issue's 200 ms target).  Solid rows only for closed meshes
-// (the others are refused, as `convert --solid` does).
+// voxelization issue's 200 ms target).  Solid rows by the exact path, so only
+// for closed meshes (the others are refused, as `convert --solid=exact`
+// does; bench_winding measures the winding path on open ones).
 // Every backend must hold exactly the voxelizer's voxels (checked).
 // Runs on: host.   Usage: bench_meshes DATA_DIR [--quick]
 #include "bench_results.h"

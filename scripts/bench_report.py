@@ -202,7 +202,13 @@ class Report:
                "`scripts/bench_report.py build/bench-results/full`.")
         self.w()
         self.w(f"Machine: {m['cpu']}, {m['hardware_threads']} hardware threads, {size(m['memory_bytes'])} memory. "
-               f"Measured {dates[0][:10]} ({dates[0][11:16]}–{dates[-1][11:16]} UTC), preset: {', '.join(presets)}.")
+               + (f"Measured {dates[0][:10]} ({dates[0][11:16]}–{dates[-1][11:16]} UTC)"
+                if dates[0][:10] == dates[-1][:10] else
+                f"Measured {dates[0][:10]} {dates[0][11:16]} to {dates[-1][:10]} {dates[-1][11:16]} UTC (each "
+                "benchmark's record carries its own date: " + ", ".join(
+                    f"{name} {rec.raw['date'][:10]}" for name, rec in sorted(self.r.items())
+                    if rec.raw["date"][:10] != dates[0][:10]) + "; the rest " + dates[0][:10] + ")")
+               + f", preset: {', '.join(presets)}.")
         gpu = self.r.get("bench_gpu")
         if gpu and gpu.skipped:
             self.w(f"GPU: none — bench_gpu skipped: {gpu.skipped[0]['why']}.")
@@ -277,6 +283,22 @@ class Report:
         rrow = vr.table("renderers").one(renderer="vdbvox octree") if vr and vr.settings.get("resolution") == 512 else None
         self.target("4 OpenVDB", "render >= 10x faster than vdb_render (armadillo d=512, 1080p)",
                     rrow and rrow["speedup"], 10, better="higher", unit="x")
+        wind = self.r.get("bench_winding")
+        full = wind and wind.settings.get("resolution") == 512
+        wt = wind.table("solids") if wind else None
+        wb = wt.one(mesh="bunny (open)") if wt and full else None
+        we = wt.one(mesh="armadillo (closed)", method="exact") if wt and full else None
+        ww = wt.one(mesh="armadillo (closed)", method="winding") if wt and full else None
+        self.target("19 solids", "open bunny solid at 512^3, 2 threads <= 1 s (stretch 300 ms)",
+                    wb and wb["voxelize_ms"], 1000, unit=" ms")
+        self.target("19 solids", "closed armadillo through the winding path <= 3x the exact path (512^3)",
+                    ww and we and ww["voxelize_ms"] / we["voxelize_ms"], 3, unit="x",
+                    measured=ww and we and f"{ww['voxelize_ms'] / we['voxelize_ms']:.2f}x "
+                    f"({num(ww['voxelize_ms'])} vs {num(we['voxelize_ms'])} ms)")
+        pt = wind.table("peer") if wind and full else None
+        prow = pt.rows[0] if pt and pt.rows else None
+        self.target("19 solids", "open bunny solid >= 10x faster than libigl fast_winding_number (512^3)",
+                    prow and prow["speedup"], 10, better="higher", unit="x")
         gpu = self.r.get("bench_gpu")
         gt = gpu.table("cpu_cuda") if gpu else None
         if gt and gt.rows:
@@ -617,6 +639,43 @@ class Report:
                        "9x and 12x. The NanoVDB view gets the start depth from whole cubes but no brick DDA yet.")
             self.w()
 
+    def winding(self):
+        rec = self.r.get("bench_winding")
+        self.w("## Solids of open meshes by winding number (issue 19)")
+        self.w()
+        if not rec or not rec.table("solids"):
+            self.w(self.absent(rec, "bench_winding"))
+            return
+        s = rec.settings
+        self.w(f"`convert --solid` at {s.get('resolution')}, {s.get('threads')} threads, voxelize_ms (the solid step "
+               f"alone), median of {s.get('repetitions')}. The open bunny (bun_zipper.ply, 223 boundary edges) takes "
+               "the winding path; the closed armadillo takes the exact path, and is forced through the winding "
+               "path for the comparison (the same voxels, checked).")
+        self.w()
+        self.w(md(["mesh", "method", "ms", "voxels", "evaluations", "per solid voxel"],
+                  [(r["mesh"], r["method"], num(r["voxelize_ms"]), num(r["voxels"]), num(r["evaluations"]),
+                    num(r["evaluations_per_voxel"], 4)) for r in rec.table("solids").rows]))
+        peer = rec.table("peer")
+        if peer and peer.rows:
+            r = peer.rows[0]
+            p = rec.peers[0] if rec.peers else {}
+            self.w(f"Peer: libigl {p.get('version', '')} `{p.get('command', '')}` — one call, its hierarchy build "
+                   f"and {num(r['queries'])} queries (every voxel centre in the bunny's box), timed alone: "
+                   f"{num(r['ms'])} ms, {r['speedup']:.1f}x our time. Inside sets: {num(r['disagreements'])} "
+                   f"disagreements outside |w - 0.5| < 0.01 ({num(r['band_queries'])} queries inside that band).")
+        else:
+            why = "; ".join(x["why"] for x in rec.skipped) or "no record"
+            self.w(f"Peer: libigl not measured — {why}.")
+        self.w()
+        self.w("What limits it: the queries, not their number — about 0.01 per solid voxel (columns are "
+               "predicted from their crossings' jumps; only lattice checks, columns near the 223 boundary edges "
+               "and bisections next to hole films query), but a query next to the surface opens ~100 nodes and "
+               "sums exact solid angles (atan2) of the nearest triangles: 3-25 us each in double precision on "
+               "this CPU. A float, SIMD-friendly node layout and a coarser check lattice are the next steps. "
+               "The closed armadillo's extra cost over parity is the orientation repair, the two hierarchy "
+               "builds (rays, then winding) and the lattice checks.")
+        self.w()
+
     def backends(self):
         rec = self.r.get("bench_backends")
         self.w("## Procedural scene per backend (bench_backends)")
@@ -738,6 +797,7 @@ class Report:
         self.e5()
         self.e6()
         self.peers()
+        self.winding()
         self.backends()
         self.cost_image(results_dir)
         self.extrapolation()

@@ -29,6 +29,7 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/mesh/test_solid_voxelizer.cpp
     unit/mesh/test_voxelizer.cpp
     unit/mesh/test_voxelizer_reference.cpp
+    unit/mesh/test_winding_number.cpp
     unit/procedural/test_animation.cpp
     unit/procedural/test_scene.cpp
     unit/procedural/test_shapes.cpp
@@ -60,6 +61,7 @@ vdbvox_add_test(vdbvox_cli_tests
     cli/test_cli_formats.cpp
     cli/test_cli_no_lost_data.cpp
     cli/test_cli_results.cpp
+    cli/test_cli_solid.cpp
     cli/test_flag_rules.cpp
     ${PROJECT_SOURCE_DIR}/tools/flag_rules.cpp
   LIBS vdbvox_backends vdbvox_image vdbvox_mesh vdbvox_render CLI11::CLI11 nlohmann_json::nlohmann_json

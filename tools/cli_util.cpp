@@ -143,7 +143,7 @@ void addMemoryOption(CLI::App& cmd, std::string& target)
 }
 
 namespace {
-const char* const kMeshInputFormats = ".obj .ply .off .stl";
+const char* const kMeshInputFormats = ".obj .ply .off .stl .xyz .pts";
 const char* const kMeshOutputFormats = ".obj .ply";
 
 std::string voxelFormats()

@@ -61,6 +61,9 @@ Source load(const std::string& path, const std::string& backend, const CompareOp
             throw UsageError(path + " is a mesh: it is compared through the Embree baseline (backend 'mesh'), not '" +
                              backend + "'; voxelize it first with vdbvox convert");
         s.mesh = std::make_unique<Mesh>(loadMesh(path));
+        if ((*s.mesh).isPointCloud())
+            throw Error(path + ": a point cloud (vertices, no faces): the Embree baseline ray-traces triangles; "
+                               "voxelize it with vdbvox convert and render the voxels");
         s.mesh->bounds(s.lo, s.hi);
         if (o.align) {
             // The cube around the mesh onto [-1,1]^3, as for volumes below.

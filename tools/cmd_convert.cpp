@@ -175,7 +175,8 @@ void addConvertCommand(CLI::App& app)
 {
     auto o = std::make_shared<ConvertOptions>();
     CLI::App* cmd = app.add_subcommand(
-        "convert", "voxelize a mesh (.obj .ply .off .stl: conservative surface), convert voxels between "
+        "convert", "voxelize a mesh (.obj .ply .off .stl: conservative surface; --solid fills it) or a point cloud "
+                   "(.ply .xyz .pts), convert voxels between "
                    "backends and formats (.vxd .mxo .vdb .nvdb .binvox .vox), or export voxels as a mesh (.obj .ply)");
     cmd->add_option("input", o->input, "mesh or voxel file to read")->required();
     cmd->add_option("output", o->output, "file to write; its extension picks the backend unless --backend is given")
@@ -188,8 +189,14 @@ void addConvertCommand(CLI::App& app)
     cmd->add_option("--padding", o->mesh.padding,
                     "mesh input: empty voxels on every side of the mesh, inside the --res voxels (default 1)");
     cmd->add_option("--threads", o->mesh.threads, "worker threads (default: all)");
-    cmd->add_flag("--solid", o->mesh.solid,
-                  "mesh input: fill the inside (closed meshes only; open ones are refused, naming their holes)");
+    cmd->add_option("--solid", o->mesh.solid,
+                    "mesh input: fill the inside.  auto (the default): exact parity on closed, consistently oriented "
+                    "meshes, the generalized winding number (inside where w >= 0.5, after orientation repair) on "
+                    "open, cracked, non-manifold or flipped ones; exact: parity only, refusing meshes with holes; "
+                    "winding: the winding number on any mesh.  Point clouds need normals")
+        ->expected(0, 1)
+        ->default_str("auto")
+        ->check(CLI::IsMember({"auto", "exact", "winding"}));
     cmd->add_flag("--thin", o->mesh.thin,
                   "mesh input: thin 6-separating surface (about one voxel thick) instead of the conservative "
                   "26-separating one");
@@ -207,7 +214,7 @@ void addConvertCommand(CLI::App& app)
     addMemoryOption(*cmd, o->mesh.maxMemory);
     addNoClobberOption(*cmd, o->noClobber);
     FlagRules& rules = flagRules(*cmd);
-    const std::string meshInput = "mesh input (.obj .ply .off .stl)";
+    const std::string meshInput = "mesh or point cloud input (.obj .ply .off .stl .xyz .pts)";
     for (const char* flag : {"input", "output", "--stats-json"}) rules.always(flag);
     rules.when("--backend", kMeshInput | kVoxelOutput,
                "voxel output, or the voxels of a mesh input (a voxel file becomes a mesh as it is stored)");

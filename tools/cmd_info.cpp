@@ -32,7 +32,7 @@ Statistics meshStatistics(const std::string& path, double& loadMs)
     const Mesh mesh = loadMesh(path);
     loadMs = sw.milliseconds();
     Statistics s;
-    s.add("kind", "triangle mesh");
+    s.add("kind", mesh.isPointCloud() ? "point cloud" : "triangle mesh");
     s.add("vertices", uint64_t(mesh.positions.size()));
     s.add("triangles", uint64_t(mesh.triangles.size()));
     s.add("skipped_degenerate_triangles", mesh.skippedTriangles);
@@ -40,13 +40,24 @@ Statistics meshStatistics(const std::string& path, double& loadMs)
     mesh.bounds(lo, hi);
     s.add("bounds_min", std::vector<double>{lo.x, lo.y, lo.z});
     s.add("bounds_max", std::vector<double>{hi.x, hi.y, hi.z});
+    if (mesh.isPointCloud()) {
+        s.add("points", uint64_t(mesh.positions.size()));
+        s.add("normals", mesh.normals.empty() ? "no (convert --solid needs them)" : "yes");
+    }
     s.add("materials", uint64_t(mesh.materials.size()));
     s.add("vertex_colours", mesh.vertexColours.empty() ? "no" : "yes");
+    if (mesh.isPointCloud()) {
+        for (const std::string& w : mesh.warnings) s.add("warning", w);
+        return s;
+    }
     const ClosedMeshCheck closed = checkClosedMesh(mesh);
     s.add("closed", closed.problem().empty());
-    s.add("closed_reason", closed.problem().empty() ? "every edge is shared by two consistently oriented triangles "
-                                                      "(convert --solid works)"
-                                                    : closed.problemWithExamples());
+    s.add("closed_reason",
+          closed.problem().empty()
+              ? "every edge is shared by two consistently oriented triangles (convert --solid works, "
+                "by exact parity)"
+              : closed.problemWithExamples() +
+                    "; convert --solid decides its inside by winding number (--solid=exact refuses it)");
     for (const std::string& w : mesh.warnings) s.add("warning", w);
     return s;
 }

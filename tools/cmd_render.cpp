@@ -92,6 +92,9 @@ void renderMesh(const RenderOptions& o)
     if (!o.statsJson.empty()) checkWritable(o.statsJson);
     Stopwatch total, sw;
     const Mesh mesh = loadMesh(o.input);
+    if (mesh.isPointCloud())
+        throw Error(o.input + ": a point cloud (vertices, no faces): the Embree baseline ray-traces triangles; "
+                              "voxelize it with vdbvox convert and render the voxels");
     Statistics stages;
     stages.add("load_ms", sw.milliseconds());
     const EmbreeRenderer embree(mesh);

@@ -6,8 +6,10 @@
 #include "vdbvox/base/stopwatch.h"
 #include "vdbvox/mesh/mesh.h"
 #include "vdbvox/mesh/mesh_io.h"
+#include "vdbvox/mesh/point_cloud.h"
 #include "vdbvox/mesh/solid_voxelizer.h"
 #include "vdbvox/mesh/voxelizer.h"
+#include "vdbvox/mesh/winding_number.h"
 #include "vdbvox/volume/volume.h"
 
 #include <cstdio>
@@ -34,17 +36,71 @@ std::unique_ptr<Volume> voxelizeMeshFile(const std::string& path, const MeshVoxe
     const double area = double(grid.extent.dim(0)) * double(grid.extent.dim(1)) +
                         double(grid.extent.dim(1)) * double(grid.extent.dim(2)) +
                         double(grid.extent.dim(0)) * double(grid.extent.dim(2));
+    // The winding path adds its hierarchy and the repair's copy of the soup.
+    const uint64_t windingBytes = o.solid.empty() || o.solid == "exact"
+                                      ? 0
+                                      : uint64_t(WindingNumber::estimateBytes(
+                                            mesh.isPointCloud() ? mesh.positions.size() : mesh.triangles.size()));
     memoryBudget(o.maxMemory)
-        .require(uint64_t(area * 2.0 * 48.0) + target.estimateBytes(grid.extent, uint64_t(area * 2.0)),
+        .require(uint64_t(area * 2.0 * 48.0) + windingBytes + target.estimateBytes(grid.extent, uint64_t(area * 2.0)),
                  detail::concat(path, ": voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
                                 grid.extent.dim(2)));
     VoxelizeStats vs;
-    if (o.solid && o.thin) throw UsageError("--thin is a surface mode; --solid fills the interior: choose one");
+    const bool solid = !o.solid.empty();
+    if (solid && o.thin) throw UsageError("--thin is a surface mode; --solid fills the interior: choose one");
     std::vector<VoxelRecord> voxels;
     try {
-        voxels = o.solid ? voxelizeSolid(mesh, grid, &vs, o.threads)
-                         : voxelizeSurface(mesh, grid, &vs, o.threads,
-                                           o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative);
+        if (mesh.isPointCloud()) {
+            if (o.thin) throw UsageError("--thin is a mode for triangle surfaces; " + path + " is a point cloud");
+            if (o.solid == "exact")
+                throw UsageError(path + " is a point cloud (vertices, no faces): --solid=exact needs a closed mesh; "
+                                        "--solid decides a cloud's inside by the winding number of its normals");
+            if (solid) {
+                SolidReport report;
+                voxels = voxelizePointsSolid(mesh, grid, &vs, o.threads, &report);
+                std::fprintf(stderr, "vdbvox: %s: %s\n", path.c_str(), report.reason.c_str());
+                stages.add("solid_method", "winding");
+                stages.add("solid_reason", report.reason);
+                stages.add("winding_evaluations", report.evaluations);
+                stages.add("evaluations_per_solid_voxel",
+                           voxels.empty() ? 0.0 : double(report.evaluations) / double(voxels.size()));
+            } else {
+                voxels = voxelizePoints(mesh, grid, &vs, o.threads);
+            }
+            stages.add("points", uint64_t(mesh.positions.size()));
+        } else if (solid) {
+            const SolidMethod method = o.solid == "exact"     ? SolidMethod::Exact
+                                       : o.solid == "winding" ? SolidMethod::Winding
+                                                              : SolidMethod::Auto;
+            SolidReport report;
+            voxels = voxelizeSolid(mesh, grid, &vs, o.threads, method, &report);
+            std::fprintf(stderr, "vdbvox: %s: %s\n", path.c_str(), report.reason.c_str());
+            const bool winding = report.method == SolidMethod::Winding;
+            stages.add("solid_method", winding ? "winding" : "exact");
+            stages.add("solid_reason", report.reason);
+            if (winding) {
+                const std::string repair = report.repair.summary();
+                if (!repair.empty())
+                    std::fprintf(stderr, "vdbvox: %s: orientation repair: %s\n", path.c_str(), repair.c_str());
+                stages.add("orientation_repair", repair.empty() ? "none needed" : repair);
+                stages.add("duplicate_triangles_dropped", report.repair.duplicateTriangles);
+                stages.add("patches", report.repair.patches);
+                stages.add("patches_turned", report.repair.flippedPatches);
+                stages.add("winding_evaluations", report.evaluations);
+                stages.add("winding_close_evaluations", report.closeEvaluations);
+                stages.add("winding_undecided_evaluations", report.undecidedEvaluations);
+                stages.add("feature_edges", report.featureEdges);
+                stages.add("predicted_columns", report.predictedColumns);
+                stages.add("mispredicted_columns", report.mispredictedColumns);
+                stages.add("stretches", report.stretches);
+                stages.add("stretches_voxel_by_voxel", report.stretchesVoxelByVoxel);
+                stages.add("evaluations_per_solid_voxel",
+                           voxels.empty() ? 0.0 : double(report.evaluations) / double(voxels.size()));
+            }
+        } else {
+            voxels =
+                voxelizeSurface(mesh, grid, &vs, o.threads, o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative);
+        }
     } catch (const Interrupted&) {
         throw;
     } catch (const Error& e) {
@@ -56,6 +112,11 @@ std::unique_ptr<Volume> voxelizeMeshFile(const std::string& path, const MeshVoxe
                      "points on one line) and were left out\n",
                      path.c_str(), static_cast<unsigned long long>(vs.zeroAreaTriangles),
                      static_cast<unsigned long long>(vs.triangles), grid.xform.voxelSize());
+    if (voxels.empty() && solid)
+        throw Error(path + detail::concat(": the solid at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
+                                          grid.extent.dim(2),
+                                          " is empty: the surface encloses no voxel centre (a sheet, or thinner than "
+                                          "a voxel); the surface voxelization keeps it; nothing was written"));
     if (voxels.empty())
         throw Error(path + detail::concat(": voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
                                           grid.extent.dim(2), " gave no voxels (",

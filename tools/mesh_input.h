@@ -18,7 +18,8 @@ struct MeshVoxelizeOptions {
     double voxelSize = 0.0; ///< instead of res when > 0
     int padding = 1;
     int threads = 0;
-    bool solid = false;
+    /// "" = surface; "auto", "exact" or "winding" (--solid[=METHOD]).
+    std::string solid;
     bool thin = false;
     std::string maxMemory;
 };

@@ -1,5 +1,6 @@
 # vdbvox_mesh — triangle meshes: readers and writers, the closed-mesh check,
-# the surface voxelizer, the solid voxelizer and voxel -> mesh export.
+# the surface voxelizer, the solid voxelizer (exact parity; winding numbers
+# with orientation repair) and voxel -> mesh export.
 #
 # The solid voxelizer is the one translation unit that uses CGAL, compiled as
 # its own object library: CGAL's target adds -frounding-math to everything
@@ -16,6 +17,11 @@ vdbvox_add_library(vdbvox_mesh
     src/mesh_export.cpp
     src/mesh_io.cpp
     src/mesh_writer.cpp
+    src/orientation.cpp
+    src/point_cloud.cpp
     src/voxelizer.cpp
+    src/winding_fill.cpp
+    src/winding_number.cpp
+    src/winding_solid.cpp
   PUBLIC vdbvox_volume vdbvox_base
   PRIVATE vdbvox_mesh_solid vdbvox_image)

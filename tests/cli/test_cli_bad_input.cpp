@@ -51,7 +51,7 @@ const BadCase kBadCases[] = {
      "log-free.txt: not a format vdbvox reads, expected a voxel file (.vxd"},
     {"InputIsAFolder", "info folder.vxd", 1,
      "folder.vxd: is a folder, expected a voxel file (.vxd .binvox .vox .mxo .vdb .nvdb) or a mesh (.obj .ply .off "
-     ".stl)"},
+     ".stl .xyz .pts)"},
     {"ConvertInputIsAFolder", "convert folder.obj x.mxo", 1, "folder.obj: is a folder, expected a voxel file"},
     {"ConvertNvdbNeedsVdb", "convert {{VXD}} x.nvdb --backend octree", 2, ".nvdb files hold NanoVDB"},
     {"ConvertSameFile", "convert {{VXD}} ./good.vxd", 2, "same file"},
@@ -59,11 +59,14 @@ const BadCase kBadCases[] = {
     {"ConvertMissingInput", "convert nothing.vdb x.mxo", 1, "nothing.vdb: no such file"},
     {"MeshBackendOnVoxels", "render {{VXD}} -o a.png --backend mesh", 2, "renders a polygon mesh"},
     {"MeshWithoutMeshBackend", "render m.obj -o a.png", 2, "render it with --backend mesh"},
-    {"SolidNeedsAMesh", "convert {{VXD}} x.mxo --solid", 2, "--solid applies to mesh input"},
+    {"SolidNeedsAMesh", "convert {{VXD}} x.mxo --solid", 2, "--solid applies to mesh or point cloud input"},
     {"ThinAndSolid", "convert m.obj x.mxo --thin --solid", 2, "--thin is a surface mode"},
-    {"SolidOpenMesh", "convert open.obj x.mxo --solid", 1,
+    {"SolidOpenMesh", "convert open.obj x.mxo --solid=exact", 1,
      "open.obj: the mesh does not bound a volume (3 boundary edges (e.g. the edges (0,0,0)-(1,0,0), (0,0,0)-(0,1,0), "
      "(1,0,0)-(0,1,0))"},
+    {"SolidOfAFlatTriangle", "convert open.obj x.mxo --solid", 1,
+     "open.obj: the solid at 256x256x3 is empty: the surface encloses no voxel centre"},
+    {"SolidUnknownMethod", "convert m.obj x.mxo --solid=maybe", 2, "--solid: maybe not in {auto,exact,winding}"},
     {"UnknownNormals", "render {{VXD}} -o a.png --normals bumpy", 2, "--normals must be 'face' or 'gradient'"},
     {"NegativeOrtho", "render {{VXD}} -o a.png --ortho -1", 2, "--ortho must be >= 0 (0 = perspective), got -1"},
     {"NoClobberRender", "render {{VXD}} -o log-free.txt.png --no-clobber", 1, "--no-clobber refuses"},
@@ -90,11 +93,13 @@ const BadCase kBadCases[] = {
      "--smooth applies to mesh output (.obj .ply), not to converting a voxel file (good.vxd) to a voxel file"},
     // Every flag that changes nothing for the inputs given is refused (flag_rules.h), and out-of-range values too.
     {"ResOnVoxelInput", "convert {{VXD}} x.mxo --res 64", 2,
-     "--res applies to mesh input (.obj .ply .off .stl), not to converting a voxel file (good.vxd) to a voxel file: "
+     "--res applies to mesh or point cloud input (.obj .ply .off .stl .xyz .pts), not to converting a voxel file "
+     "(good.vxd) to a voxel file: "
      "drop it"},
-    {"VoxelSizeOnVoxelInput", "convert {{VXD}} x.mxo --voxel-size 0.1", 2, "--voxel-size applies to mesh input"},
-    {"PaddingOnVoxelInput", "convert {{VXD}} x.mxo --padding 2", 2, "--padding applies to mesh input"},
-    {"ThinOnVoxelInput", "convert {{VXD}} x.mxo --thin", 2, "--thin applies to mesh input"},
+    {"VoxelSizeOnVoxelInput", "convert {{VXD}} x.mxo --voxel-size 0.1", 2,
+     "--voxel-size applies to mesh or point cloud input"},
+    {"PaddingOnVoxelInput", "convert {{VXD}} x.mxo --padding 2", 2, "--padding applies to mesh or point cloud input"},
+    {"ThinOnVoxelInput", "convert {{VXD}} x.mxo --thin", 2, "--thin applies to mesh or point cloud input"},
     {"VoxelSizeZero", "convert m.obj x.mxo --voxel-size 0", 2, "--voxel-size must be > 0, got 0"},
     {"PaddingTooLarge", "convert m.obj x.mxo --padding 65", 2, "--padding must be 0..64, got 65"},
     {"ResTooLarge", "convert m.obj x.mxo --res 70000", 2, "--res must be 1..65536, got 70000"},

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <map>
 #include <unordered_map>
 #include <vector>
@@ -38,7 +39,22 @@ std::string ClosedMeshCheck::problemWithExamples() const
 ClosedMeshCheck checkClosedMesh(const Mesh& mesh)
 {
     // Weld by exact position so that split vertices do not look like holes.
-    std::map<std::array<double, 3>, uint32_t> weld;
+    struct Hash {
+        size_t operator()(const std::array<double, 3>& p) const
+        {
+            uint64_t h = 1469598103934665603ull;
+            for (double v : p) {
+                v = v == 0.0 ? 0.0 : v; // -0 and +0 weld, as they compare equal
+                uint64_t bits;
+                std::memcpy(&bits, &v, sizeof bits);
+                h = (h ^ bits) * 1099511628211ull;
+                h ^= h >> 29;
+            }
+            return size_t(h);
+        }
+    };
+    std::unordered_map<std::array<double, 3>, uint32_t, Hash> weld;
+    weld.reserve(mesh.positions.size());
     std::vector<uint32_t> id(mesh.positions.size());
     for (size_t i = 0; i < mesh.positions.size(); ++i) {
         const DVec3& p = mesh.positions[i];

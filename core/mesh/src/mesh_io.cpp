@@ -24,6 +24,13 @@ void Mesh::bounds(DVec3& lo, DVec3& hi) const
 {
     lo = DVec3(std::numeric_limits<double>::infinity());
     hi = -lo;
+    if (triangles.empty()) { // a point cloud: every point counts
+        for (const DVec3& p : positions) {
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+        return;
+    }
     for (const auto& t : triangles)
         for (uint32_t i : t) {
             lo = glm::min(lo, positions[i]);
@@ -511,6 +518,9 @@ public:
         : mIn(in), mOffset(offset), mFormat(format), mPath(path)
     {}
 
+    /// Bytes not read yet.
+    size_t remaining() const { return mIn.size() - std::min(mIn.size(), mOffset); }
+
     double read(PlyType t)
     {
         if (mFormat == 0) return readAscii();
@@ -651,7 +661,7 @@ Mesh loadPly(const std::string& path)
     std::vector<uint32_t> poly;
     for (const PlyElement& e : elements) {
         const bool isVertex = e.name == "vertex", isFace = e.name == "face";
-        int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1, ia = -1, iface = -1;
+        int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1, ia = -1, iface = -1, inx = -1, iny = -1, inz = -1;
         for (size_t k = 0; k < e.properties.size(); ++k) {
             const std::string& n = e.properties[k].name;
             if (n == "x") ix = int(k);
@@ -661,11 +671,21 @@ Mesh loadPly(const std::string& path)
             else if (n == "green" || n == "g") ig = int(k);
             else if (n == "blue" || n == "b") ib = int(k);
             else if (n == "alpha" || n == "a") ia = int(k);
+            else if (n == "nx") inx = int(k);
+            else if (n == "ny") iny = int(k);
+            else if (n == "nz") inz = int(k);
             else if ((n == "vertex_indices" || n == "vertex_index") && e.properties[k].isList) iface = int(k);
         }
         if (isVertex && (ix < 0 || iy < 0 || iz < 0)) failAt(path, 1, "the vertex element lacks x, y or z");
         if (isFace && iface < 0) failAt(path, 1, "the face element has no 'vertex_indices' (or 'vertex_index') list");
+        // Every value takes at least a byte: a count the rest of the file
+        // cannot hold is damage, found before looping over it.
+        if (e.properties.empty()) continue;
+        if (double(e.count) * double(e.properties.size()) > double(src.remaining()))
+            src.fail(detail::concat("element '", e.name, "' declares ", e.count, " items of ", e.properties.size(),
+                                    " values, more than the ", src.remaining(), " bytes left in the file"));
         const bool colours = isVertex && ir >= 0 && ig >= 0 && ib >= 0;
+        const bool normals = isVertex && inx >= 0 && iny >= 0 && inz >= 0 && inx < 32 && iny < 32 && inz < 32;
         const uint64_t vertexCount = m.positions.size();
         double values[32];
         for (uint64_t i = 0; i < e.count; ++i) {
@@ -694,6 +714,12 @@ Mesh loadPly(const std::string& path)
                 if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
                     src.fail("vertex coordinate is not finite");
                 m.positions.push_back(p);
+                if (normals) {
+                    const Vec3 nv(float(values[inx]), float(values[iny]), float(values[inz]));
+                    if (!std::isfinite(nv.x) || !std::isfinite(nv.y) || !std::isfinite(nv.z))
+                        src.fail(detail::concat("the normal of vertex ", m.positions.size() - 1, " is not finite"));
+                    m.normals.push_back(nv);
+                }
                 if (colours) {
                     const bool floats = e.properties[size_t(ir)].type == PlyType::Float32 ||
                                         e.properties[size_t(ir)].type == PlyType::Float64;
@@ -714,12 +740,73 @@ Mesh loadPly(const std::string& path)
     return m;
 }
 
+/// Point clouds as text: .xyz lines "x y z [nx ny nz [r g b]]" (normals
+/// when 6 or 9 numbers, colours 0..255 when 9); .pts (Leica) an optional
+/// first line with the count, then "x y z [intensity [r g b]]".  Every line
+/// of a file has the same number of values.
+Mesh loadPointText(const std::string& path, bool pts)
+{
+    std::ifstream in(path);
+    if (!in) throw Error(path + ": cannot open for reading");
+    Mesh m;
+    std::string line;
+    size_t lineNo = 0, columns = 0;
+    std::vector<double> v;
+    while (std::getline(in, line)) {
+        ++lineNo;
+        const auto hash = line.find('#');
+        if (hash != std::string::npos) line.erase(hash);
+        std::istringstream ss(line);
+        v.clear();
+        std::string token;
+        while (ss >> token) {
+            const size_t i = v.size();
+            v.push_back(parseNumber(token, path, lineNo,
+                                    i < 3                ? "a coordinate"
+                                    : !pts && i < 6      ? "a normal component"
+                                    : i >= (pts ? 4 : 6) ? "a colour component"
+                                                         : "the intensity"));
+        }
+        if (v.empty()) continue;
+        if (pts && m.positions.empty() && columns == 0 && v.size() == 1) continue; // the point count
+        if (columns == 0) {
+            columns = v.size();
+            const bool ok =
+                pts ? (columns == 3 || columns == 4 || columns == 7) : (columns == 3 || columns == 6 || columns == 9);
+            if (!ok)
+                failAt(path, lineNo,
+                       detail::concat("expected ",
+                                      pts ? "3, 4 or 7 values (x y z [intensity [r g b]])"
+                                          : "3, 6 or 9 values (x y z [nx ny nz [r g b]])",
+                                      ", got ", columns));
+        } else if (v.size() != columns) {
+            failAt(path, lineNo, detail::concat("expected ", columns, " values like the lines before, got ", v.size()));
+        }
+        for (int a = 0; a < 3; ++a)
+            if (!std::isfinite(v[size_t(a)])) failAt(path, lineNo, "point coordinate is not finite");
+        m.positions.emplace_back(v[0], v[1], v[2]);
+        const bool normals = !pts && columns >= 6;
+        if (normals) {
+            if (!std::isfinite(v[3]) || !std::isfinite(v[4]) || !std::isfinite(v[5]))
+                failAt(path, lineNo, "the normal is not finite");
+            m.normals.emplace_back(float(v[3]), float(v[4]), float(v[5]));
+        }
+        const size_t rgb = pts ? 4 : 6;
+        if (columns >= rgb + 3) {
+            auto ch = [&](double c) { return uint8_t(std::clamp(c, 0.0, 255.0)); };
+            m.vertexColours.emplace_back(ch(v[rgb]), ch(v[rgb + 1]), ch(v[rgb + 2]), uint8_t(255));
+        }
+        if (m.positions.size() > (size_t(1) << 31)) failAt(path, lineNo, "more than 2^31 points");
+    }
+    return m;
+}
+
 } // namespace
 
 bool isMeshFile(const std::string& path)
 {
     const std::string ext = lowerExtension(path);
-    return ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl";
+    return ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl" || ext == ".xyz" || ext == ".pts";
 }
 
 Rgba8 Texture::sample(double u, double v) const
@@ -755,11 +842,16 @@ Mesh loadMesh(const std::string& path)
     else if (ext == ".ply") m = loadPly(path);
     else if (ext == ".off") m = loadOff(path);
     else if (ext == ".stl") m = loadStl(path);
-    else throw Error(path + ": not a mesh format vdbvox reads (.obj, .ply, .off, .stl)");
-    if (m.triangles.empty())
-        throw Error(path + ": the mesh has no triangles" +
+    else if (ext == ".xyz" || ext == ".pts") m = loadPointText(path, ext == ".pts");
+    else throw Error(path + ": not a mesh format vdbvox reads (.obj, .ply, .off, .stl, .xyz, .pts)");
+    // Vertices without faces are a point cloud; faces that were all
+    // degenerate are not (the file meant a surface).
+    if (m.triangles.empty() && (m.positions.empty() || m.skippedTriangles))
+        throw Error(path + ": the mesh has no triangles and no points" +
                     (m.skippedTriangles ? detail::concat(" (", m.skippedTriangles, " degenerate faces were skipped)")
                                         : std::string()));
+    if (m.triangles.empty() && !m.vertexColours.empty() && m.vertexColours.size() != m.positions.size())
+        m.vertexColours.clear();
     if (m.triangleMaterial.size() != m.triangles.size()) m.triangleMaterial.assign(m.triangles.size(), -1);
     return m;
 }

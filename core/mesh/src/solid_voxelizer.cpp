@@ -7,6 +7,8 @@
 #include "vdbvox/base/stopwatch.h"
 #include "vdbvox/mesh/closed_mesh.h"
 
+#include "column_crossings.h"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <tbb/blocked_range.h>
@@ -25,12 +27,6 @@ using Point2 = Kernel::Point_2;
 
 namespace {
 
-struct Crossing {
-    uint64_t column; ///< x * ny + y
-    double z;        ///< index-space height of the crossing
-    uint32_t colour;
-};
-
 /// Top-left rule for a counter-clockwise projected triangle: a point on edge
 /// a->b belongs to the triangle when the edge is a "top" edge (horizontal,
 /// going left) or a "left" edge (going down).
@@ -42,21 +38,15 @@ bool topLeft(const Point2& a, const Point2& b)
 
 } // namespace
 
-std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
-                                       int threads)
+std::vector<ColumnCrossing> columnCrossings(const Mesh& mesh, const GridPlacement& placement, tbb::task_arena& arena)
 {
-    const Stopwatch sw;
-    const ClosedMeshCheck closed = checkClosedMesh(mesh);
-    VDBVOX_CHECK(closed.problem().empty(), "the mesh does not bound a volume (", closed.problemWithExamples(),
-                 "), so it has no inside to fill; use the surface voxelization instead");
     const Transform& xform = placement.xform;
     const CoordBBox& ext = placement.extent;
-    const int64_t nx = ext.dim(0), ny = ext.dim(1), nz = ext.dim(2);
+    const int64_t nx = ext.dim(0), ny = ext.dim(1);
 
     constexpr size_t kChunk = 2048;
     const size_t nTri = mesh.triangles.size(), chunks = (nTri + kChunk - 1) / kChunk;
-    std::vector<std::vector<Crossing>> chunkCrossings(chunks);
-    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    std::vector<std::vector<ColumnCrossing>> chunkCrossings(chunks);
     Progress progress("voxelizing (solid)", chunks);
     arena.execute([&] {
         tbb::parallel_for(size_t(0), chunks, [&](size_t ci) {
@@ -68,7 +58,8 @@ std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& pl
                 for (int k = 0; k < 3; ++k) p[k] = xform.worldToIndex(mesh.positions[tri[size_t(k)]]);
                 Point2 a(p[0].x, p[0].y), b(p[1].x, p[1].y), c(p[2].x, p[2].y);
                 const CGAL::Orientation o = CGAL::orientation(a, b, c);
-                if (o == CGAL::COLLINEAR) continue; // vertical: crossed by no column line
+                if (o == CGAL::COLLINEAR) continue;                       // vertical: crossed by no column line
+                const int8_t jump = o == CGAL::COUNTERCLOCKWISE ? -1 : 1; // counter-clockwise from above: faces up
                 if (o == CGAL::CLOCKWISE) {
                     std::swap(b, c);
                     std::swap(p[1], p[2]);
@@ -96,22 +87,37 @@ std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& pl
                         if (!inside) continue;
                         // Height of the triangle's plane above (x+0.5, y+0.5).
                         const double z = p[0].z - (n.x * (q.x() - p[0].x) + n.y * (q.y() - p[0].y)) / n.z;
-                        out.push_back({uint64_t(x) * uint64_t(ny) + uint64_t(y), z, colour});
+                        out.push_back({uint64_t(x) * uint64_t(ny) + uint64_t(y), z, colour, jump});
                     }
             }
         });
     });
     progress.finish();
-    std::vector<Crossing> all;
+    std::vector<ColumnCrossing> all;
     for (auto& c : chunkCrossings) {
         all.insert(all.end(), c.begin(), c.end());
-        std::vector<Crossing>().swap(c);
+        std::vector<ColumnCrossing>().swap(c);
     }
     arena.execute([&] {
-        tbb::parallel_sort(all.begin(), all.end(), [](const Crossing& p, const Crossing& q) {
+        tbb::parallel_sort(all.begin(), all.end(), [](const ColumnCrossing& p, const ColumnCrossing& q) {
             return p.column != q.column ? p.column < q.column : (p.z != q.z ? p.z < q.z : p.colour < q.colour);
         });
     });
+    return all;
+}
+
+namespace {
+
+/// The exact path: parity of the column crossings.
+std::vector<VoxelRecord> voxelizeSolidByParity(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
+                                               int threads)
+{
+    const Stopwatch sw;
+    const CoordBBox& ext = placement.extent;
+    const int64_t ny = ext.dim(1), nz = ext.dim(2);
+    const size_t nTri = mesh.triangles.size();
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    const std::vector<ColumnCrossing> all = columnCrossings(mesh, placement, arena);
     // Pairs (entry, exit) per column: centres strictly between them are
     // inside.  An odd count can only come from a grid that cuts the mesh: the
     // last crossing then has no partner and is ignored.  The voxels are
@@ -162,6 +168,33 @@ std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& pl
         stats->candidateTests = all.size();
         stats->milliseconds = sw.milliseconds();
     }
+    return voxels;
+}
+
+} // namespace
+
+std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
+                                       int threads, SolidMethod method, SolidReport* report)
+{
+    const ClosedMeshCheck closed = checkClosedMesh(mesh);
+    const std::string problem = closed.problem();
+    SolidReport rep;
+    if (method == SolidMethod::Exact)
+        VDBVOX_CHECK(problem.empty(), "the mesh does not bound a volume (", closed.problemWithExamples(),
+                     "), so --solid=exact has no inside to fill; --solid (or --solid=winding) decides the inside by "
+                     "winding number instead");
+    std::vector<VoxelRecord> voxels;
+    if (method != SolidMethod::Winding && problem.empty()) {
+        rep.method = SolidMethod::Exact;
+        rep.reason = "closed and consistently oriented: inside by exact parity";
+        voxels = voxelizeSolidByParity(mesh, placement, stats, threads);
+    } else {
+        rep.method = SolidMethod::Winding;
+        rep.reason = problem.empty() ? std::string("--solid=winding: inside by winding number")
+                                     : problem + ": inside by winding number";
+        voxels = voxelizeSolidByWinding(mesh, placement, stats, threads, rep);
+    }
+    if (report) *report = rep;
     return voxels;
 }
 

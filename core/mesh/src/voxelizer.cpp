@@ -22,6 +22,10 @@ GridPlacement placeGrid(const Mesh& mesh, int resolution, double voxelSize, int 
     mesh.bounds(lo, hi);
     const DVec3 size = hi - lo;
     const double longest = std::max({size.x, size.y, size.z});
+    if (mesh.isPointCloud())
+        VDBVOX_CHECK(longest > 0.0 && std::isfinite(longest), "the point cloud has no extent (its ",
+                     mesh.positions.size(), mesh.positions.size() == 1 ? " point is" : " points are",
+                     " at one position), so it fits no grid");
     VDBVOX_CHECK(longest > 0.0 && std::isfinite(longest),
                  "the mesh has no extent (every triangle is degenerate or all vertices coincide)");
     // The surface keeps this clearance from the padding on every side: a face

@@ -95,8 +95,10 @@ TEST(MeshIo, ErrorsNameTheFileAndLine)
     EXPECT_NE(errorOf(dir.file("a.obj")).find("a.obj:4: vertex index 9 is out of range"), std::string::npos);
     std::ofstream(dir.file("b.obj")) << "v 0 0 0\nv 1 nan 0\n";
     EXPECT_NE(errorOf(dir.file("b.obj")).find("b.obj:2: y is not finite"), std::string::npos);
-    std::ofstream(dir.file("c.obj")) << "# nothing\nv 0 0 0\n";
-    EXPECT_NE(errorOf(dir.file("c.obj")).find("no triangles"), std::string::npos);
+    std::ofstream(dir.file("c.obj")) << "# nothing\n";
+    EXPECT_NE(errorOf(dir.file("c.obj")).find("c.obj: the mesh has no triangles and no points"), std::string::npos);
+    std::ofstream(dir.file("cloud.obj")) << "v 0 0 0\nv 1 0 0\n"; // vertices without faces: a point cloud
+    EXPECT_TRUE(loadMesh(dir.file("cloud.obj")).isPointCloud());
     std::ofstream(dir.file("d.off")) << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n";
     EXPECT_NE(errorOf(dir.file("d.off")).find("d.off:6: vertex index 5 is out of range"), std::string::npos);
     std::ofstream(dir.file("e.ply")) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"

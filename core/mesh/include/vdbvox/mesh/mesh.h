@@ -46,8 +46,10 @@ struct Mesh {
     uint64_t skippedTriangles = 0;     ///< degenerate (repeated index) faces dropped while reading
     std::vector<std::string> warnings; ///< e.g. a missing .mtl file
 
-    /// World bounds of the vertices used by triangles.
+    /// World bounds of the vertices used by triangles (of every point for a cloud).
     void bounds(DVec3& lo, DVec3& hi) const;
+    /// Vertices and no triangles: a point cloud (normals and colours per point, when present).
+    bool isPointCloud() const { return triangles.empty() && !positions.empty(); }
 };
 
 constexpr uint32_t kNoTexcoord = 0xffffffffu;

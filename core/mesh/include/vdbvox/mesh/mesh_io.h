@@ -4,7 +4,9 @@
 // Readers: OBJ (+MTL diffuse colours and map_Kd textures, negative indices,
 // polygons fanned into triangles, line continuations), PLY (ascii and
 // binary, either byte order; face lists named vertex_indices or
-// vertex_index; vertex colours), OFF and STL (ascii and binary).  They are
+// vertex_index; vertex colours and nx/ny/nz normals), OFF, STL (ascii and
+// binary), and point clouds as text (.xyz, .pts).  A file with vertices and
+// no faces is a point cloud (Mesh::isPointCloud).  They are
 // ours rather than CGAL's because every error must name the file and the
 // line or byte offset (docs/ARCHITECTURE.md).  Writers: OBJ and PLY with
 // per-vertex colours, atomic (temporary file + rename).
@@ -16,7 +18,7 @@
 
 namespace vdbvox {
 
-/// Reads a mesh by extension (.obj .ply .off .stl, case-insensitive).
+/// Reads a mesh or point cloud by extension (.obj .ply .off .stl .xyz .pts, case-insensitive).
 /// Throws vdbvox::Error naming the file and the line or byte at fault.
 Mesh loadMesh(const std::string& path);
 /// True when `path` has a mesh extension.
