@@ -66,6 +66,8 @@ const BadCase kBadCases[] = {
      "(1,0,0)-(0,1,0))"},
     {"SolidOfAFlatTriangle", "convert open.obj x.mxo --solid", 1,
      "open.obj: the solid at 256x256x3 is empty: the surface encloses no voxel centre"},
+    {"SolidOfZeroAreaTriangles", "convert line.obj x.mxo --solid", 1,
+     "line.obj: every triangle has zero area (its corners lie on one line)"},
     {"SolidUnknownMethod", "convert m.obj x.mxo --solid=maybe", 2, "--solid: maybe not in {auto,exact,winding}"},
     {"UnknownNormals", "render {{VXD}} -o a.png --normals bumpy", 2, "--normals must be 'face' or 'gradient'"},
     {"NegativeOrtho", "render {{VXD}} -o a.png --ortho -1", 2, "--ortho must be >= 0 (0 = perspective), got -1"},

@@ -50,6 +50,12 @@ std::vector<VoxelRecord> voxelizeSolidByWinding(const Mesh& mesh, const GridPlac
     arena.execute([&] { soup = orientOutward(mesh, &report.repair, threads); });
     VDBVOX_CHECK(!soup.triangles.empty(), "every triangle is degenerate (two corners at one position), so there is "
                                           "no surface to take the inside of");
+    double area = 0.0;
+    for (const auto& t : soup.triangles)
+        area += glm::length(
+            glm::cross(soup.positions[t[1]] - soup.positions[t[0]], soup.positions[t[2]] - soup.positions[t[0]]));
+    VDBVOX_CHECK(area > 0.0, "every triangle has zero area (its corners lie on one line), so there is no surface to "
+                             "take the inside of");
     // The hierarchy in index space, where the queries are (the winding number
     // does not change under the grid's scale and shift).
     for (DVec3& p : soup.positions) p = placement.xform.worldToIndex(p);
