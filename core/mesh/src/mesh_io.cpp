@@ -715,7 +715,8 @@ Mesh loadPly(const std::string& path)
                     src.fail("vertex coordinate is not finite");
                 m.positions.push_back(p);
                 if (normals) {
-                    const Vec3 nv(float(values[inx]), float(values[iny]), float(values[inz]));
+                    const Vec3 nv(static_cast<float>(values[inx]), static_cast<float>(values[iny]),
+                                  static_cast<float>(values[inz]));
                     if (!std::isfinite(nv.x) || !std::isfinite(nv.y) || !std::isfinite(nv.z))
                         src.fail(detail::concat("the normal of vertex ", m.positions.size() - 1, " is not finite"));
                     m.normals.push_back(nv);

@@ -24,8 +24,13 @@ void WindingCounters::add(const WindingCounters& o)
 
 bool windingInside(const WindingNumber& tree, const DVec3& q, WindingCounters& counters)
 {
+    // Three looks, each closer and dearer, until the value is farther from
+    // 0.5 than the look's error: most points are nowhere near a film.
     ++counters.evaluations;
-    WindingValue v = tree.evaluate(q, kWindingDecideBeta);
+    WindingValue v = tree.evaluate(q, kWindingCheckBeta);
+    if (std::abs(v.w - 0.5) >= kWindingFirstBand) return v.w >= 0.5;
+    ++counters.evaluations;
+    v = tree.evaluate(q, kWindingDecideBeta);
     if (std::abs(v.w - 0.5) >= kWindingCloseBand) return v.w >= 0.5;
     ++counters.evaluations;
     ++counters.close;

@@ -60,6 +60,10 @@ struct WindingCounters {
 constexpr double kWindingCheckBeta = 1.0;
 constexpr double kWindingDecideBeta = 1.5;
 
+/// A first look at kWindingCheckBeta decides a point this far from 0.5 (its
+/// worst error, 0.14, with room to spare).
+constexpr double kWindingFirstBand = 0.25;
+
 /// The closer look within kWindingCloseBand of 0.5 (worst error ~3e-3), and
 /// the distance from 0.5 under which a value counts as undecided (either
 /// side is within the approximation's error of the film).
@@ -67,7 +71,8 @@ constexpr double kWindingCloseBeta = 2.5;
 constexpr double kWindingUndecided = 0.01;
 
 /// Inside by the winding number at index-space point q: beta
-/// kWindingDecideBeta, and kWindingCloseBeta within kWindingCloseBand of 0.5.
+/// kWindingCheckBeta; within kWindingFirstBand of 0.5 kWindingDecideBeta;
+/// within kWindingCloseBand of 0.5 kWindingCloseBeta.
 bool windingInside(const WindingNumber& tree, const DVec3& q, WindingCounters& counters);
 
 struct WindingFillResult {
