@@ -569,6 +569,18 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
     if (ours && emin && emax) {
         impl->extent = CoordBBox(Coord(emin->value().x(), emin->value().y(), emin->value().z()),
                                  Coord(emax->value().x(), emax->value().y(), emax->value().z()));
+        // A damaged tile can switch on a region outside the declared extent
+        // (found by the fuzzer): every voxel must lie inside the volume's extent.
+        const openvdb::CoordBBox active = impl->grid->evalActiveVoxelBoundingBox();
+        if (!active.empty()) {
+            const CoordBBox a(Coord(active.min().x(), active.min().y(), active.min().z()),
+                              Coord(active.max().x(), active.max().y(), active.max().z()));
+            VDBVOX_CHECK(impl->extent.contains(a.min) && impl->extent.contains(a.max), where, ": active voxels reach ",
+                         a.min.x, ",", a.min.y, ",", a.min.z, " .. ", a.max.x, ",", a.max.y, ",", a.max.z,
+                         ", outside the extent ", impl->extent.min.x, ",", impl->extent.min.y, ",", impl->extent.min.z,
+                         " .. ", impl->extent.max.x, ",", impl->extent.max.y, ",", impl->extent.max.z,
+                         " its vdbvox metadata declares: the file is damaged");
+        }
     } else {
         impl->extent = activeExtent(*impl->grid, where);
     }
