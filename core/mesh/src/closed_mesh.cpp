@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
-#include <map>
 #include <unordered_map>
 #include <vector>
 
@@ -36,15 +35,14 @@ std::string ClosedMeshCheck::problemWithExamples() const
     return s + ")";
 }
 
-ClosedMeshCheck checkClosedMesh(const Mesh& mesh)
+std::vector<uint32_t> weldByPosition(const std::vector<DVec3>& positions, std::vector<DVec3>* unique)
 {
-    // Weld by exact position so that split vertices do not look like holes.
     struct Hash {
-        size_t operator()(const std::array<double, 3>& p) const
+        size_t operator()(const DVec3& p) const
         {
             uint64_t h = 1469598103934665603ull;
-            for (double v : p) {
-                v = v == 0.0 ? 0.0 : v; // -0 and +0 weld, as they compare equal
+            for (int a = 0; a < 3; ++a) {
+                const double v = p[a] == 0.0 ? 0.0 : p[a]; // -0 and +0 weld, as they compare equal
                 uint64_t bits;
                 std::memcpy(&bits, &v, sizeof bits);
                 h = (h ^ bits) * 1099511628211ull;
@@ -53,13 +51,22 @@ ClosedMeshCheck checkClosedMesh(const Mesh& mesh)
             return size_t(h);
         }
     };
-    std::unordered_map<std::array<double, 3>, uint32_t, Hash> weld;
-    weld.reserve(mesh.positions.size());
-    std::vector<uint32_t> id(mesh.positions.size());
-    for (size_t i = 0; i < mesh.positions.size(); ++i) {
-        const DVec3& p = mesh.positions[i];
-        id[i] = weld.emplace(std::array<double, 3>{p.x, p.y, p.z}, uint32_t(weld.size())).first->second;
+    std::unordered_map<DVec3, uint32_t, Hash> weld;
+    weld.reserve(positions.size());
+    std::vector<uint32_t> id(positions.size());
+    for (size_t i = 0; i < positions.size(); ++i) {
+        const auto [it, added] = weld.emplace(positions[i], uint32_t(weld.size()));
+        if (added && unique) unique->push_back(positions[i]);
+        id[i] = it->second;
     }
+    return id;
+}
+
+ClosedMeshCheck checkClosedMesh(const Mesh& mesh)
+{
+    // Weld by exact position so that split vertices do not look like holes.
+    std::vector<DVec3> welded;
+    const std::vector<uint32_t> id = weldByPosition(mesh.positions, &welded);
     struct Uses {
         uint32_t total = 0;
         uint32_t forward = 0; ///< uses running from the lower to the higher vertex id
@@ -90,8 +97,6 @@ ClosedMeshCheck checkClosedMesh(const Mesh& mesh)
     constexpr size_t kExamples = 3;
     const size_t n = std::min(kExamples, offending.size());
     std::partial_sort(offending.begin(), offending.begin() + std::ptrdiff_t(n), offending.end());
-    std::vector<DVec3> welded(weld.size());
-    for (const auto& [p, i] : weld) welded[i] = DVec3(p[0], p[1], p[2]);
     for (size_t i = 0; i < n; ++i)
         c.examples.push_back({welded[size_t(offending[i] >> 32)], welded[size_t(offending[i] & 0xffffffffu)]});
     return c;

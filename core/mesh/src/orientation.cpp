@@ -3,6 +3,7 @@
 #include "vdbvox/mesh/orientation.h"
 
 #include "vdbvox/base/error.h"
+#include "vdbvox/mesh/closed_mesh.h"
 #include "vdbvox/mesh/winding_number.h"
 
 #include <tbb/parallel_for.h>
@@ -11,8 +12,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <unordered_map>
 
 namespace vdbvox {
 
@@ -34,21 +33,6 @@ std::string OrientationRepair::summary() const
 
 namespace {
 
-struct PositionHash {
-    size_t operator()(const DVec3& p) const
-    {
-        uint64_t h = 1469598103934665603ull;
-        for (int a = 0; a < 3; ++a) {
-            double v = p[a] == 0.0 ? 0.0 : p[a]; // -0 and +0 weld
-            uint64_t bits;
-            std::memcpy(&bits, &v, sizeof bits);
-            h = (h ^ bits) * 1099511628211ull;
-            h ^= h >> 29;
-        }
-        return size_t(h);
-    }
-};
-
 struct EdgeUse {
     uint64_t key;      ///< (lower vertex << 32) | higher vertex
     uint32_t triangle; ///< which triangle uses it
@@ -61,15 +45,7 @@ OrientedSoup orientOutward(const Mesh& mesh, OrientationRepair* report, int thre
 {
     OrientationRepair rep;
     OrientedSoup soup;
-    // Weld by exact position.
-    std::unordered_map<DVec3, uint32_t, PositionHash> weld;
-    weld.reserve(mesh.positions.size());
-    std::vector<uint32_t> id(mesh.positions.size());
-    for (size_t i = 0; i < mesh.positions.size(); ++i) {
-        const auto [it, added] = weld.emplace(mesh.positions[i], uint32_t(soup.positions.size()));
-        if (added) soup.positions.push_back(mesh.positions[i]);
-        id[i] = it->second;
-    }
+    const std::vector<uint32_t> id = weldByPosition(mesh.positions, &soup.positions);
     // Drop degenerate and duplicate faces (first one kept).
     {
         std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> sorted;

@@ -190,12 +190,7 @@ std::vector<VoxelRecord> voxelizePointsSolid(const Mesh& cloud, const GridPlacem
     if (report) {
         report->method = SolidMethod::Winding;
         report->reason = "a point cloud: inside by winding number of its oriented points";
-        report->evaluations = fill.counters.evaluations;
-        report->closeEvaluations = fill.counters.close;
-        report->undecidedEvaluations = fill.counters.undecided;
-        report->stretches = fill.counters.stretches;
-        report->stretchesVoxelByVoxel = fill.counters.voxelByVoxel;
-        report->mispredictedColumns = fill.counters.mispredictedColumns;
+        fill.counters.reportTo(*report);
     }
     if (stats) {
         stats->triangles = 0;

@@ -22,6 +22,17 @@ void WindingCounters::add(const WindingCounters& o)
     mispredictedColumns += o.mispredictedColumns;
 }
 
+void WindingCounters::reportTo(SolidReport& report) const
+{
+    report.evaluations = evaluations;
+    report.closeEvaluations = close;
+    report.undecidedEvaluations = undecided;
+    report.stretches = stretches;
+    report.stretchesVoxelByVoxel = voxelByVoxel;
+    report.predictedColumns = predictedColumns;
+    report.mispredictedColumns = mispredictedColumns;
+}
+
 bool windingInside(const WindingNumber& tree, const DVec3& q, WindingCounters& counters)
 {
     // Three looks, each closer and dearer, until the value is farther from

@@ -31,6 +31,8 @@
 
 namespace vdbvox {
 
+struct SolidReport;
+
 struct StretchBoundary {
     int32_t z;       ///< crossing: the first voxel above it; occupied: the voxel itself
     uint32_t colour; ///< packed Rgba8 for the voxels above it (and for the occupied voxel)
@@ -52,6 +54,8 @@ struct WindingCounters {
     uint64_t predictedColumns = 0;    ///< columns decided by prediction
     uint64_t mispredictedColumns = 0; ///< columns decided the careful way
     void add(const WindingCounters& o);
+    /// Into the report's counters (solid_voxelizer.h).
+    void reportTo(SolidReport& report) const;
 };
 
 /// The hierarchy's beta for predicted columns' checks (worst error measured

@@ -58,6 +58,8 @@ std::vector<VoxelRecord> voxelizeSolidByWinding(const Mesh& mesh, const GridPlac
                              "take the inside of");
     // The hierarchy in index space, where the queries are (the winding number
     // does not change under the grid's scale and shift).
+    Mesh repaired; // the soup in world space, for the column crossings below
+    repaired.positions = soup.positions;
     for (DVec3& p : soup.positions) p = placement.xform.worldToIndex(p);
     const WindingNumber tree = WindingNumber::fromTriangles(soup.positions, soup.triangles);
     DVec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
@@ -68,9 +70,6 @@ std::vector<VoxelRecord> voxelizeSolidByWinding(const Mesh& mesh, const GridPlac
         }
     // The crossings of the repaired soup (their jumps follow its winding),
     // coloured by the triangles' materials.
-    Mesh repaired;
-    repaired.positions.reserve(soup.positions.size());
-    for (const DVec3& p : soup.positions) repaired.positions.push_back(placement.xform.indexToWorld(p));
     repaired.triangles = soup.triangles;
     repaired.materials = mesh.materials;
     repaired.triangleMaterial.resize(soup.triangles.size(), -1);
@@ -112,14 +111,8 @@ std::vector<VoxelRecord> voxelizeSolidByWinding(const Mesh& mesh, const GridPlac
     }
     auto predictable = [&](int32_t x, int32_t y) { return nearFeature[size_t(int64_t(x) * ny + y)] == 0; };
     const WindingFillResult fill = fillByWinding(tree, placement.extent, lo, hi, boundaries, predictable, arena);
-    report.evaluations = fill.counters.evaluations;
-    report.closeEvaluations = fill.counters.close;
-    report.undecidedEvaluations = fill.counters.undecided;
-    report.stretches = fill.counters.stretches;
-    report.stretchesVoxelByVoxel = fill.counters.voxelByVoxel;
+    fill.counters.reportTo(report);
     report.featureEdges = features.size();
-    report.predictedColumns = fill.counters.predictedColumns;
-    report.mispredictedColumns = fill.counters.mispredictedColumns;
     if (stats) {
         stats->triangles = mesh.triangles.size();
         stats->voxels = fill.voxels.size();

@@ -33,4 +33,9 @@ struct ClosedMeshCheck {
 /// Counts edge uses by vertex position (so unwelded duplicates do not count as holes).
 ClosedMeshCheck checkClosedMesh(const Mesh& mesh);
 
+/// Vertices welded by exact position (-0 and +0 alike): the id of each of
+/// `positions`, ids numbered in order of first appearance; the unique
+/// positions, indexed by id, go to `unique` when given.
+std::vector<uint32_t> weldByPosition(const std::vector<DVec3>& positions, std::vector<DVec3>* unique = nullptr);
+
 } // namespace vdbvox
