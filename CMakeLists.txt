@@ -18,6 +18,10 @@ option(VDBVOX_BUILD_BENCHMARKS "Build the benchmark suite (ctest -L benchmark)" 
 # ASan + UBSan on everything of ours, and libFuzzer targets (clang only).
 option(VDBVOX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VDBVOX_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+# The Python module (python/): `import vdbvox`.  Needs nanobind importable by
+# Python_EXECUTABLE; `pip install .` (pyproject.toml) turns it on, and so does
+# scripts/test.sh with the virtual environment it makes in build/venv.
+option(VDBVOX_WITH_PYTHON "Build the Python extension module (python/; needs nanobind)" OFF)
 
 # CUDA is optional: the project builds and passes its tests without it.
 include(CheckLanguage)
@@ -46,10 +50,29 @@ if(VDBVOX_WITH_CUDA)
   set(CMAKE_CUDA_STANDARD_REQUIRED ON)
 endif()
 
+# ccache when present and no launcher was chosen (scripts/setup.sh chooses
+# one; `pip install .` does not, and a second install should not recompile).
+if(NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(VDBVOX_CCACHE ccache)
+  if(VDBVOX_CCACHE)
+    set(CMAKE_C_COMPILER_LAUNCHER ${VDBVOX_CCACHE})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${VDBVOX_CCACHE})
+  endif()
+endif()
+
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Every static library of ours may end up inside the Python extension module
+# (a shared object), so all code is position-independent, always: a build
+# folder does not rebuild everything when the module is switched on.  GCC's
+# -fno-semantic-interposition keeps the cross-function inlining that -fPIC
+# would otherwise give up (nothing of ours is meant to be interposed).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-semantic-interposition>)
+endif()
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -127,6 +150,9 @@ if(VDBVOX_BUILD_TESTS)
 endif()
 if(VDBVOX_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(VDBVOX_WITH_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # The build-order-only edges, for scripts/architecture.py (see vdbvox_build_before).

@@ -20,8 +20,8 @@ The rules are the ones docs/ARCHITECTURE.md states:
   - the CUDA renderer and the GPU tests reach, transitively, nothing of ours
     beyond render, views, image and base, and none of OpenVDB, Embree, CGAL,
     GMP/MPFR or OpenImageIO;
-  - nothing but the programs (the vdbvox executable, tests, benchmarks) links
-    a target of tools/.
+  - nothing but the programs (the vdbvox executable, the Python module, tests,
+    benchmarks) and tools/ itself links a target of tools/.
 Standard library only; run with any Python 3.
 """
 import os
@@ -52,11 +52,14 @@ ALLOWED = {
     "vdbvox_nanovdb": {"vdbvox_views", "vdbvox_base", "vdbvox_volume"},
     "vdbvox_cuda": {"vdbvox_render", "vdbvox_views", "vdbvox_base"},
     "vdbvox_backends": {"vdbvox_volume", "vdbvox_formats", "vdbvox_octree", "vdbvox_vdb"},
+    # What the front ends (the executable, the Python module) share.
+    "vdbvox_frontend": {"vdbvox_backends", "vdbvox_volume", "vdbvox_mesh", "vdbvox_procedural", "vdbvox_render",
+                        "vdbvox_render_embree", "vdbvox_octree", "vdbvox_vdb", "vdbvox_cuda"},
 }
 # Flags only (warnings): every target may link it.
 FLAG_TARGETS = {"vdbvox_warnings"}
 # Programs: the executable, tests, benchmarks, fuzz targets.  They may link anything of ours.
-PROGRAM = re.compile(r"^(vdbvox|vdbvox_\w+_tests|bench_\w+|fuzz_\w+)$")
+PROGRAM = re.compile(r"^(vdbvox|vdbvox_python|vdbvox_\w+_tests|bench_\w+|fuzz_\w+)$")
 
 # Third-party libraries that only some targets may link (programs aside).
 THIRD_PARTY = {
@@ -64,8 +67,8 @@ THIRD_PARTY = {
     "embree": {"vdbvox_render_embree"},
     "CGAL": {"vdbvox_mesh_solid"},  # CGAL::CGAL is an alias; the graph names the target CGAL
     "PkgConfig::OIIO": {"vdbvox_image_oiio"},
-    "nlohmann_json::nlohmann_json": {"vdbvox_procedural"},
-    "CLI11::CLI11": set(),
+    "nlohmann_json::nlohmann_json": {"vdbvox_procedural", "vdbvox_frontend"},
+    "CLI11::CLI11": {"vdbvox_frontend"},
     "CUDA::cudart_static": {"vdbvox_cuda"},
 }
 # What the GPU binaries may reach, transitively, of ours; and what they must not reach at all.
@@ -74,7 +77,7 @@ GPU_OURS = {"vdbvox_cuda", "vdbvox_render", "vdbvox_render_accel", "vdbvox_views
             "vdbvox_base", "vdbvox_nanovdb_headers", "vdbvox_warnings"}
 GPU_FORBIDDEN_LIBS = ("libopenvdb", "libembree", "libgmp", "libmpfr", "libOpenImageIO", "libImath",
                       "libboost", "libvdbvox_vdb", "libvdbvox_octree", "libvdbvox_mesh", "libvdbvox_volume")
-TOOLS_TARGETS = {"vdbvox_backends", "vdbvox"}
+TOOLS_TARGETS = {"vdbvox_backends", "vdbvox_frontend", "vdbvox"}
 
 
 def cache_value(build_dir, name):
@@ -96,6 +99,11 @@ def read_graph(build_dir):
         compiler = cache_value(build_dir, "CMAKE_CUDA_COMPILER")
         if cuda.upper() in ("ON", "TRUE", "1") and compiler:
             args.append("-DCMAKE_CUDA_COMPILER=" + compiler)
+    # The Python module too, when the build has it (it needs the same interpreter, with nanobind).
+    python_on = cache_value(build_dir, "VDBVOX_WITH_PYTHON") if build_dir else None
+    interpreter = cache_value(build_dir, "Python_EXECUTABLE") if build_dir else None
+    if python_on and python_on.upper() in ("ON", "TRUE", "1") and interpreter:
+        args += ["-DVDBVOX_WITH_PYTHON=ON", "-DPython_EXECUTABLE=" + interpreter]
     with tempfile.TemporaryDirectory(prefix="vdbvox-graph-") as tmp:
         dot = os.path.join(tmp, "graph.dot")
         cmake = os.environ.get("VDBVOX_CMAKE", "cmake")
@@ -167,7 +175,7 @@ def check(build_dir):
         for d in sorted(graph[t]):
             if d in THIRD_PARTY and not PROGRAM.match(t) and t not in THIRD_PARTY[d]:
                 problems.append(f"{t} -> {d}: {d} may enter only {', '.join(sorted(THIRD_PARTY[d])) or 'the programs'}")
-            if d in TOOLS_TARGETS and not PROGRAM.match(t):
+            if d in TOOLS_TARGETS and not PROGRAM.match(t) and t not in TOOLS_TARGETS:
                 problems.append(f"{t} -> {d}: only programs may link a target of tools/")
             if d == "vdbvox":
                 problems.append(f"{t} -> vdbvox: nothing links the executable")
@@ -227,7 +235,8 @@ GROUPS = [
                "vdbvox_render_accel", "vdbvox_render", "vdbvox_render_embree"]),
     ("backends", ["vdbvox_octree", "vdbvox_vdb", "vdbvox_nanovdb"]),
     ("cuda/", ["vdbvox_cuda"]),
-    ("tools/", ["vdbvox_backends", "vdbvox"]),
+    ("tools/", ["vdbvox_backends", "vdbvox_frontend", "vdbvox"]),
+    ("python/", ["vdbvox_python"]),
 ]
 THIRD_PARTY_LABELS = {
     "glm::glm": "GLM", "TBB::tbb": "TBB", "Threads::Threads": "Threads", "OpenVDB::openvdb": "OpenVDB",
@@ -267,7 +276,8 @@ def draw_dot(graph):
             continue
         out.append(f'  subgraph "cluster_{name}" {{ label="{name}"; fontname="Helvetica"; color="#9aa7b8";')
         for t in present:
-            label = t.replace("vdbvox_", "") if t != "vdbvox" else "vdbvox (executable)"
+            label = {"vdbvox": "vdbvox (executable)", "vdbvox_python": "vdbvox._vdbvox (Python module)"}.get(
+                t, t.replace("vdbvox_", ""))
             out.append(f'    "{t}" [label="{label}"];')
         out.append("  }")
     thirds = sorted({d for t in shown for d in graph[t] if d in THIRD_PARTY_LABELS})

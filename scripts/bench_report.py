@@ -299,6 +299,12 @@ class Report:
         prow = pt.rows[0] if pt and pt.rows else None
         self.target("19 solids", "open bunny solid >= 10x faster than libigl fast_winding_number (512^3)",
                     prow and prow["speedup"], 10, better="higher", unit="x")
+        py = self.r.get("bench_python")
+        pyt = py.table("overhead") if py and py.settings.get("resolution") == 512 else None
+        worst = max(pyt.rows, key=lambda r: r["overhead"]) if pyt and pyt.rows else None
+        self.target("20 Python", "Python overhead <= 5% over the C++ core (bunny 512^3 voxelize, 1080p render)",
+                    worst and worst["overhead"] * 100.0, 5, unit="%",
+                    measured=worst and f"{worst['overhead'] * 100.0:.2f}% at most ({worst['case']})")
         gpu = self.r.get("bench_gpu")
         gt = gpu.table("cpu_cuda") if gpu else None
         if gt and gt.rows:
@@ -676,6 +682,24 @@ class Report:
                "builds (rays, then winding) and the lattice checks.")
         self.w()
 
+    def python(self):
+        rec = self.r.get("bench_python")
+        self.w("## Python overhead (issue 20)")
+        self.w()
+        if not rec or not rec.table("overhead"):
+            self.w(self.absent(rec, "bench_python"))
+            return
+        s = rec.settings
+        self.w(f"The same work timed by the C++ core's own stage timers and around the Python call "
+               f"(`time.perf_counter`), in one process, {s.get('threads')} threads, min of {s.get('repetitions')}. "
+               "The difference is everything the binding adds: argument and array conversion, releasing the GIL, "
+               "the thread limit, the result arrays (handed to NumPy without a copy).")
+        self.w()
+        self.w(md(["case", "Python ms", "core ms", "overhead"],
+                  [(r["case"], num(r["python_ms"]), num(r["core_ms"]), f"{r['overhead'] * 100.0:.2f}%")
+                   for r in rec.table("overhead").rows]))
+        self.w()
+
     def backends(self):
         rec = self.r.get("bench_backends")
         self.w("## Procedural scene per backend (bench_backends)")
@@ -798,6 +822,7 @@ class Report:
         self.e6()
         self.peers()
         self.winding()
+        self.python()
         self.backends()
         self.cost_image(results_dir)
         self.extrapolation()

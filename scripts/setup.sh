@@ -27,6 +27,7 @@ packages=(
   libopenimageio-dev libglm-dev libembree-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
   libopenvdb-tools python3-openvdb python3-matplotlib graphviz
+  python3-dev python3-venv
   clang libclang-rt-14-dev llvm-14 clang-format
 )
 

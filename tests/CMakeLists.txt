@@ -63,8 +63,7 @@ vdbvox_add_test(vdbvox_cli_tests
     cli/test_cli_results.cpp
     cli/test_cli_solid.cpp
     cli/test_flag_rules.cpp
-    ${PROJECT_SOURCE_DIR}/tools/flag_rules.cpp
-  LIBS vdbvox_backends vdbvox_image vdbvox_mesh vdbvox_render CLI11::CLI11 nlohmann_json::nlohmann_json
+  LIBS vdbvox_frontend vdbvox_backends vdbvox_image vdbvox_mesh vdbvox_render CLI11::CLI11 nlohmann_json::nlohmann_json
   LABELS cli)
 target_compile_definitions(vdbvox_cli_tests PRIVATE VDBVOX_EXE="$<TARGET_FILE:vdbvox>"
                                                    VDBVOX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -89,9 +88,8 @@ if(VDBVOX_WITH_CUDA)
 endif()
 # The target graph stays as docs/ARCHITECTURE.md draws it: no forbidden edge,
 # GPU binaries free of backends and heavy libraries, docs/architecture.dot current.
-find_program(VDBVOX_PYTHON NAMES python3 REQUIRED)
 add_test(NAME architecture_graph
-         COMMAND ${VDBVOX_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/architecture.py check ${CMAKE_BINARY_DIR})
+         COMMAND ${VDBVOX_PYTHON_SYSTEM} ${PROJECT_SOURCE_DIR}/scripts/architecture.py check ${CMAKE_BINARY_DIR})
 set_tests_properties(architecture_graph PROPERTIES LABELS unit TIMEOUT 120
                      ENVIRONMENT "VDBVOX_CMAKE=${CMAKE_COMMAND}")
 

@@ -1,14 +1,38 @@
+# tools/ — the front ends and what they share.
+#
 # vdbvox_backends: the registration of every linked backend and file format
-# (shared with the tests and benchmarks).  vdbvox: the executable, one file
-# per subcommand; the only target that sees every concern.
+# (shared with the tests and benchmarks).  vdbvox_frontend: what every front
+# end does the same way — option sets and their value syntaxes, a mesh
+# voxelized into a backend, a volume written to a file, a render on the
+# device asked for, and the messages of each — linked by the vdbvox
+# executable and the Python module (python/), so one input and one set of
+# options give the same voxels, bytes and pixels from both.  vdbvox: the
+# executable, one file per subcommand.
 add_library(vdbvox_backends STATIC backends.cpp)
 target_include_directories(vdbvox_backends PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vdbvox_backends
   PUBLIC vdbvox_volume vdbvox_formats vdbvox_octree vdbvox_vdb
   PRIVATE vdbvox_warnings)
 
-add_executable(vdbvox
+add_library(vdbvox_frontend STATIC
   cli_util.cpp
+  flag_rules.cpp
+  mesh_input.cpp
+  render_options.cpp
+  scene_options.cpp
+  volume_output.cpp
+)
+target_include_directories(vdbvox_frontend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vdbvox_frontend
+  PUBLIC vdbvox_backends vdbvox_volume vdbvox_mesh vdbvox_procedural vdbvox_render vdbvox_render_embree
+         vdbvox_octree vdbvox_vdb CLI11::CLI11 nlohmann_json::nlohmann_json
+  PRIVATE vdbvox_warnings)
+vdbvox_glue_code(vdbvox_frontend)
+if(VDBVOX_WITH_CUDA)
+  target_link_libraries(vdbvox_frontend PUBLIC vdbvox_cuda)
+endif()
+
+add_executable(vdbvox
   cmd_convert.cpp
   cmd_animate.cpp
   cmd_compare.cpp
@@ -16,14 +40,10 @@ add_executable(vdbvox
   cmd_generate.cpp
   cmd_info.cpp
   cmd_render.cpp
-  flag_rules.cpp
   main.cpp
-  mesh_input.cpp
-  render_options.cpp
-  scene_options.cpp
 )
 target_link_libraries(vdbvox PRIVATE
-  vdbvox_backends vdbvox_volume vdbvox_formats vdbvox_image vdbvox_mesh vdbvox_procedural
+  vdbvox_frontend vdbvox_backends vdbvox_volume vdbvox_formats vdbvox_image vdbvox_mesh vdbvox_procedural
   vdbvox_render vdbvox_render_embree vdbvox_octree vdbvox_vdb
   CLI11::CLI11 nlohmann_json::nlohmann_json vdbvox_warnings)
 set_target_properties(vdbvox PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

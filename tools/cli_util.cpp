@@ -157,10 +157,10 @@ std::string voxelFormats()
 void requireInputFile(const std::string& path, bool meshes)
 {
     std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
+    if (!std::filesystem::exists(path, ec)) throw FileError(path + ": no such file", FileError::Kind::NotFound);
     const std::string expected = "a voxel file (" + voxelFormats() + ")" +
                                  (meshes ? std::string(" or a mesh (") + kMeshInputFormats + ")" : std::string());
-    if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a folder, expected " + expected);
+    if (std::filesystem::is_directory(path, ec)) throw FileError(path + ": is a folder, expected " + expected);
     if (meshes && isMeshFile(path)) return;
     if (!BackendRegistry::global().forFile(path))
         throw Error(path + ": not a format vdbvox reads, expected " + expected);

@@ -4,6 +4,7 @@
 #include "commands.h"
 #include "mesh_input.h"
 #include "flag_rules.h"
+#include "volume_output.h"
 
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
@@ -103,24 +104,15 @@ void exportMesh(const ConvertOptions& o, const BackendEntry& target, Statistics&
 void runConvert(const CLI::App& cmd, const ConvertOptions& o)
 {
     Stopwatch total;
-    const bool toNano = lowerExtension(o.output) == ".nvdb";
     const bool toMesh = isWritableMeshFile(o.output);
     checkFlags(cmd, inputFacets(o.input) | (toMesh ? kMeshOutput | (o.smooth >= 0 ? kSmoothOutput : 0u) : kVoxelOutput),
                "converting " + describeInput(o.input) + " to " + (toMesh ? "a mesh" : "a voxel file"));
     const ThreadLimit threads(o.mesh.threads);
-    // .nvdb is the NanoVDB grid of the vdb backend; a mesh voxelized on its
-    // way to a cube mesh is held sparse (the octree), whatever its resolution.
+    // A mesh voxelized on its way to a cube mesh is held sparse (the octree),
+    // whatever its resolution.
     const BackendEntry& target =
-        toNano   ? BackendRegistry::global().require(o.backend.empty() ? "vdb" : o.backend)
-        : toMesh ? BackendRegistry::global().require(o.backend.empty() ? std::string(OctreeVolume::kName) : o.backend)
-                 : chooseBackend(o.backend, o.output);
-    if (toNano && target.name != VdbVolume::kName)
-        throw UsageError(".nvdb files hold NanoVDB grids: use --backend vdb (or leave it out)");
-    if (!toNano && !toMesh && !o.backend.empty() && BackendRegistry::global().byExtension(o.output) &&
-        BackendRegistry::global().byExtension(o.output)->name != target.name)
-        throw UsageError(o.output + ": the extension belongs to the '" +
-                         BackendRegistry::global().byExtension(o.output)->name + "' backend, not '" + target.name +
-                         "'");
+        toMesh ? BackendRegistry::global().require(o.backend.empty() ? std::string(OctreeVolume::kName) : o.backend)
+               : outputBackend(o.output, o.backend);
     requireOutputFile(o.output);
     refuseToClobber(o.noClobber, o.output);
     refuseToClobber(o.noClobber, o.statsJson);
@@ -144,19 +136,9 @@ void runConvert(const CLI::App& cmd, const ConvertOptions& o)
         volume = BackendRegistry::global().open(o.input, o.openOptions);
         stages.add("load_ms", sw.milliseconds());
     }
-    if (storageBackend(target).name != volume->backendName()) {
-        memoryBudget(o.mesh.maxMemory)
-            .require(target.estimateBytes(volume->extent(), volume->activeVoxelCount()),
-                     "converting to the " + target.name + " backend");
-        sw.restart();
-        volume = convertVolume(*volume, target);
-        volume->activeVoxelCount(); // completes deferred builds inside the timing
-        stages.add("build_ms", sw.milliseconds());
-    }
-    sw.restart();
-    if (toNano) static_cast<const VdbVolume&>(*volume).saveNanoVdb(o.output);
-    else saveAs(target, *volume, o.output);
-    stages.add("save_ms", sw.milliseconds());
+    if (auto converted = convertForOutput(*volume, target, memoryBudget(o.mesh.maxMemory), stages))
+        volume = std::move(converted);
+    writeVolumeFile(*volume, target, o.output, stages);
     stages.add("total_ms", total.milliseconds());
     printStatistics("converted " + o.input + " -> " + o.output, volume->statistics());
     printStatistics("timing", stages);

@@ -23,7 +23,7 @@ namespace vdbvox::cli {
 
 namespace {
 
-constexpr int kMaxResolution = 1 << 16;
+constexpr int kMaxResolution = 1 << 16; // the range --res is checked against (as generateScene does)
 constexpr int kResFromScene = std::numeric_limits<int>::min(); // --res not given
 
 struct GenerateOptions {
@@ -43,52 +43,20 @@ void runGenerate(const CLI::App& cmd, const GenerateOptions& o)
     const ThreadLimit threadLimit(o.threads);
     Stopwatch total;
     const Scene scene = buildScene(o.scene);
-    const int res = o.res != kResFromScene ? o.res : scene.resolution > 0 ? scene.resolution : 256;
-    if (res < 1 || res > kMaxResolution)
-        throw Error(detail::concat(o.scene.sceneFile, ": the resolution must be 1..", kMaxResolution, ", got ", res));
+    const int res = sceneResolution(scene, o.res == kResFromScene ? -1 : o.res,
+                                    o.scene.sceneFile.empty() ? o.output : o.scene.sceneFile);
     const BackendEntry& backend = chooseBackend(o.backend, o.output);
     requireOutputFile(o.output);
     refuseToClobber(o.noClobber, o.output);
     refuseToClobber(o.noClobber, o.statsJson);
 
-    const Transform xform(2.0 / res, DVec3(-1.0));
-    const CoordBBox extent = CoordBBox::fromDim(res, res, res);
-    // A dense grid is allocated whole, up front; what a sparse one will hold
-    // is known only as it fills, so generation checks it after every chunk
-    // of slabs (the staging of one chunk is known now).
-    const MemoryBudget budget = memoryBudget(o.maxMemory);
-    const bool dense = storageBackend(backend).name == DenseVolume::kName;
-    const uint64_t staging = generateStagingBytes(*scene.root, xform, extent, o.threads);
-    budget.require(staging + (dense ? backend.estimateBytes(extent, 0) : 0),
-                   detail::concat(o.output, ": a ", res, "^3 ", backend.name, " volume"));
-    MemoryBudget forVolume;
-    forVolume.limitBytes = budget.limitBytes > staging ? budget.limitBytes - staging : 1;
-    if (budget.limitBytes == 0) forVolume.limitBytes = 0;
-
-    Stopwatch sw;
-    auto volume = storageBackend(backend).create(extent, xform);
-    GenerateStats gen;
-    try {
-        gen = generateInto(*volume, *scene.root, o.threads, false, &forVolume);
-    } catch (const Interrupted&) {
-        throw;
-    } catch (const Error& e) {
-        throw Error(o.output + ": " + e.what() + "; nothing was written");
-    }
-    if (volume->activeVoxelCount() == 0)
-        throw Error(o.output + ": " + o.scene.label() +
-                    detail::concat(" covers no voxel centre of the ", res, "^3 grid") +
-                    " (is it smaller than a voxel, or outside [-1,1]^3?); nothing was written");
-    const double generateMs = sw.milliseconds();
-    sw.restart();
-    saveAs(backend, *volume, o.output);
-    const double saveMs = sw.milliseconds();
-
     Statistics stages;
-    stages.add("generate_ms", generateMs);
-    stages.add("save_ms", saveMs);
+    auto volume =
+        generateScene(scene, o.scene.label(), res, backend, o.threads, memoryBudget(o.maxMemory), o.output, stages);
+    Stopwatch sw;
+    saveAs(backend, *volume, o.output);
+    stages.add("save_ms", sw.milliseconds());
     stages.add("total_ms", total.milliseconds());
-    stages.add("voxels_evaluated", gen.voxelsEvaluated);
     const std::string what = o.scene.label();
     printStatistics("generated " + what + " -> " + o.output, volume->statistics());
     printStatistics("timing", stages);

@@ -8,7 +8,6 @@
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/render/cpu_renderer.h"
 #include "vdbvox/base/error.h"
-#include "vdbvox/render/embree/embree_renderer.h"
 #include "vdbvox/image/image.h"
 #include "vdbvox/base/memory_budget.h"
 #include "vdbvox/mesh/mesh.h"
@@ -18,10 +17,6 @@
 #include "vdbvox/base/stopwatch.h"
 
 #include <nlohmann/json.hpp>
-
-#if defined(VDBVOX_HAVE_CUDA)
-#include "vdbvox/cuda/cuda_renderer.h"
-#endif
 
 #include <memory>
 
@@ -43,40 +38,6 @@ struct RenderOptions {
     ViewOptions view;
 };
 
-/// Fails with one sentence when --device cuda cannot run here (never a silent CPU fallback).
-void requireCudaDevice()
-{
-#if defined(VDBVOX_HAVE_CUDA)
-    std::string reason;
-    if (!CudaRenderer::deviceAvailable(&reason)) throw Error("--device cuda: " + reason);
-#else
-    throw Error("--device cuda: this build has no CUDA renderer (configure with nvcc present "
-                "and -DVDBVOX_WITH_CUDA=ON)");
-#endif
-}
-
-/// The view to render: the volume's own, or an octree level of detail.
-VolumeView chooseView(const Volume& volume, int lod, Statistics& notes)
-{
-    if (lod < 0) return volume.view();
-    const auto* tree = dynamic_cast<const OctreeVolume*>(&volume);
-    if (!tree) throw UsageError("--lod needs the octree backend (add --backend octree)");
-    if (lod > tree->depth())
-        throw UsageError(detail::concat("--lod ", lod, " is deeper than the tree (depth ", tree->depth(), ")"));
-    notes.add("lod_depth", lod);
-    return tree->octreeView(tree->depth() - lod);
-}
-
-RenderResult renderOn(const std::string& device, const VolumeView& view, const Transform& xform,
-                      const RenderSettings& settings)
-{
-#if defined(VDBVOX_HAVE_CUDA)
-    if (device == "cuda") return CudaRenderer().render(view, xform, settings);
-#endif
-    (void)device;
-    return CpuRenderer().render(view, xform, settings);
-}
-
 /// --backend mesh: the polygon baseline through Embree.
 void renderMesh(const RenderOptions& o)
 {
@@ -92,18 +53,12 @@ void renderMesh(const RenderOptions& o)
     if (!o.statsJson.empty()) checkWritable(o.statsJson);
     Stopwatch total, sw;
     const Mesh mesh = loadMesh(o.input);
-    if (mesh.isPointCloud())
-        throw Error(o.input + ": a point cloud (vertices, no faces): the Embree baseline ray-traces triangles; "
-                              "voxelize it with vdbvox convert and render the voxels");
     Statistics stages;
     stages.add("load_ms", sw.milliseconds());
-    const EmbreeRenderer embree(mesh);
-    stages.add("build_ms", embree.buildMilliseconds());
-    DVec3 lo, hi;
-    mesh.bounds(lo, hi);
     Statistics notes;
-    const RenderSettings settings = makeRenderSettings(o.view, lo, hi, notes);
-    const RenderResult result = embree.render(settings);
+    double buildMs = 0.0;
+    const RenderResult result = renderMeshBaseline(mesh, o.input, o.view, notes, buildMs);
+    stages.add("build_ms", buildMs);
     stages.add("render_ms", result.renderMilliseconds);
     sw.restart();
     result.image.write(o.output);
@@ -139,7 +94,7 @@ void runRender(const CLI::App& cmd, const RenderOptions& o)
     Stopwatch total;
     if (o.device != "cpu" && o.device != "cuda")
         throw UsageError("unknown --device '" + o.device + "' (known: cpu, cuda)");
-    if (o.device == "cuda") requireCudaDevice();
+    if (o.device == "cuda") requireCudaDevice(); // before the load, not after it
     // Validate everything cheap before the expensive load.
     Image::checkWritablePath(o.output);
     for (const std::string& out : {o.output, o.heatmap, o.statsJson}) refuseToClobber(o.noClobber, out);
@@ -171,14 +126,7 @@ void runRender(const CLI::App& cmd, const RenderOptions& o)
     }
 
     Statistics notes;
-    RenderSettings settings = makeRenderSettings(o.view, *volume, notes);
-    settings.keepStepImage = !o.heatmap.empty();
-    notes.add("mode", renderModeName(settings.mode));
-    notes.add("shadows", settings.shadows ? "on" : "off");
-    notes.add("lights", int(settings.lights.size()));
-    if (volume->activeVoxelCount() == 0) notes.add("warning", "the volume is empty: the image is background only");
-
-    const RenderResult result = renderOn(o.device, chooseView(*volume, o.lod, notes), volume->transform(), settings);
+    const RenderResult result = renderVolume(*volume, o.view, RenderTarget{o.device, o.lod, !o.heatmap.empty()}, notes);
     stages.add("render_ms", result.renderMilliseconds);
     sw.restart();
     result.image.write(o.output);

@@ -16,7 +16,6 @@
 
 namespace vdbvox::cli {
 
-/// A mesh input: load, place the grid, voxelize the surface, build the target.
 std::unique_ptr<Volume> voxelizeMeshFile(const std::string& path, const MeshVoxelizeOptions& o,
                                          const BackendEntry& target, Statistics& stages)
 {
@@ -24,6 +23,15 @@ std::unique_ptr<Volume> voxelizeMeshFile(const std::string& path, const MeshVoxe
     const Mesh mesh = loadMesh(path);
     stages.add("load_ms", sw.milliseconds());
     for (const std::string& w : mesh.warnings) std::fprintf(stderr, "vdbvox: warning: %s\n", w.c_str());
+    return voxelizeMesh(mesh, path, o, target, stages);
+}
+
+/// Place the grid, check the memory, voxelize, build the target.  `path`
+/// is the label every message starts with.
+std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, const MeshVoxelizeOptions& o,
+                                     const BackendEntry& target, Statistics& stages)
+{
+    Stopwatch sw;
     GridPlacement grid;
     try {
         grid = placeGrid(mesh, o.res, o.voxelSize, o.padding);

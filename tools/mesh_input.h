@@ -1,6 +1,7 @@
-// mesh_input.h — a mesh file voxelized into a backend: the step `convert`
-// and `animate` share for mesh input, with its flags, its memory check and
-// its messages.  Runs on: host, in the vdbvox executable only.
+// mesh_input.h — a mesh voxelized into a backend: the step `convert`,
+// `animate` and the Python module's voxelize() share, with its options, its
+// memory check and its messages.  Runs on: host, in the front ends
+// (the vdbvox executable and the Python module).
 #pragma once
 
 #include "vdbvox/base/statistics.h"
@@ -8,6 +9,10 @@
 
 #include <memory>
 #include <string>
+
+namespace vdbvox {
+struct Mesh;
+}
 
 namespace vdbvox::cli {
 
@@ -24,9 +29,14 @@ struct MeshVoxelizeOptions {
     std::string maxMemory;
 };
 
-/// Loads `path`, places the grid, voxelizes (surface or solid) and builds
-/// `target`; load/voxelize/build timings go to `stages`.  Errors name the
-/// file; a voxelization that gives no voxels is an error.
+/// Places the grid around `mesh`, voxelizes it (surface or solid) and builds
+/// `target`; voxelize/build timings go to `stages`.  Errors and warnings
+/// (stderr) begin with `label` (the file name, or what the caller calls the
+/// mesh); a voxelization that gives no voxels is an error.
+std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& label, const MeshVoxelizeOptions& options,
+                                     const BackendEntry& target, Statistics& stages);
+
+/// Loads `path` (load_ms goes to `stages`), then voxelizeMesh.
 std::unique_ptr<Volume> voxelizeMeshFile(const std::string& path, const MeshVoxelizeOptions& options,
                                          const BackendEntry& target, Statistics& stages);
 

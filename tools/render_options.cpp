@@ -5,9 +5,16 @@
 
 #include "vdbvox/render/cpu_renderer.h"
 #include "vdbvox/base/error.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/render/embree/embree_renderer.h"
 #include "vdbvox/render/render_kernel.h"
 #include "vdbvox/volume/volume.h"
 #include "vdbvox/render/framing.h"
+
+#if defined(VDBVOX_HAVE_CUDA)
+#include "vdbvox/cuda/cuda_renderer.h"
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -150,6 +157,65 @@ void noteCameraPlacement(const Camera& camera, const DVec3& lo, const DVec3& hi,
         anyInFront = anyInFront || glm::dot(corner - eye, camera.forward()) > 0.0;
     }
     if (!anyInFront) notes.add("warning", "the camera faces away from the volume: the image is background only");
+}
+
+void requireCudaDevice()
+{
+#if defined(VDBVOX_HAVE_CUDA)
+    std::string reason;
+    if (!CudaRenderer::deviceAvailable(&reason)) throw Error("--device cuda: " + reason);
+#else
+    throw Error("--device cuda: this build has no CUDA renderer (configure with nvcc present "
+                "and -DVDBVOX_WITH_CUDA=ON)");
+#endif
+}
+
+namespace {
+
+/// The view to render: the volume's own, or an octree level of detail.
+VolumeView chooseView(const Volume& volume, int lod, Statistics& notes)
+{
+    if (lod < 0) return volume.view();
+    const auto* tree = dynamic_cast<const OctreeVolume*>(&volume);
+    if (!tree) throw UsageError("--lod needs the octree backend (add --backend octree)");
+    if (lod > tree->depth())
+        throw UsageError(detail::concat("--lod ", lod, " is deeper than the tree (depth ", tree->depth(), ")"));
+    notes.add("lod_depth", lod);
+    return tree->octreeView(tree->depth() - lod);
+}
+
+} // namespace
+
+RenderResult renderVolume(const Volume& volume, const ViewOptions& view, const RenderTarget& target, Statistics& notes)
+{
+    if (target.device != "cpu" && target.device != "cuda")
+        throw UsageError("unknown --device '" + target.device + "' (known: cpu, cuda)");
+    if (target.device == "cuda") requireCudaDevice();
+    RenderSettings settings = makeRenderSettings(view, volume, notes);
+    settings.keepStepImage = target.keepStepImage;
+    notes.add("mode", renderModeName(settings.mode));
+    notes.add("shadows", settings.shadows ? "on" : "off");
+    notes.add("lights", int(settings.lights.size()));
+    if (volume.activeVoxelCount() == 0) notes.add("warning", "the volume is empty: the image is background only");
+    const VolumeView chosen = chooseView(volume, target.lod, notes);
+#if defined(VDBVOX_HAVE_CUDA)
+    if (target.device == "cuda") return CudaRenderer().render(chosen, volume.transform(), settings);
+#endif
+    return CpuRenderer().render(chosen, volume.transform(), settings);
+}
+
+RenderResult renderMeshBaseline(const Mesh& mesh, const std::string& label, const ViewOptions& view, Statistics& notes,
+                                double& buildMilliseconds)
+{
+    if (mesh.isPointCloud())
+        throw Error(label + ": a point cloud (vertices, no faces): the Embree baseline ray-traces triangles; "
+                            "voxelize it with vdbvox convert and render the voxels");
+    const EmbreeRenderer embree(mesh);
+    buildMilliseconds = embree.buildMilliseconds();
+    DVec3 lo, hi;
+    mesh.bounds(lo, hi);
+    const RenderSettings settings = makeRenderSettings(view, lo, hi, notes);
+    return embree.render(settings);
 }
 
 } // namespace vdbvox::cli

@@ -1,5 +1,6 @@
-// render_options.h — the camera, light and mode flags shared by `render` and
-// `demo`, and their translation into RenderSettings.  Runs on: host.
+// render_options.h — the camera, light and mode flags shared by `render`,
+// `demo` and the Python module's render(), their translation into
+// RenderSettings, and the render itself on the device asked for.  Runs on: host.
 #pragma once
 
 #include "vdbvox/render/render_settings.h"
@@ -11,7 +12,8 @@
 
 namespace vdbvox {
 class Volume;
-}
+struct Mesh;
+} // namespace vdbvox
 
 namespace vdbvox::cli {
 
@@ -42,5 +44,26 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, St
 void noteCameraPlacement(const Camera& camera, const DVec3& lo, const DVec3& hi, Statistics& notes);
 /// The same for a scene occupying the world box [lo, hi] (e.g. a mesh).
 RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const DVec3& hi, Statistics& notes);
+
+/// Fails with one sentence when --device cuda cannot run here (never a silent CPU fallback).
+void requireCudaDevice();
+
+/// What to render besides the view: the device ("cpu" or "cuda"), the octree
+/// level of detail (-1: the volume itself) and whether to keep the per-pixel
+/// step counts (--heatmap).
+struct RenderTarget {
+    std::string device = "cpu";
+    int lod = -1;
+    bool keepStepImage = false;
+};
+
+/// Renders `volume` as `render` does: the settings from `view`, the notes
+/// (mode, shadows, lights, camera placement, an empty volume) into `notes`.
+RenderResult renderVolume(const Volume& volume, const ViewOptions& view, const RenderTarget& target, Statistics& notes);
+
+/// The polygon baseline (Embree) of `mesh` under the same view; the BVH build
+/// time goes to `buildMilliseconds`.  Point clouds are refused (`label` names it).
+RenderResult renderMeshBaseline(const Mesh& mesh, const std::string& label, const ViewOptions& view, Statistics& notes,
+                                double& buildMilliseconds);
 
 } // namespace vdbvox::cli

@@ -1,18 +1,23 @@
-// scene_options.cpp — parsing of the scene flags shared by generate and animate (host).
+// scene_options.cpp — the scene flags shared by generate, animate and Python, and the generation (host).
 #include "scene_options.h"
 #include "flag_rules.h"
 #include "cli_util.h"
 
 #include "vdbvox/base/error.h"
+#include "vdbvox/base/stopwatch.h"
+#include "vdbvox/procedural/generate.h"
 #include "vdbvox/procedural/shapes.h"
 #include "vdbvox/procedural/palette.h"
 #include "vdbvox/procedural/scene_node.h"
 #include "vdbvox/procedural/scene_file.h"
 #include "vdbvox/procedural/shape_spec.h"
+#include "vdbvox/volume/dense_volume.h"
 
 namespace vdbvox::cli {
 
 namespace {
+
+constexpr int kMaxSceneResolution = 1 << 16;
 
 std::string shapeHelp()
 {
@@ -76,17 +81,65 @@ void addSceneOptions(CLI::App& cmd, SceneOptions& o, bool positional)
 
 Scene buildScene(const SceneOptions& o)
 {
-    const int sources = int(!o.shape.empty()) + int(!o.shapeSpecs.empty()) + int(!o.sceneFile.empty());
+    const int sources =
+        int(!o.shape.empty()) + int(!o.shapeSpecs.empty()) + int(!o.sceneFile.empty()) + int(!o.sceneText.empty());
     if (sources != 1)
         throw UsageError("give the scene one way: a shape name (with --param), --shape specs, or --scene FILE");
     if (!o.params.empty() && o.shape.empty())
         throw UsageError("--param goes with a positional shape name; --shape specs carry their own parameters");
     const Colouring colouring = defaultColouring(o);
     if (!o.sceneFile.empty()) return loadSceneFile(o.sceneFile, colouring);
+    if (!o.sceneText.empty()) return parseSceneText(o.sceneText, "scene", colouring);
     Scene scene;
     if (!o.shapeSpecs.empty()) scene.root = parseShapeSpecs(o.shapeSpecs, colouring);
     else scene.root = makeLeaf(makeShape(o.shape, parseShapeParams(o.params)), colouring);
     return scene;
+}
+
+int sceneResolution(const Scene& scene, int res, const std::string& label)
+{
+    const int chosen = res >= 1 ? res : scene.resolution > 0 ? scene.resolution : 256;
+    if (res == 0 || res < -1 || chosen > kMaxSceneResolution)
+        throw Error(detail::concat(label, ": the resolution must be 1..", kMaxSceneResolution, ", got ",
+                                   res == 0 || res < -1 ? res : chosen));
+    return chosen;
+}
+
+std::unique_ptr<Volume> generateScene(const Scene& scene, const std::string& sceneLabel, int res,
+                                      const BackendEntry& backend, int threads, const MemoryBudget& budget,
+                                      const std::string& label, Statistics& stages)
+{
+    const Transform xform(2.0 / res, DVec3(-1.0));
+    const CoordBBox extent = CoordBBox::fromDim(res, res, res);
+    // A dense grid is allocated whole, up front; what a sparse one will hold
+    // is known only as it fills, so generation checks it after every chunk
+    // of slabs (the staging of one chunk is known now).
+    const bool dense = storageBackend(backend).name == DenseVolume::kName;
+    const uint64_t staging = generateStagingBytes(*scene.root, xform, extent, threads);
+    budget.require(staging + (dense ? backend.estimateBytes(extent, 0) : 0),
+                   detail::concat(label, ": a ", res, "^3 ", backend.name, " volume"));
+    MemoryBudget forVolume;
+    forVolume.limitBytes = budget.limitBytes > staging ? budget.limitBytes - staging : 1;
+    if (budget.limitBytes == 0) forVolume.limitBytes = 0;
+
+    Stopwatch sw;
+    auto volume = storageBackend(backend).create(extent, xform);
+    GenerateStats gen;
+    try {
+        gen = generateInto(*volume, *scene.root, threads, false, &forVolume);
+    } catch (const Interrupted&) {
+        throw;
+    } catch (const MemoryLimitError& e) {
+        throw MemoryLimitError(label + ": " + e.what() + "; nothing was written");
+    } catch (const Error& e) {
+        throw Error(label + ": " + e.what() + "; nothing was written");
+    }
+    if (volume->activeVoxelCount() == 0)
+        throw Error(label + ": " + sceneLabel + detail::concat(" covers no voxel centre of the ", res, "^3 grid") +
+                    " (is it smaller than a voxel, or outside [-1,1]^3?); nothing was written");
+    stages.add("generate_ms", sw.milliseconds());
+    stages.add("voxels_evaluated", gen.voxelsEvaluated);
+    return volume;
 }
 
 } // namespace vdbvox::cli

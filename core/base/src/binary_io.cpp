@@ -33,10 +33,10 @@ uint64_t checksum64(const void* data, size_t size, uint64_t seed)
 BinaryReader::BinaryReader(const std::string& path) : mPath(path)
 {
     std::error_code ec;
-    VDBVOX_CHECK(fs::exists(path, ec), path, ": no such file");
-    VDBVOX_CHECK(fs::is_regular_file(path, ec), path, ": not a regular file");
+    if (!fs::exists(path, ec)) throw FileError(path + ": no such file", FileError::Kind::NotFound);
+    if (!fs::is_regular_file(path, ec)) throw FileError(path + ": not a regular file");
     std::ifstream in(path, std::ios::binary);
-    VDBVOX_CHECK(in, path, ": cannot open for reading (", std::strerror(errno), ")");
+    if (!in) throw FileError(detail::concat(path, ": cannot open for reading (", std::strerror(errno), ")"));
     const auto size = fs::file_size(path, ec);
     VDBVOX_CHECK(!ec, path, ": cannot determine the file size (", ec.message(), ")");
     mData.resize(size_t(size));
@@ -95,7 +95,7 @@ void replaceFile(const std::string& from, const std::string& to)
     fs::rename(from, to, ec);
     if (ec) {
         fs::remove(from, ec);
-        throw Error(detail::concat(to, ": cannot move the finished file into place (", ec.message(), ")"));
+        throw FileError(detail::concat(to, ": cannot move the finished file into place (", ec.message(), ")"));
     }
 }
 
@@ -104,8 +104,10 @@ void checkWritable(const std::string& path)
     const fs::path p(path);
     const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
     std::error_code ec;
-    VDBVOX_CHECK(fs::is_directory(dir, ec), path, ": the folder '", dir.string(), "' does not exist (create it first)");
-    VDBVOX_CHECK(!fs::is_directory(p, ec), path, ": is a folder, expected a file name");
+    if (!fs::is_directory(dir, ec))
+        throw FileError(path + ": the folder '" + dir.string() + "' does not exist (create it first)",
+                        FileError::Kind::NotFound);
+    if (fs::is_directory(p, ec)) throw FileError(path + ": is a folder, expected a file name");
 }
 
 AtomicFileWriter::AtomicFileWriter(const std::string& path) : mPath(path)
@@ -113,7 +115,8 @@ AtomicFileWriter::AtomicFileWriter(const std::string& path) : mPath(path)
     checkWritable(path);
     mTempPath = temporarySiblingPath(path);
     mFile = std::fopen(mTempPath.c_str(), "wb");
-    VDBVOX_CHECK(mFile, path, ": cannot create a file in that folder (", std::strerror(errno), ")");
+    if (!mFile)
+        throw FileError(detail::concat(path, ": cannot create a file in that folder (", std::strerror(errno), ")"));
 }
 
 AtomicFileWriter::~AtomicFileWriter()
@@ -130,7 +133,7 @@ void AtomicFileWriter::write(const void* data, size_t n)
     VDBVOX_CHECK(mFile && !mCommitted, mPath, ": write after commit");
     if (n == 0) return;
     if (std::fwrite(data, 1, n, mFile) != n)
-        throw Error(detail::concat(mPath, ": write failed (", std::strerror(errno), ")"));
+        throw FileError(detail::concat(mPath, ": write failed (", std::strerror(errno), ")"));
 }
 
 void AtomicFileWriter::commit()
@@ -140,7 +143,7 @@ void AtomicFileWriter::commit()
     const int err = errno;
     const bool closed = std::fclose(mFile) == 0;
     mFile = nullptr;
-    VDBVOX_CHECK(flushed && closed, mPath, ": write failed (", std::strerror(err), ")");
+    if (!(flushed && closed)) throw FileError(detail::concat(mPath, ": write failed (", std::strerror(err), ")"));
     replaceFile(mTempPath, mPath);
     mCommitted = true;
 }

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <mutex>
 #include <string>
 
 namespace vdbvox {
@@ -38,6 +39,42 @@ bool interruptRequested()
 void setInterruptRequested(bool value)
 {
     gInterrupted.store(value);
+}
+
+namespace {
+std::mutex gScopeMutex;
+int gScopeCount = 0;
+#if !defined(_WIN32)
+struct sigaction gPreviousAction;
+#else
+void (*gPreviousHandler)(int) = SIG_DFL;
+#endif
+} // namespace
+
+ScopedInterruptHandler::ScopedInterruptHandler()
+{
+    const std::lock_guard<std::mutex> lock(gScopeMutex);
+    if (gScopeCount++ > 0) return;
+    gInterrupted.store(false);
+#if !defined(_WIN32)
+    struct sigaction ours = {};
+    ours.sa_handler = onInterruptSignal;
+    sigemptyset(&ours.sa_mask);
+    sigaction(SIGINT, &ours, &gPreviousAction);
+#else
+    gPreviousHandler = std::signal(SIGINT, onInterruptSignal);
+#endif
+}
+
+ScopedInterruptHandler::~ScopedInterruptHandler()
+{
+    const std::lock_guard<std::mutex> lock(gScopeMutex);
+    if (--gScopeCount > 0) return;
+#if !defined(_WIN32)
+    sigaction(SIGINT, &gPreviousAction, nullptr);
+#else
+    std::signal(SIGINT, gPreviousHandler);
+#endif
 }
 
 void throwIfInterrupted(const char* what)

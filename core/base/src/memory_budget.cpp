@@ -76,8 +76,8 @@ void MemoryBudget::setProcess(const MemoryBudget& budget)
 void MemoryBudget::require(uint64_t bytes, const std::string& what) const
 {
     if (limitBytes != 0 && bytes > limitBytes)
-        throw Error(what + " would need " + formatBytes(bytes) + ", more than the memory limit of " +
-                    formatBytes(limitBytes) + " (raise it with --max-memory, or lower the resolution)");
+        throw MemoryLimitError(what + " would need " + formatBytes(bytes) + ", more than the memory limit of " +
+                               formatBytes(limitBytes) + " (raise it with --max-memory, or lower the resolution)");
 }
 
 } // namespace vdbvox

@@ -125,6 +125,8 @@ void writeBinvox(const Volume& volume, const std::string& path)
     const int64_t D = std::max({e.dim(0), e.dim(1), e.dim(2)});
     VDBVOX_CHECK(D >= 1 && D <= kBinvoxMaxDim, path, ": a binvox grid of ", D, "^3 exceeds the limit of ",
                  kBinvoxMaxDim, "^3; convert a smaller volume");
+    // The dense occupancy, and runs of at most two bytes per voxel.
+    MemoryBudget::process().require(uint64_t(D * D * D) * 3, detail::concat(path, ": writing a ", D, "^3 binvox grid"));
     std::vector<uint8_t> occupied(size_t(D * D * D), 0);
     volume.forEachActive([&](const Coord& c, Rgba8) {
         const int64_t x = c.x - e.min.x, y = c.y - e.min.y, z = c.z - e.min.z;

@@ -37,8 +37,9 @@ constexpr const char* kPluginName = "libvdbvox_image_io.so";
 
 /// Where the plugin may be: $VDBVOX_IMAGE_PLUGIN alone when it is set (an
 /// explicit choice); else beside the executable (the build's bin/), in an
-/// installed tree's lib/vdbvox/, and where this build made it (for the test
-/// and benchmark programs in other build folders).
+/// installed tree's lib/vdbvox/, beside the shared object holding this code
+/// (the Python module), and where this build made it (for the test and
+/// benchmark programs in other build folders).
 std::vector<std::string> pluginCandidates()
 {
     if (const char* env = std::getenv("VDBVOX_IMAGE_PLUGIN"); env && *env) return {env};
@@ -49,6 +50,14 @@ std::vector<std::string> pluginCandidates()
         const std::filesystem::path dir = std::filesystem::path(std::string(exe, size_t(n))).parent_path();
         paths.push_back((dir / kPluginName).string());
         paths.push_back((dir / ".." / "lib" / "vdbvox" / kPluginName).string());
+    }
+    // Beside the shared object this code is linked into: the Python
+    // extension module, whose package folder holds the plugin too.
+    Dl_info self{};
+    if (dladdr(reinterpret_cast<void*>(&pluginCandidates), &self) && self.dli_fname) {
+        const std::filesystem::path dir = std::filesystem::path(self.dli_fname).parent_path();
+        const std::string beside = (dir / kPluginName).string();
+        if (std::find(paths.begin(), paths.end(), beside) == paths.end()) paths.push_back(beside);
     }
 #ifdef VDBVOX_IMAGE_PLUGIN_BUILD_PATH
     paths.emplace_back(VDBVOX_IMAGE_PLUGIN_BUILD_PATH);

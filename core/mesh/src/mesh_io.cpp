@@ -197,7 +197,7 @@ uint32_t objIndex(const std::string& token, size_t count, const std::string& pat
 Mesh loadObj(const std::string& path)
 {
     std::ifstream in(path);
-    if (!in) throw Error(path + ": cannot open for reading");
+    if (!in) throw FileError(path + ": cannot open for reading");
     Mesh m;
     std::map<std::string, int32_t> materialByName;
     int32_t currentMaterial = -1;
@@ -286,7 +286,7 @@ Mesh loadObj(const std::string& path)
 Mesh loadOff(const std::string& path)
 {
     std::ifstream in(path);
-    if (!in) throw Error(path + ": cannot open for reading");
+    if (!in) throw FileError(path + ": cannot open for reading");
     Mesh m;
     size_t lineNo = 0;
     std::string line;
@@ -748,7 +748,7 @@ Mesh loadPly(const std::string& path)
 Mesh loadPointText(const std::string& path, bool pts)
 {
     std::ifstream in(path);
-    if (!in) throw Error(path + ": cannot open for reading");
+    if (!in) throw FileError(path + ": cannot open for reading");
     Mesh m;
     std::string line;
     size_t lineNo = 0, columns = 0;
@@ -836,7 +836,7 @@ Rgba8 Texture::sample(double u, double v) const
 Mesh loadMesh(const std::string& path)
 {
     std::error_code ec;
-    VDBVOX_CHECK(fs::exists(path, ec), path, ": no such file");
+    if (!fs::exists(path, ec)) throw FileError(path + ": no such file", FileError::Kind::NotFound);
     const std::string ext = lowerExtension(path);
     Mesh m;
     if (ext == ".obj") m = loadObj(path);

@@ -1,6 +1,7 @@
 // generate.cpp — shapes and scenes voxelized into a backend, x-slabs in parallel (host).
 #include "vdbvox/procedural/generate.h"
 #include "vdbvox/base/error.h"
+#include "vdbvox/base/interrupt.h"
 #include "vdbvox/base/memory_budget.h"
 #include "vdbvox/base/progress.h"
 #include "vdbvox/base/system.h"
@@ -113,13 +114,17 @@ GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, 
                 for (int32_t x = r.begin(); x != r.end(); ++x) {
                     auto& slab = slabs[size_t(x - x0)];
                     slab.clear();
-                    for (int32_t y = box.min.y; y <= box.max.y; ++y)
+                    for (int32_t y = box.min.y; y <= box.max.y; ++y) {
+                        // Ctrl-C is honoured within a row, not only between
+                        // chunks (a chunk of an expensive shape takes seconds).
+                        throwIfInterrupted("generating");
                         for (int32_t z = box.min.z; z <= box.max.z; ++z) {
                             const Coord c(x, y, z);
                             const DVec3 p = xform.voxelCenter(c);
                             if (scene.signedDistance(p) <= 0.0)
                                 slab.push_back({c, erase ? Rgba8() : scene.colourAt(p).normalized()});
                         }
+                    }
                 }
             });
         });
@@ -130,7 +135,7 @@ GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, 
         }
         progress.advance(uint64_t(x1 - x0 + 1));
         if (budget && budget->limitBytes > 0 && volume.memoryBytes() > budget->limitBytes)
-            throw Error(detail::concat(
+            throw MemoryLimitError(detail::concat(
                 "the ", volume.backendName(), " volume holds ", formatBytes(volume.memoryBytes()), " after ",
                 x1 - box.min.x + 1, " of ", box.dim(0), " slabs, more than the memory limit of ",
                 formatBytes(budget->limitBytes), " (raise it with --max-memory, or lower the resolution)"));

@@ -23,6 +23,27 @@ public:
     explicit UsageError(const std::string& message) : Error(message) {}
 };
 
+/// The file system refused: a missing file, a folder where a file was
+/// expected, a file that cannot be opened, created or renamed.  The tool exits
+/// 1 as for any Error; the Python module raises OSError (FileNotFoundError for
+/// a missing file) with the same sentence.
+class FileError : public Error {
+public:
+    enum class Kind { NotFound, Other };
+    explicit FileError(const std::string& message, Kind kind = Kind::Other) : Error(message), mKind(kind) {}
+    Kind kind() const { return mKind; }
+
+private:
+    Kind mKind;
+};
+
+/// An allocation refused before it was made because it would exceed the
+/// memory budget (MemoryBudget::require).  Python: MemoryError.
+class MemoryLimitError : public Error {
+public:
+    explicit MemoryLimitError(const std::string& message) : Error(message) {}
+};
+
 /// The user interrupted the work (Ctrl-C): the tool exits with code 130.
 class Interrupted : public Error {
 public:

@@ -16,4 +16,19 @@ void throwIfInterrupted(const char* what);
 /// For tests: raise or clear the flag as a signal would.
 void setInterruptRequested(bool value);
 
+/// Our SIGINT handler for as long as one value lives, then whatever handler
+/// was there before (an embedding interpreter's: the Python module wraps each
+/// long call in one, so Ctrl-C stops the work without the interpreter having
+/// to run).  Nested and concurrent scopes share one installation: the first
+/// installs and clears the flag, the last restores.  interrupted() tells
+/// whether a signal arrived while the scope lived.
+class ScopedInterruptHandler {
+public:
+    ScopedInterruptHandler();
+    ~ScopedInterruptHandler();
+    ScopedInterruptHandler(const ScopedInterruptHandler&) = delete;
+    ScopedInterruptHandler& operator=(const ScopedInterruptHandler&) = delete;
+    bool interrupted() const { return interruptRequested(); }
+};
+
 } // namespace vdbvox
