@@ -86,6 +86,11 @@ if(VDBVOX_BUILD_TESTS)
     set_tests_properties(python_${_name} PROPERTIES LABELS "python" TIMEOUT 600
       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;VDBVOX_EXE=$<TARGET_FILE:vdbvox>;VDBVOX_SHARED_DATA_DIR=${VDBVOX_SHARED_DATA_DIR};VDBVOX_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
+  # `pip install .` from a clean clone into a fresh venv, and the suite
+  # against the installed package: ~10-15 min, so outside the default run.
+  add_test(NAME python_pip_install
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-pip-install.sh $<TARGET_FILE:vdbvox>)
+  set_tests_properties(python_pip_install PROPERTIES LABELS install TIMEOUT 3600)
   # Its GIL test is a timing ratio on the machine's 2 cores: alone, so other
   # tests do not take a core from one of its two threads.
   if(TEST python_test_threads)

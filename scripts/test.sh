@@ -3,7 +3,8 @@
 # the formatting (scripts/format.sh --check: an unformatted file fails the run
 # before anything is built), make the Python venv build/venv, build
 # (idempotent; the Python module included), run every ctest test except
-# the benchmark suite and the long fuzz runs, then
+# the benchmark suite, the long fuzz runs and the pip-install check
+# (scripts/check-pip-install.sh, label install), then
 # the same suite again under ASan + UBSan with libFuzzer smoke runs
 # (scripts/sanitize.sh; VDBVOX_SKIP_SANITIZERS=1 skips that stage).
 set -euo pipefail
@@ -17,7 +18,7 @@ export VDBVOX_CMAKE_ARGS="-DVDBVOX_WITH_PYTHON=ON -DPython_EXECUTABLE=$python ${
 "$repo_root/scripts/setup.sh"
 build_dir="${VDBVOX_BUILD_DIR:-$repo_root/build}"
 jobs="${VDBVOX_JOBS:-$(nproc 2>/dev/null || echo 2)}"
-ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -LE '^(benchmark|fuzz)$' "$@"
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -LE '^(benchmark|fuzz|install)$' "$@"
 if [ "${VDBVOX_SKIP_SANITIZERS:-0}" != "1" ]; then
   "$repo_root/scripts/sanitize.sh"
 fi

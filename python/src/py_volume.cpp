@@ -268,15 +268,19 @@ void bindVolume(nb::module_& m)
             "stages", [](const PyVolume& v) { return toDict(v.stages); },
             "What the call that made this volume reported: timings (load_ms, voxelize_ms, build_ms, ...), and for "
             "solids the method and why (solid_method, solid_reason).")
-        .def("__len__", [](const PyVolume& v) { return size_t(volumeOf(v).activeVoxelCount()); })
-        .def("__repr__",
-             [](const PyVolume& v) {
-                 if (!v.volume) return std::string("<vdbvox.Volume (empty)>");
-                 const CoordBBox e = v.volume->extent();
-                 return detail::concat("<vdbvox.Volume ", v.volume->backendName(), " ", e.dim(0), "x", e.dim(1), "x",
-                                       e.dim(2), ", ", v.volume->activeVoxelCount(), " voxels, voxel_size ",
-                                       v.volume->transform().voxelSize(), ">");
-             })
+        .def(
+            "__len__", [](const PyVolume& v) { return size_t(volumeOf(v).activeVoxelCount()); },
+            "The number of occupied voxels.")
+        .def(
+            "__repr__",
+            [](const PyVolume& v) {
+                if (!v.volume) return std::string("<vdbvox.Volume (empty)>");
+                const CoordBBox e = v.volume->extent();
+                return detail::concat("<vdbvox.Volume ", v.volume->backendName(), " ", e.dim(0), "x", e.dim(1), "x",
+                                      e.dim(2), ", ", v.volume->activeVoxelCount(), " voxels, voxel_size ",
+                                      v.volume->transform().voxelSize(), ">");
+            },
+            "Backend, extent, voxel count and voxel size.")
         .def(
             "coords",
             [](const PyVolume& self) {
