@@ -57,6 +57,7 @@ endif()
 vdbvox_add_test(vdbvox_cli_tests
   SOURCES
     cli/test_cli.cpp
+    cli/test_cli_batch.cpp
     cli/test_cli_bad_input.cpp
     cli/test_cli_formats.cpp
     cli/test_cli_no_lost_data.cpp

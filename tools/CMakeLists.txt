@@ -33,6 +33,7 @@ if(VDBVOX_WITH_CUDA)
 endif()
 
 add_executable(vdbvox
+  cmd_batch.cpp
   cmd_convert.cpp
   cmd_animate.cpp
   cmd_compare.cpp

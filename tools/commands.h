@@ -8,6 +8,12 @@
 
 namespace vdbvox::cli {
 
+/// A command that has reported its own failure (e.g. `batch`, whose jobs'
+/// errors are on stdout) and ends with this exit code.
+struct ExitStatus {
+    int code;
+};
+
 void addGenerateCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
@@ -15,5 +21,6 @@ void addConvertCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 void addAnimateCommand(CLI::App& app);
 void addCompareCommand(CLI::App& app);
+void addBatchCommand(CLI::App& app);
 
 } // namespace vdbvox::cli

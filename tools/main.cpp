@@ -1,5 +1,6 @@
 // main.cpp — the vdbvox command-line tool: parses, dispatches, maps errors to
-// exit codes (0 success, 1 failed work, 2 bad usage, 130 interrupted), every
+// exit codes (0 success, 1 failed work, 2 bad usage, 130 interrupted; batch
+// adds 3 and 4 for failed jobs), every
 // message behind one prefix, "vdbvox: error: ".  Runs on: host.
 #include "backends.h"
 #include "commands.h"
@@ -26,6 +27,7 @@ int main(int argc, char** argv)
     vdbvox::cli::addDemoCommand(app);
     vdbvox::cli::addAnimateCommand(app);
     vdbvox::cli::addCompareCommand(app);
+    vdbvox::cli::addBatchCommand(app);
     vdbvox::cli::verifyFlagRules(app); // a flag without a rule is a bug in this build: fail every run
 
     // CLI11 reports an unknown first word as a missing subcommand; name it instead.
@@ -54,6 +56,8 @@ int main(int argc, char** argv)
         // CLI11 runs subcommand callbacks inside parse(); our errors arrive below.
         std::fprintf(stderr, "vdbvox: error: %s\nRun 'vdbvox --help' or 'vdbvox <command> --help'.\n", e.what());
         return 2;
+    } catch (const vdbvox::cli::ExitStatus& e) {
+        return e.code;
     } catch (const vdbvox::Interrupted& e) {
         std::fprintf(stderr, "vdbvox: error: %s\n", e.what());
         return 130; // the shell's convention for SIGINT

@@ -36,6 +36,7 @@ Policy policy()
 }
 
 constexpr int64_t kQuietStartNs = 1'000'000'000; // nothing for work under a second
+thread_local bool tQuiet = false;                // Progress::QuietScope
 constexpr int64_t kRedrawNs = 100'000'000;
 
 } // namespace
@@ -44,8 +45,18 @@ Progress::Progress(std::string label, uint64_t total) : mLabel(std::move(label))
 {
     const Policy p = policy();
     mAlways = p == Policy::Always;
-    mEnabled = mAlways || (p == Policy::Auto && VDBVOX_ISATTY(2));
+    mEnabled = !tQuiet && (mAlways || (p == Policy::Auto && VDBVOX_ISATTY(2)));
     mNextDrawNs = mStartNs + (p == Policy::Always ? 0 : kQuietStartNs);
+}
+
+Progress::QuietScope::QuietScope() : mWasQuiet(tQuiet)
+{
+    tQuiet = true;
+}
+
+Progress::QuietScope::~QuietScope()
+{
+    tQuiet = mWasQuiet;
 }
 
 Progress::~Progress()

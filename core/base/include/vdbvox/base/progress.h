@@ -28,6 +28,20 @@ public:
     /// Marks the work complete (the bar shows 100% and ends its line).
     void finish();
 
+    /// Bars made on this thread while a value lives are never drawn (they
+    /// still poll Ctrl-C): `vdbvox batch` runs many jobs at once under one
+    /// bar of its own, and their bars would overwrite it.
+    class QuietScope {
+    public:
+        QuietScope();
+        ~QuietScope();
+        QuietScope(const QuietScope&) = delete;
+        QuietScope& operator=(const QuietScope&) = delete;
+
+    private:
+        bool mWasQuiet;
+    };
+
 private:
     void draw(bool final);
 
