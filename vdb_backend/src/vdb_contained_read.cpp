@@ -10,12 +10,17 @@
 #include <cctype>
 #include <cerrno>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
+#include <sstream>
 #include <string>
 
 #if !defined(_WIN32)
 #include <fcntl.h>
+#include <fstream>
+#include <poll.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -140,6 +145,80 @@ private:
     _exit(code); // no atexit handlers, no static destructors: they are the parent's
 }
 
+/// CPU ticks the process `pid` has used (user + system), or -1.
+long long cpuTicks(pid_t pid)
+{
+    std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), {});
+    const size_t close = stat.rfind(')'); // the command name may hold spaces
+    if (close == std::string::npos) return -1;
+    std::istringstream fields(stat.substr(close + 2));
+    std::string field;
+    long long utime = -1, stime = -1;
+    for (int i = 3; fields >> field; ++i) {
+        if (i == 14) utime = std::atoll(field.c_str());
+        if (i == 15) {
+            stime = std::atoll(field.c_str());
+            break;
+        }
+    }
+    return utime < 0 || stime < 0 ? -1 : utime + stime;
+}
+
+/// One reading child: forks, waits for its report.  Returns false when the
+/// child stalled (see kStallSeconds) and was killed, so the caller tries
+/// again; else sets `status` and `message`.
+bool runReadingChild(const std::string& path, const std::string& scratch, int& status, std::string& message)
+{
+    int report[2];
+    if (pipe(report) != 0) throw Error(path + ": cannot start the .vdb reader (" + std::strerror(errno) + ")");
+    const pid_t pid = fork();
+    if (pid < 0) {
+        close(report[0]);
+        close(report[1]);
+        throw Error(path + ": cannot start the .vdb reader (" + std::strerror(errno) + ")");
+    }
+    if (pid == 0) {
+        close(report[0]);
+        childRead(path, scratch, report[1]);
+    }
+    close(report[1]);
+    message.clear();
+    char buffer[4096];
+    // A child forked while another thread held a lock it then needs (under
+    // ASan, the sanitizer allocator's: clang 14's runtime does not take its
+    // locks around fork) sleeps forever.  A reader always burns CPU, so a
+    // child that used none for kStallSeconds is killed and the read retried.
+    constexpr int kStallSeconds = VDBVOX_HAS_ASAN ? 10 : 60;
+    long long lastTicks = -1;
+    int idleSeconds = 0;
+    bool stalled = false;
+    for (;;) {
+        pollfd fd{report[0], POLLIN, 0};
+        const int ready = poll(&fd, 1, 1000);
+        if (ready < 0 && errno == EINTR) continue;
+        if (ready == 0) {
+            const long long ticks = cpuTicks(pid);
+            idleSeconds = ticks >= 0 && ticks == lastTicks ? idleSeconds + 1 : 0;
+            lastTicks = ticks;
+            if (idleSeconds >= kStallSeconds) {
+                kill(pid, SIGKILL);
+                stalled = true;
+                break;
+            }
+            continue;
+        }
+        const ssize_t n = read(report[0], buffer, sizeof buffer);
+        if (n > 0) message.append(buffer, size_t(n));
+        else if (n < 0 && errno == EINTR) continue;
+        else break;
+    }
+    close(report[0]);
+    status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    return !stalled;
+}
+
 #endif
 
 } // namespace
@@ -154,30 +233,16 @@ openvdb::GridPtrVecPtr readVdbGridsContained(const std::string& path)
     }
 #else
     ScratchFile scratch;
-    int report[2];
-    if (pipe(report) != 0) throw Error(path + ": cannot start the .vdb reader (" + std::strerror(errno) + ")");
-    const pid_t pid = fork();
-    if (pid < 0) {
-        close(report[0]);
-        close(report[1]);
-        throw Error(path + ": cannot start the .vdb reader (" + std::strerror(errno) + ")");
-    }
-    if (pid == 0) {
-        close(report[0]);
-        childRead(path, scratch.path(), report[1]);
-    }
-    close(report[1]);
-    std::string message;
-    char buffer[4096];
-    for (;;) {
-        const ssize_t n = read(report[0], buffer, sizeof buffer);
-        if (n > 0) message.append(buffer, size_t(n));
-        else if (n < 0 && errno == EINTR) continue;
-        else break;
-    }
-    close(report[0]);
     int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    std::string message;
+    bool finished = false;
+    for (int attempt = 0; attempt < 3 && !finished; ++attempt) {
+        throwIfInterrupted("reading a .vdb");
+        finished = runReadingChild(path, scratch.path(), status, message);
+    }
+    if (!finished)
+        throw Error(path + ": the .vdb reader stalled three times (a process that forks while other "
+                           "threads hold locks); try again");
     if (WIFSIGNALED(status)) {
         const int sig = WTERMSIG(status);
         if (sig == SIGINT || sig == SIGTERM || interruptRequested())
