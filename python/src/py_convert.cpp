@@ -91,7 +91,9 @@ PyVolume generate(std::optional<std::string> shape, std::optional<int> res, cons
     PyVolume out;
     out.volume = runReleased(threads, [&] {
         const Scene built = cli::buildScene(o);
-        const std::string label = o.sceneFile.empty() ? o.label() : o.sceneFile;
+        // Messages start with what the caller named: the scene file, else the call
+        // (the CLI starts them with its output file; "sphere: sphere covers ..." says nothing twice).
+        const std::string label = o.sceneFile.empty() ? std::string("generate()") : o.sceneFile;
         const int n = cli::sceneResolution(built, res.value_or(-1), label);
         return cli::generateScene(built, o.label(), n, target, threads, MemoryBudget::process(), label, out.stages);
     });
