@@ -220,7 +220,16 @@ RenderResult EmbreeRenderer::render(const RenderSettings& settings, EmbreeApi ap
                         alignas(64) RTCRay16 sr;
                         bool any = false;
                         for (int i = 0; i < 16; ++i) {
+                            // Every lane defined, the idle ones too: where Embree has no 16-wide
+                            // kernels (AVX2) it splits the packet and checks lanes it then skips.
                             svalid[i] = 0;
+                            sr.org_x[i] = sr.org_y[i] = sr.org_z[i] = 0.0f;
+                            sr.dir_x[i] = sr.dir_y[i] = 0.0f;
+                            sr.dir_z[i] = 1.0f;
+                            sr.tnear[i] = sr.tfar[i] = 0.0f;
+                            sr.mask[i] = 0xffffffffu;
+                            sr.time[i] = 0.0f;
+                            sr.flags[i] = 0;
                             if (!hit[i]) continue;
                             Vec3 toLight = settings.lights[li].position - p[i];
                             const float dist = glm::length(toLight);
