@@ -28,6 +28,7 @@ nanobind_add_module(vdbvox_python NB_STATIC NOSTRIP
   src/py_volume.cpp
   src/py_voxelize.cpp
   src/py_render.cpp
+  src/py_batch.cpp
 )
 target_link_libraries(vdbvox_python PRIVATE
   vdbvox_frontend vdbvox_backends vdbvox_volume vdbvox_mesh vdbvox_procedural vdbvox_render
@@ -45,7 +46,7 @@ vdbvox_glue_code(vdbvox_python)
 vdbvox_build_before(vdbvox_python vdbvox_image_oiio)
 
 # The pure-Python files, copied beside the module whenever they change.
-set(_vdbvox_py_files __init__.py py.typed)
+set(_vdbvox_py_files __init__.py batch.py py.typed)
 set(_vdbvox_py_outputs)
 foreach(f IN LISTS _vdbvox_py_files)
   add_custom_command(OUTPUT ${VDBVOX_PYTHON_PACKAGE_DIR}/${f}
@@ -96,12 +97,20 @@ if(VDBVOX_BUILD_TESTS)
   if(TEST python_test_threads)
     set_tests_properties(python_test_threads PROPERTIES RUN_SERIAL TRUE)
   endif()
+  # vdbvox.batch on a local Ray cluster (skips when Ray is not installed).
+  if(TEST python_test_batch_ray)
+    set_tests_properties(python_test_batch_ray PROPERTIES LABELS "python;ray")
+  endif()
 endif()
 
 if(VDBVOX_BUILD_BENCHMARKS)
   # Python overhead over the C++ core (the benchmark suite's helper from benchmarks/).
   vdbvox_register_benchmark(bench_python
     COMMAND ${PROJECT_SOURCE_DIR}/benchmarks/bench_python.sh ${Python_EXECUTABLE} ${VDBVOX_SHARED_DATA_DIR})
-  set_property(TEST bench_python bench_python_quick APPEND PROPERTY
+  # Jobs per second of a 50-mesh manifest: the CLI's batch and vdbvox.batch on Ray.
+  vdbvox_register_benchmark(bench_batch
+    COMMAND ${PROJECT_SOURCE_DIR}/benchmarks/bench_batch.sh ${Python_EXECUTABLE} $<TARGET_FILE:vdbvox>
+            ${VDBVOX_SHARED_DATA_DIR})
+  set_property(TEST bench_python bench_python_quick bench_batch bench_batch_quick APPEND PROPERTY
                ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 endif()

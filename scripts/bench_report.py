@@ -305,6 +305,13 @@ class Report:
         self.target("20 Python", "Python overhead <= 5% over the C++ core (bunny 512^3 voxelize, 1080p render)",
                     worst and worst["overhead"] * 100.0, 5, unit="%",
                     measured=worst and f"{worst['overhead'] * 100.0:.2f}% at most ({worst['case']})")
+        batch = self.r.get("bench_batch")
+        bt = batch.table("rates") if batch and batch.preset == "full" else None
+        for runner in ("vdbvox batch --jobs 2", "Ray local, 2 CPUs"):
+            r = bt.one(runner=runner) if bt else None
+            self.target("21 batch", f"{runner}: scaling efficiency at 2 workers >= 85%",
+                        r and r["efficiency"] * 100.0, 85, better="higher", unit="%",
+                        measured=r and f"{r['efficiency'] * 100.0:.1f}% ({num(r['jobs_per_s'])} jobs/s)")
         gpu = self.r.get("bench_gpu")
         gt = gpu.table("cpu_cuda") if gpu else None
         if gt and gt.rows:
@@ -700,6 +707,61 @@ class Report:
                    for r in rec.table("overhead").rows]))
         self.w()
 
+    def batch(self):
+        rec = self.r.get("bench_batch")
+        self.w("## Batches and Ray (issue 21)")
+        self.w()
+        if not rec or not rec.table("rates"):
+            self.w(self.absent(rec, "bench_batch"))
+            return
+        s = rec.settings
+        self.w(f"One manifest of {s.get('meshes')} meshes spread over ../shared/data ({s.get('failing_meshes')} of "
+               f"them fail cleanly), voxelized at {s.get('resolution')}^3 into .binvox, each run into an empty "
+               f"folder, median of {s.get('repetitions')}. Efficiency = jobs/s / (workers x jobs/s of the "
+               "one-thread sequential run). The CLI rows include starting the process; the Ray row excludes "
+               f"starting the cluster ({num(s.get('ray_start_s'))} s, Ray {s.get('ray_version', '?')}).")
+        self.w()
+        self.w(md(["runner", "workers", "wall s", "jobs/s", "efficiency"],
+                  [(r["runner"], r["workers"], num(r["wall_s"]), num(r["jobs_per_s"]),
+                    f"{r['efficiency'] * 100.0:.1f}%") for r in rec.table("rates").rows]))
+        self.w()
+        job_ms, task_ms = s.get("mean_job_ms_one_thread"), s.get("ray_task_overhead_ms")
+        if not job_ms or task_ms is None:
+            self.w(f"Ray's per-task overhead was not measured: {s.get('ray_skipped', 'Ray did not run')}.")
+            self.w()
+            return
+        self.w(f"Ray's overhead per task (empty tasks, 1 CPU each, on this machine's CPUs): **{task_ms:.2f} ms** "
+               f"of CPU time; the mean job here costs **{job_ms:.1f} ms** on one thread.")
+        self.w()
+        self.w("### Projection: 100,000 meshes (ShapeNet scale) on a Ray cluster")
+        self.w()
+        self.w("On paper, from measured figures: the cost of one job on one thread at each grid size (the same "
+               "50 meshes, the mean; loading the mesh is most of it at small sizes) and Ray's per-task overhead. "
+               "CPU time per job = job cost + overhead / chunk (jobs per task); wall time = 100,000 x that / "
+               "(machines x 16 cores), assuming this machine's per-core speed and a file system that keeps up, "
+               "plus the cluster's start (seconds).")
+        self.w()
+        cost_table = rec.table("job_cost")
+        measured = [(r["res"], r["job_ms"]) for r in cost_table.rows] if cost_table else [
+            (s.get("resolution"), job_ms)]
+        rows = []
+        for res, cost in measured:
+            for chunk in (1, 10, 100):
+                per_job = cost + task_ms / chunk
+                share = (task_ms / chunk) / per_job
+                times = [100000 * per_job / 1000.0 / (n * 16) for n in (1, 8, 64)]
+                rows.append((f"{res}^3", chunk, num(cost), f"{share * 100.0:.1f}%",
+                             *(f"{t / 60.0:.1f} min" if t >= 60 else f"{t:.0f} s" for t in times)))
+        self.w(md(["res", "chunk", "job ms", "Ray share", "1 machine", "8 machines", "64 machines"], rows))
+        self.w()
+        self.w("Where the overhead matters: Ray's share is overhead / (job cost + overhead). It is small once a "
+               "job costs tens of milliseconds; for the smallest grids, where a job is a few milliseconds, one "
+               "job per task gives a noticeable share of the cluster to Ray, and `--chunk` K divides it by K "
+               "(10 jobs per task bring it under a few percent at any size here). Beyond that the file system "
+               "is the limit (every job reads a mesh and writes a grid and its record on shared storage), which "
+               "this machine cannot measure.")
+        self.w()
+
     def backends(self):
         rec = self.r.get("bench_backends")
         self.w("## Procedural scene per backend (bench_backends)")
@@ -823,6 +885,7 @@ class Report:
         self.peers()
         self.winding()
         self.python()
+        self.batch()
         self.backends()
         self.cost_image(results_dir)
         self.extrapolation()

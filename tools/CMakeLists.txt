@@ -15,6 +15,7 @@ target_link_libraries(vdbvox_backends
   PRIVATE vdbvox_warnings)
 
 add_library(vdbvox_frontend STATIC
+  batch_jobs.cpp
   cli_util.cpp
   flag_rules.cpp
   mesh_input.cpp

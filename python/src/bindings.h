@@ -87,6 +87,7 @@ void bindVolume(nb::module_& m);
 void bindConvert(nb::module_& m);
 void bindVoxelize(nb::module_& m);
 void bindRender(nb::module_& m);
+void bindBatch(nb::module_& m);
 
 /// The backend named `name` ("octree", "vdb", "dense"); a pure file format
 /// (binvox, vox) is refused, naming the backend to build in instead.

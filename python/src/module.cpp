@@ -191,4 +191,5 @@ NB_MODULE(_vdbvox, m)
     python::bindConvert(m);
     python::bindVoxelize(m);
     python::bindRender(m);
+    python::bindBatch(m);
 }

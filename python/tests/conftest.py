@@ -90,3 +90,36 @@ def shared_file(*parts):
 def voxel_set(volume):
     """{(x, y, z): (r, g, b, a)} of a Volume."""
     return dict(zip(map(tuple, volume.coords().tolist()), map(tuple, volume.colors().tolist())))
+
+
+def shared_meshes(count):
+    """`count` mesh files spread evenly over the shared data's sorted list (Thingi10K's problem meshes
+    among them), as the CLI's batch test picks them; skips when fewer exist."""
+    root = SHARED / "meshes"
+    found = sorted(str(p) for p in root.rglob("*") if p.suffix in (".obj", ".ply", ".off", ".stl")
+                   and p.is_file() and p.stat().st_size < 8_000_000) if root.is_dir() else []
+    if len(found) < count:
+        pytest.skip(f"needs {count} meshes in {root} (found {len(found)})")
+    return [found[i * len(found) // count] for i in range(count)]
+
+
+def write_manifest(path, jobs):
+    """A JSON Lines manifest of dicts."""
+    import json
+
+    with open(path, "w") as f:
+        for job in jobs:
+            f.write(json.dumps(job) + "\n")
+    return path
+
+
+def batch_lines(text):
+    """The JSON lines of a batch's stdout, as dicts."""
+    import json
+
+    return [json.loads(line) for line in text.splitlines() if line.startswith("{")]
+
+
+def comparable(line):
+    """A job's line without what differs between runs and runners (time, output folder, worker)."""
+    return {k: v for k, v in line.items() if k not in ("ms", "output", "worker", "render_ms")}

@@ -218,3 +218,78 @@ TEST(CliBatch, BadManifestsAndFlagsAreRefusedWithTheLine)
     r = runTool("batch --glob '*.obj' --output 'x/{stem}.{ext}'", dir);
     EXPECT_NE(r.output.find("unknown placeholder"), std::string::npos) << r.output;
 }
+
+TEST(CliBatch, TurntableRendersEveryFrameOnceAndAssemblesTheGif)
+{
+    TempDir dir;
+    writeSphereObj(dir.file("ball.obj"));
+    ASSERT_EQ(runTool("generate torus -o torus.mxo --res 48", dir).exitCode, 0);
+    const std::string spin = "batch --turntable torus.mxo --frames 6 --size 64x36 -o frames --jobs 2";
+    RunResult r = runTool(spin, dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto lines = jsonLines(r.output);
+    ASSERT_EQ(lines.size(), 7u) << r.output;
+    std::set<int> frames;
+    for (size_t k = 0; k + 1 < lines.size(); ++k) {
+        EXPECT_EQ(lines[k]["status"], "ok") << lines[k];
+        frames.insert(lines[k]["frame"].get<int>());
+    }
+    EXPECT_EQ(frames, (std::set<int>{0, 1, 2, 3, 4, 5}));
+    EXPECT_EQ(lines.back()["gif"], "frames/frame.gif");
+    // The camera turns: a torus seen from 0 and 60 degrees gives other pixels.
+    EXPECT_NE(readFile(dir.file("frames/frame_0000.png")), readFile(dir.file("frames/frame_0001.png")));
+    const std::string gif = readFile(dir.file("frames/frame.gif"));
+    ASSERT_GE(gif.size(), 6u);
+    EXPECT_EQ(gif.substr(0, 6), "GIF89a");
+    size_t graphicControls = 0; // one Graphic Control Extension (0x21 0xF9 0x04) per frame
+    for (size_t at = gif.find("\x21\xF9\x04"); at != std::string::npos; at = gif.find("\x21\xF9\x04", at + 3))
+        ++graphicControls;
+    EXPECT_EQ(graphicControls, 6u);
+
+    // Rerun: nothing rendered again; a deleted frame is the only one redone.
+    fs::remove(dir.file("frames/frame_0003.png"));
+    r = runTool(spin, dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    lines = jsonLines(r.output);
+    for (size_t k = 0; k + 1 < lines.size(); ++k)
+        EXPECT_EQ(lines[k]["status"], lines[k]["frame"] == 3 ? "ok" : "skipped") << lines[k];
+    // Another view is another job: nothing skipped.
+    r = runTool(spin + " --shadows", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(jsonLines(r.output).back()["ok"], 6) << r.output;
+
+    // A shard renders its slice and leaves the GIF to the run that has every frame.
+    size_t sharded = 0;
+    for (int s = 0; s < 2; ++s) {
+        r = runTool("batch --turntable ball.obj --res 24 --frames 5 --size 32x18 -o sharded --shard " +
+                        std::to_string(s) + "/2",
+                    dir);
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        lines = jsonLines(r.output);
+        sharded += lines.size() - 1;
+        EXPECT_FALSE(lines.back().contains("gif")) << r.output;
+    }
+    EXPECT_EQ(sharded, 5u);
+    EXPECT_FALSE(fs::exists(dir.file("sharded/frame.gif")));
+}
+
+TEST(CliBatch, TurntableMistakesAreRefused)
+{
+    TempDir dir;
+    writeSphereObj(dir.file("ball.obj"));
+    RunResult r = runTool("batch --glob '*.obj' --output 'x/{stem}.mxo' --frames 4", dir);
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.output.find("--frames applies to --turntable"), std::string::npos) << r.output;
+    r = runTool("batch --turntable ball.obj -o f --frames 0", dir);
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.output.find("--frames must be 1.."), std::string::npos) << r.output;
+    r = runTool("batch --turntable missing.vdb -o f", dir);
+    EXPECT_NE(r.exitCode, 0);
+    EXPECT_NE(r.output.find("missing.vdb"), std::string::npos) << r.output;
+    r = runTool("batch --turntable ball.obj -o f --format txt", dir);
+    EXPECT_NE(r.exitCode, 0);
+    EXPECT_NE(r.output.find("txt"), std::string::npos) << r.output;
+    r = runTool("batch --turntable ball.obj --glob '*.obj' -o f", dir);
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.output.find("give one of"), std::string::npos) << r.output;
+}
