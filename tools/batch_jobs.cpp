@@ -81,6 +81,7 @@ nlohmann::json viewJson(const ViewOptions& v)
             {"ambient", v.ambient},
             {"background", v.background},
             {"opacity_threshold", v.opacityThreshold},
+            {"spp", v.spp},
             {"acceleration", !v.noAcceleration}};
 }
 
@@ -104,11 +105,12 @@ ViewOptions viewFromJson(const nlohmann::json& j, ViewOptions v)
         else if (key == "ambient") v.ambient = value.get<double>();
         else if (key == "background") v.background = value.get<std::string>();
         else if (key == "opacity_threshold") v.opacityThreshold = value.get<double>();
+        else if (key == "spp") v.spp = value.get<int>();
         else if (key == "acceleration") v.noAcceleration = !value.get<bool>();
         else
             throw Error("\"view\": unknown key \"" + key +
                         "\" (known: size, fov, camera, look_at, up, rotation, lights, shadows, normals, ortho, "
-                        "orbit, mode, ambient, background, opacity_threshold, acceleration)");
+                        "orbit, mode, ambient, background, opacity_threshold, spp, acceleration)");
     }
     return v;
 }

@@ -129,7 +129,8 @@ void runCompare(const CLI::App& cmd, const CompareOptions& o)
     int width = 0, height = 0;
     parseImageSize(o.view.size, width, height);
     memoryBudget(o.maxMemory)
-        .require(uint64_t(width) * uint64_t(height) * sizeof(Vec4) * 4, "two images and their composite");
+        .require(uint64_t(width) * uint64_t(height) * sizeof(Vec4) * (4 + uint64_t(o.view.spp > 1 ? o.view.spp : 0)),
+                 "two images, their composite and a supersampled frame");
 
     requireInputFile(o.inputA);
     requireInputFile(o.inputB);
@@ -165,20 +166,30 @@ void runCompare(const CLI::App& cmd, const CompareOptions& o)
     s.add("b_over_a_time", ra.renderMilliseconds > 0 ? rb.renderMilliseconds / ra.renderMilliseconds : 0.0);
     s.add("a_device", ra.device);
     s.add("b_device", rb.device);
-    s.add("psnr_db", std::isinf(diff.psnr) ? std::string("inf (identical)") : detail::concat(diff.psnr));
+    auto db = [](double v) { return std::isinf(v) ? std::string("inf (identical)") : detail::concat(v); };
+    s.add("psnr_db", db(diff.psnr));
+    s.add("shading_psnr_db",
+          diff.bothCoveredFraction > 0.0 ? db(diff.shadingPsnr) : std::string("none (no pixel both cover)"));
+    s.add("silhouette_pixels", diff.silhouetteFraction);
+    s.add("both_covered_pixels", diff.bothCoveredFraction);
     s.add("differing_pixels", diff.differingFraction);
     s.add("image", detail::concat(width, "x", height, " each, side by side -> ", o.output));
     s.append(notes);
     printStatistics("compare", s);
     if (!o.statsJson.empty())
-        writeJsonFile(o.statsJson, nlohmann::json{{"command", "compare"},
-                                                  {"a", toJson(ra.statistics())},
-                                                  {"b", toJson(rb.statistics())},
-                                                  {"psnr_db", std::isinf(diff.psnr) ? nlohmann::json("inf")
-                                                                                    : nlohmann::json(diff.psnr)},
-                                                  {"differing_pixels", diff.differingFraction},
-                                                  {"summary", toJson(s)},
-                                                  {"machine", machineJson()}});
+        writeJsonFile(
+            o.statsJson,
+            nlohmann::json{{"command", "compare"},
+                           {"a", toJson(ra.statistics())},
+                           {"b", toJson(rb.statistics())},
+                           {"psnr_db", std::isinf(diff.psnr) ? nlohmann::json("inf") : nlohmann::json(diff.psnr)},
+                           {"shading_psnr_db",
+                            std::isinf(diff.shadingPsnr) ? nlohmann::json("inf") : nlohmann::json(diff.shadingPsnr)},
+                           {"silhouette_pixels", diff.silhouetteFraction},
+                           {"both_covered_pixels", diff.bothCoveredFraction},
+                           {"differing_pixels", diff.differingFraction},
+                           {"summary", toJson(s)},
+                           {"machine", machineJson()}});
 }
 
 } // namespace

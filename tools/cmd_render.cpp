@@ -102,8 +102,10 @@ void runRender(const CLI::App& cmd, const RenderOptions& o)
     int width = 0, height = 0;
     parseImageSize(o.view.size, width, height);
     const MemoryBudget budget = memoryBudget(o.maxMemory);
-    budget.require(uint64_t(width) * uint64_t(height) * (sizeof(Vec4) + (o.heatmap.empty() ? 0 : 4)),
-                   detail::concat("a ", width, "x", height, " image"));
+    // --spp N renders the frame N times larger first (supersample.h).
+    const uint64_t frames = o.view.spp > 1 ? uint64_t(o.view.spp) + 1 : 1;
+    budget.require(uint64_t(width) * uint64_t(height) * (sizeof(Vec4) + (o.heatmap.empty() ? 0 : 4)) * frames,
+                   detail::concat("a ", width, "x", height, " image", frames > 1 ? " and its supersampled frame" : ""));
     requireInputFile(o.input);
     if (mesh) {
         renderMesh(o);

@@ -9,6 +9,7 @@
 #include "vdbvox/octree/octree_volume.h"
 #include "vdbvox/render/embree/embree_renderer.h"
 #include "vdbvox/render/render_kernel.h"
+#include "vdbvox/render/supersample.h"
 #include "vdbvox/volume/volume.h"
 #include "vdbvox/render/framing.h"
 
@@ -44,6 +45,9 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     cmd.add_option("--background", o.background, "background colour r,g,b[,a] in 0..1 (default transparent)");
     cmd.add_option("--opacity-threshold", o.opacityThreshold,
                    "accumulate: stop a ray once its opacity reaches this (default 0.99)");
+    cmd.add_option("--spp", o.spp,
+                   "anti-aliasing: samples per pixel, a square (1, 4, 9, 16, ... 64) on a k x k sub-pixel grid; "
+                   "voxels and the polygon baseline take the same samples (default 1)");
     cmd.add_option("--threads", o.threads, "render threads (default: all)");
     cmd.add_flag("--no-acceleration", o.noAcceleration,
                  "octree/vdb: march every ray through the structure alone, without the per-frame skip grid "
@@ -55,6 +59,7 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     rules.always("--fov").range(1e-3, 179.999);
     rules.always("--ortho").atLeast(0.0).meaning("0 = perspective");
     rules.always("--threads").atLeast(0.0).meaning("0 = every core");
+    rules.always("--spp").range(1, kMaxSamplesPerPixel);
     rules.when("--up", kAimedCamera, "a camera aimed with --look-at or at the volume (--rotation sets its own up)");
     rules.when("--light", kLitRender, "shaded images (--mode first, or --mode accumulate with --shadows)");
     rules.when("--ambient", kLitRender, "shaded images (--mode first, or --mode accumulate with --shadows)")
@@ -94,6 +99,12 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
     if (!std::isfinite(o.orbit)) throw UsageError("--orbit must be a number of degrees");
     s.shadows = o.shadows;
     s.threads = o.threads;
+    try {
+        supersampleFactor(o.spp);
+    } catch (const Error& e) {
+        throw UsageError(std::string("--spp: ") + e.what());
+    }
+    s.samplesPerPixel = o.spp;
     s.acceleration = !o.noAcceleration;
     s.ambient = Vec3(float(o.ambient));
     s.background = parseColourF(o.background, "--background");

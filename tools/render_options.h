@@ -33,6 +33,7 @@ struct ViewOptions {
     double ambient = 0.15;
     std::string background = "0,0,0,0";
     double opacityThreshold = 0.99;
+    int spp = 1; ///< samples per pixel: 1, 4, 9, ... (supersample.h)
     int threads = 0;
     bool noAcceleration = false; ///< march the structure alone (no skip grid, no octree bricks)
 };

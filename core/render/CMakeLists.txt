@@ -10,5 +10,6 @@ vdbvox_add_library(vdbvox_render
     src/framing.cpp
     src/heatmap.cpp
     src/render_settings.cpp
+    src/supersample.cpp
   PUBLIC vdbvox_views vdbvox_image vdbvox_base
   PRIVATE vdbvox_render_accel)

@@ -8,6 +8,7 @@
 #include "vdbvox/base/error.h"
 #include "vdbvox/render/render_kernel.h"
 #include "vdbvox/render/frame_params.h"
+#include "vdbvox/render/supersample.h"
 
 #include <cuda_runtime.h>
 
@@ -156,6 +157,9 @@ std::string CudaRenderer::deviceName()
 
 RenderResult CudaRenderer::render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const
 {
+    // Anti-aliasing takes the CPU's samples (supersample.h): the frame k times larger, filtered on the host.
+    if (settings.samplesPerPixel != 1)
+        return renderWithSamples(settings, [&](const RenderSettings& s) { return render(view, xform, s); });
     std::string reason;
     if (!deviceAvailable(&reason)) throw Error("--device cuda: " + reason);
     const FrameParams fp = makeFrameParams(settings, xform);

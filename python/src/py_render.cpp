@@ -65,7 +65,7 @@ cli::ViewOptions viewOptions(int width, int height, const std::string& mode, std
                              std::optional<std::vector<double>> lookAt, const std::vector<double>& up,
                              std::optional<std::vector<double>> rotation, double fov, nb::handle lights, bool shadows,
                              const std::string& normals, double ortho, double orbit, double ambient,
-                             const std::vector<double>& background, double opacityThreshold, int threads,
+                             const std::vector<double>& background, double opacityThreshold, int spp, int threads,
                              bool acceleration)
 {
     cli::ViewOptions o;
@@ -87,6 +87,7 @@ cli::ViewOptions viewOptions(int width, int height, const std::string& mode, std
         throw UsageError("background: expected (r, g, b) or (r, g, b, a) in 0..1");
     o.background = numbersText(background);
     o.opacityThreshold = opacityThreshold;
+    o.spp = spp;
     o.threads = threads;
     o.noAcceleration = !acceleration;
     return o;
@@ -96,16 +97,16 @@ nb::tuple render(nb::handle target, int width, int height, const std::string& mo
                  std::optional<std::vector<double>> camera, std::optional<std::vector<double>> lookAt,
                  const std::vector<double>& up, std::optional<std::vector<double>> rotation, double fov,
                  nb::handle lights, bool shadows, const std::string& normals, double ortho, double orbit,
-                 double ambient, const std::vector<double>& background, double opacityThreshold,
+                 double ambient, const std::vector<double>& background, double opacityThreshold, int spp,
                  const std::string& device, int threads, std::optional<int> lod, bool acceleration, nb::handle faces)
 {
     if (width < 1 || height < 1 || width > 32768 || height > 32768)
         throw UsageError(detail::concat("width and height must be 1..32768, got ", width, "x", height));
     const cli::ViewOptions view =
         viewOptions(width, height, mode, camera, lookAt, up, rotation, fov, lights, shadows, normals, ortho, orbit,
-                    ambient, background, opacityThreshold, threads, acceleration);
-    MemoryBudget::process().require(uint64_t(width) * uint64_t(height) * sizeof(Vec4),
-                                    detail::concat("a ", width, "x", height, " image"));
+                    ambient, background, opacityThreshold, spp, threads, acceleration);
+    MemoryBudget::process().require(uint64_t(width) * uint64_t(height) * sizeof(Vec4) * uint64_t(std::max(spp, 1)),
+                                    detail::concat("a ", width, "x", height, " image at ", spp, " samples per pixel"));
     Statistics notes;
     RenderResult result;
     // call_ms: the C++ call itself (settings, the frame buffer, the render),
@@ -168,7 +169,7 @@ void bindRender(nb::module_& m)
           nb::arg("lights") = nb::none(), nb::arg("shadows") = false, nb::arg("normals") = "face",
           nb::arg("ortho") = 0.0, nb::arg("orbit") = 0.0, nb::arg("ambient") = 0.15,
           nb::arg("background") = std::vector<double>{0, 0, 0, 0}, nb::arg("opacity_threshold") = 0.99,
-          nb::arg("device") = "cpu", nb::arg("threads") = 0, nb::arg("lod") = nb::none(),
+          nb::arg("spp") = 1, nb::arg("device") = "cpu", nb::arg("threads") = 0, nb::arg("lod") = nb::none(),
           nb::arg("acceleration") = true, nb::arg("faces") = nb::none(),
           "Renders `target` — a Volume, a voxel or mesh file path, or a mesh (vertices with faces=, or an object "
           "with .vertices/.faces, ray-traced by Embree as the polygon baseline) — and returns (image, stats): "
@@ -177,7 +178,9 @@ void bindRender(nb::module_& m)
           "look_at, up, rotation (yaw, pitch, roll) as (x, y, z) (default: framed on the voxels); fov in degrees; "
           "lights a list of (x, y, z[, r, g, b[, intensity[, radius]]]) or dicts (position, color, intensity, "
           "radius); shadows; normals face|gradient; ortho view width (0 = perspective); orbit degrees; ambient "
-          "0..1; background (r, g, b[, a]) 0..1; opacity_threshold for accumulate; device cpu|cuda (never a "
+          "0..1; background (r, g, b[, a]) 0..1; opacity_threshold for accumulate; spp samples per pixel (1, 4, 9, ... "
+          "64: "
+          "anti-aliasing on a k x k sub-pixel grid, the same for voxels and meshes); device cpu|cuda (never a "
           "silent fallback); threads (0 = all); lod = octree depth; acceleration=False marches the structure "
           "alone.  The same arguments give the CLI's image bit for bit.");
 }

@@ -71,6 +71,7 @@ const BadCase kBadCases[] = {
     {"SolidUnknownMethod", "convert m.obj x.mxo --solid=maybe", 2, "--solid: maybe not in {auto,exact,winding}"},
     {"UnknownNormals", "render {{VXD}} -o a.png --normals bumpy", 2, "--normals must be 'face' or 'gradient'"},
     {"NegativeOrtho", "render {{VXD}} -o a.png --ortho -1", 2, "--ortho must be >= 0 (0 = perspective), got -1"},
+    {"SppNotASquare", "render {{VXD}} -o a.png --spp 3", 2, "--spp: samples per pixel must be a square"},
     {"NoClobberRender", "render {{VXD}} -o log-free.txt.png --no-clobber", 1, "--no-clobber refuses"},
     {"NoClobberGenerate", "generate sphere --res 8 -o good.vxd --no-clobber", 1, "good.vxd: already exists"},
     {"NoClobberConvert", "convert {{VXD}} bad.vxd --no-clobber", 1, "bad.vxd: already exists"},

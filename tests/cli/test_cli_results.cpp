@@ -140,3 +140,29 @@ TEST(CliResults, CompareWarnsWhenBoundsDifferAndAlignFramesEach)
     EXPECT_EQ(j["psnr_db"], "inf") << "the same voxels, each framed in its own bounds";
     EXPECT_EQ(j["differing_pixels"].get<double>(), 0.0);
 }
+
+// compare splits the difference as a viewer sees it: the shading where both
+// images cover a pixel, and the silhouette where one does.  A mesh against its
+// own voxels at 4 samples per pixel: the outline pixels disagree a little,
+// the shading (cube faces against a smooth sphere) more; the same file twice
+// agrees everywhere.
+TEST(CliResults, CompareReportsShadingAndSilhouetteApart)
+{
+    vdbvox::test::TempDir dir;
+    writeSphereObj(dir.file("ball.obj"));
+    ASSERT_EQ(runTool("convert ball.obj ball.mxo --res 48", dir).exitCode, 0);
+    const RunResult r = runTool("compare ball.obj ball.mxo -o c.png --size 96x64 --spp 4 --stats-json c.json", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("shading_psnr_db"), std::string::npos) << r.output;
+    const nlohmann::json j = nlohmann::json::parse(vdbvox::test::readFile(dir.file("c.json")));
+    ASSERT_TRUE(j["psnr_db"].is_number() && j["shading_psnr_db"].is_number()) << j;
+    EXPECT_GT(j["both_covered_pixels"].get<double>(), 0.1);
+    EXPECT_GT(j["silhouette_pixels"].get<double>(), 0.0);
+    EXPECT_LT(j["silhouette_pixels"].get<double>(), 0.05);
+    EXPECT_LT(j["shading_psnr_db"].get<double>(), j["psnr_db"].get<double>())
+        << "the background, equal in both, lifts the whole-image figure";
+    ASSERT_EQ(runTool("compare ball.mxo ball.mxo -o s.png --size 96x64 --stats-json s.json", dir).exitCode, 0);
+    const nlohmann::json same = nlohmann::json::parse(vdbvox::test::readFile(dir.file("s.json")));
+    EXPECT_EQ(same["shading_psnr_db"], "inf");
+    EXPECT_EQ(same["silhouette_pixels"].get<double>(), 0.0);
+}

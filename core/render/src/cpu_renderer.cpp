@@ -7,6 +7,7 @@
 #include "vdbvox/render/accel/frame_acceleration.h"
 #include "vdbvox/render/frame_params.h"
 #include "vdbvox/render/render_kernel.h"
+#include "vdbvox/render/supersample.h"
 
 #include <tbb/blocked_range2d.h>
 #include <tbb/combinable.h>
@@ -123,9 +124,8 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
     });
 }
 
-} // namespace
-
-RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const
+/// One sample per pixel (settings.samplesPerPixel is handled by render()).
+RenderResult renderFrame(const VolumeView& view, const Transform& xform, const RenderSettings& settings)
 {
     const FrameParams base = makeFrameParams(settings, xform);
     VDBVOX_CHECK(settings.threads >= 0, "thread count must be positive, got ", settings.threads);
@@ -163,6 +163,13 @@ RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform,
     out.renderMilliseconds =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return out;
+}
+
+} // namespace
+
+RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const
+{
+    return renderWithSamples(settings, [&](const RenderSettings& s) { return renderFrame(view, xform, s); });
 }
 
 } // namespace vdbvox

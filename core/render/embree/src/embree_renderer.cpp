@@ -1,5 +1,6 @@
 // embree_renderer.cpp — Embree 3 scene and first-hit shading (host).
 #include "vdbvox/render/embree/embree_renderer.h"
+#include "vdbvox/render/supersample.h"
 
 #include "vdbvox/base/error.h"
 #include "vdbvox/render/render_kernel.h"
@@ -114,6 +115,9 @@ Vec3 shadowOrigin(const Vec3& p, const Vec3& n)
 
 RenderResult EmbreeRenderer::render(const RenderSettings& settings, EmbreeApi api) const
 {
+    // Anti-aliasing takes the voxel renderers' samples (supersample.h): the frame k times larger.
+    if (settings.samplesPerPixel != 1)
+        return renderWithSamples(settings, [&](const RenderSettings& s) { return render(s, api); });
     VDBVOX_CHECK(settings.mode == RenderMode::First, "the mesh backend renders first hits only (got mode '",
                  renderModeName(settings.mode), "')");
     VDBVOX_CHECK(settings.lights.size() <= size_t(kMaxLights), settings.lights.size(), " lights given, but at most ",

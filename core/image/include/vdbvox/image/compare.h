@@ -21,6 +21,12 @@ struct ImageDifference {
     double differingFraction = 0.0;     ///< pixels with any channel (alpha too) different
     int largestDifference = 0;          ///< the largest channel difference, in levels
     uint64_t pixelsBeyondTolerance = 0; ///< pixels with a channel more than `tolerance` levels off
+    // Renders of one scene (RGB premultiplied by alpha), split as a viewer
+    // judges them: the shading where both images cover the pixel, and the
+    // silhouette where only one does.
+    double shadingPsnr = 0.0;         ///< over RGB where both alphas are non-zero; +infinity when equal there
+    double bothCoveredFraction = 0.0; ///< pixels both images cover (alpha level > 0)
+    double silhouetteFraction = 0.0;  ///< pixels exactly one image covers
 };
 
 /// Compares images of the same size; throws vdbvox::Error otherwise.

@@ -36,6 +36,7 @@ struct RenderSettings {
     Vec3 ambient{0.15f, 0.15f, 0.15f};
     Vec4 background{0.0f, 0.0f, 0.0f, 0.0f};
     float opacityThreshold = 0.99f; ///< accumulate: stop once opacity reaches it
+    int samplesPerPixel = 1;        ///< k^2 stratified samples per pixel (supersample.h)
     int threads = 0;                ///< 0: all hardware threads
     int tileSize = 16;              ///< CPU tile edge in pixels
     int blockWidth = 16;            ///< CUDA thread-block shape in pixels

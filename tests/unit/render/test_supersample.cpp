@@ -1,0 +1,146 @@
+// test_supersample.cpp — anti-aliasing (render/supersample.h): the accepted
+// sample counts, a supersampled frame equal to the larger frame filtered by
+// hand, edges that blend, backends and the polygon baseline taking the same
+// samples, and the look of voxels against the polygons they came from.
+#include "test_util.h"
+#include "unit/render/render_fixtures.h"
+
+#include "vdbvox/base/error.h"
+#include "vdbvox/image/compare.h"
+#include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/procedural/generate.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/render/embree/embree_renderer.h"
+#include "vdbvox/render/supersample.h"
+#include "vdbvox/volume/dense_volume.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+using namespace vdbvox;
+
+namespace {
+
+constexpr double kDistance = 4.0, kRadius = 0.5, kFov = 30.0;
+
+std::unique_ptr<DenseVolume> voxelSphere(int res)
+{
+    auto vol = std::make_unique<DenseVolume>(CoordBBox::fromDim(res, res, res), Transform(2.0 / res, DVec3(-1.0)));
+    generateInto(*vol, *makeShape("sphere", parseShapeParams("radius=0.5")), Rgba8(200, 200, 200, 255));
+    return vol;
+}
+
+RenderSettings sphereView(int size, int spp)
+{
+    RenderSettings s = test::lookAtSettings(size, size, kFov, DVec3(0, 0, kDistance), DVec3(0, 0, 0));
+    PointLight light;
+    light.position = Vec3(2.0f, 3.0f, 4.0f);
+    s.lights = {light};
+    s.samplesPerPixel = spp;
+    return s;
+}
+
+size_t partlyCovered(const Image& image)
+{
+    size_t n = 0;
+    for (const Vec4& p : image.pixels()) n += p.w > 0.0f && p.w < 1.0f ? 1 : 0;
+    return n;
+}
+
+double coverage(const Image& image)
+{
+    double sum = 0.0;
+    for (const Vec4& p : image.pixels()) sum += p.w;
+    return sum;
+}
+
+} // namespace
+
+TEST(Supersample, SampleCountsAreSquares)
+{
+    EXPECT_EQ(supersampleFactor(1), 1);
+    EXPECT_EQ(supersampleFactor(4), 2);
+    EXPECT_EQ(supersampleFactor(9), 3);
+    EXPECT_EQ(supersampleFactor(kMaxSamplesPerPixel), 8);
+    for (int bad : {0, -4, 2, 8, 65, 81}) EXPECT_THROW(supersampleFactor(bad), UsageError) << bad;
+    RenderSettings s = sphereView(40, 2);
+    const auto vol = voxelSphere(32);
+    EXPECT_THROW(CpuRenderer().render(vol->view(), vol->transform(), s), UsageError);
+}
+
+TEST(Supersample, AFrameIsTheLargerFrameFilteredAndEdgesBlend)
+{
+    const auto vol = voxelSphere(64);
+    const RenderResult sharp = CpuRenderer().render(vol->view(), vol->transform(), sphereView(48, 1));
+    const RenderResult smooth = CpuRenderer().render(vol->view(), vol->transform(), sphereView(48, 9));
+    EXPECT_EQ(partlyCovered(sharp.image), 0u) << "one sample per pixel: a pixel is hit or not";
+    EXPECT_GT(partlyCovered(smooth.image), 40u) << "nine samples: the outline's pixels are partly covered";
+    EXPECT_EQ(smooth.rays, 48u * 48u * 9u);
+
+    // The same camera at 3x the resolution, averaged 3x3 by hand.
+    RenderSettings large = sphereView(48, 1);
+    large.camera = Camera(144, 144, kFov);
+    large.camera.lookAt(DVec3(0, 0, kDistance), DVec3(0, 0, 0));
+    const RenderResult big = CpuRenderer().render(vol->view(), vol->transform(), large);
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 48; ++x) {
+            Vec4 sum(0.0f);
+            for (int j = 0; j < 3; ++j)
+                for (int i = 0; i < 3; ++i) sum += big.image.at(3 * x + i, 3 * y + j);
+            ASSERT_EQ(smooth.image.at(x, y), sum * (1.0f / 9.0f)) << x << "," << y;
+        }
+}
+
+TEST(Supersample, BackendsAndThePolygonBaselineTakeTheSameSamples)
+{
+    const auto densePtr = voxelSphere(64);
+    const DenseVolume& dense = *densePtr;
+    OctreeVolume octree(dense.extent(), dense.transform());
+    dense.forEachActive([&](const Coord& c, Rgba8 v) { octree.setVoxel(c, v); });
+    const RenderSettings s = sphereView(64, 4);
+    const RenderResult a = CpuRenderer().render(dense.view(), dense.transform(), s);
+    const RenderResult b = CpuRenderer().render(octree.view(), octree.transform(), s);
+    EXPECT_EQ(a.image.pixels(), b.image.pixels()) << "supersampled backends stay bit-identical";
+
+    // The polygon sphere at 16 samples covers the analytic disc to within a
+    // fraction of a pixel per outline pixel; at one sample only to whole pixels.
+    const Mesh sphere = test::uvSphere(DVec3(0.0), kRadius, 64, 128);
+    const int size = 96;
+    const double f = (size / 2.0) / std::tan(kFov / 2.0 * kPi / 180.0);
+    const double disc = kPi * std::pow(f * std::tan(std::asin(kRadius / kDistance)), 2.0);
+    const RenderResult polygons = EmbreeRenderer(sphere).render(sphereView(size, 16));
+    EXPECT_GT(partlyCovered(polygons.image), 50u);
+    EXPECT_NEAR(coverage(polygons.image), disc, 0.01 * disc);
+}
+
+// The look of voxels against the polygons they came from, both at 4 samples
+// per pixel (ctest-sized: a 128^3 sphere, 160x160, one light).  Measured when
+// written (issue 22): gradient normals 27.0 dB over the whole image and 23.2
+// dB where both cover the pixel; face normals 19.6 / 12.7 dB; the same frame
+// with its light gone 15.8 dB.  The floors sit ~2 dB under the measurements:
+// room for platform rounding, none for a lost light, a wrong normal or a
+// shifted sample grid.  (The issue's targets, >= 30 dB shading, need stored
+// normals.)
+TEST(Supersample, VoxelsLookLikeThePolygonsTheyCameFrom)
+{
+    const auto vol = voxelSphere(128);
+    const Mesh sphere = test::uvSphere(DVec3(0.0), kRadius, 64, 128);
+    const RenderSettings s = sphereView(160, 4);
+    const Image polygons = EmbreeRenderer(sphere).render(s).image;
+    RenderSettings smooth = s;
+    smooth.gradientNormals = true;
+    const ImageDifference g =
+        compareImages(CpuRenderer().render(vol->view(), vol->transform(), smooth).image, polygons);
+    const ImageDifference f = compareImages(CpuRenderer().render(vol->view(), vol->transform(), s).image, polygons);
+    RecordProperty("gradient_psnr_db", std::to_string(g.psnr));
+    RecordProperty("gradient_shading_psnr_db", std::to_string(g.shadingPsnr));
+    RecordProperty("face_psnr_db", std::to_string(f.psnr));
+    EXPECT_GT(g.psnr, 25.0);
+    EXPECT_GT(g.shadingPsnr, 21.0);
+    EXPECT_GT(f.psnr, 17.5);
+    EXPECT_LT(g.silhouetteFraction, 0.01) << "the outlines agree to within the outline's pixels";
+    EXPECT_GT(g.bothCoveredFraction, 0.1);
+}
