@@ -23,6 +23,11 @@ for a in "$@"; do
 done
 results="$build_dir/bench-results/$preset"
 if [ "$run" = 1 ]; then
+  # With the Python module (its venv, Ray included when it installs), as the
+  # test command builds it, so bench_python and bench_batch run too.
+  "$repo_root/scripts/setup.sh" --packages-only
+  python="$("$repo_root/scripts/python-env.sh")"
+  export VDBVOX_CMAKE_ARGS="-DVDBVOX_WITH_PYTHON=ON -DPython_EXECUTABLE=$python ${VDBVOX_CMAKE_ARGS:-}"
   "$repo_root/scripts/setup.sh"
   # One benchmark at a time (-j1): they time themselves and must not share the cores.
   ctest --test-dir "$build_dir" --output-on-failure -j1 -L "^$label\$" "${ctest_args[@]}"
