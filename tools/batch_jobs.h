@@ -41,6 +41,8 @@ struct TurntableSpec {
     std::string device = "cpu"; ///< cpu or cuda
     MeshVoxelizeOptions mesh;   ///< mesh inputs: how they are voxelized
     ViewOptions view;           ///< view.orbit is where the turn starts
+
+    TurntableSpec() { view.size = "640x360"; } // frames are previews: smaller than render's 1280x720
 };
 
 /// What a batch is made of: a manifest, a glob with an output template, or a

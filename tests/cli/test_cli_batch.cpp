@@ -277,6 +277,16 @@ TEST(CliBatch, TurntableMistakesAreRefused)
 {
     TempDir dir;
     writeSphereObj(dir.file("ball.obj"));
+    // The default frame is a 640x360 preview (the PNG header's big-endian width and height).
+    ASSERT_EQ(runTool("batch --turntable ball.obj --res 16 --frames 1 -o d --no-gif", dir).exitCode, 0);
+    const std::string png = readFile(dir.file("d/frame_0000.png"));
+    ASSERT_GE(png.size(), 24u);
+    auto be32 = [&](size_t at) {
+        return (uint32_t(uint8_t(png[at])) << 24) | (uint32_t(uint8_t(png[at + 1])) << 16) |
+               (uint32_t(uint8_t(png[at + 2])) << 8) | uint32_t(uint8_t(png[at + 3]));
+    };
+    EXPECT_EQ(be32(16), 640u);
+    EXPECT_EQ(be32(20), 360u);
     RunResult r = runTool("batch --glob '*.obj' --output 'x/{stem}.mxo' --frames 4", dir);
     EXPECT_EQ(r.exitCode, 2);
     EXPECT_NE(r.output.find("--frames applies to --turntable"), std::string::npos) << r.output;
