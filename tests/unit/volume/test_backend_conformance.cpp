@@ -188,6 +188,57 @@ TEST_P(BackendConformance, OffsetExtentRenderMatchesDense)
     EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u) << first;
 }
 
+// Random cameras — outside, below, grazing and inside the model — in every
+// mode with shadows: the same pixels as dense, bit for bit.  The scene has
+// uniform regions large enough for the octree to merge (a solid sphere with a
+// shell of another colour, a carved box), so its walks group voxels into cells
+// where dense steps voxel by voxel: sums must not depend on the grouping.
+TEST_P(BackendConformance, RandomCamerasInEveryModeMatchDense)
+{
+    auto v = make(64);
+    DenseVolume reference(v->extent(), v->transform());
+    for (Volume* target : {v.get(), static_cast<Volume*>(&reference)}) {
+        generateInto(*target, *makeShape("sphere", parseShapeParams("radius=0.7")), Rgba8(90, 160, 250, 200));
+        generateInto(*target, *makeShape("sphere", parseShapeParams("radius=0.5")), Rgba8(250, 200, 40, 255));
+        generateInto(*target, *makeShape("box", parseShapeParams("center=0.3;-0.4;0.2,half_size=0.3;0.25;0.6")),
+                     Rgba8(200, 60, 60, 90));
+        generateInto(*target, *makeShape("sphere", parseShapeParams("center=0.4;0.4;0.4,radius=0.3")),
+                     Rgba8(0, 0, 0, 0));
+    }
+    ASSERT_EQ(v->activeVoxelCount(), reference.activeVoxelCount());
+    std::mt19937 rng(2026);
+    std::normal_distribution<double> gauss;
+    auto direction = [&] {
+        DVec3 d(gauss(rng), gauss(rng), gauss(rng));
+        return glm::normalize(d);
+    };
+    const RenderMode modes[] = {RenderMode::First, RenderMode::Average, RenderMode::Max, RenderMode::Accumulate};
+    int trial = 0;
+    for (const char* where : {"outside", "below", "grazing", "inside"})
+        for (int k = 0; k < 4; ++k, ++trial) {
+            DVec3 eye;
+            const std::string kind = where;
+            if (kind == "outside") eye = direction() * (2.0 + k * 0.7);
+            else if (kind == "below") eye = DVec3(0.05 * k, -2.5, 0.1) + direction() * 0.2;
+            else if (kind == "grazing") eye = DVec3(2.5, 0.7 + 0.01 * k, -0.3 * k); // along the sphere's top
+            else eye = direction() * 0.3;
+            RenderSettings s;
+            s.camera = Camera(64, 48, 55.0);
+            s.camera.lookAt(eye, kind == "grazing" ? DVec3(-1.0, 0.7, 0.0) : DVec3(0.05, 0.02, -0.03));
+            PointLight light;
+            light.position = Vec3(1.5f, 2.5f, 1.0f);
+            s.lights = {light};
+            s.shadows = true;
+            s.mode = modes[trial % 4];
+            s.threads = 2;
+            const RenderResult a = CpuRenderer().render(v->view(), v->transform(), s);
+            const RenderResult b = CpuRenderer().render(reference.view(), reference.transform(), s);
+            std::string first;
+            EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u)
+                << where << " camera " << k << ", mode " << renderModeName(s.mode) << ": " << first;
+        }
+}
+
 TEST_P(BackendConformance, WritesOutsideTheExtentAreRefused)
 {
     auto v = make(8);

@@ -65,6 +65,45 @@ struct OcclusionVisitor {
     }
 };
 
+/// Hands `Inner` the ray's maximal runs of one value: spans that follow each
+/// other (one ends where the next starts) with equal values become one span,
+/// which keeps the first one's voxel and entered axis.  Why: a walk groups
+/// voxels as its structure does — a uniform octree cell is one span, the same
+/// voxels in a dense grid are many — and a sum or product over spans rounds
+/// differently for different groupings (x^(a+b) against x^a x^b).  Over runs
+/// every backend composites the same pieces between the same boundary times,
+/// so translucent modes give the same pixels bit for bit.  Call finish()
+/// after the march.
+template <class Inner>
+struct RunsOf {
+    Inner& inner;
+    Span run;
+    bool open = false;
+    bool stopped = false;
+    VDBVOX_HOSTDEV explicit RunsOf(Inner& i) : inner(i) {}
+    VDBVOX_HOSTDEV bool operator()(const Span& s)
+    {
+        if (open && run.t1 == s.t0 && run.value == s.value) {
+            run.t1 = s.t1;
+            return true;
+        }
+        if (open && !inner(run)) {
+            open = false;
+            stopped = true;
+            return false;
+        }
+        run = s;
+        open = true;
+        return true;
+    }
+    /// Hands on the run still open (the march ended inside it).
+    VDBVOX_HOSTDEV void finish()
+    {
+        if (open && !stopped) inner(run);
+        open = false;
+    }
+};
+
 /// Front-to-back compositing: C = sum a_i C_i prod_{j<i} (1 - a_j).  A voxel's
 /// alpha is its opacity per voxel length, so a span of length L has opacity
 /// 1 - (1 - a)^L, which makes a uniform node and its voxels composite alike.
@@ -131,7 +170,9 @@ VDBVOX_HOSTDEV Vec3 inScattered(const View& view, const FrameParams& fp, const C
             }
         }
         tv.tOwn = tOwn;
-        steps += view.march(shadow, tv);
+        RunsOf<TransmittanceVisitor> runs(tv);
+        steps += view.march(shadow, runs);
+        runs.finish();
         light += L.colour * (L.intensity * falloff * tv.transmittance);
     }
     return light;
@@ -412,21 +453,28 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
         if (fp.shadows && fp.lightCount > 0) {
             uint32_t shadowSteps = 0;
             detail::LitAccumulateVisitor<View> v(view, fp, ray, shadowSteps);
-            out.steps = view.march(ray, v) + shadowSteps;
+            detail::RunsOf<detail::LitAccumulateVisitor<View>> runs(v);
+            out.steps = view.march(ray, runs);
+            runs.finish();
+            out.steps += shadowSteps;
             const float t = v.transmittance;
             out.colour = Vec4(v.colour + t * Vec3(bg), (1.0f - t) + t * bg.w);
             break;
         }
         detail::AccumulateVisitor v;
         v.stopAtOpacity = fp.opacityThreshold;
-        out.steps = view.march(ray, v);
+        detail::RunsOf<detail::AccumulateVisitor> runs(v);
+        out.steps = view.march(ray, runs);
+        runs.finish();
         const float t = v.transmittance;
         out.colour = Vec4(v.colour + t * Vec3(bg), (1.0f - t) + t * bg.w);
         break;
     }
     case RenderMode::Average: {
         detail::AverageVisitor v;
-        out.steps = view.march(ray, v);
+        detail::RunsOf<detail::AverageVisitor> runs(v);
+        out.steps = view.march(ray, runs);
+        runs.finish();
         Vec3 lo, hi;
         indexBoxCorners(view.bounds(), lo, hi);
         Ray whole = ray;
