@@ -305,6 +305,13 @@ class Report:
         self.target("20 Python", "Python overhead <= 5% over the C++ core (bunny 512^3 voxelize, 1080p render)",
                     worst and worst["overhead"] * 100.0, 5, unit="%",
                     measured=worst and f"{worst['overhead'] * 100.0:.2f}% at most ({worst['case']})")
+        shadows = self.r.get("bench_vdb_shadows")
+        st = shadows.table("shadows") if shadows and shadows.preset == "full" else None
+        for name in ("vdbvox accumulate --shadows (exact)", "vdbvox --shadows --shadow-block 2"):
+            lit = st.one(renderer=name) if st else None
+            self.target("22 render", f"fog volume with shadows >= 5x faster than vdb_render ({name[7:]}, "
+                        "cortex_smoke 800x600)", lit and lit["speedup"], 5, better="higher", unit="x",
+                        measured=lit and f"{lit['speedup']:.2f}x ({num(lit['ms'])} vs {num(st.rows[0]['ms'])} ms)")
         batch = self.r.get("bench_batch")
         bt = batch.table("rates") if batch and batch.preset == "full" else None
         for runner in ("vdbvox batch --jobs 2", "Ray local, 2 CPUs"):

@@ -82,6 +82,7 @@ nlohmann::json viewJson(const ViewOptions& v)
             {"background", v.background},
             {"opacity_threshold", v.opacityThreshold},
             {"spp", v.spp},
+            {"shadow_block", v.shadowBlock},
             {"acceleration", !v.noAcceleration}};
 }
 
@@ -106,11 +107,12 @@ ViewOptions viewFromJson(const nlohmann::json& j, ViewOptions v)
         else if (key == "background") v.background = value.get<std::string>();
         else if (key == "opacity_threshold") v.opacityThreshold = value.get<double>();
         else if (key == "spp") v.spp = value.get<int>();
+        else if (key == "shadow_block") v.shadowBlock = value.get<int>();
         else if (key == "acceleration") v.noAcceleration = !value.get<bool>();
         else
             throw Error("\"view\": unknown key \"" + key +
                         "\" (known: size, fov, camera, look_at, up, rotation, lights, shadows, normals, ortho, "
-                        "orbit, mode, ambient, background, opacity_threshold, spp, acceleration)");
+                        "orbit, mode, ambient, background, opacity_threshold, spp, shadow_block, acceleration)");
     }
     return v;
 }

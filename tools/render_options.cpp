@@ -48,6 +48,9 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     cmd.add_option("--spp", o.spp,
                    "anti-aliasing: samples per pixel, a square (1, 4, 9, 16, ... 64) on a k x k sub-pixel grid; "
                    "voxels and the polygon baseline take the same samples (default 1)");
+    cmd.add_option("--shadow-block", o.shadowBlock,
+                   "accumulate --shadows: light each block of N^3 voxels from its centre (1 = every voxel, exact; "
+                   "2 or 4: 8x or 64x fewer shadow rays, within a stated error; default 1)");
     cmd.add_option("--threads", o.threads, "render threads (default: all)");
     cmd.add_flag("--no-acceleration", o.noAcceleration,
                  "octree/vdb: march every ray through the structure alone, without the per-frame skip grid "
@@ -67,6 +70,7 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     rules.when("--shadows", kFirstHit | kAccumulate, "--mode first and --mode accumulate");
     rules.when("--normals", kFirstHit, "--mode first");
     rules.when("--opacity-threshold", kAccumulate, "--mode accumulate").range(1e-6, 1.0);
+    rules.when("--shadow-block", kAccumulate, "--mode accumulate (with --shadows)").range(1, 4);
     rules.when("--no-acceleration", kVoxelRender, "voxel renders (the mesh baseline has its own BVH)");
 }
 
@@ -105,6 +109,9 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
         throw UsageError(std::string("--spp: ") + e.what());
     }
     s.samplesPerPixel = o.spp;
+    if (o.shadowBlock != 1 && o.shadowBlock != 2 && o.shadowBlock != 4)
+        throw UsageError(detail::concat("--shadow-block must be 1, 2 or 4, got ", o.shadowBlock));
+    s.shadowBlock = o.shadowBlock;
     s.acceleration = !o.noAcceleration;
     s.ambient = Vec3(float(o.ambient));
     s.background = parseColourF(o.background, "--background");

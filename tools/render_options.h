@@ -33,7 +33,8 @@ struct ViewOptions {
     double ambient = 0.15;
     std::string background = "0,0,0,0";
     double opacityThreshold = 0.99;
-    int spp = 1; ///< samples per pixel: 1, 4, 9, ... (supersample.h)
+    int spp = 1;         ///< samples per pixel: 1, 4, 9, ... (supersample.h)
+    int shadowBlock = 1; ///< accumulate --shadows: voxels per light sample along each axis (1, 2, 4)
     int threads = 0;
     bool noAcceleration = false; ///< march the structure alone (no skip grid, no octree bricks)
 };

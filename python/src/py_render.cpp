@@ -65,8 +65,8 @@ cli::ViewOptions viewOptions(int width, int height, const std::string& mode, std
                              std::optional<std::vector<double>> lookAt, const std::vector<double>& up,
                              std::optional<std::vector<double>> rotation, double fov, nb::handle lights, bool shadows,
                              const std::string& normals, double ortho, double orbit, double ambient,
-                             const std::vector<double>& background, double opacityThreshold, int spp, int threads,
-                             bool acceleration)
+                             const std::vector<double>& background, double opacityThreshold, int spp, int shadowBlock,
+                             int threads, bool acceleration)
 {
     cli::ViewOptions o;
     o.size = detail::concat(width, "x", height);
@@ -88,6 +88,7 @@ cli::ViewOptions viewOptions(int width, int height, const std::string& mode, std
     o.background = numbersText(background);
     o.opacityThreshold = opacityThreshold;
     o.spp = spp;
+    o.shadowBlock = shadowBlock;
     o.threads = threads;
     o.noAcceleration = !acceleration;
     return o;
@@ -98,13 +99,14 @@ nb::tuple render(nb::handle target, int width, int height, const std::string& mo
                  const std::vector<double>& up, std::optional<std::vector<double>> rotation, double fov,
                  nb::handle lights, bool shadows, const std::string& normals, double ortho, double orbit,
                  double ambient, const std::vector<double>& background, double opacityThreshold, int spp,
-                 const std::string& device, int threads, std::optional<int> lod, bool acceleration, nb::handle faces)
+                 int shadowBlock, const std::string& device, int threads, std::optional<int> lod, bool acceleration,
+                 nb::handle faces)
 {
     if (width < 1 || height < 1 || width > 32768 || height > 32768)
         throw UsageError(detail::concat("width and height must be 1..32768, got ", width, "x", height));
     const cli::ViewOptions view =
         viewOptions(width, height, mode, camera, lookAt, up, rotation, fov, lights, shadows, normals, ortho, orbit,
-                    ambient, background, opacityThreshold, spp, threads, acceleration);
+                    ambient, background, opacityThreshold, spp, shadowBlock, threads, acceleration);
     MemoryBudget::process().require(uint64_t(width) * uint64_t(height) * sizeof(Vec4) * uint64_t(std::max(spp, 1)),
                                     detail::concat("a ", width, "x", height, " image at ", spp, " samples per pixel"));
     Statistics notes;
@@ -169,8 +171,8 @@ void bindRender(nb::module_& m)
           nb::arg("lights") = nb::none(), nb::arg("shadows") = false, nb::arg("normals") = "face",
           nb::arg("ortho") = 0.0, nb::arg("orbit") = 0.0, nb::arg("ambient") = 0.15,
           nb::arg("background") = std::vector<double>{0, 0, 0, 0}, nb::arg("opacity_threshold") = 0.99,
-          nb::arg("spp") = 1, nb::arg("device") = "cpu", nb::arg("threads") = 0, nb::arg("lod") = nb::none(),
-          nb::arg("acceleration") = true, nb::arg("faces") = nb::none(),
+          nb::arg("spp") = 1, nb::arg("shadow_block") = 1, nb::arg("device") = "cpu", nb::arg("threads") = 0,
+          nb::arg("lod") = nb::none(), nb::arg("acceleration") = true, nb::arg("faces") = nb::none(),
           "Renders `target` — a Volume, a voxel or mesh file path, or a mesh (vertices with faces=, or an object "
           "with .vertices/.faces, ray-traced by Embree as the polygon baseline) — and returns (image, stats): "
           "image is (height, width, 4) float32 linear RGBA, row 0 at the top; stats is a dict (render_ms, rays, "
@@ -180,7 +182,8 @@ void bindRender(nb::module_& m)
           "radius); shadows; normals face|gradient; ortho view width (0 = perspective); orbit degrees; ambient "
           "0..1; background (r, g, b[, a]) 0..1; opacity_threshold for accumulate; spp samples per pixel (1, 4, 9, ... "
           "64: "
-          "anti-aliasing on a k x k sub-pixel grid, the same for voxels and meshes); device cpu|cuda (never a "
+          "anti-aliasing on a k x k sub-pixel grid, the same for voxels and meshes); shadow_block 1|2|4 (accumulate "
+          "with shadows: light per block of voxels); device cpu|cuda (never a "
           "silent fallback); threads (0 = all); lod = octree depth; acceleration=False marches the structure "
           "alone.  The same arguments give the CLI's image bit for bit.");
 }

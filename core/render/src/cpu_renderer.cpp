@@ -20,10 +20,15 @@
 #include <cmath>
 #include <memory>
 #include <type_traits>
+#include <vector>
 
 namespace vdbvox {
 
 namespace {
+
+/// The largest per-frame transmittance memo (accumulate with shadows); a
+/// volume whose bounds need more renders without it (slower, same image).
+constexpr uint64_t kMaxTransmittanceCacheBytes = uint64_t(1) << 30;
 
 struct StepTotals {
     uint64_t sum = 0;
@@ -156,6 +161,27 @@ RenderResult renderFrame(const VolumeView& view, const Transform& xform, const R
                 out.brickBytes = accel.frameDataBytes();
                 out.startDepthBytes = accel.startDepths().bytes();
                 out.accelerationMilliseconds = accel.milliseconds();
+                // Accumulate with shadows: each voxel's shadow rays once per frame, not once per sample.
+                std::vector<uint32_t> transmittance;
+                const CoordBBox box = v.bounds();
+                if (fp.mode == RenderMode::Accumulate && fp.shadows && fp.lightCount > 0 && !box.empty()) {
+                    // One slot per block (the voxel when the block is 1) of the bounds, per light.
+                    const int k = fp.shadowBlock;
+                    const Coord lo(detail::floorDiv(box.min.x, k), detail::floorDiv(box.min.y, k),
+                                   detail::floorDiv(box.min.z, k));
+                    const Coord hi(detail::floorDiv(box.max.x, k), detail::floorDiv(box.max.y, k),
+                                   detail::floorDiv(box.max.z, k));
+                    const int32_t dim[3] = {hi.x - lo.x + 1, hi.y - lo.y + 1, hi.z - lo.z + 1};
+                    const uint64_t cells = uint64_t(dim[0]) * uint64_t(dim[1]) * uint64_t(dim[2]);
+                    const uint64_t bytes = cells * uint64_t(fp.lightCount) * sizeof(uint32_t);
+                    if (bytes <= kMaxTransmittanceCacheBytes) {
+                        transmittance.assign(cells * uint64_t(fp.lightCount), detail::TransmittanceCache::kUnset);
+                        fp.transmittance = transmittance.data();
+                        fp.cacheOrigin = lo;
+                        for (int a = 0; a < 3; ++a) fp.cacheDim[a] = dim[a];
+                        out.transmittanceCacheBytes = bytes;
+                    }
+                }
                 renderTiles(accel.view(), fp, accel.startDepths(), settings, out);
             },
             view);

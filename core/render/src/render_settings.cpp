@@ -43,6 +43,7 @@ Statistics RenderResult::statistics() const
         }
         if (brickBytes > 0) s.add("brick_bytes", brickBytes);
         if (startDepthBytes > 0) s.add("start_depth_bytes", startDepthBytes);
+        if (transmittanceCacheBytes > 0) s.add("transmittance_cache_bytes", transmittanceCacheBytes);
     } else {
         s.add("acceleration", "off");
     }

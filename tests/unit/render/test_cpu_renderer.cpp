@@ -17,6 +17,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
+#include <vector>
 
 using namespace vdbvox;
 
@@ -288,6 +290,78 @@ TEST(CpuRenderer, AccumulateShadowsUseTransmittance)
         for (int y = 0; y < 32; ++y)
             for (int z = 2; z < 6; ++z) vol.setVoxel(Coord(x, y, z), Rgba8());
     EXPECT_NEAR(CpuRenderer().render(vol.view(), vol.transform(), s).image.at(4, 4).x, 1.0, 1e-4);
+}
+
+// Accumulate with shadows memoizes each voxel's transmittance for the frame:
+// the image is the one every sample's own shadow rays give (no acceleration:
+// no memo), bit for bit, with a fraction of the traversal steps.
+TEST(CpuRenderer, TransmittanceMemoKeepsTheImageAndSavesShadowRays)
+{
+    DenseVolume vol(CoordBBox::fromDim(40, 40, 40), Transform(0.05, DVec3(-1.0)));
+    generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.8")), Rgba8(230, 230, 230, 40));
+    generateInto(vol, *makeShape("sphere", parseShapeParams("center=0.3;0.3;0,radius=0.3")), Rgba8(250, 120, 60, 160));
+    RenderSettings s = test::lookAtSettings(160, 120, 40.0, DVec3(0.5, 0.8, 3.5), DVec3(0, 0, 0));
+    s.mode = RenderMode::Accumulate;
+    s.shadows = true;
+    PointLight a, b;
+    a.position = Vec3(2.0f, 3.0f, 1.0f);
+    b.position = Vec3(-2.5f, 0.5f, -1.0f);
+    b.colour = Vec3(0.4f, 0.5f, 1.0f);
+    s.lights = {a, b};
+    const RenderResult memo = CpuRenderer().render(vol.view(), vol.transform(), s);
+    s.acceleration = false;
+    const RenderResult plain = CpuRenderer().render(vol.view(), vol.transform(), s);
+    EXPECT_GT(memo.transmittanceCacheBytes, 0u);
+    EXPECT_EQ(plain.transmittanceCacheBytes, 0u);
+    std::string first;
+    EXPECT_EQ(test::countDifferentPixels(memo.image, plain.image, &first), 0u) << first;
+    EXPECT_LT(memo.totalSteps * 4, plain.totalSteps) << "each voxel's shadow rays once, not once per sample";
+}
+
+// --shadow-block 2 and 4 light each 2^3 / 4^3 block from its centre: 8x / 64x
+// fewer shadow rays, and an error against the exact light that this bounds.
+// Measured when written on this deliberately hard scene (a coarse 48^3 fog
+// with a dense slab casting a sharp shadow, each voxel ~2 pixels wide), in
+// linear colour: block 2 mean 0.0124, 99th percentile of covered pixels
+// 0.152; block 4: 0.0323, 0.282.  On cortex_smoke.vdb at 800x600 block 2
+// gave mean 0.0009, 99th percentile 0.060.  Block 1 is the exact image.
+TEST(CpuRenderer, ShadowBlocksBoundTheirErrorAgainstExactLight)
+{
+    DenseVolume vol(CoordBBox::fromDim(48, 48, 48), Transform(2.0 / 48, DVec3(-1.0)));
+    generateInto(vol, *makeShape("sphere", parseShapeParams("radius=0.85")), Rgba8(230, 230, 230, 30));
+    generateInto(vol, *makeShape("box", parseShapeParams("center=0.2;0.45;0.1,half_size=0.25;0.08;0.3")),
+                 Rgba8(200, 200, 200, 220));
+    RenderSettings s = test::lookAtSettings(96, 72, 40.0, DVec3(0.4, 0.6, 3.6), DVec3(0, 0, 0));
+    s.mode = RenderMode::Accumulate;
+    s.shadows = true;
+    PointLight light;
+    light.position = Vec3(0.8f, 3.0f, 0.6f);
+    s.lights = {light};
+    const RenderResult exact = CpuRenderer().render(vol.view(), vol.transform(), s);
+    for (const auto& [block, meanBound, tailBound] : {std::tuple{2, 0.018, 0.2}, std::tuple{4, 0.045, 0.36}}) {
+        s.shadowBlock = block;
+        const RenderResult coarse = CpuRenderer().render(vol.view(), vol.transform(), s);
+        std::vector<double> errors;
+        double sum = 0.0;
+        for (size_t i = 0; i < exact.image.pixels().size(); ++i) {
+            const Vec4 &a = exact.image.pixels()[i], &b = coarse.image.pixels()[i];
+            const double e = std::max({std::fabs(a.x - b.x), std::fabs(a.y - b.y), std::fabs(a.z - b.z)});
+            sum += e;
+            if (a.w > 0.0f) errors.push_back(e);
+        }
+        ASSERT_FALSE(errors.empty());
+        std::sort(errors.begin(), errors.end());
+        const double mean = sum / double(exact.image.pixels().size());
+        const double tail = errors[errors.size() * 99 / 100];
+        RecordProperty("block" + std::to_string(block) + "_mean", std::to_string(mean));
+        RecordProperty("block" + std::to_string(block) + "_p99", std::to_string(tail));
+        EXPECT_GT(mean, 0.0) << "a coarser light changes something";
+        EXPECT_LT(mean, meanBound) << "block " << block;
+        EXPECT_LT(tail, tailBound) << "block " << block;
+        EXPECT_LT(coarse.totalSteps, exact.totalSteps);
+    }
+    s.shadowBlock = 3;
+    EXPECT_THROW(CpuRenderer().render(vol.view(), vol.transform(), s), Error);
 }
 
 // Tiles whose rays all miss the bounds are filled without tracing; the image

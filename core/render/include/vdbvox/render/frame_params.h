@@ -7,6 +7,7 @@
 // for the CPU and the CUDA renderer alike.
 #pragma once
 
+#include "vdbvox/base/coord.h"
 #include "vdbvox/base/math.h"
 #include "vdbvox/base/ray_generator.h"
 #include "vdbvox/render/light.h"
@@ -39,6 +40,14 @@ struct FrameParams {
     /// Empty-space jumps for primary rays; disabled (no grid) unless the
     /// renderer built one for this frame's view.
     SkipGridView skip;
+    /// Accumulate with shadows: each voxel's transmittance towards each
+    /// light, memoized for the frame (TransmittanceCache, render_kernel.h).
+    /// Null: every sample marches its own shadow rays (the CUDA renderer,
+    /// --no-acceleration, or a box too large to cache).
+    uint32_t* transmittance = nullptr;
+    int32_t shadowBlock = 1; ///< RenderSettings::shadowBlock; cache slots are per block
+    Coord cacheOrigin;       ///< index of the cache's first block (in blocks)
+    int32_t cacheDim[3] = {0, 0, 0};
 };
 static_assert(std::is_trivially_copyable_v<FrameParams>);
 

@@ -21,6 +21,7 @@
 #include "vdbvox/views/span.h"
 
 #include <cfloat>
+#include <cstring>
 #include <cstdint>
 #include <type_traits>
 
@@ -139,13 +140,73 @@ struct TransmittanceVisitor {
     }
 };
 
+/// The transmittance from the centre `p` of a voxel (or of a block of
+/// voxels, `half` its half edge) towards a light through the translucent
+/// voxels between, its own voxel or block excluded.
+template <class View>
+VDBVOX_HOSTDEV float shadowTransmittance(const View& view, const Vec3& p, const Vec3& dir, float dist, float half,
+                                         uint32_t& steps)
+{
+    Ray shadow;
+    shadow.origin = p;
+    shadow.dir = dir;
+    shadow.tmin = 0.0f;
+    shadow.tmax = dist;
+    TransmittanceVisitor tv;
+    // Where the ray leaves its own voxel or block (it starts at the centre, `half` from each face).
+    float tOwn = FLT_MAX;
+    for (int a = 0; a < 3; ++a) {
+        const float d = axisOf(shadow.dir, a);
+        if (d != 0.0f) {
+            const float ta = half / (d > 0.0f ? d : -d);
+            tOwn = ta < tOwn ? ta : tOwn;
+        }
+    }
+    tv.tOwn = tOwn;
+    RunsOf<TransmittanceVisitor> runs(tv);
+    steps += view.march(shadow, runs);
+    runs.finish();
+    return tv.transmittance;
+}
+
+/// The frame's memo of shadowTransmittance per voxel and light (host only).
+/// A voxel's value depends on nothing but the voxel, the light and the view,
+/// so whichever thread computes it first stores exactly what every other
+/// would: the image is the uncached one bit for bit, with one set of shadow
+/// rays per voxel instead of one per sample that meets it.  Slots hold the
+/// float's bits, kUnset until computed; relaxed atomics suffice (a racing
+/// pair writes the same bits).
+struct TransmittanceCache {
+    static constexpr uint32_t kUnset = 0xffffffffu; // a NaN no transmittance takes
+    /// `c` is the block's index (the voxel's when the block is 1).
+    VDBVOX_HOSTDEV static uint32_t* slot(const FrameParams& fp, const Coord& c, int light)
+    {
+        if (!fp.transmittance) return nullptr;
+        const int x = c.x - fp.cacheOrigin.x, y = c.y - fp.cacheOrigin.y, z = c.z - fp.cacheOrigin.z;
+        if (x < 0 || y < 0 || z < 0 || x >= fp.cacheDim[0] || y >= fp.cacheDim[1] || z >= fp.cacheDim[2])
+            return nullptr;
+        const size_t cells = size_t(fp.cacheDim[0]) * size_t(fp.cacheDim[1]) * size_t(fp.cacheDim[2]);
+        return fp.transmittance + size_t(light) * cells +
+               (size_t(z) * size_t(fp.cacheDim[1]) + size_t(y)) * size_t(fp.cacheDim[0]) + size_t(x);
+    }
+};
+
 /// Light reaching the centre of voxel `c` from every light (ambient included),
 /// attenuated by the transmittance of the voxels between (accumulate mode with
 /// shadows: the volume shadows itself).
+VDBVOX_HOSTDEV inline int floorDiv(int v, int k)
+{
+    return v >= 0 ? v / k : -((-v + k - 1) / k);
+}
+
 template <class View>
 VDBVOX_HOSTDEV Vec3 inScattered(const View& view, const FrameParams& fp, const Coord& c, uint32_t& steps)
 {
-    const Vec3 p(float(c.x) + 0.5f, float(c.y) + 0.5f, float(c.z) + 0.5f);
+    // The light is taken at the centre of the voxel's block (the voxel itself when the block is 1).
+    const int k = fp.shadowBlock;
+    const Coord block = k == 1 ? c : Coord(floorDiv(c.x, k), floorDiv(c.y, k), floorDiv(c.z, k));
+    const float half = 0.5f * float(k);
+    const Vec3 p(float(block.x * k) + half, float(block.y * k) + half, float(block.z * k) + half);
     Vec3 light = fp.ambient;
     for (int i = 0; i < fp.lightCount; ++i) {
         const PointLight& L = fp.lights[i];
@@ -154,26 +215,24 @@ VDBVOX_HOSTDEV Vec3 inScattered(const View& view, const FrameParams& fp, const C
         if (dist <= 0.0f) continue;
         const float falloff = L.falloff(dist);
         if (falloff <= 0.0f) continue;
-        Ray shadow;
-        shadow.origin = p;
-        shadow.dir = toLight / dist;
-        shadow.tmin = 0.0f;
-        shadow.tmax = dist;
-        TransmittanceVisitor tv;
-        // Where the ray leaves its own voxel (it starts at the centre).
-        float tOwn = FLT_MAX;
-        for (int a = 0; a < 3; ++a) {
-            const float d = axisOf(shadow.dir, a);
-            if (d != 0.0f) {
-                const float ta = 0.5f / (d > 0.0f ? d : -d);
-                tOwn = ta < tOwn ? ta : tOwn;
+        float transmittance;
+#if defined(__CUDA_ARCH__)
+        transmittance = shadowTransmittance(view, p, toLight / dist, dist, half, steps);
+#else
+        uint32_t* slot = TransmittanceCache::slot(fp, block, i);
+        const uint32_t known = slot ? __atomic_load_n(slot, __ATOMIC_RELAXED) : TransmittanceCache::kUnset;
+        if (known != TransmittanceCache::kUnset) {
+            std::memcpy(&transmittance, &known, sizeof known);
+        } else {
+            transmittance = shadowTransmittance(view, p, toLight / dist, dist, half, steps);
+            if (slot) {
+                uint32_t bits;
+                std::memcpy(&bits, &transmittance, sizeof bits);
+                __atomic_store_n(slot, bits, __ATOMIC_RELAXED);
             }
         }
-        tv.tOwn = tOwn;
-        RunsOf<TransmittanceVisitor> runs(tv);
-        steps += view.march(shadow, runs);
-        runs.finish();
-        light += L.colour * (L.intensity * falloff * tv.transmittance);
+#endif
+        light += L.colour * (L.intensity * falloff * transmittance);
     }
     return light;
 }

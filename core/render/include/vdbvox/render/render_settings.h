@@ -37,9 +37,13 @@ struct RenderSettings {
     Vec4 background{0.0f, 0.0f, 0.0f, 0.0f};
     float opacityThreshold = 0.99f; ///< accumulate: stop once opacity reaches it
     int samplesPerPixel = 1;        ///< k^2 stratified samples per pixel (supersample.h)
-    int threads = 0;                ///< 0: all hardware threads
-    int tileSize = 16;              ///< CPU tile edge in pixels
-    int blockWidth = 16;            ///< CUDA thread-block shape in pixels
+    /// Accumulate with shadows: light is evaluated once per block of this
+    /// many voxels a side (1: every voxel, exact; 2 or 4: 8x or 64x fewer
+    /// shadow rays, the light of a block's centre for all its voxels).
+    int shadowBlock = 1;
+    int threads = 0;     ///< 0: all hardware threads
+    int tileSize = 16;   ///< CPU tile edge in pixels
+    int blockWidth = 16; ///< CUDA thread-block shape in pixels
     int blockHeight = 8;
     bool keepStepImage = false; ///< fill RenderResult::steps (for heatmaps)
     /// Per-frame render acceleration derived from the structure, for the views
@@ -68,8 +72,9 @@ struct RenderResult {
     // reported on its own.
     uint64_t skipGridBytes = 0;
     int skipGridCell = 0;
-    uint64_t brickBytes = 0;      ///< octree occupancy bricks and cube table (render/accel)
-    uint64_t startDepthBytes = 0; ///< per-block start depths (start_depth.h)
+    uint64_t brickBytes = 0;              ///< octree occupancy bricks and cube table (render/accel)
+    uint64_t startDepthBytes = 0;         ///< per-block start depths (start_depth.h)
+    uint64_t transmittanceCacheBytes = 0; ///< accumulate with shadows: per-voxel light memo (render_kernel.h)
     double accelerationMilliseconds = 0.0;
 
     /// render_ms, rays, rays_per_second, mean/max steps, threads, device (+ GPU memory).
