@@ -714,6 +714,24 @@ class Report:
                    for r in rec.table("overhead").rows]))
         self.w()
 
+    def shadows(self):
+        rec = self.r.get("bench_vdb_shadows")
+        self.w("## Volume shadows against vdb_render (issue 22)")
+        self.w()
+        if not rec or not rec.table("shadows"):
+            self.w(self.absent(rec, "bench_vdb_shadows"))
+            return
+        st = rec.settings
+        self.w(f"{st.get('volume')}, {st.get('image')}, {st.get('threads')} threads, median of "
+               f"{st.get('repetitions')}. vdb_render with its defaults (diffuse shader, a shadow march of 3 voxels "
+               "per step); vdbvox `render --mode accumulate --shadows`: exact transmittance from every voxel "
+               "sample, memoized per voxel for the frame, and `--shadow-block 2` (light per 2^3 block, error "
+               "bounded by test_cpu_renderer).")
+        self.w()
+        self.w(md(["renderer", "ms", "speed-up"],
+                  [(r["renderer"], num(r["ms"]), f"{r['speedup']:.2f}x") for r in rec.table("shadows").rows]))
+        self.w()
+
     def batch(self):
         rec = self.r.get("bench_batch")
         self.w("## Batches and Ray (issue 21)")
@@ -893,6 +911,7 @@ class Report:
         self.winding()
         self.python()
         self.batch()
+        self.shadows()
         self.backends()
         self.cost_image(results_dir)
         self.extrapolation()
