@@ -15,7 +15,8 @@ folder so that nothing is skipped:
 Scaling efficiency at 2 workers = rate(2 workers) / (2 x rate(sequential, one
 thread)); the target is >= 85%.  Ray's per-task overhead is measured with
 empty tasks (the same 1 CPU per task): the wall time per task on the 2 CPUs,
-times 2, is the CPU time a task costs beyond its work.  Median of 5 runs.
+times 2, is the CPU time a task costs beyond its work.  Median of 5 runs
+(--quick: 2, and 300 empty tasks rather than 1000: it runs in the default tests).
 Prints the table on stderr and the JSON record on stdout, which
 bench_batch.sh hands to bench_common.sh's bench_record.
 """
@@ -51,7 +52,7 @@ def main():
     preset = "quick" if quick else "full"
     vdbvox_exe, data = args[0], args[1]
     res = 64 if quick else 256
-    repetitions = 5
+    repetitions = 2 if quick else 5  # the quick preset runs in the default test suite
     inputs = meshes(data)
     if not inputs:
         log(f"bench_batch: skipped: fewer than 50 meshes in {data}/meshes")
@@ -118,7 +119,7 @@ def main():
             return None
 
         ray.get([empty.remote() for _ in range(50)])  # the workers up
-        tasks = 1000
+        tasks = 300 if quick else 1000
         start = time.perf_counter()
         ray.get([empty.remote() for _ in range(tasks)])
         ray_settings["ray_task_overhead_ms"] = (time.perf_counter() - start) * 2 / tasks * 1000.0
@@ -156,7 +157,7 @@ def main():
         "preset": preset,
         "settings": {"resolution": res, "meshes": len(inputs), "failing_meshes": failed,
                      "repetitions": repetitions, "mean_job_ms_one_thread": unit_ms, **ray_settings},
-        "tables": [{"name": "rates", "caption": "one 50-mesh manifest, median of 5",
+        "tables": [{"name": "rates", "caption": f"one 50-mesh manifest, median of {repetitions}",
                     "columns": ["runner", "workers", "jobs", "wall_s", "jobs_per_s", "efficiency"], "rows": rows},
                    {"name": "job_cost", "caption": "mean wall ms per job, one thread, process start included",
                     "columns": ["res", "job_ms"], "rows": costs}],
