@@ -50,10 +50,43 @@ printf "%-22s %10.1f %10s\n" "vdb_render (level set)" "$mvr" "1.0"
 printf "%-22s %10.1f %10.2f\n" "vdbvox octree" "$moc" "$(ratio "$mvr" "$moc")"
 printf "%-22s %10.1f %10.2f\n" "vdbvox NanoVDB view" "$mnv" "$(ratio "$mvr" "$mnv")"
 target "$(ratio "$mvr" "$moc")" 10 "octree at least 10x faster than vdb_render"
-python3 - "$res" "$mvr" "$moc" "$mnv" "$voxels" "$size" "$threads" "$camera" "$fov" "$(vdb_render -version 2>&1 | head -1)" "$preset" <<'PY' | bench_record bench_vdb_render
+
+# Eight views orbiting the model (issue 22: 10x on every camera, not the best
+# one): the camera above at the same distance and height, every 45 degrees;
+# median of 3 per view and renderer.
+orbit_rows="$work/orbit.txt"
+: > "$orbit_rows"
+for angle in 0 45 90 135 180 225 270 315; do
+  cam=$(python3 -c "import math; a=math.radians($angle); r=math.hypot(0.3, 1.2); print('%.6f,0.2,%.6f' % (r*math.sin(a), r*math.cos(a)))")
+  v=(); o=(); n=()
+  for i in 1 2 3; do
+    t=$(vdb_render "$work/model_ls.vdb" "$work/vr_o.png" -res "$size" -cpus "$threads" -translate "$cam" \
+          -lookat "$target" -fov "$fov" -v 2>&1 | awk '/ray-tracing/ {getline; print $(NF-1)}')
+    v+=("$(python3 -c "print(float('$t') * 1000.0)")")
+    "$vdbvox" render "$work/model.mxo" -o "$work/oc_o.png" --size "$size" --threads "$threads" --camera "$cam" \
+        --look-at "$target" --fov "$fov" --stats-json "$work/oo.json" > /dev/null
+    o+=("$(python3 -c "import json; print(json.load(open('$work/oo.json'))['render']['render_ms'])")")
+    "$vdbvox" render "$work/model_ls.vdb" -o "$work/nv_o.png" --size "$size" --threads "$threads" --camera "$cam" \
+        --look-at "$target" --fov "$fov" --stats-json "$work/no.json" > /dev/null
+    n+=("$(python3 -c "import json; print(json.load(open('$work/no.json'))['render']['render_ms'])")")
+  done
+  echo "$angle $cam $(median "${v[@]}") $(median "${o[@]}") $(median "${n[@]}")" >> "$orbit_rows"
+done
+echo "eight orbit views (median of 3 each):"
+printf "%6s %12s %10s %10s %10s %9s %9s\n" "angle" "camera" "vdb_render" "octree" "nanovdb" "oct x" "nano x"
+while read -r angle cam v o n; do
+  printf "%6s %12s %10.1f %10.1f %10.1f %9.2f %9.2f\n" "$angle" "$cam" "$v" "$o" "$n" "$(ratio "$v" "$o")" "$(ratio "$v" "$n")"
+done < "$orbit_rows"
+worst=$(python3 -c "import sys; print(min(float(l.split()[2]) / float(l.split()[3]) for l in open('$orbit_rows')))")
+target "$worst" 10 "octree at least 10x faster than vdb_render on every orbit view"
+python3 - "$res" "$mvr" "$moc" "$mnv" "$voxels" "$size" "$threads" "$camera" "$fov" "$(vdb_render -version 2>&1 | head -1)" "$preset" "$orbit_rows" <<'PY' | bench_record bench_vdb_render
 import json, sys
 res, vr, oc, nv, voxels = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]), int(sys.argv[5])
 size, threads, camera, fov, version = sys.argv[6], int(sys.argv[7]), sys.argv[8], float(sys.argv[9]), sys.argv[10]
+orbit = []
+for line in open(sys.argv[12]):
+    angle, cam, v, o, n = line.split()
+    orbit.append([int(angle), cam, float(v), float(o), float(n), float(v) / float(o), float(v) / float(n)])
 print(json.dumps({
   "preset": sys.argv[11],
   "settings": {"mesh": "libigl_armadillo.obj", "resolution": res, "voxels": voxels, "image": size,
@@ -65,5 +98,9 @@ print(json.dumps({
   "tables": [{"name": "renderers", "caption": "first hit at %s, %d threads, median of 5" % (size, threads),
               "columns": ["renderer", "ms", "speedup"],
               "rows": [["vdb_render (level set)", vr, 1.0], ["vdbvox octree", oc, vr / oc],
-                       ["vdbvox NanoVDB view", nv, vr / nv]]}]}))
+                       ["vdbvox NanoVDB view", nv, vr / nv]]},
+             {"name": "orbit", "caption": "eight orbit views, first hit at %s, %d threads, median of 3" % (size, threads),
+              "columns": ["angle", "camera", "vdb_render_ms", "octree_ms", "nanovdb_ms", "octree_speedup",
+                          "nanovdb_speedup"],
+              "rows": orbit}]}))
 PY

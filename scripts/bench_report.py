@@ -305,6 +305,12 @@ class Report:
         self.target("20 Python", "Python overhead <= 5% over the C++ core (bunny 512^3 voxelize, 1080p render)",
                     worst and worst["overhead"] * 100.0, 5, unit="%",
                     measured=worst and f"{worst['overhead'] * 100.0:.2f}% at most ({worst['case']})")
+        ot = vr.table("orbit") if vr and vr.preset == "full" else None
+        for view, column in (("octree", "octree_speedup"), ("NanoVDB view", "nanovdb_speedup")):
+            worst = min(ot.rows, key=lambda r: r[column]) if ot and ot.rows else None
+            self.target("22 render", f"{view} >= 10x faster than vdb_render on every one of 8 orbit views",
+                        worst and worst[column], 10, better="higher", unit="x",
+                        measured=worst and f"{worst[column]:.2f}x at worst ({worst['angle']} degrees)")
         shadows = self.r.get("bench_vdb_shadows")
         st = shadows.table("shadows") if shadows and shadows.preset == "full" else None
         for name in ("vdbvox accumulate --shadows (exact)", "vdbvox --shadows --shadow-block 2"):
