@@ -28,17 +28,25 @@ fov=45
 vdb_tool -read "$mesh" -mesh2ls d="$res" -write "$work/model_ls.vdb" > /dev/null
 "$vdbvox" convert "$work/model_ls.vdb" "$work/model.mxo" > /dev/null
 
+# One timed render each, in ms, from CAMERA into OUT (vdb_render's own
+# "ray-tracing ... completed in" figure; vdbvox's render_ms).
+vdb_render_ms() {
+  local t
+  t=$(vdb_render "$work/model_ls.vdb" "$2" -res "$size" -cpus "$threads" -translate "$1" \
+        -lookat "$target" -fov "$fov" -v 2>&1 | awk '/ray-tracing/ {getline; print $(NF-1)}')
+  python3 -c "print(float('$t') * 1000.0)"
+}
+vdbvox_ms() { # INPUT CAMERA OUT
+  "$vdbvox" render "$1" -o "$3" --size "$size" --threads "$threads" --camera "$2" \
+      --look-at "$target" --fov "$fov" --stats-json "$3.json" > /dev/null
+  python3 -c "import json; print(json.load(open('$3.json'))['render']['render_ms'])"
+}
+
 vr=() ; oc=() ; nv=()
 for i in 1 2 3 4 5; do
-  t=$(vdb_render "$work/model_ls.vdb" "$work/vdb_render.png" -res "$size" -cpus "$threads" -translate "$camera" \
-        -lookat "$target" -fov "$fov" -v 2>&1 | awk '/ray-tracing/ {getline; print $(NF-1)}')
-  vr+=("$(python3 -c "print(float('$t') * 1000.0)")")
-  "$vdbvox" render "$work/model.mxo" -o "$work/octree.png" --size "$size" --threads "$threads" --camera "$camera" \
-      --look-at "$target" --fov "$fov" --stats-json "$work/o.json" > /dev/null
-  oc+=("$(python3 -c "import json; print(json.load(open('$work/o.json'))['render']['render_ms'])")")
-  "$vdbvox" render "$work/model_ls.vdb" -o "$work/nano.png" --size "$size" --threads "$threads" --camera "$camera" \
-      --look-at "$target" --fov "$fov" --stats-json "$work/n.json" > /dev/null
-  nv+=("$(python3 -c "import json; print(json.load(open('$work/n.json'))['render']['render_ms'])")")
+  vr+=("$(vdb_render_ms "$camera" "$work/vdb_render.png")")
+  oc+=("$(vdbvox_ms "$work/model.mxo" "$camera" "$work/octree.png")")
+  nv+=("$(vdbvox_ms "$work/model_ls.vdb" "$camera" "$work/nano.png")")
 done
 # Same voxels, same image from both of our views (the check before any figure).
 cmp -s "$work/octree.png" "$work/nano.png" || { echo "bench_vdb_render: octree and NanoVDB images differ"; exit 1; }
@@ -60,15 +68,9 @@ for angle in 0 45 90 135 180 225 270 315; do
   cam=$(python3 -c "import math; a=math.radians($angle); r=math.hypot(0.3, 1.2); print('%.6f,0.2,%.6f' % (r*math.sin(a), r*math.cos(a)))")
   v=(); o=(); n=()
   for i in 1 2 3; do
-    t=$(vdb_render "$work/model_ls.vdb" "$work/vr_o.png" -res "$size" -cpus "$threads" -translate "$cam" \
-          -lookat "$target" -fov "$fov" -v 2>&1 | awk '/ray-tracing/ {getline; print $(NF-1)}')
-    v+=("$(python3 -c "print(float('$t') * 1000.0)")")
-    "$vdbvox" render "$work/model.mxo" -o "$work/oc_o.png" --size "$size" --threads "$threads" --camera "$cam" \
-        --look-at "$target" --fov "$fov" --stats-json "$work/oo.json" > /dev/null
-    o+=("$(python3 -c "import json; print(json.load(open('$work/oo.json'))['render']['render_ms'])")")
-    "$vdbvox" render "$work/model_ls.vdb" -o "$work/nv_o.png" --size "$size" --threads "$threads" --camera "$cam" \
-        --look-at "$target" --fov "$fov" --stats-json "$work/no.json" > /dev/null
-    n+=("$(python3 -c "import json; print(json.load(open('$work/no.json'))['render']['render_ms'])")")
+    v+=("$(vdb_render_ms "$cam" "$work/vr_o.png")")
+    o+=("$(vdbvox_ms "$work/model.mxo" "$cam" "$work/oc_o.png")")
+    n+=("$(vdbvox_ms "$work/model_ls.vdb" "$cam" "$work/nv_o.png")")
   done
   echo "$angle $cam $(median "${v[@]}") $(median "${o[@]}") $(median "${n[@]}")" >> "$orbit_rows"
 done

@@ -103,11 +103,13 @@ def request(manifest=None, *, glob=None, output=None, turntable=None, frames=Non
 
 def plan(manifest=None, **kwargs):
     """The jobs run() would run (dicts: kind, index, input, output, options, key), in order, sharded."""
-    return _plan(request(manifest, **kwargs))
+    return _plan(request(manifest, **kwargs))[0]
 
 
 def _plan(req):
-    return [json.loads(j) for j in _vdbvox._batch_plan(json.dumps(req))]
+    """(jobs as dicts, the same jobs as the planner's JSON texts, which the runners hand back as they are)."""
+    texts = _vdbvox._batch_plan(json.dumps(req))
+    return [json.loads(t) for t in texts], texts
 
 
 def _claim_fault_kill():
@@ -179,9 +181,8 @@ def _failed_line(job, error, retryable):
             "error": error, "retryable": retryable, "ms": 0.0}
 
 
-def _run_local(jobs, tally, workers, threads, fail_fast):
+def _run_local(jobs, texts, tally, workers, threads, fail_fast):
     threads_per_job = max(1, (threads or os.cpu_count() or 1) // workers)
-    texts = [json.dumps(j) for j in jobs]
     with ThreadPoolExecutor(max_workers=workers) as pool:
         pending = {}
         queue = iter(range(len(jobs)))
@@ -223,7 +224,7 @@ def _connect_ray(ray, address, init_args):
     return True
 
 
-def _run_ray(jobs, tally, address, num_cpus, num_gpus, memory, retries, chunk, fail_fast, init_args):
+def _run_ray(jobs, texts, tally, address, num_cpus, num_gpus, memory, retries, chunk, fail_fast, init_args):
     try:
         import ray
     except ImportError as e:
@@ -238,7 +239,6 @@ def _run_ray(jobs, tally, address, num_cpus, num_gpus, memory, retries, chunk, f
         if os.environ.get(FAULT_KILL_WORKER):
             options["runtime_env"] = {"env_vars": {FAULT_KILL_WORKER: os.environ[FAULT_KILL_WORKER]}}
         task = ray.remote(_run_chunk).options(**options)
-        texts = [json.dumps(j) for j in jobs]
         attempts = [0] * len(jobs)
         refs = {}
 
@@ -307,13 +307,14 @@ def run(manifest=None, *, glob=None, output=None, turntable=None, frames=None, s
     request raises ValueError/OSError; Ctrl-C raises KeyboardInterrupt.
     """
     req = request(manifest, glob=glob, output=output, turntable=turntable, frames=frames, shard=shard, **options)
-    planned = _plan(req)
+    planned, texts = _plan(req)
     tally = _Tally(len(planned), on_line, progress)
     start = time.perf_counter()
     if ray is None or ray is False:
-        extra = _run_local(planned, tally, max(1, min(int(jobs), len(planned) or 1)), threads, fail_fast)
+        extra = _run_local(planned, texts, tally, max(1, min(int(jobs), len(planned) or 1)), threads, fail_fast)
     else:
-        extra = _run_ray(planned, tally, ray, num_cpus, num_gpus, memory, retries, chunk, fail_fast, ray_init)
+        extra = _run_ray(planned, texts, tally, ray, num_cpus, num_gpus, memory, retries, chunk, fail_fast,
+                         ray_init)
     summary = tally.summary(**extra)
     summary["ms"] = (time.perf_counter() - start) * 1000.0
     spin = req.get("turntable")
