@@ -57,6 +57,11 @@ const BadCase kBadCases[] = {
     {"ConvertSameFile", "convert {{VXD}} ./good.vxd", 2, "same file"},
     {"ConvertExtensionMismatch", "convert {{VXD}} x.mxo --backend vdb", 2, "belongs to the 'octree' backend"},
     {"ConvertMissingInput", "convert nothing.vdb x.mxo", 1, "nothing.vdb: no such file"},
+    // A fuzzed torus whose damaged size fields made OpenVDB take 5 GB and
+    // 12 s (23 KB files up to 11 GB): the reading child's memory cap refuses
+    // it within about a second.
+    {"VdbDamagedSizeField", "info \"" VDBVOX_SOURCE_DIR "/tests/data/fuzz/vdb/huge-allocation.vdb\"", 1,
+     "huge-allocation.vdb: cannot read the .vdb (reading it needed more than 1.00 GiB for a file of 20.5 KiB"},
     {"MeshBackendOnVoxels", "render {{VXD}} -o a.png --backend mesh", 2, "renders a polygon mesh"},
     {"MeshWithoutMeshBackend", "render m.obj -o a.png", 2, "render it with --backend mesh"},
     {"SolidNeedsAMesh", "convert {{VXD}} x.mxo --solid", 2, "--solid applies to mesh or point cloud input"},

@@ -6,6 +6,7 @@
 #include "vdbvox/base/interrupt.h"
 #include "vdbvox/base/memory_budget.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -47,6 +48,9 @@ openvdb::GridPtrVecPtr readDirectly(const std::string& path)
     file.close();
     return grids;
 }
+
+/// The child's exit status when it ran out of its memory cap.
+constexpr int kOutOfMemoryExit = 4;
 
 std::string damagedSentence(const std::string& path, const std::string& why)
 {
@@ -97,8 +101,35 @@ private:
     std::string mPath;
 };
 
+/// The most memory the reading child may add to what it inherited: what
+/// the file can need, not what the machine has.  A damaged length field
+/// makes OpenVDB allocate (and zero) gigabytes for a file of kilobytes —
+/// fuzzing found 23 KB files that took 11 GB and 30 s before this cap.  A
+/// sound .vdb expands by its compression ratio at most (zlib tops out near
+/// 1032:1, LZ4/Blosc near 255:1), so 4096 times the file, at least 1 GiB,
+/// and never more than the process's memory budget.
+uint64_t childMemoryCap(uint64_t fileBytes)
+{
+    constexpr uint64_t kFloor = uint64_t(1) << 30;
+    constexpr uint64_t kExpansion = 4096;
+    uint64_t cap = fileBytes > (~uint64_t(0) / kExpansion) ? ~uint64_t(0) : fileBytes * kExpansion;
+    cap = std::max(cap, kFloor);
+    const uint64_t budget = MemoryBudget::process().limitBytes;
+    return budget > 0 ? std::min(cap, std::max(budget, kFloor)) : cap;
+}
+
+/// Bytes of the process's address space (first field of /proc/<pid>/statm,
+/// in pages), or of its resident set (second field); 0 when unknown.
+uint64_t statmBytes(pid_t pid, int field)
+{
+    std::ifstream in("/proc/" + std::to_string(pid) + "/statm");
+    uint64_t size = 0, resident = 0;
+    if (!(in >> size >> resident)) return 0;
+    return (field == 0 ? size : resident) * uint64_t(sysconf(_SC_PAGESIZE));
+}
+
 /// The child's side: read, write the scratch copy, report, never return.
-[[noreturn]] void childRead(const std::string& path, const std::string& scratch, int reportFd)
+[[noreturn]] void childRead(const std::string& path, const std::string& scratch, int reportFd, uint64_t memoryCap)
 {
     // The child's death is the parent's to report: no core file, no
     // OpenVDB assertion text on the user's terminal, Ctrl-C ends it at once.
@@ -110,15 +141,18 @@ private:
     // running a crash handler (a sanitizer's, a fuzzer's) on a damaged heap.
     for (const int sig : {SIGINT, SIGTERM, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
 #if !defined(__SANITIZE_ADDRESS__) && !VDBVOX_HAS_ASAN
-    // A damaged length field can make OpenVDB allocate gigabytes for one
-    // string: the child gets the process's memory budget (plus room for the
-    // libraries' mappings) as its address space, and dies of it instead.
-    const uint64_t budget = MemoryBudget::process().limitBytes;
-    if (budget > 0) {
-        const uint64_t room = budget + (uint64_t(1) << 30);
+    // The cap (childMemoryCap) on top of the address space the fork gave the
+    // child, so an absurd allocation fails at once with std::bad_alloc.
+    // (Under ASan the shadow mappings make RLIMIT_AS unusable; the parent's
+    // resident-set watchdog in runReadingChild covers both builds.)
+    const uint64_t inherited = statmBytes(getpid(), 0);
+    if (inherited > 0) {
+        const uint64_t room = inherited + memoryCap + (uint64_t(256) << 20);
         const struct rlimit space = {rlim_t(room), rlim_t(room)};
         setrlimit(RLIMIT_AS, &space);
     }
+#else
+    (void)memoryCap;
 #endif
     int code = 0;
     std::string message;
@@ -129,6 +163,8 @@ private:
         out.setGridStatsMetadataEnabled(false); // the stats pass would run TBB after fork()
         out.write(*grids);
         out.close();
+    } catch (const std::bad_alloc&) {
+        code = kOutOfMemoryExit;
     } catch (const std::exception& e) {
         code = 3;
         message = e.what();
@@ -168,8 +204,10 @@ long long cpuTicks(pid_t pid)
 /// One reading child: forks, waits for its report.  Returns false when the
 /// child stalled (see kStallSeconds) and was killed, so the caller tries
 /// again; else sets `status` and `message`.
-bool runReadingChild(const std::string& path, const std::string& scratch, int& status, std::string& message)
+bool runReadingChild(const std::string& path, const std::string& scratch, uint64_t memoryCap, int& status,
+                     std::string& message)
 {
+    bool overMemory = false;
     int report[2];
     if (pipe(report) != 0) throw Error(path + ": cannot start the .vdb reader (" + std::strerror(errno) + ")");
     const pid_t pid = fork();
@@ -180,7 +218,7 @@ bool runReadingChild(const std::string& path, const std::string& scratch, int& s
     }
     if (pid == 0) {
         close(report[0]);
-        childRead(path, scratch, report[1]);
+        childRead(path, scratch, report[1], memoryCap);
     }
     close(report[1]);
     message.clear();
@@ -189,19 +227,32 @@ bool runReadingChild(const std::string& path, const std::string& scratch, int& s
     // ASan, the sanitizer allocator's: clang 14's runtime does not take its
     // locks around fork) sleeps forever.  A reader always burns CPU, so a
     // child that used none for kStallSeconds is killed and the read retried.
-    constexpr int kStallSeconds = VDBVOX_HAS_ASAN ? 10 : 60;
+    // Every kPollMs the child's growth is checked too: beyond memoryCap
+    // (over what it had at the first look, which the fork shares with us)
+    // it is killed and the file refused.
+    constexpr int kPollMs = 100;
+    constexpr int kStallPolls = (VDBVOX_HAS_ASAN ? 10 : 60) * 1000 / kPollMs;
     long long lastTicks = -1;
-    int idleSeconds = 0;
+    int idlePolls = 0, polls = 0;
     bool stalled = false;
+    const uint64_t startResident = statmBytes(pid, 1);
     for (;;) {
         pollfd fd{report[0], POLLIN, 0};
-        const int ready = poll(&fd, 1, 1000);
+        const int ready = poll(&fd, 1, kPollMs);
         if (ready < 0 && errno == EINTR) continue;
         if (ready == 0) {
+            const uint64_t resident = statmBytes(pid, 1);
+            if (startResident > 0 && resident > startResident + memoryCap) {
+                kill(pid, SIGKILL);
+                overMemory = true;
+                break;
+            }
+            // CPU use is sampled once a second: ticks are 10 ms coarse.
+            if (++polls % (1000 / kPollMs) != 0) continue;
             const long long ticks = cpuTicks(pid);
-            idleSeconds = ticks >= 0 && ticks == lastTicks ? idleSeconds + 1 : 0;
+            idlePolls = ticks >= 0 && ticks == lastTicks ? idlePolls + 1000 / kPollMs : 0;
             lastTicks = ticks;
-            if (idleSeconds >= kStallSeconds) {
+            if (idlePolls >= kStallPolls) {
                 kill(pid, SIGKILL);
                 stalled = true;
                 break;
@@ -216,6 +267,7 @@ bool runReadingChild(const std::string& path, const std::string& scratch, int& s
     close(report[0]);
     status = 0;
     while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    if (overMemory) status = kOutOfMemoryExit << 8; // as if it had exited so (WEXITSTATUS)
     return !stalled;
 }
 
@@ -233,12 +285,15 @@ openvdb::GridPtrVecPtr readVdbGridsContained(const std::string& path)
     }
 #else
     ScratchFile scratch;
+    std::error_code sizeError;
+    const uintmax_t fileBytes = std::filesystem::file_size(path, sizeError);
+    const uint64_t memoryCap = childMemoryCap(sizeError ? 0 : uint64_t(fileBytes));
     int status = 0;
     std::string message;
     bool finished = false;
     for (int attempt = 0; attempt < 3 && !finished; ++attempt) {
         throwIfInterrupted("reading a .vdb");
-        finished = runReadingChild(path, scratch.path(), status, message);
+        finished = runReadingChild(path, scratch.path(), memoryCap, status, message);
     }
     if (!finished)
         throw Error(path + ": the .vdb reader stalled three times (a process that forks while other "
@@ -251,6 +306,12 @@ openvdb::GridPtrVecPtr readVdbGridsContained(const std::string& path)
         throw Error(damagedSentence(path, std::string("OpenVDB stopped on it: ") + (name ? name : "a signal") +
                                               " in the reader"));
     }
+    if (WIFEXITED(status) && WEXITSTATUS(status) == kOutOfMemoryExit)
+        throw Error(damagedSentence(
+            path, detail::concat("reading it needed more than ", formatBytes(memoryCap), " for a file of ",
+                                 formatBytes(sizeError ? 0 : uint64_t(fileBytes)),
+                                 " (4096 times the file, at least 1 GiB, at most --max-memory): a damaged size "
+                                 "field, or a grid that expands more than any sound .vdb does")));
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         if (WIFEXITED(status) && WEXITSTATUS(status) == 3 && !message.empty())
             throw Error(damagedSentence(path, message));
