@@ -60,6 +60,9 @@ endif()
 # Against OpenVDB's own renderer (needs libopenvdb-tools and ../shared/data).
 vdbvox_register_benchmark(bench_vdb_render
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_render.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})
+# Voxels against the polygons they came from: compare's PSNR with stored normals (issue 22).
+vdbvox_register_benchmark(bench_look
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_look.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})
 # A self-shadowed fog volume against vdb_render (issue 22).
 vdbvox_register_benchmark(bench_vdb_shadows
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_vdb_shadows.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})

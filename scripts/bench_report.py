@@ -311,6 +311,25 @@ class Report:
             self.target("22 render", f"{view} >= 10x faster than vdb_render on every one of 8 orbit views",
                         worst and worst[column], 10, better="higher", unit="x",
                         measured=worst and f"{worst[column]:.2f}x at worst ({worst['angle']} degrees)")
+        look = self.r.get("bench_look")
+        lt = look.table("look") if look and look.preset == "full" else None
+        for mesh in ("bun_zipper", "libigl_armadillo"):
+            one = lambda normals, spp: lt.one(mesh=mesh, normals=normals, spp=spp) if lt else None
+            r = one("stored", 1)
+            self.target("22 look", f"{mesh} 512^3 1080p: shading PSNR >= 30 dB against Embree, stored normals",
+                        r and r["shading_psnr_db"], 30, better="higher", unit=" dB",
+                        measured=r and f"{r['shading_psnr_db']:.2f} dB (face normals: "
+                                       f"{one('face', 1)['shading_psnr_db']:.2f} dB)")
+            self.target("22 look", f"{mesh}: whole-image PSNR >= 27 dB at --spp 1", r and r["psnr_db"], 27,
+                        better="higher", unit=" dB", measured=r and f"{r['psnr_db']:.2f} dB")
+            r4 = one("stored", 4)
+            self.target("22 look", f"{mesh}: whole-image PSNR >= 30 dB at --spp 4 (both at 4)", r4 and r4["psnr_db"],
+                        30, better="higher", unit=" dB", measured=r4 and f"{r4['psnr_db']:.2f} dB")
+        ct = look.table("cost") if look and look.preset == "full" else None
+        for r in (ct.rows if ct else []):
+            self.target("22 look", f"{r['mesh']}: first hit with stored normals <= 1.1x face normals",
+                        r["ratio"], 1.1, unit="x",
+                        measured=f"{r['ratio']:.2f}x ({num(r['stored_ms'])} vs {num(r['face_ms'])} ms)")
         shadows = self.r.get("bench_vdb_shadows")
         st = shadows.table("shadows") if shadows and shadows.preset == "full" else None
         for name in ("vdbvox accumulate --shadows (exact)", "vdbvox --shadows --shadow-block 2"):
@@ -720,6 +739,34 @@ class Report:
                    for r in rec.table("overhead").rows]))
         self.w()
 
+    def look(self):
+        rec = self.r.get("bench_look")
+        self.w("## Voxels against their polygons: stored normals (issue 22)")
+        self.w()
+        if not rec or not rec.table("look"):
+            self.w(self.absent(rec, "bench_look"))
+            return
+        st = rec.settings
+        self.w(f"Each mesh voxelized at {st.get('resolution')}^3 with `--store-normals` into the octree, then "
+               f"`vdbvox compare MESH VOXELS --size {st.get('image')}` against Embree on the mesh (RGB "
+               "premultiplied by alpha): PSNR over the whole image, over the pixels both cover (shading), and "
+               "the fraction only one covers (silhouette).")
+        self.w()
+        self.w(md(["mesh", "normals", "spp", "whole dB", "shading dB", "silhouette"],
+                  [(r["mesh"], r["normals"], r["spp"], f"{r['psnr_db']:.2f}", f"{r['shading_psnr_db']:.2f}",
+                    f"{r['silhouette'] * 100.0:.3f}%") for r in rec.table("look").rows]))
+        self.w()
+        ct = rec.table("cost")
+        if ct and ct.rows:
+            self.w(f"{ct.caption}.")
+            self.w()
+            self.w(md(["mesh", "stored ms", "face ms", "ratio", "stored normals", "B per normal",
+                       "octree B per voxel"],
+                      [(r["mesh"], num(r["stored_ms"]), num(r["face_ms"]), f"{r['ratio']:.2f}x",
+                        f"{r['normals']:,}", f"{r['bytes_per_normal']:.2f}", f"{r['octree_bytes_per_voxel']:.2f}")
+                       for r in ct.rows]))
+            self.w()
+
     def shadows(self):
         rec = self.r.get("bench_vdb_shadows")
         self.w("## Volume shadows against vdb_render (issue 22)")
@@ -917,6 +964,7 @@ class Report:
         self.winding()
         self.python()
         self.batch()
+        self.look()
         self.shadows()
         self.backends()
         self.cost_image(results_dir)

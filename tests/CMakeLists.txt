@@ -15,11 +15,13 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/base/test_coord.cpp
     unit/base/test_memory_budget.cpp
     unit/base/test_morton.cpp
+    unit/base/test_octahedral.cpp
     unit/base/test_radix_sort.cpp
     unit/base/test_transform.cpp
     unit/base/test_voxel.cpp
     unit/volume/test_backend_conformance.cpp
     unit/volume/test_dense_file.cpp
+    unit/volume/test_normal_field.cpp
     unit/volume/test_registry.cpp
     unit/formats/test_binvox.cpp
     unit/formats/test_magicavoxel.cpp

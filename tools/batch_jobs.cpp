@@ -43,6 +43,7 @@ bool readMeshKey(const std::string& key, const nlohmann::json& value, MeshVoxeli
     else if (key == "solid")
         mesh.solid = value.is_boolean() ? (value.get<bool>() ? "auto" : "") : value.get<std::string>();
     else if (key == "thin") mesh.thin = value.get<bool>();
+    else if (key == "store_normals") mesh.storeNormals = value.get<bool>();
     else if (key == "max_memory") mesh.maxMemory = value.get<std::string>();
     else return false;
     return true;
@@ -60,8 +61,8 @@ void checkMeshOptions(const MeshVoxelizeOptions& mesh)
 
 nlohmann::json meshJson(const MeshVoxelizeOptions& m)
 {
-    return {{"res", m.res},   {"voxel_size", m.voxelSize}, {"padding", m.padding}, {"solid", m.solid},
-            {"thin", m.thin}, {"max_memory", m.maxMemory}};
+    return {{"res", m.res},   {"voxel_size", m.voxelSize},       {"padding", m.padding},     {"solid", m.solid},
+            {"thin", m.thin}, {"store_normals", m.storeNormals}, {"max_memory", m.maxMemory}};
 }
 
 nlohmann::json viewJson(const ViewOptions& v)
@@ -230,9 +231,10 @@ std::vector<BatchJob> jobsFromManifest(const BatchRequest& r)
                 else if (key == "output") job.output = resolve(value.get<std::string>());
                 else if (key == "backend") job.backend = value.get<std::string>();
                 else if (!readMeshKey(key, value, job.mesh))
-                    throw Error("unknown key \"" + key +
-                                "\" (known: input, output, res, voxel_size, padding, solid, thin, backend, "
-                                "max_memory)");
+                    throw Error(
+                        "unknown key \"" + key +
+                        "\" (known: input, output, res, voxel_size, padding, solid, thin, store_normals, backend, "
+                        "max_memory)");
             }
             if (job.input.empty() || job.output.empty()) throw Error("a job needs \"input\" and \"output\"");
             checkMeshOptions(job.mesh);
@@ -429,7 +431,8 @@ std::string BatchJob::optionsText() const
 {
     if (kind == Kind::Convert)
         return detail::concat("res=", mesh.res, ";voxel_size=", mesh.voxelSize, ";padding=", mesh.padding,
-                              ";solid=", mesh.solid, ";thin=", mesh.thin, ";backend=", backend);
+                              ";solid=", mesh.solid, ";thin=", mesh.thin, ";normals=", mesh.storeNormals,
+                              ";backend=", backend);
     nlohmann::json load = meshJson(mesh);
     load.erase("max_memory"); // a budget does not change the pixels
     return detail::concat("frame=", frame, ";backend=", backend, ";device=", device, ";load=", load.dump(),
@@ -545,14 +548,15 @@ BatchRequest requestFromJson(const nlohmann::json& j)
                     else if (k == "device") s.device = v.get<std::string>();
                     else if (k == "view") s.view = viewFromJson(v, s.view);
                     else if (!readMeshKey(k, v, s.mesh))
-                        throw UsageError("\"turntable\": unknown key \"" + k +
-                                         "\" (known: input, output_dir, prefix, format, frames, fps, gif, backend, "
-                                         "device, view, res, voxel_size, padding, solid, thin, max_memory)");
+                        throw UsageError(
+                            "\"turntable\": unknown key \"" + k +
+                            "\" (known: input, output_dir, prefix, format, frames, fps, gif, backend, "
+                            "device, view, res, voxel_size, padding, solid, thin, store_normals, max_memory)");
                 }
             } else if (!readMeshKey(key, value, r.mesh))
                 throw UsageError("unknown key \"" + key +
                                  "\" (known: manifest, glob, output, turntable, shard, backend, res, voxel_size, "
-                                 "padding, solid, thin, max_memory)");
+                                 "padding, solid, thin, store_normals, max_memory)");
         }
         checkMeshOptions(r.mesh);
     });

@@ -145,6 +145,7 @@ void addBatchCommand(CLI::App& app)
         ->default_str("auto")
         ->check(CLI::IsMember({"auto", "exact", "winding"}));
     cmd->add_flag("--thin", r.mesh.thin, "mesh inputs: the thin 6-separating surface");
+    cmd->add_flag("--store-normals", r.mesh.storeNormals, "mesh inputs: keep each surface voxel's normal");
     cmd->add_option("--jobs", o->jobs, "jobs at once (default 1); each gets cores / jobs threads");
     cmd->add_option("--shard", r.shard,
                     "run only slice i of N (i/N, 0-based; a job's slice follows from its input, output and "
@@ -161,8 +162,8 @@ void addBatchCommand(CLI::App& app)
     cmd->get_option("--size")->description("turntable: image size WIDTHxHEIGHT (default 640x360)");
     addMemoryOption(*cmd, r.mesh.maxMemory);
     FlagRules& rules = flagRules(*cmd);
-    for (const char* flag : {"--manifest", "--glob", "--output", "--backend", "--solid", "--thin", "--shard",
-                             "--fail-fast", "--turntable"})
+    for (const char* flag : {"--manifest", "--glob", "--output", "--backend", "--solid", "--thin", "--store-normals",
+                             "--shard", "--fail-fast", "--turntable"})
         rules.always(flag);
     rules.always("--res").range(1, 1 << 16);
     rules.always("--voxel-size").atLeast(0.0, true);

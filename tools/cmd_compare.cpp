@@ -106,12 +106,14 @@ std::string boxText(const Source& s)
     return detail::concat("[", s.lo.x, ",", s.lo.y, ",", s.lo.z, "]..[", s.hi.x, ",", s.hi.y, ",", s.hi.z, "]");
 }
 
-RenderResult renderSource(const Source& s, const RenderSettings& settings)
+RenderResult renderSource(const Source& s, const char* side, const ViewOptions& view, RenderSettings settings,
+                          Statistics& notes)
 {
     if (s.embree) {
         if (settings.mode != RenderMode::First) throw UsageError("the mesh baseline renders --mode first only");
         return s.embree->render(settings);
     }
+    applyStoredNormals(settings, view, *s.volume, notes, std::string(side) + "_normals");
     return CpuRenderer().render(s.volume->view(), s.volume->transform(), settings);
 }
 
@@ -147,7 +149,8 @@ void runCompare(const CLI::App& cmd, const CompareOptions& o)
     }
     if (o.align) notes.add("aligned", "each source's bounds framed as world [-1,1]^3");
     const RenderSettings settings = makeRenderSettings(o.view, lo, hi, notes);
-    const RenderResult ra = renderSource(a, settings), rb = renderSource(b, settings);
+    const RenderResult ra = renderSource(a, "a", o.view, settings, notes),
+                       rb = renderSource(b, "b", o.view, settings, notes);
     const ImageDifference diff = compareImages(ra.image, rb.image);
 
     Image side(width * 2, height);

@@ -182,6 +182,9 @@ void addConvertCommand(CLI::App& app)
     cmd->add_flag("--thin", o->mesh.thin,
                   "mesh input: thin 6-separating surface (about one voxel thick) instead of the conservative "
                   "26-separating one");
+    cmd->add_flag("--store-normals", o->mesh.storeNormals,
+                  "mesh input: keep each surface voxel's normal (area-weighted over its triangles, 16-bit "
+                  "octahedral) so renders shade like the polygons (--normals stored, the default when present)");
     cmd->add_option("--stats-json", o->statsJson, "write timings and statistics as JSON");
     cmd->add_option("--smooth", o->smooth,
                     "mesh output: a smooth isosurface (OpenVDB volumeToMesh) after a blur of this many voxels "
@@ -205,6 +208,7 @@ void addConvertCommand(CLI::App& app)
     rules.when("--padding", kMeshInput, meshInput).range(0, 64);
     rules.when("--solid", kMeshInput, meshInput);
     rules.when("--thin", kMeshInput, meshInput);
+    rules.when("--store-normals", kMeshInput, "triangle mesh input (a voxel file keeps the normals it has)");
     rules.always("--threads").atLeast(0).meaning("0 = every core");
     rules.when("--smooth", kMeshOutput, "mesh output (.obj .ply)").range(0, 32);
     rules.when("--adaptivity", kSmoothOutput, "mesh output with --smooth").range(0.0, 1.0);

@@ -35,6 +35,7 @@ struct GenerateOptions {
     int res = kResFromScene;
     int threads = 0;
     bool noClobber = false;
+    bool storeNormals = false;
 };
 
 void runGenerate(const CLI::App& cmd, const GenerateOptions& o)
@@ -53,6 +54,11 @@ void runGenerate(const CLI::App& cmd, const GenerateOptions& o)
     Statistics stages;
     auto volume =
         generateScene(scene, o.scene.label(), res, backend, o.threads, memoryBudget(o.maxMemory), o.output, stages);
+    if (o.storeNormals) {
+        Stopwatch normalsTime;
+        stages.add("stored_normals", storeSceneNormals(*volume, *scene.root, o.threads));
+        stages.add("normals_ms", normalsTime.milliseconds());
+    }
     Stopwatch sw;
     saveAs(backend, *volume, o.output);
     stages.add("save_ms", sw.milliseconds());
@@ -88,10 +94,13 @@ void addGenerateCommand(CLI::App& app)
     cmd->add_option("--backend", o->backend, "storage backend (default: from the output extension)");
     cmd->add_option("--threads", o->threads, "worker threads (default: all)");
     cmd->add_option("--stats-json", o->statsJson, "write timings and volume statistics as JSON");
+    cmd->add_flag("--store-normals", o->storeNormals,
+                  "keep each surface voxel's normal (the implicit function's gradient, 16-bit octahedral) for "
+                  "--normals stored");
     addMemoryOption(*cmd, o->maxMemory);
     addNoClobberOption(*cmd, o->noClobber);
     FlagRules& rules = flagRules(*cmd);
-    for (const char* flag : {"--output", "--backend", "--stats-json"}) rules.always(flag);
+    for (const char* flag : {"--output", "--backend", "--stats-json", "--store-normals"}) rules.always(flag);
     rules.always("--res").range(1, kMaxResolution);
     rules.always("--threads").atLeast(0).meaning("0 = every core");
     cmd->callback([cmd, o] { runGenerate(*cmd, *o); });

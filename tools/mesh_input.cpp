@@ -57,6 +57,7 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
     const bool solid = !o.solid.empty();
     if (solid && o.thin) throw UsageError("--thin is a surface mode; --solid fills the interior: choose one");
     std::vector<VoxelRecord> voxels;
+    std::vector<NormalRecord> normals;
     try {
         if (mesh.isPointCloud()) {
             if (o.thin) throw UsageError("--thin is a mode for triangle surfaces; " + path + " is a point cloud");
@@ -106,8 +107,14 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                            voxels.empty() ? 0.0 : double(report.evaluations) / double(voxels.size()));
             }
         } else {
-            voxels =
-                voxelizeSurface(mesh, grid, &vs, o.threads, o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative);
+            voxels = voxelizeSurface(mesh, grid, &vs, o.threads, o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative,
+                                     o.storeNormals ? &normals : nullptr);
+        }
+        if (o.storeNormals && solid && !mesh.isPointCloud()) {
+            // The solid's surface voxels take the normals of the triangles
+            // that cross them; its interior gets none (and still merges).
+            VoxelizeStats surfaceStats;
+            voxelizeSurface(mesh, grid, &surfaceStats, o.threads, SurfaceMode::Conservative, &normals);
         }
     } catch (const Interrupted&) {
         throw;
@@ -139,6 +146,18 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
     sw.restart();
     auto volume = storageBackend(target).create(grid.extent, grid.xform);
     volume->insertBatch(voxels.data(), voxels.size());
+    if (o.storeNormals) {
+        if (mesh.isPointCloud())
+            std::fprintf(stderr,
+                         "vdbvox: warning: %s: --store-normals keeps triangles' normals; a point cloud's "
+                         "are not stored yet\n",
+                         path.c_str());
+        std::shared_ptr<const NormalField> field = NormalField::build(std::move(normals));
+        // Normals of conservative surface voxels the solid does not hold are never shaded: dropped.
+        if (solid) field = field->filtered([&](const Coord& c) { return !volume->getVoxel(c).isEmpty(); });
+        volume->setNormals(std::move(field));
+        stages.add("stored_normals", volume->normals() ? volume->normals()->count() : uint64_t(0));
+    }
     volume->activeVoxelCount(); // completes deferred builds inside the timing
     stages.add("build_ms", sw.milliseconds());
     return volume;

@@ -26,6 +26,9 @@ struct MeshVoxelizeOptions {
     /// "" = surface; "auto", "exact" or "winding" (--solid[=METHOD]).
     std::string solid;
     bool thin = false;
+    /// --store-normals: keep each surface voxel's normal (the area-weighted
+    /// normal of its triangles) for --normals stored.
+    bool storeNormals = false;
     std::string maxMemory;
 };
 

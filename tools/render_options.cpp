@@ -1,5 +1,7 @@
 // render_options.cpp — shared camera/light/mode flags (host).
 #include "render_options.h"
+
+#include "vdbvox/volume/normal_field.h"
 #include "cli_util.h"
 #include "flag_rules.h"
 
@@ -36,7 +38,9 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     cmd.add_flag("--shadows", o.shadows, "trace shadow rays to every light");
     cmd.add_option(
         "--normals", o.normals,
-        "first hit: 'face' (the thesis's cube-face normal, default) or 'gradient' (smooth, from neighbours)");
+        "first hit: 'stored' (the per-voxel normals a volume carries, from convert/generate --store-normals), "
+        "'face' (the thesis's cube-face normal) or 'gradient' (smooth, from neighbours); default: stored where "
+        "the volume has them, else face");
     cmd.add_option("--ortho", o.ortho,
                    "orthographic projection showing this many world units across (default: perspective)");
     cmd.add_option("--orbit", o.orbit, "turn the camera this many degrees about the vertical axis through its target");
@@ -77,7 +81,25 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
 RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, Statistics& notes)
 {
     const WorldBox box = volume.worldBounds();
-    return makeRenderSettings(o, box.lo, box.hi, notes);
+    RenderSettings s = makeRenderSettings(o, box.lo, box.hi, notes);
+    applyStoredNormals(s, o, volume, notes);
+    return s;
+}
+
+void applyStoredNormals(RenderSettings& settings, const ViewOptions& o, const Volume& volume, Statistics& notes,
+                        const std::string& noteKey)
+{
+    settings.storedNormals = NormalView();
+    const bool wanted = o.normals == "stored" || o.normals == "auto";
+    if (o.normals == "stored" && !volume.normals())
+        throw Error("--normals stored: the volume has no stored normals (convert or generate it with "
+                    "--store-normals; .binvox and .vox files cannot hold them)");
+    if (wanted && volume.normals()) {
+        settings.storedNormals = volume.normals()->view();
+        notes.add(noteKey, detail::concat("stored (", volume.normals()->count(), " voxels; the others face)"));
+    } else {
+        notes.add(noteKey, settings.gradientNormals ? "gradient" : "face");
+    }
 }
 
 RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const DVec3& hi, Statistics& notes)
@@ -96,8 +118,8 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
     if (o.lights.size() > size_t(kMaxLights))
         throw UsageError(detail::concat(o.lights.size(), " lights given, at most ", kMaxLights, " are supported"));
     s.mode = parseRenderMode(o.mode);
-    if (o.normals != "face" && o.normals != "gradient")
-        throw UsageError("--normals must be 'face' or 'gradient', got '" + o.normals + "'");
+    if (o.normals != "auto" && o.normals != "stored" && o.normals != "face" && o.normals != "gradient")
+        throw UsageError("--normals must be 'stored', 'face' or 'gradient', got '" + o.normals + "'");
     s.gradientNormals = o.normals == "gradient";
     if (!(o.ortho >= 0.0) || !std::isfinite(o.ortho)) throw UsageError("--ortho must be a positive width");
     if (!std::isfinite(o.orbit)) throw UsageError("--orbit must be a number of degrees");
@@ -216,6 +238,12 @@ RenderResult renderVolume(const Volume& volume, const ViewOptions& view, const R
     notes.add("lights", int(settings.lights.size()));
     if (volume.activeVoxelCount() == 0) notes.add("warning", "the volume is empty: the image is background only");
     const VolumeView chosen = chooseView(volume, target.lod, notes);
+    if (target.lod > 0 && settings.storedNormals.enabled()) {
+        // A coarser level's cells are not the voxels the normals belong to.
+        settings.storedNormals = NormalView();
+        if (view.normals == "stored") throw UsageError("--normals stored shows full-resolution voxels; drop --lod");
+        notes.add("normals", "face (stored normals are per full-resolution voxel; --lod renders coarser cells)");
+    }
 #if defined(VDBVOX_HAVE_CUDA)
     if (target.device == "cuda") return CudaRenderer().render(chosen, volume.transform(), settings);
 #endif

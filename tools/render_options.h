@@ -26,9 +26,9 @@ struct ViewOptions {
     std::string rotation; ///< yaw,pitch,roll degrees (instead of --look-at)
     std::vector<std::string> lights;
     bool shadows = false;
-    std::string normals = "face";
-    double ortho = 0.0; ///< orthographic view width (world units); 0 = perspective
-    double orbit = 0.0; ///< degrees to turn the camera about the vertical through the target
+    std::string normals = "auto"; ///< auto: stored where the volume has them, else face
+    double ortho = 0.0;           ///< orthographic view width (world units); 0 = perspective
+    double orbit = 0.0;           ///< degrees to turn the camera about the vertical through the target
     std::string mode = "first";
     double ambient = 0.15;
     std::string background = "0,0,0,0";
@@ -42,6 +42,11 @@ struct ViewOptions {
 void addViewOptions(CLI::App& cmd, ViewOptions& o);
 /// Settings for rendering `volume`; statistics notes (e.g. auto-framing) go to `notes`.
 RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, Statistics& notes);
+/// Points `settings` at the volume's stored normals where --normals asks
+/// for them (stored, or auto when it has some); throws for --normals stored
+/// on a volume without.  The volume must outlive the render.
+void applyStoredNormals(RenderSettings& settings, const ViewOptions& o, const Volume& volume, Statistics& notes,
+                        const std::string& noteKey = "normals");
 /// Adds a note when the camera is inside the box [lo, hi] or faces away from it.
 void noteCameraPlacement(const Camera& camera, const DVec3& lo, const DVec3& hi, Statistics& notes);
 /// The same for a scene occupying the world box [lo, hi] (e.g. a mesh).

@@ -85,11 +85,14 @@ struct DeviceView {
 };
 
 template <class View>
-void renderOnDevice(const View& hostView, const FrameParams& fp, const RenderSettings& settings, RenderResult& out)
+void renderOnDevice(const View& hostView, const FrameParams& hostFp, const RenderSettings& settings, RenderResult& out)
 {
     CudaEvent uploadStart, uploadEnd, renderStart, renderEnd;
     VDBVOX_CUDA_CHECK(cudaEventRecord(uploadStart.get()));
     DeviceView<View> device(hostView);
+    DeviceView<NormalView> normals(hostFp.normals); // stored normals, if any: their own buffer
+    FrameParams fp = hostFp;
+    fp.normals = normals.view;
     VDBVOX_CUDA_CHECK(cudaEventRecord(uploadEnd.get()));
 
     const size_t pixelCount = size_t(fp.width) * size_t(fp.height);
@@ -116,7 +119,7 @@ void renderOnDevice(const View& hostView, const FrameParams& fp, const RenderSet
     VDBVOX_CUDA_CHECK(cudaEventElapsedTime(&renderMs, renderStart.get(), renderEnd.get()));
     out.uploadMilliseconds = uploadMs;
     out.renderMilliseconds = renderMs;
-    out.deviceBytes = device.bytes() + pixels.bytes() + steps.bytes();
+    out.deviceBytes = device.bytes() + normals.bytes() + pixels.bytes() + steps.bytes();
 
     std::vector<float4> hostPixels(pixelCount);
     std::vector<uint32_t> hostSteps(pixelCount);

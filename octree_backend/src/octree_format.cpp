@@ -6,6 +6,7 @@
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
 #include "vdbvox/base/morton.h"
+#include "vdbvox/volume/normal_field.h"
 
 #include <cmath>
 #include <cstddef>
@@ -220,11 +221,11 @@ int depthCovering(const CoordBBox& extent)
 }
 
 void writeFile(const std::string& path, const std::vector<uint64_t>& buffer, const Transform& xform,
-               const CoordBBox& extent)
+               const CoordBBox& extent, const NormalField* normals)
 {
     FileHeader fh{};
     std::memcpy(fh.start.magic, kMagic, sizeof kMagic);
-    fh.start.version = kFileVersion;
+    fh.start.version = normals ? kFileVersion : 2;
     fh.start.endianMark = kEndianMark;
     fh.start.headerBytes = uint32_t(kFileHeaderBytes);
     fh.start.voxelSize = xform.voxelSize();
@@ -241,6 +242,11 @@ void writeFile(const std::string& path, const std::vector<uint64_t>& buffer, con
     AtomicFileWriter out(path);
     out.writePod(fh);
     out.write(buffer.data(), size_t(fh.end.payloadBytes));
+    if (normals) {
+        std::vector<uint8_t> section;
+        appendNormalSection(section, *normals);
+        out.write(section.data(), section.size());
+    }
     out.commit();
 }
 
@@ -251,7 +257,8 @@ bool hasMagic(const std::string& path)
     return in.read(magic, sizeof magic) && std::memcmp(magic, kMagic, sizeof kMagic) == 0;
 }
 
-std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordBBox& extent)
+std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordBBox& extent,
+                               std::shared_ptr<const NormalField>* normals)
 {
     BinaryReader in(path);
     const FileHeaderStart fs = in.readPod<FileHeaderStart>("the .mxo header");
@@ -260,7 +267,7 @@ std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordB
     if (fs.endianMark != kEndianMark)
         in.fail(offsetof(FileHeaderStart, endianMark),
                 "written on a machine of the other byte order, which this build does not read");
-    if (fs.version != 1 && fs.version != kFileVersion)
+    if (fs.version < 1 || fs.version > kFileVersion)
         in.fail(offsetof(FileHeaderStart, version),
                 detail::concat("format version ", fs.version, " is not supported (this build reads versions 1 to ",
                                kFileVersion, ")"));
@@ -283,12 +290,13 @@ std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordB
     for (int a = 0; a < 3; ++a)
         if (!std::isfinite(fs.origin[a]))
             in.fail(offsetof(FileHeaderStart, origin) + 8 * size_t(a), "origin is not finite");
-    if (fe.payloadBytes != in.remaining())
+    const bool withNormals = fs.version >= 3;
+    if (withNormals ? fe.payloadBytes > in.remaining() : fe.payloadBytes != in.remaining())
         in.fail(endOffset + offsetof(FileHeaderEnd, payloadBytes),
                 detail::concat("header announces ", fe.payloadBytes, " payload bytes but ", in.remaining(),
                                " follow (file truncated or corrupted)"));
     const uint8_t* payload = in.data() + in.offset();
-    if (checksum64(payload, in.remaining()) != fe.payloadChecksum)
+    if (checksum64(payload, size_t(fe.payloadBytes)) != fe.payloadChecksum)
         in.fail(headerBytes, "octree data checksum mismatch: the file is corrupted");
     if (fe.payloadBytes == 0) in.fail(headerBytes, "the file holds no octree data after its header");
     if (fe.payloadBytes % 8 != 0) in.fail(headerBytes, "octree payload size is not a multiple of 8");
@@ -323,6 +331,11 @@ std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordB
         }
     }
     xform = Transform(fs.voxelSize, DVec3(fs.origin[0], fs.origin[1], fs.origin[2]));
+    if (withNormals) {
+        in.seek(headerBytes + size_t(fe.payloadBytes));
+        std::shared_ptr<const NormalField> field = readNormalSection(in);
+        if (normals) *normals = std::move(field);
+    }
     return buffer;
 }
 

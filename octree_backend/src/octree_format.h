@@ -8,23 +8,33 @@
 #include "vdbvox/base/transform.h"
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
+
+namespace vdbvox {
+class NormalField;
+}
 
 namespace vdbvox::octree {
 
 /// Version 2 adds the volume's extent (the box the user asked for, which the
 /// power-of-two cube only covers); version 1 files read with the cube as it.
-constexpr uint32_t kFileVersion = 2;
+/// Version 3 is version 2 followed by the stored normals' section
+/// (volume/normal_field.h); a volume without normals is still written as
+/// version 2, which older builds read.
+constexpr uint32_t kFileVersion = 3;
 constexpr size_t kFileHeaderBytes = 104;
 constexpr size_t kFileHeaderBytesV1 = 80;
 
 /// Writes the buffer atomically (temp file + rename).
 void writeFile(const std::string& path, const std::vector<uint64_t>& buffer, const Transform& xform,
-               const CoordBBox& extent);
+               const CoordBBox& extent, const NormalField* normals = nullptr);
 /// Reads and fully validates a file; throws vdbvox::Error naming the byte.
 /// `extent`: the file's (version 1: the octree's cube).
-std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordBBox& extent);
+/// `normals`: the file's stored normals (null when it has none).
+std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordBBox& extent,
+                               std::shared_ptr<const NormalField>* normals = nullptr);
 /// The smallest depth whose cube of 2^depth voxels per axis covers `extent`
 /// (at least 1).
 int depthCovering(const CoordBBox& extent);

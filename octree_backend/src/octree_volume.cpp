@@ -503,7 +503,7 @@ void OctreeVolume::save(const std::string& path) const
 {
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    octree::writeFile(path, mBuffer, transform(), mExtent);
+    octree::writeFile(path, mBuffer, transform(), mExtent, normals().get());
 }
 
 bool OctreeVolume::isOctreeFile(const std::string& path)
@@ -515,9 +515,11 @@ std::unique_ptr<OctreeVolume> OctreeVolume::load(const std::string& path)
 {
     Transform xform;
     CoordBBox extent;
-    std::vector<uint64_t> buffer = octree::readFile(path, xform, extent);
+    std::shared_ptr<const NormalField> normals;
+    std::vector<uint64_t> buffer = octree::readFile(path, xform, extent, &normals);
     auto vol = std::make_unique<OctreeVolume>(extent, xform);
     vol->mBuffer = std::move(buffer);
+    vol->setNormals(std::move(normals));
     return vol;
 }
 

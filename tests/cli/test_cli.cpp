@@ -136,6 +136,38 @@ TEST(Cli, ConvertBetweenEveryBackendKeepsTheVoxels)
     EXPECT_EQ(bytes("t.vxd.png"), bytes("fromNano.mxo.png"));
 }
 
+// --store-normals through the tool: stored by convert and generate, kept by
+// .mxo/.vxd/.vdb, rendered by default (and changing the image), dropped
+// with a note by .binvox.
+TEST(Cli, StoredNormalsFromConvertAndGenerateAreKeptAndRendered)
+{
+    vdbvox::test::TempDir dir;
+    std::ofstream(dir.file("tet.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+    ASSERT_EQ(runTool("convert tet.obj t.mxo --res 48 --store-normals", dir).exitCode, 0);
+    for (const char* out : {"t.vxd", "t.vdb"}) {
+        const RunResult c = runTool(std::string("convert t.mxo ") + out, dir);
+        ASSERT_EQ(c.exitCode, 0) << c.output;
+        const RunResult i = runTool(std::string("info ") + out + " --json", dir);
+        ASSERT_EQ(i.exitCode, 0) << i.output;
+        const nlohmann::json j = nlohmann::json::parse(i.output);
+        EXPECT_GT(j["volume"]["stored_normals"].get<int64_t>(), 100) << out;
+    }
+    const RunResult stored = runTool("render t.vdb -o s.png --size 96x72 --stats-json s.json", dir);
+    ASSERT_EQ(stored.exitCode, 0) << stored.output;
+    EXPECT_NE(stored.output.find("stored ("), std::string::npos) << stored.output;
+    ASSERT_EQ(runTool("render t.vdb -o f.png --size 96x72 --normals face", dir).exitCode, 0);
+    EXPECT_NE(vdbvox::test::readFile(dir.file("s.png")), vdbvox::test::readFile(dir.file("f.png")));
+    const RunResult binvox = runTool("convert t.mxo t.binvox", dir);
+    ASSERT_EQ(binvox.exitCode, 0) << binvox.output;
+    EXPECT_NE(binvox.output.find("cannot hold stored normals"), std::string::npos) << binvox.output;
+    const RunResult gen = runTool("generate sphere -o s.mxo --res 32 --store-normals --stats-json g.json", dir);
+    ASSERT_EQ(gen.exitCode, 0) << gen.output;
+    const nlohmann::json g = nlohmann::json::parse(vdbvox::test::readFile(dir.file("g.json")));
+    EXPECT_GT(g["stages"]["stored_normals"].get<int64_t>(), 100);
+    EXPECT_LT(g["stages"]["stored_normals"].get<int64_t>(), g["volume"]["active_voxels"].get<int64_t>())
+        << "the sphere's interior carries no normals";
+}
+
 TEST(Cli, InfoDescribesMeshes)
 {
     vdbvox::test::TempDir dir;

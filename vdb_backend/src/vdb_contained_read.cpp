@@ -202,7 +202,7 @@ long long cpuTicks(pid_t pid)
 }
 
 /// One reading child: forks, waits for its report.  Returns false when the
-/// child stalled (see kStallSeconds) and was killed, so the caller tries
+/// child stalled (see kStallPolls) and was killed, so the caller tries
 /// again; else sets `status` and `message`.
 bool runReadingChild(const std::string& path, const std::string& scratch, uint64_t memoryCap, int& status,
                      std::string& message)
@@ -226,12 +226,12 @@ bool runReadingChild(const std::string& path, const std::string& scratch, uint64
     // A child forked while another thread held a lock it then needs (under
     // ASan, the sanitizer allocator's: clang 14's runtime does not take its
     // locks around fork) sleeps forever.  A reader always burns CPU, so a
-    // child that used none for kStallSeconds is killed and the read retried.
+    // child that used none for 4 s (ASan: a fuzz run has 20 s per input) or 60 s is killed and the read retried.
     // Every kPollMs the child's growth is checked too: beyond memoryCap
     // (over what it had at the first look, which the fork shares with us)
     // it is killed and the file refused.
     constexpr int kPollMs = 100;
-    constexpr int kStallPolls = (VDBVOX_HAS_ASAN ? 10 : 60) * 1000 / kPollMs;
+    constexpr int kStallPolls = (VDBVOX_HAS_ASAN ? 4 : 60) * 1000 / kPollMs;
     long long lastTicks = -1;
     int idlePolls = 0, polls = 0;
     bool stalled = false;

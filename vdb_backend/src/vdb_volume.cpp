@@ -7,6 +7,8 @@
 #include "vdbvox/base/error.h"
 #include "vdbvox/volume/registry.h"
 #include "vdbvox/base/stopwatch.h"
+#include "vdbvox/base/octahedral.h"
+#include "vdbvox/volume/normal_field.h"
 #include "vdbvox/views/nanovdb_view.h"
 
 #include <openvdb/io/File.h>
@@ -316,6 +318,53 @@ openvdb::Int32Grid::Ptr colourFromChannels(const openvdb::FloatGrid& density, co
 
 } // namespace
 
+namespace {
+
+/// The grid other tools read our stored normals from: unit Vec3s at the
+/// voxels that have one, a normal-vector grid (VEC_COVARIANT_NORMALIZE) on
+/// the volume's transform.
+constexpr const char* kNormalGridName = "normal";
+
+openvdb::Vec3SGrid::Ptr normalGrid(const NormalField& field, const openvdb::math::Transform::Ptr& xform)
+{
+    auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    grid->setName(kNormalGridName);
+    grid->setTransform(xform);
+    grid->setGridClass(openvdb::GRID_UNKNOWN);
+    grid->setVectorType(openvdb::VEC_COVARIANT_NORMALIZE);
+    grid->setSaveFloatAsHalf(false);
+    auto acc = grid->getAccessor();
+    field.forEach([&](const Coord& c, uint16_t code) {
+        const Vec3 n = decodeOctahedral(code);
+        acc.setValue(openvdb::Coord(c.x, c.y, c.z), openvdb::Vec3s(n.x, n.y, n.z));
+    });
+    return grid;
+}
+
+/// Our stored normals from a normal grid (any non-zero vector of an active voxel).
+std::shared_ptr<const NormalField> normalsFromGrid(const openvdb::Vec3SGrid& grid)
+{
+    std::vector<NormalRecord> records;
+    records.reserve(size_t(grid.activeVoxelCount()));
+    for (auto it = grid.cbeginValueOn(); it; ++it) {
+        const openvdb::Vec3s v = *it;
+        const Vec3 n(v.x(), v.y(), v.z());
+        if (!(glm::dot(n, n) > 0.0f) || !std::isfinite(glm::dot(n, n))) continue;
+        if (it.isVoxelValue()) {
+            const openvdb::Coord c = it.getCoord();
+            records.push_back({Coord(c.x(), c.y(), c.z()), encodeOctahedral(n)});
+        } else { // a tile: every voxel it covers
+            openvdb::CoordBBox box;
+            it.getBoundingBox(box);
+            for (auto p = box.begin(); p; ++p)
+                records.push_back({Coord((*p).x(), (*p).y(), (*p).z()), encodeOctahedral(n)});
+        }
+    }
+    return NormalField::build(std::move(records));
+}
+
+} // namespace
+
 void VdbVolume::save(const std::string& path) const
 {
     checkWritable(path);
@@ -347,6 +396,7 @@ void VdbVolume::save(const std::string& path) const
         // reports the damage and the load fails with a sentence.
         file.setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
         openvdb::GridPtrVec grids{density, cd};
+        if (normals()) grids.push_back(normalGrid(*normals(), colour->transformPtr()));
         openvdb::MetaMap meta;
         meta.insertMeta("creator", openvdb::StringMetadata("vdbvox"));
         file.write(grids, meta);
@@ -586,6 +636,13 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
     }
     std::unique_ptr<VdbVolume> vol(new VdbVolume(std::move(impl)));
     vol->setTransform(xform);
+    // Stored normals: our `normal` grid on the chosen grid's transform.
+    for (const auto& g : *grids)
+        if (g != chosen && g->isType<openvdb::Vec3SGrid>() && g->getName() == kNormalGridName &&
+            g->transform() == chosen->transform()) {
+            vol->setNormals(normalsFromGrid(*openvdb::gridPtrCast<openvdb::Vec3SGrid>(g)));
+            break;
+        }
     return vol;
 }
 

@@ -3,6 +3,7 @@
 
 #include "vdbvox/base/error.h"
 #include "vdbvox/base/progress.h"
+#include "vdbvox/base/octahedral.h"
 #include "vdbvox/base/radix_sort.h"
 #include "vdbvox/base/stopwatch.h"
 
@@ -219,7 +220,7 @@ uint32_t surfaceColour(const Mesh& mesh, size_t t, const Coord& coord, bool vert
 } // namespace
 
 std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
-                                         int threads, SurfaceMode mode)
+                                         int threads, SurfaceMode mode, std::vector<NormalRecord>* normals)
 {
     const Stopwatch sw;
     const Transform& xform = placement.xform;
@@ -334,6 +335,10 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
         });
         for (size_t b = 0; b < blocks; ++b) blockStart[b + 1] += blockStart[b];
         out.resize(blockStart[blocks]);
+        // Stored normals: one slot per record; a voxel whose triangles cancel
+        // out is marked and dropped below.
+        std::vector<NormalRecord> normalSlots(normals ? out.size() : 0);
+        std::vector<uint8_t> hasNormal(normals ? out.size() : 0, 0);
         const uint64_t yMask = (uint64_t(1) << yBits) - 1, zMask = (uint64_t(1) << zBits) - 1;
         tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
             size_t o = blockStart[b];
@@ -342,10 +347,32 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
                 const uint64_t voxel = all[i] >> triangleBits;
                 const Coord coord(int32_t(voxel >> (yBits + zBits)), int32_t((voxel >> zBits) & yMask),
                                   int32_t(voxel & zMask));
+                if (normals) {
+                    // Every hit of this voxel follows: the sum of the triangles' cross
+                    // products is their area-weighted normal (index space is a uniform
+                    // scale of world space, so the direction is the world's).
+                    DVec3 sum(0.0);
+                    for (size_t j = i; j < all.size() && (all[j] >> triangleBits) == voxel; ++j) {
+                        DVec3 a, b, c;
+                        corners(size_t(all[j] & triangleMask), a, b, c);
+                        sum += glm::cross(b - a, c - a);
+                    }
+                    const double len = glm::length(sum);
+                    if (len > 0.0 && std::isfinite(len)) {
+                        normalSlots[o] = {coord, encodeOctahedral(Vec3(sum / len))};
+                        hasNormal[o] = 1;
+                    }
+                }
                 out[o++] = {coord,
                             Rgba8(surfaceColour(mesh, size_t(all[i] & triangleMask), coord, vertexColours, corners))};
             }
         });
+        if (normals) {
+            normals->clear();
+            normals->reserve(normalSlots.size());
+            for (size_t k = 0; k < normalSlots.size(); ++k)
+                if (hasNormal[k]) normals->push_back(normalSlots[k]);
+        }
     });
     if (stats) {
         stats->triangles = nTri;

@@ -6,6 +6,8 @@
 #include "vdbvox/base/progress.h"
 #include "vdbvox/base/system.h"
 #include "vdbvox/base/transform.h"
+#include "vdbvox/base/octahedral.h"
+#include "vdbvox/volume/normal_field.h"
 #include "vdbvox/volume/volume.h"
 #include "vdbvox/procedural/shapes.h"
 #include "vdbvox/procedural/scene_node.h"
@@ -151,6 +153,63 @@ GenerateStats generateInto(Volume& volume, const Shape& shape, Rgba8 colour, int
 {
     // alpha 0 carves: the shape's voxels are erased
     return generateInto(volume, BorrowedShape(shape, colour.normalized()), threads, colour.isEmpty());
+}
+
+uint64_t storeSceneNormals(Volume& volume, const SceneNode& scene, int threads)
+{
+    const Transform& xform = volume.transform();
+    const double h = 0.1 * xform.voxelSize();
+    const double voxel = xform.voxelSize();
+    std::vector<NormalRecord> normals;
+    std::vector<Coord> batch;
+    std::vector<NormalRecord> found;
+    std::vector<uint8_t> has;
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    // In batches: a solid's voxels are many, its surface few.
+    auto flush = [&] {
+        found.assign(batch.size(), NormalRecord());
+        has.assign(batch.size(), 0);
+        arena.execute([&] {
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, batch.size(), 4096), [&](const auto& r) {
+                for (size_t i = r.begin(); i != r.end(); ++i) {
+                    const Coord& c = batch[i];
+                    const DVec3 p = xform.voxelCenter(c);
+                    // A surface voxel: some face neighbour's centre is outside.
+                    bool surface = false;
+                    for (int a = 0; a < 3 && !surface; ++a)
+                        for (int s = -1; s <= 1 && !surface; s += 2) {
+                            DVec3 q = p;
+                            q[a] += s * voxel;
+                            surface = scene.signedDistance(q) > 0.0;
+                        }
+                    if (!surface) continue;
+                    DVec3 g;
+                    for (int a = 0; a < 3; ++a) {
+                        DVec3 lo = p, hi = p;
+                        lo[a] -= h;
+                        hi[a] += h;
+                        g[a] = scene.signedDistance(hi) - scene.signedDistance(lo);
+                    }
+                    const double len = glm::length(g);
+                    if (!(len > 0.0) || !std::isfinite(len)) continue;
+                    found[i] = {c, encodeOctahedral(Vec3(g / len))};
+                    has[i] = 1;
+                }
+            });
+        });
+        for (size_t i = 0; i < batch.size(); ++i)
+            if (has[i]) normals.push_back(found[i]);
+        batch.clear();
+    };
+    constexpr size_t kBatch = size_t(1) << 20;
+    volume.forEachActive([&](const Coord& c, Rgba8) {
+        batch.push_back(c);
+        if (batch.size() == kBatch) flush();
+    });
+    flush();
+    const uint64_t count = normals.size();
+    volume.setNormals(NormalField::build(std::move(normals)));
+    return count;
 }
 
 } // namespace vdbvox

@@ -32,6 +32,7 @@ FrameParams makeFrameParams(const RenderSettings& settings, const Transform& xfo
     fp.mode = settings.mode;
     fp.shadows = settings.shadows;
     fp.gradientNormals = settings.gradientNormals;
+    fp.normals = settings.storedNormals;
     VDBVOX_CHECK(settings.shadowBlock == 1 || settings.shadowBlock == 2 || settings.shadowBlock == 4,
                  "the shadow block must be 1, 2 or 4 voxels, got ", settings.shadowBlock);
     fp.shadowBlock = settings.shadowBlock;

@@ -1,6 +1,7 @@
 // dense_volume.cpp — the dense backend and its .vxd file format (host).
 // Byte layout: docs/FORMATS.md, section ".vxd".
 #include "vdbvox/volume/dense_volume.h"
+#include "vdbvox/volume/normal_field.h"
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
 
@@ -14,7 +15,10 @@ namespace vdbvox {
 namespace {
 
 constexpr char kMagic[8] = {'V', 'X', 'D', 'N', 'S', '\r', '\n', '\x1a'};
-constexpr uint32_t kVersion = 1;
+// Version 2 = version 1 + the normal section (normal_field.h) after the
+// voxels; written only when the volume has stored normals, so a file
+// without them stays readable by builds that know version 1 alone.
+constexpr uint32_t kVersion = 2;
 constexpr uint32_t kEndianMark = 0x01020304u;
 constexpr uint32_t kHeaderBytes = 104;
 // Largest dimension per axis a .vxd may declare: keeps every index in int32.
@@ -191,7 +195,7 @@ void DenseVolume::save(const std::string& path) const
 {
     FileHeader h{};
     std::memcpy(h.magic, kMagic, sizeof kMagic);
-    h.version = kVersion;
+    h.version = normals() ? kVersion : 1;
     h.endianMark = kEndianMark;
     h.headerBytes = kHeaderBytes;
     h.flags = 0;
@@ -210,6 +214,11 @@ void DenseVolume::save(const std::string& path) const
     AtomicFileWriter out(path);
     out.writePod(h);
     out.write(mVoxels.data(), mVoxels.size() * sizeof(uint32_t));
+    if (normals()) {
+        std::vector<uint8_t> section;
+        appendNormalSection(section, *normals());
+        out.write(section.data(), section.size());
+    }
     out.commit();
 }
 
@@ -229,10 +238,10 @@ std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
     if (h.endianMark != kEndianMark)
         in.fail(offsetof(FileHeader, endianMark), "written on a machine of the other byte order, "
                                                   "which this build does not read");
-    if (h.version != kVersion)
+    if (h.version != 1 && h.version != kVersion)
         in.fail(offsetof(FileHeader, version),
-                detail::concat("format version ", h.version, " is not supported (this build reads version ", kVersion,
-                               ")"));
+                detail::concat("format version ", h.version, " is not supported (this build reads versions 1 and ",
+                               kVersion, ")"));
     if (h.headerBytes != kHeaderBytes)
         in.fail(offsetof(FileHeader, headerBytes),
                 detail::concat("header size ", h.headerBytes, " is not the expected ", kHeaderBytes));
@@ -253,7 +262,9 @@ std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
         if (!std::isfinite(h.origin[a])) in.fail(offsetof(FileHeader, origin) + 8 * a, "origin is not finite");
     // Check the size before allocating: a hostile header cannot make us
     // allocate more than the file actually holds.
-    if (count > in.remaining() / sizeof(uint32_t) || count * sizeof(uint32_t) != in.remaining())
+    const bool withNormals = h.version >= 2;
+    if (count > in.remaining() / sizeof(uint32_t) ||
+        (withNormals ? count * sizeof(uint32_t) > in.remaining() : count * sizeof(uint32_t) != in.remaining()))
         in.fail(kHeaderBytes,
                 detail::concat("payload holds ", in.remaining(), " bytes but ", h.dims[0], "x", h.dims[1], "x",
                                h.dims[2], " voxels need ", count * 4, " (file truncated or corrupted)"));
@@ -268,6 +279,10 @@ std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
     auto vol =
         std::make_unique<DenseVolume>(extent, Transform(h.voxelSize, DVec3(h.origin[0], h.origin[1], h.origin[2])));
     std::memcpy(vol->mVoxels.data(), payload, size_t(count) * sizeof(uint32_t));
+    if (withNormals) {
+        in.seek(kHeaderBytes + size_t(count) * sizeof(uint32_t));
+        vol->setNormals(readNormalSection(in));
+    }
     // Normalise voxels with alpha 0 to empty, then rebuild count and bounds.
     for (uint32_t& v : vol->mVoxels)
         if ((v & 0xffu) == 0) v = 0;

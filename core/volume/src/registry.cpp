@@ -1,10 +1,12 @@
 // registry.cpp — the backend registry (host).
 #include "vdbvox/volume/registry.h"
+#include "vdbvox/volume/normal_field.h"
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
 #include "vdbvox/volume/dense_volume.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cctype>
 #include <filesystem>
 
@@ -57,6 +59,13 @@ const BackendEntry& storageBackend(const BackendEntry& entry)
 
 void saveAs(const BackendEntry& entry, const Volume& volume, const std::string& path)
 {
+    // Pure file formats (.binvox, .vox, .nvdb) have no place for stored
+    // normals; the backends' own files (.vxd, .mxo, .vdb) keep them.
+    if (entry.write && volume.normals())
+        std::fprintf(stderr,
+                     "vdbvox: note: %s: %s files cannot hold stored normals; the %llu normals were left out "
+                     "(.vxd, .mxo and .vdb keep them)\n",
+                     path.c_str(), entry.name.c_str(), static_cast<unsigned long long>(volume.normals()->count()));
     if (entry.write) entry.write(volume, path);
     else volume.save(path);
 }
@@ -182,6 +191,7 @@ std::unique_ptr<Volume> convertVolume(const Volume& source, const BackendEntry& 
         }
     });
     out->insertBatch(batch.data(), batch.size());
+    out->setNormals(source.normals()); // immutable: shared, not copied
     return out;
 }
 

@@ -1,12 +1,19 @@
 // volume.cpp — default implementations of the host Volume interface.
 #include "vdbvox/volume/volume.h"
 #include "vdbvox/base/error.h"
+#include "vdbvox/volume/normal_field.h"
 
 namespace vdbvox {
 
 void Volume::insertBatch(const VoxelRecord* voxels, size_t count)
 {
     for (size_t i = 0; i < count; ++i) setVoxel(voxels[i].coord, voxels[i].value);
+}
+
+void Volume::setNormals(std::shared_ptr<const NormalField> normals)
+{
+    // An empty field is no field: "has normals" means at least one.
+    mNormals = normals && normals->count() > 0 ? std::move(normals) : nullptr;
 }
 
 WorldBox Volume::worldBounds() const
@@ -25,6 +32,12 @@ Statistics Volume::statistics() const
     s.add("active_voxels", voxels);
     s.add("memory_bytes", bytes);
     s.add("bytes_per_active_voxel", voxels ? double(bytes) / double(voxels) : 0.0);
+    // Stored normals beside the structure's own figures (not inside memory_bytes).
+    if (mNormals) {
+        s.add("stored_normals", mNormals->count());
+        s.add("normal_bytes", uint64_t(mNormals->memoryBytes()));
+        s.add("normal_bytes_per_normal", double(mNormals->memoryBytes()) / double(mNormals->count()));
+    }
     s.add("voxel_size", transform().voxelSize());
     const CoordBBox e = extent();
     s.add("dims", std::vector<int64_t>{e.dim(0), e.dim(1), e.dim(2)});

@@ -9,7 +9,9 @@
 #include "vdbvox/image/compare.h"
 #include "vdbvox/octree/octree_volume.h"
 #include "vdbvox/procedural/generate.h"
+#include "vdbvox/procedural/scene_node.h"
 #include "vdbvox/procedural/shapes.h"
+#include "vdbvox/volume/normal_field.h"
 #include "vdbvox/render/cpu_renderer.h"
 #include "vdbvox/render/embree/embree_renderer.h"
 #include "vdbvox/render/supersample.h"
@@ -143,4 +145,24 @@ TEST(Supersample, VoxelsLookLikeThePolygonsTheyCameFrom)
     EXPECT_GT(f.psnr, 17.5);
     EXPECT_LT(g.silhouetteFraction, 0.01) << "the outlines agree to within the outline's pixels";
     EXPECT_GT(g.bothCoveredFraction, 0.1);
+}
+
+// Stored normals (the implicit sphere's gradient, 16-bit octahedral), same
+// frame as above.  Measured when written: 31.9 dB over the whole image,
+// 31.4 dB where both cover the pixel (the shading target is 30 dB).
+// Floors ~2 dB under; without the normals (face) it falls to ~13 dB.
+TEST(Supersample, StoredNormalsShadeLikeThePolygons)
+{
+    auto vol = voxelSphere(128);
+    const auto leaf = makeLeaf(makeShape("sphere", parseShapeParams("radius=0.5")), Colouring());
+    ASSERT_GT(storeSceneNormals(*vol, *leaf), 1000u);
+    const Mesh sphere = test::uvSphere(DVec3(0.0), kRadius, 64, 128);
+    RenderSettings s = sphereView(160, 4);
+    const Image polygons = EmbreeRenderer(sphere).render(s).image;
+    s.storedNormals = vol->normals()->view();
+    const ImageDifference d = compareImages(CpuRenderer().render(vol->view(), vol->transform(), s).image, polygons);
+    RecordProperty("stored_psnr_db", std::to_string(d.psnr));
+    RecordProperty("stored_shading_psnr_db", std::to_string(d.shadingPsnr));
+    EXPECT_GT(d.psnr, 29.0);
+    EXPECT_GT(d.shadingPsnr, 28.5);
 }

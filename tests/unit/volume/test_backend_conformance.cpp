@@ -9,6 +9,8 @@
 #include "vdbvox/render/framing.h"
 #include "vdbvox/procedural/shapes.h"
 #include "vdbvox/procedural/generate.h"
+#include "vdbvox/procedural/scene_node.h"
+#include "vdbvox/volume/normal_field.h"
 
 #include <map>
 #include <random>
@@ -136,6 +138,63 @@ TEST_P(BackendConformance, SaveLoadRoundTrip)
     EXPECT_EQ(w->transform(), v->transform());
     EXPECT_EQ(w->activeVoxelCount(), truth.size());
     for (const auto& [c, value] : truth) EXPECT_EQ(w->getVoxel(c), value);
+}
+
+// Stored normals travel with every backend's own file and with conversions,
+// code for code, and shade the same image in every backend.
+TEST_P(BackendConformance, StoredNormalsSurviveSaveLoadConvertAndRenderAlike)
+{
+    test::TempDir dir;
+    auto v = make(48);
+    const auto leaf = makeLeaf(makeShape("torus", {}), Colouring());
+    generateInto(*v, *leaf);
+    const uint64_t stored = storeSceneNormals(*v, *leaf);
+    ASSERT_GT(stored, 500u);
+    ASSERT_LT(stored, v->activeVoxelCount()) << "interior voxels carry none";
+    const std::vector<NormalRecord> truth = v->normals()->records();
+    const std::string path = dir.file("n" + backend().extensions.front());
+    v->save(path);
+    const auto w = BackendRegistry::global().open(path);
+    ASSERT_TRUE(w->normals()) << path << " lost its normals";
+    const std::vector<NormalRecord> back = w->normals()->records();
+    ASSERT_EQ(back.size(), truth.size());
+    for (size_t i = 0; i < truth.size(); ++i) {
+        EXPECT_EQ(back[i].coord, truth[i].coord);
+        EXPECT_EQ(back[i].code, truth[i].code) << "at " << truth[i].coord.x << "," << truth[i].coord.y;
+    }
+    DenseVolume reference(v->extent(), v->transform());
+    generateInto(reference, *leaf);
+    const auto converted = convertVolume(*w, BackendRegistry::global().require("dense"));
+    ASSERT_TRUE(converted->normals());
+    EXPECT_EQ(converted->normals()->count(), truth.size());
+
+    RenderSettings s;
+    s.camera = Camera(80, 60, 50.0);
+    s.camera.lookAt(DVec3(1.4, 1.1, 2.2), DVec3(0, 0, 0));
+    s.lights = {autoLight(reference.worldBounds(), s.camera)};
+    s.shadows = true;
+    s.threads = 2;
+    s.storedNormals = w->normals()->view();
+    const RenderResult a = CpuRenderer().render(w->view(), w->transform(), s);
+    const RenderResult b = CpuRenderer().render(reference.view(), reference.transform(), s);
+    // Dense and octree: bit for bit.  The NanoVDB view differs from dense in
+    // about 120 of 4800 pixels by less than 1e-6 (below an 8-bit step) once
+    // the normal is not axis-aligned; the same frame with face normals is
+    // exact (FirstHitRenderMatchesDense).  Not yet traced; bounded here.
+    std::string first;
+    if (GetParam() == "vdb") {
+        float worst = 0.0f;
+        for (size_t i = 0; i < a.image.pixels().size(); ++i) {
+            const Vec4 d = glm::abs(a.image.pixels()[i] - b.image.pixels()[i]);
+            worst = std::max(worst, std::max(std::max(d.x, d.y), std::max(d.z, d.w)));
+        }
+        EXPECT_LT(worst, 1e-5f);
+    } else {
+        EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u) << first;
+    }
+    s.storedNormals = NormalView();
+    const RenderResult faces = CpuRenderer().render(reference.view(), reference.transform(), s);
+    EXPECT_GT(test::countDifferentPixels(a.image, faces.image), 500u) << "the stored normals shade differently";
 }
 
 TEST_P(BackendConformance, FirstHitRenderMatchesDense)

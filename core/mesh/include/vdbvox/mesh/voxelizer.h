@@ -14,6 +14,7 @@
 #include "vdbvox/base/coord.h"
 #include "vdbvox/mesh/mesh.h"
 #include "vdbvox/base/transform.h"
+#include "vdbvox/volume/normal_field.h"
 #include "vdbvox/volume/volume.h"
 
 #include <cstdint>
@@ -60,8 +61,12 @@ enum class SurfaceMode {
 /// Colour: the triangle's texture at the point nearest the voxel centre
 /// (map_Kd with texture coordinates), else its material's Kd, else its vertex
 /// colours at that point, else kDefaultMeshColour.
+/// `normals` (optional): each voxel's normal, the area-weighted mean of the
+/// normals of every triangle that set it (the triangles' own winding; where
+/// they cancel out, the voxel gets none), in the order of the records.
 std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& placement,
                                          VoxelizeStats* stats = nullptr, int threads = 0,
-                                         SurfaceMode mode = SurfaceMode::Conservative);
+                                         SurfaceMode mode = SurfaceMode::Conservative,
+                                         std::vector<NormalRecord>* normals = nullptr);
 
 } // namespace vdbvox

@@ -44,6 +44,12 @@ uint64_t estimateShapeVoxels(const Shape& shape, const class Transform& xform, i
 /// what a sparse result will hold is known only as it is built.
 GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads = 0, bool erase = false,
                            const MemoryBudget* budget = nullptr);
+/// Stores normals for the surface voxels of `volume` (active voxels with an
+/// empty face neighbour by the scene's sign) from the scene's implicit
+/// function: its gradient by central differences at the voxel centre, a
+/// tenth of a voxel wide.  Interior voxels get none, so uniform cells still
+/// merge.  Returns how many voxels got one.
+uint64_t storeSceneNormals(Volume& volume, const SceneNode& scene, int threads = 0);
 /// Upper estimate of the voxels `scene` sets (the voxels of its bounding box).
 uint64_t estimateSceneVoxels(const SceneNode& scene, const Transform& xform, const CoordBBox& extent);
 /// The most generateInto stages at once (a chunk of slabs, every voxel set),

@@ -12,6 +12,7 @@
 #include "vdbvox/base/ray_generator.h"
 #include "vdbvox/render/light.h"
 #include "vdbvox/render/render_settings.h"
+#include "vdbvox/views/normal_view.h"
 #include "vdbvox/views/skip_grid.h"
 
 #include <cstdint>
@@ -32,6 +33,8 @@ struct FrameParams {
     RenderMode mode = RenderMode::First;
     bool shadows = false;
     bool gradientNormals = false;
+    /// Stored normals: host memory for the CPU, the device copy on CUDA.
+    NormalView normals;
     int32_t lightCount = 0;
     PointLight lights[kMaxLights];
     Vec3 ambient{0.0f};

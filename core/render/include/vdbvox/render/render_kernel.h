@@ -364,7 +364,14 @@ VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const 
     int axis = -1;
     const Vec3 p = ray.at(voxelEntry(ray, s.voxel, axis));
     const Vec3 faceNormal = cubeFaceNormal(axis, ray.dir);
-    const Vec3 n = fp.gradientNormals ? gradientNormal(view, s.voxel, ray.dir, faceNormal) : faceNormal;
+    Vec3 n;
+    if (fp.normals.normal(s.voxel, n)) {
+        // Two-sided, as the polygon baseline shades: a thin or open surface
+        // seen from its back faces the viewer too.
+        if (glm::dot(n, ray.dir) > 0.0f) n = -n;
+    } else {
+        n = fp.gradientNormals ? gradientNormal(view, s.voxel, ray.dir, faceNormal) : faceNormal;
+    }
     Vec3 light = fp.ambient;
     for (int i = 0; i < fp.lightCount; ++i) {
         const PointLight& L = fp.lights[i];

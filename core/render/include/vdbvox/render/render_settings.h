@@ -8,6 +8,7 @@
 #include "vdbvox/image/image.h"
 #include "vdbvox/render/light.h"
 #include "vdbvox/base/statistics.h"
+#include "vdbvox/views/normal_view.h"
 
 #include <cstdint>
 #include <string>
@@ -33,6 +34,10 @@ struct RenderSettings {
     RenderMode mode = RenderMode::First;
     bool shadows = false;
     bool gradientNormals = false; ///< smooth normals from neighbour occupancy instead of the cube face
+    /// Stored per-voxel normals (Volume::normals()->view()): where enabled,
+    /// a voxel that has one is shaded with it, the others as set above.  The
+    /// caller keeps the field alive for the render; disabled by default.
+    NormalView storedNormals;
     Vec3 ambient{0.15f, 0.15f, 0.15f};
     Vec4 background{0.0f, 0.0f, 0.0f, 0.0f};
     float opacityThreshold = 0.99f; ///< accumulate: stop once opacity reaches it

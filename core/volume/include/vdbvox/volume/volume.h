@@ -22,9 +22,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
 namespace vdbvox {
+
+class NormalField;
 
 /// One voxel of a batch.  insertBatch accepts any order (later records win);
 /// each backend orders them as its build needs.
@@ -69,11 +72,19 @@ public:
     /// The pointer-free view the renderers traverse.  Valid until the next mutation.
     virtual VolumeView view() const = 0;
 
+    /// Stored per-voxel normals (volume/normal_field.h), or null: the same
+    /// structure in every backend, written by each backend's format.  Edits
+    /// leave it alone: an erased voxel's normal is never looked up, and a
+    /// voxel set later without one is shaded with the cube face.
+    const std::shared_ptr<const NormalField>& normals() const { return mNormals; }
+    void setNormals(std::shared_ptr<const NormalField> normals);
+
 protected:
     Volume() = default;
 
 private:
     Transform mTransform;
+    std::shared_ptr<const NormalField> mNormals;
 };
 
 } // namespace vdbvox

@@ -1,0 +1,266 @@
+// normal_field.cpp — building, walking and (de)serialising the stored
+// normals (host).  Layout: views/normal_view.h; file form: normal_field.h.
+#include "vdbvox/volume/normal_field.h"
+
+#include "vdbvox/base/error.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace vdbvox {
+
+namespace {
+
+uint32_t bitInBrick(const Coord& c)
+{
+    return uint32_t(c.x & 7) | (uint32_t(c.y & 7) << 3) | (uint32_t(c.z & 7) << 6);
+}
+
+int32_t unpackBrickAxis(uint64_t bits)
+{
+    return int32_t(int64_t(bits & 0x1FFFFFu) - (int64_t(1) << 20));
+}
+
+/// The corner voxel of the brick `key` stands for.
+Coord brickCorner(uint64_t key)
+{
+    return Coord(unpackBrickAxis(key >> 42) * 8, unpackBrickAxis(key >> 21) * 8, unpackBrickAxis(key) * 8);
+}
+
+/// Brick coordinates (the corner / 8) as the file stores them.
+uint64_t keyOfBrick(int32_t bx, int32_t by, int32_t bz)
+{
+    return packBrickKey(Coord(bx * 8, by * 8, bz * 8));
+}
+
+/// Each brick's key, by brick index.  Bricks are stored in key order and
+/// the table maps keys to them, so the keys are recovered from the table.
+std::vector<uint64_t> brickKeys(const NormalView& v)
+{
+    std::vector<uint64_t> keyOf(size_t(v.brickCount), 0);
+    const auto* table = reinterpret_cast<const uint64_t*>(v.data);
+    const auto* brickOf = reinterpret_cast<const uint32_t*>(v.data + v.slots * 8);
+    for (uint64_t s = 0; s < v.slots; ++s)
+        if (table[s] != kEmptyNormalKey) keyOf[brickOf[s]] = table[s];
+    return keyOf;
+}
+
+constexpr char kSectionTag[8] = {'V', 'X', 'N', 'O', 'R', 'M', 'A', 'L'};
+
+constexpr int32_t kMaxBrickAxis = (int32_t(1) << 20) - 1;
+
+} // namespace
+
+std::shared_ptr<const NormalField> NormalField::build(std::vector<NormalRecord> records)
+{
+    // By brick key, then bit; stable, so of equal voxels the last record stays last.
+    for (const NormalRecord& r : records)
+        for (int a = 0; a < 3; ++a)
+            VDBVOX_CHECK(r.coord[a] >> 3 >= -kMaxBrickAxis - 1 && r.coord[a] >> 3 <= kMaxBrickAxis,
+                         "a stored normal at index ", r.coord[a], " lies beyond the normal field's +-2^23 voxels");
+    std::stable_sort(records.begin(), records.end(), [](const NormalRecord& a, const NormalRecord& b) {
+        const uint64_t ka = packBrickKey(a.coord), kb = packBrickKey(b.coord);
+        if (ka != kb) return ka < kb;
+        return bitInBrick(a.coord) < bitInBrick(b.coord);
+    });
+    std::vector<uint64_t> keys, masks;
+    std::vector<uint16_t> codes;
+    codes.reserve(records.size());
+    for (size_t j = 0; j < records.size(); ++j) {
+        const NormalRecord& r = records[j];
+        const uint64_t key = packBrickKey(r.coord);
+        const uint32_t bit = bitInBrick(r.coord);
+        if (j + 1 < records.size() && packBrickKey(records[j + 1].coord) == key &&
+            bitInBrick(records[j + 1].coord) == bit)
+            continue; // a later record of the same voxel wins
+        if (keys.empty() || keys.back() != key) {
+            keys.push_back(key);
+            masks.resize(masks.size() + 8, 0);
+        }
+        masks[masks.size() - 8 + (bit >> 6)] |= uint64_t(1) << (bit & 63u);
+        codes.push_back(r.code);
+    }
+    return fromBricks(keys, masks, codes);
+}
+
+std::shared_ptr<const NormalField> NormalField::fromBricks(const std::vector<uint64_t>& keys,
+                                                           const std::vector<uint64_t>& masks,
+                                                           const std::vector<uint16_t>& codes)
+{
+    std::shared_ptr<NormalField> field(new NormalField());
+    if (keys.empty()) return field;
+    uint64_t slots = 16;
+    while (slots < 2 * keys.size()) slots *= 2;
+    const uint64_t bricksOffset = alignUp(slots * 8 + slots * 4, 8);
+    const uint64_t codesOffset = bricksOffset + keys.size() * sizeof(NormalBrick);
+    const uint64_t bytes = alignUp(codesOffset + codes.size() * 2, 8);
+    field->mBuffer.assign(size_t(bytes), 0);
+    uint8_t* data = field->mBuffer.data();
+    auto* table = reinterpret_cast<uint64_t*>(data);
+    auto* brickOf = reinterpret_cast<uint32_t*>(data + slots * 8);
+    auto* bricks = reinterpret_cast<NormalBrick*>(data + bricksOffset);
+    std::fill(table, table + slots, kEmptyNormalKey);
+    uint32_t first = 0;
+    for (size_t b = 0; b < keys.size(); ++b) {
+        NormalBrick& brick = bricks[b];
+        uint32_t before = 0;
+        for (int w = 0; w < 8; ++w) {
+            brick.mask[w] = masks[b * 8 + size_t(w)];
+            brick.before[w] = uint16_t(before);
+            before += uint32_t(popcount64(brick.mask[w]));
+        }
+        brick.first = first;
+        first += before;
+        uint64_t s = normalSlotOf(keys[b], slots - 1);
+        while (table[s] != kEmptyNormalKey) s = (s + 1) & (slots - 1);
+        table[s] = keys[b];
+        brickOf[s] = uint32_t(b);
+    }
+    VDBVOX_CHECK(first == codes.size(), "internal: normal masks count ", first, " normals, ", codes.size(), " given");
+    if (!codes.empty()) std::memcpy(data + codesOffset, codes.data(), codes.size() * 2);
+    NormalView& v = field->mView;
+    v.data = data;
+    v.slots = slots;
+    v.brickCount = keys.size();
+    v.normalCount = codes.size();
+    v.bricksOffset = bricksOffset;
+    v.codesOffset = codesOffset;
+    v.bytes = bytes;
+    return field;
+}
+
+void NormalField::forEach(const std::function<void(const Coord&, uint16_t)>& fn) const
+{
+    if (!mView.enabled()) return;
+    const std::vector<uint64_t> keyOf = brickKeys(mView);
+    const auto* bricks = reinterpret_cast<const NormalBrick*>(mView.data + mView.bricksOffset);
+    const auto* codes = reinterpret_cast<const uint16_t*>(mView.data + mView.codesOffset);
+    for (uint64_t b = 0; b < mView.brickCount; ++b) {
+        const Coord corner = brickCorner(keyOf[b]);
+        uint32_t at = bricks[b].first;
+        for (uint32_t bit = 0; bit < 512; ++bit) {
+            if (((bricks[b].mask[bit >> 6] >> (bit & 63u)) & 1u) == 0) continue;
+            fn(Coord(corner.x + int32_t(bit & 7), corner.y + int32_t((bit >> 3) & 7), corner.z + int32_t(bit >> 6)),
+               codes[at++]);
+        }
+    }
+}
+
+std::vector<NormalRecord> NormalField::records() const
+{
+    std::vector<NormalRecord> out;
+    out.reserve(size_t(count()));
+    forEach([&](const Coord& c, uint16_t code) { out.push_back({c, code}); });
+    return out;
+}
+
+std::shared_ptr<const NormalField> NormalField::filtered(const std::function<bool(const Coord&)>& keep) const
+{
+    std::vector<NormalRecord> kept;
+    forEach([&](const Coord& c, uint16_t code) {
+        if (keep(c)) kept.push_back({c, code});
+    });
+    return build(std::move(kept));
+}
+
+void NormalField::writeTo(std::vector<uint8_t>& out) const
+{
+    auto put = [&](const void* p, size_t n) {
+        const auto* b = static_cast<const uint8_t*>(p);
+        out.insert(out.end(), b, b + n);
+    };
+    const uint64_t bricks = mView.brickCount, normals = mView.normalCount;
+    put(&bricks, 8);
+    put(&normals, 8);
+    if (!mView.enabled()) return;
+    const std::vector<uint64_t> keyOf = brickKeys(mView);
+    const auto* stored = reinterpret_cast<const NormalBrick*>(mView.data + mView.bricksOffset);
+    const auto* codes = reinterpret_cast<const uint16_t*>(mView.data + mView.codesOffset);
+    for (uint64_t b = 0; b < bricks; ++b) {
+        const Coord corner = brickCorner(keyOf[b]);
+        const int32_t xyz[3] = {corner.x / 8, corner.y / 8, corner.z / 8};
+        put(xyz, sizeof xyz);
+        put(stored[b].mask, sizeof stored[b].mask);
+        uint32_t n = 0;
+        for (const uint64_t w : stored[b].mask) n += uint32_t(popcount64(w));
+        put(codes + stored[b].first, size_t(n) * 2);
+    }
+}
+
+void appendNormalSection(std::vector<uint8_t>& out, const NormalField& field)
+{
+    std::vector<uint8_t> body;
+    field.writeTo(body);
+    const uint64_t bytes = body.size(), sum = checksum64(body.data(), body.size());
+    out.insert(out.end(), kSectionTag, kSectionTag + sizeof kSectionTag);
+    out.insert(out.end(), reinterpret_cast<const uint8_t*>(&bytes), reinterpret_cast<const uint8_t*>(&bytes) + 8);
+    out.insert(out.end(), reinterpret_cast<const uint8_t*>(&sum), reinterpret_cast<const uint8_t*>(&sum) + 8);
+    out.insert(out.end(), body.begin(), body.end());
+}
+
+std::shared_ptr<const NormalField> readNormalSection(BinaryReader& in)
+{
+    const size_t start = in.offset();
+    char tag[sizeof kSectionTag];
+    in.read(tag, sizeof tag, "the normal section's tag");
+    if (std::memcmp(tag, kSectionTag, sizeof tag) != 0) in.fail(start, "expected the normal section (tag VXNORMAL)");
+    const uint64_t bytes = in.readPod<uint64_t>("the normal section's size");
+    const uint64_t sum = in.readPod<uint64_t>("the normal section's checksum");
+    if (bytes != in.remaining())
+        in.fail(start + 8, detail::concat("normal section announces ", bytes, " bytes but ", in.remaining(),
+                                          " follow (file truncated or corrupted)"));
+    if (checksum64(in.data() + in.offset(), in.remaining()) != sum)
+        in.fail(start + 16, "normal section checksum mismatch: the file is corrupted");
+    auto field = NormalField::readFrom(in);
+    if (in.remaining() != 0) in.fail(in.offset(), "bytes after the normal section's last brick");
+    return field;
+}
+
+std::shared_ptr<const NormalField> NormalField::readFrom(BinaryReader& in)
+{
+    const size_t start = in.offset();
+    const uint64_t bricks = in.readPod<uint64_t>("the normal brick count");
+    const uint64_t normals = in.readPod<uint64_t>("the normal count");
+    // Each brick takes at least 12 + 64 bytes: a count the file cannot hold is refused before allocating.
+    if (bricks > in.remaining() / 76)
+        in.fail(start, detail::concat("normal section announces ", bricks, " bricks but only ", in.remaining(),
+                                      " bytes follow"));
+    if (normals > bricks * 512)
+        in.fail(start + 8, detail::concat(normals, " normals cannot fit in ", bricks, " bricks"));
+    std::vector<uint64_t> keys, masks;
+    std::vector<uint16_t> codes;
+    keys.reserve(size_t(bricks));
+    masks.reserve(size_t(bricks) * 8);
+    codes.reserve(size_t(std::min<uint64_t>(normals, in.remaining() / 2)));
+    for (uint64_t b = 0; b < bricks; ++b) {
+        const size_t at = in.offset();
+        int32_t xyz[3];
+        in.read(xyz, sizeof xyz, "a normal brick's coordinates");
+        for (const int32_t v : xyz)
+            if (v < -kMaxBrickAxis - 1 || v > kMaxBrickAxis)
+                in.fail(at, detail::concat("normal brick coordinate ", v, " is out of range"));
+        const uint64_t key = keyOfBrick(xyz[0], xyz[1], xyz[2]);
+        if (!keys.empty() && key <= keys.back())
+            in.fail(at, "normal bricks are not in ascending order (the file is corrupted)");
+        keys.push_back(key);
+        uint64_t mask[8];
+        in.read(mask, sizeof mask, "a normal brick's mask");
+        uint32_t n = 0;
+        for (const uint64_t w : mask) {
+            masks.push_back(w);
+            n += uint32_t(popcount64(w));
+        }
+        if (n == 0) in.fail(at + 12, "a normal brick with no normals (the file is corrupted)");
+        if (codes.size() + n > normals)
+            in.fail(at + 12, detail::concat("normal bricks hold more than the ", normals, " normals announced"));
+        const size_t old = codes.size();
+        codes.resize(old + n);
+        in.read(codes.data() + old, size_t(n) * 2, "a normal brick's codes");
+    }
+    if (codes.size() != normals)
+        in.fail(start + 8,
+                detail::concat("normal section announces ", normals, " normals but its bricks hold ", codes.size()));
+    return fromBricks(keys, masks, codes);
+}
+
+} // namespace vdbvox

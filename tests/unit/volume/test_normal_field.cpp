@@ -1,0 +1,185 @@
+// test_normal_field.cpp — stored normals: lookup, walk, file section, refusals.
+#include "test_util.h"
+
+#include "vdbvox/base/binary_io.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/mesh/voxelizer.h"
+#include "vdbvox/procedural/generate.h"
+#include "vdbvox/procedural/scene_node.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/volume/dense_volume.h"
+#include "vdbvox/volume/normal_field.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <random>
+
+using namespace vdbvox;
+
+namespace {
+
+std::map<Coord, uint16_t> randomNormals(std::vector<NormalRecord>& records, int count, uint32_t seed)
+{
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> pos(-300, 300);
+    std::uniform_int_distribution<int> code(0, 65535);
+    std::map<Coord, uint16_t> truth;
+    for (int i = 0; i < count; ++i) {
+        const Coord c(pos(rng), pos(rng) / 8, pos(rng)); // clustered in y: bricks hold several
+        const uint16_t k = uint16_t(code(rng));
+        records.push_back({c, k});
+        truth[c] = k; // a later record wins
+    }
+    return truth;
+}
+
+std::vector<uint8_t> sectionOf(const NormalField& field)
+{
+    std::vector<uint8_t> bytes;
+    appendNormalSection(bytes, field);
+    return bytes;
+}
+
+std::string readSectionError(const std::vector<uint8_t>& bytes)
+{
+    test::TempDir dir;
+    const std::string path = dir.file("s.bin");
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    BinaryReader in(path);
+    try {
+        readNormalSection(in);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return {};
+}
+
+} // namespace
+
+TEST(NormalField, LooksUpEveryStoredVoxelAndNothingElse)
+{
+    std::vector<NormalRecord> records;
+    const auto truth = randomNormals(records, 20000, 3);
+    const auto field = NormalField::build(records);
+    EXPECT_EQ(field->count(), truth.size());
+    for (const auto& [c, k] : truth) {
+        uint16_t got = 0;
+        ASSERT_TRUE(field->code(c, got)) << c.x << "," << c.y << "," << c.z;
+        EXPECT_EQ(got, k);
+    }
+    uint16_t unused;
+    int misses = 0;
+    for (int x = -310; x < 310; x += 7)
+        for (int z = -310; z < 310; z += 5) {
+            const Coord c(x, 1000, z); // far outside every stored brick row
+            misses += field->code(c, unused) ? 0 : 1;
+            if (!truth.count(Coord(x, 3, z))) EXPECT_FALSE(field->code(Coord(x, 3, z), unused));
+        }
+    EXPECT_GT(misses, 0);
+    // The walk gives each once, and the empty field holds nothing.
+    std::map<Coord, uint16_t> walked;
+    field->forEach([&](const Coord& c, uint16_t k) { EXPECT_TRUE(walked.emplace(c, k).second); });
+    EXPECT_EQ(walked, truth);
+    const auto empty = NormalField::build({});
+    EXPECT_EQ(empty->count(), 0u);
+    EXPECT_FALSE(empty->view().enabled());
+    EXPECT_FALSE(empty->code(Coord(0, 0, 0), unused));
+}
+
+TEST(NormalField, FileSectionRoundTripsAndDamageIsRefused)
+{
+    std::vector<NormalRecord> records;
+    randomNormals(records, 3000, 11);
+    const auto field = NormalField::build(records);
+    const std::vector<uint8_t> bytes = sectionOf(*field);
+    test::TempDir dir;
+    const std::string path = dir.file("s.bin");
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    BinaryReader in(path);
+    const auto back = readNormalSection(in);
+    const auto a = field->records(), b = back->records();
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].coord, b[i].coord);
+        EXPECT_EQ(a[i].code, b[i].code);
+    }
+
+    std::vector<uint8_t> cut(bytes.begin(), bytes.end() - 5);
+    EXPECT_NE(readSectionError(cut).find("normal section announces"), std::string::npos) << readSectionError(cut);
+    std::vector<uint8_t> flipped = bytes;
+    flipped[bytes.size() / 2] ^= 0x40;
+    EXPECT_NE(readSectionError(flipped).find("checksum mismatch"), std::string::npos);
+    std::vector<uint8_t> tag = bytes;
+    tag[0] = 'Q';
+    EXPECT_NE(readSectionError(tag).find("tag VXNORMAL"), std::string::npos);
+}
+
+TEST(NormalField, FilteredKeepsWhatThePredicateKeeps)
+{
+    std::vector<NormalRecord> records;
+    const auto truth = randomNormals(records, 2000, 5);
+    const auto kept = NormalField::build(records)->filtered([](const Coord& c) { return c.x >= 0; });
+    size_t expected = 0;
+    for (const auto& [c, k] : truth) {
+        uint16_t got;
+        const bool has = kept->code(c, got);
+        EXPECT_EQ(has, c.x >= 0);
+        expected += c.x >= 0 ? 1 : 0;
+    }
+    EXPECT_EQ(kept->count(), expected);
+}
+
+namespace {
+
+double degreesBetween(const Vec3& a, const DVec3& b)
+{
+    const double c = glm::dot(DVec3(a), b) / (glm::length(DVec3(a)) * glm::length(b));
+    return std::acos(std::max(-1.0, std::min(1.0, c))) * 180.0 / kPi;
+}
+
+} // namespace
+
+// Issue 22's check: a sphere's stored normals agree with the analytic normal
+// within the encoding's error (the implicit gradient is exact up to the
+// central difference's O(h^2), far below it).
+TEST(StoredNormals, ProceduralSphereMatchesTheAnalyticNormal)
+{
+    DenseVolume v(CoordBBox::fromDim(96, 96, 96), Transform(2.0 / 96, DVec3(-1.0)));
+    const auto leaf = makeLeaf(makeShape("sphere", parseShapeParams("radius=0.7")), Colouring());
+    generateInto(v, *leaf);
+    ASSERT_GT(storeSceneNormals(v, *leaf), 5000u);
+    double worst = 0.0;
+    v.normals()->forEach([&](const Coord& c, uint16_t code) {
+        worst = std::max(worst, degreesBetween(decodeOctahedral(code), v.transform().voxelCenter(c)));
+        EXPECT_FALSE(v.getVoxel(c).isEmpty());
+    });
+    EXPECT_LE(worst, kOctahedralMaxErrorDegrees + 0.01);
+}
+
+// A mesh's: each surface voxel's normal is the area-weighted normal of the
+// triangles that set it, so on a fine polygon sphere it stays within the
+// facets' own deviation from the radius (a 64 x 128 sphere: ~3 degrees).
+TEST(StoredNormals, MeshSphereNormalsFollowTheTriangles)
+{
+    const Mesh sphere = test::uvSphere(DVec3(0.0), 0.7, 64, 128);
+    const GridPlacement grid = placeGrid(sphere, 96);
+    std::vector<NormalRecord> normals;
+    const std::vector<VoxelRecord> voxels =
+        voxelizeSurface(sphere, grid, nullptr, 2, SurfaceMode::Conservative, &normals);
+    ASSERT_EQ(normals.size(), voxels.size()) << "every surface voxel of a closed sphere gets a normal";
+    double worst = 0.0;
+    for (const NormalRecord& n : normals)
+        worst = std::max(worst, degreesBetween(decodeOctahedral(n.code), grid.xform.voxelCenter(n.coord)));
+    EXPECT_LT(worst, 5.0);
+    // The same voxels, whatever the thread count.
+    std::vector<NormalRecord> again;
+    voxelizeSurface(sphere, grid, nullptr, 1, SurfaceMode::Conservative, &again);
+    ASSERT_EQ(again.size(), normals.size());
+    for (size_t i = 0; i < again.size(); ++i) EXPECT_EQ(again[i].code, normals[i].code);
+}
