@@ -168,7 +168,7 @@ void bindRender(nb::module_& m)
     m.def("render", &render, nb::arg("target"), nb::arg("width") = 1280, nb::arg("height") = 720, nb::kw_only(),
           nb::arg("mode") = "first", nb::arg("camera") = nb::none(), nb::arg("look_at") = nb::none(),
           nb::arg("up") = std::vector<double>{0, 1, 0}, nb::arg("rotation") = nb::none(), nb::arg("fov") = 45.0,
-          nb::arg("lights") = nb::none(), nb::arg("shadows") = false, nb::arg("normals") = "face",
+          nb::arg("lights") = nb::none(), nb::arg("shadows") = false, nb::arg("normals") = "auto",
           nb::arg("ortho") = 0.0, nb::arg("orbit") = 0.0, nb::arg("ambient") = 0.15,
           nb::arg("background") = std::vector<double>{0, 0, 0, 0}, nb::arg("opacity_threshold") = 0.99,
           nb::arg("spp") = 1, nb::arg("shadow_block") = 1, nb::arg("device") = "cpu", nb::arg("threads") = 0,
@@ -179,7 +179,8 @@ void bindRender(nb::module_& m)
           "camera, ...).  The arguments are the `vdbvox render` flags: mode first|average|mip|accumulate; camera, "
           "look_at, up, rotation (yaw, pitch, roll) as (x, y, z) (default: framed on the voxels); fov in degrees; "
           "lights a list of (x, y, z[, r, g, b[, intensity[, radius]]]) or dicts (position, color, intensity, "
-          "radius); shadows; normals face|gradient; ortho view width (0 = perspective); orbit degrees; ambient "
+          "radius); shadows; normals auto|stored|face|gradient (auto: the stored normals where the volume has them, "
+          "else face); ortho view width (0 = perspective); orbit degrees; ambient "
           "0..1; background (r, g, b[, a]) 0..1; opacity_threshold for accumulate; spp samples per pixel (1, 4, 9, ... "
           "64: "
           "anti-aliasing on a k x k sub-pixel grid, the same for voxels and meshes); shadow_block 1|2|4 (accumulate "

@@ -36,7 +36,7 @@ std::string solidMethod(nb::handle solid)
 }
 
 cli::MeshVoxelizeOptions voxelizeOptions(std::optional<int> res, double voxelSize, int padding, nb::handle solid,
-                                         bool thin, int threads)
+                                         bool thin, int threads, bool storeNormals)
 {
     cli::MeshVoxelizeOptions o;
     if (res && voxelSize > 0.0) throw UsageError("give res or voxel_size, not both");
@@ -53,6 +53,7 @@ cli::MeshVoxelizeOptions voxelizeOptions(std::optional<int> res, double voxelSiz
     o.solid = solidMethod(solid);
     o.thin = thin;
     o.threads = threads;
+    o.storeNormals = storeNormals;
     return o;
 }
 
@@ -154,9 +155,10 @@ namespace {
 
 PyVolume voxelize(nb::handle vertices, nb::handle faces, std::optional<int> res, double voxelSize, int padding,
                   nb::handle solid, bool thin, nb::handle colors, nb::handle normals, nb::handle uvs,
-                  nb::handle texture, const std::string& backend, int threads, const std::string& name)
+                  nb::handle texture, const std::string& backend, int threads, const std::string& name,
+                  bool storeNormals)
 {
-    const cli::MeshVoxelizeOptions o = voxelizeOptions(res, voxelSize, padding, solid, thin, threads);
+    const cli::MeshVoxelizeOptions o = voxelizeOptions(res, voxelSize, padding, solid, thin, threads, storeNormals);
     const BackendEntry& target = backendNamed(backend);
     const Mesh mesh = meshFromArrays(vertices, faces, colors, normals, uvs, texture);
     PyVolume out;
@@ -165,10 +167,10 @@ PyVolume voxelize(nb::handle vertices, nb::handle faces, std::optional<int> res,
 }
 
 PyVolume voxelizeFile(nb::handle pathObj, std::optional<int> res, double voxelSize, int padding, nb::handle solid,
-                      bool thin, const std::string& backend, int threads)
+                      bool thin, const std::string& backend, int threads, bool storeNormals)
 {
     const std::string path = pathText(pathObj);
-    const cli::MeshVoxelizeOptions o = voxelizeOptions(res, voxelSize, padding, solid, thin, threads);
+    const cli::MeshVoxelizeOptions o = voxelizeOptions(res, voxelSize, padding, solid, thin, threads, storeNormals);
     const BackendEntry& target = backendNamed(backend);
     PyVolume out;
     out.volume = runReleased(threads, [&] {
@@ -187,18 +189,20 @@ void bindVoxelize(nb::module_& m)
           nb::arg("res") = nb::none(), nb::arg("voxel_size") = 0.0, nb::arg("padding") = 1, nb::arg("solid") = false,
           nb::arg("thin") = false, nb::arg("colors") = nb::none(), nb::arg("normals") = nb::none(),
           nb::arg("uvs") = nb::none(), nb::arg("texture") = nb::none(), nb::arg("backend") = "octree",
-          nb::arg("threads") = 0, nb::arg("name") = "mesh",
+          nb::arg("threads") = 0, nb::arg("name") = "mesh", nb::arg("store_normals") = false,
           "Voxelizes a triangle mesh or a point cloud given as arrays: vertices (N, 3) float32/float64, faces "
           "(M, 3) integer indices (None: a point cloud), or one object with .vertices and .faces (a "
           "trimesh.Trimesh works as it is).  res = voxels along the longest axis, padding included (default "
           "256), or voxel_size in mesh units.  solid: False = the conservative surface (thin=True: the thin "
           "6-separating one); True or 'auto' fills the inside (exact parity on closed meshes, the winding number "
           "on open or flipped ones); 'exact' or 'winding' force one.  colors (N, 3|4) uint8 per vertex; uvs (N, "
-          "2) with texture (H, W, 3|4) uint8; normals (N, 3) for oriented point-cloud solids.  The same voxels "
+          "2) with texture (H, W, 3|4) uint8; normals (N, 3) for oriented point-cloud solids.  store_normals=True "
+          "keeps each surface voxel's normal (the area-weighted normal of its triangles), which render() then "
+          "shades with.  The same voxels "
           "as `vdbvox convert` gives the same mesh; name= labels messages.");
     m.def("voxelize_file", &voxelizeFile, nb::arg("path"), nb::kw_only(), nb::arg("res") = nb::none(),
           nb::arg("voxel_size") = 0.0, nb::arg("padding") = 1, nb::arg("solid") = false, nb::arg("thin") = false,
-          nb::arg("backend") = "octree", nb::arg("threads") = 0,
+          nb::arg("backend") = "octree", nb::arg("threads") = 0, nb::arg("store_normals") = false,
           "Voxelizes a mesh or point-cloud file (.obj with .mtl colours and textures, .ply, .off, .stl, .xyz, "
           ".pts) exactly as `vdbvox convert FILE out --res ...` does; options as for voxelize().");
 }

@@ -62,6 +62,9 @@ def test_records_are_shared_with_the_cli_both_ways(tori):
     assert [line["status"] for line in again[:-1]] == ["skipped"] * 6
     # Other options are another job: nothing skipped.
     assert vdbvox.batch.run(glob=glob, output=template, res=20).summary["ok"] == 6
+    # store_normals is one of them, and the files then carry the normals.
+    assert vdbvox.batch.run(glob=glob, output=template, res=20, store_normals=True).summary["ok"] == 6
+    assert vdbvox.load(tori / "out" / "t0.mxo").statistics()["stored_normals"] > 100
     # The shards of Python's planner are the CLI's.
     for s in range(3):
         cli_slice = batch_lines(run_cli("batch", "--glob", glob, "--output", template, "--res", "20",

@@ -104,6 +104,24 @@ def test_render_equals_cli_render_bit_for_bit(tmp_path, cli, torus_obj, flags, k
     assert (tmp_path / "py.png").read_bytes() == (tmp_path / "cli.png").read_bytes()
 
 
+def test_stored_normals_from_python_equal_the_cli(tmp_path, cli, torus, torus_obj):
+    """voxelize(store_normals=True) keeps what convert --store-normals keeps;
+    render() shades with them by default, as `vdbvox render` does."""
+    vox = tmp_path / "t.mxo"
+    cli("convert", torus_obj, vox, "--res", 64, "--store-normals")
+    cli("render", vox, "-o", tmp_path / "cli.exr", "--size", "96x64")
+    want = vdbvox.read_image(tmp_path / "cli.exr")
+    vertices, faces = torus
+    vol = vdbvox.voxelize(vertices, faces, res=64, store_normals=True)
+    assert vol.statistics()["stored_normals"] == vdbvox.load(vox).statistics()["stored_normals"] > 1000
+    stored, stats = vdbvox.render(vdbvox.load(vox), 96, 64)
+    assert np.array_equal(stored, want)
+    assert np.array_equal(vdbvox.render(vol, 96, 64)[0], want)
+    face, _ = vdbvox.render(vdbvox.load(vox), 96, 64, normals="face")
+    assert not np.array_equal(face, stored)  # the normals change the shading
+    assert "stored_normals" not in vdbvox.voxelize(vertices, faces, res=32).statistics()
+
+
 def test_mesh_baseline_equals_cli(tmp_path, cli, torus, torus_obj):
     cli("render", torus_obj, "-o", tmp_path / "cli.exr", "--backend", "mesh", "--size", "80x60", "--shadows")
     want = vdbvox.read_image(tmp_path / "cli.exr")

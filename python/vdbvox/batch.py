@@ -45,7 +45,7 @@ EXIT_INTERRUPTED = 130
 #: if sooner (default 0: at once), so it never returns.
 FAULT_KILL_WORKER = "VDBVOX_BATCH_FAULT_KILL_WORKER"
 
-_CONVERT_KEYS = ("res", "voxel_size", "padding", "solid", "thin", "backend", "max_memory")
+_CONVERT_KEYS = ("res", "voxel_size", "padding", "solid", "thin", "store_normals", "backend", "max_memory")
 _TURNTABLE_KEYS = ("prefix", "format", "fps", "gif", "device", "view") + _CONVERT_KEYS
 
 
@@ -288,7 +288,7 @@ def run(manifest=None, *, glob=None, output=None, turntable=None, frames=None, s
     --manifest`); `glob` with `output` (a template with {stem} {name} {dir}
     {index}); `turntable` (a voxel or mesh file) with `output` (the frames
     folder) and `frames`.  options: the conversion defaults res, voxel_size,
-    padding, solid, thin, backend, max_memory; for a turntable also prefix,
+    padding, solid, thin, store_normals, backend, max_memory; for a turntable also prefix,
     format, fps, gif, device ("cuda": give num_gpus=1 on Ray) and view (a dict
     of the render flags: size "640x360", mode, shadows, fov, lights, orbit,
     background "r,g,b,a", ...).  shard="i/N": that slice only.
