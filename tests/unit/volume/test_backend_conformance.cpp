@@ -46,6 +46,18 @@ std::map<Coord, Rgba8> randomEdits(Volume& v, uint32_t seed, int count, int res)
     return truth;
 }
 
+/// The lit first-hit frame the torus parity tests render: 80x60, one light, shadows.
+RenderSettings torusView(const Volume& reference)
+{
+    RenderSettings s;
+    s.camera = Camera(80, 60, 50.0);
+    s.camera.lookAt(DVec3(1.4, 1.1, 2.2), DVec3(0, 0, 0));
+    s.lights = {autoLight(reference.worldBounds(), s.camera)};
+    s.shadows = true;
+    s.threads = 2;
+    return s;
+}
+
 } // namespace
 
 TEST_P(BackendConformance, RandomEditsMatchAReferenceMap)
@@ -168,12 +180,7 @@ TEST_P(BackendConformance, StoredNormalsSurviveSaveLoadConvertAndRenderAlike)
     ASSERT_TRUE(converted->normals());
     EXPECT_EQ(converted->normals()->count(), truth.size());
 
-    RenderSettings s;
-    s.camera = Camera(80, 60, 50.0);
-    s.camera.lookAt(DVec3(1.4, 1.1, 2.2), DVec3(0, 0, 0));
-    s.lights = {autoLight(reference.worldBounds(), s.camera)};
-    s.shadows = true;
-    s.threads = 2;
+    RenderSettings s = torusView(reference);
     s.storedNormals = w->normals()->view();
     const RenderResult a = CpuRenderer().render(w->view(), w->transform(), s);
     const RenderResult b = CpuRenderer().render(reference.view(), reference.transform(), s);
@@ -206,12 +213,7 @@ TEST_P(BackendConformance, FirstHitRenderMatchesDense)
     generateInto(reference, *torus, Rgba8(220, 120, 40, 255));
     ASSERT_EQ(v->activeVoxelCount(), reference.activeVoxelCount());
 
-    RenderSettings s;
-    s.camera = Camera(80, 60, 50.0);
-    s.camera.lookAt(DVec3(1.4, 1.1, 2.2), DVec3(0, 0, 0));
-    s.lights = {autoLight(reference.worldBounds(), s.camera)};
-    s.shadows = true;
-    s.threads = 2;
+    RenderSettings s = torusView(reference);
     const RenderResult a = CpuRenderer().render(v->view(), v->transform(), s);
     const RenderResult b = CpuRenderer().render(reference.view(), reference.transform(), s);
     // Exact: the same voxels give the same first hit and the same face normal.
