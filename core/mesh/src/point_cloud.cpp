@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <unordered_map>
 
 namespace vdbvox {
@@ -186,7 +187,7 @@ std::vector<VoxelRecord> voxelizePointsSolid(const Mesh& cloud, const GridPlacem
             out.push_back({it->coord.z, meanColour(*it).packed(), true, 0});
     };
     auto never = [](int32_t, int32_t) { return false; }; // no crossings to predict with
-    const WindingFillResult fill = fillByWinding(tree, placement.extent, lo, hi, boundaries, never, arena);
+    WindingFillResult fill = fillByWinding(tree, placement.extent, lo, hi, boundaries, never, arena);
     if (report) {
         report->method = SolidMethod::Winding;
         report->reason = "a point cloud: inside by winding number of its oriented points";
@@ -198,7 +199,7 @@ std::vector<VoxelRecord> voxelizePointsSolid(const Mesh& cloud, const GridPlacem
         stats->candidateTests = n;
         stats->milliseconds = sw.milliseconds();
     }
-    return fill.voxels;
+    return std::move(fill.voxels);
 }
 
 } // namespace vdbvox

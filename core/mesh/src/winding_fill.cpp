@@ -52,10 +52,30 @@ bool windingInside(const WindingNumber& tree, const DVec3& q, WindingCounters& c
 
 namespace {
 
+/// Inside voxels [z0, z1] of column (x, y) with one colour: the fill records
+/// runs, not voxels (a 512^3 solid has ~100x fewer of them), and writes the
+/// records once, in parallel, straight into place at the end.
+struct VoxelRun {
+    int32_t y, z0, z1;
+    uint32_t colour;
+};
+
+/// Appends [z0, z1] to a row's runs.  A column's runs come in rising z; a
+/// voxel already recorded keeps its first colour (an occupied boundary may
+/// repeat), and a run that continues the last one in its colour extends it.
+void appendRun(std::vector<VoxelRun>& runs, int32_t y, int32_t z0, int32_t z1, uint32_t colour)
+{
+    VoxelRun* last = runs.empty() || runs.back().y != y ? nullptr : &runs.back();
+    if (last) z0 = std::max(z0, last->z1 + 1);
+    if (z0 > z1) return;
+    if (last && last->z1 + 1 == z0 && last->colour == colour) last->z1 = z1;
+    else runs.push_back({y, z0, z1, colour});
+}
+
 /// The careful way: each stretch decided by its ends and middle, bisected
 /// where they disagree.
 void carefulColumn(const WindingNumber& tree, int32_t x, int32_t y, int32_t bz0, int32_t bz1,
-                   const std::vector<StretchBoundary>& bounds, const CoordBBox& extent, std::vector<VoxelRecord>& out,
+                   const std::vector<StretchBoundary>& bounds, const CoordBBox& extent, std::vector<VoxelRun>& out,
                    WindingCounters& counters)
 {
     auto query = [&](int32_t z) { return windingInside(tree, DVec3(x + 0.5, y + 0.5, z + 0.5), counters); };
@@ -64,10 +84,7 @@ void carefulColumn(const WindingNumber& tree, int32_t x, int32_t y, int32_t bz0,
         e = std::min(e, bz1);
         if (s > e) return;
         ++counters.stretches;
-        const Rgba8 c(colour);
-        auto emit = [&](int32_t a, int32_t b) {
-            for (int32_t z = a; z <= b; ++z) out.push_back({Coord(x, y, z), c});
-        };
+        auto emit = [&](int32_t a, int32_t b) { appendRun(out, y, a, b, colour); };
         const bool first = query(s);
         if (s == e) {
             if (first) emit(s, s);
@@ -114,7 +131,7 @@ void carefulColumn(const WindingNumber& tree, int32_t x, int32_t y, int32_t bz0,
         stretch(start, b.z - 1, colour);
         colour = b.colour;
         if (b.occupied) {
-            if (out.empty() || out.back().coord != Coord(x, y, b.z)) out.push_back({Coord(x, y, b.z), Rgba8(b.colour)});
+            appendRun(out, y, b.z, b.z, b.colour);
             start = std::max(start, b.z + 1);
         } else {
             start = std::max(start, b.z);
@@ -152,7 +169,7 @@ WindingFillResult fillByWinding(const WindingNumber& tree, const CoordBBox& exte
     // small away from films).  `checkMiddles` also measures w in the middle of
     // every long stretch.  False when the column cannot be predicted.
     auto predict = [&](int32_t x, int32_t y, const std::vector<StretchBoundary>& bs, bool checkMiddles,
-                       std::vector<VoxelRecord>* dst, WindingCounters& c) {
+                       std::vector<VoxelRun>* dst, WindingCounters& c) {
         int predicted = 0;
         for (const StretchBoundary& b : bs) {
             if (b.jump == 0) return false;
@@ -170,8 +187,7 @@ WindingFillResult fillByWinding(const WindingNumber& tree, const CoordBBox& exte
                 const double w = tree.evaluate(DVec3(x + 0.5, y + 0.5, s + (e - s) / 2 + 0.5), kWindingCheckBeta).w;
                 if (std::abs(w - predicted) > kPredictionSlack) return false;
             }
-            if (dst && predicted >= 1)
-                for (int32_t z = s; z <= e; ++z) dst->push_back({Coord(x, y, z), Rgba8(colour)});
+            if (dst && predicted >= 1) appendRun(*dst, y, s, e, colour);
             return true;
         };
         for (const StretchBoundary& b : bs) {
@@ -211,13 +227,13 @@ WindingFillResult fillByWinding(const WindingNumber& tree, const CoordBBox& exte
     });
 
     // Pass 2: every column, predicted or careful.
-    std::vector<std::vector<VoxelRecord>> rowVoxels(rows);
+    std::vector<std::vector<VoxelRun>> rowRuns(rows);
     Progress progress("voxelizing (solid, winding number)", rows);
     arena.execute([&] {
         tbb::parallel_for(size_t(0), rows, [&](size_t r) {
             progress.advance();
             const int32_t x = x0 + int32_t(r);
-            std::vector<VoxelRecord>& out = rowVoxels[r];
+            std::vector<VoxelRun>& out = rowRuns[r];
             WindingCounters& counters = rowCounters[r];
             std::vector<StretchBoundary> bounds;
             for (int32_t y = y0; y <= y1; ++y) {
@@ -226,8 +242,7 @@ WindingFillResult fillByWinding(const WindingNumber& tree, const CoordBBox& exte
                 const bool columnInBox = inBox(x, y);
                 if (!columnInBox) {
                     for (const StretchBoundary& b : bounds)
-                        if (b.occupied && (out.empty() || out.back().coord != Coord(x, y, b.z)))
-                            out.push_back({Coord(x, y, b.z), Rgba8(b.colour)});
+                        if (b.occupied) appendRun(out, y, b.z, b.z, b.colour);
                     continue;
                 }
                 if (!careful[size_t(r) * cols + size_t(y - y0)] && predictable(x, y)) {
@@ -244,14 +259,26 @@ WindingFillResult fillByWinding(const WindingNumber& tree, const CoordBBox& exte
         });
     });
     progress.finish();
-    size_t total = 0;
-    for (const auto& v : rowVoxels) total += v.size();
-    result.voxels.reserve(total);
+    // Each row's first record, then every record written once, in parallel.
+    std::vector<size_t> rowStart(rows + 1, 0);
     for (size_t r = 0; r < rows; ++r) {
-        result.voxels.insert(result.voxels.end(), rowVoxels[r].begin(), rowVoxels[r].end());
-        std::vector<VoxelRecord>().swap(rowVoxels[r]);
+        size_t n = 0;
+        for (const VoxelRun& run : rowRuns[r]) n += size_t(run.z1 - run.z0 + 1);
+        rowStart[r + 1] = rowStart[r] + n;
         result.counters.add(rowCounters[r]);
     }
+    result.voxels.resize(rowStart[rows]);
+    arena.execute([&] {
+        tbb::parallel_for(size_t(0), rows, [&](size_t r) {
+            const int32_t x = x0 + int32_t(r);
+            VoxelRecord* o = result.voxels.data() + rowStart[r];
+            for (const VoxelRun& run : rowRuns[r]) {
+                const Rgba8 colour(run.colour);
+                for (int32_t z = run.z0; z <= run.z1; ++z) *o++ = {Coord(x, run.y, z), colour};
+            }
+            std::vector<VoxelRun>().swap(rowRuns[r]);
+        });
+    });
     return result;
 }
 

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace vdbvox {
 
@@ -110,7 +111,7 @@ std::vector<VoxelRecord> voxelizeSolidByWinding(const Mesh& mesh, const GridPlac
             }
     }
     auto predictable = [&](int32_t x, int32_t y) { return nearFeature[size_t(int64_t(x) * ny + y)] == 0; };
-    const WindingFillResult fill = fillByWinding(tree, placement.extent, lo, hi, boundaries, predictable, arena);
+    WindingFillResult fill = fillByWinding(tree, placement.extent, lo, hi, boundaries, predictable, arena);
     fill.counters.reportTo(report);
     report.featureEdges = features.size();
     if (stats) {
@@ -119,7 +120,7 @@ std::vector<VoxelRecord> voxelizeSolidByWinding(const Mesh& mesh, const GridPlac
         stats->candidateTests = crossings.size();
         stats->milliseconds = sw.milliseconds();
     }
-    return fill.voxels;
+    return std::move(fill.voxels);
 }
 
 } // namespace vdbvox
