@@ -48,7 +48,7 @@ int main(int argc, char** argv)
          "render_ms", "render_spread_pct", "shadows_ms", "walk_only_render_ms", "acceleration_bytes"});
     for (int res : resolutions) {
         const GridPlacement grid = placeGrid(mesh, res);
-        std::vector<VoxelRecord> voxels;
+        VoxelRecords voxels;
         const bench::Timing vox =
             bench::measure([&] { voxels = voxelizeSurface(mesh, grid, nullptr, threads); }, 1, reps);
         RenderSettings s;

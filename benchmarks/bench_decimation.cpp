@@ -91,7 +91,7 @@ int main(int argc, char** argv)
             decimateMs = sw.milliseconds();
             m = fromSurfaceMesh(sm);
         }
-        std::vector<VoxelRecord> voxels;
+        VoxelRecords voxels;
         const bench::Timing t = bench::measure([&] { voxels = voxelizeSurface(m, grid, nullptr, 2); }, 1, reps);
         bench::require(!voxels.empty(), "a decimation lost the surface");
         table.row({(long long)m.triangles.size(), (long long)voxels.size(), t.medianMs, t.spreadPercent(),

@@ -52,7 +52,7 @@ int main(int argc, char** argv)
 
     const Mesh mesh = loadMesh(path);
     const GridPlacement grid = placeGrid(mesh, res);
-    const std::vector<VoxelRecord> voxels = voxelizeSurface(mesh, grid);
+    const VoxelRecords voxels = voxelizeSurface(mesh, grid);
     std::printf(
         "scene: bun_zipper.ply at %d^3 (%zu voxels) and as %zu triangles; first hit, 1 light, camera framing the "
         "bunny; median of %d after 1 warm-up\n",

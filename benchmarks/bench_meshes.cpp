@@ -74,7 +74,7 @@ int main(int argc, char** argv)
                            "not closed: " + checkClosedMesh(mesh).problem()});
                 continue;
             }
-            std::vector<VoxelRecord> voxels;
+            VoxelRecords voxels;
             const bench::Timing vox = bench::measure(
                 [&] {
                     voxels = solid ? voxelizeSolid(mesh, grid, nullptr, threads)

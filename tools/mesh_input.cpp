@@ -56,7 +56,7 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
     VoxelizeStats vs;
     const bool solid = !o.solid.empty();
     if (solid && o.thin) throw UsageError("--thin is a surface mode; --solid fills the interior: choose one");
-    std::vector<VoxelRecord> voxels;
+    VoxelRecords voxels;
     std::vector<NormalRecord> normals;
     try {
         if (mesh.isPointCloud()) {

@@ -10,6 +10,7 @@
 #include "vdbvox/base/radix_sort.h"
 #include "vdbvox/volume/registry.h"
 #include "vdbvox/base/stopwatch.h"
+#include "vdbvox/base/uninitialized_allocator.h"
 
 #include <algorithm>
 #include <array>
@@ -49,34 +50,13 @@ struct WideEdit {
     uint32_t colour() const { return c; }
 };
 
-/// An allocator whose value-less construct() default-initialises (leaves
-/// trivial types uninitialised) instead of zeroing.
-template <class T>
-struct DefaultInitAllocator : std::allocator<T> {
-    template <class U>
-    struct rebind {
-        using other = DefaultInitAllocator<U>;
-    };
-    using std::allocator<T>::allocator;
-    template <class U>
-    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>)
-    {
-        ::new (static_cast<void*>(p)) U;
-    }
-    template <class U, class... Args>
-    void construct(U* p, Args&&... args)
-    {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
-};
-
 } // namespace
 
 struct OctreeVolume::PendingEdits {
     // Default-initialising: growing the list for a batch must not zero-fill
     // (serially) memory the parallel encoder overwrites at once.
     template <class T>
-    using EditList = std::vector<T, DefaultInitAllocator<T>>;
+    using EditList = UninitializedVector<T>;
     std::variant<EditList<PackedEdit>, EditList<WideEdit>> edits;
     // What the bulk build needs to skip work: whether any edit erases, and
     // the bounds (relative to the cube) of the voxels set.

@@ -66,7 +66,7 @@ OrientedSoup orientOutward(const Mesh& mesh, OrientationRepair* report, int thre
             welded.push_back(w);
             weldedSource.push_back(uint32_t(ti));
         }
-        std::sort(sorted.begin(), sorted.end());
+        tbb::parallel_sort(sorted.begin(), sorted.end());
         std::vector<char> keep(welded.size(), 1);
         for (size_t i = 1; i < sorted.size(); ++i)
             if (sorted[i].first == sorted[i - 1].first) {
@@ -166,7 +166,8 @@ OrientedSoup orientOutward(const Mesh& mesh, OrientationRepair* report, int thre
         }
 
     // Step 2: each patch faces out by ray parity.
-    const WindingNumber rays = WindingNumber::fromTriangles(soup.positions, soup.triangles);
+    soup.hierarchy.emplace(WindingNumber::fromTriangles(soup.positions, soup.triangles));
+    const WindingNumber& rays = *soup.hierarchy;
     DVec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
     for (const DVec3& p : soup.positions) {
         lo = glm::min(lo, p);
@@ -215,8 +216,24 @@ OrientedSoup orientOutward(const Mesh& mesh, OrientationRepair* report, int thre
         for (uint32_t k = patchStart[p]; k < patchStart[p + 1]; ++k) {
             auto& tri = soup.triangles[patchMembers[k]];
             std::swap(tri[1], tri[2]);
+            flip[patchMembers[k]] ^= 1;
             ++rep.flippedTriangles;
         }
+    }
+    // The hierarchy's dipoles follow the winding: a changed soup needs its own.
+    if (rep.reorientedTriangles || rep.flippedTriangles)
+        soup.hierarchy.emplace(WindingNumber::fromTriangles(soup.positions, soup.triangles));
+    // Feature edges of the final winding, from the sorted edge uses: a
+    // triangle flipped by either step runs along each of its edges the
+    // other way.
+    for (size_t i = 0; i < uses.size();) {
+        size_t j = i;
+        int balance = 0;
+        for (; j < uses.size() && uses[j].key == uses[i].key; ++j)
+            balance += uses[j].forward != bool(flip[uses[j].triangle]) ? 1 : -1;
+        if (j - i != 2 || balance != 0)
+            soup.featureEdges.push_back({uint32_t(uses[i].key >> 32), uint32_t(uses[i].key & 0xffffffffu)});
+        i = j;
     }
     if (report) *report = rep;
     return soup;

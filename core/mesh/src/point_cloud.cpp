@@ -66,13 +66,12 @@ Rgba8 meanColour(const Occupied& o)
 
 } // namespace
 
-std::vector<VoxelRecord> voxelizePoints(const Mesh& cloud, const GridPlacement& placement, VoxelizeStats* stats,
-                                        int threads)
+VoxelRecords voxelizePoints(const Mesh& cloud, const GridPlacement& placement, VoxelizeStats* stats, int threads)
 {
     const Stopwatch sw;
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     const std::vector<Occupied> occupied = occupiedVoxels(cloud, placement, arena);
-    std::vector<VoxelRecord> out;
+    VoxelRecords out;
     out.reserve(occupied.size());
     for (const Occupied& o : occupied) out.push_back({o.coord, meanColour(o)});
     if (stats) {
@@ -152,8 +151,8 @@ std::vector<double> pointAreas(const std::vector<DVec3>& points, int k, int thre
     return areas;
 }
 
-std::vector<VoxelRecord> voxelizePointsSolid(const Mesh& cloud, const GridPlacement& placement, VoxelizeStats* stats,
-                                             int threads, SolidReport* report)
+VoxelRecords voxelizePointsSolid(const Mesh& cloud, const GridPlacement& placement, VoxelizeStats* stats, int threads,
+                                 SolidReport* report)
 {
     const Stopwatch sw;
     const size_t n = cloud.positions.size();
@@ -187,7 +186,7 @@ std::vector<VoxelRecord> voxelizePointsSolid(const Mesh& cloud, const GridPlacem
             out.push_back({it->coord.z, meanColour(*it).packed(), true, 0});
     };
     auto never = [](int32_t, int32_t) { return false; }; // no crossings to predict with
-    WindingFillResult fill = fillByWinding(tree, placement.extent, lo, hi, boundaries, never, arena);
+    WindingFillResult fill = fillByWinding(tree, Transform(), placement.extent, lo, hi, boundaries, never, arena);
     if (report) {
         report->method = SolidMethod::Winding;
         report->reason = "a point cloud: inside by winding number of its oriented points";

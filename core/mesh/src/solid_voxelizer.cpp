@@ -109,8 +109,7 @@ std::vector<ColumnCrossing> columnCrossings(const Mesh& mesh, const GridPlacemen
 namespace {
 
 /// The exact path: parity of the column crossings.
-std::vector<VoxelRecord> voxelizeSolidByParity(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
-                                               int threads)
+VoxelRecords voxelizeSolidByParity(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads)
 {
     const Stopwatch sw;
     const CoordBBox& ext = placement.extent;
@@ -144,7 +143,7 @@ std::vector<VoxelRecord> voxelizeSolidByParity(const Mesh& mesh, const GridPlace
         }
         i = j;
     }
-    std::vector<VoxelRecord> voxels(total);
+    VoxelRecords voxels(total);
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<size_t>(0, columns.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
             for (size_t c = r.begin(); c != r.end(); ++c) {
@@ -173,8 +172,8 @@ std::vector<VoxelRecord> voxelizeSolidByParity(const Mesh& mesh, const GridPlace
 
 } // namespace
 
-std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
-                                       int threads, SolidMethod method, SolidReport* report)
+VoxelRecords voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
+                           SolidMethod method, SolidReport* report)
 {
     const ClosedMeshCheck closed = checkClosedMesh(mesh);
     const std::string problem = closed.problem();
@@ -183,7 +182,7 @@ std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& pl
         VDBVOX_CHECK(problem.empty(), "the mesh does not bound a volume (", closed.problemWithExamples(),
                      "), so --solid=exact has no inside to fill; --solid (or --solid=winding) decides the inside by "
                      "winding number instead");
-    std::vector<VoxelRecord> voxels;
+    VoxelRecords voxels;
     if (method != SolidMethod::Winding && problem.empty()) {
         rep.method = SolidMethod::Exact;
         rep.reason = "closed and consistently oriented: inside by exact parity";

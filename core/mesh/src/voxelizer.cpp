@@ -219,8 +219,8 @@ uint32_t surfaceColour(const Mesh& mesh, size_t t, const Coord& coord, bool vert
 
 } // namespace
 
-std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
-                                         int threads, SurfaceMode mode, std::vector<NormalRecord>* normals)
+VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
+                             SurfaceMode mode, std::vector<NormalRecord>* normals)
 {
     const Stopwatch sw;
     const Transform& xform = placement.xform;
@@ -309,8 +309,8 @@ std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& 
     progress.finish();
     std::vector<size_t> chunkStart(chunks + 1, 0);
     for (size_t ci = 0; ci < chunks; ++ci) chunkStart[ci + 1] = chunkStart[ci] + chunkHits[ci].size();
-    std::vector<uint64_t> all(chunkStart[chunks]);
-    std::vector<VoxelRecord> out;
+    UninitializedVector<uint64_t> all(chunkStart[chunks]); // written at once by the parallel copy below
+    VoxelRecords out;
     arena.execute([&] {
         tbb::parallel_for(size_t(0), chunks, [&](size_t ci) {
             std::copy(chunkHits[ci].begin(), chunkHits[ci].end(), all.begin() + std::ptrdiff_t(chunkStart[ci]));

@@ -74,11 +74,12 @@ void appendRun(std::vector<VoxelRun>& runs, int32_t y, int32_t z0, int32_t z1, u
 
 /// The careful way: each stretch decided by its ends and middle, bisected
 /// where they disagree.
-void carefulColumn(const WindingNumber& tree, int32_t x, int32_t y, int32_t bz0, int32_t bz1,
+void carefulColumn(const WindingNumber& tree, const Transform& frame, int32_t x, int32_t y, int32_t bz0, int32_t bz1,
                    const std::vector<StretchBoundary>& bounds, const CoordBBox& extent, std::vector<VoxelRun>& out,
                    WindingCounters& counters)
 {
-    auto query = [&](int32_t z) { return windingInside(tree, DVec3(x + 0.5, y + 0.5, z + 0.5), counters); };
+    auto at = [&](int32_t z) { return frame.indexToWorld(DVec3(x + 0.5, y + 0.5, z + 0.5)); };
+    auto query = [&](int32_t z) { return windingInside(tree, at(z), counters); };
     auto stretch = [&](int32_t s, int32_t e, uint32_t colour) {
         s = std::max(s, bz0);
         e = std::min(e, bz1);
@@ -112,7 +113,7 @@ void carefulColumn(const WindingNumber& tree, int32_t x, int32_t y, int32_t bz0,
             while (h - l > 1) {
                 const int32_t probe = l + (h - l) / 2;
                 ++counters.evaluations;
-                const bool side = tree.evaluate(DVec3(x + 0.5, y + 0.5, probe + 0.5), kWindingDecideBeta).w >= 0.5;
+                const bool side = tree.evaluate(at(probe), kWindingDecideBeta).w >= 0.5;
                 (side == sa ? l : h) = probe;
             }
             if (sa) emit(a, l);
@@ -142,7 +143,8 @@ void carefulColumn(const WindingNumber& tree, int32_t x, int32_t y, int32_t bz0,
 
 } // namespace
 
-WindingFillResult fillByWinding(const WindingNumber& tree, const CoordBBox& extent, const DVec3& lo, const DVec3& hi,
+WindingFillResult fillByWinding(const WindingNumber& tree, const Transform& treeFrame, const CoordBBox& extent,
+                                const DVec3& lo, const DVec3& hi,
                                 const std::function<void(int32_t, int32_t, std::vector<StretchBoundary>&)>& boundaries,
                                 const std::function<bool(int32_t, int32_t)>& predictable, tbb::task_arena& arena)
 {
@@ -184,7 +186,9 @@ WindingFillResult fillByWinding(const WindingNumber& tree, const CoordBBox& exte
             if (s > e) return true;
             if (checkMiddles && e - s >= 4) {
                 ++c.evaluations;
-                const double w = tree.evaluate(DVec3(x + 0.5, y + 0.5, s + (e - s) / 2 + 0.5), kWindingCheckBeta).w;
+                const double w = tree.evaluate(treeFrame.indexToWorld(DVec3(x + 0.5, y + 0.5, s + (e - s) / 2 + 0.5)),
+                                               kWindingCheckBeta)
+                                     .w;
                 if (std::abs(w - predicted) > kPredictionSlack) return false;
             }
             if (dst && predicted >= 1) appendRun(*dst, y, s, e, colour);
@@ -254,7 +258,7 @@ WindingFillResult fillByWinding(const WindingNumber& tree, const CoordBBox& exte
                     out.resize(mark);
                 }
                 ++counters.mispredictedColumns;
-                carefulColumn(tree, x, y, bz0, bz1, bounds, extent, out, counters);
+                carefulColumn(tree, treeFrame, x, y, bz0, bz1, bounds, extent, out, counters);
             }
         });
     });

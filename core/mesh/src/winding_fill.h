@@ -20,6 +20,7 @@
 
 #include "vdbvox/base/coord.h"
 #include "vdbvox/base/math.h"
+#include "vdbvox/base/transform.h"
 #include "vdbvox/mesh/winding_number.h"
 #include "vdbvox/volume/volume.h"
 
@@ -74,22 +75,25 @@ constexpr double kWindingFirstBand = 0.25;
 constexpr double kWindingCloseBeta = 2.5;
 constexpr double kWindingUndecided = 0.01;
 
-/// Inside by the winding number at index-space point q: beta
+/// Inside by the winding number at q (the tree's coordinates): beta
 /// kWindingCheckBeta; within kWindingFirstBand of 0.5 kWindingDecideBeta;
 /// within kWindingCloseBand of 0.5 kWindingCloseBeta.
 bool windingInside(const WindingNumber& tree, const DVec3& q, WindingCounters& counters);
 
 struct WindingFillResult {
-    std::vector<VoxelRecord> voxels; ///< sorted by Coord
+    VoxelRecords voxels; ///< sorted by Coord
     WindingCounters counters;
 };
 
-/// The solid of `extent`: boundaries(x, y, out) appends a column's
+/// The solid of `extent`: `treeFrame` maps index-space points to the tree's
+/// coordinates (identity for a tree built in index space; the grid's
+/// transform for one in world space).  boundaries(x, y, out) appends a column's
 /// boundaries in rising z; predictable(x, y) says whether the column may be
 /// predicted (its boundaries carry jumps and no feature edge is near).
 /// Centres outside [lo, hi] (index space, the surface's box) are outside
 /// without a query.
-WindingFillResult fillByWinding(const WindingNumber& tree, const CoordBBox& extent, const DVec3& lo, const DVec3& hi,
+WindingFillResult fillByWinding(const WindingNumber& tree, const Transform& treeFrame, const CoordBBox& extent,
+                                const DVec3& lo, const DVec3& hi,
                                 const std::function<void(int32_t, int32_t, std::vector<StretchBoundary>&)>& boundaries,
                                 const std::function<bool(int32_t, int32_t)>& predictable, tbb::task_arena& arena);
 

@@ -3,6 +3,7 @@
 #include "vdbvox/mesh/winding_number.h"
 
 #include "vdbvox/base/error.h"
+#include "vdbvox/base/uninitialized_allocator.h"
 
 #include <tbb/parallel_invoke.h>
 
@@ -53,7 +54,9 @@ struct WindingNumber::Impl {
     /// Triangles: 3 corners per element; points: the position.  In leaf order.
     std::vector<DVec3> corners;
     std::vector<DVec3> areaNormals; ///< per element: area * unit normal
-    std::vector<Node> nodes;
+    /// Sized without a serial zero fill (tens of MB for big meshes): the
+    /// parallel build writes each slot it uses, computeMoments the rest of it.
+    UninitializedVector<Node> nodes;
 
     DVec3 centroid(size_t e) const
     {
@@ -75,7 +78,7 @@ struct WindingNumber::Impl {
         // two halves build in parallel.  (A node whose centroids all
         // coincide stops early as a leaf; the slots its subtree would have
         // taken stay unused and unreached.)
-        nodes.assign(n > 0 ? subtreeSize(n) : 0, Node{});
+        nodes.resize(n > 0 ? subtreeSize(n) : 0);
         if (n > 0) buildNode(order, centroids, 0, uint32_t(n), 0);
         // Elements into leaf order, so leaves read contiguous memory.
         const size_t per = points ? 1 : 3;
@@ -103,6 +106,7 @@ struct WindingNumber::Impl {
         if (end - first <= kLeafSize || std::max({span.x, span.y, span.z}) == 0.0) {
             nodes[index].first = first;
             nodes[index].count = end - first;
+            nodes[index].right = 0;
             return;
         }
         const int axis = span.x >= span.y && span.x >= span.z ? 0 : (span.y >= span.z ? 1 : 2);
@@ -110,6 +114,8 @@ struct WindingNumber::Impl {
         std::nth_element(order.begin() + first, order.begin() + mid, order.begin() + end,
                          [&](uint32_t a, uint32_t b) { return centroids[a][axis] < centroids[b][axis]; });
         const uint32_t right = index + 1 + uint32_t(subtreeSize(mid - first));
+        nodes[index].first = 0;
+        nodes[index].count = 0; // internal
         nodes[index].right = right;
         auto left = [&] { buildNode(order, centroids, first, mid, index + 1); };
         auto rightHalf = [&] { buildNode(order, centroids, mid, end, right); };

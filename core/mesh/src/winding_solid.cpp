@@ -14,36 +14,8 @@
 
 namespace vdbvox {
 
-namespace {
-
-/// Edges of the soup not used exactly once in each direction: boundaries,
-/// non-manifold edges and windings the repair could not reconcile.
-std::vector<std::array<uint32_t, 2>> featureEdges(const OrientedSoup& soup)
-{
-    std::vector<std::pair<uint64_t, int8_t>> uses; // (edge key, +1 forward / -1 backward)
-    uses.reserve(3 * soup.triangles.size());
-    for (const auto& t : soup.triangles)
-        for (int e = 0; e < 3; ++e) {
-            const uint32_t a = t[size_t(e)], b = t[size_t((e + 1) % 3)];
-            uses.push_back({(uint64_t(std::min(a, b)) << 32) | std::max(a, b), int8_t(a < b ? 1 : -1)});
-        }
-    std::sort(uses.begin(), uses.end());
-    std::vector<std::array<uint32_t, 2>> out;
-    for (size_t i = 0; i < uses.size();) {
-        size_t j = i;
-        int balance = 0;
-        while (j < uses.size() && uses[j].first == uses[i].first) balance += uses[j++].second;
-        if (j - i != 2 || balance != 0)
-            out.push_back({uint32_t(uses[i].first >> 32), uint32_t(uses[i].first & 0xffffffffu)});
-        i = j;
-    }
-    return out;
-}
-
-} // namespace
-
-std::vector<VoxelRecord> voxelizeSolidByWinding(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
-                                                int threads, SolidReport& report)
+VoxelRecords voxelizeSolidByWinding(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
+                                    SolidReport& report)
 {
     const Stopwatch sw;
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
@@ -57,18 +29,20 @@ std::vector<VoxelRecord> voxelizeSolidByWinding(const Mesh& mesh, const GridPlac
             glm::cross(soup.positions[t[1]] - soup.positions[t[0]], soup.positions[t[2]] - soup.positions[t[0]]));
     VDBVOX_CHECK(area > 0.0, "every triangle has zero area (its corners lie on one line), so there is no surface to "
                              "take the inside of");
-    // The hierarchy in index space, where the queries are (the winding number
-    // does not change under the grid's scale and shift).
-    Mesh repaired; // the soup in world space, for the column crossings below
-    repaired.positions = soup.positions;
-    for (DVec3& p : soup.positions) p = placement.xform.worldToIndex(p);
-    const WindingNumber tree = WindingNumber::fromTriangles(soup.positions, soup.triangles);
+    // The repair's hierarchy is in world space: queries at index-space
+    // centres go through the grid's transform (the winding number and the
+    // hierarchy's opening rule do not change under its scale and shift).
+    const WindingNumber& tree = *soup.hierarchy;
+    std::vector<DVec3> index(soup.positions.size()); // the soup in index space, where the columns are
+    for (size_t i = 0; i < index.size(); ++i) index[i] = placement.xform.worldToIndex(soup.positions[i]);
     DVec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
     for (const auto& t : soup.triangles)
         for (uint32_t i : t) {
-            lo = glm::min(lo, soup.positions[i]);
-            hi = glm::max(hi, soup.positions[i]);
+            lo = glm::min(lo, index[i]);
+            hi = glm::max(hi, index[i]);
         }
+    Mesh repaired; // the soup in world space, for the column crossings below
+    repaired.positions = soup.positions;
     // The crossings of the repaired soup (their jumps follow its winding),
     // coloured by the triangles' materials.
     repaired.triangles = soup.triangles;
@@ -92,10 +66,10 @@ std::vector<VoxelRecord> voxelizeSolidByWinding(const Mesh& mesh, const GridPlac
     const CoordBBox& ext = placement.extent;
     const int64_t nx = ext.dim(0);
     std::vector<uint8_t> nearFeature(size_t(nx * ny), 0);
-    const std::vector<std::array<uint32_t, 2>> features = featureEdges(soup);
+    const std::vector<std::array<uint32_t, 2>>& features = soup.featureEdges;
     constexpr double kFeatureRadius = 2.0; // voxels, in the xy projection
     for (const auto& e : features) {
-        const DVec3 &a = soup.positions[e[0]], &b = soup.positions[e[1]];
+        const DVec3 &a = index[e[0]], &b = index[e[1]];
         const int64_t x0 = std::max<int64_t>(0, int64_t(std::floor(std::min(a.x, b.x) - kFeatureRadius)));
         const int64_t x1 = std::min<int64_t>(nx - 1, int64_t(std::floor(std::max(a.x, b.x) + kFeatureRadius)));
         const int64_t y0 = std::max<int64_t>(0, int64_t(std::floor(std::min(a.y, b.y) - kFeatureRadius)));
@@ -111,7 +85,8 @@ std::vector<VoxelRecord> voxelizeSolidByWinding(const Mesh& mesh, const GridPlac
             }
     }
     auto predictable = [&](int32_t x, int32_t y) { return nearFeature[size_t(int64_t(x) * ny + y)] == 0; };
-    WindingFillResult fill = fillByWinding(tree, placement.extent, lo, hi, boundaries, predictable, arena);
+    WindingFillResult fill =
+        fillByWinding(tree, placement.xform, placement.extent, lo, hi, boundaries, predictable, arena);
     fill.counters.reportTo(report);
     report.featureEdges = features.size();
     if (stats) {

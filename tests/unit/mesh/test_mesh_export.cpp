@@ -71,14 +71,14 @@ TEST(MeshExport, BlockyMeshVoxelizesBackToTheSameVoxels)
     GridPlacement placement;
     placement.xform = v.transform();
     placement.extent = v.extent();
-    const std::vector<VoxelRecord> back = voxelizeSolid(m, placement);
+    const VoxelRecords back = voxelizeSolid(m, placement);
     std::set<Coord> again;
     for (const auto& r : back) again.insert(r.coord);
     EXPECT_EQ(again, voxelSet(v));
     // A mesh built in code has no per-triangle materials (the field may be
     // empty): the surface voxelizer colours it from its vertex colours.
     ASSERT_TRUE(m.triangleMaterial.empty());
-    const std::vector<VoxelRecord> surface = voxelizeSurface(m, placement);
+    const VoxelRecords surface = voxelizeSurface(m, placement);
     ASSERT_FALSE(surface.empty());
     EXPECT_EQ(surface.front().value, Rgba8(230, 140, 60, 255));
 }

@@ -158,7 +158,7 @@ TEST(Orientation, RepairFacesEveryPatchOut)
 
 namespace {
 
-std::set<std::tuple<int, int, int>> coords(const std::vector<VoxelRecord>& v)
+std::set<std::tuple<int, int, int>> coords(const VoxelRecords& v)
 {
     std::set<std::tuple<int, int, int>> s;
     for (const auto& r : v) s.insert({r.coord.x, r.coord.y, r.coord.z});
@@ -166,7 +166,7 @@ std::set<std::tuple<int, int, int>> coords(const std::vector<VoxelRecord>& v)
 }
 
 /// Voxels in exactly one of the two sets.
-std::vector<std::tuple<int, int, int>> difference(const std::vector<VoxelRecord>& a, const std::vector<VoxelRecord>& b)
+std::vector<std::tuple<int, int, int>> difference(const VoxelRecords& a, const VoxelRecords& b)
 {
     const auto sa = coords(a), sb = coords(b);
     std::vector<std::tuple<int, int, int>> out;
@@ -335,7 +335,7 @@ TEST(WindingSolid, OpenBunnyHasNoHollowInterior)
     EXPECT_EQ(report.method, SolidMethod::Winding);
     const int nx = g.extent.dim(0), ny = g.extent.dim(1), nz = g.extent.dim(2);
     auto idx = [&](int x, int y, int z) { return (size_t(x) * ny + y) * nz + z; };
-    auto dense = [&](const std::vector<VoxelRecord>& v) {
+    auto dense = [&](const VoxelRecords& v) {
         std::vector<char> d(size_t(nx) * ny * nz, 0);
         for (const auto& r : v) d[idx(r.coord.x, r.coord.y, r.coord.z)] = 1;
         return d;

@@ -170,8 +170,7 @@ TEST(StoredNormals, MeshSphereNormalsFollowTheTriangles)
     const Mesh sphere = test::uvSphere(DVec3(0.0), 0.7, 64, 128);
     const GridPlacement grid = placeGrid(sphere, 96);
     std::vector<NormalRecord> normals;
-    const std::vector<VoxelRecord> voxels =
-        voxelizeSurface(sphere, grid, nullptr, 2, SurfaceMode::Conservative, &normals);
+    const VoxelRecords voxels = voxelizeSurface(sphere, grid, nullptr, 2, SurfaceMode::Conservative, &normals);
     ASSERT_EQ(normals.size(), voxels.size()) << "every surface voxel of a closed sphere gets a normal";
     double worst = 0.0;
     for (const NormalRecord& n : normals)

@@ -194,7 +194,7 @@ TEST(SkipGrid, BunnyRendersTheSameOnEveryView)
     if (path.empty()) GTEST_SKIP() << "../shared/data/meshes/stanford/bunny/bun_zipper.ply is not present";
     const Mesh mesh = loadMesh(path);
     const GridPlacement grid = placeGrid(mesh, 256);
-    const std::vector<VoxelRecord> voxels = voxelizeSurface(mesh, grid, nullptr, 2);
+    const VoxelRecords voxels = voxelizeSurface(mesh, grid, nullptr, 2);
     for (const std::string backend : {"octree", "vdb"}) {
         auto v = BackendRegistry::global().require(backend).create(grid.extent, grid.xform);
         v->insertBatch(voxels.data(), voxels.size());

@@ -22,9 +22,11 @@
 #pragma once
 
 #include "vdbvox/mesh/mesh.h"
+#include "vdbvox/mesh/winding_number.h"
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,6 +48,15 @@ struct OrientedSoup {
     std::vector<DVec3> positions;
     std::vector<std::array<uint32_t, 3>> triangles;
     std::vector<uint32_t> source; ///< per triangle: its index in the mesh it came from
+    /// Edges not used exactly once in each direction by `triangles`:
+    /// boundaries, non-manifold edges and windings the repair could not
+    /// reconcile (vertex pairs, lower index first, in ascending order).
+    std::vector<std::array<uint32_t, 2>> featureEdges;
+    /// The winding-number hierarchy over `triangles` as returned, in the
+    /// mesh's coordinates.  Step 2 needs one for its rays; when neither step
+    /// changed a triangle it is this soup's, and otherwise it is rebuilt, so
+    /// the solid never builds a second one.
+    std::optional<WindingNumber> hierarchy;
 };
 
 /// The mesh's triangles welded by exact position, without degenerate and

@@ -18,16 +18,15 @@ namespace vdbvox {
 
 /// Every voxel holding at least one point, coloured with the mean colour of
 /// its points (kDefaultMeshColour without vertex colours); sorted by Coord.
-std::vector<VoxelRecord> voxelizePoints(const Mesh& cloud, const GridPlacement& placement,
-                                        VoxelizeStats* stats = nullptr, int threads = 0);
+VoxelRecords voxelizePoints(const Mesh& cloud, const GridPlacement& placement, VoxelizeStats* stats = nullptr,
+                            int threads = 0);
 
 /// The occupied voxels and every voxel whose centre has winding number >= 0.5
 /// (the stretches between occupied voxels decided as in solid_voxelizer.h's
 /// careful way).  Throws for clouds without normals, with a zero normal, or
 /// with fewer than 4 points.
-std::vector<VoxelRecord> voxelizePointsSolid(const Mesh& cloud, const GridPlacement& placement,
-                                             VoxelizeStats* stats = nullptr, int threads = 0,
-                                             SolidReport* report = nullptr);
+VoxelRecords voxelizePointsSolid(const Mesh& cloud, const GridPlacement& placement, VoxelizeStats* stats = nullptr,
+                                 int threads = 0, SolidReport* report = nullptr);
 
 /// Surface area per point: pi r_k^2 / k with r_k the distance to the k-th
 /// nearest other point.

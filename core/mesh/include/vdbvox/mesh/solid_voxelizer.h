@@ -69,8 +69,7 @@ constexpr double kWindingCloseBand = 0.05;
 ///
 /// The voxel colour is the colour of the surface crossing below it (above
 /// it when none is below).
-std::vector<VoxelRecord> voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats = nullptr,
-                                       int threads = 0, SolidMethod method = SolidMethod::Exact,
-                                       SolidReport* report = nullptr);
+VoxelRecords voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats = nullptr,
+                           int threads = 0, SolidMethod method = SolidMethod::Exact, SolidReport* report = nullptr);
 
 } // namespace vdbvox

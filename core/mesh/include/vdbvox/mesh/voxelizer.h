@@ -64,9 +64,8 @@ enum class SurfaceMode {
 /// `normals` (optional): each voxel's normal, the area-weighted mean of the
 /// normals of every triangle that set it (the triangles' own winding; where
 /// they cancel out, the voxel gets none), in the order of the records.
-std::vector<VoxelRecord> voxelizeSurface(const Mesh& mesh, const GridPlacement& placement,
-                                         VoxelizeStats* stats = nullptr, int threads = 0,
-                                         SurfaceMode mode = SurfaceMode::Conservative,
-                                         std::vector<NormalRecord>* normals = nullptr);
+VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats = nullptr,
+                             int threads = 0, SurfaceMode mode = SurfaceMode::Conservative,
+                             std::vector<NormalRecord>* normals = nullptr);
 
 } // namespace vdbvox

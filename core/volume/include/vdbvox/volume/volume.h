@@ -16,6 +16,7 @@
 #include "vdbvox/base/coord.h"
 #include "vdbvox/base/statistics.h"
 #include "vdbvox/base/transform.h"
+#include "vdbvox/base/uninitialized_allocator.h"
 #include "vdbvox/views/volume_view.h"
 #include "vdbvox/base/voxel.h"
 
@@ -35,6 +36,11 @@ struct VoxelRecord {
     Coord coord;
     Rgba8 value;
 };
+
+/// Records as the voxelizers return them: sized without a serial zero fill,
+/// so the parallel pass that writes them touches their pages first
+/// (base/uninitialized_allocator.h).
+using VoxelRecords = UninitializedVector<VoxelRecord>;
 
 class Volume {
 public:
