@@ -3,6 +3,7 @@
 #include "vdbvox/mesh/orientation.h"
 
 #include "vdbvox/base/error.h"
+#include "vdbvox/base/radix_sort.h"
 #include "vdbvox/mesh/closed_mesh.h"
 #include "vdbvox/mesh/winding_number.h"
 
@@ -89,9 +90,9 @@ OrientedSoup orientOutward(const Mesh& mesh, OrientationRepair* report, int thre
             const uint32_t a = soup.triangles[t][size_t(e)], b = soup.triangles[t][size_t((e + 1) % 3)];
             uses.push_back({(uint64_t(std::min(a, b)) << 32) | std::max(a, b), uint32_t(t), a < b});
         }
-    tbb::parallel_sort(uses.begin(), uses.end(), [](const EdgeUse& p, const EdgeUse& q) {
-        return p.key != q.key ? p.key < q.key : p.triangle < q.triangle;
-    });
+    // By edge, then triangle: the uses were appended in triangle order and
+    // the radix sort is stable.
+    stableRadixSort(uses, [](const EdgeUse& u) { return u.key; });
     // Neighbours across manifold edges, with whether the two must differ in
     // flip state (they run along the edge in the same direction).
     std::vector<uint32_t> degree(nTri + 1, 0);

@@ -5,6 +5,7 @@
 #include "vdbvox/base/error.h"
 #include "vdbvox/base/uninitialized_allocator.h"
 
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
@@ -52,8 +53,8 @@ double triangleWinding(const DVec3& a, const DVec3& b, const DVec3& c)
 struct WindingNumber::Impl {
     bool points = false;
     /// Triangles: 3 corners per element; points: the position.  In leaf order.
-    std::vector<DVec3> corners;
-    std::vector<DVec3> areaNormals; ///< per element: area * unit normal
+    UninitializedVector<DVec3> corners;
+    UninitializedVector<DVec3> areaNormals; ///< per element: area * unit normal
     /// Sized without a serial zero fill (tens of MB for big meshes): the
     /// parallel build writes each slot it uses, computeMoments the rest of it.
     UninitializedVector<Node> nodes;
@@ -69,24 +70,26 @@ struct WindingNumber::Impl {
     {
         const size_t n = areaNormals.size();
         VDBVOX_CHECK(n < size_t(1) << 31, "too many elements for a winding-number hierarchy: ", n);
-        std::vector<uint32_t> order(n);
-        std::iota(order.begin(), order.end(), 0u);
-        std::vector<DVec3> centroids(n);
-        for (size_t e = 0; e < n; ++e) centroids[e] = centroid(e);
+        // Each element with its centroid beside it: the splits compare
+        // centroids, and reading them through an index costs a cache miss
+        // per comparison.
+        UninitializedVector<Element> order(n);
+        tbb::parallel_for(size_t(0), n, [&](size_t e) { order[e] = {centroid(e), uint32_t(e)}; });
         // The shape of a median-split tree depends only on the element
         // counts, so every subtree's node slots are known in advance and the
         // two halves build in parallel.  (A node whose centroids all
         // coincide stops early as a leaf; the slots its subtree would have
         // taken stay unused and unreached.)
         nodes.resize(n > 0 ? subtreeSize(n) : 0);
-        if (n > 0) buildNode(order, centroids, 0, uint32_t(n), 0);
+        if (n > 0) buildNode(order, 0, uint32_t(n), 0);
         // Elements into leaf order, so leaves read contiguous memory.
         const size_t per = points ? 1 : 3;
-        std::vector<DVec3> c2(corners.size()), an2(n);
-        for (size_t i = 0; i < n; ++i) {
-            for (size_t k = 0; k < per; ++k) c2[per * i + k] = corners[per * order[i] + k];
-            an2[i] = areaNormals[order[i]];
-        }
+        UninitializedVector<DVec3> c2(corners.size()), an2(n);
+        tbb::parallel_for(size_t(0), n, [&](size_t i) {
+            const size_t from = order[i].index;
+            for (size_t k = 0; k < per; ++k) c2[per * i + k] = corners[per * from + k];
+            an2[i] = areaNormals[from];
+        });
         corners.swap(c2);
         areaNormals.swap(an2);
         if (!nodes.empty()) computeMoments(0);
@@ -94,13 +97,17 @@ struct WindingNumber::Impl {
 
     static size_t subtreeSize(size_t n) { return n <= kLeafSize ? 1 : 1 + subtreeSize(n / 2) + subtreeSize(n - n / 2); }
 
-    void buildNode(std::vector<uint32_t>& order, const std::vector<DVec3>& centroids, uint32_t first, uint32_t end,
-                   uint32_t index)
+    struct Element {
+        DVec3 centroid;
+        uint32_t index; ///< into corners / areaNormals as given
+    };
+
+    void buildNode(UninitializedVector<Element>& order, uint32_t first, uint32_t end, uint32_t index)
     {
         DVec3 clo(std::numeric_limits<double>::infinity()), chi(-std::numeric_limits<double>::infinity());
         for (uint32_t i = first; i < end; ++i) {
-            clo = glm::min(clo, centroids[order[i]]);
-            chi = glm::max(chi, centroids[order[i]]);
+            clo = glm::min(clo, order[i].centroid);
+            chi = glm::max(chi, order[i].centroid);
         }
         const DVec3 span = chi - clo;
         if (end - first <= kLeafSize || std::max({span.x, span.y, span.z}) == 0.0) {
@@ -112,13 +119,13 @@ struct WindingNumber::Impl {
         const int axis = span.x >= span.y && span.x >= span.z ? 0 : (span.y >= span.z ? 1 : 2);
         const uint32_t mid = first + (end - first) / 2;
         std::nth_element(order.begin() + first, order.begin() + mid, order.begin() + end,
-                         [&](uint32_t a, uint32_t b) { return centroids[a][axis] < centroids[b][axis]; });
+                         [axis](const Element& a, const Element& b) { return a.centroid[axis] < b.centroid[axis]; });
         const uint32_t right = index + 1 + uint32_t(subtreeSize(mid - first));
         nodes[index].first = 0;
         nodes[index].count = 0; // internal
         nodes[index].right = right;
-        auto left = [&] { buildNode(order, centroids, first, mid, index + 1); };
-        auto rightHalf = [&] { buildNode(order, centroids, mid, end, right); };
+        auto left = [&] { buildNode(order, first, mid, index + 1); };
+        auto rightHalf = [&] { buildNode(order, mid, end, right); };
         if (end - first > 1u << 14) tbb::parallel_invoke(left, rightHalf);
         else {
             left();
@@ -265,7 +272,7 @@ WindingNumber WindingNumber::fromPoints(const std::vector<DVec3>& positions, con
                  "a point cloud's winding number needs one normal and one area per point");
     auto impl = std::make_unique<Impl>();
     impl->points = true;
-    impl->corners = positions;
+    impl->corners.assign(positions.begin(), positions.end());
     impl->areaNormals.resize(positions.size());
     for (size_t i = 0; i < positions.size(); ++i) impl->areaNormals[i] = areas[i] * normals[i];
     impl->build();
