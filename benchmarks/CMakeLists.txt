@@ -72,6 +72,9 @@ vdbvox_register_benchmark(bench_vdb_tool
 # Solids by winding number (issue 19), against libigl's fast winding number (PyPI, build/venv-bench).
 vdbvox_register_benchmark(bench_winding
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_winding.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})
+# Big scenes (issue 23): conversion peak RSS against the file, mapped and read loads.
+vdbvox_register_benchmark(bench_big
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_big.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})
 # The per-pixel cost image (Fig. 26) and steps per ray, for the report.
 vdbvox_register_benchmark(bench_cost_image
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_cost_image.sh $<TARGET_FILE:vdbvox> ${VDBVOX_SHARED_DATA_DIR})

@@ -299,6 +299,19 @@ class Report:
         prow = pt.rows[0] if pt and pt.rows else None
         self.target("19 solids", "open bunny solid >= 10x faster than libigl fast_winding_number (512^3)",
                     prow and prow["speedup"], 10, better="higher", unit="x")
+        big = self.r.get("bench_big")
+        bt = big.table("big") if big and big.settings.get("biggest") == 4096 else None
+        b4 = bt.one(resolution=4096) if bt else None
+        self.target("23 big scenes", "load of the 4096^3 bunny .mxo <= 0.2 s (memory-mapped, page cache warm)",
+                    b4 and b4["load_mapped_ms"] is not None and b4["load_mapped_ms"] / 1000.0, 0.2, unit=" s",
+                    measured=b4 and b4["load_mapped_ms"] is not None and
+                    f"{b4['load_mapped_ms'] / 1000.0:.3f} s (read into memory: {b4['load_read_ms'] / 1000.0:.3f} s)")
+        self.target("23 big scenes", "conversion peak RSS <= 2x the .mxo + 256 MB (bunny 4096^3, 2 threads)",
+                    b4 and b4["peak_rss_bytes"] is not None and
+                    b4["peak_rss_bytes"] / (2 * b4["mxo_bytes"] + 256 * 2**20), 1, unit="x of the bound",
+                    measured=b4 and b4["peak_rss_bytes"] is not None and
+                    f"{b4['peak_rss_bytes'] / 2**20:,.0f} MiB for a {b4['mxo_bytes'] / 2**20:,.0f} MiB file "
+                    f"({b4['peak_rss_bytes'] / b4['mxo_bytes']:.1f}x)")
         py = self.r.get("bench_python")
         pyt = py.table("overhead") if py and py.settings.get("resolution") == 512 else None
         worst = max(pyt.rows, key=lambda r: r["overhead"]) if pyt and pyt.rows else None
@@ -712,13 +725,52 @@ class Report:
             why = "; ".join(x["why"] for x in rec.skipped) or "no record"
             self.w(f"Peer: libigl not measured — {why}.")
         self.w()
-        self.w("What limits it: the queries, not their number — about 0.01 per solid voxel (columns are "
-               "predicted from their crossings' jumps; only lattice checks, columns near the 223 boundary edges "
-               "and bisections next to hole films query), but a query next to the surface opens ~100 nodes and "
-               "sums exact solid angles (atan2) of the nearest triangles: 3-25 us each in double precision on "
-               "this CPU. A float, SIMD-friendly node layout and a coarser check lattice are the next steps. "
-               "The closed armadillo's extra cost over parity is the orientation repair, the two hierarchy "
-               "builds (rays, then winding) and the lattice checks.")
+        self.w("What limits it: about 0.01 queries per solid voxel (columns are predicted from their crossings' "
+               "jumps; only lattice checks, columns near the 223 boundary edges and bisections next to hole films "
+               "query), a query next to the surface opening ~100 nodes and summing exact solid angles (atan2) of "
+               "the nearest triangles (3-25 us each in double precision on this CPU), and writing the solid's "
+               "records (26.5 M for the bunny, 424 MB: the fill records runs per row and expands them once, in "
+               "parallel, into memory no thread has zero-filled first). The closed armadillo's extra cost over "
+               "parity is the orientation repair (welding, duplicate faces, edge sort, one hierarchy build that "
+               "serves both the facing rays and the winding number) and the lattice checks. A float, "
+               "SIMD-friendly node layout is the next step; streaming the runs into the backend instead of "
+               "records (issue 23) would remove the records altogether.")
+        self.w()
+
+    def big(self):
+        rec = self.r.get("bench_big")
+        self.w("## Big scenes (issue 23, E2 extended)")
+        self.w()
+        if not rec or not rec.table("big"):
+            self.w(self.absent(rec, "bench_big"))
+            return
+        self.w("`vdbvox convert bun_zipper.ply out.mxo --res N --threads 2`: wall time and the process's peak RSS "
+               "(the kernel's ru_maxrss), then `vdbvox info out.mxo` load_ms, median of 3 with the page cache warm "
+               "(the file was just written), memory-mapped (the default) and read into memory (`VDBVOX_MMAP=0`). "
+               "Bound: 2x the .mxo + 256 MB, the target for peak RSS.")
+        self.w()
+        rows = []
+        for r in rec.table("big").rows:
+            if r["refused"]:
+                rows.append([f"{r['resolution']}^3", "refused", "", "", "", "", "", ""])
+                continue
+            bound = 2 * r["mxo_bytes"] + 256 * 2**20
+            rows.append([f"{r['resolution']}^3", num(r["convert_s"]), num(r["voxels"]),
+                         f"{r['mxo_bytes'] / 2**20:,.1f}", f"{r['peak_rss_bytes'] / 2**20:,.0f}",
+                         f"{r['peak_rss_bytes'] / bound:.2f}", num(r["load_mapped_ms"]), num(r["load_read_ms"])])
+        self.w(md(["resolution", "convert s", "voxels", ".mxo MiB", "peak RSS MiB", "RSS / bound", "load mapped ms",
+                   "load read ms"], rows))
+        self.w()
+        for r in rec.table("big").rows:
+            if r["refused"]:
+                self.w(f"- {r['resolution']}^3: {r['refused']}")
+        self.w()
+        self.w("What limits it: the conversion stages every (voxel, triangle) hit of the whole model and then "
+               "the octree's edit list before building, so its peak is several times the result; streaming "
+               "chunks into the backend is the open part of issue 23. Loading maps the file and validates it in "
+               "place: the payload checksum (one pass over the bytes) and the structure, linear in the nodes; "
+               "the bounds are recomputed by a descent along the box's faces instead of a walk over every cell "
+               "(that walk was 1.2 of the 1.55 s the 4096^3 load took before).")
         self.w()
 
     def python(self):
@@ -962,6 +1014,7 @@ class Report:
         self.e6()
         self.peers()
         self.winding()
+        self.big()
         self.python()
         self.batch()
         self.look()

@@ -112,16 +112,27 @@ private:
 /// aggregated colour instead of being descended (level of detail).
 void forEachCell(const OctreeView& view, const std::function<void(const Cell&)>& fn, int minLevel = 0);
 
+/// A tree's words wherever they live: a buffer the volume owns, or the
+/// payload of a mapped .mxo file (8-byte aligned: the header is 104 bytes).
+struct OctreeWords {
+    const uint64_t* data = nullptr;
+    size_t size = 0; ///< in words
+    OctreeWords() = default;
+    OctreeWords(const uint64_t* d, size_t n) : data(d), size(n) {}
+    OctreeWords(const std::vector<uint64_t>& v) : data(v.data()), size(v.size()) {} // NOLINT: implicit on purpose
+    size_t bytes() const { return size * sizeof(uint64_t); }
+};
+
 /// The header at the start of a buffer.
-inline const OctreeHeader& headerOf(const std::vector<uint64_t>& buffer)
+inline const OctreeHeader& headerOf(OctreeWords buffer)
 {
-    return *reinterpret_cast<const OctreeHeader*>(buffer.data());
+    return *reinterpret_cast<const OctreeHeader*>(buffer.data);
 }
 
 /// A view over a buffer held in host memory.
-inline OctreeView viewOf(const std::vector<uint64_t>& buffer, int lodLevel = 0)
+inline OctreeView viewOf(OctreeWords buffer, int lodLevel = 0)
 {
-    return OctreeView::over(reinterpret_cast<const uint8_t*>(buffer.data()), headerOf(buffer), lodLevel);
+    return OctreeView::over(reinterpret_cast<const uint8_t*>(buffer.data), headerOf(buffer), lodLevel);
 }
 
 /// An empty tree's buffer.

@@ -55,6 +55,35 @@ std::string at(size_t offset, const std::string& what)
     return detail::concat("byte ", offset, ": ", what);
 }
 
+/// Grows [lo, hi] (relative to the cube's corner) to the voxels of node
+/// `node` at `level`, whose cube starts at `corner`.  A node whose whole
+/// cube already lies inside [lo, hi] cannot move any face, so it is skipped:
+/// the search visits the nodes along the box's six faces, not every cell
+/// (a 4096^3 surface has 57 M cells; its faces meet a few thousand nodes).
+/// The structure must be valid (every node has a child).
+void growBounds(const OctreeView& v, int level, uint32_t node, const int64_t corner[3], int64_t lo[3], int64_t hi[3])
+{
+    const int64_t size = int64_t(1) << level;
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) inside = inside && corner[a] >= lo[a] && corner[a] + size - 1 <= hi[a];
+    if (inside) return;
+    const int64_t half = size / 2;
+    for (int c = 0; c < 8; ++c) {
+        const OctreeView::ChildRef ch = v.child(level, node, c);
+        if (ch.kind == OctreeView::Child::Empty) continue;
+        const int64_t at[3] = {corner[0] + (c & 1) * half, corner[1] + ((c >> 1) & 1) * half,
+                               corner[2] + ((c >> 2) & 1) * half};
+        if (ch.kind == OctreeView::Child::Node) {
+            growBounds(v, level - 1, ch.index, at, lo, hi);
+            continue;
+        }
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], at[a]);
+            hi[a] = std::max(hi[a], at[a] + half - 1);
+        }
+    }
+}
+
 } // namespace
 
 std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
@@ -194,20 +223,13 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
         return at(fileOffset + offsetof(OctreeHeader, activeVoxels),
                   detail::concat("header says ", h.activeVoxels, " voxels, the tree holds ", voxels));
 
-    // Bounds: recompute from the cells (the structure is now known to be sound).
+    // Bounds: recompute from the tree (the structure is now known to be sound).
     const OctreeView v = OctreeView::over(data, h);
     int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
-    forEachCell(v, [&](const Cell& c) {
-        uint32_t x, y, z;
-        mortonDecode(c.key, x, y, z);
-        const int64_t p[3] = {x, y, z}, s = int64_t(1) << c.level;
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], p[a] + h.origin[a]);
-            hi[a] = std::max(hi[a], p[a] + s - 1 + h.origin[a]);
-        }
-    });
+    const int64_t root[3] = {0, 0, 0};
+    growBounds(v, depth, 0, root, lo, hi);
     for (int a = 0; a < 3; ++a)
-        if (lo[a] != h.boundsMin[a] || hi[a] != h.boundsMax[a])
+        if (lo[a] + h.origin[a] != h.boundsMin[a] || hi[a] + h.origin[a] != h.boundsMax[a])
             return at(fileOffset + offsetof(OctreeHeader, boundsMin), "bounds do not match the voxels");
     return {};
 }
@@ -220,8 +242,8 @@ int depthCovering(const CoordBBox& extent)
     return depth;
 }
 
-void writeFile(const std::string& path, const std::vector<uint64_t>& buffer, const Transform& xform,
-               const CoordBBox& extent, const NormalField* normals)
+void writeFile(const std::string& path, OctreeWords buffer, const Transform& xform, const CoordBBox& extent,
+               const NormalField* normals)
 {
     FileHeader fh{};
     std::memcpy(fh.start.magic, kMagic, sizeof kMagic);
@@ -236,12 +258,12 @@ void writeFile(const std::string& path, const std::vector<uint64_t>& buffer, con
         fh.extentMin[a] = extent.min[a];
         fh.extentMax[a] = extent.max[a];
     }
-    fh.end.payloadBytes = buffer.size() * sizeof(uint64_t);
-    fh.end.payloadChecksum = checksum64(buffer.data(), size_t(fh.end.payloadBytes));
+    fh.end.payloadBytes = buffer.bytes();
+    fh.end.payloadChecksum = checksum64(buffer.data, size_t(fh.end.payloadBytes));
     fh.end.headerChecksum = checksum64(&fh, offsetof(FileHeader, end) + offsetof(FileHeaderEnd, headerChecksum));
     AtomicFileWriter out(path);
     out.writePod(fh);
-    out.write(buffer.data(), size_t(fh.end.payloadBytes));
+    out.write(buffer.data, size_t(fh.end.payloadBytes));
     if (normals) {
         std::vector<uint8_t> section;
         appendNormalSection(section, *normals);
@@ -257,10 +279,11 @@ bool hasMagic(const std::string& path)
     return in.read(magic, sizeof magic) && std::memcmp(magic, kMagic, sizeof kMagic) == 0;
 }
 
-std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordBBox& extent,
-                               std::shared_ptr<const NormalField>* normals)
+LoadedTree readFile(std::shared_ptr<const MappedFile> file, Transform& xform, CoordBBox& extent,
+                    std::shared_ptr<const NormalField>* normals)
 {
-    BinaryReader in(path);
+    const std::string path = file->path();
+    BinaryReader in(std::move(file));
     const FileHeaderStart fs = in.readPod<FileHeaderStart>("the .mxo header");
     if (std::memcmp(fs.magic, kMagic, sizeof kMagic) != 0)
         in.fail(0, "not a vdbvox octree file (.mxo): wrong magic number");
@@ -300,13 +323,13 @@ std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordB
         in.fail(headerBytes, "octree data checksum mismatch: the file is corrupted");
     if (fe.payloadBytes == 0) in.fail(headerBytes, "the file holds no octree data after its header");
     if (fe.payloadBytes % 8 != 0) in.fail(headerBytes, "octree payload size is not a multiple of 8");
-    std::vector<uint64_t> buffer(size_t(fe.payloadBytes / 8));
-    std::memcpy(buffer.data(), payload, size_t(fe.payloadBytes));
-    const std::string problem =
-        validateBuffer(reinterpret_cast<const uint8_t*>(buffer.data()), size_t(fe.payloadBytes), headerBytes);
+    // Validated in place: the payload starts at byte 80 or 104 of a mapping
+    // (page-aligned) or of a heap copy, so its words are 8-byte aligned.
+    static_assert(kFileHeaderBytes % 8 == 0 && kFileHeaderBytesV1 % 8 == 0);
+    const std::string problem = validateBuffer(payload, size_t(fe.payloadBytes), headerBytes);
     if (!problem.empty()) throw Error(path + ": " + problem);
     OctreeHeader h;
-    std::memcpy(&h, buffer.data(), sizeof h);
+    std::memcpy(&h, payload, sizeof h);
     const int32_t edge = int32_t(1) << h.depth;
     const CoordBBox cube(Coord(h.origin[0], h.origin[1], h.origin[2]),
                          Coord(h.origin[0] + edge - 1, h.origin[1] + edge - 1, h.origin[2] + edge - 1));
@@ -336,7 +359,7 @@ std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordB
         std::shared_ptr<const NormalField> field = readNormalSection(in);
         if (normals) *normals = std::move(field);
     }
-    return buffer;
+    return {in.file(), OctreeWords(reinterpret_cast<const uint64_t*>(payload), size_t(fe.payloadBytes / 8))};
 }
 
 } // namespace vdbvox::octree

@@ -4,7 +4,10 @@
 // Runs on: host.  Byte layout: docs/FORMATS.md, section ".mxo".
 #pragma once
 
+#include "octree_builder.h"
+
 #include "vdbvox/base/coord.h"
+#include "vdbvox/base/mapped_file.h"
 #include "vdbvox/base/transform.h"
 
 #include <cstdint>
@@ -28,13 +31,19 @@ constexpr size_t kFileHeaderBytes = 104;
 constexpr size_t kFileHeaderBytesV1 = 80;
 
 /// Writes the buffer atomically (temp file + rename).
-void writeFile(const std::string& path, const std::vector<uint64_t>& buffer, const Transform& xform,
-               const CoordBBox& extent, const NormalField* normals = nullptr);
-/// Reads and fully validates a file; throws vdbvox::Error naming the byte.
-/// `extent`: the file's (version 1: the octree's cube).
+void writeFile(const std::string& path, OctreeWords buffer, const Transform& xform, const CoordBBox& extent,
+               const NormalField* normals = nullptr);
+
+/// A validated tree inside an opened file: `words` points into `file`.
+struct LoadedTree {
+    std::shared_ptr<const MappedFile> file;
+    OctreeWords words;
+};
+/// Validates an opened file (mapped or read) in place; throws vdbvox::Error
+/// naming the byte.  `extent`: the file's (version 1: the octree's cube).
 /// `normals`: the file's stored normals (null when it has none).
-std::vector<uint64_t> readFile(const std::string& path, Transform& xform, CoordBBox& extent,
-                               std::shared_ptr<const NormalField>* normals = nullptr);
+LoadedTree readFile(std::shared_ptr<const MappedFile> file, Transform& xform, CoordBBox& extent,
+                    std::shared_ptr<const NormalField>* normals = nullptr);
 /// The smallest depth whose cube of 2^depth voxels per axis covers `extent`
 /// (at least 1).
 int depthCovering(const CoordBBox& extent);

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <type_traits>
@@ -153,7 +154,7 @@ OctreeVolume::OctreeVolume(const CoordBBox& extent, const Transform& xform) : mO
                  ", beyond the layout's limit of ", kOctreeMaxDepth, " (", (1 << kOctreeMaxDepth), " voxels per axis)");
     mDepth = depth;
     setTransform(xform);
-    mBuffer = octree::emptyBuffer(mDepth, mOrigin);
+    adopt(octree::emptyBuffer(mDepth, mOrigin));
     mPending = std::make_unique<PendingEdits>(mDepth);
 }
 
@@ -239,7 +240,7 @@ void OctreeVolume::flushIfLarge() const
     // voxelization) to 16 Mi edits, 128-256 MiB, however large the result.
     constexpr size_t kMinEditsBeforeMerge = size_t(1) << 24;
     const size_t edits = std::visit([](const auto& v) { return v.size(); }, mPending->edits);
-    if (edits >= std::max(kMinEditsBeforeMerge, mBuffer.size())) flush();
+    if (edits >= std::max(kMinEditsBeforeMerge, words().size)) flush();
 }
 
 void OctreeVolume::flush() const
@@ -260,10 +261,10 @@ void OctreeVolume::flush() const
 
             // Bulk path: into an empty tree without erasures, one tight pass
             // per level (octree_builder.h) instead of the general merge.
-            if ((octree::headerOf(mBuffer).flags & kOctreeEmpty) && !mPending->anyErase) {
-                mBuffer = octree::buildFromSortedVoxels(
+            if ((treeHeader().flags & kOctreeEmpty) && !mPending->anyErase) {
+                adopt(octree::buildFromSortedVoxels(
                     mDepth, mOrigin, pending.size(), [&](size_t i) { return pending[i].key(); },
-                    [&](size_t i) { return pending[i].colour(); }, mPending->setMin, mPending->setMax);
+                    [&](size_t i) { return pending[i].colour(); }, mPending->setMin, mPending->setMax));
                 pending.clear();
                 pending.shrink_to_fit();
                 return;
@@ -275,7 +276,7 @@ void OctreeVolume::flush() const
             auto emitEditsBefore = [&](uint64_t key) {
                 for (; next != end && next->key() < key; ++next) b.add(next->key(), 0, next->colour());
             };
-            octree::forEachCell(octree::viewOf(mBuffer), [&](const Cell& cell) {
+            octree::forEachCell(treeView(), [&](const Cell& cell) {
                 emitEditsBefore(cell.key);
                 const uint64_t cellEnd = cell.key + cellSpan(int(cell.level));
                 auto last = std::lower_bound(next, end, cellEnd, [](const auto& e, uint64_t k) { return e.key() < k; });
@@ -283,7 +284,7 @@ void OctreeVolume::flush() const
                 next = last;
             });
             emitEditsBefore(~uint64_t(0));
-            mBuffer = b.finish();
+            adopt(b.finish());
             pending.clear();
             pending.shrink_to_fit();
         },
@@ -323,7 +324,7 @@ void OctreeVolume::insert(const Coord& c, int nodeDepth, Rgba8 value)
             else b.add(ck, lvl - 1, col);
         }
     };
-    octree::forEachCell(octree::viewOf(mBuffer), [&](const Cell& cell) {
+    octree::forEachCell(treeView(), [&](const Cell& cell) {
         const uint64_t cellEnd = cell.key + cellSpan(int(cell.level));
         if (cell.key >= regionKey && cellEnd <= regionKey + span) return; // replaced by the region
         if (int(cell.level) > level && regionKey >= cell.key && regionKey < cellEnd) {
@@ -334,7 +335,7 @@ void OctreeVolume::insert(const Coord& c, int nodeDepth, Rgba8 value)
         b.add(cell.key, int(cell.level), cell.colour);
     });
     emitRegion();
-    mBuffer = b.finish();
+    adopt(b.finish());
     growExtentToCells();
 }
 
@@ -342,7 +343,7 @@ void OctreeVolume::growExtentToCells()
 {
     // insert() and truncate() act on whole cells of the tree, which may reach
     // past the extent into the rest of the cube: then the extent is the cube.
-    const CoordBBox b = octree::viewOf(mBuffer).bounds();
+    const CoordBBox b = treeView().bounds();
     if (!b.empty() && !(mExtent.contains(b.min) && mExtent.contains(b.max))) {
         const int32_t edge = int32_t(1) << mDepth;
         mExtent = CoordBBox(mOrigin, Coord(mOrigin.x + edge - 1, mOrigin.y + edge - 1, mOrigin.z + edge - 1));
@@ -358,8 +359,8 @@ void OctreeVolume::truncate(int nodeDepth)
     if (minLevel == 0) return;
     octree::Builder b(mDepth, mOrigin);
     octree::forEachCell(
-        octree::viewOf(mBuffer), [&](const Cell& cell) { b.add(cell.key, int(cell.level), cell.colour); }, minLevel);
-    mBuffer = b.finish();
+        treeView(), [&](const Cell& cell) { b.add(cell.key, int(cell.level), cell.colour); }, minLevel);
+    adopt(b.finish());
     growExtentToCells();
 }
 
@@ -367,21 +368,21 @@ CoordBBox OctreeVolume::bounds() const
 {
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    return octree::viewOf(mBuffer).bounds();
+    return treeView().bounds();
 }
 
 uint64_t OctreeVolume::activeVoxelCount() const
 {
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    return octree::headerOf(mBuffer).activeVoxels;
+    return treeHeader().activeVoxels;
 }
 
 Rgba8 OctreeVolume::getVoxel(const Coord& c) const
 {
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    return octree::viewOf(mBuffer).value(c);
+    return treeView().value(c);
 }
 
 void OctreeVolume::forEachActive(const std::function<void(const Coord&, Rgba8)>& fn) const
@@ -390,7 +391,9 @@ void OctreeVolume::forEachActive(const std::function<void(const Coord&, Rgba8)>&
     {
         std::lock_guard<std::mutex> lock(mMutex);
         flush();
-        snapshot = mBuffer; // callbacks may call back into this volume
+        snapshot.assign(words().data, words().data + words().size); // callbacks may call back into this volume
+        const OctreeHeader h = treeHeader();
+        std::memcpy(snapshot.data(), &h, sizeof h); // the validated header, whatever the mapping reads now
     }
     octree::forEachCell(octree::viewOf(snapshot), [&](const Cell& cell) {
         const uint64_t n = cellSpan(int(cell.level));
@@ -408,21 +411,51 @@ size_t OctreeVolume::memoryBytes() const
     // must not force a merge (generation checks it after every slab).
     std::lock_guard<std::mutex> lock(mMutex);
     const size_t pending = std::visit([](const auto& v) { return v.capacity() * sizeof(*v.data()); }, mPending->edits);
-    return mBuffer.size() * sizeof(uint64_t) + pending;
+    return words().bytes() + pending; // a mapped tree counts too: it is the structure's size
 }
 
-const std::vector<uint64_t>& OctreeVolume::buffer() const
+std::vector<uint64_t> OctreeVolume::buffer() const
 {
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    return mBuffer;
+    const octree::OctreeWords w = words();
+    return std::vector<uint64_t>(w.data, w.data + w.size);
+}
+
+octree::OctreeWords OctreeVolume::words() const
+{
+    return mMapping ? octree::OctreeWords(mMappedWords, mMappedWordCount) : octree::OctreeWords(mBuffer);
+}
+
+const OctreeHeader& OctreeVolume::treeHeader() const
+{
+    return mMapping ? mMappedHeader : octree::headerOf(mBuffer);
+}
+
+OctreeView OctreeVolume::treeView(int lodLevel) const
+{
+    return OctreeView::over(reinterpret_cast<const uint8_t*>(words().data), treeHeader(), lodLevel);
+}
+
+void OctreeVolume::adopt(std::vector<uint64_t> buffer) const
+{
+    mBuffer = std::move(buffer);
+    mMapping.reset(); // the first edit of a mapped tree copies it: the file is never written
+    mMappedWords = nullptr;
+    mMappedWordCount = 0;
+}
+
+bool OctreeVolume::isMapped() const
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    return mMapping && mMapping->mapped();
 }
 
 std::vector<uint32_t> OctreeVolume::nodeCounts() const
 {
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    const OctreeHeader& h = octree::headerOf(mBuffer);
+    const OctreeHeader& h = treeHeader();
     std::vector<uint32_t> counts(size_t(mDepth) + 1, 0);
     if (!(h.flags & (kOctreeEmpty | kOctreeRootIsLeaf)))
         for (int L = 1; L <= mDepth; ++L) counts[size_t(L)] = h.levels[L].nodeCount;
@@ -441,7 +474,7 @@ OctreeView OctreeVolume::octreeView(int lodLevel) const
     VDBVOX_CHECK(lodLevel >= 0 && lodLevel <= mDepth, "level of detail ", lodLevel, " is outside 0..", mDepth);
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    return octree::viewOf(mBuffer, lodLevel);
+    return treeView(lodLevel);
 }
 
 VolumeView OctreeVolume::view() const
@@ -457,7 +490,12 @@ Statistics OctreeVolume::statistics() const
     s.add("cube", detail::concat(1 << mDepth, "^3"));
     uint64_t total = 0, leaves = 0;
     std::string perLevel;
-    const OctreeHeader& h = octree::headerOf(buffer());
+    OctreeHeader h;
+    {
+        std::lock_guard<std::mutex> lock(mMutex);
+        flush();
+        h = treeHeader(); // a copy: the tree may be replaced once the lock is gone
+    }
     for (int L = mDepth; L >= 1; --L) {
         total += counts[size_t(L)];
         if (!(h.flags & (kOctreeEmpty | kOctreeRootIsLeaf))) leaves += h.levels[L].leafCount;
@@ -468,6 +506,12 @@ Statistics OctreeVolume::statistics() const
     s.add("nodes_per_level_root_first", perLevel);
     if (mLastBuildMs > 0.0) s.add("build_ms", mLastBuildMs);
     return s;
+}
+
+uint64_t OctreeVolume::pagesLostToTruncation() const
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    return mMapping ? mMapping->pagesLostToTruncation() : 0;
 }
 
 uint64_t OctreeVolume::estimateBytes(const CoordBBox&, uint64_t expectedVoxels)
@@ -483,7 +527,7 @@ void OctreeVolume::save(const std::string& path) const
 {
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    octree::writeFile(path, mBuffer, transform(), mExtent, normals().get());
+    octree::writeFile(path, words(), transform(), mExtent, normals().get());
 }
 
 bool OctreeVolume::isOctreeFile(const std::string& path)
@@ -491,14 +535,22 @@ bool OctreeVolume::isOctreeFile(const std::string& path)
     return octree::hasMagic(path);
 }
 
-std::unique_ptr<OctreeVolume> OctreeVolume::load(const std::string& path)
+std::unique_ptr<OctreeVolume> OctreeVolume::load(const std::string& path, MappedFile::Mode mode)
 {
     Transform xform;
     CoordBBox extent;
     std::shared_ptr<const NormalField> normals;
-    std::vector<uint64_t> buffer = octree::readFile(path, xform, extent, &normals);
+    const octree::LoadedTree tree = octree::readFile(MappedFile::open(path, mode), xform, extent, &normals);
     auto vol = std::make_unique<OctreeVolume>(extent, xform);
-    vol->mBuffer = std::move(buffer);
+    // The volume reads the file's payload in place until its first edit.
+    vol->mBuffer = {};
+    vol->mMapping = tree.file;
+    vol->mMappedWords = tree.words.data;
+    vol->mMappedWordCount = tree.words.size;
+    // Views are built from this copy: a page of the file lost to truncation
+    // later reads as zeros, which the traversal takes for empty nodes, but a
+    // zero header would describe another tree.
+    vol->mMappedHeader = octree::headerOf(tree.words);
     vol->setNormals(std::move(normals));
     return vol;
 }

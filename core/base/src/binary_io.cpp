@@ -1,6 +1,7 @@
 // binary_io.cpp — checked reads, atomic writes, checksums (host).
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
+#include "vdbvox/base/mapped_file.h"
 
 #include <atomic>
 #include <cctype>
@@ -30,39 +31,30 @@ uint64_t checksum64(const void* data, size_t size, uint64_t seed)
     return h ^ (uint64_t(size) * 0x9e3779b97f4a7c15ull);
 }
 
-BinaryReader::BinaryReader(const std::string& path) : mPath(path)
-{
-    std::error_code ec;
-    if (!fs::exists(path, ec)) throw FileError(path + ": no such file", FileError::Kind::NotFound);
-    if (!fs::is_regular_file(path, ec)) throw FileError(path + ": not a regular file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw FileError(detail::concat(path, ": cannot open for reading (", std::strerror(errno), ")"));
-    const auto size = fs::file_size(path, ec);
-    VDBVOX_CHECK(!ec, path, ": cannot determine the file size (", ec.message(), ")");
-    mData.resize(size_t(size));
-    if (size > 0) in.read(reinterpret_cast<char*>(mData.data()), std::streamsize(size));
-    VDBVOX_CHECK(in.good() || in.eof(), path, ": read error");
-    VDBVOX_CHECK(size_t(in.gcount()) == mData.size() || size == 0, path, ": short read");
-}
+BinaryReader::BinaryReader(const std::string& path) : BinaryReader(MappedFile::open(path, MappedFile::Mode::Read)) {}
+
+BinaryReader::BinaryReader(std::shared_ptr<const MappedFile> file)
+    : mPath(file->path()), mFile(std::move(file)), mData(mFile->data()), mSize(mFile->size())
+{}
 
 void BinaryReader::read(void* out, size_t n, const char* what)
 {
     if (n > remaining()) {
         fail(mOffset, concatWhat(n, what));
     }
-    std::memcpy(out, mData.data() + mOffset, n);
+    std::memcpy(out, mData + mOffset, n);
     mOffset += n;
 }
 
 std::string BinaryReader::concatWhat(size_t n, const char* what) const
 {
     return detail::concat("file truncated: expected ", n, " bytes of ", what, " but only ", remaining(),
-                          " remain (file size ", mData.size(), ")");
+                          " remain (file size ", mSize, ")");
 }
 
 void BinaryReader::seek(size_t offset)
 {
-    if (offset > mData.size()) fail(mOffset, detail::concat("seek to byte ", offset, " past the end of the file"));
+    if (offset > mSize) fail(mOffset, detail::concat("seek to byte ", offset, " past the end of the file"));
     mOffset = offset;
 }
 

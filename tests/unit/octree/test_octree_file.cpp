@@ -19,6 +19,8 @@
 #include <random>
 #include <tuple>
 
+#include <unistd.h> // truncate
+
 #include <tbb/global_control.h>
 
 using namespace vdbvox;
@@ -208,4 +210,99 @@ TEST(OctreeFile, TheExtentRoundTripsAndVersion1FilesStillRead)
     EXPECT_EQ(old->extent(), cube(64));
     EXPECT_EQ(old->activeVoxelCount(), 1u);
     EXPECT_EQ(old->getVoxel(Coord(39, 11, 24)), Rgba8(9, 8, 7, 255));
+}
+
+namespace {
+
+/// A tree of scattered voxels whose .mxo spans many pages (a sphere's tree
+/// merges into a few kilobytes).
+std::unique_ptr<OctreeVolume> scatteredTree(int n, uint32_t seed)
+{
+    auto tree = std::make_unique<OctreeVolume>(cube(n), Transform(0.25, DVec3(0.0)));
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> at(0, n - 1);
+    std::uniform_int_distribution<int> colour(1, 255);
+    for (int i = 0; i < 60000; ++i)
+        tree->setVoxel(Coord(at(rng), at(rng), at(rng)), Rgba8(uint8_t(colour(rng)), 7, 9, 255));
+    return tree;
+}
+
+std::map<std::tuple<int, int, int>, uint32_t> voxelsOf(const Volume& v)
+{
+    std::map<std::tuple<int, int, int>, uint32_t> out;
+    v.forEachActive([&](const Coord& c, Rgba8 value) { out[{c.x, c.y, c.z}] = value.packed(); });
+    return out;
+}
+
+} // namespace
+
+TEST(OctreeFile, MappedAndReadLoadsAreTheSameVolume)
+{
+    test::TempDir dir;
+    const auto tree = scatteredTree(128, 5);
+    tree->save(dir.file("s.mxo"));
+    const auto mapped = OctreeVolume::load(dir.file("s.mxo"), MappedFile::Mode::Map);
+    const auto read = OctreeVolume::load(dir.file("s.mxo"), MappedFile::Mode::Read);
+    EXPECT_TRUE(mapped->isMapped()) << "a regular file on this platform maps";
+    EXPECT_FALSE(read->isMapped());
+    EXPECT_EQ(mapped->buffer(), tree->buffer());
+    EXPECT_EQ(read->buffer(), tree->buffer());
+    EXPECT_EQ(mapped->bounds(), tree->bounds());
+    EXPECT_EQ(mapped->activeVoxelCount(), tree->activeVoxelCount());
+    EXPECT_EQ(mapped->memoryBytes(), read->memoryBytes()) << "a mapped tree reports the structure's size";
+    EXPECT_EQ(voxelsOf(*mapped), voxelsOf(*read));
+    EXPECT_EQ(mapped->getVoxel(Coord(0, 0, 0)).packed(), tree->getVoxel(Coord(0, 0, 0)).packed());
+}
+
+TEST(OctreeFile, EditingAMappedTreeCopiesItAndLeavesTheFileAlone)
+{
+    test::TempDir dir;
+    const auto tree = scatteredTree(64, 6);
+    tree->save(dir.file("s.mxo"));
+    const std::vector<char> before = readAll(dir.file("s.mxo"));
+    const auto mapped = OctreeVolume::load(dir.file("s.mxo"));
+    ASSERT_TRUE(mapped->isMapped());
+    mapped->setVoxel(Coord(1, 2, 3), Rgba8(1, 2, 3, 255));
+    EXPECT_EQ(mapped->getVoxel(Coord(1, 2, 3)).packed(), Rgba8(1, 2, 3, 255).packed());
+    EXPECT_FALSE(mapped->isMapped()) << "the first edit moves the tree into owned memory";
+    EXPECT_EQ(readAll(dir.file("s.mxo")), before) << "a mapping is never written through";
+}
+
+TEST(OctreeFile, DamagedFilesAreRefusedWhenMapped)
+{
+    test::TempDir dir;
+    scatteredTree(64, 7)->save(dir.file("s.mxo"));
+    std::vector<char> bytes = readAll(dir.file("s.mxo"));
+    writeAll(dir.file("short.mxo"), std::vector<char>(bytes.begin(), bytes.begin() + std::ptrdiff_t(bytes.size() / 2)));
+    bytes[bytes.size() / 2] ^= 0x10;
+    writeAll(dir.file("flipped.mxo"), bytes);
+    for (const char* name : {"short.mxo", "flipped.mxo"}) {
+        try {
+            OctreeVolume::load(dir.file(name), MappedFile::Mode::Map);
+            ADD_FAILURE() << name << " loaded";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+        }
+    }
+}
+
+TEST(OctreeFile, AFileShrunkUnderItsMappingReadsAsZerosInsteadOfCrashing)
+{
+    // Another program truncates the file after it was validated: the pages
+    // past the new end would raise SIGBUS.  MappedFile's handler maps zero
+    // pages over them; the traversal takes zeros for empty nodes.
+    test::TempDir dir;
+    const auto tree = scatteredTree(128, 8);
+    tree->save(dir.file("s.mxo"));
+    const auto mapped = OctreeVolume::load(dir.file("s.mxo"));
+    ASSERT_TRUE(mapped->isMapped());
+    const uint64_t voxels = mapped->activeVoxelCount();
+    ASSERT_EQ(::truncate(dir.file("s.mxo").c_str(), 4096), 0);
+    uint64_t seen = 0;
+    mapped->forEachActive([&](const Coord&, Rgba8) { ++seen; });
+    EXPECT_LT(seen, voxels) << "most of the tree's pages are gone";
+    EXPECT_GT(mapped->pagesLostToTruncation(), 0u) << "the volume knows its file changed under it";
+    (void)mapped->getVoxel(Coord(100, 100, 100)); // still no crash
+    const std::vector<uint64_t> copy = mapped->buffer();
+    EXPECT_EQ(copy.size(), tree->buffer().size());
 }

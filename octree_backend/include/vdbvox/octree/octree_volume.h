@@ -11,8 +11,14 @@
 // O(tree + N log N) instead of N rebuilds.
 // Thread safety: as Volume; const methods may flush pending edits, guarded by
 // an internal mutex.
+//
+// Loading: load() maps the .mxo file (base/mapped_file.h) and, once the
+// header, checksum and structure are validated, reads the tree in place; the
+// first edit copies it into memory the volume owns, so a file is never
+// written through its mapping.
 #pragma once
 
+#include "vdbvox/base/mapped_file.h"
 #include "vdbvox/views/octree_view.h"
 #include "vdbvox/volume/volume.h"
 
@@ -22,6 +28,10 @@
 #include <vector>
 
 namespace vdbvox {
+
+namespace octree {
+struct OctreeWords;
+}
 
 class OctreeVolume final : public Volume {
 public:
@@ -64,10 +74,18 @@ public:
     uint64_t nodeCount() const;
     /// View rendering cells no finer than 2^lodLevel voxels (0 = full detail).
     OctreeView octreeView(int lodLevel = 0) const;
-    /// The raw buffer (the .mxo payload and the device image).
-    const std::vector<uint64_t>& buffer() const;
+    /// A copy of the raw buffer (the .mxo payload and the device image).
+    std::vector<uint64_t> buffer() const;
+    /// True while the tree is read in place from a memory-mapped file.
+    bool isMapped() const;
+    /// Pages of the mapped file that read as zeros because another program
+    /// truncated the file after it was validated (0 when not mapped): a
+    /// caller that sees a non-zero count must not trust what it read.
+    uint64_t pagesLostToTruncation() const;
 
-    static std::unique_ptr<OctreeVolume> load(const std::string& path);
+    /// Opens a .mxo file: mapped (the default; VDBVOX_MMAP=0 turns mapping
+    /// off) or read into memory.  Both validate every byte before use.
+    static std::unique_ptr<OctreeVolume> load(const std::string& path, MappedFile::Mode mode = MappedFile::Mode::Map);
     static bool isOctreeFile(const std::string& path);
     static uint64_t estimateBytes(const CoordBBox& extent, uint64_t expectedVoxels);
 
@@ -77,12 +95,23 @@ private:
     void flushIfLarge() const;
     void requireInside(const Coord& c) const;
     void growExtentToCells();
+    /// The tree's words: the mapping's payload until the first edit, then mBuffer.
+    octree::OctreeWords words() const;
+    /// The validated header and a view of the tree as it is now.
+    const OctreeHeader& treeHeader() const;
+    OctreeView treeView(int lodLevel = 0) const;
+    /// Makes `buffer` the tree and lets go of any mapping.
+    void adopt(std::vector<uint64_t> buffer) const;
 
     int mDepth = 0;
     Coord mOrigin;
     CoordBBox mExtent; ///< what was asked for; the cube [mOrigin, mOrigin + 2^mDepth) covers it
     // The buffer is held as 64-bit words so every OctreeGroup is aligned.
     mutable std::vector<uint64_t> mBuffer;
+    mutable std::shared_ptr<const MappedFile> mMapping; ///< the loaded file, while the tree is read from it
+    mutable const uint64_t* mMappedWords = nullptr;     ///< its payload
+    mutable size_t mMappedWordCount = 0;
+    OctreeHeader mMappedHeader{};           ///< the mapping's header as validated
     std::unique_ptr<PendingEdits> mPending; ///< edits not yet merged into mBuffer
     mutable std::mutex mMutex;
     mutable double mLastBuildMs = 0.0; ///< duration of the last merge of pending edits

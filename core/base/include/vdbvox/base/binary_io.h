@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,17 +20,24 @@ namespace vdbvox {
 /// bit flips and reordering.  Not cryptographic.
 uint64_t checksum64(const void* data, size_t size, uint64_t seed = 0xcbf29ce484222325ull);
 
-/// Reads a whole file into memory with bounds-checked accessors.
+class MappedFile;
+
+/// A whole file's bytes (read into memory, or a mapping: base/mapped_file.h)
+/// with bounds-checked accessors.
 class BinaryReader {
 public:
     /// Opens and reads `path`; throws vdbvox::Error naming the file if it cannot.
     explicit BinaryReader(const std::string& path);
+    /// Over a file already opened (mapped or read); shares it.
+    explicit BinaryReader(std::shared_ptr<const MappedFile> file);
 
     const std::string& path() const { return mPath; }
-    size_t size() const { return mData.size(); }
+    size_t size() const { return mSize; }
     size_t offset() const { return mOffset; }
-    size_t remaining() const { return mData.size() - mOffset; }
-    const uint8_t* data() const { return mData.data(); }
+    size_t remaining() const { return mSize - mOffset; }
+    const uint8_t* data() const { return mData; }
+    /// The file behind data(), for a caller that keeps using its bytes.
+    const std::shared_ptr<const MappedFile>& file() const { return mFile; }
 
     /// Reads `n` bytes; throws "<path>: truncated at byte X: expected N bytes of <what>".
     void read(void* out, size_t n, const char* what);
@@ -48,7 +56,9 @@ private:
     std::string concatWhat(size_t n, const char* what) const;
 
     std::string mPath;
-    std::vector<uint8_t> mData;
+    std::shared_ptr<const MappedFile> mFile;
+    const uint8_t* mData = nullptr;
+    size_t mSize = 0;
     size_t mOffset = 0;
 };
 

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# bench_big.sh — big scenes (issue 23, E2 extended): the Stanford bunny
+# converted into .mxo at growing resolutions, with the conversion's peak RSS
+# beside the file's size, and the load of the file memory-mapped (the
+# default) against read into memory (VDBVOX_MMAP=0).
+#
+# Rows per resolution (full: 1024, 2048, 4096; quick: 256, 512): convert time
+# and peak RSS (/usr/bin/time-free: the kernel's VmHWM via getrusage in
+# Python), voxels, .mxo bytes, peak RSS / (2 x file + 256 MB) (target <= 1),
+# and load_ms (median of 3, page cache warm: the file was just written) for
+# mapped and read loads.  Targets: load of the 4096^3 .mxo <= 0.2 s (issue 23);
+# peak RSS <= 2x the .mxo + 256 MB (not met yet: the voxelizer stages every
+# hit before the build — streaming is the open part of issue 23).
+# Resolutions the memory budget refuses are reported as refused, with the
+# tool's sentence.  Usage: bench_big.sh VDBVOX_BINARY SHARED_DATA_DIR [--quick]
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
+bench_args "$@"
+bunny="$data/meshes/stanford/bunny/bun_zipper.ply"
+[ -f "$bunny" ] || bench_skip bench_big "$bunny is not present"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+resolutions=(1024 2048 4096 8192)
+[ "$preset" = quick ] && resolutions=(256 512)
+
+rows=()
+printf "%-6s %10s %12s %12s %12s %8s %10s %10s\n" res convert_s voxels mxo_MB peak_MB "rss/bnd" map_ms read_ms
+for r in "${resolutions[@]}"; do
+  out="$work/b$r.mxo"
+  # Peak RSS of the child, from the kernel (ru_maxrss, KiB on Linux).
+  line=$(python3 - "$vdbvox" "$bunny" "$out" "$r" <<'PY'
+import resource, subprocess, sys, time
+vdbvox, mesh, out, res = sys.argv[1:]
+t0 = time.perf_counter()
+p = subprocess.run([vdbvox, "convert", mesh, out, "--res", res, "--threads", "2"], capture_output=True, text=True)
+s = time.perf_counter() - t0
+rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
+err = p.stderr.strip().splitlines()
+print(p.returncode, "%.3f" % s, rss, (err[-1] if err else "").replace("\t", " "), sep="\t")
+PY
+)
+  IFS=$'\t' read -r rc secs rss why <<< "$line"
+  if [ "$rc" != 0 ]; then
+    echo "$r: refused or failed: $why"
+    rows+=("[$r, null, null, null, null, null, null, $(python3 -c 'import json,sys; print(json.dumps(sys.argv[1]))' "$why")]")
+    continue
+  fi
+  voxels=$("$vdbvox" info "$out" --json | python3 -c "import json,sys; print(json.load(sys.stdin)['volume']['active_voxels'])")
+  bytes=$(stat -c %s "$out")
+  load() { # MODE: median load_ms of 3
+    local t=()
+    for i in 1 2 3; do
+      t+=("$(VDBVOX_MMAP=$1 "$vdbvox" info "$out" --json | python3 -c "import json,sys; print(json.load(sys.stdin)['volume']['load_ms'])")")
+    done
+    median "${t[@]}"
+  }
+  map_ms=$(load 1); read_ms=$(load 0)
+  bound=$(python3 -c "print($rss / (2 * $bytes + 256 * 2**20))")
+  printf "%-6s %10s %12s %12.1f %12.1f %8.2f %10.1f %10.1f\n" "$r" "$secs" "$voxels" \
+    "$(python3 -c "print($bytes / 1e6)")" "$(python3 -c "print($rss / 1e6)")" "$bound" "$map_ms" "$read_ms"
+  rows+=("[$r, $secs, $voxels, $bytes, $rss, $map_ms, $read_ms, null]")
+  rm -f "$out"
+done
+biggest=$([ "$preset" = quick ] && echo 512 || echo 4096)
+python3 - "$preset" "$biggest" "${rows[@]}" <<'PY' | bench_record bench_big
+import json, sys
+preset, biggest = sys.argv[1], int(sys.argv[2])
+rows = [json.loads(r) for r in sys.argv[3:]]
+for r in rows:
+    if r[0] == biggest and r[5] is not None:
+        print("target: load of the %d^3 .mxo <= 0.2 s: %s (%.1f ms mapped)" % (biggest, "met" if r[5] <= 200 else "NOT MET", r[5]), file=sys.stderr)
+record = {"preset": preset, "settings": {"threads": 2, "repetitions": 3, "mesh": "bun_zipper.ply", "biggest": biggest},
+          "tables": [{"name": "big", "caption": "bun_zipper into .mxo by resolution",
+                      "columns": ["resolution", "convert_s", "voxels", "mxo_bytes", "peak_rss_bytes", "load_mapped_ms",
+                                  "load_read_ms", "refused"],
+                      "rows": rows}], "peers": [], "skipped": []}
+print(json.dumps(record))
+PY
