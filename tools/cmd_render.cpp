@@ -30,7 +30,7 @@ struct RenderOptions {
     std::string backend;
     std::string device = "cpu";
     std::string statsJson;
-    int lod = -1;
+    std::string lod; ///< "" (full detail), "auto" or a depth
     std::string heatmap;
     bool noClobber = false;
     std::string maxMemory;
@@ -48,7 +48,7 @@ void renderMesh(const RenderOptions& o)
         throw UsageError(o.input +
                          " is a mesh: render it with --backend mesh, or voxelize it first with vdbvox convert");
     if (o.device != "cpu") throw UsageError("--backend mesh runs on the CPU (Embree); drop --device " + o.device);
-    if (o.lod >= 0) throw UsageError("--lod needs the octree backend");
+    if (!o.lod.empty()) throw UsageError("--lod needs the octree backend");
     if (!o.heatmap.empty()) throw UsageError("--heatmap is for voxel backends (it counts traversal steps)");
     if (!o.statsJson.empty()) checkWritable(o.statsJson);
     Stopwatch total, sw;
@@ -128,7 +128,8 @@ void runRender(const CLI::App& cmd, const RenderOptions& o)
     }
 
     Statistics notes;
-    const RenderResult result = renderVolume(*volume, o.view, RenderTarget{o.device, o.lod, !o.heatmap.empty()}, notes);
+    const RenderResult result = renderVolume(
+        *volume, o.view, RenderTarget{o.device, o.lod.empty() ? -1 : parseLodOption(o.lod), !o.heatmap.empty()}, notes);
     stages.add("render_ms", result.renderMilliseconds);
     sw.restart();
     result.image.write(o.output);
@@ -176,7 +177,8 @@ void addRenderCommand(CLI::App& app)
                     "also write the per-pixel traversal cost (steps, black = none, white = the frame's maximum)");
     cmd->add_option("--lod", o->lod,
                     "octree only: render at this tree depth (0 = root cell) without rebuilding; cells below it "
-                    "show their children's average colour");
+                    "show their children's average colour.  auto: the coarsest depth whose cells still cover at "
+                    "most a pixel where the volume is nearest the camera");
     addViewOptions(*cmd, o->view);
     addInputOptions(*cmd, o->openOptions);
     addNoClobberOption(*cmd, o->noClobber);
@@ -184,7 +186,7 @@ void addRenderCommand(CLI::App& app)
     FlagRules& rules = flagRules(*cmd);
     for (const char* flag : {"input", "--output", "--backend", "--device", "--stats-json"}) rules.always(flag);
     rules.when("--heatmap", kVoxelRender, "voxel renders (it counts traversal steps)");
-    rules.when("--lod", kVoxelRender, "voxel renders from the octree backend").atLeast(0);
+    rules.when("--lod", kVoxelRender, "voxel renders from the octree backend");
     cmd->callback([cmd, o] { runRender(*cmd, *o); });
 }
 

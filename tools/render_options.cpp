@@ -226,6 +226,39 @@ VolumeView chooseView(const Volume& volume, int lod, Statistics& notes)
 
 } // namespace
 
+int parseLodOption(const std::string& text)
+{
+    if (text == "auto") return RenderTarget::kAutoLod;
+    try {
+        size_t used = 0;
+        const int v = std::stoi(text, &used);
+        if (used == text.size() && v >= 0) return v;
+    } catch (const std::exception&) {}
+    throw UsageError("--lod '" + text + "': expected auto or a tree depth (0 = the root cell)");
+}
+
+int autoLodDepth(const Camera& camera, const Volume& volume, int depth)
+{
+    const CoordBBox b = volume.bounds();
+    if (b.empty()) return depth;
+    const WorldBox box = volume.transform().worldBox(b);
+    const DVec3 &lo = box.lo, &hi = box.hi;
+    // World size of a pixel where the volume is nearest: there its cells
+    // look largest.  A camera inside the bounds sees voxels at any size.
+    double pixel = 0.0;
+    if (camera.isOrthographic()) {
+        pixel = camera.orthographicWidth() / camera.width();
+    } else {
+        const DVec3 nearest = glm::clamp(camera.position(), lo, hi);
+        const double distance = glm::length(nearest - camera.position());
+        pixel = 2.0 * distance * std::tan(glm::radians(camera.horizontalFov()) * 0.5) / camera.width();
+    }
+    const double voxel = volume.transform().voxelSize();
+    int coarsen = 0;
+    while (coarsen < depth && voxel * double(int64_t(2) << coarsen) <= pixel) ++coarsen;
+    return depth - coarsen;
+}
+
 RenderResult renderVolume(const Volume& volume, const ViewOptions& view, const RenderTarget& target, Statistics& notes)
 {
     if (target.device != "cpu" && target.device != "cuda")
@@ -237,8 +270,22 @@ RenderResult renderVolume(const Volume& volume, const ViewOptions& view, const R
     notes.add("shadows", settings.shadows ? "on" : "off");
     notes.add("lights", int(settings.lights.size()));
     if (volume.activeVoxelCount() == 0) notes.add("warning", "the volume is empty: the image is background only");
-    const VolumeView chosen = chooseView(volume, target.lod, notes);
-    if (target.lod > 0 && settings.storedNormals.enabled()) {
+    int lod = target.lod;
+    if (lod == RenderTarget::kAutoLod) {
+        // Full detail (-1) unless a coarser depth keeps cells within a pixel.
+        const auto* tree = dynamic_cast<const OctreeVolume*>(&volume);
+        lod = -1;
+        if (!tree) {
+            notes.add("lod", "auto: full detail (levels of detail need the octree backend)");
+        } else {
+            const int depth = autoLodDepth(settings.camera, volume, tree->depth());
+            notes.add("lod", detail::concat("auto: depth ", depth, " of ", tree->depth(), " (cells of ",
+                                            int64_t(1) << (tree->depth() - depth), " voxels per axis)"));
+            if (depth < tree->depth()) lod = depth;
+        }
+    }
+    const VolumeView chosen = chooseView(volume, lod, notes);
+    if (lod > 0 && settings.storedNormals.enabled()) {
         // A coarser level's cells are not the voxels the normals belong to.
         settings.storedNormals = NormalView();
         if (view.normals == "stored") throw UsageError("--normals stored shows full-resolution voxels; drop --lod");

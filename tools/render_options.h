@@ -59,10 +59,21 @@ void requireCudaDevice();
 /// level of detail (-1: the volume itself) and whether to keep the per-pixel
 /// step counts (--heatmap).
 struct RenderTarget {
+    /// `lod` for --lod auto: the coarsest depth whose cells still project to
+    /// at most one pixel where the volume is nearest the camera.
+    static constexpr int kAutoLod = -2;
     std::string device = "cpu";
     int lod = -1;
     bool keepStepImage = false;
 };
+
+/// --lod's value: "auto" (RenderTarget::kAutoLod) or a tree depth >= 0.
+int parseLodOption(const std::string& text);
+
+/// The depth --lod auto picks for `volume` (an octree of `depth` levels) seen
+/// by `camera`: cells of 2^(depth - result) voxels are the largest whose
+/// footprint at the volume's nearest point is still at most a pixel.
+int autoLodDepth(const Camera& camera, const Volume& volume, int depth);
 
 /// Renders `volume` as `render` does: the settings from `view`, the notes
 /// (mode, shadows, lights, camera placement, an empty volume) into `notes`.

@@ -99,7 +99,7 @@ nb::tuple render(nb::handle target, int width, int height, const std::string& mo
                  const std::vector<double>& up, std::optional<std::vector<double>> rotation, double fov,
                  nb::handle lights, bool shadows, const std::string& normals, double ortho, double orbit,
                  double ambient, const std::vector<double>& background, double opacityThreshold, int spp,
-                 int shadowBlock, const std::string& device, int threads, std::optional<int> lod, bool acceleration,
+                 int shadowBlock, const std::string& device, int threads, nb::handle lodArg, bool acceleration,
                  nb::handle faces)
 {
     if (width < 1 || height < 1 || width > 32768 || height > 32768)
@@ -109,6 +109,10 @@ nb::tuple render(nb::handle target, int width, int height, const std::string& mo
                     ambient, background, opacityThreshold, spp, shadowBlock, threads, acceleration);
     MemoryBudget::process().require(uint64_t(width) * uint64_t(height) * sizeof(Vec4) * uint64_t(std::max(spp, 1)),
                                     detail::concat("a ", width, "x", height, " image at ", spp, " samples per pixel"));
+    // lod: None (full detail), "auto" or a tree depth, as the CLI's --lod.
+    int lod = -1;
+    if (nb::isinstance<nb::str>(lodArg)) lod = cli::parseLodOption(nb::cast<std::string>(lodArg));
+    else if (!lodArg.is_none()) lod = cli::parseLodOption(std::to_string(nb::cast<int>(lodArg)));
     Statistics notes;
     RenderResult result;
     // call_ms: the C++ call itself (settings, the frame buffer, the render),
@@ -120,7 +124,7 @@ nb::tuple render(nb::handle target, int width, int height, const std::string& mo
         if (!v.volume) throw UsageError("this Volume is empty (moved from)");
         result = runReleased(0, [&] {
             call.restart();
-            return cli::renderVolume(*v.volume, view, cli::RenderTarget{device, lod.value_or(-1), false}, notes);
+            return cli::renderVolume(*v.volume, view, cli::RenderTarget{device, lod, false}, notes);
         });
     } else if (nb::isinstance<nb::str>(target) || nb::hasattr(target, "__fspath__")) {
         const std::string path = pathText(target);
@@ -136,7 +140,7 @@ nb::tuple render(nb::handle target, int width, int height, const std::string& mo
                 return r;
             }
             const auto volume = BackendRegistry::global().open(path);
-            return cli::renderVolume(*volume, view, cli::RenderTarget{device, lod.value_or(-1), false}, notes);
+            return cli::renderVolume(*volume, view, cli::RenderTarget{device, lod, false}, notes);
         });
     } else {
         // A mesh as arrays or an object with .vertices/.faces: the Embree baseline.
@@ -185,7 +189,8 @@ void bindRender(nb::module_& m)
           "64: "
           "anti-aliasing on a k x k sub-pixel grid, the same for voxels and meshes); shadow_block 1|2|4 (accumulate "
           "with shadows: light per block of voxels); device cpu|cuda (never a "
-          "silent fallback); threads (0 = all); lod = octree depth; acceleration=False marches the structure "
+          "silent fallback); threads (0 = all); lod = octree depth or 'auto' (the coarsest whose cells stay within a "
+          "pixel); acceleration=False marches the structure "
           "alone.  The same arguments give the CLI's image bit for bit.");
 }
 

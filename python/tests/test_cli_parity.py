@@ -87,6 +87,8 @@ def test_scene_dict_equals_scene_file(tmp_path, cli):
         (["--camera", "2.5,1.25,2", "--look-at", "0,0.1,0", "--fov", "35"], {"camera": (2.5, 1.25, 2), "look_at": (0, 0.1, 0), "fov": 35}),
         (["--normals", "gradient", "--ambient", "0.3", "--background", "0.1,0.2,0.3,1"], {"normals": "gradient", "ambient": 0.3, "background": (0.1, 0.2, 0.3, 1)}),
         (["--spp", "4", "--shadows"], {"spp": 4, "shadows": True}),
+        (["--lod", "4"], {"lod": 4}),
+        (["--lod", "auto", "--camera", "12,6,10"], {"lod": "auto", "camera": (12, 6, 10)}),
     ],
 )
 def test_render_equals_cli_render_bit_for_bit(tmp_path, cli, torus_obj, flags, kwargs):

@@ -93,6 +93,30 @@ TEST(Cli, OctreeBackendFromExtensionConversionAndLod)
     EXPECT_LT(c["render"]["mean_steps_per_ray"].get<double>(), f["render"]["mean_steps_per_ray"].get<double>());
 }
 
+TEST(Cli, LodAutoCoarsensOnlyWhereCellsStayWithinAPixel)
+{
+    vdbvox::test::TempDir dir;
+    RunResult r = runTool("generate sphere --res 128 -o s.mxo", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    auto render = [&](const std::string& size, const std::string& name) {
+        const RunResult run = runTool(
+            "render s.mxo -o " + name + ".png --lod auto --size " + size + " --stats-json " + name + ".json", dir);
+        EXPECT_EQ(run.exitCode, 0) << run.output;
+        std::ifstream in(dir.file(name + ".json"));
+        return nlohmann::json::parse(in);
+    };
+    // A small image of a framed 128^3 sphere: a voxel is well under a pixel,
+    // so auto renders a coarser depth of the 7-level tree.
+    const auto small = render("32x24", "small");
+    ASSERT_TRUE(small["render"].contains("lod_depth")) << small.dump();
+    EXPECT_LT(small["render"]["lod_depth"].get<int>(), 7);
+    EXPECT_GT(small["render"]["lod_depth"].get<int>(), 3) << "cells stay within a pixel, not much coarser";
+    // A large one: a voxel covers more than a pixel, so full detail.
+    const auto large = render("800x600", "large");
+    EXPECT_FALSE(large["render"].contains("lod_depth")) << large.dump();
+    EXPECT_NE(large["render"]["lod"].get<std::string>().find("depth 7 of 7"), std::string::npos) << large.dump();
+}
+
 TEST(Cli, ConvertBetweenEveryBackendKeepsTheVoxels)
 {
     vdbvox::test::TempDir dir;

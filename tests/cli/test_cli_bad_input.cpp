@@ -89,6 +89,7 @@ const BadCase kBadCases[] = {
     {"NoClobberConvert", "convert {{VXD}} bad.vxd --no-clobber", 1, "bad.vxd: already exists"},
     {"LodNeedsOctree", "render {{VXD}} -o a.png --lod 2", 2, "--lod needs the octree backend"},
     {"LodTooDeep", "render {{VXD}} -o a.png --backend octree --lod 9", 2, "deeper than the tree"},
+    {"LodNotANumber", "render {{VXD}} -o a.png --backend octree --lod fine", 2, "expected auto or a tree depth"},
     {"MeshExportLodNeedsOctree", "convert {{VXD}} x.obj --lod 2", 2, "--lod exports octree nodes"},
     {"EmptyMeshExport", "convert empty.vxd x.obj", 1,
      "x.obj: the cube faces of empty.vxd has no triangles (the volume holds no voxels); nothing was written"},
