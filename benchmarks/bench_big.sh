@@ -4,11 +4,12 @@
 # beside the file's size, and the load of the file memory-mapped (the
 # default) against read into memory (VDBVOX_MMAP=0).
 #
-# Rows per resolution (full: 1024, 2048, 4096; quick: 256, 512): convert time
-# and peak RSS (/usr/bin/time-free: the kernel's VmHWM via getrusage in
-# Python), voxels, .mxo bytes, peak RSS / (2 x file + 256 MB) (target <= 1),
-# and load_ms (median of 3, page cache warm: the file was just written) for
-# mapped and read loads.  Targets: load of the 4096^3 .mxo <= 0.2 s (issue 23);
+# Rows per resolution (full: 1024 to 16384; quick: 256, 512): convert time
+# and peak RSS (the kernel's ru_maxrss of the child, via getrusage in
+# Python) for the default path (one pass when it fits --max-memory, else
+# streamed) and for --stream, voxels, .mxo bytes, peak RSS / (2 x file +
+# 256 MB) (target <= 1), and load_ms (median of 3, page cache warm: the file
+# was just written) for mapped and read loads.  Targets: load of the 4096^3 .mxo <= 0.2 s (issue 23);
 # peak RSS <= 2x the .mxo + 256 MB (not met yet: the voxelizer stages every
 # hit before the build — streaming is the open part of issue 23).
 # Resolutions the memory budget refuses are reported as refused, with the
@@ -20,29 +21,33 @@ bunny="$data/meshes/stanford/bunny/bun_zipper.ply"
 [ -f "$bunny" ] || bench_skip bench_big "$bunny is not present"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-resolutions=(1024 2048 4096 8192)
+resolutions=(1024 2048 4096 8192 16384)
 [ "$preset" = quick ] && resolutions=(256 512)
 
 rows=()
-printf "%-6s %10s %12s %12s %12s %8s %10s %10s\n" res convert_s voxels mxo_MB peak_MB "rss/bnd" map_ms read_ms
+printf "%-6s %10s %12s %12s %12s %8s %10s %10s %10s %10s\n" res convert_s voxels mxo_MB peak_MB "rss/bnd" map_ms read_ms stream_s stream_MB
 for r in "${resolutions[@]}"; do
   out="$work/b$r.mxo"
   # Peak RSS of the child, from the kernel (ru_maxrss, KiB on Linux).
-  line=$(python3 - "$vdbvox" "$bunny" "$out" "$r" <<'PY'
+  convert() { # EXTRA_FLAG: "rc<TAB>seconds<TAB>peak bytes<TAB>last stderr line"
+  python3 - "$vdbvox" "$bunny" "$out" "$r" "$@" <<'PY'
 import resource, subprocess, sys, time
-vdbvox, mesh, out, res = sys.argv[1:]
+vdbvox, mesh, out, res = sys.argv[1:5]
 t0 = time.perf_counter()
-p = subprocess.run([vdbvox, "convert", mesh, out, "--res", res, "--threads", "2"], capture_output=True, text=True)
+p = subprocess.run([vdbvox, "convert", mesh, out, "--res", res, "--threads", "2"] + sys.argv[5:], capture_output=True, text=True)
 s = time.perf_counter() - t0
 rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
 err = p.stderr.strip().splitlines()
 print(p.returncode, "%.3f" % s, rss, (err[-1] if err else "").replace("\t", " "), sep="\t")
 PY
-)
-  IFS=$'\t' read -r rc secs rss why <<< "$line"
+  }
+  # Streamed first (its file is rewritten by the default run below).
+  IFS=$'\t' read -r src ssecs srss swhy <<< "$(convert --stream)"
+  [ "$src" = 0 ] || { ssecs=null; srss=null; }
+  IFS=$'\t' read -r rc secs rss why <<< "$(convert)"
   if [ "$rc" != 0 ]; then
     echo "$r: refused or failed: $why"
-    rows+=("[$r, null, null, null, null, null, null, $(python3 -c 'import json,sys; print(json.dumps(sys.argv[1]))' "$why")]")
+    rows+=("[$r, null, null, null, null, null, null, $(python3 -c 'import json,sys; print(json.dumps(sys.argv[1]))' "$why"), $ssecs, $srss]")
     continue
   fi
   voxels=$("$vdbvox" info "$out" --json | python3 -c "import json,sys; print(json.load(sys.stdin)['volume']['active_voxels'])")
@@ -56,9 +61,10 @@ PY
   }
   map_ms=$(load 1); read_ms=$(load 0)
   bound=$(python3 -c "print($rss / (2 * $bytes + 256 * 2**20))")
-  printf "%-6s %10s %12s %12.1f %12.1f %8.2f %10.1f %10.1f\n" "$r" "$secs" "$voxels" \
-    "$(python3 -c "print($bytes / 1e6)")" "$(python3 -c "print($rss / 1e6)")" "$bound" "$map_ms" "$read_ms"
-  rows+=("[$r, $secs, $voxels, $bytes, $rss, $map_ms, $read_ms, null]")
+  printf "%-6s %10s %12s %12.1f %12.1f %8.2f %10.1f %10.1f %10s %10s\n" "$r" "$secs" "$voxels" \
+    "$(python3 -c "print($bytes / 1e6)")" "$(python3 -c "print($rss / 1e6)")" "$bound" "$map_ms" "$read_ms" \
+    "$ssecs" "$(python3 -c "print('%.1f' % ($srss / 1e6) if '$srss' != 'null' else '-')")"
+  rows+=("[$r, $secs, $voxels, $bytes, $rss, $map_ms, $read_ms, null, $ssecs, $srss]")
   rm -f "$out"
 done
 biggest=$([ "$preset" = quick ] && echo 512 || echo 4096)
@@ -72,7 +78,7 @@ for r in rows:
 record = {"preset": preset, "settings": {"threads": 2, "repetitions": 3, "mesh": "bun_zipper.ply", "biggest": biggest},
           "tables": [{"name": "big", "caption": "bun_zipper into .mxo by resolution",
                       "columns": ["resolution", "convert_s", "voxels", "mxo_bytes", "peak_rss_bytes", "load_mapped_ms",
-                                  "load_read_ms", "refused"],
+                                  "load_read_ms", "refused", "stream_convert_s", "stream_peak_rss_bytes"],
                       "rows": rows}], "peers": [], "skipped": []}
 print(json.dumps(record))
 PY

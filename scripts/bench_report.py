@@ -306,12 +306,14 @@ class Report:
                     b4 and b4["load_mapped_ms"] is not None and b4["load_mapped_ms"] / 1000.0, 0.2, unit=" s",
                     measured=b4 and b4["load_mapped_ms"] is not None and
                     f"{b4['load_mapped_ms'] / 1000.0:.3f} s (read into memory: {b4['load_read_ms'] / 1000.0:.3f} s)")
-        self.target("23 big scenes", "conversion peak RSS <= 2x the .mxo + 256 MB (bunny 4096^3, 2 threads)",
-                    b4 and b4["peak_rss_bytes"] is not None and
-                    b4["peak_rss_bytes"] / (2 * b4["mxo_bytes"] + 256 * 2**20), 1, unit="x of the bound",
-                    measured=b4 and b4["peak_rss_bytes"] is not None and
-                    f"{b4['peak_rss_bytes'] / 2**20:,.0f} MiB for a {b4['mxo_bytes'] / 2**20:,.0f} MiB file "
-                    f"({b4['peak_rss_bytes'] / b4['mxo_bytes']:.1f}x)")
+        ok4 = b4 and b4["stream_peak_rss_bytes"] is not None and b4["mxo_bytes"] is not None
+        self.target("23 big scenes", "conversion peak RSS <= 2x the .mxo + 256 MB (bunny 4096^3, 2 threads, --stream)",
+                    ok4 and b4["stream_peak_rss_bytes"] / (2 * b4["mxo_bytes"] + 256 * 2**20), 1,
+                    unit="x of the bound",
+                    measured=ok4 and
+                    f"{b4['stream_peak_rss_bytes'] / 2**20:,.0f} MiB for a {b4['mxo_bytes'] / 2**20:,.0f} MiB file "
+                    f"({b4['stream_peak_rss_bytes'] / b4['mxo_bytes']:.1f}x; one pass: "
+                    f"{b4['peak_rss_bytes'] / 2**20:,.0f} MiB)")
         py = self.r.get("bench_python")
         pyt = py.table("overhead") if py and py.settings.get("resolution") == 512 else None
         worst = max(pyt.rows, key=lambda r: r["overhead"]) if pyt and pyt.rows else None
@@ -739,6 +741,10 @@ class Report:
 
     def big(self):
         rec = self.r.get("bench_big")
+        # Records from before --stream was measured lack its columns.
+        for r in (rec.table("big").rows if rec and rec.table("big") else []):
+            r.setdefault("stream_convert_s", None)
+            r.setdefault("stream_peak_rss_bytes", None)
         self.w("## Big scenes (issue 23, E2 extended)")
         self.w()
         if not rec or not rec.table("big"):
@@ -752,22 +758,31 @@ class Report:
         rows = []
         for r in rec.table("big").rows:
             if r["refused"]:
-                rows.append([f"{r['resolution']}^3", "refused", "", "", "", "", "", ""])
+                rows.append([f"{r['resolution']}^3", "refused", "", "", "", "", "", "", "", "", ""])
                 continue
             bound = 2 * r["mxo_bytes"] + 256 * 2**20
+            sp = r.get("stream_peak_rss_bytes")
             rows.append([f"{r['resolution']}^3", num(r["convert_s"]), num(r["voxels"]),
                          f"{r['mxo_bytes'] / 2**20:,.1f}", f"{r['peak_rss_bytes'] / 2**20:,.0f}",
-                         f"{r['peak_rss_bytes'] / bound:.2f}", num(r["load_mapped_ms"]), num(r["load_read_ms"])])
-        self.w(md(["resolution", "convert s", "voxels", ".mxo MiB", "peak RSS MiB", "RSS / bound", "load mapped ms",
-                   "load read ms"], rows))
+                         f"{r['peak_rss_bytes'] / bound:.2f}",
+                         num(r["stream_convert_s"]) if r.get("stream_convert_s") is not None else "-",
+                         f"{sp / 2**20:,.0f}" if sp is not None else "-",
+                         f"{sp / bound:.2f}" if sp is not None else "-",
+                         num(r["load_mapped_ms"]), num(r["load_read_ms"])])
+        self.w(md(["resolution", "convert s", "voxels", ".mxo MiB", "peak RSS MiB", "RSS / bound", "--stream s",
+                   "--stream peak MiB", "--stream RSS / bound", "load mapped ms", "load read ms"], rows))
         self.w()
         for r in rec.table("big").rows:
             if r["refused"]:
                 self.w(f"- {r['resolution']}^3: {r['refused']}")
         self.w()
-        self.w("What limits it: the conversion stages every (voxel, triangle) hit of the whole model and then "
-               "the octree's edit list before building, so its peak is several times the result; streaming "
-               "chunks into the backend is the open part of issue 23. Loading maps the file and validates it in "
+        self.w("What limits it: the one-pass conversion stages every (voxel, triangle) hit of the whole model "
+               "before building, so its peak is several times the result. `--stream` (chosen by itself when the "
+               "one pass would not fit --max-memory) voxelizes slabs along x and inserts each before the next, "
+               "which halves the peak, but the octree still buffers up to its own size in edits before each "
+               "merge, and merges into the growing tree several times (slower). Building the octree chunk by "
+               "chunk in Morton order, appending finished subtrees (no merges, no edit list), is the open part "
+               "of issue 23. Loading maps the file and validates it in "
                "place: the payload checksum (one pass over the bytes) and the structure, linear in the nodes; "
                "the bounds are recomputed by a descent along the box's faces instead of a walk over every cell "
                "(that walk was 1.2 of the 1.55 s the 4096^3 load took before).")

@@ -258,7 +258,8 @@ nlohmann::json machineJson()
 {
     return {{"cpu", cpuModelName()},
             {"hardware_threads", hardwareThreads()},
-            {"physical_memory_bytes", physicalMemoryBytes()}};
+            {"physical_memory_bytes", physicalMemoryBytes()},
+            {"peak_rss_bytes", peakResidentBytes()}}; // so far: the JSON is written at the end of the work
 }
 
 void writeJsonFile(const std::string& path, const nlohmann::json& j)

@@ -182,6 +182,10 @@ void addConvertCommand(CLI::App& app)
     cmd->add_flag("--thin", o->mesh.thin,
                   "mesh input: thin 6-separating surface (about one voxel thick) instead of the conservative "
                   "26-separating one");
+    cmd->add_flag("--stream", o->mesh.stream,
+                  "mesh input, surface: voxelize slab by slab into the backend, holding one slab's hits at a time "
+                  "(half the peak memory, slower); chosen by itself when the one-pass staging would not fit "
+                  "--max-memory");
     cmd->add_flag("--store-normals", o->mesh.storeNormals,
                   "mesh input: keep each surface voxel's normal (area-weighted over its triangles, 16-bit "
                   "octahedral) so renders shade like the polygons (--normals stored, the default when present)");
@@ -208,6 +212,7 @@ void addConvertCommand(CLI::App& app)
     rules.when("--padding", kMeshInput, meshInput).range(0, 64);
     rules.when("--solid", kMeshInput, meshInput);
     rules.when("--thin", kMeshInput, meshInput);
+    rules.when("--stream", kMeshInput, "triangle mesh input");
     rules.when("--store-normals", kMeshInput, "triangle mesh input (a voxel file keeps the normals it has)");
     rules.always("--threads").atLeast(0).meaning("0 = every core");
     rules.when("--smooth", kMeshOutput, "mesh output (.obj .ply)").range(0, 32);

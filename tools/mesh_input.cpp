@@ -26,6 +26,10 @@ std::unique_ptr<Volume> voxelizeMeshFile(const std::string& path, const MeshVoxe
     return voxelizeMesh(mesh, path, o, target, stages);
 }
 
+/// Surface voxels per slab of a streamed voxelization: 8 Mi records (about
+/// 400 MB of staged hits and records per slab).
+constexpr uint64_t kSlabVoxels = uint64_t(1) << 23;
+
 /// Place the grid, check the memory, voxelize, build the target.  `path`
 /// is the label every message starts with.
 std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, const MeshVoxelizeOptions& o,
@@ -49,15 +53,28 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                                       ? 0
                                       : uint64_t(WindingNumber::estimateBytes(
                                             mesh.isPointCloud() ? mesh.positions.size() : mesh.triangles.size()));
-    memoryBudget(o.maxMemory)
-        .require(uint64_t(area * 2.0 * 48.0) + windingBytes + target.estimateBytes(grid.extent, uint64_t(area * 2.0)),
-                 detail::concat(path, ": voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
-                                grid.extent.dim(2)));
-    VoxelizeStats vs;
+    // A surface whose staging would not fit the memory limit streams slab by
+    // slab into the backend (voxelizeSurfaceInto): one slab's hits are staged
+    // at a time.  Streaming costs time (the octree merges its edits into the
+    // growing tree several times: 13 s instead of 7.5 s for the bunny at
+    // 4096^3, at half the peak), so a grid that fits takes the one-pass path.
     const bool solid = !o.solid.empty();
+    const uint64_t surfaceVoxels = uint64_t(area * 2.0);
+    const MemoryBudget budget = memoryBudget(o.maxMemory);
+    const uint64_t onePass = surfaceVoxels * 48 + target.estimateBytes(grid.extent, surfaceVoxels);
+    const bool streamed =
+        !solid && !mesh.isPointCloud() &&
+        (o.stream || (surfaceVoxels > 2 * kSlabVoxels && budget.limitBytes != 0 && onePass > budget.limitBytes));
+    const uint64_t staged = streamed ? kSlabVoxels : surfaceVoxels;
+    budget.require(
+        staged * 48 + windingBytes + target.estimateBytes(grid.extent, surfaceVoxels),
+        detail::concat(path, ": voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x", grid.extent.dim(2)));
+    VoxelizeStats vs;
     if (solid && o.thin) throw UsageError("--thin is a surface mode; --solid fills the interior: choose one");
     VoxelRecords voxels;
     std::vector<NormalRecord> normals;
+    std::unique_ptr<Volume> volume;
+    uint64_t voxelCount = 0;
     try {
         if (mesh.isPointCloud()) {
             if (o.thin) throw UsageError("--thin is a mode for triangle surfaces; " + path + " is a point cloud");
@@ -106,10 +123,17 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                 stages.add("evaluations_per_solid_voxel",
                            voxels.empty() ? 0.0 : double(report.evaluations) / double(voxels.size()));
             }
+        } else if (streamed) {
+            volume = storageBackend(target).create(grid.extent, grid.xform);
+            voxelizeSurfaceInto(*volume, mesh, grid, &vs, o.threads,
+                                o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative,
+                                o.storeNormals ? &normals : nullptr, kSlabVoxels);
+            stages.add("streamed", "slabs along x, each inserted before the next (voxelize_ms includes the inserts)");
         } else {
             voxels = voxelizeSurface(mesh, grid, &vs, o.threads, o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative,
                                      o.storeNormals ? &normals : nullptr);
         }
+        voxelCount = streamed ? vs.voxels : voxels.size();
         if (o.storeNormals && solid && !mesh.isPointCloud()) {
             // The solid's surface voxels take the normals of the triangles
             // that cross them; its interior gets none (and still merges).
@@ -127,12 +151,12 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                      "points on one line) and were left out\n",
                      path.c_str(), static_cast<unsigned long long>(vs.zeroAreaTriangles),
                      static_cast<unsigned long long>(vs.triangles), grid.xform.voxelSize());
-    if (voxels.empty() && solid)
+    if (voxelCount == 0 && solid)
         throw Error(path + detail::concat(": the solid at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
                                           grid.extent.dim(2),
                                           " is empty: the surface encloses no voxel centre (a sheet, or thinner than "
                                           "a voxel); the surface voxelization keeps it; nothing was written"));
-    if (voxels.empty())
+    if (voxelCount == 0)
         throw Error(path + detail::concat(": voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
                                           grid.extent.dim(2), " gave no voxels (",
                                           vs.zeroAreaTriangles == vs.triangles
@@ -144,8 +168,11 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
     stages.add("skipped_degenerate_triangles", mesh.skippedTriangles + vs.zeroAreaTriangles);
     stages.add("candidate_tests", vs.candidateTests);
     sw.restart();
-    auto volume = storageBackend(target).create(grid.extent, grid.xform);
-    volume->insertBatch(voxels.data(), voxels.size());
+    if (!streamed) {
+        volume = storageBackend(target).create(grid.extent, grid.xform);
+        volume->insertBatch(voxels.data(), voxels.size());
+        VoxelRecords().swap(voxels);
+    }
     if (o.storeNormals) {
         if (mesh.isPointCloud())
             std::fprintf(stderr,

@@ -29,6 +29,10 @@ struct MeshVoxelizeOptions {
     /// --store-normals: keep each surface voxel's normal (the area-weighted
     /// normal of its triangles) for --normals stored.
     bool storeNormals = false;
+    /// --stream: voxelize the surface slab by slab into the backend even
+    /// when the one-pass staging would fit the memory limit (it streams by
+    /// itself when it would not).
+    bool stream = false;
     std::string maxMemory;
 };
 

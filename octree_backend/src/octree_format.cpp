@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <limits>
 
+#include <tbb/parallel_invoke.h>
+
 namespace vdbvox::octree {
 
 namespace {
@@ -319,14 +321,22 @@ LoadedTree readFile(std::shared_ptr<const MappedFile> file, Transform& xform, Co
                 detail::concat("header announces ", fe.payloadBytes, " payload bytes but ", in.remaining(),
                                " follow (file truncated or corrupted)"));
     const uint8_t* payload = in.data() + in.offset();
-    if (checksum64(payload, size_t(fe.payloadBytes)) != fe.payloadChecksum)
-        in.fail(headerBytes, "octree data checksum mismatch: the file is corrupted");
+    // The checksum (one serial pass over the bytes) and the structure's
+    // validation (which is safe on any bytes) run side by side; a checksum
+    // mismatch is reported first, as the likelier cause.  Validated in place:
+    // the payload starts at byte 80 or 104 of a mapping (page-aligned) or of
+    // a heap copy, so its words are 8-byte aligned.
+    static_assert(kFileHeaderBytes % 8 == 0 && kFileHeaderBytesV1 % 8 == 0);
+    bool checksumMatches = false;
+    std::string problem;
+    tbb::parallel_invoke([&] { checksumMatches = checksum64(payload, size_t(fe.payloadBytes)) == fe.payloadChecksum; },
+                         [&] {
+                             if (fe.payloadBytes > 0 && fe.payloadBytes % 8 == 0)
+                                 problem = validateBuffer(payload, size_t(fe.payloadBytes), headerBytes);
+                         });
+    if (!checksumMatches) in.fail(headerBytes, "octree data checksum mismatch: the file is corrupted");
     if (fe.payloadBytes == 0) in.fail(headerBytes, "the file holds no octree data after its header");
     if (fe.payloadBytes % 8 != 0) in.fail(headerBytes, "octree payload size is not a multiple of 8");
-    // Validated in place: the payload starts at byte 80 or 104 of a mapping
-    // (page-aligned) or of a heap copy, so its words are 8-byte aligned.
-    static_assert(kFileHeaderBytes % 8 == 0 && kFileHeaderBytesV1 % 8 == 0);
-    const std::string problem = validateBuffer(payload, size_t(fe.payloadBytes), headerBytes);
     if (!problem.empty()) throw Error(path + ": " + problem);
     OctreeHeader h;
     std::memcpy(&h, payload, sizeof h);

@@ -237,10 +237,15 @@ void OctreeVolume::flushIfLarge() const
     // Caller holds mMutex.  Merging costs O(tree + edits): waiting until the
     // edits outnumber the tree's words keeps the total linear, and the floor
     // bounds the staging of a streamed build (generation by slabs, a big
-    // voxelization) to 16 Mi edits, 128-256 MiB, however large the result.
+    // voxelization) to 16 Mi edits, 128-256 MiB, for trees up to 16 Mi
+    // words; bigger trees buffer up to their size, capped at 128 Mi edits.
     constexpr size_t kMinEditsBeforeMerge = size_t(1) << 24;
     const size_t edits = std::visit([](const auto& v) { return v.size(); }, mPending->edits);
-    if (edits >= std::max(kMinEditsBeforeMerge, words().size)) flush();
+    // Above kMaxEditsBeforeMerge a big tree merges more often than linear
+    // amortisation asks: a streamed 16384^3 build would otherwise buffer
+    // edits of twice the tree's size (16 B each against 8 B words).
+    constexpr size_t kMaxEditsBeforeMerge = size_t(1) << 27;
+    if (edits >= std::max(kMinEditsBeforeMerge, std::min(kMaxEditsBeforeMerge, words().size))) flush();
 }
 
 void OctreeVolume::flush() const
@@ -516,11 +521,12 @@ uint64_t OctreeVolume::pagesLostToTruncation() const
 
 uint64_t OctreeVolume::estimateBytes(const CoordBBox&, uint64_t expectedVoxels)
 {
-    // Worst case: the pending edits (16 B each, at most 16 Mi before they are
-    // merged, flushIfLarge), the sort's copy of them, and a tree in which no
-    // two voxels share a cell (under 8 B per voxel; a solid's tree is far smaller).
-    const uint64_t staged = std::min<uint64_t>(expectedVoxels, uint64_t(1) << 24);
-    return 32 * staged + 8 * expectedVoxels + 4096;
+    // Worst case: the pending edits (16 B each, at most 128 Mi before they
+    // are merged, flushIfLarge), the sort's copy of them, and while a merge
+    // runs, the old tree and the new one, each one in which no two voxels
+    // share a cell (under 8 B per voxel; a solid's tree is far smaller).
+    const uint64_t staged = std::min<uint64_t>(expectedVoxels, uint64_t(1) << 27);
+    return 32 * staged + 16 * expectedVoxels + 4096;
 }
 
 void OctreeVolume::save(const std::string& path) const

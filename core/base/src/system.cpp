@@ -9,6 +9,7 @@
 #define NOMINMAX
 #include <windows.h>
 #else
+#include <sys/resource.h>
 #include <unistd.h>
 #endif
 
@@ -24,6 +25,21 @@ uint64_t physicalMemoryBytes()
     const long pages = sysconf(_SC_PHYS_PAGES);
     const long pageSize = sysconf(_SC_PAGE_SIZE);
     return pages > 0 && pageSize > 0 ? uint64_t(pages) * uint64_t(pageSize) : 0;
+#endif
+}
+
+uint64_t peakResidentBytes()
+{
+#if defined(_WIN32)
+    return 0;
+#else
+    struct rusage usage;
+    if (getrusage(RUSAGE_SELF, &usage) != 0) return 0;
+#if defined(__APPLE__)
+    return uint64_t(usage.ru_maxrss); // bytes on macOS
+#else
+    return uint64_t(usage.ru_maxrss) * 1024; // KiB on Linux
+#endif
 #endif
 }
 

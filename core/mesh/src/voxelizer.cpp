@@ -225,7 +225,11 @@ VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, V
     const Stopwatch sw;
     const Transform& xform = placement.xform;
     const CoordBBox& ext = placement.extent;
-    VDBVOX_CHECK(ext.min == Coord(0, 0, 0), "internal: voxelizer grids start at the origin");
+    // A grid starts at the origin; a slab of one (a streamed voxelization)
+    // may start further along x.  Keys are relative to the slab's corner.
+    VDBVOX_CHECK(ext.min.y == 0 && ext.min.z == 0 && ext.min.x >= 0,
+                 "internal: voxelizer grids start at the origin (slabs along x)");
+    const int32_t x0 = ext.min.x;
     const size_t nTri = mesh.triangles.size();
     const bool vertexColours = mesh.vertexColours.size() == mesh.positions.size() && !mesh.vertexColours.empty();
 
@@ -298,7 +302,7 @@ VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, V
                             }
                             if (!touches) continue;
                             const uint64_t voxel =
-                                (uint64_t(x) << (yBits + zBits)) | (uint64_t(y) << zBits) | uint64_t(z);
+                                (uint64_t(x - x0) << (yBits + zBits)) | (uint64_t(y) << zBits) | uint64_t(z);
                             hits.push_back((voxel << triangleBits) | uint64_t(t));
                         }
             }
@@ -345,7 +349,7 @@ VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, V
             for (size_t i = b * kBlock, e = std::min(all.size(), i + kBlock); i < e; ++i) {
                 if (!firstOfVoxel(i)) continue;
                 const uint64_t voxel = all[i] >> triangleBits;
-                const Coord coord(int32_t(voxel >> (yBits + zBits)), int32_t((voxel >> zBits) & yMask),
+                const Coord coord(x0 + int32_t(voxel >> (yBits + zBits)), int32_t((voxel >> zBits) & yMask),
                                   int32_t(voxel & zMask));
                 if (normals) {
                     // Every hit of this voxel follows: the sum of the triangles' cross
@@ -386,6 +390,41 @@ VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, V
         stats->milliseconds = sw.milliseconds();
     }
     return out;
+}
+
+uint64_t voxelizeSurfaceInto(Volume& volume, const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats,
+                             int threads, SurfaceMode mode, std::vector<NormalRecord>* normals, uint64_t slabVoxels)
+{
+    const Stopwatch sw;
+    const CoordBBox& ext = placement.extent;
+    // A surface crosses each column about twice: its voxels are about twice
+    // the grid's largest face.  Slabs are at least one voxel thick.
+    const double faces = std::max({double(ext.dim(0)) * double(ext.dim(1)), double(ext.dim(1)) * double(ext.dim(2)),
+                                   double(ext.dim(0)) * double(ext.dim(2))});
+    const double perSlice = std::max(1.0, 2.0 * faces / double(std::max<int64_t>(1, ext.dim(0))));
+    const int32_t width = int32_t(std::clamp(double(slabVoxels) / perSlice, 1.0, double(ext.dim(0))));
+    uint64_t inserted = 0;
+    VoxelizeStats total;
+    std::vector<NormalRecord> slabNormals;
+    for (int32_t x = ext.min.x; x <= ext.max.x; x += width) {
+        GridPlacement slab = placement;
+        slab.extent.min.x = x;
+        slab.extent.max.x = std::min(ext.max.x, x + width - 1);
+        VoxelizeStats s;
+        const VoxelRecords voxels = voxelizeSurface(mesh, slab, &s, threads, mode, normals ? &slabNormals : nullptr);
+        volume.insertBatch(voxels.data(), voxels.size());
+        inserted += voxels.size();
+        if (normals) normals->insert(normals->end(), slabNormals.begin(), slabNormals.end());
+        total.triangles = s.triangles;
+        total.zeroAreaTriangles = s.zeroAreaTriangles; // the same in every slab: a triangle's area, not its place
+        total.candidateTests += s.candidateTests;
+        total.voxels += s.voxels;
+    }
+    if (stats) {
+        *stats = total;
+        stats->milliseconds = sw.milliseconds();
+    }
+    return inserted;
 }
 
 } // namespace vdbvox

@@ -229,3 +229,45 @@ TEST(Voxelizer, AgreesWithBinvoxOnTheTrimeshChair)
     const double iou = double(both) / double(ours.size() + reference->activeVoxelCount() - both);
     EXPECT_GE(iou, 0.95) << "IoU " << iou;
 }
+
+TEST(Voxelizer, StreamedSlabsGiveTheSameVolumeInEveryBackend)
+{
+    // Two spheres side by side and a torus-like ring of material colours: the
+    // slabs cut through the model, and through a voxel's neighbourhood, for
+    // every slab size below.
+    Mesh m = test::uvSphere(DVec3(-0.3, 0.0, 0.0), 0.45, 24, 48);
+    const Mesh other = test::uvSphere(DVec3(0.4, 0.1, 0.05), 0.3, 16, 32, /*inward=*/true);
+    const uint32_t base = uint32_t(m.positions.size());
+    m.positions.insert(m.positions.end(), other.positions.begin(), other.positions.end());
+    for (const auto& t : other.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    const GridPlacement grid = placeGrid(m, 56);
+    std::vector<NormalRecord> oneNormals;
+    const VoxelRecords one = voxelizeSurface(m, grid, nullptr, 2, SurfaceMode::Conservative, &oneNormals);
+    ASSERT_GT(one.size(), 1000u);
+    for (const char* backend : {"dense", "octree", "vdb"}) {
+        auto reference = BackendRegistry::global().require(backend).create(grid.extent, grid.xform);
+        reference->insertBatch(one.data(), one.size());
+        std::vector<std::tuple<int, int, int, uint32_t>> want;
+        reference->forEachActive([&](const Coord& c, Rgba8 v) { want.emplace_back(c.x, c.y, c.z, v.packed()); });
+        std::sort(want.begin(), want.end());
+        // Slabs of ~1, ~7 and ~30 voxels along x, and one slab for the whole grid.
+        for (uint64_t slabVoxels : {uint64_t(1), uint64_t(800), uint64_t(3000), uint64_t(1) << 30}) {
+            auto streamed = BackendRegistry::global().require(backend).create(grid.extent, grid.xform);
+            std::vector<NormalRecord> normals;
+            VoxelizeStats stats;
+            const uint64_t n =
+                voxelizeSurfaceInto(*streamed, m, grid, &stats, 2, SurfaceMode::Conservative, &normals, slabVoxels);
+            EXPECT_EQ(n, one.size()) << backend << " slabs of " << slabVoxels;
+            EXPECT_EQ(stats.voxels, one.size());
+            std::vector<std::tuple<int, int, int, uint32_t>> got;
+            streamed->forEachActive([&](const Coord& c, Rgba8 v) { got.emplace_back(c.x, c.y, c.z, v.packed()); });
+            std::sort(got.begin(), got.end());
+            EXPECT_EQ(got, want) << backend << " slabs of " << slabVoxels;
+            ASSERT_EQ(normals.size(), oneNormals.size());
+            for (size_t i = 0; i < normals.size(); ++i) {
+                ASSERT_EQ(normals[i].coord, oneNormals[i].coord) << i;
+                ASSERT_EQ(normals[i].code, oneNormals[i].code) << i;
+            }
+        }
+    }
+}

@@ -12,6 +12,9 @@ namespace vdbvox {
 
 /// Installed physical memory in bytes (0 if it cannot be determined).
 uint64_t physicalMemoryBytes();
+/// The most resident memory this process has held so far, in bytes (0 if
+/// the platform does not say).
+uint64_t peakResidentBytes();
 /// Hardware threads available to this process (at least 1).
 int hardwareThreads();
 /// CPU model name, e.g. "AMD EPYC 9654" ("unknown" if not available).

@@ -68,4 +68,18 @@ VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, V
                              int threads = 0, SurfaceMode mode = SurfaceMode::Conservative,
                              std::vector<NormalRecord>* normals = nullptr);
 
+/// The same voxels streamed into `volume` (whose extent holds `placement`'s):
+/// the grid is cut into slabs along x of about `slabVoxels` surface voxels
+/// each (estimated from the grid's faces), every slab is voxelized alone and
+/// inserted before the next, so the staging is one slab's hits, not the
+/// whole model's.  A voxel's hits and its winning triangle do not depend on
+/// other voxels, so the volume ends exactly as after
+/// insertBatch(voxelizeSurface(...)) (tested for several slab sizes).
+/// `normals` (optional) receives every slab's normals, in slab order.
+/// Returns the number of surface voxels inserted.
+uint64_t voxelizeSurfaceInto(Volume& volume, const Mesh& mesh, const GridPlacement& placement,
+                             VoxelizeStats* stats = nullptr, int threads = 0,
+                             SurfaceMode mode = SurfaceMode::Conservative, std::vector<NormalRecord>* normals = nullptr,
+                             uint64_t slabVoxels = uint64_t(1) << 23);
+
 } // namespace vdbvox
