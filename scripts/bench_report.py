@@ -306,6 +306,15 @@ class Report:
                     b4 and b4["load_mapped_ms"] is not None and b4["load_mapped_ms"] / 1000.0, 0.2, unit=" s",
                     measured=b4 and b4["load_mapped_ms"] is not None and
                     f"{b4['load_mapped_ms'] / 1000.0:.3f} s (read into memory: {b4['load_read_ms'] / 1000.0:.3f} s)")
+        b1 = bt.one(resolution=1024) if bt else None
+        b8 = bt.one(resolution=8192) if bt else None
+        ok18 = b1 and b8 and b1["convert_s"] and b8["convert_s"]
+        self.target("23 big scenes", "time per output voxel at 8192^3 within 1.3x of 1024^3 (bunny into .mxo, 2 threads)",
+                    ok18 and (b8["convert_s"] / b8["voxels"]) / (b1["convert_s"] / b1["voxels"]), 1.3, unit="x",
+                    measured=ok18 and
+                    f"{(b8['convert_s'] / b8['voxels']) / (b1['convert_s'] / b1['voxels']):.2f}x "
+                    f"({b8['convert_s'] / b8['voxels'] * 1e9:.0f} vs {b1['convert_s'] / b1['voxels'] * 1e9:.0f} ns "
+                    "per voxel; 8192^3 streams)")
         ok4 = b4 and b4["stream_peak_rss_bytes"] is not None and b4["mxo_bytes"] is not None
         self.target("23 big scenes", "conversion peak RSS <= 2x the .mxo + 256 MB (bunny 4096^3, 2 threads, --stream)",
                     ok4 and b4["stream_peak_rss_bytes"] / (2 * b4["mxo_bytes"] + 256 * 2**20), 1,

@@ -31,6 +31,18 @@ def bunny(octree_512_render, octree_1024_build):
                   {"triangles": 69451, "image": "1920x1080", "threads": 2, "repetitions": 5})
 
 
+def big(load_4096_ms, stream_peak_4096):
+    cols = ["resolution", "convert_s", "voxels", "mxo_bytes", "peak_rss_bytes", "load_mapped_ms", "load_read_ms",
+            "refused", "stream_convert_s", "stream_peak_rss_bytes"]
+    mb = 1 << 20
+    rows = [[1024, 1.0, 4000000, 20 * mb, 140 * mb, 10.0, 30.0, None, 1.0, 140 * mb],
+            [4096, 10.0, 60000000, 360 * mb, 2900 * mb, load_4096_ms, 600.0, None, 15.0, stream_peak_4096],
+            [8192, 80.0, 240000000, 1400 * mb, 5400 * mb, 500.0, 2000.0, None, 80.0, 5400 * mb],
+            [16384, None, None, None, None, None, None, "would need 24.7 GiB", None, None]]
+    return record("bench_big", [{"name": "big", "caption": "", "columns": cols, "rows": rows}],
+                  {"threads": 2, "repetitions": 3, "biggest": 4096})
+
+
 def run(records):
     with tempfile.TemporaryDirectory() as d:
         for r in records:
@@ -69,6 +81,16 @@ def main():
     expect(text, "| 6 renderer | octree first hit 512^3 1080p 2 threads <= 150 ms | 160.0 ms | **NOT MET** |")
     expect(text, "| 5 octree | build at 1024^3 <= 150 ms | 170.0 ms | **NOT MET** |")
     expect(text, "| 7 CUDA | CUDA renders measured on a GPU | not measured: bench_gpu did not run | not measured |")
+    # Big scenes: load time, the streamed peak against 2x the file + 256 MiB
+    # (976 MiB for a 360 MiB file), time per voxel 8192 vs 1024 (1.33x).
+    text = run([bunny(140.0, 120.0), big(150.0, 900 << 20)])
+    expect(text, "| 23 big scenes | load of the 4096^3 bunny .mxo <= 0.2 s (memory-mapped, page cache warm) | 0.150 s")
+    expect(text, "(bunny 4096^3, 2 threads, --stream) | 900 MiB for a 360 MiB file (2.5x; one pass: 2,900 MiB) | met |")
+    expect(text, "(bunny into .mxo, 2 threads) | 1.33x (333 vs 250 ns per voxel; 8192^3 streams) | **NOT MET** |")
+    expect(text, "- 16384^3: would need 24.7 GiB")
+    text = run([bunny(140.0, 120.0), big(250.0, 1500 << 20)])
+    expect(text, "| 0.250 s (read into memory: 0.600 s) | **NOT MET** |")
+    expect(text, "1,500 MiB for a 360 MiB file (4.2x; one pass: 2,900 MiB) | **NOT MET** |")
     print("bench_report self-test: passed")
 
 
