@@ -785,13 +785,12 @@ class Report:
             if r["refused"]:
                 self.w(f"- {r['resolution']}^3: {r['refused']}")
         self.w()
-        self.w("What limits it: the one-pass conversion stages every (voxel, triangle) hit of the whole model "
-               "before building, so its peak is several times the result. `--stream` (chosen by itself when the "
-               "one pass would not fit --max-memory) voxelizes slabs along x and inserts each before the next, "
-               "which halves the peak, but the octree still buffers up to its own size in edits before each "
-               "merge, and merges into the growing tree several times (slower). Building the octree chunk by "
-               "chunk in Morton order, appending finished subtrees (no merges, no edit list), is the open part "
-               "of issue 23. Loading maps the file and validates it in "
+        self.w("What limits it: the default path into .mxo is chunked above 16 Mi estimated surface voxels "
+               "(cubes of 1024^3 in Morton order, each voxelized from the triangles binned to it and appended to "
+               "the octree's builder), so its peak is the builder's levels plus the assembled buffer (about twice "
+               "the tree) and one chunk; below that size the one pass stages every (voxel, triangle) hit, which "
+               "is small there. `--stream` forces the chunks. The 16384^3 refusal is the estimate's: it assumes a "
+               "worst-case tree of 8 B per voxel for twice the grid's face area. Loading maps the file and validates it in "
                "place: the payload checksum (one pass over the bytes) and the structure, linear in the nodes; "
                "the bounds are recomputed by a descent along the box's faces instead of a walk over every cell "
                "(that walk was 1.2 of the 1.55 s the 4096^3 load took before).")

@@ -183,9 +183,9 @@ void addConvertCommand(CLI::App& app)
                   "mesh input: thin 6-separating surface (about one voxel thick) instead of the conservative "
                   "26-separating one");
     cmd->add_flag("--stream", o->mesh.stream,
-                  "mesh input, surface: voxelize slab by slab into the backend, holding one slab's hits at a time "
-                  "(half the peak memory, slower); chosen by itself when the one-pass staging would not fit "
-                  "--max-memory");
+                  "mesh input, surface: build .mxo chunk by chunk (cubes of 1024^3 in Morton order; chosen by "
+                  "itself for big surfaces), other backends slab by slab (slower; chosen by itself when the "
+                  "one-pass staging would not fit --max-memory); the same result, less memory");
     cmd->add_flag("--store-normals", o->mesh.storeNormals,
                   "mesh input: keep each surface voxel's normal (area-weighted over its triangles, 16-bit "
                   "octahedral) so renders shade like the polygons (--normals stored, the default when present)");

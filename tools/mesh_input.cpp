@@ -10,8 +10,10 @@
 #include "vdbvox/mesh/solid_voxelizer.h"
 #include "vdbvox/mesh/voxelizer.h"
 #include "vdbvox/mesh/winding_number.h"
+#include "vdbvox/octree/octree_volume.h"
 #include "vdbvox/volume/volume.h"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace vdbvox::cli {
@@ -53,21 +55,30 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                                       ? 0
                                       : uint64_t(WindingNumber::estimateBytes(
                                             mesh.isPointCloud() ? mesh.positions.size() : mesh.triangles.size()));
-    // A surface whose staging would not fit the memory limit streams slab by
-    // slab into the backend (voxelizeSurfaceInto): one slab's hits are staged
-    // at a time.  Streaming costs time (the octree merges its edits into the
-    // growing tree several times: 13 s instead of 7.5 s for the bunny at
-    // 4096^3, at half the peak), so a grid that fits takes the one-pass path.
+    // Big surfaces stream: into the octree chunk by chunk (below), into
+    // other backends slab by slab (voxelizeSurfaceInto) when the one pass
+    // would not fit the memory limit, or with --stream.  Slabs cost time (the
+    // backend merges edits into a growing volume several times), chunks do
+    // not: the octree's builder appends them in Morton order.
     const bool solid = !o.solid.empty();
     const uint64_t surfaceVoxels = uint64_t(area * 2.0);
     const MemoryBudget budget = memoryBudget(o.maxMemory);
     const uint64_t onePass = surfaceVoxels * 48 + target.estimateBytes(grid.extent, surfaceVoxels);
+    const bool surface = !solid && !mesh.isPointCloud();
+    const bool big = surfaceVoxels > 2 * kSlabVoxels;
+    // Into the octree, a big surface is built chunk by chunk in Morton order
+    // (faster than the one pass and within about twice the tree); into other
+    // backends it streams by slabs when the one pass would not fit.
+    const bool chunked =
+        surface && storageBackend(target).name == OctreeVolume::kName && !o.storeNormals && (o.stream || big);
     const bool streamed =
-        !solid && !mesh.isPointCloud() &&
-        (o.stream || (surfaceVoxels > 2 * kSlabVoxels && budget.limitBytes != 0 && onePass > budget.limitBytes));
+        surface && (chunked || o.stream || (big && budget.limitBytes != 0 && onePass > budget.limitBytes));
     const uint64_t staged = streamed ? kSlabVoxels : surfaceVoxels;
+    // The chunked build holds the builder's levels and, as it finishes, the
+    // assembled buffer: twice a tree of at most 8 B per voxel.
+    const uint64_t structure = chunked ? 16 * surfaceVoxels + 4096 : target.estimateBytes(grid.extent, surfaceVoxels);
     budget.require(
-        staged * 48 + windingBytes + target.estimateBytes(grid.extent, surfaceVoxels),
+        staged * 48 + windingBytes + structure,
         detail::concat(path, ": voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x", grid.extent.dim(2)));
     VoxelizeStats vs;
     if (solid && o.thin) throw UsageError("--thin is a surface mode; --solid fills the interior: choose one");
@@ -123,6 +134,32 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                 stages.add("evaluations_per_solid_voxel",
                            voxels.empty() ? 0.0 : double(report.evaluations) / double(voxels.size()));
             }
+        } else if (chunked) {
+            // The octree builds chunk by chunk in Morton order: cubes of
+            // 1024^3 (or the whole tree), each voxelized from the triangles
+            // binned to it and appended to the tree (no edit list, no merge).
+            const Stopwatch chunkClock;
+            int depth = 1;
+            while ((int64_t(1) << depth) < std::max({grid.extent.dim(0), grid.extent.dim(1), grid.extent.dim(2)}))
+                ++depth;
+            const int chunkLevel = std::min(depth, 10);
+            const SurfaceChunks chunks(mesh, grid, int64_t(1) << chunkLevel);
+            const SurfaceMode mode = o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative;
+            uint64_t tests = 0;
+            volume = OctreeVolume::buildByChunks(grid.extent, grid.xform, chunkLevel,
+                                                 [&](const CoordBBox& box, VoxelRecords& out) {
+                                                     VoxelizeStats s;
+                                                     out = chunks.voxelize(box, o.threads, mode, &s);
+                                                     vs.voxels += out.size();
+                                                     tests += s.candidateTests;
+                                                 });
+            vs.triangles = mesh.triangles.size();
+            vs.zeroAreaTriangles = chunks.zeroAreaTriangles();
+            vs.candidateTests = tests;
+            vs.milliseconds = chunkClock.milliseconds();
+            stages.add("streamed", detail::concat("octree chunks of ", int64_t(1) << chunkLevel,
+                                                  "^3 in Morton order, each appended to the tree (voxelize_ms "
+                                                  "includes the build)"));
         } else if (streamed) {
             volume = storageBackend(target).create(grid.extent, grid.xform);
             voxelizeSurfaceInto(*volume, mesh, grid, &vs, o.threads,

@@ -561,6 +561,66 @@ std::unique_ptr<OctreeVolume> OctreeVolume::load(const std::string& path, Mapped
     return vol;
 }
 
+std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& extent, const Transform& xform,
+                                                          int chunkLevel, const ChunkProducer& produce)
+{
+    const Stopwatch sw;
+    auto vol = std::make_unique<OctreeVolume>(extent, xform);
+    const int depth = vol->mDepth;
+    chunkLevel = std::clamp(chunkLevel, 1, depth);
+    const Coord origin = vol->mOrigin;
+    const int64_t edge = int64_t(1) << chunkLevel;
+    const uint64_t perAxis = uint64_t(1) << (depth - chunkLevel);
+    octree::Builder builder(depth, origin);
+    VoxelRecords records;
+    struct Keyed {
+        uint64_t key;
+        uint32_t colour;
+        uint32_t unused;
+    };
+    UninitializedVector<Keyed> keyed;
+    // Morton order of the chunks is Morton order of their voxels' keys: a
+    // chunk's keys form one contiguous range above every earlier chunk's.
+    for (uint64_t m = 0; m < perAxis * perAxis * perAxis; ++m) {
+        uint32_t cx, cy, cz;
+        mortonDecode(m, cx, cy, cz);
+        const Coord lo(origin.x + int32_t(cx * edge), origin.y + int32_t(cy * edge), origin.z + int32_t(cz * edge));
+        const Coord hi(lo.x + int32_t(edge - 1), lo.y + int32_t(edge - 1), lo.z + int32_t(edge - 1));
+        const CoordBBox box(
+            Coord(std::max(lo.x, extent.min.x), std::max(lo.y, extent.min.y), std::max(lo.z, extent.min.z)),
+            Coord(std::min(hi.x, extent.max.x), std::min(hi.y, extent.max.y), std::min(hi.z, extent.max.z)));
+        if (box.empty()) continue;
+        records.clear();
+        produce(box, records);
+        keyed.resize(records.size());
+        size_t outside = records.size();
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, records.size(), 1 << 14),
+                          [&](const tbb::blocked_range<size_t>& r) {
+                              for (size_t i = r.begin(); i != r.end(); ++i) {
+                                  const Coord& c = records[i].coord;
+                                  if (!box.contains(c)) outside = i; // benign race: any index names a culprit
+                                  const Coord q = c - origin;
+                                  keyed[i] = {mortonEncode(uint32_t(q.x), uint32_t(q.y), uint32_t(q.z)),
+                                              records[i].value.normalized().packed(), 0};
+                              }
+                          });
+        VDBVOX_CHECK(outside == records.size(), "internal: a chunk's producer returned voxel (",
+                     records[outside].coord.x, ",", records[outside].coord.y, ",", records[outside].coord.z,
+                     ") outside its box");
+        stableRadixSort(keyed, [](const Keyed& k) { return k.key; });
+        for (size_t i = 0; i < keyed.size(); ++i) {
+            VDBVOX_CHECK(i == 0 || keyed[i].key != keyed[i - 1].key,
+                         "internal: a chunk's producer returned one voxel twice");
+            builder.add(keyed[i].key, 0, keyed[i].colour);
+        }
+    }
+    VoxelRecords().swap(records);
+    UninitializedVector<Keyed>().swap(keyed);
+    vol->adopt(builder.finish());
+    vol->mLastBuildMs = sw.milliseconds();
+    return vol;
+}
+
 void registerOctreeBackend(BackendRegistry& registry)
 {
     BackendEntry e;

@@ -144,11 +144,10 @@ TEST(Cli, PeakMemoryOfAStreamed2048ConversionStaysNearItsOutput)
 #endif
 #endif
 #endif
-    // Issue 23's bound is 2x the .mxo + 256 MB; the test allows 128 MB more
-    // for allocator noise.  Measured on the reference machine: ~490 MB for a
-    // 91 MB file (bound 438 MB, with the allowance 566 MB), both streamed
-    // and one-pass since the records are freed before the octree builds;
-    // before that the one-pass path peaked at 730 MB.
+    // Issue 23's bound: 2x the .mxo + 256 MB.  Measured on the reference
+    // machine: ~296 MB for a 91 MB file (bound 438 MB) built chunk by chunk;
+    // the one pass peaks at ~480 MB (730 MB before its records were freed
+    // ahead of the build), slabs into the octree at ~500 MB.
     REQUIRE_SHARED(bunny, "meshes/stanford/bunny/bun_zipper.ply");
     vdbvox::test::TempDir dir;
     const RunResult r = runTool("convert " + bunny + " b.mxo --res 2048 --threads 2 --stream --stats-json s.json", dir);
@@ -159,8 +158,9 @@ TEST(Cli, PeakMemoryOfAStreamed2048ConversionStaysNearItsOutput)
     std::ifstream f(dir.file("b.mxo"), std::ios::binary | std::ios::ate);
     const double file = double(f.tellg());
     ASSERT_GT(file, 50e6) << "the 2048^3 bunny's tree is ~91 MB";
-    const double bound = 2.0 * file + (256.0 + 128.0) * 1024 * 1024;
+    const double bound = 2.0 * file + 256.0 * 1024 * 1024;
     EXPECT_LT(peak, bound) << "peak " << peak / 1e6 << " MB for a " << file / 1e6 << " MB file";
+    EXPECT_NE(stats["stages"]["streamed"].get<std::string>().find("octree chunks"), std::string::npos);
 }
 
 TEST(Cli, ConvertBetweenEveryBackendKeepsTheVoxels)

@@ -222,15 +222,24 @@ uint32_t surfaceColour(const Mesh& mesh, size_t t, const Coord& coord, bool vert
 VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
                              SurfaceMode mode, std::vector<NormalRecord>* normals)
 {
+    return voxelizeSurfaceOf(mesh, nullptr, placement, stats, threads, mode, normals);
+}
+
+VoxelRecords voxelizeSurfaceOf(const Mesh& mesh, const std::vector<uint32_t>* subset, const GridPlacement& placement,
+                               VoxelizeStats* stats, int threads, SurfaceMode mode, std::vector<NormalRecord>* normals)
+{
     const Stopwatch sw;
     const Transform& xform = placement.xform;
     const CoordBBox& ext = placement.extent;
-    // A grid starts at the origin; a slab of one (a streamed voxelization)
-    // may start further along x.  Keys are relative to the slab's corner.
-    VDBVOX_CHECK(ext.min.y == 0 && ext.min.z == 0 && ext.min.x >= 0,
-                 "internal: voxelizer grids start at the origin (slabs along x)");
-    const int32_t x0 = ext.min.x;
+    // A grid starts at the origin; a part of one (a streamed voxelization)
+    // may start further in.  Keys are relative to the part's corner.
+    VDBVOX_CHECK(ext.min.x >= 0 && ext.min.y >= 0 && ext.min.z >= 0,
+                 "internal: voxelizer grids start at the origin (parts of them beyond it)");
+    const int32_t x0 = ext.min.x, y0 = ext.min.y, z0 = ext.min.z;
+    // The triangles to voxelize: all, or the caller's subset (ascending, so
+    // the lowest index still wins a voxel).
     const size_t nTri = mesh.triangles.size();
+    const size_t nWork = subset ? subset->size() : nTri;
     const bool vertexColours = mesh.vertexColours.size() == mesh.positions.size() && !mesh.vertexColours.empty();
 
     // A hit is one 8-byte word: the voxel's coordinates (bit fields, x major:
@@ -260,7 +269,7 @@ VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, V
     // in chunk order, so scheduling cannot change the result — and the hits
     // arrive in ascending triangle order, which the stable sort keeps.
     constexpr size_t kChunk = 2048;
-    const size_t chunks = (nTri + kChunk - 1) / kChunk;
+    const size_t chunks = (nWork + kChunk - 1) / kChunk;
     std::vector<std::vector<uint64_t>> chunkHits(chunks);
     std::vector<uint64_t> chunkTests(chunks, 0), chunkZero(chunks, 0);
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
@@ -269,11 +278,12 @@ VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, V
         tbb::parallel_for(size_t(0), chunks, [&](size_t ci) {
             progress.advance();
             auto& hits = chunkHits[ci];
-            const size_t t0 = ci * kChunk, t1 = std::min(nTri, t0 + kChunk);
-            hits.reserve(4 * (t1 - t0));
+            const size_t i0 = ci * kChunk, i1 = std::min(nWork, i0 + kChunk);
+            hits.reserve(4 * (i1 - i0));
             // Counted locally: neighbouring chunks' counters share a cache line.
             uint64_t tests = 0, zeroArea = 0;
-            for (size_t t = t0; t < t1; ++t) {
+            for (size_t i = i0; i < i1; ++i) {
+                const size_t t = subset ? (*subset)[i] : i;
                 DVec3 a, b, c;
                 corners(t, a, b, c);
                 const DVec3 normal = glm::cross(b - a, c - a);
@@ -302,7 +312,7 @@ VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, V
                             }
                             if (!touches) continue;
                             const uint64_t voxel =
-                                (uint64_t(x - x0) << (yBits + zBits)) | (uint64_t(y) << zBits) | uint64_t(z);
+                                (uint64_t(x - x0) << (yBits + zBits)) | (uint64_t(y - y0) << zBits) | uint64_t(z - z0);
                             hits.push_back((voxel << triangleBits) | uint64_t(t));
                         }
             }
@@ -349,8 +359,8 @@ VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, V
             for (size_t i = b * kBlock, e = std::min(all.size(), i + kBlock); i < e; ++i) {
                 if (!firstOfVoxel(i)) continue;
                 const uint64_t voxel = all[i] >> triangleBits;
-                const Coord coord(x0 + int32_t(voxel >> (yBits + zBits)), int32_t((voxel >> zBits) & yMask),
-                                  int32_t(voxel & zMask));
+                const Coord coord(x0 + int32_t(voxel >> (yBits + zBits)), y0 + int32_t((voxel >> zBits) & yMask),
+                                  z0 + int32_t(voxel & zMask));
                 if (normals) {
                     // Every hit of this voxel follows: the sum of the triangles' cross
                     // products is their area-weighted normal (index space is a uniform
@@ -425,6 +435,55 @@ uint64_t voxelizeSurfaceInto(Volume& volume, const Mesh& mesh, const GridPlaceme
         stats->milliseconds = sw.milliseconds();
     }
     return inserted;
+}
+
+SurfaceChunks::SurfaceChunks(const Mesh& mesh, const GridPlacement& placement, int64_t edge)
+    : mMesh(mesh), mPlacement(placement), mEdge(std::max<int64_t>(1, edge))
+{
+    const CoordBBox& ext = placement.extent;
+    VDBVOX_CHECK(ext.min == Coord(0, 0, 0), "internal: chunked grids start at the origin");
+    for (int a = 0; a < 3; ++a) mPerAxis[a] = (ext.dim(a) + mEdge - 1) / mEdge;
+    mBins.resize(size_t(mPerAxis[0] * mPerAxis[1] * mPerAxis[2]));
+    const Transform& xform = placement.xform;
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+        const auto& tri = mesh.triangles[t];
+        const DVec3 a = xform.worldToIndex(mesh.positions[tri[0]]), b = xform.worldToIndex(mesh.positions[tri[1]]),
+                    c = xform.worldToIndex(mesh.positions[tri[2]]);
+        const DVec3 normal = glm::cross(b - a, c - a);
+        if (glm::dot(normal, normal) == 0.0) {
+            ++mZeroArea;
+            continue;
+        }
+        // The voxelizer's closed-cube rule, then the cubes those voxels lie in.
+        const DVec3 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
+        int64_t c0[3], c1[3];
+        bool inside = true;
+        for (int k = 0; k < 3; ++k) {
+            const int64_t i0 = std::max<int64_t>(ext.min[k], int64_t(std::ceil(lo[k])) - 1);
+            const int64_t i1 = std::min<int64_t>(ext.max[k], int64_t(std::floor(hi[k])));
+            if (i0 > i1) inside = false;
+            c0[k] = i0 / mEdge;
+            c1[k] = i1 / mEdge;
+        }
+        if (!inside) continue;
+        for (int64_t x = c0[0]; x <= c1[0]; ++x)
+            for (int64_t y = c0[1]; y <= c1[1]; ++y)
+                for (int64_t z = c0[2]; z <= c1[2]; ++z)
+                    mBins[size_t((x * mPerAxis[1] + y) * mPerAxis[2] + z)].push_back(uint32_t(t));
+    }
+}
+
+VoxelRecords SurfaceChunks::voxelize(const CoordBBox& box, int threads, SurfaceMode mode, VoxelizeStats* stats) const
+{
+    const int64_t cx = box.min.x / mEdge, cy = box.min.y / mEdge, cz = box.min.z / mEdge;
+    VDBVOX_CHECK(cx < mPerAxis[0] && cy < mPerAxis[1] && cz < mPerAxis[2] && box.max.x / mEdge == cx &&
+                     box.max.y / mEdge == cy && box.max.z / mEdge == cz,
+                 "internal: a chunk box that is not inside one cube of the bins");
+    const std::vector<uint32_t>& triangles = mBins[size_t((cx * mPerAxis[1] + cy) * mPerAxis[2] + cz)];
+    if (triangles.empty()) return {};
+    GridPlacement part = mPlacement;
+    part.extent = box;
+    return voxelizeSurfaceOf(mMesh, &triangles, part, stats, threads, mode, nullptr);
 }
 
 } // namespace vdbvox

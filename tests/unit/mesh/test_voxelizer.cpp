@@ -10,6 +10,7 @@
 #include "vdbvox/mesh/mesh_io.h"
 #include "vdbvox/mesh/closed_mesh.h"
 #include "vdbvox/mesh/solid_voxelizer.h"
+#include "vdbvox/octree/octree_volume.h"
 
 #include <cstring>
 #include <map>
@@ -269,5 +270,37 @@ TEST(Voxelizer, StreamedSlabsGiveTheSameVolumeInEveryBackend)
                 ASSERT_EQ(normals[i].code, oneNormals[i].code) << i;
             }
         }
+    }
+}
+
+TEST(Voxelizer, OctreeBuiltChunkByChunkIsTheOnePassTree)
+{
+    // Chunk cubes of 4, 8 and 16 voxels cut the model everywhere; the last
+    // level is the whole 64^3 cube.  The layout is canonical, so the buffers
+    // must be equal byte for byte.
+    Mesh m = test::uvSphere(DVec3(-0.3, 0.0, 0.0), 0.45, 24, 48);
+    const Mesh other = test::uvSphere(DVec3(0.4, 0.1, 0.05), 0.3, 16, 32, /*inward=*/true);
+    const uint32_t base = uint32_t(m.positions.size());
+    m.positions.insert(m.positions.end(), other.positions.begin(), other.positions.end());
+    for (const auto& t : other.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    const GridPlacement grid = placeGrid(m, 56);
+    const VoxelRecords one = voxelizeSurface(m, grid, nullptr, 2);
+    OctreeVolume reference(grid.extent, grid.xform);
+    reference.insertBatch(one.data(), one.size());
+    for (int level : {2, 3, 4, 6}) {
+        const SurfaceChunks chunks(m, grid, int64_t(1) << level);
+        uint64_t produced = 0, calls = 0;
+        const auto built =
+            OctreeVolume::buildByChunks(grid.extent, grid.xform, level, [&](const CoordBBox& box, VoxelRecords& out) {
+                out = chunks.voxelize(box, 2, SurfaceMode::Conservative);
+                for (const VoxelRecord& r : out) ASSERT_TRUE(box.contains(r.coord));
+                produced += out.size();
+                ++calls;
+            });
+        EXPECT_EQ(produced, one.size()) << "chunks of 2^" << level;
+        uint64_t meeting = 1; // cubes of the tree that meet the extent (it starts at the tree's corner)
+        for (int a = 0; a < 3; ++a) meeting *= uint64_t((grid.extent.dim(a) + (int64_t(1) << level) - 1) >> level);
+        EXPECT_EQ(calls, meeting) << "chunks of 2^" << level;
+        EXPECT_EQ(built->buffer(), reference.buffer()) << "chunks of 2^" << level;
     }
 }

@@ -22,6 +22,7 @@
 #include "vdbvox/views/octree_view.h"
 #include "vdbvox/volume/volume.h"
 
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -85,6 +86,17 @@ public:
 
     /// Opens a .mxo file: mapped (the default; VDBVOX_MMAP=0 turns mapping
     /// off) or read into memory.  Both validate every byte before use.
+    /// What buildByChunks asks for: every voxel inside `box`, appended to
+    /// `out` (unique coordinates, any order).
+    using ChunkProducer = std::function<void(const CoordBBox& box, VoxelRecords& out)>;
+    /// Builds the tree of `extent` chunk by chunk: the cubes of 2^chunkLevel
+    /// voxels that meet the extent, in Morton order, each produced, sorted and
+    /// appended to the bottom-up builder.  Only the growing tree and one
+    /// chunk are ever held: no edit list, no merge.  The result is the tree
+    /// insertBatch of all the voxels would build (the layout is canonical).
+    static std::unique_ptr<OctreeVolume> buildByChunks(const CoordBBox& extent, const Transform& xform, int chunkLevel,
+                                                       const ChunkProducer& produce);
+
     static std::unique_ptr<OctreeVolume> load(const std::string& path, MappedFile::Mode mode = MappedFile::Mode::Map);
     static bool isOctreeFile(const std::string& path);
     static uint64_t estimateBytes(const CoordBBox& extent, uint64_t expectedVoxels);

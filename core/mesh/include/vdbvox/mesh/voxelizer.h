@@ -68,6 +68,15 @@ VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, V
                              int threads = 0, SurfaceMode mode = SurfaceMode::Conservative,
                              std::vector<NormalRecord>* normals = nullptr);
 
+/// The same for a part of a grid (placement.extent inside the grid that
+/// starts at the origin) and, when `subset` is given, only its triangles (in
+/// ascending order: it must hold every triangle that touches the part for
+/// the result to equal the whole grid's voxels there).
+VoxelRecords voxelizeSurfaceOf(const Mesh& mesh, const std::vector<uint32_t>* subset, const GridPlacement& placement,
+                               VoxelizeStats* stats = nullptr, int threads = 0,
+                               SurfaceMode mode = SurfaceMode::Conservative,
+                               std::vector<NormalRecord>* normals = nullptr);
+
 /// The same voxels streamed into `volume` (whose extent holds `placement`'s):
 /// the grid is cut into slabs along x of about `slabVoxels` surface voxels
 /// each (estimated from the grid's faces), every slab is voxelized alone and
@@ -81,5 +90,27 @@ uint64_t voxelizeSurfaceInto(Volume& volume, const Mesh& mesh, const GridPlaceme
                              VoxelizeStats* stats = nullptr, int threads = 0,
                              SurfaceMode mode = SurfaceMode::Conservative, std::vector<NormalRecord>* normals = nullptr,
                              uint64_t slabVoxels = uint64_t(1) << 23);
+
+/// A grid's triangles binned into cubes of `edge` voxels (the grid's corner
+/// at the origin), for voxelizing a big surface chunk by chunk
+/// (OctreeVolume::buildByChunks): each cube lists, in ascending order, every
+/// triangle whose closed box touches it, so voxelize(box) of a box inside one
+/// cube gives exactly the whole grid's surface voxels there.
+class SurfaceChunks {
+public:
+    SurfaceChunks(const Mesh& mesh, const GridPlacement& placement, int64_t edge);
+    /// The surface voxels inside `box`, which must lie inside one cube.
+    VoxelRecords voxelize(const CoordBBox& box, int threads, SurfaceMode mode, VoxelizeStats* stats = nullptr) const;
+    /// Triangles with no area at this voxel size (never binned).
+    uint64_t zeroAreaTriangles() const { return mZeroArea; }
+
+private:
+    const Mesh& mMesh;
+    GridPlacement mPlacement;
+    int64_t mEdge;
+    int64_t mPerAxis[3];
+    std::vector<std::vector<uint32_t>> mBins; ///< index (x * ny + y) * nz + z of the cube
+    uint64_t mZeroArea = 0;
+};
 
 } // namespace vdbvox
