@@ -321,7 +321,7 @@ class Report:
                     unit="x of the bound",
                     measured=ok4 and
                     f"{b4['stream_peak_rss_bytes'] / 2**20:,.0f} MiB for a {b4['mxo_bytes'] / 2**20:,.0f} MiB file "
-                    f"({b4['stream_peak_rss_bytes'] / b4['mxo_bytes']:.1f}x; one pass: "
+                    f"({b4['stream_peak_rss_bytes'] / b4['mxo_bytes']:.1f}x the file; default path: "
                     f"{b4['peak_rss_bytes'] / 2**20:,.0f} MiB)")
         py = self.r.get("bench_python")
         pyt = py.table("overhead") if py and py.settings.get("resolution") == 512 else None
@@ -790,7 +790,9 @@ class Report:
                "the octree's builder), so its peak is the builder's levels plus the assembled buffer (about twice "
                "the tree) and one chunk; below that size the one pass stages every (voxel, triangle) hit, which "
                "is small there. `--stream` forces the chunks. The 16384^3 refusal is the estimate's: it assumes a "
-               "worst-case tree of 8 B per voxel for twice the grid's face area. Loading maps the file and validates it in "
+               "worst-case tree of 8 B per voxel for twice the grid's face area. Time per voxel grows with the size "
+               "because the builder appends the sorted voxels on one thread while the voxelizer uses both (230 M "
+               "appends at 8192^3). Loading maps the file and validates it in "
                "place: the payload checksum (one pass over the bytes) and the structure, linear in the nodes; "
                "the bounds are recomputed by a descent along the box's faces instead of a walk over every cell "
                "(that walk was 1.2 of the 1.55 s the 4096^3 load took before).")

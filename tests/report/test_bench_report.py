@@ -85,12 +85,12 @@ def main():
     # (976 MiB for a 360 MiB file), time per voxel 8192 vs 1024 (1.33x).
     text = run([bunny(140.0, 120.0), big(150.0, 900 << 20)])
     expect(text, "| 23 big scenes | load of the 4096^3 bunny .mxo <= 0.2 s (memory-mapped, page cache warm) | 0.150 s")
-    expect(text, "(bunny 4096^3, 2 threads, --stream) | 900 MiB for a 360 MiB file (2.5x; one pass: 2,900 MiB) | met |")
+    expect(text, "(bunny 4096^3, 2 threads, --stream) | 900 MiB for a 360 MiB file (2.5x the file; default path: 2,900 MiB) | met |")
     expect(text, "(bunny into .mxo, 2 threads) | 1.33x (333 vs 250 ns per voxel; 8192^3 streams) | **NOT MET** |")
     expect(text, "- 16384^3: would need 24.7 GiB")
     text = run([bunny(140.0, 120.0), big(250.0, 1500 << 20)])
     expect(text, "| 0.250 s (read into memory: 0.600 s) | **NOT MET** |")
-    expect(text, "1,500 MiB for a 360 MiB file (4.2x; one pass: 2,900 MiB) | **NOT MET** |")
+    expect(text, "1,500 MiB for a 360 MiB file (4.2x the file; default path: 2,900 MiB) | **NOT MET** |")
     print("bench_report self-test: passed")
 
 
