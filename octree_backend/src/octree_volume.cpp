@@ -13,6 +13,7 @@
 #include "vdbvox/base/uninitialized_allocator.h"
 
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <cstring>
 #include <limits>
@@ -593,19 +594,20 @@ std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& exten
         records.clear();
         produce(box, records);
         keyed.resize(records.size());
-        size_t outside = records.size();
+        std::atomic<size_t> outside{records.size()};
         tbb::parallel_for(tbb::blocked_range<size_t>(0, records.size(), 1 << 14),
                           [&](const tbb::blocked_range<size_t>& r) {
                               for (size_t i = r.begin(); i != r.end(); ++i) {
                                   const Coord& c = records[i].coord;
-                                  if (!box.contains(c)) outside = i; // benign race: any index names a culprit
+                                  if (!box.contains(c)) outside.store(i, std::memory_order_relaxed); // any culprit
                                   const Coord q = c - origin;
                                   keyed[i] = {mortonEncode(uint32_t(q.x), uint32_t(q.y), uint32_t(q.z)),
                                               records[i].value.normalized().packed(), 0};
                               }
                           });
-        VDBVOX_CHECK(outside == records.size(), "internal: a chunk's producer returned voxel (",
-                     records[outside].coord.x, ",", records[outside].coord.y, ",", records[outside].coord.z,
+        const size_t culprit = outside.load();
+        VDBVOX_CHECK(culprit == records.size(), "internal: a chunk's producer returned voxel (",
+                     records[culprit].coord.x, ",", records[culprit].coord.y, ",", records[culprit].coord.z,
                      ") outside its box");
         stableRadixSort(keyed, [](const Keyed& k) { return k.key; });
         for (size_t i = 0; i < keyed.size(); ++i) {

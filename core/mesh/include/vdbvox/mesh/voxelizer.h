@@ -95,7 +95,8 @@ uint64_t voxelizeSurfaceInto(Volume& volume, const Mesh& mesh, const GridPlaceme
 /// at the origin), for voxelizing a big surface chunk by chunk
 /// (OctreeVolume::buildByChunks): each cube lists, in ascending order, every
 /// triangle whose closed box touches it, so voxelize(box) of a box inside one
-/// cube gives exactly the whole grid's surface voxels there.
+/// cube gives exactly the whole grid's surface voxels there.  Holds a
+/// reference to the mesh, which must outlive it.
 class SurfaceChunks {
 public:
     SurfaceChunks(const Mesh& mesh, const GridPlacement& placement, int64_t edge);
