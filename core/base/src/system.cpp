@@ -1,5 +1,6 @@
 // system.cpp — machine facts: memory, threads, CPU name.
-// Runs on: host.  The only file of the project with operating-system calls.
+// Runs on: host.  The machine's facts; file mappings are in mapped_file.cpp
+// and signals in interrupt.cpp.
 #include "vdbvox/base/system.h"
 
 #include <fstream>

@@ -1,8 +1,9 @@
 // system.h — the few facts about the machine the tool needs.
 //
-// Runs on: host.  Thread-safe.  src/system.cpp holds the project's only
-// operating-system-specific calls (memory size, CPU name); signals are in
-// interrupt.h, the memory budget in memory_budget.h.
+// Runs on: host.  Thread-safe.  src/system.cpp holds the machine's
+// operating-system-specific calls (memory size, CPU name, peak RSS); file
+// mappings are in mapped_file.h, signals in interrupt.h, the memory budget
+// in memory_budget.h.
 #pragma once
 
 #include <cstdint>
