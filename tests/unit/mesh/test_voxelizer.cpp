@@ -231,16 +231,27 @@ TEST(Voxelizer, AgreesWithBinvoxOnTheTrimeshChair)
     EXPECT_GE(iou, 0.95) << "IoU " << iou;
 }
 
-TEST(Voxelizer, StreamedSlabsGiveTheSameVolumeInEveryBackend)
+namespace {
+
+/// Two overlapping spheres, the second wound inward: a model that every slab
+/// and chunk size of the streaming tests cuts somewhere.
+Mesh twoSpheres()
 {
-    // Two spheres side by side and a torus-like ring of material colours: the
-    // slabs cut through the model, and through a voxel's neighbourhood, for
-    // every slab size below.
     Mesh m = test::uvSphere(DVec3(-0.3, 0.0, 0.0), 0.45, 24, 48);
     const Mesh other = test::uvSphere(DVec3(0.4, 0.1, 0.05), 0.3, 16, 32, /*inward=*/true);
     const uint32_t base = uint32_t(m.positions.size());
     m.positions.insert(m.positions.end(), other.positions.begin(), other.positions.end());
     for (const auto& t : other.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    return m;
+}
+
+} // namespace
+
+TEST(Voxelizer, StreamedSlabsGiveTheSameVolumeInEveryBackend)
+{
+    // The slabs cut through the model, and through a voxel's neighbourhood,
+    // for every slab size below.
+    const Mesh m = twoSpheres();
     const GridPlacement grid = placeGrid(m, 56);
     std::vector<NormalRecord> oneNormals;
     const VoxelRecords one = voxelizeSurface(m, grid, nullptr, 2, SurfaceMode::Conservative, &oneNormals);
@@ -278,11 +289,7 @@ TEST(Voxelizer, OctreeBuiltChunkByChunkIsTheOnePassTree)
     // Chunk cubes of 4, 8 and 16 voxels cut the model everywhere; the last
     // level is the whole 64^3 cube.  The layout is canonical, so the buffers
     // must be equal byte for byte.
-    Mesh m = test::uvSphere(DVec3(-0.3, 0.0, 0.0), 0.45, 24, 48);
-    const Mesh other = test::uvSphere(DVec3(0.4, 0.1, 0.05), 0.3, 16, 32, /*inward=*/true);
-    const uint32_t base = uint32_t(m.positions.size());
-    m.positions.insert(m.positions.end(), other.positions.begin(), other.positions.end());
-    for (const auto& t : other.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    const Mesh m = twoSpheres();
     const GridPlacement grid = placeGrid(m, 56);
     const VoxelRecords one = voxelizeSurface(m, grid, nullptr, 2);
     OctreeVolume reference(grid.extent, grid.xform);
