@@ -83,6 +83,7 @@ void exportMesh(const ConvertOptions& o, const BackendEntry& target, Statistics&
                          ? std::string("the volume holds no voxels")
                          : detail::concat(volume->activeVoxelCount(), " voxels gave none")) +
                     "); nothing was written");
+    volume->requireSourceIntact();
     sw.restart();
     writeMesh(mesh, o.output);
     stages.add("save_ms", sw.milliseconds());
@@ -136,9 +137,11 @@ void runConvert(const CLI::App& cmd, const ConvertOptions& o)
         volume = BackendRegistry::global().open(o.input, o.openOptions);
         stages.add("load_ms", sw.milliseconds());
     }
-    if (auto converted = convertForOutput(*volume, target, memoryBudget(o.mesh.maxMemory), stages))
+    if (auto converted = convertForOutput(*volume, target, memoryBudget(o.mesh.maxMemory), stages)) {
+        volume->requireSourceIntact(); // the copy was read from a mapping that may have shrunk
         volume = std::move(converted);
-    writeVolumeFile(*volume, target, o.output, stages);
+    }
+    writeVolumeFile(*volume, target, o.output, stages); // a mapped .mxo checks itself before its commit
     stages.add("total_ms", total.milliseconds());
     printStatistics("converted " + o.input + " -> " + o.output, volume->statistics());
     printStatistics("timing", stages);

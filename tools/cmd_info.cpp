@@ -78,6 +78,7 @@ void runInfo(const CLI::App& cmd, const InfoOptions& o)
     auto volume = BackendRegistry::global().open(o.input, o.openOptions);
     const double loadMs = sw.milliseconds();
     Statistics s = volume->statistics();
+    volume->requireSourceIntact();
     s.add("load_ms", loadMs);
     if (o.json) {
         nlohmann::json j{{"file", o.input}, {"volume", toJson(s)}};

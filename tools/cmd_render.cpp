@@ -131,6 +131,7 @@ void runRender(const CLI::App& cmd, const RenderOptions& o)
     const RenderResult result = renderVolume(
         *volume, o.view, RenderTarget{o.device, o.lod.empty() ? -1 : parseLodOption(o.lod), !o.heatmap.empty()}, notes);
     stages.add("render_ms", result.renderMilliseconds);
+    volume->requireSourceIntact(); // a mapped input truncated while rendering: no picture of zeros
     sw.restart();
     result.image.write(o.output);
     if (!o.heatmap.empty()) {

@@ -245,7 +245,7 @@ int depthCovering(const CoordBBox& extent)
 }
 
 void writeFile(const std::string& path, OctreeWords buffer, const Transform& xform, const CoordBBox& extent,
-               const NormalField* normals)
+               const NormalField* normals, const std::function<void()>& beforeCommit)
 {
     FileHeader fh{};
     std::memcpy(fh.start.magic, kMagic, sizeof kMagic);
@@ -271,6 +271,7 @@ void writeFile(const std::string& path, OctreeWords buffer, const Transform& xfo
         appendNormalSection(section, *normals);
         out.write(section.data(), section.size());
     }
+    if (beforeCommit) beforeCommit();
     out.commit();
 }
 

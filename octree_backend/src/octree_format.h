@@ -11,6 +11,7 @@
 #include "vdbvox/base/transform.h"
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,8 +32,10 @@ constexpr size_t kFileHeaderBytes = 104;
 constexpr size_t kFileHeaderBytesV1 = 80;
 
 /// Writes the buffer atomically (temp file + rename).
+/// `beforeCommit` (optional) runs after every byte is written and before
+/// the file replaces `path`; throwing there leaves `path` untouched.
 void writeFile(const std::string& path, OctreeWords buffer, const Transform& xform, const CoordBBox& extent,
-               const NormalField* normals = nullptr);
+               const NormalField* normals = nullptr, const std::function<void()>& beforeCommit = {});
 
 /// A validated tree inside an opened file: `words` points into `file`.
 struct LoadedTree {

@@ -534,7 +534,24 @@ void OctreeVolume::save(const std::string& path) const
 {
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    octree::writeFile(path, words(), transform(), mExtent, normals().get());
+    // A mapped tree is written straight from the mapping: checked once the
+    // bytes are out and before the file replaces anything.
+    octree::writeFile(path, words(), transform(), mExtent, normals().get(), [&] { requireSourceIntactLocked(); });
+}
+
+void OctreeVolume::requireSourceIntact() const
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    requireSourceIntactLocked();
+}
+
+void OctreeVolume::requireSourceIntactLocked() const
+{
+    const uint64_t lost = mMapping ? mMapping->pagesLostToTruncation() : 0;
+    if (lost > 0)
+        throw Error(detail::concat(mMapping->path(), ": the file was truncated by another program while it was read (",
+                                   lost, lost == 1 ? " page" : " pages",
+                                   " read as zeros); nothing was written from it"));
 }
 
 bool OctreeVolume::isOctreeFile(const std::string& path)

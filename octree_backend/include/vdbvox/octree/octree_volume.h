@@ -83,6 +83,7 @@ public:
     /// truncated the file after it was validated (0 when not mapped): a
     /// caller that sees a non-zero count must not trust what it read.
     uint64_t pagesLostToTruncation() const;
+    void requireSourceIntact() const override;
 
     /// Opens a .mxo file: mapped (the default; VDBVOX_MMAP=0 turns mapping
     /// off) or read into memory.  Both validate every byte before use.
@@ -109,6 +110,8 @@ private:
     void growExtentToCells();
     /// The tree's words: the mapping's payload until the first edit, then mBuffer.
     octree::OctreeWords words() const;
+    /// requireSourceIntact with mMutex held.
+    void requireSourceIntactLocked() const;
     /// The validated header and a view of the tree as it is now.
     const OctreeHeader& treeHeader() const;
     OctreeView treeView(int lodLevel = 0) const;

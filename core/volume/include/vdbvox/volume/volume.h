@@ -74,6 +74,11 @@ public:
 
     /// Writes the volume in the backend's own format; atomic (temp file + rename).
     virtual void save(const std::string& path) const = 0;
+    /// Throws vdbvox::Error when the volume reads its file in place and that
+    /// file changed under it (another program truncated a memory-mapped
+    /// .mxo): what was read since is not the file's data, so a command must
+    /// not write a result from it.  Backends that copy their input never throw.
+    virtual void requireSourceIntact() const {}
 
     /// The pointer-free view the renderers traverse.  Valid until the next mutation.
     virtual VolumeView view() const = 0;
