@@ -296,6 +296,7 @@ TEST(OctreeFile, AFileShrunkUnderItsMappingReadsAsZerosInsteadOfCrashing)
     tree->save(dir.file("s.mxo"));
     const auto mapped = OctreeVolume::load(dir.file("s.mxo"));
     ASSERT_TRUE(mapped->isMapped());
+    EXPECT_NO_THROW(mapped->requireSourceIntact());
     const uint64_t voxels = mapped->activeVoxelCount();
     ASSERT_EQ(::truncate(dir.file("s.mxo").c_str(), 4096), 0);
     uint64_t seen = 0;
@@ -305,26 +306,14 @@ TEST(OctreeFile, AFileShrunkUnderItsMappingReadsAsZerosInsteadOfCrashing)
     (void)mapped->getVoxel(Coord(100, 100, 100)); // still no crash
     const std::vector<uint64_t> copy = mapped->buffer();
     EXPECT_EQ(copy.size(), tree->buffer().size());
-}
-
-TEST(OctreeFile, NothingIsWrittenFromAFileShrunkUnderItsMapping)
-{
-    test::TempDir dir;
-    const auto tree = scatteredTree(128, 9);
-    tree->save(dir.file("s.mxo"));
-    const auto mapped = OctreeVolume::load(dir.file("s.mxo"));
-    ASSERT_TRUE(mapped->isMapped());
-    EXPECT_NO_THROW(mapped->requireSourceIntact());
-    ASSERT_EQ(::truncate(dir.file("s.mxo").c_str(), 4096), 0);
-    (void)mapped->activeVoxelCount();
-    mapped->forEachActive([](const Coord&, Rgba8) {}); // reads the lost pages
+    // And nothing is made from the zeros: the check throws, naming the cause,
+    // and a save (which copies from the mapping) is refused before its commit.
     try {
         mapped->requireSourceIntact();
         ADD_FAILURE() << "a shrunk mapping passed";
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("truncated by another program"), std::string::npos) << e.what();
     }
-    // Saving it copies from the mapping: refused before the file replaces anything.
     EXPECT_THROW(mapped->save(dir.file("copy.mxo")), Error);
     EXPECT_FALSE(std::ifstream(dir.file("copy.mxo")).good()) << "no half-made copy is left";
 }
