@@ -219,6 +219,25 @@ uint32_t surfaceColour(const Mesh& mesh, size_t t, const Coord& coord, bool vert
 
 } // namespace
 
+namespace {
+
+/// The candidate voxels of a triangle in index space: those whose closed
+/// cubes [i, i+1] touch its box [lo, hi], clipped to `ext`.  False when none
+/// is left.  The voxelizer tests these; SurfaceChunks bins by them, so the
+/// two must agree.
+bool candidateVoxels(const DVec3& lo, const DVec3& hi, const CoordBBox& ext, int32_t imin[3], int32_t imax[3])
+{
+    bool any = true;
+    for (int k = 0; k < 3; ++k) {
+        imin[k] = std::max<int32_t>(ext.min[k], int32_t(std::ceil(lo[k])) - 1);
+        imax[k] = std::min<int32_t>(ext.max[k], int32_t(std::floor(hi[k])));
+        any = any && imin[k] <= imax[k];
+    }
+    return any;
+}
+
+} // namespace
+
 VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
                              SurfaceMode mode, std::vector<NormalRecord>* normals)
 {
@@ -293,11 +312,7 @@ VoxelRecords voxelizeSurfaceOf(const Mesh& mesh, const std::vector<uint32_t>* su
                 }
                 const DVec3 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
                 int32_t imin[3], imax[3];
-                for (int k = 0; k < 3; ++k) {
-                    // Closed voxel cubes [i, i+1] touching [lo, hi].
-                    imin[k] = std::max<int32_t>(ext.min[k], int32_t(std::ceil(lo[k])) - 1);
-                    imax[k] = std::min<int32_t>(ext.max[k], int32_t(std::floor(hi[k])));
-                }
+                if (!candidateVoxels(lo, hi, ext, imin, imax)) continue;
                 const TriangleBoxTest box(a, b, c, normal);
                 for (int32_t x = imin[0]; x <= imax[0]; ++x)
                     for (int32_t y = imin[1]; y <= imax[1]; ++y)
@@ -367,9 +382,9 @@ VoxelRecords voxelizeSurfaceOf(const Mesh& mesh, const std::vector<uint32_t>* su
                     // scale of world space, so the direction is the world's).
                     DVec3 sum(0.0);
                     for (size_t j = i; j < all.size() && (all[j] >> triangleBits) == voxel; ++j) {
-                        DVec3 a, b, c;
-                        corners(size_t(all[j] & triangleMask), a, b, c);
-                        sum += glm::cross(b - a, c - a);
+                        DVec3 p0, p1, p2; // (b is the block index here)
+                        corners(size_t(all[j] & triangleMask), p0, p1, p2);
+                        sum += glm::cross(p1 - p0, p2 - p0);
                     }
                     const double len = glm::length(sum);
                     if (len > 0.0 && std::isfinite(len)) {
@@ -456,16 +471,13 @@ SurfaceChunks::SurfaceChunks(const Mesh& mesh, const GridPlacement& placement, i
         }
         // The voxelizer's closed-cube rule, then the cubes those voxels lie in.
         const DVec3 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
+        int32_t imin[3], imax[3];
+        if (!candidateVoxels(lo, hi, ext, imin, imax)) continue;
         int64_t c0[3], c1[3];
-        bool inside = true;
         for (int k = 0; k < 3; ++k) {
-            const int64_t i0 = std::max<int64_t>(ext.min[k], int64_t(std::ceil(lo[k])) - 1);
-            const int64_t i1 = std::min<int64_t>(ext.max[k], int64_t(std::floor(hi[k])));
-            if (i0 > i1) inside = false;
-            c0[k] = i0 / mEdge;
-            c1[k] = i1 / mEdge;
+            c0[k] = imin[k] / mEdge;
+            c1[k] = imax[k] / mEdge;
         }
-        if (!inside) continue;
         for (int64_t x = c0[0]; x <= c1[0]; ++x)
             for (int64_t y = c0[1]; y <= c1[1]; ++y)
                 for (int64_t z = c0[2]; z <= c1[2]; ++z)
