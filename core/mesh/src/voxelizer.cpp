@@ -284,10 +284,13 @@ VoxelRecords voxelizeSurfaceOf(const Mesh& mesh, const std::vector<uint32_t>* su
         c = xform.worldToIndex(mesh.positions[tri[2]]);
     };
 
-    // Triangles in fixed chunks: each chunk's hits in one vector, concatenated
-    // in chunk order, so scheduling cannot change the result — and the hits
-    // arrive in ascending triangle order, which the stable sort keeps.
-    constexpr size_t kChunk = 2048;
+    // Triangles in chunks: each chunk's hits in one vector, concatenated in
+    // chunk order, so neither scheduling nor the chunk size can change the
+    // result — the hits arrive in ascending triangle order, which the stable
+    // sort keeps.  At least ~64 chunks however few the triangles: a streamed
+    // part of a fine grid gets a few thousand triangles, each covering many
+    // voxels, and one chunk would run them all on one thread.
+    const size_t kChunk = std::clamp<size_t>(nWork / 64, 1, 2048);
     const size_t chunks = (nWork + kChunk - 1) / kChunk;
     std::vector<std::vector<uint64_t>> chunkHits(chunks);
     std::vector<uint64_t> chunkTests(chunks, 0), chunkZero(chunks, 0);
