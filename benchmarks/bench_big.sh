@@ -1,17 +1,19 @@
 #!/usr/bin/env bash
 # bench_big.sh — big scenes (issue 23, E2 extended): the Stanford bunny
 # converted into .mxo at growing resolutions, with the conversion's peak RSS
-# beside the file's size, and the load of the file memory-mapped (the
-# default) against read into memory (VDBVOX_MMAP=0).
+# beside the file's size, the load of the file memory-mapped (the default)
+# against read into memory (VDBVOX_MMAP=0), and a 1080p first-hit render of
+# each file at full depth and with --lod auto.
 #
-# Rows per resolution (full: 1024 to 16384; quick: 256, 512): convert time
+# Rows per resolution (full: 512 to 16384; quick: 256, 512): convert time
 # and peak RSS (the kernel's ru_maxrss of the child, via getrusage in
-# Python) for the default path (one pass when it fits --max-memory, else
-# streamed) and for --stream, voxels, .mxo bytes, peak RSS / (2 x file +
-# 256 MB) (target <= 1), and load_ms (median of 3, page cache warm: the file
-# was just written) for mapped and read loads.  Targets: load of the 4096^3 .mxo <= 0.2 s (issue 23);
-# peak RSS <= 2x the .mxo + 256 MB (not met yet: the voxelizer stages every
-# hit before the build — streaming is the open part of issue 23).
+# Python) for the default path and for --stream, voxels, .mxo bytes, peak
+# RSS / (2 x file + 256 MB) (target <= 1), load_ms (median of 3, page cache
+# warm: the file was just written) for mapped and read loads, and render_ms
+# (best of 2) with the level --lod auto chose and the acceleration's size.
+# Targets (issue 23): load of the 4096^3 .mxo <= 0.2 s; peak RSS <= 2x the
+# .mxo + 256 MB; time per voxel at 8192^3 within 1.3x of 1024^3; 1080p first
+# hit of 8192^3 with --lod auto <= 2x the 512^3 time.
 # Resolutions the memory budget refuses are reported as refused, with the
 # tool's sentence.  Usage: bench_big.sh VDBVOX_BINARY SHARED_DATA_DIR [--quick]
 set -euo pipefail
@@ -21,11 +23,11 @@ bunny="$data/meshes/stanford/bunny/bun_zipper.ply"
 [ -f "$bunny" ] || bench_skip bench_big "$bunny is not present"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-resolutions=(1024 2048 4096 8192 16384)
+resolutions=(512 1024 2048 4096 8192 16384)
 [ "$preset" = quick ] && resolutions=(256 512)
 
 rows=()
-printf "%-6s %10s %12s %12s %12s %8s %10s %10s %10s %10s\n" res convert_s voxels mxo_MB peak_MB "rss/bnd" map_ms read_ms stream_s stream_MB
+printf "%-6s %10s %12s %12s %12s %8s %10s %10s %10s %10s %10s %10s\n" res convert_s voxels mxo_MB peak_MB "rss/bnd" map_ms read_ms stream_s stream_MB full_ms auto_ms
 for r in "${resolutions[@]}"; do
   out="$work/b$r.mxo"
   # Peak RSS of the child, from the kernel (ru_maxrss, KiB on Linux).
@@ -47,7 +49,7 @@ PY
   IFS=$'\t' read -r rc secs rss why <<< "$(convert)"
   if [ "$rc" != 0 ]; then
     echo "$r: refused or failed: $why"
-    rows+=("[$r, null, null, null, null, null, null, $(python3 -c 'import json,sys; print(json.dumps(sys.argv[1]))' "$why"), $ssecs, $srss]")
+    rows+=("[$r, null, null, null, null, null, null, $(python3 -c 'import json,sys; print(json.dumps(sys.argv[1]))' "$why"), $ssecs, $srss, null, null]")
     continue
   fi
   voxels=$("$vdbvox" info "$out" --json | python3 -c "import json,sys; print(json.load(sys.stdin)['volume']['active_voxels'])")
@@ -60,11 +62,28 @@ PY
     median "${t[@]}"
   }
   map_ms=$(load 1); read_ms=$(load 0)
+  render() { # LOD ("" = full depth): JSON of the best of 2 renders' figures
+    python3 - "$vdbvox" "$out" "$work/frame" "$@" <<'PY'
+import json, subprocess, sys
+vdbvox, path, frame = sys.argv[1:4]
+best = None
+for _ in range(2):
+    subprocess.run([vdbvox, "render", path, "-o", frame + ".png", "--size", "1920x1080", "--threads", "2",
+                    "--stats-json", frame + ".json"] + sys.argv[4:], check=True, capture_output=True)
+    r = json.load(open(frame + ".json"))["render"]
+    if best is None or r["render_ms"] < best["render_ms"]:
+        best = r
+print(json.dumps({k: best.get(k) for k in ("render_ms", "lod_depth", "acceleration_ms", "skip_grid_bytes",
+                                            "skip_grid_cube", "start_depth_bytes", "mean_steps_per_ray")}))
+PY
+  }
+  full=$(render); auto=$(render --lod auto)
   bound=$(python3 -c "print($rss / (2 * $bytes + 256 * 2**20))")
-  printf "%-6s %10s %12s %12.1f %12.1f %8.2f %10.1f %10.1f %10s %10s\n" "$r" "$secs" "$voxels" \
+  ms() { python3 -c "import json,sys; print('%.1f' % json.loads(sys.argv[1])['render_ms'])" "$1"; }
+  printf "%-6s %10s %12s %12.1f %12.1f %8.2f %10.1f %10.1f %10s %10s %10s %10s\n" "$r" "$secs" "$voxels" \
     "$(python3 -c "print($bytes / 1e6)")" "$(python3 -c "print($rss / 1e6)")" "$bound" "$map_ms" "$read_ms" \
-    "$ssecs" "$(python3 -c "print('%.1f' % ($srss / 1e6) if '$srss' != 'null' else '-')")"
-  rows+=("[$r, $secs, $voxels, $bytes, $rss, $map_ms, $read_ms, null, $ssecs, $srss]")
+    "$ssecs" "$(python3 -c "print('%.1f' % ($srss / 1e6) if '$srss' != 'null' else '-')")" "$(ms "$full")" "$(ms "$auto")"
+  rows+=("[$r, $secs, $voxels, $bytes, $rss, $map_ms, $read_ms, null, $ssecs, $srss, $full, $auto]")
   rm -f "$out"
 done
 biggest=$([ "$preset" = quick ] && echo 512 || echo 4096)
@@ -78,7 +97,8 @@ for r in rows:
 record = {"preset": preset, "settings": {"threads": 2, "repetitions": 3, "mesh": "bun_zipper.ply", "biggest": biggest},
           "tables": [{"name": "big", "caption": "bun_zipper into .mxo by resolution",
                       "columns": ["resolution", "convert_s", "voxels", "mxo_bytes", "peak_rss_bytes", "load_mapped_ms",
-                                  "load_read_ms", "refused", "stream_convert_s", "stream_peak_rss_bytes"],
+                                  "load_read_ms", "refused", "stream_convert_s", "stream_peak_rss_bytes",
+                                  "render_full", "render_lod_auto"],
                       "rows": rows}], "peers": [], "skipped": []}
 print(json.dumps(record))
 PY

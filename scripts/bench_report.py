@@ -323,6 +323,16 @@ class Report:
                     f"{b4['stream_peak_rss_bytes'] / 2**20:,.0f} MiB for a {b4['mxo_bytes'] / 2**20:,.0f} MiB file "
                     f"({b4['stream_peak_rss_bytes'] / b4['mxo_bytes']:.1f}x the file; default path: "
                     f"{b4['peak_rss_bytes'] / 2**20:,.0f} MiB)")
+        b512 = bt.one(resolution=512) if bt else None
+        okr = (b512 and b8 and b512.get("render_full") and b8.get("render_lod_auto"))
+        self.target("23 big scenes", "1080p first hit of the 8192^3 bunny with --lod auto <= 2x the 512^3 time "
+                    "(2 threads)",
+                    okr and b8["render_lod_auto"]["render_ms"] / b512["render_full"]["render_ms"], 2, unit="x",
+                    measured=okr and
+                    f"{b8['render_lod_auto']['render_ms'] / b512['render_full']['render_ms']:.2f}x "
+                    f"({num(b8['render_lod_auto']['render_ms'])} ms at depth {b8['render_lod_auto']['lod_depth']} "
+                    f"vs {num(b512['render_full']['render_ms'])} ms; full depth "
+                    f"{num(b8['render_full']['render_ms'])} ms)")
         py = self.r.get("bench_python")
         pyt = py.table("overhead") if py and py.settings.get("resolution") == 512 else None
         worst = max(pyt.rows, key=lambda r: r["overhead"]) if pyt and pyt.rows else None
@@ -752,8 +762,8 @@ class Report:
         rec = self.r.get("bench_big")
         # Records from before --stream was measured lack its columns.
         for r in (rec.table("big").rows if rec and rec.table("big") else []):
-            r.setdefault("stream_convert_s", None)
-            r.setdefault("stream_peak_rss_bytes", None)
+            for k in ("stream_convert_s", "stream_peak_rss_bytes", "render_full", "render_lod_auto"):
+                r.setdefault(k, None)
         self.w("## Big scenes (issue 23, E2 extended)")
         self.w()
         if not rec or not rec.table("big"):
@@ -785,14 +795,32 @@ class Report:
             if r["refused"]:
                 self.w(f"- {r['resolution']}^3: {r['refused']}")
         self.w()
+        renders = [r for r in rec.table("big").rows if r.get("render_full") and r.get("render_lod_auto")]
+        if renders:
+            self.w("The same files rendered: `vdbvox render FILE --size 1920x1080 --threads 2` (first hit, "
+                   "auto-framed), best of 2, at full depth and with `--lod auto` (the depth at which a cell's "
+                   "footprint reaches a pixel), with what the per-frame acceleration got at each size.")
+            self.w()
+
+            def accel(a):
+                return (f"{a['skip_grid_bytes'] / 2**20:,.2f} MiB skip grid of {a['skip_grid_cube']}^3 cells"
+                        if a.get("skip_grid_bytes") else "no skip grid")
+            self.w(md(["resolution", "full depth ms", "full: acceleration", "--lod auto depth", "--lod auto ms",
+                       "mean steps per ray (full / auto)"],
+                      [[f"{r['resolution']}^3", num(r["render_full"]["render_ms"]), accel(r["render_full"]),
+                        r["render_lod_auto"].get("lod_depth") or "full", num(r["render_lod_auto"]["render_ms"]),
+                        f"{r['render_full'].get('mean_steps_per_ray') or 0:.2f} / "
+                        f"{r['render_lod_auto'].get('mean_steps_per_ray') or 0:.2f}"] for r in renders]))
+            self.w()
         self.w("What limits it: the default path into .mxo is chunked above 16 Mi estimated surface voxels "
-               "(cubes of 1024^3 in Morton order, each voxelized from the triangles binned to it and appended to "
-               "the octree's builder), so its peak is the builder's levels plus the assembled buffer (about twice "
-               "the tree) and one chunk; below that size the one pass stages every (voxel, triangle) hit, which "
-               "is small there. `--stream` forces the chunks. The 16384^3 refusal is the estimate's: it assumes a "
-               "worst-case tree of 8 B per voxel for twice the grid's face area. Time per voxel grows with the size "
-               "because the builder appends the sorted voxels on one thread while the voxelizer uses both (230 M "
-               "appends at 8192^3). Loading maps the file and validates it in "
+               "(cubes of 1024^3, one per thread at a time, each voxelized from the triangles binned to it and "
+               "built into its own subtree; the subtrees are laid out in Morton order), so its peak is the "
+               "subtrees plus the assembled buffer (about twice the tree) and one cube per thread; below that "
+               "size the one pass stages every (voxel, triangle) hit, which is small there. `--stream` forces "
+               "the chunks. The 16384^3 refusal is the estimate's: it assumes a worst-case tree of 8 B per voxel "
+               "for twice the grid's face area. Time per voxel grows with the size because each triangle covers "
+               "more candidate voxels (the box tests grow with the area, the voxels kept too, but the sort and "
+               "build work per voxel do not shrink). Loading maps the file and validates it in "
                "place: the payload checksum (one pass over the bytes) and the structure, linear in the nodes; "
                "the bounds are recomputed by a descent along the box's faces instead of a walk over every cell "
                "(that walk was 1.2 of the 1.55 s the 4096^3 load took before).")

@@ -14,6 +14,8 @@
 #include "vdbvox/volume/volume.h"
 
 #include <algorithm>
+#include <atomic>
+#include <thread>
 #include <cstdio>
 
 namespace vdbvox::cli {
@@ -73,10 +75,12 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
         surface && storageBackend(target).name == OctreeVolume::kName && !o.storeNormals && (o.stream || big);
     const bool streamed =
         surface && (chunked || o.stream || (big && budget.limitBytes != 0 && onePass > budget.limitBytes));
-    const uint64_t staged = streamed ? kSlabVoxels : surfaceVoxels;
-    // The chunked build holds the builder's levels and, as it finishes, the
-    // assembled buffer: twice a tree of at most 8 B per voxel.
-    const uint64_t structure = chunked ? 16 * surfaceVoxels + 4096 : target.estimateBytes(grid.extent, surfaceVoxels);
+    // The chunked build works on one cube per thread at a time and holds the
+    // finished subtrees, which move into the assembled buffer part by part:
+    // about one tree of at most 8 B per voxel.
+    const uint64_t threads = o.threads > 0 ? uint64_t(o.threads) : std::max(1u, std::thread::hardware_concurrency());
+    const uint64_t staged = chunked ? kSlabVoxels * threads : streamed ? kSlabVoxels : surfaceVoxels;
+    const uint64_t structure = chunked ? 8 * surfaceVoxels + 4096 : target.estimateBytes(grid.extent, surfaceVoxels);
     budget.require(
         staged * 48 + windingBytes + structure,
         detail::concat(path, ": voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x", grid.extent.dim(2)));
@@ -145,21 +149,23 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
             const int chunkLevel = std::min(depth, 10);
             const SurfaceChunks chunks(mesh, grid, int64_t(1) << chunkLevel);
             const SurfaceMode mode = o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative;
-            uint64_t tests = 0;
+            // (The producer runs on several threads at once: one cube each.)
+            std::atomic<uint64_t> tests{0}, produced{0};
             volume = OctreeVolume::buildByChunks(grid.extent, grid.xform, chunkLevel,
                                                  [&](const CoordBBox& box, VoxelRecords& out) {
                                                      VoxelizeStats s;
                                                      out = chunks.voxelize(box, o.threads, mode, &s);
-                                                     vs.voxels += out.size();
+                                                     produced += out.size();
                                                      tests += s.candidateTests;
                                                  });
+            vs.voxels = produced.load();
             vs.triangles = mesh.triangles.size();
             vs.zeroAreaTriangles = chunks.zeroAreaTriangles();
-            vs.candidateTests = tests;
+            vs.candidateTests = tests.load();
             vs.milliseconds = chunkClock.milliseconds();
             stages.add("streamed", detail::concat("octree chunks of ", int64_t(1) << chunkLevel,
-                                                  "^3 in Morton order, each appended to the tree (voxelize_ms "
-                                                  "includes the build)"));
+                                                  "^3, one per thread, each built into its subtree and laid out in "
+                                                  "Morton order (voxelize_ms includes the build)"));
         } else if (streamed) {
             volume = storageBackend(target).create(grid.extent, grid.xform);
             voxelizeSurfaceInto(*volume, mesh, grid, &vs, o.threads,

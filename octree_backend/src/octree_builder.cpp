@@ -5,8 +5,13 @@
 #include "vdbvox/base/morton.h"
 
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 #include <limits>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <tbb/parallel_for.h>
 
@@ -28,6 +33,17 @@ uint32_t roundedDivide(uint32_t s, uint32_t n)
     case 7: return (s + 3) / 7;
     default: return (s + 4) / 8;
     }
+}
+
+/// Hands memory freed to malloc back to the kernel.  The parts' arrays are
+/// many mid-sized blocks from malloc's heaps; freed, they would stay in the
+/// process (glibc keeps them for reuse), and the buffer filled from them
+/// would come on top — the peak this assembly exists to avoid.
+void returnFreedMemory()
+{
+#if defined(__GLIBC__)
+    malloc_trim(0);
+#endif
 }
 
 } // namespace
@@ -241,13 +257,39 @@ void bulk::buildLevelsFromCells(int fromLevel, int toLevel, std::vector<LevelCel
     }
 }
 
-std::vector<uint64_t> emptyBuffer(int depth, const Coord& origin)
+Buffer assembleFromSubtrees(int depth, const Coord& origin, int top, std::vector<Subtree>& parts, RootState root)
+{
+    VDBVOX_CHECK(top >= 1 && top <= depth, "internal: subtrees of ", top, " levels in a tree of ", depth);
+    size_t topCells = 0;
+    for (const Subtree& part : parts) topCells += part.cells.size();
+    std::vector<bulk::LevelCell> cells;
+    cells.reserve(topCells);
+    for (const Subtree& part : parts) cells.insert(cells.end(), part.cells.begin(), part.cells.end());
+    std::vector<LevelArrays> above(size_t(depth) + 1);
+    std::vector<LevelParts> pieces(size_t(depth) + 1);
+    if (cells.empty()) return assembleBuffer(depth, origin, pieces, RootState{});
+    bulk::buildLevelsFromCells(top + 1, depth, cells, above);
+    // `cells` now holds the root (prefix 0) as a node or a uniform cell.
+    root.hasRoot = true;
+    root.rootIsLeaf = !cells.front().isNode;
+    root.rootColour = root.rootIsLeaf ? cells.front().colour : 0;
+    if (!root.rootIsLeaf)
+        for (int L = 1; L <= depth; ++L) {
+            if (L > top) pieces[size_t(L)].push_back(&above[size_t(L)]);
+            else
+                for (Subtree& part : parts) // (a range never built has no levels)
+                    if (size_t(L) < part.levels.size()) pieces[size_t(L)].push_back(&part.levels[size_t(L)]);
+        }
+    return assembleBuffer(depth, origin, pieces, root);
+}
+
+Buffer emptyBuffer(int depth, const Coord& origin)
 {
     Builder b(depth, origin);
     return b.finish();
 }
 
-std::vector<uint64_t> Builder::finish()
+Buffer Builder::finish()
 {
     if (!mRootIsLeaf)
         for (int L = 1; L <= mDepth; ++L)
@@ -264,16 +306,14 @@ std::vector<uint64_t> Builder::finish()
     return assembleBuffer(mDepth, mOrigin, mLevels, root);
 }
 
-std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::vector<LevelArrays>& levels,
-                                     const RootState& root)
+Buffer assembleBuffer(int depth, const Coord& origin, std::vector<LevelArrays>& levels, const RootState& root)
 {
     std::vector<LevelParts> parts(levels.size());
     for (size_t L = 0; L < levels.size(); ++L) parts[L].push_back(&levels[L]);
     return assembleBuffer(depth, origin, parts, root);
 }
 
-std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::vector<LevelParts>& levels,
-                                     const RootState& root)
+Buffer assembleBuffer(int depth, const Coord& origin, std::vector<LevelParts>& levels, const RootState& root)
 {
     OctreeHeader h{};
     h.depth = uint32_t(depth);
@@ -320,47 +360,88 @@ std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::
         }
     }
     h.bufferBytes = offset;
-    std::vector<uint64_t> buffer(offset / 8, 0);
+    // Sized without being written: the big allocation comes straight from
+    // the kernel, and each page is first touched below by the level that
+    // fills it — every byte is written once (padding explicitly zeroed), so
+    // the buffer stays canonical.
+    Buffer buffer(offset / 8);
     auto* bytes = reinterpret_cast<uint8_t*>(buffer.data());
+    std::memset(bytes, 0, alignUp(sizeof(OctreeHeader), 8));
     std::memcpy(bytes, &h, sizeof h);
     if (!hasLevels) return buffer;
 
-    // Levels are independent once laid out: fill them in parallel.
-    tbb::parallel_for(1, depth + 1, [&](int L) {
-        const LevelParts& lv = levels[size_t(L)];
+    // Level by level and part by part, each part freed as soon as it is
+    // copied: the tree moves from the parts into the buffer instead of being
+    // held twice (a big chunked build's peak).  A part's copy runs in
+    // parallel over blocks of its nodes and of its leaves.
+    size_t freedSinceTrim = 0;
+    for (int L = 1; L <= depth; ++L) {
+        LevelParts& lv = levels[size_t(L)];
         const OctreeLevel& hl = h.levels[L];
-        // The masks of a group are 8 consecutive node bytes: gather them
-        // contiguously (zero-padded to whole groups), then each group is two
-        // 8-byte loads and its bases a running popcount.
-        std::vector<uint8_t> internal(size_t(hl.nodeCount + 7) / 8 * 8, 0), leaf(internal.size(), 0);
-        size_t node = 0, leafAt = 0;
-        for (const LevelArrays* part : lv) {
-            const size_t n = part->internalMasks.size();
-            if (n == 0) continue;
-            std::memcpy(internal.data() + node, part->internalMasks.data(), n);
-            std::memcpy(leaf.data() + node, part->leafMasks.data(), n);
-            std::memcpy(bytes + hl.coloursOffset + node * 4, part->nodeColours.data(), n * 4);
-            // (memcpy from an empty vector's null data() is undefined even for 0 bytes.)
-            if (!part->leafColours.empty())
-                std::memcpy(bytes + hl.leavesOffset + leafAt * 4, part->leafColours.data(),
-                            part->leafColours.size() * 4);
-            node += n;
-            leafAt += part->leafColours.size();
-        }
+        const size_t levelEnd = L > 1 ? size_t(h.levels[L - 1].groupsOffset) : size_t(h.bufferBytes);
         auto* groups = reinterpret_cast<OctreeGroup*>(bytes + hl.groupsOffset);
-        uint32_t internalSeen = 0, leafSeen = 0;
-        for (size_t g = 0; g < internal.size() / 8; ++g) {
-            uint64_t im, lm;
-            std::memcpy(&im, internal.data() + 8 * g, 8); // byte j = node 8g+j (little-endian host)
-            std::memcpy(&lm, leaf.data() + 8 * g, 8);
-            groups[g].internalMasks = im;
-            groups[g].leafMasks = lm;
-            groups[g].internalBase = internalSeen;
-            groups[g].leafBase = leafSeen;
-            internalSeen += uint32_t(popcount64(im));
-            leafSeen += uint32_t(popcount64(lm));
+        const size_t groupCount = (size_t(hl.nodeCount) + 7) / 8;
+        if (groupCount > 0) groups[groupCount - 1] = OctreeGroup{}; // its absent nodes' mask bytes are zero
+        size_t nodeAt = 0, leafAt = 0;                              // the part's first node and leaf in the level
+        for (LevelArrays* part : lv) {
+            constexpr size_t kBlock = size_t(1) << 16;
+            const size_t nodes = part->internalMasks.size(), leaves = part->leafColours.size();
+            tbb::parallel_for(size_t(0), (nodes + kBlock - 1) / kBlock, [&](size_t b) {
+                const size_t i0 = b * kBlock, i1 = std::min(nodes, i0 + kBlock);
+                std::memcpy(bytes + hl.coloursOffset + (nodeAt + i0) * 4, part->nodeColours.data() + i0, (i1 - i0) * 4);
+                for (size_t i = i0; i < i1; ++i) {
+                    // Byte j of a group's masks is node 8g+j (little-endian host).
+                    const size_t node = nodeAt + i;
+                    auto* g = reinterpret_cast<uint8_t*>(&groups[node / 8]);
+                    g[offsetof(OctreeGroup, internalMasks) + node % 8] = part->internalMasks[i];
+                    g[offsetof(OctreeGroup, leafMasks) + node % 8] = part->leafMasks[i];
+                }
+            });
+            tbb::parallel_for(size_t(0), (leaves + kBlock - 1) / kBlock, [&](size_t b) {
+                const size_t i0 = b * kBlock, i1 = std::min(leaves, i0 + kBlock);
+                std::memcpy(bytes + hl.leavesOffset + (leafAt + i0) * 4, part->leafColours.data() + i0, (i1 - i0) * 4);
+            });
+            nodeAt += nodes;
+            leafAt += leaves;
+            freedSinceTrim += nodes * 6 + leaves * 4;
+            *part = LevelArrays{};
+            if (freedSinceTrim >= (size_t(64) << 20)) {
+                returnFreedMemory();
+                freedSinceTrim = 0;
+            }
         }
-    });
+        // The padding after the colour arrays.
+        const size_t coloursEnd = hl.coloursOffset + size_t(hl.nodeCount) * 4;
+        std::memset(bytes + coloursEnd, 0, hl.leavesOffset - coloursEnd);
+        const size_t leavesEnd = hl.leavesOffset + size_t(hl.leafCount) * 4;
+        std::memset(bytes + leavesEnd, 0, levelEnd - leavesEnd);
+        // Each group's bases are the children of all earlier groups: block
+        // sums in parallel, their running total, then the groups.
+        constexpr size_t kGroupBlock = size_t(1) << 14;
+        const size_t groupBlocks = (groupCount + kGroupBlock - 1) / kGroupBlock;
+        std::vector<std::pair<uint32_t, uint32_t>> blockBase(groupBlocks + 1, {0, 0});
+        tbb::parallel_for(size_t(0), groupBlocks, [&](size_t b) {
+            uint32_t internal = 0, leaf = 0;
+            for (size_t g = b * kGroupBlock, e = std::min(groupCount, g + kGroupBlock); g < e; ++g) {
+                internal += uint32_t(popcount64(groups[g].internalMasks));
+                leaf += uint32_t(popcount64(groups[g].leafMasks));
+            }
+            blockBase[b + 1] = {internal, leaf};
+        });
+        for (size_t b = 0; b < groupBlocks; ++b) {
+            blockBase[b + 1].first += blockBase[b].first;
+            blockBase[b + 1].second += blockBase[b].second;
+        }
+        tbb::parallel_for(size_t(0), groupBlocks, [&](size_t b) {
+            uint32_t internal = blockBase[b].first, leaf = blockBase[b].second;
+            for (size_t g = b * kGroupBlock, e = std::min(groupCount, g + kGroupBlock); g < e; ++g) {
+                groups[g].internalBase = internal;
+                groups[g].leafBase = leaf;
+                internal += uint32_t(popcount64(groups[g].internalMasks));
+                leaf += uint32_t(popcount64(groups[g].leafMasks));
+            }
+        });
+    }
     return buffer;
 }
 

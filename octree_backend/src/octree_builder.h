@@ -10,6 +10,7 @@
 // of its parent: the result is the minimal MX octree of the input.
 #pragma once
 
+#include "vdbvox/base/uninitialized_allocator.h"
 #include "vdbvox/views/octree_view.h"
 
 #include <algorithm>
@@ -45,22 +46,26 @@ struct RootState {
     int32_t boundsMax[3] = {0, 0, 0};
 };
 
-/// Lays levels (index = level, 1..depth) out as the final buffer.
-std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::vector<LevelArrays>& levels,
-                                     const RootState& root);
+/// A tree's buffer: 8-byte words, sized without being zero-filled (the
+/// assembly writes every byte once, padding included).
+using Buffer = UninitializedVector<uint64_t>;
+
+/// Lays levels (index = level, 1..depth) out as the final buffer.  The
+/// levels are consumed: each one's arrays are freed once copied, so the tree
+/// is never held twice.
+Buffer assembleBuffer(int depth, const Coord& origin, std::vector<LevelArrays>& levels, const RootState& root);
 /// One level's arrays in key order, held in pieces (built in parallel).
-using LevelParts = std::vector<const LevelArrays*>;
-/// The same from pieces, without first concatenating them.
-std::vector<uint64_t> assembleBuffer(int depth, const Coord& origin, const std::vector<LevelParts>& levels,
-                                     const RootState& root);
+using LevelParts = std::vector<LevelArrays*>;
+/// The same from pieces, without first concatenating them (consumed too).
+Buffer assembleBuffer(int depth, const Coord& origin, std::vector<LevelParts>& levels, const RootState& root);
 
 /// The bulk path: a tree built straight from voxels that are sorted by
 /// Morton key, unique and non-empty, one tight pass per level (each pass
 /// groups the previous level's cells by parent).  `keys` and `colours` are
 /// read through the accessors; `bounds` are the voxels' (relative) bounds.
 template <class KeyAt, class ColourAt>
-std::vector<uint64_t> buildFromSortedVoxels(int depth, const Coord& origin, size_t count, KeyAt keyAt,
-                                            ColourAt colourAt, const int32_t boundsMin[3], const int32_t boundsMax[3]);
+Buffer buildFromSortedVoxels(int depth, const Coord& origin, size_t count, KeyAt keyAt, ColourAt colourAt,
+                             const int32_t boundsMin[3], const int32_t boundsMax[3]);
 
 class Builder {
 public:
@@ -69,7 +74,7 @@ public:
     /// Adds a uniform cell; colour 0 (empty) is ignored.
     void add(uint64_t key, int level, uint32_t colour);
     /// Closes every open node and returns the finished buffer (8-byte words).
-    std::vector<uint64_t> finish();
+    Buffer finish();
 
 private:
     struct OpenNode {
@@ -119,7 +124,10 @@ struct OctreeWords {
     size_t size = 0; ///< in words
     OctreeWords() = default;
     OctreeWords(const uint64_t* d, size_t n) : data(d), size(n) {}
-    OctreeWords(const std::vector<uint64_t>& v) : data(v.data()), size(v.size()) {} // NOLINT: implicit on purpose
+    template <class Allocator>
+    OctreeWords(const std::vector<uint64_t, Allocator>& v) // NOLINT: implicit on purpose
+        : data(v.data()), size(v.size())
+    {}
     size_t bytes() const { return size * sizeof(uint64_t); }
 };
 
@@ -136,7 +144,7 @@ inline OctreeView viewOf(OctreeWords buffer, int lodLevel = 0)
 }
 
 /// An empty tree's buffer.
-std::vector<uint64_t> emptyBuffer(int depth, const Coord& origin);
+Buffer emptyBuffer(int depth, const Coord& origin);
 
 namespace colour_math {
 /// Mean of present children's colours (alpha at least 1), rounded.
@@ -202,70 +210,62 @@ void buildLevelOne(size_t begin, size_t end, KeyAt keyAt, ColourAt colourAt, Lev
 
 } // namespace bulk
 
+/// The levels 1..top of one key range built alone.  Subtrees of `top`
+/// levels over disjoint key ranges are independent: their level arrays taken
+/// in key order are exactly what one sequential pass over all the voxels
+/// makes, so they can be built in parallel (or one chunk at a time) and the
+/// buffer is the same for every split.
+struct Subtree {
+    std::vector<LevelArrays> levels;    ///< index = level, 1..top (none for a range never built)
+    std::vector<bulk::LevelCell> cells; ///< the range's cells at level `top`, in key order
+};
+
+/// Builds `out` from the sorted voxels [begin, end) (all of them under one
+/// or more whole cubes of 2^top voxels that no other range shares).
 template <class KeyAt, class ColourAt>
-std::vector<uint64_t> buildFromSortedVoxels(int depth, const Coord& origin, size_t count, KeyAt keyAt,
-                                            ColourAt colourAt, const int32_t boundsMin[3], const int32_t boundsMax[3])
+void buildSubtree(int top, size_t begin, size_t end, KeyAt keyAt, ColourAt colourAt, Subtree& out)
 {
-    std::vector<LevelArrays> levels(size_t(depth) + 1);
+    out.levels.assign(size_t(top) + 1, LevelArrays{});
+    out.cells.clear();
+    if (begin == end) return;
+    bulk::buildLevelOne(begin, end, keyAt, colourAt, out.levels[1], out.cells);
+    bulk::buildLevelsFromCells(2, top, out.cells, out.levels);
+}
+
+/// The buffer of a tree whose levels 1..top are `parts` (in key order): the
+/// levels above are built from the parts' top cells.  `root` brings the
+/// voxel count and bounds; the rest of it is filled in here.
+/// The parts are consumed.
+Buffer assembleFromSubtrees(int depth, const Coord& origin, int top, std::vector<Subtree>& parts, RootState root);
+
+template <class KeyAt, class ColourAt>
+Buffer buildFromSortedVoxels(int depth, const Coord& origin, size_t count, KeyAt keyAt, ColourAt colourAt,
+                             const int32_t boundsMin[3], const int32_t boundsMax[3])
+{
     RootState root;
     root.voxels = count;
-    if (count == 0) return assembleBuffer(depth, origin, levels, root);
     for (int a = 0; a < 3; ++a) {
         root.boundsMin[a] = boundsMin[a];
         root.boundsMax[a] = boundsMax[a];
     }
-    // The lower levels in parallel: subtrees of `split` levels are disjoint
-    // key ranges, each built alone, and their level arrays taken in key order
-    // are exactly what one sequential pass makes — so the buffer is the same
-    // for every thread count.  The few levels above follow serially.
-    const int split = depth - 3;
+    // The lower levels in parallel, as subtrees of `split` levels; the few
+    // levels above follow serially.
+    const int split = std::max(1, depth - 3);
     const size_t kMinVoxelsPerChunk = size_t(1) << 16;
-    const size_t chunks = split >= 1 ? std::min<size_t>(64, count / kMinVoxelsPerChunk) : 0;
-    struct Part {
-        std::vector<LevelArrays> levels;
-        std::vector<bulk::LevelCell> cells;
-    };
-    std::vector<Part> parts;
-    std::vector<bulk::LevelCell> cells;
-    if (chunks >= 2) {
-        // Chunk boundaries: equal shares moved forward to the next subtree edge.
-        std::vector<size_t> bounds{0};
-        const int shift = 3 * split;
-        for (size_t c = 1; c < chunks; ++c) {
-            size_t b = std::max(bounds.back(), count * c / chunks);
-            while (b > 0 && b < count && (keyAt(b) >> shift) == (keyAt(b - 1) >> shift)) ++b;
-            bounds.push_back(b);
-        }
-        bounds.push_back(count);
-        parts.resize(chunks);
-        tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
-            Part& part = parts[c];
-            part.levels.resize(size_t(split) + 1);
-            if (bounds[c] == bounds[c + 1]) return;
-            bulk::buildLevelOne(bounds[c], bounds[c + 1], keyAt, colourAt, part.levels[1], part.cells);
-            bulk::buildLevelsFromCells(2, split, part.cells, part.levels);
-        });
-        size_t total = 0;
-        for (const Part& part : parts) total += part.cells.size();
-        cells.reserve(total);
-        for (const Part& part : parts) cells.insert(cells.end(), part.cells.begin(), part.cells.end());
-        bulk::buildLevelsFromCells(split + 1, depth, cells, levels);
-    } else {
-        bulk::buildLevelOne(0, count, keyAt, colourAt, levels[1], cells);
-        bulk::buildLevelsFromCells(2, depth, cells, levels);
+    const size_t chunks = depth - 3 >= 1 ? std::max<size_t>(1, std::min<size_t>(64, count / kMinVoxelsPerChunk)) : 1;
+    // Chunk boundaries: equal shares moved forward to the next subtree edge.
+    std::vector<size_t> bounds{0};
+    const int shift = 3 * split;
+    for (size_t c = 1; c < chunks; ++c) {
+        size_t b = std::max(bounds.back(), count * c / chunks);
+        while (b > 0 && b < count && (keyAt(b) >> shift) == (keyAt(b - 1) >> shift)) ++b;
+        bounds.push_back(b);
     }
-    // `cells` now holds the root (prefix 0) as a node or a uniform cell.
-    root.hasRoot = true;
-    root.rootIsLeaf = !cells.front().isNode;
-    root.rootColour = root.rootIsLeaf ? cells.front().colour : 0;
-    std::vector<LevelParts> pieces(levels.size());
-    if (!root.rootIsLeaf)
-        for (int L = 1; L <= depth; ++L) {
-            if (parts.empty() || L > split) pieces[size_t(L)].push_back(&levels[size_t(L)]);
-            else
-                for (const Part& part : parts) pieces[size_t(L)].push_back(&part.levels[size_t(L)]);
-        }
-    return assembleBuffer(depth, origin, pieces, root);
+    bounds.push_back(count);
+    std::vector<Subtree> parts(chunks);
+    tbb::parallel_for(size_t(0), chunks,
+                      [&](size_t c) { buildSubtree(split, bounds[c], bounds[c + 1], keyAt, colourAt, parts[c]); });
+    return assembleFromSubtrees(depth, origin, split, parts, root);
 }
 
 } // namespace vdbvox::octree

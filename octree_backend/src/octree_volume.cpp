@@ -22,7 +22,11 @@
 #include <variant>
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/task_arena.h>
 
 namespace vdbvox {
 
@@ -443,7 +447,7 @@ OctreeView OctreeVolume::treeView(int lodLevel) const
     return OctreeView::over(reinterpret_cast<const uint8_t*>(words().data), treeHeader(), lodLevel);
 }
 
-void OctreeVolume::adopt(std::vector<uint64_t> buffer) const
+void OctreeVolume::adopt(UninitializedVector<uint64_t> buffer) const
 {
     mBuffer = std::move(buffer);
     mMapping.reset(); // the first edit of a mapped tree copies it: the file is never written
@@ -589,53 +593,124 @@ std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& exten
     const Coord origin = vol->mOrigin;
     const int64_t edge = int64_t(1) << chunkLevel;
     const uint64_t perAxis = uint64_t(1) << (depth - chunkLevel);
-    octree::Builder builder(depth, origin);
-    VoxelRecords records;
-    struct Keyed {
-        uint64_t key;
-        uint32_t colour;
-        uint32_t unused;
+    const uint64_t cubes = perAxis * perAxis * perAxis;
+    // Morton order of the cubes is Morton order of their voxels' keys: a
+    // cube's keys form one contiguous range above every earlier cube's, so
+    // each cube is a subtree of `chunkLevel` levels built alone, and the
+    // subtrees in cube order make the canonical buffer (assembleFromSubtrees).
+    std::vector<octree::Subtree> parts(cubes);
+    struct Bounds {
+        int32_t min[3] = {std::numeric_limits<int32_t>::max(), std::numeric_limits<int32_t>::max(),
+                          std::numeric_limits<int32_t>::max()};
+        int32_t max[3] = {std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::min(),
+                          std::numeric_limits<int32_t>::min()};
+        void grow(const Bounds& o)
+        {
+            for (int a = 0; a < 3; ++a) {
+                min[a] = std::min(min[a], o.min[a]);
+                max[a] = std::max(max[a], o.max[a]);
+            }
+        }
     };
-    UninitializedVector<Keyed> keyed;
-    // Morton order of the chunks is Morton order of their voxels' keys: a
-    // chunk's keys form one contiguous range above every earlier chunk's.
-    for (uint64_t m = 0; m < perAxis * perAxis * perAxis; ++m) {
+    std::vector<Bounds> cubeBounds(cubes);
+    std::vector<uint64_t> cubeVoxels(cubes, 0);
+    auto boxOf = [&](uint64_t m) {
         uint32_t cx, cy, cz;
         mortonDecode(m, cx, cy, cz);
         const Coord lo(origin.x + int32_t(cx * edge), origin.y + int32_t(cy * edge), origin.z + int32_t(cz * edge));
         const Coord hi(lo.x + int32_t(edge - 1), lo.y + int32_t(edge - 1), lo.z + int32_t(edge - 1));
-        const CoordBBox box(
+        return CoordBBox(
             Coord(std::max(lo.x, extent.min.x), std::max(lo.y, extent.min.y), std::max(lo.z, extent.min.z)),
             Coord(std::min(hi.x, extent.max.x), std::min(hi.y, extent.max.y), std::min(hi.z, extent.max.z)));
-        if (box.empty()) continue;
-        records.clear();
+    };
+    // One cube: produced, keyed, sorted and built into its subtree; its
+    // records are freed before the next cube on this thread.
+    auto buildCube = [&](uint64_t m) {
+        const CoordBBox box = boxOf(m);
+        VoxelRecords records;
         produce(box, records);
-        keyed.resize(records.size());
-        std::atomic<size_t> outside{records.size()};
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, records.size(), 1 << 14),
-                          [&](const tbb::blocked_range<size_t>& r) {
-                              for (size_t i = r.begin(); i != r.end(); ++i) {
-                                  const Coord& c = records[i].coord;
-                                  if (!box.contains(c)) outside.store(i, std::memory_order_relaxed); // any culprit
-                                  const Coord q = c - origin;
-                                  keyed[i] = {mortonEncode(uint32_t(q.x), uint32_t(q.y), uint32_t(q.z)),
-                                              records[i].value.normalized().packed(), 0};
-                              }
-                          });
-        const size_t culprit = outside.load();
-        VDBVOX_CHECK(culprit == records.size(), "internal: a chunk's producer returned voxel (",
-                     records[culprit].coord.x, ",", records[culprit].coord.y, ",", records[culprit].coord.z,
-                     ") outside its box");
+        struct Keyed {
+            uint64_t key;
+            uint32_t colour;
+            uint32_t unused;
+        };
+        UninitializedVector<Keyed> keyed(records.size());
+        struct Scan {
+            Bounds bounds;
+            size_t outside;
+        };
+        const Scan scan = tbb::parallel_reduce(
+            tbb::blocked_range<size_t>(0, records.size(), 1 << 14), Scan{Bounds{}, records.size()},
+            [&](const tbb::blocked_range<size_t>& r, Scan acc) {
+                for (size_t i = r.begin(); i != r.end(); ++i) {
+                    const Coord& c = records[i].coord;
+                    if (!box.contains(c)) acc.outside = i; // any culprit
+                    const Coord q = c - origin;
+                    for (int a = 0; a < 3; ++a) {
+                        acc.bounds.min[a] = std::min(acc.bounds.min[a], q[a]);
+                        acc.bounds.max[a] = std::max(acc.bounds.max[a], q[a]);
+                    }
+                    keyed[i] = {mortonEncode(uint32_t(q.x), uint32_t(q.y), uint32_t(q.z)),
+                                records[i].value.normalized().packed(), 0};
+                }
+                return acc;
+            },
+            [&](Scan a, const Scan& b) {
+                a.bounds.grow(b.bounds);
+                if (b.outside != records.size()) a.outside = b.outside;
+                return a;
+            });
+        VDBVOX_CHECK(scan.outside == records.size(), "internal: a chunk's producer returned voxel (",
+                     records[scan.outside].coord.x, ",", records[scan.outside].coord.y, ",",
+                     records[scan.outside].coord.z, ") outside its box");
+        VoxelRecords().swap(records);
         stableRadixSort(keyed, [](const Keyed& k) { return k.key; });
-        for (size_t i = 0; i < keyed.size(); ++i) {
-            VDBVOX_CHECK(i == 0 || keyed[i].key != keyed[i - 1].key,
-                         "internal: a chunk's producer returned one voxel twice");
-            builder.add(keyed[i].key, 0, keyed[i].colour);
+        for (size_t i = 1; i < keyed.size(); ++i)
+            VDBVOX_CHECK(keyed[i].key != keyed[i - 1].key, "internal: a chunk's producer returned one voxel twice");
+        octree::buildSubtree(
+            chunkLevel, 0, keyed.size(), [&](size_t i) { return keyed[i].key; },
+            [&](size_t i) { return keyed[i].colour; }, parts[m]);
+        // Its arrays grew by doubling: give the slack back before the next
+        // cube, since the subtrees stay until the buffer is assembled.
+        for (octree::LevelArrays& level : parts[m].levels) {
+            level.internalMasks.shrink_to_fit();
+            level.leafMasks.shrink_to_fit();
+            level.nodeColours.shrink_to_fit();
+            level.leafColours.shrink_to_fit();
         }
+        cubeBounds[m] = scan.bounds;
+        cubeVoxels[m] = keyed.size();
+    };
+    // Cubes in flight are bounded by the pipeline's tokens (one per thread),
+    // which bounds the working set: at most that many cubes' records.  The
+    // producer may therefore be called from several threads at once.
+    // (--threads caps parallelism through a global_control, which the
+    // arena's concurrency does not show.)
+    const size_t tokens =
+        std::max<size_t>(1, std::min(size_t(tbb::this_task_arena::max_concurrency()),
+                                     tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+    uint64_t next = 0;
+    tbb::parallel_pipeline(
+        tokens,
+        tbb::make_filter<void, uint64_t>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> uint64_t {
+            while (next < cubes && boxOf(next).empty()) ++next;
+            if (next == cubes) {
+                fc.stop();
+                return 0;
+            }
+            return next++;
+        }) & tbb::make_filter<uint64_t, void>(tbb::filter_mode::parallel, buildCube));
+    octree::RootState root;
+    Bounds all;
+    for (uint64_t m = 0; m < cubes; ++m) {
+        root.voxels += cubeVoxels[m];
+        if (cubeVoxels[m] != 0) all.grow(cubeBounds[m]);
     }
-    VoxelRecords().swap(records);
-    UninitializedVector<Keyed>().swap(keyed);
-    vol->adopt(builder.finish());
+    for (int a = 0; a < 3; ++a) {
+        root.boundsMin[a] = all.min[a];
+        root.boundsMax[a] = all.max[a];
+    }
+    vol->adopt(octree::assembleFromSubtrees(depth, origin, chunkLevel, parts, root));
     vol->mLastBuildMs = sw.milliseconds();
     return vol;
 }

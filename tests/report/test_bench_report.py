@@ -31,14 +31,21 @@ def bunny(octree_512_render, octree_1024_build):
                   {"triangles": 69451, "image": "1920x1080", "threads": 2, "repetitions": 5})
 
 
-def big(load_4096_ms, stream_peak_4096):
+def big(load_4096_ms, stream_peak_4096, auto_8192_ms=100.0):
     cols = ["resolution", "convert_s", "voxels", "mxo_bytes", "peak_rss_bytes", "load_mapped_ms", "load_read_ms",
-            "refused", "stream_convert_s", "stream_peak_rss_bytes"]
+            "refused", "stream_convert_s", "stream_peak_rss_bytes", "render_full", "render_lod_auto"]
     mb = 1 << 20
-    rows = [[1024, 1.0, 4000000, 20 * mb, 140 * mb, 10.0, 30.0, None, 1.0, 140 * mb],
-            [4096, 10.0, 60000000, 360 * mb, 2900 * mb, load_4096_ms, 600.0, None, 15.0, stream_peak_4096],
-            [8192, 80.0, 240000000, 1400 * mb, 5400 * mb, 500.0, 2000.0, None, 80.0, 5400 * mb],
-            [16384, None, None, None, None, None, None, "would need 24.7 GiB", None, None]]
+
+    def frame(ms, depth=None):
+        return {"render_ms": ms, "lod_depth": depth, "acceleration_ms": 5.0, "skip_grid_bytes": 2 * mb,
+                "skip_grid_cube": 32, "start_depth_bytes": mb, "mean_steps_per_ray": 2.0}
+    rows = [[512, 0.3, 900000, 5 * mb, 70 * mb, 5.0, 10.0, None, 0.3, 70 * mb, frame(80.0), frame(80.0)],
+            [1024, 1.0, 4000000, 20 * mb, 140 * mb, 10.0, 30.0, None, 1.0, 140 * mb, None, None],
+            [4096, 10.0, 60000000, 360 * mb, 2900 * mb, load_4096_ms, 600.0, None, 15.0, stream_peak_4096, None,
+             None],
+            [8192, 80.0, 240000000, 1400 * mb, 5400 * mb, 500.0, 2000.0, None, 80.0, 5400 * mb, frame(400.0),
+             frame(auto_8192_ms, 10)],
+            [16384, None, None, None, None, None, None, "would need 24.7 GiB", None, None, None, None]]
     return record("bench_big", [{"name": "big", "caption": "", "columns": cols, "rows": rows}],
                   {"threads": 2, "repetitions": 3, "biggest": 4096})
 
@@ -88,7 +95,11 @@ def main():
     expect(text, "(bunny 4096^3, 2 threads, --stream) | 900 MiB for a 360 MiB file (2.5x the file; default path: 2,900 MiB) | met |")
     expect(text, "(bunny into .mxo, 2 threads) | 1.33x (333 vs 250 ns per voxel; 8192^3 streams) | **NOT MET** |")
     expect(text, "- 16384^3: would need 24.7 GiB")
-    text = run([bunny(140.0, 120.0), big(250.0, 1500 << 20)])
+    # --lod auto at 8192^3 against the 512^3 frame at full depth (80 ms).
+    expect(text, "(2 threads) | 1.25x (100.0 ms at depth 10 vs 80.00 ms; full depth 400.0 ms) | met |")
+    expect(text, "| 8192^3 | 400.0 | 2.00 MiB skip grid of 32^3 cells | 10 | 100.0 | 2.00 / 2.00 |")
+    text = run([bunny(140.0, 120.0), big(250.0, 1500 << 20, auto_8192_ms=200.0)])
+    expect(text, "(2 threads) | 2.50x (200.0 ms at depth 10 vs 80.00 ms; full depth 400.0 ms) | **NOT MET** |")
     expect(text, "| 0.250 s (read into memory: 0.600 s) | **NOT MET** |")
     expect(text, "1,500 MiB for a 360 MiB file (4.2x the file; default path: 2,900 MiB) | **NOT MET** |")
     print("bench_report self-test: passed")

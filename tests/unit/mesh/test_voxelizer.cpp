@@ -12,6 +12,7 @@
 #include "vdbvox/mesh/solid_voxelizer.h"
 #include "vdbvox/octree/octree_volume.h"
 
+#include <atomic>
 #include <cstring>
 #include <map>
 #include <fstream>
@@ -296,18 +297,20 @@ TEST(Voxelizer, OctreeBuiltChunkByChunkIsTheOnePassTree)
     reference.insertBatch(one.data(), one.size());
     for (int level : {2, 3, 4, 6}) {
         const SurfaceChunks chunks(m, grid, int64_t(1) << level);
-        uint64_t produced = 0, calls = 0;
+        // The producer is called from several threads at once.
+        std::atomic<uint64_t> produced{0}, calls{0}, strays{0};
         const auto built =
             OctreeVolume::buildByChunks(grid.extent, grid.xform, level, [&](const CoordBBox& box, VoxelRecords& out) {
                 out = chunks.voxelize(box, 2, SurfaceMode::Conservative);
-                for (const VoxelRecord& r : out) ASSERT_TRUE(box.contains(r.coord));
+                for (const VoxelRecord& r : out) strays += box.contains(r.coord) ? 0 : 1;
                 produced += out.size();
                 ++calls;
             });
-        EXPECT_EQ(produced, one.size()) << "chunks of 2^" << level;
+        EXPECT_EQ(strays.load(), 0u) << "chunks of 2^" << level;
+        EXPECT_EQ(produced.load(), one.size()) << "chunks of 2^" << level;
         uint64_t meeting = 1; // cubes of the tree that meet the extent (it starts at the tree's corner)
         for (int a = 0; a < 3; ++a) meeting *= uint64_t((grid.extent.dim(a) + (int64_t(1) << level) - 1) >> level);
-        EXPECT_EQ(calls, meeting) << "chunks of 2^" << level;
+        EXPECT_EQ(calls.load(), meeting) << "chunks of 2^" << level;
         EXPECT_EQ(built->buffer(), reference.buffer()) << "chunks of 2^" << level;
     }
 }

@@ -19,6 +19,7 @@
 #pragma once
 
 #include "vdbvox/base/mapped_file.h"
+#include "vdbvox/base/uninitialized_allocator.h"
 #include "vdbvox/views/octree_view.h"
 #include "vdbvox/volume/volume.h"
 
@@ -85,19 +86,21 @@ public:
     uint64_t pagesLostToTruncation() const;
     void requireSourceIntact() const override;
 
-    /// Opens a .mxo file: mapped (the default; VDBVOX_MMAP=0 turns mapping
-    /// off) or read into memory.  Both validate every byte before use.
-    /// What buildByChunks asks for: every voxel inside `box`, appended to
-    /// `out` (unique coordinates, any order).
+    /// What buildByChunks asks for: every voxel inside `box`, written to
+    /// `out` (unique coordinates, any order).  Called from several threads
+    /// at once, for different boxes.
     using ChunkProducer = std::function<void(const CoordBBox& box, VoxelRecords& out)>;
     /// Builds the tree of `extent` chunk by chunk: the cubes of 2^chunkLevel
-    /// voxels that meet the extent, in Morton order, each produced, sorted and
-    /// appended to the bottom-up builder.  Only the growing tree and one
-    /// chunk are ever held: no edit list, no merge.  The result is the tree
-    /// insertBatch of all the voxels would build (the layout is canonical).
+    /// voxels that meet the extent, each produced, sorted and built into its
+    /// own subtree — one cube per thread at a time — and the subtrees laid
+    /// out in Morton order.  Only the subtrees and one cube per thread are
+    /// ever held: no edit list, no merge.  The result is the tree insertBatch
+    /// of all the voxels would build (the layout is canonical).
     static std::unique_ptr<OctreeVolume> buildByChunks(const CoordBBox& extent, const Transform& xform, int chunkLevel,
                                                        const ChunkProducer& produce);
 
+    /// Opens a .mxo file: mapped (the default; VDBVOX_MMAP=0 turns mapping
+    /// off) or read into memory.  Both validate every byte before use.
     static std::unique_ptr<OctreeVolume> load(const std::string& path, MappedFile::Mode mode = MappedFile::Mode::Map);
     static bool isOctreeFile(const std::string& path);
     static uint64_t estimateBytes(const CoordBBox& extent, uint64_t expectedVoxels);
@@ -116,13 +119,13 @@ private:
     const OctreeHeader& treeHeader() const;
     OctreeView treeView(int lodLevel = 0) const;
     /// Makes `buffer` the tree and lets go of any mapping.
-    void adopt(std::vector<uint64_t> buffer) const;
+    void adopt(UninitializedVector<uint64_t> buffer) const;
 
     int mDepth = 0;
     Coord mOrigin;
     CoordBBox mExtent; ///< what was asked for; the cube [mOrigin, mOrigin + 2^mDepth) covers it
     // The buffer is held as 64-bit words so every OctreeGroup is aligned.
-    mutable std::vector<uint64_t> mBuffer;
+    mutable UninitializedVector<uint64_t> mBuffer;      ///< octree::Buffer
     mutable std::shared_ptr<const MappedFile> mMapping; ///< the loaded file, while the tree is read from it
     mutable const uint64_t* mMappedWords = nullptr;     ///< its payload
     mutable size_t mMappedWordCount = 0;
