@@ -134,7 +134,10 @@ void runConvert(const CLI::App& cmd, const ConvertOptions& o)
     if (isMeshFile(o.input)) {
         volume = voxelizeMeshFile(o.input, o.mesh, target, stages);
     } else {
-        volume = BackendRegistry::global().open(o.input, o.openOptions);
+        // --store-normals on a .vdb level set keeps its SDF gradient.
+        OpenOptions open = o.openOptions;
+        open.levelSetNormals = o.mesh.storeNormals;
+        volume = BackendRegistry::global().open(o.input, open);
         stages.add("load_ms", sw.milliseconds());
     }
     if (auto converted = convertForOutput(*volume, target, memoryBudget(o.mesh.maxMemory), stages)) {
@@ -190,8 +193,9 @@ void addConvertCommand(CLI::App& app)
                   "itself for big surfaces), other backends slab by slab (slower; chosen by itself when the "
                   "one-pass staging would not fit --max-memory); the same result, less memory");
     cmd->add_flag("--store-normals", o->mesh.storeNormals,
-                  "mesh input: keep each surface voxel's normal (area-weighted over its triangles, 16-bit "
-                  "octahedral) so renders shade like the polygons (--normals stored, the default when present)");
+                  "mesh or .vdb level set input: keep each surface voxel's normal (area-weighted over its "
+                  "triangles, or the level set's SDF gradient; 16-bit octahedral) so renders shade like the "
+                  "surface (--normals stored, the default when present)");
     cmd->add_option("--stats-json", o->statsJson, "write timings and statistics as JSON");
     cmd->add_option("--smooth", o->smooth,
                     "mesh output: a smooth isosurface (OpenVDB volumeToMesh) after a blur of this many voxels "
@@ -216,7 +220,8 @@ void addConvertCommand(CLI::App& app)
     rules.when("--solid", kMeshInput, meshInput);
     rules.when("--thin", kMeshInput, meshInput);
     rules.when("--stream", kMeshInput, "triangle mesh input");
-    rules.when("--store-normals", kMeshInput, "triangle mesh input (a voxel file keeps the normals it has)");
+    rules.when("--store-normals", kMeshInput | kVdbInput,
+               "triangle mesh or .vdb level set input (other voxel files keep the normals they have)");
     rules.always("--threads").atLeast(0).meaning("0 = every core");
     rules.when("--smooth", kMeshOutput, "mesh output (.obj .ply)").range(0, 32);
     rules.when("--adaptivity", kSmoothOutput, "mesh output with --smooth").range(0.0, 1.0);

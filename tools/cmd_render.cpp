@@ -116,7 +116,10 @@ void runRender(const CLI::App& cmd, const RenderOptions& o)
     if (!o.statsJson.empty()) checkWritable(o.statsJson);
 
     Stopwatch sw;
-    std::unique_ptr<Volume> volume = BackendRegistry::global().open(o.input, o.openOptions);
+    // --normals stored on a .vdb level set shades with its SDF gradient.
+    OpenOptions open = o.openOptions;
+    open.levelSetNormals = o.view.normals == "stored";
+    std::unique_ptr<Volume> volume = BackendRegistry::global().open(o.input, open);
     Statistics stages;
     stages.add("load_ms", sw.milliseconds());
     if (target && target->name != volume->backendName()) {

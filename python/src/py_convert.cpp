@@ -24,12 +24,13 @@ namespace vdbvox::python {
 namespace {
 
 PyVolume load(nb::handle pathObj, std::optional<std::string> backend, std::optional<std::string> grid,
-              bool levelsetInterior, double densityScale, int threads)
+              bool levelsetInterior, double densityScale, int threads, bool storeNormals)
 {
     const std::string path = pathText(pathObj);
     OpenOptions options;
     options.gridName = grid.value_or("");
     options.levelSetInterior = levelsetInterior;
+    options.levelSetNormals = storeNormals;
     options.densityScale = densityScale;
     PyVolume out;
     out.volume = runReleased(threads, [&] {
@@ -171,9 +172,11 @@ void bindConvert(nb::module_& m)
 {
     m.def("load", &load, nb::arg("path"), nb::arg("backend") = nb::none(), nb::arg("grid") = nb::none(),
           nb::arg("levelset_interior") = false, nb::arg("density_scale") = 0.0, nb::arg("threads") = 0,
+          nb::arg("store_normals") = false,
           "Reads a voxel file (.mxo .vdb .vxd .nvdb .binvox .vox), optionally into another backend.  For .vdb: "
           "grid= picks a grid by name ('#N' = the N-th), levelset_interior fills level sets, density_scale maps fog "
-          "density to alpha (0 = chosen from the data).  Meshes go through voxelize_file.");
+          "density to alpha (0 = chosen from the data), store_normals keeps a level set's SDF gradient as stored "
+          "normals.  Meshes go through voxelize_file.");
     m.def("generate", &generate, nb::arg("shape") = nb::none(), nb::arg("res") = nb::none(),
           nb::arg("backend") = "octree", nb::arg("scene") = nb::none(), nb::arg("shapes") = nb::none(),
           nb::arg("color") = std::vector<double>{230, 140, 60}, nb::arg("palette") = nb::none(),

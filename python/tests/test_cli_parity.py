@@ -124,6 +124,20 @@ def test_stored_normals_from_python_equal_the_cli(tmp_path, cli, torus, torus_ob
     assert "stored_normals" not in vdbvox.voxelize(vertices, faces, res=32).statistics()
 
 
+def test_level_set_normals_from_python_equal_the_cli(tmp_path, cli):
+    """load(store_normals=True) keeps a .vdb level set's SDF gradient, as
+    convert --store-normals does, and renders the same picture."""
+    sphere = shared_file("vdb", "cortex_sphere.vdb")
+    vox = tmp_path / "s.mxo"
+    cli("convert", sphere, vox, "--store-normals")
+    cli("render", vox, "-o", tmp_path / "cli.exr", "--size", "96x64")
+    want = vdbvox.read_image(tmp_path / "cli.exr")
+    vol = vdbvox.load(sphere, store_normals=True)
+    assert vol.statistics()["stored_normals"] == vdbvox.load(vox).statistics()["stored_normals"] > 1000
+    assert np.array_equal(vdbvox.render(vol, 96, 64)[0], want)
+    assert "stored_normals" not in vdbvox.load(sphere).statistics()
+
+
 def test_mesh_baseline_equals_cli(tmp_path, cli, torus, torus_obj):
     cli("render", torus_obj, "-o", tmp_path / "cli.exr", "--backend", "mesh", "--size", "80x60", "--shadows")
     want = vdbvox.read_image(tmp_path / "cli.exr")

@@ -238,6 +238,32 @@ TEST(Cli, StoredNormalsFromConvertAndGenerateAreKeptAndRendered)
         << "the sphere's interior carries no normals";
 }
 
+// A .vdb level set's SDF gradient through the tool: convert --store-normals
+// keeps it, render --normals stored shades the level set with it directly
+// (the same picture as its conversion), a fog refuses the flag.
+TEST(Cli, LevelSetNormalsThroughConvertAndRender)
+{
+    REQUIRE_SHARED(sphere, "vdb/cortex_sphere.vdb");
+    vdbvox::test::TempDir dir;
+    const RunResult c = runTool("convert " + sphere + " s.mxo --store-normals", dir);
+    ASSERT_EQ(c.exitCode, 0) << c.output;
+    const nlohmann::json j = nlohmann::json::parse(runTool("info s.mxo --json", dir).output);
+    EXPECT_EQ(j["volume"]["stored_normals"].get<int64_t>(), j["volume"]["active_voxels"].get<int64_t>());
+    for (const std::string& in : {sphere, std::string("s.mxo")}) {
+        const RunResult r = runTool(
+            "render " + in + " -o " + (in == sphere ? "ls" : "mxo") + ".png --size 96x72 --normals stored", dir);
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+    }
+    EXPECT_EQ(vdbvox::test::readFile(dir.file("ls.png")), vdbvox::test::readFile(dir.file("mxo.png")));
+    ASSERT_EQ(runTool("render s.mxo -o face.png --size 96x72 --normals face", dir).exitCode, 0);
+    EXPECT_NE(vdbvox::test::readFile(dir.file("face.png")), vdbvox::test::readFile(dir.file("mxo.png")));
+    REQUIRE_SHARED(smoke, "vdb/cortex_smoke.vdb");
+    const RunResult fog = runTool("convert " + smoke + " f.mxo --store-normals", dir);
+    EXPECT_EQ(fog.exitCode, 1) << fog.output;
+    EXPECT_NE(fog.output.find("not a level set"), std::string::npos) << fog.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("f.mxo")));
+}
+
 TEST(Cli, InfoDescribesMeshes)
 {
     vdbvox::test::TempDir dir;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "vdbvox/vdb/vdb_volume.h"
+#include "vdbvox/volume/normal_field.h"
 
 #include <openvdb/openvdb.h>
 #include <nanovdb/util/GridHandle.h>
@@ -10,6 +11,7 @@
 
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace vdbvox {
 
@@ -55,8 +57,11 @@ Transform fromOpenVdbTransform(const openvdb::math::Transform& t, const std::str
 /// Voxels from a foreign grid (fog volume or level set) under `options`; a
 /// fog takes its colours from `colours` (a Cd grid) where one is given.
 /// `note` says how the voxels were made (the density scale, voxels left out).
+/// With options.levelSetNormals a level set's band voxels also get their
+/// SDF gradient in `normals` (a fog refuses the option: it has no surface).
 openvdb::Int32Grid::Ptr importForeignGrid(const openvdb::GridBase::Ptr& grid, const VdbImportOptions& options,
                                           const std::string& where, std::string& note,
-                                          const openvdb::Vec3SGrid* colours = nullptr);
+                                          const openvdb::Vec3SGrid* colours = nullptr,
+                                          std::vector<NormalRecord>* normals = nullptr);
 
 } // namespace vdbvox

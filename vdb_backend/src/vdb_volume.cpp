@@ -604,12 +604,13 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
     auto impl = std::make_unique<Impl>();
     const Transform xform = fromOpenVdbTransform(chosen->transform(), where);
     const bool ours = isOurDensity(chosen) || isOurColour(chosen);
+    std::vector<NormalRecord> gradients; // a level set's, with options.levelSetNormals
     if (isOurColour(chosen)) {
         adoptColourGrid(*impl, openvdb::gridPtrCast<openvdb::Int32Grid>(chosen));
     } else if (isOurDensity(chosen)) {
         adoptColourGrid(*impl, colourFromChannels(*openvdb::gridPtrCast<openvdb::FloatGrid>(chosen), colours.get()));
     } else {
-        impl->grid = importForeignGrid(chosen, options, where, impl->importNote, colours.get());
+        impl->grid = importForeignGrid(chosen, options, where, impl->importNote, colours.get(), &gradients);
         impl->grid->setTransform(toOpenVdbTransform(xform));
     }
     markColourGrid(*impl);
@@ -636,6 +637,7 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
     }
     std::unique_ptr<VdbVolume> vol(new VdbVolume(std::move(impl)));
     vol->setTransform(xform);
+    if (!gradients.empty()) vol->setNormals(NormalField::build(std::move(gradients)));
     // Stored normals: our `normal` grid on the chosen grid's transform.
     for (const auto& g : *grids)
         if (g != chosen && g->isType<openvdb::Vec3SGrid>() && g->getName() == kNormalGridName &&
@@ -660,6 +662,7 @@ void registerVdbBackend(BackendRegistry& registry)
         VdbImportOptions options;
         options.gridName = o.gridName;
         options.levelSetInterior = o.levelSetInterior;
+        options.levelSetNormals = o.levelSetNormals;
         options.densityScale = o.densityScale;
         return VdbVolume::load(path, options);
     };

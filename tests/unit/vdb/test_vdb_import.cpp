@@ -8,7 +8,11 @@
 #include "vdbvox/vdb/vdb_volume.h"
 #include "vdbvox/procedural/shapes.h"
 #include "vdbvox/procedural/generate.h"
+#include "vdbvox/base/octahedral.h"
+#include "vdbvox/volume/normal_field.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -112,6 +116,51 @@ TEST(VdbImport, LevelSetSurfaceOrInterior)
     const Coord c((bs.min.x + bs.max.x) / 2, (bs.min.y + bs.max.y) / 2, (bs.min.z + bs.max.z) / 2);
     EXPECT_TRUE(surface->getVoxel(c).isEmpty());
     EXPECT_FALSE(interior->getVoxel(c).isEmpty());
+}
+
+// Issue 22: an imported level set's stored normals are its SDF gradient.
+// cortex_sphere.vdb is a sphere of radius ~62 voxels, so every band voxel's
+// normal must point along the radius (within the encoding's 0.7 degrees and
+// the file's own distance error near the surface); with the interior, only
+// the band voxels inside carry one, so the interior's cells still merge.
+TEST(VdbImport, LevelSetNormalsAreTheSdfGradient)
+{
+    REQUIRE_SHARED(path, "vdb/cortex_sphere.vdb");
+    EXPECT_EQ(VdbVolume::load(path)->normals(), nullptr) << "normals are opt-in";
+    VdbImportOptions o;
+    o.levelSetNormals = true;
+    const auto surface = VdbVolume::load(path, o);
+    ASSERT_NE(surface->normals(), nullptr);
+    EXPECT_EQ(surface->normals()->count(), surface->activeVoxelCount()) << "every band voxel has a gradient";
+    const CoordBBox b = surface->bounds();
+    const DVec3 centre = surface->transform().indexToWorld(
+        DVec3((b.min.x + b.max.x + 1) * 0.5, (b.min.y + b.max.y + 1) * 0.5, (b.min.z + b.max.z + 1) * 0.5));
+    double worst = 0.0;
+    surface->normals()->forEach([&](const Coord& c, uint16_t code) {
+        const DVec3 radial = glm::normalize(surface->transform().voxelCenter(c) - centre);
+        const double cosine = std::clamp(glm::dot(DVec3(decodeOctahedral(code)), radial), -1.0, 1.0);
+        worst = std::max(worst, std::acos(cosine) * 180.0 / kPi);
+        EXPECT_FALSE(surface->getVoxel(c).isEmpty());
+    });
+    EXPECT_LT(worst, 3.0) << "a sphere's SDF gradient is radial";
+    const std::string note = std::get<std::string>(*surface->statistics().find("import"));
+    EXPECT_NE(note.find("stored normals from the SDF gradient"), std::string::npos) << note;
+
+    o.levelSetInterior = true;
+    const auto interior = VdbVolume::load(path, o);
+    ASSERT_NE(interior->normals(), nullptr);
+    EXPECT_GT(interior->normals()->count(), surface->normals()->count() / 4);
+    EXPECT_LT(interior->normals()->count(), interior->activeVoxelCount() / 4) << "the depths carry none";
+    interior->normals()->forEach([&](const Coord& c, uint16_t) { EXPECT_FALSE(interior->getVoxel(c).isEmpty()); });
+}
+
+TEST(VdbImport, FogVolumesRefuseStoredNormals)
+{
+    REQUIRE_SHARED(path, "vdb/cortex_smoke.vdb");
+    VdbImportOptions o;
+    o.levelSetNormals = true;
+    const std::string msg = loadError(path, o);
+    EXPECT_NE(msg.find("not a level set"), std::string::npos) << msg;
 }
 
 TEST(VdbImport, GridSelectionErrorsListTheGrids)

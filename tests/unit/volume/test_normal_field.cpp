@@ -78,7 +78,9 @@ TEST(NormalField, LooksUpEveryStoredVoxelAndNothingElse)
         for (int z = -310; z < 310; z += 5) {
             const Coord c(x, 1000, z); // far outside every stored brick row
             misses += field->code(c, unused) ? 0 : 1;
-            if (!truth.count(Coord(x, 3, z))) EXPECT_FALSE(field->code(Coord(x, 3, z), unused));
+            if (!truth.count(Coord(x, 3, z))) {
+                EXPECT_FALSE(field->code(Coord(x, 3, z), unused));
+            }
         }
     EXPECT_GT(misses, 0);
     // The walk gives each once, and the empty field holds nothing.

@@ -22,8 +22,11 @@ namespace vdbvox {
 
 /// How foreign .vdb grids become voxels.
 struct VdbImportOptions {
-    std::string gridName;                     ///< "" = the first usable grid; "#N" = the N-th grid (0-based)
-    bool levelSetInterior = false;            ///< level sets: fill the inside instead of the surface band
+    std::string gridName;          ///< "" = the first usable grid; "#N" = the N-th grid (0-based)
+    bool levelSetInterior = false; ///< level sets: fill the inside instead of the surface band
+    /// Level sets: keep each band voxel's SDF gradient as its stored normal
+    /// (interior voxels away from the surface get none).
+    bool levelSetNormals = false;
     Rgba8 colour = Rgba8(200, 200, 200, 255); ///< colour for fog and level-set voxels (alpha from density for fog)
     /// Fog: alpha = density x this (0: chosen from the grid's range — 1, or
     /// 1 / the largest density when densities exceed 1 — and reported).

@@ -21,6 +21,7 @@ namespace vdbvox {
 struct OpenOptions {
     std::string gridName;          ///< .vdb: grid to read ("" = first usable; "#N" = N-th)
     bool levelSetInterior = false; ///< .vdb level sets: fill the inside instead of the surface
+    bool levelSetNormals = false;  ///< .vdb level sets: keep the SDF gradient as stored normals
     double densityScale = 0.0;     ///< .vdb fog: alpha = density x scale (0 = chosen from the densities)
 };
 
