@@ -814,16 +814,20 @@ class Report:
             self.w()
         self.w("What limits it: the default path into .mxo is chunked above 16 Mi estimated surface voxels "
                "(cubes of 1024^3, one per thread at a time, each voxelized from the triangles binned to it and "
-               "built into its own subtree; the subtrees are laid out in Morton order), so its peak is the "
-               "subtrees plus the assembled buffer (about twice the tree) and one cube per thread; below that "
+               "built into its own subtree; the subtrees are laid out in Morton order, each freed as it is copied "
+               "into the buffer), so its peak is about one tree plus one cube's records per thread; below that "
                "size the one pass stages every (voxel, triangle) hit, which is small there. `--stream` forces "
-               "the chunks. The 16384^3 refusal is the estimate's: it assumes a worst-case tree of 8 B per voxel "
-               "for twice the grid's face area. Time per voxel grows with the size because each triangle covers "
-               "more candidate voxels (the box tests grow with the area, the voxels kept too, but the sort and "
-               "build work per voxel do not shrink). Loading maps the file and validates it in "
-               "place: the payload checksum (one pass over the bytes) and the structure, linear in the nodes; "
-               "the bounds are recomputed by a descent along the box's faces instead of a walk over every cell "
-               "(that walk was 1.2 of the 1.55 s the 4096^3 load took before).")
+               "the chunks. The estimate that refuses a run counts one worst-case tree of 8 B per voxel for twice "
+               "the grid's face area plus 8 Mi staged voxels per thread. Time per voxel stays flat with the size "
+               "(the voxelizer's candidate tests per kept voxel barely change; the build is per cube, in "
+               "parallel). Loading maps the file and validates it in place: the payload checksum and the "
+               "structure's validation run side by side, each one pass (the checksum is a serial multiply-xor "
+               "chain, about 5 cycles per 8-byte word: ~90 ms for the 4096^3 file on its own), then the bounds "
+               "by a descent along the box's faces; the same load code measured 140 ms in an earlier run on this "
+               "VM, so the 0.2 s line is within its run-to-run spread — a multi-lane checksum (a format version) "
+               "would take the chain off the critical path. The render acceleration's skip grid is capped at "
+               "about 1.6 MiB: its cells coarsen with the tree (8^3 voxels at 1024^3, 128^3 at 16384^3), which "
+               "the mean steps per ray show; `--lod auto` stops the walk at depth 10 for a 1080p frame.")
         self.w()
 
     def python(self):
