@@ -406,9 +406,11 @@ void doJob(const BatchJob& job, int threads, nlohmann::ordered_json& line)
         mesh.threads = threads;
         std::unique_ptr<Volume> volume = isMeshFile(job.input) ? voxelizeMeshFile(job.input, mesh, target, stages)
                                                                : BackendRegistry::global().open(job.input);
-        if (auto converted = convertForOutput(*volume, target, memoryBudget(job.mesh.maxMemory), stages))
+        if (auto converted = convertForOutput(*volume, target, memoryBudget(job.mesh.maxMemory), stages)) {
+            volume->requireSourceIntact(); // the copy was read from a mapping that may have shrunk
             volume = std::move(converted);
-        writeVolumeFile(*volume, target, job.output, stages);
+        }
+        writeVolumeFile(*volume, target, job.output, stages); // a mapped .mxo checks itself before its commit
         line["voxels"] = volume->activeVoxelCount();
     } else {
         const std::shared_ptr<const Volume> volume = turntableVolume(job, threads);
@@ -418,6 +420,7 @@ void doJob(const BatchJob& job, int threads, nlohmann::ordered_json& line)
         target.device = job.device;
         Statistics notes;
         const RenderResult r = renderVolume(*volume, view, target, notes);
+        volume->requireSourceIntact();
         r.image.write(job.output);
         line["frame"] = job.frame;
         line["render_ms"] = r.renderMilliseconds;

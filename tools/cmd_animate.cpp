@@ -185,6 +185,7 @@ void runAnimate(const CLI::App& cmd, const AnimateOptions& o)
         const VolumeView v = volume->view(); // the renderable form (e.g. NanoVDB) rebuilt after the edit
         const double viewMs = sw.milliseconds();
         const RenderResult r = CpuRenderer().render(v, volume->transform(), settings);
+        volume->requireSourceIntact(); // a mapped source shrunk under the first frame's render
         r.image.write(framePath(o, f));
         if (gif) gif->add(r.image);
         const uint64_t voxels = volume->activeVoxelCount();

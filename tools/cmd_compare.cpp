@@ -159,6 +159,9 @@ void runCompare(const CLI::App& cmd, const CompareOptions& o)
             side.at(x, y) = ra.image.at(x, y);
             side.at(width + x, y) = rb.image.at(x, y);
         }
+    // A mapped .mxo shrunk by another program while rendering read zeros.
+    for (const Source* s : {&a, &b})
+        if (s->volume) s->volume->requireSourceIntact();
     side.write(o.output);
 
     Statistics s;
