@@ -14,6 +14,9 @@
 # Targets (issue 23): load of the 4096^3 .mxo <= 0.2 s; peak RSS <= 2x the
 # .mxo + 256 MB; time per voxel at 8192^3 within 1.3x of 1024^3; 1080p first
 # hit of 8192^3 with --lod auto <= 2x the 512^3 time.
+# Then the vdb backend at the same sizes (into .vdb) beside vdb_tool
+# -mesh2ls (OpenVDB's own mesh-to-volume, up to 4096^3): time, peak RSS and
+# file bytes, until the first size the budget refuses.
 # Resolutions the memory budget refuses are reported as refused, with the
 # tool's sentence.  Usage: bench_big.sh VDBVOX_BINARY SHARED_DATA_DIR [--quick]
 set -euo pipefail
@@ -86,11 +89,52 @@ PY
   rows+=("[$r, $secs, $voxels, $bytes, $rss, $map_ms, $read_ms, null, $ssecs, $srss, $full, $auto]")
   rm -f "$out"
 done
+
+# The vdb backend at the same sizes (.vdb: float density + Vec3s Cd grids),
+# beside OpenVDB's own mesh-to-volume (vdb_tool -mesh2ls d=RES: a narrow-band
+# level set, the peer's streaming build), until the first size either
+# refuses or fails; vdb_tool stops at 4096^3 (minutes and many GB beyond).
+measure() { # OUT CMD...: "rc<TAB>seconds<TAB>peak bytes<TAB>file bytes<TAB>last stderr line"
+  python3 - "$@" <<'PY'
+import os, resource, subprocess, sys, time
+out, cmd = sys.argv[1], sys.argv[2:]
+t0 = time.perf_counter()
+p = subprocess.run(cmd, capture_output=True, text=True)
+s = time.perf_counter() - t0
+rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
+err = (p.stderr.strip() or p.stdout.strip()).splitlines()
+size = os.path.getsize(out) if p.returncode == 0 and os.path.exists(out) else 0
+print(p.returncode, "%.3f" % s, rss, size, (err[-1] if err else "").replace("\t", " "), sep="\t")
+PY
+}
+vdb_rows=()
+have_vdb_tool=$(command -v vdb_tool >/dev/null && echo 1 || echo 0)
+printf "%-6s %10s %10s %10s %12s %10s %10s\n" res vdb_s vdb_MB vdb_peak vdb_tool_s tool_MB tool_peak
+for r in "${resolutions[@]}"; do
+  IFS=$'\t' read -r rc secs rss bytes why <<< "$(measure "$work/b$r.vdb" "$vdbvox" convert "$bunny" "$work/b$r.vdb" --res "$r" --threads 2)"
+  if [ "$rc" != 0 ]; then
+    echo "$r: vdb refused or failed: $why"
+    vdb_rows+=("[$r, null, null, null, $(python3 -c 'import json,sys; print(json.dumps(sys.argv[1]))' "$why"), null, null, null]")
+    break
+  fi
+  rm -f "$work/b$r.vdb"
+  tsecs=null; trss=null; tbytes=null
+  if [ "$have_vdb_tool" = 1 ] && [ "$r" -le 4096 ]; then
+    IFS=$'\t' read -r trc tsecs trss tbytes twhy <<< "$(measure "$work/vt$r.vdb" vdb_tool -read "$bunny" -mesh2ls d="$r" -write "$work/vt$r.vdb")"
+    [ "$trc" = 0 ] || { echo "$r: vdb_tool failed: $twhy"; tsecs=null; trss=null; tbytes=null; }
+    rm -f "$work/vt$r.vdb"
+  fi
+  printf "%-6s %10s %10s %10s %12s %10s %10s\n" "$r" "$secs" "$(python3 -c "print('%.1f' % ($bytes / 1e6))")" \
+    "$(python3 -c "print('%.1f' % ($rss / 1e6))")" "$tsecs" "$tbytes" "$trss"
+  vdb_rows+=("[$r, $secs, $rss, $bytes, null, $tsecs, $trss, $tbytes]")
+done
+
 biggest=$([ "$preset" = quick ] && echo 512 || echo 4096)
-python3 - "$preset" "$biggest" "${rows[@]}" <<'PY' | bench_record bench_big
+python3 - "$preset" "$biggest" "${#rows[@]}" "${rows[@]}" "${vdb_rows[@]}" <<'PY' | bench_record bench_big
 import json, sys
-preset, biggest = sys.argv[1], int(sys.argv[2])
-rows = [json.loads(r) for r in sys.argv[3:]]
+preset, biggest, n = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+rows = [json.loads(r) for r in sys.argv[4:4 + n]]
+vdb_rows = [json.loads(r) for r in sys.argv[4 + n:]]
 for r in rows:
     if r[0] == biggest and r[5] is not None:
         print("target: load of the %d^3 .mxo <= 0.2 s: %s (%.1f ms mapped)" % (biggest, "met" if r[5] <= 200 else "NOT MET", r[5]), file=sys.stderr)
@@ -99,6 +143,11 @@ record = {"preset": preset, "settings": {"threads": 2, "repetitions": 3, "mesh":
                       "columns": ["resolution", "convert_s", "voxels", "mxo_bytes", "peak_rss_bytes", "load_mapped_ms",
                                   "load_read_ms", "refused", "stream_convert_s", "stream_peak_rss_bytes",
                                   "render_full", "render_lod_auto"],
-                      "rows": rows}], "peers": [], "skipped": []}
+                      "rows": rows},
+                     {"name": "vdb", "caption": "bun_zipper into .vdb (vdb backend) beside vdb_tool -mesh2ls",
+                      "columns": ["resolution", "convert_s", "peak_rss_bytes", "vdb_bytes", "refused",
+                                  "vdb_tool_s", "vdb_tool_peak_rss_bytes", "vdb_tool_bytes"],
+                      "rows": vdb_rows}],
+          "peers": [{"name": "vdb_tool -mesh2ls"}], "skipped": []}
 print(json.dumps(record))
 PY

@@ -795,6 +795,43 @@ class Report:
             if r["refused"]:
                 self.w(f"- {r['resolution']}^3: {r['refused']}")
         self.w()
+        vt = rec.table("vdb")
+        if vt and vt.rows:
+            self.w("The vdb backend at the same sizes (`vdbvox convert bun_zipper.ply out.vdb --res N --threads 2`: "
+                   "float density + Vec3s Cd grids, ZIP-compressed), beside OpenVDB's own mesh-to-volume "
+                   "(`vdb_tool -read bun_zipper.ply -mesh2ls d=N -write out.vdb`: a narrow-band level set, "
+                   "distances instead of colours, the peer's streaming build; run up to 4096^3). Peak RSS as "
+                   "above; the bound is the same 2x the file + 256 MB.")
+            self.w()
+            vrows = []
+            for r in vt.rows:
+                if r["refused"]:
+                    vrows.append([f"{r['resolution']}^3", "refused", "", "", "", "", "", ""])
+                    continue
+                bound = 2 * r["vdb_bytes"] + 256 * 2**20
+                tool = r.get("vdb_tool_s") is not None
+                vrows.append([f"{r['resolution']}^3", num(r["convert_s"]), f"{r['vdb_bytes'] / 2**20:,.1f}",
+                              f"{r['peak_rss_bytes'] / 2**20:,.0f}", f"{r['peak_rss_bytes'] / bound:.2f}",
+                              num(r["vdb_tool_s"]) if tool else "-",
+                              f"{r['vdb_tool_bytes'] / 2**20:,.1f}" if tool else "-",
+                              f"{r['vdb_tool_peak_rss_bytes'] / 2**20:,.0f}" if tool else "-"])
+            self.w(md(["resolution", "vdb convert s", ".vdb MiB", "vdb peak RSS MiB", "RSS / bound",
+                       "vdb_tool s", "vdb_tool file MiB", "vdb_tool peak RSS MiB"], vrows))
+            self.w()
+            for r in vt.rows:
+                if r["refused"]:
+                    self.w(f"- vdb at {r['resolution']}^3: {r['refused']}")
+            self.w()
+            self.w("What limits the vdb backend: OpenVDB keeps a leaf as a dense 8^3 block, so a surface voxel costs "
+                   "~35 B in the colour grid, and the .vdb writer makes a float density and a Vec3s Cd grid on the "
+                   "same topology (4 + 12 B per voxel slot: a bunny surface fills ~1/5 of its leaves' 512 slots, so the Cd "
+                   "grid alone is ~60 B per voxel) that must all exist at once: `io::File::write` takes a "
+                   "file's grids in one call, with no append, so they cannot be streamed grid by grid; ZIP "
+                   "compression runs on one thread (Blosc is faster but OpenVDB 10's Blosc reader crashes on a "
+                   "damaged block). The voxels themselves reach the grid by slabs when the one pass would not fit. "
+                   "OpenVDB's own mesh-to-volume needs about as much (its level set is a band several voxels "
+                   "thick), so the octree is the backend for big surfaces: its file and peak are 1/16 of these.")
+            self.w()
         renders = [r for r in rec.table("big").rows if r.get("render_full") and r.get("render_lod_auto")]
         if renders:
             self.w("The same files rendered: `vdbvox render FILE --size 1920x1080 --threads 2` (first hit, "

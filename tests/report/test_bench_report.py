@@ -46,7 +46,12 @@ def big(load_4096_ms, stream_peak_4096, auto_8192_ms=100.0):
             [8192, 80.0, 240000000, 1400 * mb, 5400 * mb, 500.0, 2000.0, None, 80.0, 5400 * mb, frame(400.0),
              frame(auto_8192_ms, 10)],
             [16384, None, None, None, None, None, None, "would need 24.7 GiB", None, None, None, None]]
-    return record("bench_big", [{"name": "big", "caption": "", "columns": cols, "rows": rows}],
+    vcols = ["resolution", "convert_s", "peak_rss_bytes", "vdb_bytes", "refused", "vdb_tool_s",
+             "vdb_tool_peak_rss_bytes", "vdb_tool_bytes"]
+    vrows = [[1024, 2.0, 600 * mb, 30 * mb, None, 10.0, 700 * mb, 60 * mb],
+             [8192, None, None, None, "would need 20.7 GiB", None, None, None]]
+    return record("bench_big", [{"name": "big", "caption": "", "columns": cols, "rows": rows},
+                                {"name": "vdb", "caption": "", "columns": vcols, "rows": vrows}],
                   {"threads": 2, "repetitions": 3, "biggest": 4096})
 
 
@@ -95,6 +100,9 @@ def main():
     expect(text, "(bunny 4096^3, 2 threads, --stream) | 900 MiB for a 360 MiB file (2.5x the file; default path: 2,900 MiB) | met |")
     expect(text, "(bunny into .mxo, 2 threads) | 1.33x (333 vs 250 ns per voxel; 8192^3 streams) | **NOT MET** |")
     expect(text, "- 16384^3: would need 24.7 GiB")
+    # The vdb backend beside vdb_tool: 600 MiB peak for a 30 MiB file (bound 316 MiB).
+    expect(text, "| 1024^3 | 2.00 | 30.0 | 600 | 1.90 | 10.00 | 60.0 | 700 |")
+    expect(text, "- vdb at 8192^3: would need 20.7 GiB")
     # --lod auto at 8192^3 against the 512^3 frame at full depth (80 ms).
     expect(text, "(2 threads) | 1.25x (100.0 ms at depth 10 vs 80.00 ms; full depth 400.0 ms) | met |")
     expect(text, "| 8192^3 | 400.0 | 2.00 MiB skip grid of 32^3 cells | 10 | 100.0 | 2.00 / 2.00 |")

@@ -388,6 +388,11 @@ void VdbVolume::save(const std::string& path) const
     cd->setGridClass(openvdb::GRID_UNKNOWN);
     cd->setVectorType(openvdb::VEC_INVARIANT); // a colour: not transformed with the grid
     cd->setSaveFloatAsHalf(false);
+    // OpenVDB writes a file's grids in one call (io::File::write takes them
+    // all; there is no append), so the channels must coexist; the pruned
+    // copy they were made from need not (a quarter of the peak at 4096^3).
+    const openvdb::math::Transform::Ptr xform = colour->transformPtr();
+    colour.reset();
     const std::string temp = temporarySiblingPath(path);
     try {
         openvdb::io::File file(temp);
@@ -396,7 +401,7 @@ void VdbVolume::save(const std::string& path) const
         // reports the damage and the load fails with a sentence.
         file.setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
         openvdb::GridPtrVec grids{density, cd};
-        if (normals()) grids.push_back(normalGrid(*normals(), colour->transformPtr()));
+        if (normals()) grids.push_back(normalGrid(*normals(), xform));
         openvdb::MetaMap meta;
         meta.insertMeta("creator", openvdb::StringMetadata("vdbvox"));
         file.write(grids, meta);
