@@ -366,11 +366,15 @@ class Report:
                         measured=f"{r['ratio']:.2f}x ({num(r['stored_ms'])} vs {num(r['face_ms'])} ms)")
         shadows = self.r.get("bench_vdb_shadows")
         st = shadows.table("shadows") if shadows and shadows.preset == "full" else None
-        for name in ("vdbvox accumulate --shadows (exact)", "vdbvox --shadows --shadow-block 2"):
+        for name in ("vdbvox accumulate --shadows (exact)", "vdbvox --shadows --shadow-block 2",
+                     "vdbvox --shadows --shadow-block 4"):
             lit = st.one(renderer=name) if st else None
+            err = lit and lit.get("psnr_db") is not None and \
+                f"; {lit['psnr_db']:.1f} dB, mean error {lit['mean_error']:.4f} against the exact light"
             self.target("22 render", f"fog volume with shadows >= 5x faster than vdb_render ({name[7:]}, "
                         "cortex_smoke 800x600)", lit and lit["speedup"], 5, better="higher", unit="x",
-                        measured=lit and f"{lit['speedup']:.2f}x ({num(lit['ms'])} vs {num(st.rows[0]['ms'])} ms)")
+                        measured=lit and f"{lit['speedup']:.2f}x ({num(lit['ms'])} vs {num(st.rows[0]['ms'])} ms"
+                        f"{err or ''})")
         batch = self.r.get("bench_batch")
         bt = batch.table("rates") if batch and batch.preset == "full" else None
         for runner in ("vdbvox batch --jobs 2", "Ray local, 2 CPUs"):
@@ -924,11 +928,23 @@ class Report:
         self.w(f"{st.get('volume')}, {st.get('image')}, {st.get('threads')} threads, median of "
                f"{st.get('repetitions')}. vdb_render with its defaults (diffuse shader, a shadow march of 3 voxels "
                "per step); vdbvox `render --mode accumulate --shadows`: exact transmittance from every voxel "
-               "sample, memoized per voxel for the frame, and `--shadow-block 2` (light per 2^3 block, error "
-               "bounded by test_cpu_renderer).")
+               "sample, memoized per voxel for the frame, and `--shadow-block 2` / `4` (light per 2^3 / 4^3 "
+               "block, error bounded by test_cpu_renderer and measured here against the exact frame: mean absolute "
+               "error of the 8-bit RGB, 0..1, and PSNR).")
         self.w()
-        self.w(md(["renderer", "ms", "speed-up"],
-                  [(r["renderer"], num(r["ms"]), f"{r['speedup']:.2f}x") for r in rec.table("shadows").rows]))
+
+        def err(r, key, fmt):
+            v = r.get(key)
+            return fmt % v if v is not None else ""
+        self.w(md(["renderer", "ms", "speed-up", "mean error vs exact", "PSNR vs exact"],
+                  [(r["renderer"], num(r["ms"]), f"{r['speedup']:.2f}x", err(r, "mean_error", "%.4f"),
+                    err(r, "psnr_db", "%.1f dB")) for r in rec.table("shadows").rows]))
+        self.w()
+        self.w("What limits them: the exact path marches a transmittance ray to the light from every voxel a view "
+               "ray samples (memoized per voxel for the frame), so its cost is the volume's lit voxels times "
+               "their march; vdb_render samples the light every 3 voxels instead. The blocks light each 2^3 / 4^3 "
+               "block once, from its centre: 8x / 64x fewer shadow rays, with the error above, smallest where the "
+               "density varies slowly.")
         self.w()
 
     def batch(self):

@@ -55,6 +55,17 @@ def big(load_4096_ms, stream_peak_4096, auto_8192_ms=100.0):
                   {"threads": 2, "repetitions": 3, "biggest": 4096})
 
 
+def shadows(block4_ms):
+    cols = ["renderer", "ms", "speedup", "mean_error", "psnr_db"]
+    rows = [["vdb_render (diffuse, shadowstep 3)", 2400.0, 1.0, None, None],
+            ["vdbvox accumulate --shadows (exact)", 2000.0, 1.2, 0.0, None],
+            ["vdbvox --shadows --shadow-block 2", 800.0, 3.0, 0.0009, 44.8],
+            ["vdbvox --shadows --shadow-block 4", block4_ms, 2400.0 / block4_ms, 0.0019, 38.1],
+            ["vdbvox accumulate, no shadows", 200.0, 12.0, None, None]]
+    return record("bench_vdb_shadows", [{"name": "shadows", "caption": "", "columns": cols, "rows": rows}],
+                  {"volume": "cortex_smoke.vdb", "image": "800x600", "threads": 2, "repetitions": 3})
+
+
 def run(records):
     with tempfile.TemporaryDirectory() as d:
         for r in records:
@@ -110,6 +121,14 @@ def main():
     expect(text, "(2 threads) | 2.50x (200.0 ms at depth 10 vs 80.00 ms; full depth 400.0 ms) | **NOT MET** |")
     expect(text, "| 0.250 s (read into memory: 0.600 s) | **NOT MET** |")
     expect(text, "1,500 MiB for a 360 MiB file (4.2x the file; default path: 2,900 MiB) | **NOT MET** |")
+    # Volume shadows: each block's speed-up beside its measured error.
+    text = run([bunny(140.0, 120.0), shadows(400.0)])
+    expect(text, "(--shadows --shadow-block 4, cortex_smoke 800x600) | 6.00x (400.0 vs 2,400.0 ms; 38.1 dB, mean "
+                 "error 0.0019 against the exact light) | met |")
+    expect(text, "| vdbvox --shadows --shadow-block 2 | 800.0 | 3.00x | 0.0009 | 44.8 dB |")
+    text = run([bunny(140.0, 120.0), shadows(600.0)])
+    expect(text, "(--shadows --shadow-block 4, cortex_smoke 800x600) | 4.00x (600.0 vs 2,400.0 ms; 38.1 dB, mean "
+                 "error 0.0019 against the exact light) | **NOT MET** |")
     print("bench_report self-test: passed")
 
 
