@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <mutex>
 #include <thread>
 #include <cstdio>
 
@@ -71,8 +72,7 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
     // Into the octree, a big surface is built chunk by chunk in Morton order
     // (faster than the one pass and within about twice the tree); into other
     // backends it streams by slabs when the one pass would not fit.
-    const bool chunked =
-        surface && storageBackend(target).name == OctreeVolume::kName && !o.storeNormals && (o.stream || big);
+    const bool chunked = surface && storageBackend(target).name == OctreeVolume::kName && (o.stream || big);
     const bool streamed =
         surface && (chunked || o.stream || (big && budget.limitBytes != 0 && onePass > budget.limitBytes));
     // The chunked build works on one cube per thread at a time and holds the
@@ -81,8 +81,10 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
     const uint64_t threads = o.threads > 0 ? uint64_t(o.threads) : std::max(1u, std::thread::hardware_concurrency());
     const uint64_t staged = chunked ? kSlabVoxels * threads : streamed ? kSlabVoxels : surfaceVoxels;
     const uint64_t structure = chunked ? 8 * surfaceVoxels + 4096 : target.estimateBytes(grid.extent, surfaceVoxels);
+    // Stored normals: a record per surface voxel, and the field's sort.
+    const uint64_t normalBytes = o.storeNormals ? 36 * surfaceVoxels : 0;
     budget.require(
-        staged * 48 + windingBytes + structure,
+        staged * 48 + windingBytes + structure + normalBytes,
         detail::concat(path, ": voxelizing at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x", grid.extent.dim(2)));
     VoxelizeStats vs;
     if (solid && o.thin) throw UsageError("--thin is a surface mode; --solid fills the interior: choose one");
@@ -149,15 +151,23 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
             const int chunkLevel = std::min(depth, 10);
             const SurfaceChunks chunks(mesh, grid, int64_t(1) << chunkLevel);
             const SurfaceMode mode = o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative;
-            // (The producer runs on several threads at once: one cube each.)
+            // (The producer runs on several threads at once: one cube each.
+            // A cube's normals are its voxels' own, so they gather in any
+            // order; the field is built from all of them at the end.)
             std::atomic<uint64_t> tests{0}, produced{0};
-            volume = OctreeVolume::buildByChunks(grid.extent, grid.xform, chunkLevel,
-                                                 [&](const CoordBBox& box, VoxelRecords& out) {
-                                                     VoxelizeStats s;
-                                                     out = chunks.voxelize(box, o.threads, mode, &s);
-                                                     produced += out.size();
-                                                     tests += s.candidateTests;
-                                                 });
+            std::mutex normalsMutex;
+            volume = OctreeVolume::buildByChunks(
+                grid.extent, grid.xform, chunkLevel, [&](const CoordBBox& box, VoxelRecords& out) {
+                    VoxelizeStats s;
+                    std::vector<NormalRecord> cubeNormals;
+                    out = chunks.voxelize(box, o.threads, mode, &s, o.storeNormals ? &cubeNormals : nullptr);
+                    produced += out.size();
+                    tests += s.candidateTests;
+                    if (!cubeNormals.empty()) {
+                        const std::lock_guard<std::mutex> lock(normalsMutex);
+                        normals.insert(normals.end(), cubeNormals.begin(), cubeNormals.end());
+                    }
+                });
             vs.voxels = produced.load();
             vs.triangles = mesh.triangles.size();
             vs.zeroAreaTriangles = chunks.zeroAreaTriangles();

@@ -131,6 +131,13 @@ TEST(Cli, StreamedSurfaceConversionWritesTheSameFile)
     EXPECT_TRUE(one == slabs) << "the streamed path builds the same tree";
     std::ifstream js(dir.file("s.json"));
     EXPECT_TRUE(nlohmann::json::parse(js)["stages"].contains("streamed"));
+    // With stored normals too: the cubes' normals gather into the same field.
+    for (const char* flags : {"one.mxo --res 200 --store-normals", "chunks.mxo --res 200 --store-normals --stream"}) {
+        r = runTool("convert " + bunny + " " + flags, dir);
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+    }
+    EXPECT_EQ(vdbvox::test::readFile(dir.file("one.mxo")), vdbvox::test::readFile(dir.file("chunks.mxo")));
+    EXPECT_NE(vdbvox::test::readFile(dir.file("one.mxo")), slabs) << "the normals are in the file";
 }
 
 TEST(Cli, PeakMemoryOfAStreamed2048ConversionStaysNearItsOutput)

@@ -488,7 +488,8 @@ SurfaceChunks::SurfaceChunks(const Mesh& mesh, const GridPlacement& placement, i
     }
 }
 
-VoxelRecords SurfaceChunks::voxelize(const CoordBBox& box, int threads, SurfaceMode mode, VoxelizeStats* stats) const
+VoxelRecords SurfaceChunks::voxelize(const CoordBBox& box, int threads, SurfaceMode mode, VoxelizeStats* stats,
+                                     std::vector<NormalRecord>* normals) const
 {
     const int64_t cx = box.min.x / mEdge, cy = box.min.y / mEdge, cz = box.min.z / mEdge;
     VDBVOX_CHECK(cx < mPerAxis[0] && cy < mPerAxis[1] && cz < mPerAxis[2] && box.max.x / mEdge == cx &&
@@ -498,7 +499,7 @@ VoxelRecords SurfaceChunks::voxelize(const CoordBBox& box, int threads, SurfaceM
     if (triangles.empty()) return {};
     GridPlacement part = mPlacement;
     part.extent = box;
-    return voxelizeSurfaceOf(mMesh, &triangles, part, stats, threads, mode, nullptr);
+    return voxelizeSurfaceOf(mMesh, &triangles, part, stats, threads, mode, normals);
 }
 
 } // namespace vdbvox

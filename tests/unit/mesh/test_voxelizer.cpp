@@ -11,10 +11,12 @@
 #include "vdbvox/mesh/closed_mesh.h"
 #include "vdbvox/mesh/solid_voxelizer.h"
 #include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/volume/normal_field.h"
 
 #include <atomic>
 #include <cstring>
 #include <map>
+#include <mutex>
 #include <fstream>
 #include <random>
 #include <set>
@@ -292,20 +294,35 @@ TEST(Voxelizer, OctreeBuiltChunkByChunkIsTheOnePassTree)
     // must be equal byte for byte.
     const Mesh m = twoSpheres();
     const GridPlacement grid = placeGrid(m, 56);
-    const VoxelRecords one = voxelizeSurface(m, grid, nullptr, 2);
+    std::vector<NormalRecord> oneNormals;
+    const VoxelRecords one = voxelizeSurface(m, grid, nullptr, 2, SurfaceMode::Conservative, &oneNormals);
+    const std::vector<NormalRecord> wantNormals = NormalField::build(oneNormals)->records();
     OctreeVolume reference(grid.extent, grid.xform);
     reference.insertBatch(one.data(), one.size());
     for (int level : {2, 3, 4, 6}) {
         const SurfaceChunks chunks(m, grid, int64_t(1) << level);
-        // The producer is called from several threads at once.
+        // The producer is called from several threads at once; the cubes'
+        // normals (as convert --store-normals gathers them) must make the
+        // one-pass field.
         std::atomic<uint64_t> produced{0}, calls{0}, strays{0};
+        std::mutex gather;
+        std::vector<NormalRecord> normals;
         const auto built =
             OctreeVolume::buildByChunks(grid.extent, grid.xform, level, [&](const CoordBBox& box, VoxelRecords& out) {
-                out = chunks.voxelize(box, 2, SurfaceMode::Conservative);
+                std::vector<NormalRecord> cube;
+                out = chunks.voxelize(box, 2, SurfaceMode::Conservative, nullptr, &cube);
                 for (const VoxelRecord& r : out) strays += box.contains(r.coord) ? 0 : 1;
                 produced += out.size();
                 ++calls;
+                const std::lock_guard<std::mutex> lock(gather);
+                normals.insert(normals.end(), cube.begin(), cube.end());
             });
+        const std::vector<NormalRecord> got = NormalField::build(normals)->records();
+        ASSERT_EQ(got.size(), wantNormals.size()) << "chunks of 2^" << level;
+        for (size_t i = 0; i < got.size(); ++i) {
+            EXPECT_EQ(got[i].coord, wantNormals[i].coord);
+            EXPECT_EQ(got[i].code, wantNormals[i].code);
+        }
         EXPECT_EQ(strays.load(), 0u) << "chunks of 2^" << level;
         EXPECT_EQ(produced.load(), one.size()) << "chunks of 2^" << level;
         uint64_t meeting = 1; // cubes of the tree that meet the extent (it starts at the tree's corner)

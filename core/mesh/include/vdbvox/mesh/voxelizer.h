@@ -100,8 +100,10 @@ uint64_t voxelizeSurfaceInto(Volume& volume, const Mesh& mesh, const GridPlaceme
 class SurfaceChunks {
 public:
     SurfaceChunks(const Mesh& mesh, const GridPlacement& placement, int64_t edge);
-    /// The surface voxels inside `box`, which must lie inside one cube.
-    VoxelRecords voxelize(const CoordBBox& box, int threads, SurfaceMode mode, VoxelizeStats* stats = nullptr) const;
+    /// The surface voxels inside `box`, which must lie inside one cube (and,
+    /// with `normals`, their area-weighted normals, as voxelizeSurface).
+    VoxelRecords voxelize(const CoordBBox& box, int threads, SurfaceMode mode, VoxelizeStats* stats = nullptr,
+                          std::vector<NormalRecord>* normals = nullptr) const;
     /// Triangles with no area at this voxel size (never binned).
     uint64_t zeroAreaTriangles() const { return mZeroArea; }
 
