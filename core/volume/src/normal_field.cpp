@@ -2,9 +2,12 @@
 // normals (host).  Layout: views/normal_view.h; file form: normal_field.h.
 #include "vdbvox/volume/normal_field.h"
 
+#include "vdbvox/base/radix_sort.h"
+
 #include "vdbvox/base/error.h"
 
 #include <algorithm>
+#include <climits>
 #include <cstring>
 
 namespace vdbvox {
@@ -54,15 +57,34 @@ constexpr int32_t kMaxBrickAxis = (int32_t(1) << 20) - 1;
 std::shared_ptr<const NormalField> NormalField::build(std::vector<NormalRecord> records)
 {
     // By brick key, then bit; stable, so of equal voxels the last record stays last.
+    int32_t lo[3] = {INT32_MAX, INT32_MAX, INT32_MAX}, hi[3] = {INT32_MIN, INT32_MIN, INT32_MIN}; // brick coords
     for (const NormalRecord& r : records)
-        for (int a = 0; a < 3; ++a)
+        for (int a = 0; a < 3; ++a) {
             VDBVOX_CHECK(r.coord[a] >> 3 >= -kMaxBrickAxis - 1 && r.coord[a] >> 3 <= kMaxBrickAxis,
                          "a stored normal at index ", r.coord[a], " lies beyond the normal field's +-2^23 voxels");
-    std::stable_sort(records.begin(), records.end(), [](const NormalRecord& a, const NormalRecord& b) {
-        const uint64_t ka = packBrickKey(a.coord), kb = packBrickKey(b.coord);
-        if (ka != kb) return ka < kb;
-        return bitInBrick(a.coord) < bitInBrick(b.coord);
-    });
+            lo[a] = std::min(lo[a], r.coord[a] >> 3);
+            hi[a] = std::max(hi[a], r.coord[a] >> 3);
+        }
+    // The brick key's order is (x, y, z) of the brick, then the bit: the
+    // same order as one integer of the bricks' offsets from the lowest and
+    // the bit, which the parallel radix sort takes whenever it fits 64 bits
+    // (any field under 2^18 bricks a side: 2 M voxels).
+    int bits[3] = {0, 0, 0};
+    for (int a = 0; a < 3 && !records.empty(); ++a)
+        while ((int64_t(1) << bits[a]) <= int64_t(hi[a]) - int64_t(lo[a])) ++bits[a];
+    if (bits[0] + bits[1] + bits[2] + 9 <= 64) {
+        stableRadixSort(records, [&](const NormalRecord& r) {
+            return (((uint64_t(r.coord.x >> 3) - uint64_t(lo[0])) << (bits[1] + bits[2] + 9)) |
+                    ((uint64_t(r.coord.y >> 3) - uint64_t(lo[1])) << (bits[2] + 9)) |
+                    ((uint64_t(r.coord.z >> 3) - uint64_t(lo[2])) << 9) | uint64_t(bitInBrick(r.coord)));
+        });
+    } else {
+        std::stable_sort(records.begin(), records.end(), [](const NormalRecord& a, const NormalRecord& b) {
+            const uint64_t ka = packBrickKey(a.coord), kb = packBrickKey(b.coord);
+            if (ka != kb) return ka < kb;
+            return bitInBrick(a.coord) < bitInBrick(b.coord);
+        });
+    }
     std::vector<uint64_t> keys, masks;
     std::vector<uint16_t> codes;
     codes.reserve(records.size());

@@ -3,6 +3,7 @@
 
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
+#include "vdbvox/base/octahedral.h"
 #include "vdbvox/mesh/voxelizer.h"
 #include "vdbvox/procedural/generate.h"
 #include "vdbvox/procedural/scene_node.h"
@@ -17,6 +18,7 @@
 #include <fstream>
 #include <map>
 #include <random>
+#include <tuple>
 
 using namespace vdbvox;
 
@@ -91,6 +93,37 @@ TEST(NormalField, LooksUpEveryStoredVoxelAndNothingElse)
     EXPECT_EQ(empty->count(), 0u);
     EXPECT_FALSE(empty->view().enabled());
     EXPECT_FALSE(empty->code(Coord(0, 0, 0), unused));
+}
+
+// The build sorts by a compact key (the bricks' offsets and the bit) when it
+// fits 64 bits and by the full brick key otherwise (a field spanning more
+// than 2^18 bricks a side): both give the same field, duplicates resolved
+// for the later record.
+TEST(NormalField, NarrowAndWideFieldsSortAlike)
+{
+    const std::vector<Coord> spots = {Coord(5, -3, 9), Coord(-1, 0, 2), Coord(5, -3, 9),
+                                      Coord(7, 7, 7),  Coord(-9, 4, 0), Coord(0, 0, 1)};
+    for (const int32_t far : {0, (int32_t(1) << 23) - 8}) {
+        std::vector<NormalRecord> records;
+        for (size_t i = 0; i < spots.size(); ++i)
+            records.push_back({spots[i], encodeOctahedral(Vec3(float(i) + 1.0f, 1.0f, 0.5f))});
+        if (far != 0) { // two voxels near the ends of the index range widen the key past 64 bits
+            records.push_back({Coord(-far, 0, 0), encodeOctahedral(Vec3(0, 1, 0))});
+            records.push_back({Coord(far, far, far), encodeOctahedral(Vec3(0, 0, 1))});
+        }
+        const auto field = NormalField::build(records);
+        EXPECT_EQ(field->count(), spots.size() - 1 + (far != 0 ? 2 : 0)) << "far " << far;
+        uint16_t code = 0;
+        ASSERT_TRUE(field->code(Coord(5, -3, 9), code));
+        EXPECT_EQ(code, encodeOctahedral(Vec3(3.0f, 1.0f, 0.5f))) << "the later of two records wins";
+        const std::vector<NormalRecord> got = field->records();
+        for (size_t i = 1; i < got.size(); ++i) {
+            const Coord a = got[i - 1].coord, b = got[i].coord;
+            const auto brick = [](const Coord& c) { return std::tuple(c.x >> 3, c.y >> 3, c.z >> 3); };
+            const auto bit = [](const Coord& c) { return (c.x & 7) + 8 * (c.y & 7) + 64 * (c.z & 7); };
+            EXPECT_TRUE(brick(a) < brick(b) || (brick(a) == brick(b) && bit(a) < bit(b))) << "far " << far;
+        }
+    }
 }
 
 TEST(NormalField, FileSectionRoundTripsAndDamageIsRefused)
