@@ -113,6 +113,11 @@ def test_the_module_command_line(tmp_path, tori):
     assert lines[-1]["summary"] is True and lines[-1]["runner"] == "local"
     assert "1 of 2 jobs failed" in proc.stderr
     assert (tmp_path / "out" / "good.vxd").exists()
+    # --store-normals, as the C++ tool's batch takes it: the outputs carry them.
+    proc = module("--glob", tori / "in" / "t1.obj", "-o", tmp_path / "n" / "{stem}.mxo", "--res", 24,
+                  "--store-normals")
+    assert proc.returncode == 0, proc.stderr
+    assert vdbvox.load(tmp_path / "n" / "t1.mxo").statistics()["stored_normals"] > 100
     proc = module(tmp_path / "jobs.jsonl", "--frames", "3")
     assert proc.returncode == 2 and "--frames: only for --turntable" in proc.stderr
     proc = module(tmp_path / "nothing.jsonl")

@@ -375,6 +375,7 @@ def _parser():
     p.add_argument("--padding", type=int, help="mesh inputs: empty voxels on every side (default 1)")
     p.add_argument("--solid", nargs="?", const="auto", choices=["auto", "exact", "winding"], help="fill the inside")
     p.add_argument("--thin", action="store_true", help="the thin 6-separating surface")
+    p.add_argument("--store-normals", action="store_true", help="keep each surface voxel's normal")
     p.add_argument("--backend", help="the backend of every output")
     p.add_argument("--max-memory", help="memory budget per job, e.g. 8G")
     p.add_argument("--shard", help="run only slice i of N (i/N)")
@@ -400,7 +401,8 @@ def main(argv=None):
         return 2
     manifest = args.manifest or args.manifest_flag
     options = {"res": args.res, "voxel_size": args.voxel_size, "padding": args.padding, "solid": args.solid,
-               "thin": args.thin or None, "backend": args.backend, "max_memory": args.max_memory}
+               "thin": args.thin or None, "store_normals": args.store_normals or None, "backend": args.backend,
+               "max_memory": args.max_memory}
     if args.turntable:
         view = {k: v for k, v in {"size": args.size, "mode": args.mode, "shadows": args.shadows or None,
                                   "lights": args.light, "background": args.background}.items() if v is not None}
