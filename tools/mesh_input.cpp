@@ -3,6 +3,7 @@
 #include "cli_util.h"
 
 #include "vdbvox/base/error.h"
+#include "vdbvox/base/progress.h"
 #include "vdbvox/base/stopwatch.h"
 #include "vdbvox/mesh/mesh.h"
 #include "vdbvox/mesh/mesh_io.h"
@@ -141,9 +142,10 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                            voxels.empty() ? 0.0 : double(report.evaluations) / double(voxels.size()));
             }
         } else if (chunked) {
-            // The octree builds chunk by chunk in Morton order: cubes of
-            // 1024^3 (or the whole tree), each voxelized from the triangles
-            // binned to it and appended to the tree (no edit list, no merge).
+            // The octree builds chunk by chunk: cubes of 1024^3 (or the whole
+            // tree), each voxelized from the triangles binned to it and built
+            // into its own subtree, laid out in Morton order (no edit list,
+            // no merge).
             const Stopwatch chunkClock;
             int depth = 1;
             while ((int64_t(1) << depth) < std::max({grid.extent.dim(0), grid.extent.dim(1), grid.extent.dim(2)}))
@@ -156,8 +158,17 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
             // order; the field is built from all of them at the end.)
             std::atomic<uint64_t> tests{0}, produced{0};
             std::mutex normalsMutex;
+            // One bar over the cubes (those that meet the extent, which
+            // starts at the tree's corner); the cubes' own bars stay quiet,
+            // since two cubes run at once.
+            uint64_t cubes = 1;
+            for (int a = 0; a < 3; ++a)
+                cubes *= uint64_t((grid.extent.dim(a) + (int64_t(1) << chunkLevel) - 1) >> chunkLevel);
+            Progress bar("voxelizing cubes", cubes);
             volume = OctreeVolume::buildByChunks(
                 grid.extent, grid.xform, chunkLevel, [&](const CoordBBox& box, VoxelRecords& out) {
+                    const Progress::QuietScope quiet;
+                    bar.advance();
                     VoxelizeStats s;
                     std::vector<NormalRecord> cubeNormals;
                     out = chunks.voxelize(box, o.threads, mode, &s, o.storeNormals ? &cubeNormals : nullptr);
@@ -168,6 +179,7 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                         normals.insert(normals.end(), cubeNormals.begin(), cubeNormals.end());
                     }
                 });
+            bar.finish();
             vs.voxels = produced.load();
             vs.triangles = mesh.triangles.size();
             vs.zeroAreaTriangles = chunks.zeroAreaTriangles();
