@@ -406,10 +406,8 @@ void doJob(const BatchJob& job, int threads, nlohmann::ordered_json& line)
         mesh.threads = threads;
         std::unique_ptr<Volume> volume = isMeshFile(job.input) ? voxelizeMeshFile(job.input, mesh, target, stages)
                                                                : BackendRegistry::global().open(job.input);
-        if (auto converted = convertForOutput(*volume, target, memoryBudget(job.mesh.maxMemory), stages)) {
-            volume->requireSourceIntact(); // the copy was read from a mapping that may have shrunk
+        if (auto converted = convertForOutput(*volume, target, memoryBudget(job.mesh.maxMemory), stages))
             volume = std::move(converted);
-        }
         writeVolumeFile(*volume, target, job.output, stages); // a mapped .mxo checks itself before its commit
         line["voxels"] = volume->activeVoxelCount();
     } else {

@@ -140,10 +140,8 @@ void runConvert(const CLI::App& cmd, const ConvertOptions& o)
         volume = BackendRegistry::global().open(o.input, open);
         stages.add("load_ms", sw.milliseconds());
     }
-    if (auto converted = convertForOutput(*volume, target, memoryBudget(o.mesh.maxMemory), stages)) {
-        volume->requireSourceIntact(); // the copy was read from a mapping that may have shrunk
+    if (auto converted = convertForOutput(*volume, target, memoryBudget(o.mesh.maxMemory), stages))
         volume = std::move(converted);
-    }
     writeVolumeFile(*volume, target, o.output, stages); // a mapped .mxo checks itself before its commit
     stages.add("total_ms", total.milliseconds());
     printStatistics("converted " + o.input + " -> " + o.output, volume->statistics());

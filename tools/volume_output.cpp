@@ -43,6 +43,7 @@ std::unique_ptr<Volume> convertForOutput(const Volume& volume, const BackendEntr
     auto converted = convertVolume(volume, target);
     converted->activeVoxelCount(); // completes deferred builds inside the timing
     stages.add("build_ms", sw.milliseconds());
+    volume.requireSourceIntact(); // the copy was read from a mapping that may have shrunk meanwhile
     return converted;
 }
 

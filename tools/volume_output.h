@@ -20,7 +20,8 @@ const BackendEntry& outputBackend(const std::string& path, const std::string& ba
 
 /// `volume` in the storage backend of `target`: null when it is there
 /// already, else a converted copy (its bytes checked against `budget` first;
-/// build_ms goes to `stages`).
+/// build_ms goes to `stages`).  Throws when `volume` read its bytes from a
+/// mapped file another program shrank meanwhile (Volume::requireSourceIntact).
 std::unique_ptr<Volume> convertForOutput(const Volume& volume, const BackendEntry& target, const MemoryBudget& budget,
                                          Statistics& stages);
 
