@@ -236,6 +236,32 @@ bool candidateVoxels(const DVec3& lo, const DVec3& hi, const CoordBBox& ext, int
     return any;
 }
 
+/// Triangle t's corners in index space.
+void triangleCorners(const Mesh& mesh, const Transform& xform, size_t t, DVec3& a, DVec3& b, DVec3& c)
+{
+    const auto& tri = mesh.triangles[t];
+    a = xform.worldToIndex(mesh.positions[tri[0]]);
+    b = xform.worldToIndex(mesh.positions[tri[1]]);
+    c = xform.worldToIndex(mesh.positions[tri[2]]);
+}
+
+/// The voxels triangle t may touch (candidateVoxels of its index-space box),
+/// with its corners and normal (b - a) x (c - a): false for a triangle with
+/// no area at this voxel size (counted in `zeroArea`) or none left in `ext`.
+/// The voxelizer tests and SurfaceChunks bins by this one rule.
+bool triangleCandidates(const Mesh& mesh, const Transform& xform, size_t t, const CoordBBox& ext, DVec3& a, DVec3& b,
+                        DVec3& c, DVec3& normal, int32_t imin[3], int32_t imax[3], uint64_t& zeroArea)
+{
+    triangleCorners(mesh, xform, t, a, b, c);
+    normal = glm::cross(b - a, c - a);
+    if (glm::dot(normal, normal) == 0.0) {
+        ++zeroArea;
+        return false;
+    }
+    const DVec3 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
+    return candidateVoxels(lo, hi, ext, imin, imax);
+}
+
 } // namespace
 
 VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
@@ -277,12 +303,7 @@ VoxelRecords voxelizeSurfaceOf(const Mesh& mesh, const std::vector<uint32_t>* su
     const uint64_t triangleMask = (uint64_t(1) << triangleBits) - 1;
 
     // Index-space vertices of triangle t.
-    auto corners = [&](size_t t, DVec3& a, DVec3& b, DVec3& c) {
-        const auto& tri = mesh.triangles[t];
-        a = xform.worldToIndex(mesh.positions[tri[0]]);
-        b = xform.worldToIndex(mesh.positions[tri[1]]);
-        c = xform.worldToIndex(mesh.positions[tri[2]]);
-    };
+    auto corners = [&](size_t t, DVec3& a, DVec3& b, DVec3& c) { triangleCorners(mesh, xform, t, a, b, c); };
 
     // Triangles in chunks: each chunk's hits in one vector, concatenated in
     // chunk order, so neither scheduling nor the chunk size can change the
@@ -306,16 +327,9 @@ VoxelRecords voxelizeSurfaceOf(const Mesh& mesh, const std::vector<uint32_t>* su
             uint64_t tests = 0, zeroArea = 0;
             for (size_t i = i0; i < i1; ++i) {
                 const size_t t = subset ? (*subset)[i] : i;
-                DVec3 a, b, c;
-                corners(t, a, b, c);
-                const DVec3 normal = glm::cross(b - a, c - a);
-                if (glm::dot(normal, normal) == 0.0) {
-                    ++zeroArea;
-                    continue;
-                }
-                const DVec3 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
+                DVec3 a, b, c, normal;
                 int32_t imin[3], imax[3];
-                if (!candidateVoxels(lo, hi, ext, imin, imax)) continue;
+                if (!triangleCandidates(mesh, xform, t, ext, a, b, c, normal, imin, imax, zeroArea)) continue;
                 const TriangleBoxTest box(a, b, c, normal);
                 for (int32_t x = imin[0]; x <= imax[0]; ++x)
                     for (int32_t y = imin[1]; y <= imax[1]; ++y)
@@ -464,18 +478,10 @@ SurfaceChunks::SurfaceChunks(const Mesh& mesh, const GridPlacement& placement, i
     mBins.resize(size_t(mPerAxis[0] * mPerAxis[1] * mPerAxis[2]));
     const Transform& xform = placement.xform;
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
-        const auto& tri = mesh.triangles[t];
-        const DVec3 a = xform.worldToIndex(mesh.positions[tri[0]]), b = xform.worldToIndex(mesh.positions[tri[1]]),
-                    c = xform.worldToIndex(mesh.positions[tri[2]]);
-        const DVec3 normal = glm::cross(b - a, c - a);
-        if (glm::dot(normal, normal) == 0.0) {
-            ++mZeroArea;
-            continue;
-        }
-        // The voxelizer's closed-cube rule, then the cubes those voxels lie in.
-        const DVec3 lo = glm::min(a, glm::min(b, c)), hi = glm::max(a, glm::max(b, c));
+        // The voxelizer's candidate voxels, then the cubes those voxels lie in.
+        DVec3 a, b, c, normal;
         int32_t imin[3], imax[3];
-        if (!candidateVoxels(lo, hi, ext, imin, imax)) continue;
+        if (!triangleCandidates(mesh, xform, t, ext, a, b, c, normal, imin, imax, mZeroArea)) continue;
         int64_t c0[3], c1[3];
         for (int k = 0; k < 3; ++k) {
             c0[k] = imin[k] / mEdge;
