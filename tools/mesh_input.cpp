@@ -3,7 +3,6 @@
 #include "cli_util.h"
 
 #include "vdbvox/base/error.h"
-#include "vdbvox/base/progress.h"
 #include "vdbvox/base/stopwatch.h"
 #include "vdbvox/mesh/mesh.h"
 #include "vdbvox/mesh/mesh_io.h"
@@ -59,20 +58,17 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                                       ? 0
                                       : uint64_t(WindingNumber::estimateBytes(
                                             mesh.isPointCloud() ? mesh.positions.size() : mesh.triangles.size()));
-    // Big surfaces stream: into the octree chunk by chunk (below), into
-    // other backends slab by slab (voxelizeSurfaceInto) when the one pass
-    // would not fit the memory limit, or with --stream.  Slabs cost time (the
-    // backend merges edits into a growing volume several times), chunks do
-    // not: the octree's builder appends them in Morton order.
+    // Big surfaces stream: into the octree chunk by chunk (below: each cube
+    // built into its own subtree, no merge), into other backends slab by slab
+    // (voxelizeSurfaceInto: slower, the backend merges edits into a growing
+    // volume several times) when the one pass would not fit the memory
+    // limit; --stream forces either.
     const bool solid = !o.solid.empty();
     const uint64_t surfaceVoxels = uint64_t(area * 2.0);
     const MemoryBudget budget = memoryBudget(o.maxMemory);
     const uint64_t onePass = surfaceVoxels * 48 + target.estimateBytes(grid.extent, surfaceVoxels);
     const bool surface = !solid && !mesh.isPointCloud();
     const bool big = surfaceVoxels > 2 * kSlabVoxels;
-    // Into the octree, a big surface is built chunk by chunk in Morton order
-    // (faster than the one pass and within about twice the tree); into other
-    // backends it streams by slabs when the one pass would not fit.
     const bool chunked = surface && storageBackend(target).name == OctreeVolume::kName && (o.stream || big);
     const bool streamed =
         surface && (chunked || o.stream || (big && budget.limitBytes != 0 && onePass > budget.limitBytes));
@@ -142,15 +138,12 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                            voxels.empty() ? 0.0 : double(report.evaluations) / double(voxels.size()));
             }
         } else if (chunked) {
-            // The octree builds chunk by chunk: cubes of 1024^3 (or the whole
-            // tree), each voxelized from the triangles binned to it and built
-            // into its own subtree, laid out in Morton order (no edit list,
-            // no merge).
+            // The octree builds chunk by chunk: cubes of 1024^3 (the whole
+            // tree when it is smaller: buildByChunks clamps the level, and the
+            // bins then hold one cube), each voxelized from the triangles
+            // binned to it and built into its own subtree.
             const Stopwatch chunkClock;
-            int depth = 1;
-            while ((int64_t(1) << depth) < std::max({grid.extent.dim(0), grid.extent.dim(1), grid.extent.dim(2)}))
-                ++depth;
-            const int chunkLevel = std::min(depth, 10);
+            const int chunkLevel = 10;
             const SurfaceChunks chunks(mesh, grid, int64_t(1) << chunkLevel);
             const SurfaceMode mode = o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative;
             // (The producer runs on several threads at once: one cube each.
@@ -158,17 +151,8 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
             // order; the field is built from all of them at the end.)
             std::atomic<uint64_t> tests{0}, produced{0};
             std::mutex normalsMutex;
-            // One bar over the cubes (those that meet the extent, which
-            // starts at the tree's corner); the cubes' own bars stay quiet,
-            // since two cubes run at once.
-            uint64_t cubes = 1;
-            for (int a = 0; a < 3; ++a)
-                cubes *= uint64_t((grid.extent.dim(a) + (int64_t(1) << chunkLevel) - 1) >> chunkLevel);
-            Progress bar("voxelizing cubes", cubes);
             volume = OctreeVolume::buildByChunks(
                 grid.extent, grid.xform, chunkLevel, [&](const CoordBBox& box, VoxelRecords& out) {
-                    const Progress::QuietScope quiet;
-                    bar.advance();
                     VoxelizeStats s;
                     std::vector<NormalRecord> cubeNormals;
                     out = chunks.voxelize(box, o.threads, mode, &s, o.storeNormals ? &cubeNormals : nullptr);
@@ -179,13 +163,12 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                         normals.insert(normals.end(), cubeNormals.begin(), cubeNormals.end());
                     }
                 });
-            bar.finish();
             vs.voxels = produced.load();
             vs.triangles = mesh.triangles.size();
             vs.zeroAreaTriangles = chunks.zeroAreaTriangles();
             vs.candidateTests = tests.load();
             vs.milliseconds = chunkClock.milliseconds();
-            stages.add("streamed", detail::concat("octree chunks of ", int64_t(1) << chunkLevel,
+            stages.add("streamed", detail::concat("octree chunks of up to ", int64_t(1) << chunkLevel,
                                                   "^3, one per thread, each built into its subtree and laid out in "
                                                   "Morton order (voxelize_ms includes the build)"));
         } else if (streamed) {

@@ -7,6 +7,7 @@
 
 #include "vdbvox/base/error.h"
 #include "vdbvox/base/morton.h"
+#include "vdbvox/base/progress.h"
 #include "vdbvox/base/radix_sort.h"
 #include "vdbvox/volume/registry.h"
 #include "vdbvox/base/stopwatch.h"
@@ -599,20 +600,7 @@ std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& exten
     // each cube is a subtree of `chunkLevel` levels built alone, and the
     // subtrees in cube order make the canonical buffer (assembleFromSubtrees).
     std::vector<octree::Subtree> parts(cubes);
-    struct Bounds {
-        int32_t min[3] = {std::numeric_limits<int32_t>::max(), std::numeric_limits<int32_t>::max(),
-                          std::numeric_limits<int32_t>::max()};
-        int32_t max[3] = {std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::min(),
-                          std::numeric_limits<int32_t>::min()};
-        void grow(const Bounds& o)
-        {
-            for (int a = 0; a < 3; ++a) {
-                min[a] = std::min(min[a], o.min[a]);
-                max[a] = std::max(max[a], o.max[a]);
-            }
-        }
-    };
-    std::vector<Bounds> cubeBounds(cubes);
+    std::vector<CoordBBox> cubeBounds(cubes); // relative to the origin; empty where a cube has no voxel
     std::vector<uint64_t> cubeVoxels(cubes, 0);
     auto boxOf = [&](uint64_t m) {
         uint32_t cx, cy, cz;
@@ -623,12 +611,20 @@ std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& exten
             Coord(std::max(lo.x, extent.min.x), std::max(lo.y, extent.min.y), std::max(lo.z, extent.min.z)),
             Coord(std::min(hi.x, extent.max.x), std::min(hi.y, extent.max.y), std::min(hi.z, extent.max.z)));
     };
+    uint64_t meeting = 0; // cubes that meet the extent: the ones produced
+    for (uint64_t m = 0; m < cubes; ++m) meeting += boxOf(m).empty() ? 0 : 1;
+    // One bar over the cubes; the producer's own bars stay quiet, since
+    // several cubes run at once and would draw over each other.
+    Progress progress("building the octree by cubes", meeting);
     // One cube: produced, keyed, sorted and built into its subtree; its
     // records are freed before the next cube on this thread.
     auto buildCube = [&](uint64_t m) {
         const CoordBBox box = boxOf(m);
         VoxelRecords records;
-        produce(box, records);
+        {
+            const Progress::QuietScope quiet;
+            produce(box, records);
+        }
         struct Keyed {
             uint64_t key;
             uint32_t colour;
@@ -636,27 +632,24 @@ std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& exten
         };
         UninitializedVector<Keyed> keyed(records.size());
         struct Scan {
-            Bounds bounds;
+            CoordBBox bounds;
             size_t outside;
         };
         const Scan scan = tbb::parallel_reduce(
-            tbb::blocked_range<size_t>(0, records.size(), 1 << 14), Scan{Bounds{}, records.size()},
+            tbb::blocked_range<size_t>(0, records.size(), 1 << 14), Scan{CoordBBox(), records.size()},
             [&](const tbb::blocked_range<size_t>& r, Scan acc) {
                 for (size_t i = r.begin(); i != r.end(); ++i) {
                     const Coord& c = records[i].coord;
                     if (!box.contains(c)) acc.outside = i; // any culprit
                     const Coord q = c - origin;
-                    for (int a = 0; a < 3; ++a) {
-                        acc.bounds.min[a] = std::min(acc.bounds.min[a], q[a]);
-                        acc.bounds.max[a] = std::max(acc.bounds.max[a], q[a]);
-                    }
+                    acc.bounds.expand(q);
                     keyed[i] = {mortonEncode(uint32_t(q.x), uint32_t(q.y), uint32_t(q.z)),
                                 records[i].value.normalized().packed(), 0};
                 }
                 return acc;
             },
             [&](Scan a, const Scan& b) {
-                a.bounds.grow(b.bounds);
+                a.bounds.expand(b.bounds);
                 if (b.outside != records.size()) a.outside = b.outside;
                 return a;
             });
@@ -680,6 +673,7 @@ std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& exten
         }
         cubeBounds[m] = scan.bounds;
         cubeVoxels[m] = keyed.size();
+        progress.advance();
     };
     // Cubes in flight are bounded by the pipeline's tokens (one per thread),
     // which bounds the working set: at most that many cubes' records.  The
@@ -700,11 +694,12 @@ std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& exten
             }
             return next++;
         }) & tbb::make_filter<uint64_t, void>(tbb::filter_mode::parallel, buildCube));
+    progress.finish();
     octree::RootState root;
-    Bounds all;
+    CoordBBox all;
     for (uint64_t m = 0; m < cubes; ++m) {
         root.voxels += cubeVoxels[m];
-        if (cubeVoxels[m] != 0) all.grow(cubeBounds[m]);
+        all.expand(cubeBounds[m]);
     }
     for (int a = 0; a < 3; ++a) {
         root.boundsMin[a] = all.min[a];
