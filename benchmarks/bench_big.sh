@@ -29,22 +29,28 @@ trap 'rm -rf "$work"' EXIT
 resolutions=(512 1024 2048 4096 8192 16384)
 [ "$preset" = quick ] && resolutions=(256 512)
 
+# One command's wall time and peak RSS (the kernel's ru_maxrss of the child,
+# KiB on Linux), the size of the file it wrote, and its last stderr line.
+measure() { # OUT CMD...: "rc<TAB>seconds<TAB>peak bytes<TAB>file bytes<TAB>last stderr line"
+  python3 - "$@" <<'PY'
+import os, resource, subprocess, sys, time
+out, cmd = sys.argv[1], sys.argv[2:]
+t0 = time.perf_counter()
+p = subprocess.run(cmd, capture_output=True, text=True)
+s = time.perf_counter() - t0
+rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
+err = (p.stderr.strip() or p.stdout.strip()).splitlines()
+size = os.path.getsize(out) if p.returncode == 0 and os.path.exists(out) else 0
+print(p.returncode, "%.3f" % s, rss, size, (err[-1] if err else "").replace("\t", " "), sep="\t")
+PY
+}
+
 rows=()
 printf "%-6s %10s %12s %12s %12s %8s %10s %10s %10s %10s %10s %10s\n" res convert_s voxels mxo_MB peak_MB "rss/bnd" map_ms read_ms stream_s stream_MB full_ms auto_ms
 for r in "${resolutions[@]}"; do
   out="$work/b$r.mxo"
-  # Peak RSS of the child, from the kernel (ru_maxrss, KiB on Linux).
   convert() { # EXTRA_FLAG: "rc<TAB>seconds<TAB>peak bytes<TAB>last stderr line"
-  python3 - "$vdbvox" "$bunny" "$out" "$r" "$@" <<'PY'
-import resource, subprocess, sys, time
-vdbvox, mesh, out, res = sys.argv[1:5]
-t0 = time.perf_counter()
-p = subprocess.run([vdbvox, "convert", mesh, out, "--res", res, "--threads", "2"] + sys.argv[5:], capture_output=True, text=True)
-s = time.perf_counter() - t0
-rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
-err = p.stderr.strip().splitlines()
-print(p.returncode, "%.3f" % s, rss, (err[-1] if err else "").replace("\t", " "), sep="\t")
-PY
+    measure "$out" "$vdbvox" convert "$bunny" "$out" --res "$r" --threads 2 "$@" | cut -f1-3,5
   }
   # Streamed first (its file is rewritten by the default run below).
   IFS=$'\t' read -r src ssecs srss swhy <<< "$(convert --stream)"
@@ -94,19 +100,6 @@ done
 # beside OpenVDB's own mesh-to-volume (vdb_tool -mesh2ls d=RES: a narrow-band
 # level set, the peer's streaming build), until the first size either
 # refuses or fails; vdb_tool stops at 4096^3 (minutes and many GB beyond).
-measure() { # OUT CMD...: "rc<TAB>seconds<TAB>peak bytes<TAB>file bytes<TAB>last stderr line"
-  python3 - "$@" <<'PY'
-import os, resource, subprocess, sys, time
-out, cmd = sys.argv[1], sys.argv[2:]
-t0 = time.perf_counter()
-p = subprocess.run(cmd, capture_output=True, text=True)
-s = time.perf_counter() - t0
-rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
-err = (p.stderr.strip() or p.stdout.strip()).splitlines()
-size = os.path.getsize(out) if p.returncode == 0 and os.path.exists(out) else 0
-print(p.returncode, "%.3f" % s, rss, size, (err[-1] if err else "").replace("\t", " "), sep="\t")
-PY
-}
 vdb_rows=()
 have_vdb_tool=$(command -v vdb_tool >/dev/null && echo 1 || echo 0)
 printf "%-6s %10s %10s %10s %12s %10s %10s\n" res vdb_s vdb_MB vdb_peak vdb_tool_s tool_MB tool_peak
