@@ -36,6 +36,8 @@ endfunction()
 vdbvox_add_benchmark(bench_backends ARGS --threads 2)
 # SPEC Tables 4.3/4.4 on the bunny: voxelize, build, memory, render per resolution.
 vdbvox_add_benchmark(bench_bunny ARGS ${VDBVOX_SHARED_DATA_DIR})
+# The sparse voxel DAG against the octree and OpenVDB: bits per voxel, build, render (issue 24).
+vdbvox_add_benchmark(bench_dag ARGS ${VDBVOX_SHARED_DATA_DIR})
 # Dynamic voxels: per-backend edit cost during an animation (use case 12).
 vdbvox_add_benchmark(bench_edits ARGS --threads 2)
 # SPEC Tables 4.5/4.6: image size x threads, per renderer (experiment E3).

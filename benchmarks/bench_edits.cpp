@@ -55,7 +55,8 @@ int main(int argc, char** argv)
     edit.to = DVec3(0.9, 0.3, 0.4);
 
     uint64_t referenceCount = 0;
-    for (const std::string& name : {std::string("dense"), std::string("vdb"), std::string("octree")}) {
+    for (const std::string& name :
+         {std::string("dense"), std::string("vdb"), std::string("octree"), std::string("dag")}) {
         const BackendEntry& backend = BackendRegistry::global().require(name);
         const Transform xform(2.0 / res, DVec3(-1.0));
         auto volume = backend.create(CoordBBox::fromDim(res, res, res), xform);

@@ -48,13 +48,15 @@ ALLOWED = {
     "vdbvox_render": {"vdbvox_views", "vdbvox_image", "vdbvox_base", "vdbvox_render_accel"},
     "vdbvox_render_embree": {"vdbvox_render", "vdbvox_mesh", "vdbvox_base"},
     "vdbvox_octree": {"vdbvox_volume", "vdbvox_views", "vdbvox_base"},
+    # The DAG is built from the octree's cells (and back), so it links the octree.
+    "vdbvox_dag": {"vdbvox_octree", "vdbvox_volume", "vdbvox_views", "vdbvox_base"},
     "vdbvox_vdb": {"vdbvox_volume", "vdbvox_mesh", "vdbvox_base"},
     "vdbvox_nanovdb": {"vdbvox_views", "vdbvox_base", "vdbvox_volume"},
     "vdbvox_cuda": {"vdbvox_render", "vdbvox_views", "vdbvox_base"},
-    "vdbvox_backends": {"vdbvox_volume", "vdbvox_formats", "vdbvox_octree", "vdbvox_vdb"},
+    "vdbvox_backends": {"vdbvox_volume", "vdbvox_formats", "vdbvox_octree", "vdbvox_dag", "vdbvox_vdb"},
     # What the front ends (the executable, the Python module) share.
     "vdbvox_frontend": {"vdbvox_backends", "vdbvox_volume", "vdbvox_mesh", "vdbvox_procedural", "vdbvox_render",
-                        "vdbvox_render_embree", "vdbvox_octree", "vdbvox_vdb", "vdbvox_cuda"},
+                        "vdbvox_render_embree", "vdbvox_octree", "vdbvox_dag", "vdbvox_vdb", "vdbvox_cuda"},
 }
 # Flags only (warnings): every target may link it.
 FLAG_TARGETS = {"vdbvox_warnings"}
@@ -76,7 +78,8 @@ GPU_ROOTS = ("vdbvox_cuda", "vdbvox_gpu_tests")
 GPU_OURS = {"vdbvox_cuda", "vdbvox_render", "vdbvox_render_accel", "vdbvox_views", "vdbvox_image",
             "vdbvox_base", "vdbvox_nanovdb_headers", "vdbvox_warnings"}
 GPU_FORBIDDEN_LIBS = ("libopenvdb", "libembree", "libgmp", "libmpfr", "libOpenImageIO", "libImath",
-                      "libboost", "libvdbvox_vdb", "libvdbvox_octree", "libvdbvox_mesh", "libvdbvox_volume")
+                      "libboost", "libvdbvox_vdb", "libvdbvox_octree", "libvdbvox_dag", "libvdbvox_mesh",
+                      "libvdbvox_volume")
 TOOLS_TARGETS = {"vdbvox_backends", "vdbvox_frontend", "vdbvox"}
 
 
@@ -233,7 +236,7 @@ GROUPS = [
     ("core/", ["vdbvox_base", "vdbvox_views", "vdbvox_nanovdb_headers", "vdbvox_volume", "vdbvox_formats",
                "vdbvox_image", "vdbvox_image_oiio", "vdbvox_mesh", "vdbvox_mesh_solid", "vdbvox_procedural",
                "vdbvox_render_accel", "vdbvox_render", "vdbvox_render_embree"]),
-    ("backends", ["vdbvox_octree", "vdbvox_vdb", "vdbvox_nanovdb"]),
+    ("backends", ["vdbvox_octree", "vdbvox_dag", "vdbvox_vdb", "vdbvox_nanovdb"]),
     ("cuda/", ["vdbvox_cuda"]),
     ("tools/", ["vdbvox_backends", "vdbvox_frontend", "vdbvox"]),
     ("python/", ["vdbvox_python"]),

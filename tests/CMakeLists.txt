@@ -43,13 +43,14 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/render/accel/test_skip_grid.cpp
     unit/render/accel/test_start_depth.cpp
     unit/render/embree/test_embree_renderer.cpp
+    unit/dag/test_dag.cpp
     unit/octree/test_octree.cpp
     unit/octree/test_octree_file.cpp
     unit/vdb/test_vdb.cpp
     unit/vdb/test_nanovdb_grid.cpp
     unit/vdb/test_vdb_import.cpp
   LIBS vdbvox_backends vdbvox_volume vdbvox_formats vdbvox_image vdbvox_mesh vdbvox_procedural vdbvox_render
-       vdbvox_render_accel vdbvox_render_embree vdbvox_octree vdbvox_vdb vdbvox_nanovdb CGAL::CGAL)
+       vdbvox_render_accel vdbvox_render_embree vdbvox_octree vdbvox_dag vdbvox_vdb vdbvox_nanovdb CGAL::CGAL)
 
 # Debian's interpreter: the one Debian's python3-openvdb is built for.
 find_program(VDBVOX_PYTHON_SYSTEM NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -11,7 +11,7 @@
 add_library(vdbvox_backends STATIC backends.cpp)
 target_include_directories(vdbvox_backends PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vdbvox_backends
-  PUBLIC vdbvox_volume vdbvox_formats vdbvox_octree vdbvox_vdb
+  PUBLIC vdbvox_volume vdbvox_formats vdbvox_octree vdbvox_dag vdbvox_vdb
   PRIVATE vdbvox_warnings)
 
 add_library(vdbvox_frontend STATIC
@@ -26,7 +26,7 @@ add_library(vdbvox_frontend STATIC
 target_include_directories(vdbvox_frontend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vdbvox_frontend
   PUBLIC vdbvox_backends vdbvox_volume vdbvox_mesh vdbvox_procedural vdbvox_render vdbvox_render_embree
-         vdbvox_octree vdbvox_vdb CLI11::CLI11 nlohmann_json::nlohmann_json
+         vdbvox_octree vdbvox_dag vdbvox_vdb CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE vdbvox_warnings)
 vdbvox_glue_code(vdbvox_frontend)
 if(VDBVOX_WITH_CUDA)
@@ -46,7 +46,7 @@ add_executable(vdbvox
 )
 target_link_libraries(vdbvox PRIVATE
   vdbvox_frontend vdbvox_backends vdbvox_volume vdbvox_formats vdbvox_image vdbvox_mesh vdbvox_procedural
-  vdbvox_render vdbvox_render_embree vdbvox_octree vdbvox_vdb
+  vdbvox_render vdbvox_render_embree vdbvox_octree vdbvox_dag vdbvox_vdb
   CLI11::CLI11 nlohmann_json::nlohmann_json vdbvox_warnings)
 set_target_properties(vdbvox PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 vdbvox_glue_code(vdbvox)

@@ -3,6 +3,7 @@
 // backend or format adds one line here.
 #include "backends.h"
 
+#include "vdbvox/dag/dag_volume.h"
 #include "vdbvox/formats/binvox.h"
 #include "vdbvox/formats/magicavoxel.h"
 #include "vdbvox/octree/octree_volume.h"
@@ -18,6 +19,7 @@ void registerAllBackends()
     registerBinvoxFormat(registry);
     registerMagicaVoxelFormat(registry);
     registerOctreeBackend(registry);
+    registerDagBackend(registry);
     registerVdbBackend(registry);
 }
 

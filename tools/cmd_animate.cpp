@@ -241,7 +241,8 @@ void addAnimateCommand(CLI::App& app)
                    "or moves through it (numbered frames, an animated GIF, per-frame edit/render statistics)");
     addSceneOptions(*cmd, o->scene, true);
     cmd->get_option("shape")->description(
-        "a shape to generate (as for generate), or a voxel file (.vxd .mxo .vdb .nvdb .binvox .vox) or mesh (.obj "
+        "a shape to generate (as for generate), or a voxel file (.vxd .mxo .svdag .vdb .nvdb .binvox .vox) or mesh "
+        "(.obj "
         ".ply .off .stl, voxelized at --res) to edit; a file is framed so that the cube around its voxels is "
         "world [-1,1]^3, where --from, --to and the tool's size are measured");
     cmd->add_option("-o,--output-dir", o->outputDir, "folder for the frames, the GIF and the statistics (created)")
@@ -250,7 +251,8 @@ void addAnimateCommand(CLI::App& app)
     cmd->add_option("--res", o->res,
                     "procedural scenes: grid resolution per axis over world [-1,1]^3; meshes: voxels along the "
                     "longest axis (default 128)");
-    cmd->add_option("--backend", o->backend, "backend whose edits are measured: dense, octree, vdb (default octree)");
+    cmd->add_option("--backend", o->backend,
+                    "backend whose edits are measured: dense, octree, dag, vdb (default octree)");
     cmd->add_option("--edit", o->edit,
                     "per-frame edit: carve (erase the tool: a tunnel), grow (insert it: a trail), move (erase at the "
                     "previous position, insert at the new), none (default carve)");

@@ -161,13 +161,14 @@ void addConvertCommand(CLI::App& app)
 {
     auto o = std::make_shared<ConvertOptions>();
     CLI::App* cmd = app.add_subcommand(
-        "convert", "voxelize a mesh (.obj .ply .off .stl: conservative surface; --solid fills it) or a point cloud "
-                   "(.ply .xyz .pts), convert voxels between "
-                   "backends and formats (.vxd .mxo .vdb .nvdb .binvox .vox), or export voxels as a mesh (.obj .ply)");
+        "convert",
+        "voxelize a mesh (.obj .ply .off .stl: conservative surface; --solid fills it) or a point cloud "
+        "(.ply .xyz .pts), convert voxels between "
+        "backends and formats (.vxd .mxo .svdag .vdb .nvdb .binvox .vox), or export voxels as a mesh (.obj .ply)");
     cmd->add_option("input", o->input, "mesh or voxel file to read")->required();
     cmd->add_option("output", o->output, "file to write; its extension picks the backend unless --backend is given")
         ->required();
-    cmd->add_option("--backend", o->backend, "target backend (dense, octree, vdb)");
+    cmd->add_option("--backend", o->backend, "target backend (dense, octree, dag, vdb)");
     cmd->add_option("--res", o->mesh.res,
                     "mesh input: the grid's voxels along the mesh's longest axis, the padding included (default 256; "
                     ".binvox output is the N^3 cube)");

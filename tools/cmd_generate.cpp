@@ -88,7 +88,7 @@ void addGenerateCommand(CLI::App& app)
         "voxelize a procedural shape or a CSG scene (--shape layers, --scene FILE) into a backend and save it");
     addSceneOptions(*cmd, o->scene, true);
     cmd->add_option("-o,--output", o->output,
-                    "output file; its extension picks the backend or format (.vxd .mxo .vdb .nvdb .binvox .vox)")
+                    "output file; its extension picks the backend or format (.vxd .mxo .svdag .vdb .nvdb .binvox .vox)")
         ->required();
     cmd->add_option("--res", o->res, "grid resolution per axis (default: the scene file's, else 256)");
     cmd->add_option("--backend", o->backend, "storage backend (default: from the output extension)");

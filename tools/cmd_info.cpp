@@ -92,9 +92,9 @@ void runInfo(const CLI::App& cmd, const InfoOptions& o)
 void addInfoCommand(CLI::App& app)
 {
     auto o = std::make_shared<InfoOptions>();
-    CLI::App* cmd =
-        app.add_subcommand("info", "print voxel count, memory, bounds and backend statistics of a voxel file "
-                                   "(.vxd .mxo .vdb .nvdb .binvox .vox), or the counts and closedness of a mesh");
+    CLI::App* cmd = app.add_subcommand(
+        "info", "print voxel count, memory, bounds and backend statistics of a voxel file "
+                "(.vxd .mxo .svdag .vdb .nvdb .binvox .vox), or the counts and closedness of a mesh");
     cmd->add_option("input", o->input, "voxel or mesh file")->required();
     cmd->add_flag("--json", o->json, "print JSON instead of text");
     addInputOptions(*cmd, o->openOptions);

@@ -169,7 +169,7 @@ void addRenderCommand(CLI::App& app)
     CLI::App* cmd = app.add_subcommand("render", "ray-cast a voxel file into an image (PNG, EXR, TIFF, JPEG)");
     cmd->add_option(
            "input", o->input,
-           "voxel file (.vxd .mxo .vdb .nvdb .binvox .vox), or a mesh (.obj .ply .off .stl) with --backend mesh")
+           "voxel file (.vxd .mxo .svdag .vdb .nvdb .binvox .vox), or a mesh (.obj .ply .off .stl) with --backend mesh")
         ->required();
     cmd->add_option("-o,--output", o->output, "image file; the extension picks the format")->required();
     cmd->add_option("--backend", o->backend,

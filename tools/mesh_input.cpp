@@ -10,6 +10,7 @@
 #include "vdbvox/mesh/solid_voxelizer.h"
 #include "vdbvox/mesh/voxelizer.h"
 #include "vdbvox/mesh/winding_number.h"
+#include "vdbvox/dag/dag_volume.h"
 #include "vdbvox/octree/octree_volume.h"
 #include "vdbvox/volume/volume.h"
 
@@ -69,7 +70,10 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
     const uint64_t onePass = surfaceVoxels * 48 + target.estimateBytes(grid.extent, surfaceVoxels);
     const bool surface = !solid && !mesh.isPointCloud();
     const bool big = surfaceVoxels > 2 * kSlabVoxels;
-    const bool chunked = surface && storageBackend(target).name == OctreeVolume::kName && (o.stream || big);
+    // The DAG is built from an octree's cells, so it streams through one.
+    const std::string& storageName = storageBackend(target).name;
+    const bool chunked =
+        surface && (storageName == OctreeVolume::kName || storageName == DagVolume::kName) && (o.stream || big);
     const bool streamed =
         surface && (chunked || o.stream || (big && budget.limitBytes != 0 && onePass > budget.limitBytes));
     // The chunked build works on one cube per thread at a time and holds the
@@ -171,6 +175,7 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
             stages.add("streamed", detail::concat("octree chunks of up to ", int64_t(1) << chunkLevel,
                                                   "^3, one per thread, each built into its subtree and laid out in "
                                                   "Morton order (voxelize_ms includes the build)"));
+            if (storageName == DagVolume::kName) volume = convertVolume(*volume, storageBackend(target));
         } else if (streamed) {
             volume = storageBackend(target).create(grid.extent, grid.xform);
             voxelizeSurfaceInto(*volume, mesh, grid, &vs, o.threads,

@@ -8,6 +8,7 @@
 #include "vdbvox/render/cpu_renderer.h"
 #include "vdbvox/base/error.h"
 #include "vdbvox/mesh/mesh.h"
+#include "vdbvox/dag/dag_volume.h"
 #include "vdbvox/octree/octree_volume.h"
 #include "vdbvox/render/embree/embree_renderer.h"
 #include "vdbvox/render/render_kernel.h"
@@ -212,16 +213,26 @@ void requireCudaDevice()
 
 namespace {
 
-/// The view to render: the volume's own, or an octree level of detail.
+/// The tree depth of a volume with levels of detail (the octree and the
+/// DAG), or -1.
+int lodTreeDepth(const Volume& volume)
+{
+    if (const auto* tree = dynamic_cast<const OctreeVolume*>(&volume)) return tree->depth();
+    if (const auto* dag = dynamic_cast<const DagVolume*>(&volume)) return dag->depth();
+    return -1;
+}
+
+/// The view to render: the volume's own, or a level of detail of the
+/// octree or the DAG (truncated at a depth: the same cells in both).
 VolumeView chooseView(const Volume& volume, int lod, Statistics& notes)
 {
     if (lod < 0) return volume.view();
-    const auto* tree = dynamic_cast<const OctreeVolume*>(&volume);
-    if (!tree) throw UsageError("--lod needs the octree backend (add --backend octree)");
-    if (lod > tree->depth())
-        throw UsageError(detail::concat("--lod ", lod, " is deeper than the tree (depth ", tree->depth(), ")"));
+    const int depth = lodTreeDepth(volume);
+    if (depth < 0) throw UsageError("--lod needs the octree or the dag backend (add --backend octree)");
+    if (lod > depth) throw UsageError(detail::concat("--lod ", lod, " is deeper than the tree (depth ", depth, ")"));
     notes.add("lod_depth", lod);
-    return tree->octreeView(tree->depth() - lod);
+    if (const auto* dag = dynamic_cast<const DagVolume*>(&volume)) return dag->dagView(depth - lod);
+    return dynamic_cast<const OctreeVolume&>(volume).octreeView(depth - lod);
 }
 
 } // namespace
@@ -273,15 +284,15 @@ RenderResult renderVolume(const Volume& volume, const ViewOptions& view, const R
     int lod = target.lod;
     if (lod == RenderTarget::kAutoLod) {
         // Full detail (-1) unless a coarser depth keeps cells within a pixel.
-        const auto* tree = dynamic_cast<const OctreeVolume*>(&volume);
+        const int treeDepth = lodTreeDepth(volume);
         lod = -1;
-        if (!tree) {
-            notes.add("lod", "auto: full detail (levels of detail need the octree backend)");
+        if (treeDepth < 0) {
+            notes.add("lod", "auto: full detail (levels of detail need the octree or the dag backend)");
         } else {
-            const int depth = autoLodDepth(settings.camera, volume, tree->depth());
-            notes.add("lod", detail::concat("auto: depth ", depth, " of ", tree->depth(), " (cells of ",
-                                            int64_t(1) << (tree->depth() - depth), " voxels per axis)"));
-            if (depth < tree->depth()) lod = depth;
+            const int depth = autoLodDepth(settings.camera, volume, treeDepth);
+            notes.add("lod", detail::concat("auto: depth ", depth, " of ", treeDepth, " (cells of ",
+                                            int64_t(1) << (treeDepth - depth), " voxels per axis)"));
+            if (depth < treeDepth) lod = depth;
         }
     }
     const VolumeView chosen = chooseView(volume, lod, notes);

@@ -584,6 +584,16 @@ std::unique_ptr<OctreeVolume> OctreeVolume::load(const std::string& path, Mapped
     return vol;
 }
 
+std::unique_ptr<OctreeVolume> OctreeVolume::fromSortedCells(const CoordBBox& extent, const Transform& xform,
+                                                            const std::function<void(const CellSink&)>& produce)
+{
+    auto vol = std::make_unique<OctreeVolume>(extent, xform);
+    octree::Builder builder(vol->mDepth, vol->mOrigin);
+    produce([&](uint64_t key, int level, uint32_t colour) { builder.add(key, level, colour); });
+    vol->adopt(builder.finish());
+    return vol;
+}
+
 std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& extent, const Transform& xform,
                                                           int chunkLevel, const ChunkProducer& produce)
 {

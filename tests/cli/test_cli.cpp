@@ -312,7 +312,7 @@ TEST(Cli, DemoComparesEveryBackend)
         EXPECT_GT(b["memory_bytes"].get<int64_t>(), 0);
         EXPECT_GT(b["render"]["rays_per_second"].get<double>(), 0.0);
     }
-    EXPECT_EQ(names, (std::set<std::string>{"dense", "octree", "vdb"}));
+    EXPECT_EQ(names, (std::set<std::string>{"dag", "dense", "octree", "vdb"}));
     EXPECT_EQ(j["render"]["identical_across_backends"], true);
     EXPECT_GT(j["render"]["brick_bytes"].get<int64_t>(), 0) << "the octree's render uses its acceleration";
     // --backend picks the file that is saved.

@@ -50,7 +50,8 @@ const BadCase kBadCases[] = {
     {"InfoNotAVoxelFile", "info log-free.txt", 1,
      "log-free.txt: not a format vdbvox reads, expected a voxel file (.vxd"},
     {"InputIsAFolder", "info folder.vxd", 1,
-     "folder.vxd: is a folder, expected a voxel file (.vxd .binvox .vox .mxo .vdb .nvdb) or a mesh (.obj .ply .off "
+     "folder.vxd: is a folder, expected a voxel file (.vxd .binvox .vox .mxo .svdag .vdb .nvdb) or a mesh (.obj .ply "
+     ".off "
      ".stl .xyz .pts)"},
     {"ConvertInputIsAFolder", "convert folder.obj x.mxo", 1, "folder.obj: is a folder, expected a voxel file"},
     {"ConvertNvdbNeedsVdb", "convert {{VXD}} x.nvdb --backend octree", 2, ".nvdb files hold NanoVDB"},
@@ -87,7 +88,7 @@ const BadCase kBadCases[] = {
     {"NoClobberRender", "render {{VXD}} -o log-free.txt.png --no-clobber", 1, "--no-clobber refuses"},
     {"NoClobberGenerate", "generate sphere --res 8 -o good.vxd --no-clobber", 1, "good.vxd: already exists"},
     {"NoClobberConvert", "convert {{VXD}} bad.vxd --no-clobber", 1, "bad.vxd: already exists"},
-    {"LodNeedsOctree", "render {{VXD}} -o a.png --lod 2", 2, "--lod needs the octree backend"},
+    {"LodNeedsOctree", "render {{VXD}} -o a.png --lod 2", 2, "--lod needs the octree or the dag backend"},
     {"LodTooDeep", "render {{VXD}} -o a.png --backend octree --lod 9", 2, "deeper than the tree"},
     {"LodNotANumber", "render {{VXD}} -o a.png --backend octree --lod fine", 2, "expected auto or a tree depth"},
     {"MeshExportLodNeedsOctree", "convert {{VXD}} x.obj --lod 2", 2, "--lod exports octree nodes"},
@@ -160,7 +161,7 @@ const BadCase kBadCases[] = {
     {"ForgedOffCount", "info forged.off", 1, "forged.off:3: file ends after 1 of 2000000000 vertices"},
     {"OutputIsAFolder", "generate sphere --res 8 -o folder.vxd", 1,
      "folder.vxd: is a folder; name a file in it, whose extension picks the format: a voxel file (.vxd .binvox .vox "
-     ".mxo .vdb .nvdb) or a mesh (.obj .ply)"},
+     ".mxo .svdag .vdb .nvdb) or a mesh (.obj .ply)"},
     {"ConvertOutputIsAFolder", "convert m.obj folder.vxd", 1, "folder.vxd: is a folder; name a file in it"},
     {"ImageOutputIsAFolder", "render {{VXD}} -o folder.png", 1, "folder.png: is a folder"},
     {"MeshOutputIsAFolder", "convert {{VXD}} folder.obj", 1, "folder.obj: is a folder"},

@@ -8,14 +8,14 @@
 # Regression inputs (crashes found and fixed) live in tests/data/fuzz/<t>/.
 # vdb: OpenVDB's reader behind our containment (vdb_contained_read.h): a
 # damaged file must come back as a vdbvox::Error, never a crash of ours.
-set(VDBVOX_FUZZ_TARGETS obj mtl ply off stl mxo vxd binvox vox scene vdb)
+set(VDBVOX_FUZZ_TARGETS obj mtl ply off stl mxo svdag vxd binvox vox scene vdb)
 set(VDBVOX_FUZZ_SECONDS 60 CACHE STRING "seconds per target for the fuzz label")
 set(_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 set(_regressions ${PROJECT_SOURCE_DIR}/tests/data/fuzz)
 
 add_executable(fuzz_make_seeds make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE vdbvox_volume vdbvox_formats vdbvox_mesh vdbvox_procedural vdbvox_octree
-                      vdbvox_vdb vdbvox_warnings)
+                      vdbvox_dag vdbvox_vdb vdbvox_warnings)
 add_test(NAME fuzz_make_seeds COMMAND fuzz_make_seeds ${_seeds} ${VDBVOX_SHARED_DATA_DIR})
 set_tests_properties(fuzz_make_seeds PROPERTIES FIXTURES_SETUP fuzz_seeds LABELS fuzz-smoke)
 
@@ -43,7 +43,7 @@ foreach(t IN LISTS VDBVOX_FUZZ_TARGETS)
   endif()
   target_compile_definitions(fuzz_${t} PRIVATE VDBVOX_FUZZ_TARGET="${t}")
   target_link_libraries(fuzz_${t} PRIVATE vdbvox_volume vdbvox_formats vdbvox_mesh vdbvox_procedural vdbvox_render
-                        vdbvox_octree vdbvox_warnings)
+                        vdbvox_octree vdbvox_dag vdbvox_warnings)
   if(t STREQUAL "vdb")
     target_link_libraries(fuzz_${t} PRIVATE vdbvox_vdb)
     target_compile_definitions(fuzz_${t} PRIVATE VDBVOX_FUZZ_VDB)

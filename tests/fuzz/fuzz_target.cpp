@@ -1,5 +1,5 @@
 // fuzz_target.cpp — one libFuzzer entry point per loader vdbvox owns: OBJ,
-// MTL, PLY, OFF, STL, .mxo, .vxd (the raw dense header and payload), .binvox,
+// MTL, PLY, OFF, STL, .mxo, .svdag, .vxd (the raw dense header and payload), .binvox,
 // .vox and the CSG scene file — and .vdb, OpenVDB's reader behind our
 // containment (only that target links the OpenVDB backend).  The build compiles this file once per target
 // with VDBVOX_FUZZ_TARGET set to its name (tests/fuzz/CMakeLists.txt).
@@ -15,6 +15,7 @@
 #include "vdbvox/volume/dense_volume.h"
 #include "vdbvox/base/error.h"
 #include "vdbvox/mesh/mesh.h"
+#include "vdbvox/dag/dag_volume.h"
 #include "vdbvox/octree/octree_volume.h"
 #if defined(VDBVOX_FUZZ_VDB)
 #include "vdbvox/vdb/vdb_volume.h"
@@ -107,6 +108,10 @@ std::vector<uint8_t> withValidChecksums(const uint8_t* data, size_t size)
         put(56, uint64_t(size - 80)); // payload size = what follows the header
         put(64, checksum64(b.data() + 80, size - 80));
         put(72, checksum64(b.data(), 72));
+    } else if (kTarget == "svdag" && size >= 104) {
+        put(80, uint64_t(size - 104)); // payload size = what follows the header
+        put(88, checksum64(b.data() + 104, size - 104));
+        put(96, checksum64(b.data(), 96));
     } else if (kTarget == "vxd" && size >= 104) {
         put(88, checksum64(b.data() + 104, size - 104));
         put(96, checksum64(b.data(), 96));
@@ -142,6 +147,7 @@ void runOne(const uint8_t* raw, size_t rawSize)
 extern "C" int LLVMFuzzerInitialize(int*, char***)
 {
     registerOctreeBackend(BackendRegistry::global()); // .mxo, and the storage of .binvox/.vox
+    registerDagBackend(BackendRegistry::global());
 #if defined(VDBVOX_FUZZ_VDB)
     registerVdbBackend(BackendRegistry::global());
 #endif

@@ -9,6 +9,7 @@
 #include "vdbvox/volume/dense_volume.h"
 #include "vdbvox/formats/magicavoxel.h"
 #include "vdbvox/mesh/mesh_export.h"
+#include "vdbvox/dag/dag_volume.h"
 #include "vdbvox/octree/octree_volume.h"
 #include "vdbvox/vdb/vdb_volume.h"
 #include "vdbvox/volume/registry.h"
@@ -43,16 +44,24 @@ int main(int argc, char** argv)
     }
     const fs::path out(argv[1]);
     registerOctreeBackend(BackendRegistry::global());
+    registerDagBackend(BackendRegistry::global());
 
     // Volumes from our own writers.
     DenseVolume dense(CoordBBox::fromDim(12, 10, 8), Transform(0.25, DVec3(-1.5, -1.25, -1.0)));
     generateInto(dense, *makeShape("torus", parseShapeParams("major=0.8,minor=0.3")), Rgba8(200, 100, 50, 255));
     dense.setVoxel(Coord(0, 0, 0), Rgba8(1, 2, 3, 40));
-    for (const char* t : {"vxd", "mxo", "binvox", "vox", "obj", "ply", "off", "stl", "mtl", "scene", "vdb"})
+    for (const char* t : {"vxd", "mxo", "svdag", "binvox", "vox", "obj", "ply", "off", "stl", "mtl", "scene", "vdb"})
         fs::create_directories(out / t);
     dense.save((out / "vxd" / "torus.vxd").string());
     const auto tree = convertVolume(dense, *BackendRegistry::global().byName("octree"));
     tree->save((out / "mxo" / "torus.mxo").string());
+    convertVolume(*tree, *BackendRegistry::global().byName("dag"))->save((out / "svdag" / "torus.svdag").string());
+    // A multicoloured one: local and direct colour blocks.
+    DenseVolume speckled(CoordBBox::fromDim(16, 16, 16), Transform(0.125, DVec3(-1.0)));
+    for (int i = 0; i < 700; ++i)
+        speckled.setVoxel(Coord((i * 7) % 16, (i * 5) % 13, (i * 3) % 11), Rgba8(uint8_t(i), uint8_t(i / 3), 9, 255));
+    convertVolume(speckled, *BackendRegistry::global().byName("dag"))
+        ->save((out / "svdag" / "speckled.svdag").string());
     writeBinvox(dense, (out / "binvox" / "torus.binvox").string());
     writeMagicaVoxel(dense, (out / "vox" / "torus.vox").string());
     registerVdbBackend(BackendRegistry::global());

@@ -4,6 +4,7 @@
 # it sits below the renderers, CPU and CUDA alike.
 vdbvox_add_library(vdbvox_render_accel
   SOURCES
+    src/dag_acceleration.cpp
     src/nanovdb_acceleration.cpp
     src/octree_acceleration.cpp
     src/skip_grid.cpp

@@ -178,7 +178,10 @@ BackendEntry fileFormatEntry(
 
 std::unique_ptr<Volume> convertVolume(const Volume& source, const BackendEntry& target)
 {
-    auto out = storageBackend(target).create(source.extent(), source.transform());
+    const BackendEntry& storage = storageBackend(target);
+    if (storage.convertFrom)
+        if (auto fast = storage.convertFrom(source)) return fast;
+    auto out = storage.create(source.extent(), source.transform());
     // Stream in bounded batches so a large volume is not staged twice.
     constexpr size_t kBatch = size_t(1) << 16;
     std::vector<VoxelRecord> batch;

@@ -308,5 +308,6 @@ TEST_P(BackendConformance, WritesOutsideTheExtentAreRefused)
 }
 
 INSTANTIATE_TEST_SUITE_P(AllBackends, BackendConformance,
-                         ::testing::Values(std::string("dense"), std::string("octree"), std::string("vdb")),
+                         ::testing::Values(std::string("dense"), std::string("octree"), std::string("dag"),
+                                           std::string("vdb")),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });

@@ -3,6 +3,8 @@
 // refinement of the start-depth map (host).
 #include "vdbvox/render/accel/octree_acceleration.h"
 
+#include "brick_extent.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -143,10 +145,8 @@ struct OctreeMarker {
     }
 };
 
-/// For a cube that is a level-3 node with a brick: the tight box of its
-/// voxels (corner-relative, inclusive) and the nearest of them, as a squared
-/// distance from the eye to the voxel grown by `grow`.  False when the brick
-/// has no voxel.
+} // namespace
+
 bool brickExtent(const uint64_t* words, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3],
                  int32_t hi[3], double& nearest2)
 {
@@ -186,8 +186,6 @@ bool brickExtent(const uint64_t* words, const DVec3& corner, const DVec3& eye, d
         }
     return true;
 }
-
-} // namespace
 
 OctreeCubeTable OctreeCubeTable::build(const OctreeView& view)
 {

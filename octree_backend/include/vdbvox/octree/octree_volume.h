@@ -99,6 +99,17 @@ public:
     static std::unique_ptr<OctreeVolume> buildByChunks(const CoordBBox& extent, const Transform& xform, int chunkLevel,
                                                        const ChunkProducer& produce);
 
+    /// Receives uniform cells for fromSortedCells: the Morton key of the
+    /// cell's corner relative to the cube's corner, its level (edge 2^level)
+    /// and its packed colour.
+    using CellSink = std::function<void(uint64_t key, int level, uint32_t colour)>;
+    /// The tree of `extent` made from uniform cells that `produce` hands to
+    /// its sink in ascending key order, without overlaps (another structure
+    /// holding the same cells, e.g. the DAG backend): one linear pass, no
+    /// edit list.  Cells of one colour that fill a node merge as usual.
+    static std::unique_ptr<OctreeVolume> fromSortedCells(const CoordBBox& extent, const Transform& xform,
+                                                         const std::function<void(const CellSink&)>& produce);
+
     /// Opens a .mxo file: mapped (the default; VDBVOX_MMAP=0 turns mapping
     /// off) or read into memory.  Both validate every byte before use.
     static std::unique_ptr<OctreeVolume> load(const std::string& path, MappedFile::Mode mode = MappedFile::Mode::Map);

@@ -18,6 +18,7 @@
 //   View withBuffer(const void*) const;                the same view over a copy
 #pragma once
 
+#include "vdbvox/views/dag_view.h"
 #include "vdbvox/views/dense_view.h"
 #include "vdbvox/views/nanovdb_view.h"
 #include "vdbvox/views/octree_view.h"
@@ -27,10 +28,10 @@
 
 namespace vdbvox {
 
-using VolumeView = std::variant<DenseView, OctreeView, NanoVdbView>;
+using VolumeView = std::variant<DenseView, OctreeView, NanoVdbView, DagView>;
 
 static_assert(std::is_trivially_copyable_v<DenseView> && std::is_trivially_copyable_v<OctreeView> &&
-                  std::is_trivially_copyable_v<NanoVdbView>,
+                  std::is_trivially_copyable_v<NanoVdbView> && std::is_trivially_copyable_v<DagView>,
               "views are copied to kernels by value and uploaded byte for byte");
 
 } // namespace vdbvox

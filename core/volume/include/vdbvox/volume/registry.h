@@ -42,6 +42,9 @@ struct BackendEntry {
     std::function<void(const Volume& volume, const std::string& path)> write;
     /// The backend volumes of this entry are built in (`storage` by name; "" = itself).
     std::string storage;
+    /// Optional: a copy of `source` built faster than voxel by voxel (the
+    /// DAG from an octree's cells), or null to take the generic path.
+    std::function<std::unique_ptr<Volume>(const Volume& source)> convertFrom;
 };
 
 class BackendRegistry {

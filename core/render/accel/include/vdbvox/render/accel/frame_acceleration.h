@@ -12,6 +12,7 @@
 
 #include "vdbvox/base/ray.h"
 #include "vdbvox/base/ray_generator.h"
+#include "vdbvox/render/accel/dag_acceleration.h"
 #include "vdbvox/render/accel/nanovdb_acceleration.h"
 #include "vdbvox/render/accel/octree_acceleration.h"
 #include "vdbvox/render/accel/skip_grid.h"

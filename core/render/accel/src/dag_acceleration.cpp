@@ -1,0 +1,209 @@
+// render/accel/dag_acceleration.cpp — the DAG's brick grid, skip-grid
+// occupancy and start-depth refinement (host).
+#include "vdbvox/render/accel/dag_acceleration.h"
+
+#include "brick_extent.h"
+
+#include "vdbvox/render/accel/walker_occupancy.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace vdbvox {
+
+namespace {
+
+/// Sets the bits of the cube [x0, x0 + n)^3 (brick coordinates).
+void fillBits(uint64_t* words, int x0, int y0, int z0, int n)
+{
+    const uint64_t row = ((uint64_t(1) << n) - 1) << x0;
+    uint64_t slice = 0;
+    for (int y = y0; y < y0 + n; ++y) slice |= row << (8 * y);
+    for (int z = z0; z < z0 + n; ++z) words[z] |= slice;
+}
+
+/// The 512-bit occupancy of the level-3 node `n`.
+void brickMask(const DagView& v, const uint32_t* n, uint64_t* words)
+{
+    for (int c2 = 0; c2 < 8; ++c2) {
+        const int x2 = (c2 & 1) * 4, y2 = ((c2 >> 1) & 1) * 4, z2 = (c2 >> 2) * 4;
+        if (DagView::leafMask(n) & (1u << c2)) {
+            fillBits(words, x2, y2, z2, 4);
+            continue;
+        }
+        if (!(DagView::internalMask(n) & (1u << c2))) continue;
+        const uint32_t* n2 = v.node(2, DagView::childOffset(n, c2));
+        const uint64_t voxelMasks = DagView::voxelMasks(n2);
+        for (int c1 = 0; c1 < 8; ++c1) {
+            const int x1 = x2 + (c1 & 1) * 2, y1 = y2 + ((c1 >> 1) & 1) * 2, z1 = z2 + (c1 >> 2) * 2;
+            if (DagView::leafMask(n2) & (1u << c1)) {
+                fillBits(words, x1, y1, z1, 2);
+                continue;
+            }
+            const uint32_t m = uint32_t(voxelMasks >> (8 * c1)) & 0xffu;
+            for (int vi = 0; vi < 8; ++vi)
+                if (m & (1u << vi))
+                    words[z1 + (vi >> 2)] |= uint64_t(1) << ((x1 + (vi & 1)) + 8 * (y1 + ((vi >> 1) & 1)));
+        }
+    }
+}
+
+} // namespace
+
+DagBrickGrid DagBrickGrid::build(const DagView& view)
+{
+    const DagHeader& h = view.header;
+    DagBrickGrid g;
+    if ((h.flags & (kDagEmpty | kDagRootIsLeaf)) || int(h.depth) <= kDagBrickLevel || view.bounds().empty()) return g;
+    const CoordBBox b = view.bounds();
+    int64_t cubes = 1;
+    for (int a = 0; a < 3; ++a) {
+        // Cubes align to the DAG's corner; one cube of margin on each side
+        // (the octree's table and the skip grid use the same cubes).
+        const int32_t first = ((b.min[a] - h.origin[a]) >> kDagBrickLevel) - 1;
+        const int32_t last = ((b.max[a] - h.origin[a]) >> kDagBrickLevel) + 1;
+        g.mOrigin[a] = h.origin[a] + first * (1 << kDagBrickLevel);
+        g.mDims[a] = last - first + 1;
+        cubes *= g.mDims[a];
+    }
+    if (cubes > kMaxCubes) return DagBrickGrid();
+
+    // One brick per distinct level-3 node, in pool order.
+    const DagLevel& l3 = h.levels[kDagBrickLevel];
+    std::vector<uint32_t> starts;
+    std::vector<uint32_t> brickOf(l3.nodeWords, 0u);
+    for (uint32_t w = 0; w < l3.nodeWords;) {
+        brickOf[w] = uint32_t(starts.size());
+        starts.push_back(w);
+        w += kDagNodeFixedWords + uint32_t(popcount64(DagView::internalMask(view.node(kDagBrickLevel, w))));
+    }
+    g.mMasks.assign(starts.size() * 8, 0u);
+    tbb::parallel_for(size_t(0), starts.size(), [&](size_t k) {
+        brickMask(view, view.node(kDagBrickLevel, starts[k]), g.mMasks.data() + 8 * k);
+    });
+
+    // The table: one walk down to level 3, ranking as it goes.  Margin
+    // cubes stay empty 8^3 cells (the walk never asks there).
+    g.mValue.assign(size_t(cubes), 0u);
+    g.mKind.assign(size_t(cubes), uint8_t(kDagBrickLevel));
+    auto index = [&](const int32_t c[3]) { return (int64_t(c[2]) * g.mDims[1] + c[1]) * g.mDims[0] + c[0]; };
+    auto fillCell = [&](const int32_t corner[3], int log2Size, uint32_t colour) {
+        int32_t lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::max<int32_t>(0, (corner[a] - g.mOrigin[a]) >> kDagBrickLevel);
+            hi[a] = std::min<int32_t>(
+                g.mDims[a] - 1,
+                int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - g.mOrigin[a]) >> kDagBrickLevel));
+        }
+        for (int32_t z = lo[2]; z <= hi[2]; ++z)
+            for (int32_t y = lo[1]; y <= hi[1]; ++y)
+                for (int32_t x = lo[0]; x <= hi[0]; ++x) {
+                    const int32_t c[3] = {x, y, z};
+                    g.mValue[size_t(index(c))] = colour;
+                    g.mKind[size_t(index(c))] = uint8_t(log2Size);
+                }
+    };
+    auto walk = [&](auto&& self, int level, uint32_t offset, const int32_t corner[3], uint64_t rank) -> void {
+        const uint32_t* n = view.node(level, offset);
+        const int32_t half = int32_t(1) << (level - 1);
+        const uint32_t* child = n + kDagNodeFixedWords;
+        for (int c = 0; c < 8; ++c) {
+            const int32_t at[3] = {corner[0] + (c & 1) * half, corner[1] + ((c >> 1) & 1) * half,
+                                   corner[2] + (c >> 2) * half};
+            if (DagView::leafMask(n) & (1u << c)) {
+                fillCell(at, level - 1, view.colourOf(rank++));
+            } else if (DagView::internalMask(n) & (1u << c)) {
+                const uint32_t childOffset = *child++;
+                if (level - 1 == kDagBrickLevel) {
+                    int32_t cube[3];
+                    bool inside = true;
+                    for (int a = 0; a < 3; ++a) {
+                        cube[a] = (at[a] - g.mOrigin[a]) >> kDagBrickLevel;
+                        inside = inside && cube[a] >= 0 && cube[a] < g.mDims[a];
+                    }
+                    if (inside) { // a node holds voxels, so it lies in the bounds
+                        g.mValue[size_t(index(cube))] = uint32_t(g.mInstances.size());
+                        g.mKind[size_t(index(cube))] = kBrickCube;
+                        g.mInstances.push_back({childOffset, brickOf[childOffset], rank});
+                    }
+                } else {
+                    self(self, level - 1, childOffset, at, rank);
+                }
+                rank += DagView::cellCount(level - 1, view.node(level - 1, childOffset));
+            } else {
+                fillCell(at, level - 1, 0u);
+            }
+        }
+    };
+    walk(walk, int(h.depth), 0u, h.origin, 0u);
+    return g;
+}
+
+DagBrickGridView DagBrickGrid::view() const
+{
+    DagBrickGridView v;
+    if (mKind.empty()) return v;
+    v.value = mValue.data();
+    v.kind = mKind.data();
+    v.brickMasks = mMasks.data();
+    v.instances = mInstances.data();
+    for (int a = 0; a < 3; ++a) {
+        v.origin[a] = mOrigin[a];
+        v.dims[a] = mDims[a];
+    }
+    return v;
+}
+
+bool DagBrickRefinement::covers(const SkipGridView& grid, const DagView& view)
+{
+    const DagBrickGridView& t = view.grid;
+    if (!t.enabled() || !grid.enabled() || grid.log2Cell != kDagBrickLevel) return false;
+    for (int a = 0; a < 3; ++a)
+        if (t.origin[a] != grid.origin[a] || t.dims[a] != grid.dims[a]) return false;
+    return true;
+}
+
+CubeRefinement::Answer DagBrickRefinement::refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow,
+                                                  int32_t lo[3], int32_t hi[3], double& nearest) const
+{
+    const DagBrickGridView& t = mView.grid;
+    if (t.kind[index] == kBrickCube) {
+        const uint64_t* words = t.brickMasks + uint64_t(t.instances[t.value[index]].brick) * 8u;
+        double nearest2 = 0.0;
+        if (!brickExtent(words, corner, eye, grow, lo, hi, nearest2)) return Answer::Empty;
+        nearest = std::sqrt(nearest2);
+        return Answer::Box;
+    }
+    return (t.value[index] & 0xffu) == 0u ? Answer::Empty : Answer::WholeCube;
+}
+
+SkipGrid ViewAcceleration<DagView>::buildSkipGrid(const DagView& view, bool distances)
+{
+    if (view.header.flags & kDagEmpty) return SkipGrid();
+    return SkipGrid::build(view.bounds(), view.header.origin, 0, distances,
+                           [&view](const CubeGridLayout& layout, std::vector<uint8_t>& occupancy) {
+                               markOccupiedByWalker<DagView::Walker>(view.bounds(), layout, occupancy,
+                                                                     [&view] { return DagView::Walker(view); });
+                           });
+}
+
+ViewAcceleration<DagView>::FrameData ViewAcceleration<DagView>::attach(DagView& view)
+{
+    FrameData data;
+    if (view.lodLevel != 0) return data; // the grid describes full detail only
+    data.grid = DagBrickGrid::build(view);
+    view.grid = data.grid.view();
+    return data;
+}
+
+const CubeRefinement* ViewAcceleration<DagView>::refinement(FrameData& data, const DagView& view,
+                                                            const SkipGridView& grid)
+{
+    if (!view.hasBrickGrid() || !DagBrickRefinement::covers(grid, view)) return nullptr;
+    data.brickRefinement.emplace(view);
+    return &*data.brickRefinement;
+}
+
+} // namespace vdbvox

@@ -1,0 +1,356 @@
+// views/dag_view.h — the sparse voxel DAG's render view over its buffer.
+//
+// Runs on: host and device.  The buffer's layout is views/dag_layout.h: the
+// same bytes are the in-memory structure, the .svdag payload and the device
+// copy (one memcpy).  The DAG backend (dag_backend/) builds and validates
+// it; this header only reads it.
+//
+// A walk descends the shared geometry exactly as the octree view descends
+// its tree — the cells are the same, so marchCells() reports the same spans —
+// but a node does not know where it sits (it may sit in many places), so a
+// cell's colour index is its rank: the cells before it in depth-first Morton
+// order.  The walker keeps the rank of every node on its path and computes
+// them lazily: an empty cell (most cells a ray crosses) costs no rank at all,
+// and a non-empty one sums the cell counts of the earlier siblings only from
+// the deepest node whose rank is still known.
+#pragma once
+
+#include "vdbvox/base/coord.h"
+#include "vdbvox/base/platform.h"
+#include "vdbvox/base/ray.h"
+#include "vdbvox/base/voxel.h"
+#include "vdbvox/views/brick_march.h"
+#include "vdbvox/views/cell_march.h"
+#include "vdbvox/views/dag_layout.h"
+#include "vdbvox/views/span.h"
+
+#include <cstdint>
+#include <type_traits>
+
+namespace vdbvox {
+
+/// Level of the nodes a frame flattens into 8^3 occupancy bricks (as the octree's).
+constexpr int kDagBrickLevel = 3;
+
+/// One place of the tree a level-3 node sits in (a node of a cube of the
+/// brick grid): the node, its brick and the rank of its first cell.
+struct DagCubeInstance {
+    uint32_t nodeOffset; ///< word offset in level 3's pool
+    uint32_t brick;      ///< index of the node's occupancy brick
+    uint64_t rank;
+};
+
+/// The per-frame brick grid of a DAG view (render/accel's DagBrickGrid owns
+/// it): for every 8^3 cube of the bounds either a level-3 instance (kind
+/// kBrickCube, value = instance index) or the maximal uniform or empty cell
+/// containing it (kind = log2 size, value = colour, 0 empty), and one
+/// occupancy brick per distinct level-3 node — shared like the nodes.
+struct DagBrickGridView {
+    const uint32_t* value = nullptr;
+    const uint8_t* kind = nullptr;
+    const uint64_t* brickMasks = nullptr; ///< 8 words per brick, word z holding bit x + 8y
+    const DagCubeInstance* instances = nullptr;
+    int32_t origin[3] = {0, 0, 0};
+    int32_t dims[3] = {0, 0, 0};
+
+    VDBVOX_HOSTDEV bool enabled() const { return kind != nullptr; }
+};
+static_assert(std::is_trivially_copyable_v<DagBrickGridView>);
+
+struct DagView {
+    const uint8_t* base = nullptr; ///< start of the buffer (host or device memory)
+    DagHeader header{};            ///< copy of the buffer's header
+    int32_t lodLevel = 0;          ///< render cells no finer than 2^lodLevel (0: full detail)
+    CoordBBox active;              ///< the header's voxel bounds as a box (see OctreeView::active)
+    /// Optional per-frame brick grid (full detail only): first-span walks
+    /// take the two-level brick DDA (brick_march.h) through it.
+    DagBrickGridView grid;
+
+    static VDBVOX_HOSTDEV DagView over(const uint8_t* base, const DagHeader& h, int lodLevel = 0)
+    {
+        DagView v;
+        v.base = base;
+        v.header = h;
+        v.lodLevel = lodLevel;
+        if (!(h.flags & kDagEmpty))
+            v.active = CoordBBox(Coord(h.boundsMin[0], h.boundsMin[1], h.boundsMin[2]),
+                                 Coord(h.boundsMax[0], h.boundsMax[1], h.boundsMax[2]));
+        return v;
+    }
+
+    VDBVOX_HOSTDEV const void* buffer() const { return base; }
+    VDBVOX_HOSTDEV uint64_t bufferBytes() const { return header.bufferBytes; }
+    /// The same view over a copy of buffer() elsewhere (device memory),
+    /// without the host-side brick grid.
+    VDBVOX_HOSTDEV DagView withBuffer(const void* p) const
+    {
+        DagView v = *this;
+        v.base = static_cast<const uint8_t*>(p);
+        v.grid = DagBrickGridView();
+        return v;
+    }
+    VDBVOX_HOSTDEV const CoordBBox& bounds() const { return active; }
+
+    // --- geometry -------------------------------------------------------
+
+    /// Word `offset` of level `level`'s node pool.
+    VDBVOX_HOSTDEV const uint32_t* node(int level, uint32_t offset) const
+    {
+        return reinterpret_cast<const uint32_t*>(base + header.levels[level].nodesOffset) + offset;
+    }
+    static VDBVOX_HOSTDEV uint32_t internalMask(const uint32_t* n) { return n[0] & 0xffu; }
+    static VDBVOX_HOSTDEV uint32_t leafMask(const uint32_t* n) { return (n[0] >> 8) & 0xffu; }
+    /// Level 2: the voxel masks of the eight slots, byte c for slot c.
+    static VDBVOX_HOSTDEV uint64_t voxelMasks(const uint32_t* n) { return uint64_t(n[1]) | (uint64_t(n[2]) << 32); }
+    /// Cells below a node of `level`.
+    static VDBVOX_HOSTDEV uint64_t cellCount(int level, const uint32_t* n)
+    {
+        if (level == 2) return uint64_t(popcount64(leafMask(n)) + popcount64(voxelMasks(n)));
+        return uint64_t(n[1]) | (uint64_t(n[2]) << 32);
+    }
+    /// Level >= 3: the word offset (in level - 1) of internal child slot c.
+    static VDBVOX_HOSTDEV uint32_t childOffset(const uint32_t* n, int c)
+    {
+        const uint32_t below = internalMask(n) & ((1u << c) - 1u);
+        return n[kDagNodeFixedWords + popcount64(below)];
+    }
+    /// Cells that come before slot c of a node of `level` (the slot's rank
+    /// within the node): earlier leaf slots count one each, earlier internal
+    /// slots their children's counts.
+    VDBVOX_HOSTDEV uint64_t cellsBefore(int level, const uint32_t* n, int c) const
+    {
+        const uint32_t below = (1u << c) - 1u;
+        uint64_t r = uint64_t(popcount64(leafMask(n) & below));
+        if (level == 2) return r + uint64_t(popcount64(voxelMasks(n) & ((uint64_t(1) << (8 * c)) - 1u)));
+        uint32_t internal = internalMask(n) & below;
+        const uint32_t* child = n + kDagNodeFixedWords;
+        for (; internal; internal &= internal - 1u) r += cellCount(level - 1, node(level - 1, *child++));
+        return r;
+    }
+
+    // --- colours --------------------------------------------------------
+
+    /// `width` (0..32) bits of the colour stream at bit `bit`.
+    VDBVOX_HOSTDEV uint32_t streamBits(uint64_t bit, uint32_t width) const
+    {
+        if (width == 0) return 0u;
+        const uint32_t* s = reinterpret_cast<const uint32_t*>(base + header.colours.streamOffset);
+        const uint64_t w = bit >> 5;
+        // The stream ends with a padding word, so word w + 1 always exists.
+        const uint64_t pair = uint64_t(s[w]) | (uint64_t(s[w + 1]) << 32);
+        return uint32_t((pair >> (bit & 31u)) & ((uint64_t(1) << width) - 1u));
+    }
+    /// The packed colour of the cell of rank `rank`.
+    VDBVOX_HOSTDEV uint32_t colourOf(uint64_t rank) const
+    {
+        const uint32_t* palette = reinterpret_cast<const uint32_t*>(base + header.colours.paletteOffset);
+        if (header.colours.blockCount == 0) return palette[0];
+        const uint64_t d =
+            reinterpret_cast<const uint64_t*>(base + header.colours.blocksOffset)[rank / kDagColourBlock];
+        const uint64_t at = d & DagBlock::kOffsetMask;
+        const uint32_t width = uint32_t(d >> DagBlock::kWidthShift) & 63u;
+        const uint32_t inBlock = uint32_t(rank % kDagColourBlock);
+        const uint32_t pbits = header.colours.paletteBits;
+        if (d & DagBlock::kDirect) return palette[streamBits(at + uint64_t(inBlock) * pbits, pbits)];
+        const uint32_t locals = (uint32_t(d >> DagBlock::kLocalShift) & 127u) + 1u;
+        const uint32_t local = streamBits(at + uint64_t(locals) * pbits + uint64_t(inBlock) * width, width);
+        return palette[streamBits(at + uint64_t(local) * pbits, pbits)];
+    }
+
+    // --- queries --------------------------------------------------------
+
+    /// The colour of the deepest cell containing c, honouring lodLevel (a
+    /// truncated node shows its first cell's colour).
+    VDBVOX_HOSTDEV Rgba8 value(const Coord& c) const
+    {
+        const uint32_t flags = header.flags;
+        if (flags & kDagEmpty) return Rgba8();
+        const int32_t x = c.x - header.origin[0], y = c.y - header.origin[1], z = c.z - header.origin[2];
+        const int32_t size = int32_t(1) << header.depth;
+        if (x < 0 || y < 0 || z < 0 || x >= size || y >= size || z >= size) return Rgba8();
+        if (flags & kDagRootIsLeaf) return Rgba8(header.rootColour);
+        uint32_t offset = 0;
+        uint64_t rank = 0;
+        for (int level = int(header.depth); level >= 2; --level) {
+            const uint32_t* n = node(level, offset);
+            if (level <= lodLevel) return Rgba8(colourOf(rank));
+            const int b = level - 1;
+            const int ci = ((x >> b) & 1) | (((y >> b) & 1) << 1) | (((z >> b) & 1) << 2);
+            if (leafMask(n) & (1u << ci)) return Rgba8(colourOf(rank + cellsBefore(level, n, ci)));
+            if (!(internalMask(n) & (1u << ci))) return Rgba8();
+            rank += cellsBefore(level, n, ci);
+            if (level == 2) {
+                if (lodLevel >= 1) return Rgba8(colourOf(rank));
+                const uint32_t mask = uint32_t(voxelMasks(n) >> (8 * ci)) & 0xffu;
+                const int vi = (x & 1) | ((y & 1) << 1) | ((z & 1) << 2);
+                if (!(mask & (1u << vi))) return Rgba8();
+                return Rgba8(colourOf(rank + uint64_t(popcount64(mask & ((1u << vi) - 1u)))));
+            }
+            offset = childOffset(n, ci);
+        }
+        return Rgba8(); // unreachable: level 2 answers
+    }
+
+    /// Finds cells for marchCells(), descending from the lowest common
+    /// ancestor of the previous and the new voxel (as OctreeView::Walker),
+    /// and ranking lazily (header comment).
+    struct Walker {
+        const DagView& dag;
+        uint32_t stack[kDagMaxDepth + 1]; ///< node word offset per level on the path
+        uint8_t slot[kDagMaxDepth + 1];   ///< child slot taken below stack[level]
+        uint64_t rank[kDagMaxDepth + 1];  ///< rank of stack[level], valid for levels >= ranked
+        int level;                        ///< stack[level] contains `last`
+        int ranked;                       ///< lowest level whose rank is known
+        int32_t last[3];                  ///< previous voxel, relative to the cube
+        int32_t gridOrigin[3];            ///< cells align to the cube's corner
+        static constexpr bool kBricks = false;
+        bool brick = false;
+
+        VDBVOX_HOSTDEV explicit Walker(const DagView& d, bool /*bricks*/ = false)
+            : dag(d), level(int(d.header.depth)), ranked(int(d.header.depth))
+        {
+            stack[level] = 0;
+            rank[level] = 0;
+            last[0] = last[1] = last[2] = 0;
+            for (int a = 0; a < 3; ++a) gridOrigin[a] = d.header.origin[a];
+        }
+
+        /// The rank of the first cell below slot `c` of stack[at], ranking
+        /// the path down to `at` first.
+        VDBVOX_HOSTDEV uint64_t rankAt(int at, int c)
+        {
+            for (; ranked > at; --ranked) {
+                const int l = ranked;
+                rank[l - 1] = rank[l] + dag.cellsBefore(l, dag.node(l, stack[l]), slot[l]);
+            }
+            return rank[at] + dag.cellsBefore(at, dag.node(at, stack[at]), c);
+        }
+
+        VDBVOX_HOSTDEV uint32_t cellAt(const int32_t pAbs[3], int& log2Size)
+        {
+            const DagHeader& h = dag.header;
+            if (h.flags & kDagRootIsLeaf) {
+                log2Size = int(h.depth);
+                return h.rootColour;
+            }
+            const int32_t p[3] = {pAbs[0] - h.origin[0], pAbs[1] - h.origin[1], pAbs[2] - h.origin[2]};
+            const uint32_t diff = uint32_t((p[0] ^ last[0]) | (p[1] ^ last[1]) | (p[2] ^ last[2]));
+            const int top = bitWidth32(diff);
+            if (top > level) level = top;
+            if (ranked < level) ranked = level; // ranks below `level` belonged to the old path
+            last[0] = p[0];
+            last[1] = p[1];
+            last[2] = p[2];
+            while (true) {
+                if (level <= dag.lodLevel) {
+                    log2Size = level;
+                    if (ranked > level) (void)rankAt(level, 0);
+                    return dag.colourOf(rank[level]);
+                }
+                const uint32_t* n = dag.node(level, stack[level]);
+                const int b = level - 1;
+                const int ci = ((p[0] >> b) & 1) | (((p[1] >> b) & 1) << 1) | (((p[2] >> b) & 1) << 2);
+                if (leafMask(n) & (1u << ci)) {
+                    log2Size = b;
+                    return dag.colourOf(rankAt(level, ci));
+                }
+                if (!(internalMask(n) & (1u << ci))) {
+                    log2Size = b;
+                    return 0u;
+                }
+                if (level == 2) {
+                    // The child is a level-1 node: its voxel mask is inline.
+                    const uint32_t mask = uint32_t(voxelMasks(n) >> (8 * ci)) & 0xffu;
+                    if (dag.lodLevel >= 1) {
+                        log2Size = 1;
+                        return dag.colourOf(rankAt(2, ci));
+                    }
+                    const int vi = (p[0] & 1) | ((p[1] & 1) << 1) | ((p[2] & 1) << 2);
+                    log2Size = 0;
+                    if (!(mask & (1u << vi))) return 0u;
+                    return dag.colourOf(rankAt(2, ci) + uint64_t(popcount64(mask & ((1u << vi) - 1u))));
+                }
+                slot[level] = uint8_t(ci);
+                stack[level - 1] = childOffset(n, ci);
+                --level;
+            }
+        }
+
+        VDBVOX_HOSTDEV uint32_t brickVoxel(const int32_t*) const { return 0u; }
+    };
+
+    /// Colour of voxel `rel` (0..7 per axis) of the level-3 node at word
+    /// `offset` whose first cell has rank `rank` (0: empty).
+    VDBVOX_HOSTDEV uint32_t brickColour(uint32_t offset, uint64_t rank, const int32_t rel[3]) const
+    {
+        const uint32_t* n = node(kDagBrickLevel, offset);
+        int ci = ((rel[0] >> 2) & 1) | (((rel[1] >> 2) & 1) << 1) | (((rel[2] >> 2) & 1) << 2);
+        if (leafMask(n) & (1u << ci)) return colourOf(rank + cellsBefore(3, n, ci));
+        if (!(internalMask(n) & (1u << ci))) return 0u;
+        rank += cellsBefore(3, n, ci);
+        n = node(2, childOffset(n, ci));
+        ci = ((rel[0] >> 1) & 1) | (((rel[1] >> 1) & 1) << 1) | (((rel[2] >> 1) & 1) << 2);
+        if (leafMask(n) & (1u << ci)) return colourOf(rank + cellsBefore(2, n, ci));
+        if (!(internalMask(n) & (1u << ci))) return 0u;
+        rank += cellsBefore(2, n, ci);
+        const uint32_t mask = uint32_t(voxelMasks(n) >> (8 * ci)) & 0xffu;
+        const int vi = (rel[0] & 1) | ((rel[1] & 1) << 1) | ((rel[2] & 1) << 2);
+        if (!(mask & (1u << vi))) return 0u;
+        return colourOf(rank + uint64_t(popcount64(mask & ((1u << vi) - 1u))));
+    }
+
+    /// The brick grid as the grid of marchBrickGrid() (brick_march.h): a
+    /// level-3 instance is a brick, its id the instance index.
+    struct BrickGrid {
+        const DagView& dag;
+        int32_t origin[3];
+        int32_t dims[3];
+        int32_t cellOrigin[3];
+        VDBVOX_HOSTDEV explicit BrickGrid(const DagView& d) : dag(d)
+        {
+            for (int a = 0; a < 3; ++a) {
+                origin[a] = d.grid.origin[a];
+                dims[a] = d.grid.dims[a];
+                cellOrigin[a] = d.header.origin[a];
+            }
+        }
+        VDBVOX_HOSTDEV uint8_t kind(int64_t cube) const { return dag.grid.kind[cube]; }
+        VDBVOX_HOSTDEV uint32_t value(int64_t cube) const { return dag.grid.value[cube]; }
+        VDBVOX_HOSTDEV bool occupied(uint32_t instance, const int32_t rel[3]) const
+        {
+            const uint64_t word =
+                dag.grid.brickMasks[uint64_t(dag.grid.instances[instance].brick) * 8u + uint64_t(rel[2])];
+            return ((word >> (rel[0] + 8 * rel[1])) & 1u) != 0u;
+        }
+        VDBVOX_HOSTDEV uint32_t colour(uint32_t instance, const int32_t rel[3]) const
+        {
+            const DagCubeInstance& i = dag.grid.instances[instance];
+            return dag.brickColour(i.nodeOffset, i.rank, rel);
+        }
+    };
+    static_assert(kDagBrickLevel == kBrickLog2);
+
+    /// Whether first-span walks can take the brick DDA.
+    VDBVOX_HOSTDEV bool hasBrickGrid() const
+    {
+        return grid.enabled() && lodLevel == 0 && int(header.depth) > kDagBrickLevel &&
+               !(header.flags & (kDagRootIsLeaf | kDagEmpty));
+    }
+
+    /// Visits the non-empty cells along the ray, nearest first (one span per
+    /// uniform cell, as the octree view).  Returns the cells visited.
+    template <class Visitor>
+    VDBVOX_HOSTDEV uint32_t march(const Ray& ray, Visitor& visit) const
+    {
+        if (header.flags & kDagEmpty) return 0;
+        const uint32_t maxSteps = 3u * (uint32_t(1) << header.depth) + 8u;
+        if constexpr (StopsAtFirstSpan<Visitor>::value) {
+            if (hasBrickGrid()) return marchBrickGrid(ray, active, BrickGrid(*this), visit, maxSteps);
+        }
+        Walker walker(*this);
+        return marchCells(ray, active, walker, visit, maxSteps);
+    }
+};
+static_assert(std::is_trivially_copyable_v<DagView>);
+
+} // namespace vdbvox
