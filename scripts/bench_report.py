@@ -382,6 +382,29 @@ class Report:
             self.target("21 batch", f"{runner}: scaling efficiency at 2 workers >= 85%",
                         r and r["efficiency"] * 100.0, 85, better="higher", unit="%",
                         measured=r and f"{r['efficiency'] * 100.0:.1f}% ({num(r['jobs_per_s'])} jobs/s)")
+        dag = self.r.get("bench_dag")
+        dt = dag.table("dag") if dag and dag.preset == "full" else None
+        d512, d4096 = (dt.one(res=512), dt.one(res=4096)) if dt else (None, None)
+        self.target("24 DAG", "bun_zipper surface 512^3, one colour: <= 1 B per voxel in total",
+                    d512 and d512["dag_bytes_per_voxel"], 1, unit=" B",
+                    measured=d512 and f"{d512['dag_bytes_per_voxel']:.3f} B (octree "
+                    f"{d512['octree_bits_per_voxel'] / 8:.2f} B, OpenVDB {num(d512['vdb_bits_per_voxel'] / 8)} B)")
+        self.target("24 DAG", "4096^3: geometry <= 1.5 bits per voxel", d4096 and d4096["dag_geometry_bits_per_voxel"],
+                    1.5, unit=" bits")
+        self.target("24 DAG", "4096^3: <= 0.5 B per voxel in total", d4096 and d4096["dag_bytes_per_voxel"], 0.5,
+                    unit=" B")
+        ct = dag.table("dag_colours") if dag and dag.preset == "full" else None
+        worst = max(ct.rows, key=lambda r: r["dag_colour_bits_per_voxel"]) if ct and ct.rows else None
+        self.target("24 DAG", "colours <= 16 bits per voxel, lossless (coloured MagicaVoxel models)",
+                    worst and worst["dag_colour_bits_per_voxel"], 16, unit=" bits",
+                    measured=worst and f"{worst['dag_colour_bits_per_voxel']:.2f} bits at most ({worst['model']}, "
+                    f"{worst['palette_colours']} colours)")
+        for key, what, limit in (("dag_build_ratio", "build <= 2x the octree's (octree: voxelize + chunked build; DAG: that + its "
+                                  "conversion)", 2),
+                                 ("dag_render_ratio", "first hit 1080p <= 1.3x the octree's", 1.3)):
+            w = max(dt.rows, key=lambda r: r[key]) if dt and dt.rows else None
+            self.target("24 DAG", what + " at every resolution", w and w[key], limit, unit="x",
+                        measured=w and f"{w[key]:.2f}x at worst ({w['res']}^3)")
         gpu = self.r.get("bench_gpu")
         gt = gpu.table("cpu_cuda") if gpu else None
         if gt and gt.rows:
@@ -871,6 +894,58 @@ class Report:
                "the mean steps per ray show; `--lod auto` stops the walk at depth 10 for a 1080p frame.")
         self.w()
 
+    def dag(self):
+        rec = self.r.get("bench_dag")
+        self.w("## Sparse voxel DAG (issue 24)")
+        self.w()
+        if not rec or not rec.table("dag"):
+            self.w(self.absent(rec, "bench_dag"))
+            return
+        self.w("The bunny's conservative surface (bun_zipper.ply, one colour) built into the octree chunk by chunk, "
+               "then the DAG from the octree's cells; bits per active voxel of each structure in memory (the "
+               "buffers are the file payloads), OpenVDB's tree up to "
+               f"{rec.settings.get('vdb_limit', 2048)}^3 (its conversion costs several times its ~35 B per voxel "
+               "while it runs). Build: the octree's time from the mesh (voxelized and built cube by cube, as `vdbvox convert` builds big surfaces), and the DAG's as that + the conversion from the octree (bench_bunny's E2 rows time the builds from a voxel batch alone). Render: "
+               f"first hit {rec.settings.get('image', '')}, {rec.settings.get('threads', 2)} threads, the same image "
+               "(checked). For scale, Kämpe et al. 2013 report 0.40 bits per voxel of geometry for their SVDAG on a "
+               "128K^3 scene, where a pointerless SVO needed 5.4x more; Villanueva et al.'s symmetry-aware DAGs "
+               "0.12–0.05.")
+        self.w()
+        rows = []
+        for r in rec.table("dag").rows:
+            rows.append([f"{r['res']}^3", num(r["voxels"]), f"{r['octree_bits_per_voxel']:.1f}",
+                         f"{r['dag_geometry_bits_per_voxel']:.2f}", f"{r['dag_colour_bits_per_voxel']:.4f}",
+                         f"{r['dag_bytes_per_voxel']:.3f}",
+                         f"{r['vdb_bits_per_voxel']:.0f}" if r["vdb_bits_per_voxel"] is not None else "-",
+                         f"{num(r['nodes_before_sharing'])} / {num(r['nodes_after_sharing'])}",
+                         num(r["octree_build_ms"]), num(r["dag_from_octree_ms"]), f"{r['dag_build_ratio']:.2f}x",
+                         num(r["octree_render_ms"]), num(r["dag_render_ms"]), f"{r['dag_render_ratio']:.2f}x"])
+        self.w(md(["resolution", "voxels", "octree bits/voxel", "DAG geometry bits/voxel", "DAG colour bits/voxel",
+                   "DAG B/voxel", "OpenVDB bits/voxel", "nodes before / after sharing", "octree voxelize + build ms",
+                   "DAG from octree ms", "DAG build / octree", "octree render ms", "DAG render ms",
+                   "DAG render / octree"], rows))
+        self.w()
+        ct = rec.table("dag_colours")
+        if ct and ct.rows:
+            self.w("Coloured models — ../shared/data has no mesh with more than one vertex or texture colour "
+                   "(horse.ply's vertex colours are all white), so the MagicaVoxel scenes stand in: read, built "
+                   "into the octree and the DAG, every voxel's colour checked. Raw colours cost 32 bits per voxel.")
+            self.w()
+            self.w(md(["model", "voxels", "palette colours", "DAG colour bits/voxel", "DAG geometry bits/voxel",
+                       "octree bits/voxel"],
+                      [[r["model"], num(r["voxels"]), r["palette_colours"], f"{r['dag_colour_bits_per_voxel']:.2f}",
+                        f"{r['dag_geometry_bits_per_voxel']:.2f}", f"{r['octree_bits_per_voxel']:.1f}"]
+                       for r in ct.rows]))
+            self.w()
+        self.w("What limits the geometry: at these resolutions the level-3 nodes (8^3 voxels) barely share — a "
+               "surface's 8^3 patches are rarely identical — and they dominate the pools: 3 words of masks and "
+               "64-bit cell count plus a 32-bit offset per child. Sharing grows with resolution (the bits per "
+               "voxel fall by about a fifth per doubling), but reaching the SVDAG paper's figures needs what is "
+               "not built yet: child offsets only as wide as their level's pool, cell counts only where a walk "
+               "needs them (Dado et al. keep them at the upper levels), and symmetry-aware sharing (Villanueva "
+               "et al.: a subtree and its mirror images stored once).")
+        self.w()
+
     def python(self):
         rec = self.r.get("bench_python")
         self.w("## Python overhead (issue 20)")
@@ -1125,6 +1200,7 @@ class Report:
         self.peers()
         self.winding()
         self.big()
+        self.dag()
         self.python()
         self.batch()
         self.look()

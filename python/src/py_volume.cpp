@@ -228,7 +228,8 @@ Coord checkedCoord(const Volume& v, const Int3& c, const char* what)
 void bindVolume(nb::module_& m)
 {
     nb::class_<PyVolume>(m, "Volume",
-                         "A sparse (or dense) voxel volume in one backend: 'octree' (the MX octree), 'vdb' (OpenVDB) "
+                         "A sparse (or dense) voxel volume in one backend: 'octree' (the MX octree), 'dag' (the sparse "
+                         "voxel DAG), 'vdb' (OpenVDB) "
                          "or 'dense'.  Each voxel is an RGBA8 colour; alpha 0 means empty.  Index space is integer "
                          "(x, y, z); world = origin + index * voxel_size.  Make one with vdbvox.load, voxelize, "
                          "voxelize_file, generate, from_dense or from_coords.")

@@ -6,7 +6,7 @@ import pytest
 import vdbvox
 from conftest import voxel_set
 
-BACKENDS = ["octree", "vdb", "dense"]
+BACKENDS = ["octree", "dag", "vdb", "dense"]
 
 
 def random_occupancy(shape, fill, seed):

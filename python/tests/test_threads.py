@@ -12,9 +12,10 @@ from conftest import torus_mesh
 
 
 def _job():
-    # About a quarter of a second of single-threaded voxelization.
+    # A few tenths of a second of single-threaded voxelization (0.17 s on the
+    # EPYC VM of 2026-12, where res=448 took 85 ms, too short to time).
     vertices, faces = torus_mesh(major=256, minor=96)
-    return lambda: vdbvox.voxelize(vertices, faces, res=448, threads=1)
+    return lambda: vdbvox.voxelize(vertices, faces, res=640, threads=1)
 
 
 def test_two_threads_voxelize_in_parallel():
