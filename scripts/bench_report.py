@@ -938,12 +938,13 @@ class Report:
                        for r in ct.rows]))
             self.w()
         self.w("What limits the geometry: at these resolutions the level-3 nodes (8^3 voxels) barely share — a "
-               "surface's 8^3 patches are rarely identical — and they dominate the pools: 3 words of masks and "
-               "64-bit cell count plus a 32-bit offset per child. Sharing grows with resolution (the bits per "
+               "surface's 8^3 patches are rarely identical — and they dominate the pools with the level-2 nodes "
+               "(4^3 voxels, 12 bytes each, shared about 2.5 times at 512^3): a level-3 node is one word of masks "
+               "and cell count plus a 32-bit offset per child. Sharing grows with resolution (the bits per "
                "voxel fall by about a fifth per doubling), but reaching the SVDAG paper's figures needs what is "
-               "not built yet: child offsets only as wide as their level's pool, cell counts only where a walk "
-               "needs them (Dado et al. keep them at the upper levels), and symmetry-aware sharing (Villanueva "
-               "et al.: a subtree and its mirror images stored once).")
+               "not built yet: a 2-word form for the level-2 nodes without uniform 2^3 cells (99% of them: a "
+               "sixth of the buffer), child offsets only as wide as their level's pool, and symmetry-aware "
+               "sharing (Villanueva et al.: a subtree and its mirror images stored once).")
         self.w()
 
     def python(self):

@@ -228,7 +228,7 @@ Buffer buildFromOctree(const OctreeView& tree)
         for (uint32_t d = 0; d < distinct; ++d) {
             offs[d] = uint32_t(words);
             words += L == 2 ? kDagLevel2Words
-                            : kDagNodeFixedWords + uint32_t(popcount64(tree.childMasks(L, firsts[d]).internal));
+                            : dagFixedWords(L) + uint32_t(popcount64(tree.childMasks(L, firsts[d]).internal));
             VDBVOX_CHECK(words <= UINT32_MAX, "DAG level ", L, " exceeds 2^32 words");
         }
         std::vector<uint32_t>& pool = pools[size_t(L)];
@@ -243,11 +243,17 @@ Buffer buildFromOctree(const OctreeView& tree)
                 out[2] = uint32_t(voxelMasks[i] >> 32);
                 return;
             }
-            out[1] = uint32_t(cells[size_t(L)][i]);
-            out[2] = uint32_t(cells[size_t(L)][i] >> 32);
+            const uint64_t count = cells[size_t(L)][i];
+            if (L <= kDagShortCountMaxLevel) {
+                out[0] |= uint32_t(count) << 16; // at most 8^5 cells
+            } else {
+                out[1] = uint32_t(count);
+                out[2] = uint32_t(count >> 32);
+            }
+            const uint32_t first = dagFixedWords(L);
             const int k = popcount64(m.internal);
             for (int j = 0; j < k; ++j)
-                out[kDagNodeFixedWords + j] = offsets[size_t(L - 1)][ids[size_t(L - 1)][m.firstNode + uint32_t(j)]];
+                out[first + uint32_t(j)] = offsets[size_t(L - 1)][ids[size_t(L - 1)][m.firstNode + uint32_t(j)]];
         });
         h.levels[L].nodeCount = distinct;
         h.levels[L].instances = n;
@@ -296,7 +302,7 @@ void forEachCell(const DagView& view, const std::function<void(uint64_t key, int
         const uint32_t* n = view.node(level, offset);
         const uint32_t internal = DagView::internalMask(n), leaf = DagView::leafMask(n);
         const int b = level - 1;
-        const uint32_t* child = n + kDagNodeFixedWords;
+        const uint32_t* child = n + (level == 2 ? 0u : dagFixedWords(level));
         for (int c = 0; c < 8; ++c) {
             const uint64_t childKey = key | (uint64_t(c) << (3 * b));
             if (leaf & (1u << c)) {

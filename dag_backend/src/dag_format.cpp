@@ -162,10 +162,12 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
             const size_t nodeAt = field(l.nodesOffset + 4 * w);
             const uint32_t head = pool[w];
             const uint32_t internal = head & 0xffu, leaf = (head >> 8) & 0xffu;
-            if ((head >> 16) != 0) return at(nodeAt, "a node's mask word has bits above its two masks");
+            const bool shortCount = L >= 3 && L <= kDagShortCountMaxLevel;
+            if (!shortCount && (head >> 16) != 0) return at(nodeAt, "a node's mask word has bits above its two masks");
             if (internal & leaf) return at(nodeAt, "a node has a child both leaf and node");
             if ((internal | leaf) == 0) return at(nodeAt, "a node has no children");
-            const uint64_t words = L == 2 ? kDagLevel2Words : kDagNodeFixedWords + uint64_t(popcount64(internal));
+            const uint64_t first = L == 2 ? 0 : dagFixedWords(L);
+            const uint64_t words = L == 2 ? kDagLevel2Words : first + uint64_t(popcount64(internal));
             if (words > l.nodeWords - w) return at(nodeAt, "a node runs past the end of its level's pool");
             uint64_t cells = uint64_t(popcount64(leaf));
             uint64_t voxels = cells * childVoxels;
@@ -179,7 +181,7 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
                 cells += uint64_t(popcount64(vm));
                 voxels += uint64_t(popcount64(vm));
             } else {
-                for (uint64_t k = kDagNodeFixedWords; k < words; ++k) {
+                for (uint64_t k = first; k < words; ++k) {
                     const uint32_t target = pool[w + k];
                     const auto it = std::lower_bound(lower->starts.begin(), lower->starts.end(), target);
                     if (it == lower->starts.end() || *it != target)
@@ -190,9 +192,10 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
                     cells += lower->cells[child];
                     voxels += lower->voxels[child];
                 }
-                const uint64_t stored = uint64_t(pool[w + 1]) | (uint64_t(pool[w + 2]) << 32);
+                const uint64_t stored =
+                    shortCount ? uint64_t(head >> 16) : uint64_t(pool[w + 1]) | (uint64_t(pool[w + 2]) << 32);
                 if (stored != cells)
-                    return at(nodeAt + 4,
+                    return at(nodeAt + (shortCount ? 0 : 4),
                               detail::concat("a node says ", stored, " cells lie below it, its children ", cells));
             }
             out.starts.push_back(uint32_t(w));
@@ -239,7 +242,8 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
             }
             ParsedLevel& lower = levels[size_t(L - 1)];
             for (int j = 0; j < children; ++j) {
-                const auto it = std::lower_bound(lower.starts.begin(), lower.starts.end(), n[kDagNodeFixedWords + j]);
+                const auto it =
+                    std::lower_bound(lower.starts.begin(), lower.starts.end(), n[dagFixedWords(L) + uint32_t(j)]);
                 lower.multiplicity[size_t(it - lower.starts.begin())] += m;
             }
         }

@@ -226,8 +226,11 @@ TEST(Dag, EditsRebuildTheMinimalDag)
 TEST(DagFile, DamagedFilesAreRefusedWithTheByte)
 {
     test::TempDir dir;
-    const int res = 32;
-    const auto dag = DagVolume::fromOctree(*octreeOf(res, shell(res, 11.0, varied)));
+    // Depth 6: the root keeps its cell count in words 1-2 (levels 3..5 keep
+    // theirs in the mask word; the damage below reaches those through the
+    // root's children, refused either way).
+    const int res = 64;
+    const auto dag = DagVolume::fromOctree(*octreeOf(res, shell(res, 25.0, varied)));
     const std::string good = dir.file("good.svdag");
     dag->save(good);
     const std::vector<char> bytes = readAll(good);
@@ -235,7 +238,8 @@ TEST(DagFile, DamagedFilesAreRefusedWithTheByte)
     const size_t payload = kHeaderBytes;
     auto wordAt = [&](uint64_t bufferOffset) { return payload + size_t(bufferOffset); };
     // The root's first child reference (level depth, after its 3 fixed words).
-    const size_t rootChild = wordAt(h.levels[h.depth].nodesOffset) + 4 * kDagNodeFixedWords;
+    ASSERT_EQ(h.depth, 6u);
+    const size_t rootChild = wordAt(h.levels[h.depth].nodesOffset) + 4 * dagFixedWords(6);
     const size_t rootCount = wordAt(h.levels[h.depth].nodesOffset) + 4;
     struct Case {
         const char* name;
@@ -266,6 +270,16 @@ TEST(DagFile, DamagedFilesAreRefusedWithTheByte)
              std::memcpy(&v, b.data() + rootCount, 4);
              v += 1;
              std::memcpy(b.data() + rootCount, &v, 4);
+         },
+         true, "cells lie below it"},
+        {"count in a mask word",
+         [&](std::vector<char>& b) {
+             // The first level-3 node keeps its count in its mask word's high half.
+             const size_t at = wordAt(h.levels[3].nodesOffset);
+             uint32_t v;
+             std::memcpy(&v, b.data() + at, 4);
+             v += 1u << 16;
+             std::memcpy(b.data() + at, &v, 4);
          },
          true, "cells lie below it"},
         {"colour index out of range",

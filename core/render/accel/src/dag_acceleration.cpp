@@ -34,7 +34,7 @@ void brickMask(const DagView& v, const uint32_t* n, uint64_t* words)
             continue;
         }
         if (!(DagView::internalMask(n) & (1u << c2))) continue;
-        const uint32_t* n2 = v.node(2, DagView::childOffset(n, c2));
+        const uint32_t* n2 = v.node(2, DagView::childOffset(kDagBrickLevel, n, c2));
         const uint64_t voxelMasks = DagView::voxelMasks(n2);
         for (int c1 = 0; c1 < 8; ++c1) {
             const int x1 = x2 + (c1 & 1) * 2, y1 = y2 + ((c1 >> 1) & 1) * 2, z1 = z2 + (c1 >> 2) * 2;
@@ -77,7 +77,7 @@ DagBrickGrid DagBrickGrid::build(const DagView& view)
     for (uint32_t w = 0; w < l3.nodeWords;) {
         brickOf[w] = uint32_t(starts.size());
         starts.push_back(w);
-        w += kDagNodeFixedWords + uint32_t(popcount64(DagView::internalMask(view.node(kDagBrickLevel, w))));
+        w += dagFixedWords(kDagBrickLevel) + uint32_t(popcount64(DagView::internalMask(view.node(kDagBrickLevel, w))));
     }
     g.mMasks.assign(starts.size() * 8, 0u);
     tbb::parallel_for(size_t(0), starts.size(), [&](size_t k) {
@@ -108,7 +108,7 @@ DagBrickGrid DagBrickGrid::build(const DagView& view)
     auto walk = [&](auto&& self, int level, uint32_t offset, const int32_t corner[3], uint64_t rank) -> void {
         const uint32_t* n = view.node(level, offset);
         const int32_t half = int32_t(1) << (level - 1);
-        const uint32_t* child = n + kDagNodeFixedWords;
+        const uint32_t* child = n + dagFixedWords(level);
         for (int c = 0; c < 8; ++c) {
             const int32_t at[3] = {corner[0] + (c & 1) * half, corner[1] + ((c >> 1) & 1) * half,
                                    corner[2] + (c >> 2) * half};

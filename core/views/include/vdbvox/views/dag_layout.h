@@ -26,9 +26,13 @@
 //  - level 2 (4^3 voxels; level-1 nodes are inlined): 3 words
 //      [internal mask | leaf mask << 8] [voxel masks, 8 bytes: byte c is the
 //      voxel mask of internal child c, 0 for other slots];
-//  - level >= 3: 3 + k words, k = popcount(internal mask)
+//  - levels 3..5: 1 + k words, k = popcount(internal mask)
+//      [internal mask | leaf mask << 8 | cells below << 16]
+//      [k word offsets into level L-1's pool, in slot order]
+//    (a level-5 node holds at most 8^5 = 32768 cells: 16 bits suffice);
+//  - level >= 6: 3 + k words
 //      [internal mask | leaf mask << 8] [cells below, uint64 low, high]
-//      [k word offsets into level L-1's pool, in slot order].
+//      [k word offsets].
 // A level-2 node's cell count is popcount(leaf mask) + popcount(voxel masks).
 //
 // Colours: a palette of the distinct colours (ascending), and when it has
@@ -43,6 +47,8 @@
 //                index of w bits per entry.  w = 0: every entry is local 0.
 #pragma once
 
+#include "vdbvox/base/platform.h"
+
 #include <cstdint>
 #include <type_traits>
 
@@ -54,9 +60,15 @@ constexpr int kDagMaxDepth = 20;
 constexpr int kDagMinDepth = 2;
 /// Ranks per colour block.
 constexpr uint32_t kDagColourBlock = 64;
-/// Words of a level-2 node, and the fixed words of a node above.
+/// Words of a level-2 node.
 constexpr uint32_t kDagLevel2Words = 3;
-constexpr uint32_t kDagNodeFixedWords = 3;
+/// Deepest level whose nodes keep their cell count in the mask word.
+constexpr int kDagShortCountMaxLevel = 5;
+/// Words before the child offsets of a node of `level` >= 3.
+VDBVOX_HOSTDEV constexpr uint32_t dagFixedWords(int level)
+{
+    return level <= kDagShortCountMaxLevel ? 1u : 3u;
+}
 
 /// Where one level's node pool lives, and what sharing did to it.
 struct DagLevel {

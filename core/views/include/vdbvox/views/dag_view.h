@@ -106,13 +106,14 @@ struct DagView {
     static VDBVOX_HOSTDEV uint64_t cellCount(int level, const uint32_t* n)
     {
         if (level == 2) return uint64_t(popcount64(leafMask(n)) + popcount64(voxelMasks(n)));
+        if (level <= kDagShortCountMaxLevel) return uint64_t(n[0] >> 16);
         return uint64_t(n[1]) | (uint64_t(n[2]) << 32);
     }
     /// Level >= 3: the word offset (in level - 1) of internal child slot c.
-    static VDBVOX_HOSTDEV uint32_t childOffset(const uint32_t* n, int c)
+    static VDBVOX_HOSTDEV uint32_t childOffset(int level, const uint32_t* n, int c)
     {
         const uint32_t below = internalMask(n) & ((1u << c) - 1u);
-        return n[kDagNodeFixedWords + popcount64(below)];
+        return n[dagFixedWords(level) + uint32_t(popcount64(below))];
     }
     /// Cells that come before slot c of a node of `level` (the slot's rank
     /// within the node): earlier leaf slots count one each, earlier internal
@@ -123,7 +124,7 @@ struct DagView {
         uint64_t r = uint64_t(popcount64(leafMask(n) & below));
         if (level == 2) return r + uint64_t(popcount64(voxelMasks(n) & ((uint64_t(1) << (8 * c)) - 1u)));
         uint32_t internal = internalMask(n) & below;
-        const uint32_t* child = n + kDagNodeFixedWords;
+        const uint32_t* child = n + dagFixedWords(level);
         for (; internal; internal &= internal - 1u) r += cellCount(level - 1, node(level - 1, *child++));
         return r;
     }
@@ -186,7 +187,7 @@ struct DagView {
                 if (!(mask & (1u << vi))) return Rgba8();
                 return Rgba8(colourOf(rank + uint64_t(popcount64(mask & ((1u << vi) - 1u)))));
             }
-            offset = childOffset(n, ci);
+            offset = childOffset(level, n, ci);
         }
         return Rgba8(); // unreachable: level 2 answers
     }
@@ -271,7 +272,7 @@ struct DagView {
                     return dag.colourOf(rankAt(2, ci) + uint64_t(popcount64(mask & ((1u << vi) - 1u))));
                 }
                 slot[level] = uint8_t(ci);
-                stack[level - 1] = childOffset(n, ci);
+                stack[level - 1] = childOffset(level, n, ci);
                 --level;
             }
         }
@@ -288,7 +289,7 @@ struct DagView {
         if (leafMask(n) & (1u << ci)) return colourOf(rank + cellsBefore(3, n, ci));
         if (!(internalMask(n) & (1u << ci))) return 0u;
         rank += cellsBefore(3, n, ci);
-        n = node(2, childOffset(n, ci));
+        n = node(2, childOffset(3, n, ci));
         ci = ((rel[0] >> 1) & 1) | (((rel[1] >> 1) & 1) << 1) | (((rel[2] >> 1) & 1) << 2);
         if (leafMask(n) & (1u << ci)) return colourOf(rank + cellsBefore(2, n, ci));
         if (!(internalMask(n) & (1u << ci))) return 0u;
