@@ -2,7 +2,7 @@
 // occupancy and start-depth refinement (host).
 #include "vdbvox/render/accel/dag_acceleration.h"
 
-#include "brick_extent.h"
+#include "brick_util.h"
 
 #include "vdbvox/render/accel/walker_occupancy.h"
 
@@ -15,22 +15,13 @@ namespace vdbvox {
 
 namespace {
 
-/// Sets the bits of the cube [x0, x0 + n)^3 (brick coordinates).
-void fillBits(uint64_t* words, int x0, int y0, int z0, int n)
-{
-    const uint64_t row = ((uint64_t(1) << n) - 1) << x0;
-    uint64_t slice = 0;
-    for (int y = y0; y < y0 + n; ++y) slice |= row << (8 * y);
-    for (int z = z0; z < z0 + n; ++z) words[z] |= slice;
-}
-
 /// The 512-bit occupancy of the level-3 node `n`.
 void brickMask(const DagView& v, const uint32_t* n, uint64_t* words)
 {
     for (int c2 = 0; c2 < 8; ++c2) {
         const int x2 = (c2 & 1) * 4, y2 = ((c2 >> 1) & 1) * 4, z2 = (c2 >> 2) * 4;
         if (DagView::leafMask(n) & (1u << c2)) {
-            fillBits(words, x2, y2, z2, 4);
+            fillBrickBits(words, x2, y2, z2, 4);
             continue;
         }
         if (!(DagView::internalMask(n) & (1u << c2))) continue;
@@ -39,7 +30,7 @@ void brickMask(const DagView& v, const uint32_t* n, uint64_t* words)
         for (int c1 = 0; c1 < 8; ++c1) {
             const int x1 = x2 + (c1 & 1) * 2, y1 = y2 + ((c1 >> 1) & 1) * 2, z1 = z2 + (c1 >> 2) * 2;
             if (DagView::leafMask(n2) & (1u << c1)) {
-                fillBits(words, x1, y1, z1, 2);
+                fillBrickBits(words, x1, y1, z1, 2);
                 continue;
             }
             const uint32_t m = uint32_t(voxelMasks >> (8 * c1)) & 0xffu;
@@ -91,12 +82,7 @@ DagBrickGrid DagBrickGrid::build(const DagView& view)
     auto index = [&](const int32_t c[3]) { return (int64_t(c[2]) * g.mDims[1] + c[1]) * g.mDims[0] + c[0]; };
     auto fillCell = [&](const int32_t corner[3], int log2Size, uint32_t colour) {
         int32_t lo[3], hi[3];
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::max<int32_t>(0, (corner[a] - g.mOrigin[a]) >> kDagBrickLevel);
-            hi[a] = std::min<int32_t>(
-                g.mDims[a] - 1,
-                int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - g.mOrigin[a]) >> kDagBrickLevel));
-        }
+        cubesCovering(corner, log2Size, g.mOrigin, g.mDims, kDagBrickLevel, lo, hi);
         for (int32_t z = lo[2]; z <= hi[2]; ++z)
             for (int32_t y = lo[1]; y <= hi[1]; ++y)
                 for (int32_t x = lo[0]; x <= hi[0]; ++x) {

@@ -3,7 +3,7 @@
 // refinement of the start-depth map (host).
 #include "vdbvox/render/accel/octree_acceleration.h"
 
-#include "brick_extent.h"
+#include "brick_util.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -14,15 +14,6 @@
 namespace vdbvox {
 
 namespace {
-
-/// Sets the bits of the cube [x0, x0 + n)^3 (brick coordinates).
-void fillBits(uint64_t* words, int x0, int y0, int z0, int n)
-{
-    const uint64_t row = ((uint64_t(1) << n) - 1) << x0;
-    uint64_t slice = 0;
-    for (int y = y0; y < y0 + n; ++y) slice |= row << (8 * y);
-    for (int z = z0; z < z0 + n; ++z) words[z] |= slice;
-}
 
 /// The 2x2 voxels of nibble n (bit c: x = c & 1, y = c >> 1) as bits of one
 /// brick word (x + 8y).
@@ -54,7 +45,7 @@ void brickMask(const OctreeView& v, uint32_t node, uint64_t* words)
     for (int c2 = 0; c2 < 8; ++c2) {
         const int x2 = slotX(c2, 4), y2 = slotY(c2, 4), z2 = slotZ(c2, 4);
         if (n3.leaf & (1u << c2)) {
-            if ((v.leafColour(3, leaf3++) & 0xffu) != 0u) fillBits(words, x2, y2, z2, 4);
+            if ((v.leafColour(3, leaf3++) & 0xffu) != 0u) fillBrickBits(words, x2, y2, z2, 4);
             continue;
         }
         if (!(n3.internal & (1u << c2))) continue;
@@ -63,7 +54,7 @@ void brickMask(const OctreeView& v, uint32_t node, uint64_t* words)
         for (int c1 = 0; c1 < 8; ++c1) {
             const int x1 = x2 + slotX(c1, 2), y1 = y2 + slotY(c1, 2), z1 = z2 + slotZ(c1, 2);
             if (n2.leaf & (1u << c1)) {
-                if ((v.leafColour(2, leaf2++) & 0xffu) != 0u) fillBits(words, x1, y1, z1, 2);
+                if ((v.leafColour(2, leaf2++) & 0xffu) != 0u) fillBrickBits(words, x1, y1, z1, 2);
                 continue;
             }
             if (!(n2.internal & (1u << c1))) continue;
@@ -91,12 +82,7 @@ struct TableFiller {
     void fillCell(const int32_t corner[3], int log2Size, uint32_t colour)
     {
         int32_t lo[3], hi[3];
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::max<int32_t>(0, (corner[a] - origin[a]) >> kOctreeBrickLevel);
-            hi[a] = std::min<int32_t>(
-                dims[a] - 1,
-                int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - origin[a]) >> kOctreeBrickLevel));
-        }
+        cubesCovering(corner, log2Size, origin, dims, kOctreeBrickLevel, lo, hi);
         for (int32_t z = lo[2]; z <= hi[2]; ++z)
             for (int32_t y = lo[1]; y <= hi[1]; ++y)
                 for (int32_t x = lo[0]; x <= hi[0]; ++x) {
@@ -133,11 +119,7 @@ struct OctreeMarker {
     void markBlock(const int32_t corner[3], int log2Size)
     {
         int32_t lo[3], hi[3];
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::max<int32_t>(0, (corner[a] - origin[a]) >> log2Cell);
-            hi[a] = std::min<int32_t>(
-                dims[a] - 1, int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - origin[a]) >> log2Cell));
-        }
+        cubesCovering(corner, log2Size, origin, dims, log2Cell, lo, hi);
         for (int32_t z = lo[2]; z <= hi[2]; ++z)
             for (int32_t y = lo[1]; y <= hi[1]; ++y)
                 std::fill_n(occupancy.begin() + ((int64_t(z) * dims[1] + y) * dims[0] + lo[0]),

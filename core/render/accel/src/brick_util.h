@@ -1,0 +1,44 @@
+// render/accel/src/brick_util.h — what the views with occupancy bricks and a
+// cube table (the octree's and the DAG's) share: setting a brick's bits,
+// the table cubes a cell covers, and where in a brick the voxels are (for
+// the start-depth refinements).  Runs on: host.
+#pragma once
+
+#include "vdbvox/base/math.h"
+
+#include <algorithm>
+#include <cstdint>
+
+namespace vdbvox {
+
+/// Sets the bits of the cube [x0, x0 + n)^3 of a brick (8 words, word z
+/// holding bit x + 8y).
+inline void fillBrickBits(uint64_t* words, int x0, int y0, int z0, int n)
+{
+    const uint64_t row = ((uint64_t(1) << n) - 1) << x0;
+    uint64_t slice = 0;
+    for (int y = y0; y < y0 + n; ++y) slice |= row << (8 * y);
+    for (int z = z0; z < z0 + n; ++z) words[z] |= slice;
+}
+
+/// The cubes [lo, hi] (inclusive, per axis) of a grid of 2^log2Cube cubes
+/// at `origin`, `dims` per axis, that the cell [corner, corner +
+/// 2^log2Size)^3 covers, clipped to the grid (empty when lo > hi).
+inline void cubesCovering(const int32_t corner[3], int log2Size, const int32_t origin[3], const int32_t dims[3],
+                          int log2Cube, int32_t lo[3], int32_t hi[3])
+{
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max<int32_t>(0, (corner[a] - origin[a]) >> log2Cube);
+        hi[a] = std::min<int32_t>(dims[a] - 1,
+                                  int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - origin[a]) >> log2Cube));
+    }
+}
+
+/// For a cube that holds a brick: the tight box of its voxels
+/// (corner-relative, inclusive) and the nearest of them, as a squared
+/// distance from the eye to the voxel grown by `grow`.  False when the brick
+/// has no voxel.
+bool brickExtent(const uint64_t* words, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3],
+                 int32_t hi[3], double& nearest2);
+
+} // namespace vdbvox
