@@ -101,6 +101,12 @@ if(VDBVOX_BUILD_TESTS)
   if(TEST python_test_batch_ray)
     set_tests_properties(python_test_batch_ray PROPERTIES LABELS "python;ray")
   endif()
+  # `vdbvox view` in headless Chromium (Debian's chromium + chromium-driver,
+  # Selenium from the venv); exits 77 (skipped) where any is missing.
+  add_test(NAME browser_viewer
+           COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/browser/test_viewer.py $<TARGET_FILE:vdbvox>
+                   ${VDBVOX_SHARED_DATA_DIR})
+  set_tests_properties(browser_viewer PROPERTIES LABELS "cli;browser" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
 
 if(VDBVOX_BUILD_BENCHMARKS)
@@ -110,6 +116,10 @@ if(VDBVOX_BUILD_BENCHMARKS)
   # Jobs per second of a 50-mesh manifest: the CLI's batch and vdbvox.batch on Ray.
   vdbvox_register_benchmark(bench_batch
     COMMAND ${PROJECT_SOURCE_DIR}/benchmarks/bench_batch.sh ${Python_EXECUTABLE} $<TARGET_FILE:vdbvox>
+            ${VDBVOX_SHARED_DATA_DIR})
+  # `vdbvox view` in headless Chromium: drag-to-frame and refinement times (issue 25).
+  vdbvox_register_benchmark(bench_view
+    COMMAND ${PROJECT_SOURCE_DIR}/benchmarks/bench_view.sh ${Python_EXECUTABLE} $<TARGET_FILE:vdbvox>
             ${VDBVOX_SHARED_DATA_DIR})
   set_property(TEST bench_python bench_python_quick bench_batch bench_batch_quick APPEND PROPERTY
                ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")

@@ -54,6 +54,10 @@ ALLOWED = {
     "vdbvox_nanovdb": {"vdbvox_views", "vdbvox_base", "vdbvox_volume"},
     "vdbvox_cuda": {"vdbvox_render", "vdbvox_views", "vdbvox_base"},
     "vdbvox_backends": {"vdbvox_volume", "vdbvox_formats", "vdbvox_octree", "vdbvox_dag", "vdbvox_vdb"},
+    # `vdbvox view`'s server and handlers: the executable and its tests only.
+    "vdbvox_viewer": {"vdbvox_frontend", "vdbvox_volume", "vdbvox_render", "vdbvox_render_embree", "vdbvox_octree",
+                      "vdbvox_dag", "vdbvox_image", "vdbvox_turbojpeg"},
+    "vdbvox_turbojpeg": set(),
     # What the front ends (the executable, the Python module) share.
     "vdbvox_frontend": {"vdbvox_backends", "vdbvox_volume", "vdbvox_mesh", "vdbvox_procedural", "vdbvox_render",
                         "vdbvox_render_embree", "vdbvox_octree", "vdbvox_dag", "vdbvox_vdb", "vdbvox_cuda"},
@@ -69,7 +73,8 @@ THIRD_PARTY = {
     "embree": {"vdbvox_render_embree"},
     "CGAL": {"vdbvox_mesh_solid"},  # CGAL::CGAL is an alias; the graph names the target CGAL
     "PkgConfig::OIIO": {"vdbvox_image_oiio"},
-    "nlohmann_json::nlohmann_json": {"vdbvox_procedural", "vdbvox_frontend"},
+    "nlohmann_json::nlohmann_json": {"vdbvox_procedural", "vdbvox_frontend", "vdbvox_viewer"},
+    "PkgConfig::VDBVOX_HTTPLIB": {"vdbvox_viewer"},
     "CLI11::CLI11": {"vdbvox_frontend"},
     "CUDA::cudart_static": {"vdbvox_cuda"},
 }
@@ -80,7 +85,7 @@ GPU_OURS = {"vdbvox_cuda", "vdbvox_render", "vdbvox_render_accel", "vdbvox_views
 GPU_FORBIDDEN_LIBS = ("libopenvdb", "libembree", "libgmp", "libmpfr", "libOpenImageIO", "libImath",
                       "libboost", "libvdbvox_vdb", "libvdbvox_octree", "libvdbvox_dag", "libvdbvox_mesh",
                       "libvdbvox_volume")
-TOOLS_TARGETS = {"vdbvox_backends", "vdbvox_frontend", "vdbvox"}
+TOOLS_TARGETS = {"vdbvox_backends", "vdbvox_frontend", "vdbvox_viewer", "vdbvox_turbojpeg", "vdbvox"}
 
 
 def cache_value(build_dir, name):
@@ -238,13 +243,14 @@ GROUPS = [
                "vdbvox_render_accel", "vdbvox_render", "vdbvox_render_embree"]),
     ("backends", ["vdbvox_octree", "vdbvox_dag", "vdbvox_vdb", "vdbvox_nanovdb"]),
     ("cuda/", ["vdbvox_cuda"]),
-    ("tools/", ["vdbvox_backends", "vdbvox_frontend", "vdbvox"]),
+    ("tools/", ["vdbvox_backends", "vdbvox_frontend", "vdbvox_viewer", "vdbvox_turbojpeg", "vdbvox"]),
     ("python/", ["vdbvox_python"]),
 ]
 THIRD_PARTY_LABELS = {
     "glm::glm": "GLM", "TBB::tbb": "TBB", "Threads::Threads": "Threads", "OpenVDB::openvdb": "OpenVDB",
     "embree": "Embree 3", "CGAL": "CGAL", "PkgConfig::OIIO": "OpenImageIO",
     "nlohmann_json::nlohmann_json": "nlohmann-json", "CLI11::CLI11": "CLI11", "CUDA::cudart_static": "CUDA runtime",
+    "PkgConfig::VDBVOX_HTTPLIB": "cpp-httplib",
 }
 
 

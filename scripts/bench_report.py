@@ -405,6 +405,17 @@ class Report:
             w = max(dt.rows, key=lambda r: r[key]) if dt and dt.rows else None
             self.target("24 DAG", what + " at every resolution", w and w[key], limit, unit="x",
                         measured=w and f"{w[key]:.2f}x at worst ({w['res']}^3)")
+        view = self.r.get("bench_view")
+        vt = view.table("view") if view and view.preset == "full" else None
+        v = vt.rows[0] if vt and vt.rows else None
+        self.target("25 view", "drag to first updated frame <= 100 ms (bunny 512^3, 2 threads, page's own timing)",
+                    v and v["drag_to_frame_median_ms"], 100, unit=" ms",
+                    measured=v and f"{v['drag_to_frame_median_ms']:.1f} ms median, {v['drag_to_frame_max_ms']:.1f} ms "
+                    f"at worst over {v['drags']} drags ({v['window']})")
+        self.target("25 view", "full-resolution 1080p frame <= 300 ms after the view rests",
+                    v and v["refine_median_ms"], 300, unit=" ms",
+                    measured=v and f"{v['refine_median_ms']:.1f} ms median, {v['refine_max_ms']:.1f} ms at worst "
+                    f"(server render {num(v['full_frame_server_ms'])} ms, {v['full_frame_bytes'] / 1024:.0f} KiB JPEG)")
         gpu = self.r.get("bench_gpu")
         gt = gpu.table("cpu_cuda") if gpu else None
         if gt and gt.rows:
@@ -947,6 +958,29 @@ class Report:
                "sharing (Villanueva et al.: a subtree and its mirror images stored once).")
         self.w()
 
+    def view(self):
+        rec = self.r.get("bench_view")
+        self.w("## The browser viewer (issue 25)")
+        self.w()
+        if not rec or not rec.table("view"):
+            self.w(self.absent(rec, "bench_view"))
+            return
+        st = rec.settings
+        self.w(f"`vdbvox view bunny.mxo --threads {st.get('threads', 2)}` (bun_zipper at {st.get('resolution')}^3) "
+               f"driven by Selenium in headless Chromium {st.get('browser', '')}, window {st.get('window')}: "
+               "first hit without shadows, scripted drags of 8 moves each; the page's own timing (window.vdbvoxStats): from a drag's first "
+               "move to the first frame drawn that shows it (a quarter-resolution frame while moving), and from the "
+               "last input of the drag to the full-resolution frame drawn (the page waits 100 ms without input before it calls the view at rest; that wait is included). The page keeps one "
+               "frame in flight and asks for the newest view when it lands, so nothing queues.")
+        self.w()
+        self.w(md(["resolution", "window", "drags", "drag to frame, median ms", "worst ms", "rest to full frame, "
+                   "median ms", "worst ms", "server render of the full frame ms", "full frame JPEG KiB"],
+                  [[f"{r['resolution']}^3", r["window"], r["drags"], f"{r['drag_to_frame_median_ms']:.1f}",
+                    f"{r['drag_to_frame_max_ms']:.1f}", f"{r['refine_median_ms']:.1f}", f"{r['refine_max_ms']:.1f}",
+                    num(r["full_frame_server_ms"]), f"{r['full_frame_bytes'] / 1024:.0f}"]
+                   for r in rec.table("view").rows]))
+        self.w()
+
     def python(self):
         rec = self.r.get("bench_python")
         self.w("## Python overhead (issue 20)")
@@ -1202,6 +1236,7 @@ class Report:
         self.winding()
         self.big()
         self.dag()
+        self.view()
         self.python()
         self.batch()
         self.look()

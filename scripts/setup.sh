@@ -26,6 +26,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev
   libopenimageio-dev libglm-dev libembree-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
+  libcpp-httplib-dev libturbojpeg0-dev chromium chromium-driver
   libopenvdb-tools python3-openvdb python3-matplotlib graphviz
   python3-dev python3-venv
   clang libclang-rt-14-dev llvm-14 clang-format

@@ -68,7 +68,9 @@ vdbvox_add_test(vdbvox_cli_tests
     cli/test_cli_results.cpp
     cli/test_cli_solid.cpp
     cli/test_flag_rules.cpp
-  LIBS vdbvox_frontend vdbvox_backends vdbvox_image vdbvox_mesh vdbvox_render CLI11::CLI11 nlohmann_json::nlohmann_json
+    cli/test_view_server.cpp
+  LIBS vdbvox_viewer vdbvox_frontend vdbvox_backends vdbvox_image vdbvox_mesh vdbvox_render vdbvox_procedural vdbvox_octree
+       PkgConfig::VDBVOX_HTTPLIB CLI11::CLI11 nlohmann_json::nlohmann_json
   LABELS cli)
 target_compile_definitions(vdbvox_cli_tests PRIVATE VDBVOX_EXE="$<TARGET_FILE:vdbvox>"
                                                    VDBVOX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -33,6 +33,33 @@ if(VDBVOX_WITH_CUDA)
   target_link_libraries(vdbvox_frontend PUBLIC vdbvox_cuda)
 endif()
 
+# vdbvox_viewer: `vdbvox view`'s request handlers and HTTP server
+# (cpp-httplib: Debian builds it as a shared library, whose pkg-config file
+# carries the defines its ABI was built with) and the frame encoder
+# (libjpeg-turbo): only the executable and its tests link it, so neither
+# reaches the Python module.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(VDBVOX_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+find_path(VDBVOX_TURBOJPEG_INCLUDE_DIR turbojpeg.h REQUIRED DOC "folder holding turbojpeg.h (Debian: libturbojpeg0-dev)")
+find_library(VDBVOX_TURBOJPEG_LIBRARY turbojpeg REQUIRED)
+add_library(vdbvox_turbojpeg INTERFACE)
+target_include_directories(vdbvox_turbojpeg SYSTEM INTERFACE ${VDBVOX_TURBOJPEG_INCLUDE_DIR})
+target_link_libraries(vdbvox_turbojpeg INTERFACE ${VDBVOX_TURBOJPEG_LIBRARY})
+set(_viewer_page ${CMAKE_CURRENT_SOURCE_DIR}/viewer/page/index.html)
+set(_viewer_page_cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cpp)
+add_custom_command(OUTPUT ${_viewer_page_cpp}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${_viewer_page} -DOUTPUT=${_viewer_page_cpp}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/viewer/embed_page.cmake
+  DEPENDS ${_viewer_page} ${CMAKE_CURRENT_SOURCE_DIR}/viewer/embed_page.cmake
+  COMMENT "Embedding the viewer page")
+add_library(vdbvox_viewer STATIC viewer/view_server.cpp viewer/jpeg_encoder.cpp ${_viewer_page_cpp})
+target_include_directories(vdbvox_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
+target_link_libraries(vdbvox_viewer
+  PUBLIC vdbvox_frontend vdbvox_volume vdbvox_render vdbvox_render_embree
+  PRIVATE vdbvox_octree vdbvox_dag vdbvox_image vdbvox_turbojpeg PkgConfig::VDBVOX_HTTPLIB nlohmann_json::nlohmann_json
+          Threads::Threads
+          vdbvox_warnings)
+
 add_executable(vdbvox
   cmd_batch.cpp
   cmd_convert.cpp
@@ -42,10 +69,11 @@ add_executable(vdbvox
   cmd_generate.cpp
   cmd_info.cpp
   cmd_render.cpp
+  cmd_view.cpp
   main.cpp
 )
 target_link_libraries(vdbvox PRIVATE
-  vdbvox_frontend vdbvox_backends vdbvox_volume vdbvox_formats vdbvox_image vdbvox_mesh vdbvox_procedural
+  vdbvox_viewer vdbvox_frontend vdbvox_backends vdbvox_volume vdbvox_formats vdbvox_image vdbvox_mesh vdbvox_procedural
   vdbvox_render vdbvox_render_embree vdbvox_octree vdbvox_dag vdbvox_vdb
   CLI11::CLI11 nlohmann_json::nlohmann_json vdbvox_warnings)
 set_target_properties(vdbvox PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

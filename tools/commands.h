@@ -22,5 +22,6 @@ void addDemoCommand(CLI::App& app);
 void addAnimateCommand(CLI::App& app);
 void addCompareCommand(CLI::App& app);
 void addBatchCommand(CLI::App& app);
+void addViewCommand(CLI::App& app);
 
 } // namespace vdbvox::cli

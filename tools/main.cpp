@@ -28,6 +28,7 @@ int main(int argc, char** argv)
     vdbvox::cli::addAnimateCommand(app);
     vdbvox::cli::addCompareCommand(app);
     vdbvox::cli::addBatchCommand(app);
+    vdbvox::cli::addViewCommand(app);
     vdbvox::cli::verifyFlagRules(app); // a flag without a rule is a bug in this build: fail every run
 
     // CLI11 reports an unknown first word as a missing subcommand; name it instead.

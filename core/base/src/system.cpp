@@ -10,8 +10,12 @@
 #define NOMINMAX
 #include <windows.h>
 #else
+#include <spawn.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+extern char** environ;
 #endif
 
 namespace vdbvox {
@@ -68,6 +72,26 @@ std::string cpuModelName()
         }
     }
     return "unknown";
+#endif
+}
+
+bool startDetached(const std::string& program, const std::string& argument)
+{
+#if defined(_WIN32)
+    (void)program;
+    (void)argument;
+    return false;
+#else
+    pid_t pid = 0;
+    std::string p = program, a = argument;
+    char* argv[] = {p.data(), a.data(), nullptr};
+    if (posix_spawnp(&pid, p.c_str(), nullptr, nullptr, argv, environ) != 0) return false;
+    // Reaped by a thread of its own, so no zombie is left while we run.
+    std::thread([pid] {
+        int status = 0;
+        waitpid(pid, &status, 0);
+    }).detach();
+    return true;
 #endif
 }
 

@@ -20,5 +20,9 @@ uint64_t peakResidentBytes();
 int hardwareThreads();
 /// CPU model name, e.g. "AMD EPYC 9654" ("unknown" if not available).
 std::string cpuModelName();
+/// Starts `program` with `argument` (looked up on PATH, no shell between:
+/// the argument is never interpreted) and does not wait for it.  False when
+/// it could not be started.
+bool startDetached(const std::string& program, const std::string& argument);
 
 } // namespace vdbvox
