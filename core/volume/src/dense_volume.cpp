@@ -55,18 +55,33 @@ bool onBoundary(const Coord& c, const CoordBBox& bounds)
 DenseVolume::DenseVolume(const CoordBBox& extent, const Transform& xform) : mExtent(extent)
 {
     VDBVOX_CHECK(!extent.empty(), "a dense volume needs a non-empty extent");
-    for (int a = 0; a < 3; ++a)
+    // The voxel count multiplied axis by axis against the limit: three axes
+    // of 2^30 would overflow any 64-bit product.
+    const uint64_t limit = std::numeric_limits<size_t>::max() / sizeof(uint32_t);
+    uint64_t count = 1;
+    for (int a = 0; a < 3; ++a) {
         VDBVOX_CHECK(extent.dim(a) <= int64_t(kMaxDim), "dense extent of ", extent.dim(a),
                      " voxels along an axis exceeds the limit of ", kMaxDim);
-    const uint64_t count = uint64_t(extent.volume());
-    VDBVOX_CHECK(count <= std::numeric_limits<size_t>::max() / sizeof(uint32_t), "dense extent too large to address");
+        VDBVOX_CHECK(count <= limit / uint64_t(extent.dim(a)), "dense extent ", extent.dim(0), "x", extent.dim(1), "x",
+                     extent.dim(2), " is too large to address");
+        count *= uint64_t(extent.dim(a));
+    }
     setTransform(xform);
     mVoxels.assign(size_t(count), 0u);
 }
 
 uint64_t DenseVolume::estimateBytes(const CoordBBox& extent)
 {
-    return uint64_t(extent.volume()) * sizeof(uint32_t);
+    // Saturating: an extent whose voxel count overflows 64 bits needs more
+    // than any machine has (and is refused by the memory check).
+    uint64_t bytes = sizeof(uint32_t);
+    for (int a = 0; a < 3; ++a) {
+        const uint64_t d = uint64_t(extent.dim(a));
+        if (d == 0) return 0;
+        if (bytes > std::numeric_limits<uint64_t>::max() / d) return std::numeric_limits<uint64_t>::max();
+        bytes *= d;
+    }
+    return bytes;
 }
 
 Rgba8 DenseVolume::getVoxel(const Coord& c) const
@@ -247,6 +262,10 @@ std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
                 detail::concat("header size ", h.headerBytes, " is not the expected ", kHeaderBytes));
     if (checksum64(&h, offsetof(FileHeader, headerChecksum)) != h.headerChecksum)
         in.fail(offsetof(FileHeader, headerChecksum), "header checksum mismatch: the header is corrupted");
+    // The voxel count, checked axis by axis against what the file holds
+    // before it is multiplied out (three dimensions of 2^30 would wrap a
+    // 64-bit product around to a size that matches a small payload).
+    const uint64_t payloadVoxels = in.remaining() / sizeof(uint32_t);
     uint64_t count = 1;
     for (int a = 0; a < 3; ++a) {
         if (h.dims[a] == 0 || h.dims[a] > kMaxDim)
@@ -254,6 +273,10 @@ std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
                     detail::concat("dimension ", a, " is ", h.dims[a], ", expected 1..", kMaxDim));
         if (int64_t(h.extentMin[a]) + int64_t(h.dims[a]) - 1 > std::numeric_limits<int32_t>::max())
             in.fail(offsetof(FileHeader, extentMin) + 4 * a, "extent overflows 32-bit coordinates");
+        if (count > payloadVoxels / h.dims[a])
+            in.fail(kHeaderBytes, detail::concat("payload holds ", in.remaining(), " bytes, fewer than the ",
+                                                 h.dims[0], "x", h.dims[1], "x", h.dims[2],
+                                                 " voxels need (file truncated or corrupted)"));
         count *= h.dims[a];
     }
     if (!(h.voxelSize > 0.0) || !std::isfinite(h.voxelSize))
