@@ -274,9 +274,9 @@ std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
         if (int64_t(h.extentMin[a]) + int64_t(h.dims[a]) - 1 > std::numeric_limits<int32_t>::max())
             in.fail(offsetof(FileHeader, extentMin) + 4 * a, "extent overflows 32-bit coordinates");
         if (count > payloadVoxels / h.dims[a])
-            in.fail(kHeaderBytes, detail::concat("payload holds ", in.remaining(), " bytes, fewer than the ",
-                                                 h.dims[0], "x", h.dims[1], "x", h.dims[2],
-                                                 " voxels need (file truncated or corrupted)"));
+            in.fail(kHeaderBytes,
+                    detail::concat("payload holds ", in.remaining(), " bytes, fewer than the ", h.dims[0], "x",
+                                   h.dims[1], "x", h.dims[2], " voxels need (file truncated or corrupted)"));
         count *= h.dims[a];
     }
     if (!(h.voxelSize > 0.0) || !std::isfinite(h.voxelSize))
