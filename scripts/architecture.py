@@ -55,8 +55,8 @@ ALLOWED = {
     "vdbvox_cuda": {"vdbvox_render", "vdbvox_views", "vdbvox_base"},
     "vdbvox_backends": {"vdbvox_volume", "vdbvox_formats", "vdbvox_octree", "vdbvox_dag", "vdbvox_vdb"},
     # `vdbvox view`'s server and handlers: the executable and its tests only.
-    "vdbvox_viewer": {"vdbvox_frontend", "vdbvox_volume", "vdbvox_render", "vdbvox_render_embree", "vdbvox_octree",
-                      "vdbvox_dag", "vdbvox_image", "vdbvox_turbojpeg"},
+    "vdbvox_viewer": {"vdbvox_frontend", "vdbvox_volume", "vdbvox_render", "vdbvox_render_embree", "vdbvox_image",
+                      "vdbvox_turbojpeg"},
     "vdbvox_turbojpeg": set(),
     # What the front ends (the executable, the Python module) share.
     "vdbvox_frontend": {"vdbvox_backends", "vdbvox_volume", "vdbvox_mesh", "vdbvox_procedural", "vdbvox_render",

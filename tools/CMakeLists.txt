@@ -56,7 +56,7 @@ add_library(vdbvox_viewer STATIC viewer/view_server.cpp viewer/jpeg_encoder.cpp 
 target_include_directories(vdbvox_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
 target_link_libraries(vdbvox_viewer
   PUBLIC vdbvox_frontend vdbvox_volume vdbvox_render vdbvox_render_embree
-  PRIVATE vdbvox_octree vdbvox_dag vdbvox_image vdbvox_turbojpeg PkgConfig::VDBVOX_HTTPLIB nlohmann_json::nlohmann_json
+  PRIVATE vdbvox_image vdbvox_turbojpeg PkgConfig::VDBVOX_HTTPLIB nlohmann_json::nlohmann_json
           Threads::Threads
           vdbvox_warnings)
 

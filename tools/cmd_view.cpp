@@ -73,11 +73,8 @@ void run(const CLI::App& cmd, const ViewCommandOptions& o)
             continue;
         }
         ViewSource s;
-        s.label =
-            path + " (" +
-            std::string(BackendRegistry::global().forFile(path) ? BackendRegistry::global().forFile(path)->name : "?") +
-            ")";
         auto volume = BackendRegistry::global().open(path, o.openOptions);
+        s.label = path + " (" + volume->backendName() + ")";
         if (volume->activeVoxelCount() == 0) throw Error(path + ": the volume is empty: nothing to view");
         const WorldBox wb = volume->worldBounds();
         s.lo = wb.lo;

@@ -211,16 +211,14 @@ void requireCudaDevice()
 #endif
 }
 
-namespace {
-
-/// The tree depth of a volume with levels of detail (the octree and the
-/// DAG), or -1.
 int lodTreeDepth(const Volume& volume)
 {
     if (const auto* tree = dynamic_cast<const OctreeVolume*>(&volume)) return tree->depth();
     if (const auto* dag = dynamic_cast<const DagVolume*>(&volume)) return dag->depth();
     return -1;
 }
+
+namespace {
 
 /// The view to render: the volume's own, or a level of detail of the
 /// octree or the DAG (truncated at a depth: the same cells in both).

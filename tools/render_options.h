@@ -67,6 +67,9 @@ struct RenderTarget {
     bool keepStepImage = false;
 };
 
+/// The tree depth of a volume with levels of detail (the octree and the
+/// DAG: --lod applies), or -1.
+int lodTreeDepth(const Volume& volume);
 /// --lod's value: "auto" (RenderTarget::kAutoLod) or a tree depth >= 0.
 int parseLodOption(const std::string& text);
 

@@ -26,6 +26,22 @@ int depthCovering(const CoordBBox& extent)
     return depth;
 }
 
+/// Every voxel of the DAG's cells, in Morton order (a uniform cell of 2^L
+/// voxels per axis gives its 8^L voxels).
+template <class Fn>
+void forEachVoxel(const DagView& view, const Coord& origin, Fn&& fn)
+{
+    dag::forEachCell(view, [&](uint64_t key, int level, uint32_t colour) {
+        const Rgba8 value(colour);
+        const uint64_t end = key + (uint64_t(1) << (3 * level));
+        for (uint64_t k = key; k < end; ++k) {
+            uint32_t x, y, z;
+            mortonDecode(k, x, y, z);
+            fn(origin + Coord(int32_t(x), int32_t(y), int32_t(z)), value);
+        }
+    });
+}
+
 /// Pending edits beyond which setVoxel merges them (bounds their memory).
 constexpr size_t kMinFlushEdits = size_t(1) << 24;
 
@@ -77,9 +93,8 @@ std::unique_ptr<OctreeVolume> DagVolume::cellsAsOctree() const
     if (std::max({mExtent.dim(0), mExtent.dim(1), mExtent.dim(2)}) <= edge / 2)
         box = CoordBBox(mOrigin, mOrigin + Coord(edge - 1, edge - 1, edge - 1));
     const DagView view = dag::viewOf(mBuffer);
-    return OctreeVolume::fromSortedCells(box, transform(), [&](const OctreeVolume::CellSink& sink) {
-        dag::forEachCell(view, [&](uint64_t key, int level, uint32_t colour) { sink(key, level, colour); });
-    });
+    return OctreeVolume::fromSortedCells(box, transform(),
+                                         [&](const OctreeVolume::CellSink& sink) { dag::forEachCell(view, sink); });
 }
 
 std::unique_ptr<OctreeVolume> DagVolume::toOctree() const
@@ -92,13 +107,7 @@ std::unique_ptr<OctreeVolume> DagVolume::toOctree() const
     } else {
         tree = std::make_unique<OctreeVolume>(mExtent, transform());
         std::vector<VoxelRecord> voxels;
-        dag::forEachCell(dag::viewOf(mBuffer), [&](uint64_t key, int level, uint32_t colour) {
-            for (uint64_t k = key; k < key + (uint64_t(1) << (3 * level)); ++k) {
-                uint32_t x, y, z;
-                mortonDecode(k, x, y, z);
-                voxels.push_back({mOrigin + Coord(int32_t(x), int32_t(y), int32_t(z)), Rgba8(colour)});
-            }
-        });
+        forEachVoxel(dag::viewOf(mBuffer), mOrigin, [&](const Coord& c, Rgba8 v) { voxels.push_back({c, v}); });
         tree->insertBatch(voxels.data(), voxels.size());
     }
     tree->setNormals(normals());
@@ -157,15 +166,7 @@ void DagVolume::forEachActive(const std::function<void(const Coord&, Rgba8)>& fn
 {
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    dag::forEachCell(dag::viewOf(mBuffer), [&](uint64_t key, int level, uint32_t colour) {
-        const Rgba8 value(colour);
-        const uint64_t end = key + (uint64_t(1) << (3 * level));
-        for (uint64_t k = key; k < end; ++k) {
-            uint32_t x, y, z;
-            mortonDecode(k, x, y, z);
-            fn(mOrigin + Coord(int32_t(x), int32_t(y), int32_t(z)), value);
-        }
-    });
+    forEachVoxel(dag::viewOf(mBuffer), mOrigin, fn);
 }
 
 size_t DagVolume::memoryBytes() const

@@ -8,9 +8,7 @@
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
 #include "vdbvox/base/statistics.h"
-#include "vdbvox/dag/dag_volume.h"
 #include "vdbvox/image/image.h"
-#include "vdbvox/octree/octree_volume.h"
 #include "vdbvox/render/embree/embree_renderer.h"
 #include "vdbvox/volume/volume.h"
 
@@ -104,11 +102,11 @@ bool sameSecret(const std::string& a, const std::string& b)
     return diff == 0;
 }
 
-int lodDepthOf(const Volume& v)
+/// A pixel of the renderer (linear, premultiplied) over an opaque background.
+Vec3 overBackground(const Vec4& p, const Vec3& background)
 {
-    if (const auto* t = dynamic_cast<const OctreeVolume*>(&v)) return t->depth();
-    if (const auto* d = dynamic_cast<const DagVolume*>(&v)) return d->depth();
-    return -1;
+    const float a = std::clamp(p.w, 0.0f, 1.0f);
+    return Vec3(p) + (1.0f - a) * background;
 }
 
 /// The frame as 8-bit sRGB over an opaque background (the renderer's
@@ -125,11 +123,9 @@ std::vector<uint8_t> toRgb8(const Image& image, const Vec3& background)
     std::vector<uint8_t> rgb(size_t(image.width()) * size_t(image.height()) * 3);
     const auto& px = image.pixels();
     for (size_t i = 0; i < px.size(); ++i) {
-        const float a = std::clamp(px[i].w, 0.0f, 1.0f);
-        for (int c = 0; c < 3; ++c) {
-            const float v = std::clamp(px[i][c] + (1.0f - a) * background[c], 0.0f, 1.0f);
-            rgb[i * 3 + size_t(c)] = encode[size_t(v * 65535.0f + 0.5f)];
-        }
+        const Vec3 over = overBackground(px[i], background);
+        for (int c = 0; c < 3; ++c)
+            rgb[i * 3 + size_t(c)] = encode[size_t(std::clamp(over[c], 0.0f, 1.0f) * 65535.0f + 0.5f)];
     }
     return rgb;
 }
@@ -202,7 +198,7 @@ HttpResponse ViewService::info() const
             j["backend"] = s.volume->backendName();
             j["voxels"] = s.volume->activeVoxelCount();
             j["memory_bytes"] = uint64_t(s.volume->memoryBytes());
-            j["lod_depth"] = lodDepthOf(*s.volume);
+            j["lod_depth"] = lodTreeDepth(*s.volume);
             j["stored_normals"] = s.volume->normals() != nullptr;
         } else {
             j["triangles"] = uint64_t(s.mesh ? s.mesh->triangles.size() : 0);
@@ -253,7 +249,7 @@ HttpResponse ViewService::frame(const HttpRequest& q, bool screenshot)
     }
     RenderTarget target;
     target.device = mDevice;
-    const int lodDepth = source.volume ? lodDepthOf(*source.volume) : -1;
+    const int lodDepth = source.volume ? lodTreeDepth(*source.volume) : -1;
     const int lod = int(number(q, "lod", -1, -2, lodDepth < 0 ? -1 : lodDepth));
     target.lod = lod == -2 ? RenderTarget::kAutoLod : lod;
 
@@ -289,11 +285,8 @@ HttpResponse ViewService::frame(const HttpRequest& q, bool screenshot)
         const std::string path =
             (std::filesystem::temp_directory_path() / ("vdbvox-view-" + makeSessionToken() + ".png")).string();
         Image opaque(result.image.width(), result.image.height());
-        for (size_t i = 0; i < opaque.pixels().size(); ++i) {
-            const Vec4 p = result.image.pixels()[i];
-            const float a = std::clamp(p.w, 0.0f, 1.0f);
-            opaque.pixels()[i] = Vec4(Vec3(p) + (1.0f - a) * bgLinear, 1.0f);
-        }
+        for (size_t i = 0; i < opaque.pixels().size(); ++i)
+            opaque.pixels()[i] = Vec4(overBackground(result.image.pixels()[i], bgLinear), 1.0f);
         opaque.write(path);
         r.body = readBytes(path);
         std::error_code ec;
