@@ -157,12 +157,10 @@ def main():
         assert covered > 0.02, f"the canvas shows no model ({covered * 100:.2f}% covered)"
 
         def drag(dx, steps=8):
-            before = stats()["frames"]
             chain = ActionChains(browser).move_to_element(canvas).click_and_hold()
             for _ in range(steps):
                 chain.move_by_offset(dx // steps, 0).pause(0.03)
             chain.release().perform()
-            return before
 
         full_before = stats()["fullFrames"]
         drag(120)
