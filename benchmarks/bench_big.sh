@@ -17,6 +17,8 @@
 # Then the vdb backend at the same sizes (into .vdb) beside vdb_tool
 # -mesh2ls (OpenVDB's own mesh-to-volume, up to 4096^3): time, peak RSS and
 # file bytes, until the first size the budget refuses.
+# Then Lucy into .mxo (1024, 4096, 8192, 16384; quick: 256): time, voxels,
+# bytes and peak RSS, for the same bound and time-per-voxel targets.
 # Resolutions the memory budget refuses are reported as refused, with the
 # tool's sentence.  Usage: bench_big.sh VDBVOX_BINARY SHARED_DATA_DIR [--quick]
 set -euo pipefail
@@ -122,12 +124,41 @@ for r in "${resolutions[@]}"; do
   vdb_rows+=("[$r, $secs, $rss, $bytes, null, $tsecs, $trss, $tbytes]")
 done
 
+# Lucy (../shared/data's VTK decimation, ~100k triangles, watertight) into
+# .mxo by the default path: the second mesh of the issue's table, for the
+# peak-RSS bound and the time per voxel (load and render depend on the file's
+# size, which the bunny's rows already cover).
+lucy="$data/meshes/stanford/lucy/vtkdata_lucy.ply"
+lucy_rows=()
+lucy_resolutions=(1024 4096 8192 16384)
+[ "$preset" = quick ] && lucy_resolutions=(256)
+if [ -f "$lucy" ]; then
+  printf "%-6s %10s %12s %12s %12s %8s  (Lucy)\n" res convert_s voxels mxo_MB peak_MB "rss/bnd"
+  for r in "${lucy_resolutions[@]}"; do
+    out="$work/l$r.mxo"
+    IFS=$'\t' read -r rc secs rss bytes why <<< "$(measure "$out" "$vdbvox" convert "$lucy" "$out" --res "$r" --threads 2)"
+    if [ "$rc" != 0 ]; then
+      echo "$r: Lucy refused or failed: $why"
+      lucy_rows+=("[$r, null, null, null, null, $(python3 -c 'import json,sys; print(json.dumps(sys.argv[1]))' "$why")]")
+      continue
+    fi
+    voxels=$("$vdbvox" info "$out" --json | python3 -c "import json,sys; print(json.load(sys.stdin)['volume']['active_voxels'])")
+    printf "%-6s %10s %12s %12.1f %12.1f %8.2f\n" "$r" "$secs" "$voxels" "$(python3 -c "print($bytes / 1e6)")" \
+      "$(python3 -c "print($rss / 1e6)")" "$(python3 -c "print($rss / (2 * $bytes + 256 * 2**20))")"
+    lucy_rows+=("[$r, $secs, $voxels, $bytes, $rss, null]")
+    rm -f "$out"
+  done
+else
+  echo "Lucy rows skipped: $lucy is not present"
+fi
+
 biggest=$([ "$preset" = quick ] && echo 512 || echo 4096)
-python3 - "$preset" "$biggest" "${#rows[@]}" "${rows[@]}" "${vdb_rows[@]}" <<'PY' | bench_record bench_big
+python3 - "$preset" "$biggest" "${#rows[@]}" "${#vdb_rows[@]}" "${rows[@]}" "${vdb_rows[@]}" "${lucy_rows[@]}" <<'PY' | bench_record bench_big
 import json, sys
-preset, biggest, n = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
-rows = [json.loads(r) for r in sys.argv[4:4 + n]]
-vdb_rows = [json.loads(r) for r in sys.argv[4 + n:]]
+preset, biggest, n, nv = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+rows = [json.loads(r) for r in sys.argv[5:5 + n]]
+vdb_rows = [json.loads(r) for r in sys.argv[5 + n:5 + n + nv]]
+lucy_rows = [json.loads(r) for r in sys.argv[5 + n + nv:]]
 for r in rows:
     if r[0] == biggest and r[5] is not None:
         print("target: load of the %d^3 .mxo <= 0.2 s: %s (%.1f ms mapped)" % (biggest, "met" if r[5] <= 200 else "NOT MET", r[5]), file=sys.stderr)
@@ -140,7 +171,10 @@ record = {"preset": preset, "settings": {"threads": 2, "repetitions": 3, "mesh":
                      {"name": "vdb", "caption": "bun_zipper into .vdb (vdb backend) beside vdb_tool -mesh2ls",
                       "columns": ["resolution", "convert_s", "peak_rss_bytes", "vdb_bytes", "refused",
                                   "vdb_tool_s", "vdb_tool_peak_rss_bytes", "vdb_tool_bytes"],
-                      "rows": vdb_rows}],
+                      "rows": vdb_rows},
+                     {"name": "lucy", "caption": "vtkdata_lucy.ply into .mxo by resolution (default path)",
+                      "columns": ["resolution", "convert_s", "voxels", "mxo_bytes", "peak_rss_bytes", "refused"],
+                      "rows": lucy_rows}],
           "peers": [{"name": "vdb_tool -mesh2ls"}], "skipped": []}
 print(json.dumps(record))
 PY

@@ -323,6 +323,26 @@ class Report:
                     f"{b4['stream_peak_rss_bytes'] / 2**20:,.0f} MiB for a {b4['mxo_bytes'] / 2**20:,.0f} MiB file "
                     f"({b4['stream_peak_rss_bytes'] / b4['mxo_bytes']:.1f}x the file; default path: "
                     f"{b4['peak_rss_bytes'] / 2**20:,.0f} MiB)")
+        lt = big.table("lucy") if bt else None
+        lucy = [r for r in (lt.rows if lt else []) if r["convert_s"] is not None and r["resolution"] >= 4096]
+        worst = max(lucy, key=lambda r: r["peak_rss_bytes"] / (2 * r["mxo_bytes"] + 256 * 2**20)) if lucy else None
+        self.target("23 big scenes", "conversion peak RSS <= 2x the .mxo + 256 MB (Lucy, worst of 4096^3 and up, "
+                    "2 threads)",
+                    worst and worst["peak_rss_bytes"] / (2 * worst["mxo_bytes"] + 256 * 2**20), 1,
+                    unit="x of the bound",
+                    measured=worst and
+                    f"{worst['peak_rss_bytes'] / (2 * worst['mxo_bytes'] + 256 * 2**20):.2f}x at "
+                    f"{worst['resolution']}^3 ({worst['peak_rss_bytes'] / 2**20:,.0f} MiB for a "
+                    f"{worst['mxo_bytes'] / 2**20:,.0f} MiB file)")
+        l1 = lt.one(resolution=1024) if lt else None
+        l8 = lt.one(resolution=8192) if lt else None
+        okl = l1 and l8 and l1["convert_s"] and l8["convert_s"]
+        self.target("23 big scenes", "time per output voxel at 8192^3 within 1.3x of 1024^3 (Lucy into .mxo, 2 threads)",
+                    okl and (l8["convert_s"] / l8["voxels"]) / (l1["convert_s"] / l1["voxels"]), 1.3, unit="x",
+                    measured=okl and
+                    f"{(l8['convert_s'] / l8['voxels']) / (l1['convert_s'] / l1['voxels']):.2f}x "
+                    f"({l8['convert_s'] / l8['voxels'] * 1e9:.0f} vs {l1['convert_s'] / l1['voxels'] * 1e9:.0f} ns "
+                    "per voxel)")
         b512 = bt.one(resolution=512) if bt else None
         okr = (b512 and b8 and b512.get("render_full") and b8.get("render_lod_auto"))
         self.target("23 big scenes", "1080p first hit of the 8192^3 bunny with --lod auto <= 2x the 512^3 time "
@@ -833,6 +853,28 @@ class Report:
             if r["refused"]:
                 self.w(f"- {r['resolution']}^3: {r['refused']}")
         self.w()
+        lt = rec.table("lucy")
+        if lt and lt.rows:
+            self.w("Lucy (`vtkdata_lucy.ply`, ../shared/data's VTK decimation of the Stanford statue, 99,970 "
+                   "triangles) by the same default command: the second mesh of the table, for the bound and the "
+                   "time per voxel.")
+            self.w()
+            lrows = []
+            for r in lt.rows:
+                if r["refused"]:
+                    lrows.append([f"{r['resolution']}^3", "refused", "", "", "", "", ""])
+                    continue
+                bound = 2 * r["mxo_bytes"] + 256 * 2**20
+                lrows.append([f"{r['resolution']}^3", num(r["convert_s"]), num(r["voxels"]),
+                              f"{r['convert_s'] / r['voxels'] * 1e9:.0f}", f"{r['mxo_bytes'] / 2**20:,.1f}",
+                              f"{r['peak_rss_bytes'] / 2**20:,.0f}", f"{r['peak_rss_bytes'] / bound:.2f}"])
+            self.w(md(["resolution", "convert s", "voxels", "ns per voxel", ".mxo MiB", "peak RSS MiB",
+                       "RSS / bound"], lrows))
+            self.w()
+            for r in lt.rows:
+                if r["refused"]:
+                    self.w(f"- Lucy at {r['resolution']}^3: {r['refused']}")
+            self.w()
         vt = rec.table("vdb")
         if vt and vt.rows:
             self.w("The vdb backend at the same sizes (`vdbvox convert bun_zipper.ply out.vdb --res N --threads 2`: "

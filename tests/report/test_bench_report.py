@@ -31,7 +31,7 @@ def bunny(octree_512_render, octree_1024_build):
                   {"triangles": 69451, "image": "1920x1080", "threads": 2, "repetitions": 5})
 
 
-def big(load_4096_ms, stream_peak_4096, auto_8192_ms=100.0):
+def big(load_4096_ms, stream_peak_4096, auto_8192_ms=100.0, lucy_peak_8192=1500 << 20):
     cols = ["resolution", "convert_s", "voxels", "mxo_bytes", "peak_rss_bytes", "load_mapped_ms", "load_read_ms",
             "refused", "stream_convert_s", "stream_peak_rss_bytes", "render_full", "render_lod_auto"]
     mb = 1 << 20
@@ -50,8 +50,14 @@ def big(load_4096_ms, stream_peak_4096, auto_8192_ms=100.0):
              "vdb_tool_peak_rss_bytes", "vdb_tool_bytes"]
     vrows = [[1024, 2.0, 600 * mb, 30 * mb, None, 10.0, 700 * mb, 60 * mb],
              [8192, None, None, None, "would need 20.7 GiB", None, None, None]]
+    lcols = ["resolution", "convert_s", "voxels", "mxo_bytes", "peak_rss_bytes", "refused"]
+    lrows = [[1024, 1.0, 2000000, 12 * mb, 100 * mb, None],
+             [4096, 8.0, 32000000, 200 * mb, 500 * mb, None],
+             [8192, 40.0, 128000000, 800 * mb, lucy_peak_8192, None],
+             [16384, None, None, None, None, "would need 30.1 GiB"]]
     return record("bench_big", [{"name": "big", "caption": "", "columns": cols, "rows": rows},
-                                {"name": "vdb", "caption": "", "columns": vcols, "rows": vrows}],
+                                {"name": "vdb", "caption": "", "columns": vcols, "rows": vrows},
+                                {"name": "lucy", "caption": "", "columns": lcols, "rows": lrows}],
                   {"threads": 2, "repetitions": 3, "biggest": 4096})
 
 
@@ -117,7 +123,13 @@ def main():
     # --lod auto at 8192^3 against the 512^3 frame at full depth (80 ms).
     expect(text, "(2 threads) | 1.25x (100.0 ms at depth 10 vs 80.00 ms; full depth 400.0 ms) | met |")
     expect(text, "| 8192^3 | 400.0 | 2.00 MiB skip grid of 32^3 cells | 10 | 100.0 | 2.00 / 2.00 |")
-    text = run([bunny(140.0, 120.0), big(250.0, 1500 << 20, auto_8192_ms=200.0)])
+    # Lucy: 1,500 MiB peak for an 800 MiB file (bound 1,856 MiB); 8192 vs 1024: 312.5 vs 500 ns per voxel.
+    expect(text, "(Lucy, worst of 4096^3 and up, 2 threads) | 0.81x at 8192^3 (1,500 MiB for a 800 MiB file) | met |")
+    expect(text, "(Lucy into .mxo, 2 threads) | 0.63x (312 vs 500 ns per voxel) | met |")
+    expect(text, "| 8192^3 | 40.00 | 128,000,000 | 312 | 800.0 | 1,500 | 0.81 |")
+    expect(text, "- Lucy at 16384^3: would need 30.1 GiB")
+    text = run([bunny(140.0, 120.0), big(250.0, 1500 << 20, auto_8192_ms=200.0, lucy_peak_8192=2000 << 20)])
+    expect(text, "(Lucy, worst of 4096^3 and up, 2 threads) | 1.08x at 8192^3 (2,000 MiB for a 800 MiB file) | **NOT MET** |")
     expect(text, "(2 threads) | 2.50x (200.0 ms at depth 10 vs 80.00 ms; full depth 400.0 ms) | **NOT MET** |")
     expect(text, "| 0.250 s (read into memory: 0.600 s) | **NOT MET** |")
     expect(text, "1,500 MiB for a 360 MiB file (4.2x the file; default path: 2,900 MiB) | **NOT MET** |")
