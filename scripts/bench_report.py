@@ -940,9 +940,9 @@ class Report:
                "parallel). Loading maps the file and validates it in place: the payload checksum and the "
                "structure's validation run side by side, each one pass (the checksum is a serial multiply-xor "
                "chain, about 5 cycles per 8-byte word: ~90 ms for the 4096^3 file on its own), then the bounds "
-               "by a descent along the box's faces; the same load code measured 140 ms in an earlier run on this "
-               "VM, so the 0.2 s line is within its run-to-run spread — a multi-lane checksum (a format version) "
-               "would take the chain off the critical path. The render acceleration's skip grid is capped at "
+               "by a descent along the box's faces (0.14-0.21 s in runs of the same code on this VM: the 0.2 s "
+               "line is within its spread) — a multi-lane checksum (a format version) would take the chain off "
+               "the critical path. The render acceleration's skip grid is capped at "
                "about 1.6 MiB: its cells coarsen with the tree (8^3 voxels at 1024^3, 128^3 at 16384^3), which "
                "the mean steps per ray show; `--lod auto` stops the walk at depth 10 for a 1080p frame.")
         self.w()
@@ -990,14 +990,22 @@ class Report:
                         f"{r['dag_geometry_bits_per_voxel']:.2f}", f"{r['octree_bits_per_voxel']:.1f}"]
                        for r in ct.rows]))
             self.w()
-        self.w("What limits the geometry: at these resolutions the level-3 nodes (8^3 voxels) barely share — a "
-               "surface's 8^3 patches are rarely identical — and they dominate the pools with the level-2 nodes "
-               "(4^3 voxels, 12 bytes each, shared about 2.5 times at 512^3): a level-3 node is one word of masks "
-               "and cell count plus a 32-bit offset per child. Sharing grows with resolution (the bits per "
-               "voxel fall by about a fifth per doubling), but reaching the SVDAG paper's figures needs what is "
-               "not built yet: a 2-word form for the level-2 nodes without uniform 2^3 cells (99% of them: a "
-               "sixth of the buffer), child offsets only as wide as their level's pool, and symmetry-aware "
-               "sharing (Villanueva et al.: a subtree and its mirror images stored once).")
+        self.w("What sets the geometry (format 2): the level-3 nodes (8^3 voxels) barely share — a surface's "
+               "8^3 patches are rarely identical — so their references to the level-2 records (4^3 voxels, a "
+               "64-bit voxel mask + a leaf byte each, shared many times) are most of the buffer. A reference is "
+               "class-coded: each level has up to four widths, the narrowest holding the value, with the level-2 "
+               "records sorted by popularity so the common ones get short codes; and a child stored right after "
+               "its previous sibling (a parent's new children are laid out in a row) costs the tag alone. "
+               "One-colour models store no cell counts (ranks are never asked). Sharing grows with resolution; "
+               "symmetry-aware sharing (Villanueva et al.: a subtree and its mirror images stored once) is the "
+               "next step toward the published figures. What limits the render: nodes are read bit by bit — a "
+               "child coded as \"next\" needs its previous sibling's size (its head and its tags) — so each "
+               "descent costs several dependent loads where the octree reads one word; the walker keeps every "
+               "node on its path decoded and decodes references only as far as the child it needs, but a ray "
+               "still starts at the root. Above 1024^3 (no brick grid: the cube table would pass its cap) that "
+               "is 1.3x-1.6x the octree's frame; a per-frame decoded copy of the upper levels, or one fixed "
+               "width per level (measured at 1.42 bits per voxel at 4096^3 instead of 1.27, with an O(1) node "
+               "size), would trade some of the compression back for speed.")
         self.w()
 
     def view(self):

@@ -79,16 +79,19 @@ void shareIdentical(size_t n, const std::vector<uint64_t>& hash, Same same, std:
     }
 }
 
-/// The buffer: header, pools root first, palette, blocks, stream.
-Buffer assemble(DagHeader h, const std::vector<std::vector<uint32_t>>& pools, const EncodedColours& colours)
+/// One level's pool as it goes into the buffer (level 2: its records'
+/// bytes; above: the bit stream's words with the padding word).
+using Pool = std::vector<uint32_t>;
+
+/// The buffer: header, pools root first, palette, blocks, stream.  The
+/// levels' poolBits and node counts are already in `h`.
+Buffer assemble(DagHeader h, const std::vector<Pool>& pools, const EncodedColours& colours)
 {
     const int depth = int(h.depth);
     uint64_t offset = alignUp(sizeof(DagHeader), 8);
     for (int L = depth; L >= kDagMinDepth; --L) {
         if (pools[size_t(L)].empty()) continue;
-        VDBVOX_CHECK(pools[size_t(L)].size() <= UINT32_MAX, "DAG level ", L, " exceeds 2^32 words");
         h.levels[L].nodesOffset = offset;
-        h.levels[L].nodeWords = uint32_t(pools[size_t(L)].size());
         offset += alignUp(pools[size_t(L)].size() * 4, 8);
     }
     h.colours.paletteOffset = offset;
@@ -119,6 +122,77 @@ Buffer assemble(DagHeader h, const std::vector<std::vector<uint32_t>>& pools, co
     return buffer;
 }
 
+/// Bits needed for v (0 for 0).
+uint32_t widthOf(uint64_t v)
+{
+    uint32_t w = 0;
+    for (; v; v >>= 1) ++w;
+    return w;
+}
+
+/// The reference classes that code `hist` (hist[w]: values needing w bits)
+/// in the fewest bits: 1, 2 or 4 ascending widths, the last the widest
+/// value's.  Deterministic (the first minimum in a fixed order; fewer
+/// classes win ties).
+void chooseClasses(const std::vector<uint64_t>& hist, DagLevel& level)
+{
+    int widest = 0;
+    for (int w = 0; w < int(hist.size()); ++w)
+        if (hist[size_t(w)]) widest = w;
+    std::vector<uint64_t> upTo(size_t(widest) + 2, 0); // upTo[w + 1]: values needing <= w bits
+    for (int w = 0; w <= widest; ++w) upTo[size_t(w) + 1] = upTo[size_t(w)] + hist[size_t(w)];
+    auto cost = [&](const int* widths, int n, int tagBits) {
+        uint64_t bits = 0;
+        int prev = -1;
+        for (int k = 0; k < n; ++k) {
+            bits += (upTo[size_t(widths[k]) + 1] - upTo[size_t(prev) + 1]) * uint64_t(widths[k] + tagBits);
+            prev = widths[k];
+        }
+        return bits;
+    };
+    int best[4] = {widest, 0, 0, 0};
+    int bestTag = 0;
+    uint64_t bestBits = cost(best, 1, 0);
+    for (int a = 0; a < widest; ++a) {
+        const int w2[2] = {a, widest};
+        const uint64_t b2 = cost(w2, 2, 1);
+        if (b2 < bestBits) {
+            bestBits = b2;
+            bestTag = 1;
+            best[0] = a, best[1] = widest, best[2] = best[3] = 0;
+        }
+    }
+    for (int a = 0; a < widest; ++a)
+        for (int b = a + 1; b < widest; ++b)
+            for (int c = b + 1; c < widest; ++c) {
+                const int w4[4] = {a, b, c, widest};
+                const uint64_t b4 = cost(w4, 4, 2);
+                if (b4 < bestBits) {
+                    bestBits = b4;
+                    bestTag = 2;
+                    std::copy(w4, w4 + 4, best);
+                }
+            }
+    level.tagBits = uint8_t(bestTag);
+    for (int k = 0; k < kDagMaxRefClasses; ++k) level.refWidths[k] = uint8_t(k < (1 << bestTag) ? best[k] : 0);
+}
+
+/// Appends bits LSB first to a uint32 stream.
+struct BitWriter {
+    Pool& words;
+    uint64_t bit = 0;
+    void put(uint64_t value, uint32_t width)
+    {
+        for (uint32_t done = 0; done < width;) {
+            const uint32_t at = uint32_t(bit & 31u), take = std::min(width - done, 32u - at);
+            if (at == 0) words.push_back(0u);
+            words.back() |= uint32_t(((value >> done) & ((uint64_t(1) << take) - 1u)) << at);
+            done += take;
+            bit += take;
+        }
+    }
+};
+
 DagHeader headerFrom(const OctreeHeader& oh)
 {
     DagHeader h{};
@@ -142,7 +216,7 @@ Buffer emptyBuffer(int depth, const Coord& origin)
     h.origin[0] = origin.x;
     h.origin[1] = origin.y;
     h.origin[2] = origin.z;
-    return assemble(h, std::vector<std::vector<uint32_t>>(size_t(depth) + 1), EncodedColours{});
+    return assemble(h, std::vector<Pool>(size_t(depth) + 1), EncodedColours{});
 }
 
 Buffer buildFromOctree(const OctreeView& tree)
@@ -153,7 +227,7 @@ Buffer buildFromOctree(const OctreeView& tree)
                  "..", kDagMaxDepth);
     if (oh.flags & kOctreeEmpty) return emptyBuffer(depth, Coord(oh.origin[0], oh.origin[1], oh.origin[2]));
     DagHeader h = headerFrom(oh);
-    std::vector<std::vector<uint32_t>> pools(size_t(depth) + 1);
+    std::vector<Pool> pools(size_t(depth) + 1);
     if (oh.flags & kOctreeRootIsLeaf) {
         h.flags = kDagRootIsLeaf;
         h.rootColour = oh.rootColour;
@@ -162,12 +236,32 @@ Buffer buildFromOctree(const OctreeView& tree)
         return assemble(h, pools, encodeColours(&colour, 1));
     }
 
+    // Ranks matter only with more than one colour: then nodes store counts.
+    bool ranked = false;
+    {
+        uint32_t first = 0;
+        bool have = false;
+        for (int L = 1; L <= depth && !ranked; ++L)
+            for (uint32_t i = 0; i < oh.levels[L].leafCount; ++i) {
+                const uint32_t c = tree.leafColour(L, i);
+                if (have && c != first) {
+                    ranked = true;
+                    break;
+                }
+                first = c;
+                have = true;
+            }
+    }
+
     // Bottom-up: the cells below every octree node (per level, node order),
-    // and at levels >= 2 the id of its shared DAG node and the word offset
-    // of every id in its level's pool.
+    // at levels >= 2 the id of its shared DAG node (ids in order of first
+    // appearance), and once a level is coded the position of every id in
+    // its pool and its address (level 2: record index; above: bit offset).
     std::vector<std::vector<uint64_t>> cells(size_t(depth) + 1);
     std::vector<std::vector<uint32_t>> ids(size_t(depth) + 1);
-    std::vector<std::vector<uint32_t>> offsets(size_t(depth) + 1);
+    std::vector<std::vector<uint32_t>> firstsOf(size_t(depth) + 1);
+    std::vector<uint32_t> position, address; // of level L - 1's ids, once coded
+    std::vector<uint64_t> level2Masks;       // by id
     {
         const uint32_t n1 = oh.levels[1].nodeCount;
         cells[1].resize(n1);
@@ -180,6 +274,89 @@ Buffer buildFromOctree(const OctreeView& tree)
         h.levels[1].instances = n1;
         h.levels[1].nodeCount = uint32_t(std::count(seen.begin(), seen.end(), uint8_t(1)));
     }
+    // Level 2's records in the order given: `order[p]` is the id at position p.
+    auto codeLevel2 = [&](const std::vector<uint32_t>& order) {
+        const uint32_t n = uint32_t(order.size());
+        Pool& pool = pools[2];
+        pool.assign(size_t(dagLevel2Bytes(n) / 4), 0u);
+        auto* masks = reinterpret_cast<uint64_t*>(pool.data());
+        auto* leaves = reinterpret_cast<uint8_t*>(pool.data()) + 8 * uint64_t(n);
+        position.assign(n, 0);
+        for (uint32_t p = 0; p < n; ++p) {
+            const uint32_t id = order[p];
+            masks[p] = level2Masks[id];
+            leaves[p] = uint8_t(tree.childMasks(2, firstsOf[2][id]).leaf);
+            position[id] = p;
+        }
+        address = position;
+        h.levels[2].nodeCount = n;
+        level2Masks = {};
+    };
+    // Level L >= 3's distinct nodes in id order, into its bit stream.
+    auto codeLevel = [&](int L) {
+        const std::vector<uint32_t>& firsts = firstsOf[size_t(L)];
+        const uint32_t distinct = uint32_t(firsts.size());
+        const std::vector<uint32_t>& childIds = ids[size_t(L - 1)];
+        DagLevel& level = h.levels[L];
+        // What each reference's value is: 0 for "the node after the
+        // previous child's", else the address + 1.
+        auto valueOf = [&](const OctreeView::ChildMasks& m, int j) -> uint64_t {
+            const uint32_t id = childIds[m.firstNode + uint32_t(j)];
+            if (j > 0 && position[id] == position[childIds[m.firstNode + uint32_t(j) - 1]] + 1) return 0;
+            return uint64_t(address[id]) + 1;
+        };
+        std::vector<uint64_t> hist(65, 0);
+        uint64_t maxCells = 0;
+        bool anyLeaf = false;
+        for (uint32_t d = 0; d < distinct; ++d) {
+            const OctreeView::ChildMasks m = tree.childMasks(L, firsts[d]);
+            anyLeaf = anyLeaf || m.leaf != 0;
+            maxCells = std::max(maxCells, cells[size_t(L)][firsts[d]]);
+            const int k = popcount64(m.internal);
+            for (int j = 0; j < k; ++j) ++hist[widthOf(valueOf(m, j))];
+        }
+        chooseClasses(hist, level);
+        VDBVOX_CHECK(level.refWidths[(1 << level.tagBits) - 1] <= kDagMaxRefWidth, "DAG level ", L - 1,
+                     " is too large for 32-bit references");
+        level.hasLeafFlag = anyLeaf ? 1 : 0;
+        level.countBits = ranked ? uint8_t(widthOf(maxCells)) : 0;
+        const uint32_t classes = 1u << level.tagBits;
+        Pool& pool = pools[size_t(L)];
+        BitWriter out{pool};
+        std::vector<uint32_t> nextAddress(distinct);
+        for (uint32_t d = 0; d < distinct; ++d) {
+            VDBVOX_CHECK(out.bit < UINT32_MAX, "DAG level ", L, " exceeds 2^32 bits");
+            nextAddress[d] = uint32_t(out.bit);
+            const uint32_t i = firsts[d];
+            const OctreeView::ChildMasks m = tree.childMasks(L, i);
+            out.put(m.internal, 8);
+            if (level.hasLeafFlag) {
+                out.put(m.leaf != 0, 1);
+                if (m.leaf) out.put(m.leaf, 8);
+            }
+            out.put(cells[size_t(L)][i], level.countBits);
+            // The tags of every reference, then their values.
+            const int k = popcount64(m.internal);
+            uint64_t values[8];
+            uint32_t tags[8];
+            for (int j = 0; j < k; ++j) {
+                values[j] = valueOf(m, j);
+                tags[j] = 0;
+                while (widthOf(values[j]) > level.refWidths[tags[j]]) ++tags[j];
+                VDBVOX_CHECK(tags[j] < classes, "DAG reference classes do not cover a value");
+                out.put(tags[j], level.tagBits);
+            }
+            for (int j = 0; j < k; ++j) out.put(values[j], level.refWidths[tags[j]]);
+        }
+        VDBVOX_CHECK(out.bit < UINT32_MAX, "DAG level ", L, " exceeds 2^32 bits");
+        level.poolBits = out.bit;
+        pool.push_back(0u); // the padding word: every field reads two words
+        level.nodeCount = distinct;
+        address = std::move(nextAddress);
+        position.resize(distinct);
+        for (uint32_t d = 0; d < distinct; ++d) position[d] = d;
+    };
+
     for (int L = 2; L <= depth; ++L) {
         const uint32_t n = oh.levels[L].nodeCount;
         std::vector<uint64_t> hash(n);
@@ -217,48 +394,37 @@ Buffer buildFromOctree(const OctreeView& tree)
                     return false;
             return true;
         };
-        std::vector<uint32_t> firsts;
+        std::vector<uint32_t>& firsts = firstsOf[size_t(L)];
         shareIdentical(n, hash, same, ids[size_t(L)], firsts);
         hash = {};
-        // The pool: the distinct nodes in id order.
-        const uint32_t distinct = uint32_t(firsts.size());
-        std::vector<uint32_t>& offs = offsets[size_t(L)];
-        offs.resize(distinct);
-        uint64_t words = 0;
-        for (uint32_t d = 0; d < distinct; ++d) {
-            offs[d] = uint32_t(words);
-            words += L == 2 ? kDagLevel2Words
-                            : dagFixedWords(L) + uint32_t(popcount64(tree.childMasks(L, firsts[d]).internal));
-            VDBVOX_CHECK(words <= UINT32_MAX, "DAG level ", L, " exceeds 2^32 words");
-        }
-        std::vector<uint32_t>& pool = pools[size_t(L)];
-        pool.resize(size_t(words));
-        tbb::parallel_for(uint32_t(0), distinct, [&](uint32_t d) {
-            const uint32_t i = firsts[d];
-            const OctreeView::ChildMasks m = tree.childMasks(L, i);
-            uint32_t* out = pool.data() + offs[d];
-            out[0] = m.internal | (m.leaf << 8);
-            if (L == 2) {
-                out[1] = uint32_t(voxelMasks[i]);
-                out[2] = uint32_t(voxelMasks[i] >> 32);
-                return;
-            }
-            const uint64_t count = cells[size_t(L)][i];
-            if (L <= kDagShortCountMaxLevel) {
-                out[0] |= uint32_t(count) << 16; // at most 8^5 cells
-            } else {
-                out[1] = uint32_t(count);
-                out[2] = uint32_t(count >> 32);
-            }
-            const uint32_t first = dagFixedWords(L);
-            const int k = popcount64(m.internal);
-            for (int j = 0; j < k; ++j)
-                out[first + uint32_t(j)] = offsets[size_t(L - 1)][ids[size_t(L - 1)][m.firstNode + uint32_t(j)]];
-        });
-        h.levels[L].nodeCount = distinct;
+        h.levels[L].nodeCount = uint32_t(firsts.size());
         h.levels[L].instances = n;
+        if (L == 2) {
+            level2Masks.resize(firsts.size());
+            for (size_t d = 0; d < firsts.size(); ++d) level2Masks[d] = voxelMasks[firsts[d]];
+            if (depth == 2) {
+                std::vector<uint32_t> order(firsts.size());
+                for (uint32_t d = 0; d < order.size(); ++d) order[d] = d;
+                codeLevel2(order);
+            }
+            continue;
+        }
+        if (L == 3) {
+            // Level 2 in order of how many level-3 nodes name each record.
+            std::vector<uint64_t> named(h.levels[2].nodeCount, 0);
+            for (const uint32_t i : firsts) {
+                const OctreeView::ChildMasks m = tree.childMasks(3, i);
+                const int k = popcount64(m.internal);
+                for (int j = 0; j < k; ++j) ++named[ids[2][m.firstNode + uint32_t(j)]];
+            }
+            std::vector<uint32_t> order(named.size());
+            for (uint32_t d = 0; d < order.size(); ++d) order[d] = d;
+            std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return named[a] > named[b]; });
+            codeLevel2(order);
+        }
+        codeLevel(L);
         ids[size_t(L - 1)] = {};
-        offsets[size_t(L - 1)] = {};
+        firstsOf[size_t(L - 1)] = {};
     }
     h.cellCount = cells[size_t(depth)][0];
 
@@ -298,22 +464,23 @@ void forEachCell(const DagView& view, const std::function<void(uint64_t key, int
     }
     uint64_t rank = 0;
     // Depth-first in slot order: cells come in rank order.
-    auto walk = [&](auto&& self, int level, uint32_t offset, uint64_t key) -> void {
-        const uint32_t* n = view.node(level, offset);
-        const uint32_t internal = DagView::internalMask(n), leaf = DagView::leafMask(n);
+    auto walk = [&](auto&& self, int level, uint32_t address, uint64_t key) -> void {
+        const DagView::Node n = view.decode(level, address);
         const int b = level - 1;
-        const uint32_t* child = n + (level == 2 ? 0u : dagFixedWords(level));
+        DagView::RefCursor at = DagView::refsOf(n);
+        uint32_t child = 0;
         for (int c = 0; c < 8; ++c) {
             const uint64_t childKey = key | (uint64_t(c) << (3 * b));
-            if (leaf & (1u << c)) {
+            if (n.leaf & (1u << c)) {
                 fn(childKey, b, view.colourOf(rank++));
-            } else if (internal & (1u << c)) {
+            } else if (n.internal & (1u << c)) {
                 if (level == 2) {
-                    const uint32_t mask = uint32_t(DagView::voxelMasks(n) >> (8 * c)) & 0xffu;
+                    const uint32_t mask = uint32_t(view.level2Masks(address) >> (8 * c)) & 0xffu;
                     for (int v = 0; v < 8; ++v)
                         if (mask & (1u << v)) fn(childKey | uint64_t(v), 0, view.colourOf(rank++));
                 } else {
-                    self(self, level - 1, *child++, childKey);
+                    child = view.readChild(level, at, child);
+                    self(self, level - 1, child, childKey);
                 }
             }
         }

@@ -50,7 +50,9 @@ std::string at(size_t offset, const std::string& what)
 
 /// A level's pool parsed: where each node starts and what it holds below.
 struct ParsedLevel {
-    std::vector<uint32_t> starts;
+    std::vector<uint32_t> starts;     ///< address of each node (level 2: its index)
+    std::vector<uint64_t> firstChild; ///< per node + 1: where its children start in `children`
+    std::vector<uint32_t> children;   ///< node indices one level down, slot order
     std::vector<uint64_t> cells;
     std::vector<uint64_t> voxels;
     std::vector<uint64_t> multiplicity; ///< how many places of the tree hold the node
@@ -88,24 +90,34 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
     // The layout is canonical: pools root first, then palette, blocks and
     // stream, each where the one before ends.
     uint64_t offset = alignUp(sizeof(DagHeader), 8);
+    auto poolBytes = [](int L, const DagLevel& l) -> uint64_t {
+        return L == 2 ? dagLevel2Bytes(l.nodeCount) : alignUp(dagStreamWords(l.poolBits) * 4, 8);
+    };
     for (int L = 0; L <= kDagMaxDepth; ++L) {
         const DagLevel& l = h.levels[L];
         const bool pooled = L >= kDagMinDepth && L <= depth;
-        if (!pooled && (l.nodesOffset || l.nodeWords || (L != 1 && (l.nodeCount || l.instances))))
+        if (!pooled && (l.nodesOffset || l.poolBits || l.countBits || l.hasLeafFlag || l.tagBits ||
+                        (L != 1 && (l.nodeCount || l.instances))))
             return at(levelField(L), detail::concat("level ", L, " cannot hold a node pool"));
+        if (l.reserved || l.reserved2) return at(levelField(L), "reserved level fields are not zero");
+        if (L == 2 && (l.poolBits || l.countBits || l.hasLeafFlag || l.tagBits))
+            return at(levelField(L), "level 2's records carry no stream fields");
     }
     for (int L = depth; L >= kDagMinDepth; --L) {
         const DagLevel& l = h.levels[L];
-        if (l.nodeWords == 0) {
-            if (l.nodesOffset || l.nodeCount || l.instances)
+        const bool empty = L == 2 ? l.nodeCount == 0 : l.poolBits == 0;
+        if (empty) {
+            if (l.nodesOffset || l.nodeCount || l.instances || l.poolBits)
                 return at(levelField(L), detail::concat("level ", L, " has nodes but no pool"));
             continue;
         }
         if (l.nodesOffset != offset)
             return at(levelField(L), detail::concat("level ", L, " pool is not where the layout puts it"));
-        if (uint64_t(l.nodeWords) * 4 > size - offset)
+        if (L > 2 && l.poolBits >= UINT32_MAX)
+            return at(levelField(L), detail::concat("level ", L, " pool exceeds 2^32 bits"));
+        if (poolBytes(L, l) > size - offset)
             return at(levelField(L), detail::concat("level ", L, " pool runs past the end of the buffer"));
-        offset += alignUp(uint64_t(l.nodeWords) * 4, 8);
+        offset += poolBytes(L, l);
     }
     const DagColours& col = h.colours;
     const size_t colField = field(offsetof(DagHeader, colours));
@@ -143,66 +155,143 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
         if (h.activeVoxels != uint64_t(1) << (3 * depth))
             return at(field(offsetof(DagHeader, activeVoxels)), "a full DAG's voxel count is wrong");
         for (int L = kDagMinDepth; L <= depth; ++L)
-            if (h.levels[L].nodeWords) return at(levelField(L), "a one-cell DAG carries nodes");
+            if (h.levels[L].nodeCount || h.levels[L].poolBits) return at(levelField(L), "a one-cell DAG carries nodes");
         return {};
     }
 
     // Geometry, bottom-up: every node parsed, every child reference a node
-    // start one level down, every stored count recomputed.
+    // one level down (by index: "the next node" is the previous child's
+    // index + 1), every stored count recomputed, every field canonical.
+    const DagView geometry = DagView::over(data, h);
+    const bool ranked = col.paletteCount > 1;
     std::vector<ParsedLevel> levels(size_t(depth) + 1);
     for (int L = kDagMinDepth; L <= depth; ++L) {
         const DagLevel& l = h.levels[L];
-        const auto* pool = reinterpret_cast<const uint32_t*>(data + l.nodesOffset);
         ParsedLevel& out = levels[size_t(L)];
-        const ParsedLevel* lower = L > kDagMinDepth ? &levels[size_t(L - 1)] : nullptr;
-        std::vector<uint8_t> referenced(lower ? lower->starts.size() : 0, 0);
         const uint64_t childVoxels = uint64_t(1) << (3 * (L - 1));
-        uint64_t w = 0;
-        while (w < l.nodeWords) {
-            const size_t nodeAt = field(l.nodesOffset + 4 * w);
-            const uint32_t head = pool[w];
-            const uint32_t internal = head & 0xffu, leaf = (head >> 8) & 0xffu;
-            const bool shortCount = L >= 3 && L <= kDagShortCountMaxLevel;
-            if (!shortCount && (head >> 16) != 0) return at(nodeAt, "a node's mask word has bits above its two masks");
+        if (L == 2) {
+            const uint64_t leafAt = l.nodesOffset + 8 * uint64_t(l.nodeCount);
+            for (uint32_t i = 0; i < l.nodeCount; ++i) {
+                const size_t nodeAt = field(l.nodesOffset + 8 * uint64_t(i));
+                const uint64_t vm = geometry.level2Masks(i);
+                const uint32_t leaf = geometry.level2Leaf(i);
+                const uint32_t internal = DagView::internalOf(vm);
+                if (internal & leaf) return at(field(leafAt + i), "a node has a child both leaf and node");
+                if ((internal | leaf) == 0) return at(nodeAt, "a node has no children");
+                out.starts.push_back(i);
+                out.cells.push_back(uint64_t(popcount64(leaf) + popcount64(vm)));
+                out.voxels.push_back(uint64_t(popcount64(leaf)) * childVoxels + uint64_t(popcount64(vm)));
+            }
+            for (uint64_t b = leafAt + l.nodeCount; b < l.nodesOffset + dagLevel2Bytes(l.nodeCount); ++b)
+                if (data[b]) return at(field(b), "level 2's padding is not zero");
+            continue;
+        }
+        const ParsedLevel& lower = levels[size_t(L - 1)];
+        out.firstChild.push_back(0);
+        std::vector<uint8_t> referenced(lower.starts.size(), 0);
+        if (l.tagBits > 2) return at(levelField(L), "more than 4 reference classes");
+        const uint32_t classes = 1u << l.tagBits;
+        for (uint32_t k = 0; k < uint32_t(kDagMaxRefClasses); ++k) {
+            const bool used = k < classes;
+            if ((used && l.refWidths[k] > kDagMaxRefWidth) || (!used && l.refWidths[k]) ||
+                (used && k > 0 && l.refWidths[k] <= l.refWidths[k - 1]))
+                return at(levelField(L), "reference classes are not ascending widths of at most 32 bits");
+        }
+        if (l.hasLeafFlag > 1) return at(levelField(L), "the leaf flag field is not 0 or 1");
+        if (!ranked && l.countBits) return at(levelField(L), "a one-colour DAG stores cell counts");
+        if (l.countBits > 64) return at(levelField(L), "cell counts wider than 64 bits");
+        const uint64_t streamAt = l.nodesOffset;
+        auto bitField = [&](uint64_t bit) { return field(streamAt + bit / 8); };
+        uint64_t bit = 0;
+        bool anyLeaf = false;
+        uint64_t maxCells = 0;
+        while (bit < l.poolBits) {
+            const uint64_t nodeBit = bit;
+            const size_t nodeAt = bitField(bit);
+            // Every field must end inside the pool.
+            auto take = [&](uint32_t width, uint64_t& v) {
+                if (width > l.poolBits - bit) return false;
+                v = width > 32
+                        ? uint64_t(geometry.bits(L, bit, 32)) | (uint64_t(geometry.bits(L, bit + 32, width - 32)) << 32)
+                        : geometry.bits(L, bit, width);
+                bit += width;
+                return true;
+            };
+            uint64_t internal = 0, leaf = 0, flag = 0, stored = 0;
+            if (!take(8, internal)) return at(nodeAt, "a node runs past the end of its level's pool");
+            if (l.hasLeafFlag) {
+                if (!take(1, flag)) return at(nodeAt, "a node runs past the end of its level's pool");
+                if (flag && !take(8, leaf)) return at(nodeAt, "a node runs past the end of its level's pool");
+                if (flag && !leaf) return at(nodeAt, "a node's leaf flag is set with no leaf children");
+            }
+            anyLeaf = anyLeaf || leaf;
             if (internal & leaf) return at(nodeAt, "a node has a child both leaf and node");
             if ((internal | leaf) == 0) return at(nodeAt, "a node has no children");
-            const uint64_t first = L == 2 ? 0 : dagFixedWords(L);
-            const uint64_t words = L == 2 ? kDagLevel2Words : first + uint64_t(popcount64(internal));
-            if (words > l.nodeWords - w) return at(nodeAt, "a node runs past the end of its level's pool");
+            if (!take(l.countBits, stored)) return at(nodeAt, "a node runs past the end of its level's pool");
             uint64_t cells = uint64_t(popcount64(leaf));
             uint64_t voxels = cells * childVoxels;
-            if (L == 2) {
-                const uint64_t vm = uint64_t(pool[w + 1]) | (uint64_t(pool[w + 2]) << 32);
-                for (int c = 0; c < 8; ++c) {
-                    const bool hasMask = ((vm >> (8 * c)) & 0xffu) != 0;
-                    if (hasMask != bool(internal & (1u << c)))
-                        return at(nodeAt, "a level-2 node's voxel masks do not match its internal children");
+            const size_t firstChild = out.children.size();
+            uint32_t previous = 0;
+            uint64_t tagsOfNode[8];
+            int k = 0;
+            for (uint64_t m = internal; m; m &= m - 1u)
+                if (!take(l.tagBits, tagsOfNode[k++]))
+                    return at(nodeAt, "a node runs past the end of its level's pool");
+            k = 0;
+            for (uint64_t m = internal; m; m &= m - 1u) {
+                const size_t refAt = bitField(bit);
+                const uint64_t tag = tagsOfNode[k++];
+                uint64_t value = 0;
+                if (tag >= classes || !take(l.refWidths[tag], value))
+                    return at(refAt, "a node runs past the end of its level's pool");
+                if (tag > 0 && value < (uint64_t(1) << l.refWidths[tag - 1]))
+                    return at(refAt, "a reference is not in its narrowest class");
+                uint32_t child = 0;
+                if (value == 0) {
+                    if (out.children.size() == firstChild)
+                        return at(refAt, "a node's first child reference says \"next\"");
+                    child = previous + 1;
+                    if (child >= lower.starts.size())
+                        return at(refAt,
+                                  detail::concat("the node after the previous child is past level ", L - 1, "'s pool"));
+                } else {
+                    const auto it = std::lower_bound(lower.starts.begin(), lower.starts.end(), value - 1);
+                    if (it == lower.starts.end() || *it != value - 1)
+                        return at(refAt,
+                                  detail::concat("child reference ", value - 1, " is not a node of level ", L - 1));
+                    child = uint32_t(it - lower.starts.begin());
+                    if (out.children.size() > firstChild && child == previous + 1)
+                        return at(refAt, "a reference to the next node is not coded as \"next\"");
                 }
-                cells += uint64_t(popcount64(vm));
-                voxels += uint64_t(popcount64(vm));
-            } else {
-                for (uint64_t k = first; k < words; ++k) {
-                    const uint32_t target = pool[w + k];
-                    const auto it = std::lower_bound(lower->starts.begin(), lower->starts.end(), target);
-                    if (it == lower->starts.end() || *it != target)
-                        return at(nodeAt + 4 * k,
-                                  detail::concat("child reference ", target, " is not a node of level ", L - 1));
-                    const size_t child = size_t(it - lower->starts.begin());
-                    referenced[child] = 1;
-                    cells += lower->cells[child];
-                    voxels += lower->voxels[child];
-                }
-                const uint64_t stored =
-                    shortCount ? uint64_t(head >> 16) : uint64_t(pool[w + 1]) | (uint64_t(pool[w + 2]) << 32);
-                if (stored != cells)
-                    return at(nodeAt + (shortCount ? 0 : 4),
-                              detail::concat("a node says ", stored, " cells lie below it, its children ", cells));
+                referenced[child] = 1;
+                out.children.push_back(child);
+                previous = child;
+                cells += lower.cells[child];
+                voxels += lower.voxels[child];
             }
-            out.starts.push_back(uint32_t(w));
+            if (l.countBits && stored != cells)
+                return at(nodeAt, detail::concat("a node says ", stored, " cells lie below it, its children ", cells));
+            maxCells = std::max(maxCells, cells);
+            out.starts.push_back(uint32_t(nodeBit));
+            out.firstChild.push_back(out.children.size());
             out.cells.push_back(cells);
             out.voxels.push_back(voxels);
-            w += words;
         }
+        if (bit != l.poolBits) return at(levelField(L), "the last node runs past the pool's bit count");
+        // Canonical: the bits after the last node and the padding word are zero.
+        const auto* words = reinterpret_cast<const uint32_t*>(data + streamAt);
+        const uint64_t streamWords = dagStreamWords(l.poolBits);
+        if ((l.poolBits & 31u) && (words[l.poolBits / 32] >> (l.poolBits & 31u)) != 0)
+            return at(bitField(l.poolBits), "bits after a level's last node are not zero");
+        for (uint64_t w = (l.poolBits + 31) / 32; w < alignUp(streamWords * 4, 8) / 4; ++w)
+            if (words[w]) return at(field(streamAt + 4 * w), "a level's padding is not zero");
+        if (uint8_t(anyLeaf) != l.hasLeafFlag)
+            return at(levelField(L), "the leaf flag field does not match the level's nodes");
+        uint32_t wantCount = 0;
+        for (uint64_t v = maxCells; ranked && v; v >>= 1) ++wantCount;
+        if (l.countBits != wantCount)
+            return at(levelField(L),
+                      detail::concat("cell counts take ", unsigned(l.countBits), " bits, the widest is ", wantCount));
         if (out.starts.size() != l.nodeCount)
             return at(levelField(L),
                       detail::concat("level ", L, " says ", l.nodeCount, " nodes, its pool holds ", out.starts.size()));
@@ -226,30 +315,32 @@ std::string validateBuffer(const uint8_t* data, size_t size, size_t fileOffset)
     std::vector<uint8_t> level1Masks(256, 0);
     for (int L = depth; L >= kDagMinDepth; --L) {
         ParsedLevel& pl = levels[size_t(L)];
-        const auto* pool = reinterpret_cast<const uint32_t*>(data + h.levels[L].nodesOffset);
         if (L > kDagMinDepth) levels[size_t(L - 1)].multiplicity.assign(levels[size_t(L - 1)].starts.size(), 0);
         uint64_t instances = 0;
         for (size_t k = 0; k < pl.starts.size(); ++k) {
             const uint64_t m = pl.multiplicity[k];
             instances += m;
-            const uint32_t* n = pool + pl.starts[k];
-            const int children = popcount64(n[0] & 0xffu);
             if (L == 2) {
-                level1Instances += m * uint64_t(children);
-                const uint64_t vm = uint64_t(n[1]) | (uint64_t(n[2]) << 32);
+                const uint64_t vm = geometry.level2Masks(uint32_t(k));
+                level1Instances += m * uint64_t(popcount64(DagView::internalOf(vm)));
                 for (int c = 0; c < 8; ++c) level1Masks[(vm >> (8 * c)) & 0xffu] = 1;
                 continue;
             }
-            ParsedLevel& lower = levels[size_t(L - 1)];
-            for (int j = 0; j < children; ++j) {
-                const auto it =
-                    std::lower_bound(lower.starts.begin(), lower.starts.end(), n[dagFixedWords(L) + uint32_t(j)]);
-                lower.multiplicity[size_t(it - lower.starts.begin())] += m;
-            }
+            for (uint64_t j = pl.firstChild[k]; j < pl.firstChild[k + 1]; ++j)
+                levels[size_t(L - 1)].multiplicity[pl.children[j]] += m;
         }
         if (instances != h.levels[L].instances)
             return at(levelField(L), detail::concat("level ", L, " says ", h.levels[L].instances,
                                                     " nodes before sharing, the tree has ", instances));
+    }
+    // Canonical order: level 2 by how many level-3 nodes name a record
+    // (most first), everything above in order of first appearance.
+    if (depth >= 3) {
+        std::vector<uint64_t> named(levels[2].starts.size(), 0);
+        for (const uint32_t c : levels[3].children) ++named[c];
+        for (size_t i = 1; i < named.size(); ++i)
+            if (named[i] > named[i - 1])
+                return at(levelField(2), "level 2's records are not in order of how often they are named");
     }
     level1Masks[0] = 0;
     if (h.levels[1].instances != level1Instances ||
@@ -361,6 +452,10 @@ Buffer readFile(const std::string& path, Transform& xform, CoordBBox& extent,
     if (fh.endianMark != kEndianMark)
         in.fail(offsetof(FileHeader, endianMark),
                 "written on a machine of the other byte order, which this build does not read");
+    if (fh.version == 1)
+        in.fail(offsetof(FileHeader, version),
+                "format version 1 (a development build's word-aligned DAG) is no longer read: convert the "
+                "source again into .svdag (version 2)");
     if (fh.version != kFileVersion)
         in.fail(offsetof(FileHeader, version),
                 detail::concat("format version ", fh.version, " is not supported (this build reads version ",

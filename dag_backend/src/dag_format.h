@@ -19,7 +19,11 @@ class NormalField;
 
 namespace vdbvox::dag {
 
-constexpr uint32_t kFileVersion = 1;
+/// 2: compact geometry (bit-packed nodes, class-coded references); version
+/// 1 (word-aligned nodes, 32-bit references) was written only by the
+/// development builds of 2026-12-17 and is refused with a note to convert
+/// again.
+constexpr uint32_t kFileVersion = 2;
 constexpr size_t kFileHeaderBytes = 104;
 
 /// Writes the buffer atomically (temp file + rename), with the stored

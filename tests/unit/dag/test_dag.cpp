@@ -226,21 +226,60 @@ TEST(Dag, EditsRebuildTheMinimalDag)
 TEST(DagFile, DamagedFilesAreRefusedWithTheByte)
 {
     test::TempDir dir;
-    // Depth 6: the root keeps its cell count in words 1-2 (levels 3..5 keep
-    // theirs in the mask word; the damage below reaches those through the
-    // root's children, refused either way).
+    // A multicoloured shell at depth 6: every node stores its cell count.
     const int res = 64;
     const auto dag = DagVolume::fromOctree(*octreeOf(res, shell(res, 25.0, varied)));
     const std::string good = dir.file("good.svdag");
     dag->save(good);
     const std::vector<char> bytes = readAll(good);
-    const DagHeader h = dag->dagView().header;
+    const DagView view = dag->dagView();
+    const DagHeader& h = view.header;
     const size_t payload = kHeaderBytes;
     auto wordAt = [&](uint64_t bufferOffset) { return payload + size_t(bufferOffset); };
-    // The root's first child reference (level depth, after its 3 fixed words).
     ASSERT_EQ(h.depth, 6u);
-    const size_t rootChild = wordAt(h.levels[h.depth].nodesOffset) + 4 * dagFixedWords(6);
-    const size_t rootCount = wordAt(h.levels[h.depth].nodesOffset) + 4;
+    ASSERT_GT(h.levels[6].countBits, 0u);
+    // Bit `bit` of level L's stream is bit (bit % 8) of its byte bit / 8
+    // (LSB-first words, little-endian).
+    auto setBits = [&](std::vector<char>& b, int L, uint64_t bit, uint32_t width, uint64_t value) {
+        for (uint32_t k = 0; k < width; ++k) {
+            char& byte = b[wordAt(h.levels[L].nodesOffset) + size_t((bit + k) / 8)];
+            const char mask = char(1u << ((bit + k) % 8));
+            byte = ((value >> k) & 1u) ? char(byte | mask) : char(byte & ~mask);
+        }
+    };
+    // A reference above level 4 whose value (a bit offset + 1) can grow by
+    // one inside its class: one bit past a node's start, inside the node.
+    int refLevel = 0;
+    uint64_t valueAt = 0;
+    uint32_t width = 0, value = 0;
+    for (int L = 6; L >= 4 && !refLevel; --L)
+        for (uint64_t at = 0; at < h.levels[L].poolBits && !refLevel; at += view.nodeBits(L, uint32_t(at))) {
+            const DagView::Node n = view.decode(L, uint32_t(at));
+            // The node's tags come first, then its values (dag_layout.h).
+            uint64_t pos = n.refsAt;
+            uint32_t tags = n.tags;
+            for (uint32_t m = n.internal; m && !refLevel; m &= m - 1u, tags >>= h.levels[L].tagBits) {
+                const uint32_t w = h.levels[L].refWidths[tags & ((1u << h.levels[L].tagBits) - 1u)];
+                const uint32_t v = view.bits(L, pos, w);
+                if (v > 0 && uint64_t(v) + 1 < (uint64_t(1) << w)) {
+                    refLevel = L;
+                    valueAt = pos;
+                    width = w;
+                    value = v;
+                }
+                pos += w;
+            }
+        }
+    ASSERT_NE(refLevel, 0) << "no reference to patch";
+    // The root's first reference's value, and its cell count.
+    const DagView::Node root = view.decode(6, 0);
+    const uint64_t rootValueAt = root.refsAt;
+    const uint32_t rootWidth = h.levels[6].refWidths[root.tags & ((1u << h.levels[6].tagBits) - 1u)];
+    // A node's count follows its masks and leaf flag.
+    auto countOf = [&](int L, const DagView::Node& n, uint32_t address) {
+        return address + 8u + (h.levels[L].hasLeafFlag ? 1u + (n.leaf ? 8u : 0u) : 0u);
+    };
+    const uint32_t countAt = countOf(6, root, 0);
     struct Case {
         const char* name;
         std::function<void(std::vector<char>&)> damage;
@@ -250,38 +289,31 @@ TEST(DagFile, DamagedFilesAreRefusedWithTheByte)
     const std::vector<Case> cases = {
         {"truncated", [](std::vector<char>& b) { b.resize(b.size() - 9); }, false, "truncated"},
         {"bit flip", [](std::vector<char>& b) { b[b.size() - 5] ^= 4; }, false, "checksum"},
-        {"child out of range",
-         [&](std::vector<char>& b) {
-             const uint32_t v = 0x7fffffffu;
-             std::memcpy(b.data() + rootChild, &v, 4);
-         },
-         true, "is not a node of level"},
         {"child inside a node",
-         [&](std::vector<char>& b) {
-             uint32_t v;
-             std::memcpy(&v, b.data() + rootChild, 4);
-             v += 1; // the second word of a node: a reference that would misread it
-             std::memcpy(b.data() + rootChild, &v, 4);
-         },
-         true, "is not a node of level"},
+         // One bit past a node's start: a reference that would misread it.
+         [&](std::vector<char>& b) { setBits(b, refLevel, valueAt, width, value + 1); }, true,
+         "is not a node of level"},
+        {"first child coded as the next node", [&](std::vector<char>& b) { setBits(b, 6, rootValueAt, rootWidth, 0); },
+         true, "first child reference"},
         {"count mismatch",
          [&](std::vector<char>& b) {
-             uint32_t v;
-             std::memcpy(&v, b.data() + rootCount, 4);
-             v += 1;
-             std::memcpy(b.data() + rootCount, &v, 4);
+             const uint64_t cells = root.cells ^ 1u;
+             setBits(b, 6, countAt, h.levels[6].countBits, cells);
          },
          true, "cells lie below it"},
-        {"count in a mask word",
+        {"count of a level-3 node",
          [&](std::vector<char>& b) {
-             // The first level-3 node keeps its count in its mask word's high half.
-             const size_t at = wordAt(h.levels[3].nodesOffset);
-             uint32_t v;
-             std::memcpy(&v, b.data() + at, 4);
-             v += 1u << 16;
-             std::memcpy(b.data() + at, &v, 4);
+             const DagView::Node first = view.decode(3, 0);
+             const uint32_t at = countOf(3, first, 0);
+             setBits(b, 3, at, h.levels[3].countBits, first.cells ^ 1u);
          },
          true, "cells lie below it"},
+        {"stream past its bits",
+         [&](std::vector<char>& b) {
+             // A set bit after the last node of level 3.
+             setBits(b, 3, h.levels[3].poolBits, 1, 1);
+         },
+         true, "not zero"},
         {"colour index out of range",
          [&](std::vector<char>& b) {
              // Every bit of the stream set: indices beyond every palette.

@@ -15,21 +15,25 @@ namespace vdbvox {
 
 namespace {
 
-/// The 512-bit occupancy of the level-3 node `n`.
-void brickMask(const DagView& v, const uint32_t* n, uint64_t* words)
+/// The 512-bit occupancy of the level-3 node at bit `address`.
+void brickMask(const DagView& v, uint32_t address, uint64_t* words)
 {
+    const DagView::Node n3 = v.decode(kDagBrickLevel, address);
+    DagView::RefCursor at = DagView::refsOf(n3);
+    uint32_t index = 0;
     for (int c2 = 0; c2 < 8; ++c2) {
         const int x2 = (c2 & 1) * 4, y2 = ((c2 >> 1) & 1) * 4, z2 = (c2 >> 2) * 4;
-        if (DagView::leafMask(n) & (1u << c2)) {
+        if (n3.leaf & (1u << c2)) {
             fillBrickBits(words, x2, y2, z2, 4);
             continue;
         }
-        if (!(DagView::internalMask(n) & (1u << c2))) continue;
-        const uint32_t* n2 = v.node(2, DagView::childOffset(kDagBrickLevel, n, c2));
-        const uint64_t voxelMasks = DagView::voxelMasks(n2);
+        if (!(n3.internal & (1u << c2))) continue;
+        index = v.readChild(kDagBrickLevel, at, index);
+        const uint64_t voxelMasks = v.level2Masks(index);
+        const uint32_t leaf = v.level2Leaf(index);
         for (int c1 = 0; c1 < 8; ++c1) {
             const int x1 = x2 + (c1 & 1) * 2, y1 = y2 + ((c1 >> 1) & 1) * 2, z1 = z2 + (c1 >> 2) * 2;
-            if (DagView::leafMask(n2) & (1u << c1)) {
+            if (leaf & (1u << c1)) {
                 fillBrickBits(words, x1, y1, z1, 2);
                 continue;
             }
@@ -64,16 +68,14 @@ DagBrickGrid DagBrickGrid::build(const DagView& view)
     // One brick per distinct level-3 node, in pool order.
     const DagLevel& l3 = h.levels[kDagBrickLevel];
     std::vector<uint32_t> starts;
-    std::vector<uint32_t> brickOf(l3.nodeWords, 0u);
-    for (uint32_t w = 0; w < l3.nodeWords;) {
-        brickOf[w] = uint32_t(starts.size());
-        starts.push_back(w);
-        w += dagFixedWords(kDagBrickLevel) + uint32_t(popcount64(DagView::internalMask(view.node(kDagBrickLevel, w))));
-    }
+    starts.reserve(l3.nodeCount);
+    for (uint64_t at = 0; at < l3.poolBits; at += view.nodeBits(kDagBrickLevel, uint32_t(at)))
+        starts.push_back(uint32_t(at));
+    auto brickOf = [&starts](uint32_t address) {
+        return uint32_t(std::lower_bound(starts.begin(), starts.end(), address) - starts.begin());
+    };
     g.mMasks.assign(starts.size() * 8, 0u);
-    tbb::parallel_for(size_t(0), starts.size(), [&](size_t k) {
-        brickMask(view, view.node(kDagBrickLevel, starts[k]), g.mMasks.data() + 8 * k);
-    });
+    tbb::parallel_for(size_t(0), starts.size(), [&](size_t k) { brickMask(view, starts[k], g.mMasks.data() + 8 * k); });
 
     // The table: one walk down to level 3, ranking as it goes.  Margin
     // cubes stay empty 8^3 cells (the walk never asks there).
@@ -91,35 +93,37 @@ DagBrickGrid DagBrickGrid::build(const DagView& view)
                     g.mKind[size_t(index(c))] = uint8_t(log2Size);
                 }
     };
-    auto walk = [&](auto&& self, int level, uint32_t offset, const int32_t corner[3], uint64_t rank) -> void {
-        const uint32_t* n = view.node(level, offset);
+    const bool ranked = view.ranked();
+    auto walk = [&](auto&& self, int level, uint32_t address, const int32_t corner[3], uint64_t rank) -> void {
+        const DagView::Node n = view.decode(level, address);
         const int32_t half = int32_t(1) << (level - 1);
-        const uint32_t* child = n + dagFixedWords(level);
+        DagView::RefCursor at = DagView::refsOf(n);
+        uint32_t child = 0;
         for (int c = 0; c < 8; ++c) {
-            const int32_t at[3] = {corner[0] + (c & 1) * half, corner[1] + ((c >> 1) & 1) * half,
+            const int32_t in[3] = {corner[0] + (c & 1) * half, corner[1] + ((c >> 1) & 1) * half,
                                    corner[2] + (c >> 2) * half};
-            if (DagView::leafMask(n) & (1u << c)) {
-                fillCell(at, level - 1, view.colourOf(rank++));
-            } else if (DagView::internalMask(n) & (1u << c)) {
-                const uint32_t childOffset = *child++;
+            if (n.leaf & (1u << c)) {
+                fillCell(in, level - 1, view.colourOf(rank++));
+            } else if (n.internal & (1u << c)) {
+                child = view.readChild(level, at, child);
                 if (level - 1 == kDagBrickLevel) {
                     int32_t cube[3];
                     bool inside = true;
                     for (int a = 0; a < 3; ++a) {
-                        cube[a] = (at[a] - g.mOrigin[a]) >> kDagBrickLevel;
+                        cube[a] = (in[a] - g.mOrigin[a]) >> kDagBrickLevel;
                         inside = inside && cube[a] >= 0 && cube[a] < g.mDims[a];
                     }
                     if (inside) { // a node holds voxels, so it lies in the bounds
                         g.mValue[size_t(index(cube))] = uint32_t(g.mInstances.size());
                         g.mKind[size_t(index(cube))] = kBrickCube;
-                        g.mInstances.push_back({childOffset, brickOf[childOffset], rank});
+                        g.mInstances.push_back({child, brickOf(child), rank});
                     }
                 } else {
-                    self(self, level - 1, childOffset, at, rank);
+                    self(self, level - 1, child, in, rank);
                 }
-                rank += DagView::cellCount(level - 1, view.node(level - 1, childOffset));
+                if (ranked) rank += view.decode(level - 1, child).cells;
             } else {
-                fillCell(at, level - 1, 0u);
+                fillCell(in, level - 1, 0u);
             }
         }
     };

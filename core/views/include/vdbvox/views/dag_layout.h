@@ -19,20 +19,33 @@
 //    A node carries the number of cells below it, so a walk sums its way to
 //    a cell's rank on the way down (Dado et al. 2016).
 //
-// Geometry nodes live in one uint32 pool per level; a child is named by the
-// word offset of its node in the level below's pool (32 bits: a level of a
-// 16384^3 surface holds a few million words, and the validator refuses
-// pools past 2^32 words).
-//  - level 2 (4^3 voxels; level-1 nodes are inlined): 3 words
-//      [internal mask | leaf mask << 8] [voxel masks, 8 bytes: byte c is the
-//      voxel mask of internal child c, 0 for other slots];
-//  - levels 3..5: 1 + k words, k = popcount(internal mask)
-//      [internal mask | leaf mask << 8 | cells below << 16]
-//      [k word offsets into level L-1's pool, in slot order]
-//    (a level-5 node holds at most 8^5 = 32768 cells: 16 bits suffice);
-//  - level >= 6: 3 + k words
-//      [internal mask | leaf mask << 8] [cells below, uint64 low, high]
-//      [k word offsets].
+// Geometry (format 2: compact references; see docs/ARCHITECTURE.md for the
+// measured reasons):
+//  - level 2 (4^3 voxels; level-1 nodes are inlined): fixed records, a
+//    uint64 of voxel masks per node (byte c: the voxel mask of child slot
+//    c, 0 unless the slot is an internal child), then a uint8 leaf mask per
+//    node.  The internal mask is the slots with a non-zero byte.  Records
+//    are sorted by how many level-3 nodes name them, most first (ties: first
+//    appearance), so the popular ones get short references;
+//  - levels >= 3: nodes back to back in a bit stream (uint32 words, LSB
+//    first, one zero padding word after the last node), named by their bit
+//    offset, in order of first appearance (depth-first Morton order):
+//      internal mask (8 bits)
+//      [leaf flag (1 bit), only if the level's hasLeafFlag; leaf mask
+//       (8 bits) when the flag is set]
+//      [cells below (countBits bits, the level's; 0 when the DAG has one
+//       colour: ranks are never asked then)]
+//      one class tag (tagBits bits) per internal child in slot order, then
+//      one reference value per internal child, refWidths[its tag] bits
+//      (tags first: a node's size is known from its head, without a walk).
+//    Value 0 names the node right after the previous child's (the next
+//    record at level 2, the next node of the stream above): a parent's new
+//    children are laid out in a row, so most references cost the tag
+//    alone.  Value v >= 1 names address v - 1 (a level-2 record index or a
+//    bit offset).  The first child never takes value 0.
+// A level's classes (1, 2 or 4 widths, ascending, at most 32 bits) are the
+// ones that make its references smallest, chosen by the builder; the tag
+// names the narrowest class that holds the value.
 // A level-2 node's cell count is popcount(leaf mask) + popcount(voxel masks).
 //
 // Colours: a palette of the distinct colours (ascending), and when it has
@@ -60,24 +73,37 @@ constexpr int kDagMaxDepth = 20;
 constexpr int kDagMinDepth = 2;
 /// Ranks per colour block.
 constexpr uint32_t kDagColourBlock = 64;
-/// Words of a level-2 node.
-constexpr uint32_t kDagLevel2Words = 3;
-/// Deepest level whose nodes keep their cell count in the mask word.
-constexpr int kDagShortCountMaxLevel = 5;
-/// Words before the child offsets of a node of `level` >= 3.
-VDBVOX_HOSTDEV constexpr uint32_t dagFixedWords(int level)
+/// Reference classes a level may use, and the widest reference value.
+constexpr int kDagMaxRefClasses = 4;
+constexpr int kDagMaxRefWidth = 32;
+
+/// Where one level's node pool lives, how its nodes are coded, and what
+/// sharing did to it.
+struct DagLevel {
+    uint64_t nodesOffset; ///< byte offset of the pool (level 2: records; above: the bit stream)
+    uint64_t poolBits;    ///< levels >= 3: bits of nodes in the stream (0: no pool)
+    uint64_t instances;   ///< nodes of the tree before sharing (the octree's count at this level)
+    uint32_t nodeCount;   ///< distinct nodes (after sharing); level 1: distinct voxel masks
+    uint8_t countBits;    ///< width of each node's cell count (0: not stored)
+    uint8_t hasLeafFlag;  ///< 1: each node carries a leaf flag (some node of the level has leaf children)
+    uint8_t tagBits;      ///< 0, 1 or 2: 1, 2 or 4 reference classes
+    uint8_t reserved;
+    uint8_t refWidths[kDagMaxRefClasses]; ///< class widths, ascending; unused classes 0
+    uint32_t reserved2;
+};
+static_assert(sizeof(DagLevel) == 40);
+
+/// Words of a level's bit stream (its nodes, rounded up, + the padding word).
+VDBVOX_HOSTDEV constexpr uint64_t dagStreamWords(uint64_t poolBits)
 {
-    return level <= kDagShortCountMaxLevel ? 1u : 3u;
+    return poolBits == 0 ? 0 : (poolBits + 31) / 32 + 1;
 }
 
-/// Where one level's node pool lives, and what sharing did to it.
-struct DagLevel {
-    uint64_t nodesOffset; ///< byte offset of the uint32 pool
-    uint32_t nodeWords;   ///< words in the pool
-    uint32_t nodeCount;   ///< distinct nodes (after sharing); level 1: distinct voxel masks
-    uint64_t instances;   ///< nodes of the tree before sharing (the octree's count at this level)
-};
-static_assert(sizeof(DagLevel) == 24);
+/// Bytes of level 2's records: the voxel masks, then the leaf masks padded to 8.
+VDBVOX_HOSTDEV constexpr uint64_t dagLevel2Bytes(uint64_t nodeCount)
+{
+    return 8 * nodeCount + (nodeCount + 7) / 8 * 8;
+}
 
 /// The colour section.
 struct DagColours {

@@ -35,7 +35,7 @@ constexpr int kDagBrickLevel = 3;
 /// One place of the tree a level-3 node sits in (a node of a cube of the
 /// brick grid): the node, its brick and the rank of its first cell.
 struct DagCubeInstance {
-    uint32_t nodeOffset; ///< word offset in level 3's pool
+    uint32_t nodeOffset; ///< bit offset in level 3's stream
     uint32_t brick;      ///< index of the node's occupancy brick
     uint64_t rank;
 };
@@ -56,6 +56,12 @@ struct DagBrickGridView {
     VDBVOX_HOSTDEV bool enabled() const { return kind != nullptr; }
 };
 static_assert(std::is_trivially_copyable_v<DagBrickGridView>);
+
+/// The lowest set bit's index of a non-zero mask.
+VDBVOX_HOSTDEV VDBVOX_FORCEINLINE int lowestSlot(uint32_t m)
+{
+    return popcount64((m & (0u - m)) - 1u);
+}
 
 struct DagView {
     const uint8_t* base = nullptr; ///< start of the buffer (host or device memory)
@@ -93,39 +99,152 @@ struct DagView {
 
     // --- geometry -------------------------------------------------------
 
-    /// Word `offset` of level `level`'s node pool.
-    VDBVOX_HOSTDEV const uint32_t* node(int level, uint32_t offset) const
+    /// A node of level >= 2, decoded: its masks, its cell count (level 2
+    /// always; above only when the DAG stores counts, i.e. ranks matter)
+    /// and the bit where its references start (levels >= 3).
+    struct Node {
+        uint32_t internal = 0;
+        uint32_t leaf = 0;
+        uint64_t cells = 0;
+        uint32_t tags = 0;   ///< the references' class tags, first in the low bits
+        uint32_t refsAt = 0; ///< bit of the first reference's value
+    };
+    /// Where a walk over a node's references stands: the next value's bit
+    /// and the tags still to come.
+    struct RefCursor {
+        uint32_t at;
+        uint32_t tags;
+    };
+    static VDBVOX_HOSTDEV RefCursor refsOf(const Node& n) { return RefCursor{n.refsAt, n.tags}; }
+
+    /// Whether cells have distinct colours, so ranks must be computed.
+    VDBVOX_HOSTDEV bool ranked() const { return header.colours.blockCount != 0; }
+
+    /// `width` (0..32) bits at bit `bit` of level `level`'s stream (whose
+    /// padding word makes word w + 1 readable for every bit of its nodes).
+    VDBVOX_HOSTDEV uint32_t bits(int level, uint64_t bit, uint32_t width) const
     {
-        return reinterpret_cast<const uint32_t*>(base + header.levels[level].nodesOffset) + offset;
+        if (width == 0) return 0u;
+        const uint32_t* s = reinterpret_cast<const uint32_t*>(base + header.levels[level].nodesOffset);
+        const uint64_t w = bit >> 5;
+        const uint64_t pair = uint64_t(s[w]) | (uint64_t(s[w + 1]) << 32);
+        return uint32_t((pair >> (bit & 31u)) & ((uint64_t(1) << width) - 1u));
     }
-    static VDBVOX_HOSTDEV uint32_t internalMask(const uint32_t* n) { return n[0] & 0xffu; }
-    static VDBVOX_HOSTDEV uint32_t leafMask(const uint32_t* n) { return (n[0] >> 8) & 0xffu; }
-    /// Level 2: the voxel masks of the eight slots, byte c for slot c.
-    static VDBVOX_HOSTDEV uint64_t voxelMasks(const uint32_t* n) { return uint64_t(n[1]) | (uint64_t(n[2]) << 32); }
-    /// Cells below a node of `level`.
-    static VDBVOX_HOSTDEV uint64_t cellCount(int level, const uint32_t* n)
+    /// Level 2: the voxel masks of record `index`, byte c for slot c.
+    VDBVOX_HOSTDEV uint64_t level2Masks(uint32_t index) const
     {
-        if (level == 2) return uint64_t(popcount64(leafMask(n)) + popcount64(voxelMasks(n)));
-        if (level <= kDagShortCountMaxLevel) return uint64_t(n[0] >> 16);
-        return uint64_t(n[1]) | (uint64_t(n[2]) << 32);
+        return reinterpret_cast<const uint64_t*>(base + header.levels[2].nodesOffset)[index];
     }
-    /// Level >= 3: the word offset (in level - 1) of internal child slot c.
-    static VDBVOX_HOSTDEV uint32_t childOffset(int level, const uint32_t* n, int c)
+    VDBVOX_HOSTDEV uint32_t level2Leaf(uint32_t index) const
     {
-        const uint32_t below = internalMask(n) & ((1u << c) - 1u);
-        return n[dagFixedWords(level) + uint32_t(popcount64(below))];
+        const DagLevel& l = header.levels[2];
+        return (base + l.nodesOffset + 8 * uint64_t(l.nodeCount))[index];
+    }
+    /// The internal mask of a level-2 record: the slots with voxels.
+    static VDBVOX_HOSTDEV uint32_t internalOf(uint64_t voxelMasks)
+    {
+        uint32_t m = 0;
+        for (int c = 0; c < 8; ++c)
+            if ((voxelMasks >> (8 * c)) & 0xffu) m |= 1u << c;
+        return m;
+    }
+
+    /// The node at `address` of `level` (a record index at level 2, a bit
+    /// offset above).
+    VDBVOX_HOSTDEV Node decode(int level, uint32_t address) const
+    {
+        Node n;
+        if (level == 2) {
+            const uint64_t vm = level2Masks(address);
+            n.internal = internalOf(vm);
+            n.leaf = level2Leaf(address);
+            n.cells = uint64_t(popcount64(n.leaf) + popcount64(vm));
+            return n;
+        }
+        const DagLevel& l = header.levels[level];
+        uint64_t at = address;
+        n.internal = bits(level, at, 8);
+        at += 8;
+        if (l.hasLeafFlag) {
+            if (bits(level, at++, 1)) {
+                n.leaf = bits(level, at, 8);
+                at += 8;
+            }
+        }
+        if (l.countBits > 32) {
+            n.cells = uint64_t(bits(level, at, 32)) | (uint64_t(bits(level, at + 32, l.countBits - 32u)) << 32);
+        } else {
+            n.cells = bits(level, at, l.countBits);
+        }
+        at += l.countBits;
+        // The tags of all references come first, so a node's size is its
+        // head and the sum of its classes' widths, with no walk.
+        const uint32_t tagBits = uint32_t(popcount64(n.internal)) * l.tagBits;
+        n.tags = bits(level, at, tagBits);
+        n.refsAt = uint32_t(at + tagBits);
+        return n;
+    }
+
+    /// The next reference of a node of `level` (the cursor advanced past
+    /// it): the address it names, given the previous child's address.
+    VDBVOX_HOSTDEV uint32_t readChild(int level, RefCursor& cur, uint32_t previous) const
+    {
+        const DagLevel& l = header.levels[level];
+        const uint32_t width = l.refWidths[cur.tags & ((1u << l.tagBits) - 1u)];
+        cur.tags >>= l.tagBits;
+        const uint32_t value = bits(level, cur.at, width);
+        cur.at += width;
+        return value != 0u ? value - 1u : nextAfter(level - 1, previous);
+    }
+    /// Bits of the node at `address` of level >= 3.
+    VDBVOX_HOSTDEV uint32_t nodeBits(int level, uint32_t address) const
+    {
+        const DagLevel& l = header.levels[level];
+        const Node n = decode(level, address);
+        uint32_t end = n.refsAt, tags = n.tags;
+        const uint32_t mask = (1u << l.tagBits) - 1u;
+        for (uint32_t m = n.internal; m; m &= m - 1u, tags >>= l.tagBits) end += l.refWidths[tags & mask];
+        return end - address;
+    }
+    /// The node stored right after `address` in `level`'s pool.
+    VDBVOX_HOSTDEV uint32_t nextAfter(int level, uint32_t address) const
+    {
+        return level == 2 ? address + 1u : address + nodeBits(level, address);
+    }
+    /// Level >= 3: the address (in level - 1) of internal child slot c.
+    VDBVOX_HOSTDEV uint32_t childAddress(int level, const Node& n, int c) const
+    {
+        RefCursor at = refsOf(n);
+        uint32_t child = 0;
+        for (uint32_t m = n.internal & ((2u << c) - 1u); m; m &= m - 1u) child = readChild(level, at, child);
+        return child;
+    }
+    /// Level >= 3: the addresses of all internal children, out[c] for slot c
+    /// (one pass over the references; other slots are left as they were).
+    VDBVOX_HOSTDEV void childAddresses(int level, const Node& n, uint32_t out[8]) const
+    {
+        RefCursor at = refsOf(n);
+        uint32_t child = 0;
+        for (uint32_t m = n.internal; m; m &= m - 1u) {
+            child = readChild(level, at, child);
+            out[lowestSlot(m)] = child;
+        }
     }
     /// Cells that come before slot c of a node of `level` (the slot's rank
     /// within the node): earlier leaf slots count one each, earlier internal
-    /// slots their children's counts.
-    VDBVOX_HOSTDEV uint64_t cellsBefore(int level, const uint32_t* n, int c) const
+    /// slots their children's counts.  0 when ranks do not matter.
+    VDBVOX_HOSTDEV uint64_t cellsBefore(int level, uint32_t address, const Node& n, int c) const
     {
+        if (!ranked()) return 0u;
         const uint32_t below = (1u << c) - 1u;
-        uint64_t r = uint64_t(popcount64(leafMask(n) & below));
-        if (level == 2) return r + uint64_t(popcount64(voxelMasks(n) & ((uint64_t(1) << (8 * c)) - 1u)));
-        uint32_t internal = internalMask(n) & below;
-        const uint32_t* child = n + dagFixedWords(level);
-        for (; internal; internal &= internal - 1u) r += cellCount(level - 1, node(level - 1, *child++));
+        uint64_t r = uint64_t(popcount64(n.leaf & below));
+        if (level == 2) return r + uint64_t(popcount64(level2Masks(address) & ((uint64_t(1) << (8 * c)) - 1u)));
+        RefCursor at = refsOf(n);
+        uint32_t child = 0;
+        for (uint32_t m = n.internal & below; m; m &= m - 1u) {
+            child = readChild(level, at, child);
+            r += decode(level - 1, child).cells;
+        }
         return r;
     }
 
@@ -170,24 +289,24 @@ struct DagView {
         const int32_t size = int32_t(1) << header.depth;
         if (x < 0 || y < 0 || z < 0 || x >= size || y >= size || z >= size) return Rgba8();
         if (flags & kDagRootIsLeaf) return Rgba8(header.rootColour);
-        uint32_t offset = 0;
+        uint32_t address = 0;
         uint64_t rank = 0;
         for (int level = int(header.depth); level >= 2; --level) {
-            const uint32_t* n = node(level, offset);
             if (level <= lodLevel) return Rgba8(colourOf(rank));
+            const Node n = decode(level, address);
             const int b = level - 1;
             const int ci = ((x >> b) & 1) | (((y >> b) & 1) << 1) | (((z >> b) & 1) << 2);
-            if (leafMask(n) & (1u << ci)) return Rgba8(colourOf(rank + cellsBefore(level, n, ci)));
-            if (!(internalMask(n) & (1u << ci))) return Rgba8();
-            rank += cellsBefore(level, n, ci);
+            if (n.leaf & (1u << ci)) return Rgba8(colourOf(rank + cellsBefore(level, address, n, ci)));
+            if (!(n.internal & (1u << ci))) return Rgba8();
+            rank += cellsBefore(level, address, n, ci);
             if (level == 2) {
                 if (lodLevel >= 1) return Rgba8(colourOf(rank));
-                const uint32_t mask = uint32_t(voxelMasks(n) >> (8 * ci)) & 0xffu;
+                const uint32_t mask = uint32_t(level2Masks(address) >> (8 * ci)) & 0xffu;
                 const int vi = (x & 1) | ((y & 1) << 1) | ((z & 1) << 2);
                 if (!(mask & (1u << vi))) return Rgba8();
                 return Rgba8(colourOf(rank + uint64_t(popcount64(mask & ((1u << vi) - 1u)))));
             }
-            offset = childOffset(level, n, ci);
+            address = childAddress(level, n, ci);
         }
         return Rgba8(); // unreachable: level 2 answers
     }
@@ -197,13 +316,17 @@ struct DagView {
     /// and ranking lazily (header comment).
     struct Walker {
         const DagView& dag;
-        uint32_t stack[kDagMaxDepth + 1]; ///< node word offset per level on the path
-        uint8_t slot[kDagMaxDepth + 1];   ///< child slot taken below stack[level]
-        uint64_t rank[kDagMaxDepth + 1];  ///< rank of stack[level], valid for levels >= ranked
-        int level;                        ///< stack[level] contains `last`
-        int ranked;                       ///< lowest level whose rank is known
-        int32_t last[3];                  ///< previous voxel, relative to the cube
-        int32_t gridOrigin[3];            ///< cells align to the cube's corner
+        uint32_t stack[kDagMaxDepth + 1];       ///< node address per level on the path
+        Node nodes[kDagMaxDepth + 1];           ///< stack[level] decoded
+        uint32_t children[kDagMaxDepth + 1][8]; ///< levels >= 3: child addresses by slot, once decoded
+        uint32_t pending[kDagMaxDepth + 1];     ///< internal slots whose reference is not decoded yet
+        RefCursor cursor[kDagMaxDepth + 1];     ///< the next reference to decode
+        uint8_t slot[kDagMaxDepth + 1];         ///< child slot taken below stack[level]
+        uint64_t rank[kDagMaxDepth + 1];        ///< rank of stack[level], valid for levels >= ranked
+        int level;                              ///< stack[level] contains `last`
+        int ranked;                             ///< lowest level whose rank is known
+        int32_t last[3];                        ///< previous voxel, relative to the cube
+        int32_t gridOrigin[3];                  ///< cells align to the cube's corner
         static constexpr bool kBricks = false;
         bool brick = false;
 
@@ -212,19 +335,54 @@ struct DagView {
         {
             stack[level] = 0;
             rank[level] = 0;
+            if (!(d.header.flags & (kDagEmpty | kDagRootIsLeaf))) load(level);
             last[0] = last[1] = last[2] = 0;
             for (int a = 0; a < 3; ++a) gridOrigin[a] = d.header.origin[a];
         }
 
+        /// Decodes stack[l] (and its children's addresses) once, when the
+        /// walk arrives there: a node is read bit by bit, so the walker
+        /// keeps what it read for the rays' later cells in the same node.
+        VDBVOX_HOSTDEV void load(int l)
+        {
+            nodes[l] = dag.decode(l, stack[l]);
+            pending[l] = nodes[l].internal;
+            cursor[l] = refsOf(nodes[l]);
+        }
+        /// The address of internal child slot c of stack[l] (l >= 3),
+        /// decoding references in slot order only as far as c: a ray
+        /// visits a few children of each node.
+        VDBVOX_HOSTDEV uint32_t child(int l, int c)
+        {
+            for (uint32_t m = pending[l] & ((2u << c) - 1u); m; m &= m - 1u) {
+                const int s = lowestSlot(m);
+                const uint32_t before = nodes[l].internal & ((1u << s) - 1u);
+                const uint32_t previous = before ? children[l][bitWidth32(before) - 1] : 0u;
+                children[l][s] = dag.readChild(l, cursor[l], previous);
+            }
+            pending[l] &= ~((2u << c) - 1u);
+            return children[l][c];
+        }
+        /// Cells before slot c of stack[l], from the decoded path.
+        VDBVOX_HOSTDEV uint64_t cellsBefore(int l, int c)
+        {
+            const Node& n = nodes[l];
+            const uint32_t below = (1u << c) - 1u;
+            uint64_t r = uint64_t(popcount64(n.leaf & below));
+            if (l == 2) return r + uint64_t(popcount64(dag.level2Masks(stack[2]) & ((uint64_t(1) << (8 * c)) - 1u)));
+            for (uint32_t m = n.internal & below; m; m &= m - 1u) r += dag.decode(l - 1, child(l, lowestSlot(m))).cells;
+            return r;
+        }
         /// The rank of the first cell below slot `c` of stack[at], ranking
         /// the path down to `at` first.
         VDBVOX_HOSTDEV uint64_t rankAt(int at, int c)
         {
+            if (!dag.ranked()) return 0u;
             for (; ranked > at; --ranked) {
                 const int l = ranked;
-                rank[l - 1] = rank[l] + dag.cellsBefore(l, dag.node(l, stack[l]), slot[l]);
+                rank[l - 1] = rank[l] + cellsBefore(l, slot[l]);
             }
-            return rank[at] + dag.cellsBefore(at, dag.node(at, stack[at]), c);
+            return rank[at] + cellsBefore(at, c);
         }
 
         VDBVOX_HOSTDEV uint32_t cellAt(const int32_t pAbs[3], int& log2Size)
@@ -245,23 +403,24 @@ struct DagView {
             while (true) {
                 if (level <= dag.lodLevel) {
                     log2Size = level;
+                    if (!dag.ranked()) return dag.colourOf(0);
                     if (ranked > level) (void)rankAt(level, 0);
                     return dag.colourOf(rank[level]);
                 }
-                const uint32_t* n = dag.node(level, stack[level]);
+                const DagView::Node& n = nodes[level];
                 const int b = level - 1;
                 const int ci = ((p[0] >> b) & 1) | (((p[1] >> b) & 1) << 1) | (((p[2] >> b) & 1) << 2);
-                if (leafMask(n) & (1u << ci)) {
+                if (n.leaf & (1u << ci)) {
                     log2Size = b;
                     return dag.colourOf(rankAt(level, ci));
                 }
-                if (!(internalMask(n) & (1u << ci))) {
+                if (!(n.internal & (1u << ci))) {
                     log2Size = b;
                     return 0u;
                 }
                 if (level == 2) {
                     // The child is a level-1 node: its voxel mask is inline.
-                    const uint32_t mask = uint32_t(voxelMasks(n) >> (8 * ci)) & 0xffu;
+                    const uint32_t mask = uint32_t(dag.level2Masks(stack[2]) >> (8 * ci)) & 0xffu;
                     if (dag.lodLevel >= 1) {
                         log2Size = 1;
                         return dag.colourOf(rankAt(2, ci));
@@ -272,31 +431,34 @@ struct DagView {
                     return dag.colourOf(rankAt(2, ci) + uint64_t(popcount64(mask & ((1u << vi) - 1u))));
                 }
                 slot[level] = uint8_t(ci);
-                stack[level - 1] = childOffset(level, n, ci);
+                stack[level - 1] = child(level, ci);
                 --level;
+                load(level);
             }
         }
 
         VDBVOX_HOSTDEV uint32_t brickVoxel(const int32_t*) const { return 0u; }
     };
 
-    /// Colour of voxel `rel` (0..7 per axis) of the level-3 node at word
-    /// `offset` whose first cell has rank `rank` (0: empty).
-    VDBVOX_HOSTDEV uint32_t brickColour(uint32_t offset, uint64_t rank, const int32_t rel[3]) const
+    /// Colour of voxel `rel` (0..7 per axis) of the level-3 node at bit
+    /// `address` whose first cell has rank `rank` (0: empty).
+    VDBVOX_HOSTDEV uint32_t brickColour(uint32_t address, uint64_t rank, const int32_t rel[3]) const
     {
-        const uint32_t* n = node(kDagBrickLevel, offset);
+        const Node n3 = decode(kDagBrickLevel, address);
         int ci = ((rel[0] >> 2) & 1) | (((rel[1] >> 2) & 1) << 1) | (((rel[2] >> 2) & 1) << 2);
-        if (leafMask(n) & (1u << ci)) return colourOf(rank + cellsBefore(3, n, ci));
-        if (!(internalMask(n) & (1u << ci))) return 0u;
-        rank += cellsBefore(3, n, ci);
-        n = node(2, childOffset(3, n, ci));
+        if (n3.leaf & (1u << ci)) return colourOf(rank + cellsBefore(3, address, n3, ci));
+        if (!(n3.internal & (1u << ci))) return 0u;
+        rank += cellsBefore(3, address, n3, ci);
+        const uint32_t index = childAddress(3, n3, ci);
+        const Node n2 = decode(2, index);
         ci = ((rel[0] >> 1) & 1) | (((rel[1] >> 1) & 1) << 1) | (((rel[2] >> 1) & 1) << 2);
-        if (leafMask(n) & (1u << ci)) return colourOf(rank + cellsBefore(2, n, ci));
-        if (!(internalMask(n) & (1u << ci))) return 0u;
-        rank += cellsBefore(2, n, ci);
-        const uint32_t mask = uint32_t(voxelMasks(n) >> (8 * ci)) & 0xffu;
+        if (n2.leaf & (1u << ci)) return colourOf(rank + cellsBefore(2, index, n2, ci));
+        if (!(n2.internal & (1u << ci))) return 0u;
+        rank += cellsBefore(2, index, n2, ci);
+        const uint32_t mask = uint32_t(level2Masks(index) >> (8 * ci)) & 0xffu;
         const int vi = (rel[0] & 1) | ((rel[1] & 1) << 1) | ((rel[2] & 1) << 2);
         if (!(mask & (1u << vi))) return 0u;
+        if (!ranked()) return colourOf(0);
         return colourOf(rank + uint64_t(popcount64(mask & ((1u << vi) - 1u))));
     }
 
