@@ -998,14 +998,11 @@ class Report:
                "its previous sibling (a parent's new children are laid out in a row) costs the tag alone. "
                "One-colour models store no cell counts (ranks are never asked). Sharing grows with resolution; "
                "symmetry-aware sharing (Villanueva et al.: a subtree and its mirror images stored once) is the "
-               "next step toward the published figures. What limits the render: nodes are read bit by bit — a "
-               "child coded as \"next\" needs its previous sibling's size (its head and its tags) — so each "
-               "descent costs several dependent loads where the octree reads one word; the walker keeps every "
-               "node on its path decoded and decodes references only as far as the child it needs, but a ray "
-               "still starts at the root. Above 1024^3 (no brick grid: the cube table would pass its cap) that "
-               "is 1.3x-1.6x the octree's frame; a per-frame decoded copy of the upper levels, or one fixed "
-               "width per level (measured at 1.42 bits per voxel at 4096^3 instead of 1.27, with an O(1) node "
-               "size), would trade some of the compression back for speed.")
+               "next step toward the published figures. The render: nodes are read bit by bit — a child coded as "
+               "\"next\" needs its previous sibling's size — so the walker keeps its path decoded and decodes "
+               "references only up to the child it needs, and each frame decodes the upper levels once (whole "
+               "levels down to level 4 while they fit 2^18 nodes) for the rays, which all restart at the root; "
+               "what remains is the bit-field reads of levels 3 and 4 on each descent.")
         self.w()
 
     def view(self):

@@ -271,6 +271,30 @@ TEST(DagFile, DamagedFilesAreRefusedWithTheByte)
             }
         }
     ASSERT_NE(refLevel, 0) << "no reference to patch";
+    // A level-3 reference in its level's widest class, whose largest value
+    // names no level-2 record: out of range.
+    uint64_t farAt = 0;
+    uint32_t farWidth = 0;
+    {
+        const DagLevel& l3 = h.levels[3];
+        const uint32_t widest = (1u << l3.tagBits) - 1u;
+        for (uint64_t at = 0; at < l3.poolBits && !farWidth; at += view.nodeBits(3, uint32_t(at))) {
+            const DagView::Node n = view.decode(3, uint32_t(at));
+            uint64_t pos = n.refsAt;
+            uint32_t tags = n.tags;
+            for (uint32_t m = n.internal; m && !farWidth; m &= m - 1u, tags >>= l3.tagBits) {
+                const uint32_t tag = tags & widest;
+                if (tag == widest) {
+                    farAt = pos;
+                    farWidth = l3.refWidths[tag];
+                }
+                pos += l3.refWidths[tag];
+            }
+        }
+    }
+    ASSERT_NE(farWidth, 0u);
+    const uint64_t farValue = (uint64_t(1) << farWidth) - 1u;
+    ASSERT_GT(farValue, uint64_t(h.levels[2].nodeCount)) << "the patch must name no record";
     // The root's first reference's value, and its cell count.
     const DagView::Node root = view.decode(6, 0);
     const uint64_t rootValueAt = root.refsAt;
@@ -292,6 +316,8 @@ TEST(DagFile, DamagedFilesAreRefusedWithTheByte)
         {"child inside a node",
          // One bit past a node's start: a reference that would misread it.
          [&](std::vector<char>& b) { setBits(b, refLevel, valueAt, width, value + 1); }, true,
+         "is not a node of level"},
+        {"child out of range", [&](std::vector<char>& b) { setBits(b, 3, farAt, farWidth, farValue); }, true,
          "is not a node of level"},
         {"first child coded as the next node", [&](std::vector<char>& b) { setBits(b, 6, rootValueAt, rootWidth, 0); },
          true, "first child reference"},

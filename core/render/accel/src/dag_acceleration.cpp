@@ -131,6 +131,70 @@ DagBrickGrid DagBrickGrid::build(const DagView& view)
     return g;
 }
 
+DagTopTable DagTopTable::build(const DagView& view)
+{
+    const DagHeader& h = view.header;
+    const int depth = int(h.depth);
+    DagTopTable t;
+    if ((h.flags & (kDagEmpty | kDagRootIsLeaf)) || depth < 4) return t;
+    // Whole levels from the root down to level 4 at most: a level-3 node's
+    // children are level-2 records, named by index ("next" is index + 1), so
+    // it decodes cheaply, and its level is the biggest (measured: decoding
+    // it per frame cost more than it saved).
+    int lowest = depth + 1;
+    uint64_t total = 0;
+    for (int L = depth; L >= 4; --L) {
+        if (total + h.levels[L].nodeCount > kMaxNodes) break;
+        total += h.levels[L].nodeCount;
+        lowest = L;
+    }
+    if (lowest > depth) return t;
+    std::vector<std::vector<uint32_t>> starts(size_t(depth) + 1);
+    uint32_t next = 0;
+    for (int L = depth; L >= lowest; --L) {
+        t.mView.first[L] = next;
+        next += h.levels[L].nodeCount;
+        std::vector<uint32_t>& s = starts[size_t(L)];
+        s.reserve(h.levels[L].nodeCount);
+        for (uint64_t at = 0; at < h.levels[L].poolBits; at += view.nodeBits(L, uint32_t(at)))
+            s.push_back(uint32_t(at));
+    }
+    t.mNodes.resize(total);
+    for (int L = depth; L >= lowest; --L) {
+        const std::vector<uint32_t>& s = starts[size_t(L)];
+        tbb::parallel_for(size_t(0), s.size(), [&](size_t i) {
+            const DagView::Node n = view.decode(L, s[i]);
+            DagTopNode& out = t.mNodes[t.mView.first[L] + i];
+            out.internal = n.internal;
+            out.leaf = n.leaf;
+            out.cells = n.cells;
+            uint32_t children[8] = {};
+            view.childAddresses(L, n, children);
+            for (int c = 0; c < 8; ++c) {
+                if (!(n.internal & (1u << c))) {
+                    out.child[c] = 0;
+                } else if (L - 1 >= lowest) {
+                    const std::vector<uint32_t>& below = starts[size_t(L - 1)];
+                    out.child[c] = t.mView.first[L - 1] +
+                                   uint32_t(std::lower_bound(below.begin(), below.end(), children[c]) - below.begin());
+                } else {
+                    out.child[c] = children[c];
+                }
+            }
+        });
+    }
+    t.mView.lowest = lowest;
+    t.mView.nodes = t.mNodes.data();
+    return t;
+}
+
+DagTopView DagTopTable::view() const
+{
+    DagTopView v = mView;
+    v.nodes = mNodes.empty() ? nullptr : mNodes.data();
+    return v;
+}
+
 DagBrickGridView DagBrickGrid::view() const
 {
     DagBrickGridView v;
@@ -172,16 +236,22 @@ CubeRefinement::Answer DagBrickRefinement::refine(int64_t index, const DVec3& co
 SkipGrid ViewAcceleration<DagView>::buildSkipGrid(const DagView& view, bool distances)
 {
     if (view.header.flags & kDagEmpty) return SkipGrid();
-    return SkipGrid::build(view.bounds(), view.header.origin, 0, distances,
-                           [&view](const CubeGridLayout& layout, std::vector<uint8_t>& occupancy) {
-                               markOccupiedByWalker<DagView::Walker>(view.bounds(), layout, occupancy,
-                                                                     [&view] { return DagView::Walker(view); });
+    // The occupancy walks cross the upper levels as a frame's rays do.
+    const DagTopTable top = DagTopTable::build(view);
+    DagView walked = view;
+    walked.top = top.view();
+    return SkipGrid::build(walked.bounds(), walked.header.origin, 0, distances,
+                           [&walked](const CubeGridLayout& layout, std::vector<uint8_t>& occupancy) {
+                               markOccupiedByWalker<DagView::Walker>(walked.bounds(), layout, occupancy,
+                                                                     [&walked] { return DagView::Walker(walked); });
                            });
 }
 
 ViewAcceleration<DagView>::FrameData ViewAcceleration<DagView>::attach(DagView& view)
 {
     FrameData data;
+    data.top = DagTopTable::build(view);
+    view.top = data.top.view();
     if (view.lodLevel != 0) return data; // the grid describes full detail only
     data.grid = DagBrickGrid::build(view);
     view.grid = data.grid.view();

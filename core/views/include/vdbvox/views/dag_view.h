@@ -63,6 +63,28 @@ VDBVOX_HOSTDEV VDBVOX_FORCEINLINE int lowestSlot(uint32_t m)
     return popcount64((m & (0u - m)) - 1u);
 }
 
+/// A node of the view's upper levels, decoded once per frame (render/accel's
+/// DagTopTable owns them): masks, cell count and its children — indices
+/// into the table above the table's lowest level, addresses one level down
+/// at it.  Host only, like the brick grid.
+struct DagTopNode {
+    uint32_t internal;
+    uint32_t leaf;
+    uint64_t cells;
+    uint32_t child[8];
+};
+
+/// The decoded upper levels: levels lowest..depth, every node of each, level
+/// L's nodes from first[L] on in pool order.
+struct DagTopView {
+    const DagTopNode* nodes = nullptr;
+    int32_t lowest = 0;
+    uint32_t first[kDagMaxDepth + 1] = {};
+
+    VDBVOX_HOSTDEV bool covers(int level) const { return nodes != nullptr && level >= lowest; }
+};
+static_assert(std::is_trivially_copyable_v<DagTopView>);
+
 struct DagView {
     const uint8_t* base = nullptr; ///< start of the buffer (host or device memory)
     DagHeader header{};            ///< copy of the buffer's header
@@ -71,6 +93,9 @@ struct DagView {
     /// Optional per-frame brick grid (full detail only): first-span walks
     /// take the two-level brick DDA (brick_march.h) through it.
     DagBrickGridView grid;
+    /// Optional per-frame decoded upper levels: walks read them instead of
+    /// the bit streams (the walk restarts at the root for every ray).
+    DagTopView top;
 
     static VDBVOX_HOSTDEV DagView over(const uint8_t* base, const DagHeader& h, int lodLevel = 0)
     {
@@ -93,6 +118,7 @@ struct DagView {
         DagView v = *this;
         v.base = static_cast<const uint8_t*>(p);
         v.grid = DagBrickGridView();
+        v.top = DagTopView();
         return v;
     }
     VDBVOX_HOSTDEV const CoordBBox& bounds() const { return active; }
@@ -333,7 +359,7 @@ struct DagView {
         VDBVOX_HOSTDEV explicit Walker(const DagView& d, bool /*bricks*/ = false)
             : dag(d), level(int(d.header.depth)), ranked(int(d.header.depth))
         {
-            stack[level] = 0;
+            stack[level] = d.top.covers(level) ? d.top.first[level] : 0u;
             rank[level] = 0;
             if (!(d.header.flags & (kDagEmpty | kDagRootIsLeaf))) load(level);
             last[0] = last[1] = last[2] = 0;
@@ -345,6 +371,14 @@ struct DagView {
         /// keeps what it read for the rays' later cells in the same node.
         VDBVOX_HOSTDEV void load(int l)
         {
+            if (dag.top.covers(l)) {
+                const DagTopNode& t = dag.top.nodes[stack[l]];
+                nodes[l].internal = t.internal;
+                nodes[l].leaf = t.leaf;
+                nodes[l].cells = t.cells;
+                pending[l] = 0;
+                return;
+            }
             nodes[l] = dag.decode(l, stack[l]);
             pending[l] = nodes[l].internal;
             cursor[l] = refsOf(nodes[l]);
@@ -354,6 +388,7 @@ struct DagView {
         /// visits a few children of each node.
         VDBVOX_HOSTDEV uint32_t child(int l, int c)
         {
+            if (dag.top.covers(l)) return dag.top.nodes[stack[l]].child[c];
             for (uint32_t m = pending[l] & ((2u << c) - 1u); m; m &= m - 1u) {
                 const int s = lowestSlot(m);
                 const uint32_t before = nodes[l].internal & ((1u << s) - 1u);
@@ -370,7 +405,10 @@ struct DagView {
             const uint32_t below = (1u << c) - 1u;
             uint64_t r = uint64_t(popcount64(n.leaf & below));
             if (l == 2) return r + uint64_t(popcount64(dag.level2Masks(stack[2]) & ((uint64_t(1) << (8 * c)) - 1u)));
-            for (uint32_t m = n.internal & below; m; m &= m - 1u) r += dag.decode(l - 1, child(l, lowestSlot(m))).cells;
+            for (uint32_t m = n.internal & below; m; m &= m - 1u) {
+                const uint32_t ch = child(l, lowestSlot(m));
+                r += dag.top.covers(l - 1) ? dag.top.nodes[ch].cells : dag.decode(l - 1, ch).cells;
+            }
             return r;
         }
         /// The rank of the first cell below slot `c` of stack[at], ranking

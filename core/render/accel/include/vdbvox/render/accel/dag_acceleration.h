@@ -47,6 +47,26 @@ private:
     int32_t mDims[3] = {0, 0, 0};
 };
 
+/// The DAG's upper levels decoded (views/dag_view.h, DagTopNode): a walk
+/// restarts at the root for every ray, and reading a node of the bit
+/// streams costs several dependent loads where the octree reads one word,
+/// so the levels a frame's rays all cross are decoded once per frame —
+/// whole levels from the root down while they fit kMaxNodes (48 B each).
+class DagTopTable {
+public:
+    DagTopTable() = default;
+    /// Empty for empty DAGs, a uniform root and depths below 4.
+    static DagTopTable build(const DagView& view);
+    /// The view's table; valid while this object lives and is not moved.
+    DagTopView view() const;
+    size_t bytes() const { return mNodes.size() * sizeof(DagTopNode); }
+    static constexpr uint64_t kMaxNodes = uint64_t(1) << 18;
+
+private:
+    std::vector<DagTopNode> mNodes;
+    DagTopView mView;
+};
+
 /// Where in a skip-grid cube the DAG's voxels are: the brick of the cube's
 /// level-3 instance.  Only for a grid whose cubes are the brick grid's.
 class DagBrickRefinement final : public CubeRefinement {
@@ -64,8 +84,9 @@ template <>
 struct ViewAcceleration<DagView> {
     struct FrameData {
         DagBrickGrid grid;
+        DagTopTable top;
         std::optional<DagBrickRefinement> brickRefinement;
-        uint64_t bytes() const { return grid.bytes(); }
+        uint64_t bytes() const { return grid.bytes() + top.bytes(); }
     };
     static SkipGrid buildSkipGrid(const DagView& view, bool distances);
     static FrameData attach(DagView& view);
