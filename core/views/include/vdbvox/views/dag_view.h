@@ -432,8 +432,8 @@ struct DagView {
             }
             const int32_t p[3] = {pAbs[0] - h.origin[0], pAbs[1] - h.origin[1], pAbs[2] - h.origin[2]};
             const uint32_t diff = uint32_t((p[0] ^ last[0]) | (p[1] ^ last[1]) | (p[2] ^ last[2]));
-            const int top = bitWidth32(diff);
-            if (top > level) level = top;
+            const int common = bitWidth32(diff); // the lowest level holding both voxels
+            if (common > level) level = common;
             if (ranked < level) ranked = level; // ranks below `level` belonged to the old path
             last[0] = p[0];
             last[1] = p[1];
