@@ -67,7 +67,25 @@ DenseVolume::DenseVolume(const CoordBBox& extent, const Transform& xform) : mExt
         count *= uint64_t(extent.dim(a));
     }
     setTransform(xform);
+    mCount = count;
     mVoxels.assign(size_t(count), 0u);
+}
+
+DenseVolume::DenseVolume(const CoordBBox& extent, const Transform& xform, NoVoxels) : mExtent(extent)
+{
+    // Only load() makes one, after checking the dimensions against the file.
+    mCount = uint64_t(extent.dim(0)) * uint64_t(extent.dim(1)) * uint64_t(extent.dim(2));
+    setTransform(xform);
+}
+
+uint32_t* DenseVolume::writable()
+{
+    if (mMapped) {
+        mVoxels.assign(mMapped, mMapped + mCount);
+        mMapped = nullptr;
+        mMapping.reset();
+    }
+    return mVoxels.data();
 }
 
 uint64_t DenseVolume::estimateBytes(const CoordBBox& extent)
@@ -87,7 +105,7 @@ uint64_t DenseVolume::estimateBytes(const CoordBBox& extent)
 Rgba8 DenseVolume::getVoxel(const Coord& c) const
 {
     if (!mExtent.contains(c)) return Rgba8();
-    return Rgba8(mVoxels[indexOf(c)]);
+    return Rgba8(voxels()[indexOf(c)]);
 }
 
 void DenseVolume::setVoxel(const Coord& c, Rgba8 value)
@@ -96,7 +114,7 @@ void DenseVolume::setVoxel(const Coord& c, Rgba8 value)
                  mExtent.min.x, ",", mExtent.min.y, ",", mExtent.min.z, "]..[", mExtent.max.x, ",", mExtent.max.y, ",",
                  mExtent.max.z, "]");
     value = value.normalized();
-    uint32_t& slot = mVoxels[indexOf(c)];
+    uint32_t& slot = writable()[indexOf(c)];
     const bool wasActive = slot != 0;
     const bool isActive = value.packed() != 0;
     slot = value.packed();
@@ -116,10 +134,11 @@ void DenseVolume::insertBatch(const VoxelRecord* voxels, size_t count)
     for (size_t i = 0; i < count; ++i)
         if (!mExtent.contains(voxels[i].coord)) setVoxel(voxels[i].coord, voxels[i].value); // throws, names it
     // One lock for the batch instead of one per voxel.
+    uint32_t* array = count ? writable() : nullptr;
     std::lock_guard<std::mutex> lock(mBoundsMutex);
     for (size_t i = 0; i < count; ++i) {
         const Rgba8 value = voxels[i].value.normalized();
-        uint32_t& slot = mVoxels[indexOf(voxels[i].coord)];
+        uint32_t& slot = array[indexOf(voxels[i].coord)];
         const bool wasActive = slot != 0, isActive = value.packed() != 0;
         slot = value.packed();
         if (isActive && !wasActive) {
@@ -146,11 +165,12 @@ void DenseVolume::forEachActive(const std::function<void(const Coord&, Rgba8)>& 
 {
     // Memory order (x fastest): a cache-friendly sweep of the array.
     const int64_t nx = mExtent.dim(0), ny = mExtent.dim(1), nz = mExtent.dim(2);
+    const uint32_t* array = voxels();
     size_t i = 0;
     for (int64_t z = 0; z < nz; ++z)
         for (int64_t y = 0; y < ny; ++y)
             for (int64_t x = 0; x < nx; ++x, ++i) {
-                const uint32_t v = mVoxels[i];
+                const uint32_t v = array[i];
                 if (v != 0)
                     fn(Coord(int32_t(x + mExtent.min.x), int32_t(y + mExtent.min.y), int32_t(z + mExtent.min.z)),
                        Rgba8(v));
@@ -165,7 +185,7 @@ CoordBBox DenseVolume::scanBounds() const
     const int64_t nx = mExtent.dim(0), ny = mExtent.dim(1), nz = mExtent.dim(2);
     for (int64_t z = 0; z < nz; ++z)
         for (int64_t y = 0; y < ny; ++y) {
-            const uint32_t* row = mVoxels.data() + size_t((z * ny + y) * nx);
+            const uint32_t* row = voxels() + size_t((z * ny + y) * nx);
             int64_t first = 0;
             while (first < nx && row[first] == 0) ++first;
             if (first == nx) continue;
@@ -181,7 +201,8 @@ CoordBBox DenseVolume::scanBounds() const
 void DenseVolume::recount()
 {
     uint64_t n = 0;
-    for (const uint32_t v : mVoxels) n += v != 0 ? 1 : 0;
+    const uint32_t* array = voxels();
+    for (uint64_t i = 0; i < mCount; ++i) n += array[i] != 0 ? 1 : 0;
     mActiveCount = n;
     mBounds = scanBounds();
     mBoundsStale = false;
@@ -190,14 +211,15 @@ void DenseVolume::recount()
 Statistics DenseVolume::statistics() const
 {
     Statistics s = Volume::statistics();
-    s.add("fill_fraction", double(mActiveCount) / double(mVoxels.size()));
+    s.add("fill_fraction", double(mActiveCount) / double(mCount));
+    s.add("mapped", isMapped() ? "yes" : "no");
     return s;
 }
 
 VolumeView DenseVolume::view() const
 {
     DenseView v;
-    v.data = mVoxels.data();
+    v.data = voxels();
     v.origin = mExtent.min;
     v.nx = int32_t(mExtent.dim(0));
     v.ny = int32_t(mExtent.dim(1));
@@ -223,12 +245,12 @@ void DenseVolume::save(const std::string& path) const
     h.origin[1] = transform().origin().y;
     h.origin[2] = transform().origin().z;
     h.activeVoxels = mActiveCount;
-    h.payloadChecksum = checksum64(mVoxels.data(), mVoxels.size() * sizeof(uint32_t));
+    h.payloadChecksum = checksum64(voxels(), size_t(mCount) * sizeof(uint32_t));
     h.headerChecksum = checksum64(&h, offsetof(FileHeader, headerChecksum));
 
     AtomicFileWriter out(path);
     out.writePod(h);
-    out.write(mVoxels.data(), mVoxels.size() * sizeof(uint32_t));
+    out.write(voxels(), size_t(mCount) * sizeof(uint32_t));
     if (normals()) {
         std::vector<uint8_t> section;
         appendNormalSection(section, *normals());
@@ -244,9 +266,9 @@ bool DenseVolume::isDenseFile(const std::string& path)
     return in.read(magic, sizeof magic) && std::memcmp(magic, kMagic, sizeof kMagic) == 0;
 }
 
-std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
+std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path, MappedFile::Mode mode)
 {
-    BinaryReader in(path);
+    BinaryReader in(MappedFile::open(path, mode));
     FileHeader h = in.readPod<FileHeader>("the .vxd header");
     if (std::memcmp(h.magic, kMagic, sizeof kMagic) != 0)
         in.fail(0, "not a vdbvox dense file (.vxd): wrong magic number");
@@ -299,16 +321,28 @@ std::unique_ptr<DenseVolume> DenseVolume::load(const std::string& path)
                            Coord(int32_t(h.extentMin[0] + int64_t(h.dims[0]) - 1),
                                  int32_t(h.extentMin[1] + int64_t(h.dims[1]) - 1),
                                  int32_t(h.extentMin[2] + int64_t(h.dims[2]) - 1)));
-    auto vol =
-        std::make_unique<DenseVolume>(extent, Transform(h.voxelSize, DVec3(h.origin[0], h.origin[1], h.origin[2])));
-    std::memcpy(vol->mVoxels.data(), payload, size_t(count) * sizeof(uint32_t));
+    std::unique_ptr<DenseVolume> vol(
+        new DenseVolume(extent, Transform(h.voxelSize, DVec3(h.origin[0], h.origin[1], h.origin[2])), NoVoxels{}));
+    // A mapping is used in place (the payload sits at byte 104 of a
+    // page-aligned mapping, so it is aligned for uint32) unless a voxel of
+    // alpha 0 holds colour bits, which the volume stores as 0: then, and for
+    // a file read into memory, the voxels are copied and normalised.
+    const auto* words = reinterpret_cast<const uint32_t*>(payload);
+    bool clean = in.file() && in.file()->mapped() && reinterpret_cast<uintptr_t>(payload) % alignof(uint32_t) == 0;
+    for (uint64_t i = 0; clean && i < count; ++i) clean = (words[i] & 0xffu) != 0 || words[i] == 0;
+    if (clean) {
+        vol->mMapping = in.file();
+        vol->mMapped = words;
+    } else {
+        vol->mVoxels.resize(size_t(count));
+        std::memcpy(vol->mVoxels.data(), payload, size_t(count) * sizeof(uint32_t));
+        for (uint32_t& v : vol->mVoxels)
+            if ((v & 0xffu) == 0) v = 0;
+    }
     if (withNormals) {
         in.seek(kHeaderBytes + size_t(count) * sizeof(uint32_t));
         vol->setNormals(readNormalSection(in));
     }
-    // Normalise voxels with alpha 0 to empty, then rebuild count and bounds.
-    for (uint32_t& v : vol->mVoxels)
-        if ((v & 0xffu) == 0) v = 0;
     vol->recount();
     if (vol->mActiveCount != h.activeVoxels)
         in.fail(

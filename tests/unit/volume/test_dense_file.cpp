@@ -6,6 +6,7 @@
 #include "vdbvox/volume/dense_volume.h"
 #include "vdbvox/base/error.h"
 
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -68,6 +69,38 @@ TEST(DenseFile, RoundTripIsBitExact)
     const std::string again = dir.file("b.vxd");
     w->save(again);
     EXPECT_EQ(readAll(path), readAll(again));
+}
+
+TEST(DenseFile, MappedAndReadLoadsAreTheSameVolumeAndEditsCopy)
+{
+    test::TempDir dir;
+    const auto v = sampleVolume();
+    const std::string path = dir.file("a.vxd");
+    v->save(path);
+    const auto mapped = DenseVolume::load(path, MappedFile::Mode::Map);
+    const auto read = DenseVolume::load(path, MappedFile::Mode::Read);
+    // (Where the platform cannot map, Map reads too; Linux maps.)
+#if defined(__linux__)
+    EXPECT_TRUE(mapped->isMapped() || std::getenv("VDBVOX_MMAP") != nullptr);
+#endif
+    EXPECT_FALSE(read->isMapped());
+    EXPECT_EQ(mapped->activeVoxelCount(), read->activeVoxelCount());
+    EXPECT_EQ(mapped->bounds(), read->bounds());
+    const std::string a = dir.file("m.vxd"), b = dir.file("r.vxd");
+    mapped->save(a);
+    read->save(b);
+    EXPECT_EQ(readAll(a), readAll(b));
+    // An edit copies the voxels out of the mapping: the file stays as it was.
+    const std::vector<char> before = readAll(path);
+    mapped->setVoxel(Coord(0, 0, 2), Rgba8(1, 2, 3, 255));
+    EXPECT_FALSE(mapped->isMapped());
+    EXPECT_EQ(mapped->getVoxel(Coord(0, 0, 2)), Rgba8(1, 2, 3, 255));
+    EXPECT_EQ(readAll(path), before);
+    EXPECT_EQ(read->getVoxel(Coord(0, 0, 2)), v->getVoxel(Coord(0, 0, 2)));
+    // Saving over the mapped file itself (temp file + rename) keeps the data.
+    const auto again = DenseVolume::load(path);
+    again->save(path);
+    EXPECT_EQ(readAll(path), before);
 }
 
 TEST(DenseFile, TruncatedFilesRejected)
