@@ -188,9 +188,10 @@ void addConvertCommand(CLI::App& app)
                   "mesh input: thin 6-separating surface (about one voxel thick) instead of the conservative "
                   "26-separating one");
     cmd->add_flag("--stream", o->mesh.stream,
-                  "mesh input, surface: build .mxo chunk by chunk (cubes of 1024^3 in Morton order; chosen by "
-                  "itself for big surfaces), other backends slab by slab (slower; chosen by itself when the "
-                  "one-pass staging would not fit --max-memory); the same result, less memory");
+                  "mesh input: build .mxo/.svdag chunk by chunk (surfaces: cubes of 1024^3 in Morton order; "
+                  "solids: cubes of 128^3 from the fill's runs; chosen by itself for big ones), other backends "
+                  "slab by slab (slower; chosen by itself when one pass would not fit --max-memory); the same "
+                  "result, less memory");
     cmd->add_flag("--store-normals", o->mesh.storeNormals,
                   "mesh or .vdb level set input: keep each surface voxel's normal (area-weighted over its "
                   "triangles, or the level set's SDF gradient; 16-bit octahedral) so renders shade like the "

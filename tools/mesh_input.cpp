@@ -117,8 +117,61 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                                        : o.solid == "winding" ? SolidMethod::Winding
                                                               : SolidMethod::Auto;
             SolidReport report;
-            voxels = voxelizeSolid(mesh, grid, &vs, o.threads, method, &report);
+            const SolidRuns runs = voxelizeSolidRuns(mesh, grid, &vs, o.threads, method, &report);
+            const uint64_t solidVoxels = runs.voxelCount();
             std::fprintf(stderr, "vdbvox: %s: %s\n", path.c_str(), report.reason.c_str());
+            stages.add("solid_runs", runs.runCount());
+            // The runs grow with the surface, the voxels with the volume:
+            // a big solid reaches its backend a box at a time (cubes of
+            // 128^3 into the octree, each built into its subtree; slabs of
+            // x into the others), never as one list of voxels.
+            const bool octreeLike = storageName == OctreeVolume::kName || storageName == DagVolume::kName;
+            const uint64_t structureBytes = octreeLike ? 8 * (surfaceVoxels + solidVoxels / 64) + 4096
+                                                       : target.estimateBytes(grid.extent, solidVoxels);
+            const bool boxed = o.stream || solidVoxels > 2 * kSlabVoxels ||
+                               (budget.limitBytes != 0 && solidVoxels * 48 + structureBytes > budget.limitBytes);
+            const std::string what =
+                detail::concat(path, ": filling the solid at ", grid.extent.dim(0), "x", grid.extent.dim(1), "x",
+                               grid.extent.dim(2), " (", solidVoxels, " voxels)");
+            const Stopwatch fillClock;
+            if (boxed && octreeLike) {
+                constexpr int kSolidChunkLevel = 7;
+                const uint64_t perThread = (uint64_t(1) << (3 * kSolidChunkLevel)) * 40;
+                budget.require(perThread * threads + structureBytes + windingBytes, what);
+                volume = OctreeVolume::buildByChunks(
+                    grid.extent, grid.xform, kSolidChunkLevel,
+                    [&runs](const CoordBBox& box, VoxelRecords& out) { runs.voxelsIn(box, out); },
+                    [&runs](const CoordBBox& box, Rgba8& colour) {
+                        uint32_t packed = 0;
+                        if (!runs.uniformIn(box, packed)) return false;
+                        colour = Rgba8(packed);
+                        return true;
+                    });
+                stages.add("streamed",
+                           detail::concat("solid runs into octree chunks of up to ", int64_t(1) << kSolidChunkLevel,
+                                          "^3, one per thread, each built into its subtree"));
+                if (storageName == DagVolume::kName) volume = convertVolume(*volume, storageBackend(target));
+            } else if (boxed) {
+                budget.require(kSlabVoxels * 48 + structureBytes + windingBytes, what);
+                volume = storageBackend(target).create(grid.extent, grid.xform);
+                // Slabs of whole x rows holding about kSlabVoxels voxels each.
+                const int64_t rowVoxels = std::max<int64_t>(1, grid.extent.dim(1) * grid.extent.dim(2));
+                const int32_t slab = int32_t(std::max<int64_t>(1, int64_t(kSlabVoxels) / rowVoxels));
+                for (int64_t x = grid.extent.min.x; x <= grid.extent.max.x; x += slab) {
+                    CoordBBox box = grid.extent;
+                    box.min.x = int32_t(x);
+                    box.max.x = int32_t(std::min<int64_t>(grid.extent.max.x, x + slab - 1));
+                    VoxelRecords part;
+                    runs.voxelsIn(box, part);
+                    volume->insertBatch(part.data(), part.size());
+                }
+                stages.add("streamed", "solid runs into slabs along x, each inserted before the next");
+            } else {
+                budget.require(solidVoxels * 48 + structureBytes + windingBytes, what);
+                voxels = runs.voxels(o.threads);
+            }
+            vs.voxels = solidVoxels;
+            vs.milliseconds += fillClock.milliseconds();
             const bool winding = report.method == SolidMethod::Winding;
             stages.add("solid_method", winding ? "winding" : "exact");
             stages.add("solid_reason", report.reason);
@@ -139,7 +192,7 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
                 stages.add("stretches", report.stretches);
                 stages.add("stretches_voxel_by_voxel", report.stretchesVoxelByVoxel);
                 stages.add("evaluations_per_solid_voxel",
-                           voxels.empty() ? 0.0 : double(report.evaluations) / double(voxels.size()));
+                           solidVoxels == 0 ? 0.0 : double(report.evaluations) / double(solidVoxels));
             }
         } else if (chunked) {
             // The octree builds chunk by chunk: cubes of 1024^3 (the whole
@@ -186,7 +239,7 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
             voxels = voxelizeSurface(mesh, grid, &vs, o.threads, o.thin ? SurfaceMode::Thin : SurfaceMode::Conservative,
                                      o.storeNormals ? &normals : nullptr);
         }
-        voxelCount = streamed ? vs.voxels : voxels.size();
+        voxelCount = streamed || volume ? vs.voxels : voxels.size();
         if (o.storeNormals && solid && !mesh.isPointCloud()) {
             // The solid's surface voxels take the normals of the triangles
             // that cross them; its interior gets none (and still merges).
@@ -221,7 +274,7 @@ std::unique_ptr<Volume> voxelizeMesh(const Mesh& mesh, const std::string& path, 
     stages.add("skipped_degenerate_triangles", mesh.skippedTriangles + vs.zeroAreaTriangles);
     stages.add("candidate_tests", vs.candidateTests);
     sw.restart();
-    if (!streamed) {
+    if (!volume) {
         volume = storageBackend(target).create(grid.extent, grid.xform);
         volume->insertBatch(voxels.data(), voxels.size());
         VoxelRecords().swap(voxels);

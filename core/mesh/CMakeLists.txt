@@ -19,6 +19,7 @@ vdbvox_add_library(vdbvox_mesh
     src/mesh_writer.cpp
     src/orientation.cpp
     src/point_cloud.cpp
+    src/solid_runs.cpp
     src/voxelizer.cpp
     src/winding_fill.cpp
     src/winding_number.cpp

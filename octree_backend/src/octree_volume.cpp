@@ -595,7 +595,8 @@ std::unique_ptr<OctreeVolume> OctreeVolume::fromSortedCells(const CoordBBox& ext
 }
 
 std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& extent, const Transform& xform,
-                                                          int chunkLevel, const ChunkProducer& produce)
+                                                          int chunkLevel, const ChunkProducer& produce,
+                                                          const ChunkUniform& uniform)
 {
     const Stopwatch sw;
     auto vol = std::make_unique<OctreeVolume>(extent, xform);
@@ -630,6 +631,18 @@ std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& exten
     // records are freed before the next cube on this thread.
     auto buildCube = [&](uint64_t m) {
         const CoordBBox box = boxOf(m);
+        // A whole cube of one colour is one uniform cell at the top level,
+        // which is what its voxels would build to.
+        Rgba8 same;
+        if (uniform && box.dim(0) == edge && box.dim(1) == edge && box.dim(2) == edge && uniform(box, same) &&
+            !same.isEmpty()) {
+            parts[m].levels.assign(size_t(chunkLevel) + 1, octree::LevelArrays{});
+            parts[m].cells = {octree::bulk::LevelCell{m, same.normalized().packed(), false}};
+            cubeBounds[m] = CoordBBox(box.min - origin, box.max - origin);
+            cubeVoxels[m] = uint64_t(edge) * uint64_t(edge) * uint64_t(edge);
+            progress.advance();
+            return;
+        }
         VoxelRecords records;
         {
             const Progress::QuietScope quiet;
@@ -681,6 +694,10 @@ std::unique_ptr<OctreeVolume> OctreeVolume::buildByChunks(const CoordBBox& exten
             level.nodeColours.shrink_to_fit();
             level.leafColours.shrink_to_fit();
         }
+        // And its top cells, reserved for the cube's voxels: a solid cube
+        // ends as one uniform cell but kept ~3 B per voxel of capacity
+        // (7.5 GB for a 2048^3 solid before this).
+        parts[m].cells.shrink_to_fit();
         cubeBounds[m] = scan.bounds;
         cubeVoxels[m] = keyed.size();
         progress.advance();

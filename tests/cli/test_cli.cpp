@@ -140,6 +140,29 @@ TEST(Cli, StreamedSurfaceConversionWritesTheSameFile)
     EXPECT_NE(vdbvox::test::readFile(dir.file("one.mxo")), slabs) << "the normals are in the file";
 }
 
+TEST(Cli, StreamedSolidsAreTheOnePassSolids)
+{
+    // A solid reaches its backend as runs, box by box: cubes into the octree
+    // and the DAG, slabs of x into the dense array and OpenVDB.  Both open
+    // (winding) and closed (parity) inputs; the files must be the same.
+    REQUIRE_SHARED(bunny, "meshes/stanford/bunny/bun_zipper.ply");
+    vdbvox::test::TempDir dir;
+    vdbvox::test::writeBoxObj(dir.file("box.obj"), vdbvox::DVec3(0.3), vdbvox::DVec3(7.9));
+    for (const std::string& mesh : {bunny, dir.file("box.obj")})
+        for (const char* ext : {".mxo", ".svdag", ".vxd"}) {
+            const std::string one = dir.file(std::string("one") + ext), boxed = dir.file(std::string("boxed") + ext);
+            RunResult r = runTool("convert " + mesh + " " + one + " --res 96 --solid", dir);
+            ASSERT_EQ(r.exitCode, 0) << r.output;
+            r = runTool("convert " + mesh + " " + boxed + " --res 96 --solid --stream --stats-json s.json", dir);
+            ASSERT_EQ(r.exitCode, 0) << r.output;
+            EXPECT_EQ(vdbvox::test::readFile(one), vdbvox::test::readFile(boxed)) << mesh << " into " << ext;
+            std::ifstream js(dir.file("s.json"));
+            const auto stats = nlohmann::json::parse(js);
+            EXPECT_NE(stats["stages"]["streamed"].get<std::string>().find("solid runs"), std::string::npos);
+            EXPECT_GT(stats["stages"]["solid_runs"].get<double>(), 0.0);
+        }
+}
+
 TEST(Cli, PeakMemoryOfAStreamed2048ConversionStaysNearItsOutput)
 {
 #if defined(__SANITIZE_ADDRESS__)
@@ -168,6 +191,36 @@ TEST(Cli, PeakMemoryOfAStreamed2048ConversionStaysNearItsOutput)
     const double bound = 2.0 * file + 256.0 * 1024 * 1024;
     EXPECT_LT(peak, bound) << "peak " << peak / 1e6 << " MB for a " << file / 1e6 << " MB file";
     EXPECT_NE(stats["stages"]["streamed"].get<std::string>().find("octree chunks"), std::string::npos);
+}
+
+TEST(Cli, PeakMemoryOfASolidFollowsItsOutputNotItsVolume)
+{
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "AddressSanitizer's shadow memory and quarantine are not the tool's peak";
+#else
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+    GTEST_SKIP() << "AddressSanitizer's shadow memory and quarantine are not the tool's peak";
+#endif
+#endif
+#endif
+    // The 1024^3 solid bunny: 213 M voxels in a ~14 MB tree.  As one list of
+    // voxels it peaked at 6.75 GB; as runs, cube by cube (whole cubes inside
+    // as one cell), at ~225 MB on the reference machine.  Bound: issue 23's
+    // 2x the file + 256 MB.
+    REQUIRE_SHARED(bunny, "meshes/stanford/bunny/bun_zipper.ply");
+    vdbvox::test::TempDir dir;
+    const RunResult r = runTool("convert " + bunny + " s.mxo --res 1024 --solid --threads 2 --stats-json s.json", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    std::ifstream js(dir.file("s.json"));
+    const auto stats = nlohmann::json::parse(js);
+    const double peak = stats["machine"]["peak_rss_bytes"].get<double>();
+    std::ifstream f(dir.file("s.mxo"), std::ios::binary | std::ios::ate);
+    const double file = double(f.tellg());
+    ASSERT_GT(file, 5e6);
+    EXPECT_LT(peak, 2.0 * file + 256.0 * 1024 * 1024)
+        << "peak " << peak / 1e6 << " MB for a " << file / 1e6 << " MB file";
+    EXPECT_NE(stats["stages"]["streamed"].get<std::string>().find("solid runs"), std::string::npos);
 }
 
 TEST(Cli, ConvertBetweenEveryBackendKeepsTheVoxels)

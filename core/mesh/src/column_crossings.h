@@ -33,7 +33,7 @@ std::vector<ColumnCrossing> columnCrossings(const Mesh& mesh, const GridPlacemen
 
 /// The winding path (winding_solid.cpp): orientation repair, the hierarchy,
 /// and the inside decided per stretch between crossings.
-VoxelRecords voxelizeSolidByWinding(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
-                                    SolidReport& report);
+SolidRuns voxelizeSolidByWinding(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
+                                 SolidReport& report);
 
 } // namespace vdbvox

@@ -194,11 +194,11 @@ VoxelRecords voxelizePointsSolid(const Mesh& cloud, const GridPlacement& placeme
     }
     if (stats) {
         stats->triangles = 0;
-        stats->voxels = fill.voxels.size();
+        stats->voxels = fill.runs.voxelCount();
         stats->candidateTests = n;
         stats->milliseconds = sw.milliseconds();
     }
-    return std::move(fill.voxels);
+    return fill.runs.voxels(threads);
 }
 
 } // namespace vdbvox

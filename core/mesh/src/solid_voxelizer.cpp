@@ -108,72 +108,57 @@ std::vector<ColumnCrossing> columnCrossings(const Mesh& mesh, const GridPlacemen
 
 namespace {
 
-/// The exact path: parity of the column crossings.
-VoxelRecords voxelizeSolidByParity(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads)
+/// The exact path: parity of the column crossings, as runs.
+SolidRuns voxelizeSolidByParity(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads)
 {
     const Stopwatch sw;
     const CoordBBox& ext = placement.extent;
-    const int64_t ny = ext.dim(1), nz = ext.dim(2);
+    const int64_t nx = ext.dim(0), ny = ext.dim(1), nz = ext.dim(2);
     const size_t nTri = mesh.triangles.size();
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     const std::vector<ColumnCrossing> all = columnCrossings(mesh, placement, arena);
     // Pairs (entry, exit) per column: centres strictly between them are
     // inside.  An odd count can only come from a grid that cuts the mesh: the
-    // last crossing then has no partner and is ignored.  The voxels are
-    // counted per column first, so the records are written once, in
-    // parallel, straight into place (9 M of them for a 512^3 solid).
-    struct Column {
-        size_t first, end; ///< its crossings in `all`
-        size_t voxelStart; ///< its first record in `voxels`
-    };
+    // last crossing then has no partner and is ignored.  Columns come in
+    // (x, y) order, so each row's runs are one stretch of `all`.
     auto spanOf = [&](size_t k, int32_t& z0, int32_t& z1) {
         z0 = std::max<int32_t>(0, int32_t(std::ceil(all[k].z - 0.5)));
         z1 = std::min<int32_t>(int32_t(nz - 1), int32_t(std::ceil(all[k + 1].z - 0.5)) - 1);
     };
-    std::vector<Column> columns;
-    size_t total = 0;
-    for (size_t i = 0; i < all.size();) {
-        size_t j = i;
-        while (j < all.size() && all[j].column == all[i].column) ++j;
-        columns.push_back({i, j, total});
-        for (size_t k = i; k + 1 < j; k += 2) {
-            int32_t z0, z1;
-            spanOf(k, z0, z1);
-            total += size_t(std::max(0, z1 - z0 + 1));
-        }
-        i = j;
-    }
-    VoxelRecords voxels(total);
+    std::vector<size_t> rowFirst(size_t(nx) + 1, all.size());
+    for (size_t i = all.size(); i-- > 0;) rowFirst[size_t(all[i].column / uint64_t(ny))] = i;
+    for (size_t x = size_t(nx); x-- > 0;) rowFirst[x] = std::min(rowFirst[x], rowFirst[x + 1]);
+    std::vector<std::vector<SolidRun>> rows(static_cast<size_t>(nx));
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, columns.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-            for (size_t c = r.begin(); c != r.end(); ++c) {
-                const Column& col = columns[c];
-                const int32_t x = int32_t(all[col.first].column / uint64_t(ny)),
-                              y = int32_t(all[col.first].column % uint64_t(ny));
-                size_t o = col.voxelStart;
-                for (size_t k = col.first; k + 1 < col.end; k += 2) {
+        tbb::parallel_for(size_t(0), size_t(nx), [&](size_t x) {
+            std::vector<SolidRun>& out = rows[x];
+            for (size_t i = rowFirst[x]; i < rowFirst[x + 1];) {
+                size_t j = i;
+                while (j < rowFirst[x + 1] && all[j].column == all[i].column) ++j;
+                const int32_t y = int32_t(all[i].column % uint64_t(ny));
+                for (size_t k = i; k + 1 < j; k += 2) {
                     int32_t z0, z1;
                     spanOf(k, z0, z1);
-                    const Rgba8 colour(all[k].colour);
-                    for (int32_t z = z0; z <= z1; ++z) voxels[o++] = {Coord(x, y, z), colour};
+                    if (z0 <= z1) out.push_back({y, z0, z1, all[k].colour});
                 }
+                i = j;
             }
         });
     });
-    // Columns come in (x, y) order and z rises within each: already sorted by Coord.
+    SolidRuns runs(0, std::move(rows));
     if (stats) {
         stats->triangles = nTri;
-        stats->voxels = voxels.size();
+        stats->voxels = runs.voxelCount();
         stats->candidateTests = all.size();
         stats->milliseconds = sw.milliseconds();
     }
-    return voxels;
+    return runs;
 }
 
 } // namespace
 
-VoxelRecords voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
-                           SolidMethod method, SolidReport* report)
+SolidRuns voxelizeSolidRuns(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
+                            SolidMethod method, SolidReport* report)
 {
     const ClosedMeshCheck closed = checkClosedMesh(mesh);
     const std::string problem = closed.problem();
@@ -182,18 +167,28 @@ VoxelRecords voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, Vox
         VDBVOX_CHECK(problem.empty(), "the mesh does not bound a volume (", closed.problemWithExamples(),
                      "), so --solid=exact has no inside to fill; --solid (or --solid=winding) decides the inside by "
                      "winding number instead");
-    VoxelRecords voxels;
+    SolidRuns runs;
     if (method != SolidMethod::Winding && problem.empty()) {
         rep.method = SolidMethod::Exact;
         rep.reason = "closed and consistently oriented: inside by exact parity";
-        voxels = voxelizeSolidByParity(mesh, placement, stats, threads);
+        runs = voxelizeSolidByParity(mesh, placement, stats, threads);
     } else {
         rep.method = SolidMethod::Winding;
         rep.reason = problem.empty() ? std::string("--solid=winding: inside by winding number")
                                      : problem + ": inside by winding number";
-        voxels = voxelizeSolidByWinding(mesh, placement, stats, threads, rep);
+        runs = voxelizeSolidByWinding(mesh, placement, stats, threads, rep);
     }
     if (report) *report = rep;
+    return runs;
+}
+
+VoxelRecords voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
+                           SolidMethod method, SolidReport* report)
+{
+    const Stopwatch sw;
+    const SolidRuns runs = voxelizeSolidRuns(mesh, placement, stats, threads, method, report);
+    VoxelRecords voxels = runs.voxels(threads);
+    if (stats) stats->milliseconds = sw.milliseconds(); // the fill and its expansion
     return voxels;
 }
 

@@ -55,10 +55,7 @@ namespace {
 /// Inside voxels [z0, z1] of column (x, y) with one colour: the fill records
 /// runs, not voxels (a 512^3 solid has ~100x fewer of them), and writes the
 /// records once, in parallel, straight into place at the end.
-struct VoxelRun {
-    int32_t y, z0, z1;
-    uint32_t colour;
-};
+using VoxelRun = SolidRun;
 
 /// Appends [z0, z1] to a row's runs.  A column's runs come in rising z; a
 /// voxel already recorded keeps its first colour (an occupied boundary may
@@ -263,26 +260,8 @@ WindingFillResult fillByWinding(const WindingNumber& tree, const Transform& tree
         });
     });
     progress.finish();
-    // Each row's first record, then every record written once, in parallel.
-    std::vector<size_t> rowStart(rows + 1, 0);
-    for (size_t r = 0; r < rows; ++r) {
-        size_t n = 0;
-        for (const VoxelRun& run : rowRuns[r]) n += size_t(run.z1 - run.z0 + 1);
-        rowStart[r + 1] = rowStart[r] + n;
-        result.counters.add(rowCounters[r]);
-    }
-    result.voxels.resize(rowStart[rows]);
-    arena.execute([&] {
-        tbb::parallel_for(size_t(0), rows, [&](size_t r) {
-            const int32_t x = x0 + int32_t(r);
-            VoxelRecord* o = result.voxels.data() + rowStart[r];
-            for (const VoxelRun& run : rowRuns[r]) {
-                const Rgba8 colour(run.colour);
-                for (int32_t z = run.z0; z <= run.z1; ++z) *o++ = {Coord(x, run.y, z), colour};
-            }
-            std::vector<VoxelRun>().swap(rowRuns[r]);
-        });
-    });
+    for (size_t r = 0; r < rows; ++r) result.counters.add(rowCounters[r]);
+    result.runs = SolidRuns(x0, std::move(rowRuns));
     return result;
 }
 

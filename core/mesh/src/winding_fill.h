@@ -21,6 +21,7 @@
 #include "vdbvox/base/coord.h"
 #include "vdbvox/base/math.h"
 #include "vdbvox/base/transform.h"
+#include "vdbvox/mesh/solid_voxelizer.h"
 #include "vdbvox/mesh/winding_number.h"
 #include "vdbvox/volume/volume.h"
 
@@ -81,7 +82,7 @@ constexpr double kWindingUndecided = 0.01;
 bool windingInside(const WindingNumber& tree, const DVec3& q, WindingCounters& counters);
 
 struct WindingFillResult {
-    VoxelRecords voxels; ///< sorted by Coord
+    SolidRuns runs;
     WindingCounters counters;
 };
 

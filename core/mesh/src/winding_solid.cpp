@@ -14,8 +14,8 @@
 
 namespace vdbvox {
 
-VoxelRecords voxelizeSolidByWinding(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
-                                    SolidReport& report)
+SolidRuns voxelizeSolidByWinding(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
+                                 SolidReport& report)
 {
     const Stopwatch sw;
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
@@ -91,11 +91,11 @@ VoxelRecords voxelizeSolidByWinding(const Mesh& mesh, const GridPlacement& place
     report.featureEdges = features.size();
     if (stats) {
         stats->triangles = mesh.triangles.size();
-        stats->voxels = fill.voxels.size();
+        stats->voxels = fill.runs.voxelCount();
         stats->candidateTests = crossings.size();
         stats->milliseconds = sw.milliseconds();
     }
-    return std::move(fill.voxels);
+    return std::move(fill.runs);
 }
 
 } // namespace vdbvox

@@ -10,7 +10,9 @@
 #include "vdbvox/mesh/mesh_io.h"
 #include "vdbvox/mesh/closed_mesh.h"
 #include "vdbvox/mesh/solid_voxelizer.h"
+#include "vdbvox/octree/octree_volume.h"
 
+#include <atomic>
 #include <cstring>
 #include <map>
 #include <fstream>
@@ -69,4 +71,74 @@ TEST(SolidVoxelizer, OpenMeshesAreRefusedNamingTheHoles)
     }
     REQUIRE_SHARED(bunny, "meshes/stanford/bunny/bun_zipper.ply");
     EXPECT_EQ(checkClosedMesh(loadMesh(bunny)).boundaryEdges, 223u); // the base's five holes
+}
+
+TEST(SolidVoxelizer, RunsHandedOutBoxByBoxBuildTheOnePassVolume)
+{
+    // The exact path (a closed sphere) and the winding path (the same with
+    // a hole), off-centre so boxes of every size cut through them.
+    GridPlacement g;
+    g.xform = Transform(1.0, DVec3(0.0));
+    g.extent = CoordBBox::fromDim(61, 57, 53);
+    Mesh open = test::uvSphere(DVec3(29.3, 27.1, 25.7), 21.0, 32, 64);
+    open.triangles.pop_back();
+    open.triangleMaterial.pop_back();
+    const Mesh closed = test::uvSphere(DVec3(29.3, 27.1, 25.7), 21.0, 32, 64);
+    for (const Mesh* m : {&closed, static_cast<const Mesh*>(&open)}) {
+        SolidReport report;
+        const SolidRuns runs = voxelizeSolidRuns(*m, g, nullptr, 2, SolidMethod::Auto, &report);
+        const VoxelRecords all = voxelizeSolid(*m, g, nullptr, 2, SolidMethod::Auto);
+        const std::string which = report.method == SolidMethod::Exact ? "exact" : "winding";
+        ASSERT_GT(all.size(), 30000u) << which;
+        ASSERT_EQ(runs.voxelCount(), all.size()) << which;
+        EXPECT_LT(runs.runCount() * 8, runs.voxelCount()) << which << ": runs grow with the surface";
+        // Boxes that partition the extent give every voxel once, in order within a box.
+        for (const int edge : {5, 16, 64}) {
+            VoxelRecords gathered;
+            for (int32_t x = 0; x < 61; x += edge)
+                for (int32_t y = 0; y < 57; y += edge)
+                    for (int32_t z = 0; z < 53; z += edge) {
+                        const CoordBBox box(
+                            Coord(x, y, z),
+                            Coord(std::min(60, x + edge - 1), std::min(56, y + edge - 1), std::min(52, z + edge - 1)));
+                        const size_t before = gathered.size();
+                        runs.voxelsIn(box, gathered);
+                        for (size_t i = before; i < gathered.size(); ++i) {
+                            ASSERT_TRUE(box.contains(gathered[i].coord)) << which;
+                            if (i > before) {
+                                ASSERT_LT(gathered[i - 1].coord, gathered[i].coord) << which;
+                            }
+                        }
+                    }
+            std::sort(gathered.begin(), gathered.end(),
+                      [](const VoxelRecord& a, const VoxelRecord& b) { return a.coord < b.coord; });
+            ASSERT_EQ(gathered.size(), all.size()) << which << ", boxes of " << edge;
+            for (size_t i = 0; i < all.size(); ++i) {
+                ASSERT_EQ(gathered[i].coord, all[i].coord) << which;
+                ASSERT_EQ(gathered[i].value, all[i].value) << which;
+            }
+        }
+        // The octree built cube by cube from the runs is the one-pass tree.
+        OctreeVolume reference(g.extent, g.xform);
+        reference.insertBatch(all.data(), all.size());
+        for (const int level : {2, 3, 5}) {
+            auto produce = [&runs](const CoordBBox& box, VoxelRecords& out) { runs.voxelsIn(box, out); };
+            const auto built = OctreeVolume::buildByChunks(g.extent, g.xform, level, produce);
+            EXPECT_EQ(built->buffer(), reference.buffer()) << which << ", cubes of 2^" << level;
+            // Whole cubes inside the solid as one cell each, without their voxels.
+            std::atomic<int> uniformCubes{0};
+            const auto shortcut = OctreeVolume::buildByChunks(g.extent, g.xform, level, produce,
+                                                              [&](const CoordBBox& box, Rgba8& colour) {
+                                                                  uint32_t packed = 0;
+                                                                  if (!runs.uniformIn(box, packed)) return false;
+                                                                  colour = Rgba8(packed);
+                                                                  ++uniformCubes;
+                                                                  return true;
+                                                              });
+            EXPECT_EQ(shortcut->buffer(), reference.buffer()) << which << ", uniform cubes of 2^" << level;
+            if (level <= 3) { // (a cube of 32 does not fit inside a ball of radius 21)
+                EXPECT_GT(uniformCubes.load(), 0) << which << ": the ball holds whole cubes of 2^" << level;
+            }
+        }
+    }
 }

@@ -96,8 +96,13 @@ public:
     /// out in Morton order.  Only the subtrees and one cube per thread are
     /// ever held: no edit list, no merge.  The result is the tree insertBatch
     /// of all the voxels would build (the layout is canonical).
+    /// Optional shortcut for buildByChunks: true (and the colour) when every
+    /// voxel of the whole cube `box` has that one colour — the inside of a
+    /// solid — so the cube becomes one uniform cell without its voxels.
+    using ChunkUniform = std::function<bool(const CoordBBox& box, Rgba8& colour)>;
     static std::unique_ptr<OctreeVolume> buildByChunks(const CoordBBox& extent, const Transform& xform, int chunkLevel,
-                                                       const ChunkProducer& produce);
+                                                       const ChunkProducer& produce,
+                                                       const ChunkUniform& uniform = ChunkUniform());
 
     /// Receives uniform cells for fromSortedCells: the Morton key of the
     /// cell's corner relative to the cube's corner, its level (edge 2^level)

@@ -40,6 +40,40 @@ struct SolidReport {
     uint64_t mispredictedColumns = 0;   ///< columns whose checks failed (next to a hole's film)
 };
 
+/// Inside voxels [z0, z1] of column (x, y), one colour.
+struct SolidRun {
+    int32_t y, z0, z1;
+    uint32_t colour; ///< packed Rgba8
+};
+
+/// A solid as runs along z, row by row of x: what both fills produce.  A
+/// solid's voxels grow with its volume, its runs with its surface (a 1024^3
+/// bunny: 213 M voxels, ~2 M runs), so a big solid is kept as runs and
+/// handed to a backend a box at a time (OctreeVolume::buildByChunks, or
+/// slabs for the others) instead of as one list of voxels.
+class SolidRuns {
+public:
+    SolidRuns() = default;
+    /// rows[i]: the runs of row x = firstX + i, ascending (y, z0), disjoint.
+    SolidRuns(int32_t firstX, std::vector<std::vector<SolidRun>> rows);
+    uint64_t voxelCount() const { return mVoxels; }
+    uint64_t runCount() const { return mRuns; }
+    /// Appends the voxels inside `box`, sorted by Coord (x, y, z).
+    /// Thread-safe (reads only).
+    void voxelsIn(const CoordBBox& box, VoxelRecords& out) const;
+    /// True, with the colour, when one run of one colour covers every
+    /// column of `box` through its whole height (a box inside the solid).
+    bool uniformIn(const CoordBBox& box, uint32_t& colour) const;
+    /// Every voxel, sorted by Coord, written in parallel.
+    VoxelRecords voxels(int threads = 0) const;
+
+private:
+    int32_t mFirstX = 0;
+    std::vector<std::vector<SolidRun>> mRows;
+    uint64_t mVoxels = 0;
+    uint64_t mRuns = 0;
+};
+
 /// A value this close to 0.5 is evaluated again, closer: the first look's
 /// error, measured against the direct sum, stays below 0.015 on the test
 /// meshes (docs/ARCHITECTURE.md).
@@ -71,5 +105,9 @@ constexpr double kWindingCloseBand = 0.05;
 /// it when none is below).
 VoxelRecords voxelizeSolid(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats = nullptr,
                            int threads = 0, SolidMethod method = SolidMethod::Exact, SolidReport* report = nullptr);
+
+/// The same solid as runs (voxelizeSolid expands these).
+SolidRuns voxelizeSolidRuns(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats = nullptr,
+                            int threads = 0, SolidMethod method = SolidMethod::Exact, SolidReport* report = nullptr);
 
 } // namespace vdbvox
