@@ -163,64 +163,63 @@ TEST(Cli, StreamedSolidsAreTheOnePassSolids)
         }
 }
 
-TEST(Cli, PeakMemoryOfAStreamed2048ConversionStaysNearItsOutput)
-{
+// Under AddressSanitizer the shadow memory and quarantine are not the tool's peak.
 #if defined(__SANITIZE_ADDRESS__)
-    GTEST_SKIP() << "AddressSanitizer's shadow memory and quarantine are not the tool's peak";
-#else
-#if defined(__has_feature)
+#define VDBVOX_UNDER_ASAN 1
+#elif defined(__has_feature)
 #if __has_feature(address_sanitizer)
-    GTEST_SKIP() << "AddressSanitizer's shadow memory and quarantine are not the tool's peak";
+#define VDBVOX_UNDER_ASAN 1
 #endif
 #endif
-#endif
-    // Issue 23's bound: 2x the .mxo + 256 MB.  Measured on the reference
-    // machine: ~296 MB for a 91 MB file (bound 438 MB) built chunk by chunk;
-    // the one pass peaks at ~480 MB (730 MB before its records were freed
-    // ahead of the build), slabs into the octree at ~500 MB.
-    REQUIRE_SHARED(bunny, "meshes/stanford/bunny/bun_zipper.ply");
-    vdbvox::test::TempDir dir;
-    const RunResult r = runTool("convert " + bunny + " b.mxo --res 2048 --threads 2 --stream --stats-json s.json", dir);
-    ASSERT_EQ(r.exitCode, 0) << r.output;
+
+/// Converts with `args` (writing OUT and s.json in `dir`) and checks issue
+/// 23's bound on the process's peak RSS: 2x the file + 256 MB.  Returns the
+/// run's stages for further checks.
+static nlohmann::json expectPeakWithinTwiceTheFile(const vdbvox::test::TempDir& dir, const std::string& args,
+                                                   const std::string& out, double minFileBytes)
+{
+    const RunResult r = runTool(args + " --stats-json s.json", dir);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
     std::ifstream js(dir.file("s.json"));
     const auto stats = nlohmann::json::parse(js);
     const double peak = stats["machine"]["peak_rss_bytes"].get<double>();
-    std::ifstream f(dir.file("b.mxo"), std::ios::binary | std::ios::ate);
+    std::ifstream f(dir.file(out), std::ios::binary | std::ios::ate);
     const double file = double(f.tellg());
-    ASSERT_GT(file, 50e6) << "the 2048^3 bunny's tree is ~91 MB";
-    const double bound = 2.0 * file + 256.0 * 1024 * 1024;
-    EXPECT_LT(peak, bound) << "peak " << peak / 1e6 << " MB for a " << file / 1e6 << " MB file";
-    EXPECT_NE(stats["stages"]["streamed"].get<std::string>().find("octree chunks"), std::string::npos);
+    EXPECT_GT(file, minFileBytes);
+    EXPECT_LT(peak, 2.0 * file + 256.0 * 1024 * 1024)
+        << "peak " << peak / 1e6 << " MB for a " << file / 1e6 << " MB file";
+    return stats["stages"];
+}
+
+TEST(Cli, PeakMemoryOfAStreamed2048ConversionStaysNearItsOutput)
+{
+#ifdef VDBVOX_UNDER_ASAN
+    GTEST_SKIP() << "AddressSanitizer's shadow memory and quarantine are not the tool's peak";
+#endif
+    // Measured on the reference machine: ~296 MB for a 91 MB file (bound
+    // 438 MB) built chunk by chunk; the one pass peaks at ~480 MB (730 MB
+    // before its records were freed ahead of the build), slabs into the
+    // octree at ~500 MB.
+    REQUIRE_SHARED(bunny, "meshes/stanford/bunny/bun_zipper.ply");
+    vdbvox::test::TempDir dir;
+    const auto stages =
+        expectPeakWithinTwiceTheFile(dir, "convert " + bunny + " b.mxo --res 2048 --threads 2 --stream", "b.mxo", 50e6);
+    EXPECT_NE(stages["streamed"].get<std::string>().find("octree chunks"), std::string::npos);
 }
 
 TEST(Cli, PeakMemoryOfASolidFollowsItsOutputNotItsVolume)
 {
-#if defined(__SANITIZE_ADDRESS__)
+#ifdef VDBVOX_UNDER_ASAN
     GTEST_SKIP() << "AddressSanitizer's shadow memory and quarantine are not the tool's peak";
-#else
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-    GTEST_SKIP() << "AddressSanitizer's shadow memory and quarantine are not the tool's peak";
-#endif
-#endif
 #endif
     // The 1024^3 solid bunny: 213 M voxels in a ~14 MB tree.  As one list of
     // voxels it peaked at 6.75 GB; as runs, cube by cube (whole cubes inside
-    // as one cell), at ~225 MB on the reference machine.  Bound: issue 23's
-    // 2x the file + 256 MB.
+    // as one cell), at ~225 MB on the reference machine.
     REQUIRE_SHARED(bunny, "meshes/stanford/bunny/bun_zipper.ply");
     vdbvox::test::TempDir dir;
-    const RunResult r = runTool("convert " + bunny + " s.mxo --res 1024 --solid --threads 2 --stats-json s.json", dir);
-    ASSERT_EQ(r.exitCode, 0) << r.output;
-    std::ifstream js(dir.file("s.json"));
-    const auto stats = nlohmann::json::parse(js);
-    const double peak = stats["machine"]["peak_rss_bytes"].get<double>();
-    std::ifstream f(dir.file("s.mxo"), std::ios::binary | std::ios::ate);
-    const double file = double(f.tellg());
-    ASSERT_GT(file, 5e6);
-    EXPECT_LT(peak, 2.0 * file + 256.0 * 1024 * 1024)
-        << "peak " << peak / 1e6 << " MB for a " << file / 1e6 << " MB file";
-    EXPECT_NE(stats["stages"]["streamed"].get<std::string>().find("solid runs"), std::string::npos);
+    const auto stages =
+        expectPeakWithinTwiceTheFile(dir, "convert " + bunny + " s.mxo --res 1024 --solid --threads 2", "s.mxo", 5e6);
+    EXPECT_NE(stages["streamed"].get<std::string>().find("solid runs"), std::string::npos);
 }
 
 TEST(Cli, ConvertBetweenEveryBackendKeepsTheVoxels)
