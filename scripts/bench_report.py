@@ -306,18 +306,26 @@ class Report:
                     b4 and b4["load_mapped_ms"] is not None and b4["load_mapped_ms"] / 1000.0, 0.2, unit=" s",
                     measured=b4 and b4["load_mapped_ms"] is not None and
                     f"{b4['load_mapped_ms'] / 1000.0:.3f} s (read into memory: {b4['load_read_ms'] / 1000.0:.3f} s)")
-        b1 = bt.one(resolution=1024) if bt else None
+        def per_voxel(mesh, table, suffix=""):
+            """Issue 23's time-per-voxel target of one mesh's table."""
+            lo = table.one(resolution=1024) if table else None
+            hi = table.one(resolution=8192) if table else None
+            ok = lo and hi and lo["convert_s"] and hi["convert_s"]
+            s_lo = ok and lo["convert_s"] / lo["voxels"]
+            s_hi = ok and hi["convert_s"] / hi["voxels"]
+            self.target("23 big scenes", f"time per output voxel at 8192^3 within 1.3x of 1024^3 ({mesh} into .mxo, "
+                        "2 threads)", ok and s_hi / s_lo, 1.3, unit="x",
+                        measured=ok and
+                        f"{s_hi / s_lo:.2f}x ({s_hi * 1e9:.0f} vs {s_lo * 1e9:.0f} ns per voxel{suffix})")
+
+        def bound(r):
+            return 2 * r["mxo_bytes"] + 256 * 2**20
+
         b8 = bt.one(resolution=8192) if bt else None
-        ok18 = b1 and b8 and b1["convert_s"] and b8["convert_s"]
-        self.target("23 big scenes", "time per output voxel at 8192^3 within 1.3x of 1024^3 (bunny into .mxo, 2 threads)",
-                    ok18 and (b8["convert_s"] / b8["voxels"]) / (b1["convert_s"] / b1["voxels"]), 1.3, unit="x",
-                    measured=ok18 and
-                    f"{(b8['convert_s'] / b8['voxels']) / (b1['convert_s'] / b1['voxels']):.2f}x "
-                    f"({b8['convert_s'] / b8['voxels'] * 1e9:.0f} vs {b1['convert_s'] / b1['voxels'] * 1e9:.0f} ns "
-                    "per voxel; 8192^3 streams)")
+        per_voxel("bunny", bt, "; 8192^3 streams")
         ok4 = b4 and b4["stream_peak_rss_bytes"] is not None and b4["mxo_bytes"] is not None
         self.target("23 big scenes", "conversion peak RSS <= 2x the .mxo + 256 MB (bunny 4096^3, 2 threads, --stream)",
-                    ok4 and b4["stream_peak_rss_bytes"] / (2 * b4["mxo_bytes"] + 256 * 2**20), 1,
+                    ok4 and b4["stream_peak_rss_bytes"] / bound(b4), 1,
                     unit="x of the bound",
                     measured=ok4 and
                     f"{b4['stream_peak_rss_bytes'] / 2**20:,.0f} MiB for a {b4['mxo_bytes'] / 2**20:,.0f} MiB file "
@@ -325,24 +333,14 @@ class Report:
                     f"{b4['peak_rss_bytes'] / 2**20:,.0f} MiB)")
         lt = big.table("lucy") if bt else None
         lucy = [r for r in (lt.rows if lt else []) if r["convert_s"] is not None and r["resolution"] >= 4096]
-        worst = max(lucy, key=lambda r: r["peak_rss_bytes"] / (2 * r["mxo_bytes"] + 256 * 2**20)) if lucy else None
+        worst = max(lucy, key=lambda r: r["peak_rss_bytes"] / bound(r)) if lucy else None
         self.target("23 big scenes", "conversion peak RSS <= 2x the .mxo + 256 MB (Lucy, worst of 4096^3 and up, "
                     "2 threads)",
-                    worst and worst["peak_rss_bytes"] / (2 * worst["mxo_bytes"] + 256 * 2**20), 1,
-                    unit="x of the bound",
+                    worst and worst["peak_rss_bytes"] / bound(worst), 1, unit="x of the bound",
                     measured=worst and
-                    f"{worst['peak_rss_bytes'] / (2 * worst['mxo_bytes'] + 256 * 2**20):.2f}x at "
-                    f"{worst['resolution']}^3 ({worst['peak_rss_bytes'] / 2**20:,.0f} MiB for a "
-                    f"{worst['mxo_bytes'] / 2**20:,.0f} MiB file)")
-        l1 = lt.one(resolution=1024) if lt else None
-        l8 = lt.one(resolution=8192) if lt else None
-        okl = l1 and l8 and l1["convert_s"] and l8["convert_s"]
-        self.target("23 big scenes", "time per output voxel at 8192^3 within 1.3x of 1024^3 (Lucy into .mxo, 2 threads)",
-                    okl and (l8["convert_s"] / l8["voxels"]) / (l1["convert_s"] / l1["voxels"]), 1.3, unit="x",
-                    measured=okl and
-                    f"{(l8['convert_s'] / l8['voxels']) / (l1['convert_s'] / l1['voxels']):.2f}x "
-                    f"({l8['convert_s'] / l8['voxels'] * 1e9:.0f} vs {l1['convert_s'] / l1['voxels'] * 1e9:.0f} ns "
-                    "per voxel)")
+                    f"{worst['peak_rss_bytes'] / bound(worst):.2f}x at {worst['resolution']}^3 "
+                    f"({worst['peak_rss_bytes'] / 2**20:,.0f} MiB for a {worst['mxo_bytes'] / 2**20:,.0f} MiB file)")
+        per_voxel("Lucy", lt)
         b512 = bt.one(resolution=512) if bt else None
         okr = (b512 and b8 and b512.get("render_full") and b8.get("render_lod_auto"))
         self.target("23 big scenes", "1080p first hit of the 8192^3 bunny with --lod auto <= 2x the 512^3 time "
