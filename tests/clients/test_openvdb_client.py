@@ -68,6 +68,31 @@ def main():
         value = acc.getValue(ijk)
         want = (90 / 255, 160 / 255, 250 / 255)
         check(all(abs(a - b) < 1e-6 for a, b in zip(value, want)), f"Cd at {ijk} = {value}, want {want}")
+        # A mesh's stored normals and contours: a normal grid and a float
+        # contour grid beside the two, in types pyopenvdb reads (an int32
+        # grid would make it refuse the whole file).
+        with open(os.path.join(tmp, "tet.obj"), "w") as f:
+            f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+        run(exe, "convert", "tet.obj", "n.vdb", "--res", "40", "--store-normals", cwd=tmp)
+        path = os.path.join(tmp, "n.vdb")
+        try:
+            grids, _ = vdb.readAll(path)
+        except Exception as e:
+            check(False, f"n.vdb: readAll raised {type(e).__name__}: {e}")
+            grids = []
+        if grids:
+            names = {g.name: type(g).__name__ for g in grids}
+            check(names == {"density": "FloatGrid", "Cd": "Vec3SGrid", "normal": "Vec3SGrid",
+                            "normal_contour": "FloatGrid"}, f"n.vdb: grids {names}")
+            info = json.loads(run(exe, "info", "n.vdb", "--json", cwd=tmp))["volume"]
+            normal = next(g for g in grids if g.name == "normal")
+            check(normal.activeVoxelCount() == info["stored_normals"],
+                  f"n.vdb: {normal.activeVoxelCount()} normals, vdbvox {info['stored_normals']}")
+            contour = next(g for g in grids if g.name == "normal_contour")
+            values = [v["value"] for v in contour.iterOnValues()]
+            check(len(values) > 100 and all(0 <= v <= 65535 and v == int(v) for v in values),
+                  f"n.vdb: {len(values)} contours, whole 16-bit numbers")
+            check(all((int(v) & 0xFF) <= (int(v) >> 8) for v in values), "n.vdb: every contour has lo <= hi")
     if failures:
         print(f"{len(failures)} failed")
         sys.exit(1)

@@ -324,6 +324,12 @@ namespace {
 /// voxels that have one, a normal-vector grid (VEC_COVARIANT_NORMALIZE) on
 /// the volume's transform.
 constexpr const char* kNormalGridName = "normal";
+/// Beside it, where the voxels carry contours (views/normal_view.h): a float
+/// grid of each contour's 16 bits as an integer value (lo + 256 hi, exact in
+/// float), active only at voxels whose slab is narrower than their cube.
+/// Float, not int32: python3-openvdb refuses a whole file that holds an
+/// int32 grid.
+constexpr const char* kContourGridName = "normal_contour";
 
 openvdb::Vec3SGrid::Ptr normalGrid(const NormalField& field, const openvdb::math::Transform::Ptr& xform)
 {
@@ -334,15 +340,31 @@ openvdb::Vec3SGrid::Ptr normalGrid(const NormalField& field, const openvdb::math
     grid->setVectorType(openvdb::VEC_COVARIANT_NORMALIZE);
     grid->setSaveFloatAsHalf(false);
     auto acc = grid->getAccessor();
-    field.forEach([&](const Coord& c, uint16_t code) {
-        const Vec3 n = decodeOctahedral(code);
-        acc.setValue(openvdb::Coord(c.x, c.y, c.z), openvdb::Vec3s(n.x, n.y, n.z));
+    field.forEach([&](const NormalRecord& r) {
+        const Vec3 n = decodeOctahedral(r.code);
+        acc.setValue(openvdb::Coord(r.coord.x, r.coord.y, r.coord.z), openvdb::Vec3s(n.x, n.y, n.z));
     });
     return grid;
 }
 
-/// Our stored normals from a normal grid (any non-zero vector of an active voxel).
-std::shared_ptr<const NormalField> normalsFromGrid(const openvdb::Vec3SGrid& grid)
+openvdb::FloatGrid::Ptr contourGrid(const NormalField& field, const openvdb::math::Transform::Ptr& xform)
+{
+    auto grid = openvdb::FloatGrid::create(float(kNoContour));
+    grid->setName(kContourGridName);
+    grid->setTransform(xform);
+    grid->setGridClass(openvdb::GRID_UNKNOWN);
+    grid->setSaveFloatAsHalf(false); // half holds whole numbers only to 2048
+    auto acc = grid->getAccessor();
+    field.forEach([&](const NormalRecord& r) {
+        if (r.contour != kNoContour) acc.setValue(openvdb::Coord(r.coord.x, r.coord.y, r.coord.z), float(r.contour));
+    });
+    return grid;
+}
+
+/// Our stored normals from a normal grid (any non-zero vector of an active
+/// voxel), with the contours of a contour grid beside it (values that are not
+/// whole numbers of 16 bits are ignored: no contour).
+std::shared_ptr<const NormalField> normalsFromGrid(const openvdb::Vec3SGrid& grid, const openvdb::FloatGrid* contours)
 {
     std::vector<NormalRecord> records;
     records.reserve(size_t(grid.activeVoxelCount()));
@@ -358,6 +380,15 @@ std::shared_ptr<const NormalField> normalsFromGrid(const openvdb::Vec3SGrid& gri
             it.getBoundingBox(box);
             for (auto p = box.begin(); p; ++p)
                 records.push_back({Coord((*p).x(), (*p).y(), (*p).z()), encodeOctahedral(n)});
+        }
+    }
+    if (contours) {
+        auto acc = contours->getConstAccessor();
+        for (NormalRecord& r : records) {
+            float v = 0.0f;
+            if (acc.probeValue(openvdb::Coord(r.coord.x, r.coord.y, r.coord.z), v) && v >= 0.0f && v <= 65535.0f &&
+                v == std::floor(v))
+                r.contour = uint16_t(v);
         }
     }
     return NormalField::build(std::move(records));
@@ -402,6 +433,7 @@ void VdbVolume::save(const std::string& path) const
         file.setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
         openvdb::GridPtrVec grids{density, cd};
         if (normals()) grids.push_back(normalGrid(*normals(), xform));
+        if (normals() && normals()->hasContours()) grids.push_back(contourGrid(*normals(), xform));
         openvdb::MetaMap meta;
         meta.insertMeta("creator", openvdb::StringMetadata("vdbvox"));
         file.write(grids, meta);
@@ -643,11 +675,17 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
     std::unique_ptr<VdbVolume> vol(new VdbVolume(std::move(impl)));
     vol->setTransform(xform);
     if (!gradients.empty()) vol->setNormals(NormalField::build(std::move(gradients)));
-    // Stored normals: our `normal` grid on the chosen grid's transform.
+    // Stored normals: our `normal` grid on the chosen grid's transform, and
+    // the contours beside it.
+    openvdb::FloatGrid::Ptr contours;
+    for (const auto& g : *grids)
+        if (g != chosen && g->isType<openvdb::FloatGrid>() && g->getName() == kContourGridName &&
+            g->transform() == chosen->transform())
+            contours = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
     for (const auto& g : *grids)
         if (g != chosen && g->isType<openvdb::Vec3SGrid>() && g->getName() == kNormalGridName &&
             g->transform() == chosen->transform()) {
-            vol->setNormals(normalsFromGrid(*openvdb::gridPtrCast<openvdb::Vec3SGrid>(g)));
+            vol->setNormals(normalsFromGrid(*openvdb::gridPtrCast<openvdb::Vec3SGrid>(g), contours.get()));
             break;
         }
     return vol;

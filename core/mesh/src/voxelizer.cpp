@@ -262,6 +262,46 @@ bool triangleCandidates(const Mesh& mesh, const Transform& xform, size_t t, cons
     return candidateVoxels(lo, hi, ext, imin, imax);
 }
 
+/// The part of triangle (a, b, c) inside the cube [corner, corner + 1]
+/// (Sutherland-Hodgman against its six faces): at most 9 corners in `poly`,
+/// their count returned (0: it only touched the cube within rounding).
+int clipTriangleToCube(const DVec3& a, const DVec3& b, const DVec3& c, const DVec3& corner, DVec3 poly[12])
+{
+    DVec3 next[12];
+    poly[0] = a;
+    poly[1] = b;
+    poly[2] = c;
+    int count = 3;
+    for (int axis = 0; axis < 3 && count > 0; ++axis)
+        for (int side = 0; side < 2 && count > 0; ++side) {
+            // Keep sign * (x[axis] - plane) <= 0.
+            const double plane = corner[axis] + side, sign = side ? 1.0 : -1.0;
+            int m = 0;
+            for (int i = 0; i < count; ++i) {
+                const DVec3& p = poly[i];
+                const DVec3& q = poly[(i + 1) % count];
+                const double dp = sign * (p[axis] - plane), dq = sign * (q[axis] - plane);
+                if (dp <= 0.0) next[m++] = p;
+                if ((dp < 0.0 && dq > 0.0) || (dp > 0.0 && dq < 0.0)) {
+                    DVec3 x = p + (q - p) * (dp / (dp - dq));
+                    x[axis] = plane; // exactly on the face
+                    next[m++] = x;
+                }
+            }
+            count = m;
+            std::copy(next, next + m, poly);
+        }
+    return count;
+}
+
+/// Twice the vector area of a planar polygon (its normal times twice its area).
+DVec3 polygonAreaVector(const DVec3* poly, int count)
+{
+    DVec3 sum(0.0);
+    for (int i = 1; i + 1 < count; ++i) sum += glm::cross(poly[i] - poly[0], poly[i + 1] - poly[0]);
+    return sum;
+}
+
 } // namespace
 
 VoxelRecords voxelizeSurface(const Mesh& mesh, const GridPlacement& placement, VoxelizeStats* stats, int threads,
@@ -397,15 +437,41 @@ VoxelRecords voxelizeSurfaceOf(const Mesh& mesh, const std::vector<uint32_t>* su
                     // Every hit of this voxel follows: the sum of the triangles' cross
                     // products is their area-weighted normal (index space is a uniform
                     // scale of world space, so the direction is the world's).
-                    DVec3 sum(0.0);
-                    for (size_t j = i; j < all.size() && (all[j] >> triangleBits) == voxel; ++j) {
+                    // The normal weighs each triangle by its area inside the
+                    // cube (the whole triangle's where all of them merely touch
+                    // it); the contour is the slab, along the code's
+                    // octahedron point, that holds those pieces.
+                    const DVec3 corner(coord.x, coord.y, coord.z);
+                    DVec3 inside(0.0), whole(0.0);
+                    size_t end = i;
+                    for (; end < all.size() && (all[end] >> triangleBits) == voxel; ++end) {
                         DVec3 p0, p1, p2; // (b is the block index here)
-                        corners(size_t(all[j] & triangleMask), p0, p1, p2);
-                        sum += glm::cross(p1 - p0, p2 - p0);
+                        corners(size_t(all[end] & triangleMask), p0, p1, p2);
+                        whole += glm::cross(p1 - p0, p2 - p0);
+                        DVec3 poly[12];
+                        inside += polygonAreaVector(poly, clipTriangleToCube(p0, p1, p2, corner, poly));
                     }
+                    const DVec3 sum = glm::length(inside) > 1e-9 * glm::length(whole) ? inside : whole;
                     const double len = glm::length(sum);
                     if (len > 0.0 && std::isfinite(len)) {
-                        normalSlots[o] = {coord, encodeOctahedral(Vec3(sum / len))};
+                        const uint16_t code = encodeOctahedral(Vec3(sum / len));
+                        const DVec3 n(octahedronPoint(code)); // the contour's measure
+                        const DVec3 centre = corner + DVec3(0.5);
+                        double lo = 0.0, hi = 0.0;
+                        bool any = false;
+                        for (size_t j = i; j < end; ++j) {
+                            DVec3 p0, p1, p2;
+                            corners(size_t(all[j] & triangleMask), p0, p1, p2);
+                            DVec3 poly[12];
+                            const int k = clipTriangleToCube(p0, p1, p2, corner, poly);
+                            for (int q = 0; q < k; ++q) {
+                                const double d = glm::dot(n, poly[q] - centre);
+                                lo = any ? std::min(lo, d) : d;
+                                hi = any ? std::max(hi, d) : d;
+                                any = true;
+                            }
+                        }
+                        normalSlots[o] = {coord, code, any ? encodeContour(lo, hi) : kNoContour};
                         hasNormal[o] = 1;
                     }
                 }

@@ -102,6 +102,7 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                         starts.enabled() ? 0.0f
                                          : detail::tileMarchStart(view, fp, tx * tile, ty * tile, x1, y1, beamSteps);
                     t.sum += beamSteps;
+                    NormalCursor cursor; // the tile's rays meet the same normal bricks
                     for (int y = ty * tile; y < y1; ++y)
                         for (int x = tx * tile; x < x1; ++x) {
                             const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
@@ -112,8 +113,8 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                                 if (stepImage) stepImage[i] = 0;
                                 continue;
                             }
-                            const PixelResult p =
-                                shadePixel(view, fp, x, y, start, starts.enabled() ? starts.farAt(x, y) : FLT_MAX);
+                            const PixelResult p = shadePixel(view, fp, x, y, start,
+                                                             starts.enabled() ? starts.farAt(x, y) : FLT_MAX, &cursor);
                             pixels[i] = p.colour;
                             if (stepImage) stepImage[i] = p.steps;
                             t.sum += p.steps;

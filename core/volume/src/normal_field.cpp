@@ -49,6 +49,7 @@ std::vector<uint64_t> brickKeys(const NormalView& v)
 }
 
 constexpr char kSectionTag[8] = {'V', 'X', 'N', 'O', 'R', 'M', 'A', 'L'};
+constexpr char kContourSectionTag[8] = {'V', 'X', 'N', 'O', 'R', 'M', 'C', 'T'};
 
 constexpr int32_t kMaxBrickAxis = (int32_t(1) << 20) - 1;
 
@@ -86,8 +87,9 @@ std::shared_ptr<const NormalField> NormalField::build(std::vector<NormalRecord> 
         });
     }
     std::vector<uint64_t> keys, masks;
-    std::vector<uint16_t> codes;
+    std::vector<uint16_t> codes, contours;
     codes.reserve(records.size());
+    contours.reserve(records.size());
     for (size_t j = 0; j < records.size(); ++j) {
         const NormalRecord& r = records[j];
         const uint64_t key = packBrickKey(r.coord);
@@ -101,21 +103,27 @@ std::shared_ptr<const NormalField> NormalField::build(std::vector<NormalRecord> 
         }
         masks[masks.size() - 8 + (bit >> 6)] |= uint64_t(1) << (bit & 63u);
         codes.push_back(r.code);
+        contours.push_back(r.contour);
     }
-    return fromBricks(keys, masks, codes);
+    return fromBricks(keys, masks, codes, contours);
 }
 
 std::shared_ptr<const NormalField> NormalField::fromBricks(const std::vector<uint64_t>& keys,
                                                            const std::vector<uint64_t>& masks,
-                                                           const std::vector<uint16_t>& codes)
+                                                           const std::vector<uint16_t>& codes,
+                                                           const std::vector<uint16_t>& contours)
 {
     std::shared_ptr<NormalField> field(new NormalField());
     if (keys.empty()) return field;
+    VDBVOX_CHECK(contours.empty() || contours.size() == codes.size(), "internal: ", contours.size(), " contours for ",
+                 codes.size(), " normals");
+    const bool withContours = std::any_of(contours.begin(), contours.end(), [](uint16_t c) { return c != kNoContour; });
+    const uint64_t entryBytes = withContours ? 4 : 2;
     uint64_t slots = 16;
     while (slots < 2 * keys.size()) slots *= 2;
     const uint64_t bricksOffset = alignUp(slots * 8 + slots * 4, 8);
     const uint64_t codesOffset = bricksOffset + keys.size() * sizeof(NormalBrick);
-    const uint64_t bytes = alignUp(codesOffset + codes.size() * 2, 8);
+    const uint64_t bytes = alignUp(codesOffset + codes.size() * entryBytes, 8);
     field->mBuffer.assign(size_t(bytes), 0);
     uint8_t* data = field->mBuffer.data();
     auto* table = reinterpret_cast<uint64_t*>(data);
@@ -139,7 +147,12 @@ std::shared_ptr<const NormalField> NormalField::fromBricks(const std::vector<uin
         brickOf[s] = uint32_t(b);
     }
     VDBVOX_CHECK(first == codes.size(), "internal: normal masks count ", first, " normals, ", codes.size(), " given");
-    if (!codes.empty()) std::memcpy(data + codesOffset, codes.data(), codes.size() * 2);
+    if (withContours) {
+        auto* entries = reinterpret_cast<uint32_t*>(data + codesOffset);
+        for (size_t i = 0; i < codes.size(); ++i) entries[i] = uint32_t(codes[i]) | (uint32_t(contours[i]) << 16);
+    } else if (!codes.empty()) {
+        std::memcpy(data + codesOffset, codes.data(), codes.size() * 2);
+    }
     NormalView& v = field->mView;
     v.data = data;
     v.slots = slots;
@@ -148,22 +161,24 @@ std::shared_ptr<const NormalField> NormalField::fromBricks(const std::vector<uin
     v.bricksOffset = bricksOffset;
     v.codesOffset = codesOffset;
     v.bytes = bytes;
+    v.entryBytes = uint32_t(entryBytes);
     return field;
 }
 
-void NormalField::forEach(const std::function<void(const Coord&, uint16_t)>& fn) const
+void NormalField::forEach(const std::function<void(const NormalRecord&)>& fn) const
 {
     if (!mView.enabled()) return;
     const std::vector<uint64_t> keyOf = brickKeys(mView);
     const auto* bricks = reinterpret_cast<const NormalBrick*>(mView.data + mView.bricksOffset);
-    const auto* codes = reinterpret_cast<const uint16_t*>(mView.data + mView.codesOffset);
     for (uint64_t b = 0; b < mView.brickCount; ++b) {
         const Coord corner = brickCorner(keyOf[b]);
-        uint32_t at = bricks[b].first;
         for (uint32_t bit = 0; bit < 512; ++bit) {
             if (((bricks[b].mask[bit >> 6] >> (bit & 63u)) & 1u) == 0) continue;
-            fn(Coord(corner.x + int32_t(bit & 7), corner.y + int32_t((bit >> 3) & 7), corner.z + int32_t(bit >> 6)),
-               codes[at++]);
+            const Coord c(corner.x + int32_t(bit & 7), corner.y + int32_t((bit >> 3) & 7),
+                          corner.z + int32_t(bit >> 6));
+            uint32_t e = 0;
+            mView.entryIn(bricks[b], c, e);
+            fn(NormalRecord{c, uint16_t(e & 0xFFFFu), uint16_t(e >> 16)});
         }
     }
 }
@@ -172,17 +187,24 @@ std::vector<NormalRecord> NormalField::records() const
 {
     std::vector<NormalRecord> out;
     out.reserve(size_t(count()));
-    forEach([&](const Coord& c, uint16_t code) { out.push_back({c, code}); });
+    forEach([&](const NormalRecord& r) { out.push_back(r); });
     return out;
 }
 
 std::shared_ptr<const NormalField> NormalField::filtered(const std::function<bool(const Coord&)>& keep) const
 {
     std::vector<NormalRecord> kept;
-    forEach([&](const Coord& c, uint16_t code) {
-        if (keep(c)) kept.push_back({c, code});
+    forEach([&](const NormalRecord& r) {
+        if (keep(r.coord)) kept.push_back(r);
     });
     return build(std::move(kept));
+}
+
+std::shared_ptr<const NormalField> NormalField::withoutContours() const
+{
+    std::vector<NormalRecord> all = records();
+    for (NormalRecord& r : all) r.contour = kNoContour;
+    return build(std::move(all));
 }
 
 void NormalField::writeTo(std::vector<uint8_t>& out) const
@@ -197,7 +219,8 @@ void NormalField::writeTo(std::vector<uint8_t>& out) const
     if (!mView.enabled()) return;
     const std::vector<uint64_t> keyOf = brickKeys(mView);
     const auto* stored = reinterpret_cast<const NormalBrick*>(mView.data + mView.bricksOffset);
-    const auto* codes = reinterpret_cast<const uint16_t*>(mView.data + mView.codesOffset);
+    const uint8_t* entries = mView.data + mView.codesOffset;
+    std::vector<uint16_t> codes, contours;
     for (uint64_t b = 0; b < bricks; ++b) {
         const Coord corner = brickCorner(keyOf[b]);
         const int32_t xyz[3] = {corner.x / 8, corner.y / 8, corner.z / 8};
@@ -205,7 +228,20 @@ void NormalField::writeTo(std::vector<uint8_t>& out) const
         put(stored[b].mask, sizeof stored[b].mask);
         uint32_t n = 0;
         for (const uint64_t w : stored[b].mask) n += uint32_t(popcount64(w));
-        put(codes + stored[b].first, size_t(n) * 2);
+        if (!hasContours()) {
+            put(entries + size_t(stored[b].first) * 2, size_t(n) * 2);
+            continue;
+        }
+        codes.resize(n);
+        contours.resize(n);
+        for (uint32_t i = 0; i < n; ++i) {
+            uint32_t e;
+            std::memcpy(&e, entries + (size_t(stored[b].first) + i) * 4, 4);
+            codes[i] = uint16_t(e & 0xFFFFu);
+            contours[i] = uint16_t(e >> 16);
+        }
+        put(codes.data(), size_t(n) * 2);
+        put(contours.data(), size_t(n) * 2);
     }
 }
 
@@ -214,7 +250,8 @@ void appendNormalSection(std::vector<uint8_t>& out, const NormalField& field)
     std::vector<uint8_t> body;
     field.writeTo(body);
     const uint64_t bytes = body.size(), sum = checksum64(body.data(), body.size());
-    out.insert(out.end(), kSectionTag, kSectionTag + sizeof kSectionTag);
+    const char* tag = field.hasContours() ? kContourSectionTag : kSectionTag;
+    out.insert(out.end(), tag, tag + sizeof kSectionTag);
     out.insert(out.end(), reinterpret_cast<const uint8_t*>(&bytes), reinterpret_cast<const uint8_t*>(&bytes) + 8);
     out.insert(out.end(), reinterpret_cast<const uint8_t*>(&sum), reinterpret_cast<const uint8_t*>(&sum) + 8);
     out.insert(out.end(), body.begin(), body.end());
@@ -225,7 +262,9 @@ std::shared_ptr<const NormalField> readNormalSection(BinaryReader& in)
     const size_t start = in.offset();
     char tag[sizeof kSectionTag];
     in.read(tag, sizeof tag, "the normal section's tag");
-    if (std::memcmp(tag, kSectionTag, sizeof tag) != 0) in.fail(start, "expected the normal section (tag VXNORMAL)");
+    const bool contours = std::memcmp(tag, kContourSectionTag, sizeof tag) == 0;
+    if (!contours && std::memcmp(tag, kSectionTag, sizeof tag) != 0)
+        in.fail(start, "expected the normal section (tag VXNORMAL or VXNORMCT)");
     const uint64_t bytes = in.readPod<uint64_t>("the normal section's size");
     const uint64_t sum = in.readPod<uint64_t>("the normal section's checksum");
     if (bytes != in.remaining())
@@ -233,12 +272,12 @@ std::shared_ptr<const NormalField> readNormalSection(BinaryReader& in)
                                           " follow (file truncated or corrupted)"));
     if (checksum64(in.data() + in.offset(), in.remaining()) != sum)
         in.fail(start + 16, "normal section checksum mismatch: the file is corrupted");
-    auto field = NormalField::readFrom(in);
+    auto field = NormalField::readFrom(in, contours);
     if (in.remaining() != 0) in.fail(in.offset(), "bytes after the normal section's last brick");
     return field;
 }
 
-std::shared_ptr<const NormalField> NormalField::readFrom(BinaryReader& in)
+std::shared_ptr<const NormalField> NormalField::readFrom(BinaryReader& in, bool withContours)
 {
     const size_t start = in.offset();
     const uint64_t bricks = in.readPod<uint64_t>("the normal brick count");
@@ -250,7 +289,7 @@ std::shared_ptr<const NormalField> NormalField::readFrom(BinaryReader& in)
     if (normals > bricks * 512)
         in.fail(start + 8, detail::concat(normals, " normals cannot fit in ", bricks, " bricks"));
     std::vector<uint64_t> keys, masks;
-    std::vector<uint16_t> codes;
+    std::vector<uint16_t> codes, contours;
     keys.reserve(size_t(bricks));
     masks.reserve(size_t(bricks) * 8);
     codes.reserve(size_t(std::min<uint64_t>(normals, in.remaining() / 2)));
@@ -278,11 +317,15 @@ std::shared_ptr<const NormalField> NormalField::readFrom(BinaryReader& in)
         const size_t old = codes.size();
         codes.resize(old + n);
         in.read(codes.data() + old, size_t(n) * 2, "a normal brick's codes");
+        if (withContours) {
+            contours.resize(old + n);
+            in.read(contours.data() + old, size_t(n) * 2, "a normal brick's contours");
+        }
     }
     if (codes.size() != normals)
         in.fail(start + 8,
                 detail::concat("normal section announces ", normals, " normals but its bricks hold ", codes.size()));
-    return fromBricks(keys, masks, codes);
+    return fromBricks(keys, masks, codes, contours);
 }
 
 } // namespace vdbvox

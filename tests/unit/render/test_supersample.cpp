@@ -8,6 +8,7 @@
 #include "vdbvox/base/error.h"
 #include "vdbvox/image/compare.h"
 #include "vdbvox/octree/octree_volume.h"
+#include "vdbvox/mesh/voxelizer.h"
 #include "vdbvox/procedural/generate.h"
 #include "vdbvox/procedural/scene_node.h"
 #include "vdbvox/procedural/shapes.h"
@@ -165,4 +166,48 @@ TEST(Supersample, StoredNormalsShadeLikeThePolygons)
     RecordProperty("stored_shading_psnr_db", std::to_string(d.shadingPsnr));
     EXPECT_GT(d.psnr, 29.0);
     EXPECT_GT(d.shadingPsnr, 28.5);
+}
+
+// Contours against the polygons: a sphere with a smaller one in front of it
+// (an occlusion edge inside the outline), voxelized from its triangles at
+// 96^3 with stored normals, 160x160 at 4 samples, against Embree.  Without
+// the contours the conservative voxels stand up to a voxel proud of the
+// surface, so the outline and the edge where the small sphere hides the big
+// one fall a voxel off the polygons'; with them rays pass those voxels.
+// Measured when written: silhouette 1.07% of the pixels without, 0.03%
+// with; shading 25.0 dB without, 34.9 dB with.  Floors below the measurements.
+TEST(Supersample, ContoursPutOutlinesWhereThePolygonsAre)
+{
+    Mesh scene = test::uvSphere(DVec3(0.0), kRadius, 48, 96);
+    const Mesh front = test::uvSphere(DVec3(0.28, 0.2, 0.45), 0.2, 32, 64);
+    const uint32_t base = uint32_t(scene.positions.size());
+    scene.positions.insert(scene.positions.end(), front.positions.begin(), front.positions.end());
+    scene.triangleMaterial.insert(scene.triangleMaterial.end(), front.triangleMaterial.begin(),
+                                  front.triangleMaterial.end());
+    for (auto t : front.triangles) {
+        for (auto& i : t) i += base;
+        scene.triangles.push_back(t);
+    }
+    const GridPlacement grid = placeGrid(scene, 96);
+    DenseVolume vol(grid.extent, grid.xform);
+    std::vector<NormalRecord> normals;
+    voxelizeSurfaceInto(vol, scene, grid, nullptr, 2, SurfaceMode::Conservative, &normals);
+    const auto withContours = NormalField::build(normals);
+    ASSERT_TRUE(withContours->hasContours());
+    const auto without = withContours->withoutContours();
+
+    RenderSettings s = sphereView(160, 4);
+    const Image polygons = EmbreeRenderer(scene).render(s).image;
+    s.storedNormals = withContours->view();
+    const ImageDifference c = compareImages(CpuRenderer().render(vol.view(), vol.transform(), s).image, polygons);
+    s.storedNormals = without->view();
+    const ImageDifference n = compareImages(CpuRenderer().render(vol.view(), vol.transform(), s).image, polygons);
+    RecordProperty("contour_shading_psnr_db", std::to_string(c.shadingPsnr));
+    RecordProperty("no_contour_shading_psnr_db", std::to_string(n.shadingPsnr));
+    RecordProperty("contour_silhouette", std::to_string(c.silhouetteFraction));
+    RecordProperty("no_contour_silhouette", std::to_string(n.silhouetteFraction));
+    EXPECT_LT(c.silhouetteFraction, 0.5 * n.silhouetteFraction);
+    EXPECT_GT(c.shadingPsnr, n.shadingPsnr + 3.0);
+    EXPECT_GT(c.shadingPsnr, 32.0);
+    EXPECT_GT(c.bothCoveredFraction, 0.1);
 }

@@ -136,7 +136,9 @@ TEST(VdbImport, LevelSetNormalsAreTheSdfGradient)
     const DVec3 centre = surface->transform().indexToWorld(
         DVec3((b.min.x + b.max.x + 1) * 0.5, (b.min.y + b.max.y + 1) * 0.5, (b.min.z + b.max.z + 1) * 0.5));
     double worst = 0.0;
-    surface->normals()->forEach([&](const Coord& c, uint16_t code) {
+    surface->normals()->forEach([&](const NormalRecord& r) {
+        const Coord& c = r.coord;
+        const uint16_t code = r.code;
         const DVec3 radial = glm::normalize(surface->transform().voxelCenter(c) - centre);
         const double cosine = std::clamp(glm::dot(DVec3(decodeOctahedral(code)), radial), -1.0, 1.0);
         worst = std::max(worst, std::acos(cosine) * 180.0 / kPi);
@@ -151,7 +153,7 @@ TEST(VdbImport, LevelSetNormalsAreTheSdfGradient)
     ASSERT_NE(interior->normals(), nullptr);
     EXPECT_GT(interior->normals()->count(), surface->normals()->count() / 4);
     EXPECT_LT(interior->normals()->count(), interior->activeVoxelCount() / 4) << "the depths carry none";
-    interior->normals()->forEach([&](const Coord& c, uint16_t) { EXPECT_FALSE(interior->getVoxel(c).isEmpty()); });
+    interior->normals()->forEach([&](const NormalRecord& r) { EXPECT_FALSE(interior->getVoxel(r.coord).isEmpty()); });
 }
 
 TEST(VdbImport, FogVolumesRefuseStoredNormals)

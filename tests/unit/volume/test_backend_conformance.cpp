@@ -163,6 +163,16 @@ TEST_P(BackendConformance, StoredNormalsSurviveSaveLoadConvertAndRenderAlike)
     const uint64_t stored = storeSceneNormals(*v, *leaf);
     ASSERT_GT(stored, 500u);
     ASSERT_LT(stored, v->activeVoxelCount()) << "interior voxels carry none";
+    // Contours too (a mesh's, in real use): narrow slabs at varied depths,
+    // so first-hit rays pass over voxels and every backend must pass the
+    // same ones.  Every fourth voxel keeps none (culls nothing).
+    std::vector<NormalRecord> withContours = v->normals()->records();
+    for (size_t i = 0; i < withContours.size(); ++i) {
+        const uint32_t lo = uint32_t(i * 37u % 180u);
+        if (i % 4 != 0) withContours[i].contour = uint16_t(lo | ((lo + 60u) << 8));
+    }
+    v->setNormals(NormalField::build(withContours));
+    ASSERT_TRUE(v->normals()->hasContours());
     const std::vector<NormalRecord> truth = v->normals()->records();
     const std::string path = dir.file("n" + backend().extensions.front());
     v->save(path);
@@ -173,6 +183,7 @@ TEST_P(BackendConformance, StoredNormalsSurviveSaveLoadConvertAndRenderAlike)
     for (size_t i = 0; i < truth.size(); ++i) {
         EXPECT_EQ(back[i].coord, truth[i].coord);
         EXPECT_EQ(back[i].code, truth[i].code) << "at " << truth[i].coord.x << "," << truth[i].coord.y;
+        EXPECT_EQ(back[i].contour, truth[i].contour) << "at " << truth[i].coord.x << "," << truth[i].coord.y;
     }
     DenseVolume reference(v->extent(), v->transform());
     generateInto(reference, *leaf);
@@ -199,6 +210,10 @@ TEST_P(BackendConformance, StoredNormalsSurviveSaveLoadConvertAndRenderAlike)
     } else {
         EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u) << first;
     }
+    const auto plain = w->normals()->withoutContours();
+    s.storedNormals = plain->view();
+    const RenderResult uncut = CpuRenderer().render(w->view(), w->transform(), s);
+    EXPECT_GT(test::countDifferentPixels(a.image, uncut.image), 100u) << "the contours let rays pass voxels";
     s.storedNormals = NormalView();
     const RenderResult faces = CpuRenderer().render(reference.view(), reference.transform(), s);
     EXPECT_GT(test::countDifferentPixels(a.image, faces.image), 500u) << "the stored normals shade differently";

@@ -4,6 +4,7 @@
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/error.h"
 #include "vdbvox/base/octahedral.h"
+#include "vdbvox/views/normal_view.h"
 #include "vdbvox/mesh/voxelizer.h"
 #include "vdbvox/procedural/generate.h"
 #include "vdbvox/procedural/scene_node.h"
@@ -87,7 +88,7 @@ TEST(NormalField, LooksUpEveryStoredVoxelAndNothingElse)
     EXPECT_GT(misses, 0);
     // The walk gives each once, and the empty field holds nothing.
     std::map<Coord, uint16_t> walked;
-    field->forEach([&](const Coord& c, uint16_t k) { EXPECT_TRUE(walked.emplace(c, k).second); });
+    field->forEach([&](const NormalRecord& r) { EXPECT_TRUE(walked.emplace(r.coord, r.code).second); });
     EXPECT_EQ(walked, truth);
     const auto empty = NormalField::build({});
     EXPECT_EQ(empty->count(), 0u);
@@ -190,9 +191,9 @@ TEST(StoredNormals, ProceduralSphereMatchesTheAnalyticNormal)
     generateInto(v, *leaf);
     ASSERT_GT(storeSceneNormals(v, *leaf), 5000u);
     double worst = 0.0;
-    v.normals()->forEach([&](const Coord& c, uint16_t code) {
-        worst = std::max(worst, degreesBetween(decodeOctahedral(code), v.transform().voxelCenter(c)));
-        EXPECT_FALSE(v.getVoxel(c).isEmpty());
+    v.normals()->forEach([&](const NormalRecord& r) {
+        worst = std::max(worst, degreesBetween(decodeOctahedral(r.code), v.transform().voxelCenter(r.coord)));
+        EXPECT_FALSE(v.getVoxel(r.coord).isEmpty());
     });
     EXPECT_LE(worst, kOctahedralMaxErrorDegrees + 0.01);
 }
@@ -216,4 +217,104 @@ TEST(StoredNormals, MeshSphereNormalsFollowTheTriangles)
     voxelizeSurface(sphere, grid, nullptr, 1, SurfaceMode::Conservative, &again);
     ASSERT_EQ(again.size(), normals.size());
     for (size_t i = 0; i < again.size(); ++i) EXPECT_EQ(again[i].code, normals[i].code);
+}
+
+// Contours (views/normal_view.h) travel beside the codes: a field with any
+// narrower than the cube keeps them through its file section (tag VXNORMCT)
+// and lookups; one without stays in the older section (VXNORMAL), and
+// withoutContours() drops them.
+TEST(NormalField, ContoursTravelWithTheirNormals)
+{
+    std::vector<NormalRecord> records;
+    randomNormals(records, 2000, 5);
+    std::mt19937 rng(9);
+    for (NormalRecord& r : records) {
+        const uint32_t lo = rng() % 200;
+        r.contour = uint16_t(lo | ((lo + 1 + rng() % 50) << 8));
+    }
+    records[0].contour = kNoContour; // mixed: some voxels have none
+    const auto field = NormalField::build(records);
+    ASSERT_TRUE(field->hasContours());
+    EXPECT_EQ(field->view().entryBytes, 4u);
+    std::map<Coord, uint32_t> truth;
+    for (const NormalRecord& r : records) truth[r.coord] = uint32_t(r.code) | (uint32_t(r.contour) << 16);
+    for (const auto& [c, e] : truth) {
+        uint32_t got = 0;
+        ASSERT_TRUE(field->view().entry(c, got));
+        EXPECT_EQ(got, e);
+    }
+    const std::vector<uint8_t> bytes = sectionOf(*field);
+    EXPECT_EQ(std::string(bytes.begin(), bytes.begin() + 8), "VXNORMCT");
+    test::TempDir dir;
+    const std::string path = dir.file("s.bin");
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    BinaryReader in(path);
+    const auto back = readNormalSection(in);
+    const auto a = field->records(), b = back->records();
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].coord, b[i].coord);
+        EXPECT_EQ(a[i].code, b[i].code);
+        EXPECT_EQ(a[i].contour, b[i].contour);
+    }
+    // Cut inside the contours: refused with the count, not read past the end.
+    std::vector<uint8_t> cut(bytes.begin(), bytes.end() - 3);
+    EXPECT_NE(readSectionError(cut).find("normal section announces"), std::string::npos) << readSectionError(cut);
+
+    const auto plain = field->withoutContours();
+    EXPECT_FALSE(plain->hasContours());
+    EXPECT_EQ(plain->view().entryBytes, 2u);
+    EXPECT_EQ(plain->count(), field->count());
+    const std::vector<uint8_t> old = sectionOf(*plain);
+    EXPECT_EQ(std::string(old.begin(), old.begin() + 8), "VXNORMAL");
+    EXPECT_LT(old.size(), bytes.size());
+    for (const NormalRecord& r : plain->records()) EXPECT_EQ(r.contour, kNoContour);
+}
+
+// The voxelizer's contours are conservative: every point of every triangle
+// lies inside the slab of the voxel that holds it (a ray meeting the surface
+// is never culled), and they are tight: on a fine sphere the mean slab is a
+// small part of the cube (so rays that only graze a voxel pass it).
+TEST(StoredNormals, MeshContoursHoldTheirTrianglesAndLittleElse)
+{
+    const Mesh sphere = test::uvSphere(DVec3(0.0), 0.7, 48, 96);
+    const GridPlacement grid = placeGrid(sphere, 64);
+    std::vector<NormalRecord> normals;
+    voxelizeSurface(sphere, grid, nullptr, 2, SurfaceMode::Conservative, &normals);
+    const auto field = NormalField::build(normals);
+    ASSERT_TRUE(field->hasContours());
+    double width = 0.0;
+    for (const NormalRecord& r : normals) width += double((r.contour >> 8) - (r.contour & 0xFF)) / 255.0;
+    width /= double(normals.size());
+    RecordProperty("mean_contour_width", std::to_string(width));
+    EXPECT_LT(width, 0.3) << "slabs as wide as the cube cull nothing";
+
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    size_t checked = 0;
+    for (size_t t = 0; t < sphere.triangles.size(); ++t)
+        for (int k = 0; k < 8; ++k) {
+            double a = u(rng), b = u(rng);
+            if (a + b > 1.0) {
+                a = 1.0 - a;
+                b = 1.0 - b;
+            }
+            const auto& tri = sphere.triangles[t];
+            const DVec3 p0 = grid.xform.worldToIndex(sphere.positions[tri[0]]);
+            const DVec3 p1 = grid.xform.worldToIndex(sphere.positions[tri[1]]);
+            const DVec3 p2 = grid.xform.worldToIndex(sphere.positions[tri[2]]);
+            const DVec3 p = p0 + a * (p1 - p0) + b * (p2 - p0);
+            const Coord c(int32_t(std::floor(p.x)), int32_t(std::floor(p.y)), int32_t(std::floor(p.z)));
+            uint32_t e = 0;
+            ASSERT_TRUE(field->view().entry(c, e)) << "a surface point's voxel has a normal";
+            float lo, hi;
+            decodeContour(uint16_t(e >> 16), lo, hi);
+            const Vec3 m = octahedronPoint(uint16_t(e & 0xFFFF));
+            const float d = glm::dot(m, Vec3(p - DVec3(c.x + 0.5, c.y + 0.5, c.z + 0.5)));
+            ASSERT_GE(d, lo) << "triangle " << t;
+            ASSERT_LE(d, hi) << "triangle " << t;
+            ++checked;
+        }
+    EXPECT_GT(checked, 30000u);
 }

@@ -64,6 +64,23 @@ VDBVOX_HOSTDEV inline Vec3 decodeOctahedral(uint16_t code)
     return detail::decodeOctahedralPoint(u, v);
 }
 
+/// The point of the octahedron |x|+|y|+|z| = 1 a code stands for: the
+/// decoded direction before normalisation (no square root), for tests that
+/// only need a plane's orientation (contours, views/normal_view.h).
+VDBVOX_HOSTDEV inline Vec3 octahedronPoint(uint16_t code)
+{
+    const int iu = int8_t(uint8_t(code >> 8)), iv = int8_t(uint8_t(code & 0xFFu));
+    const float u = float(iu < -127 ? -127 : iu) * (1.0f / 127.0f);
+    const float v = float(iv < -127 ? -127 : iv) * (1.0f / 127.0f);
+    Vec3 n(u, v, 1.0f - fabsf(u) - fabsf(v));
+    if (n.z < 0.0f) {
+        const float x = n.x;
+        n.x = (1.0f - fabsf(n.y)) * detail::signNotZero(x);
+        n.y = (1.0f - fabsf(x)) * detail::signNotZero(n.y);
+    }
+    return n;
+}
+
 /// The code of the direction `n` (any length > 0; a zero or non-finite
 /// vector encodes +z).  Of the four codes around the exact projection, the
 /// one that decodes closest to `n`.

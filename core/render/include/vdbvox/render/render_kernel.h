@@ -17,6 +17,7 @@
 #include "vdbvox/base/ray.h"
 #include "vdbvox/render/frame_params.h"
 #include "vdbvox/render/light.h"
+#include "vdbvox/views/normal_view.h"
 #include "vdbvox/views/skip_grid.h"
 #include "vdbvox/views/span.h"
 
@@ -52,6 +53,93 @@ struct FirstHitVisitor {
         hit = true;
         span = s;
         return false;
+    }
+};
+
+/// First hit through stored normals: keeps the first voxel whose surface
+/// the ray meets, and that voxel's normal entry.  A voxel with a contour
+/// (views/normal_view.h) that the ray crosses without crossing its slab is
+/// passed over — the conservative voxelization put it up to a voxel in front
+/// of the surface — and the walk goes on.  Voxels are taken one by one inside
+/// a span (the DDA's own crossings, as the lit accumulation walks them), so
+/// every backend meets and passes the same voxels; a voxel without a normal
+/// (a solid's interior) or without a contour stops the ray, as before.
+struct SurfaceHitVisitor {
+    static constexpr bool kFirstSpanOnly = true;
+    const Ray& ray;
+    const NormalView& normals;
+    bool hit = false;
+    bool hasNormal = false;
+    uint32_t entry = 0;  ///< the hit voxel's entry (NormalView::entryIn) when hasNormal
+    uint32_t passed = 0; ///< voxels passed over by their contours
+    Span span;
+    NormalCursor& cursor;
+
+    VDBVOX_HOSTDEV SurfaceHitVisitor(const Ray& r, const NormalView& n, NormalCursor& c) : ray(r), normals(n), cursor(c)
+    {}
+
+    VDBVOX_HOSTDEV bool lookup(const Coord& c, uint32_t& e) { return cursor.entry(normals, c, e); }
+
+    /// Whether the ray, inside voxel c between t0 and t1, meets its slab.
+    VDBVOX_HOSTDEV VDBVOX_FORCEINLINE bool meetsSlab(const Coord& c, uint32_t e, float t0, float t1) const
+    {
+        const Vec3 m = octahedronPoint(uint16_t(e & 0xFFFFu));
+        float lo, hi;
+        decodeContour(uint16_t(e >> 16), lo, hi);
+        const Vec3 centre(float(c.x) + 0.5f, float(c.y) + 0.5f, float(c.z) + 0.5f);
+        const float d0 = glm::dot(m, ray.at(t0) - centre), d1 = glm::dot(m, ray.at(t1) - centre);
+        return !((d0 < lo && d1 < lo) || (d0 > hi && d1 > hi));
+    }
+
+    /// Takes voxel c, entered at t through `axis`, as the hit.
+    VDBVOX_HOSTDEV void take(const Span& s, const Coord& c, float t, int8_t axis, bool known, uint32_t e)
+    {
+        hit = true;
+        hasNormal = known;
+        entry = e;
+        span = s;
+        span.t0 = t;
+        span.voxel = c;
+        span.enteredAxis = axis;
+    }
+
+    VDBVOX_HOSTDEV VDBVOX_FORCEINLINE bool operator()(const Span& s)
+    {
+        // Most spans are one voxel (the brick walks report voxels one by
+        // one): test it on [t0, t1] without starting a DDA.
+        uint32_t e = 0;
+        const bool known = lookup(s.voxel, e);
+        if (!known || uint16_t(e >> 16) == kNoContour) {
+            take(s, s.voxel, s.t0, s.enteredAxis, known, e);
+            return false;
+        }
+        DdaState dda;
+        dda.startAt(ray, s.t0, s.voxel);
+        if (dda.nextT() >= s.t1) {
+            if (meetsSlab(s.voxel, e, s.t0, s.t1)) {
+                take(s, s.voxel, s.t0, s.enteredAxis, true, e);
+                return false;
+            }
+            ++passed;
+            return true;
+        }
+        // A uniform cell: its voxels one by one.
+        float t = s.t0;
+        int8_t axis = s.enteredAxis;
+        while (true) {
+            const float tNext = dda.nextT() < s.t1 ? dda.nextT() : s.t1;
+            const Coord c(dda.c[0], dda.c[1], dda.c[2]);
+            const bool has = lookup(c, e);
+            if (!has || meetsSlab(c, e, t, tNext)) {
+                take(s, c, t, axis, has, e);
+                return false;
+            }
+            ++passed;
+            if (tNext >= s.t1) return true;
+            dda.step1();
+            t = tNext;
+            axis = dda.enteredAxis;
+        }
     }
 };
 
@@ -356,16 +444,20 @@ VDBVOX_HOSTDEV Vec3 gradientNormal(const View& view, const Coord& c, const Vec3&
     return glm::dot(n, dir) < 0.0f ? n : fallback;
 }
 
+/// The lit colour of the surface hit of span `s`; `storedNormal`: the hit
+/// voxel's stored normal entry (NormalView::entryIn), null where it has none
+/// or the frame shades without stored normals.
 template <class View>
 VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const Ray& ray, const Span& s,
-                                 uint32_t& steps)
+                                 const uint32_t* storedNormal, uint32_t& steps)
 {
     const Vec3 albedo(s.value.rf(), s.value.gf(), s.value.bf());
     int axis = -1;
     const Vec3 p = ray.at(voxelEntry(ray, s.voxel, axis));
     const Vec3 faceNormal = cubeFaceNormal(axis, ray.dir);
     Vec3 n;
-    if (fp.normals.normal(s.voxel, n)) {
+    if (storedNormal) {
+        n = decodeOctahedral(uint16_t(*storedNormal & 0xFFFFu));
         // Two-sided, as the polygon baseline shades: a thin or open surface
         // seen from its back faces the viewer too.
         if (glm::dot(n, ray.dir) > 0.0f) n = -n;
@@ -386,9 +478,19 @@ VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const 
             shadow.dir = toLight;
             shadow.tmin = 0.0f;
             shadow.tmax = dist;
-            OcclusionVisitor occ;
-            steps += view.march(shadow, occ);
-            if (occ.occluded) continue;
+            if (fp.normals.enabled()) {
+                // Through the contours, as the primary ray: the voxels it
+                // passed before this one stand in front of the surface, and
+                // would shadow it.
+                NormalCursor cursor;
+                SurfaceHitVisitor occ(shadow, fp.normals, cursor);
+                steps += view.march(shadow, occ) + occ.passed;
+                if (occ.hit) continue;
+            } else {
+                OcclusionVisitor occ;
+                steps += view.march(shadow, occ);
+                if (occ.occluded) continue;
+            }
         }
         light += L.colour * weight;
     }
@@ -488,10 +590,11 @@ VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const R
 /// 0 for none); `clearAfter`: one after which it meets nothing (the block's
 /// StartDepthMap::farAt), which ends first-hit walks that pass a surface and
 /// miss.  Compositing modes keep the ray's own end: a span cut short there
-/// would composite differently.
+/// would composite differently.  `normalCursor`: the caller's memo of the
+/// stored-normal brick last used (one per tile; null: one per ray).
 template <class View>
 VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, int x, int y, float clearUntil = 0.0f,
-                                      float clearAfter = FLT_MAX)
+                                      float clearAfter = FLT_MAX, NormalCursor* normalCursor = nullptr)
 {
     PixelResult out;
     // The ray is marched from where the skip grid lets it start.  Shading may
@@ -505,14 +608,20 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
     const Vec4& bg = fp.background;
     switch (fp.mode) {
     case RenderMode::First: {
-        detail::FirstHitVisitor v;
         if (clearAfter < ray.tmax) ray.tmax = clearAfter; // shading reads only the start
-        out.steps = view.march(ray, v);
-        if (v.hit) {
-            out.colour = Vec4(detail::shadeSurface(view, fp, ray, v.span, out.steps), 1.0f);
-        } else {
-            out.colour = bg;
+        if (fp.normals.enabled()) {
+            NormalCursor ownCursor;
+            detail::SurfaceHitVisitor v(ray, fp.normals, normalCursor ? *normalCursor : ownCursor);
+            out.steps = view.march(ray, v) + v.passed;
+            out.colour =
+                v.hit ? Vec4(detail::shadeSurface(view, fp, ray, v.span, v.hasNormal ? &v.entry : nullptr, out.steps),
+                             1.0f)
+                      : bg;
+            break;
         }
+        detail::FirstHitVisitor v;
+        out.steps = view.march(ray, v);
+        out.colour = v.hit ? Vec4(detail::shadeSurface(view, fp, ray, v.span, nullptr, out.steps), 1.0f) : bg;
         break;
     }
     case RenderMode::Accumulate: {

@@ -15,11 +15,26 @@
 // voxel has no normal (solid interiors).  docs/ARCHITECTURE.md has the
 // comparison.
 //
+// Contours (after Laine & Karras 2010, "Efficient Sparse Voxel Octrees"):
+// beside its normal a voxel may carry the slab lo <= n . (x - centre) <= hi
+// that holds every piece of its triangles inside its cube (measured along
+// the octahedron point m of the normal's code, which needs no square root).  A conservative
+// voxelization keeps voxels the surface only grazes, up to a voxel in front
+// of it; a first-hit ray that crosses such a voxel without crossing its slab
+// passes on (render_kernel.h, SurfaceHitVisitor), so the picture's
+// silhouettes and the occlusion edges inside them fall where the polygons'
+// do.  A slab is 16 bits: lo and hi as bytes, 0..255 spanning the cube's
+// -0.5..+0.5 along m, rounded outwards (never culls a ray that meets the
+// surface).  kNoContour is the whole cube: no culling.
+//
 // Buffer layout (all little-endian, 8-byte aligned sections):
 //   uint64_t keys[slots]        brick keys (packBrickKey), kEmptyKey if free
 //   uint32_t brickOf[slots]     brick index of the slot (padded to 8 bytes)
 //   NormalBrick bricks[count]   an 8^3 occupancy mask and rank offsets each
-//   uint16_t codes[normals]     the normals, brick by brick, in mask order
+//   entries[normals]            brick by brick, in mask order: uint16_t
+//                               octahedral codes, or, when the field carries
+//                               contours (entryBytes 4), uint32_t code |
+//                               contour << 16 — one load for both
 // `slots` is a power of two at most half full; linear probing from a
 // multiplicative hash.
 #pragma once
@@ -29,6 +44,7 @@
 #include "vdbvox/base/octahedral.h"
 #include "vdbvox/base/platform.h"
 
+#include <cmath>
 #include <cstdint>
 #include <type_traits>
 
@@ -46,7 +62,34 @@ struct NormalBrick {
 static_assert(sizeof(NormalBrick) == 88, "NormalBrick is part of the buffer layout");
 
 constexpr int kNormalBrickLog2 = 3;
+
 constexpr uint64_t kEmptyNormalKey = ~uint64_t(0);
+
+/// The contour of a voxel whose slab is the whole cube (culls nothing).
+constexpr uint16_t kNoContour = 0xFF00;
+
+/// The slab [lo, hi] of `contour` in units of m . (x - centre), m the
+/// voxel's octahedron point (octahedronPoint of its code: |m|_1 = 1, so the
+/// cube spans exactly -0.5..0.5 along it), widened by a rounding allowance.
+VDBVOX_HOSTDEV inline void decodeContour(uint16_t contour, float& lo, float& hi)
+{
+    const float slack = 2e-3f; // >= 1e-3 voxels: float rounding of the ray points it is compared with
+    lo = float(contour & 0xFFu) * (1.0f / 255.0f) - 0.5f - slack;
+    hi = float(contour >> 8) * (1.0f / 255.0f) - 0.5f + slack;
+}
+
+/// The contour of the slab lo <= m . (x - centre) <= hi (m: the octahedron
+/// point of the voxel's code), rounded outwards to whole steps.
+inline uint16_t encodeContour(double lo, double hi)
+{
+    if (!(lo <= hi)) return kNoContour;
+    auto level = [](double d, bool up) {
+        const double q = (d + 0.5) * 255.0;
+        const double r = up ? std::ceil(q) : std::floor(q);
+        return uint32_t(r < 0.0 ? 0.0 : (r > 255.0 ? 255.0 : r));
+    };
+    return uint16_t(level(lo, false) | (level(hi, true) << 8));
+}
 
 /// A brick's key: its brick coordinates, 21 bits each with an offset of 2^20
 /// (index coordinates within +-2^23, far beyond any grid we build).
@@ -70,8 +113,11 @@ struct NormalView {
     uint64_t brickCount = 0;
     uint64_t normalCount = 0;
     uint64_t bricksOffset = 0; ///< byte offset of bricks[] in the buffer
-    uint64_t codesOffset = 0;  ///< byte offset of codes[]
+    uint64_t codesOffset = 0;  ///< byte offset of entries[]
     uint64_t bytes = 0;        ///< the whole buffer
+    uint32_t entryBytes = 2;   ///< 2: codes only; 4: code | contour << 16
+
+    VDBVOX_HOSTDEV bool hasContours() const { return entryBytes == 4; }
 
     VDBVOX_HOSTDEV bool enabled() const { return slots != 0; }
     VDBVOX_HOSTDEV const void* buffer() const { return data; }
@@ -83,28 +129,54 @@ struct NormalView {
         return v;
     }
 
-    /// The voxel's stored code; false where it has none.
-    VDBVOX_HOSTDEV bool code(const Coord& c, uint16_t& out) const
+    /// The brick holding voxel c, or null where no voxel near it has a normal.
+    VDBVOX_HOSTDEV const NormalBrick* brick(const Coord& c) const
     {
-        if (slots == 0) return false;
+        if (slots == 0) return nullptr;
         const uint64_t* keys = reinterpret_cast<const uint64_t*>(data);
         const uint32_t* brickOf = reinterpret_cast<const uint32_t*>(data + slots * 8u);
         const uint64_t key = packBrickKey(c);
         const uint64_t mask = slots - 1;
         for (uint64_t s = normalSlotOf(key, mask), probes = 0; probes < slots; s = (s + 1) & mask, ++probes) {
             const uint64_t k = keys[s];
-            if (k == kEmptyNormalKey) return false;
-            if (k != key) continue;
-            const NormalBrick& b = reinterpret_cast<const NormalBrick*>(data + bricksOffset)[brickOf[s]];
-            const uint32_t bit = uint32_t(c.x & 7) | (uint32_t(c.y & 7) << 3) | (uint32_t(c.z & 7) << 6);
-            const uint64_t word = b.mask[bit >> 6];
-            const uint64_t below = (uint64_t(1) << (bit & 63u)) - 1u;
-            if (((word >> (bit & 63u)) & 1u) == 0) return false;
-            const uint16_t* codes = reinterpret_cast<const uint16_t*>(data + codesOffset);
-            out = codes[b.first + b.before[bit >> 6] + uint32_t(popcount64(word & below))];
-            return true;
+            if (k == kEmptyNormalKey) return nullptr;
+            if (k == key) return reinterpret_cast<const NormalBrick*>(data + bricksOffset) + brickOf[s];
         }
-        return false;
+        return nullptr;
+    }
+
+    /// Voxel c's entry in brick b (its brick): the code in the low 16 bits,
+    /// the contour (kNoContour without contours) in the high 16; false where
+    /// the voxel has no normal.
+    VDBVOX_HOSTDEV bool entryIn(const NormalBrick& b, const Coord& c, uint32_t& out) const
+    {
+        const uint32_t bit = uint32_t(c.x & 7) | (uint32_t(c.y & 7) << 3) | (uint32_t(c.z & 7) << 6);
+        const uint64_t word = b.mask[bit >> 6];
+        if (((word >> (bit & 63u)) & 1u) == 0) return false;
+        const uint64_t below = (uint64_t(1) << (bit & 63u)) - 1u;
+        const uint32_t i = b.first + b.before[bit >> 6] + uint32_t(popcount64(word & below));
+        if (entryBytes == 4) {
+            out = reinterpret_cast<const uint32_t*>(data + codesOffset)[i];
+        } else {
+            out = uint32_t(reinterpret_cast<const uint16_t*>(data + codesOffset)[i]) | (uint32_t(kNoContour) << 16);
+        }
+        return true;
+    }
+
+    /// Voxel c's entry (see entryIn); false where it has none.
+    VDBVOX_HOSTDEV bool entry(const Coord& c, uint32_t& out) const
+    {
+        const NormalBrick* b = brick(c);
+        return b && entryIn(*b, c, out);
+    }
+
+    /// The voxel's stored code; false where it has none.
+    VDBVOX_HOSTDEV bool code(const Coord& c, uint16_t& out) const
+    {
+        uint32_t e;
+        if (!entry(c, e)) return false;
+        out = uint16_t(e & 0xFFFFu);
+        return true;
     }
 
     /// The voxel's stored unit normal; false where it has none.
@@ -117,5 +189,24 @@ struct NormalView {
     }
 };
 static_assert(std::is_trivially_copyable_v<NormalView>);
+
+/// The last brick a sequence of lookups found.  Neighbouring rays meet
+/// neighbouring voxels, mostly in one 8^3 brick: a renderer keeps one cursor
+/// per tile (per thread) and pays the hash probe once per brick, not per voxel.
+struct NormalCursor {
+    uint64_t key = kEmptyNormalKey;
+    const NormalBrick* brick = nullptr;
+
+    /// Voxel c's entry (NormalView::entryIn) through the cursor's brick.
+    VDBVOX_HOSTDEV bool entry(const NormalView& view, const Coord& c, uint32_t& out)
+    {
+        const uint64_t k = packBrickKey(c);
+        if (k != key) {
+            key = k;
+            brick = view.brick(c);
+        }
+        return brick && view.entryIn(*brick, c, out);
+    }
+};
 
 } // namespace vdbvox

@@ -12,10 +12,14 @@
 // uniform cells still merge there.  A voxel without a normal is shaded with
 // the cube face, as before.
 //
+// A mesh's voxels may also carry contours (views/normal_view.h): the slab
+// of the voxel's own triangles along its normal, which first-hit rays test.
+//
 // Serialised form (writeTo/readFrom, used inside .mxo, .vxd; docs/FORMATS.md):
 //   uint64 brick count B, uint64 normal count N, then per brick in key order
 //   int32 brick x, y, z (voxel coordinates of its corner / 8), uint64 mask[8],
-//   then the brick's popcount(mask) uint16 codes.  The reader checks every
+//   then the brick's popcount(mask) uint16 codes, and, in a field with
+//   contours, as many uint16 contours.  The reader checks every
 //   count against the bytes it has, so a damaged file is refused with the
 //   byte offset, never read out of bounds.
 #pragma once
@@ -38,6 +42,7 @@ namespace vdbvox {
 struct NormalRecord {
     Coord coord;
     uint16_t code = 0;
+    uint16_t contour = kNoContour; ///< the voxel's slab (normal_view.h); kNoContour: none
 };
 
 class NormalField {
@@ -48,6 +53,8 @@ public:
 
     uint64_t count() const { return mView.normalCount; }
     uint64_t brickCount() const { return mView.brickCount; }
+    /// Whether any voxel carries a contour narrower than its cube.
+    bool hasContours() const { return mView.hasContours(); }
     /// Bytes of the lookup buffer (table, bricks, codes).
     size_t memoryBytes() const { return mBuffer.size(); }
     /// The pointer-free lookup over this field's buffer (valid while it lives).
@@ -57,34 +64,39 @@ public:
     bool code(const Coord& c, uint16_t& out) const { return mView.code(c, out); }
 
     /// Every stored normal, brick by brick in key order, voxels in mask order.
-    void forEach(const std::function<void(const Coord&, uint16_t code)>& fn) const;
+    void forEach(const std::function<void(const NormalRecord&)>& fn) const;
     /// The records in the order forEach gives them.
     std::vector<NormalRecord> records() const;
 
     /// The field without the voxels `keep` rejects (edits that erase voxels).
     std::shared_ptr<const NormalField> filtered(const std::function<bool(const Coord&)>& keep) const;
+    /// The same normals without their contours.
+    std::shared_ptr<const NormalField> withoutContours() const;
 
     /// The serialised form (header comment) appended to `out`.
     void writeTo(std::vector<uint8_t>& out) const;
     /// Reads the serialised form from `in` (the reader's bounds checks and
-    /// `what`, the file name, in its errors).
-    static std::shared_ptr<const NormalField> readFrom(BinaryReader& in);
+    /// `what`, the file name, in its errors); `contours`: the form with them.
+    static std::shared_ptr<const NormalField> readFrom(BinaryReader& in, bool contours);
 
 private:
     NormalField() = default;
     /// The field of bricks given by ascending `keys`, their `masks` (8 words
-    /// each) and all `codes` brick by brick in mask order.
+    /// each) and all `codes` brick by brick in mask order, with `contours`
+    /// beside them (empty, or all kNoContour: a field without).
     static std::shared_ptr<const NormalField> fromBricks(const std::vector<uint64_t>& keys,
                                                          const std::vector<uint64_t>& masks,
-                                                         const std::vector<uint16_t>& codes);
+                                                         const std::vector<uint16_t>& codes,
+                                                         const std::vector<uint16_t>& contours);
 
     std::vector<uint8_t> mBuffer;
     NormalView mView;
 };
 
 /// The normal section our own formats append after their voxel payload
-/// (.vxd version 2, .mxo version 3): 8 tag bytes "VXNORMAL", uint64 byte
-/// count S of the serialised field, uint64 checksum64 of it, the S bytes.
+/// (.vxd version 2, .mxo version 3, .svdag): 8 tag bytes "VXNORMAL" (or
+/// "VXNORMCT" for a field with contours), uint64 byte count S of the
+/// serialised field, uint64 checksum64 of it, the S bytes.
 void appendNormalSection(std::vector<uint8_t>& out, const NormalField& field);
 /// Reads a normal section that must end exactly at the end of the file
 /// (errors name `in`'s file and the byte offset).
