@@ -765,6 +765,17 @@ class Report:
                 self.w()
                 self.w(md(["renderer", "ms", "speed-up"],
                           [(r["renderer"], num(r["ms"]), f"{r['speedup']:.2f}x") for r in t.rows]))
+                ot = rec.table("orbit")
+                if ot and ot.rows:
+                    self.w()
+                    self.w("Eight orbit views about the model (the camera turned about the vertical axis through "
+                           "its target, median of 3 each):")
+                    self.w()
+                    self.w(md(["angle", "camera", "vdb_render ms", "octree ms", "NanoVDB ms", "octree", "NanoVDB"],
+                              [(f"{r['angle']}°", r["camera"], num(r["vdb_render_ms"]), num(r["octree_ms"]),
+                                num(r["nanovdb_ms"]), f"{r['octree_speedup']:.2f}x", f"{r['nanovdb_speedup']:.2f}x")
+                               for r in ot.rows]))
+                    self.w()
                 self.w("What limits it: the model fills the frame at close range, so nearly every ray crosses the "
                        "surface band. Rays start at their 4x4-pixel block's start depth (the nearest brick voxel "
                        "whose box's projection touches the block), then the octree's two-level brick DDA takes "

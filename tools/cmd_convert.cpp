@@ -193,8 +193,9 @@ void addConvertCommand(CLI::App& app)
                   "slab by slab (slower; chosen by itself when one pass would not fit --max-memory); the same "
                   "result, less memory");
     cmd->add_flag("--store-normals", o->mesh.storeNormals,
-                  "mesh or .vdb level set input: keep each surface voxel's normal (area-weighted over its "
-                  "triangles, or the level set's SDF gradient; 16-bit octahedral) so renders shade like the "
+                  "mesh or .vdb level set input: keep each surface voxel's normal (its triangles weighted by "
+                  "their area inside it, with their contour: the slab they fill, which rays that miss it pass; "
+                  "or the level set's SDF gradient; 16-bit octahedral) so renders shade and outline like the "
                   "surface (--normals stored, the default when present)");
     cmd->add_option("--stats-json", o->statsJson, "write timings and statistics as JSON");
     cmd->add_option("--smooth", o->smooth,

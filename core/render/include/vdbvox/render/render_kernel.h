@@ -75,8 +75,28 @@ struct SurfaceHitVisitor {
     Span span;
     NormalCursor& cursor;
 
+    float inv[3]; ///< 1 / the ray's direction per axis (0 where it is 0)
+
     VDBVOX_HOSTDEV SurfaceHitVisitor(const Ray& r, const NormalView& n, NormalCursor& c) : ray(r), normals(n), cursor(c)
-    {}
+    {
+        for (int a = 0; a < 3; ++a) {
+            const float d = axisOf(r.dir, a);
+            inv[a] = d != 0.0f ? 1.0f / d : 0.0f;
+        }
+    }
+
+    /// Where the ray leaves voxel c (the DDA's own crossings: faceCrossing).
+    VDBVOX_HOSTDEV VDBVOX_FORCEINLINE float voxelExit(const Coord& c) const
+    {
+        float t = FLT_MAX;
+        for (int a = 0; a < 3; ++a) {
+            const float d = axisOf(ray.dir, a);
+            if (d == 0.0f) continue;
+            const float x = faceCrossing(float(d > 0.0f ? c[a] + 1 : c[a]), axisOf(ray.origin, a), inv[a]);
+            t = x < t ? x : t;
+        }
+        return t;
+    }
 
     VDBVOX_HOSTDEV bool lookup(const Coord& c, uint32_t& e) { return cursor.entry(normals, c, e); }
 
@@ -113,9 +133,7 @@ struct SurfaceHitVisitor {
             take(s, s.voxel, s.t0, s.enteredAxis, known, e);
             return false;
         }
-        DdaState dda;
-        dda.startAt(ray, s.t0, s.voxel);
-        if (dda.nextT() >= s.t1) {
+        if (voxelExit(s.voxel) >= s.t1) {
             if (meetsSlab(s.voxel, e, s.t0, s.t1)) {
                 take(s, s.voxel, s.t0, s.enteredAxis, true, e);
                 return false;
@@ -124,6 +142,8 @@ struct SurfaceHitVisitor {
             return true;
         }
         // A uniform cell: its voxels one by one.
+        DdaState dda;
+        dda.startAt(ray, s.t0, s.voxel);
         float t = s.t0;
         int8_t axis = s.enteredAxis;
         while (true) {
