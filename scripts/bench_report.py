@@ -782,7 +782,9 @@ class Report:
                        "about 11 steps per hitting ray (empty 8^3 cubes and brick voxels, 5-20 ns each); rays that "
                        "pass a surface and miss end at their block's far bound. The margin over "
                        "10x is small and this machine's timing noise is 10-20%, so single runs land between about "
-                       "9x and 12x. The NanoVDB view gets the start depth from whole cubes but no brick DDA yet.")
+                       "9x and 12x. The NanoVDB view walks its 8^3 leaves with the same brick DDA through a per-frame "
+                       "table of its cubes, and its start depths are refined by the leaves' active voxels "
+                       "(render/accel/nanovdb_acceleration.h).")
             self.w()
 
     def winding(self):

@@ -1,7 +1,12 @@
 // render/accel/nanovdb_acceleration.cpp — the NanoVDB view's skip-grid
-// occupancy (host).
+// occupancy and cube table (host).
 #include "vdbvox/render/accel/nanovdb_acceleration.h"
 #include "vdbvox/render/accel/walker_occupancy.h"
+
+#include "brick_util.h"
+
+#include <cmath>
+#include <utility>
 
 namespace vdbvox {
 
@@ -15,6 +20,87 @@ SkipGrid ViewAcceleration<NanoVdbView>::buildSkipGrid(const NanoVdbView& view, b
                                    return NanoVdbView::Walker(*view.grid);
                                });
                            });
+}
+
+ViewAcceleration<NanoVdbView>::FrameData ViewAcceleration<NanoVdbView>::attach(NanoVdbView& view)
+{
+    FrameData data;
+    view.cubes = NanoVdbCubeTableView();
+    if (!view.grid || view.activeBounds.empty()) return data;
+    int32_t origin[3], dims[3];
+    int64_t cubes = 1;
+    // The skip grid's layout (skip_grid.cpp): cubes on NanoVDB's absolute
+    // 8^3 leaf grid over the bounds and one empty cube around them, so the
+    // start-depth map can ask the table about the grid's own cubes.
+    for (int a = 0; a < 3; ++a) {
+        const int32_t first = (view.activeBounds.min[a] >> kBrickLog2) - 1;
+        const int32_t last = (view.activeBounds.max[a] >> kBrickLog2) + 1;
+        origin[a] = first * (int32_t(1) << kBrickLog2);
+        dims[a] = last - first + 1;
+        cubes *= dims[a];
+    }
+    if (cubes > kMaxCubes) return data;
+    data.kind.assign(size_t(cubes), uint8_t(kBrickLog2));
+    data.value.assign(size_t(cubes), 0u);
+    const auto& tree = view.grid->tree();
+    const NanoVdbView::Leaf* first = tree.getFirstLeaf();
+    auto acc = view.grid->getAccessor();
+    for (int32_t z = 0; z < dims[2]; ++z)
+        for (int32_t y = 0; y < dims[1]; ++y)
+            for (int32_t x = 0; x < dims[0]; ++x) {
+                const nanovdb::Coord corner(origin[0] + x * 8, origin[1] + y * 8, origin[2] + z * 8);
+                const size_t i = (size_t(z) * size_t(dims[1]) + size_t(y)) * size_t(dims[0]) + size_t(x);
+                if (const NanoVdbView::Leaf* leaf = acc.probeLeaf(corner)) {
+                    data.kind[i] = kBrickCube;
+                    data.value[i] = uint32_t(leaf - first);
+                } else {
+                    data.value[i] = uint32_t(acc.getValue(corner)); // the tile's (or the background)
+                }
+            }
+    NanoVdbCubeTableView& t = view.cubes;
+    t.kind = data.kind.data();
+    t.value = data.value.data();
+    for (int a = 0; a < 3; ++a) {
+        t.origin[a] = origin[a];
+        t.dims[a] = dims[a];
+    }
+    return data;
+}
+
+bool NanoVdbLeafRefinement::covers(const SkipGridView& grid, const NanoVdbView& view)
+{
+    const NanoVdbCubeTableView& t = view.cubes;
+    if (!t.enabled() || !grid.enabled() || grid.log2Cell != kBrickLog2) return false;
+    for (int a = 0; a < 3; ++a)
+        if (t.origin[a] != grid.origin[a] || t.dims[a] != grid.dims[a]) return false;
+    return true;
+}
+
+CubeRefinement::Answer NanoVdbLeafRefinement::refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow,
+                                                     int32_t lo[3], int32_t hi[3], double& nearest) const
+{
+    const NanoVdbCubeTableView& t = mView.cubes;
+    if (t.kind[index] != kBrickCube) return t.value[index] == 0u ? Answer::Empty : Answer::WholeCube;
+    // NanoVDB's mask word x holds bit 8y + z; brickExtent() reads word z
+    // holding bit x + 8y: the same layout with x and z exchanged.
+    const auto& mask = mView.grid->tree().getFirstLeaf()[t.value[index]].valueMask();
+    uint64_t words[8];
+    for (int w = 0; w < 8; ++w) words[w] = mask.template getWord<uint64_t>(w);
+    const DVec3 swappedCorner(corner.z, corner.y, corner.x), swappedEye(eye.z, eye.y, eye.x);
+    double nearest2 = 0.0;
+    if (!brickExtent(words, swappedCorner, swappedEye, grow, lo, hi, nearest2)) return Answer::Empty;
+    std::swap(lo[0], lo[2]);
+    std::swap(hi[0], hi[2]);
+    nearest = std::sqrt(nearest2);
+    return Answer::Box;
+}
+
+const CubeRefinement* ViewAcceleration<NanoVdbView>::refinement(FrameData& data, const NanoVdbView& view,
+                                                                const SkipGridView& grid)
+{
+    if (!NanoVdbLeafRefinement::covers(grid, view)) return nullptr;
+    data.leafRefinement.emplace(view);
+    return &*data.leafRefinement;
 }
 
 } // namespace vdbvox

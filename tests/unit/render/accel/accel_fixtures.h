@@ -5,11 +5,13 @@
 #include "vdbvox/procedural/generate.h"
 #include "vdbvox/procedural/shapes.h"
 #include "vdbvox/render/accel/octree_acceleration.h"
+#include "vdbvox/base/ray.h"
 #include "vdbvox/volume/registry.h"
 
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace vdbvox::test {
 
@@ -49,6 +51,35 @@ inline std::unique_ptr<Volume> mixedOctree(int res)
                  Rgba8(1, 2, 3, 255));
     generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.45;0.4;0.4,radius=0.3")), Rgba8(40, 50, 60, 128));
     return v;
+}
+
+/// Rays from all around and inside, including the ones that make ties: from
+/// integer points along diagonals and axes (through cube edges and corners).
+inline std::vector<Ray> testRays(int res, int count)
+{
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(-0.5f * res, 1.5f * res), dir(-1.0f, 1.0f);
+    std::uniform_int_distribution<int> cell(-8, res + 8), pick(0, 12);
+    std::vector<Ray> rays;
+    const Vec3 exact[] = {{1, 1, 0}, {1, 1, 1}, {0, 1, 1}, {1, 0, 0}, {0, 0, -1}, {-1, 1, 1}, {1, -2, 0}, {2, 1, -1}};
+    for (int i = 0; i < count; ++i) {
+        Ray r;
+        if (i % 3 == 0) {
+            r.origin = Vec3(float(cell(rng)), float(cell(rng)), float(cell(rng)));
+            r.dir = glm::normalize(exact[pick(rng) % 8]);
+        } else {
+            r.origin = Vec3(u(rng), u(rng), u(rng));
+            Vec3 d(dir(rng), dir(rng), dir(rng));
+            // Half of them aimed at a point inside, so that most meet something.
+            if (i % 3 == 1) d = Vec3(float(cell(rng)), float(cell(rng)), float(cell(rng))) - r.origin;
+            if (i % 5 == 0) d[pick(rng) % 3] = 0.0f;
+            if (glm::length(d) < 1e-3f) d = Vec3(0.3f, -0.2f, 0.9f);
+            r.dir = glm::normalize(d);
+        }
+        r.tmin = i % 4 == 0 ? 0.0f : 0.25f * float(pick(rng));
+        rays.push_back(r);
+    }
+    return rays;
 }
 
 } // namespace vdbvox::test

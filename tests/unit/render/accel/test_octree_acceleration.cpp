@@ -20,6 +20,7 @@ using namespace vdbvox;
 using vdbvox::test::AcceleratedOctree;
 using vdbvox::test::makeVolume;
 using vdbvox::test::mixedOctree;
+using vdbvox::test::testRays;
 
 // The octree's bricks answer every voxel as the tree does: walk to each voxel
 // of a volume with scattered voxels, a solid block (uniform merged nodes) and
@@ -104,39 +105,6 @@ TEST(OctreeCubeTable, AnswersAsTheDescentFromTheRoot)
     }
     EXPECT_GT(tableCells, 1000u);
 }
-
-namespace {
-
-/// Rays from all around and inside, including the ones that make ties: from
-/// integer points along diagonals and axes (through cube edges and corners).
-std::vector<Ray> testRays(int res, int count)
-{
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<float> u(-0.5f * res, 1.5f * res), dir(-1.0f, 1.0f);
-    std::uniform_int_distribution<int> cell(-8, res + 8), pick(0, 12);
-    std::vector<Ray> rays;
-    const Vec3 exact[] = {{1, 1, 0}, {1, 1, 1}, {0, 1, 1}, {1, 0, 0}, {0, 0, -1}, {-1, 1, 1}, {1, -2, 0}, {2, 1, -1}};
-    for (int i = 0; i < count; ++i) {
-        Ray r;
-        if (i % 3 == 0) {
-            r.origin = Vec3(float(cell(rng)), float(cell(rng)), float(cell(rng)));
-            r.dir = glm::normalize(exact[pick(rng) % 8]);
-        } else {
-            r.origin = Vec3(u(rng), u(rng), u(rng));
-            Vec3 d(dir(rng), dir(rng), dir(rng));
-            // Half of them aimed at a point inside, so that most meet something.
-            if (i % 3 == 1) d = Vec3(float(cell(rng)), float(cell(rng)), float(cell(rng))) - r.origin;
-            if (i % 5 == 0) d[pick(rng) % 3] = 0.0f;
-            if (glm::length(d) < 1e-3f) d = Vec3(0.3f, -0.2f, 0.9f);
-            r.dir = glm::normalize(d);
-        }
-        r.tmin = i % 4 == 0 ? 0.0f : 0.25f * float(pick(rng));
-        rays.push_back(r);
-    }
-    return rays;
-}
-
-} // namespace
 
 // The two-level brick DDA is a faster way to the same first span: the same
 // voxel, value, entry time and entered face as the octree's plain

@@ -10,9 +10,16 @@
 // 128, 8) or 1 inside a leaf, and marchCells() skips that whole node in one
 // step — the empty-space skipping of NanoVDB's HDDA, stepped with the
 // project's shared crossing arithmetic so the images match the other views.
+//
+// With a per-frame cube table (render/accel/nanovdb_acceleration.h: one
+// entry per 8^3 cube of the active bounds, a leaf or the value of the tile
+// around it), first-hit and shadow walks take the two-level brick DDA of
+// brick_march.h over NanoVDB's own 8^3 leaves instead — no accessor query
+// per step — with the same voxels and crossings as every other view.
 #pragma once
 
 #include "vdbvox/base/coord.h"
+#include "vdbvox/views/brick_march.h"
 #include "vdbvox/views/cell_march.h"
 #include "vdbvox/base/voxel.h"
 
@@ -23,12 +30,29 @@
 
 namespace vdbvox {
 
+/// The per-frame table of a NanoVDB grid's 8^3 cubes (host memory; see the
+/// header comment): kind kBrickCube with the leaf's index from the first
+/// leaf, or 3 (an 8^3 cell) with the value of the tile or background there.
+struct NanoVdbCubeTableView {
+    const uint32_t* value = nullptr; ///< per cube, dims[0] fastest
+    const uint8_t* kind = nullptr;
+    int32_t origin[3] = {0, 0, 0}; ///< voxel at the corner of cube (0,0,0), a multiple of 8
+    int32_t dims[3] = {0, 0, 0};
+
+    VDBVOX_HOSTDEV bool enabled() const { return kind != nullptr; }
+};
+static_assert(std::is_trivially_copyable_v<NanoVdbCubeTableView>);
+
 struct NanoVdbView {
     using Grid = nanovdb::NanoGrid<int32_t>;
+    using Leaf = nanovdb::NanoLeaf<int32_t>;
 
     const Grid* grid = nullptr;
     uint64_t gridBytes = 0; ///< size of the grid buffer (for uploads)
     CoordBBox activeBounds;
+    /// Optional per-frame cube table (host only): first-span walks take the
+    /// brick DDA over the leaves.
+    NanoVdbCubeTableView cubes;
 
     /// The one buffer the view reads: NanoVDB's pointer-free grid.
     VDBVOX_HOSTDEV const void* buffer() const { return grid; }
@@ -38,6 +62,7 @@ struct NanoVdbView {
     {
         NanoVdbView v = *this;
         v.grid = static_cast<const Grid*>(p);
+        v.cubes = NanoVdbCubeTableView(); // host memory: not for a copy elsewhere
         return v;
     }
 
@@ -89,10 +114,43 @@ struct NanoVdbView {
         }
     };
 
+    /// The cube table and the leaves as the grid of marchBrickGrid()
+    /// (brick_march.h): a leaf is a brick, its id the leaf's index.
+    struct BrickGrid {
+        const Leaf* leaves;
+        const NanoVdbCubeTableView& table;
+        int32_t origin[3];
+        int32_t dims[3];
+        int32_t cellOrigin[3] = {0, 0, 0}; ///< NanoVDB's nodes align to absolute multiples of their size
+        VDBVOX_HOSTDEV explicit BrickGrid(const NanoVdbView& v) : leaves(v.grid->tree().getFirstLeaf()), table(v.cubes)
+        {
+            for (int a = 0; a < 3; ++a) {
+                origin[a] = v.cubes.origin[a];
+                dims[a] = v.cubes.dims[a];
+            }
+        }
+        VDBVOX_HOSTDEV uint8_t kind(int64_t cube) const { return table.kind[cube]; }
+        VDBVOX_HOSTDEV uint32_t value(int64_t cube) const { return table.value[cube]; }
+        /// NanoVDB's leaf order: x slowest, z fastest.
+        VDBVOX_HOSTDEV uint32_t colour(uint32_t leaf, const int32_t rel[3]) const
+        {
+            return uint32_t(leaves[leaf].getValue(uint32_t((rel[0] << 6) | (rel[1] << 3) | rel[2])));
+        }
+        VDBVOX_HOSTDEV bool occupied(uint32_t leaf, const int32_t rel[3]) const { return colour(leaf, rel) != 0u; }
+    };
+
     template <class Visitor>
     VDBVOX_HOSTDEV uint32_t march(const Ray& ray, Visitor& visit) const
     {
         if (!grid || activeBounds.empty()) return 0;
+        if constexpr (StopsAtFirstSpan<Visitor>::value) {
+            if (cubes.enabled()) {
+                int64_t longest = activeBounds.dim(0);
+                if (activeBounds.dim(1) > longest) longest = activeBounds.dim(1);
+                if (activeBounds.dim(2) > longest) longest = activeBounds.dim(2);
+                return marchBrickGrid(ray, activeBounds, BrickGrid(*this), visit, uint32_t(3 * longest + 8));
+            }
+        }
         Walker walker(*grid, StopsAtFirstSpan<Visitor>::value);
         int64_t longest = activeBounds.dim(0);
         if (activeBounds.dim(1) > longest) longest = activeBounds.dim(1);
