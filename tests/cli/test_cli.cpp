@@ -280,6 +280,9 @@ TEST(Cli, StoredNormalsFromConvertAndGenerateAreKeptAndRendered)
         ASSERT_EQ(i.exitCode, 0) << i.output;
         const nlohmann::json j = nlohmann::json::parse(i.output);
         EXPECT_GT(j["volume"]["stored_normals"].get<int64_t>(), 100) << out;
+        // A mesh's voxels carry contours, kept by the file.
+        EXPECT_GT(j["volume"]["normal_contours"].get<int64_t>(), 50) << out;
+        EXPECT_LE(j["volume"]["normal_contours"].get<int64_t>(), j["volume"]["stored_normals"].get<int64_t>());
     }
     const RunResult stored = runTool("render t.vdb -o s.png --size 96x72 --stats-json s.json", dir);
     ASSERT_EQ(stored.exitCode, 0) << stored.output;
@@ -295,6 +298,7 @@ TEST(Cli, StoredNormalsFromConvertAndGenerateAreKeptAndRendered)
     EXPECT_GT(g["stages"]["stored_normals"].get<int64_t>(), 100);
     EXPECT_LT(g["stages"]["stored_normals"].get<int64_t>(), g["volume"]["active_voxels"].get<int64_t>())
         << "the sphere's interior carries no normals";
+    EXPECT_EQ(g["volume"]["normal_contours"].get<int64_t>(), 0) << "a procedural gradient has no contours";
 }
 
 // A .vdb level set's SDF gradient through the tool: convert --store-normals

@@ -117,7 +117,9 @@ std::shared_ptr<const NormalField> NormalField::fromBricks(const std::vector<uin
     if (keys.empty()) return field;
     VDBVOX_CHECK(contours.empty() || contours.size() == codes.size(), "internal: ", contours.size(), " contours for ",
                  codes.size(), " normals");
-    const bool withContours = std::any_of(contours.begin(), contours.end(), [](uint16_t c) { return c != kNoContour; });
+    field->mContourCount =
+        uint64_t(std::count_if(contours.begin(), contours.end(), [](uint16_t c) { return c != kNoContour; }));
+    const bool withContours = field->mContourCount != 0;
     const uint64_t entryBytes = withContours ? 4 : 2;
     uint64_t slots = 16;
     while (slots < 2 * keys.size()) slots *= 2;

@@ -37,6 +37,7 @@ Statistics Volume::statistics() const
         s.add("stored_normals", mNormals->count());
         s.add("normal_bytes", uint64_t(mNormals->memoryBytes()));
         s.add("normal_bytes_per_normal", double(mNormals->memoryBytes()) / double(mNormals->count()));
+        s.add("normal_contours", mNormals->contourCount()); // mesh voxels' slabs (views/normal_view.h)
     }
     s.add("voxel_size", transform().voxelSize());
     const CoordBBox e = extent();

@@ -55,6 +55,8 @@ public:
     uint64_t brickCount() const { return mView.brickCount; }
     /// Whether any voxel carries a contour narrower than its cube.
     bool hasContours() const { return mView.hasContours(); }
+    /// How many voxels do.
+    uint64_t contourCount() const { return mContourCount; }
     /// Bytes of the lookup buffer (table, bricks, codes).
     size_t memoryBytes() const { return mBuffer.size(); }
     /// The pointer-free lookup over this field's buffer (valid while it lives).
@@ -91,6 +93,7 @@ private:
 
     std::vector<uint8_t> mBuffer;
     NormalView mView;
+    uint64_t mContourCount = 0;
 };
 
 /// The normal section our own formats append after their voxel payload
