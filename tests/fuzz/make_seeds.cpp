@@ -14,6 +14,8 @@
 #include "vdbvox/vdb/vdb_volume.h"
 #include "vdbvox/volume/registry.h"
 #include "vdbvox/mesh/mesh_io.h"
+#include "vdbvox/mesh/voxelizer.h"
+#include "vdbvox/volume/normal_field.h"
 #include "vdbvox/procedural/shapes.h"
 #include "vdbvox/procedural/generate.h"
 
@@ -66,6 +68,24 @@ int main(int argc, char** argv)
     writeMagicaVoxel(dense, (out / "vox" / "torus.vox").string());
     registerVdbBackend(BackendRegistry::global());
     convertVolume(dense, *BackendRegistry::global().byName("vdb"))->save((out / "vdb" / "torus.vdb").string());
+    // Stored normals with contours (the VXNORMCT section, the .vdb normal
+    // and normal_contour grids): a tetrahedron voxelized with its normals.
+    {
+        Mesh tet;
+        tet.positions = {DVec3(0, 0, 0), DVec3(1, 0, 0), DVec3(0, 1, 0), DVec3(0, 0, 1)};
+        tet.triangles = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {2, 0, 3}};
+        const GridPlacement grid = placeGrid(tet, 10);
+        DenseVolume shell(grid.extent, grid.xform);
+        std::vector<NormalRecord> normals;
+        voxelizeSurfaceInto(shell, tet, grid, nullptr, 1, SurfaceMode::Conservative, &normals);
+        shell.setNormals(NormalField::build(normals));
+        shell.save((out / "vxd" / "normals.vxd").string());
+        const auto shellTree = convertVolume(shell, *BackendRegistry::global().byName("octree"));
+        shellTree->save((out / "mxo" / "normals.mxo").string());
+        convertVolume(shell, *BackendRegistry::global().byName("dag"))
+            ->save((out / "svdag" / "normals.svdag").string());
+        convertVolume(shell, *BackendRegistry::global().byName("vdb"))->save((out / "vdb" / "normals.vdb").string());
+    }
     const Mesh blocky = blockyMesh(dense);
     writeMesh(blocky, (out / "obj" / "blocky.obj").string());
     writeMesh(blocky, (out / "ply" / "blocky-binary.ply").string());
