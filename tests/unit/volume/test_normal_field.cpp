@@ -47,15 +47,22 @@ std::vector<uint8_t> sectionOf(const NormalField& field)
     return bytes;
 }
 
-std::string readSectionError(const std::vector<uint8_t>& bytes)
+/// The field a section's bytes hold, read back from a file (throws as the
+/// reader does).
+std::shared_ptr<const NormalField> readSection(const std::vector<uint8_t>& bytes)
 {
     test::TempDir dir;
     const std::string path = dir.file("s.bin");
     std::ofstream(path, std::ios::binary)
         .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
     BinaryReader in(path);
+    return readNormalSection(in);
+}
+
+std::string readSectionError(const std::vector<uint8_t>& bytes)
+{
     try {
-        readNormalSection(in);
+        readSection(bytes);
     } catch (const Error& e) {
         return e.what();
     }
@@ -133,12 +140,7 @@ TEST(NormalField, FileSectionRoundTripsAndDamageIsRefused)
     randomNormals(records, 3000, 11);
     const auto field = NormalField::build(records);
     const std::vector<uint8_t> bytes = sectionOf(*field);
-    test::TempDir dir;
-    const std::string path = dir.file("s.bin");
-    std::ofstream(path, std::ios::binary)
-        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-    BinaryReader in(path);
-    const auto back = readNormalSection(in);
+    const auto back = readSection(bytes);
     const auto a = field->records(), b = back->records();
     ASSERT_EQ(a.size(), b.size());
     for (size_t i = 0; i < a.size(); ++i) {
@@ -245,12 +247,7 @@ TEST(NormalField, ContoursTravelWithTheirNormals)
     }
     const std::vector<uint8_t> bytes = sectionOf(*field);
     EXPECT_EQ(std::string(bytes.begin(), bytes.begin() + 8), "VXNORMCT");
-    test::TempDir dir;
-    const std::string path = dir.file("s.bin");
-    std::ofstream(path, std::ios::binary)
-        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-    BinaryReader in(path);
-    const auto back = readNormalSection(in);
+    const auto back = readSection(bytes);
     const auto a = field->records(), b = back->records();
     ASSERT_EQ(a.size(), b.size());
     for (size_t i = 0; i < a.size(); ++i) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "vdbvox/base/math.h"
+#include "vdbvox/views/skip_grid.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -32,6 +33,17 @@ inline void cubesCovering(const int32_t corner[3], int log2Size, const int32_t o
         hi[a] = std::min<int32_t>(dims[a] - 1,
                                   int32_t((int64_t(corner[a]) + (int64_t(1) << log2Size) - 1 - origin[a]) >> log2Cube));
     }
+}
+
+/// Whether a view's table of 8^3 cubes at `origin`, `dims` per axis lies
+/// exactly on the skip grid's cubes, so the start-depth map may ask it about
+/// the grid's own cube indices (the refinements' precondition).
+inline bool cubeTableOnSkipGrid(const SkipGridView& grid, const int32_t origin[3], const int32_t dims[3])
+{
+    if (!grid.enabled() || grid.log2Cell != 3) return false;
+    for (int a = 0; a < 3; ++a)
+        if (origin[a] != grid.origin[a] || dims[a] != grid.dims[a]) return false;
+    return true;
 }
 
 /// For a cube that holds a brick: the tight box of its voxels

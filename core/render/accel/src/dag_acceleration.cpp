@@ -212,11 +212,9 @@ DagBrickGridView DagBrickGrid::view() const
 
 bool DagBrickRefinement::covers(const SkipGridView& grid, const DagView& view)
 {
+    static_assert(kDagBrickLevel == 3, "the cube table's cubes are 8^3");
     const DagBrickGridView& t = view.grid;
-    if (!t.enabled() || !grid.enabled() || grid.log2Cell != kDagBrickLevel) return false;
-    for (int a = 0; a < 3; ++a)
-        if (t.origin[a] != grid.origin[a] || t.dims[a] != grid.dims[a]) return false;
-    return true;
+    return t.enabled() && cubeTableOnSkipGrid(grid, t.origin, t.dims);
 }
 
 CubeRefinement::Answer DagBrickRefinement::refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow,

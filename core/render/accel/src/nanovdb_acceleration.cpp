@@ -70,10 +70,7 @@ ViewAcceleration<NanoVdbView>::FrameData ViewAcceleration<NanoVdbView>::attach(N
 bool NanoVdbLeafRefinement::covers(const SkipGridView& grid, const NanoVdbView& view)
 {
     const NanoVdbCubeTableView& t = view.cubes;
-    if (!t.enabled() || !grid.enabled() || grid.log2Cell != kBrickLog2) return false;
-    for (int a = 0; a < 3; ++a)
-        if (t.origin[a] != grid.origin[a] || t.dims[a] != grid.dims[a]) return false;
-    return true;
+    return t.enabled() && cubeTableOnSkipGrid(grid, t.origin, t.dims);
 }
 
 CubeRefinement::Answer NanoVdbLeafRefinement::refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow,

@@ -235,10 +235,7 @@ OctreeBricksView OctreeBricks::view() const
 bool OctreeBrickRefinement::covers(const SkipGridView& grid, const OctreeView& view)
 {
     const OctreeCubeTableView& t = view.cubes;
-    if (!t.enabled() || !view.bricks.enabled() || !grid.enabled() || grid.log2Cell != kOctreeBrickLevel) return false;
-    for (int a = 0; a < 3; ++a)
-        if (t.origin[a] != grid.origin[a] || t.dims[a] != grid.dims[a]) return false;
-    return true;
+    return t.enabled() && view.bricks.enabled() && cubeTableOnSkipGrid(grid, t.origin, t.dims);
 }
 
 CubeRefinement::Answer OctreeBrickRefinement::refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow,
