@@ -464,57 +464,99 @@ VDBVOX_HOSTDEV Vec3 gradientNormal(const View& view, const Coord& c, const Vec3&
     return glm::dot(n, dir) < 0.0f ? n : fallback;
 }
 
-/// The lit colour of the surface hit of span `s`; `storedNormal`: the hit
-/// voxel's stored normal entry (NormalView::entryIn), null where it has none
-/// or the frame shades without stored normals.
+/// The lighting of one surface hit, one light at a time, so that whoever
+/// walks the shadow rays (shadeSurface() below, one after the other; the CPU
+/// renderer's SIMD lanes, interleaved with other pixels' rays) adds the same
+/// terms in the same order.  Use: construct; while nextShadowRay() hands out
+/// a ray, answer it with shadowAnswer(); then colour().
+struct SurfaceShader {
+    Vec3 albedo;
+    Vec3 p;             ///< where the ray enters the hit voxel (its own box: voxelEntry)
+    Vec3 n;             ///< the shading normal
+    Vec3 faceNormal;    ///< the entered face's; shadow rays leave off it
+    Vec3 light;         ///< ambient plus every light let through so far
+    int next = 0;       ///< the next light to consider
+    Vec3 pending{0.0f}; ///< the contribution of the light whose shadow ray is out
+
+    /// `storedNormal`: the hit voxel's stored normal entry (NormalView::entryIn),
+    /// null where it has none or the frame shades without stored normals.
+    template <class View>
+    VDBVOX_HOSTDEV SurfaceShader(const View& view, const FrameParams& fp, const Ray& ray, const Span& s,
+                                 const uint32_t* storedNormal)
+        : albedo(s.value.rf(), s.value.gf(), s.value.bf()), light(fp.ambient)
+    {
+        int axis = -1;
+        p = ray.at(voxelEntry(ray, s.voxel, axis));
+        faceNormal = cubeFaceNormal(axis, ray.dir);
+        if (storedNormal) {
+            n = decodeOctahedral(uint16_t(*storedNormal & 0xFFFFu));
+            // Two-sided, as the polygon baseline shades: a thin or open surface
+            // seen from its back faces the viewer too.
+            if (glm::dot(n, ray.dir) > 0.0f) n = -n;
+        } else {
+            n = fp.gradientNormals ? gradientNormal(view, s.voxel, ray.dir, faceNormal) : faceNormal;
+        }
+    }
+
+    /// Adds the lights that need no shadow ray and stops at the next one that
+    /// does, handing out its ray; false once every light is done.
+    VDBVOX_HOSTDEV bool nextShadowRay(const FrameParams& fp, Ray& shadow)
+    {
+        for (; next < fp.lightCount; ++next) {
+            const PointLight& L = fp.lights[next];
+            Vec3 toLight;
+            float dist = 0.0f;
+            const float weight = L.lambert(p, n, toLight, dist);
+            if (weight <= 0.0f) continue;
+            if (!fp.shadows) {
+                light += L.colour * weight;
+                continue;
+            }
+            // Start just outside the hit face so the ray does not find its own
+            // voxel (off the hit face, whatever normal shades it).
+            shadow.origin = p + faceNormal * 1e-3f;
+            shadow.dir = toLight;
+            shadow.tmin = 0.0f;
+            shadow.tmax = dist;
+            pending = L.colour * weight;
+            ++next;
+            return true;
+        }
+        return false;
+    }
+
+    /// Whether the last shadow ray handed out met something on its way.
+    VDBVOX_HOSTDEV void shadowAnswer(bool occluded)
+    {
+        if (!occluded) light += pending;
+    }
+
+    VDBVOX_HOSTDEV Vec3 colour() const { return albedo * light; }
+};
+
+/// The lit colour of the surface hit of span `s`, its shadow rays walked one
+/// after the other; `storedNormal` as for SurfaceShader.
 template <class View>
 VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const Ray& ray, const Span& s,
                                  const uint32_t* storedNormal, uint32_t& steps)
 {
-    const Vec3 albedo(s.value.rf(), s.value.gf(), s.value.bf());
-    int axis = -1;
-    const Vec3 p = ray.at(voxelEntry(ray, s.voxel, axis));
-    const Vec3 faceNormal = cubeFaceNormal(axis, ray.dir);
-    Vec3 n;
-    if (storedNormal) {
-        n = decodeOctahedral(uint16_t(*storedNormal & 0xFFFFu));
-        // Two-sided, as the polygon baseline shades: a thin or open surface
-        // seen from its back faces the viewer too.
-        if (glm::dot(n, ray.dir) > 0.0f) n = -n;
-    } else {
-        n = fp.gradientNormals ? gradientNormal(view, s.voxel, ray.dir, faceNormal) : faceNormal;
-    }
-    Vec3 light = fp.ambient;
-    for (int i = 0; i < fp.lightCount; ++i) {
-        const PointLight& L = fp.lights[i];
-        Vec3 toLight;
-        float dist = 0.0f;
-        const float weight = L.lambert(p, n, toLight, dist);
-        if (weight <= 0.0f) continue;
-        if (fp.shadows) {
-            // Start just outside the hit face so the ray does not find its own voxel.
-            Ray shadow;
-            shadow.origin = p + faceNormal * 1e-3f; // off the hit face, whatever normal shades it
-            shadow.dir = toLight;
-            shadow.tmin = 0.0f;
-            shadow.tmax = dist;
-            if (fp.normals.enabled()) {
-                // Through the contours, as the primary ray: the voxels it
-                // passed before this one stand in front of the surface, and
-                // would shadow it.
-                NormalCursor cursor;
-                SurfaceHitVisitor occ(shadow, fp.normals, cursor);
-                steps += view.march(shadow, occ) + occ.passed;
-                if (occ.hit) continue;
-            } else {
-                OcclusionVisitor occ;
-                steps += view.march(shadow, occ);
-                if (occ.occluded) continue;
-            }
+    SurfaceShader shader(view, fp, ray, s, storedNormal);
+    Ray shadow;
+    while (shader.nextShadowRay(fp, shadow)) {
+        if (fp.normals.enabled()) {
+            // Through the contours, as the primary ray: the voxels it passed
+            // before this one stand in front of the surface, and would shadow it.
+            NormalCursor cursor;
+            SurfaceHitVisitor occ(shadow, fp.normals, cursor);
+            steps += view.march(shadow, occ) + occ.passed;
+            shader.shadowAnswer(occ.hit);
+        } else {
+            OcclusionVisitor occ;
+            steps += view.march(shadow, occ);
+            shader.shadowAnswer(occ.occluded);
         }
-        light += L.colour * weight;
     }
-    return albedo * light;
+    return shader.colour();
 }
 
 /// Where every primary ray of the pixels [x0, x1) x [y0, y1) may start: a
@@ -602,6 +644,34 @@ VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const R
     return jumped ? t : ray.tmin;
 }
 
+/// The primary ray of pixel (x, y), marched from where marchStart() lets it
+/// start (`clearUntil` as there; the jumps are added to `skipSteps`).
+template <class View>
+VDBVOX_HOSTDEV Ray primaryRay(const View& view, const FrameParams& fp, int x, int y, float clearUntil,
+                              uint32_t& skipSteps)
+{
+    Ray ray = fp.rays.ray(x, y);
+    ray.tmin = marchStart(view, fp, ray, clearUntil, skipSteps);
+    return ray;
+}
+
+/// The pixel of a first-hit walk that `v` watched: the lit surface, or the
+/// background.  Adds the voxels passed over and the shadow rays' steps.
+template <class View>
+VDBVOX_HOSTDEV Vec4 shadeFirstHit(const View& view, const FrameParams& fp, const Ray& ray, const SurfaceHitVisitor& v,
+                                  uint32_t& steps)
+{
+    steps += v.passed;
+    if (!v.hit) return fp.background;
+    return Vec4(shadeSurface(view, fp, ray, v.span, v.hasNormal ? &v.entry : nullptr, steps), 1.0f);
+}
+template <class View>
+VDBVOX_HOSTDEV Vec4 shadeFirstHit(const View& view, const FrameParams& fp, const Ray& ray, const FirstHitVisitor& v,
+                                  uint32_t& steps)
+{
+    return v.hit ? Vec4(shadeSurface(view, fp, ray, v.span, nullptr, steps), 1.0f) : fp.background;
+}
+
 } // namespace detail
 
 /// Colour of pixel (x, y), composited over fp.background, and its traversal cost.
@@ -621,10 +691,8 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
     // see that start too: nothing lies before it, and it is never past the
     // entry of any voxel (only the average mode's path length needs the
     // original start, below).
-    Ray ray = fp.rays.ray(x, y);
-    const float tStart = ray.tmin;
     uint32_t skipSteps = 0;
-    ray.tmin = detail::marchStart(view, fp, ray, clearUntil, skipSteps);
+    Ray ray = detail::primaryRay(view, fp, x, y, clearUntil, skipSteps);
     const Vec4& bg = fp.background;
     switch (fp.mode) {
     case RenderMode::First: {
@@ -632,16 +700,13 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
         if (fp.normals.enabled()) {
             NormalCursor ownCursor;
             detail::SurfaceHitVisitor v(ray, fp.normals, normalCursor ? *normalCursor : ownCursor);
-            out.steps = view.march(ray, v) + v.passed;
-            out.colour =
-                v.hit ? Vec4(detail::shadeSurface(view, fp, ray, v.span, v.hasNormal ? &v.entry : nullptr, out.steps),
-                             1.0f)
-                      : bg;
+            out.steps = view.march(ray, v);
+            out.colour = detail::shadeFirstHit(view, fp, ray, v, out.steps);
             break;
         }
         detail::FirstHitVisitor v;
         out.steps = view.march(ray, v);
-        out.colour = v.hit ? Vec4(detail::shadeSurface(view, fp, ray, v.span, nullptr, out.steps), 1.0f) : bg;
+        out.colour = detail::shadeFirstHit(view, fp, ray, v, out.steps);
         break;
     }
     case RenderMode::Accumulate: {
@@ -673,7 +738,7 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
         Vec3 lo, hi;
         indexBoxCorners(view.bounds(), lo, hi);
         Ray whole = ray;
-        whole.tmin = tStart;
+        whole.tmin = fp.rays.ray(x, y).tmin; // the camera's own start
         float t0 = 0.0f, t1 = 0.0f;
         const float length = clipRayToBox(whole, lo, hi, t0, t1) ? t1 - t0 : 0.0f;
         if (length > 0.0f && v.weightedAlpha > 0.0f) {

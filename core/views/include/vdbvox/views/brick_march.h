@@ -27,6 +27,10 @@
 //   uint32_t value(int64_t cube) const; the brick's id, or the cell's colour (0: empty)
 //   bool occupied(uint32_t brick, const int32_t rel[3]) const;  rel: voxel - cube corner
 //   uint32_t colour(uint32_t brick, const int32_t rel[3]) const;
+// and, for the CPU renderer's SIMD packets (render/src/packet_march.h), the
+// arrays behind them: kinds() and values() (kind(i) == kinds()[i]), and where
+// the occupancy is a bit mask, brickWords(brick): 8 words, word z holding
+// bit x + 8y.
 
 #pragma once
 
@@ -48,6 +52,48 @@ constexpr uint8_t kBrickCube = 0x80;
 /// a voxel search: walking 16^3 and 32^3 cells as cubes was the faster choice
 /// when measured (docs/ARCHITECTURE.md, "Render acceleration").
 constexpr int kCellStepLog2 = 6;
+
+/// After a cube-DDA step the voxel is known on the entered axis only: the
+/// voxel on the others, as the voxel DDA would be there, for a ray that
+/// enters the cube at `corner` at t (a brick or a cell begins there).
+VDBVOX_HOSTDEV VDBVOX_FORCEINLINE void voxelOnEnteringCube(const BoxedRay& r, float t, int enteredAxis,
+                                                           const int32_t corner[3], int32_t p[3])
+{
+    constexpr int32_t kSide = int32_t(1) << kBrickLog2;
+    for (int a = 0; a < 3; ++a)
+        if (a != enteredAxis && r.d[a] != 0.0f)
+            p[a] = voxelAtCrossing(r.o[a], r.d[a], r.inv[a], t, a < enteredAxis, corner[a], corner[a] + kSide - 1);
+}
+
+/// One cell step across the cell of log2 size `kind` holding voxel p (a
+/// uniform cell of `colour`, or an empty one, 0), exactly as marchCells()
+/// takes it: its span is visited, then p, t and enteredAxis move to the voxel
+/// across its exit face.  False where the walk ends there (the visitor
+/// stopped it, or the ray leaves the range or the active box).
+template <class Grid, class Visitor>
+VDBVOX_HOSTDEV VDBVOX_FORCEINLINE bool crossBrickGridCell(const BoxedRay& r, const Grid& grid, uint8_t kind,
+                                                          uint32_t colour, float tEnd, int32_t p[3], float& t,
+                                                          int8_t& enteredAxis, Visitor& visit)
+{
+    const int32_t size = int32_t(1) << kind;
+    int32_t cell[3];
+    for (int a = 0; a < 3; ++a) cell[a] = ((p[a] - grid.cellOrigin[a]) & ~(size - 1)) + grid.cellOrigin[a];
+    int exitAxis = 0;
+    const float tExit = cellExit(r, cell, size, exitAxis);
+    const float t1 = tExit < tEnd ? tExit : tEnd;
+    if ((colour & 0xffu) != 0u && t1 >= t) {
+        Span s{t, t1, Rgba8(colour), enteredAxis, Coord(p[0], p[1], p[2])};
+        if (!visit(s)) return false;
+    }
+    if (tExit >= tEnd) return false;
+    int32_t q[3];
+    neighbourVoxel(r, cell, size, p, tExit, exitAxis, q);
+    if (q[exitAxis] < r.amin[exitAxis] || q[exitAxis] > r.amax[exitAxis]) return false;
+    for (int a = 0; a < 3; ++a) p[a] = q[a];
+    t = tExit;
+    enteredAxis = int8_t(exitAxis);
+    return true;
+}
 
 template <class Grid, class Visitor>
 VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, const Grid& grid, Visitor& visit,
@@ -98,14 +144,9 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
         for (int a = 0; a < 3; ++a) corner[a] = grid.origin[a] + cube[a] * kSide;
         const bool cellStep = kind != kBrickCube && kind >= kCellStepLog2;
         if (!voxelKnown && (kind == kBrickCube || cellStep || grid.value(index) != 0u)) {
-            // Entered through a face of `enteredAxis` by the cube DDA: find the
-            // voxel on the other axes, as the voxel DDA would be there.
-            for (int a = 0; a < 3; ++a) {
-                if (a != enteredAxis && r.d[a] != 0.0f)
-                    p[a] =
-                        voxelAtCrossing(r.o[a], r.d[a], r.inv[a], t, a < enteredAxis, corner[a], corner[a] + kSide - 1);
-                voxelExit[a] = voxelFace(a, p[a]);
-            }
+            // Entered through a face of `enteredAxis` by the cube DDA.
+            voxelOnEnteringCube(r, t, enteredAxis, corner, p);
+            for (int a = 0; a < 3; ++a) voxelExit[a] = voxelFace(a, p[a]);
             voxelKnown = true;
         }
         if (kind == kBrickCube) {
@@ -143,25 +184,8 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
         }
         const uint32_t colour = grid.value(index);
         if (cellStep || colour != 0u) {
-            // A uniform cell, or an empty one larger than the cube: one cell
-            // step across it, exactly as marchCells() takes it.
-            const int32_t size = int32_t(1) << kind;
-            int32_t cell[3];
-            for (int a = 0; a < 3; ++a) cell[a] = ((p[a] - grid.cellOrigin[a]) & ~(size - 1)) + grid.cellOrigin[a];
-            int exitAxis = 0;
-            const float tExit = cellExit(r, cell, size, exitAxis);
-            const float t1 = tExit < tEnd ? tExit : tEnd;
-            if ((colour & 0xffu) != 0u && t1 >= t) {
-                Span s{t, t1, Rgba8(colour), enteredAxis, Coord(p[0], p[1], p[2])};
-                if (!visit(s)) return steps;
-            }
-            if (tExit >= tEnd) return steps;
-            int32_t q[3];
-            neighbourVoxel(r, cell, size, p, tExit, exitAxis, q);
-            if (q[exitAxis] < r.amin[exitAxis] || q[exitAxis] > r.amax[exitAxis]) return steps;
-            for (int a = 0; a < 3; ++a) p[a] = q[a];
-            t = tExit;
-            enteredAxis = int8_t(exitAxis);
+            // A uniform cell, or an empty one larger than the cube: one cell step.
+            if (!crossBrickGridCell(r, grid, kind, colour, tEnd, p, t, enteredAxis, visit)) return steps;
             enterCubeOf();
             continue;
         }

@@ -517,6 +517,13 @@ struct DagView {
         }
         VDBVOX_HOSTDEV uint8_t kind(int64_t cube) const { return dag.grid.kind[cube]; }
         VDBVOX_HOSTDEV uint32_t value(int64_t cube) const { return dag.grid.value[cube]; }
+        // The arrays behind kind(), value() and occupied(), for walks that load several at once.
+        VDBVOX_HOSTDEV const uint8_t* kinds() const { return dag.grid.kind; }
+        VDBVOX_HOSTDEV const uint32_t* values() const { return dag.grid.value; }
+        VDBVOX_HOSTDEV const uint64_t* brickWords(uint32_t instance) const
+        {
+            return dag.grid.brickMasks + uint64_t(dag.grid.instances[instance].brick) * 8u;
+        }
         VDBVOX_HOSTDEV bool occupied(uint32_t instance, const int32_t rel[3]) const
         {
             const uint64_t word =
@@ -538,18 +545,23 @@ struct DagView {
                !(header.flags & (kDagRootIsLeaf | kDagEmpty));
     }
 
+    /// The brick walk of first-span marches, as OctreeView's.
+    VDBVOX_HOSTDEV bool walksBricks() const { return hasBrickGrid(); }
+    VDBVOX_HOSTDEV BrickGrid brickGrid() const { return BrickGrid(*this); }
+    VDBVOX_HOSTDEV const CoordBBox& marchBounds() const { return active; }
+    VDBVOX_HOSTDEV uint32_t maxMarchSteps() const { return 3u * (uint32_t(1) << header.depth) + 8u; }
+
     /// Visits the non-empty cells along the ray, nearest first (one span per
     /// uniform cell, as the octree view).  Returns the cells visited.
     template <class Visitor>
     VDBVOX_HOSTDEV uint32_t march(const Ray& ray, Visitor& visit) const
     {
         if (header.flags & kDagEmpty) return 0;
-        const uint32_t maxSteps = 3u * (uint32_t(1) << header.depth) + 8u;
         if constexpr (StopsAtFirstSpan<Visitor>::value) {
-            if (hasBrickGrid()) return marchBrickGrid(ray, active, BrickGrid(*this), visit, maxSteps);
+            if (walksBricks()) return marchBrickGrid(ray, active, brickGrid(), visit, maxMarchSteps());
         }
         Walker walker(*this);
-        return marchCells(ray, active, walker, visit, maxSteps);
+        return marchCells(ray, active, walker, visit, maxMarchSteps());
     }
 };
 static_assert(std::is_trivially_copyable_v<DagView>);

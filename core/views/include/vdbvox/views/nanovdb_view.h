@@ -131,6 +131,9 @@ struct NanoVdbView {
         }
         VDBVOX_HOSTDEV uint8_t kind(int64_t cube) const { return table.kind[cube]; }
         VDBVOX_HOSTDEV uint32_t value(int64_t cube) const { return table.value[cube]; }
+        // The arrays behind kind() and value(), for walks that load several at once.
+        VDBVOX_HOSTDEV const uint8_t* kinds() const { return table.kind; }
+        VDBVOX_HOSTDEV const uint32_t* values() const { return table.value; }
         /// NanoVDB's leaf order: x slowest, z fastest.
         VDBVOX_HOSTDEV uint32_t colour(uint32_t leaf, const int32_t rel[3]) const
         {
@@ -139,23 +142,29 @@ struct NanoVdbView {
         VDBVOX_HOSTDEV bool occupied(uint32_t leaf, const int32_t rel[3]) const { return colour(leaf, rel) != 0u; }
     };
 
+    /// The brick walk of first-span marches (the leaves as bricks, once a
+    /// cube table is attached), as OctreeView's.
+    VDBVOX_HOSTDEV bool walksBricks() const { return grid && !activeBounds.empty() && cubes.enabled(); }
+    VDBVOX_HOSTDEV BrickGrid brickGrid() const { return BrickGrid(*this); }
+    VDBVOX_HOSTDEV const CoordBBox& marchBounds() const { return activeBounds; }
+    /// Every step moves at least one voxel: 3 x the longest edge bounds any ray.
+    VDBVOX_HOSTDEV uint32_t maxMarchSteps() const
+    {
+        int64_t longest = activeBounds.dim(0);
+        if (activeBounds.dim(1) > longest) longest = activeBounds.dim(1);
+        if (activeBounds.dim(2) > longest) longest = activeBounds.dim(2);
+        return uint32_t(3 * longest + 8);
+    }
+
     template <class Visitor>
     VDBVOX_HOSTDEV uint32_t march(const Ray& ray, Visitor& visit) const
     {
         if (!grid || activeBounds.empty()) return 0;
         if constexpr (StopsAtFirstSpan<Visitor>::value) {
-            if (cubes.enabled()) {
-                int64_t longest = activeBounds.dim(0);
-                if (activeBounds.dim(1) > longest) longest = activeBounds.dim(1);
-                if (activeBounds.dim(2) > longest) longest = activeBounds.dim(2);
-                return marchBrickGrid(ray, activeBounds, BrickGrid(*this), visit, uint32_t(3 * longest + 8));
-            }
+            if (walksBricks()) return marchBrickGrid(ray, activeBounds, brickGrid(), visit, maxMarchSteps());
         }
         Walker walker(*grid, StopsAtFirstSpan<Visitor>::value);
-        int64_t longest = activeBounds.dim(0);
-        if (activeBounds.dim(1) > longest) longest = activeBounds.dim(1);
-        if (activeBounds.dim(2) > longest) longest = activeBounds.dim(2);
-        return marchCells(ray, activeBounds, walker, visit, uint32_t(3 * longest + 8));
+        return marchCells(ray, activeBounds, walker, visit, maxMarchSteps());
     }
 };
 static_assert(std::is_trivially_copyable_v<NanoVdbView>);

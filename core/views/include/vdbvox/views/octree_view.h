@@ -324,6 +324,13 @@ struct OctreeView {
         {
             return tree.bricks.occupied(node, rel);
         }
+        // The arrays behind kind(), value() and occupied(), for walks that load several at once.
+        VDBVOX_HOSTDEV const uint8_t* kinds() const { return tree.cubes.kind; }
+        VDBVOX_HOSTDEV const uint32_t* values() const { return tree.cubes.value; }
+        VDBVOX_HOSTDEV const uint64_t* brickWords(uint32_t node) const
+        {
+            return tree.bricks.masks + uint64_t(node) * kOctreeBrickWords;
+        }
         VDBVOX_HOSTDEV uint32_t colour(uint32_t node, const int32_t rel[3]) const
         {
             return tree.brickColour(node, rel);
@@ -339,20 +346,27 @@ struct OctreeView {
                !(header.flags & (kOctreeRootIsLeaf | kOctreeEmpty));
     }
 
+    /// The brick walk of first-span marches (brick_march.h's grid concept,
+    /// shared with the CPU renderer's packets): whether march() takes it, its
+    /// grid, the box it walks and its step bound.
+    VDBVOX_HOSTDEV bool walksBricks() const { return hasBrickGrid(); }
+    VDBVOX_HOSTDEV BrickGrid brickGrid() const { return BrickGrid(*this); }
+    VDBVOX_HOSTDEV const CoordBBox& marchBounds() const { return active; }
+    /// Every step moves at least one voxel along one axis in the ray's
+    /// direction: 3 * 2^depth steps bound any ray (a guard against bad data).
+    VDBVOX_HOSTDEV uint32_t maxMarchSteps() const { return 3u * (uint32_t(1) << header.depth) + 8u; }
+
     /// Visits the non-empty cells along the ray, nearest first; each uniform
     /// cell (however large) is one span.  Returns the number of cells visited.
     template <class Visitor>
     VDBVOX_HOSTDEV uint32_t march(const Ray& ray, Visitor& visit) const
     {
         if (header.flags & kOctreeEmpty) return 0;
-        // Every step moves at least one voxel along one axis in the ray's
-        // direction: 3 * 2^depth steps bound any ray (a guard against bad data).
-        const uint32_t maxSteps = 3u * (uint32_t(1) << header.depth) + 8u;
         if constexpr (StopsAtFirstSpan<Visitor>::value) {
-            if (hasBrickGrid()) return marchBrickGrid(ray, active, BrickGrid(*this), visit, maxSteps);
+            if (walksBricks()) return marchBrickGrid(ray, active, brickGrid(), visit, maxMarchSteps());
         }
         Walker walker(*this, StopsAtFirstSpan<Visitor>::value);
-        return marchCells(ray, active, walker, visit, maxSteps);
+        return marchCells(ray, active, walker, visit, maxMarchSteps());
     }
 };
 static_assert(std::is_trivially_copyable_v<OctreeView>);
