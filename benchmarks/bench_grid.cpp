@@ -1,7 +1,8 @@
 // bench_grid.cpp — SPEC.md Tables 4.5-4.7 (experiment E3): first-hit render
 // time over image sizes from 76,800 to 8,294,400 pixels (Table 4.5's sizes,
 // plus 720p and 4K) x threads 1..N, per
-// backend (octree, vdb/NanoVDB) and for the Embree polygon baseline (embree1:
+// backend (octree, vdb/NanoVDB; octree-single: the octree with its first-hit
+// rays one at a time instead of in SIMD packets) and for the Embree polygon baseline (embree1:
 // rtcIntersect1 single rays; embree16: rtcIntersect16 coherent packets), on the
 // bunny voxelized at 512^3; Mrays/s and parallel efficiency (T1 / (N TN)).
 // Then, at 1920x1080, first hit, first hit with shadows and accumulate per
@@ -88,9 +89,15 @@ int main(int argc, char** argv)
         s.lights = {autoLight({lo, hi}, s.camera)};
         std::vector<Vec4> reference;
         std::vector<std::string> renderers = voxelRenderers;
+        // octree-single: the octree's first-hit rays one at a time (--simd
+        // off), measured right after its default SIMD lanes so that the
+        // machine's drift between the two stays small.
+        renderers.insert(renderers.begin() + 1, "octree-single");
         renderers.insert(renderers.end(), {"embree1", "embree16"});
         for (const std::string& renderer : renderers) {
             double single = 0.0;
+            s.simd = renderer == "octree-single" ? RaySimd::Off : RaySimd::Auto;
+            const std::string volume = renderer == "octree-single" ? "octree" : renderer;
             for (int threads : threadCounts) {
                 s.threads = threads;
                 RenderResult r;
@@ -98,7 +105,7 @@ int main(int argc, char** argv)
                     [&] {
                         if (renderer == "embree1") r = embree.render(s, EmbreeApi::Single);
                         else if (renderer == "embree16") r = embree.render(s, EmbreeApi::Packet16);
-                        else r = CpuRenderer().render(volumes[renderer]->view(), volumes[renderer]->transform(), s);
+                        else r = CpuRenderer().render(volumes[volume]->view(), volumes[volume]->transform(), s);
                     },
                     1, reps);
                 if (renderer.rfind("embree", 0) != 0) {

@@ -268,6 +268,14 @@ class Report:
                                else f"({ge['ms'] / go['ms']:.2f}x faster)"))
             else:
                 self.target("6 renderer", f"voxels at least as fast as polygons (Embree {label}, bunny 1080p)", None, 0)
+        gs = g.one(renderer="octree-single", pixels=2073600, threads=threads) if g else None
+        if go and gs:
+            self.target("22 packets", "octree first hit in SIMD packets no slower than single rays (bunny 1080p)",
+                        go["ms"] / gs["ms"], 1.0, measured=f"{num(go['ms'])} vs {num(gs['ms'])} ms "
+                        f"({gs['ms'] / go['ms']:.2f}x)")
+        else:
+            self.target("22 packets", "octree first hit in SIMD packets no slower than single rays (bunny 1080p)",
+                        None, 0)
         self.target("3 voxelizer", "surface voxelize bunny 512^3 <= 60 ms", o512 and o512["voxelize_ms"], 60,
                     unit=" ms")
         meshes = self.r.get("bench_meshes")
@@ -578,7 +586,9 @@ class Report:
         self.w(f"bun_zipper at {rec.settings.get('resolution')}^3 ({num(rec.settings.get('voxels'))} voxels) and its "
                f"{num(rec.settings.get('triangles'))} triangles; first hit with one light, camera framing the bunny, "
                f"median of {rec.settings.get('repetitions')}. embree1 = rtcIntersect1, embree16 = rtcIntersect16 "
-               f"coherent 4x4 packets. Efficiency = T1 / (N TN). The octree and vdb images are identical (checked).")
+               f"coherent 4x4 packets; octree-single = the octree with its first-hit rays walked one at a time "
+               f"(`--simd off`) instead of in SIMD lanes. Efficiency = T1 / (N TN). The octree and vdb images are "
+               f"identical (checked), octree-single's too.")
         self.w()
         headers = ["pixels", "size"]
         for rname in renderers:

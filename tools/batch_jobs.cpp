@@ -84,7 +84,8 @@ nlohmann::json viewJson(const ViewOptions& v)
             {"opacity_threshold", v.opacityThreshold},
             {"spp", v.spp},
             {"shadow_block", v.shadowBlock},
-            {"acceleration", !v.noAcceleration}};
+            {"acceleration", !v.noAcceleration},
+            {"simd", v.simd}};
 }
 
 /// The view's keys take the CLI's value syntax: "size": "640x360", "camera": "0,1,3", "lights": ["0,4,0"].
@@ -110,10 +111,11 @@ ViewOptions viewFromJson(const nlohmann::json& j, ViewOptions v)
         else if (key == "spp") v.spp = value.get<int>();
         else if (key == "shadow_block") v.shadowBlock = value.get<int>();
         else if (key == "acceleration") v.noAcceleration = !value.get<bool>();
+        else if (key == "simd") v.simd = value.get<std::string>();
         else
             throw Error("\"view\": unknown key \"" + key +
                         "\" (known: size, fov, camera, look_at, up, rotation, lights, shadows, normals, ortho, "
-                        "orbit, mode, ambient, background, opacity_threshold, spp, shadow_block, acceleration)");
+                        "orbit, mode, ambient, background, opacity_threshold, spp, shadow_block, acceleration, simd)");
     }
     return v;
 }

@@ -60,6 +60,10 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     cmd.add_flag("--no-acceleration", o.noAcceleration,
                  "octree/vdb: march every ray through the structure alone, without the per-frame skip grid "
                  "and octree bricks (same image; for measuring the structure itself)");
+    cmd.add_option("--simd", o.simd,
+                   "first hit through the octree, DAG or NanoVDB bricks: walk rays in SIMD lanes ('avx2': eight, "
+                   "'sse4': four, slower) or one at a time ('off'); the same image every way; default auto: avx2 "
+                   "where the CPU has it, else off");
 
     FlagRules& rules = flagRules(cmd);
     for (const char* flag : {"--size", "--camera", "--look-at", "--rotation", "--orbit", "--mode", "--background"})
@@ -77,6 +81,7 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
     rules.when("--opacity-threshold", kAccumulate, "--mode accumulate").range(1e-6, 1.0);
     rules.when("--shadow-block", kAccumulate, "--mode accumulate (with --shadows)").range(1, 4);
     rules.when("--no-acceleration", kVoxelRender, "voxel renders (the mesh baseline has its own BVH)");
+    rules.when("--simd", kVoxelRender, "voxel renders (the mesh baseline traces Embree's packets)");
 }
 
 RenderSettings makeRenderSettings(const ViewOptions& o, const Volume& volume, Statistics& notes)
@@ -136,6 +141,7 @@ RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const D
         throw UsageError(detail::concat("--shadow-block must be 1, 2 or 4, got ", o.shadowBlock));
     s.shadowBlock = o.shadowBlock;
     s.acceleration = !o.noAcceleration;
+    s.simd = parseRaySimd(o.simd);
     s.ambient = Vec3(float(o.ambient));
     s.background = parseColourF(o.background, "--background");
     s.opacityThreshold = float(o.opacityThreshold);

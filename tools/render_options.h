@@ -37,6 +37,7 @@ struct ViewOptions {
     int shadowBlock = 1; ///< accumulate --shadows: voxels per light sample along each axis (1, 2, 4)
     int threads = 0;
     bool noAcceleration = false; ///< march the structure alone (no skip grid, no octree bricks)
+    std::string simd = "auto";   ///< first-hit walks: auto, off (single rays), sse4, avx2
 };
 
 void addViewOptions(CLI::App& cmd, ViewOptions& o);

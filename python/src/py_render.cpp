@@ -66,7 +66,7 @@ cli::ViewOptions viewOptions(int width, int height, const std::string& mode, std
                              std::optional<std::vector<double>> rotation, double fov, nb::handle lights, bool shadows,
                              const std::string& normals, double ortho, double orbit, double ambient,
                              const std::vector<double>& background, double opacityThreshold, int spp, int shadowBlock,
-                             int threads, bool acceleration)
+                             int threads, bool acceleration, const std::string& simd)
 {
     cli::ViewOptions o;
     o.size = detail::concat(width, "x", height);
@@ -91,6 +91,7 @@ cli::ViewOptions viewOptions(int width, int height, const std::string& mode, std
     o.shadowBlock = shadowBlock;
     o.threads = threads;
     o.noAcceleration = !acceleration;
+    o.simd = simd;
     return o;
 }
 
@@ -100,13 +101,13 @@ nb::tuple render(nb::handle target, int width, int height, const std::string& mo
                  nb::handle lights, bool shadows, const std::string& normals, double ortho, double orbit,
                  double ambient, const std::vector<double>& background, double opacityThreshold, int spp,
                  int shadowBlock, const std::string& device, int threads, nb::handle lodArg, bool acceleration,
-                 nb::handle faces)
+                 const std::string& simd, nb::handle faces)
 {
     if (width < 1 || height < 1 || width > 32768 || height > 32768)
         throw UsageError(detail::concat("width and height must be 1..32768, got ", width, "x", height));
     const cli::ViewOptions view =
         viewOptions(width, height, mode, camera, lookAt, up, rotation, fov, lights, shadows, normals, ortho, orbit,
-                    ambient, background, opacityThreshold, spp, shadowBlock, threads, acceleration);
+                    ambient, background, opacityThreshold, spp, shadowBlock, threads, acceleration, simd);
     MemoryBudget::process().require(uint64_t(width) * uint64_t(height) * sizeof(Vec4) * uint64_t(std::max(spp, 1)),
                                     detail::concat("a ", width, "x", height, " image at ", spp, " samples per pixel"));
     // lod: None (full detail), "auto" or a tree depth, as the CLI's --lod.
@@ -176,7 +177,8 @@ void bindRender(nb::module_& m)
           nb::arg("ortho") = 0.0, nb::arg("orbit") = 0.0, nb::arg("ambient") = 0.15,
           nb::arg("background") = std::vector<double>{0, 0, 0, 0}, nb::arg("opacity_threshold") = 0.99,
           nb::arg("spp") = 1, nb::arg("shadow_block") = 1, nb::arg("device") = "cpu", nb::arg("threads") = 0,
-          nb::arg("lod") = nb::none(), nb::arg("acceleration") = true, nb::arg("faces") = nb::none(),
+          nb::arg("lod") = nb::none(), nb::arg("acceleration") = true, nb::arg("simd") = "auto",
+          nb::arg("faces") = nb::none(),
           "Renders `target` — a Volume, a voxel or mesh file path, or a mesh (vertices with faces=, or an object "
           "with .vertices/.faces, ray-traced by Embree as the polygon baseline) — and returns (image, stats): "
           "image is (height, width, 4) float32 linear RGBA, row 0 at the top; stats is a dict (render_ms, rays, "
@@ -191,7 +193,9 @@ void bindRender(nb::module_& m)
           "with shadows: light per block of voxels); device cpu|cuda (never a "
           "silent fallback); threads (0 = all); lod = octree depth or 'auto' (the coarsest whose cells stay within a "
           "pixel); acceleration=False marches the structure "
-          "alone.  The same arguments give the CLI's image bit for bit.");
+          "alone; simd auto|off|sse4|avx2 walks first-hit rays through brick grids in SIMD lanes (auto: avx2 where "
+          "the CPU has it, else off = one ray at a time; the same image).  The same arguments give the CLI's image bit "
+          "for bit.");
 }
 
 } // namespace vdbvox::python

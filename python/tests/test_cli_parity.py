@@ -89,6 +89,8 @@ def test_scene_dict_equals_scene_file(tmp_path, cli):
         (["--spp", "4", "--shadows"], {"spp": 4, "shadows": True}),
         (["--lod", "4"], {"lod": 4}),
         (["--lod", "auto", "--camera", "12,6,10"], {"lod": "auto", "camera": (12, 6, 10)}),
+        (["--simd", "off", "--shadows"], {"simd": "off", "shadows": True}),
+        (["--simd", "sse4"], {"simd": "sse4"}),
     ],
 )
 def test_render_equals_cli_render_bit_for_bit(tmp_path, cli, torus_obj, flags, kwargs):
@@ -157,3 +159,19 @@ def test_bunny_solid_matches_cli(tmp_path, cli):
     assert voxel_set(vol) == voxel_set(vdbvox.load(out))
     vertices, faces = vdbvox.read_mesh(bunny)
     assert voxel_set(vdbvox.voxelize(vertices, faces, res=128, solid=True)) == voxel_set(vol)
+
+
+def test_simd_ways_render_the_same_pixels(tmp_path, cli, torus_obj):
+    """First-hit rays walked one at a time or in SIMD lanes: one image, and
+    the statistics say which way was taken."""
+    vox = tmp_path / "t.mxo"
+    cli("convert", torus_obj, vox, "--res", 64)
+    volume = vdbvox.load(vox)
+    single, s_stats = vdbvox.render(volume, 80, 48, simd="off", shadows=True)
+    lanes, l_stats = vdbvox.render(volume, 80, 48, simd="sse4", shadows=True)
+    assert s_stats["traversal"] == "single rays"
+    assert l_stats["traversal"] == "packets of 4, sse4"
+    assert single[..., 3].max() == 1.0
+    assert np.array_equal(single, lanes)
+    with pytest.raises(ValueError, match="unknown ray SIMD 'fast'"):
+        vdbvox.render(volume, 8, 8, simd="fast")

@@ -5,6 +5,7 @@
 #include "cli/cli_runner.h"
 #include "test_util.h"
 
+#include "vdbvox/base/system.h"
 #include "vdbvox/volume/dense_volume.h"
 #include "vdbvox/image/image.h"
 #include "vdbvox/mesh/mesh_io.h"
@@ -91,6 +92,41 @@ TEST(Cli, OctreeBackendFromExtensionConversionAndLod)
     EXPECT_EQ(f["volume"]["active_voxels"], info["volume"]["active_voxels"]) << "conversion keeps every voxel";
     EXPECT_EQ(c["render"]["lod_depth"], 2);
     EXPECT_LT(c["render"]["mean_steps_per_ray"].get<double>(), f["render"]["mean_steps_per_ray"].get<double>());
+}
+
+// --simd: the same picture whichever way first-hit rays are walked, the way
+// taken named in the statistics, and a wrong name refused.
+TEST(Cli, SimdPacketsAndSingleRaysWriteTheSameImage)
+{
+    vdbvox::test::TempDir dir;
+    RunResult r = runTool("generate torus --res 64 -o t.mxo", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const std::string base = "render t.mxo --size 90x61 --shadows";
+    std::vector<std::string> ways = {"off", "sse4"};
+    if (vdbvox::cpuHasAvx2()) ways.push_back("avx2");
+    for (const std::string& way : ways) {
+        r = runTool(base + " -o " + way + ".png --simd " + way + " --stats-json " + way + ".json", dir);
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+    }
+    auto traversal = [&](const std::string& way) {
+        std::ifstream in(dir.file(way + ".json"));
+        return nlohmann::json::parse(in)["render"]["traversal"].get<std::string>();
+    };
+    EXPECT_EQ(traversal("off"), "single rays");
+    EXPECT_EQ(traversal("sse4"), "packets of 4, sse4");
+    const std::string off = vdbvox::test::readFile(dir.file("off.png"));
+    ASSERT_FALSE(off.empty());
+    for (const std::string& way : ways) EXPECT_EQ(vdbvox::test::readFile(dir.file(way + ".png")), off) << way;
+    if (vdbvox::cpuHasAvx2()) {
+        EXPECT_EQ(traversal("avx2"), "packets of 8, avx2");
+    }
+    // The default takes AVX2 where the CPU has it, else the single rays.
+    r = runTool(base + " -o auto.png --stats-json auto.json", dir);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(traversal("auto"), vdbvox::cpuHasAvx2() ? "packets of 8, avx2" : "single rays");
+    r = runTool(base + " -o x.png --simd avx512", dir);
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("unknown ray SIMD 'avx512' (known: auto, off, sse4, avx2)"), std::string::npos) << r.output;
 }
 
 TEST(Cli, LodAutoCoarsensOnlyWhereCellsStayWithinAPixel)

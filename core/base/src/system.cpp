@@ -54,6 +54,15 @@ int hardwareThreads()
     return n == 0 ? 1 : int(n);
 }
 
+bool cpuHasAvx2()
+{
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+    return __builtin_cpu_supports("avx2");
+#else
+    return false;
+#endif
+}
+
 std::string cpuModelName()
 {
 #if defined(_WIN32)

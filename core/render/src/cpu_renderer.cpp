@@ -22,6 +22,27 @@
 #include <type_traits>
 #include <vector>
 
+// The packet walk, once per instruction set (packet_march.h says why).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define VDBVOX_HAS_PACKETS 1
+#define VDBVOX_PACKET_ISA sse4
+#define VDBVOX_PACKET_TARGET
+#define VDBVOX_PACKET_AVX2 0
+#include "packet_march.h"
+#undef VDBVOX_PACKET_ISA
+#undef VDBVOX_PACKET_TARGET
+#undef VDBVOX_PACKET_AVX2
+#define VDBVOX_PACKET_ISA avx2
+#define VDBVOX_PACKET_TARGET __attribute__((target("avx2")))
+#define VDBVOX_PACKET_AVX2 1
+#include "packet_march.h"
+#undef VDBVOX_PACKET_ISA
+#undef VDBVOX_PACKET_TARGET
+#undef VDBVOX_PACKET_AVX2
+#else
+#define VDBVOX_HAS_PACKETS 0
+#endif
+
 namespace vdbvox {
 
 namespace {
@@ -60,10 +81,44 @@ bool tileMissesBox(const RayGenerator& rays, int x0, int y0, int x1, int y1, Vec
     return false;
 }
 
+/// Which walk a frame's first-hit rays take (RaySimd, resolved for this CPU).
+enum class PacketPath { None, Sse4, Avx2 };
+
+PacketPath packetPath(RaySimd simd)
+{
+    switch (simd) {
+    case RaySimd::Off: return PacketPath::None;
+    case RaySimd::Sse4:
+        if (!VDBVOX_HAS_PACKETS) throw UsageError("--simd sse4: this build has no SIMD lanes (x86-64 only)");
+        return PacketPath::Sse4;
+    case RaySimd::Avx2:
+        if (!VDBVOX_HAS_PACKETS || !cpuHasAvx2())
+            throw UsageError("--simd avx2: this CPU (" + cpuModelName() + ") has no AVX2");
+        return PacketPath::Avx2;
+    case RaySimd::Auto: break;
+    }
+    // The x86-64-v2 lanes are slower than single rays (packet_march.h): auto takes only AVX2's.
+    return VDBVOX_HAS_PACKETS && cpuHasAvx2() ? PacketPath::Avx2 : PacketPath::None;
+}
+
+/// Whether View offers the brick walk that packets run (walksBricks() and friends).
+template <class View, class = void>
+struct HasBrickWalk : std::false_type {};
+template <class View>
+struct HasBrickWalk<View, std::void_t<decltype(std::declval<const View&>().walksBricks())>> : std::true_type {};
+
 template <class View>
 void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& starts, const RenderSettings& settings,
                  RenderResult& out)
 {
+    // First-hit frames through a brick grid walk their rays in packets.
+    PacketPath packets = PacketPath::None;
+    if constexpr (HasBrickWalk<View>::value) {
+        if (fp.mode == RenderMode::First && view.walksBricks()) packets = packetPath(settings.simd);
+    }
+    out.traversal = packets == PacketPath::Avx2   ? "packets of 8, avx2"
+                    : packets == PacketPath::Sse4 ? "packets of 4, sse4"
+                                                  : "single rays";
     const int tile = std::max(1, settings.tileSize);
     const int tilesX = (fp.width + tile - 1) / tile, tilesY = (fp.height + tile - 1) / tile;
     tbb::combinable<StepTotals> totals;
@@ -103,6 +158,17 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                                          : detail::tileMarchStart(view, fp, tx * tile, ty * tile, x1, y1, beamSteps);
                     t.sum += beamSteps;
                     NormalCursor cursor; // the tile's rays meet the same normal bricks
+#if VDBVOX_HAS_PACKETS
+                    if constexpr (HasBrickWalk<View>::value) {
+                        if (packets != PacketPath::None) {
+                            auto run = packets == PacketPath::Avx2 ? packet::avx2::firstHitTile<View>
+                                                                   : packet::sse4::firstHitTile<View>;
+                            run(view, fp, starts, tileStart, tx * tile, ty * tile, x1, y1, pixels, stepImage, cursor,
+                                t.sum, t.max);
+                            continue;
+                        }
+                    }
+#endif
                     for (int y = ty * tile; y < y1; ++y)
                         for (int x = tx * tile; x < x1; ++x) {
                             const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
@@ -193,6 +259,42 @@ RenderResult renderFrame(const VolumeView& view, const Transform& xform, const R
 }
 
 } // namespace
+
+std::vector<FirstHitRecord> walkFirstHits(const VolumeView& view, const std::vector<Ray>& rays, RaySimd simd)
+{
+    std::vector<FirstHitRecord> out(rays.size());
+    std::visit(
+        [&](const auto& v) {
+            using View = std::decay_t<decltype(v)>;
+            const PacketPath path = simd == RaySimd::Off ? PacketPath::None : packetPath(simd);
+            if (path == PacketPath::None) {
+                for (size_t i = 0; i < rays.size(); ++i) {
+                    detail::FirstHitVisitor hit;
+                    out[i].steps = v.march(rays[i], hit);
+                    out[i].hit = hit.hit;
+                    out[i].span = hit.span;
+                }
+                return;
+            }
+            if constexpr (HasBrickWalk<View>::value) {
+#if VDBVOX_HAS_PACKETS
+                if (v.walksBricks()) {
+                    std::vector<detail::FirstHitVisitor> hits(rays.size());
+                    std::vector<uint32_t> steps(rays.size());
+                    auto run = path == PacketPath::Avx2 ? packet::avx2::firstHitsOfRays<View>
+                                                        : packet::sse4::firstHitsOfRays<View>;
+                    run(v, rays.data(), rays.size(), hits.data(), steps.data());
+                    for (size_t i = 0; i < rays.size(); ++i) out[i] = {hits[i].hit, hits[i].span, steps[i]};
+                    return;
+                }
+#endif
+            }
+            throw Error(detail::concat("walkFirstHits: the ", raySimdName(simd),
+                                       " lanes walk brick grids only (a view with its cube table attached)"));
+        },
+        view);
+    return out;
+}
 
 RenderResult CpuRenderer::render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const
 {

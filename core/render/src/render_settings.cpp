@@ -24,6 +24,26 @@ const char* renderModeName(RenderMode mode)
     return "unknown";
 }
 
+RaySimd parseRaySimd(const std::string& name)
+{
+    if (name == "auto") return RaySimd::Auto;
+    if (name == "off") return RaySimd::Off;
+    if (name == "sse4") return RaySimd::Sse4;
+    if (name == "avx2") return RaySimd::Avx2;
+    throw UsageError("unknown ray SIMD '" + name + "' (known: auto, off, sse4, avx2)");
+}
+
+const char* raySimdName(RaySimd simd)
+{
+    switch (simd) {
+    case RaySimd::Auto: return "auto";
+    case RaySimd::Off: return "off";
+    case RaySimd::Sse4: return "sse4";
+    case RaySimd::Avx2: return "avx2";
+    }
+    return "unknown";
+}
+
 Statistics RenderResult::statistics() const
 {
     Statistics s;
@@ -35,6 +55,7 @@ Statistics RenderResult::statistics() const
     s.add("mean_steps_per_ray", rays ? double(totalSteps) / double(rays) : 0.0);
     s.add("max_steps_per_ray", int64_t(maxSteps));
     s.add("threads", threads);
+    s.add("traversal", traversal);
     if (skipGridBytes + brickBytes > 0) {
         s.add("acceleration_ms", accelerationMilliseconds);
         if (skipGridBytes > 0) {

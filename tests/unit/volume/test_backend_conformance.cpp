@@ -11,7 +11,9 @@
 #include "vdbvox/procedural/generate.h"
 #include "vdbvox/procedural/scene_node.h"
 #include "vdbvox/volume/normal_field.h"
+#include "vdbvox/base/system.h"
 
+#include <cstdio>
 #include <map>
 #include <random>
 
@@ -313,6 +315,83 @@ TEST_P(BackendConformance, RandomCamerasInEveryModeMatchDense)
             EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u)
                 << where << " camera " << k << ", mode " << renderModeName(s.mode) << ": " << first;
         }
+}
+
+// First-hit walks eight or four rays at a time in SIMD lanes
+// (render/src/packet_march.h) against one ray at a time: the same pixels and
+// the same steps per pixel, bit for bit, from random cameras outside, below,
+// grazing and inside, with shadows, through a scene of merged uniform cells
+// (cell steps in the lanes) and through stored normals with narrow contours
+// (rays pass voxels and go on).  The frame is no multiple of the tile or the
+// packet, so partial packets are walked too.
+TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
+{
+    auto layered = make(64);
+    generateInto(*layered, *makeShape("sphere", parseShapeParams("radius=0.7")), Rgba8(90, 160, 250, 255));
+    generateInto(*layered, *makeShape("box", parseShapeParams("center=0.3;-0.4;0.2,half_size=0.3;0.25;0.6")),
+                 Rgba8(200, 60, 60, 255));
+    generateInto(*layered, *makeShape("sphere", parseShapeParams("center=0.4;0.4;0.4,radius=0.3")), Rgba8(0, 0, 0, 0));
+    auto contoured = make(48);
+    const auto leaf = makeLeaf(makeShape("torus", {}), Colouring());
+    generateInto(*contoured, *leaf);
+    ASSERT_GT(storeSceneNormals(*contoured, *leaf), 500u);
+    std::vector<NormalRecord> records = contoured->normals()->records();
+    for (size_t i = 0; i < records.size(); ++i) {
+        const uint32_t lo = uint32_t(i * 37u % 180u);
+        if (i % 4 != 0) records[i].contour = uint16_t(lo | ((lo + 60u) << 8));
+    }
+    contoured->setNormals(NormalField::build(records));
+
+    const bool walksBricks = GetParam() != "dense";
+    std::mt19937 rng(77);
+    std::normal_distribution<double> gauss;
+    auto direction = [&] { return glm::normalize(DVec3(gauss(rng), gauss(rng), gauss(rng))); };
+    int packetFrames = 0;
+    for (const Volume* v : {static_cast<const Volume*>(layered.get()), static_cast<const Volume*>(contoured.get())})
+        for (const char* where : {"outside", "below", "grazing", "inside"})
+            for (int k = 0; k < 2; ++k) {
+                const std::string kind = where;
+                DVec3 eye = kind == "outside"   ? direction() * (2.2 + k)
+                            : kind == "below"   ? DVec3(0.05 * k, -2.5, 0.1) + direction() * 0.2
+                            : kind == "grazing" ? DVec3(2.5, 0.7 + 0.01 * k, -0.3 * k)
+                                                : direction() * 0.3;
+                RenderSettings s;
+                s.camera = Camera(67, 45, 55.0);
+                s.camera.lookAt(eye, kind == "grazing" ? DVec3(-1.0, 0.7, 0.0) : DVec3(0.05, 0.02, -0.03));
+                PointLight light;
+                light.position = Vec3(1.5f, 2.5f, 1.0f);
+                s.lights = {light};
+                s.shadows = k == 0;
+                if (v->normals()) s.storedNormals = v->normals()->view();
+                s.threads = 2;
+                s.keepStepImage = true;
+                s.simd = RaySimd::Off;
+                const RenderResult single = CpuRenderer().render(v->view(), v->transform(), s);
+                EXPECT_EQ(single.traversal, "single rays");
+                std::vector<RaySimd> lanes = {RaySimd::Sse4};
+                if (cpuHasAvx2()) lanes.push_back(RaySimd::Avx2);
+                for (RaySimd simd : lanes) {
+                    s.simd = simd;
+                    const RenderResult packed = CpuRenderer().render(v->view(), v->transform(), s);
+                    const std::string what = std::string(where) + " camera " + std::to_string(k) + ", " +
+                                             raySimdName(simd) + (v->normals() ? ", stored normals" : "");
+                    std::string first;
+                    EXPECT_EQ(test::countDifferentPixels(packed.image, single.image, &first), 0u)
+                        << what << ": " << first;
+                    EXPECT_EQ(packed.steps, single.steps) << what << ": the steps per pixel differ";
+                    EXPECT_EQ(packed.totalSteps, single.totalSteps) << what;
+                    if (walksBricks) {
+                        EXPECT_NE(packed.traversal, "single rays") << what;
+                        ++packetFrames;
+                    } else {
+                        EXPECT_EQ(packed.traversal, "single rays") << what << ": dense walks no bricks";
+                    }
+                }
+            }
+    if (!cpuHasAvx2()) std::printf("note: this CPU has no AVX2; only the SSE4 lanes were compared\n");
+    if (walksBricks) {
+        EXPECT_GE(packetFrames, 16);
+    }
 }
 
 TEST_P(BackendConformance, WritesOutsideTheExtentAreRefused)

@@ -5,6 +5,7 @@
 #include "unit/render/accel/accel_fixtures.h"
 #include "unit/render/render_fixtures.h"
 
+#include "vdbvox/base/system.h"
 #include "vdbvox/render/accel/frame_acceleration.h"
 #include "vdbvox/render/accel/nanovdb_acceleration.h"
 #include "vdbvox/render/cpu_renderer.h"
@@ -52,6 +53,22 @@ TEST(NanoVdbBrickGrid, FirstSpansAreThePlainWalksBitForBit)
         ASSERT_EQ(a.span.enteredAxis, b.span.enteredAxis);
     }
     EXPECT_GT(hits, 4000u);
+    // The renderer's SIMD lanes walk the leaves as the scalar walk does (no
+    // bit masks here: the lanes read each leaf's values, as occupied() does).
+    const std::vector<Ray> rays = testRays(res, 20000);
+    const std::vector<FirstHitRecord> scalar = walkFirstHits(fast, rays, RaySimd::Off);
+    for (RaySimd simd : {RaySimd::Sse4, RaySimd::Avx2}) {
+        if (simd == RaySimd::Avx2 && !cpuHasAvx2()) continue;
+        const std::vector<FirstHitRecord> packed = walkFirstHits(fast, rays, simd);
+        for (size_t i = 0; i < rays.size(); ++i) {
+            ASSERT_EQ(packed[i].hit, scalar[i].hit) << raySimdName(simd) << " ray " << i;
+            ASSERT_EQ(packed[i].steps, scalar[i].steps) << raySimdName(simd) << " ray " << i;
+            if (!scalar[i].hit) continue;
+            ASSERT_EQ(packed[i].span.voxel, scalar[i].span.voxel) << raySimdName(simd) << " ray " << i;
+            ASSERT_EQ(packed[i].span.t0, scalar[i].span.t0) << raySimdName(simd) << " ray " << i;
+            ASSERT_EQ(packed[i].span.enteredAxis, scalar[i].span.enteredAxis) << raySimdName(simd) << " ray " << i;
+        }
+    }
     // A device copy never carries the host table.
     EXPECT_FALSE(fast.withBuffer(fast.buffer()).cubes.enabled());
 }

@@ -5,7 +5,10 @@
 
 #include "vdbvox/procedural/generate.h"
 #include "vdbvox/procedural/shapes.h"
+#include "vdbvox/base/error.h"
+#include "vdbvox/base/system.h"
 #include "vdbvox/render/accel/octree_acceleration.h"
+#include "vdbvox/render/cpu_renderer.h"
 #include "vdbvox/render/render_kernel.h"
 #include "vdbvox/views/octree_view.h"
 
@@ -14,6 +17,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 using namespace vdbvox;
@@ -153,4 +157,41 @@ TEST(OctreeBrickGrid, FirstSpansAreThePlainWalksBitForBit)
     EXPECT_GT(hits, 4000u) << hits;
     EXPECT_GT(tieHits, 300u) << tieHits;         // rays along lattice directions from lattice points
     EXPECT_GT(uniformHits, 500u) << uniformHits; // the solid block's uniform cells were met, not only bricks
+}
+
+// The renderer's SIMD lanes (render/src/packet_march.h) against the scalar
+// brick walk on the same tie-prone rays: the same first span and the same
+// step count for every ray, in the x86-64-v2 lanes and, where the CPU has
+// it, the AVX2 lanes.
+TEST(OctreeBrickGrid, SimdLanesWalkAsTheScalarWalk)
+{
+    constexpr int res = 96;
+    auto v = mixedOctree(res);
+    const AcceleratedOctree accelerated(std::get<OctreeView>(v->view()));
+    const std::vector<Ray> rays = testRays(res, 40000);
+    const std::vector<FirstHitRecord> scalar = walkFirstHits(accelerated.view, rays, RaySimd::Off);
+    size_t hits = 0;
+    for (const FirstHitRecord& r : scalar) hits += r.hit;
+    EXPECT_GT(hits, 4000u);
+    std::vector<RaySimd> lanes = {RaySimd::Sse4};
+    if (cpuHasAvx2()) lanes.push_back(RaySimd::Avx2);
+    else std::printf("note: this CPU has no AVX2; only the SSE4 lanes were compared\n");
+    for (RaySimd simd : lanes) {
+        const std::vector<FirstHitRecord> packed = walkFirstHits(accelerated.view, rays, simd);
+        ASSERT_EQ(packed.size(), scalar.size());
+        for (size_t i = 0; i < rays.size(); ++i) {
+            const FirstHitRecord &a = scalar[i], &b = packed[i];
+            const std::string where = std::string(raySimdName(simd)) + " ray " + std::to_string(i);
+            ASSERT_EQ(a.hit, b.hit) << where;
+            ASSERT_EQ(a.steps, b.steps) << where;
+            if (!a.hit) continue;
+            ASSERT_EQ(a.span.voxel, b.span.voxel) << where;
+            ASSERT_EQ(a.span.value, b.span.value) << where;
+            ASSERT_EQ(a.span.t0, b.span.t0) << where;
+            ASSERT_EQ(a.span.t1, b.span.t1) << where;
+            ASSERT_EQ(a.span.enteredAxis, b.span.enteredAxis) << where;
+        }
+    }
+    // A view without its cube table has no brick walk for the lanes.
+    EXPECT_THROW(walkFirstHits(v->view(), rays, RaySimd::Sse4), Error);
 }

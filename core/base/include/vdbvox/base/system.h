@@ -18,6 +18,8 @@ uint64_t physicalMemoryBytes();
 uint64_t peakResidentBytes();
 /// Hardware threads available to this process (at least 1).
 int hardwareThreads();
+/// Whether this CPU runs AVX2 code (x86-64 only; false elsewhere).
+bool cpuHasAvx2();
 /// CPU model name, e.g. "AMD EPYC 9654" ("unknown" if not available).
 std::string cpuModelName();
 /// Starts `program` with `argument` (looked up on PATH, no shell between:

@@ -7,8 +7,12 @@
 // — so the renderer depends on the views, never on a backend.
 #pragma once
 
+#include "vdbvox/base/ray.h"
 #include "vdbvox/render/render_settings.h"
+#include "vdbvox/views/span.h"
 #include "vdbvox/views/volume_view.h"
+
+#include <vector>
 
 namespace vdbvox {
 
@@ -23,5 +27,21 @@ public:
     /// Throws vdbvox::Error on bad settings.
     RenderResult render(const VolumeView& view, const Transform& xform, const RenderSettings& settings) const;
 };
+
+/// One ray's first span and the steps its walk took.
+struct FirstHitRecord {
+    bool hit = false;
+    Span span;
+    uint32_t steps = 0;
+};
+
+/// The first spans of `rays` through `view`, walked as the CPU renderer
+/// walks first-hit rays with `simd`: Off, by view.march() one ray at a time;
+/// Sse4 or Avx2, in that instruction set's SIMD lanes (which need a view
+/// whose first-span walks take the brick DDA: an octree, DAG or NanoVDB view
+/// with its cube table attached).  For parity tests on rays no camera makes
+/// on purpose (exact ties at cube edges and corners); throws vdbvox::Error
+/// where the lanes cannot walk the view or the CPU lacks the instruction set.
+std::vector<FirstHitRecord> walkFirstHits(const VolumeView& view, const std::vector<Ray>& rays, RaySimd simd);
 
 } // namespace vdbvox

@@ -28,6 +28,17 @@ enum class RenderMode : uint8_t {
 RenderMode parseRenderMode(const std::string& name);
 const char* renderModeName(RenderMode mode);
 
+/// How the CPU renderer walks first-hit rays through brick grids (the
+/// octree, DAG and NanoVDB views with their frame acceleration): one ray at a
+/// time, or in SIMD lanes (render/src/packet_march.h: eight with AVX2, four
+/// with the build's x86-64-v2 SSE4.2).  The images are the same bit for bit;
+/// Auto takes the AVX2 lanes where the CPU has AVX2, else single rays (the
+/// SSE4.2 lanes are slower than those, measured).
+enum class RaySimd : uint8_t { Auto, Off, Sse4, Avx2 };
+/// Parses "auto", "off", "sse4", "avx2"; throws UsageError.
+RaySimd parseRaySimd(const std::string& name);
+const char* raySimdName(RaySimd simd);
+
 struct RenderSettings {
     Camera camera;
     std::vector<PointLight> lights; ///< world space
@@ -57,6 +68,9 @@ struct RenderSettings {
     /// cube table.  The image is the same either way; off measures the
     /// structure's own walk.
     bool acceleration = true;
+    /// CPU first-hit walks: single rays or SIMD packets (same image).
+    /// Asking for AVX2 on a CPU without it is an error, never a fallback.
+    RaySimd simd = RaySimd::Auto;
 };
 
 struct RenderResult {
@@ -68,6 +82,9 @@ struct RenderResult {
     uint32_t maxSteps = 0;
     int threads = 0;
     std::string device = "cpu";
+    /// How first-hit rays were walked: "packets of 8, avx2", "packets of 4,
+    /// sse4" or "single rays" (every other mode, view or device).
+    std::string traversal = "single rays";
     // GPU runs only: bytes of device memory the frame used, and the upload
     // time (reported apart from the render time, which excludes it).
     uint64_t deviceBytes = 0;

@@ -1,0 +1,635 @@
+// packet_march.h — first-hit rays in SIMD lanes: the brick DDA of
+// views/brick_march.h for eight rays at once (four in the x86-64-v2 copy),
+// and the CPU renderer's tile loop that streams a tile's pixels through them.
+//
+// Runs on: host (x86-64 with GCC or Clang).  Included by cpu_renderer.cpp once
+// per instruction set, inside namespace vdbvox::packet, with
+//   VDBVOX_PACKET_ISA     the namespace of this copy (sse4, avx2),
+//   VDBVOX_PACKET_TARGET  its function attribute (empty for the build's own
+//                         x86-64-v2; __attribute__((target("avx2")))),
+//   VDBVOX_PACKET_AVX2    1 in the AVX2 copy.
+// A lane is a 32-bit element of a GCC/Clang vector type as wide as the copy's
+// register: 8 in a ymm, 4 in an xmm, from the same source.  The renderer picks
+// a copy at run time (cpuHasAvx2(); RenderSettings::simd).  Only the
+// functions in here carry the AVX2 attribute, and all of them are
+// force-inlined into the entry points at the end: everything they call
+// outside (the views' grids, the visitors, shading, shadow rays) keeps the
+// build's baseline code, so no out-of-line function with AVX2 instructions
+// exists for the linker to hand to a CPU without it.
+//
+// Why it is exact.  A lane does what marchBrickGrid() does for its ray, step
+// for step: the same crossings (faceCrossing's one subtract and multiply per
+// face, in vector form; neither instruction set has a fused multiply-add to
+// contract them into), the same lowest-axis tie rule, the same step count.
+// What is rare or irregular runs per lane through the scalar code itself:
+// the voxel search on entering a cube (voxelOnEnteringCube), cell steps
+// (crossBrickGridCell), colours and the visitor.  Tests compare every view's
+// pixels and step images both ways, and the spans of tie-prone rays
+// (walkFirstHits(), cpu_renderer.h).
+//
+// Why lanes rather than fixed packets.  A ray's walk takes from one step to
+// hundreds; a packet that waits for its slowest ray leaves most lanes idle.
+// Here a lane whose ray ends takes its next ray — the hit's next shadow ray,
+// or the tile's next pixel — while the others go on (a ray stream, as
+// wavefront tracers keep their lanes full), so every step() has nearly all
+// lanes busy: measured 7.9 of 8 on the bunny at 1080p.  Rays of one tile
+// cross the same cubes, which keeps the tables in cache either way.
+//
+// What it gains, and why not more (docs/BENCHMARKS.md has the figures).  The
+// AVX2 copy loads cube kinds, values and occupancy bits with gathers, so a
+// step has no data-dependent branch; it is about 10% faster than one ray at
+// a time on the bunny, not the 2-4x SIMD widths suggest: a step of the
+// two-level DDA is a few dependent integer and float operations per axis,
+// and in lanes every step does the work of both levels and all three axes
+// under masks (about 250 instructions per step of eight rays against about
+// 35 cycles per scalar step).  The x86-64-v2 copy (no gathers, four lanes)
+// is slower than single rays; it stays as the portable form of the same
+// walk that the tests hold to the scalar one, and `--simd auto` does not
+// take it.
+
+#ifndef VDBVOX_PACKET_LANES_DEFINED
+#define VDBVOX_PACKET_LANES_DEFINED
+#include <immintrin.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <new>
+#include <optional>
+#include <type_traits>
+#include <utility>
+
+namespace vdbvox::packet {
+
+/// Whether a brick grid offers the arrays behind kind() and value()
+/// (kinds(), values()), and its occupancy as bit masks (brickWords()):
+/// then the AVX2 lanes load them with gathers.
+template <class Grid, class = void>
+struct HasTableArrays : std::false_type {};
+template <class Grid>
+struct HasTableArrays<Grid, std::void_t<decltype(std::declval<const Grid&>().kinds())>> : std::true_type {};
+template <class Grid, class = void>
+struct HasBrickWords : std::false_type {};
+template <class Grid>
+struct HasBrickWords<Grid, std::void_t<decltype(std::declval<const Grid&>().brickWords(0u))>> : std::true_type {};
+
+} // namespace vdbvox::packet
+#endif // VDBVOX_PACKET_LANES_DEFINED
+
+// Lanes pass between force-inlined functions only, never through a call, so
+// the x86-64-v2 copy's note that 32-byte vectors change the calling
+// convention does not apply.  (Not popped: GCC reports it where the including
+// file's templates are instantiated, at its end.)
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace vdbvox::packet::VDBVOX_PACKET_ISA {
+
+/// Rays per packet: a register's worth of 32-bit lanes (8 in a ymm, 4 in an
+/// xmm), from 4x2 or 2x2 pixels.
+#if VDBVOX_PACKET_AVX2
+constexpr int kLanes = 8;
+#else
+constexpr int kLanes = 4;
+#endif
+using Floats = float __attribute__((vector_size(4 * kLanes)));
+using Ints = int32_t __attribute__((vector_size(4 * kLanes)));
+
+/// The pixel of lane i in its packet (kLanes / 2 wide, 2 high).
+constexpr int laneX(int i)
+{
+    return i % (kLanes / 2);
+}
+constexpr int laneY(int i)
+{
+    return i / (kLanes / 2);
+}
+
+/// Bit i set where lane i of the mask is set (all ones).
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE unsigned laneBits(Ints mask)
+{
+#if VDBVOX_PACKET_AVX2
+    return unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(__m256i(mask))));
+#else
+    return unsigned(_mm_movemask_ps(_mm_castsi128_ps(__m128i(mask))));
+#endif
+}
+
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints splat(int32_t v)
+{
+    return Ints{} + v;
+}
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats splat(float v)
+{
+    return Floats{} + v;
+}
+
+/// The mask of the lanes whose bits are set in `bits`.
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints lanesOf(unsigned bits)
+{
+#if VDBVOX_PACKET_AVX2
+    const Ints laneBit = {1, 2, 4, 8, 16, 32, 64, 128};
+#else
+    const Ints laneBit = {1, 2, 4, 8};
+#endif
+    return (splat(int32_t(bits)) & laneBit) != 0;
+}
+
+// Lane i := x.  A store into a vector in memory followed by a load of the
+// whole vector stalls store forwarding, and a lane's ray is loaded once per
+// ray; a broadcast and a blend stay in registers.
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void setLane(Ints& v, int i, int32_t x)
+{
+    v = lanesOf(1u << i) ? splat(x) : v;
+}
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void setLane(Floats& v, int i, float x)
+{
+    v = lanesOf(1u << i) ? splat(x) : v;
+}
+
+/// faceCrossing() of the integer planes `face` per lane; FLT_MAX where the
+/// ray is parallel to the axis (`flat`).
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats crossing(Ints face, Floats origin, Floats inv, Ints flat)
+{
+    const Floats t = (__builtin_convertvector(face, Floats) - origin) * inv;
+    return flat ? splat(FLT_MAX) : t;
+}
+
+/// The axis of the smallest of e[0..2] per lane, the lowest axis on ties
+/// (the scalar walks' rule), and that smallest value.
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints firstExit(const Floats e[3], Floats& tNext)
+{
+    Ints axis = splat(0);
+    Floats best = e[0];
+    const Ints m1 = e[1] < best;
+    axis = m1 ? splat(1) : axis;
+    best = m1 ? e[1] : best;
+    const Ints m2 = e[2] < best;
+    axis = m2 ? splat(2) : axis;
+    tNext = m2 ? e[2] : best;
+    return axis;
+}
+
+/// One axis of eight rays: what marchBrickGrid() keeps per axis for its one.
+struct LaneAxis {
+    Floats o, inv; ///< origin and inverse direction
+    Ints flat;     ///< all ones where the direction is 0 on this axis
+    Ints up;       ///< all ones where it is positive (the far face is one further)
+    Ints step;     ///< +1, -1 or 0
+    Ints lo, hi;   ///< the active box
+    Ints origin;   ///< the cube table's first voxel
+    /// The crossing of the face ahead of cube c.
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats cubeFace(Ints c) const
+    {
+        return crossing(origin + (c - up) * (int32_t(1) << kBrickLog2), o, inv, flat);
+    }
+    /// The crossing of the face ahead of voxel v.
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats voxelFace(Ints v) const { return crossing(v - up, o, inv, flat); }
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints cubeOf(Ints v) const { return (v - origin) >> kBrickLog2; }
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints outside(Ints v) const { return (v < lo) | (v > hi); }
+};
+
+/// marchBrickGrid() in lanes: each lane walks its own ray, and a lane whose
+/// ray has ended takes the next one (load()) while the others go on, so the
+/// lanes stay full however long each ray's walk is.  One step() is one step
+/// of the scalar walk for every live lane.
+template <class Grid, class Visitor>
+struct LaneWalk {
+    using VisitorType = Visitor;
+    static constexpr int32_t kSide = int32_t(1) << kBrickLog2;
+    const Grid grid; ///< a copy: views hand their grid out by value
+    Ints limit;
+    LaneAxis ax[3];
+    Ints p[3], cube[3];
+    Floats cubeExit[3], voxelExit[3];
+    Floats t, tEnd;
+    Ints entered, brick, count;
+    Ints live, fresh, inBrick, known; ///< masks
+    BoxedRay boxed[kLanes];
+    Visitor* visitor[kLanes];
+    /// Per lane, the mask words of its brick (brickWords(); AVX2 gathers only).
+    alignas(32) int64_t words[kLanes] = {};
+    /// Whether cube lookups may gather: the table's linear index fits the
+    /// lanes' 32 bits, and its kind bytes are read as aligned 32-bit words
+    /// (which never reach past the 4-byte block holding the last byte).
+    bool gatherCubes = false;
+
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE LaneWalk(const Grid& g, const CoordBBox& active, uint32_t maxSteps)
+        : grid(g)
+    {
+        limit = splat(int32_t(maxSteps));
+        for (int a = 0; a < 3; ++a) {
+            // The active box is the view's, the same for every lane.
+            ax[a] = {splat(0.0f),          splat(0.0f),          splat(0), splat(0), splat(0), splat(active.min[a]),
+                     splat(active.max[a]), splat(grid.origin[a])};
+            p[a] = cube[a] = splat(0);
+            cubeExit[a] = voxelExit[a] = splat(0.0f);
+        }
+        t = tEnd = splat(0.0f);
+        entered = brick = count = splat(0);
+        live = fresh = inBrick = known = splat(0);
+        if constexpr (HasTableArrays<Grid>::value) {
+            const int64_t cubes = int64_t(grid.dims[0]) * grid.dims[1] * grid.dims[2];
+            gatherCubes = cubes < (int64_t(1) << 31) && reinterpret_cast<uintptr_t>(grid.kinds()) % 4u == 0u;
+        }
+    }
+
+    /// Lane i takes the ray r (clipped by BoxedRay::clip to the active box) and its visitor.
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void load(int i, const BoxedRay& r, Visitor* v)
+    {
+        boxed[i] = r;
+        visitor[i] = v;
+        for (int a = 0; a < 3; ++a) {
+            setLane(ax[a].o, i, r.o[a]);
+            setLane(ax[a].inv, i, r.inv[a]);
+            // The direction's sign, by the scalar walk's own tests.
+            setLane(ax[a].flat, i, r.d[a] == 0.0f ? -1 : 0);
+            setLane(ax[a].up, i, r.d[a] > 0.0f ? -1 : 0);
+            setLane(ax[a].step, i, r.d[a] > 0.0f ? 1 : (r.d[a] < 0.0f ? -1 : 0));
+            setLane(p[a], i, r.p[a]);
+        }
+        setLane(t, i, r.t);
+        setLane(tEnd, i, r.tEnd);
+        setLane(entered, i, r.enteredAxis);
+        setLane(fresh, i, -1);
+    }
+
+    /// The kind and value of each lane's cube, for the lanes in `mask`.
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void lookUpCubes(Ints mask, Ints& kind, Ints& value) const
+    {
+#if VDBVOX_PACKET_AVX2
+        if constexpr (HasTableArrays<Grid>::value) {
+            if (gatherCubes) {
+                const __m256i index = __m256i((cube[2] * grid.dims[1] + cube[1]) * grid.dims[0] + cube[0]);
+                const __m256i on = __m256i(mask), none = _mm256_setzero_si256();
+                value =
+                    Ints(_mm256_mask_i32gather_epi32(none, reinterpret_cast<const int*>(grid.values()), index, on, 4));
+                // The kind byte from its aligned 32-bit word.
+                const __m256i word = _mm256_mask_i32gather_epi32(none, reinterpret_cast<const int*>(grid.kinds()),
+                                                                 _mm256_srli_epi32(index, 2), on, 4);
+                const __m256i shift = _mm256_slli_epi32(_mm256_and_si256(index, _mm256_set1_epi32(3)), 3);
+                kind = Ints(_mm256_and_si256(_mm256_srlv_epi32(word, shift), _mm256_set1_epi32(0xff)));
+                return;
+            }
+        }
+#endif
+        for (unsigned b = laneBits(mask); b; b &= b - 1) {
+            const int i = __builtin_ctz(b);
+            const int64_t index = (int64_t(cube[2][i]) * grid.dims[1] + cube[1][i]) * grid.dims[0] + cube[0][i];
+            kind[i] = grid.kind(index);
+            value[i] = int32_t(grid.value(index));
+        }
+    }
+
+    /// Bit i set where lane i (in `mask`) stands on an occupied voxel of its brick.
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE unsigned occupiedLanes(Ints mask, const Ints rel[3]) const
+    {
+#if VDBVOX_PACKET_AVX2
+        if constexpr (HasBrickWords<Grid>::value) {
+            // Word z of the lane's brick, bit x + 8y: four lanes per 64-bit gather.
+            const __m256i on = __m256i(mask), z = __m256i(rel[2]), bit = __m256i(rel[0] + rel[1] * 8);
+            unsigned set = 0;
+            for (int h = 0; h < 2; ++h) {
+                const __m128i onHalf = h ? _mm256_extracti128_si256(on, 1) : _mm256_castsi256_si128(on);
+                const __m128i zHalf = h ? _mm256_extracti128_si256(z, 1) : _mm256_castsi256_si128(z);
+                const __m128i bitHalf = h ? _mm256_extracti128_si256(bit, 1) : _mm256_castsi256_si128(bit);
+                const __m256i base = _mm256_load_si256(reinterpret_cast<const __m256i*>(words + 4 * h));
+                const __m256i at = _mm256_add_epi64(base, _mm256_slli_epi64(_mm256_cvtepi32_epi64(zHalf), 3));
+                const __m256i w =
+                    _mm256_mask_i64gather_epi64(_mm256_setzero_si256(), static_cast<const long long*>(nullptr), at,
+                                                _mm256_cvtepi32_epi64(onHalf), 1);
+                const __m256i b = _mm256_slli_epi64(_mm256_srlv_epi64(w, _mm256_cvtepi32_epi64(bitHalf)), 63);
+                set |= unsigned(_mm256_movemask_pd(_mm256_castsi256_pd(b))) << (4 * h);
+            }
+            return set;
+        }
+#endif
+        unsigned set = 0;
+        for (unsigned b = laneBits(mask); b; b &= b - 1) {
+            const int i = __builtin_ctz(b);
+            const int32_t r[3] = {rel[0][i], rel[1][i], rel[2][i]};
+            set |= unsigned(grid.occupied(uint32_t(brick[i]), r)) << i;
+        }
+        return set;
+    }
+
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void step()
+    {
+        if (laneBits(fresh)) {
+            // The new lanes' cubes and exits, as marchBrickGrid() starts.
+            for (int a = 0; a < 3; ++a) {
+                cube[a] = fresh ? ax[a].cubeOf(p[a]) : cube[a];
+                cubeExit[a] = fresh ? ax[a].cubeFace(cube[a]) : cubeExit[a];
+                voxelExit[a] = fresh ? ax[a].voxelFace(p[a]) : voxelExit[a];
+            }
+            inBrick &= ~fresh;
+            known |= fresh;
+            count = fresh ? splat(0) : count;
+            live |= fresh;
+            fresh = splat(0);
+        }
+        live &= count < limit;
+        if (!laneBits(live)) return;
+        count -= live; // one step for every lane still walking
+        Ints corner[3];
+        for (int a = 0; a < 3; ++a) corner[a] = ax[a].origin + cube[a] * kSide;
+
+        // Lanes at the level of cubes: look the cube up.
+        Ints atCube = live & ~inBrick;
+        if (laneBits(atCube)) {
+            const Ints outside = (cube[0] < 0) | (cube[1] < 0) | (cube[2] < 0) | (cube[0] >= grid.dims[0]) |
+                                 (cube[1] >= grid.dims[1]) | (cube[2] >= grid.dims[2]);
+            live &= ~(atCube & outside); // outside the table: only by rounding at its faces
+            atCube &= ~outside;
+            Ints kind = splat(0), value = splat(0);
+            lookUpCubes(atCube, kind, value);
+            const Ints isBrick = atCube & (kind == kBrickCube);
+            const Ints cellStep = atCube & ~isBrick & ((kind >= kCellStepLog2) | (value != 0));
+            const Ints emptyCube = atCube & ~isBrick & ~cellStep;
+
+            // Entered by the cube DDA and something is here: the voxel on the other axes.
+            const Ints find = ~known & (isBrick | cellStep);
+            if (const unsigned fb = laneBits(find)) {
+                for (unsigned b = fb; b; b &= b - 1) {
+                    const int i = __builtin_ctz(b);
+                    int32_t q[3] = {p[0][i], p[1][i], p[2][i]};
+                    const int32_t c[3] = {corner[0][i], corner[1][i], corner[2][i]};
+                    voxelOnEnteringCube(boxed[i], t[i], entered[i], c, q);
+                    for (int a = 0; a < 3; ++a) setLane(p[a], i, q[a]);
+                }
+                for (int a = 0; a < 3; ++a) voxelExit[a] = find ? ax[a].voxelFace(p[a]) : voxelExit[a];
+                known |= find;
+            }
+            inBrick |= isBrick;
+            brick = isBrick ? value : brick;
+#if VDBVOX_PACKET_AVX2
+            if constexpr (HasBrickWords<Grid>::value) {
+                for (unsigned b = laneBits(isBrick); b; b &= b - 1) {
+                    const int i = __builtin_ctz(b);
+                    words[i] = int64_t(reinterpret_cast<uintptr_t>(grid.brickWords(uint32_t(value[i]))));
+                }
+            }
+#endif
+
+            // Uniform cells and large empty ones: the scalar cell step, per lane.
+            if (const unsigned cb = laneBits(cellStep)) {
+                for (unsigned b = cb; b; b &= b - 1) {
+                    const int i = __builtin_ctz(b);
+                    int32_t q[3] = {p[0][i], p[1][i], p[2][i]};
+                    float ti = t[i];
+                    int8_t axis = int8_t(entered[i]);
+                    if (!crossBrickGridCell(boxed[i], grid, uint8_t(kind[i]), uint32_t(value[i]), tEnd[i], q, ti, axis,
+                                            *visitor[i])) {
+                        setLane(live, i, 0);
+                        continue;
+                    }
+                    for (int a = 0; a < 3; ++a) setLane(p[a], i, q[a]);
+                    setLane(t, i, ti);
+                    setLane(entered, i, axis);
+                }
+                const Ints moved = cellStep & live;
+                for (int a = 0; a < 3; ++a) {
+                    cube[a] = moved ? ax[a].cubeOf(p[a]) : cube[a];
+                    cubeExit[a] = moved ? ax[a].cubeFace(cube[a]) : cubeExit[a];
+                    voxelExit[a] = moved ? ax[a].voxelFace(p[a]) : voxelExit[a];
+                }
+            }
+
+            // Empty cubes: one step of the cube DDA.
+            if (laneBits(emptyCube)) {
+                Floats tNext;
+                const Ints axis = firstExit(cubeExit, tNext);
+                const Ints go = emptyCube & ~(tNext >= tEnd);
+                live &= ~(emptyCube & ~go);
+                t = go ? tNext : t;
+                entered = go ? axis : entered;
+                known &= ~go;
+                for (int a = 0; a < 3; ++a) {
+                    const Ints on = go & (axis == a);
+                    cube[a] += on & ax[a].step;
+                    // The first voxel of the new cube on this axis.
+                    const Ints nearFace = ax[a].origin + cube[a] * kSide + (ax[a].up ? splat(0) : splat(kSide - 1));
+                    p[a] = on ? nearFace : p[a];
+                    live &= ~(on & ax[a].outside(p[a]));
+                    cubeExit[a] = on ? ax[a].cubeFace(cube[a]) : cubeExit[a];
+                }
+            }
+        }
+
+        // Lanes inside a brick (those that just entered one too): one voxel.
+        Ints atBrick = live & inBrick;
+        if (!laneBits(atBrick)) return;
+        Floats tNext;
+        const Ints axis = firstExit(voxelExit, tNext);
+        Ints rel[3];
+        for (int a = 0; a < 3; ++a) rel[a] = p[a] - corner[a];
+        // The bit tests without a branch (which voxels are set is what the
+        // scalar walk mispredicts); only the lanes that hit one go on.
+        const unsigned set = occupiedLanes(atBrick, rel);
+        unsigned stopped = 0;
+        for (unsigned b = set; b; b &= b - 1) {
+            const int i = __builtin_ctz(b);
+            const float t1 = tNext[i] < tEnd[i] ? tNext[i] : tEnd[i];
+            if (!(t1 >= t[i])) continue;
+            const int32_t r[3] = {rel[0][i], rel[1][i], rel[2][i]};
+            const Span s{t[i], t1, Rgba8(grid.colour(uint32_t(brick[i]), r)), int8_t(entered[i]),
+                         Coord(p[0][i], p[1][i], p[2][i])};
+            if (!(*visitor[i])(s)) stopped |= 1u << i;
+        }
+        live &= ~lanesOf(stopped);
+        atBrick &= live;
+        live &= ~(atBrick & (tNext >= tEnd));
+        atBrick &= live;
+        t = atBrick ? tNext : t;
+        entered = atBrick ? axis : entered;
+        for (int a = 0; a < 3; ++a) {
+            Ints on = atBrick & (axis == a);
+            p[a] += on & ax[a].step;
+            live &= ~(on & ax[a].outside(p[a]));
+            on &= live;
+            voxelExit[a] = on ? ax[a].voxelFace(p[a]) : voxelExit[a];
+            // Into the next cube, the voxel state still exact.
+            const Ints leave = on & ((p[a] < corner[a]) | (p[a] >= corner[a] + kSide));
+            cube[a] += leave & ax[a].step;
+            cubeExit[a] = leave ? ax[a].cubeFace(cube[a]) : cubeExit[a];
+            inBrick &= ~leave;
+        }
+    }
+};
+
+/// Streams rays through the walk's lanes until `ready` has none left:
+/// ready(i, boxed, visitor) readies lane i's next ray (clipped into `boxed`,
+/// its visitor) or says there is none; ended(i, steps) takes the walk a lane
+/// has finished, before the lane asks for its next ray.  (The lanes are
+/// loaded here: a lambda does not take the lanes' instruction set.)
+template <class Walk, class Ready, class Ended>
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void streamThroughLanes(Walk& walk, Ready&& ready, Ended&& ended)
+{
+    unsigned running = 0;
+    BoxedRay boxed;
+    typename Walk::VisitorType* visitor = nullptr;
+    for (int i = 0; i < kLanes; ++i)
+        if (ready(i, boxed, visitor)) {
+            walk.load(i, boxed, visitor);
+            running |= 1u << i;
+        }
+    while (running) {
+        walk.step();
+        for (unsigned b = running & ~laneBits(walk.live); b; b &= b - 1) {
+            const int i = __builtin_ctz(b);
+            ended(i, uint32_t(walk.count[i]));
+            if (ready(i, boxed, visitor)) walk.load(i, boxed, visitor);
+            else running &= ~(1u << i);
+        }
+    }
+}
+
+/// A visitor for the ray, built in place (SurfaceHitVisitor holds references).
+template <class Visitor>
+Visitor* visitorAt(void* at, const Ray& ray, const FrameParams& fp, NormalCursor& cursor)
+{
+    if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) return new (at) Visitor(ray, fp.normals, cursor);
+    else return new (at) Visitor();
+}
+
+/// The voxels a walk passed over by their contours (SurfaceHitVisitor), which
+/// count as steps.
+template <class Visitor>
+uint32_t passedBy(const Visitor& v)
+{
+    if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) return v.passed;
+    else return 0;
+}
+
+/// The first-hit pixels [x0, x1) x [y0, y1) of a tile, through the lanes:
+/// per pixel the ray, start and end that shadePixel() would take, the walk in
+/// a lane, then the lit surface with its shadow rays walked in the lanes too
+/// (SurfaceShader, one light after the other; a shadow ray asks what the
+/// scalar shadow ray asks: the same visitor, or FirstHitVisitor where that one
+/// is OcclusionVisitor — both stop at the first span).  `tileStart`: the
+/// tile's tileMarchStart() where there is no start-depth map.
+template <class View, class Visitor>
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, const FrameParams& fp,
+                                                             const StartDepthMap& starts, float tileStart, int x0,
+                                                             int y0, int x1, int y1, Vec4* pixels, uint32_t* stepImage,
+                                                             NormalCursor& cursor, uint64_t& sumSteps,
+                                                             uint32_t& maxSteps)
+{
+    LaneWalk<typename View::BrickGrid, Visitor> walk(view.brickGrid(), view.marchBounds(), view.maxMarchSteps());
+    const CoordBBox& bounds = view.marchBounds();
+    // What each lane works on: its pixel, and while its shadow rays are out, the shading.
+    struct Task {
+        size_t at = 0;
+        uint32_t steps = 0;
+        Ray ray, shadow;
+        std::optional<detail::SurfaceShader> shader;
+        NormalCursor shadowCursor;
+    };
+    Task tasks[kLanes];
+    alignas(Visitor) unsigned char visitorStore[kLanes][sizeof(Visitor)];
+    Visitor* visitors[kLanes];
+    const int width = x1 - x0;
+    const int count = width * (y1 - y0);
+    int next = 0; // the tile's pixels in row order
+    auto write = [&](Task& task, const Vec4& colour) {
+        pixels[task.at] = colour;
+        if (stepImage) stepImage[task.at] = task.steps;
+        sumSteps += task.steps;
+        maxSteps = task.steps > maxSteps ? task.steps : maxSteps;
+    };
+    auto ready = [&](int i, BoxedRay& boxed, Visitor*& visitor) {
+        Task& task = tasks[i];
+        while (true) {
+            if (task.shader) {
+                // The hit's next shadow ray; one that misses the box meets nothing.
+                while (task.shader->nextShadowRay(fp, task.shadow)) {
+                    task.shadowCursor = NormalCursor();
+                    visitor = visitors[i] = visitorAt<Visitor>(visitorStore[i], task.shadow, fp, task.shadowCursor);
+                    if (boxed.clip(task.shadow, bounds)) return true;
+                    task.shader->shadowAnswer(false);
+                }
+                write(task, Vec4(task.shader->colour(), 1.0f));
+                task.shader.reset();
+            }
+            if (next >= count) return false;
+            const int px = x0 + next % width, py = y0 + next / width;
+            ++next;
+            task.at = size_t(py) * size_t(fp.width) + size_t(px);
+            task.steps = 0;
+            const float start = starts.enabled() ? starts.at(px, py) : tileStart;
+            if (std::isinf(start)) {
+                // No cube's footprint covers the pixel: what its ray gives.
+                pixels[task.at] = fp.background;
+                if (stepImage) stepImage[task.at] = 0;
+                continue;
+            }
+            task.ray = detail::primaryRay(view, fp, px, py, start, task.steps);
+            const float clearAfter = starts.enabled() ? starts.farAt(px, py) : FLT_MAX;
+            if (clearAfter < task.ray.tmax) task.ray.tmax = clearAfter; // shading reads only the start
+            visitor = visitors[i] = visitorAt<Visitor>(visitorStore[i], task.ray, fp, cursor);
+            if (boxed.clip(task.ray, bounds)) return true;
+            write(task, fp.background); // the walk would end before its first step
+        }
+    };
+    auto ended = [&](int i, uint32_t walkSteps) {
+        Task& task = tasks[i];
+        const Visitor& v = *visitors[i];
+        task.steps += walkSteps + passedBy(v);
+        if (task.shader) {
+            task.shader->shadowAnswer(v.hit);
+            return;
+        }
+        if (!v.hit) {
+            write(task, fp.background);
+            return;
+        }
+        const uint32_t* normal = nullptr;
+        if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) normal = v.hasNormal ? &v.entry : nullptr;
+        task.shader.emplace(view, fp, task.ray, v.span, normal);
+    };
+    streamThroughLanes(walk, ready, ended);
+}
+
+/// The first spans of rays[0, n) through the view's brick walk, streamed
+/// through the lanes as the tile loop streams pixels (walkFirstHits()).
+template <class View>
+VDBVOX_PACKET_TARGET void firstHitsOfRays(const View& view, const Ray* rays, size_t n, detail::FirstHitVisitor* hits,
+                                          uint32_t* steps)
+{
+    LaneWalk<typename View::BrickGrid, detail::FirstHitVisitor> walk(view.brickGrid(), view.marchBounds(),
+                                                                     view.maxMarchSteps());
+    size_t next = 0, slot[kLanes] = {};
+    // The next ray that meets the active box, for lane i (the others walk no step).
+    auto ready = [&](int i, BoxedRay& boxed, detail::FirstHitVisitor*& visitor) {
+        while (next < n) {
+            const size_t k = next++;
+            hits[k] = detail::FirstHitVisitor();
+            steps[k] = 0;
+            if (boxed.clip(rays[k], view.marchBounds())) {
+                slot[i] = k;
+                visitor = &hits[k];
+                return true;
+            }
+        }
+        return false;
+    };
+    streamThroughLanes(walk, ready, [&](int i, uint32_t walkSteps) { steps[slot[i]] = walkSteps; });
+}
+
+/// The tile's first-hit pixels in packets, with the visitor the frame's
+/// shading needs (the stored normals' surface walk, or the plain first hit).
+template <class View>
+VDBVOX_PACKET_TARGET void firstHitTile(const View& view, const FrameParams& fp, const StartDepthMap& starts,
+                                       float tileStart, int x0, int y0, int x1, int y1, Vec4* pixels,
+                                       uint32_t* stepImage, NormalCursor& cursor, uint64_t& sumSteps,
+                                       uint32_t& maxSteps)
+{
+    if (fp.normals.enabled())
+        firstHitPackets<View, detail::SurfaceHitVisitor>(view, fp, starts, tileStart, x0, y0, x1, y1, pixels, stepImage,
+                                                         cursor, sumSteps, maxSteps);
+    else
+        firstHitPackets<View, detail::FirstHitVisitor>(view, fp, starts, tileStart, x0, y0, x1, y1, pixels, stepImage,
+                                                       cursor, sumSteps, maxSteps);
+}
+
+} // namespace vdbvox::packet::VDBVOX_PACKET_ISA
