@@ -51,14 +51,12 @@
 #define VDBVOX_PACKET_LANES_DEFINED
 #include <immintrin.h>
 
-#include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <new>
 #include <optional>
 #include <type_traits>
-#include <utility>
+#include <utility> // std::declval
 
 namespace vdbvox::packet {
 

@@ -60,6 +60,28 @@ RenderSettings torusView(const Volume& reference)
     return s;
 }
 
+/// A width x height view from one of the parity tests' kinds of camera, k-th
+/// of its kind: "outside" (`outside` units along a random direction),
+/// "below", "grazing" (along the sphere's top) or "inside"; lit by the light
+/// they share, 2 threads.  `direction()` is drawn only where the camera needs it.
+template <class Direction>
+RenderSettings parityView(const std::string& kind, int k, double outside, int width, int height, Direction&& direction)
+{
+    DVec3 eye;
+    if (kind == "outside") eye = direction() * outside;
+    else if (kind == "below") eye = DVec3(0.05 * k, -2.5, 0.1) + direction() * 0.2;
+    else if (kind == "grazing") eye = DVec3(2.5, 0.7 + 0.01 * k, -0.3 * k);
+    else eye = direction() * 0.3;
+    RenderSettings s;
+    s.camera = Camera(width, height, 55.0);
+    s.camera.lookAt(eye, kind == "grazing" ? DVec3(-1.0, 0.7, 0.0) : DVec3(0.05, 0.02, -0.03));
+    PointLight light;
+    light.position = Vec3(1.5f, 2.5f, 1.0f);
+    s.lights = {light};
+    s.threads = 2;
+    return s;
+}
+
 } // namespace
 
 TEST_P(BackendConformance, RandomEditsMatchAReferenceMap)
@@ -294,21 +316,9 @@ TEST_P(BackendConformance, RandomCamerasInEveryModeMatchDense)
     int trial = 0;
     for (const char* where : {"outside", "below", "grazing", "inside"})
         for (int k = 0; k < 4; ++k, ++trial) {
-            DVec3 eye;
-            const std::string kind = where;
-            if (kind == "outside") eye = direction() * (2.0 + k * 0.7);
-            else if (kind == "below") eye = DVec3(0.05 * k, -2.5, 0.1) + direction() * 0.2;
-            else if (kind == "grazing") eye = DVec3(2.5, 0.7 + 0.01 * k, -0.3 * k); // along the sphere's top
-            else eye = direction() * 0.3;
-            RenderSettings s;
-            s.camera = Camera(64, 48, 55.0);
-            s.camera.lookAt(eye, kind == "grazing" ? DVec3(-1.0, 0.7, 0.0) : DVec3(0.05, 0.02, -0.03));
-            PointLight light;
-            light.position = Vec3(1.5f, 2.5f, 1.0f);
-            s.lights = {light};
+            RenderSettings s = parityView(where, k, 2.0 + k * 0.7, 64, 48, direction);
             s.shadows = true;
             s.mode = modes[trial % 4];
-            s.threads = 2;
             const RenderResult a = CpuRenderer().render(v->view(), v->transform(), s);
             const RenderResult b = CpuRenderer().render(reference.view(), reference.transform(), s);
             std::string first;
@@ -350,20 +360,9 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
     for (const Volume* v : {static_cast<const Volume*>(layered.get()), static_cast<const Volume*>(contoured.get())})
         for (const char* where : {"outside", "below", "grazing", "inside"})
             for (int k = 0; k < 2; ++k) {
-                const std::string kind = where;
-                DVec3 eye = kind == "outside"   ? direction() * (2.2 + k)
-                            : kind == "below"   ? DVec3(0.05 * k, -2.5, 0.1) + direction() * 0.2
-                            : kind == "grazing" ? DVec3(2.5, 0.7 + 0.01 * k, -0.3 * k)
-                                                : direction() * 0.3;
-                RenderSettings s;
-                s.camera = Camera(67, 45, 55.0);
-                s.camera.lookAt(eye, kind == "grazing" ? DVec3(-1.0, 0.7, 0.0) : DVec3(0.05, 0.02, -0.03));
-                PointLight light;
-                light.position = Vec3(1.5f, 2.5f, 1.0f);
-                s.lights = {light};
+                RenderSettings s = parityView(where, k, 2.2 + k, 67, 45, direction);
                 s.shadows = k == 0;
                 if (v->normals()) s.storedNormals = v->normals()->view();
-                s.threads = 2;
                 s.keepStepImage = true;
                 s.simd = RaySimd::Off;
                 const RenderResult single = CpuRenderer().render(v->view(), v->transform(), s);
