@@ -42,7 +42,9 @@
 // two-level DDA is a few dependent integer and float operations per axis,
 // and in lanes every step does the work of both levels and all three axes
 // under masks (about 250 instructions per step of eight rays against about
-// 35 cycles per scalar step).  The x86-64-v2 copy (no gathers, four lanes)
+// 35 cycles per scalar step).  Perspective frames set their primary rays
+// up eight at a time too (preparePixelRays), which took another ~9% off the
+// frame.  The x86-64-v2 copy (no gathers, four lanes)
 // is slower than single rays; it stays as the portable form of the same
 // walk that the tests hold to the scalar one, and `--simd auto` does not
 // take it.
@@ -482,6 +484,152 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void streamThroughLanes(Walk& walk, Read
     }
 }
 
+/// The primary rays of up to kLanes pixels of a perspective frame with a
+/// start-depth map, prepared together: per pixel what the scalar path's
+/// detail::primaryRay() (ray, marchStart) and BoxedRay::clip() (the march box,
+/// the entry voxel) give, in lanes — the same operations in the same order on
+/// the same floats (glm::normalize's dot, square root and division; the slab
+/// tests' selects; floorf), so the same rays bit for bit.  The rare ray whose
+/// block start does not clear the bounds' entry takes the skip grid's scalar
+/// jump (marchStart) in its lane.  Measured: the per-ray set-up was a fifth of
+/// a first-hit frame's time one ray at a time.
+struct PixelRays {
+    int n = 0;    ///< pixels in the batch
+    int next = 0; ///< the next one a lane takes
+    int x[kLanes], y[kLanes];
+    float start[kLanes], clearAfter[kLanes]; ///< StartDepthMap::at / farAt
+    Ray ray[kLanes];
+    BoxedRay boxed[kLanes];
+    uint32_t steps[kLanes]; ///< the skip grid's jumps
+    bool walks[kLanes];     ///< the ray meets the march box
+};
+
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats sqrtLanes(Floats v)
+{
+#if VDBVOX_PACKET_AVX2
+    return Floats(_mm256_sqrt_ps(__m256(v)));
+#else
+    return Floats(_mm_sqrt_ps(__m128(v)));
+#endif
+}
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats floorLanes(Floats v)
+{
+#if VDBVOX_PACKET_AVX2
+    return Floats(_mm256_floor_ps(__m256(v)));
+#else
+    return Floats(_mm_floor_ps(__m128(v)));
+#endif
+}
+
+/// clipRayToBox() in lanes, for rays from one origin: [t0, t1] narrowed to
+/// the box; the returned mask is set where the ray misses it.
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints clipLanesToBox(const Vec3& origin, const Floats dir[3], const Vec3& lo,
+                                                            const Vec3& hi, Floats& t0, Floats& t1)
+{
+    Ints miss = splat(0);
+    for (int a = 0; a < 3; ++a) {
+        const float o = axisOf(origin, a), l = axisOf(lo, a), h = axisOf(hi, a);
+        const Ints flat = dir[a] == 0.0f;
+        if (o < l || o > h) miss |= flat; // parallel to the slab and outside it
+        const Floats inv = splat(1.0f) / dir[a];
+        Floats tn = (splat(l) - o) * inv, tf = (splat(h) - o) * inv;
+        const Ints swap = tn > tf;
+        const Floats near = swap ? tf : tn, far = swap ? tn : tf;
+        // A lane that has missed keeps going here; its figures are not read.
+        t0 = flat ? t0 : (near > t0 ? near : t0);
+        t1 = flat ? t1 : (far < t1 ? far : t1);
+        miss |= ~flat & (t0 > t1);
+    }
+    return miss;
+}
+
+/// Fills r.ray, r.boxed, r.steps and r.walks for r's pixels (see PixelRays).
+template <class View>
+VDBVOX_PACKET_TARGET void preparePixelRays(const View& view, const FrameParams& fp, PixelRays& r)
+{
+    const RayGenerator& g = fp.rays;
+    Floats fx, fy, start, clearAfter;
+    for (int i = 0; i < kLanes; ++i) {
+        const int k = i < r.n ? i : 0; // spare lanes repeat the first pixel
+        fx[i] = float(r.x[k]) + 0.5f;
+        fy[i] = float(r.y[k]) + 0.5f;
+        start[i] = r.start[k];
+        clearAfter[i] = r.clearAfter[k];
+    }
+    // RayGenerator::ray(): corner + du (x + 1/2) + dv (y + 1/2), normalised.
+    Floats v[3], dir[3];
+    for (int a = 0; a < 3; ++a)
+        v[a] = (splat(axisOf(g.corner, a)) + splat(axisOf(g.du, a)) * fx) + splat(axisOf(g.dv, a)) * fy;
+    const Floats scale = splat(1.0f) / sqrtLanes((v[0] * v[0] + v[1] * v[1]) + v[2] * v[2]);
+    for (int a = 0; a < 3; ++a) dir[a] = v[a] * scale;
+
+    // marchStart(): the block's start where it lies past the bounds' entry.
+    Vec3 lo, hi;
+    indexBoxCorners(view.bounds(), lo, hi);
+    Floats t0 = splat(0.0f), t1 = splat(FLT_MAX);
+    const Ints missesBounds = clipLanesToBox(g.origin, dir, lo, hi, t0, t1);
+    const Ints cleared = ~missesBounds & (start > t0);
+    Floats tmin = cleared ? start : splat(0.0f);
+    for (int i = 0; i < r.n; ++i) {
+        Ray& ray = r.ray[i];
+        ray.origin = g.origin;
+        ray.dir = Vec3(dir[0][i], dir[1][i], dir[2][i]);
+        ray.tmin = 0.0f;
+        ray.tmax = FLT_MAX;
+        r.steps[i] = 0;
+        if (!missesBounds[i] && !cleared[i]) {
+            const float t = fp.skip.skip(ray, t0[i], t1[i], r.steps[i]);
+            tmin[i] = r.steps[i] != 0 ? t : 0.0f;
+        }
+        ray.tmin = tmin[i];
+        if (clearAfter[i] < ray.tmax) ray.tmax = clearAfter[i];
+    }
+    const Floats tmax = clearAfter < FLT_MAX ? clearAfter : splat(FLT_MAX);
+
+    // BoxedRay::clip() against the march box, and boxEntryVoxel().
+    const CoordBBox& active = view.marchBounds();
+    if (active.empty()) {
+        for (int i = 0; i < r.n; ++i) r.walks[i] = false;
+        return;
+    }
+    indexBoxCorners(active, lo, hi);
+    Floats t = tmin, tEnd = tmax;
+    const Ints missesBox = clipLanesToBox(g.origin, dir, lo, hi, t, tEnd);
+    Floats inv[3], best = splat(-FLT_MAX);
+    Ints p[3], entered = splat(-1);
+    for (int a = 0; a < 3; ++a) {
+        const Floats o = splat(axisOf(g.origin, a));
+        const Ints flat = dir[a] == 0.0f;
+        inv[a] = flat ? splat(0.0f) : splat(1.0f) / dir[a];
+        const Ints q = __builtin_convertvector(floorLanes(o + dir[a] * t), Ints);
+        const Ints amin = splat(int32_t(active.min[a])), amax = splat(int32_t(active.max[a]));
+        p[a] = q < amin ? amin : (q > amax ? amax : q);
+        const Floats face =
+            dir[a] > 0.0f ? __builtin_convertvector(amin, Floats) : __builtin_convertvector(amax + 1, Floats);
+        const Floats entry = (face - o) * inv[a];
+        const Ints better = ~flat & (entry > best);
+        best = better ? entry : best;
+        entered = better ? splat(a) : entered;
+    }
+    entered = best < tmin ? splat(-1) : entered;
+    for (int i = 0; i < r.n; ++i) {
+        r.walks[i] = !missesBox[i];
+        if (!r.walks[i]) continue;
+        BoxedRay& b = r.boxed[i];
+        for (int a = 0; a < 3; ++a) {
+            b.o[a] = axisOf(g.origin, a);
+            b.d[a] = dir[a][i];
+            b.inv[a] = inv[a][i];
+            b.amin[a] = active.min[a];
+            b.amax[a] = active.max[a];
+            b.p[a] = p[a][i];
+        }
+        b.t = t[i];
+        b.tEnd = tEnd[i];
+        b.enteredAxis = int8_t(entered[i]);
+    }
+}
+
 /// A visitor for the ray, built in place (SurfaceHitVisitor holds references).
 template <class Visitor>
 Visitor* visitorAt(void* at, const Ray& ray, const FrameParams& fp, NormalCursor& cursor)
@@ -529,6 +677,9 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
     const int width = x1 - x0;
     const int count = width * (y1 - y0);
     int next = 0; // the tile's pixels in row order
+    // Perspective frames with a start-depth map set their primary rays up in lanes.
+    const bool batched = starts.enabled() && fp.skip.enabled() && fp.rays.orthographic == 0;
+    PixelRays batch;
     auto write = [&](Task& task, const Vec4& colour) {
         pixels[task.at] = colour;
         if (stepImage) stepImage[task.at] = task.steps;
@@ -548,6 +699,40 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
                 }
                 write(task, Vec4(task.shader->colour(), 1.0f));
                 task.shader.reset();
+            }
+            if (batched) {
+                if (batch.next == batch.n) {
+                    // The tile's next pixels whose blocks some cube covers, kLanes at a time.
+                    batch.n = batch.next = 0;
+                    for (; batch.n < kLanes && next < count; ++next) {
+                        const int px = x0 + next % width, py = y0 + next / width;
+                        const float start = starts.at(px, py);
+                        if (std::isinf(start)) {
+                            const size_t at = size_t(py) * size_t(fp.width) + size_t(px);
+                            pixels[at] = fp.background;
+                            if (stepImage) stepImage[at] = 0;
+                            continue;
+                        }
+                        batch.x[batch.n] = px;
+                        batch.y[batch.n] = py;
+                        batch.start[batch.n] = start;
+                        batch.clearAfter[batch.n] = starts.farAt(px, py);
+                        ++batch.n;
+                    }
+                    if (batch.n == 0) return false;
+                    preparePixelRays(view, fp, batch);
+                }
+                const int j = batch.next++;
+                task.at = size_t(batch.y[j]) * size_t(fp.width) + size_t(batch.x[j]);
+                task.steps = batch.steps[j];
+                task.ray = batch.ray[j];
+                visitor = visitors[i] = visitorAt<Visitor>(visitorStore[i], task.ray, fp, cursor);
+                if (batch.walks[j]) {
+                    boxed = batch.boxed[j];
+                    return true;
+                }
+                write(task, fp.background);
+                continue;
             }
             if (next >= count) return false;
             const int px = x0 + next % width, py = y0 + next / width;
