@@ -107,6 +107,10 @@ struct HasBrickWalk : std::false_type {};
 template <class View>
 struct HasBrickWalk<View, std::void_t<decltype(std::declval<const View&>().walksBricks())>> : std::true_type {};
 
+/// Renders every tile of `out`, whose image must hold fp.background and whose
+/// step image (if kept) zeros: pixels whose rays meet nothing are left so, as
+/// the Embree baseline leaves its misses (writing 33 MB of background again
+/// at 1080p cost a few per cent of a first-hit frame).
 template <class View>
 void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& starts, const RenderSettings& settings,
                  RenderResult& out)
@@ -141,15 +145,9 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                     const bool nothing = starts.enabled()
                                              ? starts.allEmpty(tx * tile, ty * tile, x1, y1)
                                              : tileMissesBox(fp.rays, tx * tile, ty * tile, x1, y1, boxLo, boxHi);
-                    if (boxLo.x <= boxHi.x && nothing) {
-                        for (int y = ty * tile; y < y1; ++y)
-                            for (int x = tx * tile; x < x1; ++x) {
-                                const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
-                                pixels[i] = fp.background;
-                                if (stepImage) stepImage[i] = 0;
-                            }
-                        continue;
-                    }
+                    // The image and step image start as the background and 0
+                    // (renderFrame), which is what such a tile's rays give.
+                    if (boxLo.x <= boxHi.x && nothing) continue;
                     // Where rays may start: per block from the depth map, else
                     // per tile from a beam (orthographic cameras).
                     uint32_t beamSteps = 0;
@@ -173,12 +171,8 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                         for (int x = tx * tile; x < x1; ++x) {
                             const size_t i = size_t(y) * size_t(fp.width) + size_t(x);
                             const float start = starts.enabled() ? starts.at(x, y) : tileStart;
-                            if (std::isinf(start)) {
-                                // No cube's footprint covers the pixel: what its ray gives.
-                                pixels[i] = fp.background;
-                                if (stepImage) stepImage[i] = 0;
-                                continue;
-                            }
+                            // No cube's footprint covers the pixel: it keeps the background.
+                            if (std::isinf(start)) continue;
                             const PixelResult p = shadePixel(view, fp, x, y, start,
                                                              starts.enabled() ? starts.farAt(x, y) : FLT_MAX, &cursor);
                             pixels[i] = p.colour;

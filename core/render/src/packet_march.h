@@ -707,12 +707,7 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
                     for (; batch.n < kLanes && next < count; ++next) {
                         const int px = x0 + next % width, py = y0 + next / width;
                         const float start = starts.at(px, py);
-                        if (std::isinf(start)) {
-                            const size_t at = size_t(py) * size_t(fp.width) + size_t(px);
-                            pixels[at] = fp.background;
-                            if (stepImage) stepImage[at] = 0;
-                            continue;
-                        }
+                        if (std::isinf(start)) continue; // no cube covers it: it keeps the background
                         batch.x[batch.n] = px;
                         batch.y[batch.n] = py;
                         batch.start[batch.n] = start;
@@ -740,12 +735,7 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
             task.at = size_t(py) * size_t(fp.width) + size_t(px);
             task.steps = 0;
             const float start = starts.enabled() ? starts.at(px, py) : tileStart;
-            if (std::isinf(start)) {
-                // No cube's footprint covers the pixel: what its ray gives.
-                pixels[task.at] = fp.background;
-                if (stepImage) stepImage[task.at] = 0;
-                continue;
-            }
+            if (std::isinf(start)) continue; // no cube's footprint covers it: it keeps the background
             task.ray = detail::primaryRay(view, fp, px, py, start, task.steps);
             const float clearAfter = starts.enabled() ? starts.farAt(px, py) : FLT_MAX;
             if (clearAfter < task.ray.tmax) task.ray.tmax = clearAfter; // shading reads only the start

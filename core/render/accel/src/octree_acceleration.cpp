@@ -160,11 +160,24 @@ bool brickExtent(const uint64_t* words, const DVec3& corner, const DVec3& eye, d
             const double g = eye[a] < vlo ? vlo - eye[a] : (eye[a] > vhi ? eye[a] - vhi : 0.0);
             gap2[a][k] = g * g;
         }
+    // Along x the gap falls to the eye's column and rises after it, so a
+    // row's nearest voxel is its set bit next to that column on either side:
+    // one pick per row instead of a sum per voxel, and the same minimum (the
+    // sums gx + gy + gz round monotonically in gx).
+    int split = 0;
+    for (int k = 1; k < 8; ++k)
+        if (gap2[0][k] < gap2[0][split]) split = k;
+    const uint32_t below = (1u << split) - 1u;
     nearest2 = 1e300;
     for (int z = lo[2]; z <= hi[2]; ++z)
-        for (uint64_t w = words[z]; w; w &= w - 1) {
-            const int bit = __builtin_ctzll(w);
-            nearest2 = std::min(nearest2, gap2[0][bit & 7] + gap2[1][bit >> 3] + gap2[2][z]);
+        for (int y = lo[1]; y <= hi[1]; ++y) {
+            const uint32_t row = uint32_t(words[z] >> (8 * y)) & 0xffu;
+            if (!row) continue;
+            const uint32_t after = row & ~below, before = row & below;
+            double gx = 1e300;
+            if (after) gx = gap2[0][__builtin_ctz(after)];
+            if (before) gx = std::min(gx, gap2[0][31 - __builtin_clz(before)]);
+            nearest2 = std::min(nearest2, gx + gap2[1][y] + gap2[2][z]);
         }
     return true;
 }
