@@ -61,20 +61,20 @@ target "$(ratio "$mvr" "$moc")" 10 "octree at least 10x faster than vdb_render"
 
 # Eight views orbiting the model (issue 22: 10x on every camera, not the best
 # one): the camera above at the same distance and height, every 45 degrees;
-# median of 3 per view and renderer.
+# median of 5 per view and renderer (3 left single runs at 9-12x on this machine's noise).
 orbit_rows="$work/orbit.txt"
 : > "$orbit_rows"
 for angle in 0 45 90 135 180 225 270 315; do
   cam=$(python3 -c "import math; a=math.radians($angle); r=math.hypot(0.3, 1.2); print('%.6f,0.2,%.6f' % (r*math.sin(a), r*math.cos(a)))")
   v=(); o=(); n=()
-  for i in 1 2 3; do
+  for i in 1 2 3 4 5; do
     v+=("$(vdb_render_ms "$cam" "$work/vr_o.png")")
     o+=("$(vdbvox_ms "$work/model.mxo" "$cam" "$work/oc_o.png")")
     n+=("$(vdbvox_ms "$work/model_ls.vdb" "$cam" "$work/nv_o.png")")
   done
   echo "$angle $cam $(median "${v[@]}") $(median "${o[@]}") $(median "${n[@]}")" >> "$orbit_rows"
 done
-echo "eight orbit views (median of 3 each):"
+echo "eight orbit views (median of 5 each):"
 printf "%6s %12s %10s %10s %10s %9s %9s\n" "angle" "camera" "vdb_render" "octree" "nanovdb" "oct x" "nano x"
 while read -r angle cam v o n; do
   printf "%6s %12s %10.1f %10.1f %10.1f %9.2f %9.2f\n" "$angle" "$cam" "$v" "$o" "$n" "$(ratio "$v" "$o")" "$(ratio "$v" "$n")"
@@ -101,7 +101,7 @@ print(json.dumps({
               "columns": ["renderer", "ms", "speedup"],
               "rows": [["vdb_render (level set)", vr, 1.0], ["vdbvox octree", oc, vr / oc],
                        ["vdbvox NanoVDB view", nv, vr / nv]]},
-             {"name": "orbit", "caption": "eight orbit views, first hit at %s, %d threads, median of 3" % (size, threads),
+             {"name": "orbit", "caption": "eight orbit views, first hit at %s, %d threads, median of 5" % (size, threads),
               "columns": ["angle", "camera", "vdb_render_ms", "octree_ms", "nanovdb_ms", "octree_speedup",
                           "nanovdb_speedup"],
               "rows": orbit}]}))

@@ -20,6 +20,7 @@ import csv
 import json
 import math
 import os
+import re
 import shutil
 import sys
 
@@ -264,7 +265,7 @@ class Report:
             if go and ge:
                 self.target("6 renderer", f"voxels at least as fast as polygons (Embree {label}, bunny 1080p)",
                             go["ms"] / ge["ms"], 1.0, measured=f"octree {num(go['ms'])} vs {num(ge['ms'])} ms "
-                            + (f"({go['ms'] / ge['ms']:.1f}x slower)" if go["ms"] > ge["ms"]
+                            + (f"({go['ms'] / ge['ms']:.2f}x slower)" if go["ms"] > ge["ms"]
                                else f"({ge['ms'] / go['ms']:.2f}x faster)"))
             else:
                 self.target("6 renderer", f"voxels at least as fast as polygons (Embree {label}, bunny 1080p)", None, 0)
@@ -778,8 +779,9 @@ class Report:
                 ot = rec.table("orbit")
                 if ot and ot.rows:
                     self.w()
+                    runs = re.search(r"median of \d+", ot.caption)
                     self.w("Eight orbit views about the model (the camera turned about the vertical axis through "
-                           "its target, median of 3 each):")
+                           f"its target, {runs.group(0) if runs else 'median of 3'} each):")
                     self.w()
                     self.w(md(["angle", "camera", "vdb_render ms", "octree ms", "NanoVDB ms", "octree", "NanoVDB"],
                               [(f"{r['angle']}°", r["camera"], num(r["vdb_render_ms"]), num(r["octree_ms"]),

@@ -11,11 +11,13 @@
 // A lane is a 32-bit element of a GCC/Clang vector type as wide as the copy's
 // register: 8 in a ymm, 4 in an xmm, from the same source.  The renderer picks
 // a copy at run time (cpuHasAvx2(); RenderSettings::simd).  Only the
-// functions in here carry the AVX2 attribute, and all of them are
-// force-inlined into the entry points at the end: everything they call
-// outside (the views' grids, the visitors, shading, shadow rays) keeps the
-// build's baseline code, so no out-of-line function with AVX2 instructions
-// exists for the linker to hand to a CPU without it.
+// functions in here carry the AVX2 attribute: the lane helpers are
+// force-inlined into the few out-of-line ones (the entry points at the end,
+// preparePixelRays, shadeHits), whose names lie in this copy's own namespace,
+// and everything they call outside (the views' grids, the visitors, the
+// scalar shading, shadow rays) keeps the build's baseline code, so the
+// linker never has an AVX2 body to hand to a CPU without it for a function
+// the baseline also defines.
 //
 // Why it is exact.  A lane does what marchBrickGrid() does for its ray, step
 // for step: the same crossings (faceCrossing's one subtract and multiply per
@@ -44,7 +46,9 @@
 // under masks (about 250 instructions per step of eight rays against about
 // 35 cycles per scalar step).  Perspective frames set their primary rays
 // up eight at a time too (preparePixelRays), which took another ~9% off the
-// frame.  The x86-64-v2 copy (no gathers, four lanes)
+// frame, and frames without shadows light their hits eight at a time
+// (shadeHits): 8% off the bunny's, 11% off an armadillo view that the
+// surface fills.  The x86-64-v2 copy (no gathers, four lanes)
 // is slower than single rays; it stays as the portable form of the same
 // walk that the tests hold to the scalar one, and `--simd auto` does not
 // take it.
@@ -630,6 +634,80 @@ VDBVOX_PACKET_TARGET void preparePixelRays(const View& view, const FrameParams& 
     }
 }
 
+/// First hits of a frame without shadows or smooth normals, waiting for
+/// their colour: shadeHits() lights kLanes of them at once with what
+/// SurfaceShader does for one (voxelEntry's face, cubeFaceNormal, each light's
+/// PointLight::lambert, albedo x light) — the same operations in the same
+/// order, their early outs as selects, so the same colours.  Measured: the
+/// scalar shading was about a sixth of a first-hit frame where most pixels
+/// hit (the armadillo's orbit views: a square root and four divisions per
+/// light and pixel, each waiting on the last).
+struct PendingHits {
+    int n = 0;
+    size_t at[kLanes];
+    Ray ray[kLanes];
+    Coord voxel[kLanes];
+    Vec3 albedo[kLanes];
+};
+
+/// Lights and writes the pending hits (see PendingHits), then empties them.
+VDBVOX_PACKET_TARGET inline void shadeHits(const FrameParams& fp, PendingHits& h, Vec4* pixels)
+{
+    Floats o[3], d[3], voxel[3], tEntry;
+    for (int i = 0; i < kLanes; ++i) {
+        const int k = i < h.n ? i : 0; // spare lanes repeat the first hit
+        for (int a = 0; a < 3; ++a) {
+            o[a][i] = axisOf(h.ray[k].origin, a);
+            d[a][i] = axisOf(h.ray[k].dir, a);
+            voxel[a][i] = float(h.voxel[k][a]);
+        }
+        tEntry[i] = h.ray[k].tmin;
+    }
+    // voxelEntry(): the latest face crossing of the hit voxel's box after tmin.
+    Ints axis = splat(-1);
+    for (int a = 0; a < 3; ++a) {
+        const Floats face = d[a] > 0.0f ? voxel[a] : voxel[a] + 1.0f;
+        const Floats t = (face - o[a]) / d[a];
+        const Ints later = (d[a] != 0.0f) & (t > tEntry);
+        tEntry = later ? t : tEntry;
+        axis = later ? splat(a) : axis;
+    }
+    Floats p[3], n[3];
+    for (int a = 0; a < 3; ++a) {
+        p[a] = o[a] + d[a] * tEntry; // Ray::at
+        // cubeFaceNormal(): the entered face's outward normal, or -dir.
+        const Floats facing = d[a] > 0.0f ? splat(-1.0f) : splat(1.0f);
+        n[a] = axis < 0 ? -d[a] : (axis == a ? facing : splat(0.0f));
+    }
+    Floats light[3] = {splat(fp.ambient.x), splat(fp.ambient.y), splat(fp.ambient.z)};
+    for (int l = 0; l < fp.lightCount; ++l) {
+        const PointLight& L = fp.lights[l];
+        Floats toLight[3];
+        for (int a = 0; a < 3; ++a) toLight[a] = splat(axisOf(L.position, a)) - p[a];
+        const Floats distance =
+            sqrtLanes((toLight[0] * toLight[0] + toLight[1] * toLight[1]) + toLight[2] * toLight[2]);
+        for (int a = 0; a < 3; ++a) toLight[a] = toLight[a] / distance;
+        const Floats ndotl = (n[0] * toLight[0] + n[1] * toLight[1]) + n[2] * toLight[2];
+        Floats f = splat(1.0f);
+        if (!(L.radius <= 0.0f)) {
+            const Floats rest = splat(1.0f) - distance / L.radius;
+            f = rest > 0.0f ? rest * rest : splat(0.0f);
+        }
+        Floats weight = f > 0.0f ? (L.intensity * f) * ndotl : splat(0.0f);
+        weight = ndotl <= 0.0f ? splat(0.0f) : weight;
+        weight = distance <= 0.0f ? splat(0.0f) : weight;
+        const Ints lit = ~(weight <= 0.0f);
+        for (int a = 0; a < 3; ++a) {
+            const Floats added = light[a] + splat(axisOf(L.colour, a)) * weight;
+            light[a] = lit ? added : light[a];
+        }
+    }
+    for (int i = 0; i < h.n; ++i)
+        pixels[h.at[i]] =
+            Vec4(h.albedo[i].x * light[0][i], h.albedo[i].y * light[1][i], h.albedo[i].z * light[2][i], 1.0f);
+    h.n = 0;
+}
+
 /// A visitor for the ray, built in place (SurfaceHitVisitor holds references).
 template <class Visitor>
 Visitor* visitorAt(void* at, const Ray& ray, const FrameParams& fp, NormalCursor& cursor)
@@ -680,6 +758,9 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
     // Perspective frames with a start-depth map set their primary rays up in lanes.
     const bool batched = starts.enabled() && fp.skip.enabled() && fp.rays.orthographic == 0;
     PixelRays batch;
+    // Cube-face shading without shadow rays lights its hits in lanes too.
+    const bool shadeInLanes = std::is_same_v<Visitor, detail::FirstHitVisitor> && !fp.shadows && !fp.gradientNormals;
+    PendingHits hits;
     auto write = [&](Task& task, const Vec4& colour) {
         pixels[task.at] = colour;
         if (stepImage) stepImage[task.at] = task.steps;
@@ -756,11 +837,25 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
             write(task, fp.background);
             return;
         }
+        if (shadeInLanes) {
+            // The steps now, the colour with the next kLanes hits.
+            if (stepImage) stepImage[task.at] = task.steps;
+            sumSteps += task.steps;
+            maxSteps = task.steps > maxSteps ? task.steps : maxSteps;
+            const int k = hits.n++;
+            hits.at[k] = task.at;
+            hits.ray[k] = task.ray;
+            hits.voxel[k] = v.span.voxel;
+            hits.albedo[k] = Vec3(v.span.value.rf(), v.span.value.gf(), v.span.value.bf());
+            if (hits.n == kLanes) shadeHits(fp, hits, pixels);
+            return;
+        }
         const uint32_t* normal = nullptr;
         if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) normal = v.hasNormal ? &v.entry : nullptr;
         task.shader.emplace(view, fp, task.ray, v.span, normal);
     };
     streamThroughLanes(walk, ready, ended);
+    if (hits.n) shadeHits(fp, hits, pixels);
 }
 
 /// The first spans of rays[0, n) through the view's brick walk, streamed

@@ -362,6 +362,16 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
             for (int k = 0; k < 2; ++k) {
                 RenderSettings s = parityView(where, k, 2.2 + k, 67, 45, direction);
                 s.shadows = k == 0;
+                if (k == 1) {
+                    // Unshadowed frames light their hits in lanes: a second,
+                    // coloured light whose influence fades within the volume.
+                    PointLight fading;
+                    fading.position = Vec3(-1.2f, 0.4f, 1.6f);
+                    fading.colour = Vec3(0.9f, 0.5f, 0.3f);
+                    fading.intensity = 1.5f;
+                    fading.radius = 3.0f;
+                    s.lights.push_back(fading);
+                }
                 if (v->normals()) s.storedNormals = v->normals()->view();
                 s.keepStepImage = true;
                 s.simd = RaySimd::Off;
