@@ -634,9 +634,10 @@ VDBVOX_PACKET_TARGET void preparePixelRays(const View& view, const FrameParams& 
     }
 }
 
-/// First hits of a frame without shadows or smooth normals, waiting for
+/// First hits of a frame without shadows or gradient normals, waiting for
 /// their colour: shadeHits() lights kLanes of them at once with what
-/// SurfaceShader does for one (voxelEntry's face, cubeFaceNormal, each light's
+/// SurfaceShader does for one (voxelEntry's face, cubeFaceNormal or the
+/// stored normal decoded as SurfaceShader decodes it, each light's
 /// PointLight::lambert, albedo x light) — the same operations in the same
 /// order, their early outs as selects, so the same colours.  Measured: the
 /// scalar shading was about a sixth of a first-hit frame where most pixels
@@ -648,20 +649,25 @@ struct PendingHits {
     Ray ray[kLanes];
     Coord voxel[kLanes];
     Vec3 albedo[kLanes];
+    bool stored[kLanes]; ///< shaded by `normal` (the voxel's stored one, two-sided), not its entry face
+    Vec3 normal[kLanes];
 };
 
 /// Lights and writes the pending hits (see PendingHits), then empties them.
 VDBVOX_PACKET_TARGET inline void shadeHits(const FrameParams& fp, PendingHits& h, Vec4* pixels)
 {
-    Floats o[3], d[3], voxel[3], tEntry;
+    Floats o[3], d[3], voxel[3], stored[3], tEntry;
+    Ints isStored;
     for (int i = 0; i < kLanes; ++i) {
         const int k = i < h.n ? i : 0; // spare lanes repeat the first hit
         for (int a = 0; a < 3; ++a) {
             o[a][i] = axisOf(h.ray[k].origin, a);
             d[a][i] = axisOf(h.ray[k].dir, a);
             voxel[a][i] = float(h.voxel[k][a]);
+            stored[a][i] = axisOf(h.normal[k], a);
         }
         tEntry[i] = h.ray[k].tmin;
+        isStored[i] = h.stored[k] ? -1 : 0;
     }
     // voxelEntry(): the latest face crossing of the hit voxel's box after tmin.
     Ints axis = splat(-1);
@@ -678,6 +684,7 @@ VDBVOX_PACKET_TARGET inline void shadeHits(const FrameParams& fp, PendingHits& h
         // cubeFaceNormal(): the entered face's outward normal, or -dir.
         const Floats facing = d[a] > 0.0f ? splat(-1.0f) : splat(1.0f);
         n[a] = axis < 0 ? -d[a] : (axis == a ? facing : splat(0.0f));
+        n[a] = isStored ? stored[a] : n[a];
     }
     Floats light[3] = {splat(fp.ambient.x), splat(fp.ambient.y), splat(fp.ambient.z)};
     for (int l = 0; l < fp.lightCount; ++l) {
@@ -758,8 +765,8 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
     // Perspective frames with a start-depth map set their primary rays up in lanes.
     const bool batched = starts.enabled() && fp.skip.enabled() && fp.rays.orthographic == 0;
     PixelRays batch;
-    // Cube-face shading without shadow rays lights its hits in lanes too.
-    const bool shadeInLanes = std::is_same_v<Visitor, detail::FirstHitVisitor> && !fp.shadows && !fp.gradientNormals;
+    // Shading without shadow rays or gradient normals lights its hits in lanes too.
+    const bool shadeInLanes = !fp.shadows && !fp.gradientNormals;
     PendingHits hits;
     auto write = [&](Task& task, const Vec4& colour) {
         pixels[task.at] = colour;
@@ -847,6 +854,16 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
             hits.ray[k] = task.ray;
             hits.voxel[k] = v.span.voxel;
             hits.albedo[k] = Vec3(v.span.value.rf(), v.span.value.gf(), v.span.value.bf());
+            hits.stored[k] = false;
+            if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) {
+                if (v.hasNormal) {
+                    // As SurfaceShader: decoded, and two-sided.
+                    Vec3 normal = decodeOctahedral(uint16_t(v.entry & 0xFFFFu));
+                    if (glm::dot(normal, task.ray.dir) > 0.0f) normal = -normal;
+                    hits.stored[k] = true;
+                    hits.normal[k] = normal;
+                }
+            }
             if (hits.n == kLanes) shadeHits(fp, hits, pixels);
             return;
         }
