@@ -855,6 +855,7 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
             hits.voxel[k] = v.span.voxel;
             hits.albedo[k] = Vec3(v.span.value.rf(), v.span.value.gf(), v.span.value.bf());
             hits.stored[k] = false;
+            hits.normal[k] = Vec3(0.0f); // read by the lanes, then not selected
             if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) {
                 if (v.hasNormal) {
                     // As SurfaceShader: decoded, and two-sided.
