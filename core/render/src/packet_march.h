@@ -768,11 +768,14 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
     // Shading without shadow rays or gradient normals lights its hits in lanes too.
     const bool shadeInLanes = !fp.shadows && !fp.gradientNormals;
     PendingHits hits;
-    auto write = [&](Task& task, const Vec4& colour) {
-        pixels[task.at] = colour;
+    auto countSteps = [&](const Task& task) {
         if (stepImage) stepImage[task.at] = task.steps;
         sumSteps += task.steps;
         maxSteps = task.steps > maxSteps ? task.steps : maxSteps;
+    };
+    auto write = [&](Task& task, const Vec4& colour) {
+        pixels[task.at] = colour;
+        countSteps(task);
     };
     auto ready = [&](int i, BoxedRay& boxed, Visitor*& visitor) {
         Task& task = tasks[i];
@@ -845,10 +848,7 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
             return;
         }
         if (shadeInLanes) {
-            // The steps now, the colour with the next kLanes hits.
-            if (stepImage) stepImage[task.at] = task.steps;
-            sumSteps += task.steps;
-            maxSteps = task.steps > maxSteps ? task.steps : maxSteps;
+            countSteps(task); // now; the colour with the next kLanes hits
             const int k = hits.n++;
             hits.at[k] = task.at;
             hits.ray[k] = task.ray;
