@@ -5,6 +5,7 @@
 vdbvox_add_library(vdbvox_base
   SOURCES
     src/binary_io.cpp
+    src/content_stamp.cpp
     src/interrupt.cpp
     src/mapped_file.cpp
     src/memory_budget.cpp

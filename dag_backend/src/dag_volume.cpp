@@ -5,6 +5,7 @@
 #include "dag_build.h"
 #include "dag_format.h"
 
+#include "vdbvox/base/content_stamp.h"
 #include "vdbvox/base/error.h"
 #include "vdbvox/base/morton.h"
 #include "vdbvox/base/stopwatch.h"
@@ -55,7 +56,7 @@ DagVolume::DagVolume(const CoordBBox& extent, const Transform& xform)
         throw Error(detail::concat("extent ", extent.dim(0), "x", extent.dim(1), "x", extent.dim(2),
                                    " needs a DAG deeper than ", kDagMaxDepth, " levels"));
     setTransform(xform);
-    mBuffer = dag::emptyBuffer(mDepth, mOrigin);
+    adopt(dag::emptyBuffer(mDepth, mOrigin));
 }
 
 DagVolume::~DagVolume() = default;
@@ -72,7 +73,7 @@ std::unique_ptr<DagVolume> DagVolume::fromOctree(const OctreeVolume& tree)
     auto vol = std::make_unique<DagVolume>(tree.extent(), tree.transform());
     const Stopwatch sw;
     if (tree.depth() == vol->mDepth) {
-        vol->mBuffer = dag::buildFromOctree(tree.octreeView());
+        vol->adopt(dag::buildFromOctree(tree.octreeView()));
     } else {
         // An extent of at most 2 voxels per axis: the octree is shallower
         // than the DAG's smallest cube, so its voxels go in one by one.
@@ -122,7 +123,7 @@ void DagVolume::flush() const
     tree->insertBatch(mPending.data(), mPending.size());
     mPending.clear();
     mPending.shrink_to_fit();
-    mBuffer = dag::buildFromOctree(tree->octreeView());
+    adopt(dag::buildFromOctree(tree->octreeView()));
     mLastBuildMs = sw.milliseconds();
 }
 
@@ -238,11 +239,19 @@ void DagVolume::save(const std::string& path) const
     dag::writeFile(path, mBuffer, transform(), mExtent, normals().get());
 }
 
+void DagVolume::adopt(UninitializedVector<uint64_t> buffer) const
+{
+    mBuffer = std::move(buffer);
+    mStamp = newContentStamp();
+}
+
 DagView DagVolume::dagView(int lodLevel) const
 {
     std::lock_guard<std::mutex> lock(mMutex);
     flush();
-    return dag::viewOf(mBuffer, lodLevel);
+    DagView v = dag::viewOf(mBuffer, lodLevel);
+    v.contentStamp = mStamp;
+    return v;
 }
 
 VolumeView DagVolume::view() const
@@ -267,7 +276,7 @@ std::unique_ptr<DagVolume> DagVolume::load(const std::string& path)
     if (int(dag::headerOf(buffer).depth) != vol->mDepth)
         throw Error(detail::concat(path, ": the DAG's depth ", dag::headerOf(buffer).depth, " is not the ", vol->mDepth,
                                    " its extent needs"));
-    vol->mBuffer = std::move(buffer);
+    vol->adopt(std::move(buffer));
     vol->setNormals(std::move(normals));
     return vol;
 }

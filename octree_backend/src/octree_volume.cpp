@@ -5,6 +5,7 @@
 #include "octree_builder.h"
 #include "octree_format.h"
 
+#include "vdbvox/base/content_stamp.h"
 #include "vdbvox/base/error.h"
 #include "vdbvox/base/morton.h"
 #include "vdbvox/base/progress.h"
@@ -445,12 +446,15 @@ const OctreeHeader& OctreeVolume::treeHeader() const
 
 OctreeView OctreeVolume::treeView(int lodLevel) const
 {
-    return OctreeView::over(reinterpret_cast<const uint8_t*>(words().data), treeHeader(), lodLevel);
+    OctreeView v = OctreeView::over(reinterpret_cast<const uint8_t*>(words().data), treeHeader(), lodLevel);
+    v.contentStamp = mTreeStamp;
+    return v;
 }
 
 void OctreeVolume::adopt(UninitializedVector<uint64_t> buffer) const
 {
     mBuffer = std::move(buffer);
+    mTreeStamp = newContentStamp();
     mMapping.reset(); // the first edit of a mapped tree copies it: the file is never written
     mMappedWords = nullptr;
     mMappedWordCount = 0;
@@ -576,6 +580,7 @@ std::unique_ptr<OctreeVolume> OctreeVolume::load(const std::string& path, Mapped
     vol->mMapping = tree.file;
     vol->mMappedWords = tree.words.data;
     vol->mMappedWordCount = tree.words.size;
+    vol->mTreeStamp = newContentStamp();
     // Views are built from this copy: a page of the file lost to truncation
     // later reads as zeros, which the traversal takes for empty nodes, but a
     // zero header would describe another tree.

@@ -34,6 +34,7 @@ struct VdbVolume::Impl {
     mutable std::mutex mutex;
     mutable nanovdb::GridHandle<nanovdb::HostBuffer> nano;
     mutable bool nanoStale = true;
+    mutable uint64_t nanoStamp = 0; ///< new with every NanoVDB copy (base/content_stamp.h)
     mutable CoordBBox bounds;
     mutable bool boundsStale = true;
     double lastBuildMs = 0.0;

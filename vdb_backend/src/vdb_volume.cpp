@@ -4,6 +4,7 @@
 #include "vdb_contained_read.h"
 
 #include "vdbvox/base/binary_io.h"
+#include "vdbvox/base/content_stamp.h"
 #include "vdbvox/base/error.h"
 #include "vdbvox/volume/registry.h"
 #include "vdbvox/base/stopwatch.h"
@@ -208,6 +209,7 @@ void refreshNano(const VdbVolume::Impl& impl)
     impl.nano = nanovdb::openToNanoVDB(*impl.grid, nanovdb::StatsMode::BBox, nanovdb::ChecksumMode::Disable);
     VDBVOX_CHECK(impl.nano.grid<int32_t>(), "internal: OpenToNanoVDB produced no int32 grid");
     impl.nanoStale = false;
+    impl.nanoStamp = newContentStamp();
 }
 
 } // namespace
@@ -221,6 +223,7 @@ VolumeView VdbVolume::view() const
     v.grid = mImpl->nano.grid<int32_t>();
     v.gridBytes = mImpl->nano.size();
     v.activeBounds = b;
+    v.contentStamp = mImpl->nanoStamp;
     return v;
 }
 

@@ -1,9 +1,10 @@
-# vdbvox_render_accel — the per-frame render acceleration derived from a view
+# vdbvox_render_accel — the render acceleration derived from a view
 # (skip grid, start-depth map, the octree's bricks and cube table) and the
 # customisation point through which a view offers it.  Views and base only:
 # it sits below the renderers, CPU and CUDA alike.
 vdbvox_add_library(vdbvox_render_accel
   SOURCES
+    src/acceleration_cache.cpp
     src/dag_acceleration.cpp
     src/nanovdb_acceleration.cpp
     src/octree_acceleration.cpp

@@ -219,9 +219,10 @@ RenderResult renderFrame(const VolumeView& view, const Transform& xform, const R
                 fp.skip = accel.skipGrid().view();
                 out.skipGridBytes = accel.skipGrid().bytes();
                 out.skipGridCell = accel.skipGrid().enabled() ? accel.skipGrid().cellSize() : 0;
-                out.brickBytes = accel.frameDataBytes();
+                out.brickBytes = accel.contentDataBytes();
                 out.startDepthBytes = accel.startDepths().bytes();
                 out.accelerationMilliseconds = accel.milliseconds();
+                out.accelerationReused = accel.reused();
                 // Accumulate with shadows: each voxel's shadow rays once per frame, not once per sample.
                 std::vector<uint32_t> transmittance;
                 const CoordBBox box = v.bounds();

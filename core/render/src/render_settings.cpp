@@ -58,6 +58,7 @@ Statistics RenderResult::statistics() const
     s.add("traversal", traversal);
     if (skipGridBytes + brickBytes > 0) {
         s.add("acceleration_ms", accelerationMilliseconds);
+        s.add("acceleration_reused", accelerationReused);
         if (skipGridBytes > 0) {
             s.add("skip_grid_bytes", skipGridBytes);
             s.add("skip_grid_cube", skipGridCell);

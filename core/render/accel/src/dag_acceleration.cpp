@@ -245,23 +245,27 @@ SkipGrid ViewAcceleration<DagView>::buildSkipGrid(const DagView& view, bool dist
                            });
 }
 
-ViewAcceleration<DagView>::FrameData ViewAcceleration<DagView>::attach(DagView& view)
+ViewAcceleration<DagView>::ContentData ViewAcceleration<DagView>::build(const DagView& view)
 {
-    FrameData data;
+    ContentData data;
     data.top = DagTopTable::build(view);
-    view.top = data.top.view();
     if (view.lodLevel != 0) return data; // the grid describes full detail only
-    data.grid = DagBrickGrid::build(view);
-    view.grid = data.grid.view();
+    DagView decoded = view;
+    decoded.top = data.top.view();
+    data.grid = DagBrickGrid::build(decoded);
     return data;
 }
 
-const CubeRefinement* ViewAcceleration<DagView>::refinement(FrameData& data, const DagView& view,
-                                                            const SkipGridView& grid)
+void ViewAcceleration<DagView>::attach(DagView& view, const ContentData& data)
+{
+    view.top = data.top.view();
+    view.grid = data.grid.view();
+}
+
+std::unique_ptr<CubeRefinement> ViewAcceleration<DagView>::refinement(const DagView& view, const SkipGridView& grid)
 {
     if (!view.hasBrickGrid() || !DagBrickRefinement::covers(grid, view)) return nullptr;
-    data.brickRefinement.emplace(view);
-    return &*data.brickRefinement;
+    return std::make_unique<DagBrickRefinement>(view);
 }
 
 } // namespace vdbvox

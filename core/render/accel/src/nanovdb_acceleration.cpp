@@ -22,12 +22,12 @@ SkipGrid ViewAcceleration<NanoVdbView>::buildSkipGrid(const NanoVdbView& view, b
                            });
 }
 
-ViewAcceleration<NanoVdbView>::FrameData ViewAcceleration<NanoVdbView>::attach(NanoVdbView& view)
+ViewAcceleration<NanoVdbView>::ContentData ViewAcceleration<NanoVdbView>::build(const NanoVdbView& view)
 {
-    FrameData data;
-    view.cubes = NanoVdbCubeTableView();
+    ContentData data;
     if (!view.grid || view.activeBounds.empty()) return data;
-    int32_t origin[3], dims[3];
+    int32_t* origin = data.origin;
+    int32_t* dims = data.dims;
     int64_t cubes = 1;
     // The skip grid's layout (skip_grid.cpp): cubes on NanoVDB's absolute
     // 8^3 leaf grid over the bounds and one empty cube around them, so the
@@ -39,7 +39,7 @@ ViewAcceleration<NanoVdbView>::FrameData ViewAcceleration<NanoVdbView>::attach(N
         dims[a] = last - first + 1;
         cubes *= dims[a];
     }
-    if (cubes > kMaxCubes) return data;
+    if (cubes > kMaxCubes) return ContentData();
     data.kind.assign(size_t(cubes), uint8_t(kBrickLog2));
     data.value.assign(size_t(cubes), 0u);
     const auto& tree = view.grid->tree();
@@ -57,14 +57,20 @@ ViewAcceleration<NanoVdbView>::FrameData ViewAcceleration<NanoVdbView>::attach(N
                     data.value[i] = uint32_t(acc.getValue(corner)); // the tile's (or the background)
                 }
             }
+    return data;
+}
+
+void ViewAcceleration<NanoVdbView>::attach(NanoVdbView& view, const ContentData& data)
+{
     NanoVdbCubeTableView& t = view.cubes;
+    t = NanoVdbCubeTableView();
+    if (data.kind.empty()) return;
     t.kind = data.kind.data();
     t.value = data.value.data();
     for (int a = 0; a < 3; ++a) {
-        t.origin[a] = origin[a];
-        t.dims[a] = dims[a];
+        t.origin[a] = data.origin[a];
+        t.dims[a] = data.dims[a];
     }
-    return data;
 }
 
 bool NanoVdbLeafRefinement::covers(const SkipGridView& grid, const NanoVdbView& view)
@@ -92,12 +98,11 @@ CubeRefinement::Answer NanoVdbLeafRefinement::refine(int64_t index, const DVec3&
     return Answer::Box;
 }
 
-const CubeRefinement* ViewAcceleration<NanoVdbView>::refinement(FrameData& data, const NanoVdbView& view,
-                                                                const SkipGridView& grid)
+std::unique_ptr<CubeRefinement> ViewAcceleration<NanoVdbView>::refinement(const NanoVdbView& view,
+                                                                          const SkipGridView& grid)
 {
     if (!NanoVdbLeafRefinement::covers(grid, view)) return nullptr;
-    data.leafRefinement.emplace(view);
-    return &*data.leafRefinement;
+    return std::make_unique<NanoVdbLeafRefinement>(view);
 }
 
 } // namespace vdbvox

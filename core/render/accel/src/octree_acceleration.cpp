@@ -291,23 +291,26 @@ SkipGrid ViewAcceleration<OctreeView>::buildSkipGrid(const OctreeView& v, bool d
                            });
 }
 
-ViewAcceleration<OctreeView>::FrameData ViewAcceleration<OctreeView>::attach(OctreeView& view)
+ViewAcceleration<OctreeView>::ContentData ViewAcceleration<OctreeView>::build(const OctreeView& view)
 {
-    FrameData data;
+    ContentData data;
     if (view.lodLevel != 0) return data; // bricks and table describe full detail only
     data.bricks = OctreeBricks::build(view);
-    view.bricks = data.bricks.view();
     data.cubes = OctreeCubeTable::build(view);
-    view.cubes = data.cubes.view();
     return data;
 }
 
-const CubeRefinement* ViewAcceleration<OctreeView>::refinement(FrameData& data, const OctreeView& view,
-                                                               const SkipGridView& grid)
+void ViewAcceleration<OctreeView>::attach(OctreeView& view, const ContentData& data)
+{
+    view.bricks = data.bricks.view();
+    view.cubes = data.cubes.view();
+}
+
+std::unique_ptr<CubeRefinement> ViewAcceleration<OctreeView>::refinement(const OctreeView& view,
+                                                                         const SkipGridView& grid)
 {
     if (!view.hasBrickGrid() || !OctreeBrickRefinement::covers(grid, view)) return nullptr;
-    data.brickRefinement.emplace(view);
-    return &*data.brickRefinement;
+    return std::make_unique<OctreeBrickRefinement>(view);
 }
 
 } // namespace vdbvox

@@ -81,11 +81,14 @@ private:
     /// The octree a flush rebuilds through: this DAG's cells in a tree of
     /// the DAG's own cube depth.
     std::unique_ptr<OctreeVolume> cellsAsOctree() const;
+    /// Makes `buffer` the DAG, under a new content stamp (its views carry it).
+    void adopt(UninitializedVector<uint64_t> buffer) const;
 
     int mDepth = 0;
     Coord mOrigin;
     CoordBBox mExtent;
     mutable UninitializedVector<uint64_t> mBuffer;
+    mutable uint64_t mStamp = 0;               ///< base/content_stamp.h; new with every buffer
     mutable std::vector<VoxelRecord> mPending; ///< edits not yet merged (later wins)
     mutable std::mutex mMutex;
     mutable double mLastBuildMs = 0.0;

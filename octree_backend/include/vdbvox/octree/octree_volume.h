@@ -149,6 +149,8 @@ private:
     std::unique_ptr<PendingEdits> mPending; ///< edits not yet merged into mBuffer
     mutable std::mutex mMutex;
     mutable double mLastBuildMs = 0.0; ///< duration of the last merge of pending edits
+    /// New whenever the tree is replaced (adopt(), load()); views carry it.
+    mutable uint64_t mTreeStamp = 0;
 };
 
 class BackendRegistry;

@@ -31,10 +31,11 @@ TEST(NanoVdbBrickGrid, FirstSpansAreThePlainWalksBitForBit)
     const auto vdb = convertVolume(*octree, BackendRegistry::global().require("vdb"));
     const NanoVdbView plain = std::get<NanoVdbView>(vdb->view());
     NanoVdbView fast = plain;
-    const auto frame = ViewAcceleration<NanoVdbView>::attach(fast);
+    const auto content = ViewAcceleration<NanoVdbView>::build(fast);
+    ViewAcceleration<NanoVdbView>::attach(fast, content);
     ASSERT_TRUE(fast.cubes.enabled());
     ASSERT_FALSE(plain.cubes.enabled());
-    EXPECT_GT(frame.bytes(), 0u);
+    EXPECT_GT(content.bytes(), 0u);
     size_t hits = 0;
     for (const Ray& ray : testRays(res, 40000)) {
         detail::FirstHitVisitor a, b;

@@ -91,13 +91,17 @@ struct RenderResult {
     double uploadMilliseconds = 0.0;
     // The frame's acceleration (RenderSettings::acceleration; 0 bytes: none
     // was used); its build time is part of renderMilliseconds and also
-    // reported on its own.
+    // reported on its own.  The skip grid and the bricks and tables are
+    // reused from an earlier frame of the same content when the cache has
+    // them (render/accel/acceleration_cache.h): then only the start depths
+    // were built.
     uint64_t skipGridBytes = 0;
     int skipGridCell = 0;
     uint64_t brickBytes = 0;              ///< octree occupancy bricks and cube table (render/accel)
     uint64_t startDepthBytes = 0;         ///< per-block start depths (start_depth.h)
     uint64_t transmittanceCacheBytes = 0; ///< accumulate with shadows: per-voxel light memo (render_kernel.h)
     double accelerationMilliseconds = 0.0;
+    bool accelerationReused = false;
 
     /// render_ms, rays, rays_per_second, mean/max steps, threads, device (+ GPU memory).
     Statistics statistics() const;

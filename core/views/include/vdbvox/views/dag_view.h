@@ -40,7 +40,7 @@ struct DagCubeInstance {
     uint64_t rank;
 };
 
-/// The per-frame brick grid of a DAG view (render/accel's DagBrickGrid owns
+/// The derived brick grid of a DAG view (render/accel's DagBrickGrid owns
 /// it): for every 8^3 cube of the bounds either a level-3 instance (kind
 /// kBrickCube, value = instance index) or the maximal uniform or empty cell
 /// containing it (kind = log2 size, value = colour, 0 empty), and one
@@ -63,7 +63,7 @@ VDBVOX_HOSTDEV VDBVOX_FORCEINLINE int lowestSlot(uint32_t m)
     return popcount64((m & (0u - m)) - 1u);
 }
 
-/// A node of the view's upper levels, decoded once per frame (render/accel's
+/// A node of the view's upper levels, decoded once per content (render/accel's
 /// DagTopTable owns them): masks, cell count and its children — indices
 /// into the table above the table's lowest level, addresses one level down
 /// at it.  Host only, like the brick grid.
@@ -90,12 +90,15 @@ struct DagView {
     DagHeader header{};            ///< copy of the buffer's header
     int32_t lodLevel = 0;          ///< render cells no finer than 2^lodLevel (0: full detail)
     CoordBBox active;              ///< the header's voxel bounds as a box (see OctreeView::active)
-    /// Optional per-frame brick grid (full detail only): first-span walks
+    /// Optional derived brick grid (full detail only): first-span walks
     /// take the two-level brick DDA (brick_march.h) through it.
     DagBrickGridView grid;
-    /// Optional per-frame decoded upper levels: walks read them instead of
+    /// Optional derived decoded upper levels: walks read them instead of
     /// the bit streams (the walk restarts at the root for every ray).
     DagTopView top;
+    /// Host: the volume's stamp for this DAG's content (base/content_stamp.h);
+    /// 0 for a view over a caller's buffer.  Derived data is cached under it.
+    uint64_t contentStamp = 0;
 
     static VDBVOX_HOSTDEV DagView over(const uint8_t* base, const DagHeader& h, int lodLevel = 0)
     {

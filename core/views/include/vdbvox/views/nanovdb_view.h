@@ -11,7 +11,7 @@
 // step — the empty-space skipping of NanoVDB's HDDA, stepped with the
 // project's shared crossing arithmetic so the images match the other views.
 //
-// With a per-frame cube table (render/accel/nanovdb_acceleration.h: one
+// With a derived cube table (render/accel/nanovdb_acceleration.h: one
 // entry per 8^3 cube of the active bounds, a leaf or the value of the tile
 // around it), first-hit and shadow walks take the two-level brick DDA of
 // brick_march.h over NanoVDB's own 8^3 leaves instead — no accessor query
@@ -30,7 +30,7 @@
 
 namespace vdbvox {
 
-/// The per-frame table of a NanoVDB grid's 8^3 cubes (host memory; see the
+/// The derived table of a NanoVDB grid's 8^3 cubes (host memory; see the
 /// header comment): kind kBrickCube with the leaf's index from the first
 /// leaf, or 3 (an 8^3 cell) with the value of the tile or background there.
 struct NanoVdbCubeTableView {
@@ -50,9 +50,12 @@ struct NanoVdbView {
     const Grid* grid = nullptr;
     uint64_t gridBytes = 0; ///< size of the grid buffer (for uploads)
     CoordBBox activeBounds;
-    /// Optional per-frame cube table (host only): first-span walks take the
+    /// Optional derived cube table (host only): first-span walks take the
     /// brick DDA over the leaves.
     NanoVdbCubeTableView cubes;
+    /// Host: the volume's stamp for this grid's content (base/content_stamp.h);
+    /// 0 for a view over a caller's grid.  Derived data is cached under it.
+    uint64_t contentStamp = 0;
 
     /// The one buffer the view reads: NanoVDB's pointer-free grid.
     VDBVOX_HOSTDEV const void* buffer() const { return grid; }

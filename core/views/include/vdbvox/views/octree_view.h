@@ -5,7 +5,7 @@
 // copy (uploaded with one memcpy).  The octree backend (octree_backend/)
 // builds, edits and validates it; this header only reads it.
 //
-// Besides the buffer, a view may carry two pieces of per-frame render
+// Besides the buffer, a view may carry two pieces of derived render
 // acceleration, both owned elsewhere (render/accel/octree_acceleration.h) and
 // both optional: occupancy bricks of the level-3 nodes and a table of the
 // tree above level 3.  Walks use them when present; the cells, spans and
@@ -71,13 +71,16 @@ struct OctreeView {
     /// starts by reading it, and a box rebuilt per ray on the stack costs a
     /// store-forwarding stall (its 4-byte stores read back as 8-byte loads).
     CoordBBox active;
-    /// Optional per-frame occupancy bricks (full detail only): with them,
+    /// Optional derived occupancy bricks (full detail only): with them,
     /// walks for first-span visitors stop at level 3 and marchCells() crosses
     /// the node voxel by voxel with one bit test each.
     OctreeBricksView bricks;
-    /// Optional per-frame cube table (full detail only): walks start at
+    /// Optional derived cube table (full detail only): walks start at
     /// level 3, or at the cell the table names, instead of at the root.
     OctreeCubeTableView cubes;
+    /// Host: the volume's stamp for this tree's content (base/content_stamp.h);
+    /// 0 for a view over a caller's buffer.  Derived data is cached under it.
+    uint64_t contentStamp = 0;
 
     /// The view of a buffer at `base` whose header is `h`.
     static VDBVOX_HOSTDEV OctreeView over(const uint8_t* base, const OctreeHeader& h, int lodLevel = 0)
@@ -93,7 +96,7 @@ struct OctreeView {
     }
 
     /// The one buffer the view reads: pointer-free, so its upload is one copy.
-    /// (The optional per-frame bricks and cube table are not part of it.)
+    /// (The optional derived bricks and cube table are not part of it.)
     VDBVOX_HOSTDEV const void* buffer() const { return base; }
     VDBVOX_HOSTDEV uint64_t bufferBytes() const { return header.bufferBytes; }
     /// The same view over a copy of buffer() elsewhere (device memory),

@@ -12,7 +12,7 @@
 // spans a march reports, their order and their values are unchanged (tests
 // compare every mode with and without it bit for bit).  A default-constructed
 // view (distance == nullptr) skips nothing.  The owner is vdbvox::SkipGrid
-// (render/accel/skip_grid.h, host); the grid is built per frame from a view
+// (render/accel/skip_grid.h, host); the grid is built from a view
 // that offers it (render/accel/view_acceleration.h).
 #pragma once
 

@@ -1,4 +1,4 @@
-// render/accel/dag_acceleration.h — what the DAG view offers the per-frame
+// render/accel/dag_acceleration.h — what the DAG view offers the render
 // acceleration: its brick grid (cube table, instances and shared occupancy
 // bricks), skip-grid occupancy and the brick refinement of the start-depth map.
 //
@@ -16,7 +16,7 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <optional>
+#include <memory>
 #include <vector>
 
 namespace vdbvox {
@@ -50,7 +50,7 @@ private:
 /// The DAG's upper levels decoded (views/dag_view.h, DagTopNode): a walk
 /// restarts at the root for every ray, and reading a node of the bit
 /// streams costs several dependent loads where the octree reads one word,
-/// so the levels a frame's rays all cross are decoded once per frame —
+/// so the levels a frame's rays all cross are decoded once per content (kept between frames) —
 /// whole levels from the root down while they fit kMaxNodes (48 B each).
 class DagTopTable {
 public:
@@ -82,15 +82,18 @@ private:
 
 template <>
 struct ViewAcceleration<DagView> {
-    struct FrameData {
+    struct ContentData {
         DagBrickGrid grid;
         DagTopTable top;
-        std::optional<DagBrickRefinement> brickRefinement;
         uint64_t bytes() const { return grid.bytes() + top.bytes(); }
     };
     static SkipGrid buildSkipGrid(const DagView& view, bool distances);
-    static FrameData attach(DagView& view);
-    static const CubeRefinement* refinement(FrameData& data, const DagView& view, const SkipGridView& grid);
+    /// The decoded top levels, and at full detail the brick grid.
+    static ContentData build(const DagView& view);
+    static void attach(DagView& view, const ContentData& data);
+    static std::unique_ptr<CubeRefinement> refinement(const DagView& view, const SkipGridView& grid);
+    static uint64_t contentStamp(const DagView& view) { return view.contentStamp; }
+    static int32_t lodLevel(const DagView& view) { return view.lodLevel; }
 };
 
 } // namespace vdbvox

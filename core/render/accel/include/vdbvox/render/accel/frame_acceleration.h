@@ -1,17 +1,21 @@
 // render/accel/frame_acceleration.h — everything a frame derives from its
 // view before the first ray, in one object.
 //
-// Runs on: host.  FrameAcceleration<View> builds, for one frame, the skip
-// grid, the view's own frame data (ViewAcceleration<View>::attach) and the
-// start-depth map, in that order, and owns them until the frame is done.  Its
-// view() is the view to render: the caller's view with the frame data
-// attached.  For a view without a ViewAcceleration specialisation all of it
-// is empty and the frame walks the structure alone.  This header is also the
-// one list of the views that opt in: add a specialisation's header below.
+// Runs on: host.  FrameAcceleration<View> gives one frame the skip grid, the
+// view's own data (ViewAcceleration<View>::build, attached to a copy of the
+// view) and the start-depth map.  The first two depend on the content alone
+// and come from the process's AccelerationCache when the view's content was
+// rendered before (built and kept otherwise); the map depends on the camera
+// and is splatted for every frame.  Its view() is the view to render: the
+// caller's view with the data attached.  For a view without a
+// ViewAcceleration specialisation all of it is empty and the frame walks the
+// structure alone.  This header is also the one list of the views that opt
+// in: add a specialisation's header below.
 #pragma once
 
 #include "vdbvox/base/ray.h"
 #include "vdbvox/base/ray_generator.h"
+#include "vdbvox/render/accel/acceleration_cache.h"
 #include "vdbvox/render/accel/dag_acceleration.h"
 #include "vdbvox/render/accel/nanovdb_acceleration.h"
 #include "vdbvox/render/accel/octree_acceleration.h"
@@ -22,6 +26,8 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
+#include <typeinfo>
 #include <variant>
 
 namespace vdbvox {
@@ -37,34 +43,59 @@ public:
     /// by the skip grid's distances (render_kernel.h, tileMarchStart).
     FrameAcceleration(const View& view, const RayGenerator& rays, int width, int height)
         : mStarted(std::chrono::steady_clock::now()), mView(view),
-          mSkip(Traits::buildSkipGrid(view, /*distances=*/rays.orthographic != 0)), mData(Traits::attach(mView))
+          mContent(obtainContent(view, /*distances=*/rays.orthographic != 0, mReused))
     {
+        Traits::attach(mView, mContent->data);
         const CoordBBox bounds = view.bounds();
         if (!bounds.empty()) {
             Vec3 lo, hi;
             indexBoxCorners(bounds, lo, hi);
-            const SkipGridView grid = mSkip.view();
-            mStarts = StartDepthMap::build(grid, lo, hi, rays, width, height, Traits::refinement(mData, mView, grid));
+            const SkipGridView grid = mContent->skip.view();
+            const std::unique_ptr<CubeRefinement> refinement = Traits::refinement(mView, grid);
+            mStarts = StartDepthMap::build(grid, lo, hi, rays, width, height, refinement.get());
         }
         mMilliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - mStarted).count();
     }
     FrameAcceleration(const FrameAcceleration&) = delete;
     FrameAcceleration& operator=(const FrameAcceleration&) = delete;
 
-    /// The view to render: the caller's, with the frame data attached.
+    /// The view to render: the caller's, with the content data attached.
     const View& view() const { return mView; }
-    const SkipGrid& skipGrid() const { return mSkip; }
+    const SkipGrid& skipGrid() const { return mContent->skip; }
     const StartDepthMap& startDepths() const { return mStarts; }
-    /// Bytes of the view's own frame data (the octree's bricks and cube table).
-    uint64_t frameDataBytes() const { return mData.bytes(); }
-    /// How long building all of it took.
+    /// Bytes of the view's own data (the octree's bricks and cube table).
+    uint64_t contentDataBytes() const { return mContent->data.bytes(); }
+    /// Whether the skip grid and the view's data came from the cache.
+    bool reused() const { return mReused; }
+    /// How long building (or finding) all of it took.
     double milliseconds() const { return mMilliseconds; }
 
 private:
+    /// What the frame shares with every other frame of the same content.
+    struct Content {
+        SkipGrid skip;
+        typename Traits::ContentData data;
+        uint64_t bytes() const { return skip.bytes() + data.bytes(); }
+    };
+
+    static std::shared_ptr<const Content> obtainContent(const View& view, bool distances, bool& reused)
+    {
+        const auto build = [&] {
+            return std::shared_ptr<const Content>(
+                new Content{Traits::buildSkipGrid(view, distances), Traits::build(view)});
+        };
+        const uint64_t stamp = Traits::contentStamp(view);
+        reused = false;
+        if (stamp == 0) return build();
+        const AccelerationCache::Key key{std::type_index(typeid(View)), stamp, Traits::lodLevel(view), distances};
+        return AccelerationCache::process().obtain<Content>(
+            key, build, [](const Content& c) { return c.bytes(); }, reused);
+    }
+
     std::chrono::steady_clock::time_point mStarted;
     View mView;
-    SkipGrid mSkip;
-    typename Traits::FrameData mData;
+    bool mReused = false;
+    std::shared_ptr<const Content> mContent;
     StartDepthMap mStarts;
     double mMilliseconds = 0.0;
 };

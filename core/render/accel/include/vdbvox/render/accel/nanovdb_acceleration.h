@@ -1,5 +1,5 @@
 // render/accel/nanovdb_acceleration.h — what the NanoVDB view offers the
-// per-frame acceleration: skip-grid occupancy from its own walker.
+// render acceleration: skip-grid occupancy from its own walker.
 //
 // Runs on: host.  One cellAt() per 8^3 cube, whole empty nodes and tiles
 // marked in one go (walker_occupancy.h); cubes align to NanoVDB's absolute
@@ -14,7 +14,7 @@
 #include "vdbvox/views/nanovdb_view.h"
 
 #include <cstdint>
-#include <optional>
+#include <memory>
 #include <vector>
 
 namespace vdbvox {
@@ -38,20 +38,23 @@ private:
 
 template <>
 struct ViewAcceleration<NanoVdbView> : NoViewAcceleration {
-    struct FrameData {
+    struct ContentData {
         std::vector<uint8_t> kind;
         std::vector<uint32_t> value;
-        std::optional<NanoVdbLeafRefinement> leafRefinement;
+        int32_t origin[3] = {0, 0, 0};
+        int32_t dims[3] = {0, 0, 0};
         uint64_t bytes() const { return kind.size() + value.size() * sizeof(uint32_t); }
     };
     /// Most cubes a table gets (20 MiB, the octree's cap): beyond it the
-    /// per-frame build costs more than it saves.
+    /// build costs more than it saves.
     static constexpr int64_t kMaxCubes = int64_t(1) << 22;
     static SkipGrid buildSkipGrid(const NanoVdbView& view, bool distances);
-    /// Builds the cube table and points `view` at it.
-    static FrameData attach(NanoVdbView& view);
+    /// The cube table.
+    static ContentData build(const NanoVdbView& view);
+    static void attach(NanoVdbView& view, const ContentData& data);
     /// The leaf refinement where the cube table lies on the grid's cubes.
-    static const CubeRefinement* refinement(FrameData& data, const NanoVdbView& view, const SkipGridView& grid);
+    static std::unique_ptr<CubeRefinement> refinement(const NanoVdbView& view, const SkipGridView& grid);
+    static uint64_t contentStamp(const NanoVdbView& view) { return view.contentStamp; }
 };
 
 } // namespace vdbvox

@@ -1,4 +1,4 @@
-// render/accel/octree_acceleration.h — the octree view's per-frame render
+// render/accel/octree_acceleration.h — the octree view's render
 // acceleration: voxel occupancy bricks below level 3, a cube table above it,
 // and its answers to the skip grid and the start-depth map.
 //
@@ -9,8 +9,9 @@
 // cell step per empty cell; colours still come from the octree
 // (OctreeView::brickColour).  OctreeCubeTable answers the levels above 3 in
 // one load per 8^3 cube.  The octree is unchanged: both are derived data (64
-// bytes per level-3 node, 5 bytes per cube), rebuilt per frame, and both are
-// capped where their build costs more than it saves (docs/ARCHITECTURE.md,
+// bytes per level-3 node, 5 bytes per cube), built once per content and kept
+// between frames (acceleration_cache.h), and both are capped where building
+// them for a one-off frame costs more than it saves (docs/ARCHITECTURE.md,
 // "Render acceleration").  Owners here; their device views
 // (OctreeBricksView, OctreeCubeTableView) are in views/octree_view.h.
 #pragma once
@@ -20,7 +21,7 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <optional>
+#include <memory>
 #include <vector>
 
 namespace vdbvox {
@@ -36,8 +37,8 @@ public:
     /// The device view; valid while this object lives and is not moved.
     OctreeBricksView view() const;
     size_t bytes() const { return mMasks.size() * sizeof(uint64_t); }
-    /// Most level-3 nodes that get bricks (8 MiB of masks): built per frame,
-    /// more cost more than they save.
+    /// Most level-3 nodes that get bricks (8 MiB of masks): more cost more
+    /// to build than they save.
     static constexpr uint32_t kMaxNodes = uint32_t(1) << 17;
 
 private:
@@ -57,7 +58,7 @@ public:
     OctreeCubeTableView view() const;
     size_t bytes() const { return mKind.size() + mValue.size() * sizeof(uint32_t); }
     /// 5 bytes each: 20 MiB.  Beyond it (bounds over ~1300^3) building the
-    /// table per frame costs more than it saves.
+    /// table for a one-off frame costs more than it saves.
     static constexpr int64_t kMaxCubes = int64_t(1) << 22;
 
 private:
@@ -87,17 +88,19 @@ private:
 /// table and the brick refinement of the start-depth map.
 template <>
 struct ViewAcceleration<OctreeView> {
-    struct FrameData {
+    struct ContentData {
         OctreeBricks bricks;
         OctreeCubeTable cubes;
-        std::optional<OctreeBrickRefinement> brickRefinement;
         uint64_t bytes() const { return bricks.bytes() + cubes.bytes(); }
     };
     static SkipGrid buildSkipGrid(const OctreeView& view, bool distances);
-    /// At full detail: builds the bricks and the cube table and points `view` at them.
-    static FrameData attach(OctreeView& view);
+    /// At full detail: the bricks and the cube table.
+    static ContentData build(const OctreeView& view);
+    static void attach(OctreeView& view, const ContentData& data);
     /// The brick refinement where the view has its brick grid on the grid's cubes.
-    static const CubeRefinement* refinement(FrameData& data, const OctreeView& view, const SkipGridView& grid);
+    static std::unique_ptr<CubeRefinement> refinement(const OctreeView& view, const SkipGridView& grid);
+    static uint64_t contentStamp(const OctreeView& view) { return view.contentStamp; }
+    static int32_t lodLevel(const OctreeView& view) { return view.lodLevel; }
 };
 
 } // namespace vdbvox

@@ -1,5 +1,5 @@
 // render/accel/view_acceleration.h — the customisation point through which a
-// render view offers per-frame acceleration.
+// render view offers acceleration.
 //
 // Runs on: host.  The CPU renderer derives, before each frame, data that
 // makes its walks cheaper without changing a single pixel: the empty-space
@@ -12,22 +12,30 @@
 // specialisation in frame_acceleration.h.
 //
 // A specialisation provides:
-//   struct FrameData { uint64_t bytes() const; };  what it builds per frame, owned
-//                                                  for the frame (bricks, tables)
+//   struct ContentData { uint64_t bytes() const; };  what it derives from the
+//                                                  view's content alone
+//                                                  (bricks, tables), kept
+//                                                  between frames
 //   static SkipGrid buildSkipGrid(const View&, bool distances);
-//   static FrameData attach(View& view);           builds FrameData and points
-//                                                  `view` at it
-//   static const CubeRefinement* refinement(FrameData&, const View&,
-//                                           const SkipGridView&);
-//                                                  what the view knows inside
-//                                                  the grid's cubes (or null;
-//                                                  kept in FrameData)
+//   static ContentData build(const View& view);
+//   static void attach(View& view, const ContentData& data);
+//                                                  points `view` at `data`
+//   static std::unique_ptr<CubeRefinement> refinement(const View&,
+//                                                     const SkipGridView&);
+//                                                  what the (attached) view
+//                                                  knows inside the grid's
+//                                                  cubes, or null
+//   static uint64_t contentStamp(const View&);     the view's stamp (0: keep
+//   static int32_t lodLevel(const View&);          nothing) and level of detail,
+//                                                  which key the kept data
+//                                                  (acceleration_cache.h)
 #pragma once
 
 #include "vdbvox/render/accel/skip_grid.h"
 #include "vdbvox/render/accel/start_depth.h"
 
 #include <cstdint>
+#include <memory>
 
 namespace vdbvox {
 
@@ -35,7 +43,7 @@ namespace vdbvox {
 /// whose only empty-space skipping is the clip to its active bounds).
 /// Specialisations may derive from it and replace what they offer.
 struct NoViewAcceleration {
-    struct FrameData {
+    struct ContentData {
         uint64_t bytes() const { return 0; }
     };
     template <class View>
@@ -44,14 +52,27 @@ struct NoViewAcceleration {
         return SkipGrid();
     }
     template <class View>
-    static FrameData attach(View&)
+    static ContentData build(const View&)
     {
-        return FrameData();
+        return ContentData();
     }
     template <class View>
-    static const CubeRefinement* refinement(FrameData&, const View&, const SkipGridView&)
+    static void attach(View&, const ContentData&)
+    {}
+    template <class View>
+    static std::unique_ptr<CubeRefinement> refinement(const View&, const SkipGridView&)
     {
         return nullptr;
+    }
+    template <class View>
+    static uint64_t contentStamp(const View&)
+    {
+        return 0;
+    }
+    template <class View>
+    static int32_t lodLevel(const View&)
+    {
+        return 0;
     }
 };
 

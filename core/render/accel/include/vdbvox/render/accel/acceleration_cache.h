@@ -1,0 +1,90 @@
+// render/accel/acceleration_cache.h — the camera-independent acceleration
+// of recently rendered view contents, kept between frames.
+//
+// Runs on: host.  What a frame derives from its view splits in two: the skip
+// grid and the view's own data (the octree's bricks and cube table, the
+// NanoVDB cube table, the DAG's brick grid and decoded top levels) depend on
+// the content alone; the start-depth map depends on the camera.  The first
+// part is kept here under the view's content stamp (base/content_stamp.h),
+// so a turntable, a viewer, a Python loop or a benchmark's repetitions build
+// it once per content, as a BVH is built once per mesh, and every later frame
+// only splats its start depths.  A stamp names one content for the life of
+// the process, so an entry can never describe another tree: an edited volume
+// gets a new stamp, and the old entry ages out.  Views with stamp 0 (over a
+// caller's buffer) are never kept.  The cache holds at most kMaxEntries
+// entries and kCapacityBytes bytes, least recently used first out; an entry
+// is immutable and shared (std::shared_ptr), so a frame still holding one
+// that was evicted renders on with it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <typeindex>
+#include <vector>
+
+namespace vdbvox {
+
+class AccelerationCache {
+public:
+    /// Which derived data: the view's type, its content, its level of detail
+    /// and whether the skip grid holds distances (orthographic frames).
+    struct Key {
+        std::type_index view;
+        uint64_t stamp;
+        int32_t lodLevel;
+        bool distances;
+        bool operator==(const Key& o) const
+        {
+            return view == o.view && stamp == o.stamp && lodLevel == o.lodLevel && distances == o.distances;
+        }
+    };
+    static constexpr size_t kMaxEntries = 8;
+    /// 128 MiB: a 512^3 model's entry is about 2.5 MB, the capped tables of
+    /// the largest scenes about 30 MB.
+    static constexpr uint64_t kCapacityBytes = uint64_t(128) << 20;
+
+    /// The cache the CPU renderer uses.
+    static AccelerationCache& process();
+
+    /// The entry under `key`, or else build()'s result, kept when it fits.
+    /// `bytes(value)` sizes an entry.  build() runs without the lock (two
+    /// frames building the same key at once both build; one is kept).
+    /// `reused` says whether the entry was found.
+    template <class T>
+    std::shared_ptr<const T> obtain(const Key& key, const std::function<std::shared_ptr<const T>()>& build,
+                                    const std::function<uint64_t(const T&)>& bytes, bool& reused)
+    {
+        if (std::shared_ptr<const void> found = find(key)) {
+            reused = true;
+            return std::static_pointer_cast<const T>(found);
+        }
+        reused = false;
+        std::shared_ptr<const T> made = build();
+        keep(key, made, bytes(*made));
+        return made;
+    }
+
+    size_t entries() const;
+    uint64_t bytes() const;
+    /// Drops every entry (frames holding one keep theirs).
+    void clear();
+
+private:
+    struct Entry {
+        Key key;
+        std::shared_ptr<const void> value;
+        uint64_t bytes;
+        uint64_t lastUse;
+    };
+    std::shared_ptr<const void> find(const Key& key);
+    void keep(const Key& key, std::shared_ptr<const void> value, uint64_t bytes);
+
+    mutable std::mutex mMutex;
+    std::vector<Entry> mEntries;
+    uint64_t mBytes = 0;
+    uint64_t mClock = 0;
+};
+
+} // namespace vdbvox
