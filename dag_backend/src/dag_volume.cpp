@@ -59,7 +59,10 @@ DagVolume::DagVolume(const CoordBBox& extent, const Transform& xform)
     adopt(dag::emptyBuffer(mDepth, mOrigin));
 }
 
-DagVolume::~DagVolume() = default;
+DagVolume::~DagVolume()
+{
+    retireContentStamp(mStamp);
+}
 
 void DagVolume::requireInside(const Coord& c) const
 {
@@ -242,6 +245,7 @@ void DagVolume::save(const std::string& path) const
 void DagVolume::adopt(UninitializedVector<uint64_t> buffer) const
 {
     mBuffer = std::move(buffer);
+    retireContentStamp(mStamp);
     mStamp = newContentStamp();
 }
 

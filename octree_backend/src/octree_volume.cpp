@@ -165,7 +165,10 @@ OctreeVolume::OctreeVolume(const CoordBBox& extent, const Transform& xform) : mO
     mPending = std::make_unique<PendingEdits>(mDepth);
 }
 
-OctreeVolume::~OctreeVolume() = default;
+OctreeVolume::~OctreeVolume()
+{
+    retireContentStamp(mTreeStamp);
+}
 
 CoordBBox OctreeVolume::extent() const
 {
@@ -454,6 +457,7 @@ OctreeView OctreeVolume::treeView(int lodLevel) const
 void OctreeVolume::adopt(UninitializedVector<uint64_t> buffer) const
 {
     mBuffer = std::move(buffer);
+    retireContentStamp(mTreeStamp);
     mTreeStamp = newContentStamp();
     mMapping.reset(); // the first edit of a mapped tree copies it: the file is never written
     mMappedWords = nullptr;

@@ -100,7 +100,10 @@ VdbVolume::VdbVolume(const CoordBBox& extent, const Transform& xform) : mImpl(st
 
 VdbVolume::VdbVolume(std::unique_ptr<Impl> impl) : mImpl(std::move(impl)) {}
 
-VdbVolume::~VdbVolume() = default;
+VdbVolume::~VdbVolume()
+{
+    if (mImpl) retireContentStamp(mImpl->nanoStamp);
+}
 
 CoordBBox VdbVolume::extent() const
 {
@@ -209,6 +212,7 @@ void refreshNano(const VdbVolume::Impl& impl)
     impl.nano = nanovdb::openToNanoVDB(*impl.grid, nanovdb::StatsMode::BBox, nanovdb::ChecksumMode::Disable);
     VDBVOX_CHECK(impl.nano.grid<int32_t>(), "internal: OpenToNanoVDB produced no int32 grid");
     impl.nanoStale = false;
+    retireContentStamp(impl.nanoStamp);
     impl.nanoStamp = newContentStamp();
 }
 

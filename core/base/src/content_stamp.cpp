@@ -12,4 +12,19 @@ uint64_t newContentStamp()
     return next.fetch_add(1, std::memory_order_relaxed);
 }
 
+namespace {
+std::atomic<void (*)(uint64_t)> gRetiredHook{nullptr};
+} // namespace
+
+void retireContentStamp(uint64_t stamp)
+{
+    if (stamp == 0) return;
+    if (void (*hook)(uint64_t) = gRetiredHook.load(std::memory_order_acquire)) hook(stamp);
+}
+
+void setContentRetiredHook(void (*hook)(uint64_t))
+{
+    gRetiredHook.store(hook, std::memory_order_release);
+}
+
 } // namespace vdbvox

@@ -2,14 +2,44 @@
 // data (host).
 #include "vdbvox/render/accel/acceleration_cache.h"
 
+#include "vdbvox/base/content_stamp.h"
+
 #include <algorithm>
+#include <cstddef>
 
 namespace vdbvox {
 
+namespace {
+
+void forgetRetired(uint64_t stamp)
+{
+    AccelerationCache::process().forget(stamp);
+}
+
+} // namespace
+
 AccelerationCache& AccelerationCache::process()
 {
-    static AccelerationCache cache;
-    return cache;
+    // Never destroyed: volumes destroyed during exit still retire their
+    // stamps through the hook.
+    static AccelerationCache* const cache = [] {
+        auto* made = new AccelerationCache();
+        setContentRetiredHook(&forgetRetired);
+        return made;
+    }();
+    return *cache;
+}
+
+void AccelerationCache::forget(uint64_t stamp)
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    for (size_t i = 0; i < mEntries.size();)
+        if (mEntries[i].key.stamp == stamp) {
+            mBytes -= mEntries[i].bytes;
+            mEntries.erase(mEntries.begin() + std::ptrdiff_t(i));
+        } else {
+            ++i;
+        }
 }
 
 std::shared_ptr<const void> AccelerationCache::find(const Key& key)

@@ -94,8 +94,6 @@ TEST_P(AccelerationCacheByBackend, AnEditedVolumeIsRenderedFromItsNewContent)
     EXPECT_TRUE(render(*v, s).accelerationReused);
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, AccelerationCacheByBackend, ::testing::Values("octree", "vdb", "dag"));
-
 TEST(AccelerationCache, ViewsOverACallersBufferAreNeverKept)
 {
     const auto v = mixedOctree(48);
@@ -117,6 +115,23 @@ TEST(AccelerationCache, TwoVolumesOfTheSameShapeHaveTheirOwnEntries)
     EXPECT_FALSE(render(*a, s).accelerationReused);
     EXPECT_FALSE(render(*b, s).accelerationReused);
     EXPECT_EQ(AccelerationCache::process().entries(), 2u);
+}
+
+TEST_P(AccelerationCacheByBackend, ARetiredContentTakesItsEntryWithIt)
+{
+    AccelerationCache::process().clear();
+    auto v = convertVolume(*mixedOctree(48), BackendRegistry::global().require(GetParam()));
+    const RenderSettings s = smallFrame(*v, 0.0);
+    render(*v, s);
+    ASSERT_EQ(AccelerationCache::process().entries(), 1u);
+    // An edit replaces the content: its old entry goes, the new one comes.
+    v->setVoxel(Coord(1, 1, 1), Rgba8(9, 9, 9, 255));
+    render(*v, s);
+    EXPECT_EQ(AccelerationCache::process().entries(), 1u);
+    EXPECT_TRUE(render(*v, s).accelerationReused);
+    v.reset();
+    EXPECT_EQ(AccelerationCache::process().entries(), 0u) << "a destroyed volume's entry stayed";
+    EXPECT_EQ(AccelerationCache::process().bytes(), 0u);
 }
 
 TEST(AccelerationCache, KeepsItsBoundsLeastRecentlyUsedOutFirst)
@@ -162,3 +177,5 @@ TEST(AccelerationCache, KeepsItsBoundsLeastRecentlyUsedOutFirst)
     EXPECT_TRUE(get(9));
     EXPECT_FALSE(get(8));
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, AccelerationCacheByBackend, ::testing::Values("octree", "vdb", "dag"));

@@ -10,7 +10,8 @@
 // it once per content, as a BVH is built once per mesh, and every later frame
 // only splats its start depths.  A stamp names one content for the life of
 // the process, so an entry can never describe another tree: an edited volume
-// gets a new stamp, and the old entry ages out.  Views with stamp 0 (over a
+// gets a new stamp, and a volume retires its old stamps as it replaces its
+// content or is destroyed (retireContentStamp), which drops their entries.  Views with stamp 0 (over a
 // caller's buffer) are never kept.  The cache holds at most kMaxEntries
 // entries and kCapacityBytes bytes, least recently used first out; an entry
 // is immutable and shared (std::shared_ptr), so a frame still holding one
@@ -65,6 +66,9 @@ public:
         keep(key, made, bytes(*made));
         return made;
     }
+
+    /// Drops the entries of `stamp` (its content is gone).
+    void forget(uint64_t stamp);
 
     size_t entries() const;
     uint64_t bytes() const;
