@@ -174,14 +174,24 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints firstExit(const Floats e[3], Floats
     return axis;
 }
 
+/// floorf per lane.
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats floorLanes(Floats v)
+{
+#if VDBVOX_PACKET_AVX2
+    return Floats(_mm256_floor_ps(__m256(v)));
+#else
+    return Floats(_mm_floor_ps(__m128(v)));
+#endif
+}
+
 /// One axis of eight rays: what marchBrickGrid() keeps per axis for its one.
 struct LaneAxis {
-    Floats o, inv; ///< origin and inverse direction
-    Ints flat;     ///< all ones where the direction is 0 on this axis
-    Ints up;       ///< all ones where it is positive (the far face is one further)
-    Ints step;     ///< +1, -1 or 0
-    Ints lo, hi;   ///< the active box
-    Ints origin;   ///< the cube table's first voxel
+    Floats o, d, inv; ///< origin, direction and inverse direction
+    Ints flat;        ///< all ones where the direction is 0 on this axis
+    Ints up;          ///< all ones where it is positive (the far face is one further)
+    Ints step;        ///< +1, -1 or 0
+    Ints lo, hi;      ///< the active box
+    Ints origin;      ///< the cube table's first voxel
     /// The crossing of the face ahead of cube c.
     VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats cubeFace(Ints c) const
     {
@@ -224,8 +234,8 @@ struct LaneWalk {
         limit = splat(int32_t(maxSteps));
         for (int a = 0; a < 3; ++a) {
             // The active box is the view's, the same for every lane.
-            ax[a] = {splat(0.0f),          splat(0.0f),          splat(0), splat(0), splat(0), splat(active.min[a]),
-                     splat(active.max[a]), splat(grid.origin[a])};
+            ax[a] = {splat(0.0f),          splat(0.0f),          splat(0.0f),          splat(0), splat(0), splat(0),
+                     splat(active.min[a]), splat(active.max[a]), splat(grid.origin[a])};
             p[a] = cube[a] = splat(0);
             cubeExit[a] = voxelExit[a] = splat(0.0f);
         }
@@ -245,6 +255,7 @@ struct LaneWalk {
         visitor[i] = v;
         for (int a = 0; a < 3; ++a) {
             setLane(ax[a].o, i, r.o[a]);
+            setLane(ax[a].d, i, r.d[a]);
             setLane(ax[a].inv, i, r.inv[a]);
             // The direction's sign, by the scalar walk's own tests.
             setLane(ax[a].flat, i, r.d[a] == 0.0f ? -1 : 0);
@@ -317,6 +328,67 @@ struct LaneWalk {
         return set;
     }
 
+    /// voxelAtCrossing() per lane, for the lanes in `mask`: the voxel in
+    /// [lo, hi] on this axis when the ray crosses another axis's face at
+    /// tExit (`lower`: this axis is the lower one).  The same rounded guess
+    /// and the same face-by-face corrections, the lanes correcting together
+    /// until none moves, so the same voxel bit for bit.
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints voxelsAtCrossing(int a, Ints mask, Floats tExit, Ints lower, Ints lo,
+                                                                  Ints hi) const
+    {
+        const LaneAxis& x = ax[a];
+        Ints g = __builtin_convertvector(floorLanes(x.o + x.d * tExit), Ints);
+        g = g < lo ? lo : (g > hi ? hi : g);
+        auto crossed = [&](Ints face) {
+            const Floats tf = (__builtin_convertvector(face, Floats) - x.o) * x.inv;
+            return (tf < tExit) | ((tf == tExit) & lower);
+        };
+        const Ints up = mask & x.up, down = mask & ~x.up;
+        // Ascending rays: back while face g is not crossed, on while face g + 1 is.
+        for (Ints m = up & (g > lo) & ~crossed(g); laneBits(m); m &= (g > lo) & ~crossed(g)) g += m;
+        for (Ints m = up & (g < hi) & crossed(g + 1); laneBits(m); m &= (g < hi) & crossed(g + 1)) g -= m;
+        // Descending rays: on while face g + 1 is not crossed, back while face g is.
+        for (Ints m = down & (g < hi) & ~crossed(g + 1); laneBits(m); m &= (g < hi) & ~crossed(g + 1)) g -= m;
+        for (Ints m = down & (g > lo) & crossed(g); laneBits(m); m &= (g > lo) & crossed(g)) g += m;
+        return g;
+    }
+
+    /// The lanes in `lanes`, each in an empty cell of log2 size `kind` (>=
+    /// kCellStepLog2) of the table: crossBrickGridCell()'s step in lanes —
+    /// cellExit() and neighbourVoxel() of the cell, lowest axis on ties —
+    /// without a visit (an empty cell has no span).  Shadow rays leaving a
+    /// model meet such cells at every third ray or so; one at a time they
+    /// were a large part of a shadow ray's cost.
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void crossEmptyCells(Ints lanes, Ints kind)
+    {
+        const Ints size = splat(1) << kind;
+        Ints cell[3];
+        Floats face[3];
+        for (int a = 0; a < 3; ++a) {
+            const Ints origin = splat(grid.cellOrigin[a]);
+            cell[a] = ((p[a] - origin) & ~(size - 1)) + origin;
+            face[a] = crossing(ax[a].up ? cell[a] + size : cell[a], ax[a].o, ax[a].inv, ax[a].flat);
+        }
+        Floats tExit;
+        const Ints axis = firstExit(face, tExit);
+        const Ints go = lanes & ~(tExit >= tEnd);
+        live &= ~(lanes & ~go);
+        Ints q[3];
+        for (int a = 0; a < 3; ++a) {
+            const Ints isExit = axis == a;
+            const Ints across = ax[a].up ? cell[a] + size : cell[a] - 1;
+            const Ints search = go & ~isExit & ~ax[a].flat;
+            const Ints inside =
+                laneBits(search) ? voxelsAtCrossing(a, search, tExit, axis > a, cell[a], cell[a] + size - 1) : p[a];
+            q[a] = isExit ? across : (search ? inside : p[a]);
+            live &= ~(go & isExit & ax[a].outside(q[a]));
+        }
+        const Ints moved = go & live;
+        t = moved ? tExit : t;
+        entered = moved ? axis : entered;
+        for (int a = 0; a < 3; ++a) p[a] = moved ? q[a] : p[a];
+    }
+
     VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void step()
     {
         if (laneBits(fresh)) {
@@ -375,9 +447,12 @@ struct LaneWalk {
             }
 #endif
 
-            // Uniform cells and large empty ones: the scalar cell step, per lane.
+            // Large empty cells in lanes; uniform ones by the scalar cell step
+            // (their span is visited), per lane.
             if (const unsigned cb = laneBits(cellStep)) {
-                for (unsigned b = cb; b; b &= b - 1) {
+                const Ints emptyCell = cellStep & ((value & splat(0xff)) == 0);
+                if (laneBits(emptyCell)) crossEmptyCells(emptyCell, kind);
+                for (unsigned b = cb & ~laneBits(emptyCell); b; b &= b - 1) {
                     const int i = __builtin_ctz(b);
                     int32_t q[3] = {p[0][i], p[1][i], p[2][i]};
                     float ti = t[i];
@@ -514,14 +589,6 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats sqrtLanes(Floats v)
     return Floats(_mm256_sqrt_ps(__m256(v)));
 #else
     return Floats(_mm_sqrt_ps(__m128(v)));
-#endif
-}
-VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats floorLanes(Floats v)
-{
-#if VDBVOX_PACKET_AVX2
-    return Floats(_mm256_floor_ps(__m256(v)));
-#else
-    return Floats(_mm_floor_ps(__m128(v)));
 #endif
 }
 

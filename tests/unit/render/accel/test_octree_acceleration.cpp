@@ -19,6 +19,8 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
+#include <vector>
 
 using namespace vdbvox;
 using vdbvox::test::AcceleratedOctree;
@@ -225,39 +227,78 @@ TEST(OctreeBrickGrid, FirstSpansAreThePlainWalksBitForBit)
     EXPECT_GT(uniformHits, 500u) << uniformHits; // the solid block's uniform cells were met, not only bricks
 }
 
+namespace {
+
+/// The renderer's SIMD lanes against the scalar brick walk on `rays`
+/// through `view`: the same first span and the same step count for every
+/// ray, in the x86-64-v2 lanes and, where the CPU has it, the AVX2 lanes.
+/// Returns the rays that hit.
+size_t expectLanesWalkAsTheScalarWalk(const OctreeView& view, const std::vector<Ray>& rays)
+{
+    const std::vector<FirstHitRecord> scalar = walkFirstHits(view, rays, RaySimd::Off);
+    size_t hits = 0;
+    for (const FirstHitRecord& r : scalar) hits += r.hit;
+    std::vector<RaySimd> lanes = {RaySimd::Sse4};
+    if (cpuHasAvx2()) lanes.push_back(RaySimd::Avx2);
+    else std::printf("note: this CPU has no AVX2; only the SSE4 lanes were compared\n");
+    for (RaySimd simd : lanes) {
+        const std::vector<FirstHitRecord> packed = walkFirstHits(view, rays, simd);
+        EXPECT_EQ(packed.size(), scalar.size());
+        for (size_t i = 0; i < rays.size() && i < packed.size(); ++i) {
+            const FirstHitRecord &a = scalar[i], &b = packed[i];
+            const std::string where = std::string(raySimdName(simd)) + " ray " + std::to_string(i);
+            EXPECT_EQ(a.hit, b.hit) << where;
+            EXPECT_EQ(a.steps, b.steps) << where;
+            if (!a.hit || !b.hit) continue;
+            EXPECT_EQ(a.span.voxel, b.span.voxel) << where;
+            EXPECT_EQ(a.span.value, b.span.value) << where;
+            EXPECT_EQ(a.span.t0, b.span.t0) << where;
+            EXPECT_EQ(a.span.t1, b.span.t1) << where;
+            EXPECT_EQ(a.span.enteredAxis, b.span.enteredAxis) << where;
+            if (::testing::Test::HasFailure()) return hits; // one ray's report is enough
+        }
+    }
+    return hits;
+}
+
+} // namespace
+
 // The renderer's SIMD lanes (render/src/packet_march.h) against the scalar
-// brick walk on the same tie-prone rays: the same first span and the same
-// step count for every ray, in the x86-64-v2 lanes and, where the CPU has
-// it, the AVX2 lanes.
+// brick walk on the same tie-prone rays.
 TEST(OctreeBrickGrid, SimdLanesWalkAsTheScalarWalk)
 {
     constexpr int res = 96;
     auto v = mixedOctree(res);
     const AcceleratedOctree accelerated(std::get<OctreeView>(v->view()));
     const std::vector<Ray> rays = testRays(res, 40000);
-    const std::vector<FirstHitRecord> scalar = walkFirstHits(accelerated.view, rays, RaySimd::Off);
-    size_t hits = 0;
-    for (const FirstHitRecord& r : scalar) hits += r.hit;
-    EXPECT_GT(hits, 4000u);
-    std::vector<RaySimd> lanes = {RaySimd::Sse4};
-    if (cpuHasAvx2()) lanes.push_back(RaySimd::Avx2);
-    else std::printf("note: this CPU has no AVX2; only the SSE4 lanes were compared\n");
-    for (RaySimd simd : lanes) {
-        const std::vector<FirstHitRecord> packed = walkFirstHits(accelerated.view, rays, simd);
-        ASSERT_EQ(packed.size(), scalar.size());
-        for (size_t i = 0; i < rays.size(); ++i) {
-            const FirstHitRecord &a = scalar[i], &b = packed[i];
-            const std::string where = std::string(raySimdName(simd)) + " ray " + std::to_string(i);
-            ASSERT_EQ(a.hit, b.hit) << where;
-            ASSERT_EQ(a.steps, b.steps) << where;
-            if (!a.hit) continue;
-            ASSERT_EQ(a.span.voxel, b.span.voxel) << where;
-            ASSERT_EQ(a.span.value, b.span.value) << where;
-            ASSERT_EQ(a.span.t0, b.span.t0) << where;
-            ASSERT_EQ(a.span.t1, b.span.t1) << where;
-            ASSERT_EQ(a.span.enteredAxis, b.span.enteredAxis) << where;
-        }
-    }
+    EXPECT_GT(expectLanesWalkAsTheScalarWalk(accelerated.view, rays), 4000u);
     // A view without its cube table has no brick walk for the lanes.
     EXPECT_THROW(walkFirstHits(v->view(), rays, RaySimd::Sse4), Error);
+}
+
+// Far-apart clusters leave empty cells of 64^3 and more inside the bounds,
+// which the lanes cross in lanes (crossEmptyCells) and the scalar walk by
+// crossBrickGridCell: the same voxels, times and steps on rays through them.
+TEST(OctreeBrickGrid, SimdLanesCrossLargeEmptyCellsAsTheScalarWalk)
+{
+    constexpr int res = 256;
+    auto v = makeVolume("octree", res);
+    for (int z = 2; z < 8; ++z)
+        for (int y = 2; y < 8; ++y)
+            for (int x = 2; x < 8; ++x) v->setVoxel(Coord(x, y, z), Rgba8(200, 10, 10, 255));
+    for (const Coord c : {Coord(250, 250, 250), Coord(3, 249, 130), Coord(140, 5, 247), Coord(129, 128, 127),
+                          Coord(64, 192, 64), Coord(191, 63, 200)})
+        v->setVoxel(c, Rgba8(uint8_t(c.x), uint8_t(c.y), 90, 255));
+    generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.55;-0.5;0.4,radius=0.3")), Rgba8(9, 80, 9, 255));
+    generateInto(*v, *makeShape("box", parseShapeParams("center=-0.6;0.6;-0.55,half_size=0.2;0.25;0.2")),
+                 Rgba8(9, 9, 80, 255));
+    const AcceleratedOctree accelerated(std::get<OctreeView>(v->view()));
+    const OctreeCubeTableView& table = accelerated.view.cubes;
+    ASSERT_TRUE(table.enabled());
+    size_t bigEmpty = 0;
+    for (int64_t i = 0; i < int64_t(table.dims[0]) * table.dims[1] * table.dims[2]; ++i)
+        bigEmpty += table.kind[i] != OctreeCubeTableView::kCubeNode && table.kind[i] >= kCellStepLog2 &&
+                    (table.value[i] & 0xffu) == 0u;
+    ASSERT_GT(bigEmpty, 1000u) << "the scene has no empty cells the walks cross in one step";
+    EXPECT_GT(expectLanesWalkAsTheScalarWalk(accelerated.view, testRays(res, 30000)), 1000u);
 }
