@@ -425,13 +425,14 @@ struct LaneWalk {
 
             // Entered by the cube DDA and something is here: the voxel on the other axes.
             const Ints find = ~known & (isBrick | cellStep);
-            if (const unsigned fb = laneBits(find)) {
-                for (unsigned b = fb; b; b &= b - 1) {
-                    const int i = __builtin_ctz(b);
-                    int32_t q[3] = {p[0][i], p[1][i], p[2][i]};
-                    const int32_t c[3] = {corner[0][i], corner[1][i], corner[2][i]};
-                    voxelOnEnteringCube(boxed[i], t[i], entered[i], c, q);
-                    for (int a = 0; a < 3; ++a) setLane(p[a], i, q[a]);
+            if (laneBits(find)) {
+                // voxelOnEnteringCube() in lanes: on each axis but the entered
+                // one, the cube's voxel at the entry time.
+                for (int a = 0; a < 3; ++a) {
+                    const Ints search = find & (entered != a) & ~ax[a].flat;
+                    if (laneBits(search))
+                        p[a] = search ? voxelsAtCrossing(a, search, t, entered > a, corner[a], corner[a] + (kSide - 1))
+                                      : p[a];
                 }
                 for (int a = 0; a < 3; ++a) voxelExit[a] = find ? ax[a].voxelFace(p[a]) : voxelExit[a];
                 known |= find;
