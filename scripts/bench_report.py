@@ -269,6 +269,18 @@ class Report:
                                else f"({ge['ms'] / go['ms']:.2f}x faster)"))
             else:
                 self.target("6 renderer", f"voxels at least as fast as polygons (Embree {label}, bunny 1080p)", None, 0)
+        # With shadow rays, from the modes table (1080p): the same comparison.
+        modes = grid.table("modes") if grid else None
+        mo = modes.one(renderer="octree", mode="first+shadows", threads=threads) if modes else None
+        me = modes.one(renderer="embree16", mode="first+shadows", threads=threads) if modes else None
+        what = "voxels with shadows at least as fast as polygons (Embree 16-wide packets with shadows, bunny 1080p)"
+        if mo and me:
+            self.target("22 packets", what, mo["ms"] / me["ms"], 1.0,
+                        measured=f"octree {num(mo['ms'])} vs {num(me['ms'])} ms "
+                        + (f"({mo['ms'] / me['ms']:.2f}x slower)" if mo["ms"] > me["ms"]
+                           else f"({me['ms'] / mo['ms']:.2f}x faster)"))
+        else:
+            self.target("22 packets", what, None, 0)
         gs = g.one(renderer="octree-single", pixels=2073600, threads=threads) if g else None
         if go and gs:
             self.target("22 packets", "octree first hit in SIMD packets no slower than single rays (bunny 1080p)",

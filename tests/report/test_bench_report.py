@@ -31,6 +31,27 @@ def bunny(octree_512_render, octree_1024_build):
                   {"triangles": 69451, "image": "1920x1080", "threads": 2, "repetitions": 5})
 
 
+def grid(octree_ms, embree16_ms, octree_shadows_ms, embree16_shadows_ms):
+    cols = ["renderer", "pixels", "size", "threads", "ms", "spread_pct", "mrays_per_s", "efficiency_pct"]
+    rows = []
+    for renderer, ms in (("octree", octree_ms), ("octree-single", 1.2 * octree_ms), ("embree1", 1.5 * embree16_ms),
+                         ("embree16", embree16_ms)):
+        for threads in (1, 2):
+            t = ms * (3 - threads)
+            rows.append([renderer, 2073600, "1920x1080", threads, t, 5.0, 2073600 / (t * 1e3), 100.0])
+    mcols = ["renderer", "mode", "threads", "ms", "spread_pct", "mrays_per_s", "efficiency_pct"]
+    mrows = []
+    for renderer, first, shadows in (("octree", octree_ms, octree_shadows_ms),
+                                     ("embree16", embree16_ms, embree16_shadows_ms)):
+        for mode, ms in (("first", first), ("first+shadows", shadows)):
+            for threads in (1, 2):
+                t = ms * (3 - threads)
+                mrows.append([renderer, mode, threads, t, 5.0, 2073600 / (t * 1e3), 100.0])
+    return record("bench_grid", [{"name": "pixels_threads", "caption": "", "columns": cols, "rows": rows},
+                                 {"name": "modes", "caption": "", "columns": mcols, "rows": mrows}],
+                  {"mesh": "bun_zipper.ply", "resolution": 512, "repetitions": 3})
+
+
 def big(load_4096_ms, stream_peak_4096, auto_8192_ms=100.0, lucy_peak_8192=1500 << 20):
     cols = ["resolution", "convert_s", "voxels", "mxo_bytes", "peak_rss_bytes", "load_mapped_ms", "load_read_ms",
             "refused", "stream_convert_s", "stream_peak_rss_bytes", "render_full", "render_lod_auto"]
@@ -105,6 +126,14 @@ def main():
     expect(text, "| octree | 2,073,600 | 150.0 | 5.00 | 30.0x |")
     expect(text, "**Not measured**: bench_grid skipped — bun_zipper.ply is not present.")
     expect(text, "| 3 voxelizer | solid voxelize armadillo 512^3 <= 200 ms | not measured | not measured |")
+
+    # The octree against Embree's packets, without and with shadow rays (2 threads).
+    text = run([bunny(140.0, 120.0), grid(40.0, 42.0, 90.0, 60.0)])
+    expect(text, "(Embree 16-wide packets, bunny 1080p) | octree 40.00 vs 42.00 ms (1.05x faster) | met |")
+    expect(text, "(Embree 16-wide packets with shadows, bunny 1080p) | octree 90.00 vs 60.00 ms (1.50x slower) | **NOT MET** |")
+    text = run([bunny(140.0, 120.0), grid(45.0, 42.0, 55.0, 60.0)])
+    expect(text, "(Embree 16-wide packets, bunny 1080p) | octree 45.00 vs 42.00 ms (1.07x slower) | **NOT MET** |")
+    expect(text, "(Embree 16-wide packets with shadows, bunny 1080p) | octree 55.00 vs 60.00 ms (1.09x faster) | met |")
 
     text = run([bunny(160.0, 170.0)])
     expect(text, "| 6 renderer | octree first hit 512^3 1080p 2 threads <= 150 ms | 160.0 ms | **NOT MET** |")
