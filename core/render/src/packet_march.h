@@ -174,7 +174,15 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints firstExit(const Floats e[3], Floats
     return axis;
 }
 
-/// floorf per lane.
+/// sqrtf and floorf per lane (the scalar functions' results bit for bit).
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats sqrtLanes(Floats v)
+{
+#if VDBVOX_PACKET_AVX2
+    return Floats(_mm256_sqrt_ps(__m256(v)));
+#else
+    return Floats(_mm_sqrt_ps(__m128(v)));
+#endif
+}
 VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats floorLanes(Floats v)
 {
 #if VDBVOX_PACKET_AVX2
@@ -583,15 +591,6 @@ struct PixelRays {
     uint32_t steps[kLanes]; ///< the skip grid's jumps
     bool walks[kLanes];     ///< the ray meets the march box
 };
-
-VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats sqrtLanes(Floats v)
-{
-#if VDBVOX_PACKET_AVX2
-    return Floats(_mm256_sqrt_ps(__m256(v)));
-#else
-    return Floats(_mm_sqrt_ps(__m128(v)));
-#endif
-}
 
 /// clipRayToBox() in lanes, for rays from one origin: [t0, t1] narrowed to
 /// the box; the returned mask is set where the ray misses it.
