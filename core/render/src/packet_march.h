@@ -347,18 +347,28 @@ struct LaneWalk {
         const LaneAxis& x = ax[a];
         Ints g = __builtin_convertvector(floorLanes(x.o + x.d * tExit), Ints);
         g = g < lo ? lo : (g > hi ? hi : g);
-        auto crossed = [&](Ints face) {
-            const Floats tf = (__builtin_convertvector(face, Floats) - x.o) * x.inv;
-            return (tf < tExit) | ((tf == tExit) & lower);
-        };
         const Ints up = mask & x.up, down = mask & ~x.up;
         // Ascending rays: back while face g is not crossed, on while face g + 1 is.
-        for (Ints m = up & (g > lo) & ~crossed(g); laneBits(m); m &= (g > lo) & ~crossed(g)) g += m;
-        for (Ints m = up & (g < hi) & crossed(g + 1); laneBits(m); m &= (g < hi) & crossed(g + 1)) g -= m;
+        // (crossedBy, not a lambda: a lambda does not take the lanes' instruction set.)
+        Ints m = up & (g > lo) & ~crossedBy(x, g, tExit, lower);
+        for (; laneBits(m); m &= (g > lo) & ~crossedBy(x, g, tExit, lower)) g += m;
+        m = up & (g < hi) & crossedBy(x, g + 1, tExit, lower);
+        for (; laneBits(m); m &= (g < hi) & crossedBy(x, g + 1, tExit, lower)) g -= m;
         // Descending rays: on while face g + 1 is not crossed, back while face g is.
-        for (Ints m = down & (g < hi) & ~crossed(g + 1); laneBits(m); m &= (g < hi) & ~crossed(g + 1)) g -= m;
-        for (Ints m = down & (g > lo) & crossed(g); laneBits(m); m &= (g > lo) & crossed(g)) g += m;
+        m = down & (g < hi) & ~crossedBy(x, g + 1, tExit, lower);
+        for (; laneBits(m); m &= (g < hi) & ~crossedBy(x, g + 1, tExit, lower)) g -= m;
+        m = down & (g > lo) & crossedBy(x, g, tExit, lower);
+        for (; laneBits(m); m &= (g > lo) & crossedBy(x, g, tExit, lower)) g += m;
         return g;
+    }
+
+    /// voxelAtCrossing()'s test per lane: whether the ray has crossed the
+    /// axis's face `face` by tExit (at tExit exactly where `lower`).
+    static VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints crossedBy(const LaneAxis& x, Ints face, Floats tExit,
+                                                                  Ints lower)
+    {
+        const Floats tf = (__builtin_convertvector(face, Floats) - x.o) * x.inv;
+        return (tf < tExit) | ((tf == tExit) & lower);
     }
 
     /// The lanes in `lanes`, each in an empty cell of log2 size `kind` (>=
