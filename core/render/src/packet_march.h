@@ -367,7 +367,7 @@ struct LaneWalk {
     static VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints crossedBy(const LaneAxis& x, Ints face, Floats tExit,
                                                                   Ints lower)
     {
-        const Floats tf = (__builtin_convertvector(face, Floats) - x.o) * x.inv;
+        const Floats tf = crossing(face, x.o, x.inv, x.flat); // (flat lanes never search)
         return (tf < tExit) | ((tf == tExit) & lower);
     }
 

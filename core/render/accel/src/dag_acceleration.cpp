@@ -234,10 +234,14 @@ CubeRefinement::Answer DagBrickRefinement::refine(int64_t index, const DVec3& co
 SkipGrid ViewAcceleration<DagView>::buildSkipGrid(const DagView& view, bool distances)
 {
     if (view.header.flags & kDagEmpty) return SkipGrid();
-    // The occupancy walks cross the upper levels as a frame's rays do.
-    const DagTopTable top = DagTopTable::build(view);
+    // The occupancy walks cross the upper levels as a frame's rays do: the
+    // view's decoded top levels where it has them attached, else its own.
+    DagTopTable own;
     DagView walked = view;
-    walked.top = top.view();
+    if (!view.top.nodes) {
+        own = DagTopTable::build(view);
+        walked.top = own.view();
+    }
     return SkipGrid::build(walked.bounds(), walked.header.origin, 0, distances,
                            [&walked](const CubeGridLayout& layout, std::vector<uint8_t>& occupancy) {
                                markOccupiedByWalker<DagView::Walker>(walked.bounds(), layout, occupancy,

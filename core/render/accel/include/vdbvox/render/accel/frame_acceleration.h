@@ -81,8 +81,13 @@ private:
     static std::shared_ptr<const Content> obtainContent(const View& view, bool distances, bool& reused)
     {
         const auto build = [&] {
-            return std::shared_ptr<const Content>(
-                new Content{Traits::buildSkipGrid(view, distances), Traits::build(view)});
+            // The view's data first: the skip grid's occupancy walk may use it
+            // (the DAG's decoded top levels), instead of deriving it again.
+            typename Traits::ContentData data = Traits::build(view);
+            View attached = view;
+            Traits::attach(attached, data);
+            SkipGrid skip = Traits::buildSkipGrid(attached, distances);
+            return std::shared_ptr<const Content>(new Content{std::move(skip), std::move(data)});
         };
         const uint64_t stamp = Traits::contentStamp(view);
         reused = false;

@@ -16,8 +16,10 @@
 //                                                  view's content alone
 //                                                  (bricks, tables), kept
 //                                                  between frames
-//   static SkipGrid buildSkipGrid(const View&, bool distances);
 //   static ContentData build(const View& view);
+//   static SkipGrid buildSkipGrid(const View&, bool distances);
+//                                                  (given the view with its
+//                                                  ContentData attached)
 //   static void attach(View& view, const ContentData& data);
 //                                                  points `view` at `data`
 //   static std::unique_ptr<CubeRefinement> refinement(const View&,
