@@ -6,6 +6,7 @@ vdbvox_add_library(vdbvox_render_accel
   SOURCES
     src/acceleration_cache.cpp
     src/dag_acceleration.cpp
+    src/light_clearance.cpp
     src/nanovdb_acceleration.cpp
     src/octree_acceleration.cpp
     src/skip_grid.cpp

@@ -192,6 +192,12 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats floorLanes(Floats v)
 #endif
 }
 
+/// fabsf per lane.
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats absLanes(Floats v)
+{
+    return Floats(Ints(v) & splat(0x7FFFFFFF));
+}
+
 /// One axis of eight rays: what marchBrickGrid() keeps per axis for its one.
 struct LaneAxis {
     Floats o, d, inv; ///< origin, direction and inverse direction
@@ -231,6 +237,10 @@ struct LaneWalk {
     Visitor* visitor[kLanes];
     /// Per lane, the mask words of its brick (brickWords(); AVX2 gathers only).
     alignas(32) int64_t words[kLanes] = {};
+    /// Per lane, the normal brick its last lookup found (SurfaceHitVisitor):
+    /// a lane's next rays are its neighbours, mostly in the same 8^3 brick,
+    /// where eight lanes sharing one cursor would take turns replacing it.
+    NormalCursor normalCursor[kLanes];
     /// Whether cube lookups may gather: the table's linear index fits the
     /// lanes' 32 bits, and its kind bytes are read as aligned 32-bit words
     /// (which never reach past the 4-byte block holding the last byte).
@@ -407,6 +417,93 @@ struct LaneWalk {
         for (int a = 0; a < 3; ++a) p[a] = moved ? q[a] : p[a];
     }
 
+    /// Lane i's voxel as the one-voxel span [t, t1] the scalar walk reports.
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Span spanOf(int i, float t1, const Ints rel[3]) const
+    {
+        const int32_t r[3] = {rel[0][i], rel[1][i], rel[2][i]};
+        return Span{t[i], t1, Rgba8(grid.colour(uint32_t(brick[i]), r)), int8_t(entered[i]),
+                    Coord(p[0][i], p[1][i], p[2][i])};
+    }
+
+    /// SurfaceHitVisitor's answer for the lanes in `set` (each on an occupied
+    /// voxel of its brick, until tNext), its slab test in lanes: the voxel's
+    /// normal entry per lane (the visitor's lookup), then octahedronPoint(),
+    /// decodeContour() and meetsSlab() for eight voxels at once — the same
+    /// operations in the same order, so the same answers.  A lane whose ray
+    /// misses its voxel's slab passes it over (the visitor counts it) and
+    /// walks on; the others take their voxel.  Returns the lanes that took
+    /// one.  A brick's voxel is a span of one voxel, so the visitor's cell
+    /// walk never runs here.  Measured against the scalar visitor per occupied
+    /// voxel (a colour read and a span even for the voxels passed over, the
+    /// decode and two dot products one at a time): 1-2% off a bunny frame with
+    /// stored normals, 6% off one with shadows.  What stored normals still add
+    /// is the lookups (~40% of it) and the walking past the voxels passed
+    /// over (~half; docs/BENCHMARKS.md).
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE unsigned meetSurfaces(unsigned set, Floats tNext, const Ints rel[3])
+    {
+        const Floats t1 = tNext < tEnd ? tNext : tEnd;
+        Ints entry = splat(0);
+        unsigned withNormal = 0;
+        for (unsigned b = set; b; b &= b - 1) {
+            const int i = __builtin_ctz(b);
+            if (!(t1[i] >= t[i])) {
+                set &= ~(1u << i);
+                continue;
+            }
+            uint32_t e = 0;
+            if (normalCursor[i].entry(visitor[i]->normals, Coord(p[0][i], p[1][i], p[2][i]), e)) {
+                withNormal |= 1u << i;
+                setLane(entry, i, int32_t(e));
+            }
+        }
+        const Ints contour = (entry >> 16) & splat(0xFFFF);
+        const Ints tested = lanesOf(withNormal) & (contour != splat(int32_t(kNoContour)));
+        unsigned passes = 0;
+        if (laneBits(tested)) {
+            // octahedronPoint(): the code's two signed bytes, folded below the equator.
+            const Ints code = entry & splat(0xFFFF);
+            Ints iu = code >> 8, iv = code & splat(0xFF);
+            iu = iu >= 128 ? iu - 256 : iu;
+            iv = iv >= 128 ? iv - 256 : iv;
+            iu = iu < -127 ? splat(-127) : iu;
+            iv = iv < -127 ? splat(-127) : iv;
+            Floats m[3];
+            m[0] = __builtin_convertvector(iu, Floats) * (1.0f / 127.0f);
+            m[1] = __builtin_convertvector(iv, Floats) * (1.0f / 127.0f);
+            m[2] = (splat(1.0f) - absLanes(m[0])) - absLanes(m[1]);
+            const Ints fold = m[2] < 0.0f;
+            const Floats sx = m[0] >= 0.0f ? splat(1.0f) : splat(-1.0f);
+            const Floats sy = m[1] >= 0.0f ? splat(1.0f) : splat(-1.0f);
+            const Floats fx = (splat(1.0f) - absLanes(m[1])) * sx, fy = (splat(1.0f) - absLanes(m[0])) * sy;
+            m[0] = fold ? fx : m[0];
+            m[1] = fold ? fy : m[1];
+            // decodeContour().
+            const float slack = 2e-3f;
+            const Floats lo = (__builtin_convertvector(contour & splat(0xFF), Floats) * (1.0f / 255.0f) - 0.5f) - slack;
+            const Floats hi = (__builtin_convertvector(contour >> 8, Floats) * (1.0f / 255.0f) - 0.5f) + slack;
+            // meetsSlab(): m . (ray.at(t) - centre) at both ends against [lo, hi].
+            Floats d0 = splat(0.0f), d1 = splat(0.0f);
+            for (int a = 0; a < 3; ++a) {
+                const Floats centre = __builtin_convertvector(p[a], Floats) + 0.5f;
+                const Floats x0 = (ax[a].o + ax[a].d * t) - centre, x1 = (ax[a].o + ax[a].d * t1) - centre;
+                d0 = a == 0 ? m[a] * x0 : d0 + m[a] * x0;
+                d1 = a == 0 ? m[a] * x1 : d1 + m[a] * x1;
+            }
+            const Ints misses = ((d0 < lo) & (d1 < lo)) | ((d0 > hi) & (d1 > hi));
+            passes = laneBits(tested & misses);
+        }
+        for (unsigned b = set; b; b &= b - 1) {
+            const int i = __builtin_ctz(b);
+            if (passes & (1u << i)) {
+                ++visitor[i]->passed;
+                continue;
+            }
+            const Span s = spanOf(i, t1[i], rel);
+            visitor[i]->take(s, s.voxel, s.t0, s.enteredAxis, (withNormal >> i) & 1u, uint32_t(entry[i]));
+        }
+        return set & ~passes;
+    }
+
     VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void step()
     {
         if (laneBits(fresh)) {
@@ -525,15 +622,14 @@ struct LaneWalk {
         // scalar walk mispredicts); only the lanes that hit one go on.
         const unsigned set = occupiedLanes(atBrick, rel);
         unsigned stopped = 0;
-        for (unsigned b = set; b; b &= b - 1) {
-            const int i = __builtin_ctz(b);
-            const float t1 = tNext[i] < tEnd[i] ? tNext[i] : tEnd[i];
-            if (!(t1 >= t[i])) continue;
-            const int32_t r[3] = {rel[0][i], rel[1][i], rel[2][i]};
-            const Span s{t[i], t1, Rgba8(grid.colour(uint32_t(brick[i]), r)), int8_t(entered[i]),
-                         Coord(p[0][i], p[1][i], p[2][i])};
-            if (!(*visitor[i])(s)) stopped |= 1u << i;
-        }
+        if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) stopped = meetSurfaces(set, tNext, rel);
+        else
+            for (unsigned b = set; b; b &= b - 1) {
+                const int i = __builtin_ctz(b);
+                const float t1 = tNext[i] < tEnd[i] ? tNext[i] : tEnd[i];
+                if (!(t1 >= t[i])) continue;
+                if (!(*visitor[i])(spanOf(i, t1, rel))) stopped |= 1u << i;
+            }
         live &= ~lanesOf(stopped);
         atBrick &= live;
         live &= ~(atBrick & (tNext >= tEnd));

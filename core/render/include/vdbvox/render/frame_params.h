@@ -12,6 +12,7 @@
 #include "vdbvox/base/ray_generator.h"
 #include "vdbvox/render/light.h"
 #include "vdbvox/render/render_settings.h"
+#include "vdbvox/views/light_clearance.h"
 #include "vdbvox/views/normal_view.h"
 #include "vdbvox/views/skip_grid.h"
 
@@ -48,6 +49,11 @@ struct FrameParams {
     /// Null: every sample marches its own shadow rays (the CUDA renderer,
     /// --no-acceleration, or a box too large to cache).
     uint32_t* transmittance = nullptr;
+    /// First hit with shadows: per light (lightCount of them), how far
+    /// short of the light its shadow rays may stop (views/light_clearance.h).
+    /// Host memory; null: every shadow ray walks to its light (the CUDA
+    /// renderer, --no-acceleration, other modes).
+    const LightClearanceView* lightClearance = nullptr;
     int32_t shadowBlock = 1; ///< RenderSettings::shadowBlock; cache slots are per block
     Coord cacheOrigin;       ///< index of the cache's first block (in blocks)
     int32_t cacheDim[3] = {0, 0, 0};

@@ -75,19 +75,25 @@ struct SurfaceHitVisitor {
     Span span;
     NormalCursor& cursor;
 
-    float inv[3]; ///< 1 / the ray's direction per axis (0 where it is 0)
+    /// 1 / the ray's direction per axis (0 where it is 0), from the first
+    /// voxelExit(): the SIMD lanes test a brick's voxels without it, and
+    /// three divisions per ray were a visible part of a frame's set-up.
+    float inv[3];
+    bool invReady = false;
 
     VDBVOX_HOSTDEV SurfaceHitVisitor(const Ray& r, const NormalView& n, NormalCursor& c) : ray(r), normals(n), cursor(c)
-    {
-        for (int a = 0; a < 3; ++a) {
-            const float d = axisOf(r.dir, a);
-            inv[a] = d != 0.0f ? 1.0f / d : 0.0f;
-        }
-    }
+    {}
 
     /// Where the ray leaves voxel c (the DDA's own crossings: faceCrossing).
-    VDBVOX_HOSTDEV VDBVOX_FORCEINLINE float voxelExit(const Coord& c) const
+    VDBVOX_HOSTDEV VDBVOX_FORCEINLINE float voxelExit(const Coord& c)
     {
+        if (!invReady) {
+            for (int a = 0; a < 3; ++a) {
+                const float d = axisOf(ray.dir, a);
+                inv[a] = d != 0.0f ? 1.0f / d : 0.0f;
+            }
+            invReady = true;
+        }
         float t = FLT_MAX;
         for (int a = 0; a < 3; ++a) {
             const float d = axisOf(ray.dir, a);
@@ -518,6 +524,15 @@ struct SurfaceShader {
             shadow.dir = toLight;
             shadow.tmin = 0.0f;
             shadow.tmax = dist;
+            if (fp.lightClearance) {
+                // Nothing lies within the light's clearance: the ray stops short
+                // of it, and one that would start inside it is let through.
+                shadow.tmax = fp.lightClearance[next].shadowRayEnd(p, dist);
+                if (!(shadow.tmax > 0.0f)) {
+                    light += L.colour * weight;
+                    continue;
+                }
+            }
             pending = L.colour * weight;
             ++next;
             return true;

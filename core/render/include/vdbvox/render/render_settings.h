@@ -94,11 +94,12 @@ struct RenderResult {
     // reported on its own.  The skip grid and the bricks and tables are
     // reused from an earlier frame of the same content when the cache has
     // them (render/accel/acceleration_cache.h): then only the start depths
-    // were built.
+    // (and the lights' clearance maps) were built.
     uint64_t skipGridBytes = 0;
     int skipGridCell = 0;
     uint64_t brickBytes = 0;              ///< octree occupancy bricks and cube table (render/accel)
     uint64_t startDepthBytes = 0;         ///< per-block start depths (start_depth.h)
+    uint64_t lightClearanceBytes = 0;     ///< first hit with shadows: the lights' clearance maps (light_clearance.h)
     uint64_t transmittanceCacheBytes = 0; ///< accumulate with shadows: per-voxel light memo (render_kernel.h)
     double accelerationMilliseconds = 0.0;
     bool accelerationReused = false;

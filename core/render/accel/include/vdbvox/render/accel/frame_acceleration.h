@@ -17,6 +17,7 @@
 #include "vdbvox/base/ray_generator.h"
 #include "vdbvox/render/accel/acceleration_cache.h"
 #include "vdbvox/render/accel/dag_acceleration.h"
+#include "vdbvox/render/accel/light_clearance.h"
 #include "vdbvox/render/accel/nanovdb_acceleration.h"
 #include "vdbvox/render/accel/octree_acceleration.h"
 #include "vdbvox/render/accel/skip_grid.h"
@@ -63,6 +64,19 @@ public:
     const View& view() const { return mView; }
     const SkipGrid& skipGrid() const { return mContent->skip; }
     const StartDepthMap& startDepths() const { return mStarts; }
+    /// The clearance map of a point light at `light` (index space) over this
+    /// frame's occupancy, for its shadow rays; disabled where the view has
+    /// no skip grid or the light is inside the bounds' sphere.
+    LightClearanceMap lightClearance(const Vec3& light) const
+    {
+        const CoordBBox bounds = mView.bounds();
+        const SkipGridView grid = mContent->skip.view();
+        if (bounds.empty() || !grid.enabled()) return {};
+        Vec3 lo, hi;
+        indexBoxCorners(bounds, lo, hi);
+        const std::unique_ptr<CubeRefinement> refinement = Traits::refinement(mView, grid);
+        return LightClearanceMap::build(grid, lo, hi, light, refinement.get());
+    }
     /// Bytes of the view's own data (the octree's bricks and cube table).
     uint64_t contentDataBytes() const { return mContent->data.bytes(); }
     /// Whether the skip grid and the view's data came from the cache.

@@ -77,6 +77,10 @@ public:
     /// Whether no ray of the pixels [x0, x1) x [y0, y1) can meet a voxel.
     bool allEmpty(int x0, int y0, int x1, int y1) const;
     size_t bytes() const { return (mDepth.size() + mFar.size()) * sizeof(float); }
+    /// The blocks' start depths, row by row (blocksX() per row); null when disabled.
+    const float* depths() const { return mDepth.empty() ? nullptr : mDepth.data(); }
+    int blocksX() const { return mBlocksX; }
+    int blocksY() const { return mBlocksY; }
 
 private:
     std::vector<float> mDepth;

@@ -1,0 +1,69 @@
+// light_clearance.cpp — a light's clearance map from a start-depth map of a
+// camera at the light (host).
+#include "vdbvox/render/accel/light_clearance.h"
+
+#include "vdbvox/base/ray_generator.h"
+
+#include <cmath>
+
+namespace vdbvox {
+
+LightClearanceMap LightClearanceMap::build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const Vec3& light,
+                                           const CubeRefinement* refinement)
+{
+    LightClearanceMap map;
+    if (!grid.enabled() || !(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z)) return map;
+    const DVec3 centre = (DVec3(lo) + DVec3(hi)) * 0.5;
+    const double radius = glm::length(DVec3(hi) - DVec3(lo)) * 0.5;
+    const DVec3 eye(light);
+    const double distance = glm::length(centre - eye);
+    // Outside the bounding sphere with some room: the cone's half angle stays below ~80 degrees.
+    if (!(distance > radius * 1.02 + 1.0)) return map;
+    const DVec3 forward = (centre - eye) / distance;
+    // Widened by a percent: points at the sphere's rim project inside the image, not onto its edge.
+    const double halfTan = 1.01 * radius / std::sqrt(distance * distance - radius * radius);
+    // Any axis not along `forward` spans the image plane with it.
+    const DVec3 hint = std::fabs(forward.z) < 0.9 ? DVec3(0.0, 0.0, 1.0) : DVec3(1.0, 0.0, 0.0);
+    const DVec3 right = glm::normalize(glm::cross(forward, hint));
+    const DVec3 up = glm::cross(right, forward);
+    const int size = kImageSize;
+    RayGenerator rays;
+    rays.origin = light;
+    rays.du = Vec3(right * (2.0 * halfTan / size));
+    rays.dv = Vec3(-up * (2.0 * halfTan / size));
+    rays.corner = Vec3(forward - right * halfTan + up * halfTan);
+    rays.forward = Vec3(forward);
+    map.mDepths = StartDepthMap::build(grid, lo, hi, rays, size, size, refinement);
+    if (!map.mDepths.enabled()) return map;
+
+    // The projection StartDepthMap's splats use, in the kernels' floats.
+    LightClearanceView& v = map.mView;
+    DVec3 normal = glm::cross(DVec3(rays.du), DVec3(rays.dv));
+    if (glm::dot(normal, DVec3(rays.corner)) < 0.0) normal = -normal;
+    const double g00 = glm::dot(DVec3(rays.du), DVec3(rays.du)), g01 = glm::dot(DVec3(rays.du), DVec3(rays.dv)),
+                 g11 = glm::dot(DVec3(rays.dv), DVec3(rays.dv));
+    v.blocksX = map.mDepths.blocksX();
+    v.blocksY = map.mDepths.blocksY();
+    v.width = v.height = size;
+    v.log2Block = StartDepthMap::kLog2Block;
+    v.light = light;
+    v.corner = rays.corner;
+    v.du = rays.du;
+    v.dv = rays.dv;
+    v.normal = Vec3(normal);
+    v.invCornerDotNormal = float(1.0 / glm::dot(DVec3(rays.corner), normal));
+    v.g00 = float(g00);
+    v.g01 = float(g01);
+    v.g11 = float(g11);
+    v.invDet = float(1.0 / (g00 * g11 - g01 * g01));
+    return map;
+}
+
+LightClearanceView LightClearanceMap::view() const
+{
+    LightClearanceView v = mView;
+    v.depth = enabled() ? mDepths.depths() : nullptr;
+    return v;
+}
+
+} // namespace vdbvox

@@ -1,0 +1,75 @@
+// views/light_clearance.h — per point light, how far from the light the line
+// towards a point is sure to meet no voxel, so that a shadow ray from the
+// point can stop that far short of the light.
+//
+// Runs on: host and device (trivially copyable; read by the render kernels'
+// SurfaceShader).  Built on the host by LightClearanceMap
+// (render/accel/light_clearance.h) from the start-depth map of a camera at
+// the light: per block of 4x4 pixels of the light's image, the smallest
+// distance from the light to any occupied cube (grown by half a voxel) whose
+// footprint touches the block.  Every point of the line from the light to p
+// projects where p does, so an occupied voxel on that line lies at least
+// clearance(p) from the light — and a shadow ray from p, which walks towards
+// the light, meets nothing once it is closer than that.  Its answer is
+// unchanged; only the empty stretch before the light goes unwalked, which on
+// the bunny was half of a shadow ray's steps: most shadow rays leave the
+// surface into the open, where the walk crossed empty cubes to the bounds.
+// A default view knows nothing (clearance 0), as for points outside the
+// light's image or behind it.
+#pragma once
+
+#include "vdbvox/base/math.h"
+#include "vdbvox/base/platform.h"
+
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+
+namespace vdbvox {
+
+struct LightClearanceView {
+    const float* depth = nullptr; ///< blocksX x blocksY distances from the light, row by row
+    int32_t blocksX = 0, blocksY = 0;
+    int32_t width = 0, height = 0; ///< the light's image in pixels
+    int32_t log2Block = 2;
+    // The light's camera (RayGenerator convention: pixel x, y's ray is
+    // corner + du (x + 1/2) + dv (y + 1/2)), as a projection.
+    Vec3 light{0.0f}, corner{0.0f}, du{0.0f}, dv{0.0f}, normal{0.0f};
+    float invCornerDotNormal = 0.0f;
+    float g00 = 0.0f, g01 = 0.0f, g11 = 0.0f, invDet = 0.0f; ///< du, dv's Gram matrix and 1 / its determinant
+
+    VDBVOX_HOSTDEV bool enabled() const { return depth != nullptr; }
+
+    /// A distance from the light within which the line from the light to p
+    /// meets no voxel; 0 where nothing is known.
+    VDBVOX_HOSTDEV float clearance(const Vec3& p) const
+    {
+        if (!depth) return 0.0f;
+        const Vec3 rel = p - light;
+        const float s = glm::dot(rel, normal) * invCornerDotNormal;
+        if (!(s > 1e-6f)) return 0.0f; // behind the light's image plane
+        const Vec3 q = rel * (1.0f / s) - corner;
+        const float a = glm::dot(q, du), b = glm::dot(q, dv);
+        // Pixel coordinates whose ray passes through p (pixel centres at whole numbers).
+        const float x = (g11 * a - g01 * b) * invDet - 0.5f;
+        const float y = (g00 * b - g01 * a) * invDet - 0.5f;
+        if (!(x > -0.5f && y > -0.5f && x < float(width) - 0.5f && y < float(height) - 0.5f)) return 0.0f;
+        const int32_t px = int32_t(floorf(x + 0.5f)), py = int32_t(floorf(y + 0.5f));
+        return depth[(py >> log2Block) * blocksX + (px >> log2Block)];
+    }
+
+    /// The end of a shadow ray from near p (within 1e-3 of it) towards the
+    /// light, `distance` away: where it comes within clearance(p) of the
+    /// light, with a margin for the rounding of the ray's own points; <= 0
+    /// when the whole way is clear.
+    VDBVOX_HOSTDEV float shadowRayEnd(const Vec3& p, float distance) const
+    {
+        const float clear = clearance(p);
+        if (!(clear > 0.0f)) return distance;
+        const float end = (distance - clear) + (0.01f + 1e-5f * distance);
+        return end < distance ? end : distance;
+    }
+};
+static_assert(std::is_trivially_copyable_v<LightClearanceView>);
+
+} // namespace vdbvox

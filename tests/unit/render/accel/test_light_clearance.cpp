@@ -1,0 +1,147 @@
+// test_light_clearance.cpp — a light's clearance never hides a voxel between
+// the light and a point, and shadow rays that stop at it shade the same
+// surface with far fewer steps.
+#include "unit/render/accel/accel_fixtures.h"
+
+#include "vdbvox/procedural/generate.h"
+#include "vdbvox/procedural/shapes.h"
+#include "vdbvox/render/accel/frame_acceleration.h"
+#include "vdbvox/render/accel/light_clearance.h"
+#include "vdbvox/render/frame_params.h"
+#include "vdbvox/render/render_kernel.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace vdbvox;
+using vdbvox::test::makeVolume;
+using vdbvox::test::mixedOctree;
+
+namespace {
+
+/// The lights of the cases below, in index space of a 128^3 volume: far,
+/// near a corner of the bounds (the cone nearly 80 degrees wide), above.
+const Vec3 kLights[] = {{300.0f, 180.0f, -150.0f}, {-40.0f, -30.0f, 150.0f}, {64.0f, 320.0f, 70.0f}};
+
+} // namespace
+
+// For points all over the volume (voxel corners, inside and outside the
+// surface), the first voxel on the line from the light to the point lies
+// beyond the point's clearance — half a voxel beyond, the cubes being grown
+// by that much — and the clearance is most of the way for the torus, where
+// most lines cross open space.
+TEST(LightClearance, NoVoxelLiesWithinALightsClearance)
+{
+    constexpr int res = 128;
+    for (const bool scattered : {true, false}) {
+        std::unique_ptr<Volume> v = scattered ? mixedOctree(res) : makeVolume("octree", res);
+        if (!scattered) generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
+        const OctreeView octree = std::get<OctreeView>(v->view());
+        RenderSettings s;
+        s.camera = Camera(64, 48, 40.0);
+        const FrameParams fp = makeFrameParams(s, v->transform());
+        const FrameAcceleration<OctreeView> accel(octree, fp.rays, fp.width, fp.height);
+        std::mt19937 rng(5);
+        std::uniform_int_distribution<int> pos(-4, res + 4);
+        for (const Vec3& light : kLights) {
+            const LightClearanceMap map = accel.lightClearance(light);
+            ASSERT_TRUE(map.enabled());
+            const LightClearanceView view = map.view();
+            double clearShare = 0.0;
+            int blocked = 0, tested = 0;
+            for (int i = 0; i < 4000; ++i) {
+                const Vec3 p(float(pos(rng)), float(pos(rng)), float(pos(rng)));
+                const float clear = view.clearance(p);
+                Ray ray;
+                ray.origin = light;
+                const float distance = glm::length(p - light);
+                ray.dir = (p - light) / distance;
+                ray.tmax = distance;
+                detail::FirstHitVisitor hit;
+                octree.march(ray, hit);
+                ++tested;
+                if (hit.hit) {
+                    ++blocked;
+                    EXPECT_GE(hit.span.t0, clear + 0.49f)
+                        << "light " << light.x << "," << light.y << "," << light.z << ", point " << p.x << "," << p.y
+                        << "," << p.z << ": a voxel at " << hit.span.t0 << " inside the clearance " << clear;
+                }
+                clearShare += std::min(1.0, double(clear) / double(distance));
+            }
+            EXPECT_GT(blocked, 200) << "the lines must meet voxels for the test to mean anything";
+            if (!scattered) {
+                EXPECT_GT(clearShare / tested, 0.6) << "the clearance must do its work";
+            }
+        }
+    }
+}
+
+// A light inside the bounds' sphere gets no map (one camera cannot see all
+// around it); the shadow rays then walk to it.
+TEST(LightClearance, NoMapForALightAmongTheVoxels)
+{
+    auto v = makeVolume("octree", 64);
+    generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
+    const OctreeView octree = std::get<OctreeView>(v->view());
+    RenderSettings s;
+    s.camera = Camera(32, 24, 40.0);
+    const FrameParams fp = makeFrameParams(s, v->transform());
+    const FrameAcceleration<OctreeView> accel(octree, fp.rays, fp.width, fp.height);
+    EXPECT_FALSE(accel.lightClearance(Vec3(32.0f, 32.0f, 40.0f)).enabled());
+    EXPECT_TRUE(accel.lightClearance(Vec3(32.0f, 32.0f, 200.0f)).enabled());
+    EXPECT_FALSE(LightClearanceView().enabled());
+    EXPECT_EQ(LightClearanceView().clearance(Vec3(1.0f)), 0.0f);
+}
+
+// Every first hit of a frame shaded with its shadow rays stopping at the
+// light's clearance: the same colour as walking them to the light, bit for
+// bit, in well under the steps.
+TEST(LightClearance, ShadowRaysStopShortAndShadeTheSame)
+{
+    constexpr int res = 128;
+    std::unique_ptr<Volume> v = mixedOctree(res);
+    generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
+    const OctreeView plain = std::get<OctreeView>(v->view());
+    for (const Vec3& light : kLights) {
+        RenderSettings s;
+        s.camera = Camera(96, 72, 45.0);
+        s.camera.lookAt(DVec3(1.6, 2.2, 2.6), DVec3(0.0));
+        s.shadows = true;
+        PointLight world;
+        world.position = Vec3(v->transform().indexToWorld(DVec3(light)));
+        s.lights = {world};
+        FrameParams fp = makeFrameParams(s, v->transform());
+        const FrameAcceleration<OctreeView> accel(plain, fp.rays, fp.width, fp.height);
+        const OctreeView& view = accel.view();
+        fp.skip = accel.skipGrid().view();
+        const LightClearanceMap map = accel.lightClearance(fp.lights[0].position);
+        ASSERT_TRUE(map.enabled());
+        const LightClearanceView clearance = map.view();
+        FrameParams stopping = fp;
+        stopping.lightClearance = &clearance;
+        uint64_t walked = 0, stopped = 0;
+        int hits = 0, shadowed = 0;
+        for (int y = 0; y < fp.height; ++y)
+            for (int x = 0; x < fp.width; ++x) {
+                const Ray ray = fp.rays.ray(x, y);
+                detail::FirstHitVisitor hit;
+                view.march(ray, hit);
+                if (!hit.hit) continue;
+                ++hits;
+                uint32_t a = 0, b = 0;
+                const Vec3 full = detail::shadeSurface(view, fp, ray, hit.span, nullptr, a);
+                const Vec3 shortened = detail::shadeSurface(view, stopping, ray, hit.span, nullptr, b);
+                EXPECT_EQ(full, shortened) << "pixel " << x << "," << y;
+                walked += a;
+                stopped += b;
+                fp.shadows = false;
+                if (detail::shadeSurface(view, fp, ray, hit.span, nullptr, a) != full) ++shadowed;
+                fp.shadows = true;
+            }
+        EXPECT_GT(hits, 1500);
+        EXPECT_GT(shadowed, 50) << "some hits must be in shadow for the test to mean anything";
+        EXPECT_LT(double(stopped), 0.8 * double(walked)) << "the clearance must save shadow steps";
+    }
+}
