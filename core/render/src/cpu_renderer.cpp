@@ -246,18 +246,20 @@ RenderResult renderFrame(const VolumeView& view, const Transform& xform, const R
                 }
                 // First hit with shadows: each light's clearance, so that shadow
                 // rays stop short of the empty space before their light.
-                std::vector<LightClearanceMap> clearanceMaps;
+                std::vector<std::shared_ptr<const LightClearanceMap>> clearanceMaps;
                 std::vector<LightClearanceView> clearances;
                 if (fp.mode == RenderMode::First && fp.shadows && fp.lightCount > 0) {
                     const auto began = std::chrono::steady_clock::now();
                     bool any = false;
                     for (int l = 0; l < fp.lightCount; ++l) {
-                        clearanceMaps.push_back(accel.lightClearance(fp.lights[l].position));
-                        any |= clearanceMaps.back().enabled();
-                        out.lightClearanceBytes += clearanceMaps.back().bytes();
+                        bool reused = false;
+                        clearanceMaps.push_back(accel.lightClearance(fp.lights[l].position, reused));
+                        any |= clearanceMaps.back()->enabled();
+                        out.lightClearanceBytes += clearanceMaps.back()->bytes();
+                        out.lightClearanceReused = out.lightClearanceReused || reused;
                     }
                     if (any) {
-                        for (const LightClearanceMap& m : clearanceMaps) clearances.push_back(m.view());
+                        for (const auto& m : clearanceMaps) clearances.push_back(m->view());
                         fp.lightClearance = clearances.data();
                     }
                     out.accelerationMilliseconds +=

@@ -65,7 +65,10 @@ Statistics RenderResult::statistics() const
         }
         if (brickBytes > 0) s.add("brick_bytes", brickBytes);
         if (startDepthBytes > 0) s.add("start_depth_bytes", startDepthBytes);
-        if (lightClearanceBytes > 0) s.add("light_clearance_bytes", lightClearanceBytes);
+        if (lightClearanceBytes > 0) {
+            s.add("light_clearance_bytes", lightClearanceBytes);
+            s.add("light_clearance_reused", lightClearanceReused);
+        }
         if (transmittanceCacheBytes > 0) s.add("transmittance_cache_bytes", transmittanceCacheBytes);
     } else {
         s.add("acceleration", "off");

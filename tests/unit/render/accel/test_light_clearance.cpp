@@ -1,12 +1,14 @@
 // test_light_clearance.cpp — a light's clearance never hides a voxel between
 // the light and a point, and shadow rays that stop at it shade the same
 // surface with far fewer steps.
+#include "test_util.h"
 #include "unit/render/accel/accel_fixtures.h"
 
 #include "vdbvox/procedural/generate.h"
 #include "vdbvox/procedural/shapes.h"
 #include "vdbvox/render/accel/frame_acceleration.h"
 #include "vdbvox/render/accel/light_clearance.h"
+#include "vdbvox/render/cpu_renderer.h"
 #include "vdbvox/render/frame_params.h"
 #include "vdbvox/render/render_kernel.h"
 
@@ -46,9 +48,10 @@ TEST(LightClearance, NoVoxelLiesWithinALightsClearance)
         std::mt19937 rng(5);
         std::uniform_int_distribution<int> pos(-4, res + 4);
         for (const Vec3& light : kLights) {
-            const LightClearanceMap map = accel.lightClearance(light);
-            ASSERT_TRUE(map.enabled());
-            const LightClearanceView view = map.view();
+            bool reused = false;
+            const auto map = accel.lightClearance(light, reused);
+            ASSERT_TRUE(map->enabled());
+            const LightClearanceView view = map->view();
             double clearShare = 0.0;
             int blocked = 0, tested = 0;
             for (int i = 0; i < 4000; ++i) {
@@ -89,8 +92,9 @@ TEST(LightClearance, NoMapForALightAmongTheVoxels)
     s.camera = Camera(32, 24, 40.0);
     const FrameParams fp = makeFrameParams(s, v->transform());
     const FrameAcceleration<OctreeView> accel(octree, fp.rays, fp.width, fp.height);
-    EXPECT_FALSE(accel.lightClearance(Vec3(32.0f, 32.0f, 40.0f)).enabled());
-    EXPECT_TRUE(accel.lightClearance(Vec3(32.0f, 32.0f, 200.0f)).enabled());
+    bool reused = false;
+    EXPECT_FALSE(accel.lightClearance(Vec3(32.0f, 32.0f, 40.0f), reused)->enabled());
+    EXPECT_TRUE(accel.lightClearance(Vec3(32.0f, 32.0f, 200.0f), reused)->enabled());
     EXPECT_FALSE(LightClearanceView().enabled());
     EXPECT_EQ(LightClearanceView().clearance(Vec3(1.0f)), 0.0f);
 }
@@ -116,9 +120,10 @@ TEST(LightClearance, ShadowRaysStopShortAndShadeTheSame)
         const FrameAcceleration<OctreeView> accel(plain, fp.rays, fp.width, fp.height);
         const OctreeView& view = accel.view();
         fp.skip = accel.skipGrid().view();
-        const LightClearanceMap map = accel.lightClearance(fp.lights[0].position);
-        ASSERT_TRUE(map.enabled());
-        const LightClearanceView clearance = map.view();
+        bool reused = false;
+        const auto map = accel.lightClearance(fp.lights[0].position, reused);
+        ASSERT_TRUE(map->enabled());
+        const LightClearanceView clearance = map->view();
         FrameParams stopping = fp;
         stopping.lightClearance = &clearance;
         uint64_t walked = 0, stopped = 0;
@@ -144,4 +149,44 @@ TEST(LightClearance, ShadowRaysStopShortAndShadeTheSame)
         EXPECT_GT(shadowed, 50) << "some hits must be in shadow for the test to mean anything";
         EXPECT_LT(double(stopped), 0.8 * double(walked)) << "the clearance must save shadow steps";
     }
+}
+
+// A light that stays put keeps its map between frames of the same content
+// (the AccelerationCache), a light that moves gets a new one, an edit drops
+// it with the content; the images are those of frames without acceleration.
+TEST(LightClearance, AStillLightsMapIsKeptBetweenFrames)
+{
+    auto v = makeVolume("octree", 64);
+    generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
+    RenderSettings s;
+    s.camera = Camera(64, 48, 45.0);
+    s.camera.lookAt(DVec3(1.6, 2.2, 2.6), DVec3(0.0));
+    s.shadows = true;
+    PointLight light;
+    light.position = Vec3(2.5f, 3.0f, -1.0f);
+    s.lights = {light};
+    const RenderResult first = CpuRenderer().render(v->view(), v->transform(), s);
+    EXPECT_GT(first.lightClearanceBytes, 0u);
+    s.camera.lookAt(DVec3(-1.8, 2.0, 2.4), DVec3(0.0)); // the camera moves, the light stays
+    const RenderResult second = CpuRenderer().render(v->view(), v->transform(), s);
+    EXPECT_TRUE(second.lightClearanceReused);
+    RenderSettings plain = s;
+    plain.acceleration = false;
+    std::string where;
+    EXPECT_EQ(
+        test::countDifferentPixels(second.image, CpuRenderer().render(v->view(), v->transform(), plain).image, &where),
+        0u)
+        << where;
+    s.lights[0].position = Vec3(-2.5f, 3.0f, 1.0f);
+    const RenderResult moved = CpuRenderer().render(v->view(), v->transform(), s);
+    EXPECT_FALSE(moved.lightClearanceReused);
+    v->setVoxel(Coord(40, 40, 40), Rgba8(1, 2, 3, 255)); // a new content: a new map
+    const RenderResult edited = CpuRenderer().render(v->view(), v->transform(), s);
+    EXPECT_FALSE(edited.lightClearanceReused);
+    plain = s;
+    plain.acceleration = false;
+    EXPECT_EQ(
+        test::countDifferentPixels(edited.image, CpuRenderer().render(v->view(), v->transform(), plain).image, &where),
+        0u)
+        << where;
 }

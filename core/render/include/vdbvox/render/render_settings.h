@@ -103,6 +103,7 @@ struct RenderResult {
     uint64_t transmittanceCacheBytes = 0; ///< accumulate with shadows: per-voxel light memo (render_kernel.h)
     double accelerationMilliseconds = 0.0;
     bool accelerationReused = false;
+    bool lightClearanceReused = false; ///< a light's clearance map came from the cache
 
     /// render_ms, rays, rays_per_second, mean/max steps, threads, device (+ GPU memory).
     Statistics statistics() const;

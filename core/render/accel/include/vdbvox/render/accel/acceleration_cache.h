@@ -8,7 +8,10 @@
 // part is kept here under the view's content stamp (base/content_stamp.h),
 // so a turntable, a viewer, a Python loop or a benchmark's repetitions build
 // it once per content, as a BVH is built once per mesh, and every later frame
-// only splats its start depths.  A stamp names one content for the life of
+// only splats its start depths.  A point light's clearance map depends on the
+// content and the light alone, and is kept beside it the same way: a light
+// that stays where it is while the camera moves (the viewer, a turntable
+// with a fixed light) has its map built once.  A stamp names one content for the life of
 // the process, so an entry can never describe another tree: an edited volume
 // gets a new stamp, and a volume retires its old stamps as it replaces its
 // content or is destroyed (retireContentStamp), which drops their entries.  Views with stamp 0 (over a
@@ -30,15 +33,22 @@ namespace vdbvox {
 class AccelerationCache {
 public:
     /// Which derived data: the view's type, its content, its level of detail
-    /// and whether the skip grid holds distances (orthographic frames).
+    /// and whether the skip grid holds distances (orthographic frames); for a
+    /// light's clearance map (light_clearance.h) also the light's position,
+    /// bit for bit (`light` false: the content's own data).
     struct Key {
         std::type_index view;
         uint64_t stamp;
         int32_t lodLevel;
         bool distances;
+        bool light = false;
+        float lightPosition[3] = {0.0f, 0.0f, 0.0f};
         bool operator==(const Key& o) const
         {
-            return view == o.view && stamp == o.stamp && lodLevel == o.lodLevel && distances == o.distances;
+            return view == o.view && stamp == o.stamp && lodLevel == o.lodLevel && distances == o.distances &&
+                   light == o.light &&
+                   (!light || (lightPosition[0] == o.lightPosition[0] && lightPosition[1] == o.lightPosition[1] &&
+                               lightPosition[2] == o.lightPosition[2]));
         }
     };
     static constexpr size_t kMaxEntries = 8;

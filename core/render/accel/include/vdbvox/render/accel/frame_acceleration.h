@@ -43,8 +43,8 @@ public:
     /// start-depth map, which needs only occupancy; an orthographic one jumps
     /// by the skip grid's distances (render_kernel.h, tileMarchStart).
     FrameAcceleration(const View& view, const RayGenerator& rays, int width, int height)
-        : mStarted(std::chrono::steady_clock::now()), mView(view),
-          mContent(obtainContent(view, /*distances=*/rays.orthographic != 0, mReused))
+        : mStarted(std::chrono::steady_clock::now()), mView(view), mDistances(rays.orthographic != 0),
+          mContent(obtainContent(view, mDistances, mReused))
     {
         Traits::attach(mView, mContent->data);
         const CoordBBox bounds = view.bounds();
@@ -66,16 +66,30 @@ public:
     const StartDepthMap& startDepths() const { return mStarts; }
     /// The clearance map of a point light at `light` (index space) over this
     /// frame's occupancy, for its shadow rays; disabled where the view has
-    /// no skip grid or the light is inside the bounds' sphere.
-    LightClearanceMap lightClearance(const Vec3& light) const
+    /// no skip grid or the light is inside the bounds' sphere.  Kept in the
+    /// AccelerationCache beside the content's data (for views with a stamp);
+    /// `reused` says whether it was found there.
+    std::shared_ptr<const LightClearanceMap> lightClearance(const Vec3& light, bool& reused) const
     {
-        const CoordBBox bounds = mView.bounds();
-        const SkipGridView grid = mContent->skip.view();
-        if (bounds.empty() || !grid.enabled()) return {};
-        Vec3 lo, hi;
-        indexBoxCorners(bounds, lo, hi);
-        const std::unique_ptr<CubeRefinement> refinement = Traits::refinement(mView, grid);
-        return LightClearanceMap::build(grid, lo, hi, light, refinement.get());
+        reused = false;
+        const auto build = [&] {
+            auto map = std::make_shared<LightClearanceMap>();
+            const CoordBBox bounds = mView.bounds();
+            const SkipGridView grid = mContent->skip.view();
+            if (bounds.empty() || !grid.enabled()) return std::shared_ptr<const LightClearanceMap>(map);
+            Vec3 lo, hi;
+            indexBoxCorners(bounds, lo, hi);
+            const std::unique_ptr<CubeRefinement> refinement = Traits::refinement(mView, grid);
+            *map = LightClearanceMap::build(grid, lo, hi, light, refinement.get());
+            return std::shared_ptr<const LightClearanceMap>(map);
+        };
+        const uint64_t stamp = Traits::contentStamp(mView);
+        if (stamp == 0) return build();
+        AccelerationCache::Key key{std::type_index(typeid(View)), stamp, Traits::lodLevel(mView), mDistances};
+        key.light = true;
+        for (int a = 0; a < 3; ++a) key.lightPosition[a] = light[a];
+        return AccelerationCache::process().obtain<LightClearanceMap>(
+            key, build, [](const LightClearanceMap& m) { return uint64_t(m.bytes()); }, reused);
     }
     /// Bytes of the view's own data (the octree's bricks and cube table).
     uint64_t contentDataBytes() const { return mContent->data.bytes(); }
@@ -113,6 +127,7 @@ private:
 
     std::chrono::steady_clock::time_point mStarted;
     View mView;
+    bool mDistances = false; ///< the skip grid holds distances (an orthographic frame)
     bool mReused = false;
     std::shared_ptr<const Content> mContent;
     StartDepthMap mStarts;
