@@ -237,10 +237,6 @@ struct LaneWalk {
     Visitor* visitor[kLanes];
     /// Per lane, the mask words of its brick (brickWords(); AVX2 gathers only).
     alignas(32) int64_t words[kLanes] = {};
-    /// Per lane, the normal brick its last lookup found (SurfaceHitVisitor):
-    /// a lane's next rays are its neighbours, mostly in the same 8^3 brick,
-    /// where eight lanes sharing one cursor would take turns replacing it.
-    NormalCursor normalCursor[kLanes];
     /// Whether cube lookups may gather: the table's linear index fits the
     /// lanes' 32 bits, and its kind bytes are read as aligned 32-bit words
     /// (which never reach past the 4-byte block holding the last byte).
@@ -427,8 +423,10 @@ struct LaneWalk {
 
     /// SurfaceHitVisitor's answer for the lanes in `set` (each on an occupied
     /// voxel of its brick, until tNext), its slab test in lanes: the voxel's
-    /// normal entry per lane (the visitor's lookup), then octahedronPoint(),
-    /// decodeContour() and meetsSlab() for eight voxels at once — the same
+    /// normal entry per lane (the visitor's lookup through its cursor; one
+    /// cursor per lane instead of the tile's measured no faster), then
+    /// octahedronPoint(), decodeContour() and meetsSlab() for eight voxels
+    /// at once — the same
     /// operations in the same order, so the same answers.  A lane whose ray
     /// misses its voxel's slab passes it over (the visitor counts it) and
     /// walks on; the others take their voxel.  Returns the lanes that took
@@ -451,7 +449,7 @@ struct LaneWalk {
                 continue;
             }
             uint32_t e = 0;
-            if (normalCursor[i].entry(visitor[i]->normals, Coord(p[0][i], p[1][i], p[2][i]), e)) {
+            if (visitor[i]->lookup(Coord(p[0][i], p[1][i], p[2][i]), e)) {
                 withNormal |= 1u << i;
                 setLane(entry, i, int32_t(e));
             }

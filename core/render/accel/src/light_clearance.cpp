@@ -38,24 +38,11 @@ LightClearanceMap LightClearanceMap::build(const SkipGridView& grid, const Vec3&
 
     // The projection StartDepthMap's splats use, in the kernels' floats.
     LightClearanceView& v = map.mView;
-    DVec3 normal = glm::cross(DVec3(rays.du), DVec3(rays.dv));
-    if (glm::dot(normal, DVec3(rays.corner)) < 0.0) normal = -normal;
-    const double g00 = glm::dot(DVec3(rays.du), DVec3(rays.du)), g01 = glm::dot(DVec3(rays.du), DVec3(rays.dv)),
-                 g11 = glm::dot(DVec3(rays.dv), DVec3(rays.dv));
     v.blocksX = map.mDepths.blocksX();
     v.blocksY = map.mDepths.blocksY();
     v.width = v.height = size;
     v.log2Block = StartDepthMap::kLog2Block;
-    v.light = light;
-    v.corner = rays.corner;
-    v.du = rays.du;
-    v.dv = rays.dv;
-    v.normal = Vec3(normal);
-    v.invCornerDotNormal = float(1.0 / glm::dot(DVec3(rays.corner), normal));
-    v.g00 = float(g00);
-    v.g01 = float(g01);
-    v.g11 = float(g11);
-    v.invDet = float(1.0 / (g00 * g11 - g01 * g01));
+    v.projection = PixelProjection<float>::from(PixelProjection<double>::of(rays));
     return map;
 }
 

@@ -23,45 +23,9 @@ struct Footprint {
     float far; ///< farthest distance from the eye to the grown box
 };
 
-/// Projects points to continuous pixel coordinates (pixel x's ray passes
-/// through coordinate x, y) for a perspective ray generator.
-struct Projector {
-    DVec3 origin, corner, du, dv, normal;
-    double cornerDotNormal = 0.0;
-    double g00 = 0.0, g01 = 0.0, g11 = 0.0, det = 0.0; ///< Gram matrix of du, dv
-    // Reciprocals, so that a point costs one division: a footprint is eight
-    // projections per occupied cube per frame, and its rectangle has a
-    // pixel of slack, far above the ulps multiplying by them changes.
-    double invCornerDotNormal = 0.0, invDet = 0.0;
-
-    explicit Projector(const RayGenerator& r)
-        : origin(r.origin), corner(r.corner), du(r.du), dv(r.dv), normal(glm::cross(DVec3(r.du), DVec3(r.dv)))
-    {
-        // The image plane's normal points away from the eye (towards the scene).
-        if (glm::dot(normal, corner) < 0.0) normal = -normal;
-        cornerDotNormal = glm::dot(corner, normal);
-        g00 = glm::dot(du, du);
-        g01 = glm::dot(du, dv);
-        g11 = glm::dot(dv, dv);
-        det = g00 * g11 - g01 * g01;
-        invCornerDotNormal = 1.0 / cornerDotNormal;
-        invDet = 1.0 / det;
-    }
-    bool valid() const { return cornerDotNormal > 0.0 && det > 0.0; }
-
-    /// False when p is not in front of the eye.
-    bool project(const DVec3& p, double& x, double& y) const
-    {
-        const DVec3 rel = p - origin;
-        const double s = glm::dot(rel, normal) * invCornerDotNormal;
-        if (!(s > 1e-9)) return false;
-        const DVec3 q = rel * (1.0 / s) - corner; // = du (x + 0.5) + dv (y + 0.5)
-        const double a = glm::dot(q, du), b = glm::dot(q, dv);
-        x = (g11 * a - g01 * b) * invDet - 0.5;
-        y = (g00 * b - g01 * a) * invDet - 0.5;
-        return true;
-    }
-};
+/// Points to continuous pixel coordinates (base/ray_generator.h): a
+/// footprint is eight projections per occupied cube per frame.
+using Projector = PixelProjection<double>;
 
 } // namespace
 
@@ -70,8 +34,8 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
 {
     StartDepthMap map;
     if (!grid.enabled() || rays.orthographic || width <= 0 || height <= 0) return map;
-    const Projector proj(rays);
-    if (!proj.valid()) return map;
+    const Projector proj = Projector::of(rays);
+    if (!proj.valid) return map;
     const int block = 1 << kLog2Block;
     map.mBlocksX = (width + block - 1) / block;
     map.mBlocksY = (height + block - 1) / block;

@@ -20,6 +20,7 @@
 
 #include "vdbvox/base/math.h"
 #include "vdbvox/base/platform.h"
+#include "vdbvox/base/ray_generator.h"
 
 #include <cmath>
 #include <cstdint>
@@ -32,11 +33,9 @@ struct LightClearanceView {
     int32_t blocksX = 0, blocksY = 0;
     int32_t width = 0, height = 0; ///< the light's image in pixels
     int32_t log2Block = 2;
-    // The light's camera (RayGenerator convention: pixel x, y's ray is
-    // corner + du (x + 1/2) + dv (y + 1/2)), as a projection.
-    Vec3 light{0.0f}, corner{0.0f}, du{0.0f}, dv{0.0f}, normal{0.0f};
-    float invCornerDotNormal = 0.0f;
-    float g00 = 0.0f, g01 = 0.0f, g11 = 0.0f, invDet = 0.0f; ///< du, dv's Gram matrix and 1 / its determinant
+    /// The light's camera as a projection (its origin is the light): the
+    /// one the map's splats used, in floats.
+    PixelProjection<float> projection;
 
     VDBVOX_HOSTDEV bool enabled() const { return depth != nullptr; }
 
@@ -45,14 +44,8 @@ struct LightClearanceView {
     VDBVOX_HOSTDEV float clearance(const Vec3& p) const
     {
         if (!depth) return 0.0f;
-        const Vec3 rel = p - light;
-        const float s = glm::dot(rel, normal) * invCornerDotNormal;
-        if (!(s > 1e-6f)) return 0.0f; // behind the light's image plane
-        const Vec3 q = rel * (1.0f / s) - corner;
-        const float a = glm::dot(q, du), b = glm::dot(q, dv);
-        // Pixel coordinates whose ray passes through p (pixel centres at whole numbers).
-        const float x = (g11 * a - g01 * b) * invDet - 0.5f;
-        const float y = (g00 * b - g01 * a) * invDet - 0.5f;
+        float x = 0.0f, y = 0.0f;
+        if (!projection.project(p, x, y)) return 0.0f; // behind the light's image plane
         if (!(x > -0.5f && y > -0.5f && x < float(width) - 0.5f && y < float(height) - 0.5f)) return 0.0f;
         const int32_t px = int32_t(floorf(x + 0.5f)), py = int32_t(floorf(y + 0.5f));
         return depth[(py >> log2Block) * blocksX + (px >> log2Block)];
