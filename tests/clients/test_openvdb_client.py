@@ -93,6 +93,20 @@ def main():
             check(len(values) > 100 and all(0 <= v <= 65535 and v == int(v) for v in values),
                   f"n.vdb: {len(values)} contours, whole 16-bit numbers")
             check(all((int(v) & 0xFF) <= (int(v) >> 8) for v in values), "n.vdb: every contour has lo <= hi")
+        # A grid another tool wrote rotated or mirrored is refused with a
+        # sentence, never drawn with its axes swapped or flipped.
+        for label, matrix in (("rotated", [[0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),
+                              ("mirrored", [[-1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])):
+            grid = vdb.FloatGrid()
+            grid.name = "density"
+            grid.gridClass = vdb.GridClass.FOG_VOLUME
+            grid.transform = vdb.createLinearTransform(matrix)
+            grid.fill((0, 0, 0), (3, 3, 3), 1.0)
+            path = os.path.join(tmp, label + ".vdb")
+            vdb.write(path, grids=[grid])
+            r = subprocess.run([exe, "info", path], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            check(r.returncode != 0 and label in r.stdout,
+                  f"{label} grid refused: exit {r.returncode}: {r.stdout.strip()}")
     if failures:
         print(f"{len(failures)} failed")
         sys.exit(1)

@@ -27,6 +27,10 @@ constexpr const char* kDensityEncodingValue =
 constexpr const char* kColourGridName = "colour";
 constexpr const char* kDensityGridName = "density";
 constexpr const char* kCdGridName = "Cd";
+/// The transform's exact doubles (the grid's map stores the centre of voxel
+/// 0, from which the origin need not come back bit for bit).
+constexpr const char* kVoxelSizeKey = "vdbvox_voxel_size";
+constexpr const char* kOriginKey = "vdbvox_origin";
 
 struct VdbVolume::Impl {
     openvdb::Int32Grid::Ptr grid;

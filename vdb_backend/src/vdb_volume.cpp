@@ -65,6 +65,26 @@ void initializeOpenVdb()
     std::call_once(once, [] { openvdb::initialize(); });
 }
 
+namespace {
+
+/// Our exact transform from the metadata our files carry, where it agrees
+/// with the grid's own map (a tool that moved the grid but kept the
+/// metadata loses to the map).
+Transform exactTransform(const openvdb::GridBase& grid, const Transform& fromMap)
+{
+    const auto size = grid.getMetadata<openvdb::DoubleMetadata>(kVoxelSizeKey);
+    const auto origin = grid.getMetadata<openvdb::Vec3DMetadata>(kOriginKey);
+    if (!size || !origin) return fromMap; // written before the metadata existed
+    const Transform exact(size->value(), DVec3(origin->value().x(), origin->value().y(), origin->value().z()));
+    const double tolerance = 1e-9 * fromMap.voxelSize();
+    const DVec3 shift = glm::abs(exact.origin() - fromMap.origin());
+    const bool agrees = std::abs(exact.voxelSize() - fromMap.voxelSize()) <= tolerance && shift.x <= tolerance &&
+                        shift.y <= tolerance && shift.z <= tolerance;
+    return agrees ? exact : fromMap;
+}
+
+} // namespace
+
 openvdb::math::Transform::Ptr toOpenVdbTransform(const Transform& xform)
 {
     auto t = openvdb::math::Transform::createLinearTransform(xform.voxelSize());
@@ -73,6 +93,33 @@ openvdb::math::Transform::Ptr toOpenVdbTransform(const Transform& xform)
     return t;
 }
 
+namespace {
+
+/// Our transform from a linear map's 3x3 matrix (either order: it must be
+/// diagonal) and the world position of voxel 0's centre, the map's
+/// translation.  Straight from the matrix, not from differences of mapped
+/// points (Transform::voxelSize(), or OpenVDB simplifying a matrix into a
+/// scale map), which drop low bits: 2/48 came back one ulp short and a
+/// render's silhouette moved in ~150 of 4800 pixels.
+Transform transformFromMatrix(const double (&m)[3][3], const DVec3& centre0, const std::string& where)
+{
+    const double size = m[0][0];
+    // A rotated or mirrored grid would need resampling; refuse instead of
+    // drawing it wrongly.
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            VDBVOX_CHECK(r == c || std::abs(m[r][c]) < 1e-9 * std::abs(size), where,
+                         ": the grid is rotated relative to the world axes; vdbvox needs axis-aligned voxels");
+    VDBVOX_CHECK(size > 0.0 && m[1][1] > 0.0 && m[2][2] > 0.0, where,
+                 ": the grid is mirrored (a negative scale); vdbvox needs voxels indexed along the world axes");
+    VDBVOX_CHECK(std::abs(m[1][1] - size) <= 1e-9 * size && std::abs(m[2][2] - size) <= 1e-9 * size, where,
+                 ": the grid's voxels are not cubes (non-uniform voxel size ", m[0][0], " x ", m[1][1], " x ", m[2][2],
+                 "); resample it first");
+    return Transform(size, centre0 - DVec3(0.5 * size));
+}
+
+} // namespace
+
 Transform fromOpenVdbTransform(const openvdb::math::Transform& t, const std::string& where)
 {
     VDBVOX_CHECK(t.isLinear(), where,
@@ -80,14 +127,30 @@ Transform fromOpenVdbTransform(const openvdb::math::Transform& t, const std::str
                  "voxelize");
     VDBVOX_CHECK(t.hasUniformScale(), where, ": the grid's voxels are not cubes (non-uniform voxel size ",
                  t.voxelSize().x(), " x ", t.voxelSize().y(), " x ", t.voxelSize().z(), "); resample it first");
-    const openvdb::Vec3d size = t.voxelSize();
-    const openvdb::Vec3d centre0 = t.indexToWorld(openvdb::Vec3d(0.0));
-    // A rotated grid would need resampling; refuse instead of drawing it wrongly.
-    const openvdb::Vec3d x1 = t.indexToWorld(openvdb::Vec3d(1, 0, 0)) - centre0;
-    VDBVOX_CHECK(std::abs(x1.y()) < 1e-9 * size.x() && std::abs(x1.z()) < 1e-9 * size.x(), where,
-                 ": the grid is rotated relative to the world axes; vdbvox needs axis-aligned voxels");
-    return Transform(size.x(), DVec3(centre0.x(), centre0.y(), centre0.z()) - DVec3(0.5 * size.x()));
+    // Every linear map gives its affine matrix exactly; row 3 is the
+    // translation (OpenVDB multiplies row vectors).
+    const openvdb::Mat4d a = t.baseMap()->getAffineMap()->getMat4();
+    double m[3][3];
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m[r][c] = a(r, c);
+    const openvdb::Vec3d centre0 = a.getTranslation();
+    return transformFromMatrix(m, DVec3(centre0.x(), centre0.y(), centre0.z()), where);
 }
+
+namespace {
+
+Transform fromNanoVdbMap(const nanovdb::Map& map, const std::string& where)
+{
+    // mMatD and mVecD are the doubles openToNanoVDB copied from the OpenVDB
+    // matrix; converting back through nanoToOpenVDB's transform would lose
+    // the voxel size's last bit again.
+    double m[3][3];
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m[r][c] = map.mMatD[3 * r + c];
+    return transformFromMatrix(m, DVec3(map.mVecD[0], map.mVecD[1], map.mVecD[2]), where);
+}
+
+} // namespace
 
 VdbVolume::VdbVolume(const CoordBBox& extent, const Transform& xform) : mImpl(std::make_unique<Impl>())
 {
@@ -268,12 +331,13 @@ namespace {
 /// topology of the packed colour grid: leaf by leaf in parallel (each leaf
 /// reads the colour leaf at its origin), then the few tiles.
 template <class GridT, class Convert>
-typename GridT::Ptr channelGrid(const openvdb::Int32Grid& colour, typename GridT::ValueType background, Convert convert)
+typename GridT::Ptr channelGrid(const openvdb::Int32Grid& colour, const openvdb::math::Transform::Ptr& xform,
+                                typename GridT::ValueType background, Convert convert)
 {
     using TreeT = typename GridT::TreeType;
     auto grid = GridT::create(background);
     grid->setTree(typename TreeT::Ptr(new TreeT(colour.tree(), background, openvdb::TopologyCopy())));
-    grid->setTransform(colour.transform().copy());
+    grid->setTransform(xform);
     std::vector<typename TreeT::LeafNodeType*> leaves;
     grid->tree().getNodes(leaves);
     const openvdb::Int32Tree& colours = colour.tree();
@@ -409,10 +473,15 @@ void VdbVolume::save(const std::string& path) const
     // Uniform regions (a solid's inside) become tiles before the channels
     // are made: the float and Vec3 copies then cost a fraction of 16 B per
     // voxel, and the file shrinks alike.  Lossless (tolerance 0).
+    // Every grid gets one transform made from ours, never a copy: OpenVDB's
+    // Transform(map) constructor, which copy() and deepCopy() go through,
+    // simplifies a linear map by differences of mapped points and rounds
+    // the scale (2/48 came out 3 ulps long).
+    const openvdb::math::Transform::Ptr xform = toOpenVdbTransform(transform());
     openvdb::Int32Grid::Ptr colour = mImpl->grid->deepCopy();
     openvdb::tools::pruneInactive(colour->tree());
     openvdb::tools::prune(colour->tree());
-    auto density = channelGrid<openvdb::FloatGrid>(*colour, 0.0f, alphaOf);
+    auto density = channelGrid<openvdb::FloatGrid>(*colour, xform, 0.0f, alphaOf);
     density->setName(kDensityGridName);
     density->setGridClass(openvdb::GRID_FOG_VOLUME);
     density->setSaveFloatAsHalf(false);
@@ -421,7 +490,12 @@ void VdbVolume::save(const std::string& path) const
                                                  mImpl->extent.min.x, mImpl->extent.min.y, mImpl->extent.min.z)));
     density->insertMeta("vdbvox_extent_max", openvdb::Vec3IMetadata(openvdb::Vec3i(
                                                  mImpl->extent.max.x, mImpl->extent.max.y, mImpl->extent.max.z)));
-    auto cd = channelGrid<openvdb::Vec3SGrid>(*colour, openvdb::Vec3s(0.0f), rgbOf);
+    // The transform's exact doubles: OpenVDB stores the centre of voxel 0,
+    // and origin + size/2 - size/2 need not give the origin back bit for bit.
+    density->insertMeta(kVoxelSizeKey, openvdb::DoubleMetadata(transform().voxelSize()));
+    density->insertMeta(kOriginKey, openvdb::Vec3DMetadata(openvdb::Vec3d(
+                                        transform().origin().x, transform().origin().y, transform().origin().z)));
+    auto cd = channelGrid<openvdb::Vec3SGrid>(*colour, xform, openvdb::Vec3s(0.0f), rgbOf);
     cd->setName(kCdGridName);
     cd->setGridClass(openvdb::GRID_UNKNOWN);
     cd->setVectorType(openvdb::VEC_INVARIANT); // a colour: not transformed with the grid
@@ -429,7 +503,6 @@ void VdbVolume::save(const std::string& path) const
     // OpenVDB writes a file's grids in one call (io::File::write takes them
     // all; there is no append), so the channels must coexist; the pruned
     // copy they were made from need not (a quarter of the peak at 4096^3).
-    const openvdb::math::Transform::Ptr xform = colour->transformPtr();
     colour.reset();
     const std::string temp = temporarySiblingPath(path);
     try {
@@ -462,9 +535,11 @@ void VdbVolume::saveNanoVdb(const std::string& path) const
         // renderers traverse), then a float `density` (alpha / 255) for
         // NanoVDB's own fog renderers.  Both with full checksums (the render
         // copy skips its, for speed), so loadNanoVdb can tell a damaged file.
+        const openvdb::math::Transform::Ptr xform = toOpenVdbTransform(transform()); // not a copy (save())
         openvdb::Int32Grid::Ptr colour = mImpl->grid->deepCopy();
+        colour->setTransform(xform);
         openvdb::tools::pruneInactive(colour->tree());
-        auto density = channelGrid<openvdb::FloatGrid>(*colour, 0.0f, alphaOf);
+        auto density = channelGrid<openvdb::FloatGrid>(*colour, xform, 0.0f, alphaOf);
         density->setName(kDensityGridName);
         density->setGridClass(openvdb::GRID_FOG_VOLUME);
         std::vector<nanovdb::GridHandle<nanovdb::HostBuffer>> handles;
@@ -550,13 +625,15 @@ std::unique_ptr<VdbVolume> VdbVolume::loadNanoVdb(const std::string& path)
     }
     const std::string where = path + ": NanoVDB grid '" + handle.gridMetaData()->shortGridName() + "'";
     auto impl = std::make_unique<Impl>();
-    const Transform xform = fromOpenVdbTransform(grid->transform(), where);
+    const Transform xform = fromNanoVdbMap(handle.gridMetaData()->map(), where);
     if (grid->isType<openvdb::Int32Grid>()) {
         adoptColourGrid(*impl, openvdb::gridPtrCast<openvdb::Int32Grid>(grid));
     } else {
         impl->grid = importForeignGrid(grid, VdbImportOptions{}, where, impl->importNote);
-        impl->grid->setTransform(toOpenVdbTransform(xform));
     }
+    // nanoToOpenVDB's transform came through OpenVDB's simplification,
+    // which rounds the scale; the grid carries the exact one, as saved.
+    impl->grid->setTransform(toOpenVdbTransform(xform));
     markColourGrid(*impl);
     impl->extent = activeExtent(*impl->grid, where);
     std::unique_ptr<VdbVolume> vol(new VdbVolume(std::move(impl)));
@@ -646,8 +723,9 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
             colours = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g);
 
     auto impl = std::make_unique<Impl>();
-    const Transform xform = fromOpenVdbTransform(chosen->transform(), where);
     const bool ours = isOurDensity(chosen) || isOurColour(chosen);
+    const Transform xform = ours ? exactTransform(*chosen, fromOpenVdbTransform(chosen->transform(), where))
+                                 : fromOpenVdbTransform(chosen->transform(), where);
     std::vector<NormalRecord> gradients; // a level set's, with options.levelSetNormals
     if (isOurColour(chosen)) {
         adoptColourGrid(*impl, openvdb::gridPtrCast<openvdb::Int32Grid>(chosen));
@@ -655,8 +733,8 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
         adoptColourGrid(*impl, colourFromChannels(*openvdb::gridPtrCast<openvdb::FloatGrid>(chosen), colours.get()));
     } else {
         impl->grid = importForeignGrid(chosen, options, where, impl->importNote, colours.get(), &gradients);
-        impl->grid->setTransform(toOpenVdbTransform(xform));
     }
+    impl->grid->setTransform(toOpenVdbTransform(xform)); // exact, not a (rounding) copy
     markColourGrid(*impl);
 
     const auto emin = chosen->getMetadata<openvdb::Vec3IMetadata>("vdbvox_extent_min");

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <limits>
 
 using namespace vdbvox;
 
@@ -36,6 +37,31 @@ TEST(Vdb, SavedFileRoundTripsThroughDensityAndCd)
     cd.gridName = "Cd";
     EXPECT_NE(test::errorOf([&] { VdbVolume::load(path, cd); }).find("vec3s"), std::string::npos)
         << "Cd is a Vec3s grid (not voxels by itself)";
+}
+
+// A voxel size and origin that are not binary fractions come back bit for
+// bit from .vdb (the map's matrix for the size, our metadata for the origin),
+// and the size exactly from .nvdb (its map holds the matrix in doubles; the
+// origin there is the centre of voxel 0 less half a voxel, within an ulp).
+// OpenVDB's Transform::voxelSize() measured 2/48 one ulp short, which moved
+// a render's silhouette.
+TEST(Vdb, TransformRoundTripsBitForBit)
+{
+    test::TempDir dir;
+    const Transform xform(2.0 / 48, DVec3(-1.0 / 3, 0.1, -7.3));
+    VdbVolume v(CoordBBox::fromDim(8, 8, 8), xform);
+    v.setVoxel(Coord(1, 2, 3), Rgba8(10, 20, 30, 255));
+    v.save(dir.file("t.vdb"));
+    const auto back = VdbVolume::load(dir.file("t.vdb"));
+    EXPECT_EQ(back->transform().voxelSize(), xform.voxelSize());
+    EXPECT_EQ(back->transform().origin(), xform.origin());
+    v.saveNanoVdb(dir.file("t.nvdb"));
+    const auto nano = BackendRegistry::global().open(dir.file("t.nvdb"));
+    EXPECT_EQ(nano->transform().voxelSize(), xform.voxelSize());
+    for (int axis = 0; axis < 3; ++axis)
+        EXPECT_NEAR(nano->transform().origin()[axis], xform.origin()[axis],
+                    2 * std::numeric_limits<double>::epsilon() * std::abs(xform.origin()[axis]))
+            << "axis " << axis;
 }
 
 TEST(Vdb, VdbPrintReadsOurFiles)

@@ -219,21 +219,12 @@ TEST_P(BackendConformance, StoredNormalsSurviveSaveLoadConvertAndRenderAlike)
     s.storedNormals = w->normals()->view();
     const RenderResult a = CpuRenderer().render(w->view(), w->transform(), s);
     const RenderResult b = CpuRenderer().render(reference.view(), reference.transform(), s);
-    // Dense and octree: bit for bit.  The NanoVDB view differs from dense in
-    // about 120 of 4800 pixels by less than 1e-6 (below an 8-bit step) once
-    // the normal is not axis-aligned; the same frame with face normals is
-    // exact (FirstHitRenderMatchesDense).  Not yet traced; bounded here.
+    // Bit for bit in every backend: the same voxels, normals and transform
+    // (the .vdb once lost the voxel size's last bit, and ~150 silhouette
+    // pixels moved by 1e-7; test_vdb TransformRoundTripsBitForBit).
+    EXPECT_EQ(w->transform(), reference.transform());
     std::string first;
-    if (GetParam() == "vdb") {
-        float worst = 0.0f;
-        for (size_t i = 0; i < a.image.pixels().size(); ++i) {
-            const Vec4 d = glm::abs(a.image.pixels()[i] - b.image.pixels()[i]);
-            worst = std::max(worst, std::max(std::max(d.x, d.y), std::max(d.z, d.w)));
-        }
-        EXPECT_LT(worst, 1e-5f);
-    } else {
-        EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u) << first;
-    }
+    EXPECT_EQ(test::countDifferentPixels(a.image, b.image, &first), 0u) << first;
     const auto plain = w->normals()->withoutContours();
     s.storedNormals = plain->view();
     const RenderResult uncut = CpuRenderer().render(w->view(), w->transform(), s);
