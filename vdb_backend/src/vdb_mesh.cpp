@@ -52,11 +52,7 @@ Mesh isosurfaceMesh(const Volume& volume, int smoothing, double adaptivity)
     // convention volumeToMesh winds outward.  Grid voxel (i,j,k) is ours, so
     // the grid's transform puts index points at our voxel centres.
     auto grid = openvdb::FloatGrid::create(0.0f);
-    const double size = volume.transform().voxelSize();
-    const DVec3 origin = volume.transform().origin();
-    auto xform = openvdb::math::Transform::createLinearTransform(size);
-    xform->postTranslate(openvdb::Vec3d(origin.x + 0.5 * size, origin.y + 0.5 * size, origin.z + 0.5 * size));
-    grid->setTransform(xform);
+    grid->setTransform(toOpenVdbTransform(volume.transform()));
     {
         auto acc = grid->getAccessor();
         volume.forEachActive([&](const Coord& c, Rgba8) { acc.setValue(openvdb::Coord(c.x, c.y, c.z), -1.0f); });
