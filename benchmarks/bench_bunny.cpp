@@ -3,7 +3,8 @@
 // OpenVDB issues' targets): per resolution, voxelize time and voxel count, and
 // per backend the build time from the voxel batch, memory, bytes per voxel and
 // first-hit render time at 1920x1080 on 2 threads (plus shadows at 512^3).
-// All backends must render the identical image before any figure is printed.
+// All backends must render the identical image, with and without shadows,
+// before any figure is printed.
 // Runs on: host.   Usage: bench_bunny DATA_DIR [--quick] [--res 512,1024]
 #include "bench_results.h"
 
@@ -22,6 +23,25 @@
 #include <memory>
 
 using namespace vdbvox;
+
+namespace {
+
+/// Pixels a shadowed frame shows darker than the same frame lit without
+/// shadow rays; a shadow never brightens a pixel nor changes its coverage.
+size_t shadowedPixelCount(const std::vector<Vec4>& lit, const std::vector<Vec4>& shadowed, const std::string& who)
+{
+    bench::require(lit.size() == shadowed.size(), who + ": the shadowed frame has another size");
+    size_t darker = 0;
+    for (size_t i = 0; i < lit.size(); ++i) {
+        const Vec4 d = shadowed[i] - lit[i];
+        bench::require(d.w == 0.0f, who + ": shadows changed a pixel's coverage");
+        bench::require(d.x <= 1e-6f && d.y <= 1e-6f && d.z <= 1e-6f, who + ": shadows brightened a pixel");
+        darker += d.x < -1e-3f || d.y < -1e-3f || d.z < -1e-3f ? 1 : 0;
+    }
+    return darker;
+}
+
+} // namespace
 
 int main(int argc, char** argv)
 {
@@ -46,13 +66,14 @@ int main(int argc, char** argv)
         "resolution", "per resolution: voxelize, then per backend build / memory / first-hit render (shadows at 512)",
         {"res", "voxels", "voxelize_ms", "backend", "build_ms", "build_spread_pct", "memory_bytes", "bytes_per_voxel",
          "render_ms", "render_spread_pct", "shadows_ms", "walk_only_render_ms", "acceleration_bytes"});
+    size_t voxelShadowed = 0; // pixels the last shadowed resolution's shadows darken
     for (int res : resolutions) {
         const GridPlacement grid = placeGrid(mesh, res);
         VoxelRecords voxels;
         const bench::Timing vox =
             bench::measure([&] { voxels = voxelizeSurface(mesh, grid, nullptr, threads); }, 1, reps);
         RenderSettings s;
-        std::vector<Vec4> reference;
+        std::vector<Vec4> reference, shadowReference;
         for (const std::string& name : BackendRegistry::global().names()) {
             if (name == "dense" && res > 512) continue; // 4 bytes x res^3: the baseline stops fitting
             const BackendEntry& backend = BackendRegistry::global().require(name);
@@ -94,6 +115,14 @@ int main(int argc, char** argv)
                 shadowMs =
                     bench::measure([&] { r = CpuRenderer().render(volume->view(), volume->transform(), s); }, 1, reps)
                         .medianMs;
+                if (shadowReference.empty()) {
+                    shadowReference = r.image.pixels();
+                    voxelShadowed = shadowedPixelCount(reference, shadowReference, name);
+                    std::printf("res %d: shadows darken %zu pixels\n", res, voxelShadowed);
+                    bench::require(voxelShadowed > size_t(width) * size_t(height) / 1000,
+                                   name + ": the shadowed frame shows (almost) no shadow");
+                }
+                bench::require(r.image.pixels() == shadowReference, name + " shadowed image differs");
             }
             table.row({(long long)res, (long long)voxels.size(), vox.medianMs, name, build.medianMs,
                        build.spreadPercent(), (long long)volume->memoryBytes(),
@@ -116,14 +145,29 @@ int main(int argc, char** argv)
         size_t covered = 0;
         for (const Vec4& p : r.image.pixels()) covered += p.w > 0.0f ? 1 : 0;
         bench::require(covered > size_t(width) * size_t(height) / 20, "the Embree image shows no bunny");
+        const std::vector<Vec4> lit = r.image.pixels();
         s.shadows = true;
         const bench::Timing ts = bench::measure([&] { r = embree.render(s); }, 1, reps);
+        // The voxels' shadows darken at least half as many pixels as the
+        // polygons' (a broken shadow walk would darken none).  Far more, with
+        // face normals: a staircase of cubes lit at a grazing angle shadows
+        // its own steps (bunny 512^3, 1080p: 12,460 pixels against the
+        // polygons' 964; with stored normals and contours, 1,442).
+        const size_t embreeShadowed = shadowedPixelCount(lit, r.image.pixels(), "embree");
+        std::printf("embree: shadows darken %zu pixels (voxels, last resolution: %zu)\n", embreeShadowed,
+                    voxelShadowed);
+        bench::require(embreeShadowed > 0, "the Embree frame with shadows shows no shadow");
+        if (voxelShadowed > 0)
+            bench::require(voxelShadowed >= embreeShadowed / 2,
+                           "the voxels' shadows cover " + std::to_string(voxelShadowed) + " pixels, the polygons' " +
+                               std::to_string(embreeShadowed));
         results
             .table("embree", "the polygon baseline on the source mesh, same framing (Embree, default API)",
                    {"triangles", "api", "bvh_build_ms", "render_ms", "render_spread_pct", "shadows_ms"})
             .row({(long long)mesh.triangles.size(), std::string(embreeApiName(EmbreeApi::Packet16)),
                   embree.buildMilliseconds(), t.medianMs, t.spreadPercent(), ts.medianMs});
     }
-    std::printf("\nchecks passed: every backend holds every voxel and renders the identical image\n");
+    std::printf("\nchecks passed: every backend holds every voxel and renders the identical image, with and without "
+                "shadows, whose shadows darken pixels and brighten none\n");
     return results.finish();
 }
