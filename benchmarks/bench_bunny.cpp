@@ -152,7 +152,7 @@ int main(int argc, char** argv)
         // polygons' (a broken shadow walk would darken none).  Far more, with
         // face normals: a staircase of cubes lit at a grazing angle shadows
         // its own steps (bunny 512^3, 1080p: 12,460 pixels against the
-        // polygons' 964; with stored normals and contours, 1,442).
+        // polygons' 964; with stored normals and contours, 1,349).
         const size_t embreeShadowed = shadowedPixelCount(lit, r.image.pixels(), "embree");
         std::printf("embree: shadows darken %zu pixels (voxels, last resolution: %zu)\n", embreeShadowed,
                     voxelShadowed);

@@ -10,6 +10,8 @@
 #include "vdbvox/render/framing.h"
 #include "vdbvox/render/heatmap.h"
 #include "vdbvox/render/frame_params.h"
+#include "vdbvox/base/octahedral.h"
+#include "vdbvox/views/normal_view.h"
 #include "vdbvox/procedural/shapes.h"
 #include "vdbvox/procedural/generate.h"
 
@@ -396,4 +398,62 @@ TEST(CpuRenderer, CulledTilesMatchTracingEveryPixel)
     }
     EXPECT_GT(background, 97u * 61u);
     EXPECT_GT(covered, 500u);
+}
+
+// Where a hit's shadow ray starts (detail::SurfaceShader): just off the
+// entered cube face with face normals; with a smooth normal on cubes, a voxel
+// further along the ray where the voxel has a contour (past the neighbours'
+// slabs of the same surface), a voxel off the surface along the normal where
+// it has a normal alone (clear of the staircase the smooth surface lacks).
+TEST(CpuRenderer, SmoothShadedShadowRaysStartAVoxelOffTheCubes)
+{
+    DenseVolume vol(CoordBBox::fromDim(8, 8, 8), Transform(1.0, DVec3(0.0)));
+    vol.setVoxel(Coord(4, 4, 4), Rgba8(200, 200, 200, 255));
+    FrameParams fp;
+    fp.shadows = true;
+    fp.lightCount = 1;
+    fp.lights[0].position = Vec3(4.5f, 20.0f, 30.0f);
+    Ray ray;
+    ray.origin = Vec3(4.5f, 4.25f, 20.0f);
+    ray.dir = Vec3(0.0f, 0.0f, -1.0f);
+    ray.tmax = 100.0f;
+    Span s;
+    s.voxel = Coord(4, 4, 4);
+    s.enteredAxis = 2;
+    s.t0 = 15.0f; // through the z = 5 face
+    s.t1 = 16.0f;
+    s.value = Rgba8(200, 200, 200, 255);
+    const Vec3 p = ray.at(15.0f), light = fp.lights[0].position;
+    const VolumeView view = vol.view();
+    using detail::kShadowBiasVoxels;
+    const uint16_t code = encodeOctahedral(glm::normalize(Vec3(0.0f, 1.0f, 1.0f)));
+    const Vec3 n = decodeOctahedral(code);
+    auto shadowRay = [&](const uint32_t* entry) {
+        detail::SurfaceShader shader(std::get<DenseView>(view), fp, ray, s, entry);
+        Ray r;
+        EXPECT_TRUE(shader.nextShadowRay(fp, r)) << "the surface faces the light";
+        return r;
+    };
+    auto expectNear = [](const Vec3& a, const Vec3& b, const char* what) {
+        EXPECT_LT(glm::length(a - b), 1e-5f)
+            << what << ": " << a.x << "," << a.y << "," << a.z << " against " << b.x << "," << b.y << "," << b.z;
+    };
+    const Vec3 offFace = p + Vec3(0.0f, 0.0f, 1e-3f);
+
+    const Ray face = shadowRay(nullptr);
+    expectNear(face.origin, offFace, "face normal");
+    EXPECT_NEAR(face.tmax, glm::length(light - p), 1e-4f);
+
+    const uint32_t normalOnly = uint32_t(code) | (uint32_t(kNoContour) << 16);
+    const Ray offNormal = shadowRay(&normalOnly);
+    expectNear(offNormal.origin, p + n * kShadowBiasVoxels, "normal alone");
+    expectNear(offNormal.dir, glm::normalize(light - offNormal.origin), "normal alone, direction");
+    EXPECT_NEAR(offNormal.tmax, glm::length(light - offNormal.origin), 1e-4f);
+
+    const uint32_t withContour = uint32_t(code) | (uint32_t(encodeContour(-0.2, 0.1)) << 16);
+    const Ray pastVoxel = shadowRay(&withContour);
+    const Vec3 toLight = glm::normalize(light - p);
+    expectNear(pastVoxel.origin, offFace + toLight * kShadowBiasVoxels, "contour");
+    expectNear(pastVoxel.dir, toLight, "contour, direction");
+    EXPECT_NEAR(pastVoxel.tmax, glm::length(light - p) - kShadowBiasVoxels, 1e-4f);
 }

@@ -53,6 +53,31 @@ size_t partlyCovered(const Image& image)
     return n;
 }
 
+/// A sphere with a smaller one in front of it, one mesh.
+Mesh sphereBehindSphere()
+{
+    Mesh scene = test::uvSphere(DVec3(0.0), kRadius, 48, 96);
+    const Mesh front = test::uvSphere(DVec3(0.28, 0.2, 0.45), 0.2, 32, 64);
+    const uint32_t base = uint32_t(scene.positions.size());
+    scene.positions.insert(scene.positions.end(), front.positions.begin(), front.positions.end());
+    scene.triangleMaterial.insert(scene.triangleMaterial.end(), front.triangleMaterial.begin(),
+                                  front.triangleMaterial.end());
+    for (auto t : front.triangles) {
+        for (auto& i : t) i += base;
+        scene.triangles.push_back(t);
+    }
+    return scene;
+}
+
+/// `scene`'s surface voxels at 96^3 and their normals (with contours).
+std::unique_ptr<DenseVolume> voxelizeAt96(const Mesh& scene, std::vector<NormalRecord>& normals)
+{
+    const GridPlacement grid = placeGrid(scene, 96);
+    auto vol = std::make_unique<DenseVolume>(grid.extent, grid.xform);
+    voxelizeSurfaceInto(*vol, scene, grid, nullptr, 2, SurfaceMode::Conservative, &normals);
+    return vol;
+}
+
 double coverage(const Image& image)
 {
     double sum = 0.0;
@@ -178,20 +203,10 @@ TEST(Supersample, StoredNormalsShadeLikeThePolygons)
 // with; shading 25.0 dB without, 34.9 dB with.  Floors below the measurements.
 TEST(Supersample, ContoursPutOutlinesWhereThePolygonsAre)
 {
-    Mesh scene = test::uvSphere(DVec3(0.0), kRadius, 48, 96);
-    const Mesh front = test::uvSphere(DVec3(0.28, 0.2, 0.45), 0.2, 32, 64);
-    const uint32_t base = uint32_t(scene.positions.size());
-    scene.positions.insert(scene.positions.end(), front.positions.begin(), front.positions.end());
-    scene.triangleMaterial.insert(scene.triangleMaterial.end(), front.triangleMaterial.begin(),
-                                  front.triangleMaterial.end());
-    for (auto t : front.triangles) {
-        for (auto& i : t) i += base;
-        scene.triangles.push_back(t);
-    }
-    const GridPlacement grid = placeGrid(scene, 96);
-    DenseVolume vol(grid.extent, grid.xform);
+    const Mesh scene = sphereBehindSphere();
     std::vector<NormalRecord> normals;
-    voxelizeSurfaceInto(vol, scene, grid, nullptr, 2, SurfaceMode::Conservative, &normals);
+    const auto volume = voxelizeAt96(scene, normals);
+    const DenseVolume& vol = *volume;
     const auto withContours = NormalField::build(normals);
     ASSERT_TRUE(withContours->hasContours());
     const auto without = withContours->withoutContours();
@@ -210,4 +225,80 @@ TEST(Supersample, ContoursPutOutlinesWhereThePolygonsAre)
     EXPECT_GT(c.shadingPsnr, n.shadingPsnr + 3.0);
     EXPECT_GT(c.shadingPsnr, 32.0);
     EXPECT_GT(c.bothCoveredFraction, 0.1);
+}
+
+namespace {
+
+/// Pixels that `shadowed` shows darker than `lit` (the same frame without
+/// shadow rays), and how many `lit` covers.
+std::pair<size_t, size_t> shadowedPixels(const Image& lit, const Image& shadowed)
+{
+    size_t darker = 0, covered = 0;
+    for (size_t i = 0; i < lit.pixels().size(); ++i) {
+        const Vec4 d = lit.pixels()[i] - shadowed.pixels()[i];
+        covered += lit.pixels()[i].w > 0.0f ? 1 : 0;
+        darker += d.x > 2e-3f || d.y > 2e-3f || d.z > 2e-3f ? 1 : 0;
+    }
+    return {darker, covered};
+}
+
+} // namespace
+
+// A smooth normal on cubes: a shadow ray leaving the cube face meets the
+// staircase of neighbouring cubes that the smooth surface does not have, and
+// a convex sphere, lit from the side, shadowed its own lit half in bands (14%
+// of its pixels in the CLI's view, 19% here).  Its shadow rays start a voxel
+// off the surface along the normal (render_kernel.h, SurfaceShader): measured
+// when written 0.2% of the pixels, where the light grazes.
+TEST(Supersample, StoredNormalShadowsSkipTheCubesStaircase)
+{
+    auto vol = voxelSphere(128);
+    const auto leaf = makeLeaf(makeShape("sphere", parseShapeParams("radius=0.5")), Colouring());
+    ASSERT_GT(storeSceneNormals(*vol, *leaf), 1000u);
+    RenderSettings s = sphereView(160, 1);
+    s.storedNormals = vol->normals()->view();
+    const Image lit = CpuRenderer().render(vol->view(), vol->transform(), s).image;
+    s.shadows = true;
+    const Image shadowed = CpuRenderer().render(vol->view(), vol->transform(), s).image;
+    const auto [darker, covered] = shadowedPixels(lit, shadowed);
+    RecordProperty("self_shadowed_fraction", std::to_string(double(darker) / double(covered)));
+    ASSERT_GT(covered, 1000u);
+    EXPECT_LT(double(darker), 0.01 * double(covered)) << darker << " of " << covered << " pixels in shadow";
+}
+
+// The contours' scene (a small sphere in front of a big one), lit from the
+// upper right so the small one casts a shadow on the big one: the voxels'
+// shadowed frame against the polygons'.  Shadow rays of a voxel with a
+// contour ignore the first voxel of their way, where the neighbours'
+// conservative slabs of the same surface stand (they left single pixels in
+// shadow at 512^3; at 96^3 the bias changes little here: 34.97 -> 35.05 dB,
+// 758 -> 756 shadowed pixels against the polygons' 784).  Floors below.
+TEST(Supersample, ContourShadowsFallWhereThePolygonsDo)
+{
+    const Mesh scene = sphereBehindSphere();
+    std::vector<NormalRecord> normals;
+    const auto volume = voxelizeAt96(scene, normals);
+    const DenseVolume& vol = *volume;
+    const auto field = NormalField::build(normals);
+    ASSERT_TRUE(field->hasContours());
+
+    RenderSettings s = sphereView(160, 1);
+    s.lights[0].position = Vec3(3.0f, 3.0f, 1.5f);
+    const EmbreeRenderer embree(scene);
+    const Image polygonsLit = embree.render(s).image;
+    s.storedNormals = field->view();
+    const Image voxelsLit = CpuRenderer().render(vol.view(), vol.transform(), s).image;
+    s.shadows = true;
+    const Image polygons = embree.render(s).image;
+    const Image voxels = CpuRenderer().render(vol.view(), vol.transform(), s).image;
+    const auto [polygonShadow, polygonCovered] = shadowedPixels(polygonsLit, polygons);
+    const auto [voxelShadow, voxelCovered] = shadowedPixels(voxelsLit, voxels);
+    const ImageDifference d = compareImages(voxels, polygons);
+    RecordProperty("shadowed_shading_psnr_db", std::to_string(d.shadingPsnr));
+    RecordProperty("polygon_shadowed_pixels", std::to_string(polygonShadow));
+    RecordProperty("voxel_shadowed_pixels", std::to_string(voxelShadow));
+    ASSERT_GT(polygonShadow, 200u) << "the small sphere casts a shadow on the big one";
+    EXPECT_GT(double(voxelShadow), 0.8 * double(polygonShadow));
+    EXPECT_LT(double(voxelShadow), 1.25 * double(polygonShadow));
+    EXPECT_GT(d.shadingPsnr, 25.0);
 }

@@ -475,11 +475,17 @@ VDBVOX_HOSTDEV Vec3 gradientNormal(const View& view, const Coord& c, const Vec3&
 /// renderer's SIMD lanes, interleaved with other pixels' rays) adds the same
 /// terms in the same order.  Use: construct; while nextShadowRay() hands out
 /// a ray, answer it with shadowAnswer(); then colour().
+/// How far (voxels) a smooth-shaded hit's shadow ray starts from the cubes
+/// (SurfaceShader::ShadowStart).
+constexpr float kShadowBiasVoxels = 1.0f;
+
 struct SurfaceShader {
     Vec3 albedo;
-    Vec3 p;             ///< where the ray enters the hit voxel (its own box: voxelEntry)
-    Vec3 n;             ///< the shading normal
-    Vec3 faceNormal;    ///< the entered face's; shadow rays leave off it
+    Vec3 p;          ///< where the ray enters the hit voxel (its own box: voxelEntry)
+    Vec3 n;          ///< the shading normal
+    Vec3 faceNormal; ///< the entered face's; shadow rays leave off it
+    /// Where shadow rays start (a smooth normal on cubes needs a bias).
+    enum class ShadowStart : uint8_t { OffFace, PastFirstVoxel, OffNormal } shadowStart = ShadowStart::OffFace;
     Vec3 light;         ///< ambient plus every light let through so far
     int next = 0;       ///< the next light to consider
     Vec3 pending{0.0f}; ///< the contribution of the light whose shadow ray is out
@@ -499,6 +505,17 @@ struct SurfaceShader {
             // Two-sided, as the polygon baseline shades: a thin or open surface
             // seen from its back faces the viewer too.
             if (glm::dot(n, ray.dir) > 0.0f) n = -n;
+            // A smooth normal on cubes: a shadow ray off the cube face would
+            // find the staircase of neighbouring cubes that the smooth
+            // surface does not have.  A voxel with a contour (a mesh's slab)
+            // ignores what lies within one voxel along the ray; one with a
+            // normal alone starts a voxel off the surface along it.  Measured
+            // (docs/ARCHITECTURE.md, "Contours"): a procedural sphere lit from
+            // above the camera, 14% of its pixels in shadow off the face,
+            // 0.3% off the normal; the bunny's single shadowed pixels
+            // 144 -> 61 (Embree: 8).
+            shadowStart =
+                uint16_t(*storedNormal >> 16) != kNoContour ? ShadowStart::PastFirstVoxel : ShadowStart::OffNormal;
         } else {
             n = fp.gradientNormals ? gradientNormal(view, s.voxel, ray.dir, faceNormal) : faceNormal;
         }
@@ -519,19 +536,39 @@ struct SurfaceShader {
                 continue;
             }
             // Start just outside the hit face so the ray does not find its own
-            // voxel (off the hit face, whatever normal shades it).
+            // voxel (off the hit face, whatever normal shades it), or as
+            // shadowStart says.
             shadow.origin = p + faceNormal * 1e-3f;
+            if (shadowStart == ShadowStart::OffNormal) {
+                shadow.origin = p + n * kShadowBiasVoxels;
+                toLight = L.position - shadow.origin;
+                dist = glm::length(toLight);
+                if (!(dist > 0.0f)) {
+                    light += L.colour * weight;
+                    continue;
+                }
+                toLight /= dist;
+            }
             shadow.dir = toLight;
             shadow.tmin = 0.0f;
             shadow.tmax = dist;
             if (fp.lightClearance) {
                 // Nothing lies within the light's clearance: the ray stops short
                 // of it, and one that would start inside it is let through.
-                shadow.tmax = fp.lightClearance[next].shadowRayEnd(p, dist);
+                shadow.tmax = fp.lightClearance[next].shadowRayEnd(
+                    shadowStart == ShadowStart::OffNormal ? shadow.origin : p, dist);
                 if (!(shadow.tmax > 0.0f)) {
                     light += L.colour * weight;
                     continue;
                 }
+            }
+            if (shadowStart == ShadowStart::PastFirstVoxel) {
+                if (!(shadow.tmax > kShadowBiasVoxels)) {
+                    light += L.colour * weight;
+                    continue;
+                }
+                shadow.origin += shadow.dir * kShadowBiasVoxels;
+                shadow.tmax -= kShadowBiasVoxels;
             }
             pending = L.colour * weight;
             ++next;
