@@ -246,24 +246,31 @@ std::pair<size_t, size_t> shadowedPixels(const Image& lit, const Image& shadowed
 
 // A smooth normal on cubes: a shadow ray leaving the cube face meets the
 // staircase of neighbouring cubes that the smooth surface does not have, and
-// a convex sphere, lit from the side, shadowed its own lit half in bands (14%
-// of its pixels in the CLI's view, 19% here).  Its shadow rays start a voxel
-// off the surface along the normal (render_kernel.h, SurfaceShader): measured
-// when written 0.2% of the pixels, where the light grazes.
-TEST(Supersample, StoredNormalShadowsSkipTheCubesStaircase)
+// a convex sphere, lit from the side, shadowed its own lit half in bands
+// (stored normals: 14% of its pixels in the CLI's view, 19% here; gradient
+// normals 13% in the CLI's view, 21% here).  Its shadow rays start a voxel off the
+// surface along the normal (render_kernel.h, SurfaceShader): measured when
+// written 0.2% here with stored normals, 1.2% with the rougher gradient
+// (0.4% in the CLI's view), where the light grazes.
+TEST(Supersample, SmoothNormalShadowsSkipTheCubesStaircase)
 {
     auto vol = voxelSphere(128);
     const auto leaf = makeLeaf(makeShape("sphere", parseShapeParams("radius=0.5")), Colouring());
     ASSERT_GT(storeSceneNormals(*vol, *leaf), 1000u);
-    RenderSettings s = sphereView(160, 1);
-    s.storedNormals = vol->normals()->view();
-    const Image lit = CpuRenderer().render(vol->view(), vol->transform(), s).image;
-    s.shadows = true;
-    const Image shadowed = CpuRenderer().render(vol->view(), vol->transform(), s).image;
-    const auto [darker, covered] = shadowedPixels(lit, shadowed);
-    RecordProperty("self_shadowed_fraction", std::to_string(double(darker) / double(covered)));
-    ASSERT_GT(covered, 1000u);
-    EXPECT_LT(double(darker), 0.01 * double(covered)) << darker << " of " << covered << " pixels in shadow";
+    for (const bool stored : {true, false}) {
+        RenderSettings s = sphereView(160, 1);
+        if (stored) s.storedNormals = vol->normals()->view();
+        s.gradientNormals = !stored;
+        const Image lit = CpuRenderer().render(vol->view(), vol->transform(), s).image;
+        s.shadows = true;
+        const Image shadowed = CpuRenderer().render(vol->view(), vol->transform(), s).image;
+        const auto [darker, covered] = shadowedPixels(lit, shadowed);
+        RecordProperty(stored ? "stored_self_shadowed_fraction" : "gradient_self_shadowed_fraction",
+                       std::to_string(double(darker) / double(covered)));
+        ASSERT_GT(covered, 1000u);
+        EXPECT_LT(double(darker), (stored ? 0.01 : 0.03) * double(covered))
+            << (stored ? "stored" : "gradient") << " normals: " << darker << " of " << covered << " pixels in shadow";
+    }
 }
 
 // The contours' scene (a small sphere in front of a big one), lit from the

@@ -518,6 +518,8 @@ struct SurfaceShader {
                 uint16_t(*storedNormal >> 16) != kNoContour ? ShadowStart::PastFirstVoxel : ShadowStart::OffNormal;
         } else {
             n = fp.gradientNormals ? gradientNormal(view, s.voxel, ray.dir, faceNormal) : faceNormal;
+            // The neighbours' gradient is as smooth (the sphere: 13% -> 0.3%).
+            if (fp.gradientNormals && n != faceNormal) shadowStart = ShadowStart::OffNormal;
         }
     }
 
