@@ -52,9 +52,14 @@ def tori(tmp_path):
 
 def test_records_are_shared_with_the_cli_both_ways(tori):
     glob, template = str(tori / "in" / "*.obj"), str(tori / "out" / "{stem}.mxo")
-    first = batch_lines(run_cli("batch", "--glob", glob, "--output", template, "--res", "24", "--shard", "0/2").stdout)
+    # A job's shard is its key (a hash of its paths, tmp_path's among them)
+    # modulo N, so a given split can hold all six jobs or none (0/2: one run
+    # in 32): take the first split that holds some.
+    keys = [job["key"] for job in vdbvox.batch.plan(glob=glob, output=template, res=24)]
+    shard = next(f"{i}/{n}" for n in range(2, 7) for i in range(n) if 0 < sum(k % n == i for k in keys) < 6)
+    first = batch_lines(run_cli("batch", "--glob", glob, "--output", template, "--res", "24", "--shard", shard).stdout)
     done_by_cli = {line["input"] for line in first[:-1]}
-    assert 0 < len(done_by_cli) < 6, "shard 0/2 holds some of the six jobs"
+    assert 0 < len(done_by_cli) < 6, f"shard {shard} holds some of the six jobs"
     result = vdbvox.batch.run(glob=glob, output=template, res=24)
     for line in result.lines:
         assert line["status"] == ("skipped" if line["input"] in done_by_cli else "ok"), line
