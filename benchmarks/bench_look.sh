@@ -5,7 +5,8 @@
 # Embree render of the mesh at 1920x1080 by `vdbvox compare` (RGB
 # premultiplied by alpha): PSNR over the whole image, over the pixels both
 # cover (shading) and the fraction only one covers (silhouette) — stored
-# normals at --spp 1 and 4, face normals at --spp 1 for reference.  Also the
+# normals at --spp 1 and 4, face normals at --spp 1 for reference, and both
+# at --spp 1 with shadow rays (the light above the camera).  Also the
 # octree's first-hit time with stored against face normals (2 threads,
 # median of 3) and the stored normals' bytes.
 # Usage: bench_look.sh VDBVOX SHARED_DATA_DIR [--quick]
@@ -29,11 +30,11 @@ for mesh in "$bunny" "$armadillo"; do
   nbytes=$(json "$work/c.json" "d['volume']['normal_bytes']")
   voxels=$(json "$work/c.json" "d['volume']['active_voxels']")
   tree=$(json "$work/c.json" "d['volume']['memory_bytes']")
-  for cfg in "stored 1" "stored 4" "face 1"; do
+  for cfg in "stored 1" "stored 4" "face 1" "stored 1 --shadows" "face 1 --shadows"; do
     set -- $cfg
     "$vdbvox" compare "$mesh" "$work/$name.mxo" -o "$work/c.png" --size "$size" --threads "$threads" \
-        --normals "$1" --spp "$2" --stats-json "$work/p.json" > /dev/null 2>&1
-    rows+=("$name $1 $2 $(json "$work/p.json" "d['psnr_db']") $(json "$work/p.json" "d['shading_psnr_db']") $(json "$work/p.json" "d['silhouette_pixels']")")
+        --normals "$1" --spp "$2" ${3:-} --stats-json "$work/p.json" > /dev/null 2>&1
+    rows+=("$name $1${3:++shadows} $2 $(json "$work/p.json" "d['psnr_db']") $(json "$work/p.json" "d['shading_psnr_db']") $(json "$work/p.json" "d['silhouette_pixels']")")
   done
   st=(); fa=()
   for i in 1 2 3; do
