@@ -470,15 +470,15 @@ VDBVOX_HOSTDEV Vec3 gradientNormal(const View& view, const Coord& c, const Vec3&
     return glm::dot(n, dir) < 0.0f ? n : fallback;
 }
 
+/// How far (voxels) a smooth-shaded hit's shadow ray starts from the cubes
+/// (SurfaceShader::ShadowStart).
+constexpr float kShadowBiasVoxels = 1.0f;
+
 /// The lighting of one surface hit, one light at a time, so that whoever
 /// walks the shadow rays (shadeSurface() below, one after the other; the CPU
 /// renderer's SIMD lanes, interleaved with other pixels' rays) adds the same
 /// terms in the same order.  Use: construct; while nextShadowRay() hands out
 /// a ray, answer it with shadowAnswer(); then colour().
-/// How far (voxels) a smooth-shaded hit's shadow ray starts from the cubes
-/// (SurfaceShader::ShadowStart).
-constexpr float kShadowBiasVoxels = 1.0f;
-
 struct SurfaceShader {
     Vec3 albedo;
     Vec3 p;          ///< where the ray enters the hit voxel (its own box: voxelEntry)
@@ -510,15 +510,15 @@ struct SurfaceShader {
             // surface does not have.  A voxel with a contour (a mesh's slab)
             // ignores what lies within one voxel along the ray; one with a
             // normal alone starts a voxel off the surface along it.  Measured
-            // (docs/ARCHITECTURE.md, "Contours"): a procedural sphere lit from
-            // above the camera, 14% of its pixels in shadow off the face,
-            // 0.3% off the normal; the bunny's single shadowed pixels
-            // 144 -> 61 (Embree: 8).
+            // (docs/ARCHITECTURE.md, "Shadow rays of smooth-shaded cubes"): a
+            // procedural sphere lit from above the camera, 14% of its pixels
+            // in shadow off the face, 0.3% off the normal; the bunny's single
+            // shadowed pixels 144 -> 61 (Embree: 8).
             shadowStart =
                 uint16_t(*storedNormal >> 16) != kNoContour ? ShadowStart::PastFirstVoxel : ShadowStart::OffNormal;
         } else {
             n = fp.gradientNormals ? gradientNormal(view, s.voxel, ray.dir, faceNormal) : faceNormal;
-            // The neighbours' gradient is as smooth (the sphere: 13% -> 0.3%).
+            // The neighbours' gradient is as smooth (the sphere: 13% -> 0.4%).
             if (fp.gradientNormals && n != faceNormal) shadowStart = ShadowStart::OffNormal;
         }
     }
