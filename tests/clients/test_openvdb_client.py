@@ -57,6 +57,16 @@ def main():
                       f"{name}: {g.name} has {g.activeVoxelCount()} active voxels, vdbvox {info['active_voxels']}")
             density = next(g for g in grids if g.name == "density")
             check(density.gridClass == vdb.GridClass.FOG_VOLUME, f"{name}: density is a fog volume")
+            # Voxel (i,j,k) spans [i,i+1)^3 from vdbvox's origin: OpenVDB's
+            # index point ijk is its centre, the map's scale and translation
+            # exactly the doubles vdbvox reports, size and origin + size / 2
+            # (a copied OpenVDB transform once rounded the scale).  The same
+            # arithmetic as OpenVDB's map: ijk * scale + translation.
+            size, origin = info["voxel_size"], info["origin"]
+            for ijk in ((0, 0, 0), (7, 3, 5)):
+                want = tuple(i * size + (o + 0.5 * size) for o, i in zip(origin, ijk))
+                got = tuple(density.transform.indexToWorld(ijk))
+                check(got == want, f"{name}: index {ijk} is at {got} in OpenVDB, {want} in vdbvox")
         # The sphere is one colour: every voxel says so.
         grids, _ = vdb.readAll(os.path.join(tmp, "s.vdb"))
         density = next(g for g in grids if g.name == "density")
