@@ -67,6 +67,40 @@ void initializeOpenVdb()
 
 namespace {
 
+/// Our transform from a linear map's 3x3 matrix (either order: it must be
+/// diagonal) and the world position of voxel 0's centre, the map's
+/// translation.  Straight from the matrix, not from differences of mapped
+/// points (Transform::voxelSize(), or OpenVDB simplifying a matrix into a
+/// scale map), which drop low bits: 2/48 came back one ulp short and a
+/// render's silhouette moved in ~150 of 4800 pixels.
+Transform transformFromMatrix(const double (&m)[3][3], const DVec3& centre0, const std::string& where)
+{
+    const double size = m[0][0];
+    // A rotated or mirrored grid would need resampling; refuse instead of
+    // drawing it wrongly.
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            VDBVOX_CHECK(r == c || std::abs(m[r][c]) < 1e-9 * std::abs(size), where,
+                         ": the grid is rotated relative to the world axes; vdbvox needs axis-aligned voxels");
+    VDBVOX_CHECK(size > 0.0 && m[1][1] > 0.0 && m[2][2] > 0.0, where,
+                 ": the grid is mirrored (a negative scale); vdbvox needs voxels indexed along the world axes");
+    VDBVOX_CHECK(std::abs(m[1][1] - size) <= 1e-9 * size && std::abs(m[2][2] - size) <= 1e-9 * size, where,
+                 ": the grid's voxels are not cubes (non-uniform voxel size ", m[0][0], " x ", m[1][1], " x ", m[2][2],
+                 "); resample it first");
+    return Transform(size, centre0 - DVec3(0.5 * size));
+}
+
+Transform fromNanoVdbMap(const nanovdb::Map& map, const std::string& where)
+{
+    // mMatD and mVecD are the doubles openToNanoVDB copied from the OpenVDB
+    // matrix; converting back through nanoToOpenVDB's transform would lose
+    // the voxel size's last bit again.
+    double m[3][3];
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m[r][c] = map.mMatD[3 * r + c];
+    return transformFromMatrix(m, DVec3(map.mVecD[0], map.mVecD[1], map.mVecD[2]), where);
+}
+
 /// Our exact transform from the metadata our files carry, where it agrees
 /// with the grid's own map (a tool that moved the grid but kept the
 /// metadata loses to the map).
@@ -93,33 +127,6 @@ openvdb::math::Transform::Ptr toOpenVdbTransform(const Transform& xform)
     return t;
 }
 
-namespace {
-
-/// Our transform from a linear map's 3x3 matrix (either order: it must be
-/// diagonal) and the world position of voxel 0's centre, the map's
-/// translation.  Straight from the matrix, not from differences of mapped
-/// points (Transform::voxelSize(), or OpenVDB simplifying a matrix into a
-/// scale map), which drop low bits: 2/48 came back one ulp short and a
-/// render's silhouette moved in ~150 of 4800 pixels.
-Transform transformFromMatrix(const double (&m)[3][3], const DVec3& centre0, const std::string& where)
-{
-    const double size = m[0][0];
-    // A rotated or mirrored grid would need resampling; refuse instead of
-    // drawing it wrongly.
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-            VDBVOX_CHECK(r == c || std::abs(m[r][c]) < 1e-9 * std::abs(size), where,
-                         ": the grid is rotated relative to the world axes; vdbvox needs axis-aligned voxels");
-    VDBVOX_CHECK(size > 0.0 && m[1][1] > 0.0 && m[2][2] > 0.0, where,
-                 ": the grid is mirrored (a negative scale); vdbvox needs voxels indexed along the world axes");
-    VDBVOX_CHECK(std::abs(m[1][1] - size) <= 1e-9 * size && std::abs(m[2][2] - size) <= 1e-9 * size, where,
-                 ": the grid's voxels are not cubes (non-uniform voxel size ", m[0][0], " x ", m[1][1], " x ", m[2][2],
-                 "); resample it first");
-    return Transform(size, centre0 - DVec3(0.5 * size));
-}
-
-} // namespace
-
 Transform fromOpenVdbTransform(const openvdb::math::Transform& t, const std::string& where)
 {
     VDBVOX_CHECK(t.isLinear(), where,
@@ -136,21 +143,6 @@ Transform fromOpenVdbTransform(const openvdb::math::Transform& t, const std::str
     const openvdb::Vec3d centre0 = a.getTranslation();
     return transformFromMatrix(m, DVec3(centre0.x(), centre0.y(), centre0.z()), where);
 }
-
-namespace {
-
-Transform fromNanoVdbMap(const nanovdb::Map& map, const std::string& where)
-{
-    // mMatD and mVecD are the doubles openToNanoVDB copied from the OpenVDB
-    // matrix; converting back through nanoToOpenVDB's transform would lose
-    // the voxel size's last bit again.
-    double m[3][3];
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) m[r][c] = map.mMatD[3 * r + c];
-    return transformFromMatrix(m, DVec3(map.mVecD[0], map.mVecD[1], map.mVecD[2]), where);
-}
-
-} // namespace
 
 VdbVolume::VdbVolume(const CoordBBox& extent, const Transform& xform) : mImpl(std::make_unique<Impl>())
 {
@@ -724,8 +716,8 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
 
     auto impl = std::make_unique<Impl>();
     const bool ours = isOurDensity(chosen) || isOurColour(chosen);
-    const Transform xform = ours ? exactTransform(*chosen, fromOpenVdbTransform(chosen->transform(), where))
-                                 : fromOpenVdbTransform(chosen->transform(), where);
+    const Transform mapped = fromOpenVdbTransform(chosen->transform(), where);
+    const Transform xform = ours ? exactTransform(*chosen, mapped) : mapped;
     std::vector<NormalRecord> gradients; // a level set's, with options.levelSetNormals
     if (isOurColour(chosen)) {
         adoptColourGrid(*impl, openvdb::gridPtrCast<openvdb::Int32Grid>(chosen));

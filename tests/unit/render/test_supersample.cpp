@@ -69,13 +69,33 @@ Mesh sphereBehindSphere()
     return scene;
 }
 
-/// `scene`'s surface voxels at 96^3 and their normals (with contours).
-std::unique_ptr<DenseVolume> voxelizeAt96(const Mesh& scene, std::vector<NormalRecord>& normals)
+/// sphereBehindSphere() and its surface voxels at 96^3 with their normals
+/// (and contours).
+struct SphereBehindSphereVoxels {
+    Mesh scene = sphereBehindSphere();
+    GridPlacement grid = placeGrid(scene, 96);
+    DenseVolume vol{grid.extent, grid.xform};
+    std::shared_ptr<const NormalField> normals;
+
+    SphereBehindSphereVoxels()
+    {
+        std::vector<NormalRecord> records;
+        voxelizeSurfaceInto(vol, scene, grid, nullptr, 2, SurfaceMode::Conservative, &records);
+        normals = NormalField::build(std::move(records));
+    }
+};
+
+/// Pixels that `shadowed` shows darker than `lit` (the same frame without
+/// shadow rays), and how many `lit` covers.
+std::pair<size_t, size_t> shadowedPixels(const Image& lit, const Image& shadowed)
 {
-    const GridPlacement grid = placeGrid(scene, 96);
-    auto vol = std::make_unique<DenseVolume>(grid.extent, grid.xform);
-    voxelizeSurfaceInto(*vol, scene, grid, nullptr, 2, SurfaceMode::Conservative, &normals);
-    return vol;
+    size_t darker = 0, covered = 0;
+    for (size_t i = 0; i < lit.pixels().size(); ++i) {
+        const Vec4 d = lit.pixels()[i] - shadowed.pixels()[i];
+        covered += lit.pixels()[i].w > 0.0f ? 1 : 0;
+        darker += d.x > 2e-3f || d.y > 2e-3f || d.z > 2e-3f ? 1 : 0;
+    }
+    return {darker, covered};
 }
 
 double coverage(const Image& image)
@@ -203,11 +223,10 @@ TEST(Supersample, StoredNormalsShadeLikeThePolygons)
 // with; shading 25.0 dB without, 34.9 dB with.  Floors below the measurements.
 TEST(Supersample, ContoursPutOutlinesWhereThePolygonsAre)
 {
-    const Mesh scene = sphereBehindSphere();
-    std::vector<NormalRecord> normals;
-    const auto volume = voxelizeAt96(scene, normals);
-    const DenseVolume& vol = *volume;
-    const auto withContours = NormalField::build(normals);
+    const SphereBehindSphereVoxels fixture;
+    const Mesh& scene = fixture.scene;
+    const DenseVolume& vol = fixture.vol;
+    const auto& withContours = fixture.normals;
     ASSERT_TRUE(withContours->hasContours());
     const auto without = withContours->withoutContours();
 
@@ -226,23 +245,6 @@ TEST(Supersample, ContoursPutOutlinesWhereThePolygonsAre)
     EXPECT_GT(c.shadingPsnr, 32.0);
     EXPECT_GT(c.bothCoveredFraction, 0.1);
 }
-
-namespace {
-
-/// Pixels that `shadowed` shows darker than `lit` (the same frame without
-/// shadow rays), and how many `lit` covers.
-std::pair<size_t, size_t> shadowedPixels(const Image& lit, const Image& shadowed)
-{
-    size_t darker = 0, covered = 0;
-    for (size_t i = 0; i < lit.pixels().size(); ++i) {
-        const Vec4 d = lit.pixels()[i] - shadowed.pixels()[i];
-        covered += lit.pixels()[i].w > 0.0f ? 1 : 0;
-        darker += d.x > 2e-3f || d.y > 2e-3f || d.z > 2e-3f ? 1 : 0;
-    }
-    return {darker, covered};
-}
-
-} // namespace
 
 // A smooth normal on cubes: a shadow ray leaving the cube face meets the
 // staircase of neighbouring cubes that the smooth surface does not have, and
@@ -282,11 +284,10 @@ TEST(Supersample, SmoothNormalShadowsSkipTheCubesStaircase)
 // 758 -> 756 shadowed pixels against the polygons' 784).  Floors below.
 TEST(Supersample, ContourShadowsFallWhereThePolygonsDo)
 {
-    const Mesh scene = sphereBehindSphere();
-    std::vector<NormalRecord> normals;
-    const auto volume = voxelizeAt96(scene, normals);
-    const DenseVolume& vol = *volume;
-    const auto field = NormalField::build(normals);
+    const SphereBehindSphereVoxels fixture;
+    const Mesh& scene = fixture.scene;
+    const DenseVolume& vol = fixture.vol;
+    const auto& field = fixture.normals;
     ASSERT_TRUE(field->hasContours());
 
     RenderSettings s = sphereView(160, 1);
