@@ -103,6 +103,39 @@ TEST(NormalField, LooksUpEveryStoredVoxelAndNothingElse)
     EXPECT_FALSE(empty->code(Coord(0, 0, 0), unused));
 }
 
+// A surface's bricks sit in rows along every axis; the lookup's linear
+// probes stay short only if the slot hash mixes all three brick coordinates.
+// (The multiplicative hash of before ignored x: this shell's lookups read
+// 5.2 slots on average, 57 at worst.)
+TEST(NormalField, ProbeChainsOfASurfaceStayShort)
+{
+    std::vector<NormalRecord> records;
+    const double r = 220.0;
+    for (int z = -230; z <= 230; ++z)
+        for (int y = -230; y <= 230; ++y)
+            for (int x = -230; x <= 230; x += 3) { // every third voxel: bricks as a surface's, fewer records
+                const double d = std::sqrt(double(x) * x + double(y) * y + double(z) * z) - r;
+                if (std::abs(d) < 1.0)
+                    records.push_back({Coord(x, y, z), encodeOctahedral(Vec3(float(x), float(y), float(z)))});
+            }
+    const auto field = NormalField::build(records);
+    const NormalView& v = field->view();
+    ASSERT_GT(v.brickCount, 5000u);
+    const auto* keys = reinterpret_cast<const uint64_t*>(v.data);
+    uint64_t total = 0, longest = 0;
+    for (uint64_t s = 0; s < v.slots; ++s) {
+        if (keys[s] == kEmptyNormalKey) continue;
+        const uint64_t home = normalSlotOf(keys[s], v.slots - 1);
+        const uint64_t probes = ((s - home) & (v.slots - 1)) + 1; // slots read to find it
+        total += probes;
+        longest = std::max(longest, probes);
+    }
+    const double mean = double(total) / double(v.brickCount);
+    // A table at most half full under a uniform hash: 1.5 probes expected.
+    EXPECT_LT(mean, 2.0) << "longest " << longest;
+    EXPECT_LT(longest, 64u);
+}
+
 // The build sorts by a compact key (the bricks' offsets and the bit) when it
 // fits 64 bits and by the full brick key otherwise (a field spanning more
 // than 2^18 bricks a side): both give the same field, duplicates resolved
