@@ -51,9 +51,11 @@ void writeVolumeFile(const Volume& volume, const BackendEntry& target, const std
 {
     Stopwatch sw;
     if (isNanoVdbPath(path)) {
-        const auto* vdb = dynamic_cast<const VdbVolume*>(&volume);
-        if (!vdb) throw Error(path + ": .nvdb needs the vdb backend's volume, not the " + volume.backendName() + "'s");
-        vdb->saveNanoVdb(path);
+        if (!dynamic_cast<const VdbVolume*>(&volume))
+            throw Error(path + ": .nvdb needs the vdb backend's volume, not the " + volume.backendName() + "'s");
+        // Through the format's own entry, as every other file format: it
+        // notes the stored normals a NanoVDB file leaves out.
+        saveAs(BackendRegistry::global().require("nanovdb"), volume, path);
     } else {
         saveAs(target, volume, path);
     }

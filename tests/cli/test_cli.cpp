@@ -328,6 +328,9 @@ TEST(Cli, StoredNormalsFromConvertAndGenerateAreKeptAndRendered)
     const RunResult binvox = runTool("convert t.mxo t.binvox", dir);
     ASSERT_EQ(binvox.exitCode, 0) << binvox.output;
     EXPECT_NE(binvox.output.find("cannot hold stored normals"), std::string::npos) << binvox.output;
+    const RunResult nano = runTool("convert t.mxo t.nvdb", dir); // converted to vdb first, then written
+    ASSERT_EQ(nano.exitCode, 0) << nano.output;
+    EXPECT_NE(nano.output.find("nanovdb files cannot hold stored normals"), std::string::npos) << nano.output;
     const RunResult gen = runTool("generate sphere -o s.mxo --res 32 --store-normals --stats-json g.json", dir);
     ASSERT_EQ(gen.exitCode, 0) << gen.output;
     const nlohmann::json g = nlohmann::json::parse(vdbvox::test::readFile(dir.file("g.json")));

@@ -60,11 +60,11 @@ const BackendEntry& storageBackend(const BackendEntry& entry)
 void saveAs(const BackendEntry& entry, const Volume& volume, const std::string& path)
 {
     // Pure file formats (.binvox, .vox, .nvdb) have no place for stored
-    // normals; the backends' own files (.vxd, .mxo, .vdb) keep them.
+    // normals; the backends' own files (.vxd, .mxo, .svdag, .vdb) keep them.
     if (entry.write && volume.normals())
         std::fprintf(stderr,
                      "vdbvox: note: %s: %s files cannot hold stored normals; the %llu normals were left out "
-                     "(.vxd, .mxo and .vdb keep them)\n",
+                     "(.vxd, .mxo, .svdag and .vdb keep them)\n",
                      path.c_str(), entry.name.c_str(), static_cast<unsigned long long>(volume.normals()->count()));
     if (entry.write) entry.write(volume, path);
     else volume.save(path);
