@@ -10,6 +10,7 @@
 #include "vdbvox/image/image.h"
 #include "vdbvox/mesh/mesh.h"
 #include "vdbvox/mesh/mesh_io.h"
+#include "vdbvox/procedural/generate.h"
 #include "vdbvox/volume/registry.h"
 
 #include <nanobind/stl/optional.h>
@@ -68,7 +69,7 @@ std::string paramText(nb::handle value)
 
 PyVolume generate(std::optional<std::string> shape, std::optional<int> res, const std::string& backend,
                   nb::handle scene, std::optional<std::vector<std::string>> shapes, const std::vector<double>& colour,
-                  std::optional<std::string> palette, std::optional<std::string> by, int threads,
+                  std::optional<std::string> palette, std::optional<std::string> by, int threads, bool storeNormals,
                   const nb::kwargs& params)
 {
     cli::SceneOptions o;
@@ -96,7 +97,10 @@ PyVolume generate(std::optional<std::string> shape, std::optional<int> res, cons
         // (the CLI starts them with its output file; "sphere: sphere covers ..." says nothing twice).
         const std::string label = o.sceneFile.empty() ? std::string("generate()") : o.sceneFile;
         const int n = cli::sceneResolution(built, res.value_or(-1), label);
-        return cli::generateScene(built, o.label(), n, target, threads, MemoryBudget::process(), label, out.stages);
+        auto volume =
+            cli::generateScene(built, o.label(), n, target, threads, MemoryBudget::process(), label, out.stages);
+        if (storeNormals) out.stages.add("stored_normals", storeSceneNormals(*volume, *built.root, threads));
+        return volume;
     });
     return out;
 }
@@ -180,13 +184,14 @@ void bindConvert(nb::module_& m)
     m.def("generate", &generate, nb::arg("shape") = nb::none(), nb::arg("res") = nb::none(),
           nb::arg("backend") = "octree", nb::arg("scene") = nb::none(), nb::arg("shapes") = nb::none(),
           nb::arg("color") = std::vector<double>{230, 140, 60}, nb::arg("palette") = nb::none(),
-          nb::arg("by") = nb::none(), nb::arg("threads") = 0, nb::arg("params"),
+          nb::arg("by") = nb::none(), nb::arg("threads") = 0, nb::arg("store_normals") = false, nb::arg("params"),
           "A procedural volume over world [-1, 1]^3 at res^3 (default: the scene's, else 256), as `vdbvox "
           "generate` makes it.  Give one of: a shape name with its parameters as keywords "
           "(generate('sphere', res=128, radius=0.5, center=(0, 0.2, 0))), shapes=['sphere:radius=0.8', "
           "'box:half_size=0.5;0.5;0.9,op=difference'] (CSG layers in order), or scene= a dict or a JSON scene "
           "file (docs/FORMATS.md).  color is the default RGB(A) 0..255; palette (grey, heat, terrain, rainbow, "
-          "ocean) and by (x, y, z, height, radius, density) colour by position instead.");
+          "ocean) and by (x, y, z, height, radius, density) colour by position instead.  store_normals=True keeps "
+          "each surface voxel's normal (the implicit function's gradient), as `generate --store-normals` does.");
     m.def("read_mesh", &readMesh, nb::arg("path"),
           "(vertices (N, 3) float64, faces (M, 3) int32) of a mesh file (.obj .ply .off .stl; .xyz .pts give no "
           "faces), as vdbvox reads it (degenerate faces dropped).");

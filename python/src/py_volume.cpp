@@ -10,6 +10,8 @@
 #include "volume_output.h"
 
 #include "vdbvox/base/error.h"
+#include "vdbvox/base/octahedral.h"
+#include "vdbvox/volume/normal_field.h"
 #include "vdbvox/volume/registry.h"
 
 #include <nanobind/stl/optional.h>
@@ -320,6 +322,65 @@ void bindVolume(nb::module_& m)
                 return adoptArray(std::move(out), {n, size_t(4)});
             },
             "(K, 4) uint8 RGBA of every occupied voxel, in the order of coords().")
+        .def(
+            "normals",
+            [](const PyVolume& self) {
+                const Volume& v = volumeOf(self);
+                std::vector<int32_t> coords;
+                std::vector<float> normals;
+                if (const auto& field = v.normals()) {
+                    const nb::gil_scoped_release released;
+                    coords.reserve(size_t(field->count()) * 3);
+                    normals.reserve(size_t(field->count()) * 3);
+                    field->forEach([&](const NormalRecord& r) {
+                        const Vec3 n = decodeOctahedral(r.code);
+                        coords.insert(coords.end(), {r.coord.x, r.coord.y, r.coord.z});
+                        normals.insert(normals.end(), {n.x, n.y, n.z});
+                    });
+                }
+                const size_t n = coords.size() / 3;
+                return nb::make_tuple(adoptArray(std::move(coords), {n, size_t(3)}),
+                                      adoptArray(std::move(normals), {n, size_t(3)}));
+            },
+            "The stored normals as (coords, normals): (K, 3) int32 voxel indices and (K, 3) float32 unit normals, "
+            "decoded from their 16-bit octahedral codes (within 0.7 degrees of what was stored), brick by brick. "
+            "Both are empty (0 rows) when the volume has none.")
+        .def(
+            "set_normals",
+            [](PyVolume& self, nb::handle coords, nb::handle normals) {
+                Volume& v = volumeOf(self);
+                if (coords.is_none() && normals.is_none()) {
+                    v.setNormals(nullptr);
+                    return;
+                }
+                if (coords.is_none() || normals.is_none())
+                    throw UsageError(
+                        "set_normals: give both coords and normals, or neither (None, None) to remove them");
+                const std::vector<Coord> at = coordsFrom(coords, "coords");
+                size_t rows = 0;
+                const std::vector<double> n = readTable(normals, "normals", {3}, Accept::Real, rows);
+                if (rows != at.size())
+                    throw UsageError(detail::concat("set_normals: ", at.size(), " coords but ", rows, " normals"));
+                std::vector<NormalRecord> records(rows);
+                for (size_t i = 0; i < rows; ++i) {
+                    const DVec3 d(n[3 * i], n[3 * i + 1], n[3 * i + 2]);
+                    const double len = glm::length(d);
+                    if (!(len > 1e-12) || !std::isfinite(len))
+                        throw UsageError(detail::concat("set_normals: normals row ", i, " (", d.x, ", ", d.y, ", ", d.z,
+                                                        ") has no direction"));
+                    const Coord& c = at[i];
+                    if (v.getVoxel(checkedCoord(v, Int3(c.x, c.y, c.z), "coords")).isEmpty())
+                        throw UsageError(detail::concat("set_normals: coords row ", i, " (", c.x, ", ", c.y, ", ", c.z,
+                                                        ") is not an occupied voxel"));
+                    records[i] = {c, encodeOctahedral(Vec3(d / len))};
+                }
+                v.setNormals(runReleased(0, [&] { return NormalField::build(std::move(records)); }));
+            },
+            nb::arg("coords").none(), nb::arg("normals").none(),
+            "Replaces the stored normals: coords (K, 3) integer indices of occupied voxels, normals (K, 3) any "
+            "length (normalised here, then kept as 16-bit octahedral codes; no contours).  Later rows win.  "
+            "set_normals(None, None) removes them.  render(normals='stored') and the .mxo/.vxd/.svdag/.vdb files "
+            "then carry them.")
         .def(
             "to_dense",
             [](const PyVolume& self, nb::handle dtype) -> nb::object {

@@ -229,3 +229,56 @@ def test_point_clouds_voxelize_from_arrays():
     assert len(solid) > 3 * len(cloud)  # the inside is filled
     centre = tuple(int(c) for c in np.mean(solid.coords(), axis=0).round())
     assert solid.get(centre) is not None
+
+
+def test_stored_normals_read_out_and_set_from_arrays(tmp_path):
+    """normals() gives the stored normals as arrays (a procedural sphere's are
+    radial within the 16-bit encoding's error); set_normals() replaces them,
+    and renders and files carry what was set."""
+    vol = vdbvox.generate("sphere", res=48, radius=0.6, store_normals=True)
+    coords, normals = vol.normals()
+    assert coords.dtype == np.int32 and normals.dtype == np.float32
+    assert coords.shape == normals.shape == (vol.statistics()["stored_normals"], 3)
+    assert 1000 < len(coords) < len(vol)  # the surface's voxels, not the interior's
+    occupied = voxel_set(vol)
+    assert all(tuple(c) in occupied for c in coords.tolist())
+    centres = np.asarray(vol.origin) + (coords + 0.5) * vol.voxel_size
+    radial = centres / np.linalg.norm(centres, axis=1)[:, None]
+    angle = np.degrees(np.arccos(np.clip((radial * normals).sum(axis=1), -1.0, 1.0)))
+    assert angle.max() < 0.7  # base/octahedral.h: kOctahedralMaxErrorDegrees
+
+    original, _ = vdbvox.render(vol, 64, 48, normals="stored")
+    # Every surface normal turned to +x, any length: stored unit, within the encoding's error.
+    vol.set_normals(coords, np.tile([3.0, 0.0, 0.0], (len(coords), 1)))
+    got_coords, got = vol.normals()
+    assert set(map(tuple, got_coords.tolist())) == set(map(tuple, coords.tolist()))
+    assert np.degrees(np.arccos(np.clip(got[:, 0], -1.0, 1.0))).max() < 0.7
+    flat, _ = vdbvox.render(vol, 64, 48, normals="stored")
+    covered = original[..., 3] > 0
+    assert np.array_equal(flat[..., 3] > 0, covered)  # normals shade; they do not move the surface
+    assert np.abs(flat - original)[covered].mean() > 0.05
+    vol.save(tmp_path / "flat.mxo")
+    again = vdbvox.load(tmp_path / "flat.mxo")
+    assert np.array_equal(again.normals()[1], got)
+    assert np.array_equal(vdbvox.render(again, 64, 48)[0], flat)
+    # The analytic normals set back: the generator's picture again.
+    vol.set_normals(coords, radial)
+    assert np.abs(vdbvox.render(vol, 64, 48, normals="stored")[0] - original).max() < 0.02
+
+    vol.set_normals(None, None)
+    assert len(vol.normals()[0]) == 0 and "stored_normals" not in vol.statistics()
+
+
+def test_set_normals_refuses_what_it_cannot_store():
+    vol = vdbvox.from_coords(np.array([[0, 0, 0], [1, 0, 0]]), extent=((0, 0, 0), (3, 3, 3)))
+    with pytest.raises(ValueError, match=r"\(5, 0, 0\) lies outside the volume's extent"):
+        vol.set_normals([[0, 0, 0], [5, 0, 0]], [[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
+    with pytest.raises(ValueError, match="not an occupied voxel"):
+        vol.set_normals([[0, 0, 0], [1, 1, 0]], [[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
+    with pytest.raises(ValueError, match="row 1 .* has no direction"):
+        vol.set_normals([[0, 0, 0], [1, 0, 0]], [[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
+    with pytest.raises(ValueError, match="2 coords but 1 normals"):
+        vol.set_normals([[0, 0, 0], [1, 0, 0]], [[0.0, 0.0, 1.0]])
+    with pytest.raises(ValueError, match="both coords and normals"):
+        vol.set_normals([[0, 0, 0]], None)
+    assert len(vol.normals()[0]) == 0  # nothing was half set

@@ -64,6 +64,14 @@ def test_generated_files_are_byte_identical_to_cli_generate(tmp_path, cli, ext):
     assert same_bytes(py_out, cli_out)
 
 
+def test_generated_normals_are_byte_identical_to_cli_generate(tmp_path, cli):
+    cli("generate", "torus", "--res", 48, "--store-normals", "-o", tmp_path / "cli.mxo")
+    vol = vdbvox.generate("torus", res=48, store_normals=True)
+    assert vol.stages["stored_normals"] > 500
+    vol.save(tmp_path / "py.mxo")
+    assert same_bytes(tmp_path / "py.mxo", tmp_path / "cli.mxo")
+
+
 def test_scene_dict_equals_scene_file(tmp_path, cli):
     scene = {
         "resolution": 40,
