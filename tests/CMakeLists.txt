@@ -40,6 +40,7 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/render/test_golden.cpp
     unit/render/test_supersample.cpp
     unit/render/accel/test_acceleration_cache.cpp
+    unit/render/accel/test_brick_normals.cpp
     unit/render/accel/test_light_clearance.cpp
     unit/render/accel/test_octree_acceleration.cpp
     unit/render/accel/test_nanovdb_acceleration.cpp

@@ -4,6 +4,7 @@
 #include "vdbvox/base/error.h"
 #include "vdbvox/base/progress.h"
 #include "vdbvox/base/system.h"
+#include "vdbvox/render/accel/brick_normals.h"
 #include "vdbvox/render/accel/frame_acceleration.h"
 #include "vdbvox/render/frame_params.h"
 #include "vdbvox/render/render_kernel.h"
@@ -123,6 +124,12 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
     out.traversal = packets == PacketPath::Avx2   ? "packets of 8, avx2"
                     : packets == PacketPath::Sse4 ? "packets of 4, sse4"
                                                   : "single rays";
+    // Stored normals: where each brick's normals are, for the lanes (brick_normals.h).
+    BrickNormals brickNormals;
+    if constexpr (HasBrickWalk<View>::value) {
+        if (packets != PacketPath::None && fp.normals.enabled())
+            brickNormals = BrickNormals::build(view.brickGrid(), fp.normals);
+    }
     const int tile = std::max(1, settings.tileSize);
     const int tilesX = (fp.width + tile - 1) / tile, tilesY = (fp.height + tile - 1) / tile;
     tbb::combinable<StepTotals> totals;
@@ -162,7 +169,7 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                             auto run = packets == PacketPath::Avx2 ? packet::avx2::firstHitTile<View>
                                                                    : packet::sse4::firstHitTile<View>;
                             run(view, fp, starts, tileStart, tx * tile, ty * tile, x1, y1, pixels, stepImage, cursor,
-                                t.sum, t.max);
+                                brickNormals.view(), t.sum, t.max);
                             continue;
                         }
                     }

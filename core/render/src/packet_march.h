@@ -237,6 +237,11 @@ struct LaneWalk {
     Visitor* visitor[kLanes];
     /// Per lane, the mask words of its brick (brickWords(); AVX2 gathers only).
     alignas(32) int64_t words[kLanes] = {};
+    /// Where a lane on an occupied voxel finds its normal entry: the frame's
+    /// table by brick id (render/accel/brick_normals.h) where it has one,
+    /// else the visitor's own lookup.  SurfaceHitVisitor walks only.
+    BrickNormalsView normalBricks;
+    const NormalView* normals = nullptr;
     /// Whether cube lookups may gather: the table's linear index fits the
     /// lanes' 32 bits, and its kind bytes are read as aligned 32-bit words
     /// (which never reach past the 4-byte block holding the last byte).
@@ -423,8 +428,8 @@ struct LaneWalk {
 
     /// SurfaceHitVisitor's answer for the lanes in `set` (each on an occupied
     /// voxel of its brick, until tNext), its slab test in lanes: the voxel's
-    /// normal entry per lane (the visitor's lookup through its cursor; one
-    /// cursor per lane instead of the tile's measured no faster), then
+    /// normal entry per lane (through the frame's brick table, one load by
+    /// the lane's brick id, else the visitor's lookup through its cursor), then
     /// octahedronPoint(), decodeContour() and meetsSlab() for eight voxels
     /// at once — the same
     /// operations in the same order, so the same answers.  A lane whose ray
@@ -435,8 +440,9 @@ struct LaneWalk {
     /// voxel (a colour read and a span even for the voxels passed over, the
     /// decode and two dot products one at a time): 1-2% off a bunny frame with
     /// stored normals, 6% off one with shadows.  What stored normals still add
-    /// is the lookups (~40% of it) and the walking past the voxels passed
-    /// over (~half; docs/BENCHMARKS.md).
+    /// is the lookups and the shaded normal (+18% over face normals with the
+    /// table) and the walking past the voxels passed over (+27%: 23% more
+    /// steps; docs/BENCHMARKS.md).
     VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE unsigned meetSurfaces(unsigned set, Floats tNext, const Ints rel[3])
     {
         const Floats t1 = tNext < tEnd ? tNext : tEnd;
@@ -449,7 +455,15 @@ struct LaneWalk {
                 continue;
             }
             uint32_t e = 0;
-            if (visitor[i]->lookup(Coord(p[0][i], p[1][i], p[2][i]), e)) {
+            const Coord voxel(p[0][i], p[1][i], p[2][i]);
+            bool found;
+            if (normalBricks.enabled()) {
+                const uint32_t nb = normalBricks.normalBrickOf[uint32_t(brick[i])];
+                found = nb != BrickNormalsView::kNone && normals->entryIn(*normals->brickAt(nb), voxel, e);
+            } else {
+                found = visitor[i]->lookup(voxel, e);
+            }
+            if (found) {
                 withNormal |= 1u << i;
                 setLane(entry, i, int32_t(e));
             }
@@ -914,10 +928,14 @@ template <class View, class Visitor>
 VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, const FrameParams& fp,
                                                              const StartDepthMap& starts, float tileStart, int x0,
                                                              int y0, int x1, int y1, Vec4* pixels, uint32_t* stepImage,
-                                                             NormalCursor& cursor, uint64_t& sumSteps,
-                                                             uint32_t& maxSteps)
+                                                             NormalCursor& cursor, BrickNormalsView normalBricks,
+                                                             uint64_t& sumSteps, uint32_t& maxSteps)
 {
     LaneWalk<typename View::BrickGrid, Visitor> walk(view.brickGrid(), view.marchBounds(), view.maxMarchSteps());
+    if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) {
+        walk.normalBricks = normalBricks;
+        walk.normals = &fp.normals;
+    }
     const CoordBBox& bounds = view.marchBounds();
     // What each lane works on: its pixel, and while its shadow rays are out, the shading.
     struct Task {
@@ -1078,15 +1096,15 @@ VDBVOX_PACKET_TARGET void firstHitsOfRays(const View& view, const Ray* rays, siz
 template <class View>
 VDBVOX_PACKET_TARGET void firstHitTile(const View& view, const FrameParams& fp, const StartDepthMap& starts,
                                        float tileStart, int x0, int y0, int x1, int y1, Vec4* pixels,
-                                       uint32_t* stepImage, NormalCursor& cursor, uint64_t& sumSteps,
-                                       uint32_t& maxSteps)
+                                       uint32_t* stepImage, NormalCursor& cursor, BrickNormalsView normalBricks,
+                                       uint64_t& sumSteps, uint32_t& maxSteps)
 {
     if (fp.normals.enabled())
         firstHitPackets<View, detail::SurfaceHitVisitor>(view, fp, starts, tileStart, x0, y0, x1, y1, pixels, stepImage,
-                                                         cursor, sumSteps, maxSteps);
+                                                         cursor, normalBricks, sumSteps, maxSteps);
     else
         firstHitPackets<View, detail::FirstHitVisitor>(view, fp, starts, tileStart, x0, y0, x1, y1, pixels, stepImage,
-                                                       cursor, sumSteps, maxSteps);
+                                                       cursor, BrickNormalsView(), sumSteps, maxSteps);
 }
 
 } // namespace vdbvox::packet::VDBVOX_PACKET_ISA

@@ -148,9 +148,15 @@ struct NormalView {
         for (uint64_t s = normalSlotOf(key, mask), probes = 0; probes < slots; s = (s + 1) & mask, ++probes) {
             const uint64_t k = keys[s];
             if (k == kEmptyNormalKey) return nullptr;
-            if (k == key) return reinterpret_cast<const NormalBrick*>(data + bricksOffset) + brickOf[s];
+            if (k == key) return brickAt(brickOf[s]);
         }
         return nullptr;
+    }
+
+    /// Brick i of the buffer's brick array (i < brickCount).
+    VDBVOX_HOSTDEV const NormalBrick* brickAt(uint64_t i) const
+    {
+        return reinterpret_cast<const NormalBrick*>(data + bricksOffset) + i;
     }
 
     /// Voxel c's entry in brick b (its brick): the code in the low 16 bits,

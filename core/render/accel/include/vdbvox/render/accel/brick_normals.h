@@ -1,0 +1,86 @@
+// render/accel/brick_normals.h — for each brick of a view's brick grid, the
+// stored-normal brick (views/normal_view.h) over the same 8^3 voxels.
+//
+// Runs on: host.  Built per first-hit frame with stored normals, before the
+// first ray, from the grid's cube table (the grids of views/brick_march.h
+// with kinds() and values(): the octree's, the DAG's, NanoVDB's).  The SIMD
+// lanes (render/src/packet_march.h) stand on a brick id when they meet an
+// occupied voxel; with this table its normal entry is one load away instead
+// of a brick key, a hash and a probe through NormalView (the scalar walk's
+// cursor).  Same entries either way — the table holds what NormalView::brick
+// finds at the brick's corner — so the pixels do not change: measured 4% off
+// a bunny frame with stored normals (512^3, 1080p, 2 threads).
+//
+// Only for grids whose cubes lie on the normal bricks (an origin on a
+// multiple of 8 per axis, as the volumes we build have): elsewhere a cube
+// straddles eight normal bricks, and the table stays empty (the lanes ask
+// NormalView).  4 bytes per brick id; building it reads the cube table once
+// (262,144 cubes on the 512^3 bunny) and probes the normals once per brick.
+#pragma once
+
+#include "vdbvox/views/brick_march.h"
+#include "vdbvox/views/normal_view.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace vdbvox {
+
+/// The kernels' side: per brick id, its normal brick's index in the
+/// NormalView's brick array, or kNone.
+struct BrickNormalsView {
+    static constexpr uint32_t kNone = ~uint32_t(0);
+    const uint32_t* normalBrickOf = nullptr;
+
+    bool enabled() const { return normalBrickOf != nullptr; }
+};
+
+class BrickNormals {
+public:
+    BrickNormals() = default;
+
+    /// The table of `grid`'s bricks over `normals`; empty when there are no
+    /// normals or the grid's cubes do not lie on the normal bricks.
+    template <class Grid>
+    static BrickNormals build(const Grid& grid, const NormalView& normals)
+    {
+        BrickNormals table;
+        if (!normals.enabled()) return table;
+        for (int a = 0; a < 3; ++a)
+            if ((grid.origin[a] & ((1 << kNormalBrickLog2) - 1)) != 0) return table;
+        static_assert(kNormalBrickLog2 == kBrickLog2, "normal bricks and grid cubes are both 8^3");
+        const int64_t nx = grid.dims[0], ny = grid.dims[1], cubes = nx * ny * grid.dims[2];
+        const uint8_t* kinds = grid.kinds();
+        const uint32_t* values = grid.values();
+        uint32_t ids = 0;
+        for (int64_t c = 0; c < cubes; ++c)
+            if (kinds[c] == kBrickCube) ids = std::max(ids, values[c] + 1u);
+        table.mNormalBrickOf.assign(ids, BrickNormalsView::kNone);
+        const NormalBrick* first = normals.brickAt(0);
+        for (int64_t c = 0; c < cubes; ++c) {
+            if (kinds[c] != kBrickCube) continue;
+            const Coord corner(grid.origin[0] + int32_t((c % nx) << kBrickLog2),
+                               grid.origin[1] + int32_t(((c / nx) % ny) << kBrickLog2),
+                               grid.origin[2] + int32_t((c / (nx * ny)) << kBrickLog2));
+            if (const NormalBrick* b = normals.brick(corner)) table.mNormalBrickOf[values[c]] = uint32_t(b - first);
+        }
+        return table;
+    }
+
+    bool enabled() const { return !mNormalBrickOf.empty(); }
+    /// Valid while this object lives and is not moved.
+    BrickNormalsView view() const
+    {
+        BrickNormalsView v;
+        if (enabled()) v.normalBrickOf = mNormalBrickOf.data();
+        return v;
+    }
+    size_t bytes() const { return mNormalBrickOf.size() * sizeof(uint32_t); }
+
+private:
+    std::vector<uint32_t> mNormalBrickOf;
+};
+
+} // namespace vdbvox
