@@ -8,7 +8,7 @@
 # normals at --spp 1 and 4, face normals at --spp 1 for reference, and both
 # at --spp 1 with shadow rays (the light above the camera).  Also the
 # octree's first-hit time with stored against face normals (2 threads,
-# median of 3) and the stored normals' bytes.
+# median of 9, the two interleaved) and the stored normals' bytes.
 # Usage: bench_look.sh VDBVOX SHARED_DATA_DIR [--quick]
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/bench_common.sh"
@@ -37,7 +37,7 @@ for mesh in "$bunny" "$armadillo"; do
     rows+=("$name $1${3:++shadows} $2 $(json "$work/p.json" "d['psnr_db']") $(json "$work/p.json" "d['shading_psnr_db']") $(json "$work/p.json" "d['silhouette_pixels']")")
   done
   st=(); fa=()
-  for i in 1 2 3; do
+  for i in 1 2 3 4 5 6 7 8 9; do
     for n in stored face; do
       "$vdbvox" render "$work/$name.mxo" -o "$work/r.png" --size "$size" --threads "$threads" --normals "$n" \
           --stats-json "$work/r.json" > /dev/null
@@ -71,7 +71,7 @@ print(json.dumps({
   "tables": [
     {"name": "look", "caption": "voxels (octree, %d^3) against Embree on the mesh, %s" % (res, size),
      "columns": ["mesh", "normals", "spp", "psnr_db", "shading_psnr_db", "silhouette"], "rows": look},
-    {"name": "cost", "caption": "first hit with stored against face normals, %s, %d threads, median of 3; "
+    {"name": "cost", "caption": "first hit with stored against face normals, %s, %d threads, median of 9, interleaved; "
                                 "bytes per stored normal beside the octree's bytes per voxel" % (size, threads),
      "columns": ["mesh", "stored_ms", "face_ms", "ratio", "normals", "bytes_per_normal", "octree_bytes_per_voxel"],
      "rows": cost}]}))
