@@ -9,6 +9,7 @@ alpha / 255, Cd = linear RGB / 255).
 Exits 77 (ctest: skipped) when pyopenvdb cannot be imported.
 """
 import json
+import math
 import os
 import subprocess
 import sys
@@ -103,20 +104,61 @@ def main():
             check(len(values) > 100 and all(0 <= v <= 65535 and v == int(v) for v in values),
                   f"n.vdb: {len(values)} contours, whole 16-bit numbers")
             check(all((int(v) & 0xFF) <= (int(v) >> 8) for v in values), "n.vdb: every contour has lo <= hi")
-        # A grid another tool wrote rotated or mirrored is refused with a
-        # sentence, never drawn with its axes swapped or flipped.
-        for label, matrix in (("rotated", [[0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),
-                              ("mirrored", [[-1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])):
+        # A grid another tool wrote rotated, mirrored or with voxels that are
+        # not cubes is resampled onto axis-aligned cubes on import (OpenVDB's
+        # resampleToMatch): quarter turns and mirrors voxel for voxel, so
+        # every voxel keeps its world position exactly; a stretch trilinearly
+        # onto the finest voxel size, over the same world box.
+        def fog(label, matrix):
             grid = vdb.FloatGrid()
             grid.name = "density"
             grid.gridClass = vdb.GridClass.FOG_VOLUME
             grid.transform = vdb.createLinearTransform(matrix)
             grid.fill((0, 0, 0), (3, 3, 3), 1.0)
-            path = os.path.join(tmp, label + ".vdb")
-            vdb.write(path, grids=[grid])
-            r = subprocess.run([exe, "info", path], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-            check(r.returncode != 0 and label in r.stdout,
-                  f"{label} grid refused: exit {r.returncode}: {r.stdout.strip()}")
+            vdb.write(os.path.join(tmp, label + ".vdb"), grids=[grid])
+            return grid
+
+        def world_centres(grid):
+            out = set()
+            for it in grid.citerOnValues():
+                for x in range(it.min[0], it.max[0] + 1):
+                    for y in range(it.min[1], it.max[1] + 1):
+                        for z in range(it.min[2], it.max[2] + 1):
+                            out.add(tuple(round(c, 6) for c in grid.transform.indexToWorld((x, y, z))))
+            return out
+
+        for label, matrix, how in (
+                ("rotated", [[0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], "voxel for voxel"),
+                ("mirrored", [[-1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], "voxel for voxel"),
+                ("stretched", [[0.5, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [2, 0, 0, 1]], "trilinear")):
+            source = fog(label, matrix)
+            out = run(exe, "convert", label + ".vdb", label + "_ours.vdb", cwd=tmp)
+            check(label in out and "resampled onto axis-aligned cubes" in out and how in out,
+                  f"{label}: the import says it resampled ({how})")
+            ours = next(g for g in vdb.readAll(os.path.join(tmp, label + "_ours.vdb"))[0] if g.name == "density")
+            got, want = world_centres(ours), world_centres(source)
+            if how == "voxel for voxel":
+                check(got == want, f"{label}: the {len(want)} voxels keep their world positions exactly "
+                                   f"({len(got)} read, {len(got & want)} in place)")
+            else:
+                size = ours.transform.voxelSize()[0]
+                lo = [min(p[a] for p in want) for a in range(3)]
+                hi = [max(p[a] for p in want) for a in range(3)]
+                inside = all(lo[a] - 1.0 - 1e-6 <= p[a] <= hi[a] + 1.0 + 1e-6 for p in got for a in range(3))
+                check(size == 0.5 and inside and len(got) >= 4 * 8 * 8,
+                      f"{label}: {len(got)} voxels of {size} over the source's world box")
+        # A level set at 30 degrees is rebuilt as a level set on the new
+        # voxels: its surface voxels stay on the sphere.
+        sphere = vdb.createLevelSetSphere(radius=12.0, center=(0, 0, 0), voxelSize=1.0, halfWidth=3.0)
+        c, s = math.cos(math.radians(30.0)), math.sin(math.radians(30.0))
+        sphere.transform = vdb.createLinearTransform([[c, s, 0, 0], [-s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+        vdb.write(os.path.join(tmp, "turned.vdb"), grids=[sphere])
+        out = run(exe, "convert", "turned.vdb", "turned_ours.vdb", cwd=tmp)
+        check("the level set rebuilt" in out, "turned level set: rebuilt on import")
+        ours = next(g for g in vdb.readAll(os.path.join(tmp, "turned_ours.vdb"))[0] if g.name == "density")
+        radii = [math.dist(p, (0.0, 0.0, 0.0)) for p in world_centres(ours)]
+        check(len(radii) > 1000 and 10.5 <= min(radii) and max(radii) <= 13.5,
+              f"turned level set: {len(radii)} surface voxels at radius {min(radii):.2f}..{max(radii):.2f} (12)")
     if failures:
         print(f"{len(failures)} failed")
         sys.exit(1)

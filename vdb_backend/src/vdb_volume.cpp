@@ -13,6 +13,7 @@
 #include "vdbvox/views/nanovdb_view.h"
 
 #include <openvdb/io/File.h>
+#include <openvdb/tools/GridTransformer.h>
 #include <openvdb/tools/Prune.h>
 #include <nanovdb/util/IO.h>
 #include <nanovdb/util/GridChecksum.h>
@@ -115,6 +116,82 @@ Transform exactTransform(const openvdb::GridBase& grid, const Transform& fromMap
     const bool agrees = std::abs(exact.voxelSize() - fromMap.voxelSize()) <= tolerance && shift.x <= tolerance &&
                         shift.y <= tolerance && shift.z <= tolerance;
     return agrees ? exact : fromMap;
+}
+
+/// Why a linear map's voxels are not axis-aligned cubes indexed along the
+/// world axes (what transformFromMatrix takes), or empty when they are.
+std::string misalignment(const openvdb::math::Transform& t)
+{
+    const openvdb::Mat4d a = t.baseMap()->getAffineMap()->getMat4();
+    const double size = std::abs(a(0, 0));
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            if (r != c && !(std::abs(a(r, c)) < 1e-9 * size)) return "rotated relative to the world axes";
+    if (!(a(0, 0) > 0.0 && a(1, 1) > 0.0 && a(2, 2) > 0.0)) return "mirrored (a negative scale)";
+    if (!(std::abs(a(1, 1) - a(0, 0)) <= 1e-9 * size && std::abs(a(2, 2) - a(0, 0)) <= 1e-9 * size))
+        return detail::concat("not cubes (", a(0, 0), " x ", a(1, 1), " x ", a(2, 2), ")");
+    return {};
+}
+
+/// Whether a linear map takes the index lattice onto a lattice of cubes
+/// along the world axes (a rotation by quarter turns, a mirror, each row of
+/// the matrix one entry of the same size): then every new voxel centre is an
+/// old one, and resampling is a copy.
+bool mapsLatticeOntoLattice(const openvdb::math::Transform& t)
+{
+    const openvdb::Mat4d a = t.baseMap()->getAffineMap()->getMat4();
+    const double size = t.voxelSize().x();
+    for (int r = 0; r < 3; ++r) {
+        int entries = 0;
+        for (int c = 0; c < 3; ++c) {
+            const double v = std::abs(a(r, c));
+            if (std::abs(v - size) <= 1e-9 * size) ++entries;
+            else if (!(v <= 1e-9 * size)) return false;
+        }
+        if (entries != 1) return false;
+    }
+    return true;
+}
+
+/// `grid` resampled onto `target` by OpenVDB's resampleToMatch: a level set
+/// rebuilt as a level set on the new voxels; a fog by its nearest voxel
+/// where the lattices coincide (exact), else trilinearly.
+template <class GridT>
+typename GridT::Ptr resampledOnto(const GridT& grid, const openvdb::math::Transform::Ptr& target, bool sameLattice)
+{
+    typename GridT::Ptr out = GridT::create(grid.background());
+    out->setTransform(target);
+    out->setGridClass(grid.getGridClass());
+    out->setName(grid.getName());
+    if (sameLattice) openvdb::tools::resampleToMatch<openvdb::tools::PointSampler>(grid, *out);
+    else openvdb::tools::resampleToMatch<openvdb::tools::BoxSampler>(grid, *out);
+    return out;
+}
+
+/// A foreign float or double grid whose voxels are rotated, mirrored or not
+/// cubes, and its colour grid, resampled onto axis-aligned cubes of the
+/// grid's finest voxel size, voxel 0's centre kept in place; `note` says
+/// what was done.  Other grids pass unchanged (and are refused later with
+/// the reason).
+void alignToWorldAxes(openvdb::GridBase::Ptr& grid, openvdb::Vec3SGrid::Ptr& colours, std::string& note)
+{
+    const openvdb::math::Transform& t = grid->transform();
+    if (!t.isLinear() || !(grid->isType<openvdb::FloatGrid>() || grid->isType<openvdb::DoubleGrid>())) return;
+    const std::string why = misalignment(t);
+    if (why.empty()) return;
+    const openvdb::Vec3d sizes = t.voxelSize();
+    const double size = std::min({sizes.x(), sizes.y(), sizes.z()});
+    auto target = openvdb::math::Transform::createLinearTransform(size);
+    target->postTranslate(t.indexToWorld(openvdb::Vec3d(0.0)));
+    const bool same = mapsLatticeOntoLattice(t);
+    if (auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(grid)) grid = resampledOnto(*f, target, same);
+    else grid = resampledOnto(*openvdb::gridPtrCast<openvdb::DoubleGrid>(grid), target, same);
+    if (colours) colours = resampledOnto(*colours, target, same);
+    const char* how = grid->getGridClass() == openvdb::GRID_LEVEL_SET ? "the level set rebuilt"
+                      : same                                          ? "voxel for voxel"
+                                                                      : "trilinear";
+    note = detail::concat("; its voxels were ", why, ", so it was resampled onto axis-aligned cubes of ", size,
+                          " (OpenVDB resampleToMatch, ", how, ")");
 }
 
 } // namespace
@@ -716,6 +793,11 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
 
     auto impl = std::make_unique<Impl>();
     const bool ours = isOurDensity(chosen) || isOurColour(chosen);
+    // A foreign grid at any linear map (Houdini's and Blender's often carry
+    // rotations and non-cubic scales): resampled, not refused.  Ours are
+    // always axis-aligned cubes.
+    std::string resampled;
+    if (!ours) alignToWorldAxes(chosen, colours, resampled);
     const Transform mapped = fromOpenVdbTransform(chosen->transform(), where);
     const Transform xform = ours ? exactTransform(*chosen, mapped) : mapped;
     std::vector<NormalRecord> gradients; // a level set's, with options.levelSetNormals
@@ -725,6 +807,7 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
         adoptColourGrid(*impl, colourFromChannels(*openvdb::gridPtrCast<openvdb::FloatGrid>(chosen), colours.get()));
     } else {
         impl->grid = importForeignGrid(chosen, options, where, impl->importNote, colours.get(), &gradients);
+        impl->importNote += resampled;
     }
     impl->grid->setTransform(toOpenVdbTransform(xform)); // exact, not a (rounding) copy
     markColourGrid(*impl);
