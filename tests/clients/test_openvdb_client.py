@@ -147,6 +147,17 @@ def main():
                 inside = all(lo[a] - 1.0 - 1e-6 <= p[a] <= hi[a] + 1.0 + 1e-6 for p in got for a in range(3))
                 check(size == 0.5 and inside and len(got) >= 4 * 8 * 8,
                       f"{label}: {len(got)} voxels of {size} over the source's world box")
+        # A stretch that finer cubes would multiply past the memory budget is
+        # refused before OpenVDB allocates anything.
+        thin = vdb.FloatGrid()
+        thin.name = "density"
+        thin.transform = vdb.createLinearTransform([[0.01, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+        thin.fill((0, 0, 0), (199, 199, 199), 1.0)
+        vdb.write(os.path.join(tmp, "thin.vdb"), grids=[thin])
+        r = subprocess.run([exe, "info", "thin.vdb", "--max-memory", "4G"], cwd=tmp, stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True, timeout=60)
+        check(r.returncode == 1 and "resampling onto cubes of 0.01" in r.stdout and "memory limit" in r.stdout,
+              f"thin grid refused before resampling: exit {r.returncode}: {r.stdout.strip()}")
         # A level set at 30 degrees is rebuilt as a level set on the new
         # voxels: its surface voxels stay on the sphere.
         sphere = vdb.createLevelSetSphere(radius=12.0, center=(0, 0, 0), voxelSize=1.0, halfWidth=3.0)

@@ -6,6 +6,7 @@
 #include "vdbvox/base/binary_io.h"
 #include "vdbvox/base/content_stamp.h"
 #include "vdbvox/base/error.h"
+#include "vdbvox/base/memory_budget.h"
 #include "vdbvox/volume/registry.h"
 #include "vdbvox/base/stopwatch.h"
 #include "vdbvox/base/octahedral.h"
@@ -173,7 +174,8 @@ typename GridT::Ptr resampledOnto(const GridT& grid, const openvdb::math::Transf
 /// grid's finest voxel size, voxel 0's centre kept in place; `note` says
 /// what was done.  Other grids pass unchanged (and are refused later with
 /// the reason).
-void alignToWorldAxes(openvdb::GridBase::Ptr& grid, openvdb::Vec3SGrid::Ptr& colours, std::string& note)
+void alignToWorldAxes(openvdb::GridBase::Ptr& grid, openvdb::Vec3SGrid::Ptr& colours, const std::string& where,
+                      std::string& note)
 {
     const openvdb::math::Transform& t = grid->transform();
     if (!t.isLinear() || !(grid->isType<openvdb::FloatGrid>() || grid->isType<openvdb::DoubleGrid>())) return;
@@ -181,6 +183,14 @@ void alignToWorldAxes(openvdb::GridBase::Ptr& grid, openvdb::Vec3SGrid::Ptr& col
     if (why.empty()) return;
     const openvdb::Vec3d sizes = t.voxelSize();
     const double size = std::min({sizes.x(), sizes.y(), sizes.z()});
+    // Finer cubes than a stretched grid's coarse axes multiply its voxels:
+    // checked against the memory budget before OpenVDB allocates them.
+    const double growth = sizes.x() * sizes.y() * sizes.z() / (size * size * size);
+    const double expected = double(grid->activeVoxelCount()) * growth;
+    MemoryBudget::process().require(uint64_t(std::min(expected * 64.0, 1.8e19)),
+                                    detail::concat(where, ": resampling onto cubes of ", size, " (its voxels are ", why,
+                                                   "; about ", uint64_t(expected), " voxels, ", growth,
+                                                   "x the file's)"));
     auto target = openvdb::math::Transform::createLinearTransform(size);
     target->postTranslate(t.indexToWorld(openvdb::Vec3d(0.0)));
     const bool same = mapsLatticeOntoLattice(t);
@@ -797,7 +807,7 @@ std::unique_ptr<VdbVolume> VdbVolume::load(const std::string& path, const VdbImp
     // rotations and non-cubic scales): resampled, not refused.  Ours are
     // always axis-aligned cubes.
     std::string resampled;
-    if (!ours) alignToWorldAxes(chosen, colours, resampled);
+    if (!ours) alignToWorldAxes(chosen, colours, where, resampled);
     const Transform mapped = fromOpenVdbTransform(chosen->transform(), where);
     const Transform xform = ours ? exactTransform(*chosen, mapped) : mapped;
     std::vector<NormalRecord> gradients; // a level set's, with options.levelSetNormals
