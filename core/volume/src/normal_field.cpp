@@ -19,17 +19,6 @@ uint32_t bitInBrick(const Coord& c)
     return uint32_t(c.x & 7) | (uint32_t(c.y & 7) << 3) | (uint32_t(c.z & 7) << 6);
 }
 
-int32_t unpackBrickAxis(uint64_t bits)
-{
-    return int32_t(int64_t(bits & 0x1FFFFFu) - (int64_t(1) << 20));
-}
-
-/// The corner voxel of the brick `key` stands for.
-Coord brickCorner(uint64_t key)
-{
-    return Coord(unpackBrickAxis(key >> 42) * 8, unpackBrickAxis(key >> 21) * 8, unpackBrickAxis(key) * 8);
-}
-
 /// Brick coordinates (the corner / 8) as the file stores them.
 uint64_t keyOfBrick(int32_t bx, int32_t by, int32_t bz)
 {
@@ -41,10 +30,8 @@ uint64_t keyOfBrick(int32_t bx, int32_t by, int32_t bz)
 std::vector<uint64_t> brickKeys(const NormalView& v)
 {
     std::vector<uint64_t> keyOf(size_t(v.brickCount), 0);
-    const auto* table = reinterpret_cast<const uint64_t*>(v.data);
-    const auto* brickOf = reinterpret_cast<const uint32_t*>(v.data + v.slots * 8);
     for (uint64_t s = 0; s < v.slots; ++s)
-        if (table[s] != kEmptyNormalKey) keyOf[brickOf[s]] = table[s];
+        if (v.slotKey(s) != kEmptyNormalKey) keyOf[v.slotBrick(s)] = v.slotKey(s);
     return keyOf;
 }
 
@@ -173,7 +160,7 @@ void NormalField::forEach(const std::function<void(const NormalRecord&)>& fn) co
     const std::vector<uint64_t> keyOf = brickKeys(mView);
     const auto* bricks = reinterpret_cast<const NormalBrick*>(mView.data + mView.bricksOffset);
     for (uint64_t b = 0; b < mView.brickCount; ++b) {
-        const Coord corner = brickCorner(keyOf[b]);
+        const Coord corner = brickCornerOfKey(keyOf[b]);
         for (uint32_t bit = 0; bit < 512; ++bit) {
             if (((bricks[b].mask[bit >> 6] >> (bit & 63u)) & 1u) == 0) continue;
             const Coord c(corner.x + int32_t(bit & 7), corner.y + int32_t((bit >> 3) & 7),
@@ -224,7 +211,7 @@ void NormalField::writeTo(std::vector<uint8_t>& out) const
     const uint8_t* entries = mView.data + mView.codesOffset;
     std::vector<uint16_t> codes, contours;
     for (uint64_t b = 0; b < bricks; ++b) {
-        const Coord corner = brickCorner(keyOf[b]);
+        const Coord corner = brickCornerOfKey(keyOf[b]);
         const int32_t xyz[3] = {corner.x / 8, corner.y / 8, corner.z / 8};
         put(xyz, sizeof xyz);
         put(stored[b].mask, sizeof stored[b].mask);

@@ -101,6 +101,14 @@ VDBVOX_HOSTDEV inline uint64_t packBrickKey(const Coord& voxel)
     return (bx << 42) | (by << 21) | bz;
 }
 
+/// The corner voxel of the brick whose key is `key` (packBrickKey's inverse).
+VDBVOX_HOSTDEV inline Coord brickCornerOfKey(uint64_t key)
+{
+    const auto axis = [](uint64_t bits) { return int32_t(int64_t(bits & 0x1FFFFFu) - (int64_t(1) << 20)); };
+    return Coord(axis(key >> 42) << kNormalBrickLog2, axis(key >> 21) << kNormalBrickLog2,
+                 axis(key) << kNormalBrickLog2);
+}
+
 /// The first probe slot of a key: the key through splitmix64's finaliser,
 /// whose low bits depend on every bit of the key.  (A multiplicative hash
 /// read from bits 29 up, as before, never saw x at bits 42..62: every brick
@@ -151,6 +159,14 @@ struct NormalView {
             if (k == key) return brickAt(brickOf[s]);
         }
         return nullptr;
+    }
+
+    /// Slot s of the table (s < slots): its brick key (kEmptyNormalKey when
+    /// free) and the index of its brick — every brick once, in no order.
+    VDBVOX_HOSTDEV uint64_t slotKey(uint64_t s) const { return reinterpret_cast<const uint64_t*>(data)[s]; }
+    VDBVOX_HOSTDEV uint32_t slotBrick(uint64_t s) const
+    {
+        return reinterpret_cast<const uint32_t*>(data + slots * 8u)[s];
     }
 
     /// Brick i of the buffer's brick array (i < brickCount).

@@ -15,7 +15,7 @@
 // multiple of 8 per axis, as the volumes we build have): elsewhere a cube
 // straddles eight normal bricks, and the table stays empty (the lanes ask
 // NormalView).  4 bytes per brick id; building it reads the cube table once
-// (262,144 cubes on the 512^3 bunny) and probes the normals once per brick.
+// (262,144 cubes on the 512^3 bunny) and the normals' slots once.
 #pragma once
 
 #include "vdbvox/views/brick_march.h"
@@ -51,20 +51,26 @@ public:
         for (int a = 0; a < 3; ++a)
             if ((grid.origin[a] & ((1 << kNormalBrickLog2) - 1)) != 0) return table;
         static_assert(kNormalBrickLog2 == kBrickLog2, "normal bricks and grid cubes are both 8^3");
-        const int64_t nx = grid.dims[0], ny = grid.dims[1], cubes = nx * ny * grid.dims[2];
+        const int64_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
         const uint8_t* kinds = grid.kinds();
         const uint32_t* values = grid.values();
         uint32_t ids = 0;
-        for (int64_t c = 0; c < cubes; ++c)
+        for (int64_t c = 0; c < nx * ny * nz; ++c)
             if (kinds[c] == kBrickCube) ids = std::max(ids, values[c] + 1u);
         table.mNormalBrickOf.assign(ids, BrickNormalsView::kNone);
-        const NormalBrick* first = normals.brickAt(0);
-        for (int64_t c = 0; c < cubes; ++c) {
-            if (kinds[c] != kBrickCube) continue;
-            const Coord corner(grid.origin[0] + int32_t((c % nx) << kBrickLog2),
-                               grid.origin[1] + int32_t(((c / nx) % ny) << kBrickLog2),
-                               grid.origin[2] + int32_t((c / (nx * ny)) << kBrickLog2));
-            if (const NormalBrick* b = normals.brick(corner)) table.mNormalBrickOf[values[c]] = uint32_t(b - first);
+        // From the normal bricks' side: one pass over the table's slots, and
+        // per normal brick one read of the cube it lies in.  (A probe per grid
+        // brick instead cost 1.4 ms on the bunny, the cache misses of hashing.)
+        for (uint64_t s = 0; s < normals.slots; ++s) {
+            const uint64_t key = normals.slotKey(s);
+            if (key == kEmptyNormalKey) continue;
+            const Coord corner = brickCornerOfKey(key);
+            const int64_t x = (corner.x - grid.origin[0]) >> kBrickLog2;
+            const int64_t y = (corner.y - grid.origin[1]) >> kBrickLog2;
+            const int64_t z = (corner.z - grid.origin[2]) >> kBrickLog2;
+            if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) continue;
+            const int64_t cube = (z * ny + y) * nx + x;
+            if (kinds[cube] == kBrickCube) table.mNormalBrickOf[values[cube]] = normals.slotBrick(s);
         }
         return table;
     }
