@@ -8,8 +8,9 @@
 // occupied voxel; with this table its normal entry is one load away instead
 // of a brick key, a hash and a probe through NormalView (the scalar walk's
 // cursor).  Same entries either way — the table holds what NormalView::brick
-// finds at the brick's corner — so the pixels do not change: measured 4% off
-// a bunny frame with stored normals (512^3, 1080p, 2 threads).
+// finds at the brick's corner — so the pixels do not change: measured ~5% off
+// a bunny frame with stored normals (512^3, 1080p, 2 threads), the table's
+// build (0.33 ms) included.
 //
 // Only for grids whose cubes lie on the normal bricks (an origin on a
 // multiple of 8 per axis, as the volumes we build have): elsewhere a cube
