@@ -101,12 +101,17 @@ VDBVOX_HOSTDEV inline uint64_t packBrickKey(const Coord& voxel)
     return (bx << 42) | (by << 21) | bz;
 }
 
+/// One axis of a brick key: the 21 bits at its bottom, less the offset.
+VDBVOX_HOSTDEV inline int32_t unpackBrickAxis(uint64_t bits)
+{
+    return int32_t(int64_t(bits & 0x1FFFFFu) - (int64_t(1) << 20));
+}
+
 /// The corner voxel of the brick whose key is `key` (packBrickKey's inverse).
 VDBVOX_HOSTDEV inline Coord brickCornerOfKey(uint64_t key)
 {
-    const auto axis = [](uint64_t bits) { return int32_t(int64_t(bits & 0x1FFFFFu) - (int64_t(1) << 20)); };
-    return Coord(axis(key >> 42) << kNormalBrickLog2, axis(key >> 21) << kNormalBrickLog2,
-                 axis(key) << kNormalBrickLog2);
+    constexpr int32_t side = int32_t(1) << kNormalBrickLog2; // times, not <<: the axes may be negative
+    return Coord(unpackBrickAxis(key >> 42) * side, unpackBrickAxis(key >> 21) * side, unpackBrickAxis(key) * side);
 }
 
 /// The first probe slot of a key: the key through splitmix64's finaliser,
