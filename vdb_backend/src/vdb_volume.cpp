@@ -186,8 +186,9 @@ void alignToWorldAxes(openvdb::GridBase::Ptr& grid, openvdb::Vec3SGrid::Ptr& col
     // Finer cubes than a stretched grid's coarse axes multiply its voxels:
     // checked against the memory budget before OpenVDB allocates them.
     const double growth = sizes.x() * sizes.y() * sizes.z() / (size * size * size);
-    const double expected = double(grid->activeVoxelCount()) * growth;
-    MemoryBudget::process().require(uint64_t(std::min(expected * 64.0, 1.8e19)),
+    // Clamped before the casts (a double beyond uint64's range does not convert).
+    const double expected = std::min(double(grid->activeVoxelCount()) * growth, 1e17);
+    MemoryBudget::process().require(uint64_t(expected * 64.0),
                                     detail::concat(where, ": resampling onto cubes of ", size, " (its voxels are ", why,
                                                    "; about ", uint64_t(expected), " voxels, ", growth,
                                                    "x the file's)"));
