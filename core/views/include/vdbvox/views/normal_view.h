@@ -35,8 +35,8 @@
 //                               octahedral codes, or, when the field carries
 //                               contours (entryBytes 4), uint32_t code |
 //                               contour << 16 — one load for both
-// `slots` is a power of two at most half full; linear probing from a
-// multiplicative hash.
+// `slots` is a power of two at most half full; linear probing from
+// normalSlotOf (splitmix64's finaliser of the key).
 #pragma once
 
 #include "vdbvox/base/coord.h"
