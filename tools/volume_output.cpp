@@ -50,15 +50,10 @@ std::unique_ptr<Volume> convertForOutput(const Volume& volume, const BackendEntr
 void writeVolumeFile(const Volume& volume, const BackendEntry& target, const std::string& path, Statistics& stages)
 {
     Stopwatch sw;
-    if (isNanoVdbPath(path)) {
-        if (!dynamic_cast<const VdbVolume*>(&volume))
-            throw Error(path + ": .nvdb needs the vdb backend's volume, not the " + volume.backendName() + "'s");
-        // Through the format's own entry, as every other file format: it
-        // notes the stored normals a NanoVDB file leaves out.
-        saveAs(BackendRegistry::global().require("nanovdb"), volume, path);
-    } else {
-        saveAs(target, volume, path);
-    }
+    // .nvdb through the format's own entry (outputBackend gave the vdb
+    // backend to build in), as every other file format: it writes the
+    // NanoVDB grid and notes the stored normals the file leaves out.
+    saveAs(isNanoVdbPath(path) ? BackendRegistry::global().require("nanovdb") : target, volume, path);
     stages.add("save_ms", sw.milliseconds());
 }
 

@@ -69,27 +69,42 @@ void initializeOpenVdb()
 
 namespace {
 
+/// Why voxels mapped by the 3x3 matrix m are not axis-aligned cubes indexed
+/// along the world axes, or empty when they are.
+std::string misalignment(const double (&m)[3][3])
+{
+    const double size = std::abs(m[0][0]);
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            if (r != c && !(std::abs(m[r][c]) < 1e-9 * size)) return "rotated relative to the world axes";
+    if (!(m[0][0] > 0.0 && m[1][1] > 0.0 && m[2][2] > 0.0)) return "mirrored (a negative scale)";
+    if (!(std::abs(m[1][1] - m[0][0]) <= 1e-9 * size && std::abs(m[2][2] - m[0][0]) <= 1e-9 * size))
+        return detail::concat("not cubes (", m[0][0], " x ", m[1][1], " x ", m[2][2], ")");
+    return {};
+}
+
+/// The 3x3 part of a linear map's affine matrix, exactly (row 3 is the
+/// translation: OpenVDB multiplies row vectors).
+void linearPart(const openvdb::math::Transform& t, double (&m)[3][3])
+{
+    const openvdb::Mat4d a = t.baseMap()->getAffineMap()->getMat4();
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m[r][c] = a(r, c);
+}
+
 /// Our transform from a linear map's 3x3 matrix (either order: it must be
 /// diagonal) and the world position of voxel 0's centre, the map's
 /// translation.  Straight from the matrix, not from differences of mapped
 /// points (Transform::voxelSize(), or OpenVDB simplifying a matrix into a
 /// scale map), which drop low bits: 2/48 came back one ulp short and a
-/// render's silhouette moved in ~150 of 4800 pixels.
+/// render's silhouette moved in ~150 of 4800 pixels.  A map that is not
+/// axis-aligned cubes is refused here (foreign .vdb grids were resampled
+/// before: alignToWorldAxes).
 Transform transformFromMatrix(const double (&m)[3][3], const DVec3& centre0, const std::string& where)
 {
-    const double size = m[0][0];
-    // A rotated or mirrored grid would need resampling; refuse instead of
-    // drawing it wrongly.
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-            VDBVOX_CHECK(r == c || std::abs(m[r][c]) < 1e-9 * std::abs(size), where,
-                         ": the grid is rotated relative to the world axes; vdbvox needs axis-aligned voxels");
-    VDBVOX_CHECK(size > 0.0 && m[1][1] > 0.0 && m[2][2] > 0.0, where,
-                 ": the grid is mirrored (a negative scale); vdbvox needs voxels indexed along the world axes");
-    VDBVOX_CHECK(std::abs(m[1][1] - size) <= 1e-9 * size && std::abs(m[2][2] - size) <= 1e-9 * size, where,
-                 ": the grid's voxels are not cubes (non-uniform voxel size ", m[0][0], " x ", m[1][1], " x ", m[2][2],
-                 "); resample it first");
-    return Transform(size, centre0 - DVec3(0.5 * size));
+    const std::string why = misalignment(m);
+    VDBVOX_CHECK(why.empty(), where, ": the grid's voxels are ", why, "; vdbvox needs axis-aligned cubic voxels");
+    return Transform(m[0][0], centre0 - DVec3(0.5 * m[0][0]));
 }
 
 Transform fromNanoVdbMap(const nanovdb::Map& map, const std::string& where)
@@ -119,33 +134,16 @@ Transform exactTransform(const openvdb::GridBase& grid, const Transform& fromMap
     return agrees ? exact : fromMap;
 }
 
-/// Why a linear map's voxels are not axis-aligned cubes indexed along the
-/// world axes (what transformFromMatrix takes), or empty when they are.
-std::string misalignment(const openvdb::math::Transform& t)
-{
-    const openvdb::Mat4d a = t.baseMap()->getAffineMap()->getMat4();
-    const double size = std::abs(a(0, 0));
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-            if (r != c && !(std::abs(a(r, c)) < 1e-9 * size)) return "rotated relative to the world axes";
-    if (!(a(0, 0) > 0.0 && a(1, 1) > 0.0 && a(2, 2) > 0.0)) return "mirrored (a negative scale)";
-    if (!(std::abs(a(1, 1) - a(0, 0)) <= 1e-9 * size && std::abs(a(2, 2) - a(0, 0)) <= 1e-9 * size))
-        return detail::concat("not cubes (", a(0, 0), " x ", a(1, 1), " x ", a(2, 2), ")");
-    return {};
-}
-
 /// Whether a linear map takes the index lattice onto a lattice of cubes
 /// along the world axes (a rotation by quarter turns, a mirror, each row of
 /// the matrix one entry of the same size): then every new voxel centre is an
 /// old one, and resampling is a copy.
-bool mapsLatticeOntoLattice(const openvdb::math::Transform& t)
+bool mapsLatticeOntoLattice(const double (&m)[3][3], double size)
 {
-    const openvdb::Mat4d a = t.baseMap()->getAffineMap()->getMat4();
-    const double size = t.voxelSize().x();
     for (int r = 0; r < 3; ++r) {
         int entries = 0;
         for (int c = 0; c < 3; ++c) {
-            const double v = std::abs(a(r, c));
+            const double v = std::abs(m[r][c]);
             if (std::abs(v - size) <= 1e-9 * size) ++entries;
             else if (!(v <= 1e-9 * size)) return false;
         }
@@ -179,7 +177,9 @@ void alignToWorldAxes(openvdb::GridBase::Ptr& grid, openvdb::Vec3SGrid::Ptr& col
 {
     const openvdb::math::Transform& t = grid->transform();
     if (!t.isLinear() || !(grid->isType<openvdb::FloatGrid>() || grid->isType<openvdb::DoubleGrid>())) return;
-    const std::string why = misalignment(t);
+    double m[3][3];
+    linearPart(t, m);
+    const std::string why = misalignment(m);
     if (why.empty()) return;
     const openvdb::Vec3d sizes = t.voxelSize();
     const double size = std::min({sizes.x(), sizes.y(), sizes.z()});
@@ -194,7 +194,7 @@ void alignToWorldAxes(openvdb::GridBase::Ptr& grid, openvdb::Vec3SGrid::Ptr& col
                                                    "x the file's)"));
     auto target = openvdb::math::Transform::createLinearTransform(size);
     target->postTranslate(t.indexToWorld(openvdb::Vec3d(0.0)));
-    const bool same = mapsLatticeOntoLattice(t);
+    const bool same = mapsLatticeOntoLattice(m, size);
     if (auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(grid)) grid = resampledOnto(*f, target, same);
     else grid = resampledOnto(*openvdb::gridPtrCast<openvdb::DoubleGrid>(grid), target, same);
     if (colours) colours = resampledOnto(*colours, target, same);
@@ -220,15 +220,9 @@ Transform fromOpenVdbTransform(const openvdb::math::Transform& t, const std::str
     VDBVOX_CHECK(t.isLinear(), where,
                  ": the grid's transform is not linear (e.g. a frustum), which vdbvox cannot "
                  "voxelize");
-    VDBVOX_CHECK(t.hasUniformScale(), where, ": the grid's voxels are not cubes (non-uniform voxel size ",
-                 t.voxelSize().x(), " x ", t.voxelSize().y(), " x ", t.voxelSize().z(), "); resample it first");
-    // Every linear map gives its affine matrix exactly; row 3 is the
-    // translation (OpenVDB multiplies row vectors).
-    const openvdb::Mat4d a = t.baseMap()->getAffineMap()->getMat4();
     double m[3][3];
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) m[r][c] = a(r, c);
-    const openvdb::Vec3d centre0 = a.getTranslation();
+    linearPart(t, m);
+    const openvdb::Vec3d centre0 = t.baseMap()->getAffineMap()->getMat4().getTranslation();
     return transformFromMatrix(m, DVec3(centre0.x(), centre0.y(), centre0.z()), where);
 }
 
