@@ -61,9 +61,9 @@ void addViewOptions(CLI::App& cmd, ViewOptions& o)
                  "octree/vdb: march every ray through the structure alone, without the per-frame skip grid "
                  "and octree bricks (same image; for measuring the structure itself)");
     cmd.add_option("--simd", o.simd,
-                   "first hit through the octree, DAG or NanoVDB bricks: walk rays in SIMD lanes ('avx2': eight, "
-                   "'sse4': four, slower) or one at a time ('off'); the same image every way; default auto: avx2 "
-                   "where the CPU has it, else off");
+                   "first hit through the octree, DAG or NanoVDB bricks: walk rays in SIMD lanes ('avx512': "
+                   "sixteen, 'avx2': eight, 'sse4': four, slower) or one at a time ('off'); the same image every "
+                   "way; default auto: the widest of avx512 and avx2 the CPU has, else off");
 
     FlagRules& rules = flagRules(cmd);
     for (const char* flag : {"--size", "--camera", "--look-at", "--rotation", "--orbit", "--mode", "--background"})

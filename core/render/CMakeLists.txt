@@ -13,3 +13,6 @@ vdbvox_add_library(vdbvox_render
     src/supersample.cpp
   PUBLIC vdbvox_views vdbvox_image vdbvox_base
   PRIVATE vdbvox_render_accel)
+# The AVX-512 lanes in cpu_renderer.cpp have fused multiply-adds at hand; the
+# walk must round a * b + c twice, as the scalar walk does (packet_march.h).
+set_source_files_properties(src/cpu_renderer.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -193,8 +193,9 @@ void bindRender(nb::module_& m)
           "with shadows: light per block of voxels); device cpu|cuda (never a "
           "silent fallback); threads (0 = all); lod = octree depth or 'auto' (the coarsest whose cells stay within a "
           "pixel); acceleration=False marches the structure "
-          "alone; simd auto|off|sse4|avx2 walks first-hit rays through brick grids in SIMD lanes (auto: avx2 where "
-          "the CPU has it, else off = one ray at a time; the same image).  The same arguments give the CLI's image bit "
+          "alone; simd auto|off|sse4|avx2|avx512 walks first-hit rays through brick grids in SIMD lanes (auto: the "
+          "widest of avx512 and avx2 the CPU has, else off = one ray at a time; the same image).  The same arguments "
+          "give the CLI's image bit "
           "for bit.");
 }
 

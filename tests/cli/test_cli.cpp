@@ -3,6 +3,7 @@
 // Runs the real binary (VDBVOX_EXE); bad input and lost-data checks are in
 // test_cli_bad_input.cpp and test_cli_no_lost_data.cpp.
 #include "cli/cli_runner.h"
+#include "render_lanes.h"
 #include "test_util.h"
 
 #include "vdbvox/base/system.h"
@@ -102,8 +103,8 @@ TEST(Cli, SimdPacketsAndSingleRaysWriteTheSameImage)
     RunResult r = runTool("generate torus --res 64 -o t.mxo", dir);
     ASSERT_EQ(r.exitCode, 0) << r.output;
     const std::string base = "render t.mxo --size 90x61 --shadows";
-    std::vector<std::string> ways = {"off", "sse4"};
-    if (vdbvox::cpuHasAvx2()) ways.push_back("avx2");
+    std::vector<std::string> ways = {"off"};
+    for (const std::string& copy : vdbvox::test::laneCopyNamesOfThisCpu()) ways.push_back(copy);
     for (const std::string& way : ways) {
         r = runTool(base + " -o " + way + ".png --simd " + way + " --stats-json " + way + ".json", dir);
         ASSERT_EQ(r.exitCode, 0) << r.output;
@@ -120,13 +121,24 @@ TEST(Cli, SimdPacketsAndSingleRaysWriteTheSameImage)
     if (vdbvox::cpuHasAvx2()) {
         EXPECT_EQ(traversal("avx2"), "packets of 8, avx2");
     }
-    // The default takes AVX2 where the CPU has it, else the single rays.
+    if (vdbvox::cpuHasAvx512()) {
+        EXPECT_EQ(traversal("avx512"), "packets of 16, avx512");
+    } else {
+        // A copy the CPU cannot run is refused with the CPU named, never taken.
+        r = runTool(base + " -o x.png --simd avx512", dir);
+        EXPECT_EQ(r.exitCode, 2) << r.output;
+        EXPECT_NE(r.output.find("lacks AVX-512"), std::string::npos) << r.output;
+    }
+    // The default takes the widest lanes the CPU has (AVX-512, AVX2), else the single rays.
     r = runTool(base + " -o auto.png --stats-json auto.json", dir);
     ASSERT_EQ(r.exitCode, 0) << r.output;
-    EXPECT_EQ(traversal("auto"), vdbvox::cpuHasAvx2() ? "packets of 8, avx2" : "single rays");
-    r = runTool(base + " -o x.png --simd avx512", dir);
+    EXPECT_EQ(traversal("auto"), vdbvox::cpuHasAvx512() ? "packets of 16, avx512"
+                                 : vdbvox::cpuHasAvx2() ? "packets of 8, avx2"
+                                                        : "single rays");
+    r = runTool(base + " -o x.png --simd avx1024", dir);
     EXPECT_EQ(r.exitCode, 2) << r.output;
-    EXPECT_NE(r.output.find("unknown ray SIMD 'avx512' (known: auto, off, sse4, avx2)"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("unknown ray SIMD 'avx1024' (known: auto, off, sse4, avx2, avx512)"), std::string::npos)
+        << r.output;
 }
 
 TEST(Cli, LodAutoCoarsensOnlyWhereCellsStayWithinAPixel)

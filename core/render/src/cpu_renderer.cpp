@@ -29,6 +29,7 @@
 #define VDBVOX_PACKET_ISA sse4
 #define VDBVOX_PACKET_TARGET
 #define VDBVOX_PACKET_AVX2 0
+#define VDBVOX_PACKET_AVX512 0
 #include "packet_march.h"
 #undef VDBVOX_PACKET_ISA
 #undef VDBVOX_PACKET_TARGET
@@ -40,6 +41,19 @@
 #undef VDBVOX_PACKET_ISA
 #undef VDBVOX_PACKET_TARGET
 #undef VDBVOX_PACKET_AVX2
+#undef VDBVOX_PACKET_AVX512
+// AVX-512 brings fused multiply-adds, which GCC would contract a * b + c
+// into (rounded once, not twice: other floats than the scalar walk's); this
+// file is compiled with -ffp-contract=off (core/render/CMakeLists.txt).
+#define VDBVOX_PACKET_ISA avx512
+#define VDBVOX_PACKET_TARGET __attribute__((target("avx512f,avx512dq,avx512bw,avx512vl")))
+#define VDBVOX_PACKET_AVX2 0
+#define VDBVOX_PACKET_AVX512 1
+#include "packet_march.h"
+#undef VDBVOX_PACKET_ISA
+#undef VDBVOX_PACKET_TARGET
+#undef VDBVOX_PACKET_AVX2
+#undef VDBVOX_PACKET_AVX512
 #else
 #define VDBVOX_HAS_PACKETS 0
 #endif
@@ -83,7 +97,7 @@ bool tileMissesBox(const RayGenerator& rays, int x0, int y0, int x1, int y1, Vec
 }
 
 /// Which walk a frame's first-hit rays take (RaySimd, resolved for this CPU).
-enum class PacketPath { None, Sse4, Avx2 };
+enum class PacketPath { None, Sse4, Avx2, Avx512 };
 
 PacketPath packetPath(RaySimd simd)
 {
@@ -96,10 +110,17 @@ PacketPath packetPath(RaySimd simd)
         if (!VDBVOX_HAS_PACKETS || !cpuHasAvx2())
             throw UsageError("--simd avx2: this CPU (" + cpuModelName() + ") has no AVX2");
         return PacketPath::Avx2;
+    case RaySimd::Avx512:
+        if (!VDBVOX_HAS_PACKETS || !cpuHasAvx512())
+            throw UsageError("--simd avx512: this CPU (" + cpuModelName() +
+                             ") lacks AVX-512 (F, DQ, BW and VL are needed)");
+        return PacketPath::Avx512;
     case RaySimd::Auto: break;
     }
-    // The x86-64-v2 lanes are slower than single rays (packet_march.h): auto takes only AVX2's.
-    return VDBVOX_HAS_PACKETS && cpuHasAvx2() ? PacketPath::Avx2 : PacketPath::None;
+    // The widest lanes the CPU runs; the x86-64-v2 lanes are slower than
+    // single rays (packet_march.h), so without AVX2 the rays go one by one.
+    if (!VDBVOX_HAS_PACKETS) return PacketPath::None;
+    return cpuHasAvx512() ? PacketPath::Avx512 : cpuHasAvx2() ? PacketPath::Avx2 : PacketPath::None;
 }
 
 /// Whether View offers the brick walk that packets run (walksBricks() and friends).
@@ -121,7 +142,8 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
     if constexpr (HasBrickWalk<View>::value) {
         if (fp.mode == RenderMode::First && view.walksBricks()) packets = packetPath(settings.simd);
     }
-    out.traversal = packets == PacketPath::Avx2   ? "packets of 8, avx2"
+    out.traversal = packets == PacketPath::Avx512 ? "packets of 16, avx512"
+                    : packets == PacketPath::Avx2 ? "packets of 8, avx2"
                     : packets == PacketPath::Sse4 ? "packets of 4, sse4"
                                                   : "single rays";
     // Stored normals: where each brick's normals are, for the lanes (brick_normals.h).
@@ -166,8 +188,9 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
 #if VDBVOX_HAS_PACKETS
                     if constexpr (HasBrickWalk<View>::value) {
                         if (packets != PacketPath::None) {
-                            auto run = packets == PacketPath::Avx2 ? packet::avx2::firstHitTile<View>
-                                                                   : packet::sse4::firstHitTile<View>;
+                            auto run = packets == PacketPath::Avx512 ? packet::avx512::firstHitTile<View>
+                                       : packets == PacketPath::Avx2 ? packet::avx2::firstHitTile<View>
+                                                                     : packet::sse4::firstHitTile<View>;
                             run(view, fp, starts, tileStart, tx * tile, ty * tile, x1, y1, pixels, stepImage, cursor,
                                 brickNormals.view(), t.sum, t.max);
                             continue;
@@ -304,8 +327,9 @@ std::vector<FirstHitRecord> walkFirstHits(const VolumeView& view, const std::vec
                 if (v.walksBricks()) {
                     std::vector<detail::FirstHitVisitor> hits(rays.size());
                     std::vector<uint32_t> steps(rays.size());
-                    auto run = path == PacketPath::Avx2 ? packet::avx2::firstHitsOfRays<View>
-                                                        : packet::sse4::firstHitsOfRays<View>;
+                    auto run = path == PacketPath::Avx512 ? packet::avx512::firstHitsOfRays<View>
+                               : path == PacketPath::Avx2 ? packet::avx2::firstHitsOfRays<View>
+                                                          : packet::sse4::firstHitsOfRays<View>;
                     run(v, rays.data(), rays.size(), hits.data(), steps.data());
                     for (size_t i = 0; i < rays.size(); ++i) out[i] = {hits[i].hit, hits[i].span, steps[i]};
                     return;

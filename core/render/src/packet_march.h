@@ -1,17 +1,23 @@
 // packet_march.h — first-hit rays in SIMD lanes: the brick DDA of
-// views/brick_march.h for eight rays at once (four in the x86-64-v2 copy),
+// views/brick_march.h for sixteen rays at once in the AVX-512 copy, eight in
+// the AVX2 copy (four in the x86-64-v2 copy),
 // and the CPU renderer's tile loop that streams a tile's pixels through them.
 //
 // Runs on: host (x86-64 with GCC or Clang).  Included by cpu_renderer.cpp once
 // per instruction set, inside namespace vdbvox::packet, with
-//   VDBVOX_PACKET_ISA     the namespace of this copy (sse4, avx2),
+//   VDBVOX_PACKET_ISA     the namespace of this copy (sse4, avx2, avx512),
 //   VDBVOX_PACKET_TARGET  its function attribute (empty for the build's own
-//                         x86-64-v2; __attribute__((target("avx2")))),
-//   VDBVOX_PACKET_AVX2    1 in the AVX2 copy.
+//                         x86-64-v2; __attribute__((target("avx2"))), ...),
+//   VDBVOX_PACKET_AVX2    1 in the AVX2 copy,
+//   VDBVOX_PACKET_AVX512  1 in the AVX-512 copy (F, DQ, BW, VL).  AVX-512
+//                         has fused multiply-adds, and the walk must round
+//                         as the scalar one does: the including file is
+//                         compiled with -ffp-contract=off.
 // A lane is a 32-bit element of a GCC/Clang vector type as wide as the copy's
-// register: 8 in a ymm, 4 in an xmm, from the same source.  The renderer picks
-// a copy at run time (cpuHasAvx2(); RenderSettings::simd).  Only the
-// functions in here carry the AVX2 attribute: the lane helpers are
+// register: 16 in a zmm, 8 in a ymm, 4 in an xmm, from the same source.  The
+// renderer picks a copy at run time (cpuHasAvx512(), cpuHasAvx2();
+// RenderSettings::simd).  Only the functions in here carry the copy's
+// attribute: the lane helpers are
 // force-inlined into the few out-of-line ones (the entry points at the end,
 // preparePixelRays, shadeHits), whose names lie in this copy's own namespace,
 // and everything they call outside (the views' grids, the visitors, the
@@ -48,7 +54,9 @@
 // up eight at a time too (preparePixelRays), which took another ~9% off the
 // frame, and frames without shadows light their hits eight at a time
 // (shadeHits): 8% off the bunny's, 11% off an armadillo view that the
-// surface fills.  The x86-64-v2 copy (no gathers, four lanes)
+// surface fills.  The AVX-512 copy, sixteen lanes with gathers under
+// k-masks, is another 10-11% off the bunny's first hit with and without
+// shadows (AMD EPYC, 2026-12-24).  The x86-64-v2 copy (no gathers, four lanes)
 // is slower than single rays; it stays as the portable form of the same
 // walk that the tests hold to the scalar one, and `--simd auto` does not
 // take it.
@@ -59,6 +67,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <new>
 #include <optional>
 #include <type_traits>
@@ -91,13 +100,19 @@ namespace vdbvox::packet::VDBVOX_PACKET_ISA {
 
 /// Rays per packet: a register's worth of 32-bit lanes (8 in a ymm, 4 in an
 /// xmm), from 4x2 or 2x2 pixels.
-#if VDBVOX_PACKET_AVX2
+#if VDBVOX_PACKET_AVX512
+constexpr int kLanes = 16;
+#elif VDBVOX_PACKET_AVX2
 constexpr int kLanes = 8;
 #else
 constexpr int kLanes = 4;
 #endif
 using Floats = float __attribute__((vector_size(4 * kLanes)));
 using Ints = int32_t __attribute__((vector_size(4 * kLanes)));
+using UInts = uint32_t __attribute__((vector_size(4 * kLanes)));
+#if VDBVOX_PACKET_AVX512
+using Int64s = int64_t __attribute__((vector_size(64))); ///< eight 64-bit lanes (a zmm)
+#endif
 
 /// The pixel of lane i in its packet (kLanes / 2 wide, 2 high).
 constexpr int laneX(int i)
@@ -112,7 +127,9 @@ constexpr int laneY(int i)
 /// Bit i set where lane i of the mask is set (all ones).
 VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE unsigned laneBits(Ints mask)
 {
-#if VDBVOX_PACKET_AVX2
+#if VDBVOX_PACKET_AVX512
+    return unsigned(_mm512_movepi32_mask(__m512i(mask)));
+#elif VDBVOX_PACKET_AVX2
     return unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(__m256i(mask))));
 #else
     return unsigned(_mm_movemask_ps(_mm_castsi128_ps(__m128i(mask))));
@@ -131,7 +148,9 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats splat(float v)
 /// The mask of the lanes whose bits are set in `bits`.
 VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints lanesOf(unsigned bits)
 {
-#if VDBVOX_PACKET_AVX2
+#if VDBVOX_PACKET_AVX512
+    const Ints laneBit = {1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192, 16384, 32768};
+#elif VDBVOX_PACKET_AVX2
     const Ints laneBit = {1, 2, 4, 8, 16, 32, 64, 128};
 #else
     const Ints laneBit = {1, 2, 4, 8};
@@ -177,7 +196,9 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints firstExit(const Floats e[3], Floats
 /// sqrtf and floorf per lane (the scalar functions' results bit for bit).
 VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats sqrtLanes(Floats v)
 {
-#if VDBVOX_PACKET_AVX2
+#if VDBVOX_PACKET_AVX512
+    return Floats(_mm512_mask_sqrt_ps(__m512(v), __mmask16(0xFFFF), __m512(v)));
+#elif VDBVOX_PACKET_AVX2
     return Floats(_mm256_sqrt_ps(__m256(v)));
 #else
     return Floats(_mm_sqrt_ps(__m128(v)));
@@ -185,7 +206,10 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats sqrtLanes(Floats v)
 }
 VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats floorLanes(Floats v)
 {
-#if VDBVOX_PACKET_AVX2
+#if VDBVOX_PACKET_AVX512
+    return Floats(
+        _mm512_mask_roundscale_ps(__m512(v), __mmask16(0xFFFF), __m512(v), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+#elif VDBVOX_PACKET_AVX2
     return Floats(_mm256_floor_ps(__m256(v)));
 #else
     return Floats(_mm_floor_ps(__m128(v)));
@@ -236,7 +260,7 @@ struct LaneWalk {
     BoxedRay boxed[kLanes];
     Visitor* visitor[kLanes];
     /// Per lane, the mask words of its brick (brickWords(); AVX2 gathers only).
-    alignas(32) int64_t words[kLanes] = {};
+    alignas(64) int64_t words[kLanes] = {};
     /// Where a lane on an occupied voxel finds its normal entry: the frame's
     /// table by brick id (render/accel/brick_normals.h) where it has one,
     /// else the visitor's own lookup.  SurfaceHitVisitor walks only.
@@ -291,7 +315,20 @@ struct LaneWalk {
     /// The kind and value of each lane's cube, for the lanes in `mask`.
     VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void lookUpCubes(Ints mask, Ints& kind, Ints& value) const
     {
-#if VDBVOX_PACKET_AVX2
+#if VDBVOX_PACKET_AVX512
+        if constexpr (HasTableArrays<Grid>::value) {
+            if (gatherCubes) {
+                const Ints index = (cube[2] * grid.dims[1] + cube[1]) * grid.dims[0] + cube[0];
+                const __mmask16 on = __mmask16(laneBits(mask));
+                const __m512i none = _mm512_setzero_si512();
+                value = Ints(_mm512_mask_i32gather_epi32(none, on, __m512i(index), grid.values(), 4));
+                // The kind byte from its aligned 32-bit word.
+                const Ints word = Ints(_mm512_mask_i32gather_epi32(none, on, __m512i(index >> 2), grid.kinds(), 4));
+                kind = Ints(UInts(word) >> UInts((index & 3) << 3)) & 0xff;
+                return;
+            }
+        }
+#elif VDBVOX_PACKET_AVX2
         if constexpr (HasTableArrays<Grid>::value) {
             if (gatherCubes) {
                 const __m256i index = __m256i((cube[2] * grid.dims[1] + cube[1]) * grid.dims[0] + cube[0]);
@@ -318,7 +355,32 @@ struct LaneWalk {
     /// Bit i set where lane i (in `mask`) stands on an occupied voxel of its brick.
     VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE unsigned occupiedLanes(Ints mask, const Ints rel[3]) const
     {
-#if VDBVOX_PACKET_AVX2
+#if VDBVOX_PACKET_AVX512
+        if constexpr (HasBrickWords<Grid>::value) {
+            // Word z of the lane's brick, bit x + 8y: eight lanes per 64-bit gather.
+            // (Vector arithmetic where it will do: the intrinsics for shifts,
+            // widening and extraction start from GCC 12's "undefined" vectors,
+            // which -Wmaybe-uninitialized reports.)
+            const unsigned on = laneBits(mask);
+            const Ints bit = rel[0] + rel[1] * 8;
+            unsigned set = 0;
+            for (int h = 0; h < 2; ++h) {
+                Int64s z, shift;
+                for (int i = 0; i < 8; ++i) {
+                    z[i] = rel[2][8 * h + i];
+                    shift[i] = bit[8 * h + i];
+                }
+                Int64s at;
+                std::memcpy(&at, words + 8 * h, sizeof at);
+                at += z << 3;
+                const Int64s w = Int64s(_mm512_mask_i64gather_epi64(_mm512_setzero_si512(), __mmask8(on >> (8 * h)),
+                                                                    __m512i(at), nullptr, 1));
+                const __m512i b = __m512i((w >> shift) & 1);
+                set |= unsigned(_mm512_test_epi64_mask(b, b)) << (8 * h);
+            }
+            return set;
+        }
+#elif VDBVOX_PACKET_AVX2
         if constexpr (HasBrickWords<Grid>::value) {
             // Word z of the lane's brick, bit x + 8y: four lanes per 64-bit gather.
             const __m256i on = __m256i(mask), z = __m256i(rel[2]), bit = __m256i(rel[0] + rel[1] * 8);
@@ -566,7 +628,7 @@ struct LaneWalk {
             }
             inBrick |= isBrick;
             brick = isBrick ? value : brick;
-#if VDBVOX_PACKET_AVX2
+#if VDBVOX_PACKET_AVX2 || VDBVOX_PACKET_AVX512
             if constexpr (HasBrickWords<Grid>::value) {
                 for (unsigned b = laneBits(isBrick); b; b &= b - 1) {
                     const int i = __builtin_ctz(b);

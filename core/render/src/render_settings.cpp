@@ -30,7 +30,8 @@ RaySimd parseRaySimd(const std::string& name)
     if (name == "off") return RaySimd::Off;
     if (name == "sse4") return RaySimd::Sse4;
     if (name == "avx2") return RaySimd::Avx2;
-    throw UsageError("unknown ray SIMD '" + name + "' (known: auto, off, sse4, avx2)");
+    if (name == "avx512") return RaySimd::Avx512;
+    throw UsageError("unknown ray SIMD '" + name + "' (known: auto, off, sse4, avx2, avx512)");
 }
 
 const char* raySimdName(RaySimd simd)
@@ -40,6 +41,7 @@ const char* raySimdName(RaySimd simd)
     case RaySimd::Off: return "off";
     case RaySimd::Sse4: return "sse4";
     case RaySimd::Avx2: return "avx2";
+    case RaySimd::Avx512: return "avx512";
     }
     return "unknown";
 }

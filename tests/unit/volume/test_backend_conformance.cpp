@@ -1,5 +1,6 @@
 // test_backend_conformance.cpp — every backend, the same voxels in, the same
 // answers out.  A new backend joins with one line in INSTANTIATE_TEST_SUITE_P.
+#include "render_lanes.h"
 #include "test_util.h"
 
 #include "vdbvox/render/cpu_renderer.h"
@@ -318,7 +319,7 @@ TEST_P(BackendConformance, RandomCamerasInEveryModeMatchDense)
         }
 }
 
-// First-hit walks eight or four rays at a time in SIMD lanes
+// First-hit walks sixteen, eight or four rays at a time in SIMD lanes
 // (render/src/packet_march.h) against one ray at a time: the same pixels and
 // the same steps per pixel, bit for bit, from random cameras outside, below,
 // grazing and inside, with shadows, through a scene of merged uniform cells
@@ -344,6 +345,7 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
     contoured->setNormals(NormalField::build(records));
 
     const bool walksBricks = GetParam() != "dense";
+    const std::vector<RaySimd> lanes = test::laneCopiesOfThisCpu();
     std::mt19937 rng(77);
     std::normal_distribution<double> gauss;
     auto direction = [&] { return glm::normalize(DVec3(gauss(rng), gauss(rng), gauss(rng))); };
@@ -368,8 +370,6 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
                 s.simd = RaySimd::Off;
                 const RenderResult single = CpuRenderer().render(v->view(), v->transform(), s);
                 EXPECT_EQ(single.traversal, "single rays");
-                std::vector<RaySimd> lanes = {RaySimd::Sse4};
-                if (cpuHasAvx2()) lanes.push_back(RaySimd::Avx2);
                 for (RaySimd simd : lanes) {
                     s.simd = simd;
                     const RenderResult packed = CpuRenderer().render(v->view(), v->transform(), s);
@@ -388,7 +388,6 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
                     }
                 }
             }
-    if (!cpuHasAvx2()) std::printf("note: this CPU has no AVX2; only the SSE4 lanes were compared\n");
     if (walksBricks) {
         EXPECT_GE(packetFrames, 16);
     }

@@ -1,6 +1,7 @@
 // test_brick_normals.cpp — the per-frame table from brick ids to stored-normal
 // bricks (render/accel/brick_normals.h) gives every voxel the entry
 // NormalView gives it, and stays empty where it cannot.
+#include "render_lanes.h"
 #include "test_util.h"
 #include "unit/render/accel/accel_fixtures.h"
 
@@ -95,11 +96,13 @@ TEST(BrickNormals, NoTableWhereCubesStraddleNormalBricks)
     s.threads = 2;
     s.simd = RaySimd::Off;
     const RenderResult single = CpuRenderer().render(v->view(), v->transform(), s);
-    s.simd = cpuHasAvx2() ? RaySimd::Avx2 : RaySimd::Sse4;
-    const RenderResult packed = CpuRenderer().render(v->view(), v->transform(), s);
-    ASSERT_NE(packed.traversal, "single rays");
-    EXPECT_EQ(test::countDifferentPixels(packed.image, single.image), 0u);
-    EXPECT_EQ(packed.steps, single.steps);
+    for (RaySimd simd : test::laneCopiesOfThisCpu()) {
+        s.simd = simd;
+        const RenderResult packed = CpuRenderer().render(v->view(), v->transform(), s);
+        ASSERT_NE(packed.traversal, "single rays");
+        EXPECT_EQ(test::countDifferentPixels(packed.image, single.image), 0u) << raySimdName(simd);
+        EXPECT_EQ(packed.steps, single.steps) << raySimdName(simd);
+    }
     size_t covered = 0;
     for (const Vec4& px : single.image.pixels()) covered += px.w > 0.0f ? 1u : 0u;
     EXPECT_GT(covered, 300u) << "the torus is in the picture";

@@ -1,6 +1,7 @@
 // test_nanovdb_acceleration.cpp — the NanoVDB view's per-frame cube table:
 // its brick DDA over the leaves gives the plain walk's first spans, and the
 // frame renders the same image with fewer steps.
+#include "render_lanes.h"
 #include "test_util.h"
 #include "unit/render/accel/accel_fixtures.h"
 #include "unit/render/render_fixtures.h"
@@ -58,8 +59,7 @@ TEST(NanoVdbBrickGrid, FirstSpansAreThePlainWalksBitForBit)
     // bit masks here: the lanes read each leaf's values, as occupied() does).
     const std::vector<Ray> rays = testRays(res, 20000);
     const std::vector<FirstHitRecord> scalar = walkFirstHits(fast, rays, RaySimd::Off);
-    for (RaySimd simd : {RaySimd::Sse4, RaySimd::Avx2}) {
-        if (simd == RaySimd::Avx2 && !cpuHasAvx2()) continue;
+    for (RaySimd simd : test::laneCopiesOfThisCpu()) {
         const std::vector<FirstHitRecord> packed = walkFirstHits(fast, rays, simd);
         for (size_t i = 0; i < rays.size(); ++i) {
             ASSERT_EQ(packed[i].hit, scalar[i].hit) << raySimdName(simd) << " ray " << i;

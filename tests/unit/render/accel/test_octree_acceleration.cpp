@@ -1,5 +1,6 @@
 // test_octree_acceleration.cpp — the octree's bricks, cube table and
 // two-level brick DDA answer exactly as the tree and its plain walk.
+#include "render_lanes.h"
 #include "test_util.h"
 #include "unit/render/accel/accel_fixtures.h"
 
@@ -231,17 +232,14 @@ namespace {
 
 /// The renderer's SIMD lanes against the scalar brick walk on `rays`
 /// through `view`: the same first span and the same step count for every
-/// ray, in the x86-64-v2 lanes and, where the CPU has it, the AVX2 lanes.
+/// ray, in every copy of the lanes this CPU runs (x86-64-v2, AVX2, AVX-512).
 /// Returns the rays that hit.
 size_t expectLanesWalkAsTheScalarWalk(const OctreeView& view, const std::vector<Ray>& rays)
 {
     const std::vector<FirstHitRecord> scalar = walkFirstHits(view, rays, RaySimd::Off);
     size_t hits = 0;
     for (const FirstHitRecord& r : scalar) hits += r.hit;
-    std::vector<RaySimd> lanes = {RaySimd::Sse4};
-    if (cpuHasAvx2()) lanes.push_back(RaySimd::Avx2);
-    else std::printf("note: this CPU has no AVX2; only the SSE4 lanes were compared\n");
-    for (RaySimd simd : lanes) {
+    for (RaySimd simd : test::laneCopiesOfThisCpu()) {
         const std::vector<FirstHitRecord> packed = walkFirstHits(view, rays, simd);
         EXPECT_EQ(packed.size(), scalar.size());
         for (size_t i = 0; i < rays.size() && i < packed.size(); ++i) {

@@ -20,6 +20,8 @@ uint64_t peakResidentBytes();
 int hardwareThreads();
 /// Whether this CPU runs AVX2 code (x86-64 only; false elsewhere).
 bool cpuHasAvx2();
+/// Whether this CPU runs AVX-512 F, DQ, BW and VL (the render lanes' 16-wide copy).
+bool cpuHasAvx512();
 /// CPU model name, e.g. "AMD EPYC 9654" ("unknown" if not available).
 std::string cpuModelName();
 /// Starts `program` with `argument` (looked up on PATH, no shell between:

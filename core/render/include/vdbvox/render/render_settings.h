@@ -30,12 +30,12 @@ const char* renderModeName(RenderMode mode);
 
 /// How the CPU renderer walks first-hit rays through brick grids (the
 /// octree, DAG and NanoVDB views with their frame acceleration): one ray at a
-/// time, or in SIMD lanes (render/src/packet_march.h: eight with AVX2, four
-/// with the build's x86-64-v2 SSE4.2).  The images are the same bit for bit;
-/// Auto takes the AVX2 lanes where the CPU has AVX2, else single rays (the
-/// SSE4.2 lanes are slower than those, measured).
-enum class RaySimd : uint8_t { Auto, Off, Sse4, Avx2 };
-/// Parses "auto", "off", "sse4", "avx2"; throws UsageError.
+/// time, or in SIMD lanes (render/src/packet_march.h: sixteen with AVX-512,
+/// eight with AVX2, four with the build's x86-64-v2 SSE4.2).  The images are
+/// the same bit for bit; Auto takes the widest of AVX-512 and AVX2 the CPU
+/// has, else single rays (the SSE4.2 lanes are slower than those, measured).
+enum class RaySimd : uint8_t { Auto, Off, Sse4, Avx2, Avx512 };
+/// Parses "auto", "off", "sse4", "avx2", "avx512"; throws UsageError.
 RaySimd parseRaySimd(const std::string& name);
 const char* raySimdName(RaySimd simd);
 
