@@ -24,8 +24,10 @@
 #include "vdbvox/base/system.h"
 #include "vdbvox/base/memory_budget.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 
@@ -163,6 +165,69 @@ int main(int argc, char** argv)
                            pixels / (t.medianMs * 1e3), 100.0 * single / (threads * t.medianMs)});
             }
         }
+    }
+
+    // The headline comparison, head to head: at the modes' size on all
+    // threads, one frame of every way per round and the median of the
+    // rounds, so that the machine's drift (the tables above measure one
+    // renderer after another, minutes apart) falls on the octree and Embree
+    // alike.  The report's voxels-against-polygons targets read this table.
+    bench::Table& duel =
+        results.table("head_to_head",
+                      "octree against Embree at " + std::to_string(modeSize.w) + "x" + std::to_string(modeSize.h) +
+                          ", " + std::to_string(maxThreads) + " threads, frames interleaved (one of each per round)",
+                      {"renderer", "mode", "threads", "ms", "spread_pct", "rounds"});
+    {
+        struct Way {
+            std::string renderer, mode;
+            RenderSettings settings;
+            RenderResult result;
+        };
+        std::vector<Way> ways;
+        for (const bool shadows : {false, true}) {
+            RenderSettings w = s;
+            w.mode = RenderMode::First;
+            w.shadows = shadows;
+            w.threads = maxThreads;
+            const std::string mode = shadows ? "first+shadows" : "first";
+            // octree-avx2: the eight-lane copy beside the default sixteen,
+            // where the CPU has AVX-512 (else the default is that copy).
+            for (const std::string renderer : {"octree", "octree-avx2", "octree-single", "embree1", "embree16"}) {
+                if (shadows && renderer != "octree" && renderer != "octree-avx2" && renderer != "embree16") continue;
+                if (renderer == "octree-avx2" && !cpuHasAvx512()) continue;
+                w.simd = renderer == "octree-single" ? RaySimd::Off
+                         : renderer == "octree-avx2" ? RaySimd::Avx2
+                                                     : RaySimd::Auto;
+                ways.push_back({renderer, mode, w, {}});
+            }
+        }
+        std::vector<std::function<void()>> frames;
+        for (Way& w : ways)
+            frames.push_back([&w, &embree, &volumes] {
+                const RenderSettings& ws = w.settings;
+                if (w.renderer == "embree1") w.result = embree.render(ws, EmbreeApi::Single);
+                else if (w.renderer == "embree16") w.result = embree.render(ws, EmbreeApi::Packet16);
+                else w.result = CpuRenderer().render(volumes["octree"]->view(), volumes["octree"]->transform(), ws);
+            });
+        const int rounds = quick ? 1 : 9;
+        const std::vector<bench::Timing> t = bench::measureInterleaved(frames, 1, rounds);
+        // The octree's walks agree, and every frame shows the bunny.
+        for (const Way& w : ways) {
+            if (w.renderer.rfind("octree-", 0) == 0) {
+                const auto same = std::find_if(
+                    ways.begin(), ways.end(), [&](const Way& o) { return o.renderer == "octree" && o.mode == w.mode; });
+                bench::require(same->result.image.pixels() == w.result.image.pixels(),
+                               w.renderer + "'s head-to-head frame (" + w.mode + ") differs from the octree's");
+            }
+            size_t covered = 0;
+            for (const Vec4& p : w.result.image.pixels()) covered += p.w > 0.0f ? 1 : 0;
+            bench::require(covered > w.result.image.pixels().size() / 50,
+                           w.renderer + " " + w.mode + ": the head-to-head frame shows no bunny");
+        }
+        results.setting("octree_traversal", ways[0].result.traversal);
+        for (size_t i = 0; i < ways.size(); ++i)
+            duel.row({ways[i].renderer, ways[i].mode, (long long)maxThreads, t[i].medianMs, t[i].spreadPercent(),
+                      (long long)rounds});
     }
     return results.finish();
 }

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace vdbvox::bench {
@@ -26,6 +27,18 @@ struct Timing {
     double spreadPercent() const { return medianMs > 0.0 ? 100.0 * (maxMs - minMs) / medianMs : 0.0; }
 };
 
+/// Median, extremes and count of timed samples (milliseconds; not empty).
+inline Timing timingOf(std::vector<double> ms)
+{
+    std::sort(ms.begin(), ms.end());
+    Timing t;
+    t.repetitions = int(ms.size());
+    t.medianMs = ms[ms.size() / 2];
+    t.minMs = ms.front();
+    t.maxMs = ms.back();
+    return t;
+}
+
 /// Runs fn `warmup` times untimed, then `reps` times timed.
 inline Timing measure(const std::function<void()>& fn, int warmup, int reps)
 {
@@ -36,13 +49,28 @@ inline Timing measure(const std::function<void()>& fn, int warmup, int reps)
         fn();
         ms.push_back(sw.milliseconds());
     }
-    std::sort(ms.begin(), ms.end());
-    Timing t;
-    t.repetitions = reps;
-    t.medianMs = ms[ms.size() / 2];
-    t.minMs = ms.front();
-    t.maxMs = ms.back();
-    return t;
+    return timingOf(std::move(ms));
+}
+
+/// Times several ways of doing one job against each other: `rounds` rounds
+/// that run each way once, in order (after `warmup` such rounds untimed), so
+/// that a machine whose speed drifts over minutes — a shared virtual machine
+/// does, up to 2x in an hour — slows every way alike and their ratio holds.
+/// One Timing per way, in the order given.
+inline std::vector<Timing> measureInterleaved(const std::vector<std::function<void()>>& ways, int warmup, int rounds)
+{
+    for (int i = 0; i < warmup; ++i)
+        for (const auto& fn : ways) fn();
+    std::vector<std::vector<double>> ms(ways.size());
+    for (int i = 0; i < rounds; ++i)
+        for (size_t w = 0; w < ways.size(); ++w) {
+            Stopwatch sw;
+            ways[w]();
+            ms[w].push_back(sw.milliseconds());
+        }
+    std::vector<Timing> timings;
+    for (std::vector<double>& samples : ms) timings.push_back(timingOf(std::move(samples)));
+    return timings;
 }
 
 /// True when the command line asks for the quick preset (small sizes, for CI).

@@ -259,36 +259,45 @@ class Report:
         grid = self.r.get("bench_grid")
         g = grid.table("pixels_threads") if grid else None
         threads = max((r["threads"] for r in g.rows), default=0) if g else 0
-        go = g.one(renderer="octree", pixels=2073600, threads=threads) if g else None
-        for api, label in (("embree1", "single rays"), ("embree16", "16-wide packets")):
-            ge = g.one(renderer=api, pixels=2073600, threads=threads) if g else None
-            if go and ge:
-                self.target("6 renderer", f"voxels at least as fast as polygons (Embree {label}, bunny 1080p)",
-                            go["ms"] / ge["ms"], 1.0, measured=f"octree {num(go['ms'])} vs {num(ge['ms'])} ms "
-                            + (f"({go['ms'] / ge['ms']:.2f}x slower)" if go["ms"] > ge["ms"]
-                               else f"({ge['ms'] / go['ms']:.2f}x faster)"))
+        # The interleaved head-to-head table where the record has one (the
+        # frames of every way alternate, so the machine's drift cancels in the
+        # ratios); older records: the size and mode tables, measured one
+        # renderer after another.
+        duel = grid.table("head_to_head") if grid else None
+        duel = duel if duel and duel.rows else None
+        if duel:
+            def frame(renderer, mode="first"):
+                return duel.one(renderer=renderer, mode=mode)
+            how = f" (interleaved, median of {duel.rows[0]['rounds']})"
+        else:
+            modes = grid.table("modes") if grid else None
+
+            def frame(renderer, mode="first"):
+                if mode == "first":
+                    return g.one(renderer=renderer, pixels=2073600, threads=threads) if g else None
+                return modes.one(renderer=renderer, mode=mode, threads=threads) if modes else None
+            how = ""
+
+        def versus(issue, what, mine, theirs, mine_name="octree"):
+            if mine and theirs:
+                a, b = mine["ms"], theirs["ms"]
+                self.target(issue, what, a / b, 1.0, measured=f"{mine_name} {num(a)} vs {num(b)} ms "
+                            + (f"({a / b:.2f}x slower)" if a > b else f"({b / a:.2f}x faster)") + how)
             else:
-                self.target("6 renderer", f"voxels at least as fast as polygons (Embree {label}, bunny 1080p)", None, 0)
-        # With shadow rays, from the modes table (1080p): the same comparison.
-        modes = grid.table("modes") if grid else None
-        mo = modes.one(renderer="octree", mode="first+shadows", threads=threads) if modes else None
-        me = modes.one(renderer="embree16", mode="first+shadows", threads=threads) if modes else None
-        what = "voxels with shadows at least as fast as polygons (Embree 16-wide packets with shadows, bunny 1080p)"
-        if mo and me:
-            self.target("22 packets", what, mo["ms"] / me["ms"], 1.0,
-                        measured=f"octree {num(mo['ms'])} vs {num(me['ms'])} ms "
-                        + (f"({mo['ms'] / me['ms']:.2f}x slower)" if mo["ms"] > me["ms"]
-                           else f"({me['ms'] / mo['ms']:.2f}x faster)"))
+                self.target(issue, what, None, 0)
+        for api, label in (("embree1", "single rays"), ("embree16", "16-wide packets")):
+            versus("6 renderer", f"voxels at least as fast as polygons (Embree {label}, bunny 1080p)",
+                   frame("octree"), frame(api))
+        versus("22 packets",
+               "voxels with shadows at least as fast as polygons (Embree 16-wide packets with shadows, bunny 1080p)",
+               frame("octree", "first+shadows"), frame("embree16", "first+shadows"))
+        go, gs = frame("octree"), frame("octree-single")
+        what = "octree first hit in SIMD packets no slower than single rays (bunny 1080p)"
+        if go and gs:
+            self.target("22 packets", what, go["ms"] / gs["ms"], 1.0,
+                        measured=f"{num(go['ms'])} vs {num(gs['ms'])} ms ({gs['ms'] / go['ms']:.2f}x){how}")
         else:
             self.target("22 packets", what, None, 0)
-        gs = g.one(renderer="octree-single", pixels=2073600, threads=threads) if g else None
-        if go and gs:
-            self.target("22 packets", "octree first hit in SIMD packets no slower than single rays (bunny 1080p)",
-                        go["ms"] / gs["ms"], 1.0, measured=f"{num(go['ms'])} vs {num(gs['ms'])} ms "
-                        f"({gs['ms'] / go['ms']:.2f}x)")
-        else:
-            self.target("22 packets", "octree first hit in SIMD packets no slower than single rays (bunny 1080p)",
-                        None, 0)
         self.target("3 voxelizer", "surface voxelize bunny 512^3 <= 60 ms", o512 and o512["voxelize_ms"], 60,
                     unit=" ms")
         meshes = self.r.get("bench_meshes")
@@ -633,6 +642,18 @@ class Report:
             self.w(md(["renderer", "mode", "threads", "ms", "Mrays/s", "efficiency"],
                       [(r["renderer"], r["mode"], r["threads"], num(r["ms"]), num(r["mrays_per_s"]),
                         f"{r['efficiency_pct']:.0f}%") for r in m.rows]))
+        d = rec.table("head_to_head")
+        if d and d.rows:
+            octree = {r["mode"]: r["ms"] for r in d.rows if r["renderer"] == "octree"}
+            lanes = rec.settings.get("octree_traversal")
+            self.w(f"Head to head ({d.caption.split(' at ', 1)[-1]}, median of {d.rows[0]['rounds']} rounds; "
+                   f"the headline targets read these"
+                   + (f"; octree = the default walk on this CPU, {lanes}; octree-avx2 = its eight-lane copy"
+                      if lanes else "") + "):")
+            self.w()
+            self.w(md(["renderer", "mode", "threads", "ms", "spread", "octree / this"],
+                      [(r["renderer"], r["mode"], r["threads"], num(r["ms"]), f"{r['spread_pct']:.0f}%",
+                        f"{octree[r['mode']] / r['ms']:.2f}x" if r["mode"] in octree else "—") for r in d.rows]))
         if self.plots.plt:
             plt = self.plots.plt
             fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))

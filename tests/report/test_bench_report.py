@@ -31,7 +31,9 @@ def bunny(octree_512_render, octree_1024_build):
                   {"triangles": 69451, "image": "1920x1080", "threads": 2, "repetitions": 5})
 
 
-def grid(octree_ms, embree16_ms, octree_shadows_ms, embree16_shadows_ms):
+def grid(octree_ms, embree16_ms, octree_shadows_ms, embree16_shadows_ms, duel=None):
+    """duel: (octree, embree16, octree with shadows, embree16 with shadows) ms
+    of an interleaved head_to_head table, which the targets must read."""
     cols = ["renderer", "pixels", "size", "threads", "ms", "spread_pct", "mrays_per_s", "efficiency_pct"]
     rows = []
     for renderer, ms in (("octree", octree_ms), ("octree-single", 1.2 * octree_ms), ("embree1", 1.5 * embree16_ms),
@@ -47,8 +49,17 @@ def grid(octree_ms, embree16_ms, octree_shadows_ms, embree16_shadows_ms):
             for threads in (1, 2):
                 t = ms * (3 - threads)
                 mrows.append([renderer, mode, threads, t, 5.0, 2073600 / (t * 1e3), 100.0])
-    return record("bench_grid", [{"name": "pixels_threads", "caption": "", "columns": cols, "rows": rows},
-                                 {"name": "modes", "caption": "", "columns": mcols, "rows": mrows}],
+    tables = [{"name": "pixels_threads", "caption": "", "columns": cols, "rows": rows},
+              {"name": "modes", "caption": "", "columns": mcols, "rows": mrows}]
+    if duel:
+        o, e, os_, es = duel
+        dcols = ["renderer", "mode", "threads", "ms", "spread_pct", "rounds"]
+        drows = [["octree", "first", 2, o, 4.0, 9], ["octree-single", "first", 2, 1.3 * o, 4.0, 9],
+                 ["embree1", "first", 2, 1.4 * e, 4.0, 9], ["embree16", "first", 2, e, 4.0, 9],
+                 ["octree", "first+shadows", 2, os_, 4.0, 9], ["embree16", "first+shadows", 2, es, 4.0, 9]]
+        tables.append({"name": "head_to_head", "caption": "octree against Embree at 1920x1080, 2 threads, frames "
+                       "interleaved (one of each per round)", "columns": dcols, "rows": drows})
+    return record("bench_grid", tables,
                   {"mesh": "bun_zipper.ply", "resolution": 512, "repetitions": 3})
 
 
@@ -134,6 +145,16 @@ def main():
     text = run([bunny(140.0, 120.0), grid(45.0, 42.0, 55.0, 60.0)])
     expect(text, "(Embree 16-wide packets, bunny 1080p) | octree 45.00 vs 42.00 ms (1.07x slower) | **NOT MET** |")
     expect(text, "(Embree 16-wide packets with shadows, bunny 1080p) | octree 55.00 vs 60.00 ms (1.09x faster) | met |")
+    # An interleaved head-to-head table wins over the tables measured one
+    # renderer after another, whatever those say.
+    text = run([bunny(140.0, 120.0), grid(40.0, 42.0, 90.0, 60.0, duel=(50.0, 40.0, 57.0, 60.0))])
+    expect(text, "(Embree 16-wide packets, bunny 1080p) | octree 50.00 vs 40.00 ms (1.25x slower) "
+           "(interleaved, median of 9) | **NOT MET** |")
+    expect(text, "(Embree 16-wide packets with shadows, bunny 1080p) | octree 57.00 vs 60.00 ms (1.05x faster) "
+           "(interleaved, median of 9) | met |")
+    expect(text, "no slower than single rays (bunny 1080p) | 50.00 vs 65.00 ms (1.30x) (interleaved, median of 9) "
+           "| met |")
+    expect(text, "| embree16 | first+shadows | 2 | 60.00 | 4% | 0.95x |")
 
     text = run([bunny(160.0, 170.0)])
     expect(text, "| 6 renderer | octree first hit 512^3 1080p 2 threads <= 150 ms | 160.0 ms | **NOT MET** |")
