@@ -129,6 +129,28 @@ struct OctreeMarker {
 
 } // namespace
 
+namespace {
+
+/// The indices lo..hi ordered by ascending gap (ties: the lower index
+/// first) into `order`; returns their count.  A gap along one axis falls to
+/// the eye's position and rises after it, so the order merges the two runs
+/// outward from the smallest.
+int byGap(const double gap[8], int lo, int hi, int order[8])
+{
+    int mid = lo;
+    for (int k = lo + 1; k <= hi; ++k)
+        if (gap[k] < gap[mid]) mid = k;
+    int n = 0, left = mid - 1, right = mid + 1;
+    order[n++] = mid;
+    while (left >= lo || right <= hi) {
+        if (right > hi || (left >= lo && gap[left] <= gap[right])) order[n++] = left--;
+        else order[n++] = right++;
+    }
+    return n;
+}
+
+} // namespace
+
 bool brickExtent(const uint64_t* words, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3],
                  int32_t hi[3], double& nearest2)
 {
@@ -172,10 +194,22 @@ bool brickExtent(const uint64_t* words, const DVec3& corner, const DVec3& eye, d
     for (int k = 1; k < 8; ++k)
         if (gap2[0][k] < gap2[0][split]) split = k;
     const uint32_t below = (1u << split) - 1u;
-    const int yLo = lo[1], yHi = hi[1];
+    const double gxMin = gap2[0][split];
+    // Rows nearest the eye first (z, then y, by their gaps): once a row's
+    // bound — its gaps with the smallest x gap — reaches the best sum found,
+    // no row further out on that axis can lower it (rounding is monotonic,
+    // and the bound adds in the sum's own order), so the loops stop there.
+    // The same minimum as visiting every row, far fewer rows: the nearest
+    // voxel of a surface brick lies in the first rows tried.
+    int zs[8], ys[8];
+    const int zCount = byGap(gap2[2], zLo, zHi, zs), yCount = byGap(gap2[1], lo[1], hi[1], ys);
     double best = 1e300;
-    for (int z = zLo; z <= zHi; ++z)
-        for (int y = yLo; y <= yHi; ++y) {
+    for (int i = 0; i < zCount; ++i) {
+        const int z = zs[i];
+        if (!((gxMin + gap2[1][ys[0]]) + gap2[2][z] < best)) break;
+        for (int j = 0; j < yCount; ++j) {
+            const int y = ys[j];
+            if (!((gxMin + gap2[1][y]) + gap2[2][z] < best)) break;
             const uint32_t row = uint32_t(words[z] >> (8 * y)) & 0xffu;
             if (!row) continue;
             const uint32_t after = row & ~below, before = row & below;
@@ -184,6 +218,7 @@ bool brickExtent(const uint64_t* words, const DVec3& corner, const DVec3& eye, d
             if (before) gx = std::min(gx, gap2[0][31 - __builtin_clz(before)]);
             best = std::min(best, gx + gap2[1][y] + gap2[2][z]);
         }
+    }
     nearest2 = best;
     return true;
 }

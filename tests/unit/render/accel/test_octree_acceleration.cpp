@@ -117,16 +117,20 @@ TEST(OctreeCubeTable, AnswersAsTheDescentFromTheRoot)
 // the distance from the eye to the nearest of them (grown), as a search over
 // every voxel finds them — for eyes on every side of the bricks and inside
 // their rows, where the nearest voxel of a row flips from one side to the other.
-TEST(OctreeBrickRefinement, NearestVoxelAndBoxAreTheBruteForceOnes)
+namespace {
+
+/// refine()'s tight box and nearest voxel of every brick of `v` from random
+/// eyes against the brute force over the brick's voxels; returns the boxes
+/// compared.
+size_t expectRefinementIsTheBruteForce(const Volume* v, std::mt19937& rng)
 {
-    auto v = makeVolume("octree", 64);
-    std::mt19937 rng(23);
-    std::uniform_int_distribution<int> pos(0, 63);
-    for (int i = 0; i < 900; ++i) v->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(40, 50, 60, 255));
     OctreeView plain = std::get<OctreeView>(v->view());
     const AcceleratedOctree accelerated(plain);
     const OctreeCubeTableView& table = accelerated.view.cubes;
-    ASSERT_TRUE(table.enabled());
+    if (!table.enabled()) {
+        ADD_FAILURE() << "the octree has no cube table";
+        return 0;
+    }
     const OctreeBrickRefinement refinement(accelerated.view);
     std::uniform_real_distribution<double> eyeAt(-20.0, 84.0);
     const double grow = 0.5 + 1.0 / 64.0;
@@ -167,16 +171,41 @@ TEST(OctreeBrickRefinement, NearestVoxelAndBoxAreTheBruteForceOnes)
                         EXPECT_EQ(answer, CubeRefinement::Answer::Empty);
                         continue;
                     }
-                    ASSERT_EQ(answer, CubeRefinement::Answer::Box);
+                    EXPECT_EQ(answer, CubeRefinement::Answer::Box);
                     for (int a = 0; a < 3; ++a) {
                         EXPECT_EQ(lo[a], wantLo[a]);
                         EXPECT_EQ(hi[a], wantHi[a]);
                     }
-                    ASSERT_EQ(nearest, std::sqrt(want2)) << "brick at " << c[0] << "," << c[1] << "," << c[2];
+                    EXPECT_EQ(nearest, std::sqrt(want2)) << "brick at " << c[0] << "," << c[1] << "," << c[2];
+                    if (::testing::Test::HasFailure()) return boxes;
                     ++boxes;
                 }
             }
-    EXPECT_GT(boxes, 1000u);
+    return boxes;
+}
+
+} // namespace
+
+// Bricks of one to a few voxels, and full ones (a sphere's shell and a
+// solid block, whose nearest-voxel search stops early: rows nearest the
+// eye first) — the same box and the same nearest distance as every voxel
+// tried.
+TEST(OctreeBrickRefinement, NearestVoxelAndBoxAreTheBruteForceOnes)
+{
+    std::mt19937 rng(23);
+    auto sparse = makeVolume("octree", 64);
+    std::uniform_int_distribution<int> pos(0, 63);
+    for (int i = 0; i < 900; ++i) sparse->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(40, 50, 60, 255));
+    EXPECT_GT(expectRefinementIsTheBruteForce(sparse.get(), rng), 1000u);
+
+    auto full = makeVolume("octree", 64);
+    generateInto(*full, *makeShape("sphere", parseShapeParams("radius=0.8")), Rgba8(90, 160, 250, 255));
+    std::bernoulli_distribution half(0.5);
+    for (int z = 40; z < 60; ++z)
+        for (int y = 3; y < 29; ++y)
+            for (int x = 5; x < 20; ++x)
+                if (z < 50 || half(rng)) full->setVoxel(Coord(x, y, z), Rgba8(200, 60, 60, 255));
+    EXPECT_GT(expectRefinementIsTheBruteForce(full.get(), rng), 1000u);
 }
 
 // The two-level brick DDA is a faster way to the same first span: the same
