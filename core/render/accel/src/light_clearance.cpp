@@ -33,7 +33,8 @@ LightClearanceMap LightClearanceMap::build(const SkipGridView& grid, const Vec3&
     rays.dv = Vec3(-up * (2.0 * halfTan / size));
     rays.corner = Vec3(forward - right * halfTan + up * halfTan);
     rays.forward = Vec3(forward);
-    map.mDepths = StartDepthMap::build(grid, lo, hi, rays, size, size, refinement);
+    // Areas: the kernels look a hit point up by the pixel it rounds to.
+    map.mDepths = StartDepthMap::build(grid, lo, hi, rays, size, size, refinement, StartDepthMap::Coverage::Areas);
     if (!map.mDepths.enabled()) return map;
 
     // The projection StartDepthMap's splats use, in the kernels' floats.

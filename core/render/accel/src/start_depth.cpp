@@ -30,7 +30,7 @@ using Projector = PixelProjection<double>;
 } // namespace
 
 StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const RayGenerator& rays,
-                                   int width, int height, const CubeRefinement* refinement)
+                                   int width, int height, const CubeRefinement* refinement, Coverage coverage)
 {
     StartDepthMap map;
     if (!grid.enabled() || rays.orthographic || width <= 0 || height <= 0) return map;
@@ -49,6 +49,9 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
     const double scale = std::max({glm::length(eye), glm::length(DVec3(lo)), glm::length(DVec3(hi)), 1.0});
     const double grow = 0.5 + 1.0 / 64.0 + 1e-5 * scale;
     const int32_t cell = int32_t(1) << grid.log2Cell;
+    // Pixel p's centre projects to p; its area to [p - 1/2, p + 1/2).
+    // (Coverage says why the eighth.)
+    const double reach = (coverage == Coverage::Areas ? 0.5 : 0.0) + 0.125;
 
     // 1. Footprints of the occupied cubes, in parallel over slices.
     std::vector<std::vector<Footprint>> perSlice(size_t(grid.dims[2]));
@@ -112,9 +115,9 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                     if (!(std::isfinite(x0) && std::isfinite(x1) && std::isfinite(y0) && std::isfinite(y1)))
                         behind = true;
                     if (!behind) {
-                        // One pixel of slack around the rectangle for rounding.
-                        const double bx0 = std::floor(x0) - 1.0, bx1 = std::ceil(x1) + 1.0;
-                        const double by0 = std::floor(y0) - 1.0, by1 = std::ceil(y1) + 1.0;
+                        // The pixels whose centre (area) the rectangle reaches.
+                        const double bx0 = std::ceil(x0 - reach), bx1 = std::floor(x1 + reach);
+                        const double by0 = std::ceil(y0 - reach), by1 = std::floor(y1 + reach);
                         if (bx1 < 0.0 || by1 < 0.0 || bx0 >= width || by0 >= height) continue;
                         f.bx0 = int32_t(std::max(0.0, bx0)) >> kLog2Block;
                         f.by0 = int32_t(std::max(0.0, by0)) >> kLog2Block;

@@ -109,3 +109,57 @@ TEST(StartDepthMap, NoRayMeetsAVoxelBeforeItsBlocksDepth)
         EXPECT_FALSE(StartDepthMap::build(grid.view(), lo, hi, fp.rays, fp.width, fp.height).enabled());
     }
 }
+
+// Coverage::Areas (the light clearance maps' lookup by the pixel a point
+// rounds to): on an image whose pixels span ten voxels each, no voxel on
+// the line from the eye to any point lies before the block of the pixel the
+// point rounds to — where a map that covers pixel centres only (the camera
+// frames') misses voxels between the centres, which the test also checks,
+// so that it could tell the two apart.
+TEST(StartDepthMap, AreasCoverEveryPointThatRoundsToThePixel)
+{
+    constexpr int res = 128;
+    std::unique_ptr<Volume> v = mixedOctree(res);
+    const OctreeView octree = std::get<OctreeView>(v->view());
+    const SkipGrid grid = buildSkipGrid(octree);
+    ASSERT_TRUE(grid.enabled());
+    Vec3 lo, hi;
+    indexBoxCorners(octree.bounds(), lo, hi);
+    const AcceleratedOctree accelerated(octree);
+    const OctreeBrickRefinement bricks(accelerated.view);
+    RenderSettings s;
+    s.camera = Camera(12, 9, 40.0);
+    s.camera.lookAt(DVec3(2.2, 1.4, 2.8), DVec3(0.1, 0.0, -0.1));
+    const FrameParams fp = makeFrameParams(s, v->transform());
+    const PixelProjection<double> projection = PixelProjection<double>::of(fp.rays);
+    ASSERT_TRUE(projection.valid);
+    int missed[2] = {0, 0}, blocked = 0;
+    for (const StartDepthMap::Coverage coverage : {StartDepthMap::Coverage::Areas, StartDepthMap::Coverage::Centres}) {
+        const StartDepthMap map =
+            StartDepthMap::build(grid.view(), lo, hi, fp.rays, fp.width, fp.height, &bricks, coverage);
+        ASSERT_TRUE(map.enabled());
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<float> pos(0.0f, float(res));
+        for (int i = 0; i < 20000; ++i) {
+            const Vec3 p(pos(rng), pos(rng), pos(rng));
+            double x = 0.0, y = 0.0;
+            if (!projection.project(DVec3(p), x, y)) continue;
+            const int px = int(std::floor(x + 0.5)), py = int(std::floor(y + 0.5));
+            if (px < 0 || py < 0 || px >= fp.width || py >= fp.height) continue;
+            Ray ray;
+            ray.origin = fp.rays.origin;
+            const float distance = glm::length(p - ray.origin);
+            ray.dir = (p - ray.origin) / distance;
+            ray.tmax = distance;
+            detail::FirstHitVisitor hit;
+            octree.march(ray, hit);
+            if (!hit.hit) continue;
+            const bool areas = coverage == StartDepthMap::Coverage::Areas;
+            blocked += areas ? 1 : 0;
+            if (hit.span.t0 < map.at(px, py)) ++missed[areas ? 0 : 1];
+        }
+    }
+    EXPECT_GT(blocked, 2000) << "the lines must meet voxels for the test to mean anything";
+    EXPECT_EQ(missed[0], 0) << "voxels before the depth of the pixel their point rounds to";
+    EXPECT_GT(missed[1], 0) << "a centres-only map should miss some: the case does not tell the two apart";
+}

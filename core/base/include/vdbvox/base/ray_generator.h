@@ -50,7 +50,8 @@ static_assert(std::is_trivially_copyable_v<RayGenerator>);
 /// (render/accel/start_depth.h); the kernels read a light's clearance map
 /// with the float copy (views/light_clearance.h), the same arithmetic.
 /// Reciprocals, so that a point costs one division: the maps' footprints
-/// keep a pixel of slack, far above the ulps multiplying by them changes.
+/// keep an eighth of a pixel of slack, far above the ulps multiplying by
+/// them changes.
 template <class T>
 struct PixelProjection {
     using V = glm::vec<3, T>;

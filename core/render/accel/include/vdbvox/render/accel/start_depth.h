@@ -52,6 +52,20 @@ public:
     /// Blocks are 2^kLog2Block pixels square.
     static constexpr int kLog2Block = 2;
 
+    /// Which rays of a pixel the map answers for.  Centres: the one ray
+    /// through the pixel's centre, as a camera frame traces (supersampled
+    /// frames too: their samples are the centres of a larger frame,
+    /// render/supersample.h).  Areas: every point that rounds to the pixel,
+    /// as a lookup by a projected point does (the light clearance maps,
+    /// views/light_clearance.h).  A cube's footprint then covers the pixels
+    /// whose centre (or half-pixel square) its projection reaches, an eighth
+    /// of a pixel more for the rounding of the rays' float directions
+    /// against the footprint's doubles — with a whole pixel of slack each
+    /// side, as before, a footprint reached into the next block of 4 pixels
+    /// about half the time and gave it a nearer start: 9% more steps on the
+    /// bunny's primary rays.
+    enum class Coverage : uint8_t { Centres, Areas };
+
     StartDepthMap() = default;
     /// The map for a perspective camera's rays over an image of width x
     /// height, from the grid's cubes of distance 0; empty (disabled) for
@@ -60,7 +74,8 @@ public:
     /// `refinement`: what the view knows inside each occupied cube (null:
     /// every occupied cube is splatted whole).
     static StartDepthMap build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const RayGenerator& rays,
-                               int width, int height, const CubeRefinement* refinement = nullptr);
+                               int width, int height, const CubeRefinement* refinement = nullptr,
+                               Coverage coverage = Coverage::Centres);
 
     bool enabled() const { return !mDepth.empty(); }
     /// The parameter before which the ray of pixel (x, y) meets nothing.
