@@ -822,7 +822,7 @@ class Report:
                                for r in ot.rows]))
                     self.w()
                 self.w("What limits it: the model fills the frame at close range, so nearly every ray crosses the "
-                       "surface band. Rays start at their 4x4-pixel block's start depth (the nearest brick voxel "
+                       "surface band. Rays start at their 2x2-pixel block's start depth (the nearest brick voxel "
                        "whose box's projection touches the block), then the octree's two-level brick DDA takes "
                        "about 11 steps per hitting ray (empty 8^3 cubes and brick voxels, 5-20 ns each); rays that "
                        "pass a surface and miss end at their block's far bound. The margin over "

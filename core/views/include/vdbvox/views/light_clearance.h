@@ -5,7 +5,7 @@
 // Runs on: host and device (trivially copyable; read by the render kernels'
 // SurfaceShader).  Built on the host by LightClearanceMap
 // (render/accel/light_clearance.h) from the start-depth map of a camera at
-// the light: per block of 4x4 pixels of the light's image, the smallest
+// the light: per block of 2x2 pixels of the light's image, the smallest
 // distance from the light to any occupied cube (grown by half a voxel) whose
 // footprint touches the block.  Every point of the line from the light to p
 // projects where p does, so an occupied voxel on that line lies at least
