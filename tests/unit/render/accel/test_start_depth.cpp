@@ -24,6 +24,27 @@ using vdbvox::test::AcceleratedOctree;
 using vdbvox::test::makeVolume;
 using vdbvox::test::mixedOctree;
 
+namespace {
+
+/// What a start-depth map of an octree is built from: its skip grid, the
+/// corners of its active box, the view with its bricks attached and their
+/// refinement.  (Built in place; the refinement refers to the view.)
+struct SplatSource {
+    explicit SplatSource(const Volume& v)
+        : octree(std::get<OctreeView>(v.view())), grid(buildSkipGrid(octree)), accelerated(octree),
+          bricks(accelerated.view)
+    {
+        indexBoxCorners(octree.bounds(), lo, hi);
+    }
+    OctreeView octree;
+    SkipGrid grid;
+    AcceleratedOctree accelerated;
+    OctreeBrickRefinement bricks;
+    Vec3 lo, hi;
+};
+
+} // namespace
+
 // The start-depth map may only start rays where nothing lies before: every
 // pixel's first voxel (plain walk) begins at least half a voxel after its
 // block's value and ends before its far bound, a block of +infinity has no
@@ -44,15 +65,13 @@ TEST(StartDepthMap, NoRayMeetsAVoxelBeforeItsBlocksDepth)
     for (const bool scattered : {true, false}) {
         std::unique_ptr<Volume> v = scattered ? mixedOctree(res) : makeVolume("octree", res);
         if (!scattered) generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
-        const OctreeView octree = std::get<OctreeView>(v->view());
-        const SkipGrid grid = buildSkipGrid(octree);
+        const SplatSource source(*v);
+        const OctreeView& octree = source.octree;
+        const SkipGrid& grid = source.grid;
+        const Vec3 &lo = source.lo, &hi = source.hi;
+        const OctreeBrickRefinement& bricks = source.bricks;
         ASSERT_TRUE(grid.enabled());
-        Vec3 lo, hi;
-        indexBoxCorners(octree.bounds(), lo, hi);
-        const AcceleratedOctree accelerated(octree);
-        const OctreeView& fast = accelerated.view;
-        ASSERT_TRUE(OctreeBrickRefinement::covers(grid.view(), fast));
-        const OctreeBrickRefinement bricks(fast);
+        ASSERT_TRUE(OctreeBrickRefinement::covers(grid.view(), source.accelerated.view));
         for (const Case& c : cases) {
             RenderSettings s;
             s.camera = Camera(160, 120, c.fov);
@@ -120,13 +139,12 @@ TEST(StartDepthMap, AreasCoverEveryPointThatRoundsToThePixel)
 {
     constexpr int res = 128;
     std::unique_ptr<Volume> v = mixedOctree(res);
-    const OctreeView octree = std::get<OctreeView>(v->view());
-    const SkipGrid grid = buildSkipGrid(octree);
+    const SplatSource source(*v);
+    const OctreeView& octree = source.octree;
+    const SkipGrid& grid = source.grid;
+    const Vec3 &lo = source.lo, &hi = source.hi;
+    const OctreeBrickRefinement& bricks = source.bricks;
     ASSERT_TRUE(grid.enabled());
-    Vec3 lo, hi;
-    indexBoxCorners(octree.bounds(), lo, hi);
-    const AcceleratedOctree accelerated(octree);
-    const OctreeBrickRefinement bricks(accelerated.view);
     RenderSettings s;
     s.camera = Camera(12, 9, 40.0);
     s.camera.lookAt(DVec3(2.2, 1.4, 2.8), DVec3(0.1, 0.0, -0.1));
