@@ -140,11 +140,7 @@ TEST(StartDepthMap, AreasCoverEveryPointThatRoundsToThePixel)
     constexpr int res = 128;
     std::unique_ptr<Volume> v = mixedOctree(res);
     const SplatSource source(*v);
-    const OctreeView& octree = source.octree;
-    const SkipGrid& grid = source.grid;
-    const Vec3 &lo = source.lo, &hi = source.hi;
-    const OctreeBrickRefinement& bricks = source.bricks;
-    ASSERT_TRUE(grid.enabled());
+    ASSERT_TRUE(source.grid.enabled());
     RenderSettings s;
     s.camera = Camera(12, 9, 40.0);
     s.camera.lookAt(DVec3(2.2, 1.4, 2.8), DVec3(0.1, 0.0, -0.1));
@@ -153,8 +149,8 @@ TEST(StartDepthMap, AreasCoverEveryPointThatRoundsToThePixel)
     ASSERT_TRUE(projection.valid);
     int missed[2] = {0, 0}, blocked = 0;
     for (const StartDepthMap::Coverage coverage : {StartDepthMap::Coverage::Areas, StartDepthMap::Coverage::Centres}) {
-        const StartDepthMap map =
-            StartDepthMap::build(grid.view(), lo, hi, fp.rays, fp.width, fp.height, &bricks, coverage);
+        const StartDepthMap map = StartDepthMap::build(source.grid.view(), source.lo, source.hi, fp.rays, fp.width,
+                                                       fp.height, &source.bricks, coverage);
         ASSERT_TRUE(map.enabled());
         std::mt19937 rng(11);
         std::uniform_real_distribution<float> pos(0.0f, float(res));
@@ -170,7 +166,7 @@ TEST(StartDepthMap, AreasCoverEveryPointThatRoundsToThePixel)
             ray.dir = (p - ray.origin) / distance;
             ray.tmax = distance;
             detail::FirstHitVisitor hit;
-            octree.march(ray, hit);
+            source.octree.march(ray, hit);
             if (!hit.hit) continue;
             const bool areas = coverage == StartDepthMap::Coverage::Areas;
             blocked += areas ? 1 : 0;
