@@ -278,10 +278,10 @@ class Report:
                 return modes.one(renderer=renderer, mode=mode, threads=threads) if modes else None
             how = ""
 
-        def versus(issue, what, mine, theirs, mine_name="octree"):
+        def versus(issue, what, mine, theirs):
             if mine and theirs:
                 a, b = mine["ms"], theirs["ms"]
-                self.target(issue, what, a / b, 1.0, measured=f"{mine_name} {num(a)} vs {num(b)} ms "
+                self.target(issue, what, a / b, 1.0, measured=f"octree {num(a)} vs {num(b)} ms "
                             + (f"({a / b:.2f}x slower)" if a > b else f"({b / a:.2f}x faster)") + how)
             else:
                 self.target(issue, what, None, 0)

@@ -123,6 +123,14 @@ PacketPath packetPath(RaySimd simd)
     return cpuHasAvx512() ? PacketPath::Avx512 : cpuHasAvx2() ? PacketPath::Avx2 : PacketPath::None;
 }
 
+/// The copy of a lane entry point that `path` (not None) names, given the
+/// AVX-512, AVX2 and x86-64-v2 copies.
+template <class Entry>
+Entry laneCopy(PacketPath path, Entry avx512, Entry avx2, Entry sse4)
+{
+    return path == PacketPath::Avx512 ? avx512 : path == PacketPath::Avx2 ? avx2 : sse4;
+}
+
 /// Whether View offers the brick walk that packets run (walksBricks() and friends).
 template <class View, class = void>
 struct HasBrickWalk : std::false_type {};
@@ -188,9 +196,8 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
 #if VDBVOX_HAS_PACKETS
                     if constexpr (HasBrickWalk<View>::value) {
                         if (packets != PacketPath::None) {
-                            auto run = packets == PacketPath::Avx512 ? packet::avx512::firstHitTile<View>
-                                       : packets == PacketPath::Avx2 ? packet::avx2::firstHitTile<View>
-                                                                     : packet::sse4::firstHitTile<View>;
+                            auto run = laneCopy(packets, packet::avx512::firstHitTile<View>,
+                                                packet::avx2::firstHitTile<View>, packet::sse4::firstHitTile<View>);
                             run(view, fp, starts, tileStart, tx * tile, ty * tile, x1, y1, pixels, stepImage, cursor,
                                 brickNormals.view(), t.sum, t.max);
                             continue;
@@ -327,9 +334,8 @@ std::vector<FirstHitRecord> walkFirstHits(const VolumeView& view, const std::vec
                 if (v.walksBricks()) {
                     std::vector<detail::FirstHitVisitor> hits(rays.size());
                     std::vector<uint32_t> steps(rays.size());
-                    auto run = path == PacketPath::Avx512 ? packet::avx512::firstHitsOfRays<View>
-                               : path == PacketPath::Avx2 ? packet::avx2::firstHitsOfRays<View>
-                                                          : packet::sse4::firstHitsOfRays<View>;
+                    auto run = laneCopy(path, packet::avx512::firstHitsOfRays<View>,
+                                        packet::avx2::firstHitsOfRays<View>, packet::sse4::firstHitsOfRays<View>);
                     run(v, rays.data(), rays.size(), hits.data(), steps.data());
                     for (size_t i = 0; i < rays.size(); ++i) out[i] = {hits[i].hit, hits[i].span, steps[i]};
                     return;

@@ -98,8 +98,8 @@ struct HasBrickWords<Grid, std::void_t<decltype(std::declval<const Grid&>().bric
 
 namespace vdbvox::packet::VDBVOX_PACKET_ISA {
 
-/// Rays per packet: a register's worth of 32-bit lanes (8 in a ymm, 4 in an
-/// xmm), from 4x2 or 2x2 pixels.
+/// Rays in flight at once: a register's worth of 32-bit lanes (16 in a zmm,
+/// 8 in a ymm, 4 in an xmm), each taking the tile's next pixel as it frees.
 #if VDBVOX_PACKET_AVX512
 constexpr int kLanes = 16;
 #elif VDBVOX_PACKET_AVX2
@@ -111,18 +111,9 @@ using Floats = float __attribute__((vector_size(4 * kLanes)));
 using Ints = int32_t __attribute__((vector_size(4 * kLanes)));
 using UInts = uint32_t __attribute__((vector_size(4 * kLanes)));
 #if VDBVOX_PACKET_AVX512
-using Int64s = int64_t __attribute__((vector_size(64))); ///< eight 64-bit lanes (a zmm)
+using Int32Half = int32_t __attribute__((vector_size(32))); ///< half of the lanes (a ymm)
+using Int64s = int64_t __attribute__((vector_size(64)));    ///< eight 64-bit lanes (a zmm)
 #endif
-
-/// The pixel of lane i in its packet (kLanes / 2 wide, 2 high).
-constexpr int laneX(int i)
-{
-    return i % (kLanes / 2);
-}
-constexpr int laneY(int i)
-{
-    return i / (kLanes / 2);
-}
 
 /// Bit i set where lane i of the mask is set (all ones).
 VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE unsigned laneBits(Ints mask)
@@ -222,7 +213,7 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats absLanes(Floats v)
     return Floats(Ints(v) & splat(0x7FFFFFFF));
 }
 
-/// One axis of eight rays: what marchBrickGrid() keeps per axis for its one.
+/// One axis of the lanes' rays: what marchBrickGrid() keeps per axis for its one.
 struct LaneAxis {
     Floats o, d, inv; ///< origin, direction and inverse direction
     Ints flat;        ///< all ones where the direction is 0 on this axis
@@ -259,7 +250,7 @@ struct LaneWalk {
     Ints live, fresh, inBrick, known; ///< masks
     BoxedRay boxed[kLanes];
     Visitor* visitor[kLanes];
-    /// Per lane, the mask words of its brick (brickWords(); AVX2 gathers only).
+    /// Per lane, the mask words of its brick (brickWords(); AVX2 and AVX-512 gathers only).
     alignas(64) int64_t words[kLanes] = {};
     /// Where a lane on an occupied voxel finds its normal entry: the frame's
     /// table by brick id (render/accel/brick_normals.h) where it has one,
@@ -363,13 +354,14 @@ struct LaneWalk {
             // which -Wmaybe-uninitialized reports.)
             const unsigned on = laneBits(mask);
             const Ints bit = rel[0] + rel[1] * 8;
+            const Int32Half zHalf[2] = {__builtin_shufflevector(rel[2], rel[2], 0, 1, 2, 3, 4, 5, 6, 7),
+                                        __builtin_shufflevector(rel[2], rel[2], 8, 9, 10, 11, 12, 13, 14, 15)};
+            const Int32Half bitHalf[2] = {__builtin_shufflevector(bit, bit, 0, 1, 2, 3, 4, 5, 6, 7),
+                                          __builtin_shufflevector(bit, bit, 8, 9, 10, 11, 12, 13, 14, 15)};
             unsigned set = 0;
             for (int h = 0; h < 2; ++h) {
-                Int64s z, shift;
-                for (int i = 0; i < 8; ++i) {
-                    z[i] = rel[2][8 * h + i];
-                    shift[i] = bit[8 * h + i];
-                }
+                const Int64s z = __builtin_convertvector(zHalf[h], Int64s);
+                const Int64s shift = __builtin_convertvector(bitHalf[h], Int64s);
                 Int64s at;
                 std::memcpy(&at, words + 8 * h, sizeof at);
                 at += z << 3;
@@ -492,8 +484,8 @@ struct LaneWalk {
     /// voxel of its brick, until tNext), its slab test in lanes: the voxel's
     /// normal entry per lane (through the frame's brick table, one load by
     /// the lane's brick id, else the visitor's lookup through its cursor), then
-    /// octahedronPoint(), decodeContour() and meetsSlab() for eight voxels
-    /// at once — the same
+    /// octahedronPoint(), decodeContour() and meetsSlab() for all the lanes'
+    /// voxels at once — the same
     /// operations in the same order, so the same answers.  A lane whose ray
     /// misses its voxel's slab passes it over (the visitor counts it) and
     /// walks on; the others take their voxel.  Returns the lanes that took

@@ -127,10 +127,6 @@ struct OctreeMarker {
     }
 };
 
-} // namespace
-
-namespace {
-
 /// The indices lo..hi ordered by ascending gap (ties: the lower index
 /// first) into `order`; returns their count.  A gap along one axis falls to
 /// the eye's position and rises after it, so the order merges the two runs
