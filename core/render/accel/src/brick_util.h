@@ -1,7 +1,7 @@
 // render/accel/src/brick_util.h — what the views with occupancy bricks and a
 // cube table (the octree's and the DAG's) share: setting a brick's bits,
-// the table cubes a cell covers, and where in a brick the voxels are (for
-// the start-depth refinements).  Runs on: host.
+// the table cubes a cell covers, and whether a table lies on the skip
+// grid's cubes (the start-depth refinements' precondition).  Runs on: host.
 #pragma once
 
 #include "vdbvox/base/math.h"
@@ -20,6 +20,20 @@ inline void fillBrickBits(uint64_t* words, int x0, int y0, int z0, int n)
     uint64_t slice = 0;
     for (int y = y0; y < y0 + n; ++y) slice |= row << (8 * y);
     for (int z = z0; z < z0 + n; ++z) words[z] |= slice;
+}
+
+/// The 8x8 bit matrix `m` (bit c of byte r: row r, column c) transposed:
+/// bit r of byte c.  Three rounds that swap ever larger off-diagonal blocks
+/// (1x1 bits, 2x2, 4x4) in place, as the classic recursive bit transpose.
+inline uint64_t transposeBits8x8(uint64_t m)
+{
+    uint64_t t = (m ^ (m >> 7)) & 0x00AA00AA00AA00AAull;
+    m ^= t ^ (t << 7);
+    t = (m ^ (m >> 14)) & 0x0000CCCC0000CCCCull;
+    m ^= t ^ (t << 14);
+    t = (m ^ (m >> 28)) & 0x00000000F0F0F0F0ull;
+    m ^= t ^ (t << 28);
+    return m;
 }
 
 /// The cubes [lo, hi] (inclusive, per axis) of a grid of 2^log2Cube cubes
@@ -45,12 +59,5 @@ inline bool cubeTableOnSkipGrid(const SkipGridView& grid, const int32_t origin[3
         if (origin[a] != grid.origin[a] || dims[a] != grid.dims[a]) return false;
     return true;
 }
-
-/// For a cube that holds a brick: the tight box of its voxels
-/// (corner-relative, inclusive) and the nearest of them, as a squared
-/// distance from the eye to the voxel grown by `grow`.  False when the brick
-/// has no voxel.
-bool brickExtent(const uint64_t* words, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3],
-                 int32_t hi[3], double& nearest2);
 
 } // namespace vdbvox

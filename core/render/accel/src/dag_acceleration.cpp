@@ -217,16 +217,12 @@ bool DagBrickRefinement::covers(const SkipGridView& grid, const DagView& view)
     return t.enabled() && cubeTableOnSkipGrid(grid, t.origin, t.dims);
 }
 
-CubeRefinement::Answer DagBrickRefinement::refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow,
-                                                  int32_t lo[3], int32_t hi[3], double& nearest) const
+CubeRefinement::Answer DagBrickRefinement::refine(int64_t index, uint64_t words[8]) const
 {
     const DagBrickGridView& t = mView.grid;
     if (t.kind[index] == kBrickCube) {
-        const uint64_t* words = t.brickMasks + uint64_t(t.instances[t.value[index]].brick) * 8u;
-        double nearest2 = 0.0;
-        if (!brickExtent(words, corner, eye, grow, lo, hi, nearest2)) return Answer::Empty;
-        nearest = std::sqrt(nearest2);
-        return Answer::Box;
+        std::copy_n(t.brickMasks + uint64_t(t.instances[t.value[index]].brick) * 8u, 8, words);
+        return Answer::Voxels;
     }
     return (t.value[index] & 0xffu) == 0u ? Answer::Empty : Answer::WholeCube;
 }

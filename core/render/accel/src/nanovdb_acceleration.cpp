@@ -79,23 +79,25 @@ bool NanoVdbLeafRefinement::covers(const SkipGridView& grid, const NanoVdbView& 
     return t.enabled() && cubeTableOnSkipGrid(grid, t.origin, t.dims);
 }
 
-CubeRefinement::Answer NanoVdbLeafRefinement::refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow,
-                                                     int32_t lo[3], int32_t hi[3], double& nearest) const
+CubeRefinement::Answer NanoVdbLeafRefinement::refine(int64_t index, uint64_t words[8]) const
 {
     const NanoVdbCubeTableView& t = mView.cubes;
     if (t.kind[index] != kBrickCube) return t.value[index] == 0u ? Answer::Empty : Answer::WholeCube;
-    // NanoVDB's mask word x holds bit 8y + z; brickExtent() reads word z
-    // holding bit x + 8y: the same layout with x and z exchanged.
+    // NanoVDB's mask word x holds bit 8y + z; the refinement's word z holds
+    // bit x + 8y.  Per row y, the 8x8 bits (x, z) are a bit matrix to
+    // transpose: byte x of `m` is row y of word x (bit z), and after
+    // transposeBits8x8 byte z holds bit x.
     const auto& mask = mView.grid->tree().getFirstLeaf()[t.value[index]].valueMask();
-    uint64_t words[8];
-    for (int w = 0; w < 8; ++w) words[w] = mask.template getWord<uint64_t>(w);
-    const DVec3 swappedCorner(corner.z, corner.y, corner.x), swappedEye(eye.z, eye.y, eye.x);
-    double nearest2 = 0.0;
-    if (!brickExtent(words, swappedCorner, swappedEye, grow, lo, hi, nearest2)) return Answer::Empty;
-    std::swap(lo[0], lo[2]);
-    std::swap(hi[0], hi[2]);
-    nearest = std::sqrt(nearest2);
-    return Answer::Box;
+    uint64_t leaf[8];
+    for (int w = 0; w < 8; ++w) leaf[w] = mask.template getWord<uint64_t>(w);
+    std::fill_n(words, 8, uint64_t(0));
+    for (int y = 0; y < 8; ++y) {
+        uint64_t m = 0;
+        for (int x = 0; x < 8; ++x) m |= ((leaf[x] >> (8 * y)) & 0xffu) << (8 * x);
+        m = transposeBits8x8(m);
+        for (int z = 0; z < 8; ++z) words[z] |= ((m >> (8 * z)) & 0xffu) << (8 * y);
+    }
+    return Answer::Voxels;
 }
 
 std::unique_ptr<CubeRefinement> ViewAcceleration<NanoVdbView>::refinement(const NanoVdbView& view,

@@ -127,97 +127,7 @@ struct OctreeMarker {
     }
 };
 
-/// The indices lo..hi ordered by ascending gap (ties: the lower index
-/// first) into `order`; returns their count.  A gap along one axis falls to
-/// the eye's position and rises after it, so the order merges the two runs
-/// outward from the smallest.
-int byGap(const double gap[8], int lo, int hi, int order[8])
-{
-    int mid = lo;
-    for (int k = lo + 1; k <= hi; ++k)
-        if (gap[k] < gap[mid]) mid = k;
-    int n = 0, left = mid - 1, right = mid + 1;
-    order[n++] = mid;
-    while (left >= lo || right <= hi) {
-        if (right > hi || (left >= lo && gap[left] <= gap[right])) order[n++] = left--;
-        else order[n++] = right++;
-    }
-    return n;
-}
-
 } // namespace
-
-bool brickExtent(const uint64_t* words, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3],
-                 int32_t hi[3], double& nearest2)
-{
-    // Locals throughout, stored to the outputs once at the end: written
-    // through the pointers, every update was a store the compiler had to
-    // keep (the outputs may alias `words`) — a fifth of the time here.
-    uint64_t any = 0;
-    int zLo = 8, zHi = -1;
-    for (int z = 0; z < 8; ++z)
-        if (words[z]) {
-            any |= words[z];
-            zLo = std::min(zLo, z);
-            zHi = z;
-        }
-    if (!any) return false;
-    lo[2] = zLo;
-    hi[2] = zHi;
-    uint32_t rows = 0, columns = 0;
-    for (int y = 0; y < 8; ++y) {
-        const uint32_t row = uint32_t(any >> (8 * y)) & 0xffu;
-        if (row) rows |= 1u << y;
-        columns |= row;
-    }
-    lo[0] = __builtin_ctz(columns);
-    hi[0] = 31 - __builtin_clz(columns);
-    lo[1] = __builtin_ctz(rows);
-    hi[1] = 31 - __builtin_clz(rows);
-    // Squared gap from the eye to voxel k's grown extent, per axis.
-    double gap2[3][8];
-    for (int a = 0; a < 3; ++a)
-        for (int k = 0; k < 8; ++k) {
-            const double vlo = corner[a] + k - grow, vhi = corner[a] + k + 1 + grow;
-            const double g = eye[a] < vlo ? vlo - eye[a] : (eye[a] > vhi ? eye[a] - vhi : 0.0);
-            gap2[a][k] = g * g;
-        }
-    // Along x the gap falls to the eye's column and rises after it, so a
-    // row's nearest voxel is its set bit next to that column on either side:
-    // one pick per row instead of a sum per voxel, and the same minimum (the
-    // sums gx + gy + gz round monotonically in gx).
-    int split = 0;
-    for (int k = 1; k < 8; ++k)
-        if (gap2[0][k] < gap2[0][split]) split = k;
-    const uint32_t below = (1u << split) - 1u;
-    const double gxMin = gap2[0][split];
-    // Rows nearest the eye first (z, then y, by their gaps): once a row's
-    // bound — its gaps with the smallest x gap — reaches the best sum found,
-    // no row further out on that axis can lower it (rounding is monotonic,
-    // and the bound adds in the sum's own order), so the loops stop there.
-    // The same minimum as visiting every row, far fewer rows: the nearest
-    // voxel of a surface brick lies in the first rows tried.
-    int zs[8], ys[8];
-    const int zCount = byGap(gap2[2], zLo, zHi, zs), yCount = byGap(gap2[1], lo[1], hi[1], ys);
-    double best = 1e300;
-    for (int i = 0; i < zCount; ++i) {
-        const int z = zs[i];
-        if (!((gxMin + gap2[1][ys[0]]) + gap2[2][z] < best)) break;
-        for (int j = 0; j < yCount; ++j) {
-            const int y = ys[j];
-            if (!((gxMin + gap2[1][y]) + gap2[2][z] < best)) break;
-            const uint32_t row = uint32_t(words[z] >> (8 * y)) & 0xffu;
-            if (!row) continue;
-            const uint32_t after = row & ~below, before = row & below;
-            double gx = 1e300;
-            if (after) gx = gap2[0][__builtin_ctz(after)];
-            if (before) gx = std::min(gx, gap2[0][31 - __builtin_clz(before)]);
-            best = std::min(best, gx + gap2[1][y] + gap2[2][z]);
-        }
-    }
-    nearest2 = best;
-    return true;
-}
 
 OctreeCubeTable OctreeCubeTable::build(const OctreeView& view)
 {
@@ -288,17 +198,14 @@ bool OctreeBrickRefinement::covers(const SkipGridView& grid, const OctreeView& v
     return t.enabled() && view.bricks.enabled() && cubeTableOnSkipGrid(grid, t.origin, t.dims);
 }
 
-CubeRefinement::Answer OctreeBrickRefinement::refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow,
-                                                     int32_t lo[3], int32_t hi[3], double& nearest) const
+CubeRefinement::Answer OctreeBrickRefinement::refine(int64_t index, uint64_t words[8]) const
 {
     const OctreeCubeTableView& t = mView.cubes;
     if (t.kind[index] == OctreeCubeTableView::kCubeNode) {
         // The cube is a level-3 node: its brick says where its voxels are.
-        const uint64_t* words = mView.bricks.masks + uint64_t(t.value[index]) * kOctreeBrickWords;
-        double nearest2 = 0.0;
-        if (!brickExtent(words, corner, eye, grow, lo, hi, nearest2)) return Answer::Empty;
-        nearest = std::sqrt(nearest2);
-        return Answer::Box;
+        static_assert(kOctreeBrickWords == 8, "a brick is the cube's 8^3 bits");
+        std::copy_n(mView.bricks.masks + uint64_t(t.value[index]) * kOctreeBrickWords, 8, words);
+        return Answer::Voxels;
     }
     // A uniform cell of the tree: empty, or full (nothing finer to say).
     return (t.value[index] & 0xffu) == 0u ? Answer::Empty : Answer::WholeCube;

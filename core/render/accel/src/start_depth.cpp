@@ -3,6 +3,7 @@
 #include "vdbvox/render/accel/start_depth.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -15,7 +16,7 @@ namespace vdbvox {
 
 namespace {
 
-/// A grown cube's footprint: the blocks its projection may touch and the
+/// A grown box's footprint: the blocks its projection may touch and the
 /// nearest distance from the eye to it.
 struct Footprint {
     int32_t bx0, by0, bx1, by1; ///< inclusive block range
@@ -23,9 +24,206 @@ struct Footprint {
     float far; ///< farthest distance from the eye to the grown box
 };
 
-/// Points to continuous pixel coordinates (base/ray_generator.h): a
-/// footprint is eight projections per occupied cube per frame.
+/// Points to continuous pixel coordinates (base/ray_generator.h).
 using Projector = PixelProjection<double>;
+
+using Float4 = float __attribute__((vector_size(16)));
+using Int4 = int32_t __attribute__((vector_size(16)));
+
+/// Projector's map written as two ratios of linear functions of the point
+/// relative to the eye: x = (r . u) / (r . n) - cx, y = (r . v) / (r . n) -
+/// cy.  Linear terms split by axis, so a box's corners project by sums of
+/// per-face terms (CubeFromEye); the figures round differently from
+/// Projector's in the last bits of a double, far below the footprints'
+/// eighth of a pixel.
+struct ProjectionTerms {
+    DVec3 u, v, n;
+    double cx, cy;
+    explicit ProjectionTerms(const Projector& p)
+    {
+        u = (p.g11 * p.du - p.g01 * p.dv) * p.invDet;
+        v = (p.g00 * p.dv - p.g01 * p.du) * p.invDet;
+        n = p.normal * p.invCornerDotNormal;
+        cx = glm::dot(p.corner, u) + 0.5;
+        cy = glm::dot(p.corner, v) + 0.5;
+    }
+};
+
+/// A box of a cube's voxels (cube-relative, inclusive) and the squared
+/// distance from the eye to the nearest of its voxels grown (a lower bound:
+/// the distance to the grown box itself, which is the nearest voxel's where
+/// the box is full).
+struct PartBox {
+    int32_t lo[3], hi[3];
+    double near2;
+    /// The smallest box holding this one and `o`, at the nearer of the two.
+    void merge(const PartBox& o)
+    {
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], o.lo[a]);
+            hi[a] = std::max(hi[a], o.hi[a]);
+        }
+        near2 = std::min(near2, o.near2);
+    }
+};
+
+/// One cube as the eye sees it: per axis the faces of its grown cells
+/// (cell k's low face corner + k s - grow, its high face corner + (k + 1) s
+/// + grow, for cells of s voxels: single voxels, or the whole cube as cell
+/// 0), their gaps from the eye and their terms of the projection, so that a
+/// box of cells finds its distances and its image by sums and lookups.
+/// Boxes: the cube whole (cell 0 of the cube's size), or the grown boxes
+/// of its voxels as the start-depth map splats them (boxes()).
+class CubeFromEye {
+public:
+    CubeFromEye(const DVec3& corner, double cellSize, const DVec3& eye, double grow, const ProjectionTerms& terms,
+                double gain)
+        : mCx(float(terms.cx)), mCy(float(terms.cy)), mGain(gain)
+    {
+        for (int a = 0; a < 3; ++a) {
+            for (int k = 0; k < 8; ++k) {
+                const double lo = corner[a] + k * cellSize - grow, hi = corner[a] + (k + 1) * cellSize + grow;
+                // The squared gap from the eye to the grown slab of voxels k.
+                const double g = eye[a] < lo ? lo - eye[a] : (eye[a] > hi ? eye[a] - hi : 0.0);
+                mGap2[a][k] = g * g;
+                mFace[a][k] = lo - eye[a];
+                mFace[a][8 + k] = hi - eye[a];
+            }
+            for (int f = 0; f < 16; ++f) {
+                mU[a][f] = float(terms.u[a] * mFace[a][f]);
+                mV[a][f] = float(terms.v[a] * mFace[a][f]);
+                mN[a][f] = float(terms.n[a] * mFace[a][f]);
+            }
+            // A box's gap on an axis is that of its slab nearest the eye's.
+            mNearest[a] = int32_t(std::clamp(std::floor((eye[a] - corner[a]) / cellSize), 0.0, 7.0));
+        }
+    }
+
+    /// Cell 0 as a box: the whole cube where the cells are its size.
+    PartBox firstCell() const
+    {
+        PartBox b{{0, 0, 0}, {0, 0, 0}, 0.0};
+        b.near2 = nearest2(b);
+        return b;
+    }
+
+    /// The squared distance from the eye to the farthest point of the grown box.
+    double farthest2(const PartBox& b) const
+    {
+        double sum = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            const double d = std::max(std::fabs(mFace[a][b.lo[a]]), std::fabs(mFace[a][8 + b.hi[a]]));
+            sum += d * d;
+        }
+        return sum;
+    }
+
+    /// The bounding rectangle of the grown box's image in continuous pixel
+    /// coordinates; false when a corner is not in front of the eye.  Its
+    /// eight corners four at a time in float lanes (the build's baseline
+    /// SSE): the lanes' rounding moves a corner by about 1e-3 pixel at
+    /// most, well inside the footprints' eighth of a pixel.
+    bool project(const PartBox& b, float& x0, float& y0, float& x1, float& y1) const
+    {
+        const int i0 = b.lo[0], i1 = 8 + b.hi[0], j0 = b.lo[1], j1 = 8 + b.hi[1];
+        const int k[2] = {b.lo[2], 8 + b.hi[2]};
+        // Lanes: the corners (x low, y low), (high, low), (low, high), (high, high).
+        const Float4 nxy =
+            Float4{mN[0][i0], mN[0][i1], mN[0][i0], mN[0][i1]} + Float4{mN[1][j0], mN[1][j0], mN[1][j1], mN[1][j1]};
+        const Float4 uxy =
+            Float4{mU[0][i0], mU[0][i1], mU[0][i0], mU[0][i1]} + Float4{mU[1][j0], mU[1][j0], mU[1][j1], mU[1][j1]};
+        const Float4 vxy =
+            Float4{mV[0][i0], mV[0][i1], mV[0][i0], mV[0][i1]} + Float4{mV[1][j0], mV[1][j0], mV[1][j1], mV[1][j1]};
+        Float4 lowX{}, highX{}, lowY{}, highY{};
+        Int4 front = Int4{} - 1;
+        for (int z = 0; z < 2; ++z) {
+            const Float4 n = nxy + mN[2][k[z]];
+            front &= n > 1e-9f;
+            const Float4 w = 1.0f / n;
+            const Float4 x = (uxy + mU[2][k[z]]) * w - mCx, y = (vxy + mV[2][k[z]]) * w - mCy;
+            lowX = z ? (x < lowX ? x : lowX) : x;
+            highX = z ? (x > highX ? x : highX) : x;
+            lowY = z ? (y < lowY ? y : lowY) : y;
+            highY = z ? (y > highY ? y : highY) : y;
+        }
+        x0 = std::min({lowX[0], lowX[1], lowX[2], lowX[3]});
+        x1 = std::max({highX[0], highX[1], highX[2], highX[3]});
+        y0 = std::min({lowY[0], lowY[1], lowY[2], lowY[3]});
+        y1 = std::max({highY[0], highY[1], highY[2], highY[3]});
+        return (front[0] & front[1] & front[2] & front[3]) && std::isfinite(x0) && std::isfinite(x1) &&
+               std::isfinite(y0) && std::isfinite(y1);
+    }
+
+    /// The boxes of the voxels `words` (CubeRefinement's layout) into
+    /// `out`: the cube's tight box, or its octants' where one of them would
+    /// start its rays more than the gain later; returns their count (none
+    /// for no voxel).
+    int boxes(const uint64_t words[8], PartBox out[8]) const
+    {
+        // Each octant as the union of its 2^3 parts (octant index: x, y, z
+        // halves), at the nearest of them: tighter than its box's distance
+        // where the surface leaves the box's near corner empty.
+        PartBox octants[8];
+        bool any[8] = {};
+        for (int k = 0; k < 4; ++k) {
+            const uint64_t w0 = words[2 * k], w1 = words[2 * k + 1], w = w0 | w1;
+            // Bit 2i + 16j set where the 2x2 square (i, j) of the two slices holds a voxel.
+            uint64_t f = w | (w >> 1);
+            f |= f >> 8;
+            for (uint64_t m = f & 0x0055005500550055ull; m; m &= m - 1) {
+                const int at = __builtin_ctzll(m), i = (at & 7) >> 1, j = at >> 4;
+                const uint32_t q = uint32_t(w >> at) & 0x303u;
+                PartBox b;
+                b.lo[0] = 2 * i + ((q & 0x101u) ? 0 : 1);
+                b.hi[0] = 2 * i + ((q & 0x202u) ? 1 : 0);
+                b.lo[1] = 2 * j + ((q & 0x3u) ? 0 : 1);
+                b.hi[1] = 2 * j + ((q & 0x300u) ? 1 : 0);
+                b.lo[2] = 2 * k + ((uint32_t(w0 >> at) & 0x303u) ? 0 : 1);
+                b.hi[2] = 2 * k + ((uint32_t(w1 >> at) & 0x303u) ? 1 : 0);
+                b.near2 = nearest2(b);
+                const int o = (i >> 1) | ((j >> 1) << 1) | ((k >> 1) << 2);
+                if (any[o]) octants[o].merge(b);
+                else octants[o] = b;
+                any[o] = true;
+            }
+        }
+        int n = 0;
+        for (int o = 0; o < 8; ++o)
+            if (any[o]) out[n++] = octants[o];
+        if (n == 0) return 0;
+        PartBox whole = out[0];
+        for (int c = 1; c < n; ++c) whole.merge(out[c]);
+        if (worthSplitting(whole, out, n)) return n;
+        out[0] = whole;
+        return 1;
+    }
+
+private:
+    /// The squared distance from the eye to the grown box `b`: per axis the
+    /// gap of its slab nearest the eye (gaps fall towards the eye's slab
+    /// and rise after it).
+    double nearest2(const PartBox& b) const
+    {
+        double sum = 0.0;
+        for (int a = 0; a < 3; ++a) sum += mGap2[a][std::clamp(mNearest[a], b.lo[a], b.hi[a])];
+        return sum;
+    }
+    /// Whether one of `parts` lies more than the gain further than `whole`.
+    bool worthSplitting(const PartBox& whole, const PartBox* parts, int count) const
+    {
+        const double limit = std::sqrt(whole.near2) + mGain;
+        for (int c = 0; c < count; ++c)
+            if (parts[c].near2 > limit * limit) return true;
+        return false;
+    }
+
+    float mU[3][16], mV[3][16], mN[3][16]; ///< the faces' terms of the projection
+    float mCx, mCy;
+    double mGap2[3][8];
+    double mFace[3][16]; ///< the faces' offsets from the eye
+    int32_t mNearest[3];
+    double mGain;
+};
 
 } // namespace
 
@@ -52,79 +250,64 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
     // Pixel p's centre projects to p; its area to [p - 1/2, p + 1/2).
     // (Coverage says why the eighth.)
     const double reach = (coverage == Coverage::Areas ? 0.5 : 0.0) + 0.125;
+    const ProjectionTerms terms(proj);
 
-    // 1. Footprints of the occupied cubes, in parallel over slices.
-    std::vector<std::vector<Footprint>> perSlice(size_t(grid.dims[2]));
+    // 1. Footprints of the occupied cubes, in parallel over slices, each
+    //    filed under the bands of block rows it touches (per thread).
+    const int bands = (map.mBlocksY + kBandRows - 1) / kBandRows;
+    using Bins = std::vector<std::vector<Footprint>>;
+    tbb::enumerable_thread_specific<Bins> binsOfThread([bands] { return Bins(size_t(bands)); });
     std::atomic<bool> eyeInside{false};
+    // The footprint of the grown box b of the cube seen as `cube`.
+    auto splat = [&](const CubeFromEye& cube, const PartBox& b, Bins& out) {
+        Footprint f{0, 0, map.mBlocksX - 1, map.mBlocksY - 1, 0.0f, inf};
+        const double near = std::sqrt(b.near2);
+        if (near <= grow) {
+            eyeInside = true; // every ray may start at once: the map is filled so
+            return;
+        }
+        // Shrink the depth a little for the rounding of t itself.
+        f.depth = float(near * (1.0 - 1e-6) - 1e-3);
+        f.far = float(std::sqrt(cube.farthest2(b)) * (1.0 + 1e-6) + 1e-3);
+        float x0, y0, x1, y1;
+        // A footprint that did not project cleanly covers everything.
+        if (cube.project(b, x0, y0, x1, y1)) {
+            // The pixels whose centre (area) the rectangle reaches.
+            const double bx0 = std::ceil(x0 - reach), bx1 = std::floor(x1 + reach);
+            const double by0 = std::ceil(y0 - reach), by1 = std::floor(y1 + reach);
+            if (bx1 < 0.0 || by1 < 0.0 || bx0 >= width || by0 >= height) return;
+            f.bx0 = int32_t(std::max(0.0, bx0)) >> kLog2Block;
+            f.by0 = int32_t(std::max(0.0, by0)) >> kLog2Block;
+            f.bx1 = int32_t(std::min(double(width - 1), bx1)) >> kLog2Block;
+            f.by1 = int32_t(std::min(double(height - 1), by1)) >> kLog2Block;
+        }
+        for (int band = f.by0 / kBandRows; band <= f.by1 / kBandRows; ++band) out[size_t(band)].push_back(f);
+    };
     tbb::parallel_for(tbb::blocked_range<int32_t>(0, grid.dims[2]), [&](const tbb::blocked_range<int32_t>& r) {
+        Bins& out = binsOfThread.local();
         for (int32_t z = r.begin(); z != r.end(); ++z) {
-            std::vector<Footprint>& out = perSlice[size_t(z)];
             for (int32_t y = 0; y < grid.dims[1]; ++y) {
                 const uint8_t* row = grid.distance + (int64_t(z) * grid.dims[1] + y) * grid.dims[0];
                 for (int32_t x = 0; x < grid.dims[0]; ++x) {
                     if (row[x] != 0) continue;
                     const int32_t idx[3] = {x, y, z};
-                    DVec3 bl, bh, corner;
-                    for (int a = 0; a < 3; ++a) {
-                        corner[a] = double(grid.origin[a]) + double(idx[a]) * cell;
-                        bl[a] = corner[a] - grow;
-                        bh[a] = corner[a] + cell + grow;
-                    }
-                    double dist = glm::length(glm::clamp(eye, bl, bh) - eye);
-                    if (refinement) {
-                        // The view may know where in the cube its voxels are.
-                        const int64_t i = (int64_t(z) * grid.dims[1] + y) * grid.dims[0] + x;
-                        int32_t vlo[3], vhi[3];
-                        double nearest = 0.0;
-                        const CubeRefinement::Answer answer =
-                            refinement->refine(i, corner, eye, grow, vlo, vhi, nearest);
-                        if (answer == CubeRefinement::Answer::Empty) continue;
-                        if (answer == CubeRefinement::Answer::Box) {
-                            for (int a = 0; a < 3; ++a) {
-                                bl[a] = corner[a] + vlo[a] - grow;
-                                bh[a] = corner[a] + vhi[a] + 1 + grow;
-                            }
-                            dist = nearest;
-                        }
-                    }
-                    Footprint f{0, 0, map.mBlocksX - 1, map.mBlocksY - 1, 0.0f, inf};
-                    if (dist <= grow) {
-                        eyeInside = true;
-                        out.push_back(f);
+                    DVec3 corner;
+                    for (int a = 0; a < 3; ++a) corner[a] = double(grid.origin[a]) + double(idx[a]) * cell;
+                    uint64_t words[8];
+                    const CubeRefinement::Answer answer =
+                        refinement ? refinement->refine((int64_t(z) * grid.dims[1] + y) * grid.dims[0] + x, words)
+                                   : CubeRefinement::Answer::WholeCube;
+                    if (answer == CubeRefinement::Answer::Empty) continue;
+                    if (answer == CubeRefinement::Answer::WholeCube) {
+                        const CubeFromEye whole(corner, double(cell), eye, grow, terms, kSplitGain);
+                        splat(whole, whole.firstCell(), out);
                         continue;
                     }
-                    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
-                    bool behind = false;
-                    for (int c = 0; c < 8 && !behind; ++c) {
-                        const DVec3 p((c & 1) ? bh.x : bl.x, (c & 2) ? bh.y : bl.y, (c & 4) ? bh.z : bl.z);
-                        double px, py;
-                        if (!proj.project(p, px, py)) {
-                            behind = true;
-                            break;
-                        }
-                        x0 = std::min(x0, px);
-                        x1 = std::max(x1, px);
-                        y0 = std::min(y0, py);
-                        y1 = std::max(y1, py);
-                    }
-                    // Shrink the depth a little for the rounding of t itself.
-                    f.depth = float(dist * (1.0 - 1e-6) - 1e-3);
-                    const DVec3 farthest = glm::max(glm::abs(bl - eye), glm::abs(bh - eye));
-                    f.far = float(glm::length(farthest) * (1.0 + 1e-6) + 1e-3);
-                    // A footprint that did not project cleanly covers everything.
-                    if (!(std::isfinite(x0) && std::isfinite(x1) && std::isfinite(y0) && std::isfinite(y1)))
-                        behind = true;
-                    if (!behind) {
-                        // The pixels whose centre (area) the rectangle reaches.
-                        const double bx0 = std::ceil(x0 - reach), bx1 = std::floor(x1 + reach);
-                        const double by0 = std::ceil(y0 - reach), by1 = std::floor(y1 + reach);
-                        if (bx1 < 0.0 || by1 < 0.0 || bx0 >= width || by0 >= height) continue;
-                        f.bx0 = int32_t(std::max(0.0, bx0)) >> kLog2Block;
-                        f.by0 = int32_t(std::max(0.0, by0)) >> kLog2Block;
-                        f.bx1 = int32_t(std::min(double(width - 1), bx1)) >> kLog2Block;
-                        f.by1 = int32_t(std::min(double(height - 1), by1)) >> kLog2Block;
-                    }
-                    out.push_back(f);
+                    // The voxels' boxes (refinements come only for 8^3 cubes).
+                    const CubeFromEye cube(corner, 1.0, eye, grow, terms, kSplitGain);
+                    PartBox parts[8];
+                    const int n = cube.boxes(words, parts);
+                    for (int c = 0; c < n; ++c) splat(cube, parts[c], out);
                 }
             }
         }
@@ -135,15 +318,13 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
         return map;
     }
 
-    // 2. The minimum per block, in parallel over bands of block rows (each
-    //    band reads every footprint, writes only its own rows).
-    const int bands = std::max(1, std::min(map.mBlocksY, 4 * tbb::this_task_arena::max_concurrency()));
+    // 2. The minimum per block, in parallel over the bands: each reads the
+    //    footprints filed under it, and its rows of the map stay in cache.
     tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& r) {
         for (int band = r.begin(); band != r.end(); ++band) {
-            const int row0 = int(int64_t(band) * map.mBlocksY / bands);
-            const int row1 = int(int64_t(band + 1) * map.mBlocksY / bands) - 1;
-            for (const std::vector<Footprint>& slice : perSlice)
-                for (const Footprint& f : slice) {
+            const int row0 = band * kBandRows, row1 = std::min(map.mBlocksY, row0 + kBandRows) - 1;
+            for (const Bins& bins : binsOfThread)
+                for (const Footprint& f : bins[size_t(band)]) {
                     const int y0 = std::max(f.by0, row0), y1 = std::min(f.by1, row1);
                     for (int y = y0; y <= y1; ++y) {
                         float* row = map.mDepth.data() + size_t(y) * size_t(map.mBlocksX);

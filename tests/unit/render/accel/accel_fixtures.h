@@ -5,9 +5,13 @@
 #include "vdbvox/procedural/generate.h"
 #include "vdbvox/procedural/shapes.h"
 #include "vdbvox/render/accel/octree_acceleration.h"
+#include "vdbvox/render/accel/start_depth.h"
 #include "vdbvox/base/ray.h"
 #include "vdbvox/volume/registry.h"
 
+#include <gtest/gtest.h>
+
+#include <cstdint>
 #include <memory>
 #include <random>
 #include <string>
@@ -51,6 +55,39 @@ inline std::unique_ptr<Volume> mixedOctree(int res)
                  Rgba8(1, 2, 3, 255));
     generateInto(*v, *makeShape("sphere", parseShapeParams("center=0.45;0.4;0.4,radius=0.3")), Rgba8(40, 50, 60, 128));
     return v;
+}
+
+/// Checks a start-depth refinement cube by cube over a cube table of 8^3
+/// cubes at `origin`, `dims` cubes per axis (the grid the refinement answers
+/// for) against the volume's voxels: Voxels where the bits are exactly the
+/// set voxels (word z, bit x + 8y), Empty only where none is set, WholeCube
+/// only where all are.  Returns the cubes answered with their voxels.
+inline size_t expectRefinementIsTheVoxels(const CubeRefinement& refinement, const int32_t origin[3],
+                                          const int32_t dims[3], const Volume& v)
+{
+    size_t answered = 0;
+    for (int32_t z = 0; z < dims[2]; ++z)
+        for (int32_t y = 0; y < dims[1]; ++y)
+            for (int32_t x = 0; x < dims[0]; ++x) {
+                const int64_t index = (int64_t(z) * dims[1] + y) * dims[0] + x;
+                const Coord corner(origin[0] + 8 * x, origin[1] + 8 * y, origin[2] + 8 * z);
+                uint64_t words[8] = {};
+                const CubeRefinement::Answer answer = refinement.refine(index, words);
+                for (int i = 0; i < 512; ++i) {
+                    const int dx = i & 7, dy = (i >> 3) & 7, dz = i >> 6;
+                    const bool set = !v.getVoxel(Coord(corner.x + dx, corner.y + dy, corner.z + dz)).isEmpty();
+                    const bool said = answer == CubeRefinement::Answer::Voxels
+                                          ? ((words[dz] >> (dx + 8 * dy)) & 1u) != 0
+                                          : answer == CubeRefinement::Answer::WholeCube;
+                    if (set != said) {
+                        ADD_FAILURE() << "cube " << corner.x << "," << corner.y << "," << corner.z << " voxel " << dx
+                                      << "," << dy << "," << dz << ": set " << set << ", answer " << int(answer);
+                        return answered;
+                    }
+                }
+                answered += answer == CubeRefinement::Answer::Voxels;
+            }
+    return answered;
 }
 
 /// Rays from all around and inside, including the ones that make ties: from

@@ -74,6 +74,21 @@ TEST(NanoVdbBrickGrid, FirstSpansAreThePlainWalksBitForBit)
     EXPECT_FALSE(fast.withBuffer(fast.buffer()).cubes.enabled());
 }
 
+// The start-depth map's refinement from the leaves: NanoVDB's masks (word
+// x, bit 8y + z) handed out in the refinement's layout (word z, bit x +
+// 8y), exactly the active voxels; a tile is whole, an absent cube empty.
+TEST(NanoVdbLeafRefinement, AnswersAreTheVoxels)
+{
+    const auto octree = mixedOctree(96);
+    const auto vdb = convertVolume(*octree, BackendRegistry::global().require("vdb"));
+    NanoVdbView view = std::get<NanoVdbView>(vdb->view());
+    const auto content = ViewAcceleration<NanoVdbView>::build(view);
+    ViewAcceleration<NanoVdbView>::attach(view, content);
+    ASSERT_TRUE(view.cubes.enabled());
+    const NanoVdbLeafRefinement refinement(view);
+    EXPECT_GT(test::expectRefinementIsTheVoxels(refinement, view.cubes.origin, view.cubes.dims, *octree), 300u);
+}
+
 // Through the renderer: the accelerated frame (cube table, leaf-refined
 // start depths) is the frame without acceleration bit for bit.  (Steps are
 // not compared: the brick walk counts voxels and cubes, the plain walk nodes.)

@@ -113,99 +113,27 @@ TEST(OctreeCubeTable, AnswersAsTheDescentFromTheRoot)
     EXPECT_GT(tableCells, 1000u);
 }
 
-// The start-depth map's refinement of a brick cube: its voxels' tight box and
-// the distance from the eye to the nearest of them (grown), as a search over
-// every voxel finds them — for eyes on every side of the bricks and inside
-// their rows, where the nearest voxel of a row flips from one side to the other.
-namespace {
-
-/// refine()'s tight box and nearest voxel of every brick of `v` from random
-/// eyes against the brute force over the brick's voxels; returns the boxes
-/// compared.
-size_t expectRefinementIsTheBruteForce(const Volume* v, std::mt19937& rng)
+// The start-depth map's refinement of the octree's cubes: a cube that is a
+// level-3 node answers with its brick's bits, exactly the voxels set; a
+// uniform cell is whole or empty as its colour says — on scattered voxels
+// (bricks of one to a few), a sphere's shell and a solid block (full bricks
+// and uniform cells).
+TEST(OctreeBrickRefinement, AnswersAreTheVoxels)
 {
-    OctreeView plain = std::get<OctreeView>(v->view());
-    const AcceleratedOctree accelerated(plain);
-    const OctreeCubeTableView& table = accelerated.view.cubes;
-    if (!table.enabled()) {
-        ADD_FAILURE() << "the octree has no cube table";
-        return 0;
+    for (const bool scattered : {true, false}) {
+        std::unique_ptr<Volume> v = scattered ? mixedOctree(64) : makeVolume("octree", 64);
+        if (!scattered) {
+            generateInto(*v, *makeShape("sphere", parseShapeParams("radius=0.8")), Rgba8(90, 160, 250, 255));
+            for (int z = 40; z < 60; ++z)
+                for (int y = 3; y < 29; ++y)
+                    for (int x = 5; x < 20; ++x) v->setVoxel(Coord(x, y, z), Rgba8(200, 60, 60, 255));
+        }
+        const AcceleratedOctree accelerated(std::get<OctreeView>(v->view()));
+        const OctreeCubeTableView& table = accelerated.view.cubes;
+        ASSERT_TRUE(table.enabled());
+        const OctreeBrickRefinement refinement(accelerated.view);
+        EXPECT_GT(vdbvox::test::expectRefinementIsTheVoxels(refinement, table.origin, table.dims, *v), 40u);
     }
-    const OctreeBrickRefinement refinement(accelerated.view);
-    std::uniform_real_distribution<double> eyeAt(-20.0, 84.0);
-    const double grow = 0.5 + 1.0 / 64.0;
-    size_t boxes = 0;
-    for (int32_t z = 0; z < table.dims[2]; ++z)
-        for (int32_t y = 0; y < table.dims[1]; ++y)
-            for (int32_t x = 0; x < table.dims[0]; ++x) {
-                const int64_t index = (int64_t(z) * table.dims[1] + y) * table.dims[0] + x;
-                if (table.kind[index] != OctreeCubeTableView::kCubeNode) continue;
-                const int32_t c[3] = {table.origin[0] + x * 8, table.origin[1] + y * 8, table.origin[2] + z * 8};
-                const DVec3 corner(c[0], c[1], c[2]);
-                for (int k = 0; k < 6; ++k) {
-                    // Half the eyes inside the brick's slab on two axes.
-                    DVec3 eye(eyeAt(rng), eyeAt(rng), eyeAt(rng));
-                    if (k % 2) eye.x = corner.x + 8.0 * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
-                    if (k % 3 == 0) eye.y = corner.y + 8.0 * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
-                    int32_t lo[3], hi[3];
-                    double nearest = 0.0;
-                    const CubeRefinement::Answer answer = refinement.refine(index, corner, eye, grow, lo, hi, nearest);
-                    int32_t wantLo[3] = {8, 8, 8}, wantHi[3] = {-1, -1, -1};
-                    double want2 = 1e300;
-                    for (int dz = 0; dz < 8; ++dz)
-                        for (int dy = 0; dy < 8; ++dy)
-                            for (int dx = 0; dx < 8; ++dx) {
-                                if (v->getVoxel(Coord(c[0] + dx, c[1] + dy, c[2] + dz)).isEmpty()) continue;
-                                const int d[3] = {dx, dy, dz};
-                                double g2[3];
-                                for (int a = 0; a < 3; ++a) {
-                                    wantLo[a] = std::min(wantLo[a], d[a]);
-                                    wantHi[a] = std::max(wantHi[a], d[a]);
-                                    const double vlo = corner[a] + d[a] - grow, vhi = corner[a] + d[a] + 1 + grow;
-                                    const double g = eye[a] < vlo ? vlo - eye[a] : (eye[a] > vhi ? eye[a] - vhi : 0.0);
-                                    g2[a] = g * g;
-                                }
-                                want2 = std::min(want2, g2[0] + g2[1] + g2[2]);
-                            }
-                    if (wantHi[0] < 0) {
-                        EXPECT_EQ(answer, CubeRefinement::Answer::Empty);
-                        continue;
-                    }
-                    EXPECT_EQ(answer, CubeRefinement::Answer::Box);
-                    for (int a = 0; a < 3; ++a) {
-                        EXPECT_EQ(lo[a], wantLo[a]);
-                        EXPECT_EQ(hi[a], wantHi[a]);
-                    }
-                    EXPECT_EQ(nearest, std::sqrt(want2)) << "brick at " << c[0] << "," << c[1] << "," << c[2];
-                    if (::testing::Test::HasFailure()) return boxes;
-                    ++boxes;
-                }
-            }
-    return boxes;
-}
-
-} // namespace
-
-// Bricks of one to a few voxels, and full ones (a sphere's shell and a
-// solid block, whose nearest-voxel search stops early: rows nearest the
-// eye first) — the same box and the same nearest distance as every voxel
-// tried.
-TEST(OctreeBrickRefinement, NearestVoxelAndBoxAreTheBruteForceOnes)
-{
-    std::mt19937 rng(23);
-    auto sparse = makeVolume("octree", 64);
-    std::uniform_int_distribution<int> pos(0, 63);
-    for (int i = 0; i < 900; ++i) sparse->setVoxel(Coord(pos(rng), pos(rng), pos(rng)), Rgba8(40, 50, 60, 255));
-    EXPECT_GT(expectRefinementIsTheBruteForce(sparse.get(), rng), 1000u);
-
-    auto full = makeVolume("octree", 64);
-    generateInto(*full, *makeShape("sphere", parseShapeParams("radius=0.8")), Rgba8(90, 160, 250, 255));
-    std::bernoulli_distribution half(0.5);
-    for (int z = 40; z < 60; ++z)
-        for (int y = 3; y < 29; ++y)
-            for (int x = 5; x < 20; ++x)
-                if (z < 50 || half(rng)) full->setVoxel(Coord(x, y, z), Rgba8(200, 60, 60, 255));
-    EXPECT_GT(expectRefinementIsTheBruteForce(full.get(), rng), 1000u);
 }
 
 // The two-level brick DDA is a faster way to the same first span: the same

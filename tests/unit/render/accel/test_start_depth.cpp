@@ -45,6 +45,41 @@ struct SplatSource {
 
 } // namespace
 
+// A brick whose voxels lie far apart is splatted by its octants: a pixel
+// that sees only the far voxel starts its ray near that voxel, not at the
+// brick's nearest one (and still before it).
+TEST(StartDepthMap, ABricksFarOctantStartsItsOwnRays)
+{
+    constexpr int res = 64;
+    std::unique_ptr<Volume> v = makeVolume("octree", res);
+    const Coord nearVoxel(16, 16, 16), farVoxel(23, 16, 16); // one brick, two octants
+    v->setVoxel(nearVoxel, Rgba8(200, 10, 10, 255));
+    v->setVoxel(farVoxel, Rgba8(10, 200, 10, 255));
+    const SplatSource source(*v);
+    ASSERT_TRUE(source.grid.enabled());
+    RenderSettings s;
+    s.camera = Camera(200, 200, 30.0);
+    // Seen at 45 degrees: the far voxel 5 voxels further and 6 degrees aside.
+    const DVec3 farCentre(23.5, 16.5, 16.5);
+    s.camera.lookAt(v->transform().indexToWorld(DVec3(-14.0, 16.5, -14.0)), v->transform().indexToWorld(farCentre));
+    const FrameParams fp = makeFrameParams(s, v->transform());
+    const StartDepthMap map =
+        StartDepthMap::build(source.grid.view(), source.lo, source.hi, fp.rays, fp.width, fp.height, &source.bricks);
+    ASSERT_TRUE(map.enabled());
+    const PixelProjection<double> projection = PixelProjection<double>::of(fp.rays);
+    double x = 0.0, y = 0.0;
+    ASSERT_TRUE(projection.project(farCentre, x, y));
+    const int px = int(std::lround(x)), py = int(std::lround(y));
+    const Ray ray = fp.rays.ray(px, py);
+    detail::FirstHitVisitor hit;
+    source.octree.march(ray, hit);
+    ASSERT_TRUE(hit.hit);
+    ASSERT_EQ(hit.span.voxel, farVoxel);
+    const float nearDistance = glm::length(Vec3(16.5f) - fp.rays.origin);
+    EXPECT_GT(map.at(px, py), nearDistance + 3.0f) << "the far voxel's pixel starts at the near voxel";
+    EXPECT_LT(map.at(px, py), hit.span.t0);
+}
+
 // The start-depth map may only start rays where nothing lies before: every
 // pixel's first voxel (plain walk) begins at least half a voxel after its
 // block's value and ends before its far bound, a block of +infinity has no

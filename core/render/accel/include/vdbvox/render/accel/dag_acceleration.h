@@ -73,8 +73,7 @@ class DagBrickRefinement final : public CubeRefinement {
 public:
     explicit DagBrickRefinement(const DagView& view) : mView(view) {}
     static bool covers(const SkipGridView& grid, const DagView& view);
-    Answer refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3], int32_t hi[3],
-                  double& nearest) const override;
+    Answer refine(int64_t index, uint64_t words[8]) const override;
 
 private:
     DagView mView;

@@ -20,8 +20,7 @@
 namespace vdbvox {
 
 /// The start-depth map's refinement from the leaves: a cube that is a leaf
-/// is splatted as the tight box of its active voxels, at the distance of the
-/// nearest one (as the octree's bricks refine it).  Relies on what every
+/// is splatted by its active voxels (as the octree's bricks refine it).  Relies on what every
 /// NanoVDB grid we make holds: a voxel is active exactly where its colour is
 /// not 0 (inactive voxels hold the background, 0).
 class NanoVdbLeafRefinement final : public CubeRefinement {
@@ -29,8 +28,7 @@ public:
     explicit NanoVdbLeafRefinement(const NanoVdbView& view) : mView(view) {}
     /// Whether the view's cube table covers exactly the grid's cubes.
     static bool covers(const SkipGridView& grid, const NanoVdbView& view);
-    Answer refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3], int32_t hi[3],
-                  double& nearest) const override;
+    Answer refine(int64_t index, uint64_t words[8]) const override;
 
 private:
     NanoVdbView mView;

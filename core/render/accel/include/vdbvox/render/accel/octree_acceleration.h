@@ -76,8 +76,7 @@ public:
     explicit OctreeBrickRefinement(const OctreeView& view) : mView(view) {}
     /// Whether the view's cube table and bricks cover exactly the grid's cubes.
     static bool covers(const SkipGridView& grid, const OctreeView& view);
-    Answer refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3], int32_t hi[3],
-                  double& nearest) const override;
+    Answer refine(int64_t index, uint64_t words[8]) const override;
 
 private:
     OctreeView mView;

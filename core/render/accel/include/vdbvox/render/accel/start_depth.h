@@ -3,12 +3,15 @@
 // splatted into a coarse depth buffer.
 //
 // Runs on: host.  The CPU renderer builds it per frame (perspective cameras)
-// from the skip grid's occupied cubes: each cube, grown by half a voxel and a
-// rounding allowance, is projected to the image; every block of 2x2 pixels
-// its projection's bounding rectangle touches keeps the smallest distance
-// from the eye to the grown cube, and the largest distance to its far side.  A ray whose parameter is below its block's
-// value is outside every grown cube, so it is half a voxel clear of every
-// voxel; a block no cube touches holds +infinity and its rays meet nothing.
+// from the skip grid's occupied cubes: each cube — or where the view knows
+// its voxels, the tight box of them or of each of its octants — grown by
+// half a voxel and a rounding allowance, is projected to the image; every
+// block of 2x2 pixels its projection's bounding rectangle touches keeps the
+// smallest distance from the eye to the grown box (its nearest voxel's), and
+// the largest distance to its far side.  A ray whose parameter is below its
+// block's value is outside every grown box, so it is half a voxel clear of
+// every voxel; a block no box touches holds +infinity and its rays meet
+// nothing.
 // Primary rays then start their march there (marchStart in render_kernel.h):
 // the image is unchanged, only empty space is skipped — per block instead of
 // per ray, and exactly up to the first occupied cube rather than near it.
@@ -28,23 +31,24 @@
 namespace vdbvox {
 
 /// What a view knows about the voxels inside one of the skip grid's occupied
-/// cubes beyond "it may hold one" — the octree's bricks say exactly where
-/// they are (octree_acceleration.h).  The start-depth map then splats the
-/// tight box of the cube's voxels at the distance of its nearest one instead
-/// of the whole cube.  Asked once per occupied cube while the map is built.
+/// cubes beyond "it may hold one" — the octree's bricks say exactly which
+/// voxels are set (octree_acceleration.h).  The start-depth map then splats
+/// the tight box of the cube's voxels, or of each octant's
+/// (StartDepthMap::kSplitGain), at the distance of its nearest voxels
+/// instead of the whole cube at the cube's.  Asked once per occupied cube
+/// while the map is built.
 class CubeRefinement {
 public:
     enum class Answer {
         WholeCube, ///< nothing more is known: splat the whole cube
         Empty,     ///< the cube holds no voxel: splat nothing
-        Box,       ///< the voxels lie in [lo, hi] (cube-relative, inclusive)
+        Voxels,    ///< the cube's voxels are the bits of `words`
     };
     virtual ~CubeRefinement() = default;
-    /// For the grid's cube `index` (its linear index) whose minimum corner is
-    /// `corner`: the answer, and for Box the tight box and `nearest`, the
-    /// distance from `eye` to the nearest voxel grown by `grow` on every side.
-    virtual Answer refine(int64_t index, const DVec3& corner, const DVec3& eye, double grow, int32_t lo[3],
-                          int32_t hi[3], double& nearest) const = 0;
+    /// For the grid's cube `index` (its linear index): the answer, and for
+    /// Voxels the cube's occupancy as eight words, word z holding bit x + 8y
+    /// for the cube-relative voxel (x, y, z).
+    virtual Answer refine(int64_t index, uint64_t words[8]) const = 0;
 };
 
 class StartDepthMap {
@@ -53,6 +57,18 @@ public:
     /// bunny's first hit against 4x4 once the footprints lost their pixel of
     /// slack (6.5% fewer steps for a map four times larger: 4 MB at 1080p).
     static constexpr int kLog2Block = 1;
+    /// A refined cube is splatted as the tight box of its voxels, or as its
+    /// octants' (4^3 voxels) where one of them would start its rays more
+    /// than kSplitGain voxels later: on the bunny at 512^3 and 1080p, 24%
+    /// fewer steps for primary rays and 11% off the first-hit frame, with
+    /// four times the footprints.  Splitting on into 2^3 parts took 40% of
+    /// the steps off, but its sixteen times the footprints cost more to
+    /// splat than the steps saved.
+    static constexpr double kSplitGain = 1.0;
+    /// The map is filled in bands of this many block rows, each by its own
+    /// footprints: 16 rows of a 1080p frame's blocks are 120 KB of depths
+    /// and far bounds, which stay in cache while the band is splatted.
+    static constexpr int kBandRows = 16;
 
     /// Which rays of a pixel the map answers for.  Centres: the one ray
     /// through the pixel's centre, as a camera frame traces (supersampled
