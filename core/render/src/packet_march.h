@@ -1002,9 +1002,9 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
     Task tasks[kLanes];
     alignas(Visitor) unsigned char visitorStore[kLanes][sizeof(Visitor)];
     Visitor* visitors[kLanes];
-    const int width = x1 - x0;
-    const int count = width * (y1 - y0);
-    int next = 0; // the tile's pixels in row order
+    const int count = (x1 - x0) * (y1 - y0);
+    int next = 0;               // the tile's pixels in row order
+    int nextX = x0, nextY = y0; // pixel `next`, stepped rather than divided out
     // Perspective frames with a start-depth map set their primary rays up in lanes.
     const bool batched = starts.enabled() && fp.skip.enabled() && fp.rays.orthographic == 0;
     PixelRays batch;
@@ -1039,7 +1039,11 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
                     // The tile's next pixels whose blocks some cube covers, kLanes at a time.
                     batch.n = batch.next = 0;
                     for (; batch.n < kLanes && next < count; ++next) {
-                        const int px = x0 + next % width, py = y0 + next / width;
+                        const int px = nextX, py = nextY;
+                        if (++nextX == x1) {
+                            nextX = x0;
+                            ++nextY;
+                        }
                         const float start = starts.at(px, py);
                         if (std::isinf(start)) continue; // no cube covers it: it keeps the background
                         batch.x[batch.n] = px;
@@ -1064,8 +1068,12 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
                 continue;
             }
             if (next >= count) return false;
-            const int px = x0 + next % width, py = y0 + next / width;
+            const int px = nextX, py = nextY;
             ++next;
+            if (++nextX == x1) {
+                nextX = x0;
+                ++nextY;
+            }
             task.at = size_t(py) * size_t(fp.width) + size_t(px);
             task.steps = 0;
             const float start = starts.enabled() ? starts.at(px, py) : tileStart;

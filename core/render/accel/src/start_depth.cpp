@@ -67,37 +67,45 @@ struct PartBox {
     }
 };
 
-/// One cube as the eye sees it: per axis the faces of its grown cells
-/// (cell k's low face corner + k s - grow, its high face corner + (k + 1) s
-/// + grow, for cells of s voxels: single voxels, or the whole cube as cell
-/// 0), their gaps from the eye and their terms of the projection, so that a
-/// box of cells finds its distances and its image by sums and lookups.
+/// One cube's slabs along one axis as the eye sees them: the faces of its
+/// grown cells (cell k's low face corner + k s - grow, its high face corner
+/// + (k + 1) s + grow, for cells of s voxels: single voxels, or the whole
+/// cube as cell 0), their offsets from the eye, their terms of the
+/// projection, and the cells' squared gaps from the eye.  They depend on the
+/// cube's index along the axis alone, so a frame makes them once per index.
+struct AxisFaces {
+    float u[16], v[16], n[16]; ///< the faces' terms of ProjectionTerms' sums (low faces, then high)
+    double offset[16];         ///< the faces' offsets from the eye
+    double gap2[8];
+    int32_t nearest; ///< the cell nearest the eye (a box's gap is that of its cell nearest it)
+
+    AxisFaces(double corner, double cellSize, double eye, double grow, double tu, double tv, double tn)
+    {
+        for (int k = 0; k < 8; ++k) {
+            const double lo = corner + k * cellSize - grow, hi = corner + (k + 1) * cellSize + grow;
+            const double g = eye < lo ? lo - eye : (eye > hi ? eye - hi : 0.0);
+            gap2[k] = g * g;
+            offset[k] = lo - eye;
+            offset[8 + k] = hi - eye;
+        }
+        for (int f = 0; f < 16; ++f) {
+            u[f] = float(tu * offset[f]);
+            v[f] = float(tv * offset[f]);
+            n[f] = float(tn * offset[f]);
+        }
+        nearest = int32_t(std::clamp(std::floor((eye - corner) / cellSize), 0.0, 7.0));
+    }
+};
+
+/// One cube as the eye sees it: its slabs along the three axes, so that a
+/// box of its cells finds its distances and its image by sums and lookups.
 /// Boxes: the cube whole (cell 0 of the cube's size), or the grown boxes
 /// of its voxels as the start-depth map splats them (boxes()).
 class CubeFromEye {
 public:
-    CubeFromEye(const DVec3& corner, double cellSize, const DVec3& eye, double grow, const ProjectionTerms& terms,
-                double gain)
-        : mCx(float(terms.cx)), mCy(float(terms.cy)), mGain(gain)
-    {
-        for (int a = 0; a < 3; ++a) {
-            for (int k = 0; k < 8; ++k) {
-                const double lo = corner[a] + k * cellSize - grow, hi = corner[a] + (k + 1) * cellSize + grow;
-                // The squared gap from the eye to the grown slab of voxels k.
-                const double g = eye[a] < lo ? lo - eye[a] : (eye[a] > hi ? eye[a] - hi : 0.0);
-                mGap2[a][k] = g * g;
-                mFace[a][k] = lo - eye[a];
-                mFace[a][8 + k] = hi - eye[a];
-            }
-            for (int f = 0; f < 16; ++f) {
-                mU[a][f] = float(terms.u[a] * mFace[a][f]);
-                mV[a][f] = float(terms.v[a] * mFace[a][f]);
-                mN[a][f] = float(terms.n[a] * mFace[a][f]);
-            }
-            // A box's gap on an axis is that of its slab nearest the eye's.
-            mNearest[a] = int32_t(std::clamp(std::floor((eye[a] - corner[a]) / cellSize), 0.0, 7.0));
-        }
-    }
+    CubeFromEye(const AxisFaces& x, const AxisFaces& y, const AxisFaces& z, const ProjectionTerms& terms, double gain)
+        : mAxis{&x, &y, &z}, mCx(float(terms.cx)), mCy(float(terms.cy)), mGain(gain)
+    {}
 
     /// Cell 0 as a box: the whole cube where the cells are its size.
     PartBox firstCell() const
@@ -112,7 +120,7 @@ public:
     {
         double sum = 0.0;
         for (int a = 0; a < 3; ++a) {
-            const double d = std::max(std::fabs(mFace[a][b.lo[a]]), std::fabs(mFace[a][8 + b.hi[a]]));
+            const double d = std::max(std::fabs(mAxis[a]->offset[b.lo[a]]), std::fabs(mAxis[a]->offset[8 + b.hi[a]]));
             sum += d * d;
         }
         return sum;
@@ -127,20 +135,21 @@ public:
     {
         const int i0 = b.lo[0], i1 = 8 + b.hi[0], j0 = b.lo[1], j1 = 8 + b.hi[1];
         const int k[2] = {b.lo[2], 8 + b.hi[2]};
+        const AxisFaces &fx = *mAxis[0], &fy = *mAxis[1], &fz = *mAxis[2];
         // Lanes: the corners (x low, y low), (high, low), (low, high), (high, high).
         const Float4 nxy =
-            Float4{mN[0][i0], mN[0][i1], mN[0][i0], mN[0][i1]} + Float4{mN[1][j0], mN[1][j0], mN[1][j1], mN[1][j1]};
+            Float4{fx.n[i0], fx.n[i1], fx.n[i0], fx.n[i1]} + Float4{fy.n[j0], fy.n[j0], fy.n[j1], fy.n[j1]};
         const Float4 uxy =
-            Float4{mU[0][i0], mU[0][i1], mU[0][i0], mU[0][i1]} + Float4{mU[1][j0], mU[1][j0], mU[1][j1], mU[1][j1]};
+            Float4{fx.u[i0], fx.u[i1], fx.u[i0], fx.u[i1]} + Float4{fy.u[j0], fy.u[j0], fy.u[j1], fy.u[j1]};
         const Float4 vxy =
-            Float4{mV[0][i0], mV[0][i1], mV[0][i0], mV[0][i1]} + Float4{mV[1][j0], mV[1][j0], mV[1][j1], mV[1][j1]};
+            Float4{fx.v[i0], fx.v[i1], fx.v[i0], fx.v[i1]} + Float4{fy.v[j0], fy.v[j0], fy.v[j1], fy.v[j1]};
         Float4 lowX{}, highX{}, lowY{}, highY{};
         Int4 front = Int4{} - 1;
         for (int z = 0; z < 2; ++z) {
-            const Float4 n = nxy + mN[2][k[z]];
+            const Float4 n = nxy + fz.n[k[z]];
             front &= n > 1e-9f;
             const Float4 w = 1.0f / n;
-            const Float4 x = (uxy + mU[2][k[z]]) * w - mCx, y = (vxy + mV[2][k[z]]) * w - mCy;
+            const Float4 x = (uxy + fz.u[k[z]]) * w - mCx, y = (vxy + fz.v[k[z]]) * w - mCy;
             lowX = z ? (x < lowX ? x : lowX) : x;
             highX = z ? (x > highX ? x : highX) : x;
             lowY = z ? (y < lowY ? y : lowY) : y;
@@ -205,7 +214,7 @@ private:
     double nearest2(const PartBox& b) const
     {
         double sum = 0.0;
-        for (int a = 0; a < 3; ++a) sum += mGap2[a][std::clamp(mNearest[a], b.lo[a], b.hi[a])];
+        for (int a = 0; a < 3; ++a) sum += mAxis[a]->gap2[std::clamp(mAxis[a]->nearest, b.lo[a], b.hi[a])];
         return sum;
     }
     /// Whether one of `parts` lies more than the gain further than `whole`.
@@ -217,11 +226,8 @@ private:
         return false;
     }
 
-    float mU[3][16], mV[3][16], mN[3][16]; ///< the faces' terms of the projection
+    const AxisFaces* mAxis[3];
     float mCx, mCy;
-    double mGap2[3][8];
-    double mFace[3][16]; ///< the faces' offsets from the eye
-    int32_t mNearest[3];
     double mGain;
 };
 
@@ -251,6 +257,14 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
     // (Coverage says why the eighth.)
     const double reach = (coverage == Coverage::Areas ? 0.5 : 0.0) + 0.125;
     const ProjectionTerms terms(proj);
+    // The cubes' slabs per axis and index: as single voxels (refined cubes), and whole.
+    std::vector<AxisFaces> voxelSlabs[3], cubeSlabs[3];
+    for (int a = 0; a < 3; ++a)
+        for (int32_t i = 0; i < grid.dims[a]; ++i) {
+            const double corner = double(grid.origin[a]) + double(i) * cell;
+            voxelSlabs[a].emplace_back(corner, 1.0, eye[a], grow, terms.u[a], terms.v[a], terms.n[a]);
+            cubeSlabs[a].emplace_back(corner, double(cell), eye[a], grow, terms.u[a], terms.v[a], terms.n[a]);
+        }
 
     // 1. Footprints of the occupied cubes, in parallel over slices, each
     //    filed under the bands of block rows it touches (per thread).
@@ -290,21 +304,20 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                 const uint8_t* row = grid.distance + (int64_t(z) * grid.dims[1] + y) * grid.dims[0];
                 for (int32_t x = 0; x < grid.dims[0]; ++x) {
                     if (row[x] != 0) continue;
-                    const int32_t idx[3] = {x, y, z};
-                    DVec3 corner;
-                    for (int a = 0; a < 3; ++a) corner[a] = double(grid.origin[a]) + double(idx[a]) * cell;
                     uint64_t words[8];
                     const CubeRefinement::Answer answer =
                         refinement ? refinement->refine((int64_t(z) * grid.dims[1] + y) * grid.dims[0] + x, words)
                                    : CubeRefinement::Answer::WholeCube;
                     if (answer == CubeRefinement::Answer::Empty) continue;
                     if (answer == CubeRefinement::Answer::WholeCube) {
-                        const CubeFromEye whole(corner, double(cell), eye, grow, terms, kSplitGain);
+                        const CubeFromEye whole(cubeSlabs[0][size_t(x)], cubeSlabs[1][size_t(y)],
+                                                cubeSlabs[2][size_t(z)], terms, kSplitGain);
                         splat(whole, whole.firstCell(), out);
                         continue;
                     }
                     // The voxels' boxes (refinements come only for 8^3 cubes).
-                    const CubeFromEye cube(corner, 1.0, eye, grow, terms, kSplitGain);
+                    const CubeFromEye cube(voxelSlabs[0][size_t(x)], voxelSlabs[1][size_t(y)], voxelSlabs[2][size_t(z)],
+                                           terms, kSplitGain);
                     PartBox parts[8];
                     const int n = cube.boxes(words, parts);
                     for (int c = 0; c < n; ++c) splat(cube, parts[c], out);
