@@ -18,7 +18,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <memory>
+#include <variant>
 
 namespace vdbvox::cli {
 
@@ -33,10 +35,34 @@ struct RenderOptions {
     std::string lod; ///< "" (full detail), "auto" or a depth
     std::string heatmap;
     bool noClobber = false;
+    bool allowEmpty = false; ///< write an image that shows only the background
     std::string maxMemory;
     OpenOptions openOptions;
     ViewOptions view;
 };
+
+/// Refuses, before anything is written, an image in which every pixel is the
+/// background: a render that shows nothing (a camera facing away or beside
+/// the model, an empty volume) is a failed render, not an image (unless
+/// --allow-empty).  The warnings `notes` holds say why where they know.
+void requireSomethingShown(const Image& image, const RenderOptions& o, const Statistics& notes)
+{
+    if (o.allowEmpty) return;
+    const Vec4 background = parseColourF(o.view.background, "--background");
+    // A small tolerance: supersampled backgrounds are averages of equal samples.
+    for (const Vec4& p : image.pixels()) {
+        const Vec4 d = glm::abs(p - background);
+        if (std::max({d.x, d.y, d.z, d.w}) > 1e-6f) return;
+    }
+    std::string why;
+    for (const Statistics::Entry& e : notes.entries())
+        if (e.key == "warning" && std::holds_alternative<std::string>(e.value))
+            why += " (" + std::get<std::string>(e.value) + ")";
+    throw Error(detail::concat("render: every pixel of the ", image.width(), "x", image.height(),
+                               " image is background", why, ": nothing written to ", o.output,
+                               "; aim the camera at the voxels (--camera, --look-at, --orbit) or pass "
+                               "--allow-empty to write it anyway"));
+}
 
 /// --backend mesh: the polygon baseline through Embree.
 void renderMesh(const RenderOptions& o)
@@ -60,6 +86,7 @@ void renderMesh(const RenderOptions& o)
     const RenderResult result = renderMeshBaseline(mesh, o.input, o.view, notes, buildMs);
     stages.add("build_ms", buildMs);
     stages.add("render_ms", result.renderMilliseconds);
+    requireSomethingShown(result.image, o, notes);
     sw.restart();
     result.image.write(o.output);
     stages.add("write_ms", sw.milliseconds());
@@ -135,6 +162,7 @@ void runRender(const CLI::App& cmd, const RenderOptions& o)
         *volume, o.view, RenderTarget{o.device, o.lod.empty() ? -1 : parseLodOption(o.lod), !o.heatmap.empty()}, notes);
     stages.add("render_ms", result.renderMilliseconds);
     volume->requireSourceIntact(); // a mapped input truncated while rendering: no picture of zeros
+    requireSomethingShown(result.image, o, notes);
     sw.restart();
     result.image.write(o.output);
     if (!o.heatmap.empty()) {
@@ -185,10 +213,14 @@ void addRenderCommand(CLI::App& app)
                     "most a pixel where the volume is nearest the camera");
     addViewOptions(*cmd, o->view);
     addInputOptions(*cmd, o->openOptions);
+    cmd->add_flag("--allow-empty", o->allowEmpty,
+                  "write the image even when every pixel is the background (by default such a render fails "
+                  "and writes nothing)");
     addNoClobberOption(*cmd, o->noClobber);
     addMemoryOption(*cmd, o->maxMemory);
     FlagRules& rules = flagRules(*cmd);
-    for (const char* flag : {"input", "--output", "--backend", "--device", "--stats-json"}) rules.always(flag);
+    for (const char* flag : {"input", "--output", "--backend", "--device", "--stats-json", "--allow-empty"})
+        rules.always(flag);
     rules.when("--heatmap", kVoxelRender, "voxel renders (it counts traversal steps)");
     rules.when("--lod", kVoxelRender, "voxel renders from the octree backend");
     cmd->callback([cmd, o] { runRender(*cmd, *o); });

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <set>
@@ -560,7 +561,9 @@ TEST(Cli, CompareBackendsAndTheMeshBaseline)
     EXPECT_LT(p["differing_pixels"].get<double>(), 0.5);
 }
 
-// Cameras that cannot show the volume still render (background), and say so.
+// A camera inside the volume is reported; one that cannot show it fails the
+// render with the reason and writes nothing (an image of background only is
+// an empty result), unless --allow-empty asks for that image.
 TEST(Cli, CameraInsideOrFacingAwayIsReported)
 {
     vdbvox::test::TempDir dir;
@@ -568,11 +571,25 @@ TEST(Cli, CameraInsideOrFacingAwayIsReported)
     const RunResult inside = runTool("render s.vxd -o in.png --camera 0,0,0 --look-at 1,0,0 --size 32x32", dir);
     EXPECT_EQ(inside.exitCode, 0) << inside.output;
     EXPECT_NE(inside.output.find("inside the volume's bounds"), std::string::npos) << inside.output;
-    const RunResult away = runTool("render s.vxd -o away.png --camera 5,0,0 --look-at 10,0,0 --size 32x32", dir);
-    EXPECT_EQ(away.exitCode, 0) << away.output;
+    const std::string awayArgs = "render s.vxd -o away.png --camera 5,0,0 --look-at 10,0,0 --size 32x32";
+    const RunResult away = runTool(awayArgs, dir);
+    EXPECT_NE(away.exitCode, 0) << away.output;
+    EXPECT_NE(away.output.find("every pixel of the 32x32 image is background"), std::string::npos) << away.output;
     EXPECT_NE(away.output.find("the camera faces away from the volume"), std::string::npos) << away.output;
+    EXPECT_NE(away.output.find("--allow-empty"), std::string::npos) << away.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("away.png"))) << "nothing written";
+    const RunResult allowed = runTool(awayArgs + " --allow-empty", dir);
+    EXPECT_EQ(allowed.exitCode, 0) << allowed.output;
     const vdbvox::Image img = vdbvox::Image::read(dir.file("away.png"));
     for (const auto& p : img.pixels()) ASSERT_EQ(p.w, 0.0f) << "background only";
+    // The same for the polygon baseline, looking away from its mesh.
+    std::ofstream(dir.file("tet.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+    const RunResult meshAway =
+        runTool("render tet.obj --backend mesh -o mesh.png --camera 5,0,0 --look-at 10,0,0 --size 32x32", dir);
+    EXPECT_NE(meshAway.exitCode, 0) << meshAway.output;
+    EXPECT_NE(meshAway.output.find("is background"), std::string::npos) << meshAway.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("mesh.png")));
+    EXPECT_EQ(runTool("render tet.obj --backend mesh -o mesh.png --size 32x32", dir).exitCode, 0);
     const RunResult normal = runTool("render s.vxd -o n.png --size 32x32", dir);
     EXPECT_EQ(normal.output.find("camera_placement"), std::string::npos);
     EXPECT_EQ(normal.output.find("faces away"), std::string::npos);
