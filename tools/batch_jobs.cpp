@@ -421,6 +421,7 @@ void doJob(const BatchJob& job, int threads, nlohmann::ordered_json& line)
         Statistics notes;
         const RenderResult r = renderVolume(*volume, view, target, notes);
         volume->requireSourceIntact();
+        requireSomethingShown(r.image, view, notes, job.output); // a frame that shows nothing fails its job
         r.image.write(job.output);
         line["frame"] = job.frame;
         line["render_ms"] = r.renderMilliseconds;

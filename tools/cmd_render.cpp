@@ -18,9 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <algorithm>
 #include <memory>
-#include <variant>
 
 namespace vdbvox::cli {
 
@@ -40,29 +38,6 @@ struct RenderOptions {
     OpenOptions openOptions;
     ViewOptions view;
 };
-
-/// Refuses, before anything is written, an image in which every pixel is the
-/// background: a render that shows nothing (a camera facing away or beside
-/// the model, an empty volume) is a failed render, not an image (unless
-/// --allow-empty).  The warnings `notes` holds say why where they know.
-void requireSomethingShown(const Image& image, const RenderOptions& o, const Statistics& notes)
-{
-    if (o.allowEmpty) return;
-    const Vec4 background = parseColourF(o.view.background, "--background");
-    // A small tolerance: supersampled backgrounds are averages of equal samples.
-    for (const Vec4& p : image.pixels()) {
-        const Vec4 d = glm::abs(p - background);
-        if (std::max({d.x, d.y, d.z, d.w}) > 1e-6f) return;
-    }
-    std::string why;
-    for (const Statistics::Entry& e : notes.entries())
-        if (e.key == "warning" && std::holds_alternative<std::string>(e.value))
-            why += " (" + std::get<std::string>(e.value) + ")";
-    throw Error(detail::concat("render: every pixel of the ", image.width(), "x", image.height(),
-                               " image is background", why, ": nothing written to ", o.output,
-                               "; aim the camera at the voxels (--camera, --look-at, --orbit) or pass "
-                               "--allow-empty to write it anyway"));
-}
 
 /// --backend mesh: the polygon baseline through Embree.
 void renderMesh(const RenderOptions& o)
@@ -86,7 +61,8 @@ void renderMesh(const RenderOptions& o)
     const RenderResult result = renderMeshBaseline(mesh, o.input, o.view, notes, buildMs);
     stages.add("build_ms", buildMs);
     stages.add("render_ms", result.renderMilliseconds);
-    requireSomethingShown(result.image, o, notes);
+    if (!o.allowEmpty)
+        requireSomethingShown(result.image, o.view, notes, o.output, " or pass --allow-empty to write it anyway");
     sw.restart();
     result.image.write(o.output);
     stages.add("write_ms", sw.milliseconds());
@@ -162,7 +138,8 @@ void runRender(const CLI::App& cmd, const RenderOptions& o)
         *volume, o.view, RenderTarget{o.device, o.lod.empty() ? -1 : parseLodOption(o.lod), !o.heatmap.empty()}, notes);
     stages.add("render_ms", result.renderMilliseconds);
     volume->requireSourceIntact(); // a mapped input truncated while rendering: no picture of zeros
-    requireSomethingShown(result.image, o, notes);
+    if (!o.allowEmpty)
+        requireSomethingShown(result.image, o.view, notes, o.output, " or pass --allow-empty to write it anyway");
     sw.restart();
     result.image.write(o.output);
     if (!o.heatmap.empty()) {

@@ -50,6 +50,13 @@ void applyStoredNormals(RenderSettings& settings, const ViewOptions& o, const Vo
                         const std::string& noteKey = "normals");
 /// Adds a note when the camera is inside the box [lo, hi] or faces away from it.
 void noteCameraPlacement(const Camera& camera, const DVec3& lo, const DVec3& hi, Statistics& notes);
+/// Throws, for the image about to be written to `output`, when every pixel
+/// is the background of `o`: a render that shows nothing (a camera facing
+/// away or beside the model, an empty volume) is a failed render, not an
+/// image.  The warnings in `notes` say why where they know; `otherwise`
+/// ends the message (another way out the command offers).
+void requireSomethingShown(const Image& image, const ViewOptions& o, const Statistics& notes, const std::string& output,
+                           const std::string& otherwise = "");
 /// The same for a scene occupying the world box [lo, hi] (e.g. a mesh).
 RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const DVec3& hi, Statistics& notes);
 

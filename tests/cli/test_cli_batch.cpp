@@ -293,6 +293,11 @@ TEST(CliBatch, TurntableMistakesAreRefused)
     r = runTool("batch --turntable ball.obj -o f --frames 0", dir);
     EXPECT_EQ(r.exitCode, 2);
     EXPECT_NE(r.output.find("--frames must be 1.."), std::string::npos) << r.output;
+    // A frame that shows nothing fails its job and writes no image.
+    r = runTool("batch --turntable ball.obj --res 16 --frames 1 -o away --no-gif --camera 5,0,0 --look-at 10,0,0", dir);
+    EXPECT_NE(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("every pixel of the 640x360 image is background"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir.file("away/frame_0000.png")));
     r = runTool("batch --turntable missing.vdb -o f", dir);
     EXPECT_NE(r.exitCode, 0);
     EXPECT_NE(r.output.find("missing.vdb"), std::string::npos) << r.output;
