@@ -39,6 +39,13 @@ struct RenderOptions {
     ViewOptions view;
 };
 
+/// requireSomethingShown() unless --allow-empty, before anything is written.
+void refuseEmptyImage(const Image& image, const RenderOptions& o, const Statistics& notes)
+{
+    if (!o.allowEmpty)
+        requireSomethingShown(image, o.view, notes, o.output, " or pass --allow-empty to write it anyway");
+}
+
 /// --backend mesh: the polygon baseline through Embree.
 void renderMesh(const RenderOptions& o)
 {
@@ -61,8 +68,7 @@ void renderMesh(const RenderOptions& o)
     const RenderResult result = renderMeshBaseline(mesh, o.input, o.view, notes, buildMs);
     stages.add("build_ms", buildMs);
     stages.add("render_ms", result.renderMilliseconds);
-    if (!o.allowEmpty)
-        requireSomethingShown(result.image, o.view, notes, o.output, " or pass --allow-empty to write it anyway");
+    refuseEmptyImage(result.image, o, notes);
     sw.restart();
     result.image.write(o.output);
     stages.add("write_ms", sw.milliseconds());
@@ -138,8 +144,7 @@ void runRender(const CLI::App& cmd, const RenderOptions& o)
         *volume, o.view, RenderTarget{o.device, o.lod.empty() ? -1 : parseLodOption(o.lod), !o.heatmap.empty()}, notes);
     stages.add("render_ms", result.renderMilliseconds);
     volume->requireSourceIntact(); // a mapped input truncated while rendering: no picture of zeros
-    if (!o.allowEmpty)
-        requireSomethingShown(result.image, o.view, notes, o.output, " or pass --allow-empty to write it anyway");
+    refuseEmptyImage(result.image, o, notes);
     sw.restart();
     result.image.write(o.output);
     if (!o.heatmap.empty()) {

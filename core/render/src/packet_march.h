@@ -1002,9 +1002,18 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
     Task tasks[kLanes];
     alignas(Visitor) unsigned char visitorStore[kLanes][sizeof(Visitor)];
     Visitor* visitors[kLanes];
-    const int count = (x1 - x0) * (y1 - y0);
-    int next = 0;               // the tile's pixels in row order
-    int nextX = x0, nextY = y0; // pixel `next`, stepped rather than divided out
+    int nextX = x0, nextY = y0; // the tile's next pixel, in row order
+    // Takes the next pixel into (px, py); false when the tile has none left.
+    auto takePixel = [&](int& px, int& py) {
+        if (nextY >= y1) return false;
+        px = nextX;
+        py = nextY;
+        if (++nextX == x1) {
+            nextX = x0;
+            ++nextY;
+        }
+        return true;
+    };
     // Perspective frames with a start-depth map set their primary rays up in lanes.
     const bool batched = starts.enabled() && fp.skip.enabled() && fp.rays.orthographic == 0;
     PixelRays batch;
@@ -1038,12 +1047,7 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
                 if (batch.next == batch.n) {
                     // The tile's next pixels whose blocks some cube covers, kLanes at a time.
                     batch.n = batch.next = 0;
-                    for (; batch.n < kLanes && next < count; ++next) {
-                        const int px = nextX, py = nextY;
-                        if (++nextX == x1) {
-                            nextX = x0;
-                            ++nextY;
-                        }
+                    for (int px, py; batch.n < kLanes && takePixel(px, py);) {
                         const float start = starts.at(px, py);
                         if (std::isinf(start)) continue; // no cube covers it: it keeps the background
                         batch.x[batch.n] = px;
@@ -1067,13 +1071,8 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
                 write(task, fp.background);
                 continue;
             }
-            if (next >= count) return false;
-            const int px = nextX, py = nextY;
-            ++next;
-            if (++nextX == x1) {
-                nextX = x0;
-                ++nextY;
-            }
+            int px, py;
+            if (!takePixel(px, py)) return false;
             task.at = size_t(py) * size_t(fp.width) + size_t(px);
             task.steps = 0;
             const float start = starts.enabled() ? starts.at(px, py) : tileStart;
