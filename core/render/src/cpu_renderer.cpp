@@ -294,6 +294,8 @@ RenderResult renderFrame(const VolumeView& view, const Transform& xform, const R
                         any |= clearanceMaps.back()->enabled();
                         out.lightClearanceBytes += clearanceMaps.back()->bytes();
                         out.lightClearanceReused = out.lightClearanceReused || reused;
+                        out.lightClearanceFine =
+                            out.lightClearanceFine || clearanceMaps.back()->detail() == LightClearanceMap::Detail::Fine;
                     }
                     if (any) {
                         for (const auto& m : clearanceMaps) clearances.push_back(m->view());

@@ -70,6 +70,7 @@ Statistics RenderResult::statistics() const
         if (lightClearanceBytes > 0) {
             s.add("light_clearance_bytes", lightClearanceBytes);
             s.add("light_clearance_reused", lightClearanceReused);
+            s.add("light_clearance", lightClearanceFine ? "fine" : "coarse");
         }
         if (transmittanceCacheBytes > 0) s.add("transmittance_cache_bytes", transmittanceCacheBytes);
     } else {

@@ -322,7 +322,8 @@ TEST_P(BackendConformance, RandomCamerasInEveryModeMatchDense)
 // First-hit walks sixteen, eight or four rays at a time in SIMD lanes
 // (render/src/packet_march.h) against one ray at a time: the same pixels and
 // the same steps per pixel, bit for bit, from random cameras outside, below,
-// grazing and inside, with shadows, through a scene of merged uniform cells
+// grazing and inside, with shadows from one light and from two, through a
+// scene of merged uniform cells
 // (cell steps in the lanes) and through stored normals with narrow contours
 // (rays pass voxels and go on).  The frame is no multiple of the tile or the
 // packet, so partial packets are walked too.
@@ -352,12 +353,14 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
     int packetFrames = 0;
     for (const Volume* v : {static_cast<const Volume*>(layered.get()), static_cast<const Volume*>(contoured.get())})
         for (const char* where : {"outside", "below", "grazing", "inside"})
-            for (int k = 0; k < 2; ++k) {
+            for (int k = 0; k < 3; ++k) {
                 RenderSettings s = parityView(where, k, 2.2 + k, 67, 45, direction);
-                s.shadows = k == 0;
-                if (k == 1) {
-                    // Unshadowed frames light their hits in lanes: a second,
-                    // coloured light whose influence fades within the volume.
+                s.shadows = k != 1;
+                if (k >= 1) {
+                    // Unshadowed frames light their hits in lanes, shadowed
+                    // ones set their shadow rays up in lanes light by light: a
+                    // second, coloured light whose influence fades within the
+                    // volume.
                     PointLight fading;
                     fading.position = Vec3(-1.2f, 0.4f, 1.6f);
                     fading.colour = Vec3(0.9f, 0.5f, 0.3f);
@@ -368,6 +371,11 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
                 if (v->normals()) s.storedNormals = v->normals()->view();
                 s.keepStepImage = true;
                 s.simd = RaySimd::Off;
+                // The walks' steps depend on the light's clearance map, which
+                // is coarse for a light's first frame and fine from its second
+                // on (frame_acceleration.h): a first frame, so that all the
+                // frames compared find the fine one.
+                if (s.shadows) CpuRenderer().render(v->view(), v->transform(), s);
                 const RenderResult single = CpuRenderer().render(v->view(), v->transform(), s);
                 EXPECT_EQ(single.traversal, "single rays");
                 for (RaySimd simd : lanes) {
@@ -389,7 +397,7 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
                 }
             }
     if (walksBricks) {
-        EXPECT_GE(packetFrames, 16);
+        EXPECT_GE(packetFrames, 24);
     }
 }
 

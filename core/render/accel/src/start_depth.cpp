@@ -164,10 +164,12 @@ public:
 
     /// The boxes of the voxels `words` (CubeRefinement's layout) into
     /// `out`: the cube's tight box, or its octants' where one of them would
-    /// start its rays more than the gain later; returns their count (none
+    /// start its rays more than the gain later — or with `parts`, the tight
+    /// box of each 2^3 part that holds a voxel; returns their count (none
     /// for no voxel).
-    int boxes(const uint64_t words[8], PartBox out[8]) const
+    int boxes(const uint64_t words[8], bool parts, PartBox out[64]) const
     {
+        int partCount = 0;
         // Each octant as the union of its 2^3 parts (octant index: x, y, z
         // halves), at the nearest of them: tighter than its box's distance
         // where the surface leaves the box's near corner empty.
@@ -189,12 +191,17 @@ public:
                 b.lo[2] = 2 * k + ((uint32_t(w0 >> at) & 0x303u) ? 0 : 1);
                 b.hi[2] = 2 * k + ((uint32_t(w1 >> at) & 0x303u) ? 1 : 0);
                 b.near2 = nearest2(b);
+                if (parts) {
+                    out[partCount++] = b;
+                    continue;
+                }
                 const int o = (i >> 1) | ((j >> 1) << 1) | ((k >> 1) << 2);
                 if (any[o]) octants[o].merge(b);
                 else octants[o] = b;
                 any[o] = true;
             }
         }
+        if (parts) return partCount;
         int n = 0;
         for (int o = 0; o < 8; ++o)
             if (any[o]) out[n++] = octants[o];
@@ -233,7 +240,8 @@ private:
 } // namespace
 
 StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const RayGenerator& rays,
-                                   int width, int height, const CubeRefinement* refinement, Coverage coverage)
+                                   int width, int height, const CubeRefinement* refinement, Coverage coverage,
+                                   Detail detail)
 {
     StartDepthMap map;
     if (!grid.enabled() || rays.orthographic || width <= 0 || height <= 0) return map;
@@ -244,13 +252,14 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
     map.mBlocksY = (height + block - 1) / block;
     const float inf = std::numeric_limits<float>::infinity();
     map.mDepth.assign(size_t(map.mBlocksX) * size_t(map.mBlocksY), inf);
-    map.mFar.assign(map.mDepth.size(), -inf);
+    const bool keepFar = coverage == Coverage::Centres;
+    if (keepFar) map.mFar.assign(map.mDepth.size(), -inf);
 
-    // Half a voxel of clearance, plus allowances for the float rounding of
-    // the rays' own points (relative to the coordinates' magnitude).
+    // The clearance, plus an allowance for the float rounding of the rays'
+    // own points (relative to the coordinates' magnitude).
     const DVec3 eye(rays.origin);
     const double scale = std::max({glm::length(eye), glm::length(DVec3(lo)), glm::length(DVec3(hi)), 1.0});
-    const double grow = 0.5 + 1.0 / 64.0 + 1e-5 * scale;
+    const double grow = kClearanceVoxels + 1e-5 * scale;
     const int32_t cell = int32_t(1) << grid.log2Cell;
     // Pixel p's centre projects to p; its area to [p - 1/2, p + 1/2).
     // (Coverage says why the eighth.)
@@ -281,7 +290,7 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
         }
         // Shrink the depth a little for the rounding of t itself.
         f.depth = float(near * (1.0 - 1e-6) - 1e-3);
-        f.far = float(std::sqrt(cube.farthest2(b)) * (1.0 + 1e-6) + 1e-3);
+        if (keepFar) f.far = float(std::sqrt(cube.farthest2(b)) * (1.0 + 1e-6) + 1e-3);
         float x0, y0, x1, y1;
         // A footprint that did not project cleanly covers everything.
         if (cube.project(b, x0, y0, x1, y1)) {
@@ -317,8 +326,8 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                     // The voxels' boxes (refinements come only for 8^3 cubes).
                     const CubeFromEye cube(voxelSlabs[0][size_t(x)], voxelSlabs[1][size_t(y)], voxelSlabs[2][size_t(z)],
                                            terms, kSplitGain);
-                    PartBox parts[8];
-                    const int n = cube.boxes(words, parts);
+                    PartBox parts[64];
+                    const int n = cube.boxes(words, detail == Detail::Parts, parts);
                     for (int c = 0; c < n; ++c) splat(cube, parts[c], out);
                 }
             }
@@ -326,7 +335,7 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
     });
     if (eyeInside) {
         std::fill(map.mDepth.begin(), map.mDepth.end(), 0.0f);
-        std::fill(map.mFar.begin(), map.mFar.end(), inf);
+        std::fill(map.mFar.begin(), map.mFar.end(), inf); // (none for Areas)
         return map;
     }
 
@@ -340,11 +349,10 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                     const int y0 = std::max(f.by0, row0), y1 = std::min(f.by1, row1);
                     for (int y = y0; y <= y1; ++y) {
                         float* row = map.mDepth.data() + size_t(y) * size_t(map.mBlocksX);
+                        for (int x = f.bx0; x <= f.bx1; ++x) row[x] = std::min(row[x], f.depth);
+                        if (!keepFar) continue;
                         float* farRow = map.mFar.data() + size_t(y) * size_t(map.mBlocksX);
-                        for (int x = f.bx0; x <= f.bx1; ++x) {
-                            row[x] = std::min(row[x], f.depth);
-                            farRow[x] = std::max(farRow[x], f.far);
-                        }
+                        for (int x = f.bx0; x <= f.bx1; ++x) farRow[x] = std::max(farRow[x], f.far);
                     }
                 }
         }

@@ -31,9 +31,10 @@ const Vec3 kLights[] = {{300.0f, 180.0f, -150.0f}, {-40.0f, -30.0f, 150.0f}, {64
 
 // For points all over the volume (voxel corners, inside and outside the
 // surface), the first voxel on the line from the light to the point lies
-// beyond the point's clearance — half a voxel beyond, the cubes being grown
-// by that much — and the clearance is most of the way for the torus, where
-// most lines cross open space.
+// beyond the point's clearance — StartDepthMap::kClearanceVoxels beyond,
+// the cubes being grown by that much — in the coarse map of a light's first
+// frame and the fine one of its next; and the clearance is most of the way
+// for the torus, where most lines cross open space, the fine map's more.
 TEST(LightClearance, NoVoxelLiesWithinALightsClearance)
 {
     constexpr int res = 128;
@@ -45,38 +46,46 @@ TEST(LightClearance, NoVoxelLiesWithinALightsClearance)
         s.camera = Camera(64, 48, 40.0);
         const FrameParams fp = makeFrameParams(s, v->transform());
         const FrameAcceleration<OctreeView> accel(octree, fp.rays, fp.width, fp.height);
-        std::mt19937 rng(5);
         std::uniform_int_distribution<int> pos(-4, res + 4);
         for (const Vec3& light : kLights) {
-            bool reused = false;
-            const auto map = accel.lightClearance(light, reused);
-            ASSERT_TRUE(map->enabled());
-            const LightClearanceView view = map->view();
-            double clearShare = 0.0;
-            int blocked = 0, tested = 0;
-            for (int i = 0; i < 4000; ++i) {
-                const Vec3 p(float(pos(rng)), float(pos(rng)), float(pos(rng)));
-                const float clear = view.clearance(p);
-                Ray ray;
-                ray.origin = light;
-                const float distance = glm::length(p - light);
-                ray.dir = (p - light) / distance;
-                ray.tmax = distance;
-                detail::FirstHitVisitor hit;
-                octree.march(ray, hit);
-                ++tested;
-                if (hit.hit) {
-                    ++blocked;
-                    EXPECT_GE(hit.span.t0, clear + 0.49f)
-                        << "light " << light.x << "," << light.y << "," << light.z << ", point " << p.x << "," << p.y
-                        << "," << p.z << ": a voxel at " << hit.span.t0 << " inside the clearance " << clear;
+            double shareOf[2] = {0.0, 0.0};
+            for (const LightClearanceMap::Detail level :
+                 {LightClearanceMap::Detail::Coarse, LightClearanceMap::Detail::Fine}) {
+                bool reused = false;
+                const auto map = accel.lightClearance(light, reused);
+                ASSERT_TRUE(map->enabled());
+                ASSERT_FALSE(reused);
+                ASSERT_EQ(map->detail(), level) << "coarse for the light's first frame, fine for its second";
+                const LightClearanceView view = map->view();
+                double clearShare = 0.0;
+                int blocked = 0, tested = 0;
+                std::mt19937 rng(5);
+                for (int i = 0; i < 4000; ++i) {
+                    const Vec3 p(float(pos(rng)), float(pos(rng)), float(pos(rng)));
+                    const float clear = view.clearance(p);
+                    Ray ray;
+                    ray.origin = light;
+                    const float distance = glm::length(p - light);
+                    ray.dir = (p - light) / distance;
+                    ray.tmax = distance;
+                    detail::FirstHitVisitor hit;
+                    octree.march(ray, hit);
+                    ++tested;
+                    if (hit.hit) {
+                        ++blocked;
+                        EXPECT_GE(hit.span.t0, clear + 0.9f * float(StartDepthMap::kClearanceVoxels))
+                            << "light " << light.x << "," << light.y << "," << light.z << ", point " << p.x << ","
+                            << p.y << "," << p.z << ": a voxel at " << hit.span.t0 << " inside the clearance " << clear;
+                    }
+                    clearShare += std::min(1.0, double(clear) / double(distance));
                 }
-                clearShare += std::min(1.0, double(clear) / double(distance));
+                EXPECT_GT(blocked, 200) << "the lines must meet voxels for the test to mean anything";
+                if (!scattered) {
+                    EXPECT_GT(clearShare / tested, 0.6) << "the clearance must do its work";
+                }
+                shareOf[int(level)] = clearShare;
             }
-            EXPECT_GT(blocked, 200) << "the lines must meet voxels for the test to mean anything";
-            if (!scattered) {
-                EXPECT_GT(clearShare / tested, 0.6) << "the clearance must do its work";
-            }
+            EXPECT_GT(shareOf[1], shareOf[0]) << "the fine map must come closer";
         }
     }
 }
@@ -100,8 +109,8 @@ TEST(LightClearance, NoMapForALightAmongTheVoxels)
 }
 
 // Every first hit of a frame shaded with its shadow rays stopping at the
-// light's clearance: the same colour as walking them to the light, bit for
-// bit, in well under the steps.
+// light's clearance, coarse and fine: the same colour as walking them to
+// the light, bit for bit, in well under the steps (the fine map's fewer).
 TEST(LightClearance, ShadowRaysStopShortAndShadeTheSame)
 {
     constexpr int res = 128;
@@ -120,34 +129,41 @@ TEST(LightClearance, ShadowRaysStopShortAndShadeTheSame)
         const FrameAcceleration<OctreeView> accel(plain, fp.rays, fp.width, fp.height);
         const OctreeView& view = accel.view();
         fp.skip = accel.skipGrid().view();
-        bool reused = false;
-        const auto map = accel.lightClearance(fp.lights[0].position, reused);
-        ASSERT_TRUE(map->enabled());
-        const LightClearanceView clearance = map->view();
-        FrameParams stopping = fp;
-        stopping.lightClearance = &clearance;
-        uint64_t walked = 0, stopped = 0;
-        int hits = 0, shadowed = 0;
-        for (int y = 0; y < fp.height; ++y)
-            for (int x = 0; x < fp.width; ++x) {
-                const Ray ray = fp.rays.ray(x, y);
-                detail::FirstHitVisitor hit;
-                view.march(ray, hit);
-                if (!hit.hit) continue;
-                ++hits;
-                uint32_t a = 0, b = 0;
-                const Vec3 full = detail::shadeSurface(view, fp, ray, hit.span, nullptr, a);
-                const Vec3 shortened = detail::shadeSurface(view, stopping, ray, hit.span, nullptr, b);
-                EXPECT_EQ(full, shortened) << "pixel " << x << "," << y;
-                walked += a;
-                stopped += b;
-                fp.shadows = false;
-                if (detail::shadeSurface(view, fp, ray, hit.span, nullptr, a) != full) ++shadowed;
-                fp.shadows = true;
-            }
-        EXPECT_GT(hits, 1500);
-        EXPECT_GT(shadowed, 50) << "some hits must be in shadow for the test to mean anything";
-        EXPECT_LT(double(stopped), 0.8 * double(walked)) << "the clearance must save shadow steps";
+        uint64_t stoppedBy[2] = {0, 0};
+        for (const LightClearanceMap::Detail level :
+             {LightClearanceMap::Detail::Coarse, LightClearanceMap::Detail::Fine}) {
+            bool reused = false;
+            const auto map = accel.lightClearance(fp.lights[0].position, reused);
+            ASSERT_TRUE(map->enabled());
+            ASSERT_EQ(map->detail(), level);
+            const LightClearanceView clearance = map->view();
+            FrameParams stopping = fp;
+            stopping.lightClearance = &clearance;
+            uint64_t walked = 0, stopped = 0;
+            int hits = 0, shadowed = 0;
+            for (int y = 0; y < fp.height; ++y)
+                for (int x = 0; x < fp.width; ++x) {
+                    const Ray ray = fp.rays.ray(x, y);
+                    detail::FirstHitVisitor hit;
+                    view.march(ray, hit);
+                    if (!hit.hit) continue;
+                    ++hits;
+                    uint32_t a = 0, b = 0;
+                    const Vec3 full = detail::shadeSurface(view, fp, ray, hit.span, nullptr, a);
+                    const Vec3 shortened = detail::shadeSurface(view, stopping, ray, hit.span, nullptr, b);
+                    EXPECT_EQ(full, shortened) << "pixel " << x << "," << y;
+                    walked += a;
+                    stopped += b;
+                    fp.shadows = false;
+                    if (detail::shadeSurface(view, fp, ray, hit.span, nullptr, a) != full) ++shadowed;
+                    fp.shadows = true;
+                }
+            EXPECT_GT(hits, 1500);
+            EXPECT_GT(shadowed, 50) << "some hits must be in shadow for the test to mean anything";
+            EXPECT_LT(double(stopped), 0.8 * double(walked)) << "the clearance must save shadow steps";
+            stoppedBy[int(level)] = stopped;
+        }
+        EXPECT_LT(stoppedBy[1], stoppedBy[0]) << "the fine map must save more";
     }
 }
 
@@ -167,23 +183,31 @@ TEST(LightClearance, AStillLightsMapIsKeptBetweenFrames)
     s.lights = {light};
     const RenderResult first = CpuRenderer().render(v->view(), v->transform(), s);
     EXPECT_GT(first.lightClearanceBytes, 0u);
-    s.camera.lookAt(DVec3(-1.8, 2.0, 2.4), DVec3(0.0)); // the camera moves, the light stays
-    const RenderResult second = CpuRenderer().render(v->view(), v->transform(), s);
-    EXPECT_TRUE(second.lightClearanceReused);
-    RenderSettings plain = s;
-    plain.acceleration = false;
+    EXPECT_FALSE(first.lightClearanceFine);
+    // The camera moves, the light stays: its second frame builds the fine
+    // map, its third finds it.
     std::string where;
-    EXPECT_EQ(
-        test::countDifferentPixels(second.image, CpuRenderer().render(v->view(), v->transform(), plain).image, &where),
-        0u)
-        << where;
+    for (const DVec3& eye : {DVec3(-1.8, 2.0, 2.4), DVec3(2.4, 1.0, -1.9)}) {
+        s.camera.lookAt(eye, DVec3(0.0));
+        const RenderResult again = CpuRenderer().render(v->view(), v->transform(), s);
+        EXPECT_TRUE(again.lightClearanceFine);
+        EXPECT_EQ(again.lightClearanceReused, eye.x > 0.0) << "built on the second frame, found on the third";
+        EXPECT_GT(again.lightClearanceBytes, first.lightClearanceBytes);
+        RenderSettings plain = s;
+        plain.acceleration = false;
+        EXPECT_EQ(test::countDifferentPixels(again.image, CpuRenderer().render(v->view(), v->transform(), plain).image,
+                                             &where),
+                  0u)
+            << where;
+    }
     s.lights[0].position = Vec3(-2.5f, 3.0f, 1.0f);
     const RenderResult moved = CpuRenderer().render(v->view(), v->transform(), s);
     EXPECT_FALSE(moved.lightClearanceReused);
+    EXPECT_FALSE(moved.lightClearanceFine);
     v->setVoxel(Coord(40, 40, 40), Rgba8(1, 2, 3, 255)); // a new content: a new map
     const RenderResult edited = CpuRenderer().render(v->view(), v->transform(), s);
     EXPECT_FALSE(edited.lightClearanceReused);
-    plain = s;
+    RenderSettings plain = s;
     plain.acceleration = false;
     EXPECT_EQ(
         test::countDifferentPixels(edited.image, CpuRenderer().render(v->view(), v->transform(), plain).image, &where),

@@ -81,7 +81,7 @@ TEST(StartDepthMap, ABricksFarOctantStartsItsOwnRays)
 }
 
 // The start-depth map may only start rays where nothing lies before: every
-// pixel's first voxel (plain walk) begins at least half a voxel after its
+// pixel's first voxel (plain walk) begins at least kClearanceVoxels after its
 // block's value and ends before its far bound, a block of +infinity has no
 // hit at all, and the map must do
 // its work (most of the way to the surface skipped, most empty pixels known
@@ -130,10 +130,10 @@ TEST(StartDepthMap, NoRayMeetsAVoxelBeforeItsBlocksDepth)
                             if (std::isinf(start)) ++knownEmpty;
                             continue;
                         }
-                        // Half a voxel clear: the point at `start` is at least
-                        // 0.5 (L-infinity) from the voxel entered at t0.
+                        // Clear: the point at `start` is at least the clearance
+                        // (L-infinity) from the voxel entered at t0.
                         const float inf = std::max({std::fabs(ray.dir.x), std::fabs(ray.dir.y), std::fabs(ray.dir.z)});
-                        ASSERT_LE(start, hit.span.t0 - 0.5f / inf)
+                        ASSERT_LE(start, hit.span.t0 - float(StartDepthMap::kClearanceVoxels) / inf)
                             << "eye " << c.eye.x << " bricks " << withBricks << " pixel " << x << "," << y;
                         // And the whole first voxel lies before the block's far bound.
                         const Vec3 vlo(float(hit.span.voxel.x), float(hit.span.voxel.y), float(hit.span.voxel.z));

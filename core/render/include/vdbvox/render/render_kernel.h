@@ -684,9 +684,9 @@ VDBVOX_HOSTDEV float marchStart(const View& view, const FrameParams& fp, const R
     indexBoxCorners(view.bounds(), lo, hi);
     float t0 = 0.0f, t1 = 0.0f;
     if (!clipRayToBox(ray, lo, hi, t0, t1)) return ray.tmin;
-    // Past the given start the ray is half a voxel clear of every voxel, and
-    // so close to the first occupied cube that the skip grid's jumps cost
-    // more than they save (measured: docs/ARCHITECTURE.md, "Render acceleration").
+    // Past the given start the ray is clear of every voxel, and so close to
+    // the first occupied cube that the skip grid's jumps cost more than they
+    // save (measured: docs/ARCHITECTURE.md, "Render acceleration").
     if (clearUntil > t0) return clearUntil;
     const uint32_t before = steps;
     const float t = fp.skip.skip(ray, t0, t1, steps);
@@ -729,11 +729,11 @@ VDBVOX_HOSTDEV Vec4 shadeFirstHit(const View& view, const FrameParams& fp, const
 } // namespace detail
 
 /// Colour of pixel (x, y), composited over fp.background, and its traversal cost.
-/// `clearUntil`: a parameter before which the ray meets nothing, half a voxel
-/// clear (the block's StartDepthMap value or the tile's tileMarchStart;
-/// 0 for none); `clearAfter`: one after which it meets nothing (the block's
-/// StartDepthMap::farAt), which ends first-hit walks that pass a surface and
-/// miss.  Compositing modes keep the ray's own end: a span cut short there
+/// `clearUntil`: a parameter before which the ray meets nothing, clear of
+/// every voxel (the block's StartDepthMap value or the tile's
+/// tileMarchStart; 0 for none); `clearAfter`: one after which it meets
+/// nothing (the block's StartDepthMap::farAt), which ends first-hit walks
+/// that pass a surface and miss.  Compositing modes keep the ray's own end: a span cut short there
 /// would composite differently.  `normalCursor`: the caller's memo of the
 /// stored-normal brick last used (one per tile; null: one per ray).
 template <class View>

@@ -104,6 +104,7 @@ struct RenderResult {
     double accelerationMilliseconds = 0.0;
     bool accelerationReused = false;
     bool lightClearanceReused = false; ///< a light's clearance map came from the cache
+    bool lightClearanceFine = false;   ///< a light's clearance map is the fine one (a still light's)
 
     /// render_ms, rays, rays_per_second, mean/max steps, threads, device (+ GPU memory).
     Statistics statistics() const;

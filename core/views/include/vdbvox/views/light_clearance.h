@@ -6,8 +6,8 @@
 // SurfaceShader).  Built on the host by LightClearanceMap
 // (render/accel/light_clearance.h) from the start-depth map of a camera at
 // the light: per block of 2x2 pixels of the light's image, the smallest
-// distance from the light to any occupied cube (grown by half a voxel) whose
-// footprint touches the block.  Every point of the line from the light to p
+// distance from the light to any occupied cube (grown by a rounding margin)
+// whose footprint touches the block.  Every point of the line from the light to p
 // projects where p does, so an occupied voxel on that line lies at least
 // clearance(p) from the light — and a shadow ray from p, which walks towards
 // the light, meets nothing once it is closer than that.  Its answer is
@@ -29,8 +29,17 @@
 namespace vdbvox {
 
 struct LightClearanceView {
-    const float* depth = nullptr; ///< blocksX x blocksY distances from the light, row by row
+    /// Blocks per side of a tile: 4 x 4 blocks are 16 floats, one cache line.
+    static constexpr int32_t kTile = 4;
+    /// blocksX x blocksY distances from the light, in tiles of kTile x kTile
+    /// blocks (row by row inside a tile, tiles row by row: indexOf).  A
+    /// shadow ray looks up the block of its hit, and a camera tile's hits
+    /// fall along a line across the light's image; rows of blocks gave each
+    /// lookup a line of its own — a cache miss that was a third of setting
+    /// a shadow ray up — where a tile serves a patch of neighbours.
+    const float* depth = nullptr;
     int32_t blocksX = 0, blocksY = 0;
+    int32_t tilesX = 0;            ///< tiles per row
     int32_t width = 0, height = 0; ///< the light's image in pixels
     int32_t log2Block = 2;
     /// The light's camera as a projection (its origin is the light): the
@@ -48,7 +57,14 @@ struct LightClearanceView {
         if (!projection.project(p, x, y)) return 0.0f; // behind the light's image plane
         if (!(x > -0.5f && y > -0.5f && x < float(width) - 0.5f && y < float(height) - 0.5f)) return 0.0f;
         const int32_t px = int32_t(floorf(x + 0.5f)), py = int32_t(floorf(y + 0.5f));
-        return depth[(py >> log2Block) * blocksX + (px >> log2Block)];
+        return depth[indexOf(px >> log2Block, py >> log2Block)];
+    }
+
+    /// Where block (bx, by) lies in `depth`.
+    VDBVOX_HOSTDEV size_t indexOf(int32_t bx, int32_t by) const
+    {
+        const size_t tile = size_t(by / kTile) * size_t(tilesX) + size_t(bx / kTile);
+        return tile * size_t(kTile * kTile) + size_t((by % kTile) * kTile + bx % kTile);
     }
 
     /// The end of a shadow ray from near p (within 1e-3 of it) towards the

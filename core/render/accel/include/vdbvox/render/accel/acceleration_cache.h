@@ -11,7 +11,8 @@
 // only splats its start depths.  A point light's clearance map depends on the
 // content and the light alone, and is kept beside it the same way: a light
 // that stays where it is while the camera moves (the viewer, a turntable
-// with a fixed light) has its map built once.  A stamp names one content for the life of
+// with a fixed light) has its map built once — coarse for its first frame,
+// fine for its second (frame_acceleration.h).  A stamp names one content for the life of
 // the process, so an entry can never describe another tree: an edited volume
 // gets a new stamp, and a volume retires its old stamps as it replaces its
 // content or is destroyed (retireContentStamp), which drops their entries.  Views with stamp 0 (over a
@@ -35,7 +36,8 @@ public:
     /// Which derived data: the view's type, its content, its level of detail
     /// and whether the skip grid holds distances (orthographic frames); for a
     /// light's clearance map (light_clearance.h) also the light's position,
-    /// bit for bit (`light` false: the content's own data).
+    /// bit for bit, and the map's detail (`light` false: the content's own
+    /// data).
     struct Key {
         std::type_index view;
         uint64_t stamp;
@@ -43,12 +45,13 @@ public:
         bool distances;
         bool light = false;
         float lightPosition[3] = {0.0f, 0.0f, 0.0f};
+        uint8_t lightDetail = 0; ///< LightClearanceMap::Detail
         bool operator==(const Key& o) const
         {
             return view == o.view && stamp == o.stamp && lodLevel == o.lodLevel && distances == o.distances &&
                    light == o.light &&
                    (!light || (lightPosition[0] == o.lightPosition[0] && lightPosition[1] == o.lightPosition[1] &&
-                               lightPosition[2] == o.lightPosition[2]));
+                               lightPosition[2] == o.lightPosition[2] && lightDetail == o.lightDetail));
         }
     };
     static constexpr size_t kMaxEntries = 8;
@@ -75,6 +78,13 @@ public:
         std::shared_ptr<const T> made = build();
         keep(key, made, bytes(*made));
         return made;
+    }
+
+    /// The entry under `key`, or null.
+    template <class T>
+    std::shared_ptr<const T> lookUp(const Key& key)
+    {
+        return std::static_pointer_cast<const T>(find(key));
     }
 
     /// Drops the entries of `stamp` (its content is gone).

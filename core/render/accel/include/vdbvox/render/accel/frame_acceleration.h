@@ -67,12 +67,17 @@ public:
     /// The clearance map of a point light at `light` (index space) over this
     /// frame's occupancy, for its shadow rays; disabled where the view has
     /// no skip grid or the light is inside the bounds' sphere.  Kept in the
-    /// AccelerationCache beside the content's data (for views with a stamp);
-    /// `reused` says whether it was found there.
+    /// AccelerationCache beside the content's data (for views with a stamp):
+    /// a light's first frame builds the coarse map, the next frame with the
+    /// light where it was builds the fine one, which later frames find —
+    /// a light that moves every frame (the auto light of a turntable) pays
+    /// for coarse maps only, a still one for a fine map once.  `reused` says
+    /// whether the map was found in the cache.
     std::shared_ptr<const LightClearanceMap> lightClearance(const Vec3& light, bool& reused) const
     {
+        using Detail = LightClearanceMap::Detail;
         reused = false;
-        const auto build = [&] {
+        const auto build = [&](Detail detail) {
             auto map = std::make_shared<LightClearanceMap>();
             const CoordBBox bounds = mView.bounds();
             const SkipGridView grid = mContent->skip.view();
@@ -80,16 +85,30 @@ public:
             Vec3 lo, hi;
             indexBoxCorners(bounds, lo, hi);
             const std::unique_ptr<CubeRefinement> refinement = Traits::refinement(mView, grid);
-            *map = LightClearanceMap::build(grid, lo, hi, light, refinement.get());
+            *map = LightClearanceMap::build(grid, lo, hi, light, refinement.get(), detail);
             return std::shared_ptr<const LightClearanceMap>(map);
         };
         const uint64_t stamp = Traits::contentStamp(mView);
-        if (stamp == 0) return build();
+        if (stamp == 0) return build(Detail::Coarse);
+        AccelerationCache& cache = AccelerationCache::process();
         AccelerationCache::Key key{std::type_index(typeid(View)), stamp, Traits::lodLevel(mView), mDistances};
         key.light = true;
         for (int a = 0; a < 3; ++a) key.lightPosition[a] = light[a];
-        return AccelerationCache::process().obtain<LightClearanceMap>(
-            key, build, [](const LightClearanceMap& m) { return uint64_t(m.bytes()); }, reused);
+        const auto bytes = [](const LightClearanceMap& m) { return uint64_t(m.bytes()); };
+        key.lightDetail = uint8_t(Detail::Fine);
+        if (auto fine = cache.lookUp<LightClearanceMap>(key)) {
+            reused = true;
+            return fine;
+        }
+        key.lightDetail = uint8_t(Detail::Coarse);
+        const bool seen = cache.lookUp<LightClearanceMap>(key) != nullptr;
+        const Detail detail = seen ? Detail::Fine : Detail::Coarse;
+        key.lightDetail = uint8_t(detail);
+        bool found = false;
+        auto map = cache.obtain<LightClearanceMap>(
+            key, [&] { return build(detail); }, bytes, found);
+        reused = found;
+        return map;
     }
     /// Bytes of the view's own data (the octree's bricks and cube table).
     uint64_t contentDataBytes() const { return mContent->data.bytes(); }

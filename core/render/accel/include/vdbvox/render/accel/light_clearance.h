@@ -16,13 +16,25 @@
 #include "vdbvox/views/skip_grid.h"
 
 #include <cstddef>
+#include <cstdint>
+#include <memory>
 
 namespace vdbvox {
 
 class LightClearanceMap {
 public:
+    /// How close the map's bound comes to the voxels, for what it costs.
+    /// Coarse: a 1024^2 image of the cubes' (or octants') boxes — about what
+    /// the camera's map costs (6 ms for the bunny at 512^3 on 2 threads), for
+    /// a light that may move with the next frame.  Fine: a 2048^2 image of
+    /// the voxels' 2^3 parts, about 3.5x the build, for a light that stays:
+    /// its shadow rays stop within a few voxels of the surface they leave
+    /// (the bunny's lit shadow rays: 6.9 -> 4.1 steps on average).
+    /// FrameAcceleration::lightClearance builds the fine map when a light
+    /// comes back (docs/ARCHITECTURE.md, "Light clearance").
+    enum class Detail : uint8_t { Coarse, Fine };
     /// Pixels across the light's square image (blocks of StartDepthMap::kLog2Block).
-    static constexpr int kImageSize = 1024;
+    static constexpr int imageSize(Detail d) { return d == Detail::Fine ? 2048 : 1024; }
 
     LightClearanceMap() = default;
     /// The map of the light at `light` over the grid's occupied cubes inside
@@ -30,16 +42,24 @@ public:
     /// when the light lies inside the box's bounding sphere.  `refinement`
     /// as for StartDepthMap::build.
     static LightClearanceMap build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const Vec3& light,
-                                   const CubeRefinement* refinement = nullptr);
+                                   const CubeRefinement* refinement = nullptr, Detail detail = Detail::Coarse);
 
-    bool enabled() const { return mDepths.enabled(); }
+    bool enabled() const { return mTiles != nullptr; }
     /// The kernels' view; valid while this object lives and is not moved.
     LightClearanceView view() const;
-    size_t bytes() const { return mDepths.bytes(); }
+    size_t bytes() const { return mTileFloats * sizeof(float); }
+    Detail detail() const { return mDetail; }
 
 private:
-    StartDepthMap mDepths;
+    /// Frees an aligned array of floats.
+    struct AlignedDelete {
+        void operator()(float* p) const;
+    };
+    /// The start-depth map's blocks in LightClearanceView's tiles, on cache lines.
+    std::unique_ptr<float[], AlignedDelete> mTiles;
+    size_t mTileFloats = 0;
     LightClearanceView mView; ///< all but the depth pointer
+    Detail mDetail = Detail::Coarse;
 };
 
 } // namespace vdbvox

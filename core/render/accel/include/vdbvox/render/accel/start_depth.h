@@ -5,13 +5,13 @@
 // Runs on: host.  The CPU renderer builds it per frame (perspective cameras)
 // from the skip grid's occupied cubes: each cube — or where the view knows
 // its voxels, the tight box of them or of each of its octants — grown by
-// half a voxel and a rounding allowance, is projected to the image; every
-// block of 2x2 pixels its projection's bounding rectangle touches keeps the
-// smallest distance from the eye to the grown box (its nearest voxel's), and
-// the largest distance to its far side.  A ray whose parameter is below its
-// block's value is outside every grown box, so it is half a voxel clear of
-// every voxel; a block no box touches holds +infinity and its rays meet
-// nothing.
+// kClearanceVoxels and a rounding allowance, is projected to the image;
+// every block of 2x2 pixels its projection's bounding rectangle touches
+// keeps the smallest distance from the eye to the grown box (its nearest
+// voxel's), and the largest distance to its far side.  A ray whose
+// parameter is below its block's value is outside every grown box, so it is
+// clear of every voxel (by kClearanceVoxels at least); a block no box
+// touches holds +infinity and its rays meet nothing.
 // Primary rays then start their march there (marchStart in render_kernel.h):
 // the image is unchanged, only empty space is skipped — per block instead of
 // per ray, and exactly up to the first occupied cube rather than near it.
@@ -69,6 +69,16 @@ public:
     /// footprints: 16 rows of a 1080p frame's blocks are 120 KB of depths
     /// and far bounds, which stay in cache while the band is splatted.
     static constexpr int kBandRows = 16;
+    /// How far (voxels, L-infinity) a point before its block's depth stays
+    /// from every voxel, before the rounding allowance.  A walk that starts
+    /// outside every voxel meets the same voxels at the same parameters
+    /// (crossings are computed from the ray, not from where its walk began),
+    /// so the margin only has to outlast rounding: the start point lands in
+    /// an empty voxel.  Half a voxel, as before, cost the bunny at 512^3 and
+    /// 1080p 26% more primary-ray steps (1.49 -> 1.10 per pixel without it)
+    /// and 11% of its first-hit frame; lights' maps lost 23% of their shadow
+    /// rays' steps.  The same images (tests against frames without maps).
+    static constexpr double kClearanceVoxels = 1.0 / 64.0;
 
     /// Which rays of a pixel the map answers for.  Centres: the one ray
     /// through the pixel's centre, as a camera frame traces (supersampled
@@ -83,6 +93,12 @@ public:
     /// about half the time and gave it a nearer start: 9% more steps on the
     /// bunny's primary rays.
     enum class Coverage : uint8_t { Centres, Areas };
+    /// How finely a refined cube is splatted.  Octants: its voxels' tight
+    /// box, or its octants' (kSplitGain) — what a camera frame pays for
+    /// once.  Parts: the tight boxes of its voxels' 2^3 parts, up to 64 per
+    /// cube — for a map that is built once and read by many frames (a still
+    /// light's, light_clearance.h), where the closer bound pays back.
+    enum class Detail : uint8_t { Octants, Parts };
 
     StartDepthMap() = default;
     /// The map for a perspective camera's rays over an image of width x
@@ -90,10 +106,12 @@ public:
     /// orthographic cameras or a disabled grid.  `lo`/`hi`: the active bounds
     /// as index-space corners (every voxel lies inside).
     /// `refinement`: what the view knows inside each occupied cube (null:
-    /// every occupied cube is splatted whole).
+    /// every occupied cube is splatted whole).  Maps of Coverage::Areas
+    /// keep no far bounds (their readers, the light clearance maps, ask for
+    /// start depths only).
     static StartDepthMap build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const RayGenerator& rays,
                                int width, int height, const CubeRefinement* refinement = nullptr,
-                               Coverage coverage = Coverage::Centres);
+                               Coverage coverage = Coverage::Centres, Detail detail = Detail::Octants);
 
     bool enabled() const { return !mDepth.empty(); }
     /// The parameter before which the ray of pixel (x, y) meets nothing.
@@ -102,7 +120,8 @@ public:
         return mDepth[size_t(y >> kLog2Block) * size_t(mBlocksX) + size_t(x >> kLog2Block)];
     }
     /// The parameter after which the ray of pixel (x, y) meets nothing: the
-    /// farthest point of any grown cube whose footprint touches its block.
+    /// farthest point of any grown cube whose footprint touches its block
+    /// (Coverage::Centres maps only).
     float farAt(int x, int y) const
     {
         return mFar[size_t(y >> kLog2Block) * size_t(mBlocksX) + size_t(x >> kLog2Block)];
