@@ -54,6 +54,7 @@ struct AnimateOptions {
     double turn = 0.0;
     bool noGif = false;
     bool noClobber = false;
+    bool allowEmpty = false; ///< write frames although the first shows only the background
     OpenOptions openOptions;
 };
 
@@ -186,6 +187,12 @@ void runAnimate(const CLI::App& cmd, const AnimateOptions& o)
         const double viewMs = sw.milliseconds();
         const RenderResult r = CpuRenderer().render(v, volume->transform(), settings);
         volume->requireSourceIntact(); // a mapped source shrunk under the first frame's render
+        // A first frame that shows nothing is a camera beside the scene: fail
+        // before any frame is written.  (Later frames may show nothing by
+        // design: an edit can carve everything away.)
+        if (f == 0 && !o.allowEmpty)
+            requireSomethingShown(r.image, view, notes, framePath(o, 0),
+                                  " or pass --allow-empty to write the frames anyway");
         r.image.write(framePath(o, f));
         if (gif) gif->add(r.image);
         const uint64_t voxels = volume->activeVoxelCount();
@@ -264,6 +271,9 @@ void addAnimateCommand(CLI::App& app)
     cmd->add_option("--format", o->format, "frame image format extension (default png)");
     cmd->add_option("--fps", o->fps, "GIF frame rate (default 12)");
     cmd->add_flag("--no-gif", o->noGif, "write the frames only");
+    cmd->add_flag("--allow-empty", o->allowEmpty,
+                  "write the frames even when the first shows only the background (by default that fails: the "
+                  "camera misses the scene)");
     o->view.size = "640x360";
     addViewOptions(*cmd, o->view);
     addInputOptions(*cmd, o->openOptions);
@@ -271,7 +281,7 @@ void addAnimateCommand(CLI::App& app)
     addNoClobberOption(*cmd, o->noClobber);
     FlagRules& rules = flagRules(*cmd);
     for (const char* flag : {"--output-dir", "--backend", "--edit", "--tool", "--from", "--to", "--turn", "--prefix",
-                             "--format", "--no-gif"})
+                             "--format", "--no-gif", "--allow-empty"})
         rules.always(flag);
     rules.always("--frames").range(1, kMaxFrames);
     rules.when("--res", kProcedural | kMeshInput, "procedural scenes and mesh input").range(1, 4096);

@@ -40,6 +40,7 @@ struct CompareOptions {
     std::string maxMemory;
     bool noClobber = false;
     bool align = false;
+    bool allowEmpty = false; ///< compare even when neither render shows anything
     OpenOptions openOptions;
     ViewOptions view;
 };
@@ -151,6 +152,11 @@ void runCompare(const CLI::App& cmd, const CompareOptions& o)
     const RenderSettings settings = makeRenderSettings(o.view, lo, hi, notes);
     const RenderResult ra = renderSource(a, "a", o.view, settings, notes),
                        rb = renderSource(b, "b", o.view, settings, notes);
+    // Two background images are identical and say nothing: the camera
+    // misses both sources.  (One empty side is a difference, and reported.)
+    if (!o.allowEmpty && showsOnlyBackground(ra.image, o.view))
+        requireSomethingShown(rb.image, o.view, notes, o.output, " or pass --allow-empty to compare them anyway",
+                              "both");
     const ImageDifference diff = compareImages(ra.image, rb.image);
 
     Image side(width * 2, height);
@@ -219,7 +225,11 @@ void addCompareCommand(CLI::App& app)
     cmd->add_flag("--align", o->align,
                   "frame each source in its own bounds (the cube around each mapped onto world [-1,1]^3, where "
                   "--camera and --look-at then are), for sources placed or scaled differently");
-    for (const char* flag : {"a", "b", "--output", "--backend-a", "--backend-b", "--stats-json", "--align"})
+    cmd->add_flag("--allow-empty", o->allowEmpty,
+                  "compare even when both renders show only the background (by default that fails: the camera "
+                  "misses both sources)");
+    for (const char* flag :
+         {"a", "b", "--output", "--backend-a", "--backend-b", "--stats-json", "--align", "--allow-empty"})
         flagRules(*cmd).always(flag);
     cmd->callback([cmd, o] { runCompare(*cmd, *o); });
 }

@@ -207,21 +207,28 @@ void noteCameraPlacement(const Camera& camera, const DVec3& lo, const DVec3& hi,
     if (!anyInFront) notes.add("warning", "the camera faces away from the volume: the image is background only");
 }
 
-void requireSomethingShown(const Image& image, const ViewOptions& o, const Statistics& notes, const std::string& output,
-                           const std::string& otherwise)
+bool showsOnlyBackground(const Image& image, const ViewOptions& o)
 {
     const Vec4 background = parseColourF(o.background, "--background");
     // A small tolerance: supersampled backgrounds are averages of equal samples.
     for (const Vec4& p : image.pixels()) {
         const Vec4 d = glm::abs(p - background);
-        if (std::max({d.x, d.y, d.z, d.w}) > 1e-6f) return;
+        if (std::max({d.x, d.y, d.z, d.w}) > 1e-6f) return false;
     }
+    return true;
+}
+
+void requireSomethingShown(const Image& image, const ViewOptions& o, const Statistics& notes, const std::string& output,
+                           const std::string& otherwise, const std::string& what)
+{
+    if (!showsOnlyBackground(image, o)) return;
     std::string why;
     for (const Statistics::Entry& e : notes.entries())
         if (e.key == "warning" && std::holds_alternative<std::string>(e.value))
             why += " (" + std::get<std::string>(e.value) + ")";
-    throw Error(detail::concat("render: every pixel of the ", image.width(), "x", image.height(),
-                               " image is background", why, ": nothing written to ", output,
+    throw Error(detail::concat("render: every pixel of ", what.empty() ? "the" : what, " ", image.width(), "x",
+                               image.height(), " image", what.empty() ? "" : "s", " is background", why,
+                               ": nothing written to ", output,
                                "; aim the camera at the voxels (--camera, --look-at, --orbit)", otherwise));
 }
 

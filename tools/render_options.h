@@ -54,9 +54,12 @@ void noteCameraPlacement(const Camera& camera, const DVec3& lo, const DVec3& hi,
 /// is the background of `o`: a render that shows nothing (a camera facing
 /// away or beside the model, an empty volume) is a failed render, not an
 /// image.  The warnings in `notes` say why where they know; `otherwise`
-/// ends the message (another way out the command offers).
+/// ends the message (another way out the command offers); `what` names the
+/// images where there are several ("both": "every pixel of both WxH images").
 void requireSomethingShown(const Image& image, const ViewOptions& o, const Statistics& notes, const std::string& output,
-                           const std::string& otherwise = "");
+                           const std::string& otherwise = "", const std::string& what = "");
+/// Whether every pixel of `image` is the background of `o`.
+bool showsOnlyBackground(const Image& image, const ViewOptions& o);
 /// The same for a scene occupying the world box [lo, hi] (e.g. a mesh).
 RenderSettings makeRenderSettings(const ViewOptions& o, const DVec3& lo, const DVec3& hi, Statistics& notes);
 

@@ -594,3 +594,30 @@ TEST(Cli, CameraInsideOrFacingAwayIsReported)
     EXPECT_EQ(normal.output.find("camera_placement"), std::string::npos);
     EXPECT_EQ(normal.output.find("faces away"), std::string::npos);
 }
+
+// animate fails when its first frame shows nothing (before writing any
+// frame or the GIF), and compare when neither render does (two background
+// images are "identical"); --allow-empty writes them anyway.  (A compare
+// with one side empty stands: that is a difference, and reported.)
+TEST(Cli, AnimateAndCompareRefuseFramesShowingNothing)
+{
+    vdbvox::test::TempDir dir;
+    ASSERT_EQ(runTool("generate sphere --res 16 -o s.vxd", dir).exitCode, 0);
+    const std::string away = " --camera 5,0,0 --look-at 10,0,0 --size 32x32";
+    const RunResult anim = runTool("animate s.vxd -o frames --frames 2" + away, dir);
+    EXPECT_NE(anim.exitCode, 0) << anim.output;
+    EXPECT_NE(anim.output.find("every pixel of the 32x32 image is background"), std::string::npos) << anim.output;
+    EXPECT_NE(anim.output.find("--allow-empty"), std::string::npos) << anim.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("frames/frame_0000.png"))) << "no frame written";
+    EXPECT_FALSE(std::filesystem::exists(dir.file("frames/frame.gif"))) << "no GIF left";
+    EXPECT_EQ(runTool("animate s.vxd -o frames --frames 2 --allow-empty" + away, dir).exitCode, 0);
+    EXPECT_TRUE(std::filesystem::exists(dir.file("frames/frame_0001.png")));
+    EXPECT_EQ(runTool("animate s.vxd -o aimed --frames 2 --size 32x32", dir).exitCode, 0);
+
+    const RunResult both = runTool("compare s.vxd s.vxd --backend-b dense -o c.png" + away, dir);
+    EXPECT_NE(both.exitCode, 0) << both.output;
+    EXPECT_NE(both.output.find("every pixel of both 32x32 images is background"), std::string::npos) << both.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("c.png")));
+    EXPECT_EQ(runTool("compare s.vxd s.vxd --backend-b dense -o c.png --allow-empty" + away, dir).exitCode, 0);
+    EXPECT_EQ(runTool("compare s.vxd s.vxd --backend-b dense -o aimed.png --size 32x32", dir).exitCode, 0);
+}
