@@ -42,6 +42,17 @@ void AccelerationCache::forget(uint64_t stamp)
         }
 }
 
+void AccelerationCache::drop(const Key& key)
+{
+    std::lock_guard<std::mutex> lock(mMutex);
+    for (size_t i = 0; i < mEntries.size(); ++i)
+        if (mEntries[i].key == key) {
+            mBytes -= mEntries[i].bytes;
+            mEntries.erase(mEntries.begin() + std::ptrdiff_t(i));
+            return;
+        }
+}
+
 std::shared_ptr<const void> AccelerationCache::find(const Key& key)
 {
     std::lock_guard<std::mutex> lock(mMutex);

@@ -181,9 +181,11 @@ TEST(LightClearance, AStillLightsMapIsKeptBetweenFrames)
     PointLight light;
     light.position = Vec3(2.5f, 3.0f, -1.0f);
     s.lights = {light};
+    AccelerationCache::process().clear();
     const RenderResult first = CpuRenderer().render(v->view(), v->transform(), s);
     EXPECT_GT(first.lightClearanceBytes, 0u);
     EXPECT_FALSE(first.lightClearanceFine);
+    EXPECT_EQ(AccelerationCache::process().entries(), 2u) << "the content's data and the light's coarse map";
     // The camera moves, the light stays: its second frame builds the fine
     // map, its third finds it.
     std::string where;
@@ -193,6 +195,7 @@ TEST(LightClearance, AStillLightsMapIsKeptBetweenFrames)
         EXPECT_TRUE(again.lightClearanceFine);
         EXPECT_EQ(again.lightClearanceReused, eye.x > 0.0) << "built on the second frame, found on the third";
         EXPECT_GT(again.lightClearanceBytes, first.lightClearanceBytes);
+        EXPECT_EQ(AccelerationCache::process().entries(), 2u) << "the fine map replaces the coarse one";
         RenderSettings plain = s;
         plain.acceleration = false;
         EXPECT_EQ(test::countDifferentPixels(again.image, CpuRenderer().render(v->view(), v->transform(), plain).image,
@@ -204,6 +207,23 @@ TEST(LightClearance, AStillLightsMapIsKeptBetweenFrames)
     const RenderResult moved = CpuRenderer().render(v->view(), v->transform(), s);
     EXPECT_FALSE(moved.lightClearanceReused);
     EXPECT_FALSE(moved.lightClearanceFine);
+    // As many still lights as a frame takes: their maps leave the content's
+    // entry in the cache (a third frame finds everything).
+    RenderSettings many = s;
+    many.lights.clear();
+    for (int l = 0; l < kMaxLights; ++l) {
+        PointLight p = light;
+        p.position = Vec3(2.5f - 0.6f * float(l), 3.3f, -1.0f + 0.3f * float(l)); // none where the light above is
+        many.lights.push_back(p);
+    }
+    for (int frame = 0; frame < 3; ++frame) {
+        const RenderResult r = CpuRenderer().render(v->view(), v->transform(), many);
+        EXPECT_EQ(r.lightClearanceFine, frame > 0) << "frame " << frame;
+        if (frame == 2) {
+            EXPECT_TRUE(r.accelerationReused) << "the lights' maps pushed the content out";
+            EXPECT_TRUE(r.lightClearanceReused);
+        }
+    }
     v->setVoxel(Coord(40, 40, 40), Rgba8(1, 2, 3, 255)); // a new content: a new map
     const RenderResult edited = CpuRenderer().render(v->view(), v->transform(), s);
     EXPECT_FALSE(edited.lightClearanceReused);

@@ -54,7 +54,9 @@ public:
                                lightPosition[2] == o.lightPosition[2] && lightDetail == o.lightDetail));
         }
     };
-    static constexpr size_t kMaxEntries = 8;
+    /// A content's data and a clearance map for each of up to kMaxLights
+    /// still lights, for two contents.
+    static constexpr size_t kMaxEntries = 18;
     /// 128 MiB: a 512^3 model's entry is about 2.5 MB, the capped tables of
     /// the largest scenes about 30 MB.
     static constexpr uint64_t kCapacityBytes = uint64_t(128) << 20;
@@ -87,6 +89,8 @@ public:
         return std::static_pointer_cast<const T>(find(key));
     }
 
+    /// Drops the entry under `key`, if any (something built since supersedes it).
+    void drop(const Key& key);
     /// Drops the entries of `stamp` (its content is gone).
     void forget(uint64_t stamp);
 

@@ -101,13 +101,17 @@ public:
             return fine;
         }
         key.lightDetail = uint8_t(Detail::Coarse);
-        const bool seen = cache.lookUp<LightClearanceMap>(key) != nullptr;
+        const AccelerationCache::Key coarseKey = key;
+        const bool seen = cache.lookUp<LightClearanceMap>(coarseKey) != nullptr;
         const Detail detail = seen ? Detail::Fine : Detail::Coarse;
         key.lightDetail = uint8_t(detail);
         bool found = false;
         auto map = cache.obtain<LightClearanceMap>(
             key, [&] { return build(detail); }, bytes, found);
         reused = found;
+        // The fine map supersedes the coarse one: a light keeps one entry,
+        // and a scene of many still lights does not push its content out.
+        if (detail == Detail::Fine) cache.drop(coarseKey);
         return map;
     }
     /// Bytes of the view's own data (the octree's bricks and cube table).
