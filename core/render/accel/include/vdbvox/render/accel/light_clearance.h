@@ -1,13 +1,15 @@
 // render/accel/light_clearance.h — building a point light's clearance map
 // (views/light_clearance.h): the start-depth map of a camera at the light.
 //
-// Runs on: host, once per light per frame that traces shadow rays (first hit
-// with --shadows).  The camera looks from the light at the centre of the
-// volume's bounds with a square image whose cone just holds their bounding
-// sphere, so every point of the volume projects into it; a light inside that
-// sphere gets no map (its shadow rays walk to the light, as without one).
-// Building costs about what the camera's own start-depth map costs (one
-// projection per occupied cube), far less than the empty walking it saves.
+// Runs on: host, for each light of a frame that traces shadow rays (first
+// hit with --shadows) whose map the AccelerationCache does not hold yet.
+// The camera looks from the light at the centre of the volume's bounds with
+// a square image whose cone just holds their bounding sphere, so every point
+// of the volume projects into it; a light inside that sphere gets no map
+// (its shadow rays walk to the light, as without one).  A coarse map costs
+// about what the camera's own start-depth map costs (one projection per
+// occupied cube or octant), far less than the empty walking it saves; the
+// fine one (Detail) is built for a light that stays.
 #pragma once
 
 #include "vdbvox/base/math.h"
