@@ -4,7 +4,6 @@
 
 #include "vdbvox/base/ray_generator.h"
 
-#include <algorithm>
 #include <cmath>
 #include <new>
 
@@ -54,8 +53,7 @@ LightClearanceMap LightClearanceMap::build(const SkipGridView& grid, const Vec3&
     // The blocks regrouped into tiles; a padding block knows nothing (0).
     const int tilesY = (v.blocksY + LightClearanceView::kTile - 1) / LightClearanceView::kTile;
     map.mTileFloats = size_t(v.tilesX) * size_t(tilesY) * LightClearanceView::kTile * LightClearanceView::kTile;
-    map.mTiles.reset(new (std::align_val_t(64)) float[map.mTileFloats]);
-    std::fill(map.mTiles.get(), map.mTiles.get() + map.mTileFloats, 0.0f);
+    map.mTiles.reset(new (std::align_val_t(64)) float[map.mTileFloats]()); // zeros
     const float* rows = depths.depths();
     for (int32_t by = 0; by < v.blocksY; ++by)
         for (int32_t bx = 0; bx < v.blocksX; ++bx)

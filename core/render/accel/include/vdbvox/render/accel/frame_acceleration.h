@@ -105,10 +105,8 @@ public:
         const bool seen = cache.lookUp<LightClearanceMap>(coarseKey) != nullptr;
         const Detail detail = seen ? Detail::Fine : Detail::Coarse;
         key.lightDetail = uint8_t(detail);
-        bool found = false;
         auto map = cache.obtain<LightClearanceMap>(
-            key, [&] { return build(detail); }, bytes, found);
-        reused = found;
+            key, [&] { return build(detail); }, bytes, reused);
         // The fine map supersedes the coarse one: a light keeps one entry,
         // and a scene of many still lights does not push its content out.
         if (detail == Detail::Fine) cache.drop(coarseKey);
