@@ -37,11 +37,22 @@
 //
 // Why lanes rather than fixed packets.  A ray's walk takes from one step to
 // hundreds; a packet that waits for its slowest ray leaves most lanes idle.
-// Here a lane whose ray ends takes its next ray — the hit's next shadow ray,
-// or the tile's next pixel — while the others go on (a ray stream, as
-// wavefront tracers keep their lanes full), so every step() has nearly all
-// lanes busy: measured 7.9 of 8 on the bunny at 1080p.  Rays of one tile
-// cross the same cubes, which keeps the tables in cache either way.
+// Here a lane whose ray ends takes its next ray — the tile's next pixel, or
+// in a frame with shadows the round's next shadow ray — while the others go
+// on (a ray stream, as wavefront tracers keep their lanes full), so every
+// step() has nearly all lanes busy: measured 7.9 of 8 on the bunny at 1080p.
+// Rays of one tile cross the same cubes, which keeps the tables in cache
+// either way.
+//
+// Why shadow rays wait for a round.  A frame with shadows first walks a
+// tile's primary rays, keeping its hits (DeferredHits), then sets their
+// shading and shadow rays up kLanes at a time and streams each light's
+// shadow rays through the lanes (lightDeferredHits).  Set up one hit at a
+// time between the walk's steps, as they were before 2026-12-25, the scalar
+// shading, shadow-ray start, light clearance and box entry took about as
+// long as the shadow rays' walk; in rounds the bunny's frame with shadows
+// went from 1.09-1.14x Embree's 16-wide packets to 0.82-0.90x (AMD EPYC,
+// 1080p, 2 threads, interleaved in one process).
 //
 // What it gains, and why not more (docs/BENCHMARKS.md has the figures).  The
 // AVX2 copy loads cube kinds, values and occupancy bits with gathers, so a
@@ -52,9 +63,9 @@
 // under masks (about 250 instructions per step of eight rays against about
 // 35 cycles per scalar step).  Perspective frames set their primary rays
 // up eight at a time too (preparePixelRays), which took another ~9% off the
-// frame, and frames without shadows light their hits eight at a time
-// (shadeHits): 8% off the bunny's, 11% off an armadillo view that the
-// surface fills.  The AVX-512 copy, sixteen lanes with gathers under
+// frame, and frames without shadows or gradient normals light their hits
+// eight at a time (shadeHits): 8% off the bunny's, 11% off an armadillo view
+// that the surface fills.  The AVX-512 copy, sixteen lanes with gathers under
 // k-masks, is another 10-11% off the bunny's first hit with and without
 // shadows (AMD EPYC, 2026-12-24).  The x86-64-v2 copy (no gathers, four lanes)
 // is slower than single rays; it stays as the portable form of the same
@@ -68,6 +79,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <new>
 #include <optional>
 #include <type_traits>
@@ -764,16 +776,17 @@ struct PixelRays {
     bool walks[kLanes];     ///< the ray meets the march box
 };
 
-/// clipRayToBox() in lanes, for rays from one origin: [t0, t1] narrowed to
-/// the box; the returned mask is set where the ray misses it.
-VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints clipLanesToBox(const Vec3& origin, const Floats dir[3], const Vec3& lo,
+/// clipRayToBox() in lanes: [t0, t1] narrowed to the box; the returned mask
+/// is set where the ray misses it.
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints clipLanesToBox(const Floats origin[3], const Floats dir[3], const Vec3& lo,
                                                             const Vec3& hi, Floats& t0, Floats& t1)
 {
     Ints miss = splat(0);
     for (int a = 0; a < 3; ++a) {
-        const float o = axisOf(origin, a), l = axisOf(lo, a), h = axisOf(hi, a);
+        const Floats o = origin[a];
+        const float l = axisOf(lo, a), h = axisOf(hi, a);
         const Ints flat = dir[a] == 0.0f;
-        if (o < l || o > h) miss |= flat; // parallel to the slab and outside it
+        miss |= flat & ((o < l) | (o > h)); // parallel to the slab and outside it
         const Floats inv = splat(1.0f) / dir[a];
         Floats tn = (splat(l) - o) * inv, tf = (splat(h) - o) * inv;
         const Ints swap = tn > tf;
@@ -784,6 +797,60 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Ints clipLanesToBox(const Vec3& origin, 
         miss |= ~flat & (t0 > t1);
     }
     return miss;
+}
+
+/// BoxedRay::clip() per lane, for rays of their own origins from tmin to
+/// tmax: `miss` where the ray misses the box, else [t, tEnd] inside it, the
+/// inverse direction, and boxEntryVoxel()'s voxel p and entered axis.
+struct LaneBoxEntry {
+    Floats t, tEnd, inv[3];
+    Ints p[3], entered, miss;
+
+    /// Lane i's ray (origin o, direction d) as the BoxedRay its clip() gives.
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE BoxedRay boxed(int i, const Floats o[3], const Floats d[3],
+                                                           const CoordBBox& active) const
+    {
+        BoxedRay b;
+        for (int a = 0; a < 3; ++a) {
+            b.o[a] = o[a][i];
+            b.d[a] = d[a][i];
+            b.inv[a] = inv[a][i];
+            b.amin[a] = active.min[a];
+            b.amax[a] = active.max[a];
+            b.p[a] = p[a][i];
+        }
+        b.t = t[i];
+        b.tEnd = tEnd[i];
+        b.enteredAxis = int8_t(entered[i]);
+        return b;
+    }
+};
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE LaneBoxEntry enterBoxLanes(const Floats o[3], const Floats dir[3], Floats tmin,
+                                                                   Floats tmax, const CoordBBox& active)
+{
+    LaneBoxEntry e;
+    Vec3 lo, hi;
+    indexBoxCorners(active, lo, hi);
+    e.t = tmin;
+    e.tEnd = tmax;
+    e.miss = clipLanesToBox(o, dir, lo, hi, e.t, e.tEnd);
+    Floats best = splat(-FLT_MAX);
+    e.entered = splat(-1);
+    for (int a = 0; a < 3; ++a) {
+        const Ints flat = dir[a] == 0.0f;
+        e.inv[a] = flat ? splat(0.0f) : splat(1.0f) / dir[a];
+        const Ints q = __builtin_convertvector(floorLanes(o[a] + dir[a] * e.t), Ints);
+        const Ints amin = splat(int32_t(active.min[a])), amax = splat(int32_t(active.max[a]));
+        e.p[a] = q < amin ? amin : (q > amax ? amax : q);
+        const Floats face =
+            dir[a] > 0.0f ? __builtin_convertvector(amin, Floats) : __builtin_convertvector(amax + 1, Floats);
+        const Floats entry = (face - o[a]) * e.inv[a];
+        const Ints better = ~flat & (entry > best);
+        best = better ? entry : best;
+        e.entered = better ? splat(a) : e.entered;
+    }
+    e.entered = best < tmin ? splat(-1) : e.entered;
+    return e;
 }
 
 /// Fills r.ray, r.boxed, r.steps and r.walks for r's pixels (see PixelRays).
@@ -807,10 +874,12 @@ VDBVOX_PACKET_TARGET void preparePixelRays(const View& view, const FrameParams& 
     for (int a = 0; a < 3; ++a) dir[a] = v[a] * scale;
 
     // marchStart(): the block's start where it lies past the bounds' entry.
+    Floats eye[3];
+    for (int a = 0; a < 3; ++a) eye[a] = splat(axisOf(g.origin, a));
     Vec3 lo, hi;
     indexBoxCorners(view.bounds(), lo, hi);
     Floats t0 = splat(0.0f), t1 = splat(FLT_MAX);
-    const Ints missesBounds = clipLanesToBox(g.origin, dir, lo, hi, t0, t1);
+    const Ints missesBounds = clipLanesToBox(eye, dir, lo, hi, t0, t1);
     const Ints cleared = ~missesBounds & (start > t0);
     Floats tmin = cleared ? start : splat(0.0f);
     for (int i = 0; i < r.n; ++i) {
@@ -835,41 +904,11 @@ VDBVOX_PACKET_TARGET void preparePixelRays(const View& view, const FrameParams& 
         for (int i = 0; i < r.n; ++i) r.walks[i] = false;
         return;
     }
-    indexBoxCorners(active, lo, hi);
-    Floats t = tmin, tEnd = tmax;
-    const Ints missesBox = clipLanesToBox(g.origin, dir, lo, hi, t, tEnd);
-    Floats inv[3], best = splat(-FLT_MAX);
-    Ints p[3], entered = splat(-1);
-    for (int a = 0; a < 3; ++a) {
-        const Floats o = splat(axisOf(g.origin, a));
-        const Ints flat = dir[a] == 0.0f;
-        inv[a] = flat ? splat(0.0f) : splat(1.0f) / dir[a];
-        const Ints q = __builtin_convertvector(floorLanes(o + dir[a] * t), Ints);
-        const Ints amin = splat(int32_t(active.min[a])), amax = splat(int32_t(active.max[a]));
-        p[a] = q < amin ? amin : (q > amax ? amax : q);
-        const Floats face =
-            dir[a] > 0.0f ? __builtin_convertvector(amin, Floats) : __builtin_convertvector(amax + 1, Floats);
-        const Floats entry = (face - o) * inv[a];
-        const Ints better = ~flat & (entry > best);
-        best = better ? entry : best;
-        entered = better ? splat(a) : entered;
-    }
-    entered = best < tmin ? splat(-1) : entered;
+    const LaneBoxEntry e = enterBoxLanes(eye, dir, tmin, tmax, active);
     for (int i = 0; i < r.n; ++i) {
-        r.walks[i] = !missesBox[i];
+        r.walks[i] = !e.miss[i];
         if (!r.walks[i]) continue;
-        BoxedRay& b = r.boxed[i];
-        for (int a = 0; a < 3; ++a) {
-            b.o[a] = axisOf(g.origin, a);
-            b.d[a] = dir[a][i];
-            b.inv[a] = inv[a][i];
-            b.amin[a] = active.min[a];
-            b.amax[a] = active.max[a];
-            b.p[a] = p[a][i];
-        }
-        b.t = t[i];
-        b.tEnd = tEnd[i];
-        b.enteredAxis = int8_t(entered[i]);
+        r.boxed[i] = e.boxed(i, eye, dir, active);
     }
 }
 
@@ -892,6 +931,49 @@ struct PendingHits {
     Vec3 normal[kLanes];
 };
 
+/// SurfaceShader's hit point per lane: voxelEntry() (the latest face
+/// crossing of the hit voxel's box after tEntry), Ray::at there, and
+/// cubeFaceNormal() (the entered face's outward normal, or -dir).
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void enterVoxelLanes(const Floats o[3], const Floats d[3],
+                                                             const Floats voxel[3], Floats tEntry, Floats p[3],
+                                                             Floats face[3])
+{
+    Ints axis = splat(-1);
+    for (int a = 0; a < 3; ++a) {
+        const Floats near = d[a] > 0.0f ? voxel[a] : voxel[a] + 1.0f;
+        const Floats t = (near - o[a]) / d[a];
+        const Ints later = (d[a] != 0.0f) & (t > tEntry);
+        tEntry = later ? t : tEntry;
+        axis = later ? splat(a) : axis;
+    }
+    for (int a = 0; a < 3; ++a) {
+        p[a] = o[a] + d[a] * tEntry;
+        const Floats facing = d[a] > 0.0f ? splat(-1.0f) : splat(1.0f);
+        face[a] = axis < 0 ? -d[a] : (axis == a ? facing : splat(0.0f));
+    }
+}
+
+/// PointLight::lambert() per lane: the light's weight at points p of normal
+/// n (0 where it does not light them), the unit direction towards it and
+/// its distance — the same operations in the same order, the early outs as
+/// selects.
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats lambertLanes(const PointLight& L, const Floats p[3], const Floats n[3],
+                                                            Floats toLight[3], Floats& distance)
+{
+    for (int a = 0; a < 3; ++a) toLight[a] = splat(axisOf(L.position, a)) - p[a];
+    distance = sqrtLanes((toLight[0] * toLight[0] + toLight[1] * toLight[1]) + toLight[2] * toLight[2]);
+    for (int a = 0; a < 3; ++a) toLight[a] = toLight[a] / distance;
+    const Floats ndotl = (n[0] * toLight[0] + n[1] * toLight[1]) + n[2] * toLight[2];
+    Floats f = splat(1.0f);
+    if (!(L.radius <= 0.0f)) {
+        const Floats rest = splat(1.0f) - distance / L.radius;
+        f = rest > 0.0f ? rest * rest : splat(0.0f);
+    }
+    Floats weight = f > 0.0f ? (L.intensity * f) * ndotl : splat(0.0f);
+    weight = ndotl <= 0.0f ? splat(0.0f) : weight;
+    return distance <= 0.0f ? splat(0.0f) : weight;
+}
+
 /// Lights and writes the pending hits (see PendingHits), then empties them.
 VDBVOX_PACKET_TARGET inline void shadeHits(const FrameParams& fp, PendingHits& h, Vec4* pixels)
 {
@@ -908,40 +990,14 @@ VDBVOX_PACKET_TARGET inline void shadeHits(const FrameParams& fp, PendingHits& h
         tEntry[i] = h.ray[k].tmin;
         isStored[i] = h.stored[k] ? -1 : 0;
     }
-    // voxelEntry(): the latest face crossing of the hit voxel's box after tmin.
-    Ints axis = splat(-1);
-    for (int a = 0; a < 3; ++a) {
-        const Floats face = d[a] > 0.0f ? voxel[a] : voxel[a] + 1.0f;
-        const Floats t = (face - o[a]) / d[a];
-        const Ints later = (d[a] != 0.0f) & (t > tEntry);
-        tEntry = later ? t : tEntry;
-        axis = later ? splat(a) : axis;
-    }
     Floats p[3], n[3];
-    for (int a = 0; a < 3; ++a) {
-        p[a] = o[a] + d[a] * tEntry; // Ray::at
-        // cubeFaceNormal(): the entered face's outward normal, or -dir.
-        const Floats facing = d[a] > 0.0f ? splat(-1.0f) : splat(1.0f);
-        n[a] = axis < 0 ? -d[a] : (axis == a ? facing : splat(0.0f));
-        n[a] = isStored ? stored[a] : n[a];
-    }
+    enterVoxelLanes(o, d, voxel, tEntry, p, n);
+    for (int a = 0; a < 3; ++a) n[a] = isStored ? stored[a] : n[a];
     Floats light[3] = {splat(fp.ambient.x), splat(fp.ambient.y), splat(fp.ambient.z)};
     for (int l = 0; l < fp.lightCount; ++l) {
         const PointLight& L = fp.lights[l];
-        Floats toLight[3];
-        for (int a = 0; a < 3; ++a) toLight[a] = splat(axisOf(L.position, a)) - p[a];
-        const Floats distance =
-            sqrtLanes((toLight[0] * toLight[0] + toLight[1] * toLight[1]) + toLight[2] * toLight[2]);
-        for (int a = 0; a < 3; ++a) toLight[a] = toLight[a] / distance;
-        const Floats ndotl = (n[0] * toLight[0] + n[1] * toLight[1]) + n[2] * toLight[2];
-        Floats f = splat(1.0f);
-        if (!(L.radius <= 0.0f)) {
-            const Floats rest = splat(1.0f) - distance / L.radius;
-            f = rest > 0.0f ? rest * rest : splat(0.0f);
-        }
-        Floats weight = f > 0.0f ? (L.intensity * f) * ndotl : splat(0.0f);
-        weight = ndotl <= 0.0f ? splat(0.0f) : weight;
-        weight = distance <= 0.0f ? splat(0.0f) : weight;
+        Floats toLight[3], distance;
+        const Floats weight = lambertLanes(L, p, n, toLight, distance);
         const Ints lit = ~(weight <= 0.0f);
         for (int a = 0; a < 3; ++a) {
             const Floats added = light[a] + splat(axisOf(L.colour, a)) * weight;
@@ -971,13 +1027,285 @@ uint32_t passedBy(const Visitor& v)
     else return 0;
 }
 
+/// First hits of a frame with shadows or gradient normals, waiting for their
+/// light: a tile's hits in rounds of up to kRound, structure of arrays so
+/// that kLanes of them load as vectors.  lightDeferredHits() then does what
+/// SurfaceShader does for each one — its hit point and normals, and per
+/// light the Lambert weight, the shadow ray of nextShadowRay() (its start,
+/// the light's clearance, the walk's box entry of BoxedRay::clip()) —
+/// kLanes at a time, walks the light's shadow rays through the lanes, and
+/// adds the lights in their order as shadowAnswer() does: the same
+/// operations in the same order, so the same colours and step counts.  (The
+/// gradient normal itself is the scalar one, taken as the hit's walk ends.)
+/// Measured one hit at a time between the walk's steps (bunny 1080p, 2
+/// threads, AVX-512, interleaved in one process): the scalar shading cost
+/// ~3.5 ms, the shadow-ray start and light clearance ~7 ms, the box entry
+/// ~3 ms, the walk of the shadow rays ~12 ms of a 60 ms frame; in rounds the
+/// whole shadow pass takes ~12 ms.
+struct DeferredHits {
+    /// Hits per round: a 16 x 16 tile's at most.  The lanes still walking when
+    /// a round fills add up to kLanes more.
+    static constexpr int kRound = 256;
+    static constexpr int kCapacity = kRound + kLanes;
+    static_assert(kMaxLights <= 8, "light bits are a byte per hit");
+    int n = 0;
+    // Filled as the primary rays end.
+    alignas(64) float origin[3][kCapacity];
+    alignas(64) float dir[3][kCapacity];
+    alignas(64) float tmin[kCapacity];
+    alignas(64) float voxel[3][kCapacity];  ///< the hit voxel's corner, as floats
+    alignas(64) float normal[3][kCapacity]; ///< the stored normal, two-sided (stored only); then the shading normal
+    alignas(64) int32_t start[kCapacity];   ///< SurfaceShader::ShadowStart; stored normals only
+    alignas(64) int32_t stored[kCapacity];  ///< all ones where shaded by the stored normal
+    float albedo[3][kCapacity];
+    size_t at[kCapacity];
+    uint32_t steps[kCapacity];
+    // From the hits (lightDeferredHits): where the ray enters the voxel, its face's normal.
+    alignas(64) float p[3][kCapacity];
+    alignas(64) float face[3][kCapacity];
+    // Per light: its Lambert weight, whether it adds without a ray (lit) or
+    // has a shadow ray out (rayed), and that ray's answer.
+    alignas(64) float weight[kMaxLights][kCapacity];
+    uint8_t lit[kCapacity], rayed[kCapacity], occluded[kCapacity];
+};
+
+/// One light's shadow rays of a round, ready for the lanes.
+struct ShadowRays {
+    int n = 0;
+    Ray ray[DeferredHits::kCapacity];
+    BoxedRay boxed[DeferredHits::kCapacity];
+    uint16_t hit[DeferredHits::kCapacity];
+};
+
+/// kLanes consecutive values of `from` from index k (the arrays have room).
+template <class V, class T>
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE V lanesAt(const T* from, int k)
+{
+    V v;
+    std::memcpy(&v, from + k, sizeof v);
+    return v;
+}
+template <class V, class T>
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void storeLanes(T* to, int k, V v)
+{
+    std::memcpy(to + k, &v, sizeof v);
+}
+
+/// LightClearanceView::clearance() per lane, for the lanes in `mask`.
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats clearanceLanes(const LightClearanceView& c, const Floats q[3], Ints mask)
+{
+    if (!c.depth) return splat(0.0f);
+    const PixelProjection<float>& pr = c.projection;
+    Floats rel[3];
+    for (int a = 0; a < 3; ++a) rel[a] = q[a] - splat(axisOf(pr.origin, a));
+    const Floats s = ((rel[0] * pr.normal.x + rel[1] * pr.normal.y) + rel[2] * pr.normal.z) * pr.invCornerDotNormal;
+    Ints ok = mask & (s > 1e-9f);
+    const Floats invS = splat(1.0f) / s;
+    Floats qq[3];
+    for (int a = 0; a < 3; ++a) qq[a] = rel[a] * invS - splat(axisOf(pr.corner, a));
+    const Floats A = (qq[0] * pr.du.x + qq[1] * pr.du.y) + qq[2] * pr.du.z;
+    const Floats B = (qq[0] * pr.dv.x + qq[1] * pr.dv.y) + qq[2] * pr.dv.z;
+    const Floats x = (pr.g11 * A - pr.g01 * B) * pr.invDet - 0.5f;
+    const Floats y = (pr.g00 * B - pr.g01 * A) * pr.invDet - 0.5f;
+    ok &= (x > -0.5f) & (y > -0.5f) & (x < float(c.width) - 0.5f) & (y < float(c.height) - 0.5f);
+    const Ints bx = __builtin_convertvector(floorLanes(x + 0.5f), Ints) >> c.log2Block;
+    const Ints by = __builtin_convertvector(floorLanes(y + 0.5f), Ints) >> c.log2Block;
+    // LightClearanceView::indexOf() for blocks at or right of 0.
+    constexpr int32_t kTile = LightClearanceView::kTile;
+    const Ints index = ((by / kTile) * c.tilesX + bx / kTile) * (kTile * kTile) + (by % kTile) * kTile + bx % kTile;
+    alignas(64) float clear[kLanes] = {};
+    for (unsigned b = laneBits(ok); b; b &= b - 1) {
+        const int i = __builtin_ctz(b);
+        clear[i] = c.depth[index[i]];
+    }
+    return lanesAt<Floats>(clear, 0);
+}
+
+/// The hit points and normals of the round's hits (SurfaceShader's
+/// constructor): voxelEntry()'s face, Ray::at, cubeFaceNormal(), and the
+/// stored normal where there is one.
+VDBVOX_PACKET_TARGET inline void enterDeferredHits(DeferredHits& h)
+{
+    for (int k = 0; k < h.n; k += kLanes) {
+        Floats o[3], d[3], voxel[3], p[3], face[3];
+        for (int a = 0; a < 3; ++a) {
+            o[a] = lanesAt<Floats>(h.origin[a], k);
+            d[a] = lanesAt<Floats>(h.dir[a], k);
+            voxel[a] = lanesAt<Floats>(h.voxel[a], k);
+        }
+        enterVoxelLanes(o, d, voxel, lanesAt<Floats>(h.tmin, k), p, face);
+        const Ints stored = lanesAt<Ints>(h.stored, k);
+        for (int a = 0; a < 3; ++a) {
+            storeLanes(h.p[a], k, p[a]);
+            storeLanes(h.face[a], k, face[a]);
+            storeLanes(h.normal[a], k, stored ? lanesAt<Floats>(h.normal[a], k) : face[a]);
+        }
+    }
+}
+
+/// Light `l`'s Lambert weight for the round's hits, and the shadow rays of
+/// those it lights (SurfaceShader::nextShadowRay(), kLanes at a time) into
+/// `rays`; a hit whose ray is not needed or misses the box is lit at once.
+template <class View>
+VDBVOX_PACKET_TARGET inline void prepareShadowRays(const View& view, const FrameParams& fp, int l, DeferredHits& h,
+                                                   ShadowRays& rays)
+{
+    const PointLight& L = fp.lights[l];
+    const CoordBBox& active = view.marchBounds();
+    rays.n = 0;
+    for (int k = 0; k < h.n; k += kLanes) {
+        const int count = h.n - k < kLanes ? h.n - k : kLanes;
+        const Ints real = lanesOf((1u << count) - 1u);
+        Floats p[3], n[3], face[3], toLight[3];
+        for (int a = 0; a < 3; ++a) {
+            p[a] = lanesAt<Floats>(h.p[a], k);
+            n[a] = lanesAt<Floats>(h.normal[a], k);
+            face[a] = lanesAt<Floats>(h.face[a], k);
+        }
+        Floats distance;
+        const Floats weight = lambertLanes(L, p, n, toLight, distance);
+        storeLanes(h.weight[l], k, weight);
+        const Ints lit = real & ~(weight <= 0.0f);
+        if (!fp.shadows) {
+            for (unsigned b = laneBits(lit); b; b &= b - 1) h.lit[k + __builtin_ctz(b)] |= uint8_t(1u << l);
+            continue;
+        }
+
+        // Where the ray starts: off the hit face, or as the shadow start says.
+        const Ints start = lanesAt<Ints>(h.start, k);
+        const Ints offNormal = start == int32_t(detail::SurfaceShader::ShadowStart::OffNormal);
+        const Ints pastFirst = start == int32_t(detail::SurfaceShader::ShadowStart::PastFirstVoxel);
+        Floats origin[3], dir[3], offN[3], toN[3];
+        for (int a = 0; a < 3; ++a) {
+            origin[a] = p[a] + face[a] * 1e-3f;
+            offN[a] = p[a] + n[a] * detail::kShadowBiasVoxels;
+            origin[a] = offNormal ? offN[a] : origin[a];
+            toN[a] = splat(axisOf(L.position, a)) - offN[a];
+        }
+        const Floats distN = sqrtLanes((toN[0] * toN[0] + toN[1] * toN[1]) + toN[2] * toN[2]);
+        Ints now = offNormal & ~(distN > 0.0f); // lit without a ray
+        for (int a = 0; a < 3; ++a) dir[a] = offNormal ? toN[a] / distN : toLight[a];
+        const Floats dist = offNormal ? distN : distance;
+        Floats tmax = dist;
+        if (fp.lightClearance) {
+            // LightClearanceView::shadowRayEnd() from the hit point (or the start off the normal).
+            Floats q[3];
+            for (int a = 0; a < 3; ++a) q[a] = offNormal ? origin[a] : p[a];
+            const Floats clear = clearanceLanes(fp.lightClearance[l], q, lit & ~now);
+            const Floats end = (dist - clear) + (0.01f + 1e-5f * dist);
+            tmax = clear > 0.0f ? (end < dist ? end : dist) : dist;
+            now |= ~(tmax > 0.0f);
+        }
+        now |= pastFirst & ~(tmax > detail::kShadowBiasVoxels);
+        for (int a = 0; a < 3; ++a) origin[a] = pastFirst ? origin[a] + dir[a] * detail::kShadowBiasVoxels : origin[a];
+        tmax = pastFirst ? tmax - detail::kShadowBiasVoxels : tmax;
+
+        // The walk's box: a ray that misses it meets nothing.
+        Ints walks = lit & ~now;
+        unsigned walking = 0;
+        LaneBoxEntry e;
+        if (laneBits(walks) && !active.empty()) {
+            e = enterBoxLanes(origin, dir, splat(0.0f), tmax, active);
+            walking = laneBits(walks & ~e.miss);
+        }
+        const unsigned litBits = laneBits(lit);
+        for (int i = 0; i < count; ++i) {
+            const uint8_t bit = uint8_t(1u << l);
+            if (!((litBits >> i) & 1u)) continue;
+            if (!((walking >> i) & 1u)) {
+                h.lit[k + i] |= bit;
+                continue;
+            }
+            h.rayed[k + i] |= bit;
+            const int j = rays.n++;
+            rays.hit[j] = uint16_t(k + i);
+            Ray& r = rays.ray[j];
+            r.origin = Vec3(origin[0][i], origin[1][i], origin[2][i]);
+            r.dir = Vec3(dir[0][i], dir[1][i], dir[2][i]);
+            r.tmin = 0.0f;
+            r.tmax = tmax[i];
+            rays.boxed[j] = e.boxed(i, origin, dir, active);
+        }
+    }
+}
+
+/// The colours and step counts of the round's hits once their shadow rays
+/// are answered: the ambient light, then each light in order where it lit
+/// the hit (SurfaceShader::colour()).
+VDBVOX_PACKET_TARGET inline void writeDeferredHits(const FrameParams& fp, const DeferredHits& h, Vec4* pixels,
+                                                   uint32_t* stepImage, uint64_t& sumSteps, uint32_t& maxSteps)
+{
+    for (int k = 0; k < h.n; ++k) {
+        Vec3 light = fp.ambient;
+        for (int l = 0; l < fp.lightCount; ++l) {
+            const uint8_t bit = uint8_t(1u << l);
+            if ((h.lit[k] & bit) || ((h.rayed[k] & bit) && !(h.occluded[k] & bit)))
+                light += fp.lights[l].colour * h.weight[l][k];
+        }
+        const Vec3 albedo(h.albedo[0][k], h.albedo[1][k], h.albedo[2][k]);
+        pixels[h.at[k]] = Vec4(albedo * light, 1.0f);
+        const uint32_t steps = h.steps[k];
+        if (stepImage) stepImage[h.at[k]] = steps;
+        sumSteps += steps;
+        maxSteps = steps > maxSteps ? steps : maxSteps;
+    }
+}
+
+/// A round of deferred hits and one light's rays at a time: per thread, on
+/// the heap (some 70 KB).
+struct DeferredRound {
+    DeferredHits hits;
+    ShadowRays rays;
+};
+
+/// Lights the round's hits (see DeferredHits) and writes them: their points,
+/// then per light its shadow rays set up in lanes and walked through `walk`
+/// with the primary rays' visitor, then the colours.
+template <class View, class Walk>
+VDBVOX_PACKET_TARGET void lightDeferredHits(const View& view, const FrameParams& fp, Walk& walk, DeferredRound& round,
+                                            Vec4* pixels, uint32_t* stepImage, uint64_t& sumSteps, uint32_t& maxSteps)
+{
+    using Visitor = typename Walk::VisitorType;
+    DeferredHits& h = round.hits;
+    ShadowRays& rays = round.rays;
+    enterDeferredHits(h);
+    for (int l = 0; l < fp.lightCount; ++l) {
+        prepareShadowRays(view, fp, l, h, rays);
+        if (rays.n == 0) continue;
+        int next = 0;
+        int job[kLanes] = {};
+        NormalCursor cursors[kLanes];
+        alignas(Visitor) unsigned char store[kLanes][sizeof(Visitor)];
+        Visitor* visitors[kLanes] = {};
+        auto ready = [&](int i, BoxedRay& boxed, Visitor*& visitor) {
+            if (next == rays.n) return false;
+            const int j = next++;
+            job[i] = j;
+            cursors[i] = NormalCursor();
+            visitor = visitors[i] = visitorAt<Visitor>(store[i], rays.ray[j], fp, cursors[i]);
+            boxed = rays.boxed[j];
+            return true;
+        };
+        auto ended = [&](int i, uint32_t walkSteps) {
+            const Visitor& v = *visitors[i];
+            const int hit = rays.hit[job[i]];
+            h.steps[hit] += walkSteps + passedBy(v);
+            if (v.hit) h.occluded[hit] |= uint8_t(1u << l);
+        };
+        streamThroughLanes(walk, ready, ended);
+    }
+    writeDeferredHits(fp, h, pixels, stepImage, sumSteps, maxSteps);
+    h.n = 0;
+}
+
 /// The first-hit pixels [x0, x1) x [y0, y1) of a tile, through the lanes:
-/// per pixel the ray, start and end that shadePixel() would take, the walk in
-/// a lane, then the lit surface with its shadow rays walked in the lanes too
-/// (SurfaceShader, one light after the other; a shadow ray asks what the
-/// scalar shadow ray asks: the same visitor, or FirstHitVisitor where that one
-/// is OcclusionVisitor — both stop at the first span).  `tileStart`: the
-/// tile's tileMarchStart() where there is no start-depth map.
+/// per pixel the ray, start and end that shadePixel() would take and the walk
+/// in a lane, then its light — kLanes hits at a time by shadeHits() in frames
+/// without shadow rays or gradient normals, else in rounds of the tile's hits
+/// by lightDeferredHits(), whose shadow rays ask what the scalar shadow ray
+/// asks: the same visitor, or FirstHitVisitor where that one is
+/// OcclusionVisitor (both stop at the first span).  `tileStart`: the tile's
+/// tileMarchStart() where there is no start-depth map.
 template <class View, class Visitor>
 VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, const FrameParams& fp,
                                                              const StartDepthMap& starts, float tileStart, int x0,
@@ -991,13 +1319,11 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
         walk.normals = &fp.normals;
     }
     const CoordBBox& bounds = view.marchBounds();
-    // What each lane works on: its pixel, and while its shadow rays are out, the shading.
+    // What each lane works on: its pixel.
     struct Task {
         size_t at = 0;
         uint32_t steps = 0;
-        Ray ray, shadow;
-        std::optional<detail::SurfaceShader> shader;
-        NormalCursor shadowCursor;
+        Ray ray;
     };
     Task tasks[kLanes];
     alignas(Visitor) unsigned char visitorStore[kLanes][sizeof(Visitor)];
@@ -1017,9 +1343,16 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
     // Perspective frames with a start-depth map set their primary rays up in lanes.
     const bool batched = starts.enabled() && fp.skip.enabled() && fp.rays.orthographic == 0;
     PixelRays batch;
-    // Shading without shadow rays or gradient normals lights its hits in lanes too.
-    const bool shadeInLanes = !fp.shadows && !fp.gradientNormals;
+    // Where hits wait for their light: kLanes of them without shadow rays or
+    // gradient normals, else a round of the tile's.
     PendingHits hits;
+    static thread_local std::unique_ptr<DeferredRound> roundStore;
+    DeferredRound* round = nullptr;
+    if (fp.shadows || fp.gradientNormals) {
+        if (!roundStore) roundStore = std::make_unique<DeferredRound>();
+        round = roundStore.get();
+    }
+    bool roundFull = false; // the stream stopped taking pixels to light the round
     auto countSteps = [&](const Task& task) {
         if (stepImage) stepImage[task.at] = task.steps;
         sumSteps += task.steps;
@@ -1031,18 +1364,11 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
     };
     auto ready = [&](int i, BoxedRay& boxed, Visitor*& visitor) {
         Task& task = tasks[i];
+        if (round && round->hits.n >= DeferredHits::kRound) {
+            roundFull = true;
+            return false;
+        }
         while (true) {
-            if (task.shader) {
-                // The hit's next shadow ray; one that misses the box meets nothing.
-                while (task.shader->nextShadowRay(fp, task.shadow)) {
-                    task.shadowCursor = NormalCursor();
-                    visitor = visitors[i] = visitorAt<Visitor>(visitorStore[i], task.shadow, fp, task.shadowCursor);
-                    if (boxed.clip(task.shadow, bounds)) return true;
-                    task.shader->shadowAnswer(false);
-                }
-                write(task, Vec4(task.shader->colour(), 1.0f));
-                task.shader.reset();
-            }
             if (batched) {
                 if (batch.next == batch.n) {
                     // The tile's next pixels whose blocks some cube covers, kLanes at a time.
@@ -1089,40 +1415,67 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
         Task& task = tasks[i];
         const Visitor& v = *visitors[i];
         task.steps += walkSteps + passedBy(v);
-        if (task.shader) {
-            task.shader->shadowAnswer(v.hit);
-            return;
-        }
         if (!v.hit) {
             write(task, fp.background);
             return;
         }
-        if (shadeInLanes) {
+        // The normal SurfaceShader would shade by, where not the entered face's.
+        bool stored = false;
+        Vec3 normal(0.0f); // read by the lanes, then not selected
+        using Start = detail::SurfaceShader::ShadowStart;
+        Start start = Start::OffFace;
+        if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) {
+            if (v.hasNormal) {
+                // Decoded, and two-sided.
+                normal = decodeOctahedral(uint16_t(v.entry & 0xFFFFu));
+                if (glm::dot(normal, task.ray.dir) > 0.0f) normal = -normal;
+                stored = true;
+                start = uint16_t(v.entry >> 16) != kNoContour ? Start::PastFirstVoxel : Start::OffNormal;
+            }
+        }
+        if (!stored && fp.gradientNormals) {
+            int axis = -1;
+            detail::voxelEntry(task.ray, v.span.voxel, axis);
+            const Vec3 face = detail::cubeFaceNormal(axis, task.ray.dir);
+            normal = detail::gradientNormal(view, v.span.voxel, task.ray.dir, face);
+            stored = true;
+            if (normal != face) start = Start::OffNormal;
+        }
+        const Vec3 albedo(v.span.value.rf(), v.span.value.gf(), v.span.value.bf());
+        if (!round) {
             countSteps(task); // now; the colour with the next kLanes hits
             const int k = hits.n++;
             hits.at[k] = task.at;
             hits.ray[k] = task.ray;
             hits.voxel[k] = v.span.voxel;
-            hits.albedo[k] = Vec3(v.span.value.rf(), v.span.value.gf(), v.span.value.bf());
-            hits.stored[k] = false;
-            hits.normal[k] = Vec3(0.0f); // read by the lanes, then not selected
-            if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) {
-                if (v.hasNormal) {
-                    // As SurfaceShader: decoded, and two-sided.
-                    Vec3 normal = decodeOctahedral(uint16_t(v.entry & 0xFFFFu));
-                    if (glm::dot(normal, task.ray.dir) > 0.0f) normal = -normal;
-                    hits.stored[k] = true;
-                    hits.normal[k] = normal;
-                }
-            }
+            hits.albedo[k] = albedo;
+            hits.stored[k] = stored;
+            hits.normal[k] = normal;
             if (hits.n == kLanes) shadeHits(fp, hits, pixels);
             return;
         }
-        const uint32_t* normal = nullptr;
-        if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) normal = v.hasNormal ? &v.entry : nullptr;
-        task.shader.emplace(view, fp, task.ray, v.span, normal);
+        // Lit with the round's other hits, its steps counted then.
+        DeferredHits& h = round->hits;
+        const int k = h.n++;
+        for (int a = 0; a < 3; ++a) {
+            h.origin[a][k] = axisOf(task.ray.origin, a);
+            h.dir[a][k] = axisOf(task.ray.dir, a);
+            h.voxel[a][k] = float(v.span.voxel[a]);
+            h.normal[a][k] = axisOf(normal, a);
+            h.albedo[a][k] = axisOf(albedo, a);
+        }
+        h.tmin[k] = task.ray.tmin;
+        h.stored[k] = stored ? -1 : 0;
+        h.start[k] = int32_t(start);
+        h.at[k] = task.at;
+        h.steps[k] = task.steps;
+        h.lit[k] = h.rayed[k] = h.occluded[k] = 0;
     };
-    streamThroughLanes(walk, ready, ended);
+    do {
+        roundFull = false;
+        streamThroughLanes(walk, ready, ended);
+        if (round && round->hits.n) lightDeferredHits(view, fp, walk, *round, pixels, stepImage, sumSteps, maxSteps);
+    } while (roundFull);
     if (hits.n) shadeHits(fp, hits, pixels);
 }
 

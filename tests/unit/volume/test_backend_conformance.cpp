@@ -353,10 +353,14 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
     int packetFrames = 0;
     for (const Volume* v : {static_cast<const Volume*>(layered.get()), static_cast<const Volume*>(contoured.get())})
         for (const char* where : {"outside", "below", "grazing", "inside"})
-            for (int k = 0; k < 3; ++k) {
+            for (int k = 0; k < 6; ++k) {
+                // Cameras 3-5 shade the layered scene by its gradient normals.
+                const bool gradient = k >= 3;
+                if (gradient && v->normals()) continue;
                 RenderSettings s = parityView(where, k, 2.2 + k, 67, 45, direction);
-                s.shadows = k != 1;
-                if (k >= 1) {
+                s.gradientNormals = gradient;
+                s.shadows = k % 3 != 1;
+                if (k % 3 >= 1) {
                     // Unshadowed frames light their hits in lanes, shadowed
                     // ones set their shadow rays up in lanes light by light: a
                     // second, coloured light whose influence fades within the
@@ -370,6 +374,9 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
                 }
                 if (v->normals()) s.storedNormals = v->normals()->view();
                 s.keepStepImage = true;
+                // Tiles of 64 x 64 pixels hold more hits than one round of
+                // deferred shadow rays (packet_march.h, DeferredHits).
+                s.tileSize = k % 3 == 2 ? 64 : 16;
                 s.simd = RaySimd::Off;
                 // The walks' steps depend on the light's clearance map, which
                 // is coarse for a light's first frame and fine from its second
@@ -382,7 +389,8 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
                     s.simd = simd;
                     const RenderResult packed = CpuRenderer().render(v->view(), v->transform(), s);
                     const std::string what = std::string(where) + " camera " + std::to_string(k) + ", " +
-                                             raySimdName(simd) + (v->normals() ? ", stored normals" : "");
+                                             raySimdName(simd) + (v->normals() ? ", stored normals" : "") +
+                                             (gradient ? ", gradient normals" : "");
                     std::string first;
                     EXPECT_EQ(test::countDifferentPixels(packed.image, single.image, &first), 0u)
                         << what << ": " << first;
@@ -397,7 +405,7 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
                 }
             }
     if (walksBricks) {
-        EXPECT_GE(packetFrames, 24);
+        EXPECT_GE(packetFrames, 36);
     }
 }
 
