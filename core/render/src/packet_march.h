@@ -225,6 +225,40 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats absLanes(Floats v)
     return Floats(Ints(v) & splat(0x7FFFFFFF));
 }
 
+/// octahedronPoint() per lane: the point of the octahedron a 16-bit code
+/// stands for (its two signed bytes, folded below the equator).
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void octahedronLanes(Ints code, Floats m[3])
+{
+    Ints iu = (code >> 8) & splat(0xFF), iv = code & splat(0xFF);
+    iu = iu >= 128 ? iu - 256 : iu;
+    iv = iv >= 128 ? iv - 256 : iv;
+    iu = iu < -127 ? splat(-127) : iu;
+    iv = iv < -127 ? splat(-127) : iv;
+    m[0] = __builtin_convertvector(iu, Floats) * (1.0f / 127.0f);
+    m[1] = __builtin_convertvector(iv, Floats) * (1.0f / 127.0f);
+    m[2] = (splat(1.0f) - absLanes(m[0])) - absLanes(m[1]);
+    const Ints fold = m[2] < 0.0f;
+    const Floats sx = m[0] >= 0.0f ? splat(1.0f) : splat(-1.0f);
+    const Floats sy = m[1] >= 0.0f ? splat(1.0f) : splat(-1.0f);
+    const Floats fx = (splat(1.0f) - absLanes(m[1])) * sx, fy = (splat(1.0f) - absLanes(m[0])) * sy;
+    m[0] = fold ? fx : m[0];
+    m[1] = fold ? fy : m[1];
+}
+
+/// decodeOctahedral() per lane, turned towards rays of direction d as
+/// SurfaceShader turns a stored normal (two-sided): the same operations in
+/// the same order, so the same normals.  Decoded one hit at a time as its
+/// walk ended, the square root and division were 8% of a stored-normal
+/// frame's samples (bunny 1080p).
+VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void decodeNormalLanes(Ints code, const Floats d[3], Floats n[3])
+{
+    octahedronLanes(code, n);
+    const Floats len = sqrtLanes((n[0] * n[0] + n[1] * n[1]) + n[2] * n[2]);
+    for (int a = 0; a < 3; ++a) n[a] = n[a] / len;
+    const Ints away = ((n[0] * d[0] + n[1] * d[1]) + n[2] * d[2]) > 0.0f;
+    for (int a = 0; a < 3; ++a) n[a] = away ? -n[a] : n[a];
+}
+
 /// One axis of the lanes' rays: what marchBrickGrid() keeps per axis for its one.
 struct LaneAxis {
     Floats o, d, inv; ///< origin, direction and inverse direction
@@ -538,23 +572,8 @@ struct LaneWalk {
         const Ints tested = lanesOf(withNormal) & (contour != splat(int32_t(kNoContour)));
         unsigned passes = 0;
         if (laneBits(tested)) {
-            // octahedronPoint(): the code's two signed bytes, folded below the equator.
-            const Ints code = entry & splat(0xFFFF);
-            Ints iu = code >> 8, iv = code & splat(0xFF);
-            iu = iu >= 128 ? iu - 256 : iu;
-            iv = iv >= 128 ? iv - 256 : iv;
-            iu = iu < -127 ? splat(-127) : iu;
-            iv = iv < -127 ? splat(-127) : iv;
             Floats m[3];
-            m[0] = __builtin_convertvector(iu, Floats) * (1.0f / 127.0f);
-            m[1] = __builtin_convertvector(iv, Floats) * (1.0f / 127.0f);
-            m[2] = (splat(1.0f) - absLanes(m[0])) - absLanes(m[1]);
-            const Ints fold = m[2] < 0.0f;
-            const Floats sx = m[0] >= 0.0f ? splat(1.0f) : splat(-1.0f);
-            const Floats sy = m[1] >= 0.0f ? splat(1.0f) : splat(-1.0f);
-            const Floats fx = (splat(1.0f) - absLanes(m[1])) * sx, fy = (splat(1.0f) - absLanes(m[0])) * sy;
-            m[0] = fold ? fx : m[0];
-            m[1] = fold ? fy : m[1];
+            octahedronLanes(entry & splat(0xFFFF), m);
             // decodeContour().
             const float slack = 2e-3f;
             const Floats lo = (__builtin_convertvector(contour & splat(0xFF), Floats) * (1.0f / 255.0f) - 0.5f) - slack;
@@ -927,8 +946,8 @@ struct PendingHits {
     Ray ray[kLanes];
     Coord voxel[kLanes];
     Vec3 albedo[kLanes];
-    bool stored[kLanes]; ///< shaded by `normal` (the voxel's stored one, two-sided), not its entry face
-    Vec3 normal[kLanes];
+    bool stored[kLanes];   ///< shaded by the voxel's stored normal, not its entry face
+    uint16_t code[kLanes]; ///< that normal's octahedral code
 };
 
 /// SurfaceShader's hit point per lane: voxelEntry() (the latest face
@@ -977,22 +996,25 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats lambertLanes(const PointLight& L,
 /// Lights and writes the pending hits (see PendingHits), then empties them.
 VDBVOX_PACKET_TARGET inline void shadeHits(const FrameParams& fp, PendingHits& h, Vec4* pixels)
 {
-    Floats o[3], d[3], voxel[3], stored[3], tEntry;
-    Ints isStored;
+    Floats o[3], d[3], voxel[3], tEntry;
+    Ints isStored, code;
     for (int i = 0; i < kLanes; ++i) {
         const int k = i < h.n ? i : 0; // spare lanes repeat the first hit
         for (int a = 0; a < 3; ++a) {
             o[a][i] = axisOf(h.ray[k].origin, a);
             d[a][i] = axisOf(h.ray[k].dir, a);
             voxel[a][i] = float(h.voxel[k][a]);
-            stored[a][i] = axisOf(h.normal[k], a);
         }
         tEntry[i] = h.ray[k].tmin;
         isStored[i] = h.stored[k] ? -1 : 0;
+        code[i] = h.code[k];
     }
-    Floats p[3], n[3];
+    Floats p[3], n[3], stored[3];
     enterVoxelLanes(o, d, voxel, tEntry, p, n);
-    for (int a = 0; a < 3; ++a) n[a] = isStored ? stored[a] : n[a];
+    if (laneBits(isStored)) {
+        decodeNormalLanes(code, d, stored);
+        for (int a = 0; a < 3; ++a) n[a] = isStored ? stored[a] : n[a];
+    }
     Floats light[3] = {splat(fp.ambient.x), splat(fp.ambient.y), splat(fp.ambient.z)};
     for (int l = 0; l < fp.lightCount; ++l) {
         const PointLight& L = fp.lights[l];
@@ -1054,9 +1076,11 @@ struct DeferredHits {
     alignas(64) float dir[3][kCapacity];
     alignas(64) float tmin[kCapacity];
     alignas(64) float voxel[3][kCapacity];  ///< the hit voxel's corner, as floats
-    alignas(64) float normal[3][kCapacity]; ///< the stored normal, two-sided (stored only); then the shading normal
-    alignas(64) int32_t start[kCapacity];   ///< SurfaceShader::ShadowStart; stored normals only
-    alignas(64) int32_t stored[kCapacity];  ///< all ones where shaded by the stored normal
+    alignas(64) float normal[3][kCapacity]; ///< the gradient normal (given only); then the shading normal
+    alignas(64) int32_t code[kCapacity];    ///< the stored normal's octahedral code (coded only)
+    alignas(64) int32_t start[kCapacity];   ///< SurfaceShader::ShadowStart
+    alignas(64) int32_t given[kCapacity];   ///< all ones where shaded by `normal` as given
+    alignas(64) int32_t coded[kCapacity];   ///< all ones where shaded by the stored normal of `code`
     float albedo[3][kCapacity];
     size_t at[kCapacity];
     uint32_t steps[kCapacity];
@@ -1134,11 +1158,14 @@ VDBVOX_PACKET_TARGET inline void enterDeferredHits(DeferredHits& h)
             voxel[a] = lanesAt<Floats>(h.voxel[a], k);
         }
         enterVoxelLanes(o, d, voxel, lanesAt<Floats>(h.tmin, k), p, face);
-        const Ints stored = lanesAt<Ints>(h.stored, k);
+        const Ints given = lanesAt<Ints>(h.given, k), coded = lanesAt<Ints>(h.coded, k);
+        Floats stored[3] = {face[0], face[1], face[2]};
+        if (laneBits(coded)) decodeNormalLanes(lanesAt<Ints>(h.code, k), d, stored);
         for (int a = 0; a < 3; ++a) {
             storeLanes(h.p[a], k, p[a]);
             storeLanes(h.face[a], k, face[a]);
-            storeLanes(h.normal[a], k, stored ? lanesAt<Floats>(h.normal[a], k) : face[a]);
+            const Floats n = coded ? stored[a] : face[a];
+            storeLanes(h.normal[a], k, given ? lanesAt<Floats>(h.normal[a], k) : n);
         }
     }
 }
@@ -1419,26 +1446,26 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
             write(task, fp.background);
             return;
         }
-        // The normal SurfaceShader would shade by, where not the entered face's.
-        bool stored = false;
+        // The normal SurfaceShader would shade by, where not the entered
+        // face's: the stored one (decoded in the lanes), or the gradient.
+        bool coded = false, given = false;
+        uint16_t code = 0;
         Vec3 normal(0.0f); // read by the lanes, then not selected
         using Start = detail::SurfaceShader::ShadowStart;
         Start start = Start::OffFace;
         if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) {
             if (v.hasNormal) {
-                // Decoded, and two-sided.
-                normal = decodeOctahedral(uint16_t(v.entry & 0xFFFFu));
-                if (glm::dot(normal, task.ray.dir) > 0.0f) normal = -normal;
-                stored = true;
+                coded = true;
+                code = uint16_t(v.entry & 0xFFFFu);
                 start = uint16_t(v.entry >> 16) != kNoContour ? Start::PastFirstVoxel : Start::OffNormal;
             }
         }
-        if (!stored && fp.gradientNormals) {
+        if (!coded && fp.gradientNormals) {
             int axis = -1;
             detail::voxelEntry(task.ray, v.span.voxel, axis);
             const Vec3 face = detail::cubeFaceNormal(axis, task.ray.dir);
             normal = detail::gradientNormal(view, v.span.voxel, task.ray.dir, face);
-            stored = true;
+            given = true;
             if (normal != face) start = Start::OffNormal;
         }
         const Vec3 albedo(v.span.value.rf(), v.span.value.gf(), v.span.value.bf());
@@ -1449,8 +1476,8 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
             hits.ray[k] = task.ray;
             hits.voxel[k] = v.span.voxel;
             hits.albedo[k] = albedo;
-            hits.stored[k] = stored;
-            hits.normal[k] = normal;
+            hits.stored[k] = coded;
+            hits.code[k] = code;
             if (hits.n == kLanes) shadeHits(fp, hits, pixels);
             return;
         }
@@ -1465,7 +1492,9 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
             h.albedo[a][k] = axisOf(albedo, a);
         }
         h.tmin[k] = task.ray.tmin;
-        h.stored[k] = stored ? -1 : 0;
+        h.code[k] = code;
+        h.given[k] = given ? -1 : 0;
+        h.coded[k] = coded ? -1 : 0;
         h.start[k] = int32_t(start);
         h.at[k] = task.at;
         h.steps[k] = task.steps;
