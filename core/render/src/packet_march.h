@@ -540,9 +540,9 @@ struct LaneWalk {
     /// voxel (a colour read and a span even for the voxels passed over, the
     /// decode and two dot products one at a time): 1-2% off a bunny frame with
     /// stored normals, 6% off one with shadows.  What stored normals still add
-    /// is the lookups and the shaded normal (+18% over face normals with the
-    /// table) and the walking past the voxels passed over (+27%: 23% more
-    /// steps; docs/BENCHMARKS.md).
+    /// is mostly the walking past the voxels passed over (1.60 steps per ray
+    /// against 1.10 with face normals on the bunny); the lookups are about 4%
+    /// of the frame (docs/BENCHMARKS.md).
     VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE unsigned meetSurfaces(unsigned set, Floats tNext, const Ints rel[3])
     {
         const Floats t1 = tNext < tEnd ? tNext : tEnd;
