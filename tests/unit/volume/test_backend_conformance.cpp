@@ -4,6 +4,7 @@
 #include "test_util.h"
 
 #include "vdbvox/render/cpu_renderer.h"
+#include "vdbvox/render/frame_params.h"
 #include "vdbvox/volume/dense_volume.h"
 #include "vdbvox/base/error.h"
 #include "vdbvox/volume/registry.h"
@@ -14,6 +15,7 @@
 #include "vdbvox/volume/normal_field.h"
 #include "vdbvox/base/system.h"
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <random>
@@ -371,6 +373,17 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
                     fading.intensity = 1.5f;
                     fading.radius = 3.0f;
                     s.lights.push_back(fading);
+                }
+                if (k == 2) {
+                    // As many lights as a frame takes (FrameParams::lights),
+                    // round the volume: every light's bit of a hit in a round.
+                    for (int l = int(s.lights.size()); l < kMaxLights; ++l) {
+                        PointLight around;
+                        const float a = 0.8f * float(l);
+                        around.position = Vec3(2.0f * std::cos(a), 1.5f - 0.4f * float(l), 2.0f * std::sin(a));
+                        around.intensity = 0.3f;
+                        s.lights.push_back(around);
+                    }
                 }
                 if (v->normals()) s.storedNormals = v->normals()->view();
                 s.keepStepImage = true;
