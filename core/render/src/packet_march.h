@@ -1147,7 +1147,7 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Floats clearanceLanes(const LightClearan
 
 /// The hit points and normals of the round's hits (SurfaceShader's
 /// constructor): voxelEntry()'s face, Ray::at, cubeFaceNormal(), and the
-/// stored normal where there is one.
+/// shading normal — the stored one decoded, the given gradient, or the face's.
 VDBVOX_PACKET_TARGET inline void enterDeferredHits(DeferredHits& h)
 {
     for (int k = 0; k < h.n; k += kLanes) {
