@@ -81,7 +81,6 @@
 #include <cstring>
 #include <memory>
 #include <new>
-#include <optional>
 #include <type_traits>
 #include <utility> // std::declval
 
@@ -1236,8 +1235,8 @@ VDBVOX_PACKET_TARGET inline void prepareShadowRays(const View& view, const Frame
             walking = laneBits(walks & ~e.miss);
         }
         const unsigned litBits = laneBits(lit);
+        const uint8_t bit = uint8_t(1u << l);
         for (int i = 0; i < count; ++i) {
-            const uint8_t bit = uint8_t(1u << l);
             if (!((litBits >> i) & 1u)) continue;
             if (!((walking >> i) & 1u)) {
                 h.lit[k + i] |= bit;
