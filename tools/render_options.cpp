@@ -97,6 +97,12 @@ void applyStoredNormals(RenderSettings& settings, const ViewOptions& o, const Vo
                         const std::string& noteKey)
 {
     settings.storedNormals = NormalView();
+    if (settings.mode != RenderMode::First) {
+        // Only first hits are shaded by a normal; saying "stored" here would
+        // claim a shading the image does not have.
+        notes.add(noteKey, detail::concat("none (--mode ", renderModeName(settings.mode), " shades no surface)"));
+        return;
+    }
     const bool wanted = o.normals == "stored" || o.normals == "auto";
     if (o.normals == "stored" && !volume.normals())
         throw Error("--normals stored: the volume has no stored normals (convert or generate it with "
@@ -309,7 +315,11 @@ RenderResult renderVolume(const Volume& volume, const ViewOptions& view, const R
     settings.keepStepImage = target.keepStepImage;
     notes.add("mode", renderModeName(settings.mode));
     notes.add("shadows", settings.shadows ? "on" : "off");
-    notes.add("lights", int(settings.lights.size()));
+    // Lights shade first hits, and accumulated volumes only with shadows.
+    const bool lit =
+        settings.mode == RenderMode::First || (settings.mode == RenderMode::Accumulate && settings.shadows);
+    if (lit) notes.add("lights", int(settings.lights.size()));
+    else notes.add("lights", detail::concat("none (--mode ", renderModeName(settings.mode), " is unlit)"));
     if (volume.activeVoxelCount() == 0) notes.add("warning", "the volume is empty: the image is background only");
     int lod = target.lod;
     if (lod == RenderTarget::kAutoLod) {

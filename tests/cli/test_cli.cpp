@@ -338,6 +338,12 @@ TEST(Cli, StoredNormalsFromConvertAndGenerateAreKeptAndRendered)
     EXPECT_NE(stored.output.find("stored ("), std::string::npos) << stored.output;
     ASSERT_EQ(runTool("render t.vdb -o f.png --size 96x72 --normals face", dir).exitCode, 0);
     EXPECT_NE(vdbvox::test::readFile(dir.file("s.png")), vdbvox::test::readFile(dir.file("f.png")));
+    // A mode that shades no surface says so, and does not claim the normals or the light.
+    const RunResult average = runTool("render t.vdb -o a.png --size 96x72 --mode average --stats-json a.json", dir);
+    ASSERT_EQ(average.exitCode, 0) << average.output;
+    const nlohmann::json a = nlohmann::json::parse(vdbvox::test::readFile(dir.file("a.json")));
+    EXPECT_EQ(a["render"]["normals"], "none (--mode average shades no surface)") << a.dump();
+    EXPECT_EQ(a["render"]["lights"], "none (--mode average is unlit)") << a.dump();
     const RunResult binvox = runTool("convert t.mxo t.binvox", dir);
     ASSERT_EQ(binvox.exitCode, 0) << binvox.output;
     EXPECT_NE(binvox.output.find("cannot hold stored normals"), std::string::npos) << binvox.output;
