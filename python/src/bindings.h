@@ -93,11 +93,15 @@ void bindBatch(nb::module_& m);
 /// (binvox, vox) is refused, naming the backend to build in instead.
 const BackendEntry& backendNamed(const std::string& name);
 
-/// A Mesh from arrays, or from one object with .vertices and .faces (a
-/// trimesh.Trimesh): vertices (N, 3) real, faces (M, 3) integer indices (None:
-/// a point cloud), per-vertex colours, normals, uvs with a texture (each may
-/// be None), checked as a file would be (indices in range; faces that repeat
-/// an index dropped and counted, as the readers do).
+/// Whether `x` is read_mesh()'s (vertices, faces): a tuple of two 2-D arrays.
+/// (Two points of a cloud are two rows of one array, never two arrays.)
+bool isMeshPair(nb::handle x);
+
+/// A Mesh from arrays, from one object with .vertices and .faces (a
+/// trimesh.Trimesh) or from read_mesh()'s pair: vertices (N, 3) real, faces
+/// (M, 3) integer indices (None: a point cloud), per-vertex colours, normals,
+/// uvs with a texture (each may be None), checked as a file would be (indices
+/// in range; faces that repeat an index dropped and counted, as the readers do).
 Mesh meshFromArrays(nb::handle vertices, nb::handle faces, nb::handle colors, nb::handle normals, nb::handle uvs,
                     nb::handle texture);
 

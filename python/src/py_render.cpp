@@ -147,10 +147,11 @@ nb::tuple render(nb::handle target, int width, int height, const std::string& mo
         // A mesh as arrays or an object with .vertices/.faces: the Embree baseline.
         if (device != "cpu")
             throw UsageError("the mesh baseline runs on the CPU (Embree); drop device='" + device + "'");
-        const bool hasFaces = !faces.is_none() || (nb::hasattr(target, "faces") && nb::hasattr(target, "vertices"));
+        const bool hasFaces =
+            !faces.is_none() || (nb::hasattr(target, "faces") && nb::hasattr(target, "vertices")) || isMeshPair(target);
         if (!hasFaces)
-            throw UsageError("render: expected a Volume, a file path, or a mesh (vertices with faces=, or an object "
-                             "with .vertices and .faces)");
+            throw UsageError("render: expected a Volume, a file path, or a mesh (vertices with faces=, read_mesh()'s "
+                             "(vertices, faces), or an object with .vertices and .faces)");
         const Mesh mesh = meshFromArrays(target, faces, nb::none(), nb::none(), nb::none(), nb::none());
         result = runReleased(0, [&] {
             double buildMs = 0.0;
@@ -179,7 +180,8 @@ void bindRender(nb::module_& m)
           nb::arg("spp") = 1, nb::arg("shadow_block") = 1, nb::arg("device") = "cpu", nb::arg("threads") = 0,
           nb::arg("lod") = nb::none(), nb::arg("acceleration") = true, nb::arg("simd") = "auto",
           nb::arg("faces") = nb::none(),
-          "Renders `target` — a Volume, a voxel or mesh file path, or a mesh (vertices with faces=, or an object "
+          "Renders `target` — a Volume, a voxel or mesh file path, or a mesh (vertices with faces=, read_mesh()'s "
+          "(vertices, faces), or an object "
           "with .vertices/.faces, ray-traced by Embree as the polygon baseline) — and returns (image, stats): "
           "image is (height, width, 4) float32 linear RGBA, row 0 at the top; stats is a dict (render_ms, rays, "
           "camera, ...).  The arguments are the `vdbvox render` flags: mode first|average|mip|accumulate; camera, "

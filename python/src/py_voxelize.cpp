@@ -59,14 +59,28 @@ cli::MeshVoxelizeOptions voxelizeOptions(std::optional<int> res, double voxelSiz
 
 } // namespace
 
+bool isMeshPair(nb::handle x)
+{
+    auto isTable = [](nb::handle a) { return nb::hasattr(a, "ndim") && nb::cast<int>(a.attr("ndim")) == 2; };
+    if (!nb::isinstance<nb::tuple>(x) || nb::len(x) != 2) return false;
+    const nb::tuple pair = nb::borrow<nb::tuple>(x);
+    return isTable(pair[0]) && isTable(pair[1]);
+}
+
 Mesh meshFromArrays(nb::handle verticesArg, nb::handle facesArg, nb::handle colors, nb::handle normals, nb::handle uvs,
                     nb::handle texture)
 {
-    nb::handle vertices = verticesArg;
+    // Held as objects: a property may hand out a new array each time.
+    nb::object vertices = nb::borrow(verticesArg);
     nb::object faces = nb::borrow(facesArg);
     if (!nb::hasattr(verticesArg, "__array_interface__") && nb::hasattr(verticesArg, "vertices")) {
         vertices = verticesArg.attr("vertices");
         if (faces.is_none() && nb::hasattr(verticesArg, "faces")) faces = verticesArg.attr("faces");
+    }
+    if (faces.is_none() && isMeshPair(verticesArg)) {
+        const nb::tuple pair = nb::borrow<nb::tuple>(verticesArg);
+        vertices = pair[0];
+        faces = pair[1];
     }
     Mesh mesh;
     size_t nv = 0;
@@ -191,7 +205,8 @@ void bindVoxelize(nb::module_& m)
           nb::arg("uvs") = nb::none(), nb::arg("texture") = nb::none(), nb::arg("backend") = "octree",
           nb::arg("threads") = 0, nb::arg("name") = "mesh", nb::arg("store_normals") = false,
           "Voxelizes a triangle mesh or a point cloud given as arrays: vertices (N, 3) float32/float64, faces "
-          "(M, 3) integer indices (None: a point cloud), or one object with .vertices and .faces (a "
+          "(M, 3) integer indices (None: a point cloud), read_mesh()'s (vertices, faces) as one argument, or one "
+          "object with .vertices and .faces (a "
           "trimesh.Trimesh works as it is).  res = voxels along the longest axis, padding included (default "
           "256), or voxel_size in mesh units.  solid: False = the conservative surface (thin=True: the thin "
           "6-separating one); True or 'auto' fills the inside (exact parity on closed meshes, the winding number "

@@ -231,6 +231,19 @@ def test_point_clouds_voxelize_from_arrays():
     assert solid.get(centre) is not None
 
 
+def test_read_mesh_pair_voxelizes_and_renders_as_one_argument(torus_obj):
+    pair = vdbvox.read_mesh(torus_obj)
+    one = vdbvox.voxelize(pair, res=40)
+    two = vdbvox.voxelize(*pair, res=40)
+    assert len(one) > 0 and voxel_set(one) == voxel_set(two)
+    image, _ = vdbvox.render(pair, 48, 32)
+    same, _ = vdbvox.render(pair[0], 48, 32, faces=pair[1])
+    assert image[..., 3].any() and np.array_equal(image, same)
+    # Two points of a cloud stay two rows, not vertices and faces.
+    cloud = vdbvox.voxelize((np.zeros(3), np.ones(3)), res=8)
+    assert len(cloud) == 2
+
+
 def test_stored_normals_read_out_and_set_from_arrays(tmp_path):
     """normals() gives the stored normals as arrays (a procedural sphere's are
     radial within the 16-bit encoding's error); set_normals() replaces them,
