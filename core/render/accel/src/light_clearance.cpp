@@ -36,9 +36,9 @@ LightClearanceMap LightClearanceMap::build(const SkipGridView& grid, const Vec3&
     rays.corner = Vec3(forward - right * halfTan + up * halfTan);
     rays.forward = Vec3(forward);
     // Areas: the kernels look a hit point up by the pixel it rounds to.
-    const StartDepthMap depths =
-        StartDepthMap::build(grid, lo, hi, rays, size, size, refinement, StartDepthMap::Coverage::Areas,
-                             detail == Detail::Fine ? StartDepthMap::Detail::Parts : StartDepthMap::Detail::Octants);
+    const StartDepthMap depths = StartDepthMap::build(
+        grid, lo, hi, rays, size, size, refinement, StartDepthMap::Coverage::Areas,
+        detail == Detail::Fine ? StartDepthMap::Detail::Parts : StartDepthMap::Detail::Octants, kMaxGrowthVoxels);
     if (!depths.enabled()) return map;
 
     // The projection StartDepthMap's splats use, in the kernels' floats.

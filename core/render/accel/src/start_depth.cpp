@@ -239,12 +239,20 @@ private:
 
 } // namespace
 
+double StartDepthMap::growthVoxels(const Vec3& eye, const Vec3& lo, const Vec3& hi)
+{
+    const double scale = std::max({glm::length(DVec3(eye)), glm::length(DVec3(lo)), glm::length(DVec3(hi)), 1.0});
+    return kClearanceVoxels + 1e-5 * scale;
+}
+
 StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const RayGenerator& rays,
                                    int width, int height, const CubeRefinement* refinement, Coverage coverage,
-                                   Detail detail)
+                                   Detail detail, double maxGrowth)
 {
     StartDepthMap map;
     if (!grid.enabled() || rays.orthographic || width <= 0 || height <= 0) return map;
+    const double grow = growthVoxels(rays.origin, lo, hi);
+    if (grow > maxGrowth) return map;
     const Projector proj = Projector::of(rays);
     if (!proj.valid) return map;
     const int block = 1 << kLog2Block;
@@ -255,11 +263,7 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
     const bool keepFar = coverage == Coverage::Centres;
     if (keepFar) map.mFar.assign(map.mDepth.size(), -inf);
 
-    // The clearance, plus an allowance for the float rounding of the rays'
-    // own points (relative to the coordinates' magnitude).
     const DVec3 eye(rays.origin);
-    const double scale = std::max({glm::length(eye), glm::length(DVec3(lo)), glm::length(DVec3(hi)), 1.0});
-    const double grow = kClearanceVoxels + 1e-5 * scale;
     const int32_t cell = int32_t(1) << grid.log2Cell;
     // Pixel p's centre projects to p; its area to [p - 1/2, p + 1/2).
     // (Coverage says why the eighth.)

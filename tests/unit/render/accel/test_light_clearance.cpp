@@ -108,6 +108,41 @@ TEST(LightClearance, NoMapForALightAmongTheVoxels)
     EXPECT_EQ(LightClearanceView().clearance(Vec3(1.0f)), 0.0f);
 }
 
+// A sun-like light, so far off that its boxes would grow by more than
+// LightClearanceMap::kMaxGrowthVoxels for rounding, gets no map (its splats
+// would be the rounding's footprints); one just inside the limit gets one.
+// The camera's own start-depth map has a limit of its own, further out.
+TEST(LightClearance, NoMapForALightTooFarForItsRounding)
+{
+    auto v = makeVolume("octree", 64);
+    generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
+    const OctreeView octree = std::get<OctreeView>(v->view());
+    RenderSettings s;
+    s.camera = Camera(32, 24, 40.0);
+    const FrameParams fp = makeFrameParams(s, v->transform());
+    const FrameAcceleration<OctreeView> accel(octree, fp.rays, fp.width, fp.height);
+    const Vec3 lo(0.0f), hi(64.0f);
+    // The distance along +y at which the growth reaches `growth` voxels.
+    auto lightAt = [&](double growth) {
+        return Vec3(32.0f, float((growth - StartDepthMap::kClearanceVoxels) / 1e-5), 32.0f);
+    };
+    const Vec3 near = lightAt(0.9 * LightClearanceMap::kMaxGrowthVoxels);
+    const Vec3 far = lightAt(1.1 * LightClearanceMap::kMaxGrowthVoxels);
+    ASSERT_LT(StartDepthMap::growthVoxels(near, lo, hi), LightClearanceMap::kMaxGrowthVoxels);
+    ASSERT_GT(StartDepthMap::growthVoxels(far, lo, hi), LightClearanceMap::kMaxGrowthVoxels);
+    bool reused = false;
+    EXPECT_TRUE(accel.lightClearance(near, reused)->enabled());
+    EXPECT_FALSE(accel.lightClearance(far, reused)->enabled());
+    EXPECT_LT(LightClearanceMap::kMaxGrowthVoxels, StartDepthMap::kMaxGrowthVoxels);
+    // A camera as far off keeps its map; one beyond its own limit does not.
+    const SkipGridView grid = accel.skipGrid().view();
+    RayGenerator rays = fp.rays;
+    rays.origin = far;
+    EXPECT_TRUE(StartDepthMap::build(grid, lo, hi, rays, 32, 24).enabled());
+    rays.origin = lightAt(1.1 * StartDepthMap::kMaxGrowthVoxels);
+    EXPECT_FALSE(StartDepthMap::build(grid, lo, hi, rays, 32, 24).enabled());
+}
+
 // Every first hit of a frame shaded with its shadow rays stopping at the
 // light's clearance, coarse and fine: the same colour as walking them to
 // the light, bit for bit, in well under the steps (the fine map's fewer).

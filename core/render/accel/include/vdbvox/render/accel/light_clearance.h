@@ -37,11 +37,22 @@ public:
     enum class Detail : uint8_t { Coarse, Fine };
     /// Pixels across the light's square image (blocks of StartDepthMap::kLog2Block).
     static constexpr int imageSize(Detail d) { return d == Detail::Fine ? 2048 : 1024; }
+    /// No map for a light so far off that its boxes would grow by more than
+    /// this (StartDepthMap::growthVoxels): a sun-like light rounds its rays'
+    /// points by voxels, so each box's footprint is the rounding's, and the
+    /// shadow rays stop that much short anyway.  Measured on the bunny at
+    /// 512^3, 1080p, 2 threads, with shadows: growth 5 (a light 5e5 voxels
+    /// off) 82 ms with the map against ~98 ms without; growth 16 about even;
+    /// 32 143 ms against ~90; growth 360 (3.6e7 voxels off) took 936 ms to
+    /// splat, a 1010 ms frame, 93 ms without.  Its shadow rays then walk to
+    /// the bounds, as a light inside the bounds' sphere does.
+    static constexpr double kMaxGrowthVoxels = 8.0;
 
     LightClearanceMap() = default;
     /// The map of the light at `light` over the grid's occupied cubes inside
     /// the index-space box [lo, hi]; empty (disabled) when the grid is, or
-    /// when the light lies inside the box's bounding sphere.  `refinement`
+    /// when the light lies inside the box's bounding sphere or beyond where
+    /// its boxes would grow by kMaxGrowthVoxels.  `refinement`
     /// as for StartDepthMap::build.
     static LightClearanceMap build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const Vec3& light,
                                    const CubeRefinement* refinement = nullptr, Detail detail = Detail::Coarse);

@@ -79,6 +79,20 @@ public:
     /// and 11% of its first-hit frame; lights' maps lost 23% of their shadow
     /// rays' steps.  The same images (tests against frames without maps).
     static constexpr double kClearanceVoxels = 1.0 / 64.0;
+    /// How much the boxes grow (voxels, each side): kClearanceVoxels and an
+    /// allowance for the float rounding of the rays' points, relative to the
+    /// coordinates' magnitude — the eye's too, as far as it may be.
+    static double growthVoxels(const Vec3& eye, const Vec3& lo, const Vec3& hi);
+    /// No camera map is built where the boxes would grow by more than this
+    /// (build's maxGrowth): an eye some 10^6 voxels off (a telephoto view
+    /// from afar) rounds its rays' points by voxels, and each box's footprint
+    /// becomes the rounding's rather than the box's; the splats then cost
+    /// more than the steps they save.  Measured on the bunny at 512^3, 1080p,
+    /// 2 threads: an eye 1.6e6 voxels off (growth 16) still gained (242 ms
+    /// with its map, 355 ms without); one 3.6e7 off (growth 360) would take
+    /// about a second to splat.  Light maps stop sooner (light_clearance.h).
+    /// Without a map the rays start where the skip grid lets them.
+    static constexpr double kMaxGrowthVoxels = 32.0;
 
     /// Which rays of a pixel the map answers for.  Centres: the one ray
     /// through the pixel's centre, as a camera frame traces (supersampled
@@ -103,7 +117,9 @@ public:
     StartDepthMap() = default;
     /// The map for a perspective camera's rays over an image of width x
     /// height, from the grid's cubes of distance 0; empty (disabled) for
-    /// orthographic cameras or a disabled grid.  `lo`/`hi`: the active bounds
+    /// orthographic cameras, a disabled grid, or an eye so far off that the
+    /// boxes would grow by more than `maxGrowth` voxels (growthVoxels).
+    /// `lo`/`hi`: the active bounds
     /// as index-space corners (every voxel lies inside).
     /// `refinement`: what the view knows inside each occupied cube (null:
     /// every occupied cube is splatted whole).  Maps of Coverage::Areas
@@ -111,7 +127,8 @@ public:
     /// start depths only).
     static StartDepthMap build(const SkipGridView& grid, const Vec3& lo, const Vec3& hi, const RayGenerator& rays,
                                int width, int height, const CubeRefinement* refinement = nullptr,
-                               Coverage coverage = Coverage::Centres, Detail detail = Detail::Octants);
+                               Coverage coverage = Coverage::Centres, Detail detail = Detail::Octants,
+                               double maxGrowth = kMaxGrowthVoxels);
 
     bool enabled() const { return !mDepth.empty(); }
     /// The parameter before which the ray of pixel (x, y) meets nothing.
