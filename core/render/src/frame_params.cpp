@@ -27,6 +27,15 @@ FrameParams makeFrameParams(const RenderSettings& settings, const Transform& xfo
                  "the camera cannot be expressed in the volume's index space (voxel size ", xform.voxelSize(),
                  ", origin ", xform.origin().x, ",", xform.origin().y, ",", xform.origin().z,
                  "): its coordinates overflow; the file's placement is unusable or the camera is too far away");
+    // Nor may the eye be so far off that a float ray's points round by half
+    // a voxel (2^22: a 24-bit mantissa): the walks then lose the voxels
+    // themselves and the image breaks into holes and bands (the bunny at
+    // 512^3 from 4e6 voxels off shows the first, from 1.6e7 the second).
+    constexpr double kFarthestEye = double(1 << 22);
+    const double eyeVoxels = glm::length(DVec3(fp.rays.origin));
+    VDBVOX_CHECK(eyeVoxels <= kFarthestEye, "the camera is ", int64_t(eyeVoxels),
+                 " voxels from the volume's index origin, beyond the 4194304 (2^22) that the renderer's 32-bit "
+                 "rays resolve to a voxel: move it closer and widen the field of view (--fov) to frame the same view");
     fp.width = cam.width();
     fp.height = cam.height();
     fp.mode = settings.mode;

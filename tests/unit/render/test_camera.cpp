@@ -1,6 +1,7 @@
 // test_camera.cpp — primary rays of the pinhole camera.
 #include "vdbvox/render/camera.h"
 #include "vdbvox/base/transform.h"
+#include "vdbvox/render/frame_params.h"
 
 #include <gtest/gtest.h>
 
@@ -81,4 +82,24 @@ TEST(Camera, BadResolutionOrFovRejected)
     EXPECT_THROW(cam.setResolution(0, 10), std::runtime_error);
     EXPECT_THROW(cam.setHorizontalFov(180.0), std::runtime_error);
     EXPECT_THROW(cam.lookAt(DVec3(1), DVec3(1)), std::runtime_error);
+}
+
+// A frame refuses an eye whose index-space rays cannot resolve a voxel (more
+// than 2^22 voxels off: the float points round by half a voxel), naming the
+// distance; one just inside is taken.
+TEST(Camera, AnEyeTooFarForFloatRaysIsRefused)
+{
+    const Transform xform(0.001, DVec3(0.0));
+    RenderSettings s;
+    s.camera = Camera(32, 24, 0.01);
+    s.camera.lookAt(DVec3(0.0, 0.0, 4000.0), DVec3(0.0)); // 4e6 voxels
+    EXPECT_NO_THROW(makeFrameParams(s, xform));
+    s.camera.lookAt(DVec3(0.0, 0.0, 4300.0), DVec3(0.0)); // 4.3e6 voxels
+    try {
+        makeFrameParams(s, xform);
+        FAIL() << "an eye 4.3e6 voxels off must be refused";
+    } catch (const std::exception& e) {
+        EXPECT_NE(std::string(e.what()).find("4300000 voxels"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("--fov"), std::string::npos) << e.what();
+    }
 }

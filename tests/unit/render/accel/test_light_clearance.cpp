@@ -27,6 +27,26 @@ namespace {
 /// near a corner of the bounds (the cone nearly 80 degrees wide), above.
 const Vec3 kLights[] = {{300.0f, 180.0f, -150.0f}, {-40.0f, -30.0f, 150.0f}, {64.0f, 320.0f, 70.0f}};
 
+/// A 64^3 torus and the acceleration of a small frame of it.
+struct SmallTorusFrame {
+    std::unique_ptr<Volume> volume = torus(64);
+    FrameParams fp = frameOf(*volume);
+    FrameAcceleration<OctreeView> accel{std::get<OctreeView>(volume->view()), fp.rays, fp.width, fp.height};
+
+    static std::unique_ptr<Volume> torus(int res)
+    {
+        auto v = makeVolume("octree", res);
+        generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
+        return v;
+    }
+    static FrameParams frameOf(const Volume& v)
+    {
+        RenderSettings s;
+        s.camera = Camera(32, 24, 40.0);
+        return makeFrameParams(s, v.transform());
+    }
+};
+
 } // namespace
 
 // For points all over the volume (voxel corners, inside and outside the
@@ -94,13 +114,8 @@ TEST(LightClearance, NoVoxelLiesWithinALightsClearance)
 // around it); the shadow rays then walk to it.
 TEST(LightClearance, NoMapForALightAmongTheVoxels)
 {
-    auto v = makeVolume("octree", 64);
-    generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
-    const OctreeView octree = std::get<OctreeView>(v->view());
-    RenderSettings s;
-    s.camera = Camera(32, 24, 40.0);
-    const FrameParams fp = makeFrameParams(s, v->transform());
-    const FrameAcceleration<OctreeView> accel(octree, fp.rays, fp.width, fp.height);
+    const SmallTorusFrame frame;
+    const FrameAcceleration<OctreeView>& accel = frame.accel;
     bool reused = false;
     EXPECT_FALSE(accel.lightClearance(Vec3(32.0f, 32.0f, 40.0f), reused)->enabled());
     EXPECT_TRUE(accel.lightClearance(Vec3(32.0f, 32.0f, 200.0f), reused)->enabled());
@@ -114,13 +129,8 @@ TEST(LightClearance, NoMapForALightAmongTheVoxels)
 // The camera's own start-depth map has a limit of its own, further out.
 TEST(LightClearance, NoMapForALightTooFarForItsRounding)
 {
-    auto v = makeVolume("octree", 64);
-    generateInto(*v, *makeShape("torus", {}), Rgba8(220, 120, 40, 255));
-    const OctreeView octree = std::get<OctreeView>(v->view());
-    RenderSettings s;
-    s.camera = Camera(32, 24, 40.0);
-    const FrameParams fp = makeFrameParams(s, v->transform());
-    const FrameAcceleration<OctreeView> accel(octree, fp.rays, fp.width, fp.height);
+    const SmallTorusFrame frame;
+    const FrameAcceleration<OctreeView>& accel = frame.accel;
     const Vec3 lo(0.0f), hi(64.0f);
     // The distance along +y at which the growth reaches `growth` voxels.
     auto lightAt = [&](double growth) {
@@ -136,7 +146,7 @@ TEST(LightClearance, NoMapForALightTooFarForItsRounding)
     EXPECT_LT(LightClearanceMap::kMaxGrowthVoxels, StartDepthMap::kMaxGrowthVoxels);
     // A camera as far off keeps its map; one beyond its own limit does not.
     const SkipGridView grid = accel.skipGrid().view();
-    RayGenerator rays = fp.rays;
+    RayGenerator rays = frame.fp.rays;
     rays.origin = far;
     EXPECT_TRUE(StartDepthMap::build(grid, lo, hi, rays, 32, 24).enabled());
     rays.origin = lightAt(1.1 * StartDepthMap::kMaxGrowthVoxels);
