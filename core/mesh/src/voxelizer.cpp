@@ -264,22 +264,31 @@ bool triangleCandidates(const Mesh& mesh, const Transform& xform, size_t t, cons
 
 /// The part of triangle (a, b, c) inside the cube [corner, corner + 1]
 /// (Sutherland-Hodgman against its six faces): at most 9 corners in `poly`,
-/// their count returned (0: it only touched the cube within rounding).
+/// their count returned (0: it only touched the cube within rounding).  A
+/// face no corner lies beyond keeps the polygon as it is, so it is skipped —
+/// a triangle of a few voxels crosses two or three of a voxel's six faces —
+/// and the corners pass between two buffers rather than being copied back
+/// (the copies were a tenth of a --store-normals conversion).
 int clipTriangleToCube(const DVec3& a, const DVec3& b, const DVec3& c, const DVec3& corner, DVec3 poly[12])
 {
-    DVec3 next[12];
-    poly[0] = a;
-    poly[1] = b;
-    poly[2] = c;
+    DVec3 other[12];
+    DVec3* cur = poly;
+    DVec3* next = other;
+    cur[0] = a;
+    cur[1] = b;
+    cur[2] = c;
     int count = 3;
     for (int axis = 0; axis < 3 && count > 0; ++axis)
         for (int side = 0; side < 2 && count > 0; ++side) {
             // Keep sign * (x[axis] - plane) <= 0.
             const double plane = corner[axis] + side, sign = side ? 1.0 : -1.0;
+            bool beyond = false;
+            for (int i = 0; i < count && !beyond; ++i) beyond = sign * (cur[i][axis] - plane) > 0.0;
+            if (!beyond) continue;
             int m = 0;
             for (int i = 0; i < count; ++i) {
-                const DVec3& p = poly[i];
-                const DVec3& q = poly[(i + 1) % count];
+                const DVec3& p = cur[i];
+                const DVec3& q = cur[i + 1 < count ? i + 1 : 0];
                 const double dp = sign * (p[axis] - plane), dq = sign * (q[axis] - plane);
                 if (dp <= 0.0) next[m++] = p;
                 if ((dp < 0.0 && dq > 0.0) || (dp > 0.0 && dq < 0.0)) {
@@ -289,8 +298,9 @@ int clipTriangleToCube(const DVec3& a, const DVec3& b, const DVec3& c, const DVe
                 }
             }
             count = m;
-            std::copy(next, next + m, poly);
+            std::swap(cur, next);
         }
+    if (cur != poly) std::copy(cur, cur + count, poly);
     return count;
 }
 
@@ -427,6 +437,7 @@ VoxelRecords voxelizeSurfaceOf(const Mesh& mesh, const std::vector<uint32_t>* su
         std::vector<uint8_t> hasNormal(normals ? out.size() : 0, 0);
         const uint64_t yMask = (uint64_t(1) << yBits) - 1, zMask = (uint64_t(1) << zBits) - 1;
         tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+            std::vector<DVec3> pieces; // a voxel's triangles clipped to it (stored normals)
             size_t o = blockStart[b];
             for (size_t i = b * kBlock, e = std::min(all.size(), i + kBlock); i < e; ++i) {
                 if (!firstOfVoxel(i)) continue;
@@ -443,13 +454,17 @@ VoxelRecords voxelizeSurfaceOf(const Mesh& mesh, const std::vector<uint32_t>* su
                     // octahedron point, that holds those pieces.
                     const DVec3 corner(coord.x, coord.y, coord.z);
                     DVec3 inside(0.0), whole(0.0);
+                    // Each triangle's piece once, kept for the contour below.
+                    pieces.clear();
                     size_t end = i;
                     for (; end < all.size() && (all[end] >> triangleBits) == voxel; ++end) {
                         DVec3 p0, p1, p2; // (b is the block index here)
                         corners(size_t(all[end] & triangleMask), p0, p1, p2);
                         whole += glm::cross(p1 - p0, p2 - p0);
                         DVec3 poly[12];
-                        inside += polygonAreaVector(poly, clipTriangleToCube(p0, p1, p2, corner, poly));
+                        const int k = clipTriangleToCube(p0, p1, p2, corner, poly);
+                        inside += polygonAreaVector(poly, k);
+                        pieces.insert(pieces.end(), poly, poly + k);
                     }
                     const DVec3 sum = glm::length(inside) > 1e-9 * glm::length(whole) ? inside : whole;
                     const double len = glm::length(sum);
@@ -459,17 +474,11 @@ VoxelRecords voxelizeSurfaceOf(const Mesh& mesh, const std::vector<uint32_t>* su
                         const DVec3 centre = corner + DVec3(0.5);
                         double lo = 0.0, hi = 0.0;
                         bool any = false;
-                        for (size_t j = i; j < end; ++j) {
-                            DVec3 p0, p1, p2;
-                            corners(size_t(all[j] & triangleMask), p0, p1, p2);
-                            DVec3 poly[12];
-                            const int k = clipTriangleToCube(p0, p1, p2, corner, poly);
-                            for (int q = 0; q < k; ++q) {
-                                const double d = glm::dot(n, poly[q] - centre);
-                                lo = any ? std::min(lo, d) : d;
-                                hi = any ? std::max(hi, d) : d;
-                                any = true;
-                            }
+                        for (const DVec3& q : pieces) {
+                            const double d = glm::dot(n, q - centre);
+                            lo = any ? std::min(lo, d) : d;
+                            hi = any ? std::max(hi, d) : d;
+                            any = true;
                         }
                         normalSlots[o] = {coord, code, any ? encodeContour(lo, hi) : kNoContour};
                         hasNormal[o] = 1;
