@@ -186,7 +186,7 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                     // (renderFrame), which is what such a tile's rays give.
                     if (boxLo.x <= boxHi.x && nothing) continue;
                     // Where rays may start: per block from the depth map, else
-                    // per tile from a beam (orthographic cameras).
+                    // per tile from a beam (frames without a map).
                     uint32_t beamSteps = 0;
                     const float tileStart =
                         starts.enabled() ? 0.0f

@@ -96,6 +96,83 @@ struct AxisFaces {
     }
 };
 
+/// The tight boxes of the 2^3 parts of a cube's voxels (CubeRefinement's
+/// words) that hold a voxel, cube-relative and inclusive, in part order (z
+/// pairs of slices, then y, then x); returns their count.  Their near2 is
+/// left 0.
+int partBoxes(const uint64_t words[8], PartBox out[64])
+{
+    int count = 0;
+    for (int k = 0; k < 4; ++k) {
+        const uint64_t w0 = words[2 * k], w1 = words[2 * k + 1], w = w0 | w1;
+        // Bit 2i + 16j set where the 2x2 square (i, j) of the two slices holds a voxel.
+        uint64_t f = w | (w >> 1);
+        f |= f >> 8;
+        for (uint64_t m = f & 0x0055005500550055ull; m; m &= m - 1) {
+            const int at = __builtin_ctzll(m), i = (at & 7) >> 1, j = at >> 4;
+            const uint32_t q = uint32_t(w >> at) & 0x303u;
+            PartBox& b = out[count++];
+            b.lo[0] = 2 * i + ((q & 0x101u) ? 0 : 1);
+            b.hi[0] = 2 * i + ((q & 0x202u) ? 1 : 0);
+            b.lo[1] = 2 * j + ((q & 0x3u) ? 0 : 1);
+            b.hi[1] = 2 * j + ((q & 0x300u) ? 1 : 0);
+            b.lo[2] = 2 * k + ((uint32_t(w0 >> at) & 0x303u) ? 0 : 1);
+            b.hi[2] = 2 * k + ((uint32_t(w1 >> at) & 0x303u) ? 1 : 0);
+            b.near2 = 0.0;
+        }
+    }
+    return count;
+}
+
+/// The octants (4^3 voxels) of `parts` (partBoxes), each the union of its
+/// parts at the nearest of them, in octant order; returns their count.
+int octantBoxes(const PartBox* parts, int count, PartBox out[8])
+{
+    PartBox octants[8];
+    bool any[8] = {};
+    for (int c = 0; c < count; ++c) {
+        const PartBox& b = parts[c];
+        const int o = (b.lo[0] >> 2) | ((b.lo[1] >> 2) << 1) | ((b.lo[2] >> 2) << 2);
+        if (any[o]) octants[o].merge(b);
+        else octants[o] = b;
+        any[o] = true;
+    }
+    int n = 0;
+    for (int o = 0; o < 8; ++o)
+        if (any[o]) out[n++] = octants[o];
+    return n;
+}
+
+/// An orthographic camera's map from points to pixels and ray parameters:
+/// linear.  A point X is origin + corner + a du + b dv + t f (f the rays'
+/// unit direction), so pixel x = a - 0.5 sees it at parameter t of its own
+/// ray; the rows of [du dv f]'s inverse give a, b and t.
+struct OrthographicTerms {
+    DVec3 base, a, b, t;
+    bool valid = false;
+    explicit OrthographicTerms(const RayGenerator& rays)
+    {
+        const DVec3 du(rays.du), dv(rays.dv), f = glm::normalize(DVec3(rays.forward));
+        const double det = glm::dot(du, glm::cross(dv, f));
+        valid = std::isfinite(det) && std::fabs(det) > 0.0;
+        if (!valid) return;
+        a = glm::cross(dv, f) / det;
+        b = glm::cross(f, du) / det;
+        t = glm::cross(du, dv) / det;
+        base = DVec3(rays.origin) + DVec3(rays.corner);
+    }
+    /// The range of `row` . (X - base) over the box [lo, hi].
+    void range(const DVec3& row, const DVec3& lo, const DVec3& hi, double& low, double& high) const
+    {
+        low = high = 0.0;
+        for (int k = 0; k < 3; ++k) {
+            const double p = row[k] * (lo[k] - base[k]), q = row[k] * (hi[k] - base[k]);
+            low += std::min(p, q);
+            high += std::max(p, q);
+        }
+    }
+};
+
 /// One cube as the eye sees it: its slabs along the three axes, so that a
 /// box of its cells finds its distances and its image by sums and lookups.
 /// Boxes: the cube whole (cell 0 of the cube's size), or the grown boxes
@@ -169,42 +246,15 @@ public:
     /// for no voxel).
     int boxes(const uint64_t words[8], bool parts, PartBox out[64]) const
     {
-        int partCount = 0;
-        // Each octant as the union of its 2^3 parts (octant index: x, y, z
-        // halves), at the nearest of them: tighter than its box's distance
-        // where the surface leaves the box's near corner empty.
-        PartBox octants[8];
-        bool any[8] = {};
-        for (int k = 0; k < 4; ++k) {
-            const uint64_t w0 = words[2 * k], w1 = words[2 * k + 1], w = w0 | w1;
-            // Bit 2i + 16j set where the 2x2 square (i, j) of the two slices holds a voxel.
-            uint64_t f = w | (w >> 1);
-            f |= f >> 8;
-            for (uint64_t m = f & 0x0055005500550055ull; m; m &= m - 1) {
-                const int at = __builtin_ctzll(m), i = (at & 7) >> 1, j = at >> 4;
-                const uint32_t q = uint32_t(w >> at) & 0x303u;
-                PartBox b;
-                b.lo[0] = 2 * i + ((q & 0x101u) ? 0 : 1);
-                b.hi[0] = 2 * i + ((q & 0x202u) ? 1 : 0);
-                b.lo[1] = 2 * j + ((q & 0x3u) ? 0 : 1);
-                b.hi[1] = 2 * j + ((q & 0x300u) ? 1 : 0);
-                b.lo[2] = 2 * k + ((uint32_t(w0 >> at) & 0x303u) ? 0 : 1);
-                b.hi[2] = 2 * k + ((uint32_t(w1 >> at) & 0x303u) ? 1 : 0);
-                b.near2 = nearest2(b);
-                if (parts) {
-                    out[partCount++] = b;
-                    continue;
-                }
-                const int o = (i >> 1) | ((j >> 1) << 1) | ((k >> 1) << 2);
-                if (any[o]) octants[o].merge(b);
-                else octants[o] = b;
-                any[o] = true;
-            }
-        }
+        const int partCount = partBoxes(words, out);
+        for (int c = 0; c < partCount; ++c) out[c].near2 = nearest2(out[c]);
         if (parts) return partCount;
-        int n = 0;
-        for (int o = 0; o < 8; ++o)
-            if (any[o]) out[n++] = octants[o];
+        // Each octant as the union of its 2^3 parts, at the nearest of them:
+        // tighter than its box's distance where the surface leaves the box's
+        // near corner empty.
+        PartBox octants[8];
+        const int n = octantBoxes(out, partCount, octants);
+        std::copy(octants, octants + n, out);
         if (n == 0) return 0;
         PartBox whole = out[0];
         for (int c = 1; c < n; ++c) whole.merge(out[c]);
@@ -250,11 +300,13 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                                    Detail detail, double maxGrowth)
 {
     StartDepthMap map;
-    if (!grid.enabled() || rays.orthographic || width <= 0 || height <= 0) return map;
+    if (!grid.enabled() || width <= 0 || height <= 0) return map;
     const double grow = growthVoxels(rays.origin, lo, hi);
     if (grow > maxGrowth) return map;
+    const bool orthographic = rays.orthographic != 0;
     const Projector proj = Projector::of(rays);
-    if (!proj.valid) return map;
+    const OrthographicTerms ortho(rays);
+    if (orthographic ? !ortho.valid : !proj.valid) return map;
     const int block = 1 << kLog2Block;
     map.mBlocksX = (width + block - 1) / block;
     map.mBlocksY = (height + block - 1) / block;
@@ -271,7 +323,7 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
     const ProjectionTerms terms(proj);
     // The cubes' slabs per axis and index: as single voxels (refined cubes), and whole.
     std::vector<AxisFaces> voxelSlabs[3], cubeSlabs[3];
-    for (int a = 0; a < 3; ++a)
+    for (int a = 0; a < 3 && !orthographic; ++a)
         for (int32_t i = 0; i < grid.dims[a]; ++i) {
             const double corner = double(grid.origin[a]) + double(i) * cell;
             voxelSlabs[a].emplace_back(corner, 1.0, eye[a], grow, terms.u[a], terms.v[a], terms.n[a]);
@@ -284,6 +336,21 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
     using Bins = std::vector<std::vector<Footprint>>;
     tbb::enumerable_thread_specific<Bins> binsOfThread([bands] { return Bins(size_t(bands)); });
     std::atomic<bool> eyeInside{false};
+    // The blocks of the pixels whose centre (area) the image rectangle
+    // reaches, into f; false when they lie outside the image.
+    auto clipToImage = [&](Footprint& f, float x0, float y0, float x1, float y1) {
+        const double bx0 = std::ceil(x0 - reach), bx1 = std::floor(x1 + reach);
+        const double by0 = std::ceil(y0 - reach), by1 = std::floor(y1 + reach);
+        if (bx1 < 0.0 || by1 < 0.0 || bx0 >= width || by0 >= height) return false;
+        f.bx0 = int32_t(std::max(0.0, bx0)) >> kLog2Block;
+        f.by0 = int32_t(std::max(0.0, by0)) >> kLog2Block;
+        f.bx1 = int32_t(std::min(double(width - 1), bx1)) >> kLog2Block;
+        f.by1 = int32_t(std::min(double(height - 1), by1)) >> kLog2Block;
+        return true;
+    };
+    auto fileFootprint = [&](const Footprint& f, Bins& out) {
+        for (int band = f.by0 / kBandRows; band <= f.by1 / kBandRows; ++band) out[size_t(band)].push_back(f);
+    };
     // The footprint of the grown box b of the cube seen as `cube`.
     auto splat = [&](const CubeFromEye& cube, const PartBox& b, Bins& out) {
         Footprint f{0, 0, map.mBlocksX - 1, map.mBlocksY - 1, 0.0f, inf};
@@ -298,16 +365,50 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
         float x0, y0, x1, y1;
         // A footprint that did not project cleanly covers everything.
         if (cube.project(b, x0, y0, x1, y1)) {
-            // The pixels whose centre (area) the rectangle reaches.
-            const double bx0 = std::ceil(x0 - reach), bx1 = std::floor(x1 + reach);
-            const double by0 = std::ceil(y0 - reach), by1 = std::floor(y1 + reach);
-            if (bx1 < 0.0 || by1 < 0.0 || bx0 >= width || by0 >= height) return;
-            f.bx0 = int32_t(std::max(0.0, bx0)) >> kLog2Block;
-            f.by0 = int32_t(std::max(0.0, by0)) >> kLog2Block;
-            f.bx1 = int32_t(std::min(double(width - 1), bx1)) >> kLog2Block;
-            f.by1 = int32_t(std::min(double(height - 1), by1)) >> kLog2Block;
+            if (!clipToImage(f, x0, y0, x1, y1)) return;
         }
-        for (int band = f.by0 / kBandRows; band <= f.by1 / kBandRows; ++band) out[size_t(band)].push_back(f);
+        fileFootprint(f, out);
+    };
+    // An orthographic camera's grown box [boxLo, boxHi] (index space): its
+    // image and its rays' parameters are linear in the point, so the box's
+    // corners bound both.
+    auto splatOrthographic = [&](const DVec3& boxLo, const DVec3& boxHi, Bins& out) {
+        const DVec3 grownLo = boxLo - grow, grownHi = boxHi + grow;
+        double t0, t1, a0, a1, b0, b1;
+        ortho.range(ortho.t, grownLo, grownHi, t0, t1);
+        ortho.range(ortho.a, grownLo, grownHi, a0, a1);
+        ortho.range(ortho.b, grownLo, grownHi, b0, b1);
+        // Rays start on the image plane (t = 0): a box behind it is never met.
+        if (t1 < 0.0) return;
+        Footprint f{0, 0, map.mBlocksX - 1, map.mBlocksY - 1, 0.0f, inf};
+        // Shrink the depth a little for the rounding of t itself.
+        f.depth = float(t0 - 1e-6 * std::fabs(t0) - 1e-3);
+        if (keepFar) f.far = float(t1 + 1e-6 * std::fabs(t1) + 1e-3);
+        if (!clipToImage(f, float(a0 - 0.5), float(b0 - 0.5), float(a1 - 0.5), float(b1 - 0.5))) return;
+        fileFootprint(f, out);
+    };
+    // An occupied cube of an orthographic frame: whole, or its voxels' boxes
+    // (the octants' tight boxes; with Detail::Parts the 2^3 parts').
+    auto splatOrthographicCube = [&](int32_t x, int32_t y, int32_t z, CubeRefinement::Answer answer,
+                                     const uint64_t words[8], Bins& out) {
+        const DVec3 corner(double(grid.origin[0]) + double(x) * cell, double(grid.origin[1]) + double(y) * cell,
+                           double(grid.origin[2]) + double(z) * cell);
+        if (answer == CubeRefinement::Answer::WholeCube) {
+            splatOrthographic(corner, corner + double(cell), out);
+            return;
+        }
+        PartBox parts[64], octants[8];
+        int n = partBoxes(words, parts);
+        const PartBox* boxes = parts;
+        if (detail != Detail::Parts) {
+            n = octantBoxes(parts, n, octants);
+            boxes = octants;
+        }
+        for (int c = 0; c < n; ++c) {
+            const PartBox& b = boxes[c];
+            splatOrthographic(corner + DVec3(b.lo[0], b.lo[1], b.lo[2]),
+                              corner + DVec3(b.hi[0] + 1, b.hi[1] + 1, b.hi[2] + 1), out);
+        }
     };
     tbb::parallel_for(tbb::blocked_range<int32_t>(0, grid.dims[2]), [&](const tbb::blocked_range<int32_t>& r) {
         Bins& out = binsOfThread.local();
@@ -321,6 +422,10 @@ StartDepthMap StartDepthMap::build(const SkipGridView& grid, const Vec3& lo, con
                         refinement ? refinement->refine((int64_t(z) * grid.dims[1] + y) * grid.dims[0] + x, words)
                                    : CubeRefinement::Answer::WholeCube;
                     if (answer == CubeRefinement::Answer::Empty) continue;
+                    if (orthographic) {
+                        splatOrthographicCube(x, y, z, answer, words, out);
+                        continue;
+                    }
                     if (answer == CubeRefinement::Answer::WholeCube) {
                         const CubeFromEye whole(cubeSlabs[0][size_t(x)], cubeSlabs[1][size_t(y)],
                                                 cubeSlabs[2][size_t(z)], terms, kSplitGain);

@@ -92,9 +92,16 @@ TEST(StartDepthMap, NoRayMeetsAVoxelBeforeItsBlocksDepth)
     struct Case {
         DVec3 eye;
         double fov;
+        double orthographicWidth = 0.0; ///< > 0: an orthographic camera this wide (world units)
     };
-    // Outside, close (cubes reach behind the eye's plane), and inside the bounds.
-    const Case cases[] = {{{2.2, 1.4, 2.8}, 40.0}, {{0.9, 0.2, 0.7}, 90.0}, {{0.05, 0.6, -0.1}, 70.0}};
+    // Outside, close (cubes reach behind the eye's plane), and inside the
+    // bounds; orthographic from outside, and with its image plane through
+    // the volume (the voxels behind it are never met).
+    const Case cases[] = {{{2.2, 1.4, 2.8}, 40.0},
+                          {{0.9, 0.2, 0.7}, 90.0},
+                          {{0.05, 0.6, -0.1}, 70.0},
+                          {{2.2, 1.4, 2.8}, 40.0, 2.4},
+                          {{-0.4, 0.1, 0.3}, 40.0, 1.7}};
     // Scattered voxels everywhere (the hard case), and one torus (where most
     // of the image is known to be empty).
     for (const bool scattered : {true, false}) {
@@ -111,6 +118,7 @@ TEST(StartDepthMap, NoRayMeetsAVoxelBeforeItsBlocksDepth)
             RenderSettings s;
             s.camera = Camera(160, 120, c.fov);
             s.camera.lookAt(c.eye, DVec3(0.1, 0.0, -0.1));
+            if (c.orthographicWidth > 0.0) s.camera.setOrthographic(c.orthographicWidth);
             const FrameParams fp = makeFrameParams(s, v->transform());
             double skippedBy[2] = {0.0, 0.0};
             for (const bool withBricks : {false, true}) {
@@ -154,13 +162,6 @@ TEST(StartDepthMap, NoRayMeetsAVoxelBeforeItsBlocksDepth)
             }
             EXPECT_GT(skippedBy[1], skippedBy[0]) << "eye " << c.eye.x; // the bricks' boxes are tighter
         }
-        if (scattered) continue;
-        // Orthographic cameras get no map (their rays use the tile beams).
-        RenderSettings s;
-        s.camera = Camera(32, 32, 40.0);
-        s.camera.setOrthographic(2.0);
-        const FrameParams fp = makeFrameParams(s, v->transform());
-        EXPECT_FALSE(StartDepthMap::build(grid.view(), lo, hi, fp.rays, fp.width, fp.height).enabled());
     }
 }
 

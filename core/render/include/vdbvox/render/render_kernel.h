@@ -629,7 +629,7 @@ VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const 
 /// and L = |dir|_inf.  A step from t therefore keeps every pixel ray clear up
 /// to t + (R - margin - w0 - w t) / (w + L), where R is the clearance at the
 /// central point.  Used by the CPU renderer once per tile where it builds no
-/// start-depth map (orthographic cameras: start_depth.h); the jumps are
+/// start-depth map (an eye too far off for one: start_depth.h); the jumps are
 /// added to `steps`.
 template <class View>
 VDBVOX_HOSTDEV float tileMarchStart(const View& view, const FrameParams& fp, int x0, int y0, int x1, int y1,

@@ -39,9 +39,11 @@ public:
     using Traits = ViewAcceleration<View>;
 
     /// Builds the acceleration of `view` for primary rays from `rays` over a
-    /// width x height image.  A perspective frame starts its rays from the
-    /// start-depth map, which needs only occupancy; an orthographic one jumps
-    /// by the skip grid's distances (render_kernel.h, tileMarchStart).
+    /// width x height image.  Frames start their rays from the start-depth
+    /// map, which needs only occupancy; an orthographic frame's skip grid
+    /// also keeps distances, for the rays the map does not start (those
+    /// from before the bounds: marchStart's jumps) and for a frame without
+    /// a map (render_kernel.h, tileMarchStart).
     FrameAcceleration(const View& view, const RayGenerator& rays, int width, int height)
         : mStarted(std::chrono::steady_clock::now()), mView(view), mDistances(rays.orthographic != 0),
           mContent(obtainContent(view, mDistances, mReused))

@@ -2,13 +2,14 @@
 // meet nothing: the nearest cube of the skip grid that may hold a voxel,
 // splatted into a coarse depth buffer.
 //
-// Runs on: host.  The CPU renderer builds it per frame (perspective cameras)
-// from the skip grid's occupied cubes: each cube — or where the view knows
-// its voxels, the tight box of them or of each of its octants — grown by
-// kClearanceVoxels and a rounding allowance, is projected to the image;
-// every block of 2x2 pixels its projection's bounding rectangle touches
-// keeps the smallest distance from the eye to the grown box (its nearest
-// voxel's), and the largest distance to its far side.  A ray whose
+// Runs on: host.  The CPU renderer builds it per frame (perspective and
+// orthographic cameras) from the skip grid's occupied cubes: each cube — or
+// where the view knows its voxels, the tight box of them or of each of its
+// octants — grown by kClearanceVoxels and a rounding allowance, is projected
+// to the image; every block of 2x2 pixels its projection's bounding
+// rectangle touches keeps the smallest parameter at which a ray meets the
+// grown box (the distance from the eye to its nearest voxel; orthographic:
+// from the image plane), and the largest at its far side.  A ray whose
 // parameter is below its block's value is outside every grown box, so it is
 // clear of every voxel (by kClearanceVoxels at least); a block no box
 // touches holds +infinity and its rays meet nothing.
@@ -115,9 +116,9 @@ public:
     enum class Detail : uint8_t { Octants, Parts };
 
     StartDepthMap() = default;
-    /// The map for a perspective camera's rays over an image of width x
-    /// height, from the grid's cubes of distance 0; empty (disabled) for
-    /// orthographic cameras, a disabled grid, or an eye so far off that the
+    /// The map for a camera's rays (perspective or orthographic) over an
+    /// image of width x height, from the grid's cubes of distance 0; empty
+    /// (disabled) for a disabled grid, or an eye so far off that the
     /// boxes would grow by more than `maxGrowth` voxels (growthVoxels).
     /// `lo`/`hi`: the active bounds
     /// as index-space corners (every voxel lies inside).
