@@ -774,7 +774,7 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void streamThroughLanes(Walk& walk, Read
     }
 }
 
-/// The primary rays of up to kLanes pixels of a perspective frame with a
+/// The primary rays of up to kLanes pixels of a frame with a
 /// start-depth map, prepared together: per pixel what the scalar path's
 /// detail::primaryRay() (ray, marchStart) and BoxedRay::clip() (the march box,
 /// the entry voxel) give, in lanes — the same operations in the same order on
@@ -884,16 +884,27 @@ VDBVOX_PACKET_TARGET void preparePixelRays(const View& view, const FrameParams& 
         start[i] = r.start[k];
         clearAfter[i] = r.clearAfter[k];
     }
-    // RayGenerator::ray(): corner + du (x + 1/2) + dv (y + 1/2), normalised.
-    Floats v[3], dir[3];
+    // RayGenerator::ray(): v = corner + du (x + 1/2) + dv (y + 1/2); from
+    // the eye along v normalised, or (orthographic) from the eye plus v
+    // along the forward direction normalised, the same for every ray.
+    Floats v[3], dir[3], eye[3];
     for (int a = 0; a < 3; ++a)
         v[a] = (splat(axisOf(g.corner, a)) + splat(axisOf(g.du, a)) * fx) + splat(axisOf(g.dv, a)) * fy;
-    const Floats scale = splat(1.0f) / sqrtLanes((v[0] * v[0] + v[1] * v[1]) + v[2] * v[2]);
-    for (int a = 0; a < 3; ++a) dir[a] = v[a] * scale;
+    if (g.orthographic) {
+        const Vec3 forward = glm::normalize(g.forward);
+        for (int a = 0; a < 3; ++a) {
+            eye[a] = splat(axisOf(g.origin, a)) + v[a];
+            dir[a] = splat(axisOf(forward, a));
+        }
+    } else {
+        const Floats scale = splat(1.0f) / sqrtLanes((v[0] * v[0] + v[1] * v[1]) + v[2] * v[2]);
+        for (int a = 0; a < 3; ++a) {
+            eye[a] = splat(axisOf(g.origin, a));
+            dir[a] = v[a] * scale;
+        }
+    }
 
     // marchStart(): the block's start where it lies past the bounds' entry.
-    Floats eye[3];
-    for (int a = 0; a < 3; ++a) eye[a] = splat(axisOf(g.origin, a));
     Vec3 lo, hi;
     indexBoxCorners(view.bounds(), lo, hi);
     Floats t0 = splat(0.0f), t1 = splat(FLT_MAX);
@@ -902,7 +913,7 @@ VDBVOX_PACKET_TARGET void preparePixelRays(const View& view, const FrameParams& 
     Floats tmin = cleared ? start : splat(0.0f);
     for (int i = 0; i < r.n; ++i) {
         Ray& ray = r.ray[i];
-        ray.origin = g.origin;
+        ray.origin = Vec3(eye[0][i], eye[1][i], eye[2][i]);
         ray.dir = Vec3(dir[0][i], dir[1][i], dir[2][i]);
         ray.tmin = 0.0f;
         ray.tmax = FLT_MAX;
@@ -1366,8 +1377,8 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
         }
         return true;
     };
-    // Perspective frames with a start-depth map set their primary rays up in lanes.
-    const bool batched = starts.enabled() && fp.skip.enabled() && fp.rays.orthographic == 0;
+    // Frames with a start-depth map set their primary rays up in lanes.
+    const bool batched = starts.enabled() && fp.skip.enabled();
     PixelRays batch;
     // Where hits wait for their light: kLanes of them without shadow rays or
     // gradient normals, else a round of the tile's.

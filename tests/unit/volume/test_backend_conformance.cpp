@@ -324,7 +324,8 @@ TEST_P(BackendConformance, RandomCamerasInEveryModeMatchDense)
 // First-hit walks sixteen, eight or four rays at a time in SIMD lanes
 // (render/src/packet_march.h) against one ray at a time: the same pixels and
 // the same steps per pixel, bit for bit, from random cameras outside, below,
-// grazing and inside, with shadows from one light and from two, through a
+// grazing and inside (perspective and orthographic), with shadows from one
+// light and from two, through a
 // scene of merged uniform cells
 // (cell steps in the lanes) and through stored normals with narrow contours
 // (rays pass voxels and go on).  The frame is no multiple of the tile or the
@@ -360,6 +361,8 @@ TEST_P(BackendConformance, PacketWalksAreTheSingleRayWalks)
                 const bool gradient = k >= 3;
                 if (gradient && v->normals()) continue;
                 RenderSettings s = parityView(where, k, 2.2 + k, 67, 45, direction);
+                // Cameras 1 and 5 are orthographic (their rays set up in lanes too).
+                if (k == 1 || k == 5) s.camera.setOrthographic(2.6);
                 s.gradientNormals = gradient;
                 s.shadows = k % 3 != 1;
                 if (k % 3 >= 1) {
