@@ -56,6 +56,7 @@ public:
     double signedDistance(const DVec3& p) const override { return mShape.signedDistance(p); }
     Rgba8 colourAt(const DVec3&) const override { return mColour; }
     void worldBounds(DVec3& lo, DVec3& hi) const override { mShape.worldBounds(lo, hi); }
+    bool boundsDistance() const override { return mShape.boundsDistance(); }
 
 private:
     const Shape& mShape;
@@ -108,6 +109,12 @@ GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, 
     const int32_t chunk = slabsPerChunk(box, threads);
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     std::vector<std::vector<VoxelRecord>> slabs(static_cast<size_t>(chunk));
+    std::vector<uint64_t> evaluated(static_cast<size_t>(chunk));
+    // With a distance bound a voxel centre outside by d vouches for the
+    // centres within d along its row: the walk along z steps past them
+    // unevaluated (less a part in 10^9 for rounding), as a sphere tracer does.
+    const bool bounded = scene.boundsDistance();
+    const double voxel = xform.voxelSize();
     Progress progress("generating", uint64_t(box.dim(0)));
     for (int32_t x0 = box.min.x; x0 <= box.max.x; x0 += chunk) {
         const int32_t x1 = int32_t(std::min<int64_t>(int64_t(x0) + chunk - 1, box.max.x));
@@ -116,17 +123,28 @@ GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, 
                 for (int32_t x = r.begin(); x != r.end(); ++x) {
                     auto& slab = slabs[size_t(x - x0)];
                     slab.clear();
+                    uint64_t count = 0;
                     for (int32_t y = box.min.y; y <= box.max.y; ++y) {
                         // Ctrl-C is honoured within a row, not only between
                         // chunks (a chunk of an expensive shape takes seconds).
                         throwIfInterrupted("generating");
-                        for (int32_t z = box.min.z; z <= box.max.z; ++z) {
-                            const Coord c(x, y, z);
+                        for (int64_t z = box.min.z; z <= box.max.z;) {
+                            const Coord c(x, y, int32_t(z));
                             const DVec3 p = xform.voxelCenter(c);
-                            if (scene.signedDistance(p) <= 0.0)
+                            const double d = scene.signedDistance(p);
+                            ++count;
+                            if (d <= 0.0) {
                                 slab.push_back({c, erase ? Rgba8() : scene.colourAt(p).normalized()});
+                                ++z;
+                                continue;
+                            }
+                            // Centres j voxels on lie j voxels away: outside while j < d
+                            // (a NaN vouches for nothing).
+                            const double clear = bounded && !std::isnan(d) ? std::floor(d / voxel * (1.0 - 1e-9)) : 0.0;
+                            z += 1 + int64_t(std::min(clear, double(box.max.z - z)));
                         }
                     }
+                    evaluated[size_t(x - x0)] = count;
                 }
             });
         });
@@ -134,6 +152,7 @@ GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, 
             const auto& slab = slabs[size_t(x - x0)];
             volume.insertBatch(slab.data(), slab.size());
             stats.voxelsSet += slab.size();
+            stats.voxelsEvaluated += evaluated[size_t(x - x0)];
         }
         progress.advance(uint64_t(x1 - x0 + 1));
         if (budget && budget->limitBytes > 0 && volume.memoryBytes() > budget->limitBytes)
@@ -144,7 +163,6 @@ GenerateStats generateInto(Volume& volume, const SceneNode& scene, int threads, 
         if (x1 == box.max.x) break; // x0 += chunk would overflow at INT32_MAX
     }
     progress.finish();
-    stats.voxelsEvaluated = uint64_t(box.volume());
     stats.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return stats;
 }

@@ -18,6 +18,7 @@ public:
     double signedDistance(const DVec3& p) const override { return mShape->signedDistance(p); }
     Rgba8 colourAt(const DVec3& p) const override { return mColouring.evaluate(p, mShape->signedDistance(p)); }
     void worldBounds(DVec3& lo, DVec3& hi) const override { mShape->worldBounds(lo, hi); }
+    bool boundsDistance() const override { return mShape->boundsDistance(); }
 
 private:
     std::shared_ptr<const Shape> mShape;
@@ -41,6 +42,12 @@ public:
             }
         }
         return d;
+    }
+    bool boundsDistance() const override
+    {
+        for (const auto& layer : mLayers)
+            if (!layer->boundsDistance()) return false;
+        return true;
     }
     Rgba8 colourAt(const DVec3& p) const override
     {
@@ -77,6 +84,7 @@ public:
     {}
     double signedDistance(const DVec3& p) const override { return mChild->signedDistance(p - mOffset); }
     Rgba8 colourAt(const DVec3& p) const override { return mChild->colourAt(p - mOffset); }
+    bool boundsDistance() const override { return mChild->boundsDistance(); }
     void worldBounds(DVec3& lo, DVec3& hi) const override
     {
         mChild->worldBounds(lo, hi);

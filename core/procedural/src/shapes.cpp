@@ -30,6 +30,7 @@ class Sphere final : public Shape {
 public:
     Sphere(const DVec3& c, double r) : mCentre(c), mRadius(r) {}
     std::string name() const override { return "sphere"; }
+    bool boundsDistance() const override { return true; }
     double signedDistance(const DVec3& p) const override { return glm::length(p - mCentre) - mRadius; }
     void worldBounds(DVec3& lo, DVec3& hi) const override
     {
@@ -46,6 +47,7 @@ class Box final : public Shape {
 public:
     Box(const DVec3& c, const DVec3& half) : mCentre(c), mHalf(half) {}
     std::string name() const override { return "box"; }
+    bool boundsDistance() const override { return true; }
     double signedDistance(const DVec3& p) const override
     {
         const DVec3 q = glm::abs(p - mCentre) - mHalf;
@@ -68,6 +70,7 @@ class Torus final : public Shape {
 public:
     Torus(const DVec3& c, double major, double minor) : mCentre(c), mMajor(major), mMinor(minor) {}
     std::string name() const override { return "torus"; }
+    bool boundsDistance() const override { return true; }
     double signedDistance(const DVec3& p) const override
     {
         const DVec3 d = p - mCentre;
@@ -91,6 +94,7 @@ class Cylinder final : public Shape {
 public:
     Cylinder(const DVec3& c, double r, double halfHeight) : mCentre(c), mRadius(r), mHalf(halfHeight) {}
     std::string name() const override { return "cylinder"; }
+    bool boundsDistance() const override { return true; }
     double signedDistance(const DVec3& p) const override
     {
         const DVec3 d = p - mCentre;

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 
 using namespace vdbvox;
@@ -89,6 +90,67 @@ TEST(Scene, DifferenceAndIntersectionSelectExactlyTheirVoxels)
     EXPECT_GT(expectInter, 1000u);
     // The cut keeps the colour of what it cuts.
     EXPECT_EQ(diff.getVoxel(Coord(20, 30, 20)), Rgba8(9, 9, 9, 255));
+}
+
+// A scene of distances steps along its rows past the centres its distance
+// vouches for (generate.cpp); the voxels and colours are exactly those of
+// asking every centre of the bound, shape by shape and through CSG with a
+// palette, a translation and a shape too thin for a voxel in places — and
+// the stepping does its work.  A scene with a sign-only shape asks every
+// centre.
+TEST(Scene, DistanceScenesSkipOnlyWhatTheirDistanceVouchesFor)
+{
+    const int res = 48;
+    const Transform xform(2.0 / res, DVec3(-1.0));
+    const std::vector<std::vector<std::string>> scenes = {
+        {"sphere:radius=0.63"},
+        {"box:center=0.1;-0.2;0.05,half_size=0.5;0.3;0.61"},
+        {"torus:major=0.55,minor=0.03"}, // thinner than a voxel
+        {"cylinder:radius=0.4,half_height=0.77"},
+        {"torus:palette=rainbow,by=x", "cylinder:op=difference,radius=0.2",
+         "sphere:center=0.5;0.5;0,radius=0.35,op=union,palette=terrain,by=y",
+         "box:half_size=0.9;0.6;0.9,op=intersection"},
+        {"sphere:radius=0.5", "gyroid:op=intersection"},
+    };
+    for (const auto& spec : scenes) {
+        const auto scene = specs(spec);
+        DenseVolume v = grid(res);
+        const GenerateStats stats = generateInto(v, *scene, 2);
+        size_t expected = 0, wrong = 0;
+        for (int x = 0; x < res; ++x)
+            for (int y = 0; y < res; ++y)
+                for (int z = 0; z < res; ++z) {
+                    const Coord c(x, y, z);
+                    const DVec3 p = xform.voxelCenter(c);
+                    const bool inside = scene->signedDistance(p) <= 0.0;
+                    expected += inside ? 1 : 0;
+                    const Rgba8 want = inside ? scene->colourAt(p).normalized() : Rgba8();
+                    wrong += v.getVoxel(c) == want ? 0 : 1;
+                }
+        EXPECT_EQ(wrong, 0u) << spec[0];
+        EXPECT_EQ(stats.voxelsSet, expected) << spec[0];
+        EXPECT_GT(expected, 50u) << spec[0];
+        // The centres generate asks without stepping: its candidate box, the
+        // scene's bounds widened by a voxel for rounding.
+        DVec3 lo, hi;
+        scene->worldBounds(lo, hi);
+        const DVec3 ilo = xform.worldToIndex(lo), ihi = xform.worldToIndex(hi);
+        double bound = 1.0;
+        for (int a = 0; a < 3; ++a)
+            bound *= std::min(std::ceil(ihi[a] - 0.5) + 1.0, double(res - 1)) -
+                     std::max(std::floor(ilo[a] - 0.5) - 1.0, 0.0) + 1.0;
+        if (scene->boundsDistance()) {
+            EXPECT_LE(double(stats.voxelsEvaluated), bound) << spec[0];
+            // The thin ring leaves most of its bound far from any surface:
+            // most of it goes unasked.
+            if (spec[0] == "torus:major=0.55,minor=0.03") {
+                EXPECT_LT(double(stats.voxelsEvaluated), 0.5 * bound) << spec[0];
+            }
+        } else {
+            EXPECT_EQ(spec.back(), "gyroid:op=intersection");
+            EXPECT_EQ(double(stats.voxelsEvaluated), bound) << spec[0];
+        }
+    }
 }
 
 TEST(Scene, GenerationDoesNotDependOnThreadCount)

@@ -23,7 +23,8 @@ struct MemoryBudget;
 
 struct GenerateStats {
     uint64_t voxelsSet = 0;
-    uint64_t voxelsEvaluated = 0;
+    uint64_t voxelsEvaluated =
+        0; ///< the scene's distance asked (fewer than the bound's voxels where it bounds distance)
     double milliseconds = 0.0;
 };
 

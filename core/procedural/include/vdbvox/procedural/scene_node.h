@@ -33,6 +33,10 @@ public:
     virtual Rgba8 colourAt(const DVec3& p) const = 0;
     /// A world box containing every point with signedDistance <= 0.
     virtual void worldBounds(DVec3& lo, DVec3& hi) const = 0;
+    /// Whether signedDistance is a distance bound (Shape::boundsDistance):
+    /// a leaf's shape's; the CSG ops (min, max, max with the negation) and
+    /// translations keep it.
+    virtual bool boundsDistance() const = 0;
 };
 
 enum class CsgOp { Union, Intersection, Difference };

@@ -33,6 +33,11 @@ public:
     virtual double signedDistance(const DVec3& p) const = 0;
     /// A world box containing every point where signedDistance <= 0.
     virtual void worldBounds(DVec3& lo, DVec3& hi) const = 0;
+    /// Whether signedDistance is a distance bound: it changes by no more
+    /// than the distance moved (1-Lipschitz), so no surface lies within
+    /// signedDistance(p) of a point p outside.  The exact distances are;
+    /// the implicit domain shapes and the Menger sponge (sign only) are not.
+    virtual bool boundsDistance() const { return false; }
 };
 
 /// Parameter values by name; vectors are 3 values.
