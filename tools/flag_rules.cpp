@@ -142,12 +142,17 @@ void checkFlags(const CLI::App& cmd, uint32_t facets, const std::string& run)
     }
 }
 
+bool litRender(RenderMode mode, bool shadows)
+{
+    return mode == RenderMode::First || (mode == RenderMode::Accumulate && shadows);
+}
+
 uint32_t renderFacets(const std::string& modeName, bool shadows, bool rotation)
 {
     const RenderMode mode = parseRenderMode(modeName);
-    uint32_t f = 0;
-    if (mode == RenderMode::First) f |= kFirstHit | kLitRender;
-    if (mode == RenderMode::Accumulate) f |= kAccumulate | (shadows ? kLitRender : 0u);
+    uint32_t f = litRender(mode, shadows) ? kLitRender : 0u;
+    if (mode == RenderMode::First) f |= kFirstHit;
+    if (mode == RenderMode::Accumulate) f |= kAccumulate;
     if (!rotation) f |= kAimedCamera;
     return f;
 }

@@ -17,6 +17,10 @@
 #include <string>
 #include <vector>
 
+namespace vdbvox {
+enum class RenderMode : uint8_t; // render/render_settings.h
+}
+
 namespace vdbvox::cli {
 
 /// Facts about a run that decide which flags apply.  Each command sets the
@@ -82,6 +86,10 @@ void verifyFlagRules(const CLI::App& app);
 /// "converting a voxel file to a voxel file"), then for the first value
 /// outside its range.  Call first in every command's run.
 void checkFlags(const CLI::App& cmd, uint32_t facets, const std::string& run);
+
+/// Whether lights shade the image: first hits, and accumulated volumes with
+/// shadows (kLitRender).
+bool litRender(RenderMode mode, bool shadows);
 
 /// The facets of a rendering with these settings (mode, shadows, rotation).
 uint32_t renderFacets(const std::string& mode, bool shadows, bool rotation);

@@ -315,10 +315,7 @@ RenderResult renderVolume(const Volume& volume, const ViewOptions& view, const R
     settings.keepStepImage = target.keepStepImage;
     notes.add("mode", renderModeName(settings.mode));
     notes.add("shadows", settings.shadows ? "on" : "off");
-    // Lights shade first hits, and accumulated volumes only with shadows.
-    const bool lit =
-        settings.mode == RenderMode::First || (settings.mode == RenderMode::Accumulate && settings.shadows);
-    if (lit) notes.add("lights", int(settings.lights.size()));
+    if (litRender(settings.mode, settings.shadows)) notes.add("lights", int(settings.lights.size()));
     else notes.add("lights", detail::concat("none (--mode ", renderModeName(settings.mode), " is unlit)"));
     if (volume.activeVoxelCount() == 0) notes.add("warning", "the volume is empty: the image is background only");
     int lod = target.lod;

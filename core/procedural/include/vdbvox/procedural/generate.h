@@ -23,8 +23,9 @@ struct MemoryBudget;
 
 struct GenerateStats {
     uint64_t voxelsSet = 0;
-    uint64_t voxelsEvaluated =
-        0; ///< the scene's distance asked (fewer than the bound's voxels where it bounds distance)
+    /// Centres whose distance was asked: fewer than the bound's voxels
+    /// where the scene bounds distance (generate.cpp).
+    uint64_t voxelsEvaluated = 0;
     double milliseconds = 0.0;
 };
 
