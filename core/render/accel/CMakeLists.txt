@@ -5,6 +5,7 @@
 vdbvox_add_library(vdbvox_render_accel
   SOURCES
     src/acceleration_cache.cpp
+    src/brick_normals.cpp
     src/dag_acceleration.cpp
     src/light_clearance.cpp
     src/nanovdb_acceleration.cpp

@@ -131,35 +131,32 @@ Entry laneCopy(PacketPath path, Entry avx512, Entry avx2, Entry sse4)
     return path == PacketPath::Avx512 ? avx512 : path == PacketPath::Avx2 ? avx2 : sse4;
 }
 
-/// Whether View offers the brick walk that packets run (walksBricks() and friends).
-template <class View, class = void>
-struct HasBrickWalk : std::false_type {};
-template <class View>
-struct HasBrickWalk<View, std::void_t<decltype(std::declval<const View&>().walksBricks())>> : std::true_type {};
-
 /// Renders every tile of `out`, whose image must hold fp.background and whose
 /// step image (if kept) zeros: pixels whose rays meet nothing are left so, as
 /// the Embree baseline leaves its misses (writing 33 MB of background again
 /// at 1080p cost a few per cent of a first-hit frame).
+/// `brickNormals`: the table from the grid's bricks to the frame's stored
+/// normals and bands (brick_normals.h), where the frame has one.
 template <class View>
-void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& starts, const RenderSettings& settings,
-                 RenderResult& out)
+void renderTiles(const View& view, const FrameParams& frame, const StartDepthMap& starts,
+                 const RenderSettings& settings, const BrickNormals& brickNormals, RenderResult& out)
 {
+    FrameParams fp = frame;
     // First-hit frames through a brick grid walk their rays in packets.
     PacketPath packets = PacketPath::None;
-    if constexpr (HasBrickWalk<View>::value) {
-        if (fp.mode == RenderMode::First && view.walksBricks()) packets = packetPath(settings.simd);
+    bool brickWalk = false;
+    if constexpr (HasBrickGrid<View>::value) {
+        brickWalk = fp.mode == RenderMode::First && view.walksBricks();
+        if (brickWalk) packets = packetPath(settings.simd);
     }
     out.traversal = packets == PacketPath::Avx512 ? "packets of 16, avx512"
                     : packets == PacketPath::Avx2 ? "packets of 8, avx2"
                     : packets == PacketPath::Sse4 ? "packets of 4, sse4"
                                                   : "single rays";
-    // Stored normals: where each brick's normals are, for the lanes (brick_normals.h).
-    BrickNormals brickNormals;
-    if constexpr (HasBrickWalk<View>::value) {
-        if (packets != PacketPath::None && fp.normals.enabled())
-            brickNormals = BrickNormals::build(view.brickGrid(), fp.normals);
-    }
+    // Stored normals: each brick's band, for every contour walk.
+    fp.brickBands = brickWalk ? brickNormals.view().bands : nullptr;
+    out.brickNormalBytes = brickNormals.bytes();
+    out.brickBands = fp.brickBands ? brickNormals.bandCount() : 0;
     const int tile = std::max(1, settings.tileSize);
     const int tilesX = (fp.width + tile - 1) / tile, tilesY = (fp.height + tile - 1) / tile;
     tbb::combinable<StepTotals> totals;
@@ -194,7 +191,7 @@ void renderTiles(const View& view, const FrameParams& fp, const StartDepthMap& s
                     t.sum += beamSteps;
                     NormalCursor cursor; // the tile's rays meet the same normal bricks
 #if VDBVOX_HAS_PACKETS
-                    if constexpr (HasBrickWalk<View>::value) {
+                    if constexpr (HasBrickGrid<View>::value) {
                         if (packets != PacketPath::None) {
                             auto run = laneCopy(packets, packet::avx512::firstHitTile<View>,
                                                 packet::avx2::firstHitTile<View>, packet::sse4::firstHitTile<View>);
@@ -246,7 +243,14 @@ RenderResult renderFrame(const VolumeView& view, const Transform& xform, const R
                 using View = std::decay_t<decltype(v)>;
                 FrameParams fp = base;
                 if (!settings.acceleration) {
-                    renderTiles(v, fp, StartDepthMap(), settings, out);
+                    // Stored normals: where each brick's normals are, no bands
+                    // (brick_normals.h).
+                    BrickNormals brickNormals;
+                    if constexpr (HasBrickGrid<View>::value) {
+                        if (fp.mode == RenderMode::First && fp.normals.enabled() && v.walksBricks())
+                            brickNormals = BrickNormals::build(v.brickGrid(), fp.normals, false);
+                    }
+                    renderTiles(v, fp, StartDepthMap(), settings, brickNormals, out);
                     return;
                 }
                 // On the heap, not in this frame: every worker reads the view
@@ -304,7 +308,19 @@ RenderResult renderFrame(const VolumeView& view, const Transform& xform, const R
                     out.accelerationMilliseconds +=
                         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - began).count();
                 }
-                renderTiles(accel.view(), fp, accel.startDepths(), settings, out);
+                // Stored normals: where each brick's normals are, kept for the
+                // content and the normals (brick_normals.h).
+                std::shared_ptr<const BrickNormals> brickNormals;
+                if (fp.mode == RenderMode::First && fp.normals.enabled()) {
+                    const auto b0 = std::chrono::steady_clock::now();
+                    brickNormals = accel.brickNormals(fp.normals);
+                    if (std::getenv("EXP_T"))
+                        fprintf(
+                            stderr, "bricknormals %.3f ms\n",
+                            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - b0).count());
+                }
+                renderTiles(accel.view(), fp, accel.startDepths(), settings,
+                            brickNormals ? *brickNormals : BrickNormals(), out);
             },
             view);
     });
@@ -331,7 +347,7 @@ std::vector<FirstHitRecord> walkFirstHits(const VolumeView& view, const std::vec
                 }
                 return;
             }
-            if constexpr (HasBrickWalk<View>::value) {
+            if constexpr (HasBrickGrid<View>::value) {
 #if VDBVOX_HAS_PACKETS
                 if (v.walksBricks()) {
                     std::vector<detail::FirstHitVisitor> hits(rays.size());

@@ -74,6 +74,8 @@
 
 #ifndef VDBVOX_PACKET_LANES_DEFINED
 #define VDBVOX_PACKET_LANES_DEFINED
+#include "vdbvox/render/accel/brick_normals.h"
+
 #include <immintrin.h>
 
 #include <cmath>
@@ -93,10 +95,8 @@ template <class Grid, class = void>
 struct HasTableArrays : std::false_type {};
 template <class Grid>
 struct HasTableArrays<Grid, std::void_t<decltype(std::declval<const Grid&>().kinds())>> : std::true_type {};
-template <class Grid, class = void>
-struct HasBrickWords : std::false_type {};
 template <class Grid>
-struct HasBrickWords<Grid, std::void_t<decltype(std::declval<const Grid&>().brickWords(0u))>> : std::true_type {};
+using HasBrickWords = GridHasBrickWords<Grid>; // render/accel/brick_normals.h
 
 } // namespace vdbvox::packet
 #endif // VDBVOX_PACKET_LANES_DEFINED
@@ -302,6 +302,10 @@ struct LaneWalk {
     /// else the visitor's own lookup.  SurfaceHitVisitor walks only.
     BrickNormalsView normalBricks;
     const NormalView* normals = nullptr;
+    /// Contour walks: the bands of the grid's bricks (views/brick_band.h),
+    /// and per lane the parameter past which its brick holds nothing for it.
+    const BrickBand* bands = nullptr;
+    Floats bandEnd;
     /// Whether cube lookups may gather: the table's linear index fits the
     /// lanes' 32 bits, and its kind bytes are read as aligned 32-bit words
     /// (which never reach past the 4-byte block holding the last byte).
@@ -321,6 +325,7 @@ struct LaneWalk {
         t = tEnd = splat(0.0f);
         entered = brick = count = splat(0);
         live = fresh = inBrick = known = splat(0);
+        bandEnd = splat(FLT_MAX);
         if constexpr (HasTableArrays<Grid>::value) {
             const int64_t cubes = int64_t(grid.dims[0]) * grid.dims[1] * grid.dims[2];
             gatherCubes = cubes < (int64_t(1) << 31) && reinterpret_cast<uintptr_t>(grid.kinds()) % 4u == 0u;
@@ -517,6 +522,108 @@ struct LaneWalk {
         for (int a = 0; a < 3; ++a) p[a] = moved ? q[a] : p[a];
     }
 
+    /// One step of the cube DDA for the lanes in `lanes` (in an empty cube,
+    /// or leaving a brick as one), as marchBrickGrid() takes it.
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void crossCubes(Ints lanes)
+    {
+        Floats tNext;
+        const Ints axis = firstExit(cubeExit, tNext);
+        const Ints go = lanes & ~(tNext >= tEnd);
+        live &= ~(lanes & ~go);
+        t = go ? tNext : t;
+        entered = go ? axis : entered;
+        known &= ~go;
+        for (int a = 0; a < 3; ++a) {
+            const Ints on = go & (axis == a);
+            cube[a] += on & ax[a].step;
+            // The first voxel of the new cube on this axis.
+            const Ints nearFace = ax[a].origin + cube[a] * kSide + (ax[a].up ? splat(0) : splat(kSide - 1));
+            p[a] = on ? nearFace : p[a];
+            live &= ~(on & ax[a].outside(p[a]));
+            cubeExit[a] = on ? ax[a].cubeFace(cube[a]) : cubeExit[a];
+        }
+    }
+
+    /// The lanes in `isBrick` entering a brick (its id in `value`, at
+    /// `corner`), each through its brick's band (views/brick_band.h):
+    /// bandInterval() and skipToBand() of marchBrickGrid() in lanes, the
+    /// same operations in the same order.  A lane that misses the band
+    /// inside the cube moves from `isBrick` to `emptyCube`; one that enters
+    /// it later than t moves on to the voxel the DDA would be in there; each
+    /// keeps in bandEnd where it leaves the band.
+    VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void enterBands(Ints& isBrick, Ints& emptyCube, Ints value,
+                                                            const Ints corner[3])
+    {
+        // The bands' five floats per lane (BrickBand: u, lo, hi), lane by
+        // lane: a step has few lanes entering a brick, and gathers of all
+        // sixteen cost more than their loads (measured).
+        Floats u[3] = {splat(0.0f), splat(0.0f), splat(0.0f)}, bandLo = splat(1.0f), bandHi = splat(-1.0f);
+        for (unsigned b = laneBits(isBrick); b; b &= b - 1) {
+            const int i = __builtin_ctz(b);
+            const BrickBand& band = bands[uint32_t(value[i])];
+            for (int a = 0; a < 3; ++a) setLane(u[a], i, band.u[a]);
+            setLane(bandLo, i, band.lo);
+            setLane(bandHi, i, band.hi);
+        }
+        const Ints has = isBrick & (bandLo <= bandHi);
+        bandEnd = isBrick ? splat(FLT_MAX) : bandEnd;
+        if (!laneBits(has)) return;
+        // bandInterval().
+        Floats s0 = splat(0.0f), sd = splat(0.0f);
+        for (int a = 0; a < 3; ++a) {
+            const Floats c = __builtin_convertvector(corner[a], Floats) + 4.0f;
+            s0 = a == 0 ? u[a] * (ax[a].o - c) : s0 + u[a] * (ax[a].o - c);
+            sd = a == 0 ? u[a] * ax[a].d : sd + u[a] * ax[a].d;
+        }
+        const Floats margin =
+            0.01f + 1e-6f * (((absLanes(ax[0].o) + absLanes(ax[1].o)) + absLanes(ax[2].o)) + absLanes(tEnd));
+        const Floats lo = bandLo - margin, hi = bandHi + margin;
+        const Ints parallel = absLanes(sd) < 1e-20f;
+        const Floats inv = splat(1.0f) / (parallel ? splat(1.0f) : sd);
+        const Floats ta = (lo - s0) * inv, tb = (hi - s0) * inv;
+        Floats t0 = ta < tb ? ta : tb, t1 = ta < tb ? tb : ta;
+        t0 = parallel ? splat(-FLT_MAX) : t0;
+        t1 = parallel ? splat(FLT_MAX) : t1;
+        const Ints outsideParallel = parallel & ((s0 < lo) | (s0 > hi));
+        Floats cubeNext;
+        firstExit(cubeExit, cubeNext);
+        const Ints miss = has & (outsideParallel | (t1 < t) | (t0 >= cubeNext) | (t0 >= tEnd));
+        isBrick &= ~miss;
+        emptyCube |= miss;
+        bandEnd = (isBrick & has) ? t1 : bandEnd;
+        // skipToBand().
+        const Ints jump = isBrick & has & (t0 > t);
+        if (!laneBits(jump)) return;
+        Ints q[3];
+        Floats tEntry = splat(-FLT_MAX);
+        Ints axis = splat(-1), moved = splat(0);
+        for (int a = 0; a < 3; ++a) {
+            const Ints search = jump & ~ax[a].flat;
+            q[a] = p[a];
+            if (!laneBits(search)) continue;
+            const Ints from = ax[a].up ? p[a] : corner[a], to = ax[a].up ? corner[a] + (kSide - 1) : p[a];
+            const Ints g = voxelsAtCrossing(a, search, t0, splat(-1), from, to);
+            q[a] = search ? g : p[a];
+            const Ints on = search & (q[a] != p[a]);
+            const Floats near = crossing(q[a] + 1 + ax[a].up, ax[a].o, ax[a].inv, ax[a].flat);
+            const Ints later = on & (near >= tEntry);
+            tEntry = later ? near : tEntry;
+            axis = later ? splat(a) : axis;
+            moved |= on;
+        }
+        Ints left = splat(0);
+        for (int a = 0; a < 3; ++a) left |= moved & ax[a].outside(q[a]);
+        live &= ~left;
+        isBrick &= ~left;
+        moved &= ~left;
+        t = moved ? tEntry : t;
+        entered = moved ? axis : entered;
+        for (int a = 0; a < 3; ++a) {
+            p[a] = moved ? q[a] : p[a];
+            voxelExit[a] = moved ? ax[a].voxelFace(q[a]) : voxelExit[a];
+        }
+    }
+
     /// Lane i's voxel as the one-voxel span [t, t1] the scalar walk reports.
     VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE Span spanOf(int i, float t1, const Ints rel[3]) const
     {
@@ -538,10 +645,12 @@ struct LaneWalk {
     /// walk never runs here.  Measured against the scalar visitor per occupied
     /// voxel (a colour read and a span even for the voxels passed over, the
     /// decode and two dot products one at a time): 1-2% off a bunny frame with
-    /// stored normals, 6% off one with shadows.  What stored normals still add
-    /// is mostly the walking past the voxels passed over (1.60 steps per ray
-    /// against 1.10 with face normals on the bunny); the lookups are about 4%
-    /// of the frame (docs/BENCHMARKS.md).
+    /// stored normals, 6% off one with shadows.  Since the bricks' bands
+    /// (views/brick_band.h) the walks pass over few voxels (bunny at 512^3,
+    /// 1080p: 0.49 steps per ray, 0.32 of them with the contour test off,
+    /// against 1.59 before the bands and 1.09 with face normals); what stored
+    /// normals still add is those passes, the silhouettes' walks inside the
+    /// bands, the lookups and the decoded normals' shading (docs/BENCHMARKS.md).
     VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE unsigned meetSurfaces(unsigned set, Floats tNext, const Ints rel[3])
     {
         const Floats t1 = tNext < tEnd ? tNext : tEnd;
@@ -630,9 +739,9 @@ struct LaneWalk {
             atCube &= ~outside;
             Ints kind = splat(0), value = splat(0);
             lookUpCubes(atCube, kind, value);
-            const Ints isBrick = atCube & (kind == kBrickCube);
+            Ints isBrick = atCube & (kind == kBrickCube);
             const Ints cellStep = atCube & ~isBrick & ((kind >= kCellStepLog2) | (value != 0));
-            const Ints emptyCube = atCube & ~isBrick & ~cellStep;
+            Ints emptyCube = atCube & ~isBrick & ~cellStep;
 
             // Entered by the cube DDA and something is here: the voxel on the other axes.
             const Ints find = ~known & (isBrick | cellStep);
@@ -648,6 +757,9 @@ struct LaneWalk {
                 for (int a = 0; a < 3; ++a) voxelExit[a] = find ? ax[a].voxelFace(p[a]) : voxelExit[a];
                 known |= find;
             }
+            // Contour walks: bricks whose band the ray misses are crossed as
+            // empty cubes, the others entered where the ray enters the band.
+            if (bands && laneBits(isBrick)) enterBands(isBrick, emptyCube, value, corner);
             inBrick |= isBrick;
             brick = isBrick ? value : brick;
 #if VDBVOX_PACKET_AVX2 || VDBVOX_PACKET_AVX512
@@ -687,28 +799,20 @@ struct LaneWalk {
             }
 
             // Empty cubes: one step of the cube DDA.
-            if (laneBits(emptyCube)) {
-                Floats tNext;
-                const Ints axis = firstExit(cubeExit, tNext);
-                const Ints go = emptyCube & ~(tNext >= tEnd);
-                live &= ~(emptyCube & ~go);
-                t = go ? tNext : t;
-                entered = go ? axis : entered;
-                known &= ~go;
-                for (int a = 0; a < 3; ++a) {
-                    const Ints on = go & (axis == a);
-                    cube[a] += on & ax[a].step;
-                    // The first voxel of the new cube on this axis.
-                    const Ints nearFace = ax[a].origin + cube[a] * kSide + (ax[a].up ? splat(0) : splat(kSide - 1));
-                    p[a] = on ? nearFace : p[a];
-                    live &= ~(on & ax[a].outside(p[a]));
-                    cubeExit[a] = on ? ax[a].cubeFace(cube[a]) : cubeExit[a];
-                }
-            }
+            if (laneBits(emptyCube)) crossCubes(emptyCube);
         }
 
-        // Lanes inside a brick (those that just entered one too): one voxel.
+        // Lanes inside a brick (those that just entered one too): one voxel;
+        // those past their brick's band leave it as an empty cube.
         Ints atBrick = live & inBrick;
+        if (bands) {
+            const Ints past = atBrick & (t > bandEnd);
+            if (laneBits(past)) {
+                inBrick &= ~past;
+                atBrick &= ~past;
+                crossCubes(past);
+            }
+        }
         if (!laneBits(atBrick)) return;
         Floats tNext;
         const Ints axis = firstExit(voxelExit, tNext);
@@ -1046,7 +1150,8 @@ VDBVOX_PACKET_TARGET inline void shadeHits(const FrameParams& fp, PendingHits& h
 template <class Visitor>
 Visitor* visitorAt(void* at, const Ray& ray, const FrameParams& fp, NormalCursor& cursor)
 {
-    if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) return new (at) Visitor(ray, fp.normals, cursor);
+    if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>)
+        return new (at) Visitor(ray, fp.normals, cursor, fp.brickBands);
     else return new (at) Visitor();
 }
 
@@ -1354,6 +1459,7 @@ VDBVOX_PACKET_TARGET VDBVOX_FORCEINLINE void firstHitPackets(const View& view, c
     if constexpr (std::is_same_v<Visitor, detail::SurfaceHitVisitor>) {
         walk.normalBricks = normalBricks;
         walk.normals = &fp.normals;
+        walk.bands = fp.brickBands;
     }
     const CoordBBox& bounds = view.marchBounds();
     // What each lane works on: its pixel.

@@ -73,6 +73,10 @@ Statistics RenderResult::statistics() const
             s.add("light_clearance", lightClearanceFine ? "fine" : "coarse");
         }
         if (transmittanceCacheBytes > 0) s.add("transmittance_cache_bytes", transmittanceCacheBytes);
+        if (brickNormalBytes > 0) {
+            s.add("brick_normal_bytes", brickNormalBytes);
+            s.add("brick_bands", brickBands);
+        }
     } else {
         s.add("acceleration", "off");
     }

@@ -2,12 +2,17 @@
 // normals (host).  Layout: views/normal_view.h; file form: normal_field.h.
 #include "vdbvox/volume/normal_field.h"
 
+#include "vdbvox/base/content_stamp.h"
 #include "vdbvox/base/radix_sort.h"
 
 #include "vdbvox/base/error.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <climits>
+#include <cmath>
 #include <cstring>
 
 namespace vdbvox {
@@ -39,6 +44,119 @@ constexpr char kSectionTag[8] = {'V', 'X', 'N', 'O', 'R', 'M', 'A', 'L'};
 constexpr char kContourSectionTag[8] = {'V', 'X', 'N', 'O', 'R', 'M', 'C', 'T'};
 
 constexpr int32_t kMaxBrickAxis = (int32_t(1) << 20) - 1;
+
+/// The float just below (above) d: bands are stored rounded outwards.
+float floatBelow(double d)
+{
+    const float f = float(d);
+    return double(f) <= d ? f : std::nextafter(f, -INFINITY);
+}
+float floatAbove(double d)
+{
+    const float f = float(d);
+    return double(f) >= d ? f : std::nextafter(f, INFINITY);
+}
+
+/// The band (views/brick_band.h) of the voxels of `brick` (at `corner`):
+/// its normal the mean of their unit normals, its range the union of each
+/// voxel's range of u . (x - centre) over the points a ray may take it at —
+/// its contour's slab inside its cube, or the whole cube for a voxel without
+/// a contour.  Disabled for a brick with no contour, or whose normals cancel.
+BrickBand bandOfBrick(const NormalView& v, const NormalBrick& brick, const Coord& corner)
+{
+    BrickBand band{{0.0f, 0.0f, 0.0f}, 1.0f, -1.0f};
+    struct Voxel {
+        int x, y, z;
+        uint32_t entry;
+    };
+    Voxel voxels[512];
+    int n = 0;
+    double u[3] = {0.0, 0.0, 0.0};
+    for (int z = 0; z < 8; ++z)
+        for (uint64_t bits = brick.mask[z]; bits; bits &= bits - 1) {
+            const int b = __builtin_ctzll(bits);
+            Voxel& voxel = voxels[n++];
+            voxel = {b & 7, b >> 3, z, 0u};
+            v.entryIn(brick, Coord(corner.x + voxel.x, corner.y + voxel.y, corner.z + z), voxel.entry);
+            if (uint16_t(voxel.entry >> 16) == kNoContour) continue;
+            const Vec3 normal = decodeOctahedral(uint16_t(voxel.entry & 0xFFFFu));
+            for (int a = 0; a < 3; ++a) u[a] += double(axisOf(normal, a));
+        }
+    const double length = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    if (!(length > 1e-3)) return band;
+    for (double& c : u) c /= length;
+    const double uL1 = std::fabs(u[0]) + std::fabs(u[1]) + std::fabs(u[2]);
+    double lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; i < n; ++i) {
+        const Voxel& voxel = voxels[i];
+        // u . (the voxel's centre - the brick's)
+        const double offset = u[0] * (voxel.x - 3.5) + u[1] * (voxel.y - 3.5) + u[2] * (voxel.z - 3.5);
+        // The whole cube: |u . y| <= |u|_1 / 2 for y in [-1/2, 1/2]^3.
+        double rLo = -0.5 * uL1, rHi = 0.5 * uL1;
+        if (uint16_t(voxel.entry >> 16) != kNoContour) {
+            // The contour test's own plane and slab (the octahedron point m,
+            // |m|_1 = 1; lo and hi with its slack): the extremes of u . y
+            // over the slab's piece of the cube, at its vertices — the
+            // cube's corners inside the slab and the crossings of the
+            // cube's edges with its two planes; the cube grown by 1/1000
+            // voxel for the rounding of the points rays test it at.
+            constexpr double h = 0.5 + 1e-3;
+            const Vec3 mf = octahedronPoint(uint16_t(voxel.entry & 0xFFFFu));
+            const double m[3] = {mf.x, mf.y, mf.z};
+            float sLo = 0.0f, sHi = 0.0f;
+            decodeContour(uint16_t(voxel.entry >> 16), sLo, sHi);
+            double pLo = INFINITY, pHi = -INFINITY;
+            auto take = [&](const double y[3]) {
+                const double d = u[0] * y[0] + u[1] * y[1] + u[2] * y[2];
+                pLo = std::min(pLo, d);
+                pHi = std::max(pHi, d);
+            };
+            for (int k = 0; k < 8; ++k) {
+                const double y[3] = {k & 1 ? h : -h, k & 2 ? h : -h, k & 4 ? h : -h};
+                const double d = m[0] * y[0] + m[1] * y[1] + m[2] * y[2];
+                if (d >= sLo && d <= sHi) take(y);
+            }
+            for (int a = 0; a < 3; ++a) {
+                if (m[a] == 0.0) continue;
+                const int b = (a + 1) % 3, c = (a + 2) % 3;
+                for (int k = 0; k < 4; ++k) {
+                    double y[3];
+                    y[b] = k & 1 ? h : -h;
+                    y[c] = k & 2 ? h : -h;
+                    for (const double plane : {double(sLo), double(sHi)}) {
+                        y[a] = (plane - m[b] * y[b] - m[c] * y[c]) / m[a];
+                        if (y[a] >= -h && y[a] <= h) take(y);
+                    }
+                }
+            }
+            // Also u = alpha m + w: u . y = alpha (m . y) + w . y, with m . y
+            // inside the slab and |w . y| <= |w|_1 / 2 in the cube — a
+            // looser bound, but one that holds near the cube as well (the
+            // points a ray's rounding may put there, where no vertex is
+            // found: a slab that only just misses the cube).
+            const double alpha = (u[0] * m[0] + u[1] * m[1] + u[2] * m[2]) / (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+            const double wL1 =
+                std::fabs(u[0] - alpha * m[0]) + std::fabs(u[1] - alpha * m[1]) + std::fabs(u[2] - alpha * m[2]);
+            const double a0 = alpha * sLo, a1 = alpha * sHi;
+            rLo = std::max(rLo, std::min(a0, a1) - 0.5 * wL1);
+            rHi = std::min(rHi, std::max(a0, a1) + 0.5 * wL1);
+            if (pLo <= pHi) {
+                rLo = std::max(rLo, pLo);
+                rHi = std::min(rHi, pHi);
+            }
+        }
+        lo = std::min(lo, offset + rLo);
+        hi = std::max(hi, offset + rHi);
+    }
+    if (!(lo <= hi)) return band;
+    for (int a = 0; a < 3; ++a) band.u[a] = float(u[a]);
+    // The float normal differs from u by a rounding: points within 7 voxels
+    // of the brick's centre move by < 1e-6 along it, inside the margin of
+    // bandInterval().
+    band.lo = floatBelow(lo);
+    band.hi = floatAbove(hi);
+    return band;
+}
 
 } // namespace
 
@@ -112,7 +230,9 @@ std::shared_ptr<const NormalField> NormalField::fromBricks(const std::vector<uin
     while (slots < 2 * keys.size()) slots *= 2;
     const uint64_t bricksOffset = alignUp(slots * 8 + slots * 4, 8);
     const uint64_t codesOffset = bricksOffset + keys.size() * sizeof(NormalBrick);
-    const uint64_t bytes = alignUp(codesOffset + codes.size() * entryBytes, 8);
+    const uint64_t bandsOffset = withContours ? alignUp(codesOffset + codes.size() * entryBytes, 8) : 0;
+    const uint64_t bytes = withContours ? alignUp(bandsOffset + keys.size() * sizeof(BrickBand), 8)
+                                        : alignUp(codesOffset + codes.size() * entryBytes, 8);
     field->mBuffer.assign(size_t(bytes), 0);
     uint8_t* data = field->mBuffer.data();
     auto* table = reinterpret_cast<uint64_t*>(data);
@@ -151,7 +271,21 @@ std::shared_ptr<const NormalField> NormalField::fromBricks(const std::vector<uin
     v.codesOffset = codesOffset;
     v.bytes = bytes;
     v.entryBytes = uint32_t(entryBytes);
+    v.stamp = newContentStamp();
+    if (withContours) {
+        auto* bands = reinterpret_cast<BrickBand*>(data + bandsOffset);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, keys.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t b = r.begin(); b != r.end(); ++b)
+                bands[b] = bandOfBrick(v, bricks[b], brickCornerOfKey(keys[b]));
+        });
+        v.bandsOffset = bandsOffset;
+    }
     return field;
+}
+
+NormalField::~NormalField()
+{
+    retireContentStamp(mView.stamp);
 }
 
 void NormalField::forEach(const std::function<void(const NormalRecord&)>& fn) const

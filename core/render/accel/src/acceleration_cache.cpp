@@ -34,7 +34,7 @@ void AccelerationCache::forget(uint64_t stamp)
 {
     std::lock_guard<std::mutex> lock(mMutex);
     for (size_t i = 0; i < mEntries.size();)
-        if (mEntries[i].key.stamp == stamp) {
+        if (mEntries[i].key.stamp == stamp || mEntries[i].key.normals == stamp) {
             mBytes -= mEntries[i].bytes;
             mEntries.erase(mEntries.begin() + std::ptrdiff_t(i));
         } else {

@@ -1,6 +1,7 @@
-// test_brick_normals.cpp — the per-frame table from brick ids to stored-normal
-// bricks (render/accel/brick_normals.h) gives every voxel the entry
-// NormalView gives it, and stays empty where it cannot.
+// test_brick_normals.cpp — the table from brick ids to stored-normal bricks
+// (render/accel/brick_normals.h) gives every voxel the entry NormalView gives
+// it, and stays empty where it cannot; the bricks' bands
+// (views/brick_band.h) change no hit and no pixel, only steps.
 #include "render_lanes.h"
 #include "test_util.h"
 #include "unit/render/accel/accel_fixtures.h"
@@ -13,8 +14,15 @@
 #include "vdbvox/render/cpu_renderer.h"
 #include "vdbvox/views/octree_view.h"
 #include "vdbvox/volume/normal_field.h"
+#include "vdbvox/volume/registry.h"
+#include "vdbvox/mesh/mesh.h"
+#include "vdbvox/mesh/solid_voxelizer.h"
+#include "vdbvox/mesh/voxelizer.h"
+#include "vdbvox/render/render_kernel.h"
 
 #include <gtest/gtest.h>
+
+#include <random>
 
 using namespace vdbvox;
 using vdbvox::test::AcceleratedOctree;
@@ -106,4 +114,138 @@ TEST(BrickNormals, NoTableWhereCubesStraddleNormalBricks)
     size_t covered = 0;
     for (const Vec4& px : single.image.pixels()) covered += px.w > 0.0f ? 1u : 0u;
     EXPECT_GT(covered, 300u) << "the torus is in the picture";
+}
+
+namespace {
+
+/// Two spheres (one inside out) voxelized as convert --store-normals does:
+/// surface voxels with their triangles' normals and contours; `solid`
+/// fills the insides too, whose voxels carry no normal.
+std::unique_ptr<Volume> meshVolume(int res, bool solid)
+{
+    Mesh m = test::uvSphere(DVec3(-0.25, 0.0, 0.0), 0.45, 20, 40);
+    const Mesh other = test::uvSphere(DVec3(0.45, 0.15, 0.05), 0.25, 14, 28);
+    const uint32_t base = uint32_t(m.positions.size());
+    m.positions.insert(m.positions.end(), other.positions.begin(), other.positions.end());
+    for (const auto& t : other.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    const GridPlacement grid = placeGrid(m, res);
+    auto v = BackendRegistry::global().require("octree").create(grid.extent, grid.xform);
+    std::vector<NormalRecord> normals;
+    const VoxelRecords surface = voxelizeSurface(m, grid, nullptr, 2, SurfaceMode::Conservative, &normals);
+    if (solid) {
+        const VoxelRecords inside = voxelizeSolid(m, grid);
+        v->insertBatch(inside.data(), inside.size());
+    }
+    v->insertBatch(surface.data(), surface.size());
+    v->setNormals(NormalField::build(std::move(normals)));
+    EXPECT_TRUE(v->normals()->hasContours());
+    return v;
+}
+
+} // namespace
+
+// The bands only skip what the contours would pass over: every ray, walked
+// with its bricks' bands and without, takes the same voxel at the same
+// parameter (so the same pixel), in no more steps — and in far fewer over
+// all, or the bands would not be used.  Rays from all round the model, from
+// inside it, and grazing it.
+TEST(BrickBands, ContourWalksSkipOnlyWhatTheirContoursPass)
+{
+    for (const bool solid : {false, true}) {
+        const auto v = meshVolume(72, solid);
+        const AcceleratedOctree accel(std::get<OctreeView>(v->view()));
+        ASSERT_TRUE(accel.view.walksBricks());
+        const NormalView& normals = v->normals()->view();
+        const BrickNormals table = BrickNormals::build(accel.view.brickGrid(), normals);
+        ASSERT_NE(table.view().bands, nullptr);
+        EXPECT_GT(table.bandCount(), 50u);
+        const CoordBBox box = accel.view.bounds();
+        std::mt19937 rng(solid ? 5 : 3);
+        std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+        auto inBox = [&](float grow) {
+            Vec3 p;
+            for (int a = 0; a < 3; ++a) {
+                const float lo = float(box.min[a]) - grow, hi = float(box.max[a] + 1) + grow;
+                p[a] = lo + (hi - lo) * unit(rng);
+            }
+            return p;
+        };
+        uint64_t stepsWith = 0, stepsWithout = 0;
+        size_t hits = 0;
+        for (int i = 0; i < 6000; ++i) {
+            // Outside the box towards a point in it; a third from inside it.
+            const Vec3 from = i % 3 == 0 ? inBox(-20.0f) : inBox(60.0f);
+            const Vec3 to = inBox(0.0f);
+            Ray ray;
+            ray.origin = from;
+            ray.dir = glm::normalize(to - from);
+            NormalCursor c1, c2;
+            detail::SurfaceHitVisitor banded(ray, normals, c1, table.view().bands);
+            detail::SurfaceHitVisitor plain(ray, normals, c2, nullptr);
+            const uint32_t a = accel.view.march(ray, banded) + banded.passed;
+            const uint32_t b = accel.view.march(ray, plain) + plain.passed;
+            ASSERT_EQ(banded.hit, plain.hit) << "ray " << i;
+            if (plain.hit) {
+                ++hits;
+                ASSERT_EQ(banded.span.voxel, plain.span.voxel) << "ray " << i;
+                ASSERT_EQ(banded.span.t0, plain.span.t0) << "ray " << i;
+                ASSERT_EQ(banded.span.t1, plain.span.t1) << "ray " << i;
+                ASSERT_EQ(banded.span.enteredAxis, plain.span.enteredAxis) << "ray " << i;
+                ASSERT_EQ(banded.entry, plain.entry) << "ray " << i;
+            }
+            ASSERT_LE(a, b) << "ray " << i;
+            stepsWith += a;
+            stepsWithout += b;
+        }
+        EXPECT_GT(hits, 2000u);
+        EXPECT_LT(double(stepsWith), 0.8 * double(stepsWithout)) << (solid ? "solid" : "surface");
+    }
+}
+
+// Frames of mesh volumes with contours, bands and all: the SIMD lanes walk
+// as the single rays do (the same pixels and steps), and both give the
+// frame without acceleration (no bands, no start depths) — on cameras
+// around, below, inside and grazing the model, with a shadowing light.
+TEST(BrickBands, FramesWithBandsAreTheFramesWithout)
+{
+    const auto v = meshVolume(64, false);
+    const DVec3 eyes[] = {DVec3(1.6, 0.7, 1.9),   DVec3(0.1, -1.8, 0.4),  DVec3(-0.25, 0.05, 0.1),
+                          DVec3(-0.2, 0.47, 1.4), DVec3(2.2, 0.16, 0.05), DVec3(-1.3, 1.1, -1.5)};
+    const DVec3 targets[] = {DVec3(0.0),
+                             DVec3(0.05, 0.0, 0.0),
+                             DVec3(0.6, 0.3, 0.9),
+                             DVec3(-0.2, 0.45, -1.0),
+                             DVec3(0.45, 0.15, 0.05),
+                             DVec3(0.1, -0.2, 0.2)};
+    for (int k = 0; k < 6; ++k) {
+        RenderSettings s;
+        s.camera = Camera(64, 48, k == 2 ? 90.0 : 40.0);
+        s.camera.lookAt(eyes[k], targets[k]);
+        s.lights = {PointLight()};
+        s.lights[0].position = Vec3(0.3f, 2.0f, 1.2f);
+        s.shadows = k % 2 == 0;
+        s.storedNormals = v->normals()->view();
+        s.keepStepImage = true;
+        s.threads = 2;
+        s.simd = RaySimd::Off;
+        s.acceleration = false;
+        const RenderResult bare = CpuRenderer().render(v->view(), v->transform(), s);
+        EXPECT_EQ(bare.brickBands, 0u);
+        s.acceleration = true;
+        if (s.shadows) CpuRenderer().render(v->view(), v->transform(), s); // the light's fine clearance map
+        const RenderResult single = CpuRenderer().render(v->view(), v->transform(), s);
+        EXPECT_GT(single.brickBands, 20u) << "camera " << k;
+        std::string first;
+        EXPECT_EQ(test::countDifferentPixels(single.image, bare.image, &first), 0u) << "camera " << k << ": " << first;
+        for (RaySimd simd : test::laneCopiesOfThisCpu()) {
+            s.simd = simd;
+            const RenderResult packed = CpuRenderer().render(v->view(), v->transform(), s);
+            EXPECT_EQ(test::countDifferentPixels(packed.image, single.image, &first), 0u)
+                << "camera " << k << ", " << raySimdName(simd) << ": " << first;
+            EXPECT_EQ(packed.steps, single.steps) << "camera " << k << ", " << raySimdName(simd);
+        }
+        size_t covered = 0;
+        for (const Vec4& px : single.image.pixels()) covered += px.w > 0.0f ? 1u : 0u;
+        EXPECT_GT(covered, 100u) << "camera " << k << " sees the model";
+    }
 }

@@ -12,6 +12,7 @@
 #include "vdbvox/base/ray_generator.h"
 #include "vdbvox/render/light.h"
 #include "vdbvox/render/render_settings.h"
+#include "vdbvox/views/brick_band.h"
 #include "vdbvox/views/light_clearance.h"
 #include "vdbvox/views/normal_view.h"
 #include "vdbvox/views/skip_grid.h"
@@ -54,6 +55,11 @@ struct FrameParams {
     /// Host memory; null: every shadow ray walks to its light (the CUDA
     /// renderer, --no-acceleration, other modes).
     const LightClearanceView* lightClearance = nullptr;
+    /// First hit with stored contours through a brick grid: per brick id of
+    /// the view's grid, its band (views/brick_band.h), which the contour
+    /// walks (primary and shadow rays) skip to.  Host memory; null: every
+    /// voxel in turn (the CUDA renderer, other grids and modes).
+    const BrickBand* brickBands = nullptr;
     int32_t shadowBlock = 1; ///< RenderSettings::shadowBlock; cache slots are per block
     Coord cacheOrigin;       ///< index of the cache's first block (in blocks)
     int32_t cacheDim[3] = {0, 0, 0};

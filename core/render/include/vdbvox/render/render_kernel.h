@@ -74,6 +74,9 @@ struct SurfaceHitVisitor {
     uint32_t passed = 0; ///< voxels passed over by their contours
     Span span;
     NormalCursor& cursor;
+    /// Per brick id of the grid walked, its band (views/brick_band.h), which
+    /// marchBrickGrid skips to; null: none.
+    const BrickBand* bands = nullptr;
 
     /// 1 / the ray's direction per axis (0 where it is 0), from the first
     /// voxelExit(): the SIMD lanes test a brick's voxels without it, and
@@ -81,7 +84,8 @@ struct SurfaceHitVisitor {
     float inv[3];
     bool invReady = false;
 
-    VDBVOX_HOSTDEV SurfaceHitVisitor(const Ray& r, const NormalView& n, NormalCursor& c) : ray(r), normals(n), cursor(c)
+    VDBVOX_HOSTDEV SurfaceHitVisitor(const Ray& r, const NormalView& n, NormalCursor& c, const BrickBand* b)
+        : ray(r), normals(n), cursor(c), bands(b)
     {}
 
     /// Where the ray leaves voxel c (the DDA's own crossings: faceCrossing).
@@ -601,7 +605,7 @@ VDBVOX_HOSTDEV Vec3 shadeSurface(const View& view, const FrameParams& fp, const 
             // Through the contours, as the primary ray: the voxels it passed
             // before this one stand in front of the surface, and would shadow it.
             NormalCursor cursor;
-            SurfaceHitVisitor occ(shadow, fp.normals, cursor);
+            SurfaceHitVisitor occ(shadow, fp.normals, cursor, fp.brickBands);
             steps += view.march(shadow, occ) + occ.passed;
             shader.shadowAnswer(occ.hit);
         } else {
@@ -753,7 +757,7 @@ VDBVOX_HOSTDEV PixelResult shadePixel(const View& view, const FrameParams& fp, i
         if (clearAfter < ray.tmax) ray.tmax = clearAfter; // shading reads only the start
         if (fp.normals.enabled()) {
             NormalCursor ownCursor;
-            detail::SurfaceHitVisitor v(ray, fp.normals, normalCursor ? *normalCursor : ownCursor);
+            detail::SurfaceHitVisitor v(ray, fp.normals, normalCursor ? *normalCursor : ownCursor, fp.brickBands);
             out.steps = view.march(ray, v);
             out.colour = detail::shadeFirstHit(view, fp, ray, v, out.steps);
             break;

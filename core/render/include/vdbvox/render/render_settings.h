@@ -101,6 +101,12 @@ struct RenderResult {
     uint64_t startDepthBytes = 0;         ///< per-block start depths (start_depth.h)
     uint64_t lightClearanceBytes = 0;     ///< first hit with shadows: the lights' clearance maps (light_clearance.h)
     uint64_t transmittanceCacheBytes = 0; ///< accumulate with shadows: per-voxel light memo (render_kernel.h)
+    /// First hit with stored normals through a brick grid: the bricks' normal
+    /// bricks and bands (render/accel/brick_normals.h).
+    uint64_t brickNormalBytes = 0;
+    /// How many of the grid's bricks the contour walks skip through by their
+    /// band (views/brick_band.h).
+    uint64_t brickBands = 0;
     double accelerationMilliseconds = 0.0;
     bool accelerationReused = false;
     bool lightClearanceReused = false; ///< a light's clearance map came from the cache

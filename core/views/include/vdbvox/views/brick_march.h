@@ -35,11 +35,14 @@
 #pragma once
 
 #include "vdbvox/base/ray.h"
+#include "vdbvox/views/brick_band.h"
 #include "vdbvox/views/cell_march.h"
 #include "vdbvox/views/span.h"
 
 #include <cfloat>
 #include <cstdint>
+#include <type_traits>
+#include <utility>
 
 namespace vdbvox {
 
@@ -92,6 +95,53 @@ VDBVOX_HOSTDEV VDBVOX_FORCEINLINE bool crossBrickGridCell(const BoxedRay& r, con
     for (int a = 0; a < 3; ++a) p[a] = q[a];
     t = tExit;
     enteredAxis = int8_t(exitAxis);
+    return true;
+}
+
+/// Whether a visitor carries brick bands (brick_band.h): a pointer `bands`,
+/// per brick id of the grid it walks, or null.
+template <class Visitor, class = void>
+struct HasBrickBands : std::false_type {};
+template <class Visitor>
+struct HasBrickBands<Visitor, std::void_t<decltype(std::declval<const Visitor&>().bands)>> : std::true_type {};
+
+/// The voxel DDA's state once it has crossed every face it meets by tb, for
+/// a ray in voxel p at t of the brick at `corner` (tb before the brick's
+/// exit and the walk's end): on each axis the voxel past the faces crossed
+/// by tb (voxelAtCrossing, ties crossed), entered at the latest of those
+/// crossings through its axis (the highest axis on ties: the DDA crosses
+/// tied faces lowest axis first).  Unmoved when no face is crossed.  False
+/// where the DDA would have left the active box on the way (the walk ends,
+/// having met nothing: every voxel before tb lies before the band).
+VDBVOX_HOSTDEV VDBVOX_FORCEINLINE bool skipToBand(const BoxedRay& r, const int32_t corner[3], float tb, int32_t p[3],
+                                                  float& t, int8_t& enteredAxis, float voxelExit[3])
+{
+    constexpr int32_t kLast = (int32_t(1) << kBrickLog2) - 1;
+    int32_t q[3];
+    float tEntry = -FLT_MAX;
+    int axis = -1;
+    for (int a = 0; a < 3; ++a) {
+        q[a] = p[a];
+        if (r.d[a] == 0.0f) continue;
+        const bool up = r.d[a] > 0.0f;
+        q[a] =
+            voxelAtCrossing(r.o[a], r.d[a], r.inv[a], tb, true, up ? p[a] : corner[a], up ? corner[a] + kLast : p[a]);
+        if (q[a] == p[a]) continue;
+        const float near = faceCrossing(float(up ? q[a] : q[a] + 1), r.o[a], r.inv[a]);
+        if (near >= tEntry) {
+            tEntry = near;
+            axis = a;
+        }
+    }
+    if (axis < 0) return true;
+    for (int a = 0; a < 3; ++a)
+        if (q[a] < r.amin[a] || q[a] > r.amax[a]) return false;
+    for (int a = 0; a < 3; ++a) {
+        p[a] = q[a];
+        if (r.d[a] != 0.0f) voxelExit[a] = faceCrossing(float(r.d[a] > 0.0f ? q[a] + 1 : q[a]), r.o[a], r.inv[a]);
+    }
+    t = tEntry;
+    enteredAxis = int8_t(axis);
     return true;
 }
 
@@ -149,10 +199,34 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
             for (int a = 0; a < 3; ++a) voxelExit[a] = voxelFace(a, p[a]);
             voxelKnown = true;
         }
+        bool crossAsEmpty = false; // a brick the walk's band shows it passes
         if (kind == kBrickCube) {
             // The voxel DDA through the brick, one bit test per voxel.
             const uint32_t brick = grid.value(index);
-            while (true) {
+            float bandEnd = FLT_MAX;
+            if constexpr (HasBrickBands<Visitor>::value) {
+                // A contour walk meets the brick's voxels only inside its band
+                // (brick_band.h): past the brick if the ray misses the band
+                // there, else from where it enters the band to where it leaves.
+                if (visit.bands && visit.bands[brick].enabled()) {
+                    int a = 0;
+                    if (cubeExit[1] < cubeExit[a]) a = 1;
+                    if (cubeExit[2] < cubeExit[a]) a = 2;
+                    float tb0 = 0.0f, tb1 = 0.0f;
+                    if (!bandInterval(visit.bands[brick], corner, r.o, r.d, tEnd, tb0, tb1) || tb1 < t ||
+                        tb0 >= cubeExit[a] || tb0 >= tEnd) {
+                        crossAsEmpty = true;
+                    } else {
+                        if (tb0 > t && !skipToBand(r, corner, tb0, p, t, enteredAxis, voxelExit)) return steps;
+                        bandEnd = tb1;
+                    }
+                }
+            }
+            while (!crossAsEmpty) {
+                if (t > bandEnd) {
+                    crossAsEmpty = true; // past the band: nothing more to take here
+                    break;
+                }
                 const int32_t rel[3] = {p[0] - corner[0], p[1] - corner[1], p[2] - corner[2]};
                 int a = 0;
                 if (voxelExit[1] < voxelExit[a]) a = 1;
@@ -180,16 +254,17 @@ VDBVOX_HOSTDEV uint32_t marchBrickGrid(const Ray& ray, const CoordBBox& active, 
                 if (steps >= maxSteps) return steps;
                 ++steps;
             }
-            continue;
+            if (!crossAsEmpty) continue;
+        } else {
+            const uint32_t colour = grid.value(index);
+            if (cellStep || colour != 0u) {
+                // A uniform cell, or an empty one larger than the cube: one cell step.
+                if (!crossBrickGridCell(r, grid, kind, colour, tEnd, p, t, enteredAxis, visit)) return steps;
+                enterCubeOf();
+                continue;
+            }
         }
-        const uint32_t colour = grid.value(index);
-        if (cellStep || colour != 0u) {
-            // A uniform cell, or an empty one larger than the cube: one cell step.
-            if (!crossBrickGridCell(r, grid, kind, colour, tEnd, p, t, enteredAxis, visit)) return steps;
-            enterCubeOf();
-            continue;
-        }
-        // An empty cube: one step of the cube DDA.
+        // An empty cube (or a brick crossed as one): one step of the cube DDA.
         int a = 0;
         if (cubeExit[1] < cubeExit[a]) a = 1;
         if (cubeExit[2] < cubeExit[a]) a = 2;

@@ -25,7 +25,10 @@
 // silhouettes and the occlusion edges inside them fall where the polygons'
 // do.  A slab is 16 bits: lo and hi as bytes, 0..255 spanning the cube's
 // -0.5..+0.5 along m, rounded outwards (never culls a ray that meets the
-// surface).  kNoContour is the whole cube: no culling.
+// surface).  kNoContour is the whole cube: no culling.  Per brick, the
+// union of its voxels' slab pieces lies in a band (views/brick_band.h),
+// computed as the field is built and kept beside the bricks: contour walks
+// skip to it and leave the brick past it, instead of passing voxel by voxel.
 //
 // Buffer layout (all little-endian, 8-byte aligned sections):
 //   uint64_t keys[slots]        brick keys (packBrickKey), kEmptyKey if free
@@ -35,6 +38,8 @@
 //                               octahedral codes, or, when the field carries
 //                               contours (entryBytes 4), uint32_t code |
 //                               contour << 16 — one load for both
+//   BrickBand bands[count]      with contours only: each brick's band
+//                               (views/brick_band.h), derived on build
 // `slots` is a power of two at most half full; linear probing from
 // normalSlotOf (splitmix64's finaliser of the key).
 #pragma once
@@ -43,6 +48,7 @@
 #include "vdbvox/base/math.h"
 #include "vdbvox/base/octahedral.h"
 #include "vdbvox/base/platform.h"
+#include "vdbvox/views/brick_band.h"
 
 #include <cmath>
 #include <cstdint>
@@ -135,8 +141,12 @@ struct NormalView {
     uint64_t normalCount = 0;
     uint64_t bricksOffset = 0; ///< byte offset of bricks[] in the buffer
     uint64_t codesOffset = 0;  ///< byte offset of entries[]
+    uint64_t bandsOffset = 0;  ///< byte offset of bands[]; 0: none (no contours)
     uint64_t bytes = 0;        ///< the whole buffer
     uint32_t entryBytes = 2;   ///< 2: codes only; 4: code | contour << 16
+    /// The field's content stamp (base/content_stamp.h): what the renderer
+    /// derives from these normals is kept under it; 0: never kept.
+    uint64_t stamp = 0;
 
     VDBVOX_HOSTDEV bool hasContours() const { return entryBytes == 4; }
 
@@ -178,6 +188,13 @@ struct NormalView {
     VDBVOX_HOSTDEV const NormalBrick* brickAt(uint64_t i) const
     {
         return reinterpret_cast<const NormalBrick*>(data + bricksOffset) + i;
+    }
+
+    /// The band of brick i's own voxels (views/brick_band.h), or null
+    /// without contours.
+    VDBVOX_HOSTDEV const BrickBand* bandAt(uint64_t i) const
+    {
+        return bandsOffset ? reinterpret_cast<const BrickBand*>(data + bandsOffset) + i : nullptr;
     }
 
     /// Voxel c's entry in brick b (its brick): the code in the low 16 bits,

@@ -81,6 +81,11 @@ public:
     /// `what`, the file name, in its errors); `contours`: the form with them.
     static std::shared_ptr<const NormalField> readFrom(BinaryReader& in, bool contours);
 
+    NormalField(const NormalField&) = delete;
+    NormalField& operator=(const NormalField&) = delete;
+    /// Retires the field's content stamp (what was derived from it goes).
+    ~NormalField();
+
 private:
     NormalField() = default;
     /// The field of bricks given by ascending `keys`, their `masks` (8 words

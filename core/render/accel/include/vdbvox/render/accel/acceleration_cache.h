@@ -12,7 +12,9 @@
 // content and the light alone, and is kept beside it the same way: a light
 // that stays where it is while the camera moves (the viewer, a turntable
 // with a fixed light) has its map built once — coarse for its first frame,
-// fine for its second (frame_acceleration.h).  A stamp names one content for the life of
+// fine for its second (frame_acceleration.h).  The table from the grid's
+// bricks to their stored normals and bands (brick_normals.h) depends on the
+// content and the normals, and is kept under both stamps.  A stamp names one content for the life of
 // the process, so an entry can never describe another tree: an edited volume
 // gets a new stamp, and a volume retires its old stamps as it replaces its
 // content or is destroyed (retireContentStamp), which drops their entries.  Views with stamp 0 (over a
@@ -46,17 +48,20 @@ public:
         bool light = false;
         float lightPosition[3] = {0.0f, 0.0f, 0.0f};
         uint8_t lightDetail = 0; ///< LightClearanceMap::Detail
+        /// For what the renderer derives from stored normals as well as the
+        /// content (brick_normals.h): the normals' stamp (NormalView::stamp).
+        uint64_t normals = 0;
         bool operator==(const Key& o) const
         {
             return view == o.view && stamp == o.stamp && lodLevel == o.lodLevel && distances == o.distances &&
-                   light == o.light &&
+                   light == o.light && normals == o.normals &&
                    (!light || (lightPosition[0] == o.lightPosition[0] && lightPosition[1] == o.lightPosition[1] &&
                                lightPosition[2] == o.lightPosition[2] && lightDetail == o.lightDetail));
         }
     };
-    /// A content's data and a clearance map for each of up to kMaxLights
-    /// still lights, for two contents.
-    static constexpr size_t kMaxEntries = 18;
+    /// A content's data, its bricks' normals and bands, and a clearance map
+    /// for each of up to kMaxLights still lights, for two contents.
+    static constexpr size_t kMaxEntries = 20;
     /// 128 MiB: a 512^3 model's entry is about 2.5 MB, the capped tables of
     /// the largest scenes about 30 MB.
     static constexpr uint64_t kCapacityBytes = uint64_t(128) << 20;
@@ -91,7 +96,7 @@ public:
 
     /// Drops the entry under `key`, if any (something built since supersedes it).
     void drop(const Key& key);
-    /// Drops the entries of `stamp` (its content is gone).
+    /// Drops the entries of `stamp` (its content, or the normals, are gone).
     void forget(uint64_t stamp);
 
     size_t entries() const;

@@ -16,6 +16,7 @@
 #include "vdbvox/base/ray.h"
 #include "vdbvox/base/ray_generator.h"
 #include "vdbvox/render/accel/acceleration_cache.h"
+#include "vdbvox/render/accel/brick_normals.h"
 #include "vdbvox/render/accel/dag_acceleration.h"
 #include "vdbvox/render/accel/light_clearance.h"
 #include "vdbvox/render/accel/nanovdb_acceleration.h"
@@ -113,6 +114,29 @@ public:
         // and a scene of many still lights does not push its content out.
         if (detail == Detail::Fine) cache.drop(coarseKey);
         return map;
+    }
+    /// The table from the view's grid bricks to `normals` and their bands
+    /// (brick_normals.h), kept in the AccelerationCache under the content's
+    /// and the normals' stamps: built once for a content and its normals
+    /// (1.6 ms on the bunny at 512^3, one thread, before any ray), found by
+    /// every later frame.  Empty for a view without a brick grid or without
+    /// normals.
+    std::shared_ptr<const BrickNormals> brickNormals(const NormalView& normals) const
+    {
+        const auto build = [&] {
+            auto table = std::make_shared<BrickNormals>();
+            if constexpr (HasBrickGrid<View>::value) {
+                if (normals.enabled() && mView.walksBricks()) *table = BrickNormals::build(mView.brickGrid(), normals);
+            }
+            return std::shared_ptr<const BrickNormals>(table);
+        };
+        const uint64_t stamp = Traits::contentStamp(mView);
+        if (stamp == 0 || normals.stamp == 0) return build();
+        AccelerationCache::Key key{std::type_index(typeid(View)), stamp, Traits::lodLevel(mView), mDistances};
+        key.normals = normals.stamp;
+        bool reused = false;
+        return AccelerationCache::process().obtain<BrickNormals>(
+            key, build, [](const BrickNormals& t) { return uint64_t(t.bytes()); }, reused);
     }
     /// Bytes of the view's own data (the octree's bricks and cube table).
     uint64_t contentDataBytes() const { return mContent->data.bytes(); }
