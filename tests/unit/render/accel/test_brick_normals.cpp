@@ -121,7 +121,7 @@ namespace {
 /// Two spheres (one inside out) voxelized as convert --store-normals does:
 /// surface voxels with their triangles' normals and contours; `solid`
 /// fills the insides too, whose voxels carry no normal.
-std::unique_ptr<Volume> meshVolume(int res, bool solid)
+std::unique_ptr<Volume> meshVolume(int res, bool solid, const char* backend = "octree")
 {
     Mesh m = test::uvSphere(DVec3(-0.25, 0.0, 0.0), 0.45, 20, 40);
     const Mesh other = test::uvSphere(DVec3(0.45, 0.15, 0.05), 0.25, 14, 28);
@@ -129,7 +129,7 @@ std::unique_ptr<Volume> meshVolume(int res, bool solid)
     m.positions.insert(m.positions.end(), other.positions.begin(), other.positions.end());
     for (const auto& t : other.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
     const GridPlacement grid = placeGrid(m, res);
-    auto v = BackendRegistry::global().require("octree").create(grid.extent, grid.xform);
+    auto v = BackendRegistry::global().require(backend).create(grid.extent, grid.xform);
     std::vector<NormalRecord> normals;
     const VoxelRecords surface = voxelizeSurface(m, grid, nullptr, 2, SurfaceMode::Conservative, &normals);
     if (solid) {
@@ -202,50 +202,55 @@ TEST(BrickBands, ContourWalksSkipOnlyWhatTheirContoursPass)
     }
 }
 
-// Frames of mesh volumes with contours, bands and all: the SIMD lanes walk
+// Frames of mesh volumes with contours (octree and DAG, whose grids have
+// occupancy words and so bands), bands and all: the SIMD lanes walk
 // as the single rays do (the same pixels and steps), and both give the
 // frame without acceleration (no bands, no start depths) — on cameras
 // around, below, inside and grazing the model, with a shadowing light.
 TEST(BrickBands, FramesWithBandsAreTheFramesWithout)
 {
-    const auto v = meshVolume(64, false);
-    const DVec3 eyes[] = {DVec3(1.6, 0.7, 1.9),   DVec3(0.1, -1.8, 0.4),  DVec3(-0.25, 0.05, 0.1),
-                          DVec3(-0.2, 0.47, 1.4), DVec3(2.2, 0.16, 0.05), DVec3(-1.3, 1.1, -1.5)};
-    const DVec3 targets[] = {DVec3(0.0),
-                             DVec3(0.05, 0.0, 0.0),
-                             DVec3(0.6, 0.3, 0.9),
-                             DVec3(-0.2, 0.45, -1.0),
-                             DVec3(0.45, 0.15, 0.05),
-                             DVec3(0.1, -0.2, 0.2)};
-    for (int k = 0; k < 6; ++k) {
-        RenderSettings s;
-        s.camera = Camera(64, 48, k == 2 ? 90.0 : 40.0);
-        s.camera.lookAt(eyes[k], targets[k]);
-        s.lights = {PointLight()};
-        s.lights[0].position = Vec3(0.3f, 2.0f, 1.2f);
-        s.shadows = k % 2 == 0;
-        s.storedNormals = v->normals()->view();
-        s.keepStepImage = true;
-        s.threads = 2;
-        s.simd = RaySimd::Off;
-        s.acceleration = false;
-        const RenderResult bare = CpuRenderer().render(v->view(), v->transform(), s);
-        EXPECT_EQ(bare.brickBands, 0u);
-        s.acceleration = true;
-        if (s.shadows) CpuRenderer().render(v->view(), v->transform(), s); // the light's fine clearance map
-        const RenderResult single = CpuRenderer().render(v->view(), v->transform(), s);
-        EXPECT_GT(single.brickBands, 20u) << "camera " << k;
-        std::string first;
-        EXPECT_EQ(test::countDifferentPixels(single.image, bare.image, &first), 0u) << "camera " << k << ": " << first;
-        for (RaySimd simd : test::laneCopiesOfThisCpu()) {
-            s.simd = simd;
-            const RenderResult packed = CpuRenderer().render(v->view(), v->transform(), s);
-            EXPECT_EQ(test::countDifferentPixels(packed.image, single.image, &first), 0u)
-                << "camera " << k << ", " << raySimdName(simd) << ": " << first;
-            EXPECT_EQ(packed.steps, single.steps) << "camera " << k << ", " << raySimdName(simd);
+    for (const char* backend : {"octree", "dag"}) {
+        SCOPED_TRACE(backend);
+        const auto v = meshVolume(64, false, backend);
+        const DVec3 eyes[] = {DVec3(1.6, 0.7, 1.9),   DVec3(0.1, -1.8, 0.4),  DVec3(-0.25, 0.05, 0.1),
+                              DVec3(-0.2, 0.47, 1.4), DVec3(2.2, 0.16, 0.05), DVec3(-1.3, 1.1, -1.5)};
+        const DVec3 targets[] = {DVec3(0.0),
+                                 DVec3(0.05, 0.0, 0.0),
+                                 DVec3(0.6, 0.3, 0.9),
+                                 DVec3(-0.2, 0.45, -1.0),
+                                 DVec3(0.45, 0.15, 0.05),
+                                 DVec3(0.1, -0.2, 0.2)};
+        for (int k = 0; k < 6; ++k) {
+            RenderSettings s;
+            s.camera = Camera(64, 48, k == 2 ? 90.0 : 40.0);
+            s.camera.lookAt(eyes[k], targets[k]);
+            s.lights = {PointLight()};
+            s.lights[0].position = Vec3(0.3f, 2.0f, 1.2f);
+            s.shadows = k % 2 == 0;
+            s.storedNormals = v->normals()->view();
+            s.keepStepImage = true;
+            s.threads = 2;
+            s.simd = RaySimd::Off;
+            s.acceleration = false;
+            const RenderResult bare = CpuRenderer().render(v->view(), v->transform(), s);
+            EXPECT_EQ(bare.brickBands, 0u);
+            s.acceleration = true;
+            if (s.shadows) CpuRenderer().render(v->view(), v->transform(), s); // the light's fine clearance map
+            const RenderResult single = CpuRenderer().render(v->view(), v->transform(), s);
+            EXPECT_GT(single.brickBands, 20u) << "camera " << k;
+            std::string first;
+            EXPECT_EQ(test::countDifferentPixels(single.image, bare.image, &first), 0u)
+                << "camera " << k << ": " << first;
+            for (RaySimd simd : test::laneCopiesOfThisCpu()) {
+                s.simd = simd;
+                const RenderResult packed = CpuRenderer().render(v->view(), v->transform(), s);
+                EXPECT_EQ(test::countDifferentPixels(packed.image, single.image, &first), 0u)
+                    << "camera " << k << ", " << raySimdName(simd) << ": " << first;
+                EXPECT_EQ(packed.steps, single.steps) << "camera " << k << ", " << raySimdName(simd);
+            }
+            size_t covered = 0;
+            for (const Vec4& px : single.image.pixels()) covered += px.w > 0.0f ? 1u : 0u;
+            EXPECT_GT(covered, 100u) << "camera " << k << " sees the model";
         }
-        size_t covered = 0;
-        for (const Vec4& px : single.image.pixels()) covered += px.w > 0.0f ? 1u : 0u;
-        EXPECT_GT(covered, 100u) << "camera " << k << " sees the model";
     }
 }
