@@ -647,7 +647,7 @@ struct LaneWalk {
     /// decode and two dot products one at a time): 1-2% off a bunny frame with
     /// stored normals, 6% off one with shadows.  Since the bricks' bands
     /// (views/brick_band.h) the walks pass over few voxels (bunny at 512^3,
-    /// 1080p: 0.49 steps per ray, 0.32 of them with the contour test off,
+    /// 1080p: 0.50 steps per ray, 0.32 of them with the contour test off,
     /// against 1.59 before the bands and 1.09 with face normals); what stored
     /// normals still add is those passes, the silhouettes' walks inside the
     /// bands, the lookups and the decoded normals' shading (docs/BENCHMARKS.md).

@@ -57,12 +57,12 @@ float floatAbove(double d)
     return double(f) >= d ? f : std::nextafter(f, INFINITY);
 }
 
-/// The band (views/brick_band.h) of the voxels of `brick` (at `corner`):
-/// its normal the mean of their unit normals, its range the union of each
+/// The band (views/brick_band.h) of the voxels of `brick`:
+/// its normal the mean of their normals, its range the union of each
 /// voxel's range of u . (x - centre) over the points a ray may take it at —
 /// its contour's slab inside its cube, or the whole cube for a voxel without
 /// a contour.  Disabled for a brick with no contour, or whose normals cancel.
-BrickBand bandOfBrick(const NormalView& v, const NormalBrick& brick, const Coord& corner)
+BrickBand bandOfBrick(const NormalView& v, const NormalBrick& brick)
 {
     BrickBand band{{0.0f, 0.0f, 0.0f}, 1.0f, -1.0f};
     struct Voxel {
@@ -71,16 +71,21 @@ BrickBand bandOfBrick(const NormalView& v, const NormalBrick& brick, const Coord
     };
     Voxel voxels[512];
     int n = 0;
+    // The brick's entries lie in mask order from brick.first (entries of
+    // 4 bytes: a field with contours).
+    const uint32_t* entries = reinterpret_cast<const uint32_t*>(v.data + v.codesOffset) + brick.first;
+    // The band's normal: the mean of the voxels' octahedron points (any
+    // normal gives a true band; one near the surface's gives a thin one).
     double u[3] = {0.0, 0.0, 0.0};
     for (int z = 0; z < 8; ++z)
         for (uint64_t bits = brick.mask[z]; bits; bits &= bits - 1) {
             const int b = __builtin_ctzll(bits);
-            Voxel& voxel = voxels[n++];
-            voxel = {b & 7, b >> 3, z, 0u};
-            v.entryIn(brick, Coord(corner.x + voxel.x, corner.y + voxel.y, corner.z + z), voxel.entry);
+            Voxel& voxel = voxels[n];
+            voxel = {b & 7, b >> 3, z, entries[n]};
+            ++n;
             if (uint16_t(voxel.entry >> 16) == kNoContour) continue;
-            const Vec3 normal = decodeOctahedral(uint16_t(voxel.entry & 0xFFFFu));
-            for (int a = 0; a < 3; ++a) u[a] += double(axisOf(normal, a));
+            const Vec3 point = octahedronPoint(uint16_t(voxel.entry & 0xFFFFu));
+            for (int a = 0; a < 3; ++a) u[a] += double(axisOf(point, a));
         }
     const double length = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
     if (!(length > 1e-3)) return band;
@@ -95,55 +100,25 @@ BrickBand bandOfBrick(const NormalView& v, const NormalBrick& brick, const Coord
         double rLo = -0.5 * uL1, rHi = 0.5 * uL1;
         if (uint16_t(voxel.entry >> 16) != kNoContour) {
             // The contour test's own plane and slab (the octahedron point m,
-            // |m|_1 = 1; lo and hi with its slack): the extremes of u . y
-            // over the slab's piece of the cube, at its vertices — the
-            // cube's corners inside the slab and the crossings of the
-            // cube's edges with its two planes; the cube grown by 1/1000
-            // voxel for the rounding of the points rays test it at.
-            constexpr double h = 0.5 + 1e-3;
-            const Vec3 mf = octahedronPoint(uint16_t(voxel.entry & 0xFFFFu));
-            const double m[3] = {mf.x, mf.y, mf.z};
+            // |m|_1 = 1; lo and hi with its slack): u = alpha m + w, so
+            // u . y = alpha (m . y) + w . y, with m . y inside the slab and
+            // |w . y| <= |w|_1 / 2 inside the cube (and by a rounding more
+            // just outside it, which the interval's margin covers).  The
+            // exact extremes over the slab's piece of the cube, at its
+            // vertices (the cube's corners inside the slab, its edges'
+            // crossings with the two planes), took 3% more steps off the
+            // bunny at 512^3 for a build ten times longer (~100 ms as the
+            // model loads; this one: 8 ms on 2 threads).
+            const Vec3 m = octahedronPoint(uint16_t(voxel.entry & 0xFFFFu));
             float sLo = 0.0f, sHi = 0.0f;
             decodeContour(uint16_t(voxel.entry >> 16), sLo, sHi);
-            double pLo = INFINITY, pHi = -INFINITY;
-            auto take = [&](const double y[3]) {
-                const double d = u[0] * y[0] + u[1] * y[1] + u[2] * y[2];
-                pLo = std::min(pLo, d);
-                pHi = std::max(pHi, d);
-            };
-            for (int k = 0; k < 8; ++k) {
-                const double y[3] = {k & 1 ? h : -h, k & 2 ? h : -h, k & 4 ? h : -h};
-                const double d = m[0] * y[0] + m[1] * y[1] + m[2] * y[2];
-                if (d >= sLo && d <= sHi) take(y);
-            }
-            for (int a = 0; a < 3; ++a) {
-                if (m[a] == 0.0) continue;
-                const int b = (a + 1) % 3, c = (a + 2) % 3;
-                for (int k = 0; k < 4; ++k) {
-                    double y[3];
-                    y[b] = k & 1 ? h : -h;
-                    y[c] = k & 2 ? h : -h;
-                    for (const double plane : {double(sLo), double(sHi)}) {
-                        y[a] = (plane - m[b] * y[b] - m[c] * y[c]) / m[a];
-                        if (y[a] >= -h && y[a] <= h) take(y);
-                    }
-                }
-            }
-            // Also u = alpha m + w: u . y = alpha (m . y) + w . y, with m . y
-            // inside the slab and |w . y| <= |w|_1 / 2 in the cube — a
-            // looser bound, but one that holds near the cube as well (the
-            // points a ray's rounding may put there, where no vertex is
-            // found: a slab that only just misses the cube).
-            const double alpha = (u[0] * m[0] + u[1] * m[1] + u[2] * m[2]) / (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+            const double mx = m.x, my = m.y, mz = m.z;
+            const double alpha = (u[0] * mx + u[1] * my + u[2] * mz) / (mx * mx + my * my + mz * mz);
             const double wL1 =
-                std::fabs(u[0] - alpha * m[0]) + std::fabs(u[1] - alpha * m[1]) + std::fabs(u[2] - alpha * m[2]);
+                std::fabs(u[0] - alpha * mx) + std::fabs(u[1] - alpha * my) + std::fabs(u[2] - alpha * mz);
             const double a0 = alpha * sLo, a1 = alpha * sHi;
             rLo = std::max(rLo, std::min(a0, a1) - 0.5 * wL1);
             rHi = std::min(rHi, std::max(a0, a1) + 0.5 * wL1);
-            if (pLo <= pHi) {
-                rLo = std::max(rLo, pLo);
-                rHi = std::min(rHi, pHi);
-            }
         }
         lo = std::min(lo, offset + rLo);
         hi = std::max(hi, offset + rHi);
@@ -275,8 +250,7 @@ std::shared_ptr<const NormalField> NormalField::fromBricks(const std::vector<uin
     if (withContours) {
         auto* bands = reinterpret_cast<BrickBand*>(data + bandsOffset);
         tbb::parallel_for(tbb::blocked_range<size_t>(0, keys.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-            for (size_t b = r.begin(); b != r.end(); ++b)
-                bands[b] = bandOfBrick(v, bricks[b], brickCornerOfKey(keys[b]));
+            for (size_t b = r.begin(); b != r.end(); ++b) bands[b] = bandOfBrick(v, bricks[b]);
         });
         v.bandsOffset = bandsOffset;
     }
