@@ -312,12 +312,10 @@ RenderResult renderFrame(const VolumeView& view, const Transform& xform, const R
                 // content and the normals (brick_normals.h).
                 std::shared_ptr<const BrickNormals> brickNormals;
                 if (fp.mode == RenderMode::First && fp.normals.enabled()) {
-                    const auto b0 = std::chrono::steady_clock::now();
+                    const auto began = std::chrono::steady_clock::now();
                     brickNormals = accel.brickNormals(fp.normals);
-                    if (std::getenv("EXP_T"))
-                        fprintf(
-                            stderr, "bricknormals %.3f ms\n",
-                            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - b0).count());
+                    out.accelerationMilliseconds +=
+                        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - began).count();
                 }
                 renderTiles(accel.view(), fp, accel.startDepths(), settings,
                             brickNormals ? *brickNormals : BrickNormals(), out);
