@@ -19,6 +19,7 @@ vdbvox_add_test(vdbvox_unit_tests
     unit/base/test_radix_sort.cpp
     unit/base/test_transform.cpp
     unit/base/test_voxel.cpp
+    unit/views/test_brick_band.cpp
     unit/volume/test_backend_conformance.cpp
     unit/volume/test_dense_file.cpp
     unit/volume/test_normal_field.cpp
