@@ -6,8 +6,8 @@
 // stored normals, from the grid's cube table (the grids of
 // views/brick_march.h with kinds() and values(): the octree's, the DAG's,
 // NanoVDB's), and kept in the AccelerationCache under the content's and the
-// normals' stamps (FrameAcceleration::brickNormals): 1.1 ms on 2 threads for
-// the bunny at 512^3, once per content and normals.  The SIMD lanes
+// normals' stamps (FrameAcceleration::brickNormals): 0.6-0.9 ms on 2 threads
+// for the bunny at 512^3, once per content and normals.  The SIMD lanes
 // (render/src/packet_march.h) stand on a brick id when they meet an occupied
 // voxel; with this table its normal entry is one load away instead of a
 // brick key, a hash and a probe through NormalView (the scalar walk's
@@ -100,9 +100,8 @@ public:
         const int64_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
         const uint8_t* kinds = grid.kinds();
         const uint32_t* values = grid.values();
-        // Both passes in parallel: built before the frame's first ray, and
-        // the first frame of a process pays for it (1.6 ms on one thread on
-        // the bunny at 512^3, bands included).
+        // Every pass in parallel: built before the frame's first ray, and
+        // the first frame of a process pays for it.
         const uint32_t ids = tbb::parallel_reduce(
             tbb::blocked_range<int64_t>(0, nx * ny * nz, 16384), 0u,
             [&](const tbb::blocked_range<int64_t>& r, uint32_t most) {
@@ -133,16 +132,27 @@ public:
                                   if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) continue;
                                   const int64_t cube = (z * ny + y) * nx + x;
                                   if (kinds[cube] != kBrickCube) continue;
-                                  const uint32_t id = values[cube];
-                                  table.mNormalBrickOf[id] = normals.slotBrick(s);
-                                  if constexpr (kWords) {
-                                      if (!table.mBands.empty())
-                                          table.mBands[id] = gridBrickBand(*normals.bandAt(normals.slotBrick(s)),
-                                                                           *normals.brickAt(normals.slotBrick(s)),
-                                                                           grid.brickWords(id));
-                                  }
+                                  table.mNormalBrickOf[values[cube]] = normals.slotBrick(s);
                               }
                           });
+        // The bands in a second pass, in grid brick order: the occupancy words
+        // read and the bands written lie in turn.  (Widened in the slots'
+        // order, each brick's three reads missed the cache: 1.0-1.2 ms on the
+        // bunny on 2 threads; the whole table now takes 0.6-0.9 ms.
+        // Prefetching the normal brick and band eight ids ahead took ~0.1 ms
+        // more off: not worth its lines.)
+        if constexpr (kWords) {
+            if (!table.mBands.empty())
+                tbb::parallel_for(
+                    tbb::blocked_range<uint32_t>(0, ids, 1024), [&](const tbb::blocked_range<uint32_t>& r) {
+                        for (uint32_t id = r.begin(); id != r.end(); ++id) {
+                            const uint32_t nb = table.mNormalBrickOf[id];
+                            if (nb == BrickNormalsView::kNone) continue;
+                            table.mBands[id] =
+                                gridBrickBand(*normals.bandAt(nb), *normals.brickAt(nb), grid.brickWords(id));
+                        }
+                    });
+        }
         return table;
     }
 

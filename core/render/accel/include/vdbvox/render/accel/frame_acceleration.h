@@ -118,7 +118,7 @@ public:
     /// The table from the view's grid bricks to `normals` and their bands
     /// (brick_normals.h), kept in the AccelerationCache under the content's
     /// and the normals' stamps: built once for a content and its normals
-    /// (1.6 ms on the bunny at 512^3, one thread, before any ray), found by
+    /// (0.6-0.9 ms on the bunny at 512^3, 2 threads, before any ray), found by
     /// every later frame.  Empty for a view without a brick grid or without
     /// normals.
     std::shared_ptr<const BrickNormals> brickNormals(const NormalView& normals) const
