@@ -45,18 +45,6 @@ constexpr char kContourSectionTag[8] = {'V', 'X', 'N', 'O', 'R', 'M', 'C', 'T'};
 
 constexpr int32_t kMaxBrickAxis = (int32_t(1) << 20) - 1;
 
-/// The float just below (above) d: bands are stored rounded outwards.
-float floatBelow(double d)
-{
-    const float f = float(d);
-    return double(f) <= d ? f : std::nextafter(f, -INFINITY);
-}
-float floatAbove(double d)
-{
-    const float f = float(d);
-    return double(f) >= d ? f : std::nextafter(f, INFINITY);
-}
-
 /// The band (views/brick_band.h) of the voxels of `brick`:
 /// its normal the mean of their normals, its range the union of each
 /// voxel's range of u . (x - centre) over the points a ray may take it at —
@@ -64,7 +52,7 @@ float floatAbove(double d)
 /// a contour.  Disabled for a brick with no contour, or whose normals cancel.
 BrickBand bandOfBrick(const NormalView& v, const NormalBrick& brick)
 {
-    BrickBand band{{0.0f, 0.0f, 0.0f}, 1.0f, -1.0f};
+    BrickBand band = BrickBand::none();
     struct Voxel {
         int x, y, z;
         uint32_t entry;
@@ -128,8 +116,7 @@ BrickBand bandOfBrick(const NormalView& v, const NormalBrick& brick)
     // The float normal differs from u by a rounding: points within 7 voxels
     // of the brick's centre move by < 1e-6 along it, inside the margin of
     // bandInterval().
-    band.lo = floatBelow(lo);
-    band.hi = floatAbove(hi);
+    setBandRange(band, lo, hi);
     return band;
 }
 

@@ -11,8 +11,7 @@ namespace vdbvox {
 
 BrickBand gridBrickBand(const BrickBand& own, const NormalBrick& brick, const uint64_t occupied[8])
 {
-    const BrickBand none{{0.0f, 0.0f, 0.0f}, 1.0f, -1.0f};
-    if (!own.enabled()) return none;
+    if (!own.enabled()) return BrickBand::none();
     // The grid's voxels without a normal are taken wherever a ray meets
     // them: their whole cubes join the band.
     double lo = own.lo, hi = own.hi;
@@ -25,11 +24,9 @@ BrickBand gridBrickBand(const BrickBand& own, const NormalBrick& brick, const ui
             lo = std::min(lo, offset - 0.5 * uL1);
             hi = std::max(hi, offset + 0.5 * uL1);
         }
-    if (hi - lo > BrickNormals::kMaxBandWidth) return none;
+    if (hi - lo > BrickNormals::kMaxBandWidth) return BrickBand::none();
     BrickBand band = own;
-    // Rounded outwards (floats of the double sums).
-    band.lo = float(lo) <= lo ? float(lo) : std::nextafter(float(lo), -INFINITY);
-    band.hi = float(hi) >= hi ? float(hi) : std::nextafter(float(hi), INFINITY);
+    setBandRange(band, lo, hi);
     return band;
 }
 

@@ -38,7 +38,18 @@ struct BrickBand {
     float lo, hi;
 
     VDBVOX_HOSTDEV bool enabled() const { return lo <= hi; }
+    /// No band.
+    VDBVOX_HOSTDEV static constexpr BrickBand none() { return {{0.0f, 0.0f, 0.0f}, 1.0f, -1.0f}; }
 };
+
+/// Host: `band`'s range set to [lo, hi], sums taken in double, as floats
+/// rounded outwards (a band never shrinks by its rounding).
+inline void setBandRange(BrickBand& band, double lo, double hi)
+{
+    const float flo = float(lo), fhi = float(hi);
+    band.lo = double(flo) <= lo ? flo : std::nextafter(flo, -INFINITY);
+    band.hi = double(fhi) >= hi ? fhi : std::nextafter(fhi, INFINITY);
+}
 
 /// The parameters [t0, t1] over which a ray (origin o, direction d, walking
 /// up to tEnd) lies in `band` of the brick at `corner`, the band grown by a

@@ -113,8 +113,7 @@ public:
         table.mNormalBrickOf.assign(ids, BrickNormalsView::kNone);
         // Bands where the grid's occupancy is a bit mask (for its voxels without a normal).
         constexpr bool kWords = GridHasBrickWords<Grid>::value;
-        if (kWords && withBands && normals.bandsOffset != 0)
-            table.mBands.assign(ids, BrickBand{{0.0f, 0.0f, 0.0f}, 1.0f, -1.0f});
+        if (kWords && withBands && normals.bandsOffset != 0) table.mBands.assign(ids, BrickBand::none());
         // From the normal bricks' side: one pass over the table's slots, and
         // per normal brick one read of the cube it lies in.  (A probe per grid
         // brick instead cost 1.4 ms on the bunny, the cache misses of hashing.)
